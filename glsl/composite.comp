@@ -1,0 +1,44 @@
+#version 460
+// composite.comp: final colour per pixel from the primary hit and its shadow ray. Lambert from a
+// headlight plus a point light that the shadow ray tests; misses get the background.
+#include "kdtree_trace.glsl"
+
+layout(local_size_x = 64) in;
+layout(std430, binding = 4) readonly buffer PrimaryHits { Hit phits[]; };
+layout(std430, binding = 5) readonly buffer ShadowHits { Hit shits[]; };
+layout(std430, binding = 6) writeonly buffer Pixels { uint pixels[]; };
+layout(push_constant) uniform Push { ShadePush pc; };
+
+uint pack_rgba(vec3 c) {
+    uvec3 q = uvec3(clamp(pow(clamp(c, 0.0, 1.0), vec3(1.0 / 2.2)) * 255.0 + 0.5, 0.0, 255.0));
+    return q.r | (q.g << 8) | (q.b << 16) | (255u << 24);
+}
+
+void main() {
+    uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+    if (i >= pc.ray_count) return;
+    Hit h = phits[i];
+    vec3 col;
+    if (h.prim == KD_FAULT || shits[i].prim == KD_FAULT) {
+        col = vec3(1.0, 0.0, 1.0);   // loud magenta: traversal gave up
+    } else if (h.prim >= KD_SKIPPED) {
+        float y = float(i / pc.width) / float(max(pc.height, 1u));
+        col = mix(vec3(0.35, 0.45, 0.6), vec3(0.08, 0.1, 0.16), y);
+    } else {
+        vec3 a, b, c;
+        kd_triangle(h.prim, a, b, c);
+        vec3 p = a * (1.0 - h.u - h.v) + b * h.u + c * h.v;
+        vec3 n = normalize(cross(b - a, c - a));
+        vec3 to_eye = normalize(pc.eye.xyz - p);
+        if (dot(n, to_eye) < 0.0) n = -n;
+        vec3 albedo = mix(vec3(0.78, 0.74, 0.68), abs(n), 0.2);
+        float head = 0.35 * max(dot(n, to_eye), 0.0);
+        float lit = 0.0;
+        if (shits[i].prim == KD_MISS) {
+            vec3 l = normalize(pc.light.xyz - p);
+            lit = pc.light.w * max(dot(n, l), 0.0);
+        }
+        col = albedo * (0.08 + head + lit);
+    }
+    pixels[i] = pack_rgba(col);
+}

@@ -1,0 +1,210 @@
+// kdtree_trace.glsl: kd-tree traversal and watertight ray/triangle intersection, for the built-in ray cast
+// and for an engine's own shaders.
+//
+// Bindings (override the set and first binding with KD_SET / KD_BINDING before including):
+//   KD_BINDING + 0: tree     { KdHeader header; KdNode nodes[]; }
+//   KD_BINDING + 1: leaf refs{ uint refs[]; }              triangle ids referenced by leaves
+//   KD_BINDING + 2: vertices { float verts[]; }            xyz per vertex, tightly packed
+//   KD_BINDING + 3: indices  { uint idx[]; }               three per triangle
+//
+// Robustness (why the code looks the way it does):
+// * intersection is Woop, Benthin and Wald (2013), with `precise` so fused multiply-adds cannot make the
+//   two triangles on a shared edge disagree;
+// * a split plane parallel to the ray (d == +-0) is decided by comparisons, never by 0 * inf;
+// * the t-intervals of the two children overlap by a few ulps, and triangles are tested against the
+//   whole ray interval, so rounding in a plane distance can only add work, never lose a hit;
+// * loops are bounded (stack size, KD_MAX_STEPS, index checks), so a corrupt tree cannot hang the GPU.
+#ifndef KD_TRACE_GLSL
+#define KD_TRACE_GLSL
+#include "common.glsl"
+
+#ifndef KD_SET
+#define KD_SET 0
+#endif
+#ifndef KD_BINDING
+#define KD_BINDING 0
+#endif
+
+layout(std430, set = KD_SET, binding = KD_BINDING + 0) readonly buffer KdTreeBuf { KdHeader kd_header; KdNode kd_nodes[]; };
+layout(std430, set = KD_SET, binding = KD_BINDING + 1) readonly buffer KdRefBuf { uint kd_refs[]; };
+layout(std430, set = KD_SET, binding = KD_BINDING + 2) readonly buffer KdVertBuf { float kd_verts[]; };
+layout(std430, set = KD_SET, binding = KD_BINDING + 3) readonly buffer KdIndexBuf { uint kd_indices[]; };
+
+// relative slack added to plane distances (about 8 ulp)
+#define KD_T_SLACK (1.0 / 1048576.0)
+
+vec3 kd_vertex(uint i) {
+    return vec3(kd_verts[3u * i], kd_verts[3u * i + 1u], kd_verts[3u * i + 2u]);
+}
+
+void kd_triangle(uint prim, out vec3 a, out vec3 b, out vec3 c) {
+    a = kd_vertex(kd_indices[3u * prim]);
+    b = kd_vertex(kd_indices[3u * prim + 1u]);
+    c = kd_vertex(kd_indices[3u * prim + 2u]);
+}
+
+// Per-ray constants of the watertight test.
+struct KdRayPre {
+    uint kx, ky, kz;
+    float sx, sy, sz;
+};
+
+KdRayPre kd_ray_pre(vec3 d) {
+    KdRayPre p;
+    vec3 ad = abs(d);
+    p.kz = (ad.x >= ad.y) ? ((ad.x >= ad.z) ? 0u : 2u) : ((ad.y >= ad.z) ? 1u : 2u);
+    p.kx = (p.kz + 1u) % 3u;
+    p.ky = (p.kx + 1u) % 3u;
+    if (d[p.kz] < 0.0) { uint t = p.kx; p.kx = p.ky; p.ky = t; }
+    p.sx = d[p.kx] / d[p.kz];
+    p.sy = d[p.ky] / d[p.kz];
+    p.sz = 1.0 / d[p.kz];
+    return p;
+}
+
+// Watertight ray/triangle test; on a hit in (tmin, tmax) returns true with t and barycentrics.
+bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, float tmax,
+                  out float t, out vec2 uv) {
+    precise vec3 A = v0 - o;
+    precise vec3 B = v1 - o;
+    precise vec3 C = v2 - o;
+    precise float ax = A[p.kx] - p.sx * A[p.kz];
+    precise float ay = A[p.ky] - p.sy * A[p.kz];
+    precise float bx = B[p.kx] - p.sx * B[p.kz];
+    precise float by = B[p.ky] - p.sy * B[p.kz];
+    precise float cx = C[p.kx] - p.sx * C[p.kz];
+    precise float cy = C[p.ky] - p.sy * C[p.kz];
+    precise float U = cx * by - cy * bx;
+    precise float V = ax * cy - ay * cx;
+    precise float W = bx * ay - by * ax;
+    if ((U < 0.0 || V < 0.0 || W < 0.0) && (U > 0.0 || V > 0.0 || W > 0.0)) return false;
+    precise float det = U + V + W;
+    if (det == 0.0) return false;
+    precise float az = p.sz * A[p.kz];
+    precise float bz = p.sz * B[p.kz];
+    precise float cz = p.sz * C[p.kz];
+    precise float T = U * az + V * bz + W * cz;
+    t = T / det;
+    if (!(t > tmin && t < tmax)) return false;
+    uv = vec2(V / det, W / det);
+    return true;
+}
+
+// Closest (or any) hit of the ray (o, d) in (tmin, tmax). Returns the primitive id, KD_MISS or KD_FAULT;
+// on a hit, t and uv describe it.
+uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_hit, out vec2 uv_hit) {
+    t_hit = -1.0;
+    uv_hit = vec2(0.0);
+    // clip to the root cell, axis by axis; a zero direction component is decided by comparison
+    float t0 = tmin, t1 = tmax;
+    vec3 inv_d;
+    for (uint k = 0u; k < 3u; ++k) {
+        float lo = kd_header.bmin[k], hi = kd_header.bmax[k];
+        if (d[k] == 0.0) {
+            if (o[k] < lo || o[k] > hi) return KD_MISS;
+            inv_d[k] = 0.0;
+        } else {
+            inv_d[k] = 1.0 / d[k];
+            float ta = (lo - o[k]) * inv_d[k];
+            float tb = (hi - o[k]) * inv_d[k];
+            if (ta > tb) { float s = ta; ta = tb; tb = s; }
+            t0 = max(t0, ta - abs(ta) * KD_T_SLACK);
+            t1 = min(t1, tb + abs(tb) * KD_T_SLACK);
+        }
+    }
+    if (!(t0 <= t1)) return KD_MISS;
+
+    KdRayPre pre = kd_ray_pre(d);
+    uint stack_node[KD_STACK_SIZE];
+    float stack_t0[KD_STACK_SIZE];
+    float stack_t1[KD_STACK_SIZE];
+    int sp = 0;
+    uint node = 0u;
+    float tn = t0, tf = t1;
+    float closest = tmax;
+    uint prim_hit = KD_MISS;
+    uint node_count = kd_header.node_count;
+    uint ref_count = kd_header.ref_count;
+    uint tri_count = kd_header.tri_count;
+
+    for (uint step = 0u; step < KD_MAX_STEPS; ++step) {
+        if (node >= node_count) return KD_FAULT;
+        KdNode nd = kd_nodes[node];
+        uint kind = nd.b & 3u;
+        if (kind != KD_LEAF) {
+            uint axis = kind;
+            uint below = nd.b >> 2;
+            float split = uintBitsToFloat(nd.a);
+            float oa = o[axis], da = d[axis];
+            bool below_first = (oa < split) || (oa == split && da <= 0.0);
+            uint near_c = below_first ? below : below + 1u;
+            uint far_c = below_first ? below + 1u : below;
+            bool go_near, go_far;
+            float near_t1 = tf, far_t0 = tn;
+            if (da == 0.0) {
+                // parallel to the plane: only the side holding the origin, or both if it lies in it
+                go_near = true;
+                go_far = (oa == split);
+            } else {
+                float tp = (split - oa) * inv_d[axis];
+                float slack = abs(tp) * KD_T_SLACK;
+                if (tp <= 0.0) {
+                    go_near = true;
+                    go_far = false;
+                } else {
+                    near_t1 = min(tf, tp + slack);
+                    far_t0 = max(tn, tp - slack);
+                    go_near = near_t1 >= tn;
+                    go_far = far_t0 <= tf;
+                }
+            }
+            if (go_near && go_far) {
+                if (sp >= KD_STACK_SIZE) return KD_FAULT;
+                stack_node[sp] = far_c; stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
+                node = near_c; tf = near_t1;
+                continue;
+            } else if (go_near) {
+                node = near_c; tf = near_t1;
+                continue;
+            } else if (go_far) {
+                node = far_c; tn = far_t0;
+                continue;
+            }
+        } else {
+            uint first = nd.a;
+            uint count = nd.b >> 2;
+            if (first > ref_count || count > ref_count - first) return KD_FAULT;
+            for (uint i = 0u; i < count; ++i) {
+                uint prim = kd_refs[first + i];
+                if (prim >= tri_count) return KD_FAULT;
+                vec3 v0, v1, v2;
+                kd_triangle(prim, v0, v1, v2);
+                float t;
+                vec2 uv;
+                if (kd_intersect(o, pre, v0, v1, v2, tmin, closest, t, uv)) {
+                    closest = t;
+                    prim_hit = prim;
+                    t_hit = t;
+                    uv_hit = uv;
+                    if (any_hit) return prim_hit;
+                }
+            }
+            // a hit inside this leaf's interval cannot be beaten by a later leaf
+            if (prim_hit != KD_MISS && closest <= tf) return prim_hit;
+        }
+        // pop the next node whose interval can still hold a closer hit
+        bool found = false;
+        while (sp > 0) {
+            --sp;
+            if (stack_t0[sp] <= closest) {
+                node = stack_node[sp]; tn = stack_t0[sp]; tf = stack_t1[sp];
+                found = true;
+                break;
+            }
+        }
+        if (!found) return prim_hit;
+    }
+    return KD_FAULT;
+}
+
+#endif

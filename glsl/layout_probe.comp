@@ -1,0 +1,27 @@
+#version 460
+// layout_probe.comp: writes one of each shared struct with distinct field values, so a test can read
+// them back through the Rust mirrors and catch any layout drift (see src/gpu_types.rs).
+#include "common.glsl"
+
+layout(local_size_x = 1) in;
+layout(std430, binding = 0) writeonly buffer Out {
+    KdNode node;
+    uint pad_node0;
+    uint pad_node1;
+    KdHeader header;
+    Ray ray;
+    Hit hit;
+    TracePush trace;
+    ShadePush shade;
+};
+
+void main() {
+    node = KdNode(1u, 2u);
+    pad_node0 = 3u; pad_node1 = 4u;
+    header = KdHeader(vec4(5, 6, 7, 8), vec4(9, 10, 11, 12), 13u, 14u, 15u, 16u);
+    ray = Ray(vec4(17, 18, 19, 20), vec4(21, 22, 23, 24));
+    hit = Hit(25.0, 26u, 27.0, 28.0);
+    trace = TracePush(vec4(29, 30, 31, 32), vec4(33, 34, 35, 36), vec4(37, 38, 39, 40), vec4(41, 42, 43, 44),
+                      45u, 46u, 47u, 48u, 49u, 50u, 51u, 52u);
+    shade = ShadePush(vec4(53, 54, 55, 56), vec4(57, 58, 59, 60), 61u, 62u, 63u, 64u);
+}

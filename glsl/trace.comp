@@ -1,0 +1,37 @@
+#version 460
+// trace.comp: one ray per invocation through the kd-tree; closest hit, or any hit for shadow rays.
+// Rays come from the camera in push constants (TRACE_MODE_CAMERA) or from the ray buffer.
+#include "kdtree_trace.glsl"
+
+layout(local_size_x = 64) in;
+layout(std430, binding = 4) readonly buffer RayBuf { Ray rays[]; };
+layout(std430, binding = 5) writeonly buffer HitBuf { Hit hits[]; };
+layout(push_constant) uniform Push { TracePush pc; };
+
+void main() {
+    uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+    if (i >= pc.ray_count) return;
+    vec3 o, d;
+    float tmin, tmax;
+    if (pc.mode == TRACE_MODE_CAMERA) {
+        uint x = i % pc.width, y = i / pc.width;
+        o = pc.eye.xyz;
+        d = normalize(pc.lower_left.xyz + (float(x) + 0.5) * pc.du.xyz + (float(y) + 0.5) * pc.dv.xyz);
+        tmin = 0.0;
+        tmax = 3.0e38;
+    } else {
+        Ray r = rays[i];
+        o = r.org_tmin.xyz; tmin = r.org_tmin.w;
+        d = r.dir_tmax.xyz; tmax = r.dir_tmax.w;
+    }
+    Hit h;
+    h.u = 0.0; h.v = 0.0;
+    if (!(tmax >= tmin)) {
+        h.t = -1.0; h.prim = KD_SKIPPED;
+    } else {
+        float t; vec2 uv;
+        uint prim = kd_trace(o, d, tmin, tmax, (pc.flags & TRACE_FLAG_ANY_HIT) != 0u, t, uv);
+        h.t = t; h.prim = prim; h.u = uv.x; h.v = uv.y;
+    }
+    hits[i] = h;
+}

@@ -1,0 +1,36 @@
+//! The library's error type. Every failure a user can cause (bad scene, bad camera, a scene too large
+//! for the device) or meet (no Vulkan device, a validation message, out of GPU memory) is a variant with
+//! a message that names the problem. The CLI prints it as `error: ...`.
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A Vulkan call failed.
+    #[error("Vulkan call {call} failed: {result}")]
+    Vulkan { call: &'static str, result: String },
+    /// No usable Vulkan device or driver.
+    #[error("no usable Vulkan device: {0}")]
+    NoDevice(String),
+    /// The Khronos validation layer (enabled with KDTREE_VALIDATION=1) reported messages.
+    #[error("validation layer reported {count} message(s); first: {first}")]
+    Validation { count: usize, first: String },
+    /// GPU memory could not be allocated.
+    #[error("GPU memory allocation failed for {what}: {why}")]
+    OutOfMemory { what: String, why: String },
+    /// The input exceeds a limit of the device or of the implementation.
+    #[error("too large: {0}")]
+    TooLarge(String),
+    /// The scene file could not be read or is not a valid triangle mesh.
+    #[error("{0}")]
+    Scene(String),
+    /// An argument (camera, rays, sizes) is invalid.
+    #[error("invalid input: {0}")]
+    Invalid(String),
+    /// The GPU reported a failure it detected itself (e.g. traversal faults).
+    #[error("GPU fault: {0}")]
+    Gpu(String),
+    #[error("I/O: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,172 @@
+//! Tree invariants, checkable on any tree from any builder:
+//! * every node is reached exactly once from the root, child and reference indices are in range;
+//! * each split lies inside its cell (so the children partition the parent's cell);
+//! * the root cell holds every non-degenerate triangle;
+//! * coverage: every non-degenerate triangle that overlaps the interior of a leaf's cell (exact
+//!   separating-axis test in f64) is referenced by that leaf; a triangle that meets a cell only on
+//!   its boundary (e.g. lies flat in a split plane) must be referenced on a side that holds all of
+//!   its points in the cell. Together these mean: every point of a triangle lies in the closed cell
+//!   of some leaf that references it, which is what traversal needs. (A triangle that merely touches
+//!   a plane along an edge need not be duplicated into the other side.)
+//! * depth within the traversal stack.
+use super::{KdTree, MAX_DEPTH_LIMIT};
+use crate::scene::{Aabb, Mesh};
+use glam::DVec3;
+
+/// Counts gathered while checking.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CheckReport {
+    pub leaves_checked: usize,
+    pub overlaps_checked: usize,
+}
+
+/// Returns the first violated invariant as a message.
+pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
+    let nn = tree.nodes.len();
+    if nn == 0 {
+        return Err("tree has no nodes".into());
+    }
+    if tree.tri_count as usize != mesh.triangle_count() {
+        return Err(format!("tree built for {} triangles, mesh has {}", tree.tri_count, mesh.triangle_count()));
+    }
+    let valid: Vec<u32> = (0..mesh.triangle_count() as u32).filter(|&i| !mesh.is_degenerate(i as usize)).collect();
+    let Some(root) = tree.bounds else {
+        if valid.is_empty() {
+            return Ok(CheckReport::default());
+        }
+        return Err("tree has no bounds but the mesh has non-degenerate triangles".into());
+    };
+    for &t in &valid {
+        let b = mesh.tri_bounds(t as usize);
+        if !(root.min.cmple(b.min).all() && b.max.cmple(root.max).all()) {
+            return Err(format!("triangle {t} lies outside the root cell"));
+        }
+    }
+    let mut seen = vec![false; nn];
+    let mut rep = CheckReport::default();
+    // (node, cell, depth, triangles overlapping the cell)
+    let mut stack = vec![(0usize, root, 0u32, valid)];
+    while let Some((i, cell, depth, cand)) = stack.pop() {
+        if i >= nn {
+            return Err(format!("node index {i} out of range ({nn} nodes)"));
+        }
+        if std::mem::replace(&mut seen[i], true) {
+            return Err(format!("node {i} is reached twice"));
+        }
+        if depth > MAX_DEPTH_LIMIT {
+            return Err(format!("depth {depth} exceeds the limit {MAX_DEPTH_LIMIT}"));
+        }
+        let n = tree.nodes[i];
+        if n.is_leaf() {
+            let (f, c) = (n.first_ref() as usize, n.ref_count() as usize);
+            if f > tree.refs.len() || c > tree.refs.len() - f {
+                return Err(format!("leaf {i} references [{f}, {}) beyond {} refs", f + c, tree.refs.len()));
+            }
+            let mut mine: Vec<u32> = tree.refs[f..f + c].to_vec();
+            for &r in &mine {
+                if r >= tree.tri_count {
+                    return Err(format!("leaf {i} references triangle {r} of {}", tree.tri_count));
+                }
+            }
+            mine.sort_unstable();
+            if mine.windows(2).any(|w| w[0] == w[1]) {
+                return Err(format!("leaf {i} references a triangle twice"));
+            }
+            rep.leaves_checked += 1;
+            for &t in &cand {
+                if mine.binary_search(&t).is_err() {
+                    return Err(format!(
+                        "triangle {t} overlaps the cell of leaf {i} ({:?}..{:?}) but the leaf does not reference it",
+                        cell.min, cell.max
+                    ));
+                }
+            }
+        } else {
+            let (axis, s) = (n.axis(), n.split());
+            if !(s >= cell.min[axis] && s <= cell.max[axis]) {
+                return Err(format!("node {i}: split {s} on axis {axis} outside its cell [{}, {}]", cell.min[axis], cell.max[axis]));
+            }
+            let c = n.below_child() as usize;
+            if c + 1 >= nn {
+                return Err(format!("node {i}: children {c},{} out of range", c + 1));
+            }
+            let (lo, hi) = KdTree::child_cells(&cell, axis, s);
+            let mut cl = Vec::new();
+            let mut ch = Vec::new();
+            for &t in &cand {
+                rep.overlaps_checked += 2;
+                let tri = mesh.tri_f64(t as usize);
+                let (ol, oh) = (tri_box_overlap(&lo, &tri, true), tri_box_overlap(&hi, &tri, true));
+                let (need_lo, need_hi) = if ol || oh {
+                    (ol, oh)
+                } else {
+                    // only boundary contact: the side(s) that hold all of its points
+                    let b = mesh.tri_bounds(t as usize);
+                    let (cl_, ch_) = (tri_box_overlap(&lo, &tri, false), tri_box_overlap(&hi, &tri, false));
+                    if b.max[axis] <= s {
+                        (cl_, false)
+                    } else if b.min[axis] >= s {
+                        (false, ch_)
+                    } else {
+                        (cl_, ch_)
+                    }
+                };
+                if need_lo {
+                    cl.push(t);
+                }
+                if need_hi {
+                    ch.push(t);
+                }
+            }
+            stack.push((c, lo, depth + 1, cl));
+            stack.push((c + 1, hi, depth + 1, ch));
+        }
+    }
+    Ok(rep)
+}
+
+/// Separating-axis triangle/box test (Akenine-Moeller) in f64. `open`: against the box's interior
+/// (in the dimensions where it has extent), so touching does not count; else the closed box.
+pub fn tri_box_overlap(b: &Aabb, tri: &[DVec3; 3], open: bool) -> bool {
+    let sep = |lo: f64, hi: f64, r: f64| if open && r > 0.0 { lo >= r || hi <= -r } else { lo > r || hi < -r };
+    let c = (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
+    let h = (b.max.as_dvec3() - b.min.as_dvec3()) * 0.5;
+    let v = [tri[0] - c, tri[1] - c, tri[2] - c];
+    // box axes
+    for k in 0..3 {
+        let lo = v[0][k].min(v[1][k]).min(v[2][k]);
+        let hi = v[0][k].max(v[1][k]).max(v[2][k]);
+        if sep(lo, hi, h[k]) {
+            return false;
+        }
+    }
+    let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+    // edge cross axes
+    for ei in &e {
+        for k in 0..3 {
+            let mut a = DVec3::ZERO;
+            a[k] = 1.0;
+            let axis = a.cross(*ei);
+            if axis == DVec3::ZERO {
+                continue;
+            }
+            let p = [v[0].dot(axis), v[1].dot(axis), v[2].dot(axis)];
+            let r = h.x * axis.x.abs() + h.y * axis.y.abs() + h.z * axis.z.abs();
+            let lo = p[0].min(p[1]).min(p[2]);
+            let hi = p[0].max(p[1]).max(p[2]);
+            if sep(lo, hi, r) {
+                return false;
+            }
+        }
+    }
+    // triangle plane
+    let nrm = e[0].cross(e[1]);
+    if nrm != DVec3::ZERO {
+        let d = nrm.dot(v[0]);
+        let r = h.x * nrm.x.abs() + h.y * nrm.y.abs() + h.z * nrm.z.abs();
+        if sep(d, d, r) {
+            return false;
+        }
+    }
+    true
+}

@@ -1,0 +1,111 @@
+//! The kd-tree: its node format (`KdNode`, mirrored in glsl/common.glsl), the CPU reference builder
+//! (`cpu`), the invariant checker (`check`), the SAH cost of any tree (`sah`) and a CPU traversal
+//! that mirrors glsl/kdtree_trace.glsl (`traverse`).
+//!
+//! Layout: nodes in one array, root at 0; an interior node's two children are adjacent (below, above);
+//! a leaf names a range of `refs` (triangle ids). Cells are implied by the root box and the splits.
+pub mod check;
+pub mod cpu;
+pub mod sah;
+pub mod traverse;
+
+pub use crate::gpu_types::{KdHeader, KdNode};
+use crate::scene::Aabb;
+
+/// Cost constants shared by every builder and by `sah::tree_cost` (pbrt-v3's values).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SahCosts {
+    pub traversal: f64,
+    pub intersect: f64,
+    pub empty_bonus: f64,
+}
+
+impl Default for SahCosts {
+    fn default() -> Self {
+        SahCosts { traversal: 1.0, intersect: 80.0, empty_bonus: 0.5 }
+    }
+}
+
+/// The deepest tree the GPU traversal stack can walk, minus a margin.
+pub const MAX_DEPTH_LIMIT: u32 = crate::gpu_types::KD_STACK_SIZE - 4;
+
+/// pbrt's depth cap, 8 + 1.3 log2(N), limited by the traversal stack.
+pub fn default_max_depth(triangles: usize) -> u32 {
+    let d = (8.0 + 1.3 * (triangles.max(1) as f64).log2()).round() as u32;
+    d.min(MAX_DEPTH_LIMIT)
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct KdTree {
+    pub bounds: Option<Aabb>,
+    pub nodes: Vec<KdNode>,
+    pub refs: Vec<u32>,
+    /// Triangles in the mesh the tree was built for (including degenerate ones left out).
+    pub tri_count: u32,
+    pub max_depth: u32,
+}
+
+/// Shape statistics of a tree.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TreeStats {
+    pub nodes: usize,
+    pub leaves: usize,
+    pub empty_leaves: usize,
+    pub max_depth: u32,
+    pub leaf_refs: usize,
+}
+
+impl KdTree {
+    pub fn root_bounds(&self) -> Aabb {
+        self.bounds.unwrap_or(Aabb { min: glam::Vec3::ZERO, max: glam::Vec3::ZERO })
+    }
+
+    pub fn header(&self) -> KdHeader {
+        let b = self.root_bounds();
+        KdHeader {
+            bmin: b.min.extend(0.0).into(),
+            bmax: b.max.extend(0.0).into(),
+            node_count: self.nodes.len() as u32,
+            ref_count: self.refs.len() as u32,
+            tri_count: self.tri_count,
+            max_depth: self.max_depth,
+        }
+    }
+
+    /// Header followed by nodes: the bytes of the GPU tree buffer.
+    pub fn gpu_bytes(&self) -> Vec<u8> {
+        let mut v = bytemuck::bytes_of(&self.header()).to_vec();
+        v.extend_from_slice(bytemuck::cast_slice(&self.nodes));
+        v
+    }
+
+    pub fn stats(&self) -> TreeStats {
+        let mut s = TreeStats { nodes: self.nodes.len(), ..Default::default() };
+        let mut stack = vec![(0usize, 0u32)];
+        while let Some((i, d)) = stack.pop() {
+            let Some(n) = self.nodes.get(i) else { continue };
+            s.max_depth = s.max_depth.max(d);
+            if n.is_leaf() {
+                s.leaves += 1;
+                s.leaf_refs += n.ref_count() as usize;
+                if n.ref_count() == 0 {
+                    s.empty_leaves += 1;
+                }
+            } else {
+                let c = n.below_child() as usize;
+                stack.push((c, d + 1));
+                stack.push((c + 1, d + 1));
+            }
+        }
+        s
+    }
+
+    /// The below/above cells of an interior node with cell `b`.
+    pub fn child_cells(b: &Aabb, axis: usize, split: f32) -> (Aabb, Aabb) {
+        let mut lo = *b;
+        let mut hi = *b;
+        lo.max[axis] = split;
+        hi.min[axis] = split;
+        (lo, hi)
+    }
+}

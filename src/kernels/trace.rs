@@ -1,0 +1,30 @@
+//! Ray-cast passes: trace (closest or any hit), shade (spawn shadow rays), composite (pixels).
+//! Bindings 0-3 are the scene (tree, refs, vertices, indices: see glsl/kdtree_trace.glsl).
+//! Entry: the scene buffers and the pass inputs are visible to compute reads. Exit: the pass output
+//! is written; the caller puts `compute_to_compute` (or `compute_to_transfer`) before reading it.
+use super::Kernels;
+use crate::gpu_types::{ShadePush, TracePush};
+use crate::vk::{Buffer, Cmd};
+
+/// The four buffers every ray-cast pass reads.
+pub struct SceneBuffers {
+    pub tree: Buffer,
+    pub refs: Buffer,
+    pub verts: Buffer,
+    pub indices: Buffer,
+}
+
+pub fn record_trace(k: &Kernels, cmd: Cmd, s: &SceneBuffers, rays: &Buffer, hits: &Buffer, push: &TracePush) {
+    k.trace.bind(cmd, &[&s.tree, &s.refs, &s.verts, &s.indices, rays, hits], push);
+    k.trace.dispatch_1d(cmd, push.ray_count as u64);
+}
+
+pub fn record_shade(k: &Kernels, cmd: Cmd, s: &SceneBuffers, primary_hits: &Buffer, shadow_rays: &Buffer, push: &ShadePush) {
+    k.shade.bind(cmd, &[&s.tree, &s.refs, &s.verts, &s.indices, primary_hits, shadow_rays], push);
+    k.shade.dispatch_1d(cmd, push.ray_count as u64);
+}
+
+pub fn record_composite(k: &Kernels, cmd: Cmd, s: &SceneBuffers, primary_hits: &Buffer, shadow_hits: &Buffer, pixels: &Buffer, push: &ShadePush) {
+    k.composite.bind(cmd, &[&s.tree, &s.refs, &s.verts, &s.indices, primary_hits, shadow_hits, pixels], push);
+    k.composite.dispatch_1d(cmd, push.ray_count as u64);
+}

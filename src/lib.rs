@@ -1,0 +1,102 @@
+//! kdtree-vk: kd-trees over triangle meshes, built on the CPU (reference) or GPU, and ray-cast with
+//! Vulkan compute shaders (raw `ash`, SPIR-V compiled ahead of time by build.rs).
+//!
+//! Data flows one way: scene -> upload -> build the tree -> cast rays -> image.
+//!
+//! ```no_run
+//! use kdtree_vk::{Gpu, BuilderKind, scene, vk::DeviceSelect};
+//! let gpu = Gpu::new(DeviceSelect::Auto)?;
+//! let mesh = scene::default_scene::mesh();
+//! let built = gpu.build(&mesh, BuilderKind::Cpu)?;
+//! let img = gpu.render(&mesh, &built.tree, &scene::default_scene::camera(), 640, 480)?;
+//! img.save_png(std::path::Path::new("out.png"))?;
+//! # Ok::<(), kdtree_vk::Error>(())
+//! ```
+pub mod error;
+pub mod gpu_types;
+pub mod kdtree;
+pub mod kernels;
+pub mod render;
+pub mod scene;
+pub mod vk;
+
+pub use error::{Error, Result};
+
+use kdtree::KdTree;
+use render::{GpuScene, RenderOutput, VerifyReport};
+use scene::{Camera, Mesh};
+
+/// Which builder makes the tree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BuilderKind {
+    /// The sequential SAH reference builder.
+    Cpu,
+    /// The GPU builder.
+    Gpu,
+}
+
+impl BuilderKind {
+    pub fn name(&self) -> &'static str {
+        match self {
+            BuilderKind::Cpu => "cpu",
+            BuilderKind::Gpu => "gpu",
+        }
+    }
+}
+
+/// A tree and how long it took.
+pub struct Built {
+    pub tree: KdTree,
+    pub builder: BuilderKind,
+    /// Wall time for the CPU builder, GPU-timestamp time for the GPU builder.
+    pub build_ms: f64,
+}
+
+/// A device with the crate's pipelines.
+pub struct Gpu {
+    pub ctx: vk::Context,
+    pub kernels: kernels::Kernels,
+}
+
+impl Gpu {
+    pub fn new(select: vk::DeviceSelect) -> Result<Gpu> {
+        let ctx = vk::Context::new(select)?;
+        let kernels = kernels::Kernels::new(&ctx)?;
+        Ok(Gpu { ctx, kernels })
+    }
+
+    pub fn device_name(&self) -> &str {
+        self.ctx.device_name()
+    }
+
+    /// Builds a kd-tree for a validated mesh.
+    pub fn build(&self, mesh: &Mesh, builder: BuilderKind) -> Result<Built> {
+        mesh.validate()?;
+        match builder {
+            BuilderKind::Cpu => {
+                let t0 = std::time::Instant::now();
+                let tree = kdtree::cpu::build(mesh, &Default::default());
+                Ok(Built { tree, builder, build_ms: t0.elapsed().as_secs_f64() * 1e3 })
+            }
+            BuilderKind::Gpu => Err(Error::Invalid("the GPU builder is not available yet; use --builder cpu".into())),
+        }
+    }
+
+    /// Renders with primary and shadow rays.
+    pub fn render(&self, mesh: &Mesh, tree: &KdTree, cam: &Camera, width: u32, height: u32) -> Result<RenderOutput> {
+        let s = GpuScene::upload(&self.ctx, mesh, tree)?;
+        render::render(&self.ctx, &self.kernels, &s, cam, render::default_light(mesh), width, height)
+    }
+
+    /// Casts one primary ray per pixel through the tree on the GPU and compares every ray with the
+    /// f64 brute force.
+    pub fn verify(&self, mesh: &Mesh, tree: &KdTree, cam: &Camera, width: u32, height: u32) -> Result<VerifyReport> {
+        cam.validate()?;
+        render::check_size(&self.ctx, width, height)?;
+        let s = GpuScene::upload(&self.ctx, mesh, tree)?;
+        let (rays, _pix) = render::camera_rays(cam, width, height);
+        let (hits, _) = render::trace_rays(&self.ctx, &self.kernels, &s, &rays, false)?;
+        let reference = render::reference::closest_hits(mesh, &rays, 64);
+        Ok(render::compare(&hits, &reference))
+    }
+}

@@ -1,0 +1,268 @@
+//! The `kdtree-vk` command line: parses arguments and calls the library; nothing else lives here.
+use anyhow::{bail, Context as _, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use glam::Vec3;
+use kdtree_vk::scene::{self, Camera, Mesh};
+use kdtree_vk::vk::DeviceSelect;
+use kdtree_vk::{kdtree, BuilderKind, Gpu};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(name = "kdtree-vk", version, about = "GPU kd-tree builder and Vulkan ray caster")]
+struct Cli {
+    /// Vulkan device index (see `kdtree-vk devices`); default: discrete, else integrated, else CPU
+    #[arg(long, global = true)]
+    device: Option<usize>,
+    #[command(subcommand)]
+    cmd: Option<Cmd>,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Render a scene to a PNG
+    Render {
+        /// OBJ or .obj.gz file, or `default` for the embedded scene
+        scene: String,
+        #[arg(long, default_value = "kdtree.png")]
+        out: PathBuf,
+        #[command(flatten)]
+        view: View,
+        #[arg(long, value_enum, default_value_t = Builder::Cpu)]
+        builder: Builder,
+    },
+    /// Compare every GPU primary ray with an f64 brute-force reference
+    Verify {
+        scene: String,
+        #[command(flatten)]
+        view: View,
+        #[arg(long, value_enum, default_value_t = Builder::Cpu)]
+        builder: Builder,
+        /// Print one JSON object
+        #[arg(long)]
+        json: bool,
+    },
+    /// Tree statistics: nodes, leaves, depth, SAH cost, build time
+    Stats {
+        scene: String,
+        #[arg(long, value_enum, default_value_t = Builder::Cpu)]
+        builder: Builder,
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the Vulkan devices
+    Devices,
+}
+
+#[derive(Args, Clone)]
+struct View {
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    width: Option<u32>,
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    height: Option<u32>,
+    /// Camera position x,y,z
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    eye: Option<Vec3>,
+    /// Point looked at x,y,z
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    target: Option<Vec3>,
+    /// Up vector x,y,z
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    up: Option<Vec3>,
+    /// Vertical field of view in degrees, in (0, 180)
+    #[arg(long, value_parser = parse_fov)]
+    fov: Option<f32>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Builder {
+    Cpu,
+    Gpu,
+}
+
+impl From<Builder> for BuilderKind {
+    fn from(b: Builder) -> Self {
+        match b {
+            Builder::Cpu => BuilderKind::Cpu,
+            Builder::Gpu => BuilderKind::Gpu,
+        }
+    }
+}
+
+fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let p: Vec<&str> = s.split(',').collect();
+    if p.len() != 3 {
+        return Err(format!("expected x,y,z, got '{s}'"));
+    }
+    let mut v = [0f32; 3];
+    for (i, c) in p.iter().enumerate() {
+        v[i] = c.trim().parse::<f32>().map_err(|_| format!("'{c}' is not a number"))?;
+        if !v[i].is_finite() {
+            return Err(format!("'{c}' is not finite"));
+        }
+    }
+    Ok(Vec3::from(v))
+}
+
+fn parse_fov(s: &str) -> Result<f32, String> {
+    let f: f32 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !(f > 0.0 && f < 180.0) {
+        return Err(format!("field of view must be in (0, 180) degrees, got {s}"));
+    }
+    Ok(f)
+}
+
+fn load_scene(s: &str) -> Result<(Mesh, Option<Camera>)> {
+    if s == "default" {
+        return Ok((scene::default_scene::mesh(), Some(scene::default_scene::camera())));
+    }
+    Ok((scene::load(Path::new(s))?, None))
+}
+
+fn camera(view: &View, mesh: &Mesh, preset: Option<Camera>, w: u32, h: u32) -> Camera {
+    let fov = view.fov.unwrap_or(45.0);
+    let mut c = match (preset, view.eye.is_none() && view.target.is_none()) {
+        (Some(p), true) => p,
+        _ => Camera::frame(&mesh.bounds(), fov, w as f32 / h as f32),
+    };
+    if let Some(e) = view.eye {
+        c.eye = e;
+    }
+    if let Some(t) = view.target {
+        c.target = t;
+    }
+    if let Some(u) = view.up {
+        c.up = u;
+    }
+    if view.fov.is_some() {
+        c.fov_deg = fov;
+    }
+    c
+}
+
+/// Fails before any work if `out` cannot be written; the image goes to a temporary file first and
+/// is renamed over `out` only when complete.
+fn prepare_output(out: &Path) -> Result<PathBuf> {
+    if out.is_dir() {
+        bail!("--out {} is a directory", out.display());
+    }
+    let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        bail!("--out {}: directory {} does not exist", out.display(), dir.display());
+    }
+    let tmp = dir.join(format!(".{}.tmp-{}", out.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), std::process::id()));
+    std::fs::File::create(&tmp).with_context(|| format!("--out {}: cannot write in {}", out.display(), dir.display()))?;
+    Ok(tmp)
+}
+
+fn gpu(device: Option<usize>) -> Result<Gpu> {
+    Ok(Gpu::new(device.map(DeviceSelect::Index).unwrap_or_default())?)
+}
+
+fn run() -> Result<i32> {
+    let cli = Cli::parse();
+    match cli.cmd {
+        None => {
+            let out = PathBuf::from("kdtree.png");
+            let view = View { width: None, height: None, eye: None, target: None, up: None, fov: None };
+            render_cmd(cli.device, "default", &out, &view, Builder::Cpu)?;
+            Ok(0)
+        }
+        Some(Cmd::Render { scene, out, view, builder }) => {
+            render_cmd(cli.device, &scene, &out, &view, builder)?;
+            Ok(0)
+        }
+        Some(Cmd::Verify { scene, view, builder, json }) => {
+            let (mesh, preset) = load_scene(&scene)?;
+            let (w, h) = (view.width.unwrap_or(256), view.height.unwrap_or(256));
+            let cam = camera(&view, &mesh, preset, w, h);
+            cam.validate()?;
+            let g = gpu(cli.device)?;
+            let built = g.build(&mesh, builder.into())?;
+            let rep = g.verify(&mesh, &built.tree, &cam, w, h)?;
+            if json {
+                println!(
+                    "{}",
+                    json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(), "width": w, "height": h,
+                           "rays": rep.rays, "hits": rep.hits, "mismatches": rep.mismatches, "max_rel_t_error": rep.max_rel_t_error,
+                           "examples": rep.examples})
+                );
+            } else {
+                println!("scene      {scene}\ndevice     {}\nbuilder    {}", g.device_name(), built.builder.name());
+                println!("rays       {} ({w}x{h})\nhits       {}\nmismatches {}\nmax rel t error {:.3e}", rep.rays, rep.hits, rep.mismatches, rep.max_rel_t_error);
+                for e in &rep.examples {
+                    println!("  ray {}: gpu prim {} t {} | reference prim {} t {}", e.0, e.1, e.2, e.3, e.4);
+                }
+            }
+            Ok(if rep.mismatches == 0 { 0 } else { 1 })
+        }
+        Some(Cmd::Stats { scene, builder, json }) => {
+            let (mesh, _) = load_scene(&scene)?;
+            let g = gpu(cli.device)?;
+            let built = g.build(&mesh, builder.into())?;
+            let s = built.tree.stats();
+            let sah = kdtree::sah::tree_cost(&built.tree, &Default::default());
+            if json {
+                println!(
+                    "{}",
+                    json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(), "triangles": mesh.triangle_count(),
+                           "nodes": s.nodes, "leaves": s.leaves, "empty_leaves": s.empty_leaves, "max_depth": s.max_depth,
+                           "leaf_refs": s.leaf_refs, "refs_per_triangle": s.leaf_refs as f64 / mesh.triangle_count() as f64,
+                           "sah_cost": sah, "build_ms": built.build_ms})
+                );
+            } else {
+                println!("scene       {scene}\ndevice      {}\nbuilder     {}\ntriangles   {}", g.device_name(), built.builder.name(), mesh.triangle_count());
+                println!("nodes       {}\nleaves      {} ({} empty)\nmax depth   {}\nleaf refs   {} ({:.2} per triangle)", s.nodes, s.leaves, s.empty_leaves, s.max_depth, s.leaf_refs, s.leaf_refs as f64 / mesh.triangle_count() as f64);
+                println!("SAH cost    {sah:.3}\nbuild       {:.2} ms", built.build_ms);
+            }
+            Ok(0)
+        }
+        Some(Cmd::Devices) => {
+            for d in kdtree_vk::vk::list_devices()? {
+                let note = d.why_not.map(|w| format!(" (unusable: {w})")).unwrap_or_default();
+                println!("{}: {} [{}, Vulkan {}]{note}", d.index, d.name, d.kind, d.api_version);
+            }
+            Ok(0)
+        }
+    }
+}
+
+fn render_cmd(device: Option<usize>, scene_arg: &str, out: &Path, view: &View, builder: Builder) -> Result<()> {
+    let (mesh, preset) = load_scene(scene_arg)?;
+    let (w, h) = (view.width.unwrap_or(1280), view.height.unwrap_or(720));
+    let cam = camera(view, &mesh, preset, w, h);
+    cam.validate()?;
+    let tmp = prepare_output(out)?;
+    let res = (|| -> Result<()> {
+        let g = gpu(device)?;
+        let built = g.build(&mesh, builder.into())?;
+        let img = g.render(&mesh, &built.tree, &cam, w, h)?;
+        img.save_png(&tmp)?;
+        std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
+        let s = built.tree.stats();
+        println!("device     {}", g.device_name());
+        println!("scene      {} ({} triangles)", mesh.name, mesh.triangle_count());
+        println!("tree       {} nodes, {} leaves, depth {}, {:.2} refs/triangle", s.nodes, s.leaves, s.max_depth, s.leaf_refs as f64 / mesh.triangle_count() as f64);
+        println!("build      {:.2} ms ({} builder)", built.build_ms, built.builder.name());
+        println!(
+            "trace      {:.2} ms primary + {:.2} ms shadow ({}x{}, {} + {} rays), {:.1} Mrays/s",
+            img.primary_ms, img.shadow_ms, w, h, img.primary_rays, img.shadow_rays, img.mrays_per_s()
+        );
+        println!("wrote      {}", out.display());
+        Ok(())
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res
+}
+
+fn main() {
+    match run() {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::exit(2);
+        }
+    }
+}

@@ -1,0 +1,252 @@
+//! Ray casting: upload a scene and its tree (`GpuScene`), render an image in one submission
+//! (primary rays, shadow rays, composite; GPU-timestamped), trace arbitrary rays, and verify GPU hits
+//! against the f64 brute force (`reference`).
+pub mod reference;
+
+use crate::gpu_types::*;
+use crate::kdtree::KdTree;
+use crate::kernels::trace::{record_composite, record_shade, record_trace, SceneBuffers};
+use crate::kernels::Kernels;
+use crate::scene::{Camera, Mesh};
+use crate::vk::{Buffer, BufferUsage, Context, Timestamps};
+use crate::{Error, Result};
+use glam::Vec3;
+
+/// Sentinel written into every output before a pass: an element still holding it was not written.
+pub const SENTINEL: u32 = 0xDEAD_BEEF;
+
+/// A mesh and its tree on the GPU.
+pub struct GpuScene {
+    pub buffers: SceneBuffers,
+    pub tri_count: u32,
+}
+
+impl GpuScene {
+    pub fn upload(ctx: &Context, mesh: &Mesh, tree: &KdTree) -> Result<GpuScene> {
+        let refs: &[u32] = if tree.refs.is_empty() { &[0] } else { &tree.refs };
+        Ok(GpuScene {
+            buffers: SceneBuffers {
+                tree: Buffer::from_slice(ctx, "kd tree", &tree.gpu_bytes())?,
+                refs: Buffer::from_slice(ctx, "kd leaf refs", refs)?,
+                verts: Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?,
+                indices: Buffer::from_slice(ctx, "indices", mesh.flat_indices())?,
+            },
+            tri_count: mesh.triangle_count() as u32,
+        })
+    }
+}
+
+/// A rendered image with its GPU timings.
+pub struct RenderOutput {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+    pub primary_ms: f64,
+    pub shade_ms: f64,
+    pub shadow_ms: f64,
+    pub composite_ms: f64,
+    pub total_ms: f64,
+    pub primary_rays: u64,
+    pub primary_hits: u64,
+    pub shadow_rays: u64,
+}
+
+impl RenderOutput {
+    pub fn mrays_per_s(&self) -> f64 {
+        (self.primary_rays + self.shadow_rays) as f64 / (self.primary_ms + self.shadow_ms).max(1e-9) / 1e3
+    }
+    pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
+        image::save_buffer_with_format(path, &self.rgba, self.width, self.height, image::ColorType::Rgba8, image::ImageFormat::Png)
+            .map_err(|e| Error::Io(std::io::Error::other(format!("writing {}: {e}", path.display()))))
+    }
+}
+
+/// Where the point light goes for a scene with bounds `b` (under the top, toward the front).
+pub fn default_light(mesh: &Mesh) -> Vec3 {
+    let b = mesh.bounds();
+    let e = b.extent();
+    b.center() + Vec3::new(0.1 * e.x, 0.45 * e.y, 0.25 * e.z)
+}
+
+pub fn check_size(ctx: &Context, width: u32, height: u32) -> Result<u64> {
+    if width == 0 || height == 0 {
+        return Err(Error::Invalid(format!("image size {width}x{height} is empty")));
+    }
+    let n = width as u64 * height as u64;
+    let bytes = n * std::mem::size_of::<GpuRay>() as u64;
+    if n > u32::MAX as u64 / 2 || bytes > ctx.max_storage_buffer_range() {
+        return Err(Error::TooLarge(format!(
+            "{width}x{height} rays need {bytes} bytes of ray buffer; the device's maxStorageBufferRange is {}",
+            ctx.max_storage_buffer_range()
+        )));
+    }
+    Ok(n)
+}
+
+/// Renders `width` x `height` pixels with primary rays from `cam` and shadow rays to `light`.
+pub fn render(ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, width: u32, height: u32) -> Result<RenderOutput> {
+    cam.validate()?;
+    if !light.is_finite() {
+        return Err(Error::Invalid(format!("light position is not finite: {light}")));
+    }
+    let n = check_size(ctx, width, height)?;
+    let hit_bytes = n * std::mem::size_of::<GpuHit>() as u64;
+    let ray_bytes = n * std::mem::size_of::<GpuRay>() as u64;
+    let primary = Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?;
+    let shadow_rays = Buffer::new(ctx, "shadow rays", ray_bytes, BufferUsage::Storage)?;
+    let shadow_hits = Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?;
+    let pixels = Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?;
+    let ts = Timestamps::new(ctx, 5)?;
+    let mut tp = cam.trace_push(width, height);
+    tp.mode = TRACE_MODE_CAMERA;
+    let sp = ShadePush { light: light.extend(0.9).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: 0 };
+    let mut stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: TRACE_FLAG_ANY_HIT, ..Default::default() };
+    stp.width = width;
+    stp.height = height;
+    let b = &scene.buffers;
+    ctx.submit(|cmd| {
+        for buf in [&primary, &shadow_rays, &shadow_hits, &pixels] {
+            ctx.cmd_fill(cmd, buf, SENTINEL);
+        }
+        ctx.transfer_to_compute(cmd);
+        ts.reset(cmd);
+        ts.write(cmd, 0);
+        record_trace(k, cmd, b, &shadow_rays, &primary, &tp);
+        ts.write(cmd, 1);
+        ctx.compute_to_compute(cmd);
+        record_shade(k, cmd, b, &primary, &shadow_rays, &sp);
+        ts.write(cmd, 2);
+        ctx.compute_to_compute(cmd);
+        record_trace(k, cmd, b, &shadow_rays, &shadow_hits, &stp);
+        ts.write(cmd, 3);
+        ctx.compute_to_compute(cmd);
+        record_composite(k, cmd, b, &primary, &shadow_hits, &pixels, &sp);
+        ts.write(cmd, 4);
+        ctx.compute_to_transfer(cmd);
+        Ok(())
+    })?;
+    let t = ts.read_ms(5)?;
+    let rgba = ctx.read_bytes(&pixels, n * 4)?;
+    if let Some(i) = rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL) {
+        return Err(Error::Gpu(format!("pixel {i} was never written")));
+    }
+    let ph: Vec<GpuHit> = ctx.read(&primary, n as usize)?;
+    let sh: Vec<GpuHit> = ctx.read(&shadow_hits, n as usize)?;
+    let faults = ph.iter().chain(sh.iter()).filter(|h| h.prim == KD_FAULT).count();
+    if faults > 0 {
+        return Err(Error::Gpu(format!("{faults} rays hit a traversal fault (corrupt tree or stack overflow)")));
+    }
+    Ok(RenderOutput {
+        width,
+        height,
+        rgba,
+        primary_ms: t[1] - t[0],
+        shade_ms: t[2] - t[1],
+        shadow_ms: t[3] - t[2],
+        composite_ms: t[4] - t[3],
+        total_ms: t[4],
+        primary_rays: n,
+        primary_hits: ph.iter().filter(|h| h.prim < KD_SKIPPED).count() as u64,
+        shadow_rays: sh.iter().filter(|h| h.prim != KD_SKIPPED).count() as u64,
+    })
+}
+
+/// Traces the given rays on the GPU (closest hit unless `any_hit`). Returns the hits and GPU ms.
+pub fn trace_rays(ctx: &Context, k: &Kernels, scene: &GpuScene, rays: &[GpuRay], any_hit: bool) -> Result<(Vec<GpuHit>, f64)> {
+    for (i, r) in rays.iter().enumerate() {
+        let ok = r.org_tmin.iter().chain(&r.dir_tmax[..3]).all(|c| c.is_finite()) && !r.dir_tmax[3].is_nan();
+        if !ok {
+            return Err(Error::Invalid(format!("ray {i} has a NaN or infinite component")));
+        }
+        if r.dir_tmax[..3].iter().all(|&c| c == 0.0) {
+            return Err(Error::Invalid(format!("ray {i} has a zero direction")));
+        }
+    }
+    if rays.is_empty() {
+        return Ok((Vec::new(), 0.0));
+    }
+    let n = rays.len() as u64;
+    let ray_buf = Buffer::from_slice(ctx, "rays", rays)?;
+    let hits = Buffer::new(ctx, "hits", n * std::mem::size_of::<GpuHit>() as u64, BufferUsage::Storage)?;
+    let ts = Timestamps::new(ctx, 2)?;
+    let push = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 }, ..Default::default() };
+    ctx.submit(|cmd| {
+        ctx.cmd_fill(cmd, &hits, SENTINEL);
+        ctx.transfer_to_compute(cmd);
+        ts.reset(cmd);
+        ts.write(cmd, 0);
+        record_trace(k, cmd, &scene.buffers, &ray_buf, &hits, &push);
+        ts.write(cmd, 1);
+        ctx.compute_to_transfer(cmd);
+        Ok(())
+    })?;
+    let t = ts.read_ms(2)?;
+    let out: Vec<GpuHit> = ctx.read(&hits, rays.len())?;
+    if let Some(i) = out.iter().position(|h| h.prim == SENTINEL && h.t.to_bits() == SENTINEL) {
+        return Err(Error::Gpu(format!("hit {i} was never written")));
+    }
+    Ok((out, t[1] - t[0]))
+}
+
+/// Primary rays of a camera in 8x8-tile order (the reference culls per tile); with pixel indices.
+pub fn camera_rays(cam: &Camera, width: u32, height: u32) -> (Vec<GpuRay>, Vec<u32>) {
+    let b = cam.basis(width, height);
+    let mut rays = Vec::with_capacity((width * height) as usize);
+    let mut pix = Vec::with_capacity(rays.capacity());
+    for ty in (0..height).step_by(8) {
+        for tx in (0..width).step_by(8) {
+            for y in ty..(ty + 8).min(height) {
+                for x in tx..(tx + 8).min(width) {
+                    let d = b.ray_dir(x, y);
+                    rays.push(GpuRay { org_tmin: b.eye.extend(0.0).into(), dir_tmax: d.extend(f32::MAX).into() });
+                    pix.push(y * width + x);
+                }
+            }
+        }
+    }
+    (rays, pix)
+}
+
+/// Outcome of comparing GPU hits with the f64 reference.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct VerifyReport {
+    pub rays: u64,
+    pub hits: u64,
+    pub mismatches: u64,
+    pub max_rel_t_error: f64,
+    /// up to 10 mismatches: (ray, gpu prim, gpu t, ref prim, ref t)
+    pub examples: Vec<(u64, i64, f64, i64, f64)>,
+}
+
+/// A ray mismatches if hit/miss differs or t differs by more than 1e-4 relative.
+pub const REL_T_TOLERANCE: f64 = 1e-4;
+
+pub fn compare(gpu: &[GpuHit], reference: &[Option<reference::RefHit>]) -> VerifyReport {
+    let mut r = VerifyReport { rays: gpu.len() as u64, ..Default::default() };
+    for (i, (g, f)) in gpu.iter().zip(reference).enumerate() {
+        let g_hit = g.prim < KD_SKIPPED;
+        let bad = match (g_hit, f) {
+            (true, Some(f)) => {
+                r.hits += 1;
+                let e = (g.t as f64 - f.t).abs() / f.t.abs().max(1e-30);
+                r.max_rel_t_error = r.max_rel_t_error.max(e);
+                e > REL_T_TOLERANCE
+            }
+            (false, None) => g.prim == KD_FAULT,
+            (true, None) | (false, Some(_)) => {
+                if f.is_some() {
+                    r.hits += 1;
+                }
+                true
+            }
+        };
+        if bad {
+            r.mismatches += 1;
+            if r.examples.len() < 10 {
+                let gp = if g_hit { g.prim as i64 } else { -1 };
+                r.examples.push((i as u64, gp, g.t as f64, f.map_or(-1, |f| f.prim as i64), f.map_or(-1.0, |f| f.t)));
+            }
+        }
+    }
+    r
+}

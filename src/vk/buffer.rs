@@ -1,0 +1,138 @@
+//! Storage buffers allocated through gpu-allocator. Device-local buffers are filled through a staging
+//! buffer (`Context::upload`) and read back the same way (`Context::read`); host-visible staging
+//! buffers are mapped. Sizes above `maxStorageBufferRange` are refused with an error naming the limit.
+use super::{vk_err, Cmd, Context, Device};
+use crate::{Error, Result};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BufferUsage {
+    /// Device-local storage buffer, also a transfer source and destination.
+    Storage,
+    /// Host-visible buffer for uploads.
+    Upload,
+    /// Host-visible buffer for readbacks.
+    Readback,
+}
+
+pub struct Buffer {
+    pub(crate) raw: vk::Buffer,
+    pub size: u64,
+    alloc: Option<Allocation>,
+    dev: Arc<Device>,
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        if let Some(a) = self.alloc.take() {
+            let _ = self.dev.allocator.lock().unwrap().free(a);
+        }
+        unsafe { self.dev.raw.destroy_buffer(self.raw, None) };
+    }
+}
+
+impl Buffer {
+    pub fn new(ctx: &Context, name: &str, size: u64, usage: BufferUsage) -> Result<Buffer> {
+        let size = size.max(16);
+        let limit = ctx.max_storage_buffer_range();
+        if usage == BufferUsage::Storage && size > limit {
+            return Err(Error::TooLarge(format!(
+                "buffer '{name}' needs {size} bytes but the device's maxStorageBufferRange is {limit} bytes"
+            )));
+        }
+        let d = &ctx.dev;
+        let flags = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+        let ci = vk::BufferCreateInfo::default().size(size).usage(flags).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let raw = unsafe { d.raw.create_buffer(&ci, None) }.map_err(vk_err("vkCreateBuffer"))?;
+        let req = unsafe { d.raw.get_buffer_memory_requirements(raw) };
+        let location = match usage {
+            BufferUsage::Storage => MemoryLocation::GpuOnly,
+            BufferUsage::Upload => MemoryLocation::CpuToGpu,
+            BufferUsage::Readback => MemoryLocation::GpuToCpu,
+        };
+        let alloc = d.allocator.lock().unwrap().allocate(&AllocationCreateDesc {
+            name,
+            requirements: req,
+            location,
+            linear: true,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        });
+        let alloc = match alloc {
+            Ok(a) => a,
+            Err(e) => {
+                unsafe { d.raw.destroy_buffer(raw, None) };
+                return Err(Error::OutOfMemory { what: format!("buffer '{name}' ({size} bytes)"), why: e.to_string() });
+            }
+        };
+        if let Err(e) = unsafe { d.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) } {
+            let _ = d.allocator.lock().unwrap().free(alloc);
+            unsafe { d.raw.destroy_buffer(raw, None) };
+            return Err(vk_err("vkBindBufferMemory")(e));
+        }
+        ctx.set_name(raw, name);
+        Ok(Buffer { raw, size, alloc: Some(alloc), dev: d.clone() })
+    }
+
+    /// Device-local buffer holding `data`.
+    pub fn from_slice<T: bytemuck::Pod>(ctx: &Context, name: &str, data: &[T]) -> Result<Buffer> {
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let b = Buffer::new(ctx, name, bytes.len() as u64, BufferUsage::Storage)?;
+        ctx.upload(&b, bytes)?;
+        Ok(b)
+    }
+
+    fn mapped(&mut self) -> Result<&mut [u8]> {
+        self.alloc
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .ok_or_else(|| Error::Gpu("buffer is not host-visible".into()))
+    }
+}
+
+impl Context {
+    /// Copies `bytes` into the start of `dst` through a staging buffer and waits.
+    pub fn upload(&self, dst: &Buffer, bytes: &[u8]) -> Result<()> {
+        if bytes.is_empty() {
+            return Ok(());
+        }
+        if bytes.len() as u64 > dst.size {
+            return Err(Error::Invalid(format!("upload of {} bytes into a buffer of {}", bytes.len(), dst.size)));
+        }
+        let mut staging = Buffer::new(self, "staging upload", bytes.len() as u64, BufferUsage::Upload)?;
+        staging.mapped()?[..bytes.len()].copy_from_slice(bytes);
+        self.submit(|cmd| {
+            self.cmd_copy(cmd, &staging, dst, bytes.len() as u64);
+            Ok(())
+        })
+    }
+
+    /// Reads the first `len` bytes of `src` back to the host.
+    pub fn read_bytes(&self, src: &Buffer, len: u64) -> Result<Vec<u8>> {
+        let len = len.min(src.size);
+        let mut staging = Buffer::new(self, "staging readback", len, BufferUsage::Readback)?;
+        self.submit(|cmd| {
+            self.cmd_copy(cmd, src, &staging, len);
+            Ok(())
+        })?;
+        Ok(staging.mapped()?[..len as usize].to_vec())
+    }
+
+    /// Reads `count` elements of type T from the start of `src`.
+    pub fn read<T: bytemuck::Pod>(&self, src: &Buffer, count: usize) -> Result<Vec<T>> {
+        let bytes = self.read_bytes(src, (count * std::mem::size_of::<T>()) as u64)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+
+    pub fn cmd_copy(&self, cmd: Cmd, src: &Buffer, dst: &Buffer, len: u64) {
+        let r = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: len }];
+        unsafe { self.dev.raw.cmd_copy_buffer(cmd.0, src.raw, dst.raw, &r) };
+    }
+
+    /// Fills a whole buffer with a repeated 32-bit word (sentinels, clears).
+    pub fn cmd_fill(&self, cmd: Cmd, dst: &Buffer, word: u32) {
+        unsafe { self.dev.raw.cmd_fill_buffer(cmd.0, dst.raw, 0, vk::WHOLE_SIZE, word) };
+    }
+}

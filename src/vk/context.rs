@@ -1,0 +1,433 @@
+//! Instance, physical-device choice, logical device, queue and allocator; headless (no surface).
+//! `Context::submit` records a one-time command buffer, submits it and waits for it. With
+//! `KDTREE_VALIDATION=1` the Khronos validation layer is on and every message it sends is collected;
+//! `submit` and `check_validation` turn collected messages into `Error::Validation`.
+use super::{vk_err, Cmd};
+use crate::{Error, Result};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::ffi::{c_void, CStr};
+use std::mem::ManuallyDrop;
+use std::sync::{Arc, Mutex};
+
+const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+
+/// Description of one physical device, as `devices` lists it.
+#[derive(Clone, Debug)]
+pub struct DeviceInfo {
+    pub index: usize,
+    pub name: String,
+    pub kind: String,
+    pub api_version: String,
+    pub usable: bool,
+    pub why_not: Option<String>,
+}
+
+/// Which device to open.
+#[derive(Clone, Copy, Debug, Default)]
+pub enum DeviceSelect {
+    /// Discrete GPU, else integrated, else virtual, else CPU (lavapipe).
+    #[default]
+    Auto,
+    Index(usize),
+}
+
+pub(crate) struct Messages {
+    list: Mutex<Vec<String>>,
+}
+
+/// Shared core that every Vulkan object keeps alive.
+pub struct Device {
+    pub(crate) _entry: ash::Entry,
+    pub(crate) instance: ash::Instance,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) raw: ash::Device,
+    pub(crate) push_desc: ash::khr::push_descriptor::Device,
+    pub(crate) queue: vk::Queue,
+    pub(crate) queue_family: u32,
+    pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
+    pub(crate) limits: vk::PhysicalDeviceLimits,
+    pub(crate) name: String,
+    pub(crate) subgroup_size: u32,
+    pub(crate) timestamp_valid_bits: u32,
+    pub(crate) debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    pub(crate) debug_device: Option<ash::ext::debug_utils::Device>,
+    pub(crate) messages: Box<Messages>,
+    pub(crate) cmd_pool: vk::CommandPool,
+    pub(crate) fence: vk::Fence,
+    pub(crate) device_local_bytes: u64,
+}
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        unsafe {
+            let _ = self.raw.device_wait_idle();
+            self.raw.destroy_fence(self.fence, None);
+            self.raw.destroy_command_pool(self.cmd_pool, None);
+            ManuallyDrop::drop(&mut self.allocator);
+            self.raw.destroy_device(None);
+            if let Some((du, m)) = self.debug.take() {
+                du.destroy_debug_utils_messenger(m, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+/// A headless Vulkan context: the device and everything needed to run compute work on it.
+#[derive(Clone)]
+pub struct Context {
+    pub(crate) dev: Arc<Device>,
+}
+
+unsafe extern "system" fn debug_callback(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    _types: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    user: *mut c_void,
+) -> vk::Bool32 {
+    if severity.intersects(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+        let msg = unsafe {
+            let d = &*data;
+            if d.p_message.is_null() { String::from("(no message)") } else { CStr::from_ptr(d.p_message).to_string_lossy().into_owned() }
+        };
+        let m = unsafe { &*(user as *const Messages) };
+        if let Ok(mut l) = m.list.lock() {
+            l.push(msg);
+        }
+    }
+    vk::FALSE
+}
+
+fn validation_requested() -> bool {
+    std::env::var("KDTREE_VALIDATION").map(|v| v == "1").unwrap_or(false)
+}
+
+fn load_entry() -> Result<ash::Entry> {
+    unsafe { ash::Entry::load() }.map_err(|e| Error::NoDevice(format!("cannot load the Vulkan loader (libvulkan): {e}")))
+}
+
+fn make_instance(entry: &ash::Entry, validation: bool) -> Result<ash::Instance> {
+    let app = vk::ApplicationInfo::default()
+        .application_name(c"kdtree-vk")
+        .engine_name(c"kdtree-vk")
+        .api_version(vk::API_VERSION_1_2);
+    let mut layers = Vec::new();
+    let mut exts = Vec::new();
+    if validation {
+        let avail = unsafe { entry.enumerate_instance_layer_properties() }.map_err(vk_err("vkEnumerateInstanceLayerProperties"))?;
+        let has = avail.iter().any(|l| l.layer_name_as_c_str().map(|n| n == VALIDATION_LAYER).unwrap_or(false));
+        if !has {
+            return Err(Error::NoDevice(
+                "KDTREE_VALIDATION=1 but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)".into(),
+            ));
+        }
+        layers.push(VALIDATION_LAYER.as_ptr());
+        exts.push(ash::ext::debug_utils::NAME.as_ptr());
+    }
+    let ci = vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layers).enabled_extension_names(&exts);
+    unsafe { entry.create_instance(&ci, None) }.map_err(|e| match e {
+        vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice("no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)".into()),
+        other => Error::Vulkan { call: "vkCreateInstance", result: format!("{other:?}") },
+    })
+}
+
+fn kind_name(t: vk::PhysicalDeviceType) -> &'static str {
+    match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
+        vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated GPU",
+        vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual GPU",
+        vk::PhysicalDeviceType::CPU => "CPU",
+        _ => "other",
+    }
+}
+
+fn rank(t: vk::PhysicalDeviceType) -> u32 {
+    match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        vk::PhysicalDeviceType::CPU => 3,
+        _ => 4,
+    }
+}
+
+/// Why a device cannot be used, or None.
+fn unusable(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<String> {
+    let props = unsafe { instance.get_physical_device_properties(pd) };
+    if props.api_version < vk::API_VERSION_1_2 {
+        return Some("needs Vulkan 1.2".into());
+    }
+    let exts = unsafe { instance.enumerate_device_extension_properties(pd) }.unwrap_or_default();
+    if !exts.iter().any(|e| e.extension_name_as_c_str().map(|n| n == ash::khr::push_descriptor::NAME).unwrap_or(false)) {
+        return Some("lacks VK_KHR_push_descriptor".into());
+    }
+    let qf = unsafe { instance.get_physical_device_queue_family_properties(pd) };
+    if !qf.iter().any(|q| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0) {
+        return Some("no compute queue with timestamps".into());
+    }
+    None
+}
+
+/// The Vulkan devices visible to the loader.
+pub fn list_devices() -> Result<Vec<DeviceInfo>> {
+    let entry = load_entry()?;
+    let instance = make_instance(&entry, false)?;
+    let pds = unsafe { instance.enumerate_physical_devices() }.map_err(vk_err("vkEnumeratePhysicalDevices"));
+    let out = pds.map(|pds| {
+        pds.iter()
+            .enumerate()
+            .map(|(index, &pd)| {
+                let p = unsafe { instance.get_physical_device_properties(pd) };
+                let why = unusable(&instance, pd);
+                DeviceInfo {
+                    index,
+                    name: p.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+                    kind: kind_name(p.device_type).into(),
+                    api_version: format!("{}.{}.{}", vk::api_version_major(p.api_version), vk::api_version_minor(p.api_version), vk::api_version_patch(p.api_version)),
+                    usable: why.is_none(),
+                    why_not: why,
+                }
+            })
+            .collect()
+    });
+    unsafe { instance.destroy_instance(None) };
+    out
+}
+
+impl Context {
+    /// Opens a device. Validation follows `KDTREE_VALIDATION`.
+    pub fn new(select: DeviceSelect) -> Result<Context> {
+        Self::with_validation(select, validation_requested())
+    }
+
+    pub fn with_validation(select: DeviceSelect, validation: bool) -> Result<Context> {
+        let entry = load_entry()?;
+        let instance = make_instance(&entry, validation)?;
+        let messages = Box::new(Messages { list: Mutex::new(Vec::new()) });
+        let debug = if validation {
+            let du = ash::ext::debug_utils::Instance::new(&entry, &instance);
+            let ci = vk::DebugUtilsMessengerCreateInfoEXT::default()
+                .message_severity(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR)
+                .message_type(
+                    vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE
+                        | vk::DebugUtilsMessageTypeFlagsEXT::GENERAL,
+                )
+                .pfn_user_callback(Some(debug_callback))
+                .user_data(&*messages as *const Messages as *mut c_void);
+            let m = unsafe { du.create_debug_utils_messenger(&ci, None) }.map_err(vk_err("vkCreateDebugUtilsMessengerEXT"))?;
+            Some((du, m))
+        } else {
+            None
+        };
+        // From here on, a failure must destroy what was made.
+        let cleanup = |debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>, instance: &ash::Instance| unsafe {
+            if let Some((du, m)) = debug {
+                du.destroy_debug_utils_messenger(m, None);
+            }
+            instance.destroy_instance(None);
+        };
+        let pds = match unsafe { instance.enumerate_physical_devices() } {
+            Ok(p) => p,
+            Err(e) => {
+                cleanup(debug, &instance);
+                return Err(vk_err("vkEnumeratePhysicalDevices")(e));
+            }
+        };
+        let chosen = match select {
+            DeviceSelect::Index(i) => match pds.get(i) {
+                None => Err(Error::NoDevice(format!("--device {i}: only {} device(s) found (see `kdtree-vk devices`)", pds.len()))),
+                Some(&pd) => match unusable(&instance, pd) {
+                    Some(why) => Err(Error::NoDevice(format!("device {i} cannot be used: {why}"))),
+                    None => Ok(pd),
+                },
+            },
+            DeviceSelect::Auto => {
+                let mut c: Vec<_> = pds.iter().copied().filter(|&pd| unusable(&instance, pd).is_none()).collect();
+                c.sort_by_key(|&pd| rank(unsafe { instance.get_physical_device_properties(pd) }.device_type));
+                c.first().copied().ok_or_else(|| {
+                    Error::NoDevice(if pds.is_empty() {
+                        "the Vulkan loader found no devices (install mesa-vulkan-drivers for lavapipe)".into()
+                    } else {
+                        "no device supports Vulkan 1.2 compute with push descriptors".into()
+                    })
+                })
+            }
+        };
+        let physical = match chosen {
+            Ok(p) => p,
+            Err(e) => {
+                cleanup(debug, &instance);
+                return Err(e);
+            }
+        };
+        match Self::open(entry, instance.clone(), physical, debug, messages) {
+            Ok(c) => Ok(c),
+            Err((e, debug)) => {
+                cleanup(debug, &instance);
+                Err(e)
+            }
+        }
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn open(
+        entry: ash::Entry,
+        instance: ash::Instance,
+        physical: vk::PhysicalDevice,
+        debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+        messages: Box<Messages>,
+    ) -> std::result::Result<Context, (Error, Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>)> {
+        let props = unsafe { instance.get_physical_device_properties(physical) };
+        let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
+        let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
+        unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
+        let subgroup_size = sub.subgroup_size;
+        let qfs = unsafe { instance.get_physical_device_queue_family_properties(physical) };
+        let (queue_family, qf) = qfs
+            .iter()
+            .enumerate()
+            .filter(|(_, q)| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0)
+            .min_by_key(|(_, q)| q.queue_flags.contains(vk::QueueFlags::GRAPHICS) as u32)
+            .map(|(i, q)| (i as u32, *q))
+            .expect("unusable() checked for a compute queue");
+        let prio = [1.0f32];
+        let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
+        let exts = [ash::khr::push_descriptor::NAME.as_ptr()];
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default();
+        let dci = vk::DeviceCreateInfo::default().queue_create_infos(&qci).enabled_extension_names(&exts).push_next(&mut f12).push_next(&mut f2);
+        let raw = match unsafe { instance.create_device(physical, &dci, None) } {
+            Ok(d) => d,
+            Err(e) => return Err((vk_err("vkCreateDevice")(e), debug)),
+        };
+        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+        let allocator = match Allocator::new(&AllocatorCreateDesc {
+            instance: instance.clone(),
+            device: raw.clone(),
+            physical_device: physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        }) {
+            Ok(a) => a,
+            Err(e) => {
+                unsafe { raw.destroy_device(None) };
+                return Err((Error::OutOfMemory { what: "allocator".into(), why: e.to_string() }, debug));
+            }
+        };
+        let pool_ci = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family).flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        let cmd_pool = unsafe { raw.create_command_pool(&pool_ci, None) }.expect("command pool");
+        let fence = unsafe { raw.create_fence(&vk::FenceCreateInfo::default(), None) }.expect("fence");
+        let mem = unsafe { instance.get_physical_device_memory_properties(physical) };
+        let device_local_bytes = mem.memory_heaps[..mem.memory_heap_count as usize]
+            .iter()
+            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0);
+        let debug_device = debug.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
+        let push_desc = ash::khr::push_descriptor::Device::new(&instance, &raw);
+        let dev = Device {
+            _entry: entry,
+            instance,
+            physical,
+            raw,
+            push_desc,
+            queue,
+            queue_family,
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            limits: props.limits,
+            name: props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+            subgroup_size,
+            timestamp_valid_bits: qf.timestamp_valid_bits,
+            debug,
+            debug_device,
+            messages,
+            cmd_pool,
+            fence,
+            device_local_bytes,
+        };
+        Ok(Context { dev: Arc::new(dev) })
+    }
+
+    /// The device's name, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)" or "NVIDIA H100 80GB HBM3".
+    pub fn device_name(&self) -> &str {
+        &self.dev.name
+    }
+    pub fn subgroup_size(&self) -> u32 {
+        self.dev.subgroup_size
+    }
+    pub fn max_storage_buffer_range(&self) -> u64 {
+        self.dev.limits.max_storage_buffer_range as u64
+    }
+    pub fn max_workgroup_count_x(&self) -> u32 {
+        self.dev.limits.max_compute_work_group_count[0]
+    }
+    pub fn max_workgroup_count_y(&self) -> u32 {
+        self.dev.limits.max_compute_work_group_count[1]
+    }
+    pub fn device_local_bytes(&self) -> u64 {
+        self.dev.device_local_bytes
+    }
+    pub fn validation_enabled(&self) -> bool {
+        self.dev.debug.is_some()
+    }
+    /// Nanoseconds per timestamp tick.
+    pub fn timestamp_period(&self) -> f64 {
+        self.dev.limits.timestamp_period as f64
+    }
+
+    /// Validation messages collected so far (emptied by the call).
+    pub fn take_validation_messages(&self) -> Vec<String> {
+        std::mem::take(&mut *self.dev.messages.list.lock().unwrap())
+    }
+
+    /// `Err(Validation)` if the layer has said anything since the last check.
+    pub fn check_validation(&self) -> Result<()> {
+        let m = self.take_validation_messages();
+        if m.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Validation { count: m.len(), first: m[0].clone() })
+        }
+    }
+
+    /// Records with `f` into a fresh command buffer, submits it and waits for the GPU.
+    pub fn submit<R>(&self, f: impl FnOnce(Cmd) -> Result<R>) -> Result<R> {
+        let d = &self.dev;
+        let ai = vk::CommandBufferAllocateInfo::default().command_pool(d.cmd_pool).level(vk::CommandBufferLevel::PRIMARY).command_buffer_count(1);
+        let cb = unsafe { d.raw.allocate_command_buffers(&ai) }.map_err(vk_err("vkAllocateCommandBuffers"))?[0];
+        let res: Result<R> = (|| {
+            let bi = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            unsafe { d.raw.begin_command_buffer(cb, &bi) }.map_err(vk_err("vkBeginCommandBuffer"))?;
+            let r = f(Cmd(cb));
+            unsafe { d.raw.end_command_buffer(cb) }.map_err(vk_err("vkEndCommandBuffer"))?;
+            let r = r?;
+            let cbs = [cb];
+            let si = [vk::SubmitInfo::default().command_buffers(&cbs)];
+            unsafe { d.raw.queue_submit(d.queue, &si, d.fence) }.map_err(vk_err("vkQueueSubmit"))?;
+            let w = unsafe { d.raw.wait_for_fences(&[d.fence], true, u64::MAX) };
+            unsafe { d.raw.reset_fences(&[d.fence]) }.map_err(vk_err("vkResetFences"))?;
+            w.map_err(|e| match e {
+                vk::Result::ERROR_DEVICE_LOST => Error::Gpu("device lost".into()),
+                o => vk_err("vkWaitForFences")(o),
+            })?;
+            Ok(r)
+        })();
+        unsafe { d.raw.free_command_buffers(d.cmd_pool, &[cb]) };
+        let r = res?;
+        self.check_validation()?;
+        Ok(r)
+    }
+
+    pub(crate) fn set_name(&self, handle: impl vk::Handle, name: &str) {
+        if let Some(du) = &self.dev.debug_device {
+            if let Ok(c) = std::ffi::CString::new(name) {
+                let info = vk::DebugUtilsObjectNameInfoEXT::default().object_handle(handle).object_name(&c);
+                let _ = unsafe { du.set_debug_utils_object_name(&info) };
+            }
+        }
+    }
+}

@@ -1,0 +1,28 @@
+//! The thin ash layer: the only module that calls Vulkan directly.
+//!
+//! * `context`: headless instance, device, queue, allocator, one-shot submissions, validation capture;
+//! * `buffer`: storage buffers through gpu-allocator, staging uploads and readbacks;
+//! * `pipeline`: compute pipelines with push descriptors and push constants, 1-D dispatch splitting;
+//! * `barrier`: memory barriers named by intent;
+//! * `timestamps`: GPU timestamp queries.
+//!
+//! Everything is RAII: objects hold an `Arc<Device>` and free themselves in `Drop`.
+mod barrier;
+mod buffer;
+mod context;
+mod pipeline;
+mod timestamps;
+
+
+pub use buffer::{Buffer, BufferUsage};
+pub use context::{list_devices, Context, Device, DeviceInfo, DeviceSelect};
+pub use pipeline::Kernel;
+pub use timestamps::Timestamps;
+
+/// A command buffer being recorded; only the Vulkan layer looks inside.
+#[derive(Clone, Copy)]
+pub struct Cmd(pub(crate) ash::vk::CommandBuffer);
+
+pub(crate) fn vk_err(call: &'static str) -> impl FnOnce(ash::vk::Result) -> crate::Error {
+    move |r| crate::Error::Vulkan { call, result: format!("{r:?}") }
+}

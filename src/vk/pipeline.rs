@@ -1,0 +1,109 @@
+//! Compute pipelines. Each `Kernel` has one descriptor set of N storage buffers, bound with push
+//! descriptors (no pools to manage), and one push-constant block. `dispatch_1d` spreads a 1-D grid
+//! over x and y so that no dimension exceeds maxComputeWorkGroupCount; shaders rebuild the linear id
+//! as `x + y * gl_NumWorkGroups.x * local_size_x` and guard `if (i >= n) return;`.
+use super::{vk_err, Buffer, Cmd, Context, Device};
+use crate::{Error, Result};
+use ash::vk;
+use std::sync::Arc;
+
+pub struct Kernel {
+    pipeline: vk::Pipeline,
+    layout: vk::PipelineLayout,
+    set_layout: vk::DescriptorSetLayout,
+    bindings: u32,
+    push_size: u32,
+    pub name: &'static str,
+    pub local_size: u32,
+    dev: Arc<Device>,
+}
+
+impl Drop for Kernel {
+    fn drop(&mut self) {
+        unsafe {
+            self.dev.raw.destroy_pipeline(self.pipeline, None);
+            self.dev.raw.destroy_pipeline_layout(self.layout, None);
+            self.dev.raw.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
+
+impl Kernel {
+    /// `spirv`: the module's bytes; `bindings`: storage buffers 0..bindings; `push_size`: bytes of the
+    /// push-constant block; `local_size`: the shader's local_size_x (for dispatch sizing).
+    pub fn new(ctx: &Context, name: &'static str, spirv: &[u8], bindings: u32, push_size: u32, local_size: u32) -> Result<Kernel> {
+        let d = &ctx.dev;
+        let code: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| Error::Gpu(format!("bad SPIR-V for {name}: {e}")))?;
+        let sm = unsafe { d.raw.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }.map_err(vk_err("vkCreateShaderModule"))?;
+        let b: Vec<_> = (0..bindings)
+            .map(|i| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(i)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            })
+            .collect();
+        let dsl_ci = vk::DescriptorSetLayoutCreateInfo::default().flags(vk::DescriptorSetLayoutCreateFlags::PUSH_DESCRIPTOR_KHR).bindings(&b);
+        let set_layout = unsafe { d.raw.create_descriptor_set_layout(&dsl_ci, None) }.map_err(vk_err("vkCreateDescriptorSetLayout"))?;
+        let ranges = [vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::COMPUTE, offset: 0, size: push_size }];
+        let sls = [set_layout];
+        let mut pl_ci = vk::PipelineLayoutCreateInfo::default().set_layouts(&sls);
+        if push_size > 0 {
+            pl_ci = pl_ci.push_constant_ranges(&ranges);
+        }
+        let layout = unsafe { d.raw.create_pipeline_layout(&pl_ci, None) }.map_err(vk_err("vkCreatePipelineLayout"))?;
+        let stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(sm).name(c"main");
+        let ci = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
+        let p = unsafe { d.raw.create_compute_pipelines(vk::PipelineCache::null(), &ci, None) };
+        unsafe { d.raw.destroy_shader_module(sm, None) };
+        let pipeline = p.map_err(|(_, e)| vk_err("vkCreateComputePipelines")(e))?[0];
+        ctx.set_name(pipeline, name);
+        Ok(Kernel { pipeline, layout, set_layout, bindings, push_size, name, local_size, dev: d.clone() })
+    }
+
+    /// Binds the pipeline and its buffers and pushes the constants.
+    pub fn bind<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[&Buffer], push: &P) {
+        assert_eq!(buffers.len() as u32, self.bindings, "kernel {} takes {} buffers", self.name, self.bindings);
+        assert_eq!(std::mem::size_of::<P>() as u32, self.push_size, "kernel {} push size", self.name);
+        let d = &self.dev;
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> =
+            buffers.iter().map(|b| [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: vk::WHOLE_SIZE }]).collect();
+        let writes: Vec<_> = infos
+            .iter()
+            .enumerate()
+            .map(|(i, info)| {
+                vk::WriteDescriptorSet::default().dst_binding(i as u32).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(info)
+            })
+            .collect();
+        unsafe {
+            d.raw.cmd_bind_pipeline(cmd.0, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            d.push_desc.cmd_push_descriptor_set(cmd.0, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &writes);
+            if self.push_size > 0 {
+                d.raw.cmd_push_constants(cmd.0, self.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(push));
+            }
+        }
+    }
+
+    /// Dispatches enough groups for `threads` invocations (after `bind`).
+    pub fn dispatch_1d(&self, cmd: Cmd, threads: u64) {
+        let groups = threads.div_ceil(self.local_size as u64);
+        if groups == 0 {
+            return;
+        }
+        let max_x = self.dev.limits.max_compute_work_group_count[0] as u64;
+        let (gx, gy) = if groups <= max_x { (groups, 1) } else { (max_x, groups.div_ceil(max_x)) };
+        unsafe { self.dev.raw.cmd_dispatch(cmd.0, gx as u32, gy as u32, 1) };
+    }
+
+    /// Dispatches with group counts read from `args` at `offset` (a VkDispatchIndirectCommand).
+    pub fn dispatch_indirect(&self, cmd: Cmd, args: &Buffer, offset: u64) {
+        unsafe { self.dev.raw.cmd_dispatch_indirect(cmd.0, args.raw, offset) };
+    }
+
+    /// The largest 1-D thread count `dispatch_1d` can launch.
+    pub fn max_threads(&self) -> u64 {
+        let l = self.dev.limits.max_compute_work_group_count;
+        l[0] as u64 * l[1] as u64 * self.local_size as u64
+    }
+}

@@ -1,0 +1,46 @@
+//! GPU timestamp queries: `write` marks a point after all prior work, `read_ms` turns ticks into
+//! milliseconds with the device's timestamp period.
+use super::{vk_err, Cmd, Context, Device};
+use crate::Result;
+use ash::vk;
+use std::sync::Arc;
+
+pub struct Timestamps {
+    pool: vk::QueryPool,
+    count: u32,
+    dev: Arc<Device>,
+}
+
+impl Drop for Timestamps {
+    fn drop(&mut self) {
+        unsafe { self.dev.raw.destroy_query_pool(self.pool, None) };
+    }
+}
+
+impl Timestamps {
+    pub fn new(ctx: &Context, count: u32) -> Result<Timestamps> {
+        let ci = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(count);
+        let pool = unsafe { ctx.dev.raw.create_query_pool(&ci, None) }.map_err(vk_err("vkCreateQueryPool"))?;
+        Ok(Timestamps { pool, count, dev: ctx.dev.clone() })
+    }
+    pub fn capacity(&self) -> u32 {
+        self.count
+    }
+    pub fn reset(&self, cmd: Cmd) {
+        unsafe { self.dev.raw.cmd_reset_query_pool(cmd.0, self.pool, 0, self.count) };
+    }
+    pub fn write(&self, cmd: Cmd, index: u32) {
+        debug_assert!(index < self.count);
+        unsafe { self.dev.raw.cmd_write_timestamp(cmd.0, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.pool, index) };
+    }
+    /// Milliseconds between each written timestamp and timestamp 0 (first `n` entries).
+    pub fn read_ms(&self, n: u32) -> Result<Vec<f64>> {
+        let mut data = vec![0u64; n as usize];
+        unsafe { self.dev.raw.get_query_pool_results(self.pool, 0, &mut data, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }
+            .map_err(vk_err("vkGetQueryPoolResults"))?;
+        let bits = self.dev.timestamp_valid_bits;
+        let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
+        let period = self.dev.limits.timestamp_period as f64;
+        Ok(data.iter().map(|&t| ((t.wrapping_sub(data[0])) & mask) as f64 * period * 1e-6).collect())
+    }
+}

@@ -1,0 +1,208 @@
+//! Tests that need no GPU: the OBJ loader and its errors, the SAH cost function against a
+//! hand-computed value, the tree checker (and that it catches broken trees), and the CPU traversal
+//! twin against the f64 brute force.
+mod common;
+use common::*;
+use glam::Vec3;
+use kdtree_vk::gpu_types::{GpuRay, KdNode};
+use kdtree_vk::kdtree::{self, check::check, cpu, sah, traverse, KdTree, SahCosts};
+use kdtree_vk::render::{camera_rays, reference};
+use kdtree_vk::scene::{self, parse_obj, Aabb, Camera, Mesh};
+
+fn err_of(text: &str) -> String {
+    match parse_obj("t.obj", text.as_bytes()).and_then(|m| m.validate().map(|_| m)) {
+        Ok(_) => panic!("expected an error for {text:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn obj_bad_input_messages() {
+    let cases: &[(&str, &str)] = &[
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "face index 4 is out of range"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", "face index -4 is out of range"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "face index 0 is out of range"),
+        ("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "vertex 2 has a non-finite coordinate"),
+        ("v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n", "vertex 2 has a non-finite coordinate"),
+        ("v 0 0 0\nv 1 0 0\nf 1 2\n", "face with 2 vertices"),
+        ("", "the file is empty"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "3 vertices but no triangles"),
+        ("# just a comment\n", "the mesh is empty"),
+        ("v 0 0 0\nv 1 x 0\n", "not a number"),
+        ("hello world, this is not geometry\n", "the mesh is empty"),
+    ];
+    for (text, want) in cases {
+        let e = err_of(text);
+        assert!(e.contains(want), "for {text:?}: got '{e}', want '{want}'");
+    }
+    let e = parse_obj("b.obj", &[0x7f, b'E', b'L', b'F', 0, 1, 2, 3]).unwrap_err().to_string();
+    assert!(e.contains("not an OBJ file (binary"), "{e}");
+}
+
+#[test]
+fn file_errors_name_the_problem() {
+    let dir = std::env::temp_dir().join(format!("kdtree-vk-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let e = scene::load(&dir.join("missing.obj")).unwrap_err().to_string();
+    assert!(e.contains("cannot read") && e.contains("missing.obj"), "{e}");
+    let e = scene::load(&dir).unwrap_err().to_string();
+    assert!(e.contains("is a directory"), "{e}");
+    // a truncated .obj.gz
+    let gz = std::fs::read(scenes_dir().join("suzanne.obj.gz")).unwrap();
+    let p = dir.join("trunc.obj.gz");
+    std::fs::write(&p, &gz[..gz.len() / 2]).unwrap();
+    let e = scene::load(&p).unwrap_err().to_string();
+    assert!(e.contains("truncated gzip"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn cornell_box_parses() {
+    // tabs after `v`, negative indices, quads, a missing .mtl
+    let m = scene("CornellBox-Original.obj.gz");
+    assert_eq!(m.triangle_count(), 34);
+    let b = m.bounds();
+    assert!((b.min.x + 1.02).abs() < 0.01 && (b.max.y - 1.99).abs() < 0.01, "{b:?}");
+}
+
+#[test]
+fn default_scene_is_big_and_valid() {
+    let m = scene::default_scene::mesh();
+    m.validate().unwrap();
+    assert!(m.triangle_count() >= 50_000, "{}", m.triangle_count());
+}
+
+/// Two unit squares' worth of triangles in a 2x1x1 box, split by hand.
+#[test]
+fn sah_cost_matches_hand_computation() {
+    // triangle 0 in x in [0,1], triangle 1 in x in [1.5, 2]; both span y,z in [0,1]
+    let mesh = Mesh {
+        name: "tiny".into(),
+        positions: vec![[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 1.0], [1.5, 0.0, 0.0], [2.0, 1.0, 0.0], [1.5, 1.0, 1.0]],
+        indices: vec![[0, 1, 2], [3, 4, 5]],
+    };
+    let tree = KdTree {
+        bounds: Some(Aabb { min: Vec3::ZERO, max: Vec3::new(2.0, 1.0, 1.0) }),
+        nodes: vec![KdNode::interior(0, 1.25, 1), KdNode::leaf(0, 1), KdNode::leaf(1, 1)],
+        refs: vec![0, 1],
+        tri_count: 2,
+        max_depth: 1,
+    };
+    check(&tree, &mesh).unwrap();
+    // root area 2(2+1+2)=10; below cell 1.25x1x1: 2(1.25+1+1.25)=7; above 0.75x1x1: 2(0.75+1+0.75)=5
+    let want = 1.0 * 1.0 + 80.0 * (7.0 / 10.0) + 80.0 * (5.0 / 10.0);
+    let got = sah::tree_cost(&tree, &SahCosts::default());
+    assert!((got - want).abs() < 1e-9, "got {got}, want {want}");
+}
+
+#[test]
+fn checker_catches_broken_trees() {
+    let mesh = scene("suzanne.obj.gz");
+    let tree = cpu::build(&mesh, &Default::default());
+    check(&tree, &mesh).unwrap();
+    // drop one reference from a non-empty leaf
+    let mut t = tree.clone();
+    let li = t.nodes.iter().position(|n| n.is_leaf() && n.ref_count() > 0).unwrap();
+    let n = t.nodes[li];
+    t.nodes[li] = KdNode::leaf(n.first_ref(), n.ref_count() - 1);
+    let e = check(&t, &mesh).unwrap_err();
+    assert!(e.contains("does not reference"), "{e}");
+    // a split outside its cell
+    let mut t = tree.clone();
+    let n = t.nodes[0];
+    t.nodes[0] = KdNode::interior(n.axis(), 1e9, n.below_child());
+    assert!(check(&t, &mesh).unwrap_err().contains("outside its cell"));
+    // a cycle
+    let mut t = tree.clone();
+    let c = t.nodes[0].below_child();
+    t.nodes[c as usize] = KdNode::interior(0, t.nodes[0].split(), 0);
+    assert!(check(&t, &mesh).is_err());
+}
+
+#[test]
+fn cpu_trees_pass_the_checker() {
+    for name in ["CornellBox-Original.obj.gz", "CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz", "sponza_dabrovic.obj.gz", "stanford-bunny.obj.gz"] {
+        let m = scene(name);
+        let t = cpu::build(&m, &Default::default());
+        let r = check(&t, &m).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let s = t.stats();
+        assert!(s.leaves > 1 && r.leaves_checked == s.leaves, "{name}: {s:?}");
+        assert!(s.max_depth <= kdtree::default_max_depth(m.triangle_count()));
+    }
+    let m = scene::default_scene::mesh();
+    let t = cpu::build(&m, &Default::default());
+    check(&t, &m).unwrap();
+}
+
+#[test]
+fn cpu_builder_beats_a_single_leaf() {
+    let m = scene("teapot.obj.gz");
+    let t = cpu::build(&m, &Default::default());
+    let c = sah::tree_cost(&t, &SahCosts::default());
+    let leaf_cost = 80.0 * m.triangle_count() as f64;
+    assert!(c < leaf_cost / 50.0, "SAH {c} vs leaf {leaf_cost}");
+}
+
+fn cpu_trace_vs_reference(m: &Mesh, cam: &Camera, w: u32, h: u32) {
+    let t = cpu::build(m, &Default::default());
+    let (rays, _) = camera_rays(cam, w, h);
+    let refh = reference::closest_hits(m, &rays, 64);
+    let mut mismatches = 0;
+    for (r, f) in rays.iter().zip(&refh) {
+        let o = Vec3::from_slice(&r.org_tmin[..3]);
+        let d = Vec3::from_slice(&r.dir_tmax[..3]);
+        let g = traverse::trace(&t, m, o, d, r.org_tmin[3], r.dir_tmax[3], false);
+        let ok = match (g, f) {
+            (traverse::TraceResult::Hit { t, .. }, Some(f)) => ((t as f64 - f.t).abs() / f.t) <= 1e-4,
+            (traverse::TraceResult::Miss, None) => true,
+            _ => false,
+        };
+        mismatches += (!ok) as u32;
+    }
+    assert_eq!(mismatches, 0, "{}: CPU traversal disagrees with the reference", m.name);
+    assert!(refh.iter().filter(|h| h.is_some()).count() > rays.len() / 10, "camera sees too little of {}", m.name);
+}
+
+#[test]
+fn cpu_traversal_matches_brute_force() {
+    for name in ["CornellBox-Original.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"] {
+        let m = scene(name);
+        let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
+        cpu_trace_vs_reference(&m, &cam, 128, 128);
+    }
+}
+
+#[test]
+fn reference_cull_is_exact() {
+    // the culled reference equals the plain brute force (group size 1 never culls)
+    let m = scene("teapot.obj.gz");
+    let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
+    let (rays, _) = camera_rays(&cam, 64, 64);
+    let a = reference::closest_hits(&m, &rays, 64);
+    let b = reference::closest_hits(&m, &rays, 1);
+    assert_eq!(a, b);
+    assert!(a.iter().filter(|h| h.is_some()).count() > 500);
+    // and random rays, 64 per random origin (inside and outside the mesh bounds)
+    let mut s = 12345u64;
+    let mut rnd = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let bb = m.bounds();
+    let mut o = Vec3::ZERO;
+    let rays: Vec<GpuRay> = (0..64 * 32)
+        .map(|i| {
+            if i % 64 == 0 {
+                o = bb.min + (bb.max - bb.min) * Vec3::new(rnd() * 3.0 - 1.0, rnd() * 3.0 - 1.0, rnd() * 3.0 - 1.0);
+            }
+            let d = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize();
+            GpuRay { org_tmin: o.extend(0.0).into(), dir_tmax: d.extend(f32::MAX).into() }
+        })
+        .collect();
+    let a = reference::closest_hits(&m, &rays, 64);
+    let b = reference::closest_hits(&m, &rays, 1);
+    assert_eq!(a, b);
+    assert!(a.iter().filter(|h| h.is_some()).count() > 50);
+}

@@ -1,0 +1,158 @@
+//! GPU tests (lavapipe in CI): the shared-struct layouts, the ray cast against the f64 brute force on
+//! every CI-sized scene, sentinel-checked outputs, rendering, and the validation layer.
+mod common;
+use common::*;
+use kdtree_vk::gpu_types::*;
+use kdtree_vk::render::{self, GpuScene};
+use kdtree_vk::scene::{self, Camera, Mesh};
+use kdtree_vk::vk::{Buffer, BufferUsage, Context, DeviceSelect};
+use kdtree_vk::{BuilderKind, Gpu};
+
+#[test]
+fn layout_probe() {
+    let Some(g) = gpu() else { return };
+    let ctx = &g.ctx;
+    let size = std::mem::size_of::<LayoutProbe>() as u64;
+    let out = Buffer::new(ctx, "probe", size, BufferUsage::Storage).unwrap();
+    ctx.submit(|cmd| {
+        ctx.cmd_fill(cmd, &out, render::SENTINEL);
+        ctx.transfer_to_compute(cmd);
+        g.kernels.layout_probe.bind(cmd, &[&out], &());
+        g.kernels.layout_probe.dispatch_1d(cmd, 1);
+        ctx.compute_to_transfer(cmd);
+        Ok(())
+    })
+    .unwrap();
+    let p: LayoutProbe = ctx.read::<LayoutProbe>(&out, 1).unwrap()[0];
+    let want = LayoutProbe {
+        node: KdNode { a: 1, b: 2 },
+        pad_node: [3, 4],
+        header: KdHeader { bmin: [5., 6., 7., 8.], bmax: [9., 10., 11., 12.], node_count: 13, ref_count: 14, tri_count: 15, max_depth: 16 },
+        ray: GpuRay { org_tmin: [17., 18., 19., 20.], dir_tmax: [21., 22., 23., 24.] },
+        hit: GpuHit { t: 25., prim: 26, u: 27., v: 28. },
+        trace: TracePush {
+            eye: [29., 30., 31., 32.],
+            lower_left: [33., 34., 35., 36.],
+            du: [37., 38., 39., 40.],
+            dv: [41., 42., 43., 44.],
+            width: 45,
+            height: 46,
+            ray_count: 47,
+            mode: 48,
+            flags: 49,
+            pad: [50, 51, 52],
+        },
+        shade: ShadePush { light: [53., 54., 55., 56.], eye: [57., 58., 59., 60.], ray_count: 61, width: 62, height: 63, flags: 64 },
+    };
+    assert_eq!(p, want);
+}
+
+fn verify_scene(g: &Gpu, mesh: &Mesh, cam: &Camera, w: u32, h: u32) {
+    let built = g.build(mesh, BuilderKind::Cpu).unwrap();
+    let rep = g.verify(mesh, &built.tree, cam, w, h).unwrap();
+    assert_eq!(rep.rays, (w * h) as u64);
+    assert!(rep.hits > rep.rays / 10, "{}: only {} of {} rays hit: camera misses the scene", mesh.name, rep.hits, rep.rays);
+    assert_eq!(rep.mismatches, 0, "{}: {:?}", mesh.name, rep.examples);
+    assert!(rep.max_rel_t_error <= render::REL_T_TOLERANCE);
+}
+
+#[test]
+fn gpu_trace_matches_brute_force_on_shared_scenes() {
+    let Some(g) = gpu() else { return };
+    for name in ["CornellBox-Original.obj.gz", "CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz", "stanford-bunny.obj.gz", "sponza_dabrovic.obj.gz"] {
+        let m = scene(name);
+        let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
+        verify_scene(&g, &m, &cam, 256, 256);
+    }
+}
+
+#[test]
+fn gpu_trace_matches_brute_force_inside_sponza() {
+    // a view from inside the atrium, where the flat axis-aligned floors and walls are
+    let Some(g) = gpu() else { return };
+    let m = scene("sponza_dabrovic.obj.gz");
+    let cam = Camera { eye: glam::Vec3::new(-10.0, 2.0, 0.5), target: glam::Vec3::new(8.0, 4.0, -0.5), up: glam::Vec3::Y, fov_deg: 70.0 };
+    verify_scene(&g, &m, &cam, 256, 256);
+}
+
+#[test]
+fn gpu_trace_matches_brute_force_on_default_scene() {
+    let Some(g) = gpu() else { return };
+    let m = scene::default_scene::mesh();
+    verify_scene(&g, &m, &scene::default_scene::camera(), 320, 240);
+}
+
+#[test]
+fn render_writes_every_pixel_and_sees_the_scene() {
+    let Some(g) = gpu() else { return };
+    let m = scene::default_scene::mesh();
+    let built = g.build(&m, BuilderKind::Cpu).unwrap();
+    let img = g.render(&m, &built.tree, &scene::default_scene::camera(), 160, 120).unwrap();
+    assert_eq!(img.rgba.len(), 160 * 120 * 4);
+    // every pixel is opaque (the sentinel's alpha is 0xDE) and the room fills the view
+    assert!(img.rgba.chunks(4).all(|p| p[3] == 255));
+    assert!(img.primary_hits > 160 * 120 * 9 / 10, "{}", img.primary_hits);
+    assert!(img.shadow_rays > 0 && img.shadow_rays <= img.primary_hits);
+    // shading varies: not a flat image
+    let distinct: std::collections::HashSet<_> = img.rgba.chunks(4).map(|p| (p[0], p[1], p[2])).collect();
+    assert!(distinct.len() > 100, "{}", distinct.len());
+}
+
+#[test]
+fn bad_rays_and_cameras_are_rejected() {
+    let Some(g) = gpu() else { return };
+    let m = scene("suzanne.obj.gz");
+    let built = g.build(&m, BuilderKind::Cpu).unwrap();
+    let s = GpuScene::upload(&g.ctx, &m, &built.tree).unwrap();
+    let bad = [GpuRay { org_tmin: [f32::NAN, 0., 0., 0.], dir_tmax: [0., 0., 1., 1e30] }];
+    let e = render::trace_rays(&g.ctx, &g.kernels, &s, &bad, false).unwrap_err().to_string();
+    assert!(e.contains("ray 0 has a NaN or infinite component"), "{e}");
+    let bad = [GpuRay { org_tmin: [0., 0., 0., 0.], dir_tmax: [0., 0., 0., 1e30] }];
+    let e = render::trace_rays(&g.ctx, &g.kernels, &s, &bad, false).unwrap_err().to_string();
+    assert!(e.contains("zero direction"), "{e}");
+    let cam = Camera { eye: glam::Vec3::ONE, target: glam::Vec3::ONE, up: glam::Vec3::Y, fov_deg: 45.0 };
+    let e = g.render(&m, &built.tree, &cam, 8, 8).err().unwrap().to_string();
+    assert!(e.contains("eye and target are the same point"), "{e}");
+    let cam = Camera { eye: glam::Vec3::ZERO, target: glam::Vec3::ONE, up: glam::Vec3::ZERO, fov_deg: 45.0 };
+    let e = g.render(&m, &built.tree, &cam, 8, 8).err().unwrap().to_string();
+    assert!(e.contains("up vector is zero"), "{e}");
+}
+
+#[test]
+fn corrupt_tree_faults_instead_of_hanging() {
+    let Some(g) = gpu() else { return };
+    let m = scene("suzanne.obj.gz");
+    let mut t = g.build(&m, BuilderKind::Cpu).unwrap().tree;
+    // make node 0 point at itself: an endless loop without the step bound
+    let n = t.nodes[0];
+    t.nodes[1] = KdNode::interior(n.axis(), n.split(), 0);
+    t.nodes[2] = KdNode::interior(n.axis(), n.split(), 0);
+    let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
+    let e = g.render(&m, &t, &cam, 32, 32).err().expect("a corrupt tree must be reported").to_string();
+    assert!(e.contains("traversal fault"), "{e}");
+}
+
+#[test]
+fn validation_layer_is_silent() {
+    if gpu().is_none() {
+        return;
+    }
+    let ctx = match Context::with_validation(DeviceSelect::Auto, true) {
+        Ok(c) => c,
+        Err(e) if std::env::var("KDTREE_REQUIRE_GPU").as_deref() != Ok("1") => {
+            eprintln!("skipping: {e}");
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    assert!(ctx.validation_enabled());
+    let k = kdtree_vk::kernels::Kernels::new(&ctx).unwrap();
+    let g = Gpu { ctx, kernels: k };
+    let m = scene("teapot.obj.gz");
+    let built = g.build(&m, BuilderKind::Cpu).unwrap();
+    let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
+    g.render(&m, &built.tree, &cam, 64, 64).unwrap();
+    g.verify(&m, &built.tree, &cam, 32, 32).unwrap();
+    let msgs = g.ctx.take_validation_messages();
+    assert!(msgs.is_empty(), "{msgs:#?}");
+}

@@ -70,7 +70,7 @@ struct View {
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     up: Option<Vec3>,
     /// Vertical field of view in degrees, in (0, 180)
-    #[arg(long, value_parser = parse_fov)]
+    #[arg(long, value_parser = parse_fov, allow_negative_numbers = true)]
     fov: Option<f32>,
 }
 

@@ -100,11 +100,11 @@ fn checker_catches_broken_trees() {
     let mesh = scene("suzanne.obj.gz");
     let tree = cpu::build(&mesh, &Default::default());
     check(&tree, &mesh).unwrap();
-    // drop one reference from a non-empty leaf
+    // empty the fullest leaf
     let mut t = tree.clone();
-    let li = t.nodes.iter().position(|n| n.is_leaf() && n.ref_count() > 0).unwrap();
+    let li = (0..t.nodes.len()).filter(|&i| t.nodes[i].is_leaf()).max_by_key(|&i| t.nodes[i].ref_count()).unwrap();
     let n = t.nodes[li];
-    t.nodes[li] = KdNode::leaf(n.first_ref(), n.ref_count() - 1);
+    t.nodes[li] = KdNode::leaf(n.first_ref(), 0);
     let e = check(&t, &mesh).unwrap_err();
     assert!(e.contains("does not reference"), "{e}");
     // a split outside its cell

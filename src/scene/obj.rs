@@ -34,7 +34,14 @@ pub fn parse_obj(name: &str, bytes: &[u8]) -> Result<Mesh> {
     if bytes.contains(&0) || std::str::from_utf8(bytes).is_err() {
         return Err(Error::Scene(format!("{name}: not an OBJ file (binary data, not text)")));
     }
-    check_faces(name, bytes)?;
+    let (nv, nf) = check_faces(name, bytes)?;
+    if nf == 0 {
+        return Err(Error::Scene(if nv == 0 {
+            format!("{name}: the mesh is empty (no vertices and no faces)")
+        } else {
+            format!("{name}: the mesh has {nv} vertices but no triangles (no 'f' lines with three or more vertices)")
+        }));
+    }
     let opts = tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(bytes);
     // tobj is not trusted with hostile input: a panic inside it becomes an error.
@@ -68,10 +75,11 @@ pub fn parse_obj(name: &str, bytes: &[u8]) -> Result<Mesh> {
 
 /// Checks what tobj would silently accept or mangle: face indices of zero, out of range (positive or
 /// negative), non-numeric, and faces with fewer than three vertices. Reports the line.
-fn check_faces(name: &str, bytes: &[u8]) -> Result<()> {
+fn check_faces(name: &str, bytes: &[u8]) -> Result<(usize, usize)> {
     let text = std::str::from_utf8(bytes).expect("checked utf-8");
     let total_v = text.lines().filter(|l| l.split_whitespace().next() == Some("v")).count() as i64;
     let mut nv: i64 = 0;
+    let mut nf = 0usize;
     for (ln, line) in text.lines().enumerate() {
         let mut it = line.split_whitespace();
         match it.next() {
@@ -113,9 +121,10 @@ fn check_faces(name: &str, bytes: &[u8]) -> Result<()> {
                 if count < 3 {
                     return Err(Error::Scene(format!("{name}:{}: face with {count} vertices (a face needs at least three)", ln + 1)));
                 }
+                nf += 1;
             }
             _ => {}
         }
     }
-    Ok(())
+    Ok((nv as usize, nf))
 }

@@ -131,6 +131,12 @@ impl Context {
         unsafe { self.dev.raw.cmd_copy_buffer(cmd.0, src.raw, dst.raw, &r) };
     }
 
+    /// Records one deliberately invalid command - a fill at an offset that is not a multiple of 4
+    /// (VUID-vkCmdFillBuffer-dstOffset-00025) - so tests can prove the validation layer listens.
+    pub fn plant_validation_fault(&self, cmd: Cmd, scratch: &Buffer) {
+        unsafe { self.dev.raw.cmd_fill_buffer(cmd.0, scratch.raw, 2, 4, 0) };
+    }
+
     /// Fills a whole buffer with a repeated 32-bit word (sentinels, clears).
     pub fn cmd_fill(&self, cmd: Cmd, dst: &Buffer, word: u32) {
         unsafe { self.dev.raw.cmd_fill_buffer(cmd.0, dst.raw, 0, vk::WHOLE_SIZE, word) };

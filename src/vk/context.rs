@@ -37,6 +37,7 @@ pub(crate) struct Messages {
 }
 
 /// Shared core that every Vulkan object keeps alive.
+#[allow(dead_code)] // physical and queue_family are kept for engines embedding the context
 pub struct Device {
     pub(crate) _entry: ash::Entry,
     pub(crate) instance: ash::Instance,

@@ -1,0 +1,89 @@
+//! The command line as a user meets it: JSON keys other tools read, exit codes, `error: ...` messages,
+//! and the output file never clobbered by a failed run.
+mod common;
+use common::*;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_kdtree-vk"))
+}
+
+fn has_gpu() -> bool {
+    gpu().is_some()
+}
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let o = bin().args(args).output().unwrap();
+    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn verify_json_has_stable_keys_and_zero_mismatches() {
+    if !has_gpu() {
+        return;
+    }
+    let p = scenes_dir().join("teapot.obj.gz");
+    let (code, out, err) = run(&["verify", p.to_str().unwrap(), "--json", "--width", "64", "--height", "48"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for k in ["scene", "device", "builder", "width", "height", "rays", "hits", "mismatches", "max_rel_t_error"] {
+        assert!(v.get(k).is_some(), "missing key {k} in {out}");
+    }
+    assert_eq!(v["rays"], 64 * 48);
+    assert_eq!(v["mismatches"], 0);
+    assert!(v["hits"].as_u64().unwrap() > 300);
+}
+
+#[test]
+fn stats_json_has_stable_keys() {
+    if !has_gpu() {
+        return;
+    }
+    let p = scenes_dir().join("suzanne.obj.gz");
+    let (code, out, err) = run(&["stats", p.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for k in ["scene", "device", "builder", "triangles", "nodes", "leaves", "max_depth", "leaf_refs", "sah_cost", "build_ms"] {
+        assert!(v.get(k).is_some(), "missing key {k} in {out}");
+    }
+    assert_eq!(v["triangles"], 968);
+    assert!(v["sah_cost"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn render_writes_a_png() {
+    if !has_gpu() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("kdtree-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("teapot.png");
+    let p = scenes_dir().join("teapot.obj.gz");
+    let (code, stdout, err) = run(&["render", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--width", "96", "--height", "64"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("Mrays/s"), "{stdout}");
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (96, 64));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn errors_are_clear_and_nonzero() {
+    let (code, _, err) = run(&["stats", "/nonexistent/scene.obj"]);
+    assert_ne!(code, 0);
+    assert!(err.starts_with("error: ") && err.contains("cannot read /nonexistent/scene.obj"), "{err}");
+    // the argument parser rejects bad numbers
+    let (code, _, err) = run(&["render", "default", "--width", "0"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--width"), "{err}");
+    let (code, _, err) = run(&["render", "default", "--fov", "-5"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("field of view"), "{err}");
+    // an unwritable --out fails before any work and leaves nothing behind
+    let (code, _, err) = run(&["render", "default", "--out", "/nonexistent-dir/x.png"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("does not exist"), "{err}");
+    let (code, _, err) = run(&["render", "default", "--eye", "1,2,3", "--target", "1,2,3"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("eye and target are the same point"), "{err}");
+}

@@ -69,6 +69,71 @@ struct ShadePush {
     uint flags;
 };
 
+// --- GPU builder -------------------------------------------------------------------------------
+#define BUILD_BINS 32            // bins per axis for large nodes
+#define BUILD_SMALL 64           // nodes with at most this many refs use the exact in-workgroup sweep
+#define BUILD_BIN_STRIDE 320     // uints per large node: 3 axes x (starts, ends, on-plane) x BINS + 6 bounds
+#define BUILD_NONE 0xFFFFFFFFu
+#define BUILD_AXIS_LEAF 3u
+
+// One active node of the level being built.
+struct BuildNode {
+    vec4 bmin;            // cell
+    vec4 bmax;
+    uint first_ref;       // its references: [first_ref, first_ref + ref_count) of the level's arrays
+    uint ref_count;
+    uint global_index;    // index in the output tree
+    uint depth;
+    uint bad_refines;
+    uint bin_slot;        // BUILD_NONE for small nodes
+    uint axis;            // decision: 0..2 split axis, BUILD_AXIS_LEAF
+    float split;
+    uint out_left;        // written by emit: where its children's refs (or its leaf refs) go
+    uint out_right;
+    uint out_leaf;
+    uint out_child;       // next-level index of the below child
+};
+
+// Counters and indirect-dispatch arguments that stay on the GPU for the whole build.
+struct BuildState {
+    uint level_nodes;
+    uint level_refs;
+    uint total_nodes;
+    uint leaf_refs;
+    uint large_counter;
+    uint overflow;        // bits: 0 refs, 1 level nodes, 2 tree nodes, 3 leaf refs (capacity: re-run
+                          // larger); 4 index out of range, 5 non-finite vertex (bad input)
+    uint depth;
+    uint valid_tris;
+    uvec4 root_min;       // order-preserving uint encoding of floats
+    uvec4 root_max;
+    uvec4 disp_refs;      // VkDispatchIndirectCommand for 256 threads per ref group
+    uvec4 disp_refs_scan; // 1024 elements per group
+    uvec4 disp_nodes_wg;  // one workgroup per node
+    uvec4 disp_nodes;     // 64 nodes per group
+    uvec4 disp_nodes_scan;
+    uvec4 level_stats[64]; // per depth: nodes, refs, leaves, large nodes
+};
+
+struct BuildPush {
+    uint tri_count;
+    uint max_depth;
+    uint n_source;        // what a scan counts: 0 level refs, 1 level nodes, 2 tri_count
+    uint max_groups_x;
+    uint cap_refs;
+    uint cap_level_nodes;
+    uint cap_nodes;
+    uint cap_leaf_refs;
+    uint cap_large;
+    uint max_leaf_refs;
+    float cost_traversal;
+    float cost_intersect;
+    float empty_bonus;
+    uint flags;
+    uint vertex_count;
+    uint pad1;
+};
+
 #define KD_STACK_SIZE 64
 #define KD_MAX_STEPS (1u << 22)
 

@@ -116,9 +116,92 @@ pub struct LayoutProbe {
     pub hit: GpuHit,
     pub trace: TracePush,
     pub shade: ShadePush,
+    pub bnode: BuildNode,
+    pub bpush: BuildPush,
 }
 
 const _: () = assert!(std::mem::size_of::<KdNode>() == 8);
 const _: () = assert!(std::mem::size_of::<KdHeader>() == 48);
 const _: () = assert!(std::mem::size_of::<TracePush>() <= 128);
 const _: () = assert!(std::mem::size_of::<ShadePush>() <= 128);
+
+// --- GPU builder (glsl/common.glsl, "GPU builder") ------------------------------------------------
+pub const BUILD_BINS: u32 = 32;
+pub const BUILD_SMALL: u32 = 64;
+pub const BUILD_BIN_STRIDE: u32 = 320;
+pub const BUILD_NONE: u32 = 0xFFFF_FFFF;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+pub struct BuildNode {
+    pub bmin: [f32; 4],
+    pub bmax: [f32; 4],
+    pub first_ref: u32,
+    pub ref_count: u32,
+    pub global_index: u32,
+    pub depth: u32,
+    pub bad_refines: u32,
+    pub bin_slot: u32,
+    pub axis: u32,
+    pub split: f32,
+    pub out_left: u32,
+    pub out_right: u32,
+    pub out_leaf: u32,
+    pub out_child: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct BuildState {
+    pub level_nodes: u32,
+    pub level_refs: u32,
+    pub total_nodes: u32,
+    pub leaf_refs: u32,
+    pub large_counter: u32,
+    pub overflow: u32,
+    pub depth: u32,
+    pub valid_tris: u32,
+    pub root_min: [u32; 4],
+    pub root_max: [u32; 4],
+    pub disp_refs: [u32; 4],
+    pub disp_refs_scan: [u32; 4],
+    pub disp_nodes_wg: [u32; 4],
+    pub disp_nodes: [u32; 4],
+    pub disp_nodes_scan: [u32; 4],
+    pub level_stats: [[u32; 4]; 64],
+}
+
+impl BuildState {
+    /// Byte offsets of the indirect-dispatch arguments inside the state buffer.
+    pub const DISP_REFS: u64 = 64;
+    pub const DISP_REFS_SCAN: u64 = 80;
+    pub const DISP_NODES_WG: u64 = 96;
+    pub const DISP_NODES: u64 = 112;
+    pub const DISP_NODES_SCAN: u64 = 128;
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+pub struct BuildPush {
+    pub tri_count: u32,
+    pub max_depth: u32,
+    pub n_source: u32,
+    pub max_groups_x: u32,
+    pub cap_refs: u32,
+    pub cap_level_nodes: u32,
+    pub cap_nodes: u32,
+    pub cap_leaf_refs: u32,
+    pub cap_large: u32,
+    pub max_leaf_refs: u32,
+    pub cost_traversal: f32,
+    pub cost_intersect: f32,
+    pub empty_bonus: f32,
+    pub flags: u32,
+    pub vertex_count: u32,
+    pub pad: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<BuildNode>() == 80);
+const _: () = assert!(std::mem::offset_of!(BuildState, disp_refs) as u64 == BuildState::DISP_REFS);
+const _: () = assert!(std::mem::offset_of!(BuildState, disp_nodes_scan) as u64 == BuildState::DISP_NODES_SCAN);
+const _: () = assert!(std::mem::size_of::<BuildPush>() == 64);

@@ -50,6 +50,18 @@ pub struct Built {
     pub builder: BuilderKind,
     /// Wall time for the CPU builder, GPU-timestamp time for the GPU builder.
     pub build_ms: f64,
+    /// GPU builder only: per-phase times, levels, memory.
+    pub gpu: Option<GpuBuildInfo>,
+}
+
+/// What the GPU builder reports besides the tree.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct GpuBuildInfo {
+    pub phases: kernels::build::PhaseTimes,
+    pub levels: usize,
+    pub level_stats: Vec<[u32; 4]>,
+    pub peak_bytes: u64,
+    pub retries: u32,
 }
 
 /// A device with the crate's pipelines.
@@ -76,9 +88,19 @@ impl Gpu {
             BuilderKind::Cpu => {
                 let t0 = std::time::Instant::now();
                 let tree = kdtree::cpu::build(mesh, &Default::default());
-                Ok(Built { tree, builder, build_ms: t0.elapsed().as_secs_f64() * 1e3 })
+                Ok(Built { tree, builder, build_ms: t0.elapsed().as_secs_f64() * 1e3, gpu: None })
             }
-            BuilderKind::Gpu => Err(Error::Invalid("the GPU builder is not available yet; use --builder cpu".into())),
+            BuilderKind::Gpu => {
+                let (tree, g) = kernels::build::build_mesh(&self.ctx, self.kernels.build(), mesh, &Default::default())?;
+                let info = GpuBuildInfo {
+                    levels: g.level_stats.len(),
+                    level_stats: g.level_stats.clone(),
+                    peak_bytes: g.peak_bytes,
+                    retries: g.retries,
+                    phases: g.times.clone(),
+                };
+                Ok(Built { tree, builder, build_ms: g.times.total_ms, gpu: Some(info) })
+            }
         }
     }
 

@@ -1,6 +1,7 @@
 //! GPU passes. Each pass is a `Kernel` built from SPIR-V that build.rs compiled ahead of time; the
 //! functions here only *record* into a command buffer they are given (binding, push constants,
 //! dispatches) and say which barrier they expect before and leave after.
+pub mod build;
 pub mod trace;
 
 use crate::gpu_types::{ShadePush, TracePush};
@@ -19,6 +20,7 @@ pub struct Kernels {
     pub shade: Kernel,
     pub composite: Kernel,
     pub layout_probe: Kernel,
+    build: build::BuildKernels,
 }
 
 impl Kernels {
@@ -30,6 +32,7 @@ impl Kernels {
             shade: Kernel::new(ctx, "shade", spirv!("shade"), 6, sp, 64)?,
             composite: Kernel::new(ctx, "composite", spirv!("composite"), 7, sp, 64)?,
             layout_probe: Kernel::new(ctx, "layout_probe", spirv!("layout_probe"), 1, 0, 1)?,
+            build: build::BuildKernels::new(ctx)?,
         })
     }
 }

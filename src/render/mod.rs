@@ -83,72 +83,105 @@ pub fn check_size(ctx: &Context, width: u32, height: u32) -> Result<u64> {
     Ok(n)
 }
 
+/// Buffers for rendering one image size, reusable across frames and cameras.
+pub struct Renderer {
+    width: u32,
+    height: u32,
+    primary: Buffer,
+    shadow_rays: Buffer,
+    shadow_hits: Buffer,
+    pixels: Buffer,
+    ts: Timestamps,
+}
+
+impl Renderer {
+    pub fn new(ctx: &Context, width: u32, height: u32) -> Result<Renderer> {
+        let n = check_size(ctx, width, height)?;
+        let hit_bytes = n * std::mem::size_of::<GpuHit>() as u64;
+        let ray_bytes = n * std::mem::size_of::<GpuRay>() as u64;
+        Ok(Renderer {
+            width,
+            height,
+            primary: Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?,
+            shadow_rays: Buffer::new(ctx, "shadow rays", ray_bytes, BufferUsage::Storage)?,
+            shadow_hits: Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?,
+            pixels: Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?,
+            ts: Timestamps::new(ctx, 5)?,
+        })
+    }
+
+    /// Renders with primary rays from `cam` and shadow rays to `light`, in one submission.
+    /// `read_image`: false skips the readback (benchmarks); the timings are always read.
+    pub fn render(&self, ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, read_image: bool) -> Result<RenderOutput> {
+        cam.validate()?;
+        if !light.is_finite() {
+            return Err(Error::Invalid(format!("light position is not finite: {light}")));
+        }
+        let (width, height) = (self.width, self.height);
+        let n = width as u64 * height as u64;
+        let mut tp = cam.trace_push(width, height);
+        tp.mode = TRACE_MODE_CAMERA;
+        let sp = ShadePush { light: light.extend(0.9).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: 0 };
+        let stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: TRACE_FLAG_ANY_HIT, width, height, ..Default::default() };
+        let b = &scene.buffers;
+        let ts = &self.ts;
+        ctx.submit(|cmd| {
+            for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
+                ctx.cmd_fill(cmd, buf, SENTINEL);
+            }
+            ctx.transfer_to_compute(cmd);
+            ts.reset(cmd);
+            ts.write(cmd, 0);
+            record_trace(k, cmd, b, &self.shadow_rays, &self.primary, &tp);
+            ts.write(cmd, 1);
+            ctx.compute_to_compute(cmd);
+            record_shade(k, cmd, b, &self.primary, &self.shadow_rays, &sp);
+            ts.write(cmd, 2);
+            ctx.compute_to_compute(cmd);
+            record_trace(k, cmd, b, &self.shadow_rays, &self.shadow_hits, &stp);
+            ts.write(cmd, 3);
+            ctx.compute_to_compute(cmd);
+            record_composite(k, cmd, b, &self.primary, &self.shadow_hits, &self.pixels, &sp);
+            ts.write(cmd, 4);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        let t = ts.read_ms(5)?;
+        let mut out = RenderOutput {
+            width,
+            height,
+            rgba: Vec::new(),
+            primary_ms: t[1] - t[0],
+            shade_ms: t[2] - t[1],
+            shadow_ms: t[3] - t[2],
+            composite_ms: t[4] - t[3],
+            total_ms: t[4],
+            primary_rays: n,
+            primary_hits: 0,
+            shadow_rays: 0,
+        };
+        if read_image {
+            out.rgba = ctx.read_bytes(&self.pixels, n * 4)?;
+            if let Some(i) = out.rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL) {
+                return Err(Error::Gpu(format!("pixel {i} was never written")));
+            }
+        }
+        let ph: Vec<GpuHit> = ctx.read(&self.primary, n as usize)?;
+        let sh: Vec<GpuHit> = ctx.read(&self.shadow_hits, n as usize)?;
+        let faults = ph.iter().chain(sh.iter()).filter(|h| h.prim == KD_FAULT).count();
+        if faults > 0 {
+            return Err(Error::Gpu(format!("{faults} rays hit a traversal fault (corrupt tree or stack overflow)")));
+        }
+        out.primary_hits = ph.iter().filter(|h| h.prim < KD_SKIPPED).count() as u64;
+        out.shadow_rays = sh.iter().filter(|h| h.prim != KD_SKIPPED).count() as u64;
+        Ok(out)
+    }
+}
+
 /// Renders `width` x `height` pixels with primary rays from `cam` and shadow rays to `light`.
 pub fn render(ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, width: u32, height: u32) -> Result<RenderOutput> {
     cam.validate()?;
-    if !light.is_finite() {
-        return Err(Error::Invalid(format!("light position is not finite: {light}")));
-    }
-    let n = check_size(ctx, width, height)?;
-    let hit_bytes = n * std::mem::size_of::<GpuHit>() as u64;
-    let ray_bytes = n * std::mem::size_of::<GpuRay>() as u64;
-    let primary = Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?;
-    let shadow_rays = Buffer::new(ctx, "shadow rays", ray_bytes, BufferUsage::Storage)?;
-    let shadow_hits = Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?;
-    let pixels = Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?;
-    let ts = Timestamps::new(ctx, 5)?;
-    let mut tp = cam.trace_push(width, height);
-    tp.mode = TRACE_MODE_CAMERA;
-    let sp = ShadePush { light: light.extend(0.9).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: 0 };
-    let mut stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: TRACE_FLAG_ANY_HIT, ..Default::default() };
-    stp.width = width;
-    stp.height = height;
-    let b = &scene.buffers;
-    ctx.submit(|cmd| {
-        for buf in [&primary, &shadow_rays, &shadow_hits, &pixels] {
-            ctx.cmd_fill(cmd, buf, SENTINEL);
-        }
-        ctx.transfer_to_compute(cmd);
-        ts.reset(cmd);
-        ts.write(cmd, 0);
-        record_trace(k, cmd, b, &shadow_rays, &primary, &tp);
-        ts.write(cmd, 1);
-        ctx.compute_to_compute(cmd);
-        record_shade(k, cmd, b, &primary, &shadow_rays, &sp);
-        ts.write(cmd, 2);
-        ctx.compute_to_compute(cmd);
-        record_trace(k, cmd, b, &shadow_rays, &shadow_hits, &stp);
-        ts.write(cmd, 3);
-        ctx.compute_to_compute(cmd);
-        record_composite(k, cmd, b, &primary, &shadow_hits, &pixels, &sp);
-        ts.write(cmd, 4);
-        ctx.compute_to_transfer(cmd);
-        Ok(())
-    })?;
-    let t = ts.read_ms(5)?;
-    let rgba = ctx.read_bytes(&pixels, n * 4)?;
-    if let Some(i) = rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL) {
-        return Err(Error::Gpu(format!("pixel {i} was never written")));
-    }
-    let ph: Vec<GpuHit> = ctx.read(&primary, n as usize)?;
-    let sh: Vec<GpuHit> = ctx.read(&shadow_hits, n as usize)?;
-    let faults = ph.iter().chain(sh.iter()).filter(|h| h.prim == KD_FAULT).count();
-    if faults > 0 {
-        return Err(Error::Gpu(format!("{faults} rays hit a traversal fault (corrupt tree or stack overflow)")));
-    }
-    Ok(RenderOutput {
-        width,
-        height,
-        rgba,
-        primary_ms: t[1] - t[0],
-        shade_ms: t[2] - t[1],
-        shadow_ms: t[3] - t[2],
-        composite_ms: t[4] - t[3],
-        total_ms: t[4],
-        primary_rays: n,
-        primary_hits: ph.iter().filter(|h| h.prim < KD_SKIPPED).count() as u64,
-        shadow_rays: sh.iter().filter(|h| h.prim != KD_SKIPPED).count() as u64,
-    })
+    Renderer::new(ctx, width, height)?.render(ctx, k, scene, cam, light, true)
 }
 
 /// Traces the given rays on the GPU (closest hit unless `any_hit`). Returns the hits and GPU ms.

@@ -142,3 +142,11 @@ impl Context {
         unsafe { self.dev.raw.cmd_fill_buffer(cmd.0, dst.raw, 0, vk::WHOLE_SIZE, word) };
     }
 }
+
+impl Context {
+    /// Writes up to 64 KiB of `data` into the start of `dst` from inside the command buffer.
+    pub fn cmd_update(&self, cmd: Cmd, dst: &Buffer, data: &[u8]) {
+        debug_assert!(data.len() <= 65536 && data.len() % 4 == 0);
+        unsafe { self.dev.raw.cmd_update_buffer(cmd.0, dst.raw, 0, data) };
+    }
+}

@@ -1,0 +1,90 @@
+// build_common.glsl: bindings and helpers shared by the GPU builder's kernels. Every builder kernel
+// uses this one layout (bindings it does not touch are simply unused), bound with push descriptors;
+// the level ping-pong is done by swapping which buffers go to bindings 4-7 and 8-9.
+// Include it after the kernel's `layout(local_size_x = N) in;`: thread_id() needs gl_WorkGroupSize.
+#ifndef BUILD_COMMON_GLSL
+#define BUILD_COMMON_GLSL
+#extension GL_KHR_shader_subgroup_basic : require
+#include "common.glsl"
+
+layout(std430, binding = 0) readonly buffer VertBuf { float verts[]; };
+layout(std430, binding = 1) readonly buffer IndexBuf { uint indices[]; };
+layout(std430, binding = 2) buffer TriBoundsBuf { vec4 tri_bounds[]; };   // 2 per triangle: min, max
+layout(std430, binding = 3) coherent buffer StateBuf { BuildState st; };
+layout(std430, binding = 4) buffer CurTriBuf { uint cur_tri[]; };
+layout(std430, binding = 5) buffer CurNodeBuf { uint cur_node[]; };
+layout(std430, binding = 6) buffer NextTriBuf { uint next_tri[]; };
+layout(std430, binding = 7) buffer NextNodeBuf { uint next_node[]; };
+layout(std430, binding = 8) buffer LevelBuf { BuildNode level[]; };
+layout(std430, binding = 9) buffer NextLevelBuf { BuildNode next_level[]; };
+layout(std430, binding = 10) buffer BinBuf { uint bins[]; };
+layout(std430, binding = 11) buffer ScanRefBuf { uvec2 scan_refs[]; };
+layout(std430, binding = 12) buffer ScanNodeBuf { uvec4 scan_nodes[]; };
+layout(std430, binding = 13) buffer BlockBuf { uvec4 block_sums[]; };
+layout(std430, binding = 14) buffer TreeBuf { KdHeader tree_header; KdNode tree_nodes[]; };
+layout(std430, binding = 15) buffer LeafRefBuf { uint leaf_refs[]; };
+
+layout(push_constant) uniform Push { BuildPush pc; };
+
+// linear ids over a 2-D grid of workgroups (x limited by maxComputeWorkGroupCount.x)
+uint group_id() { return gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x; }
+uint thread_id() { return group_id() * gl_WorkGroupSize.x + gl_LocalInvocationID.x; }
+
+// order-preserving map of floats to uints (for atomicMin / atomicMax)
+uint f2o(float f) {
+    uint u = floatBitsToUint(f);
+    return (u & 0x80000000u) != 0u ? ~u : (u | 0x80000000u);
+}
+float o2f(uint u) {
+    return uintBitsToFloat((u & 0x80000000u) != 0u ? (u & 0x7FFFFFFFu) : ~u);
+}
+
+// 2-D indirect dispatch arguments for `groups` workgroups
+uvec4 dispatch_args(uint groups) {
+    if (groups == 0u) return uvec4(0u, 1u, 1u, 0u);
+    uint x = min(groups, pc.max_groups_x);
+    return uvec4(x, (groups + x - 1u) / x, 1u, 0u);
+}
+
+vec3 tri_min(uint t) { return tri_bounds[2u * t].xyz; }
+vec3 tri_max(uint t) { return tri_bounds[2u * t + 1u].xyz; }
+
+// The classification rule shared with the CPU builder (src/kdtree/cpu.rs `classify`).
+bvec2 classify(float lo, float hi, float split) {
+    bool planar = lo == split && hi == split;
+    return bvec2(lo < split || planar, hi > split || planar);
+}
+
+// Position of bin plane k (0 < k < BINS) of [lo, hi]; `precise` keeps it bit-identical in every
+// kernel that computes it.
+float bin_plane(float lo, float hi, uint k) {
+    precise float w = hi - lo;
+    precise float p = lo + w * (float(k) / float(BUILD_BINS));
+    return p;
+}
+
+// Largest b with plane(b) <= x (plane(0) = -inf): bin of a reference's min.
+uint bin_of_min(float lo, float hi, float x) {
+    float f = clamp((x - lo) / (hi - lo) * float(BUILD_BINS), 0.0, float(BUILD_BINS - 1u));
+    uint b = uint(f);
+    while (b > 0u && x < bin_plane(lo, hi, b)) --b;
+    while (b < BUILD_BINS - 1u && x >= bin_plane(lo, hi, b + 1u)) ++b;
+    return b;
+}
+// Largest b with plane(b) < x (strictly): bin of a reference's max.
+uint bin_of_max(float lo, float hi, float x) {
+    float f = clamp((x - lo) / (hi - lo) * float(BUILD_BINS), 0.0, float(BUILD_BINS - 1u));
+    uint b = uint(f);
+    while (b > 0u && x <= bin_plane(lo, hi, b)) --b;
+    while (b < BUILD_BINS - 1u && x > bin_plane(lo, hi, b + 1u)) ++b;
+    return b;
+}
+
+// bins layout of one large node: [axis][kind][BINS], kind 0 starts, 1 ends, 2 on-plane;
+// then per axis (~min, max) of the references' bounds as order-preserving uints.
+uint bin_index(uint slot, uint axis, uint kind, uint b) { return slot * BUILD_BIN_STRIDE + (axis * 3u + kind) * BUILD_BINS + b; }
+uint bin_bounds_index(uint slot, uint axis, uint which) { return slot * BUILD_BIN_STRIDE + 9u * BUILD_BINS + axis * 2u + which; }
+
+float cell_area(vec3 e) { return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x); }
+
+#endif

@@ -1,0 +1,33 @@
+#version 460
+// build_level_end.comp (one thread): advances the counters to the next level from the node scan's
+// totals, checks every capacity (an overflow stops the build: all later levels get zero work and the
+// host re-runs with larger buffers), and writes the next level's indirect-dispatch arguments.
+layout(local_size_x = 1) in;
+#include "build_common.glsl"
+void main() {
+    uint L = st.level_nodes;
+    uvec4 tot = scan_nodes[L];
+    if (st.depth < 64u) st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.large_counter);
+    uint ov = 0u;
+    if (tot.z > pc.cap_refs) ov |= 1u;
+    if (tot.x > pc.cap_level_nodes) ov |= 2u;
+    if (st.total_nodes + tot.x > pc.cap_nodes) ov |= 4u;
+    if (st.leaf_refs + tot.y > pc.cap_leaf_refs) ov |= 8u;
+    st.overflow |= ov;
+    if (st.overflow != 0u) {
+        st.level_nodes = 0u;
+        st.level_refs = 0u;
+    } else {
+        st.total_nodes += tot.x;
+        st.leaf_refs += tot.y;
+        st.level_nodes = tot.x;
+        st.level_refs = tot.z;
+        if (tot.x > 0u) st.depth += 1u;
+    }
+    st.large_counter = 0u;
+    st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
+    st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
+    st.disp_nodes_wg = dispatch_args(st.level_nodes);
+    st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
+    st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
+}

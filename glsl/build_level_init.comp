@@ -1,0 +1,39 @@
+#version 460
+// build_level_init.comp (one thread): the root record, counters and dispatch arguments of level 0.
+layout(local_size_x = 1) in;
+#include "build_common.glsl"
+void main() {
+    uint valid = scan_refs[pc.tri_count].x;
+    st.valid_tris = valid;
+    st.depth = 0u;
+    st.total_nodes = 1u;
+    st.leaf_refs = 0u;
+    st.large_counter = 0u;
+    if (valid == 0u || valid > pc.cap_refs) {
+        if (valid > pc.cap_refs) st.overflow |= 1u;
+        tree_nodes[0] = KdNode(0u, KD_LEAF);
+        st.level_nodes = 0u;
+        st.level_refs = 0u;
+    } else {
+        BuildNode r;
+        r.bmin = vec4(o2f(st.root_min.x), o2f(st.root_min.y), o2f(st.root_min.z), 0.0);
+        r.bmax = vec4(o2f(st.root_max.x), o2f(st.root_max.y), o2f(st.root_max.z), 0.0);
+        r.first_ref = 0u;
+        r.ref_count = valid;
+        r.global_index = 0u;
+        r.depth = 0u;
+        r.bad_refines = 0u;
+        r.bin_slot = valid > BUILD_SMALL ? 0u : BUILD_NONE;
+        r.axis = BUILD_AXIS_LEAF;
+        r.split = 0.0;
+        r.out_left = 0u; r.out_right = 0u; r.out_leaf = 0u; r.out_child = 0u;
+        level[0] = r;
+        st.level_nodes = 1u;
+        st.level_refs = valid;
+    }
+    st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
+    st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
+    st.disp_nodes_wg = dispatch_args(st.level_nodes);
+    st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
+    st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
+}

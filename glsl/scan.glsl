@@ -1,0 +1,92 @@
+// scan.glsl: device-wide exclusive prefix sum, three passes (reduce blocks, scan block sums in one
+// workgroup, scan within blocks). Instantiated by tiny .comp files that define SCAN_VEC (uvec2 or
+// uvec4), SCAN_DATA (the buffer array) and SCAN_PASS (1, 2 or 3). The count n comes from the state
+// (pc.n_source); the total lands at SCAN_DATA[n], so element i's run is [x[i], x[i+1]).
+layout(local_size_x = 256) in;
+#include "build_common.glsl"
+
+#define SCAN_PER_THREAD 4u
+#define SCAN_BLOCK (256u * SCAN_PER_THREAD)
+
+shared uvec4 s_scan[256];
+
+uint scan_count() {
+    return pc.n_source == 0u ? st.level_refs : (pc.n_source == 1u ? st.level_nodes : pc.tri_count);
+}
+
+uvec4 load4(uint i, uint n) {
+    if (i >= n) return uvec4(0u);
+#if SCAN_WIDTH == 2
+    return uvec4(SCAN_DATA[i], 0u, 0u);
+#else
+    return SCAN_DATA[i];
+#endif
+}
+
+void store4(uint i, uvec4 v) {
+#if SCAN_WIDTH == 2
+    SCAN_DATA[i] = v.xy;
+#else
+    SCAN_DATA[i] = v;
+#endif
+}
+
+// inclusive scan of s_scan[0..256) in place (Hillis-Steele)
+void scan_shared() {
+    uint t = gl_LocalInvocationID.x;
+    for (uint off = 1u; off < 256u; off <<= 1u) {
+        uvec4 add = t >= off ? s_scan[t - off] : uvec4(0u);
+        barrier();
+        s_scan[t] += add;
+        barrier();
+    }
+}
+
+void main() {
+    uint n = scan_count();
+    uint t = gl_LocalInvocationID.x;
+#if SCAN_PASS == 1
+    uint g = group_id();
+    uint base = g * SCAN_BLOCK + t * SCAN_PER_THREAD;
+    uvec4 sum = uvec4(0u);
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) sum += load4(base + k, n);
+    s_scan[t] = sum;
+    barrier();
+    for (uint off = 128u; off > 0u; off >>= 1u) {
+        if (t < off) s_scan[t] += s_scan[t + off];
+        barrier();
+    }
+    if (t == 0u) block_sums[g] = s_scan[0];
+#elif SCAN_PASS == 2
+    uint nb = (n + SCAN_BLOCK - 1u) / SCAN_BLOCK;
+    uvec4 carry = uvec4(0u);
+    for (uint c = 0u; c < nb; c += 256u) {
+        uint i = c + t;
+        uvec4 v = i < nb ? block_sums[i] : uvec4(0u);
+        s_scan[t] = v;
+        barrier();
+        scan_shared();
+        uvec4 incl = s_scan[t];
+        uvec4 chunk_total = s_scan[255];
+        if (i < nb) block_sums[i] = carry + incl - v;
+        carry += chunk_total;
+        barrier();
+    }
+    if (t == 0u) store4(n, carry);
+#else
+    uint g = group_id();
+    uint base = g * SCAN_BLOCK + t * SCAN_PER_THREAD;
+    if (g * SCAN_BLOCK >= n) return;
+    uvec4 v[SCAN_PER_THREAD];
+    uvec4 sum = uvec4(0u);
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) { v[k] = load4(base + k, n); sum += v[k]; }
+    s_scan[t] = sum;
+    barrier();
+    scan_shared();
+    uvec4 run = block_sums[g] + s_scan[t] - sum;
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
+        if (base + k < n) store4(base + k, run);
+        run += v[k];
+    }
+#endif
+}

@@ -1,0 +1,519 @@
+//! The GPU kd-tree builder: level by level, parallel over references, the whole build in one
+//! submission with no CPU wait between levels. Per level (see the .comp files for each pass):
+//!
+//! 1. `bin`      per reference: bin counts of large nodes (shared-memory atomics, one flush per group)
+//! 2. `split`    per node: SAH over all three axes (binned for large nodes, exact for small), or a leaf
+//! 3. `classify` per reference: left / right / both flags
+//! 4. scan of the flags over references; `node_counts`; scan over nodes
+//! 5. `emit`     per node: final tree node, next level's child records (BFS order)
+//! 6. `scatter`  per reference: next level's references or the output leaf references
+//! 7. `level_end` one thread: counters, capacity checks, next level's indirect-dispatch arguments
+//!
+//! Counts never leave the GPU: every per-level dispatch is `vkCmdDispatchIndirect` from arguments the
+//! previous level wrote, so a level with no work costs a few empty dispatches. Buffers are sized ahead
+//! from the triangle count; on overflow the GPU stops writing and flags it, and `build` re-runs with
+//! larger buffers. Degenerate (zero-area) triangles are dropped before level 0.
+//!
+//! Entry: vertex and index buffers readable by compute shaders. Exit: `tree` (header + nodes) and
+//! `leaf_refs` written and visible to compute reads (the ray cast binds them directly).
+use super::Kernels;
+use crate::gpu_types::*;
+use crate::kdtree::{default_max_depth, KdTree, SahCosts};
+use crate::scene::{Aabb, Mesh};
+use crate::vk::{Buffer, BufferUsage, Cmd, Context, Kernel, Timestamps};
+use crate::{Error, Result};
+
+/// Capacities of one build's buffers, in elements.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Capacities {
+    pub refs: u32,
+    pub level_nodes: u32,
+    pub nodes: u32,
+    pub leaf_refs: u32,
+}
+
+impl Capacities {
+    pub fn for_triangles(n: u32) -> Capacities {
+        let refs = n.saturating_mul(4).saturating_add(4096);
+        Capacities { refs, level_nodes: (refs / 8).max(4096), nodes: n.saturating_mul(6).saturating_add(4096), leaf_refs: refs }
+    }
+    fn large(&self) -> u32 {
+        self.refs / (BUILD_SMALL + 1) + 2
+    }
+}
+
+/// Builder knobs (the CPU builder's constants by default).
+#[derive(Clone, Copy, Debug)]
+pub struct GpuBuildParams {
+    pub costs: SahCosts,
+    pub max_depth: Option<u32>,
+    pub max_leaf_refs: u32,
+}
+
+impl Default for GpuBuildParams {
+    fn default() -> Self {
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1 }
+    }
+}
+
+/// GPU time of each phase, summed over levels, in ms.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PhaseTimes {
+    pub bounds_ms: f64,
+    pub split_ms: f64,
+    pub classify_ms: f64,
+    pub scan_ms: f64,
+    pub scatter_ms: f64,
+    pub total_ms: f64,
+    /// per level: (split, classify, scan, scatter) ms
+    pub levels: Vec<[f64; 4]>,
+}
+
+/// The result of a GPU build, still on the GPU.
+pub struct GpuTree {
+    /// header + nodes, the layout the ray cast binds
+    pub tree: Buffer,
+    pub leaf_refs: Buffer,
+    pub node_count: u32,
+    pub ref_count: u32,
+    pub depth: u32,
+    pub valid_tris: u32,
+    pub times: PhaseTimes,
+    /// per level with work: (nodes, refs, leaves, large nodes)
+    pub level_stats: Vec<[u32; 4]>,
+    /// bytes of all buffers the build allocated (its peak GPU memory)
+    pub peak_bytes: u64,
+    /// how many times the build re-ran after an overflow
+    pub retries: u32,
+}
+
+struct Buffers {
+    tri_bounds: Buffer,
+    state: Buffer,
+    ref_tri: [Buffer; 2],
+    ref_node: [Buffer; 2],
+    level: [Buffer; 2],
+    bins: Buffer,
+    scan_refs: Buffer,
+    scan_nodes: Buffer,
+    block_sums: Buffer,
+    tree: Buffer,
+    leaf_refs: Buffer,
+    bytes: u64,
+}
+
+impl Buffers {
+    fn new(ctx: &Context, n: u32, cap: &Capacities) -> Result<Buffers> {
+        let mut bytes = 0u64;
+        let mut mk = |name: &str, size: u64| -> Result<Buffer> {
+            let b = Buffer::new(ctx, name, size, BufferUsage::Storage)?;
+            bytes += b.size;
+            Ok(b)
+        };
+        let scan_len = cap.refs.max(n) as u64 + 1;
+        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2;
+        Ok(Buffers {
+            tri_bounds: mk("build tri bounds", n as u64 * 32)?,
+            state: mk("build state", std::mem::size_of::<BuildState>() as u64)?,
+            ref_tri: [mk("build refs tri A", cap.refs as u64 * 4)?, mk("build refs tri B", cap.refs as u64 * 4)?],
+            ref_node: [mk("build refs node A", cap.refs as u64 * 4)?, mk("build refs node B", cap.refs as u64 * 4)?],
+            level: [mk("build level A", cap.level_nodes as u64 * 80)?, mk("build level B", cap.level_nodes as u64 * 80)?],
+            bins: mk("build bins", cap.large() as u64 * BUILD_BIN_STRIDE as u64 * 4)?,
+            scan_refs: mk("build scan refs", scan_len * 8)?,
+            scan_nodes: mk("build scan nodes", (cap.level_nodes as u64 + 1) * 16)?,
+            block_sums: mk("build block sums", blocks * 16)?,
+            tree: mk("kd tree (gpu)", 48 + cap.nodes as u64 * 8)?,
+            leaf_refs: mk("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4)?,
+            bytes,
+        })
+    }
+}
+
+/// The builder's pipelines.
+pub struct BuildKernels {
+    prep: Kernel,
+    compact: Kernel,
+    level_init: Kernel,
+    bin: Kernel,
+    split: Kernel,
+    classify: Kernel,
+    node_counts: Kernel,
+    emit: Kernel,
+    scatter: Kernel,
+    level_end: Kernel,
+    finish: Kernel,
+    scan2: [Kernel; 3],
+    scan4: [Kernel; 3],
+}
+
+const BINDINGS: u32 = 16;
+
+impl BuildKernels {
+    pub fn new(ctx: &Context) -> Result<BuildKernels> {
+        let p = std::mem::size_of::<BuildPush>() as u32;
+        let k = |name: &'static str, spv: &[u8], local: u32| Kernel::new(ctx, name, spv, BINDINGS, p, local);
+        macro_rules! spv {
+            ($n:literal) => {
+                include_bytes!(concat!(env!("OUT_DIR"), "/", $n, ".spv"))
+            };
+        }
+        Ok(BuildKernels {
+            prep: k("build_prep", spv!("build_prep"), 256)?,
+            compact: k("build_compact", spv!("build_compact"), 256)?,
+            level_init: k("build_level_init", spv!("build_level_init"), 1)?,
+            bin: k("build_bin", spv!("build_bin"), 256)?,
+            split: k("build_split", spv!("build_split"), 64)?,
+            classify: k("build_classify", spv!("build_classify"), 256)?,
+            node_counts: k("build_node_counts", spv!("build_node_counts"), 64)?,
+            emit: k("build_emit", spv!("build_emit"), 64)?,
+            scatter: k("build_scatter", spv!("build_scatter"), 256)?,
+            level_end: k("build_level_end", spv!("build_level_end"), 1)?,
+            finish: k("build_finish", spv!("build_finish"), 1)?,
+            scan2: [k("scan2_p1", spv!("scan2_p1"), 256)?, k("scan2_p2", spv!("scan2_p2"), 256)?, k("scan2_p3", spv!("scan2_p3"), 256)?],
+            scan4: [k("scan4_p1", spv!("scan4_p1"), 256)?, k("scan4_p2", spv!("scan4_p2"), 256)?, k("scan4_p3", spv!("scan4_p3"), 256)?],
+        })
+    }
+}
+
+/// Input geometry on the GPU: xyz f32 vertices and u32 triangle indices.
+pub struct BuildInput<'a> {
+    pub verts: &'a Buffer,
+    pub indices: &'a Buffer,
+    pub vertex_count: u32,
+    pub tri_count: u32,
+}
+
+fn initial_state() -> BuildState {
+    let mut s: BuildState = bytemuck::Zeroable::zeroed();
+    s.root_min = [u32::MAX; 4];
+    s
+}
+
+/// Records the whole build into `cmd`. `ts` gets 2 + 4 * levels + 1 timestamps.
+#[allow(clippy::too_many_arguments)]
+fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) {
+    let push = BuildPush {
+        tri_count: input.tri_count,
+        max_depth: levels - 1,
+        n_source: 0,
+        max_groups_x: ctx.max_workgroup_count_x(),
+        cap_refs: cap.refs,
+        cap_level_nodes: cap.level_nodes,
+        cap_nodes: cap.nodes,
+        cap_leaf_refs: cap.leaf_refs,
+        cap_large: cap.large(),
+        max_leaf_refs: params.max_leaf_refs,
+        cost_traversal: params.costs.traversal as f32,
+        cost_intersect: params.costs.intersect as f32,
+        empty_bonus: params.costs.empty_bonus as f32,
+        flags: 0,
+        vertex_count: input.vertex_count,
+        pad: 0,
+    };
+    let set = |cur: usize| -> [&Buffer; 16] {
+        let nx = 1 - cur;
+        [
+            input.verts,
+            input.indices,
+            &b.tri_bounds,
+            &b.state,
+            &b.ref_tri[cur],
+            &b.ref_node[cur],
+            &b.ref_tri[nx],
+            &b.ref_node[nx],
+            &b.level[cur],
+            &b.level[nx],
+            &b.bins,
+            &b.scan_refs,
+            &b.scan_nodes,
+            &b.block_sums,
+            &b.tree,
+            &b.leaf_refs,
+        ]
+    };
+    let sync = || ctx.compute_to_indirect(cmd);
+    let direct = |kern: &Kernel, bufs: &[&Buffer; 16], p: &BuildPush, threads: u64| {
+        kern.bind(cmd, bufs, p);
+        kern.dispatch_1d(cmd, threads);
+        sync();
+    };
+    let indirect = |kern: &Kernel, bufs: &[&Buffer; 16], p: &BuildPush, offset: u64| {
+        kern.bind(cmd, bufs, p);
+        kern.dispatch_indirect(cmd, &b.state, offset);
+        sync();
+    };
+    ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
+    ctx.cmd_fill(cmd, &b.bins, 0);
+    ctx.transfer_to_compute(cmd);
+    ts.reset(cmd);
+    ts.write(cmd, 0);
+    let s0 = set(0);
+    let n = input.tri_count as u64;
+    direct(&k.prep, &s0, &push, n);
+    let p_tri = BuildPush { n_source: 2, ..push };
+    direct(&k.scan2[0], &s0, &p_tri, n.div_ceil(1024) * 256);
+    direct(&k.scan2[1], &s0, &p_tri, 256);
+    direct(&k.scan2[2], &s0, &p_tri, n.div_ceil(1024) * 256);
+    direct(&k.compact, &s0, &push, n);
+    direct(&k.level_init, &s0, &push, 1);
+    ts.write(cmd, 1);
+    let p_refs = BuildPush { n_source: 0, ..push };
+    let p_nodes = BuildPush { n_source: 1, ..push };
+    for level in 0..levels {
+        let s = set((level % 2) as usize);
+        indirect(&k.bin, &s, &push, BuildState::DISP_REFS);
+        indirect(&k.split, &s, &push, BuildState::DISP_NODES_WG);
+        ts.write(cmd, 2 + 4 * level);
+        indirect(&k.classify, &s, &push, BuildState::DISP_REFS);
+        ts.write(cmd, 3 + 4 * level);
+        indirect(&k.scan2[0], &s, &p_refs, BuildState::DISP_REFS_SCAN);
+        direct(&k.scan2[1], &s, &p_refs, 256);
+        indirect(&k.scan2[2], &s, &p_refs, BuildState::DISP_REFS_SCAN);
+        indirect(&k.node_counts, &s, &push, BuildState::DISP_NODES);
+        indirect(&k.scan4[0], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+        direct(&k.scan4[1], &s, &p_nodes, 256);
+        indirect(&k.scan4[2], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+        ts.write(cmd, 4 + 4 * level);
+        indirect(&k.emit, &s, &push, BuildState::DISP_NODES);
+        indirect(&k.scatter, &s, &push, BuildState::DISP_REFS);
+        direct(&k.level_end, &s, &push, 1);
+        ts.write(cmd, 5 + 4 * level);
+    }
+    direct(&k.finish, &set(0), &push, 1);
+    ts.write(cmd, 2 + 4 * levels);
+}
+
+/// Checks what the device can hold before any dispatch.
+fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()> {
+    let range = ctx.max_storage_buffer_range();
+    let biggest = [("level node records", cap.level_nodes as u64 * 80), ("reference scan", (cap.refs.max(n) as u64 + 1) * 8), ("triangle bounds", n as u64 * 32)];
+    for (what, bytes) in biggest {
+        if bytes > range {
+            return Err(Error::TooLarge(format!(
+                "{n} triangles: the GPU build's {what} buffer needs {bytes} bytes, above the device's maxStorageBufferRange of {range} bytes"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Builds a kd-tree on the GPU from geometry already there. Re-runs with larger buffers on overflow.
+pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params: &GpuBuildParams) -> Result<GpuTree> {
+    let n = input.tri_count;
+    if n == 0 {
+        return Err(Error::Invalid("cannot build a tree over zero triangles".into()));
+    }
+    if n as usize > crate::scene::MAX_TRIANGLES {
+        return Err(Error::TooLarge(format!("{n} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
+    }
+    let max_depth = params.max_depth.unwrap_or_else(|| default_max_depth(n as usize)).min(crate::kdtree::MAX_DEPTH_LIMIT);
+    let levels = max_depth + 1;
+    let mut cap = Capacities::for_triangles(n);
+    let mut retries = 0;
+    loop {
+        check_limits(ctx, n, &cap)?;
+        let b = Buffers::new(ctx, n, &cap)?;
+        let ts = Timestamps::new(ctx, 3 + 4 * levels)?;
+        ctx.submit(|cmd| {
+            record(ctx, k, cmd, input, &b, &cap, params, levels, &ts);
+            Ok(())
+        })?;
+        let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
+        if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
+            eprintln!("build state: overflow {} depth {} nodes {} leaf refs {} valid {} cap {cap:?}", st.overflow, st.depth, st.total_nodes, st.leaf_refs, st.valid_tris);
+            for (d, l) in st.level_stats.iter().enumerate().take_while(|(_, l)| l[0] > 0) {
+                eprintln!("  level {d}: nodes {} refs {} leaves {} large {}", l[0], l[1], l[2], l[3]);
+            }
+        }
+        if st.overflow & 16 != 0 {
+            return Err(Error::Scene(format!("a triangle index is out of range ({} vertices)", input.vertex_count)));
+        }
+        if st.overflow & 32 != 0 {
+            return Err(Error::Scene("a vertex has a non-finite (NaN or infinite) coordinate".into()));
+        }
+        if st.overflow != 0 {
+            // grow what overflowed and run again
+            let grow = |x: u32| x.saturating_mul(2);
+            if st.overflow & 1 != 0 || st.overflow & 8 != 0 {
+                cap.refs = grow(cap.refs);
+                cap.leaf_refs = grow(cap.leaf_refs);
+            }
+            if st.overflow & 2 != 0 {
+                cap.level_nodes = grow(cap.level_nodes);
+            }
+            if st.overflow & 4 != 0 {
+                cap.nodes = grow(cap.nodes);
+            }
+            retries += 1;
+            if retries > 8 {
+                return Err(Error::TooLarge(format!("GPU build still overflows after {retries} re-runs (capacities {cap:?})")));
+            }
+            continue;
+        }
+        let t = ts.read_ms(3 + 4 * levels)?;
+        let mut times = PhaseTimes { bounds_ms: t[1], total_ms: t[2 + 4 * levels as usize], ..Default::default() };
+        let mut prev = t[1];
+        for l in 0..levels as usize {
+            let p = [t[2 + 4 * l] - prev, t[3 + 4 * l] - t[2 + 4 * l], t[4 + 4 * l] - t[3 + 4 * l], t[5 + 4 * l] - t[4 + 4 * l]];
+            prev = t[5 + 4 * l];
+            times.split_ms += p[0];
+            times.classify_ms += p[1];
+            times.scan_ms += p[2];
+            times.scatter_ms += p[3];
+            if (l as u32) <= st.depth {
+                times.levels.push(p);
+            }
+        }
+        let level_stats = st.level_stats.iter().take_while(|s| s[0] > 0).copied().collect();
+        return Ok(GpuTree {
+            tree: b.tree,
+            leaf_refs: b.leaf_refs,
+            node_count: st.total_nodes,
+            ref_count: st.leaf_refs,
+            depth: st.depth,
+            valid_tris: st.valid_tris,
+            times,
+            level_stats,
+            peak_bytes: b.bytes,
+            retries,
+        });
+    }
+}
+
+/// Builds on the GPU from a host mesh and reads the tree back (for checking, stats, the CLI).
+pub fn build_mesh(ctx: &Context, k: &BuildKernels, mesh: &Mesh, params: &GpuBuildParams) -> Result<(KdTree, GpuTree)> {
+    let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
+    let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
+    let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
+    let g = build_on_gpu(ctx, k, &input, params)?;
+    let tree = read_tree(ctx, &g)?;
+    Ok((tree, g))
+}
+
+/// Reads a GPU-built tree back into the host format.
+pub fn read_tree(ctx: &Context, g: &GpuTree) -> Result<KdTree> {
+    let bytes = ctx.read_bytes(&g.tree, 48 + g.node_count as u64 * 8)?;
+    let header: KdHeader = bytemuck::pod_read_unaligned(&bytes[..48]);
+    let nodes: Vec<KdNode> = bytemuck::pod_collect_to_vec(&bytes[48..]);
+    let refs: Vec<u32> = if g.ref_count > 0 { ctx.read(&g.leaf_refs, g.ref_count as usize)? } else { Vec::new() };
+    let bounds = (g.valid_tris > 0).then(|| Aabb { min: glam::Vec3::from_slice(&header.bmin[..3]), max: glam::Vec3::from_slice(&header.bmax[..3]) });
+    Ok(KdTree { bounds, nodes, refs, tri_count: header.tri_count, max_depth: header.max_depth })
+}
+
+/// Kernels for the tests of each pass against its CPU twin.
+impl Kernels {
+    pub fn build(&self) -> &BuildKernels {
+        &self.build
+    }
+}
+
+/// Hooks that run single builder passes on given inputs, so each pass can be tested against its CPU
+/// twin (tests/build_kernels.rs). They allocate small buffers and are not for production use.
+pub mod passes {
+    use super::*;
+
+    fn one_shot<R>(ctx: &Context, f: impl FnOnce(Cmd) -> R) -> Result<R> {
+        ctx.submit(|cmd| Ok(f(cmd)))
+    }
+
+    fn dummy(ctx: &Context) -> Result<Buffer> {
+        Buffer::new(ctx, "unused", 16, BufferUsage::Storage)
+    }
+
+    fn base_push(ctx: &Context, n: u32) -> BuildPush {
+        BuildPush {
+            tri_count: n,
+            max_depth: 32,
+            max_groups_x: ctx.max_workgroup_count_x(),
+            cap_refs: u32::MAX,
+            cap_level_nodes: u32::MAX,
+            cap_nodes: u32::MAX,
+            cap_leaf_refs: u32::MAX,
+            cap_large: u32::MAX,
+            max_leaf_refs: 1,
+            cost_traversal: 1.0,
+            cost_intersect: 80.0,
+            empty_bonus: 0.5,
+            ..Default::default()
+        }
+    }
+
+    /// Runs `build_prep`: returns (per-triangle bounds [min, max], valid flags, root min, root max).
+    #[allow(clippy::type_complexity)]
+    pub fn prep(ctx: &Context, k: &BuildKernels, mesh: &Mesh) -> Result<(Vec<[[f32; 4]; 2]>, Vec<u32>, [f32; 3], [f32; 3], u32)> {
+        let n = mesh.triangle_count() as u32;
+        let verts = Buffer::from_slice(ctx, "v", mesh.flat_positions())?;
+        let idx = Buffer::from_slice(ctx, "i", mesh.flat_indices())?;
+        let tb = Buffer::new(ctx, "tb", n as u64 * 32, BufferUsage::Storage)?;
+        let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
+        let scan = Buffer::new(ctx, "scan", (n as u64 + 1) * 8, BufferUsage::Storage)?;
+        let d = dummy(ctx)?;
+        let mut push = base_push(ctx, n);
+        push.vertex_count = mesh.positions.len() as u32;
+        one_shot(ctx, |cmd| {
+            ctx.cmd_update(cmd, &state, bytemuck::bytes_of(&initial_state()));
+            ctx.cmd_fill(cmd, &tb, crate::render::SENTINEL);
+            ctx.cmd_fill(cmd, &scan, crate::render::SENTINEL);
+            ctx.transfer_to_compute(cmd);
+            k.prep.bind(cmd, &[&verts, &idx, &tb, &state, &d, &d, &d, &d, &d, &d, &d, &scan, &d, &d, &d, &d], &push);
+            k.prep.dispatch_1d(cmd, n as u64);
+            ctx.compute_to_transfer(cmd);
+        })?;
+        let bounds: Vec<[[f32; 4]; 2]> = ctx.read(&tb, n as usize)?;
+        let flags: Vec<[u32; 2]> = ctx.read(&scan, n as usize)?;
+        let st: BuildState = ctx.read(&state, 1)?[0];
+        let o2f = |u: u32| f32::from_bits(if u & 0x8000_0000 != 0 { u & 0x7FFF_FFFF } else { !u });
+        Ok((
+            bounds,
+            flags.iter().map(|f| f[0]).collect(),
+            [o2f(st.root_min[0]), o2f(st.root_min[1]), o2f(st.root_min[2])],
+            [o2f(st.root_max[0]), o2f(st.root_max[1]), o2f(st.root_max[2])],
+            st.overflow,
+        ))
+    }
+
+    /// Runs the 3-pass exclusive scan over `data` (uvec2 elements); returns n + 1 values (the last is
+    /// the total).
+    pub fn scan2(ctx: &Context, k: &BuildKernels, data: &[[u32; 2]]) -> Result<Vec<[u32; 2]>> {
+        let n = data.len() as u32;
+        let mut padded = data.to_vec();
+        padded.push([crate::render::SENTINEL; 2]);
+        let buf = Buffer::from_slice(ctx, "scan", &padded)?;
+        let blocks = Buffer::new(ctx, "blocks", (n as u64 / 1024 + 2) * 16, BufferUsage::Storage)?;
+        let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
+        let d = dummy(ctx)?;
+        let push = BuildPush { n_source: 2, ..base_push(ctx, n) };
+        let set = [&d, &d, &d, &state, &d, &d, &d, &d, &d, &d, &d, &buf, &d, &blocks, &d, &d];
+        one_shot(ctx, |cmd| {
+            for (i, kern) in k.scan2.iter().enumerate() {
+                kern.bind(cmd, &set, &push);
+                kern.dispatch_1d(cmd, if i == 1 { 256 } else { (n as u64).div_ceil(1024) * 256 });
+                ctx.compute_to_compute(cmd);
+            }
+            ctx.compute_to_transfer(cmd);
+        })?;
+        ctx.read(&buf, n as usize + 1)
+    }
+
+    /// Same for uvec4 elements.
+    pub fn scan4(ctx: &Context, k: &BuildKernels, data: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
+        let n = data.len() as u32;
+        let mut padded = data.to_vec();
+        padded.push([crate::render::SENTINEL; 4]);
+        let buf = Buffer::from_slice(ctx, "scan", &padded)?;
+        let blocks = Buffer::new(ctx, "blocks", (n as u64 / 1024 + 2) * 16, BufferUsage::Storage)?;
+        let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
+        let d = dummy(ctx)?;
+        let push = BuildPush { n_source: 2, ..base_push(ctx, n) };
+        let set = [&d, &d, &d, &state, &d, &d, &d, &d, &d, &d, &d, &d, &buf, &blocks, &d, &d];
+        one_shot(ctx, |cmd| {
+            for (i, kern) in k.scan4.iter().enumerate() {
+                kern.bind(cmd, &set, &push);
+                kern.dispatch_1d(cmd, if i == 1 { 256 } else { (n as u64).div_ceil(1024) * 256 });
+                ctx.compute_to_compute(cmd);
+            }
+            ctx.compute_to_transfer(cmd);
+        })?;
+        ctx.read(&buf, n as usize + 1)
+    }
+}

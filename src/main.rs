@@ -28,7 +28,7 @@ enum Cmd {
         out: PathBuf,
         #[command(flatten)]
         view: View,
-        #[arg(long, value_enum, default_value_t = Builder::Cpu)]
+        #[arg(long, value_enum, default_value_t = Builder::Gpu)]
         builder: Builder,
     },
     /// Compare every GPU primary ray with an f64 brute-force reference
@@ -36,7 +36,7 @@ enum Cmd {
         scene: String,
         #[command(flatten)]
         view: View,
-        #[arg(long, value_enum, default_value_t = Builder::Cpu)]
+        #[arg(long, value_enum, default_value_t = Builder::Gpu)]
         builder: Builder,
         /// Print one JSON object
         #[arg(long)]
@@ -45,7 +45,7 @@ enum Cmd {
     /// Tree statistics: nodes, leaves, depth, SAH cost, build time
     Stats {
         scene: String,
-        #[arg(long, value_enum, default_value_t = Builder::Cpu)]
+        #[arg(long, value_enum, default_value_t = Builder::Gpu)]
         builder: Builder,
         #[arg(long)]
         json: bool,
@@ -165,7 +165,7 @@ fn run() -> Result<i32> {
         None => {
             let out = PathBuf::from("kdtree.png");
             let view = View { width: None, height: None, eye: None, target: None, up: None, fov: None };
-            render_cmd(cli.device, "default", &out, &view, Builder::Cpu)?;
+            render_cmd(cli.device, "default", &out, &view, Builder::Gpu)?;
             Ok(0)
         }
         Some(Cmd::Render { scene, out, view, builder }) => {
@@ -201,19 +201,39 @@ fn run() -> Result<i32> {
             let g = gpu(cli.device)?;
             let built = g.build(&mesh, builder.into())?;
             let s = built.tree.stats();
-            let sah = kdtree::sah::tree_cost(&built.tree, &Default::default());
+            let costs = Default::default();
+            let sah = kdtree::sah::tree_cost(&built.tree, &costs);
+            // the GPU tree's quality is judged against the CPU reference builder's
+            let cpu_sah = match built.builder {
+                BuilderKind::Cpu => sah,
+                BuilderKind::Gpu => kdtree::sah::tree_cost(&g.build(&mesh, BuilderKind::Cpu)?.tree, &costs),
+            };
+            let tris = mesh.triangle_count() as f64;
             if json {
-                println!(
-                    "{}",
-                    json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(), "triangles": mesh.triangle_count(),
-                           "nodes": s.nodes, "leaves": s.leaves, "empty_leaves": s.empty_leaves, "max_depth": s.max_depth,
-                           "leaf_refs": s.leaf_refs, "refs_per_triangle": s.leaf_refs as f64 / mesh.triangle_count() as f64,
-                           "sah_cost": sah, "build_ms": built.build_ms})
-                );
+                let mut v = json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(), "triangles": mesh.triangle_count(),
+                       "nodes": s.nodes, "leaves": s.leaves, "empty_leaves": s.empty_leaves, "max_depth": s.max_depth,
+                       "leaf_refs": s.leaf_refs, "refs_per_triangle": s.leaf_refs as f64 / tris,
+                       "sah_cost": sah, "cpu_sah_cost": cpu_sah, "sah_ratio": sah / cpu_sah, "build_ms": built.build_ms});
+                if let Some(info) = &built.gpu {
+                    v["levels"] = json!(info.levels);
+                    v["phases_ms"] = json!(info.phases);
+                    v["level_stats"] = json!(info.level_stats);
+                    v["gpu_memory_bytes"] = json!(info.peak_bytes);
+                }
+                println!("{v}");
             } else {
                 println!("scene       {scene}\ndevice      {}\nbuilder     {}\ntriangles   {}", g.device_name(), built.builder.name(), mesh.triangle_count());
-                println!("nodes       {}\nleaves      {} ({} empty)\nmax depth   {}\nleaf refs   {} ({:.2} per triangle)", s.nodes, s.leaves, s.empty_leaves, s.max_depth, s.leaf_refs, s.leaf_refs as f64 / mesh.triangle_count() as f64);
-                println!("SAH cost    {sah:.3}\nbuild       {:.2} ms", built.build_ms);
+                println!("nodes       {}\nleaves      {} ({} empty)\nmax depth   {}\nleaf refs   {} ({:.2} per triangle)", s.nodes, s.leaves, s.empty_leaves, s.max_depth, s.leaf_refs, s.leaf_refs as f64 / tris);
+                println!("SAH cost    {sah:.3} (CPU reference {cpu_sah:.3}, ratio {:.4})", sah / cpu_sah);
+                println!("build       {:.3} ms{}", built.build_ms, if built.builder == BuilderKind::Gpu { " (GPU timestamps)" } else { " (wall)" });
+                if let Some(info) = &built.gpu {
+                    let p = &info.phases;
+                    println!("  phases    bounds {:.3}  split {:.3}  classify {:.3}  scan {:.3}  scatter {:.3} ms", p.bounds_ms, p.split_ms, p.classify_ms, p.scan_ms, p.scatter_ms);
+                    println!("  levels    {}   GPU memory {:.1} MiB", info.levels, info.peak_bytes as f64 / (1 << 20) as f64);
+                    for (d, (l, t)) in info.level_stats.iter().zip(&p.levels).enumerate() {
+                        println!("    level {d:2}: {:7} nodes {:8} refs {:7} leaves | split {:.3} classify {:.3} scan {:.3} scatter {:.3} ms", l[0], l[1], l[2], t[0], t[1], t[2], t[3]);
+                    }
+                }
             }
             Ok(0)
         }

@@ -80,3 +80,190 @@ fn scans_match_cpu() {
         }
     }
 }
+
+use kdtree_vk::gpu_types::{BuildNode, KdNode, BUILD_BIN_STRIDE, BUILD_NONE, BUILD_SMALL};
+use kdtree_vk::kernels::build_twin as twin;
+use kdtree_vk::scene::Aabb;
+
+/// A level of `cells^3` nodes over a random mesh (plus empty and one-ref nodes), refs grouped by node.
+fn make_level(rng: &mut impl Rng, mesh: &Mesh, cells: usize) -> (Vec<BuildNode>, Vec<(u32, u32)>) {
+    let bounds = twin::tri_bounds(mesh);
+    let mut root = Aabb::EMPTY;
+    for b in &bounds {
+        root = root.union(b);
+    }
+    let ext = root.extent() / cells as f32;
+    let mut nodes = Vec::new();
+    let mut refs = Vec::new();
+    let mut slot = 0;
+    for i in 0..cells * cells * cells {
+        let c = glam::Vec3::new((i % cells) as f32, ((i / cells) % cells) as f32, (i / cells / cells) as f32);
+        let lo = root.min + ext * c;
+        let hi = lo + ext;
+        let cell = Aabb { min: lo, max: hi };
+        let first = refs.len() as u32;
+        let take = rng.gen_range(0..4); // some nodes get fewer refs
+        for (t, b) in bounds.iter().enumerate() {
+            if b.min.cmple(cell.max).all() && b.max.cmpge(cell.min).all() && !mesh.is_degenerate(t) {
+                if take == 0 && refs.len() as u32 > first {
+                    break; // a one-ref node
+                }
+                refs.push((t as u32, nodes.len() as u32));
+            }
+        }
+        let count = refs.len() as u32 - first;
+        let large = count > BUILD_SMALL;
+        nodes.push(BuildNode {
+            bmin: lo.extend(0.0).into(),
+            bmax: hi.extend(0.0).into(),
+            first_ref: first,
+            ref_count: count,
+            global_index: i as u32,
+            depth: rng.gen_range(0..6),
+            bad_refines: rng.gen_range(0..3),
+            bin_slot: if large { slot } else { BUILD_NONE },
+            axis: 3,
+            ..Default::default()
+        });
+        if large {
+            slot += 1;
+        }
+    }
+    (nodes, refs)
+}
+
+fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)], max_groups_x: Option<u32>) {
+    let bounds = twin::tri_bounds(mesh);
+    let total_nodes = nodes.len() as u32 + 5;
+    let input = passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x };
+    let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+    let mut next_expect: Vec<(u32, u32)> = Vec::new();
+    let mut leaf_expect: Vec<u32> = Vec::new();
+    let mut child = 0u32;
+    let mut large_seen = 0;
+    for (j, nd) in nodes.iter().enumerate() {
+        let tris: Vec<u32> = refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
+        // bins
+        let bins = if nd.bin_slot != BUILD_NONE {
+            large_seen += 1;
+            let s = nd.bin_slot as usize * BUILD_BIN_STRIDE as usize;
+            let got = &out.bins[s..s + BUILD_BIN_STRIDE as usize];
+            assert_eq!(got, &twin::bins(nd, &tris, &bounds)[..], "bins of node {j}");
+            Some(got.to_vec())
+        } else {
+            None
+        };
+        // split choice given the same bins
+        let d = twin::decide(nd, &tris, &bounds, bins.as_deref(), 4);
+        let gd = &out.decided[j];
+        if gd.axis != d.axis || (d.axis != 3 && gd.split != d.split) {
+            // a near-tie decided differently by rounding: the GPU's pick must cost the same
+            let c = twin::candidates(nd, &tris, &bounds, bins.as_deref());
+            let gc = c.iter().find(|c| c.1 as u32 == gd.axis && c.2 == gd.split).map(|c| c.3);
+            let ok = gc.is_some_and(|gc| (gc - d.cost).abs() <= 1e-5 * d.cost);
+            assert!(ok, "node {j}: GPU chose axis {} at {} (cost {gc:?}), twin axis {} at {} (cost {})", gd.axis, gd.split, d.axis, d.split, d.cost);
+        } else {
+            assert_eq!(gd.bad_refines, d.bad_refines, "node {j}");
+        }
+        // classification
+        let (axis, split) = (gd.axis, gd.split);
+        let mut left = Vec::new();
+        let mut right = Vec::new();
+        for (k, &t) in tris.iter().enumerate() {
+            let want = if axis == 3 { [0, 0] } else {
+                let (l, r) = kdtree_vk::kdtree::cpu::classify(&bounds[t as usize], axis as usize, split);
+                [l as u32, r as u32]
+            };
+            assert_eq!(out.flags[nd.first_ref as usize + k], want, "flags of ref {k} of node {j}");
+            if want[0] == 1 { left.push(t) }
+            if want[1] == 1 { right.push(t) }
+        }
+        // emission and scatter
+        let tn = out.tree_nodes[nd.global_index as usize];
+        if axis == 3 {
+            assert_eq!(tn, KdNode::leaf(leaf_expect.len() as u32, nd.ref_count), "leaf node {j}");
+            leaf_expect.extend(&tris);
+        } else {
+            assert_eq!(tn, KdNode::interior(axis as usize, split, total_nodes + child), "interior node {j}");
+            for (side, list) in [(0u32, &left), (1, &right)] {
+                let c = &out.next_level[(child + side) as usize];
+                assert_eq!((c.first_ref, c.ref_count, c.global_index, c.depth), (next_expect.len() as u32, list.len() as u32, total_nodes + child + side, nd.depth + 1));
+                let (mut lo, mut hi) = (nd.bmin, nd.bmax);
+                if side == 0 { hi[axis as usize] = split } else { lo[axis as usize] = split }
+                assert_eq!((c.bmin, c.bmax), (lo, hi), "child cell of node {j}");
+                next_expect.extend(list.iter().map(|&t| (t, child + side)));
+            }
+            child += 2;
+        }
+    }
+    assert!(large_seen > 0, "the level has no large node");
+    assert_eq!(out.next_refs, next_expect, "next level references");
+    assert_eq!(out.leaf_refs, leaf_expect, "leaf references");
+    let st = out.state.unwrap();
+    assert_eq!(st.overflow, 0);
+    assert_eq!(st.level_nodes, child);
+}
+
+#[test]
+fn one_level_matches_cpu_twins() {
+    let Some(g) = gpu() else { return };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+    for (tris, cells, maxx) in [(3000usize, 3usize, None), (20_000, 4, None), (5000, 3, Some(7u32))] {
+        let m = random_mesh(&mut rng, tris);
+        let (nodes, refs) = make_level(&mut rng, &m, cells);
+        check_level(&g, &m, &nodes, &refs, maxx);
+    }
+    // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell
+    let mut m = Mesh { name: "grid".into(), ..Default::default() };
+    for i in 0..2000u32 {
+        let (x, y, z) = ((i % 31 + 1) as f32, (i / 31 % 31) as f32, (i % 7) as f32);
+        let b = m.positions.len() as u32;
+        m.positions.extend([[x, y, z], [x, y + 1.0, z], [x, y, z + 1.0]]);
+        m.indices.push([b, b + 1, b + 2]);
+    }
+    let (nodes, refs) = make_level(&mut rng, &m, 1);
+    check_level(&g, &m, &nodes, &refs, None);
+}
+
+#[test]
+fn split_beyond_one_dispatch_group_limit() {
+    // more nodes than maxComputeWorkGroupCount.x (65535 on lavapipe): one workgroup per node
+    let Some(g) = gpu() else { return };
+    let n_nodes = g.ctx.max_workgroup_count_x() as usize + 1000;
+    if n_nodes > 200_000 {
+        eprintln!("skipping: group limit {} too large to exceed cheaply", n_nodes - 1000);
+        return;
+    }
+    let mut m = Mesh { name: "pairs".into(), ..Default::default() };
+    let mut nodes = Vec::new();
+    let mut refs = Vec::new();
+    for i in 0..n_nodes {
+        let x = i as f32 * 4.0;
+        let b = m.positions.len() as u32;
+        m.positions.extend([[x, 0.0, 0.0], [x + 1.0, 0.0, 0.0], [x, 1.0, 0.0], [x + 2.0, 0.0, 1.0], [x + 3.0, 0.0, 1.0], [x + 2.0, 1.0, 1.0]]);
+        m.indices.push([b, b + 1, b + 2]);
+        m.indices.push([b + 3, b + 4, b + 5]);
+        nodes.push(BuildNode {
+            bmin: [x, 0.0, 0.0, 0.0],
+            bmax: [x + 3.0, 1.0, 1.0, 0.0],
+            first_ref: 2 * i as u32,
+            ref_count: 2,
+            global_index: i as u32,
+            bin_slot: BUILD_NONE,
+            axis: 3,
+            ..Default::default()
+        });
+        refs.push((2 * i as u32, i as u32));
+        refs.push((2 * i as u32 + 1, i as u32));
+    }
+    // one large node so the check sees binning too
+    let input = passes::LevelInput { mesh: &m, nodes: &nodes, refs: &refs, total_nodes: n_nodes as u32, max_depth: 4, max_groups_x: None };
+    let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+    let bounds = twin::tri_bounds(&m);
+    for (j, nd) in nodes.iter().enumerate() {
+        let d = twin::decide(nd, &[2 * j as u32, 2 * j as u32 + 1], &bounds, None, 4);
+        assert_eq!((out.decided[j].axis, out.decided[j].split), (d.axis, d.split), "node {j}");
+        assert_ne!(d.axis, 3, "node {j} should split");
+    }
+    assert_eq!(out.state.unwrap().level_nodes, 2 * n_nodes as u32);
+}

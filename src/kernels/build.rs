@@ -412,6 +412,18 @@ impl Kernels {
 pub mod passes {
     use super::*;
 
+    /// One level's input for `LevelInput::run`: the active nodes and their references (tri, node).
+    pub struct LevelInput<'a> {
+        pub mesh: &'a Mesh,
+        pub nodes: &'a [BuildNode],
+        pub refs: &'a [(u32, u32)],
+        /// index the level's first child gets in the output tree
+        pub total_nodes: u32,
+        pub max_depth: u32,
+        /// override of maxComputeWorkGroupCount.x for the indirect dispatches (forces 2-D grids)
+        pub max_groups_x: Option<u32>,
+    }
+
     fn one_shot<R>(ctx: &Context, f: impl FnOnce(Cmd) -> R) -> Result<R> {
         ctx.submit(|cmd| Ok(f(cmd)))
     }
@@ -515,5 +527,156 @@ pub mod passes {
             ctx.compute_to_transfer(cmd);
         })?;
         ctx.read(&buf, n as usize + 1)
+    }
+}
+
+/// The outputs of one level, pass by pass (see `passes::run_level`).
+#[derive(Clone, Debug, Default)]
+pub struct LevelOutputs {
+    pub bins: Vec<u32>,
+    pub decided: Vec<BuildNode>,
+    pub flags: Vec<[u32; 2]>,
+    pub emitted: Vec<BuildNode>,
+    pub next_level: Vec<BuildNode>,
+    pub next_refs: Vec<(u32, u32)>,
+    pub leaf_refs: Vec<u32>,
+    pub tree_nodes: Vec<KdNode>,
+    pub state: Option<BuildState>,
+}
+
+impl passes::LevelInput<'_> {
+    fn host_dispatch(groups: u32, max_x: u32) -> [u32; 4] {
+        if groups == 0 {
+            return [0, 1, 1, 0];
+        }
+        let x = groups.min(max_x);
+        [x, groups.div_ceil(x), 1, 0]
+    }
+}
+
+impl passes::LevelInput<'_> {
+    /// Runs one level of the builder on these nodes and references, one pass per submission, and
+    /// reads back what each pass wrote.
+    pub fn run(&self, ctx: &Context, k: &BuildKernels) -> Result<LevelOutputs> {
+        let mesh = self.mesh;
+        let n = mesh.triangle_count() as u32;
+        let l = self.nodes.len() as u32;
+        let r = self.refs.len() as u32;
+        let cap = Capacities { refs: (r * 4).max(64), level_nodes: (l * 2).max(64), nodes: self.total_nodes + 2 * l + 64, leaf_refs: (r * 4).max(64) };
+        let b = Buffers::new(ctx, n, &cap)?;
+        let verts = Buffer::from_slice(ctx, "v", mesh.flat_positions())?;
+        let idx = Buffer::from_slice(ctx, "i", mesh.flat_indices())?;
+        let input = BuildInput { verts: &verts, indices: &idx, vertex_count: mesh.positions.len() as u32, tri_count: n };
+        let maxx = self.max_groups_x.unwrap_or(ctx.max_workgroup_count_x());
+        let push = BuildPush {
+            tri_count: n,
+            max_depth: self.max_depth,
+            n_source: 0,
+            max_groups_x: maxx,
+            cap_refs: cap.refs,
+            cap_level_nodes: cap.level_nodes,
+            cap_nodes: cap.nodes,
+            cap_leaf_refs: cap.leaf_refs,
+            cap_large: cap.large(),
+            max_leaf_refs: 1,
+            cost_traversal: 1.0,
+            cost_intersect: 80.0,
+            empty_bonus: 0.5,
+            flags: 0,
+            vertex_count: input.vertex_count,
+            pad: 0,
+        };
+        let mut st = initial_state();
+        st.level_nodes = l;
+        st.level_refs = r;
+        st.total_nodes = self.total_nodes;
+        st.disp_refs = Self::host_dispatch(r.div_ceil(256), maxx);
+        st.disp_refs_scan = Self::host_dispatch(r.div_ceil(1024), maxx);
+        st.disp_nodes_wg = Self::host_dispatch(l, maxx);
+        st.disp_nodes = Self::host_dispatch(l.div_ceil(64), maxx);
+        st.disp_nodes_scan = Self::host_dispatch(l.div_ceil(1024), maxx);
+        let tris: Vec<u32> = self.refs.iter().map(|x| x.0).collect();
+        let nodes: Vec<u32> = self.refs.iter().map(|x| x.1).collect();
+        ctx.upload(&b.ref_tri[0], bytemuck::cast_slice(&tris))?;
+        ctx.upload(&b.ref_node[0], bytemuck::cast_slice(&nodes))?;
+        ctx.upload(&b.level[0], bytemuck::cast_slice(self.nodes))?;
+        let set: [&Buffer; 16] = [
+            input.verts, input.indices, &b.tri_bounds, &b.state, &b.ref_tri[0], &b.ref_node[0], &b.ref_tri[1], &b.ref_node[1],
+            &b.level[0], &b.level[1], &b.bins, &b.scan_refs, &b.scan_nodes, &b.block_sums, &b.tree, &b.leaf_refs,
+        ];
+        let p_refs = BuildPush { n_source: 0, ..push };
+        let p_nodes = BuildPush { n_source: 1, ..push };
+        let sync = |cmd: Cmd| ctx.compute_to_indirect(cmd);
+        // prep for the triangle bounds (its state changes are overwritten next)
+        ctx.submit(|cmd| {
+            ctx.cmd_fill(cmd, &b.bins, 0);
+            ctx.cmd_fill(cmd, &b.scan_refs, crate::render::SENTINEL);
+            ctx.cmd_fill(cmd, &b.ref_tri[1], crate::render::SENTINEL);
+            ctx.cmd_fill(cmd, &b.level[1], crate::render::SENTINEL);
+            ctx.cmd_fill(cmd, &b.leaf_refs, crate::render::SENTINEL);
+            ctx.cmd_fill(cmd, &b.tree, crate::render::SENTINEL);
+            ctx.transfer_to_compute(cmd);
+            k.prep.bind(cmd, &set, &push);
+            k.prep.dispatch_1d(cmd, n as u64);
+            sync(cmd);
+            ctx.compute_to_transfer(cmd);
+            ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&st));
+            ctx.transfer_to_compute(cmd);
+            k.bin.bind(cmd, &set, &push);
+            k.bin.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        let mut out = LevelOutputs { bins: ctx.read(&b.bins, (cap.large() * BUILD_BIN_STRIDE) as usize)?, ..Default::default() };
+        ctx.submit(|cmd| {
+            k.split.bind(cmd, &set, &push);
+            k.split.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES_WG);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        out.decided = ctx.read(&b.level[0], l as usize)?;
+        ctx.submit(|cmd| {
+            k.classify.bind(cmd, &set, &push);
+            k.classify.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        out.flags = ctx.read(&b.scan_refs, r as usize)?;
+        ctx.submit(|cmd| {
+            let ind = |kern: &Kernel, p: &BuildPush, off: u64| {
+                kern.bind(cmd, &set, p);
+                kern.dispatch_indirect(cmd, &b.state, off);
+                sync(cmd);
+            };
+            let dir = |kern: &Kernel, p: &BuildPush| {
+                kern.bind(cmd, &set, p);
+                kern.dispatch_1d(cmd, 256);
+                sync(cmd);
+            };
+            ind(&k.scan2[0], &p_refs, BuildState::DISP_REFS_SCAN);
+            dir(&k.scan2[1], &p_refs);
+            ind(&k.scan2[2], &p_refs, BuildState::DISP_REFS_SCAN);
+            ind(&k.node_counts, &push, BuildState::DISP_NODES);
+            ind(&k.scan4[0], &p_nodes, BuildState::DISP_NODES_SCAN);
+            dir(&k.scan4[1], &p_nodes);
+            ind(&k.scan4[2], &p_nodes, BuildState::DISP_NODES_SCAN);
+            ind(&k.emit, &push, BuildState::DISP_NODES);
+            ind(&k.scatter, &push, BuildState::DISP_REFS);
+            k.level_end.bind(cmd, &set, &push);
+            k.level_end.dispatch_1d(cmd, 1);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        let s: BuildState = ctx.read(&b.state, 1)?[0];
+        out.emitted = ctx.read(&b.level[0], l as usize)?;
+        out.next_level = ctx.read(&b.level[1], s.level_nodes as usize)?;
+        let nt: Vec<u32> = ctx.read(&b.ref_tri[1], s.level_refs as usize)?;
+        let nn: Vec<u32> = ctx.read(&b.ref_node[1], s.level_refs as usize)?;
+        out.next_refs = nt.into_iter().zip(nn).collect();
+        out.leaf_refs = ctx.read(&b.leaf_refs, s.leaf_refs as usize)?;
+        let tb = ctx.read_bytes(&b.tree, 48 + s.total_nodes as u64 * 8)?;
+        out.tree_nodes = bytemuck::pod_collect_to_vec(&tb[48..]);
+        out.state = Some(s);
+        Ok(out)
     }
 }

@@ -2,6 +2,7 @@
 //! functions here only *record* into a command buffer they are given (binding, push constants,
 //! dispatches) and say which barrier they expect before and leave after.
 pub mod build;
+pub mod build_twin;
 pub mod trace;
 
 use crate::gpu_types::{ShadePush, TracePush};

@@ -50,6 +50,29 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Benchmark build time, trace time, tree quality and error; CPU reference alongside
+    Bench {
+        /// Scenes (OBJ paths, `default`, or `terrain:N` for a procedural N-triangle heightfield);
+        /// none: every scene in ../shared/scenes
+        scenes: Vec<String>,
+        #[arg(long, default_value_t = 10)]
+        repeat: usize,
+        #[arg(long, default_value_t = 2)]
+        warmup: usize,
+        #[arg(long, default_value_t = 1920, value_parser = clap::value_parser!(u32).range(1..=16384))]
+        width: u32,
+        #[arg(long, default_value_t = 1080, value_parser = clap::value_parser!(u32).range(1..=16384))]
+        height: u32,
+        /// Side of the square ray subset compared with the f64 brute force (0: skip)
+        #[arg(long, default_value_t = 128)]
+        verify_size: u32,
+        /// Skip the CPU reference builder
+        #[arg(long)]
+        no_cpu: bool,
+        /// Write all rows as a JSON array
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
     /// List the Vulkan devices
     Devices,
 }
@@ -113,6 +136,13 @@ fn parse_fov(s: &str) -> Result<f32, String> {
 }
 
 fn load_scene(s: &str) -> Result<(Mesh, Option<Camera>)> {
+    if let Some(n) = s.strip_prefix("terrain:") {
+        let n: usize = n.parse().with_context(|| format!("terrain:N needs a triangle count, got '{n}'"))?;
+        if n == 0 || n > scene::MAX_TRIANGLES {
+            bail!("terrain:N needs 1 <= N <= {}", scene::MAX_TRIANGLES);
+        }
+        return Ok((kdtree_vk::bench::terrain(n), None));
+    }
     if s == "default" {
         return Ok((scene::default_scene::mesh(), Some(scene::default_scene::camera())));
     }
@@ -236,6 +266,39 @@ fn run() -> Result<i32> {
                 }
             }
             Ok(0)
+        }
+        Some(Cmd::Bench { scenes, repeat, warmup, width, height, verify_size, no_cpu, json: json_out }) => {
+            let scenes = if scenes.is_empty() {
+                let dir = Path::new("../shared/scenes");
+                let mut v: Vec<String> = std::fs::read_dir(dir)
+                    .with_context(|| format!("no scenes given and {} cannot be read", dir.display()))?
+                    .filter_map(|e| e.ok().map(|e| e.path().display().to_string()))
+                    .filter(|p| p.ends_with(".obj.gz") || p.ends_with(".obj"))
+                    .collect();
+                v.sort();
+                v.push("default".into());
+                v
+            } else {
+                scenes
+            };
+            let g = gpu(cli.device)?;
+            let o = kdtree_vk::bench::BenchOptions { repeat, warmup, width, height, verify_size, cpu: !no_cpu };
+            let mut rows = Vec::new();
+            for s in &scenes {
+                let (mesh, preset) = load_scene(s)?;
+                let cam = camera(&View { width: None, height: None, eye: None, target: None, up: None, fov: None }, &mesh, preset, width, height);
+                let short = Path::new(s).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or(s.clone());
+                let r = kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, |what| eprintln!("[bench] {short}: {what}"))
+                    .with_context(|| format!("benchmarking {s}"))?;
+                rows.extend(r);
+            }
+            println!("device: {}  ({}x{}, {} repeats after {} warm-up)\n", g.device_name(), width, height, repeat, warmup);
+            println!("{}", kdtree_vk::bench::table(&rows));
+            if let Some(p) = json_out {
+                std::fs::write(&p, serde_json::to_string_pretty(&rows)?).with_context(|| format!("writing {}", p.display()))?;
+            }
+            let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
+            Ok(if bad == 0 { 0 } else { 1 })
         }
         Some(Cmd::Devices) => {
             for d in kdtree_vk::vk::list_devices()? {

@@ -1,4 +1,5 @@
-//! Shared helpers for the integration tests: the scene directory, and the GPU (lavapipe in CI).
+//! Shared helpers for the integration tests: the scene directory (../shared/scenes, or
+//! $KDTREE_SCENES), and the GPU (lavapipe in CI).
 //! Without a Vulkan device the GPU tests skip with a message, unless KDTREE_REQUIRE_GPU=1 (CI sets
 //! it), in which case a missing device fails them.
 #![allow(dead_code)]
@@ -8,7 +9,10 @@ use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
 
 pub fn scenes_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes")
+    match std::env::var_os("KDTREE_SCENES") {
+        Some(p) => PathBuf::from(p),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes"),
+    }
 }
 
 pub fn scene(name: &str) -> kdtree_vk::scene::Mesh {

@@ -1,0 +1,234 @@
+//! The benchmark harness behind `kdtree-vk bench`: per scene, builds with each builder (GPU:
+//! timestamps, warm-up, median/min/max of repeats; CPU: wall time), traces primary and shadow rays at
+//! the requested size (GPU timestamps, median), measures tree quality (SAH against the CPU reference)
+//! and error (mismatches against the f64 brute force on a ray subset). Rows are JSON-serialisable
+//! with stable keys.
+use crate::kdtree::{sah, KdTree};
+use crate::kernels::build::{build_on_gpu, read_tree, BuildInput, GpuBuildParams};
+use crate::render::{self, GpuScene, Renderer};
+use crate::scene::{Camera, Mesh};
+use crate::vk::Buffer;
+use crate::{kdtree, Gpu, Result};
+
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    pub repeat: usize,
+    pub warmup: usize,
+    pub width: u32,
+    pub height: u32,
+    /// side of the square ray subset checked against the brute force (0: none)
+    pub verify_size: u32,
+    pub cpu: bool,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        BenchOptions { repeat: 10, warmup: 2, width: 1920, height: 1080, verify_size: 128, cpu: true }
+    }
+}
+
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct BenchRow {
+    pub scene: String,
+    pub config: String,
+    pub device: String,
+    pub triangles: usize,
+    pub build_ms_median: f64,
+    pub build_ms_min: f64,
+    pub build_ms_max: f64,
+    pub bounds_ms: f64,
+    pub split_ms: f64,
+    pub classify_ms: f64,
+    pub scan_ms: f64,
+    pub scatter_ms: f64,
+    pub levels: usize,
+    pub nodes: usize,
+    pub leaves: usize,
+    pub max_depth: u32,
+    pub refs_per_triangle: f64,
+    pub sah_cost: f64,
+    pub sah_ratio: f64,
+    pub trace_primary_ms: f64,
+    pub primary_mrays_s: f64,
+    pub trace_shadow_ms: f64,
+    pub shadow_mrays_s: f64,
+    pub mismatches: u64,
+    pub rays_checked: u64,
+    pub max_rel_t_error: f64,
+    pub gpu_memory_bytes: u64,
+    pub time_to_image_ms: f64,
+    pub width: u32,
+    pub height: u32,
+}
+
+pub fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, row: &mut BenchRow) -> Result<()> {
+    let r = Renderer::new(&g.ctx, o.width, o.height)?;
+    let light = render::default_light(mesh);
+    for _ in 0..o.warmup.max(1) {
+        r.render(&g.ctx, &g.kernels, scene, cam, light, false)?;
+    }
+    let (mut p, mut s) = (Vec::new(), Vec::new());
+    let mut shadow_rays = 0;
+    for _ in 0..o.repeat.max(1) {
+        let out = r.render(&g.ctx, &g.kernels, scene, cam, light, false)?;
+        p.push(out.primary_ms);
+        s.push(out.shadow_ms);
+        shadow_rays = out.shadow_rays;
+    }
+    row.trace_primary_ms = median(&mut p);
+    row.trace_shadow_ms = median(&mut s);
+    let n = (o.width * o.height) as f64;
+    row.primary_mrays_s = n / row.trace_primary_ms / 1e3;
+    row.shadow_mrays_s = shadow_rays as f64 / row.trace_shadow_ms.max(1e-9) / 1e3;
+    row.width = o.width;
+    row.height = o.height;
+    Ok(())
+}
+
+fn quality(mesh: &Mesh, tree: &KdTree, cpu_sah: Option<f64>, row: &mut BenchRow) {
+    let s = tree.stats();
+    row.nodes = s.nodes;
+    row.leaves = s.leaves;
+    row.max_depth = s.max_depth;
+    row.refs_per_triangle = s.leaf_refs as f64 / mesh.triangle_count() as f64;
+    row.sah_cost = sah::tree_cost(tree, &Default::default());
+    row.sah_ratio = cpu_sah.map_or(f64::NAN, |c| row.sah_cost / c);
+}
+
+fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, row: &mut BenchRow) -> Result<()> {
+    if o.verify_size == 0 {
+        return Ok(());
+    }
+    let (rays, _) = render::camera_rays(cam, o.verify_size, o.verify_size);
+    let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, scene, &rays, false)?;
+    let reference = render::reference::closest_hits(mesh, &rays, 64);
+    let rep = render::compare(&hits, &reference);
+    row.mismatches = rep.mismatches;
+    row.rays_checked = rep.rays;
+    row.max_rel_t_error = rep.max_rel_t_error;
+    Ok(())
+}
+
+/// Benchmarks one scene: a `cpu_reference` row (if enabled) and a `gpu` row.
+pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<Vec<BenchRow>> {
+    mesh.validate()?;
+    let dev = g.device_name().to_string();
+    let base = BenchRow { scene: name.into(), device: dev, triangles: mesh.triangle_count(), ..Default::default() };
+    let mut rows = Vec::new();
+    let mut cpu_sah = None;
+    if o.cpu {
+        progress("cpu build");
+        let mut times = Vec::new();
+        let mut tree = None;
+        let reps = if mesh.triangle_count() > 300_000 { 1 } else { o.repeat.clamp(1, 3) };
+        for _ in 0..reps {
+            let t0 = std::time::Instant::now();
+            tree = Some(kdtree::cpu::build(mesh, &Default::default()));
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+        let tree = tree.unwrap();
+        let mut row = BenchRow { config: "cpu_reference".into(), ..base.clone() };
+        row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
+        row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
+        row.build_ms_median = median(&mut times);
+        cpu_sah = Some(sah::tree_cost(&tree, &Default::default()));
+        quality(mesh, &tree, cpu_sah, &mut row);
+        progress("cpu trace");
+        let scene = GpuScene::upload(&g.ctx, mesh, &tree)?;
+        trace(g, mesh, &scene, cam, o, &mut row)?;
+        error(g, mesh, &scene, cam, o, &mut row)?;
+        row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
+        rows.push(row);
+    }
+    progress("gpu build");
+    let ctx = &g.ctx;
+    let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
+    let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
+    let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
+    let params = GpuBuildParams::default();
+    for _ in 0..o.warmup {
+        build_on_gpu(ctx, g.kernels.build(), &input, &params)?;
+    }
+    let mut runs = Vec::new();
+    for _ in 0..o.repeat.max(1) {
+        runs.push(build_on_gpu(ctx, g.kernels.build(), &input, &params)?);
+    }
+    let mut row = BenchRow { config: "gpu".into(), ..base };
+    let col = |f: &dyn Fn(&crate::kernels::build::GpuTree) -> f64| -> f64 { median(&mut runs.iter().map(f).collect::<Vec<_>>()) };
+    row.build_ms_median = col(&|r| r.times.total_ms);
+    row.bounds_ms = col(&|r| r.times.bounds_ms);
+    row.split_ms = col(&|r| r.times.split_ms);
+    row.classify_ms = col(&|r| r.times.classify_ms);
+    row.scan_ms = col(&|r| r.times.scan_ms);
+    row.scatter_ms = col(&|r| r.times.scatter_ms);
+    row.build_ms_min = runs.iter().map(|r| r.times.total_ms).fold(f64::MAX, f64::min);
+    row.build_ms_max = runs.iter().map(|r| r.times.total_ms).fold(0.0, f64::max);
+    let last = runs.pop().unwrap();
+    row.levels = last.level_stats.len();
+    row.gpu_memory_bytes = last.peak_bytes;
+    let tree = read_tree(ctx, &last)?;
+    quality(mesh, &tree, cpu_sah, &mut row);
+    progress("gpu trace");
+    let scene = GpuScene { buffers: crate::kernels::trace::SceneBuffers { tree: last.tree, refs: last.leaf_refs, verts, indices }, tri_count: mesh.triangle_count() as u32 };
+    trace(g, mesh, &scene, cam, o, &mut row)?;
+    error(g, mesh, &scene, cam, o, &mut row)?;
+    row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
+    rows.push(row);
+    Ok(rows)
+}
+
+/// A heightfield terrain of about `tris` triangles (procedural scaling scenes).
+pub fn terrain(tris: usize) -> Mesh {
+    let side = (((tris / 2) as f64).sqrt().ceil() as usize).max(2);
+    let mut m = Mesh { name: format!("terrain:{tris}"), ..Default::default() };
+    let h = |x: f32, z: f32| 0.08 * ((x * 9.0).sin() * (z * 7.0).cos() + 0.5 * (x * 31.0 + z * 17.0).sin() + 0.25 * (x * 77.0 - z * 53.0).cos());
+    for j in 0..=side {
+        for i in 0..=side {
+            let (x, z) = (i as f32 / side as f32, j as f32 / side as f32);
+            m.positions.push([x, h(x, z), z]);
+        }
+    }
+    let row = side as u32 + 1;
+    for j in 0..side as u32 {
+        for i in 0..side as u32 {
+            let a = j * row + i;
+            m.indices.push([a, a + 1, a + row + 1]);
+            m.indices.push([a, a + row + 1, a + row]);
+        }
+    }
+    m
+}
+
+/// Markdown table of rows.
+pub fn table(rows: &[BenchRow]) -> String {
+    let mut s = String::from(
+        "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | refs/tri | primary ms | Mrays/s | shadow ms | mismatches | time to image ms |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let cpu = rows.iter().find(|c| c.scene == r.scene && c.config == "cpu_reference").map(|c| c.build_ms_median);
+        let speedup = match (cpu, r.config.as_str()) {
+            (Some(c), "gpu") => format!("{:.1}x", c / r.build_ms_median),
+            _ => "".into(),
+        };
+        s += &format!(
+            "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} | {}/{} | {:.2} |\n",
+            r.scene, r.config, r.triangles, r.build_ms_median, r.build_ms_min, r.build_ms_max, speedup,
+            r.build_ms_median / (r.triangles as f64 / 1e3), r.sah_cost, r.sah_ratio, r.refs_per_triangle,
+            r.trace_primary_ms, r.primary_mrays_s, r.trace_shadow_ms, r.mismatches, r.rays_checked, r.time_to_image_ms
+        );
+    }
+    s
+}

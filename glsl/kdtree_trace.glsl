@@ -13,7 +13,10 @@
 // * a split plane parallel to the ray (d == +-0) is decided by comparisons, never by 0 * inf;
 // * the t-intervals of the two children overlap by a few ulps, and triangles are tested against the
 //   whole ray interval, so rounding in a plane distance can only add work, never lose a hit;
-// * loops are bounded (stack size, KD_MAX_STEPS, index checks), so a corrupt tree cannot hang the GPU.
+// * loops are bounded (stack size, KD_MAX_STEPS, index checks), so a corrupt tree cannot hang the GPU;
+// * with KD_REFINE_T_F64 defined (needs shaderFloat64), the closest hit's distance is recomputed in
+//   double precision: f32 t has an absolute error of about eps * |vertex - origin|, which is large
+//   relative to t when the origin is close to the triangle's plane.
 #ifndef KD_TRACE_GLSL
 #define KD_TRACE_GLSL
 #include "common.glsl"
@@ -89,6 +92,20 @@ bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, flo
     uv = vec2(V / det, W / det);
     return true;
 }
+
+#ifdef KD_REFINE_T_F64
+#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
+float kd_refine_t(vec3 o, vec3 d, uint prim, float t) {
+    vec3 a, b, c;
+    kd_triangle(prim, a, b, c);
+    precise dvec3 e1 = dvec3(b) - dvec3(a);
+    precise dvec3 e2 = dvec3(c) - dvec3(a);
+    precise dvec3 n = cross(e1, e2);
+    precise double num = dot(n, dvec3(a) - dvec3(o));
+    precise double den = dot(n, dvec3(d));
+    return den != 0.0lf ? float(num / den) : t;
+}
+#endif
 
 // Closest (or any) hit of the ray (o, d) in (tmin, tmax). Returns the primitive id, KD_MISS or KD_FAULT;
 // on a hit, t and uv describe it.
@@ -189,10 +206,10 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
                     if (any_hit) return prim_hit;
                 }
             }
-            // a hit inside this leaf's interval cannot be beaten by a later leaf
-            if (prim_hit != KD_MISS && closest <= tf) return prim_hit;
         }
-        // pop the next node whose interval can still hold a closer hit
+        // pop the next node whose interval can still hold a closer hit. (No early exit on a hit inside
+        // this leaf's interval: a node pushed for a ray lying in a split plane, or within the slack,
+        // shares part of that interval.)
         bool found = false;
         while (sp > 0) {
             --sp;
@@ -202,7 +219,12 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
                 break;
             }
         }
-        if (!found) return prim_hit;
+        if (!found) {
+#ifdef KD_REFINE_T_F64
+            if (prim_hit != KD_MISS) t_hit = kd_refine_t(o, d, prim_hit, t_hit);
+#endif
+            return prim_hit;
+        }
     }
     return KD_FAULT;
 }

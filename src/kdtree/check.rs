@@ -127,19 +127,27 @@ pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
 
 /// Separating-axis triangle/box test (Akenine-Moeller) in f64. `open`: against the box's interior
 /// (in the dimensions where it has extent), so touching does not count; else the closed box.
+/// The three box axes compare the f32 coordinates with the bounds directly (exact). The other ten
+/// axes are computed relative to the box centre; there a contact within 1e-12 of the box's size is
+/// rounding noise and counts as touching, so the checker never demands a reference for it.
 pub fn tri_box_overlap(b: &Aabb, tri: &[DVec3; 3], open: bool) -> bool {
-    let sep = |lo: f64, hi: f64, r: f64| if open && r > 0.0 { lo >= r || hi <= -r } else { lo > r || hi < -r };
-    let c = (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
-    let h = (b.max.as_dvec3() - b.min.as_dvec3()) * 0.5;
-    let v = [tri[0] - c, tri[1] - c, tri[2] - c];
-    // box axes
+    let (bmin, bmax) = (b.min.as_dvec3(), b.max.as_dvec3());
     for k in 0..3 {
-        let lo = v[0][k].min(v[1][k]).min(v[2][k]);
-        let hi = v[0][k].max(v[1][k]).max(v[2][k]);
-        if sep(lo, hi, h[k]) {
+        let lo = tri[0][k].min(tri[1][k]).min(tri[2][k]);
+        let hi = tri[0][k].max(tri[1][k]).max(tri[2][k]);
+        let separated = if open && bmax[k] > bmin[k] { lo >= bmax[k] || hi <= bmin[k] } else { lo > bmax[k] || hi < bmin[k] };
+        if separated {
             return false;
         }
     }
+    let c = (bmin + bmax) * 0.5;
+    let h = (bmax - bmin) * 0.5;
+    let scale = h.max_element().max(c.abs().max_element()).max(f64::MIN_POSITIVE);
+    let v = [tri[0] - c, tri[1] - c, tri[2] - c];
+    let sep = |lo: f64, hi: f64, r: f64, len: f64| {
+        let tol = 1e-12 * scale * len;
+        if open && r > tol { lo >= r - tol || hi <= -r + tol } else { lo > r + tol || hi < -r - tol }
+    };
     let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
     // edge cross axes
     for ei in &e {
@@ -154,7 +162,7 @@ pub fn tri_box_overlap(b: &Aabb, tri: &[DVec3; 3], open: bool) -> bool {
             let r = h.x * axis.x.abs() + h.y * axis.y.abs() + h.z * axis.z.abs();
             let lo = p[0].min(p[1]).min(p[2]);
             let hi = p[0].max(p[1]).max(p[2]);
-            if sep(lo, hi, r) {
+            if sep(lo, hi, r, axis.length()) {
                 return false;
             }
         }
@@ -164,7 +172,7 @@ pub fn tri_box_overlap(b: &Aabb, tri: &[DVec3; 3], open: bool) -> bool {
     if nrm != DVec3::ZERO {
         let d = nrm.dot(v[0]);
         let r = h.x * nrm.x.abs() + h.y * nrm.y.abs() + h.z * nrm.z.abs();
-        if sep(d, d, r) {
+        if sep(d, d, r, nrm.length()) {
             return false;
         }
     }

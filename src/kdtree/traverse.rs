@@ -55,6 +55,18 @@ fn intersect(o: Vec3, p: &Pre, v: [Vec3; 3], tmin: f32, tmax: f32) -> Option<f32
     (t > tmin && t < tmax).then_some(t)
 }
 
+/// The closest hit's distance recomputed in f64 from the triangle's plane (KD_REFINE_T_F64).
+fn refine_t(mesh: &Mesh, prim: u32, o: Vec3, d: Vec3, t: f32) -> f32 {
+    let [a, b, c] = mesh.tri_f64(prim as usize);
+    let n = (b - a).cross(c - a);
+    let den = n.dot(d.as_dvec3());
+    if den != 0.0 {
+        (n.dot(a - o.as_dvec3()) / den) as f32
+    } else {
+        t
+    }
+}
+
 /// Closest hit (or any hit) of the ray in (tmin, tmax).
 pub fn trace(tree: &KdTree, mesh: &Mesh, o: Vec3, d: Vec3, tmin: f32, tmax: f32, any_hit: bool) -> TraceResult {
     let Some(root) = tree.bounds else { return TraceResult::Miss };
@@ -141,9 +153,6 @@ pub fn trace(tree: &KdTree, mesh: &Mesh, o: Vec3, d: Vec3, tmin: f32, tmax: f32,
                     }
                 }
             }
-            if hit.is_some() && closest <= tf {
-                return TraceResult::Hit { prim: hit.unwrap(), t: closest };
-            }
         }
         if let Some((n, a, b)) = next {
             node = n;
@@ -162,7 +171,7 @@ pub fn trace(tree: &KdTree, mesh: &Mesh, o: Vec3, d: Vec3, tmin: f32, tmax: f32,
                 Some(_) => continue,
                 None => {
                     return match hit {
-                        Some(prim) => TraceResult::Hit { prim, t: closest },
+                        Some(prim) => TraceResult::Hit { prim, t: refine_t(mesh, prim, o, d, closest) },
                         None => TraceResult::Miss,
                     }
                 }

@@ -79,6 +79,8 @@ impl Drop for Device {
 #[derive(Clone)]
 pub struct Context {
     pub(crate) dev: Arc<Device>,
+    /// a lower maxStorageBufferRange to enforce than the device's (tests of the size checks)
+    range_limit: Option<u64>,
 }
 
 unsafe extern "system" fn debug_callback(
@@ -297,7 +299,12 @@ impl Context {
         let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
         let exts = [ash::khr::push_descriptor::NAME.as_ptr()];
         let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
-        let mut f2 = vk::PhysicalDeviceFeatures2::default();
+        let supported = unsafe { instance.get_physical_device_features(physical) };
+        if supported.shader_float64 == vk::FALSE {
+            return Err((Error::NoDevice(format!("{} lacks shaderFloat64 (needed for exact zero-area tests and hit distances)", props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default())), debug));
+        }
+        let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().features(features);
         let dci = vk::DeviceCreateInfo::default().queue_create_infos(&qci).enabled_extension_names(&exts).push_next(&mut f12).push_next(&mut f2);
         let raw = match unsafe { instance.create_device(physical, &dci, None) } {
             Ok(d) => d,
@@ -350,7 +357,7 @@ impl Context {
             fence,
             device_local_bytes,
         };
-        Ok(Context { dev: Arc::new(dev) })
+        Ok(Context { dev: Arc::new(dev), range_limit: None })
     }
 
     /// The device's name, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)" or "NVIDIA H100 80GB HBM3".
@@ -361,7 +368,14 @@ impl Context {
         self.dev.subgroup_size
     }
     pub fn max_storage_buffer_range(&self) -> u64 {
-        self.dev.limits.max_storage_buffer_range as u64
+        let dev = self.dev.limits.max_storage_buffer_range as u64;
+        self.range_limit.map_or(dev, |l| l.min(dev))
+    }
+
+    /// The same device, but buffers above `bytes` are refused as if that were the device's
+    /// maxStorageBufferRange (to exercise size checks without giant inputs).
+    pub fn with_storage_range_limit(&self, bytes: u64) -> Context {
+        Context { dev: self.dev.clone(), range_limit: Some(bytes) }
     }
     pub fn max_workgroup_count_x(&self) -> u32 {
         self.dev.limits.max_compute_work_group_count[0]

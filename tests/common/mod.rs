@@ -3,6 +3,7 @@
 //! Without a Vulkan device the GPU tests skip with a message, unless KDTREE_REQUIRE_GPU=1 (CI sets
 //! it), in which case a missing device fails them.
 #![allow(dead_code)]
+pub mod shapes;
 use kdtree_vk::vk::DeviceSelect;
 use kdtree_vk::Gpu;
 use std::path::PathBuf;

@@ -1,4 +1,5 @@
-//! Compiles every `glsl/*.comp` to SPIR-V with shaderc, ahead of time.
+//! Compiles every `glsl/*.comp` (and the ray-tracing stages `*.rgen`, `*.rmiss`, `*.rchit`) to
+//! SPIR-V with shaderc, ahead of time.
 //!
 //! `#include "x.glsl"` resolves from `glsl/`; each file read (entry points and includes) gets a
 //! `cargo:rerun-if-changed`. A compile error fails the build and prints shaderc's message, which names
@@ -21,7 +22,7 @@ fn main() -> Result<()> {
         println!("cargo:rerun-if-changed={}", p.display());
     }
     let mut failures = Vec::new();
-    for path in entries.iter().filter(|p| p.extension().is_some_and(|e| e == "comp")) {
+    for path in entries.iter().filter(|p| p.extension().is_some_and(|e| ["comp", "rgen", "rmiss", "rchit"].contains(&e.to_str().unwrap_or("")))) {
         if let Err(e) = compile(&compiler, &glsl, path, &out) {
             failures.push(format!("{e:#}"));
         }
@@ -48,13 +49,21 @@ fn compile(compiler: &shaderc::Compiler, dir: &Path, path: &Path, out: &Path) ->
             .map_err(|e| format!("cannot include {}: {e}", p.display()))
     });
     let name = path.file_name().unwrap().to_string_lossy().to_string();
+    let ext = path.extension().unwrap().to_string_lossy().to_string();
+    let kind = match ext.as_str() {
+        "rgen" => shaderc::ShaderKind::RayGeneration,
+        "rmiss" => shaderc::ShaderKind::Miss,
+        "rchit" => shaderc::ShaderKind::ClosestHit,
+        _ => shaderc::ShaderKind::Compute,
+    };
     let art = compiler
-        .compile_into_spirv(&src, shaderc::ShaderKind::Compute, &path.display().to_string(), "main", Some(&opts))
+        .compile_into_spirv(&src, kind, &path.display().to_string(), "main", Some(&opts))
         .map_err(|e| anyhow!("{e}"))?;
     if art.get_num_warnings() > 0 {
         println!("cargo:warning={}: {}", name, art.get_warning_messages().replace('\n', " | "));
     }
     let stem = path.file_stem().unwrap().to_string_lossy();
-    std::fs::write(out.join(format!("{stem}.spv")), art.as_binary_u8())?;
+    let file = if ext == "comp" { format!("{stem}.spv") } else { format!("{stem}_{ext}.spv") };
+    std::fs::write(out.join(file), art.as_binary_u8())?;
     Ok(())
 }

@@ -57,6 +57,8 @@ pub struct BenchRow {
     pub max_rel_t_error: f64,
     pub gpu_memory_bytes: u64,
     pub time_to_image_ms: f64,
+    /// anchors: primary rays where the driver's BVH and our kd-tree disagree (verify rules)
+    pub agreement_mismatches: Option<u64>,
     pub width: u32,
     pub height: u32,
 }
@@ -74,7 +76,7 @@ pub fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, row: &mut BenchRow) -> Result<()> {
+fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, row: &mut BenchRow) -> Result<Vec<crate::gpu_types::GpuHit>> {
     let r = Renderer::new(&g.ctx, o.width, o.height)?;
     let light = render::default_light(mesh);
     for _ in 0..o.warmup.max(1) {
@@ -95,7 +97,7 @@ fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions,
     row.shadow_mrays_s = shadow_rays as f64 / row.trace_shadow_ms.max(1e-9) / 1e3;
     row.width = o.width;
     row.height = o.height;
-    Ok(())
+    r.primary_hits(&g.ctx)
 }
 
 fn quality(mesh: &Mesh, tree: &KdTree, cpu_sah: Option<f64>, row: &mut BenchRow) {
@@ -183,10 +185,16 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");
     let scene = GpuScene { buffers: crate::kernels::trace::SceneBuffers { tree: last.tree, refs: last.leaf_refs, verts, indices }, tri_count: mesh.triangle_count() as u32 };
-    trace(g, mesh, &scene, cam, o, &mut row)?;
+    let ours = trace(g, mesh, &scene, cam, o, &mut row)?;
     error(g, mesh, &scene, cam, o, &mut row)?;
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
     rows.push(row);
+    if g.ctx.ray_tracing_supported() {
+        for fast_trace in [false, true] {
+            progress(if fast_trace { "driver BVH (fast trace)" } else { "driver BVH (fast build)" });
+            rows.push(bench_anchor(g, name, mesh, cam, o, fast_trace, Some(&ours))?);
+        }
+    }
     Ok(rows)
 }
 
@@ -231,4 +239,94 @@ pub fn table(rows: &[BenchRow]) -> String {
         );
     }
     s
+}
+
+/// The driver's own BVH (VK_KHR_acceleration_structure, PREFER_FAST_BUILD or PREFER_FAST_TRACE) and
+/// ray-tracing pipeline on the same triangles and camera rays: build ms, primary and shadow trace ms,
+/// and hit agreement with the kd-tree's primary hits (`our_hits`, row-major) under the verify rules.
+pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOptions, fast_trace: bool, our_hits: Option<&[crate::gpu_types::GpuHit]>) -> Result<BenchRow> {
+    use crate::gpu_types::{GpuHit, KD_SKIPPED};
+    use crate::vk::rt::{hit_bytes, RtPipeline, RtScene};
+    let ctx = &g.ctx;
+    let verts = Buffer::from_slice(ctx, "rt vertices", mesh.flat_positions())?;
+    let indices = Buffer::from_slice(ctx, "rt indices", mesh.flat_indices())?;
+    let (nv, nt) = (mesh.positions.len() as u32, mesh.triangle_count() as u32);
+    macro_rules! spv {
+        ($n:literal) => {
+            include_bytes!(concat!(env!("OUT_DIR"), "/", $n, ".spv"))
+        };
+    }
+    let pipe = RtPipeline::new(ctx, spv!("rt_trace_rgen"), spv!("rt_trace_rmiss"), spv!("rt_trace_rchit"))?;
+    for _ in 0..o.warmup {
+        RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace)?;
+    }
+    let mut times = Vec::new();
+    let mut scene = None;
+    for _ in 0..o.repeat.max(1) {
+        let s = RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace)?;
+        times.push(s.build_ms);
+        scene = Some(s);
+    }
+    let scene = scene.unwrap();
+    let mut row = BenchRow {
+        scene: name.into(),
+        config: if fast_trace { "vk_as_fast_trace" } else { "vk_as_fast_build" }.into(),
+        device: g.device_name().into(),
+        triangles: mesh.triangle_count(),
+        width: o.width,
+        height: o.height,
+        gpu_memory_bytes: scene.blas.bytes + scene.tlas.bytes,
+        ..Default::default()
+    };
+    row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
+    row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
+    row.build_ms_median = median(&mut times);
+    let n = (o.width * o.height) as u64;
+    let primary = Buffer::new(ctx, "rt primary hits", hit_bytes(n), crate::vk::BufferUsage::Storage)?;
+    let shadow = Buffer::new(ctx, "rt shadow hits", hit_bytes(n), crate::vk::BufferUsage::Storage)?;
+    let light = render::default_light(mesh);
+    let mut push = cam.trace_push(o.width, o.height);
+    push.lower_left[3] = light.x;
+    push.du[3] = light.y;
+    push.dv[3] = light.z;
+    let (mut p, mut s) = (Vec::new(), Vec::new());
+    for i in 0..(o.warmup.max(1) + o.repeat.max(1)) {
+        push.mode = 0;
+        let tp = pipe.trace(ctx, &scene, &push, &primary, &shadow)?;
+        push.mode = 1;
+        let ts = pipe.trace(ctx, &scene, &push, &primary, &shadow)?;
+        if i >= o.warmup.max(1) {
+            p.push(tp);
+            s.push(ts);
+        }
+    }
+    row.trace_primary_ms = median(&mut p);
+    row.trace_shadow_ms = median(&mut s);
+    row.primary_mrays_s = n as f64 / row.trace_primary_ms / 1e3;
+    let sh: Vec<GpuHit> = ctx.read(&shadow, n as usize)?;
+    let shadow_rays = sh.iter().filter(|h| h.prim != KD_SKIPPED).count();
+    row.shadow_mrays_s = shadow_rays as f64 / row.trace_shadow_ms.max(1e-9) / 1e3;
+    if let Some(ours) = our_hits {
+        let theirs: Vec<GpuHit> = ctx.read(&primary, n as usize)?;
+        let as_ref: Vec<Option<render::reference::RefHit>> =
+            theirs.iter().map(|h| (h.prim < KD_SKIPPED).then_some(render::reference::RefHit { t: h.t as f64, prim: h.prim })).collect();
+        row.agreement_mismatches = Some(render::compare(ours, &as_ref).mismatches);
+    }
+    // error against the f64 brute force on the same square subset as the kd-tree rows
+    if o.verify_size > 0 {
+        let v = o.verify_size;
+        let mut vp = cam.trace_push(v, v);
+        vp.mode = 0;
+        let vb = Buffer::new(ctx, "rt verify hits", hit_bytes((v * v) as u64), crate::vk::BufferUsage::Storage)?;
+        pipe.trace(ctx, &scene, &vp, &vb, &shadow)?;
+        let rm: Vec<GpuHit> = ctx.read(&vb, (v * v) as usize)?;
+        let (rays, pix) = render::camera_rays(cam, v, v);
+        let tiled: Vec<GpuHit> = pix.iter().map(|&i| rm[i as usize]).collect();
+        let rep = render::compare(&tiled, &render::reference::closest_hits(mesh, &rays, 64));
+        row.mismatches = rep.mismatches;
+        row.rays_checked = rep.rays;
+        row.max_rel_t_error = rep.max_rel_t_error;
+    }
+    row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
+    Ok(row)
 }

@@ -178,6 +178,13 @@ impl Renderer {
     }
 }
 
+impl Renderer {
+    /// The primary hits of the last `render`, row-major.
+    pub fn primary_hits(&self, ctx: &Context) -> Result<Vec<GpuHit>> {
+        ctx.read(&self.primary, (self.width * self.height) as usize)
+    }
+}
+
 /// Renders `width` x `height` pixels with primary rays from `cam` and shadow rays to `light`.
 pub fn render(ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, width: u32, height: u32) -> Result<RenderOutput> {
     cam.validate()?;

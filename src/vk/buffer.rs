@@ -44,7 +44,18 @@ impl Buffer {
             )));
         }
         let d = &ctx.dev;
-        let flags = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+        let flags = vk::BufferUsageFlags::STORAGE_BUFFER
+            | vk::BufferUsageFlags::TRANSFER_SRC
+            | vk::BufferUsageFlags::TRANSFER_DST
+            | vk::BufferUsageFlags::INDIRECT_BUFFER
+            | if d.rt.is_some() {
+                vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS
+                    | vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR
+                    | vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR
+                    | vk::BufferUsageFlags::SHADER_BINDING_TABLE_KHR
+            } else {
+                vk::BufferUsageFlags::empty()
+            };
         let ci = vk::BufferCreateInfo::default().size(size).usage(flags).sharing_mode(vk::SharingMode::EXCLUSIVE);
         let raw = unsafe { d.raw.create_buffer(&ci, None) }.map_err(vk_err("vkCreateBuffer"))?;
         let req = unsafe { d.raw.get_buffer_memory_requirements(raw) };
@@ -77,6 +88,11 @@ impl Buffer {
     }
 
     /// Device-local buffer holding `data`.
+    /// The buffer's GPU address (ray-tracing devices only).
+    pub(crate) fn device_address(&self) -> u64 {
+        unsafe { self.dev.raw.get_buffer_device_address(&vk::BufferDeviceAddressInfo::default().buffer(self.raw)) }
+    }
+
     pub fn from_slice<T: bytemuck::Pod>(ctx: &Context, name: &str, data: &[T]) -> Result<Buffer> {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let b = Buffer::new(ctx, name, bytes.len() as u64, BufferUsage::Storage)?;
@@ -112,6 +128,9 @@ impl Context {
     /// Reads the first `len` bytes of `src` back to the host.
     pub fn read_bytes(&self, src: &Buffer, len: u64) -> Result<Vec<u8>> {
         let len = len.min(src.size);
+        if len == 0 {
+            return Ok(Vec::new());
+        }
         let mut staging = Buffer::new(self, "staging readback", len, BufferUsage::Readback)?;
         self.submit(|cmd| {
             self.cmd_copy(cmd, src, &staging, len);

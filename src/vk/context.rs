@@ -1,6 +1,7 @@
 //! Instance, physical-device choice, logical device, queue and allocator; headless (no surface).
 //! `Context::submit` records a one-time command buffer, submits it and waits for it. With
-//! `KDTREE_VALIDATION=1` the Khronos validation layer is on and every message it sends is collected;
+//! `KDTREE_VALIDATION=1` the Khronos validation layer (with synchronization validation) is on and every
+//! message it sends is collected;
 //! `submit` and `check_validation` turn collected messages into `Error::Validation`.
 use super::{vk_err, Cmd};
 use crate::{Error, Result};
@@ -44,6 +45,8 @@ pub struct Device {
     pub(crate) physical: vk::PhysicalDevice,
     pub(crate) raw: ash::Device,
     pub(crate) push_desc: ash::khr::push_descriptor::Device,
+    /// ray-tracing entry points and properties, where the device has them
+    pub(crate) rt: Option<super::rt::RtDevice>,
     pub(crate) queue: vk::Queue,
     pub(crate) queue_family: u32,
     pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
@@ -128,7 +131,13 @@ fn make_instance(entry: &ash::Entry, validation: bool) -> Result<ash::Instance> 
         layers.push(VALIDATION_LAYER.as_ptr());
         exts.push(ash::ext::debug_utils::NAME.as_ptr());
     }
-    let ci = vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layers).enabled_extension_names(&exts);
+    // with the layer on, synchronization validation is on too (hazards between passes are errors)
+    let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+    let mut ci = vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layers).enabled_extension_names(&exts);
+    if validation {
+        ci = ci.push_next(&mut features);
+    }
     unsafe { entry.create_instance(&ci, None) }.map_err(|e| match e {
         vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice("no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)".into()),
         other => Error::Vulkan { call: "vkCreateInstance", result: format!("{other:?}") },
@@ -297,15 +306,40 @@ impl Context {
             .expect("unusable() checked for a compute queue");
         let prio = [1.0f32];
         let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
-        let exts = [ash::khr::push_descriptor::NAME.as_ptr()];
-        let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+        let avail = unsafe { instance.enumerate_device_extension_properties(physical) }.unwrap_or_default();
+        let has = |n: &CStr| avail.iter().any(|e| e.extension_name_as_c_str().map(|x| x == n).unwrap_or(false));
+        // ray tracing (for the driver's-BVH anchor in benchmarks), when the device has it all
+        let mut rt_feat = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default();
+        let mut as_feat = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default();
+        let mut f12q = vk::PhysicalDeviceVulkan12Features::default();
+        {
+            let mut q = vk::PhysicalDeviceFeatures2::default().push_next(&mut rt_feat).push_next(&mut as_feat).push_next(&mut f12q);
+            unsafe { instance.get_physical_device_features2(physical, &mut q) };
+        }
+        let rt_ok = has(ash::khr::acceleration_structure::NAME)
+            && has(ash::khr::ray_tracing_pipeline::NAME)
+            && has(ash::khr::deferred_host_operations::NAME)
+            && rt_feat.ray_tracing_pipeline == vk::TRUE
+            && as_feat.acceleration_structure == vk::TRUE
+            && f12q.buffer_device_address == vk::TRUE
+            && std::env::var("KDTREE_NO_RT").is_err();
+        let mut exts = vec![ash::khr::push_descriptor::NAME.as_ptr()];
+        if rt_ok {
+            exts.extend([ash::khr::acceleration_structure::NAME.as_ptr(), ash::khr::ray_tracing_pipeline::NAME.as_ptr(), ash::khr::deferred_host_operations::NAME.as_ptr()]);
+        }
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(rt_ok);
+        let mut rt_on = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
+        let mut as_on = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
         let supported = unsafe { instance.get_physical_device_features(physical) };
         if supported.shader_float64 == vk::FALSE {
             return Err((Error::NoDevice(format!("{} lacks shaderFloat64 (needed for exact zero-area tests and hit distances)", props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default())), debug));
         }
         let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
         let mut f2 = vk::PhysicalDeviceFeatures2::default().features(features);
-        let dci = vk::DeviceCreateInfo::default().queue_create_infos(&qci).enabled_extension_names(&exts).push_next(&mut f12).push_next(&mut f2);
+        let mut dci = vk::DeviceCreateInfo::default().queue_create_infos(&qci).enabled_extension_names(&exts).push_next(&mut f12).push_next(&mut f2);
+        if rt_ok {
+            dci = dci.push_next(&mut rt_on).push_next(&mut as_on);
+        }
         let raw = match unsafe { instance.create_device(physical, &dci, None) } {
             Ok(d) => d,
             Err(e) => return Err((vk_err("vkCreateDevice")(e), debug)),
@@ -316,7 +350,7 @@ impl Context {
             device: raw.clone(),
             physical_device: physical,
             debug_settings: Default::default(),
-            buffer_device_address: false,
+            buffer_device_address: rt_ok,
             allocation_sizes: Default::default(),
         }) {
             Ok(a) => a,
@@ -337,12 +371,14 @@ impl Context {
             .unwrap_or(0);
         let debug_device = debug.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
         let push_desc = ash::khr::push_descriptor::Device::new(&instance, &raw);
+        let rt = rt_ok.then(|| super::rt::RtDevice::new(&instance, &raw, physical));
         let dev = Device {
             _entry: entry,
             instance,
             physical,
             raw,
             push_desc,
+            rt,
             queue,
             queue_family,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
@@ -385,6 +421,10 @@ impl Context {
     }
     pub fn device_local_bytes(&self) -> u64 {
         self.dev.device_local_bytes
+    }
+    /// Whether the device has (and we enabled) acceleration structures and ray-tracing pipelines.
+    pub fn ray_tracing_supported(&self) -> bool {
+        self.dev.rt.is_some()
     }
     pub fn validation_enabled(&self) -> bool {
         self.dev.debug.is_some()

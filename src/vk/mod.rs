@@ -11,6 +11,7 @@ mod barrier;
 mod buffer;
 mod context;
 mod pipeline;
+pub mod rt;
 mod timestamps;
 
 

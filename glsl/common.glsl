@@ -70,9 +70,13 @@ struct ShadePush {
 };
 
 // --- GPU builder -------------------------------------------------------------------------------
-#define BUILD_BINS 32            // bins per axis for large nodes
+#ifndef BUILD_BINS
+#define BUILD_BINS 32            // bins per axis for large nodes (variants: build_*_b16/_b64.comp)
+#endif
 #define BUILD_SMALL 64           // nodes with at most this many refs use the exact in-workgroup sweep
-#define BUILD_BIN_STRIDE 320     // uints per large node: 3 axes x (starts, ends, on-plane) x BINS + 6 bounds
+#define BUILD_BIN_STRIDE (9u * BUILD_BINS + 8u)  // uints per large node: 3 axes x (starts, ends, on-plane) x BINS, 6 bounds, 2 pad
+#define BUILD_FLAG_NO_EMPTY_CUT 1u      // ablation: no empty-space cut candidates
+#define BUILD_FLAG_NO_TERMINATION 2u    // ablation: no leaf for lack of a split that pays (depth cap only)
 #define BUILD_NONE 0xFFFFFFFFu
 #define BUILD_AXIS_LEAF 3u
 

@@ -69,6 +69,16 @@ enum Cmd {
         /// Skip the CPU reference builder
         #[arg(long)]
         no_cpu: bool,
+        /// GPU builder configurations (repeatable): fast, balanced, quality, optionally with knobs,
+        /// e.g. `balanced,no-empty-cut`, `bins=64,leaf=2`, `no-termination`
+        #[arg(long = "config", default_value = "balanced")]
+        configs: Vec<String>,
+        /// Skip the driver's acceleration-structure anchors
+        #[arg(long)]
+        no_anchors: bool,
+        /// Write all rows as CSV
+        #[arg(long)]
+        csv: Option<PathBuf>,
         /// Write all rows as a JSON array
         #[arg(long)]
         json: Option<PathBuf>,
@@ -267,7 +277,10 @@ fn run() -> Result<i32> {
             }
             Ok(0)
         }
-        Some(Cmd::Bench { scenes, repeat, warmup, width, height, verify_size, no_cpu, json: json_out }) => {
+        Some(Cmd::Bench { scenes, repeat, warmup, width, height, verify_size, no_cpu, configs, no_anchors, csv, json: json_out }) => {
+            for c in &configs {
+                kdtree_vk::bench::parse_config(c).map_err(anyhow::Error::msg)?;
+            }
             let scenes = if scenes.is_empty() {
                 let dir = Path::new("../shared/scenes");
                 let mut v: Vec<String> = std::fs::read_dir(dir)
@@ -282,7 +295,7 @@ fn run() -> Result<i32> {
                 scenes
             };
             let g = gpu(cli.device)?;
-            let o = kdtree_vk::bench::BenchOptions { repeat, warmup, width, height, verify_size, cpu: !no_cpu };
+            let o = kdtree_vk::bench::BenchOptions { repeat, warmup, width, height, verify_size, cpu: !no_cpu, configs, anchors: !no_anchors };
             let mut rows = Vec::new();
             for s in &scenes {
                 let (mesh, preset) = load_scene(s)?;
@@ -296,6 +309,9 @@ fn run() -> Result<i32> {
             println!("{}", kdtree_vk::bench::table(&rows));
             if let Some(p) = json_out {
                 std::fs::write(&p, serde_json::to_string_pretty(&rows)?).with_context(|| format!("writing {}", p.display()))?;
+            }
+            if let Some(p) = csv {
+                std::fs::write(&p, kdtree_vk::bench::csv(&rows)).with_context(|| format!("writing {}", p.display()))?;
             }
             let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
             Ok(if bad == 0 { 0 } else { 1 })

@@ -4,7 +4,8 @@
 //! and error (mismatches against the f64 brute force on a ray subset). Rows are JSON-serialisable
 //! with stable keys.
 use crate::kdtree::{sah, KdTree};
-use crate::kernels::build::{build_on_gpu, read_tree, BuildInput, GpuBuildParams};
+pub use crate::kernels::build::GpuBuildParams;
+use crate::kernels::build::{build_on_gpu, read_tree, BuildInput};
 use crate::render::{self, GpuScene, Renderer};
 use crate::scene::{Camera, Mesh};
 use crate::vk::Buffer;
@@ -19,12 +20,49 @@ pub struct BenchOptions {
     /// side of the square ray subset checked against the brute force (0: none)
     pub verify_size: u32,
     pub cpu: bool,
+    /// GPU builder configurations, by name (see `parse_config`)
+    pub configs: Vec<String>,
+    /// the driver's BVH anchors, where the device has ray tracing
+    pub anchors: bool,
 }
 
 impl Default for BenchOptions {
     fn default() -> Self {
-        BenchOptions { repeat: 10, warmup: 2, width: 1920, height: 1080, verify_size: 128, cpu: true }
+        BenchOptions { repeat: 10, warmup: 2, width: 1920, height: 1080, verify_size: 128, cpu: true, configs: vec!["balanced".into()], anchors: true }
     }
+}
+
+/// A configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by knobs,
+/// comma-separated: `bins=16|32|64`, `leaf=N`, `no-empty-cut`, `no-termination`. E.g.
+/// `balanced,no-empty-cut` or `bins=64,leaf=2`.
+pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
+    let mut parts = name.split(',').map(str::trim).peekable();
+    let mut p = match parts.peek().and_then(|f| GpuBuildParams::preset(f)) {
+        Some(p) => {
+            parts.next();
+            p
+        }
+        None => GpuBuildParams::default(),
+    };
+    for k in parts {
+        if let Some(v) = k.strip_prefix("bins=") {
+            p.bins = match v {
+                "16" => 16,
+                "32" => 32,
+                "64" => 64,
+                _ => return Err(format!("config '{name}': bins must be 16, 32 or 64")),
+            };
+        } else if let Some(v) = k.strip_prefix("leaf=") {
+            p.max_leaf_refs = v.parse().ok().filter(|&n: &u32| (1..=64).contains(&n)).ok_or(format!("config '{name}': leaf must be 1..=64"))?;
+        } else if k == "no-empty-cut" {
+            p.empty_cut = false;
+        } else if k == "no-termination" {
+            p.sah_termination = false;
+        } else {
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, no-empty-cut, no-termination)"));
+        }
+    }
+    Ok(p)
 }
 
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -155,20 +193,47 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
         row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
         rows.push(row);
     }
-    progress("gpu build");
+    let mut ours = None;
+    for config in &o.configs {
+        let params = parse_config(config).map_err(crate::Error::Invalid)?;
+        let (row, hits) = bench_gpu(g, &base, config, &params, mesh, cam, cpu_sah, o, &mut progress)?;
+        ours.get_or_insert(hits);
+        rows.push(row);
+    }
+    if o.anchors && g.ctx.ray_tracing_supported() {
+        for fast_trace in [false, true] {
+            progress(if fast_trace { "driver BVH (fast trace)" } else { "driver BVH (fast build)" });
+            rows.push(bench_anchor(g, name, mesh, cam, o, fast_trace, ours.as_deref())?);
+        }
+    }
+    Ok(rows)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bench_gpu(
+    g: &Gpu,
+    base: &BenchRow,
+    config: &str,
+    params: &GpuBuildParams,
+    mesh: &Mesh,
+    cam: &Camera,
+    cpu_sah: Option<f64>,
+    o: &BenchOptions,
+    progress: &mut impl FnMut(&str),
+) -> Result<(BenchRow, Vec<crate::gpu_types::GpuHit>)> {
+    progress(&format!("gpu build ({config})"));
     let ctx = &g.ctx;
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
     let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
-    let params = GpuBuildParams::default();
     for _ in 0..o.warmup {
-        build_on_gpu(ctx, g.kernels.build(), &input, &params)?;
+        build_on_gpu(ctx, g.kernels.build(), &input, params)?;
     }
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
-        runs.push(build_on_gpu(ctx, g.kernels.build(), &input, &params)?);
+        runs.push(build_on_gpu(ctx, g.kernels.build(), &input, params)?);
     }
-    let mut row = BenchRow { config: "gpu".into(), ..base };
+    let mut row = BenchRow { config: config.into(), ..base.clone() };
     let col = |f: &dyn Fn(&crate::kernels::build::GpuTree) -> f64| -> f64 { median(&mut runs.iter().map(f).collect::<Vec<_>>()) };
     row.build_ms_median = col(&|r| r.times.total_ms);
     row.bounds_ms = col(&|r| r.times.bounds_ms);
@@ -188,14 +253,7 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
     let ours = trace(g, mesh, &scene, cam, o, &mut row)?;
     error(g, mesh, &scene, cam, o, &mut row)?;
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
-    rows.push(row);
-    if g.ctx.ray_tracing_supported() {
-        for fast_trace in [false, true] {
-            progress(if fast_trace { "driver BVH (fast trace)" } else { "driver BVH (fast build)" });
-            rows.push(bench_anchor(g, name, mesh, cam, o, fast_trace, Some(&ours))?);
-        }
-    }
-    Ok(rows)
+    Ok((row, ours))
 }
 
 /// A heightfield terrain of about `tris` triangles (procedural scaling scenes).
@@ -228,8 +286,8 @@ pub fn table(rows: &[BenchRow]) -> String {
     for r in rows {
         let cpu = rows.iter().find(|c| c.scene == r.scene && c.config == "cpu_reference").map(|c| c.build_ms_median);
         let speedup = match (cpu, r.config.as_str()) {
-            (Some(c), "gpu") => format!("{:.1}x", c / r.build_ms_median),
-            _ => "".into(),
+            (_, "cpu_reference") | (_, "vk_as_fast_build") | (_, "vk_as_fast_trace") | (None, _) => "".into(),
+            (Some(c), _) => format!("{:.1}x", c / r.build_ms_median),
         };
         s += &format!(
             "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} | {}/{} | {:.2} |\n",
@@ -329,4 +387,28 @@ pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpt
     }
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
     Ok(row)
+}
+
+/// All rows as CSV, with the JSON keys as the header.
+pub fn csv(rows: &[BenchRow]) -> String {
+    let mut out = String::new();
+    for (i, r) in rows.iter().enumerate() {
+        let v = serde_json::to_value(r).expect("rows serialise");
+        let obj = v.as_object().expect("an object");
+        if i == 0 {
+            out += &obj.keys().cloned().collect::<Vec<_>>().join(",");
+            out.push('\n');
+        }
+        let cells: Vec<String> = obj
+            .values()
+            .map(|x| match x {
+                serde_json::Value::String(s) => format!("\"{}\"", s.replace('"', "'")),
+                serde_json::Value::Null => String::new(),
+                other => other.to_string(),
+            })
+            .collect();
+        out += &cells.join(",");
+        out.push('\n');
+    }
+    out
 }

@@ -43,16 +43,47 @@ impl Capacities {
 }
 
 /// Builder knobs (the CPU builder's constants by default).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GpuBuildParams {
     pub costs: SahCosts,
     pub max_depth: Option<u32>,
+    /// nodes with at most this many references become leaves
     pub max_leaf_refs: u32,
+    /// bins per axis for large nodes: 16, 32 or 64
+    pub bins: u32,
+    /// empty-space cut candidates at the exact bounds of a large node's references
+    pub empty_cut: bool,
+    /// leaf where no split pays (pbrt's bad refines); off: split down to the depth cap
+    pub sah_termination: bool,
 }
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1 }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: BUILD_BINS, empty_cut: true, sah_termination: true }
+    }
+}
+
+impl GpuBuildParams {
+    /// Named presets: `fast` (16 bins, leaves of up to 4), `balanced` (the default) and `quality`
+    /// (64 bins).
+    pub fn preset(name: &str) -> Option<GpuBuildParams> {
+        let d = GpuBuildParams::default();
+        match name {
+            "fast" => Some(GpuBuildParams { bins: 16, max_leaf_refs: 4, ..d }),
+            "balanced" => Some(d),
+            "quality" => Some(GpuBuildParams { bins: 64, ..d }),
+            _ => None,
+        }
+    }
+    fn variant(&self) -> usize {
+        match self.bins {
+            16 => 0,
+            64 => 2,
+            _ => 1,
+        }
+    }
+    fn flags(&self) -> u32 {
+        (if self.empty_cut { 0 } else { BUILD_FLAG_NO_EMPTY_CUT }) | (if self.sah_termination { 0 } else { BUILD_FLAG_NO_TERMINATION })
     }
 }
 
@@ -103,7 +134,7 @@ struct Buffers {
 }
 
 impl Buffers {
-    fn new(ctx: &Context, n: u32, cap: &Capacities) -> Result<Buffers> {
+    fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<Buffers> {
         let mut bytes = 0u64;
         let mut mk = |name: &str, size: u64| -> Result<Buffer> {
             let b = Buffer::new(ctx, name, size, BufferUsage::Storage)?;
@@ -118,7 +149,7 @@ impl Buffers {
             ref_tri: [mk("build refs tri A", cap.refs as u64 * 4)?, mk("build refs tri B", cap.refs as u64 * 4)?],
             ref_node: [mk("build refs node A", cap.refs as u64 * 4)?, mk("build refs node B", cap.refs as u64 * 4)?],
             level: [mk("build level A", cap.level_nodes as u64 * 80)?, mk("build level B", cap.level_nodes as u64 * 80)?],
-            bins: mk("build bins", cap.large() as u64 * BUILD_BIN_STRIDE as u64 * 4)?,
+            bins: mk("build bins", cap.large() as u64 * bin_stride(bins) as u64 * 4)?,
             scan_refs: mk("build scan refs", scan_len * 8)?,
             scan_nodes: mk("build scan nodes", (cap.level_nodes as u64 + 1) * 16)?,
             block_sums: mk("build block sums", blocks * 16)?,
@@ -134,8 +165,9 @@ pub struct BuildKernels {
     prep: Kernel,
     compact: Kernel,
     level_init: Kernel,
-    bin: Kernel,
-    split: Kernel,
+    /// per bins variant: 16, 32, 64
+    bin: [Kernel; 3],
+    split: [Kernel; 3],
     classify: Kernel,
     node_counts: Kernel,
     emit: Kernel,
@@ -161,8 +193,8 @@ impl BuildKernels {
             prep: k("build_prep", spv!("build_prep"), 256)?,
             compact: k("build_compact", spv!("build_compact"), 256)?,
             level_init: k("build_level_init", spv!("build_level_init"), 1)?,
-            bin: k("build_bin", spv!("build_bin"), 256)?,
-            split: k("build_split", spv!("build_split"), 64)?,
+            bin: [k("build_bin_b16", spv!("build_bin_b16"), 256)?, k("build_bin", spv!("build_bin"), 256)?, k("build_bin_b64", spv!("build_bin_b64"), 256)?],
+            split: [k("build_split_b16", spv!("build_split_b16"), 64)?, k("build_split", spv!("build_split"), 64)?, k("build_split_b64", spv!("build_split_b64"), 64)?],
             classify: k("build_classify", spv!("build_classify"), 256)?,
             node_counts: k("build_node_counts", spv!("build_node_counts"), 64)?,
             emit: k("build_emit", spv!("build_emit"), 64)?,
@@ -206,7 +238,7 @@ fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buf
         cost_traversal: params.costs.traversal as f32,
         cost_intersect: params.costs.intersect as f32,
         empty_bonus: params.costs.empty_bonus as f32,
-        flags: 0,
+        flags: params.flags(),
         vertex_count: input.vertex_count,
         pad: 0,
     };
@@ -261,8 +293,8 @@ fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buf
     let p_nodes = BuildPush { n_source: 1, ..push };
     for level in 0..levels {
         let s = set((level % 2) as usize);
-        indirect(&k.bin, &s, &push, BuildState::DISP_REFS);
-        indirect(&k.split, &s, &push, BuildState::DISP_NODES_WG);
+        indirect(&k.bin[params.variant()], &s, &push, BuildState::DISP_REFS);
+        indirect(&k.split[params.variant()], &s, &push, BuildState::DISP_NODES_WG);
         ts.write(cmd, 2 + 4 * level);
         indirect(&k.classify, &s, &push, BuildState::DISP_REFS);
         ts.write(cmd, 3 + 4 * level);
@@ -312,7 +344,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;
-        let b = Buffers::new(ctx, n, &cap)?;
+        let b = Buffers::new(ctx, n, &cap, params.bins)?;
         let ts = Timestamps::new(ctx, 3 + 4 * levels)?;
         ctx.submit(|cmd| {
             record(ctx, k, cmd, input, &b, &cap, params, levels, &ts);
@@ -563,7 +595,7 @@ impl passes::LevelInput<'_> {
         let l = self.nodes.len() as u32;
         let r = self.refs.len() as u32;
         let cap = Capacities { refs: (r * 4).max(64), level_nodes: (l * 2).max(64), nodes: self.total_nodes + 2 * l + 64, leaf_refs: (r * 4).max(64) };
-        let b = Buffers::new(ctx, n, &cap)?;
+        let b = Buffers::new(ctx, n, &cap, BUILD_BINS)?;
         let verts = Buffer::from_slice(ctx, "v", mesh.flat_positions())?;
         let idx = Buffer::from_slice(ctx, "i", mesh.flat_indices())?;
         let input = BuildInput { verts: &verts, indices: &idx, vertex_count: mesh.positions.len() as u32, tri_count: n };
@@ -622,15 +654,15 @@ impl passes::LevelInput<'_> {
             ctx.compute_to_transfer(cmd);
             ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&st));
             ctx.transfer_to_compute(cmd);
-            k.bin.bind(cmd, &set, &push);
-            k.bin.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS);
+            k.bin[1].bind(cmd, &set, &push);
+            k.bin[1].dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;
         let mut out = LevelOutputs { bins: ctx.read(&b.bins, (cap.large() * BUILD_BIN_STRIDE) as usize)?, ..Default::default() };
         ctx.submit(|cmd| {
-            k.split.bind(cmd, &set, &push);
-            k.split.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES_WG);
+            k.split[1].bind(cmd, &set, &push);
+            k.split[1].dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES_WG);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;

@@ -13,6 +13,7 @@
 //! # Ok::<(), kdtree_vk::Error>(())
 //! ```
 pub mod bench;
+pub mod embed;
 pub mod error;
 pub mod gpu_types;
 pub mod kdtree;

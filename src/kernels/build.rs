@@ -37,7 +37,7 @@ impl Capacities {
         let refs = n.saturating_mul(4).saturating_add(4096);
         Capacities { refs, level_nodes: (refs / 8).max(4096), nodes: n.saturating_mul(6).saturating_add(4096), leaf_refs: refs }
     }
-    fn large(&self) -> u32 {
+    pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2
     }
 }
@@ -118,9 +118,9 @@ pub struct GpuTree {
     pub retries: u32,
 }
 
-struct Buffers {
+pub(crate) struct Buffers {
     tri_bounds: Buffer,
-    state: Buffer,
+    pub(crate) state: Buffer,
     ref_tri: [Buffer; 2],
     ref_node: [Buffer; 2],
     level: [Buffer; 2],
@@ -128,13 +128,13 @@ struct Buffers {
     scan_refs: Buffer,
     scan_nodes: Buffer,
     block_sums: Buffer,
-    tree: Buffer,
-    leaf_refs: Buffer,
-    bytes: u64,
+    pub(crate) tree: Buffer,
+    pub(crate) leaf_refs: Buffer,
+    pub(crate) bytes: u64,
 }
 
 impl Buffers {
-    fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<Buffers> {
+    pub(crate) fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<Buffers> {
         let mut bytes = 0u64;
         let mut mk = |name: &str, size: u64| -> Result<Buffer> {
             let b = Buffer::new(ctx, name, size, BufferUsage::Storage)?;
@@ -162,6 +162,7 @@ impl Buffers {
 
 /// The builder's pipelines.
 pub struct BuildKernels {
+    pub(crate) gather: Kernel,
     prep: Kernel,
     compact: Kernel,
     level_init: Kernel,
@@ -190,6 +191,7 @@ impl BuildKernels {
             };
         }
         Ok(BuildKernels {
+            gather: Kernel::new(ctx, "build_gather", spv!("build_gather"), 4, 32, 256)?,
             prep: k("build_prep", spv!("build_prep"), 256)?,
             compact: k("build_compact", spv!("build_compact"), 256)?,
             level_init: k("build_level_init", spv!("build_level_init"), 1)?,
@@ -215,7 +217,7 @@ pub struct BuildInput<'a> {
     pub tri_count: u32,
 }
 
-fn initial_state() -> BuildState {
+pub(crate) fn initial_state() -> BuildState {
     let mut s: BuildState = bytemuck::Zeroable::zeroed();
     s.root_min = [u32::MAX; 4];
     s
@@ -223,7 +225,7 @@ fn initial_state() -> BuildState {
 
 /// Records the whole build into `cmd`. `ts` gets 2 + 4 * levels + 1 timestamps.
 #[allow(clippy::too_many_arguments)]
-fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) {
+pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) {
     let push = BuildPush {
         tri_count: input.tri_count,
         max_depth: levels - 1,
@@ -315,8 +317,26 @@ fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buf
     ts.write(cmd, 2 + 4 * levels);
 }
 
+/// Per-phase times from the timestamps `record` wrote.
+pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32) -> PhaseTimes {
+    let mut times = PhaseTimes { bounds_ms: t[1], total_ms: t[2 + 4 * levels as usize], ..Default::default() };
+    let mut prev = t[1];
+    for l in 0..levels as usize {
+        let p = [t[2 + 4 * l] - prev, t[3 + 4 * l] - t[2 + 4 * l], t[4 + 4 * l] - t[3 + 4 * l], t[5 + 4 * l] - t[4 + 4 * l]];
+        prev = t[5 + 4 * l];
+        times.split_ms += p[0];
+        times.classify_ms += p[1];
+        times.scan_ms += p[2];
+        times.scatter_ms += p[3];
+        if (l as u32) <= depth {
+            times.levels.push(p);
+        }
+    }
+    times
+}
+
 /// Checks what the device can hold before any dispatch.
-fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()> {
+pub(crate) fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()> {
     let range = ctx.max_storage_buffer_range();
     let biggest = [("level node records", cap.level_nodes as u64 * 80), ("reference scan", (cap.refs.max(n) as u64 + 1) * 8), ("triangle bounds", n as u64 * 32)];
     for (what, bytes) in biggest {
@@ -382,20 +402,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
             }
             continue;
         }
-        let t = ts.read_ms(3 + 4 * levels)?;
-        let mut times = PhaseTimes { bounds_ms: t[1], total_ms: t[2 + 4 * levels as usize], ..Default::default() };
-        let mut prev = t[1];
-        for l in 0..levels as usize {
-            let p = [t[2 + 4 * l] - prev, t[3 + 4 * l] - t[2 + 4 * l], t[4 + 4 * l] - t[3 + 4 * l], t[5 + 4 * l] - t[4 + 4 * l]];
-            prev = t[5 + 4 * l];
-            times.split_ms += p[0];
-            times.classify_ms += p[1];
-            times.scan_ms += p[2];
-            times.scatter_ms += p[3];
-            if (l as u32) <= st.depth {
-                times.levels.push(p);
-            }
-        }
+        let times = phase_times(&ts.read_ms(3 + 4 * levels)?, levels, st.depth);
         let level_stats = st.level_stats.iter().take_while(|s| s[0] > 0).copied().collect();
         return Ok(GpuTree {
             tree: b.tree,

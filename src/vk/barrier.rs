@@ -38,6 +38,20 @@ impl Context {
             vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::INDIRECT_COMMAND_READ,
         );
     }
+    /// Before work that overwrites buffers earlier compute passes or copies used (an engine's frame).
+    pub fn compute_and_transfer_to_compute_and_transfer(&self, cmd: Cmd) {
+        self.barrier(
+            cmd,
+            vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
+            vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE,
+            vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
+            vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_READ | vk::AccessFlags::TRANSFER_WRITE,
+        );
+    }
+    /// A copy wrote what the host reads after the fence.
+    pub fn transfer_to_host(&self, cmd: Cmd) {
+        self.barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE, vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
+    }
     /// A compute pass wrote what a copy reads (readbacks).
     pub fn compute_to_transfer(&self, cmd: Cmd) {
         self.barrier(

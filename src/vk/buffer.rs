@@ -145,6 +145,12 @@ impl Context {
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
+    /// The bytes of a host-visible (Readback) buffer, after the GPU work that wrote it completed.
+    pub fn read_mapped(&self, b: &Buffer) -> Result<Vec<u8>> {
+        let a = b.alloc.as_ref().and_then(|a| a.mapped_slice()).ok_or_else(|| Error::Gpu("buffer is not host-visible".into()))?;
+        Ok(a.to_vec())
+    }
+
     pub fn cmd_copy(&self, cmd: Cmd, src: &Buffer, dst: &Buffer, len: u64) {
         let r = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: len }];
         unsafe { self.dev.raw.cmd_copy_buffer(cmd.0, src.raw, dst.raw, &r) };

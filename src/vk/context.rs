@@ -49,7 +49,10 @@ pub struct Device {
     pub(crate) rt: Option<super::rt::RtDevice>,
     pub(crate) queue: vk::Queue,
     pub(crate) queue_family: u32,
-    pub(crate) allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// ours, or the engine's (shared)
+    pub(crate) allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
+    /// false for a context made from an engine's handles: then nothing but our own objects is destroyed
+    pub(crate) owned: bool,
     pub(crate) limits: vk::PhysicalDeviceLimits,
     pub(crate) name: String,
     pub(crate) subgroup_size: u32,
@@ -65,15 +68,23 @@ pub struct Device {
 impl Drop for Device {
     fn drop(&mut self) {
         unsafe {
-            let _ = self.raw.device_wait_idle();
-            self.raw.destroy_fence(self.fence, None);
-            self.raw.destroy_command_pool(self.cmd_pool, None);
-            ManuallyDrop::drop(&mut self.allocator);
-            self.raw.destroy_device(None);
-            if let Some((du, m)) = self.debug.take() {
-                du.destroy_debug_utils_messenger(m, None);
+            if self.owned {
+                let _ = self.raw.device_wait_idle();
             }
-            self.instance.destroy_instance(None);
+            if self.fence != vk::Fence::null() {
+                self.raw.destroy_fence(self.fence, None);
+            }
+            if self.cmd_pool != vk::CommandPool::null() {
+                self.raw.destroy_command_pool(self.cmd_pool, None);
+            }
+            ManuallyDrop::drop(&mut self.allocator);
+            if self.owned {
+                self.raw.destroy_device(None);
+                if let Some((du, m)) = self.debug.take() {
+                    du.destroy_debug_utils_messenger(m, None);
+                }
+                self.instance.destroy_instance(None);
+            }
         }
     }
 }
@@ -381,7 +392,8 @@ impl Context {
             rt,
             queue,
             queue_family,
-            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            allocator: ManuallyDrop::new(Arc::new(Mutex::new(allocator))),
+            owned: true,
             limits: props.limits,
             name: props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
             subgroup_size,
@@ -394,6 +406,93 @@ impl Context {
             device_local_bytes,
         };
         Ok(Context { dev: Arc::new(dev), range_limit: None })
+    }
+
+    /// A context over an engine's own Vulkan objects. Nothing is created but what the crate's work
+    /// needs later (pipelines, buffers through `allocator` or a new allocator over the engine's
+    /// device), and on drop only those are destroyed: the instance, device and queue stay the
+    /// engine's. The device must have been created with VK_KHR_push_descriptor and the
+    /// `shaderFloat64` feature enabled. With `queue` the context can also submit its own one-shot work
+    /// (uploads, readbacks; it then creates one command pool and one fence); without it, use only the
+    /// `record_*` functions in the engine's command buffers.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_raw(
+        entry: ash::Entry,
+        instance: ash::Instance,
+        device: ash::Device,
+        physical: vk::PhysicalDevice,
+        queue_family: u32,
+        queue: Option<vk::Queue>,
+        allocator: Option<Arc<Mutex<Allocator>>>,
+    ) -> Result<Context> {
+        let props = unsafe { instance.get_physical_device_properties(physical) };
+        let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
+        let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
+        unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
+        let qfs = unsafe { instance.get_physical_device_queue_family_properties(physical) };
+        let qf = qfs.get(queue_family as usize).ok_or_else(|| Error::Invalid(format!("queue family {queue_family} does not exist")))?;
+        if !qf.queue_flags.contains(vk::QueueFlags::COMPUTE) {
+            return Err(Error::Invalid(format!("queue family {queue_family} has no compute")));
+        }
+        let allocator = match allocator {
+            Some(a) => a,
+            None => Arc::new(Mutex::new(
+                Allocator::new(&AllocatorCreateDesc {
+                    instance: instance.clone(),
+                    device: device.clone(),
+                    physical_device: physical,
+                    debug_settings: Default::default(),
+                    buffer_device_address: false,
+                    allocation_sizes: Default::default(),
+                })
+                .map_err(|e| Error::OutOfMemory { what: "allocator".into(), why: e.to_string() })?,
+            )),
+        };
+        let (cmd_pool, fence) = match queue {
+            Some(_) => {
+                let pool_ci = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family).flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+                let pool = unsafe { device.create_command_pool(&pool_ci, None) }.map_err(vk_err("vkCreateCommandPool"))?;
+                let fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }.map_err(vk_err("vkCreateFence"))?;
+                (pool, fence)
+            }
+            None => (vk::CommandPool::null(), vk::Fence::null()),
+        };
+        let mem = unsafe { instance.get_physical_device_memory_properties(physical) };
+        let device_local_bytes = mem.memory_heaps[..mem.memory_heap_count as usize]
+            .iter()
+            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0);
+        let push_desc = ash::khr::push_descriptor::Device::new(&instance, &device);
+        let dev = Device {
+            _entry: entry,
+            instance,
+            physical,
+            raw: device,
+            push_desc,
+            rt: None,
+            queue: queue.unwrap_or(vk::Queue::null()),
+            queue_family,
+            allocator: ManuallyDrop::new(allocator),
+            owned: false,
+            limits: props.limits,
+            name: props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+            subgroup_size: sub.subgroup_size,
+            timestamp_valid_bits: qf.timestamp_valid_bits,
+            debug: None,
+            debug_device: None,
+            messages: Box::new(Messages { list: Mutex::new(Vec::new()) }),
+            cmd_pool,
+            fence,
+            device_local_bytes,
+        };
+        Ok(Context { dev: Arc::new(dev), range_limit: None })
+    }
+
+    /// The allocator the context allocates from (an engine may share it).
+    pub fn allocator(&self) -> Arc<Mutex<Allocator>> {
+        (*self.dev.allocator).clone()
     }
 
     /// The device's name, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)" or "NVIDIA H100 80GB HBM3".
@@ -452,6 +551,9 @@ impl Context {
     /// Records with `f` into a fresh command buffer, submits it and waits for the GPU.
     pub fn submit<R>(&self, f: impl FnOnce(Cmd) -> Result<R>) -> Result<R> {
         let d = &self.dev;
+        if d.cmd_pool == vk::CommandPool::null() {
+            return Err(Error::Invalid("this context wraps an engine's device without a queue: record into the engine's command buffer instead".into()));
+        }
         let ai = vk::CommandBufferAllocateInfo::default().command_pool(d.cmd_pool).level(vk::CommandBufferLevel::PRIMARY).command_buffer_count(1);
         let cb = unsafe { d.raw.allocate_command_buffers(&ai) }.map_err(vk_err("vkAllocateCommandBuffers"))?[0];
         let res: Result<R> = (|| {

@@ -24,6 +24,20 @@ pub use timestamps::Timestamps;
 #[derive(Clone, Copy)]
 pub struct Cmd(pub(crate) ash::vk::CommandBuffer);
 
+impl Cmd {
+    /// Wraps an engine's command buffer (in the recording state) for the crate's `record_*` calls.
+    pub fn from_raw(cb: ash::vk::CommandBuffer) -> Cmd {
+        Cmd(cb)
+    }
+}
+
+impl Buffer {
+    /// The raw handle, for binding the crate's outputs in an engine's own descriptor sets.
+    pub fn raw(&self) -> ash::vk::Buffer {
+        self.raw
+    }
+}
+
 pub(crate) fn vk_err(call: &'static str) -> impl FnOnce(ash::vk::Result) -> crate::Error {
     move |r| crate::Error::Vulkan { call, result: format!("{r:?}") }
 }

@@ -85,6 +85,25 @@ impl Kernel {
         }
     }
 
+    /// Like `bind`, for buffers that are not the crate's own (an engine's `vk::Buffer`s, whole range).
+    pub fn bind_raw<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[vk::Buffer], push: &P) {
+        assert_eq!(buffers.len() as u32, self.bindings, "kernel {} takes {} buffers", self.name, self.bindings);
+        let d = &self.dev;
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers.iter().map(|&b| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range: vk::WHOLE_SIZE }]).collect();
+        let writes: Vec<_> = infos
+            .iter()
+            .enumerate()
+            .map(|(i, info)| vk::WriteDescriptorSet::default().dst_binding(i as u32).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(info))
+            .collect();
+        unsafe {
+            d.raw.cmd_bind_pipeline(cmd.0, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            d.push_desc.cmd_push_descriptor_set(cmd.0, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &writes);
+            if self.push_size > 0 {
+                d.raw.cmd_push_constants(cmd.0, self.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(push));
+            }
+        }
+    }
+
     /// Dispatches enough groups for `threads` invocations (after `bind`).
     pub fn dispatch_1d(&self, cmd: Cmd, threads: u64) {
         let groups = threads.div_ceil(self.local_size as u64);

@@ -1,0 +1,269 @@
+//! Embedding in an engine: build a kd-tree from the engine's own vertex and index buffers inside the
+//! engine's own command buffer, every frame, without reallocating; then traverse it from the
+//! engine's shaders with the shipped GLSL (`KDTREE_TRACE_GLSL`, `COMMON_GLSL`).
+//!
+//! ```text
+//! let ctx = Context::from_raw(entry, instance, device, physical, queue_family, None, Some(allocator))?;
+//! let builder = KdBuilder::new(&ctx)?;
+//! let out = builder.create_outputs(max_triangles, max_vertices)?;   // once
+//! // every frame, inside the engine's command buffer:
+//! builder.record_build(cmd, &inputs, &out)?;
+//! // ... engine's compute shaders bind out.tree(), out.leaf_refs(), out.vertices(), out.indices()
+//! // after the engine's fence: out.status()? tells overflow (then recreate larger) and sizes
+//! ```
+//!
+//! Synchronization contract of `record_build`:
+//! * entry: the engine's writes of the vertex and index buffers are made visible to compute-shader
+//!   reads (a barrier with dstStage COMPUTE_SHADER, dstAccess SHADER_READ); earlier uses of the
+//!   outputs were compute-shader reads (record_build waits for COMPUTE_SHADER and TRANSFER work first);
+//! * exit: the outputs are written and visible to compute-shader reads; the status word is copied
+//!   to host-visible memory and made visible to the host once the engine's fence signals.
+//!
+//! Bindings for traversal from an engine shader (see glsl/kdtree_trace.glsl): KD_BINDING + 0 tree,
+//! + 1 leaf refs, + 2 vertices (packed xyz f32), + 3 indices (u32 x 3).
+use crate::gpu_types::*;
+use crate::kdtree::default_max_depth;
+use crate::kernels::build::{check_limits, phase_times, record, BuildInput, BuildKernels, Buffers, Capacities, GpuBuildParams, PhaseTimes};
+use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
+use crate::{Error, Result};
+use ash::vk;
+
+/// The text of glsl/common.glsl (the structs the traversal include needs).
+pub const COMMON_GLSL: &str = include_str!("../glsl/common.glsl");
+/// The text of glsl/kdtree_trace.glsl: `kd_trace(o, d, tmin, tmax, any_hit, out t, out uv)`.
+pub const KDTREE_TRACE_GLSL: &str = include_str!("../glsl/kdtree_trace.glsl");
+
+/// The engine's vertex positions: xyz f32 at `offset` bytes, every `stride` bytes (both multiples of
+/// 4; stride >= 12). The buffer needs STORAGE_BUFFER usage.
+#[derive(Clone, Copy, Debug)]
+pub struct VertexInput {
+    pub buffer: vk::Buffer,
+    pub offset: u64,
+    pub stride: u64,
+    pub count: u32,
+}
+
+/// The engine's u32 triangle indices at `offset` bytes (a multiple of 4), STORAGE_BUFFER usage.
+#[derive(Clone, Copy, Debug)]
+pub struct IndexInput {
+    pub buffer: vk::Buffer,
+    pub offset: u64,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct BuildInputs {
+    pub vertices: VertexInput,
+    /// None: non-indexed, vertices 3i, 3i+1, 3i+2 form triangle i
+    pub indices: Option<IndexInput>,
+    pub triangles: u32,
+}
+
+/// What a build of up to `triangles` triangles needs on the GPU, per buffer and in all.
+#[derive(Clone, Debug)]
+pub struct MemoryRequirements {
+    pub total_bytes: u64,
+    pub buffers: Vec<(&'static str, u64)>,
+}
+
+/// What the GPU reported about the last recorded build (read after the engine's fence).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuildStatus {
+    pub nodes: u32,
+    pub leaf_refs: u32,
+    pub depth: u32,
+    pub valid_triangles: u32,
+    /// capacity exceeded: the tree is incomplete; recreate the outputs larger (`grown`) and rebuild
+    pub overflow: bool,
+    /// an index was out of range or a vertex not finite: those triangles were left out
+    pub bad_input: bool,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct GatherPush {
+    vertex_count: u32,
+    tri_count: u32,
+    vertex_offset: u32,
+    vertex_stride: u32,
+    index_offset: u32,
+    indexed: u32,
+    pad: [u32; 2],
+}
+
+/// Scratch and output memory for builds of up to a fixed number of triangles and vertices.
+pub struct BuildOutputs {
+    max_triangles: u32,
+    max_vertices: u32,
+    cap: Capacities,
+    levels: u32,
+    params: GpuBuildParams,
+    verts: Buffer,
+    indices: Buffer,
+    b: Buffers,
+    status: Buffer,
+    ts: Timestamps,
+}
+
+impl BuildOutputs {
+    pub fn tree(&self) -> &Buffer {
+        &self.b.tree
+    }
+    pub fn leaf_refs(&self) -> &Buffer {
+        &self.b.leaf_refs
+    }
+    pub fn vertices(&self) -> &Buffer {
+        &self.verts
+    }
+    pub fn indices(&self) -> &Buffer {
+        &self.indices
+    }
+    pub fn max_triangles(&self) -> u32 {
+        self.max_triangles
+    }
+    pub fn bytes(&self) -> u64 {
+        self.b.bytes + self.verts.size + self.indices.size
+    }
+
+    /// The status of the last build; call only after the submission that recorded it completed.
+    pub fn status(&self, ctx: &Context) -> Result<BuildStatus> {
+        let bytes = ctx.read_mapped(&self.status)?;
+        let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
+        Ok(BuildStatus {
+            nodes: st.total_nodes,
+            leaf_refs: st.leaf_refs,
+            depth: st.depth,
+            valid_triangles: st.valid_tris,
+            overflow: st.overflow & 15 != 0,
+            bad_input: st.overflow & 48 != 0,
+        })
+    }
+
+    /// Per-phase GPU times of the last build (after its submission completed).
+    pub fn times(&self, ctx: &Context) -> Result<PhaseTimes> {
+        let st = self.status(ctx)?;
+        Ok(phase_times(&self.ts.read_ms(3 + 4 * self.levels)?, self.levels, st.depth))
+    }
+}
+
+/// The GPU kd-tree builder on a context (the crate's own or one over an engine's handles).
+pub struct KdBuilder {
+    ctx: Context,
+    k: BuildKernels,
+}
+
+impl KdBuilder {
+    pub fn new(ctx: &Context) -> Result<KdBuilder> {
+        Ok(KdBuilder { ctx: ctx.clone(), k: BuildKernels::new(ctx)? })
+    }
+
+    pub fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    fn plan(triangles: u32, params: &GpuBuildParams) -> (Capacities, u32) {
+        let max_depth = params.max_depth.unwrap_or_else(|| default_max_depth(triangles as usize)).min(crate::kdtree::MAX_DEPTH_LIMIT);
+        (Capacities::for_triangles(triangles), max_depth + 1)
+    }
+
+    /// Memory a build of up to `triangles` triangles over `vertices` vertices needs.
+    pub fn memory_requirements(&self, triangles: u32, vertices: u32, params: &GpuBuildParams) -> MemoryRequirements {
+        let (cap, _) = Self::plan(triangles, params);
+        let n = triangles as u64;
+        let scan_len = cap.refs.max(triangles) as u64 + 1;
+        let buffers = vec![
+            ("packed vertices", vertices as u64 * 12),
+            ("packed indices", n * 12),
+            ("triangle bounds", n * 32),
+            ("references (4 arrays)", cap.refs as u64 * 16),
+            ("level nodes (2 arrays)", cap.level_nodes as u64 * 160),
+            ("bins", (cap.refs / (BUILD_SMALL + 1) + 2) as u64 * bin_stride(params.bins) as u64 * 4),
+            ("scans", scan_len * 8 + (cap.level_nodes as u64 + 1) * 16 + (scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2) * 16),
+            ("tree", 48 + cap.nodes as u64 * 8),
+            ("leaf references", cap.leaf_refs as u64 * 4),
+        ];
+        MemoryRequirements { total_bytes: buffers.iter().map(|b| b.1).sum(), buffers }
+    }
+
+    /// Allocates everything builds of up to `triangles` triangles over `vertices` vertices need.
+    pub fn create_outputs(&self, triangles: u32, vertices: u32, params: &GpuBuildParams) -> Result<BuildOutputs> {
+        self.create_with(triangles, vertices, params, None)
+    }
+
+    /// The same outputs with doubled capacities (after `status().overflow`).
+    pub fn grown(&self, old: &BuildOutputs) -> Result<BuildOutputs> {
+        let c = old.cap;
+        let g = |x: u32| x.saturating_mul(2);
+        let cap = Capacities { refs: g(c.refs), level_nodes: g(c.level_nodes), nodes: g(c.nodes), leaf_refs: g(c.leaf_refs) };
+        self.create_with(old.max_triangles, old.max_vertices, &old.params, Some(cap))
+    }
+
+    fn create_with(&self, triangles: u32, vertices: u32, params: &GpuBuildParams, cap: Option<Capacities>) -> Result<BuildOutputs> {
+        if triangles == 0 || vertices == 0 {
+            return Err(Error::Invalid("outputs for zero triangles or vertices".into()));
+        }
+        if triangles as usize > crate::scene::MAX_TRIANGLES {
+            return Err(Error::TooLarge(format!("{triangles} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
+        }
+        let ctx = &self.ctx;
+        let (c0, levels) = Self::plan(triangles, params);
+        let cap = cap.unwrap_or(c0);
+        check_limits(ctx, triangles, &cap)?;
+        Ok(BuildOutputs {
+            max_triangles: triangles,
+            max_vertices: vertices,
+            cap,
+            levels,
+            params: *params,
+            verts: Buffer::new(ctx, "kd vertices (packed)", vertices as u64 * 12, BufferUsage::Storage)?,
+            indices: Buffer::new(ctx, "kd indices (packed)", triangles as u64 * 12, BufferUsage::Storage)?,
+            b: Buffers::new(ctx, triangles, &cap, params.bins)?,
+            status: Buffer::new(ctx, "kd build status", std::mem::size_of::<BuildState>() as u64, BufferUsage::Readback)?,
+            ts: Timestamps::new(ctx, 3 + 4 * levels)?,
+        })
+    }
+
+    /// Records a whole build into the engine's command buffer `cmd` (recording state). Only records:
+    /// no submit, no wait, no host readback. See the module notes for the synchronization contract.
+    pub fn record_build(&self, cmd: vk::CommandBuffer, inputs: &BuildInputs, out: &BuildOutputs) -> Result<()> {
+        let v = &inputs.vertices;
+        if inputs.triangles == 0 {
+            return Err(Error::Invalid("a build needs at least one triangle".into()));
+        }
+        if inputs.triangles > out.max_triangles || v.count > out.max_vertices {
+            return Err(Error::TooLarge(format!(
+                "{} triangles / {} vertices exceed the outputs' {} / {} (create larger outputs)",
+                inputs.triangles, v.count, out.max_triangles, out.max_vertices
+            )));
+        }
+        if inputs.indices.is_none() && (inputs.triangles as u64) * 3 > v.count as u64 {
+            return Err(Error::Invalid(format!("non-indexed: {} triangles need {} vertices, have {}", inputs.triangles, inputs.triangles * 3, v.count)));
+        }
+        let idx_off = inputs.indices.map_or(0, |i| i.offset);
+        if v.offset % 4 != 0 || v.stride % 4 != 0 || v.stride < 12 || idx_off % 4 != 0 {
+            return Err(Error::Invalid(format!("vertex offset {} / stride {} / index offset {idx_off} must be multiples of 4 (stride >= 12)", v.offset, v.stride)));
+        }
+        let ctx = &self.ctx;
+        let c = Cmd::from_raw(cmd);
+        ctx.compute_and_transfer_to_compute_and_transfer(c);
+        let gp = GatherPush {
+            vertex_count: v.count,
+            tri_count: inputs.triangles,
+            vertex_offset: (v.offset / 4) as u32,
+            vertex_stride: (v.stride / 4) as u32,
+            index_offset: (idx_off / 4) as u32,
+            indexed: inputs.indices.is_some() as u32,
+            pad: [0; 2],
+        };
+        let src_idx = inputs.indices.map_or(v.buffer, |i| i.buffer);
+        self.k.gather.bind_raw(c, &[v.buffer, src_idx, out.verts.raw(), out.indices.raw()], &gp);
+        self.k.gather.dispatch_1d(c, v.count.max(inputs.triangles) as u64);
+        ctx.compute_to_compute(c);
+        let input = BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };
+        record(ctx, &self.k, c, &input, &out.b, &out.cap, &out.params, out.levels, &out.ts);
+        ctx.compute_to_transfer(c);
+        ctx.cmd_copy(c, &out.b.state, &out.status, std::mem::size_of::<BuildState>() as u64);
+        ctx.transfer_to_host(c);
+        Ok(())
+    }
+}
+

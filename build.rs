@@ -13,10 +13,16 @@ fn main() -> Result<()> {
     println!("cargo:rerun-if-changed={}", glsl.display());
 
     let compiler = shaderc::Compiler::new().ok_or_else(|| anyhow!("shaderc: no compiler"))?;
+    let examples = glsl.parent().unwrap().join("examples");
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&glsl)
         .with_context(|| format!("reading {}", glsl.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .collect();
+    // the examples' own shaders (an engine's, including the shipped GLSL from glsl/)
+    if let Ok(rd) = std::fs::read_dir(&examples) {
+        println!("cargo:rerun-if-changed={}", examples.display());
+        entries.extend(rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "comp")));
+    }
     entries.sort();
     for p in &entries {
         println!("cargo:rerun-if-changed={}", p.display());

@@ -12,6 +12,7 @@
 //! img.save_png(std::path::Path::new("out.png"))?;
 //! # Ok::<(), kdtree_vk::Error>(())
 //! ```
+pub mod animate;
 pub mod bench;
 pub mod embed;
 pub mod error;

@@ -30,6 +30,9 @@ enum Cmd {
         view: View,
         #[arg(long, value_enum, default_value_t = Builder::Gpu)]
         builder: Builder,
+        /// Also write the primary hits (t: f32, prim: u32 per pixel, row-major, little-endian)
+        #[arg(long)]
+        hits_out: Option<PathBuf>,
     },
     /// Compare every GPU primary ray with an f64 brute-force reference
     Verify {
@@ -82,6 +85,22 @@ enum Cmd {
         /// Write all rows as a JSON array
         #[arg(long)]
         json: Option<PathBuf>,
+    },
+    /// Deform the mesh on the GPU every frame, rebuild the tree and cast the frame (one submission each)
+    Animate {
+        scene: String,
+        #[arg(long, default_value_t = 100)]
+        frames: u32,
+        #[arg(long, default_value_t = 1920, value_parser = clap::value_parser!(u32).range(1..=16384))]
+        width: u32,
+        #[arg(long, default_value_t = 1080, value_parser = clap::value_parser!(u32).range(1..=16384))]
+        height: u32,
+        /// Write every frame as frame_NNNN.png here
+        #[arg(long)]
+        out_dir: Option<PathBuf>,
+        /// Print the summary as JSON
+        #[arg(long)]
+        json: bool,
     },
     /// List the Vulkan devices
     Devices,
@@ -205,11 +224,11 @@ fn run() -> Result<i32> {
         None => {
             let out = PathBuf::from("kdtree.png");
             let view = View { width: None, height: None, eye: None, target: None, up: None, fov: None };
-            render_cmd(cli.device, "default", &out, &view, Builder::Gpu)?;
+            render_cmd(cli.device, "default", &out, &view, Builder::Gpu, None)?;
             Ok(0)
         }
-        Some(Cmd::Render { scene, out, view, builder }) => {
-            render_cmd(cli.device, &scene, &out, &view, builder)?;
+        Some(Cmd::Render { scene, out, view, builder, hits_out }) => {
+            render_cmd(cli.device, &scene, &out, &view, builder, hits_out.as_deref())?;
             Ok(0)
         }
         Some(Cmd::Verify { scene, view, builder, json }) => {
@@ -316,6 +335,52 @@ fn run() -> Result<i32> {
             let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
             Ok(if bad == 0 { 0 } else { 1 })
         }
+        Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json }) => {
+            if frames == 0 {
+                bail!("--frames must be at least 1");
+            }
+            if let Some(d) = &out_dir {
+                std::fs::create_dir_all(d).with_context(|| format!("--out-dir {}", d.display()))?;
+            }
+            let (mesh, preset) = load_scene(&scene)?;
+            let g = gpu(cli.device)?;
+            let b = mesh.bounds();
+            // frame the whole swing: the twist can move points out to the bounding cylinder
+            let r = (b.extent().x.max(b.extent().z)) * 0.75;
+            let framed = scene::Aabb { min: b.center() - glam::Vec3::new(r, b.extent().y * 0.5, r), max: b.center() + glam::Vec3::new(r, b.extent().y * 0.5, r) };
+            let cam = preset.unwrap_or_else(|| Camera::frame(&framed, 45.0, width as f32 / height as f32));
+            let mut anim = kdtree_vk::animate::Animator::new(&g, &mesh, width, height)?;
+            let bytes0 = anim.gpu_bytes();
+            let mut times = Vec::new();
+            for i in 0..frames {
+                let (t, img) = anim.frame(&g, i, &cam, out_dir.is_some())?;
+                if let Some(d) = &out_dir {
+                    img.save_png(&d.join(format!("frame_{i:04}.png")))?;
+                }
+                if !as_json {
+                    println!("frame {i:4}: deform {:.3} build {:.3} trace {:.3} total {:.3} ms", t.deform_ms, t.build_ms, t.trace_ms, t.total_ms);
+                }
+                times.push(t);
+            }
+            let stat = |f: &dyn Fn(&kdtree_vk::animate::FrameTimes) -> f64| {
+                let mut v: Vec<f64> = times.iter().map(f).collect();
+                let worst = v.iter().copied().fold(0.0, f64::max);
+                (kdtree_vk::bench::median(&mut v), worst)
+            };
+            let (bm, bw) = stat(&|t| t.build_ms);
+            let (tm, tw) = stat(&|t| t.trace_ms);
+            let (am, aw) = stat(&|t| t.total_ms);
+            let v = json!({"scene": scene, "device": g.device_name(), "triangles": mesh.triangle_count(), "frames": frames, "width": width, "height": height,
+                           "build_ms_median": bm, "build_ms_worst": bw, "trace_ms_median": tm, "trace_ms_worst": tw, "total_ms_median": am, "total_ms_worst": aw,
+                           "gpu_bytes": anim.gpu_bytes(), "reallocated": anim.gpu_bytes() != bytes0});
+            if as_json {
+                println!("{v}");
+            } else {
+                println!("device {}  {} triangles  {frames} frames at {width}x{height}", g.device_name(), mesh.triangle_count());
+                println!("build  median {bm:.3} ms  worst {bw:.3} ms\ntrace  median {tm:.3} ms  worst {tw:.3} ms (primary + shadow rays)\ntotal  median {am:.3} ms  worst {aw:.3} ms (deform + build + trace)");
+            }
+            Ok(0)
+        }
         Some(Cmd::Devices) => {
             for d in kdtree_vk::vk::list_devices()? {
                 let note = d.why_not.map(|w| format!(" (unusable: {w})")).unwrap_or_default();
@@ -326,7 +391,7 @@ fn run() -> Result<i32> {
     }
 }
 
-fn render_cmd(device: Option<usize>, scene_arg: &str, out: &Path, view: &View, builder: Builder) -> Result<()> {
+fn render_cmd(device: Option<usize>, scene_arg: &str, out: &Path, view: &View, builder: Builder, hits_out: Option<&Path>) -> Result<()> {
     let (mesh, preset) = load_scene(scene_arg)?;
     let (w, h) = (view.width.unwrap_or(1280), view.height.unwrap_or(720));
     let cam = camera(view, &mesh, preset, w, h);
@@ -338,6 +403,10 @@ fn render_cmd(device: Option<usize>, scene_arg: &str, out: &Path, view: &View, b
         let img = g.render(&mesh, &built.tree, &cam, w, h)?;
         img.save_png(&tmp)?;
         std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
+        if let Some(h) = hits_out {
+            let raw: Vec<u8> = img.hits.iter().flat_map(|h| h.t.to_le_bytes().into_iter().chain(h.prim.to_le_bytes())).collect();
+            std::fs::write(h, raw).with_context(|| format!("writing {}", h.display()))?;
+        }
         let s = built.tree.stats();
         println!("device     {}", g.device_name());
         println!("scene      {} ({} triangles)", mesh.name, mesh.triangle_count());

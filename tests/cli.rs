@@ -87,3 +87,38 @@ fn errors_are_clear_and_nonzero() {
     assert_ne!(code, 0);
     assert!(err.contains("eye and target are the same point"), "{err}");
 }
+
+#[test]
+fn bench_smoke_rows_are_complete() {
+    if !has_gpu() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("kdtree-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let j = dir.join("b.json");
+    let c = dir.join("b.csv");
+    let p = scenes_dir().join("CornellBox-Sphere.obj.gz");
+    let (code, out, err) = run(&[
+        "bench", p.to_str().unwrap(), "--repeat", "1", "--warmup", "0", "--width", "64", "--height", "48", "--verify-size", "32",
+        "--config", "balanced", "--config", "fast", "--json", j.to_str().unwrap(), "--csv", c.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("| CornellBox-Sphere.obj.gz | balanced |"), "{out}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
+    let configs: Vec<&str> = rows.iter().map(|r| r["config"].as_str().unwrap()).collect();
+    assert!(configs.starts_with(&["cpu_reference", "balanced", "fast"]), "{configs:?}");
+    let keys = [
+        "scene", "config", "device", "triangles", "build_ms_median", "build_ms_min", "build_ms_max", "trace_primary_ms", "primary_mrays_s",
+        "trace_shadow_ms", "shadow_mrays_s", "sah_cost", "sah_ratio", "mismatches", "rays_checked", "max_rel_t_error", "gpu_memory_bytes", "time_to_image_ms",
+    ];
+    for r in &rows {
+        for k in keys {
+            assert!(r.get(k).is_some(), "row {} lacks {k}", r["config"]);
+        }
+        assert_eq!(r["mismatches"], 0, "{r}");
+        assert_eq!(r["rays_checked"], 32 * 32);
+        assert!(r["build_ms_median"].as_f64().unwrap() > 0.0 && r["trace_primary_ms"].as_f64().unwrap() > 0.0);
+    }
+    assert_eq!(std::fs::read_to_string(&c).unwrap().lines().count(), rows.len() + 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -34,8 +34,9 @@ pub struct Capacities {
 
 impl Capacities {
     pub fn for_triangles(n: u32) -> Capacities {
-        let refs = n.saturating_mul(4).saturating_add(4096);
-        Capacities { refs, level_nodes: (refs / 8).max(4096), nodes: n.saturating_mul(6).saturating_add(4096), leaf_refs: refs }
+        // measured on the shared scenes: up to ~6 references and ~8 nodes per triangle
+        let refs = n.saturating_mul(7).saturating_add(4096);
+        Capacities { refs, level_nodes: (refs / 6).max(4096), nodes: n.saturating_mul(10).saturating_add(4096), leaf_refs: refs }
     }
     pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2

@@ -14,17 +14,32 @@ pub struct SceneBuffers {
     pub indices: Buffer,
 }
 
-pub fn record_trace(k: &Kernels, cmd: Cmd, s: &SceneBuffers, rays: &Buffer, hits: &Buffer, push: &TracePush) {
-    k.trace.bind(cmd, &[&s.tree, &s.refs, &s.verts, &s.indices, rays, hits], push);
+/// The same four, borrowed (e.g. from an engine build's outputs).
+#[derive(Clone, Copy)]
+pub struct SceneRefs<'a> {
+    pub tree: &'a Buffer,
+    pub refs: &'a Buffer,
+    pub verts: &'a Buffer,
+    pub indices: &'a Buffer,
+}
+
+impl SceneBuffers {
+    pub fn refs(&self) -> SceneRefs<'_> {
+        SceneRefs { tree: &self.tree, refs: &self.refs, verts: &self.verts, indices: &self.indices }
+    }
+}
+
+pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
+    k.trace.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, rays, hits], push);
     k.trace.dispatch_1d(cmd, push.ray_count as u64);
 }
 
-pub fn record_shade(k: &Kernels, cmd: Cmd, s: &SceneBuffers, primary_hits: &Buffer, shadow_rays: &Buffer, push: &ShadePush) {
-    k.shade.bind(cmd, &[&s.tree, &s.refs, &s.verts, &s.indices, primary_hits, shadow_rays], push);
+pub fn record_shade(k: &Kernels, cmd: Cmd, s: SceneRefs, primary_hits: &Buffer, shadow_rays: &Buffer, push: &ShadePush) {
+    k.shade.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, primary_hits, shadow_rays], push);
     k.shade.dispatch_1d(cmd, push.ray_count as u64);
 }
 
-pub fn record_composite(k: &Kernels, cmd: Cmd, s: &SceneBuffers, primary_hits: &Buffer, shadow_hits: &Buffer, pixels: &Buffer, push: &ShadePush) {
-    k.composite.bind(cmd, &[&s.tree, &s.refs, &s.verts, &s.indices, primary_hits, shadow_hits, pixels], push);
+pub fn record_composite(k: &Kernels, cmd: Cmd, s: SceneRefs, primary_hits: &Buffer, shadow_hits: &Buffer, pixels: &Buffer, push: &ShadePush) {
+    k.composite.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, primary_hits, shadow_hits, pixels], push);
     k.composite.dispatch_1d(cmd, push.ray_count as u64);
 }

@@ -5,10 +5,10 @@ pub mod reference;
 
 use crate::gpu_types::*;
 use crate::kdtree::KdTree;
-use crate::kernels::trace::{record_composite, record_shade, record_trace, SceneBuffers};
+use crate::kernels::trace::{record_composite, record_shade, record_trace, SceneBuffers, SceneRefs};
 use crate::kernels::Kernels;
 use crate::scene::{Camera, Mesh};
-use crate::vk::{Buffer, BufferUsage, Context, Timestamps};
+use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
 use glam::Vec3;
 
@@ -49,6 +49,8 @@ pub struct RenderOutput {
     pub primary_rays: u64,
     pub primary_hits: u64,
     pub shadow_rays: u64,
+    /// the primary hits, row-major (filled when the image is read)
+    pub hits: Vec<GpuHit>,
 }
 
 impl RenderOutput {
@@ -113,6 +115,14 @@ impl Renderer {
     /// Renders with primary rays from `cam` and shadow rays to `light`, in one submission.
     /// `read_image`: false skips the readback (benchmarks); the timings are always read.
     pub fn render(&self, ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, read_image: bool) -> Result<RenderOutput> {
+        ctx.submit(|cmd| self.record(ctx, k, cmd, scene.buffers.refs(), cam, light))?;
+        self.finish(ctx, read_image)
+    }
+
+    /// Records the four passes (sentinel fills, primary rays, shadow-ray setup, shadow rays,
+    /// composite) into `cmd`. Entry: the scene buffers are visible to compute reads. Exit: pixels
+    /// and hits written and visible to transfers. Read the result with `finish` after the submission.
+    pub fn record(&self, ctx: &Context, k: &Kernels, cmd: Cmd, b: SceneRefs, cam: &Camera, light: Vec3) -> Result<()> {
         cam.validate()?;
         if !light.is_finite() {
             return Err(Error::Invalid(format!("light position is not finite: {light}")));
@@ -123,29 +133,33 @@ impl Renderer {
         tp.mode = TRACE_MODE_CAMERA;
         let sp = ShadePush { light: light.extend(0.9).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: 0 };
         let stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: TRACE_FLAG_ANY_HIT, width, height, ..Default::default() };
-        let b = &scene.buffers;
         let ts = &self.ts;
-        ctx.submit(|cmd| {
-            for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
-                ctx.cmd_fill(cmd, buf, SENTINEL);
-            }
-            ctx.transfer_to_compute(cmd);
-            ts.reset(cmd);
-            ts.write(cmd, 0);
-            record_trace(k, cmd, b, &self.shadow_rays, &self.primary, &tp);
-            ts.write(cmd, 1);
-            ctx.compute_to_compute(cmd);
-            record_shade(k, cmd, b, &self.primary, &self.shadow_rays, &sp);
-            ts.write(cmd, 2);
-            ctx.compute_to_compute(cmd);
-            record_trace(k, cmd, b, &self.shadow_rays, &self.shadow_hits, &stp);
-            ts.write(cmd, 3);
-            ctx.compute_to_compute(cmd);
-            record_composite(k, cmd, b, &self.primary, &self.shadow_hits, &self.pixels, &sp);
-            ts.write(cmd, 4);
-            ctx.compute_to_transfer(cmd);
-            Ok(())
-        })?;
+        for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
+            ctx.cmd_fill(cmd, buf, SENTINEL);
+        }
+        ctx.transfer_to_compute(cmd);
+        ts.reset(cmd);
+        ts.write(cmd, 0);
+        record_trace(k, cmd, b, &self.shadow_rays, &self.primary, &tp);
+        ts.write(cmd, 1);
+        ctx.compute_to_compute(cmd);
+        record_shade(k, cmd, b, &self.primary, &self.shadow_rays, &sp);
+        ts.write(cmd, 2);
+        ctx.compute_to_compute(cmd);
+        record_trace(k, cmd, b, &self.shadow_rays, &self.shadow_hits, &stp);
+        ts.write(cmd, 3);
+        ctx.compute_to_compute(cmd);
+        record_composite(k, cmd, b, &self.primary, &self.shadow_hits, &self.pixels, &sp);
+        ts.write(cmd, 4);
+        ctx.compute_to_transfer(cmd);
+        Ok(())
+    }
+
+    /// Timings (and the image) of the last recorded render, after its submission completed.
+    pub fn finish(&self, ctx: &Context, read_image: bool) -> Result<RenderOutput> {
+        let (width, height) = (self.width, self.height);
+        let n = width as u64 * height as u64;
+        let ts = &self.ts;
         let t = ts.read_ms(5)?;
         let mut out = RenderOutput {
             width,
@@ -159,6 +173,7 @@ impl Renderer {
             primary_rays: n,
             primary_hits: 0,
             shadow_rays: 0,
+            hits: Vec::new(),
         };
         if read_image {
             out.rgba = ctx.read_bytes(&self.pixels, n * 4)?;
@@ -174,6 +189,9 @@ impl Renderer {
         }
         out.primary_hits = ph.iter().filter(|h| h.prim < KD_SKIPPED).count() as u64;
         out.shadow_rays = sh.iter().filter(|h| h.prim != KD_SKIPPED).count() as u64;
+        if read_image {
+            out.hits = ph;
+        }
         Ok(out)
     }
 }
@@ -215,7 +233,7 @@ pub fn trace_rays(ctx: &Context, k: &Kernels, scene: &GpuScene, rays: &[GpuRay],
         ctx.transfer_to_compute(cmd);
         ts.reset(cmd);
         ts.write(cmd, 0);
-        record_trace(k, cmd, &scene.buffers, &ray_buf, &hits, &push);
+        record_trace(k, cmd, scene.buffers.refs(), &ray_buf, &hits, &push);
         ts.write(cmd, 1);
         ctx.compute_to_transfer(cmd);
         Ok(())

@@ -1,0 +1,138 @@
+//! Real time, rebuilt every frame: the mesh is deformed on the GPU (deform.comp twists it), the
+//! kd-tree is rebuilt from the moved vertices with `KdBuilder::record_build`, and the frame is cast -
+//! all in one submission per frame, reusing every buffer (nothing is allocated after `new`).
+use crate::embed::{BuildInputs, BuildOutputs, KdBuilder, VertexInput};
+use crate::kernels::build::GpuBuildParams;
+use crate::kernels::trace::SceneRefs;
+use crate::render::{default_light, RenderOutput, Renderer};
+use crate::scene::{Camera, Mesh};
+use crate::vk::{Buffer, BufferUsage, Kernel, Timestamps};
+use crate::{Gpu, Result};
+use glam::Vec3;
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct DeformPush {
+    angle: f32,
+    center_x: f32,
+    center_z: f32,
+    y_min: f32,
+    y_extent: f32,
+    vertex_count: u32,
+    pad: [u32; 2],
+}
+
+/// GPU times of one frame, in ms.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct FrameTimes {
+    pub deform_ms: f64,
+    pub build_ms: f64,
+    pub trace_ms: f64,
+    pub total_ms: f64,
+}
+
+pub struct Animator {
+    builder: KdBuilder,
+    out: BuildOutputs,
+    rest: Buffer,
+    moved: Buffer,
+    indices: Buffer,
+    renderer: Renderer,
+    deform: Kernel,
+    ts: Timestamps,
+    vertex_count: u32,
+    tri_count: u32,
+    push: DeformPush,
+    pub light: Vec3,
+}
+
+impl Animator {
+    pub fn new(g: &Gpu, mesh: &Mesh, width: u32, height: u32) -> Result<Animator> {
+        mesh.validate()?;
+        let ctx = &g.ctx;
+        let builder = KdBuilder::new(ctx)?;
+        let (nv, nt) = (mesh.positions.len() as u32, mesh.triangle_count() as u32);
+        let out = builder.create_outputs(nt, nv, &GpuBuildParams::default())?;
+        let b = mesh.bounds();
+        let spv = include_bytes!(concat!(env!("OUT_DIR"), "/deform.spv"));
+        Ok(Animator {
+            out,
+            rest: Buffer::from_slice(ctx, "rest pose", mesh.flat_positions())?,
+            moved: Buffer::new(ctx, "moved vertices", nv as u64 * 12, BufferUsage::Storage)?,
+            indices: Buffer::from_slice(ctx, "indices", mesh.flat_indices())?,
+            renderer: Renderer::new(ctx, width, height)?,
+            deform: Kernel::new(ctx, "deform", spv, 2, std::mem::size_of::<DeformPush>() as u32, 256)?,
+            ts: Timestamps::new(ctx, 4)?,
+            vertex_count: nv,
+            tri_count: nt,
+            push: DeformPush { angle: 0.0, center_x: b.center().x, center_z: b.center().z, y_min: b.min.y, y_extent: b.extent().y, vertex_count: nv, pad: [0; 2] },
+            light: default_light(mesh),
+            builder,
+        })
+    }
+
+    /// The twist (radians at the top) of frame `i`.
+    pub fn angle(i: u32) -> f32 {
+        0.8 * (i as f32 * 0.15).sin()
+    }
+
+    /// Deforms, rebuilds and casts frame `i` in one submission.
+    pub fn frame(&mut self, g: &Gpu, i: u32, cam: &Camera, read_image: bool) -> Result<(FrameTimes, RenderOutput)> {
+        let ctx = &g.ctx;
+        self.push.angle = Self::angle(i);
+        let inputs = BuildInputs {
+            vertices: VertexInput { buffer: self.moved.raw(), offset: 0, stride: 12, count: self.vertex_count },
+            indices: Some(crate::embed::IndexInput { buffer: self.indices.raw(), offset: 0 }),
+            triangles: self.tri_count,
+        };
+        ctx.submit(|cmd| {
+            self.ts.reset(cmd);
+            self.ts.write(cmd, 0);
+            self.deform.bind(cmd, &[&self.rest, &self.moved], &self.push);
+            self.deform.dispatch_1d(cmd, self.vertex_count as u64);
+            ctx.compute_to_compute(cmd);
+            self.ts.write(cmd, 1);
+            self.builder.record_build(cmd.0, &inputs, &self.out)?;
+            self.ts.write(cmd, 2);
+            let s = SceneRefs { tree: self.out.tree(), refs: self.out.leaf_refs(), verts: self.out.vertices(), indices: self.out.indices() };
+            self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
+            self.ts.write(cmd, 3);
+            Ok(())
+        })?;
+        let st = self.out.status(ctx)?;
+        if st.overflow {
+            // this frame's tree outgrew the buffers: grow once (an allocation, reported) and redo it
+            self.out = self.builder.grown(&self.out)?;
+            return self.frame(g, i, cam, read_image);
+        }
+        let t = self.ts.read_ms(4)?;
+        let img = self.renderer.finish(ctx, read_image)?;
+        Ok((FrameTimes { deform_ms: t[1], build_ms: t[2] - t[1], trace_ms: t[3] - t[2], total_ms: t[3] }, img))
+    }
+
+    /// The current (moved) vertices, for checking a frame against the brute force.
+    pub fn moved_mesh(&self, g: &Gpu, rest: &Mesh) -> Result<Mesh> {
+        let v: Vec<[f32; 3]> = g.ctx.read(&self.moved, self.vertex_count as usize)?;
+        Ok(Mesh { name: format!("{} (moved)", rest.name), positions: v, indices: rest.indices.clone() })
+    }
+
+    /// The tree of the last frame, read back.
+    pub fn tree(&self, g: &Gpu) -> Result<crate::kdtree::KdTree> {
+        let st = self.out.status(&g.ctx)?;
+        let bytes = g.ctx.read_bytes(self.out.tree(), 48 + st.nodes as u64 * 8)?;
+        let header: crate::gpu_types::KdHeader = bytemuck::pod_read_unaligned(&bytes[..48]);
+        let refs: Vec<u32> = if st.leaf_refs > 0 { g.ctx.read(self.out.leaf_refs(), st.leaf_refs as usize)? } else { Vec::new() };
+        Ok(crate::kdtree::KdTree {
+            bounds: (st.valid_triangles > 0).then(|| crate::scene::Aabb { min: Vec3::from_slice(&header.bmin[..3]), max: Vec3::from_slice(&header.bmax[..3]) }),
+            nodes: bytemuck::pod_collect_to_vec(&bytes[48..]),
+            refs,
+            tri_count: header.tri_count,
+            max_depth: header.max_depth,
+        })
+    }
+
+    /// Bytes the per-frame buffers hold (constant across frames unless a frame overflowed).
+    pub fn gpu_bytes(&self) -> u64 {
+        self.out.bytes()
+    }
+}

@@ -1,0 +1,99 @@
+//! Embedding: the example program (its own Vulkan setup, `record_build` in its own command buffer,
+//! traversal from its own shader) against `kdtree-vk render`; 100 animated frames rebuilt without
+//! reallocating, with the validation layer on and sampled frames checked against the brute force.
+mod common;
+use common::*;
+use kdtree_vk::animate::Animator;
+use kdtree_vk::kdtree::check::check;
+use kdtree_vk::render::{self, reference, GpuScene};
+use kdtree_vk::scene::{self, Camera};
+use kdtree_vk::vk::{Context, DeviceSelect};
+use kdtree_vk::Gpu;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn read_hits(p: &std::path::Path) -> Vec<(f32, u32)> {
+    std::fs::read(p).unwrap().chunks_exact(8).map(|c| (f32::from_le_bytes(c[..4].try_into().unwrap()), u32::from_le_bytes(c[4..].try_into().unwrap()))).collect()
+}
+
+#[test]
+fn example_embed_matches_render() {
+    if gpu().is_none() {
+        return;
+    }
+    let ex = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/release/examples/embed");
+    if !ex.exists() {
+        panic!("{} is missing: cargo test --release builds the examples", ex.display());
+    }
+    let dir = std::env::temp_dir().join(format!("kdtree-embed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = scenes_dir().join("teapot.obj.gz");
+    let o = Command::new(&ex).args([scene.to_str().unwrap(), dir.join("e.png").to_str().unwrap(), "160", "120", dir.join("e.bin").to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_kdtree-vk"))
+        .args(["render", scene.to_str().unwrap(), "--out", dir.join("r.png").to_str().unwrap(), "--width", "160", "--height", "120", "--hits-out", dir.join("r.bin").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (e, r) = (read_hits(&dir.join("e.bin")), read_hits(&dir.join("r.bin")));
+    assert_eq!(e.len(), 160 * 120);
+    assert_eq!(e.len(), r.len());
+    let hits = r.iter().filter(|h| h.1 < 0xFFFF_FFFD).count();
+    assert!(hits > 2000, "{hits}");
+    for (i, (a, b)) in e.iter().zip(&r).enumerate() {
+        let both = a.1 < 0xFFFF_FFFD && b.1 < 0xFFFF_FFFD;
+        let neither = a.1 >= 0xFFFF_FFFD && b.1 >= 0xFFFF_FFFD;
+        assert!(neither || (both && (a.0 - b.0).abs() <= 1e-4 * b.0), "pixel {i}: example {a:?} vs render {b:?}");
+    }
+    // the pictures are real images of the scene
+    let img = image::open(dir.join("e.png")).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (160, 120));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn hundred_animated_frames_rebuild_in_place() {
+    if gpu().is_none() {
+        return;
+    }
+    // a context of its own with the validation layer on, so it is checked whatever the environment
+    let ctx = match Context::with_validation(DeviceSelect::Auto, true) {
+        Ok(c) => c,
+        Err(e) if std::env::var("KDTREE_REQUIRE_GPU").as_deref() != Ok("1") => return eprintln!("skipping: {e}"),
+        Err(e) => panic!("{e}"),
+    };
+    let g = Gpu { kernels: kdtree_vk::kernels::Kernels::new(&ctx).unwrap(), ctx };
+    let rest = scene("suzanne.obj.gz");
+    let cam = Camera::frame(&rest.bounds(), 60.0, 4.0 / 3.0);
+    let mut anim = Animator::new(&g, &rest, 64, 48).unwrap();
+    // frame 0 may grow the buffers once; after that nothing is reallocated
+    anim.frame(&g, 0, &cam, false).unwrap();
+    let bytes = anim.gpu_bytes();
+    for i in 1..100 {
+        let (t, _) = anim.frame(&g, i, &cam, false).unwrap();
+        assert!(t.build_ms > 0.0 && t.trace_ms > 0.0);
+        assert_eq!(anim.gpu_bytes(), bytes, "frame {i} reallocated");
+        if i % 33 == 0 {
+            let m = anim.moved_mesh(&g, &rest).unwrap();
+            let tree = anim.tree(&g).unwrap();
+            check(&tree, &m).unwrap_or_else(|e| panic!("frame {i}: {e}"));
+            let s = GpuScene::upload(&g.ctx, &m, &tree).unwrap();
+            let (rays, _) = render::camera_rays(&cam, 64, 48);
+            let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, &s, &rays, false).unwrap();
+            let rep = render::compare(&hits, &reference::closest_hits(&m, &rays, 64));
+            assert!(rep.hits > 300, "frame {i}: {} hits", rep.hits);
+            assert_eq!(rep.mismatches, 0, "frame {i}: {:?}", rep.examples);
+            // it really moved
+            assert_ne!(m.positions, rest.positions, "frame {i} did not deform");
+        }
+    }
+    let msgs = g.ctx.take_validation_messages();
+    assert!(msgs.is_empty(), "{msgs:#?}");
+}
+
+#[test]
+fn shipped_glsl_is_exposed() {
+    assert!(kdtree_vk::embed::KDTREE_TRACE_GLSL.contains("uint kd_trace("));
+    assert!(kdtree_vk::embed::COMMON_GLSL.contains("struct KdNode"));
+    let _ = scene::default_scene::camera();
+}

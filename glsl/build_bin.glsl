@@ -22,13 +22,17 @@ void count_ref(uint tri, BuildNode nd, bool use_shared) {
         uint i0 = (a * 3u + 0u) * BUILD_BINS + b0;
         uint i1 = (a * 3u + 1u) * BUILD_BINS + b1;
         uint i2 = (a * 3u + 2u) * BUILD_BINS + b0;
-        uint j0 = 9u * BUILD_BINS + a * 2u, j1 = j0 + 1u;
+        uint j0 = BUILD_BOUNDS_BASE + a * 2u, j1 = j0 + 1u;
+        uint k0 = BUILD_SNAP_BASE + (a * 2u) * BUILD_BINS + b0;        // smallest min in bin b0
+        uint k1 = BUILD_SNAP_BASE + (a * 2u + 1u) * BUILD_BINS + b1;   // largest max in bin b1
         if (use_shared) {
             atomicAdd(s_bins[i0], 1u);
             atomicAdd(s_bins[i1], 1u);
             if (on_plane) atomicAdd(s_bins[i2], 1u);
             atomicMax(s_bins[j0], ~f2o(x0));
             atomicMax(s_bins[j1], f2o(x1));
+            atomicMax(s_bins[k0], ~f2o(x0));
+            atomicMax(s_bins[k1], f2o(x1));
         } else {
             uint base = slot * BUILD_BIN_STRIDE;
             atomicAdd(bins[base + i0], 1u);
@@ -36,6 +40,8 @@ void count_ref(uint tri, BuildNode nd, bool use_shared) {
             if (on_plane) atomicAdd(bins[base + i2], 1u);
             atomicMax(bins[base + j0], ~f2o(x0));
             atomicMax(bins[base + j1], f2o(x1));
+            atomicMax(bins[base + k0], ~f2o(x0));
+            atomicMax(bins[base + k1], f2o(x1));
         }
     }
 }
@@ -64,7 +70,7 @@ void main() {
     for (uint k = gl_LocalInvocationID.x; k < BUILD_BIN_STRIDE; k += 256u) {
         uint v = s_bins[k];
         if (v != 0u) {
-            if (k >= 9u * BUILD_BINS) atomicMax(bins[base + k], v);
+            if (k >= BUILD_SNAP_BASE) atomicMax(bins[base + k], v);
             else atomicAdd(bins[base + k], v);
         }
     }

@@ -80,10 +80,10 @@ uint bin_of_max(float lo, float hi, float x) {
     return b;
 }
 
-// bins layout of one large node: [axis][kind][BINS], kind 0 starts, 1 ends, 2 on-plane;
-// then per axis (~min, max) of the references' bounds as order-preserving uints.
+// bins layout of one large node: see BUILD_BIN_STRIDE in common.glsl. Minima are stored as
+// ~f2o(x) and maxima as f2o(x), so every position entry is an atomicMax and 0 means "none".
 uint bin_index(uint slot, uint axis, uint kind, uint b) { return slot * BUILD_BIN_STRIDE + (axis * 3u + kind) * BUILD_BINS + b; }
-uint bin_bounds_index(uint slot, uint axis, uint which) { return slot * BUILD_BIN_STRIDE + 9u * BUILD_BINS + axis * 2u + which; }
+uint bin_bounds_index(uint slot, uint axis, uint which) { return slot * BUILD_BIN_STRIDE + BUILD_BOUNDS_BASE + axis * 2u + which; }
 
 float cell_area(vec3 e) { return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x); }
 

@@ -55,7 +55,8 @@ void main() {
         float inv_area = 1.0 / area;
         if (large) {
             // 3 x (BINS - 1) bin planes, then 6 empty-space cuts
-            uint ncand = 3u * (BUILD_BINS - 1u) + ((pc.flags & BUILD_FLAG_NO_EMPTY_CUT) != 0u ? 0u : 6u);
+            // 3 x (BINS - 1) bin planes, 6 empty-space cuts, 6 x BINS snapped event positions
+            uint ncand = 3u * (BUILD_BINS - 1u) + 6u + 6u * BUILD_BINS;
             for (uint c = t; c < ncand; c += 64u) {
                 uint a, nb = 0u, na = 0u;
                 float x;
@@ -70,11 +71,27 @@ void main() {
                     for (uint b = k; b < BUILD_BINS; ++b) na += s_bins[(a * 3u + 1u) * BUILD_BINS + b];
                     uint on = s_bins[(a * 3u + 2u) * BUILD_BINS + k];
                     nb += on; na += on;
+                } else if (c >= 3u * (BUILD_BINS - 1u) + 6u) {
+                    // a snapped candidate: the smallest min (kind 0) or largest max (kind 1) in bin b.
+                    // One side's count is exact, the other an upper bound (refs of bin b itself).
+                    uint e = c - 3u * (BUILD_BINS - 1u) - 6u;
+                    a = e / (2u * BUILD_BINS);
+                    uint kind = (e / BUILD_BINS) & 1u;
+                    uint b = e % BUILD_BINS;
+                    float lo = nd.bmin[a], hi = nd.bmax[a];
+                    uint raw = s_bins[BUILD_SNAP_BASE + (a * 2u + kind) * BUILD_BINS + b];
+                    if (raw == 0u) continue;
+                    x = kind == 0u ? o2f(~raw) : o2f(raw);
+                    if (!(x > lo && x < hi)) continue;
+                    uint split_bin = kind == 0u ? b : b + 1u;   // starts below it and ends from it on
+                    for (uint q = 0u; q < split_bin; ++q) nb += s_bins[(a * 3u) * BUILD_BINS + q];
+                    for (uint q = kind == 0u ? b : b + 1u; q < BUILD_BINS; ++q) na += s_bins[(a * 3u + 1u) * BUILD_BINS + q];
                 } else {
+                    if ((pc.flags & BUILD_FLAG_NO_EMPTY_CUT) != 0u) continue;
                     uint e = c - 3u * (BUILD_BINS - 1u);
                     a = e / 2u;
                     float lo = nd.bmin[a], hi = nd.bmax[a];
-                    uint raw = s_bins[9u * BUILD_BINS + a * 2u + (e & 1u)];
+                    uint raw = s_bins[BUILD_BOUNDS_BASE + a * 2u + (e & 1u)];
                     if (raw == 0u) continue;
                     x = (e & 1u) == 0u ? o2f(~raw) : o2f(raw);
                     if (!(x > lo && x < hi)) continue;
@@ -119,7 +136,9 @@ void main() {
         if (best > leaf_cost) bad += 1u;
         bool leaf = ((best > 4.0 * leaf_cost && n < 16u) || bad >= 3u) && (pc.flags & BUILD_FLAG_NO_TERMINATION) == 0u;
         if (!leaf) {
-            axis = large ? (best_c < 3u * (BUILD_BINS - 1u) ? best_c / (BUILD_BINS - 1u) : (best_c - 3u * (BUILD_BINS - 1u)) / 2u)
+            uint nb_ = 3u * (BUILD_BINS - 1u);
+            axis = large ? (best_c < nb_ ? best_c / (BUILD_BINS - 1u)
+                            : (best_c < nb_ + 6u ? (best_c - nb_) / 2u : (best_c - nb_ - 6u) / (2u * BUILD_BINS)))
                          : best_c / (2u * min(n, BUILD_SMALL));
         }
     }

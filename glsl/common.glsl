@@ -73,8 +73,13 @@ struct ShadePush {
 #ifndef BUILD_BINS
 #define BUILD_BINS 32            // bins per axis for large nodes (variants: build_*_b16/_b64.comp)
 #endif
-#define BUILD_SMALL 64           // nodes with at most this many refs use the exact in-workgroup sweep
-#define BUILD_BIN_STRIDE (9u * BUILD_BINS + 8u)  // uints per large node: 3 axes x (starts, ends, on-plane) x BINS, 6 bounds, 2 pad
+#define BUILD_SMALL 256          // nodes with at most this many refs use the exact in-workgroup sweep
+// uints per large node: [0, 9B) 3 axes x (starts, ends, on-plane) x BINS counts; [9B, 15B) 3 axes x
+// (smallest min, largest max) per bin, the exact event positions split candidates snap to;
+// [15B, 15B + 6) the exact bounds of the node's references per axis; 2 pad
+#define BUILD_SNAP_BASE (9u * BUILD_BINS)
+#define BUILD_BOUNDS_BASE (15u * BUILD_BINS)
+#define BUILD_BIN_STRIDE (15u * BUILD_BINS + 8u)
 #define BUILD_FLAG_NO_EMPTY_CUT 1u      // ablation: no empty-space cut candidates
 #define BUILD_FLAG_NO_TERMINATION 2u    // ablation: no leaf for lack of a split that pays (depth cap only)
 #define BUILD_NONE 0xFFFFFFFFu

@@ -128,10 +128,10 @@ const _: () = assert!(std::mem::size_of::<ShadePush>() <= 128);
 // --- GPU builder (glsl/common.glsl, "GPU builder") ------------------------------------------------
 /// Default bins per axis (glsl BUILD_BINS); the variants are 16, 32 and 64.
 pub const BUILD_BINS: u32 = 32;
-pub const BUILD_SMALL: u32 = 64;
+pub const BUILD_SMALL: u32 = 256;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).
 pub const fn bin_stride(bins: u32) -> u32 {
-    9 * bins + 8
+    15 * bins + 8
 }
 pub const BUILD_BIN_STRIDE: u32 = bin_stride(BUILD_BINS);
 pub const BUILD_FLAG_NO_EMPTY_CUT: u32 = 1;

@@ -208,7 +208,7 @@ fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u3
 fn one_level_matches_cpu_twins() {
     let Some(g) = gpu() else { return };
     let mut rng = rand::rngs::StdRng::seed_from_u64(3);
-    for (tris, cells, maxx) in [(3000usize, 3usize, None), (20_000, 4, None), (5000, 3, Some(7u32))] {
+    for (tris, cells, maxx) in [(3000usize, 2usize, None), (20_000, 4, None), (5000, 2, Some(7u32))] {
         let m = random_mesh(&mut rng, tris);
         let (nodes, refs) = make_level(&mut rng, &m, cells);
         check_level(&g, &m, &nodes, &refs, maxx);

@@ -64,9 +64,13 @@ pub fn bins(node: &BuildNode, tris: &[u32], bounds: &[Aabb]) -> Vec<u32> {
             if x0 == x1 && b0 > 0 && x0 == bin_plane(clo, chi, b0) {
                 out[(a * 3 + 2) * b + b0 as usize] += 1;
             }
-            let j = 9 * b + a * 2;
+            let j = 15 * b + a * 2;
             out[j] = out[j].max(!f2o(x0));
             out[j + 1] = out[j + 1].max(f2o(x1));
+            let k0 = 9 * b + (a * 2) * b + b0 as usize;
+            let k1 = 9 * b + (a * 2 + 1) * b + b1 as usize;
+            out[k0] = out[k0].max(!f2o(x0));
+            out[k1] = out[k1].max(f2o(x1));
         }
     }
     out
@@ -99,9 +103,26 @@ pub fn candidates(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<
     let mut out = Vec::new();
     let b = BUILD_BINS as usize;
     if let Some(s) = bins {
-        for c in 0..(3 * (BUILD_BINS - 1) + 6) {
+        let o2f = |u: u32| f32::from_bits(if u & 0x8000_0000 != 0 { u & 0x7FFF_FFFF } else { !u });
+        for c in 0..(3 * (BUILD_BINS - 1) + 6 + 6 * BUILD_BINS) {
             let (a, x, nb, na);
-            if c < 3 * (BUILD_BINS - 1) {
+            if c >= 3 * (BUILD_BINS - 1) + 6 {
+                let e = c - 3 * (BUILD_BINS - 1) - 6;
+                a = (e / (2 * BUILD_BINS)) as usize;
+                let kind = (e / BUILD_BINS) & 1;
+                let bb = (e % BUILD_BINS) as usize;
+                let raw = s[9 * b + (a * 2 + kind as usize) * b + bb];
+                if raw == 0 {
+                    continue;
+                }
+                x = if kind == 0 { o2f(!raw) } else { o2f(raw) };
+                if !(x > node.bmin[a] && x < node.bmax[a]) {
+                    continue;
+                }
+                let split_bin = if kind == 0 { bb } else { bb + 1 };
+                nb = s[(a * 3) * b..(a * 3) * b + split_bin].iter().sum::<u32>();
+                na = s[(a * 3 + 1) * b + split_bin..(a * 3 + 2) * b].iter().sum::<u32>();
+            } else if c < 3 * (BUILD_BINS - 1) {
                 a = (c / (BUILD_BINS - 1)) as usize;
                 let k = c % (BUILD_BINS - 1) + 1;
                 let (lo, hi) = (node.bmin[a], node.bmax[a]);
@@ -118,11 +139,10 @@ pub fn candidates(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<
             } else {
                 let e = c - 3 * (BUILD_BINS - 1);
                 a = (e / 2) as usize;
-                let raw = s[9 * b + a * 2 + (e & 1) as usize];
+                let raw = s[15 * b + a * 2 + (e & 1) as usize];
                 if raw == 0 {
                     continue;
                 }
-                let o2f = |u: u32| f32::from_bits(if u & 0x8000_0000 != 0 { u & 0x7FFF_FFFF } else { !u });
                 x = if e & 1 == 0 { o2f(!raw) } else { o2f(raw) };
                 if !(x > node.bmin[a] && x < node.bmax[a]) {
                     continue;

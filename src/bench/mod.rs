@@ -50,7 +50,8 @@ pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
                 "16" => 16,
                 "32" => 32,
                 "64" => 64,
-                _ => return Err(format!("config '{name}': bins must be 16, 32 or 64")),
+                "128" => 128,
+                _ => return Err(format!("config '{name}': bins must be 16, 32, 64 or 128")),
             };
         } else if let Some(v) = k.strip_prefix("leaf=") {
             p.max_leaf_refs = v.parse().ok().filter(|&n: &u32| (1..=64).contains(&n)).ok_or(format!("config '{name}': leaf must be 1..=64"))?;

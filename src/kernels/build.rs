@@ -50,7 +50,7 @@ pub struct GpuBuildParams {
     pub max_depth: Option<u32>,
     /// nodes with at most this many references become leaves
     pub max_leaf_refs: u32,
-    /// bins per axis for large nodes: 16, 32 or 64
+    /// bins per axis for large nodes: 16, 32, 64 or 128
     pub bins: u32,
     /// empty-space cut candidates at the exact bounds of a large node's references
     pub empty_cut: bool,
@@ -60,19 +60,19 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: BUILD_BINS, empty_cut: true, sah_termination: true }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true }
     }
 }
 
 impl GpuBuildParams {
-    /// Named presets: `fast` (16 bins, leaves of up to 4), `balanced` (the default) and `quality`
-    /// (64 bins).
+    /// Named presets: `fast` (16 bins), `balanced` (the default: 64 bins) and `quality` (128 bins).
+    /// (64 bins is the default because 32 left the full dragon 13% above the CPU reference's SAH.)
     pub fn preset(name: &str) -> Option<GpuBuildParams> {
         let d = GpuBuildParams::default();
         match name {
-            "fast" => Some(GpuBuildParams { bins: 16, max_leaf_refs: 4, ..d }),
+            "fast" => Some(GpuBuildParams { bins: 16, ..d }),
             "balanced" => Some(d),
-            "quality" => Some(GpuBuildParams { bins: 64, ..d }),
+            "quality" => Some(GpuBuildParams { bins: 128, ..d }),
             _ => None,
         }
     }
@@ -80,6 +80,7 @@ impl GpuBuildParams {
         match self.bins {
             16 => 0,
             64 => 2,
+            128 => 3,
             _ => 1,
         }
     }
@@ -167,9 +168,9 @@ pub struct BuildKernels {
     prep: Kernel,
     compact: Kernel,
     level_init: Kernel,
-    /// per bins variant: 16, 32, 64
-    bin: [Kernel; 3],
-    split: [Kernel; 3],
+    /// per bins variant: 16, 32, 64, 128
+    bin: [Kernel; 4],
+    split: [Kernel; 4],
     classify: Kernel,
     node_counts: Kernel,
     emit: Kernel,
@@ -196,8 +197,18 @@ impl BuildKernels {
             prep: k("build_prep", spv!("build_prep"), 256)?,
             compact: k("build_compact", spv!("build_compact"), 256)?,
             level_init: k("build_level_init", spv!("build_level_init"), 1)?,
-            bin: [k("build_bin_b16", spv!("build_bin_b16"), 256)?, k("build_bin", spv!("build_bin"), 256)?, k("build_bin_b64", spv!("build_bin_b64"), 256)?],
-            split: [k("build_split_b16", spv!("build_split_b16"), 64)?, k("build_split", spv!("build_split"), 64)?, k("build_split_b64", spv!("build_split_b64"), 64)?],
+            bin: [
+                k("build_bin_b16", spv!("build_bin_b16"), 256)?,
+                k("build_bin", spv!("build_bin"), 256)?,
+                k("build_bin_b64", spv!("build_bin_b64"), 256)?,
+                k("build_bin_b128", spv!("build_bin_b128"), 256)?,
+            ],
+            split: [
+                k("build_split_b16", spv!("build_split_b16"), 64)?,
+                k("build_split", spv!("build_split"), 64)?,
+                k("build_split_b64", spv!("build_split_b64"), 64)?,
+                k("build_split_b128", spv!("build_split_b128"), 64)?,
+            ],
             classify: k("build_classify", spv!("build_classify"), 256)?,
             node_counts: k("build_node_counts", spv!("build_node_counts"), 64)?,
             emit: k("build_emit", spv!("build_emit"), 64)?,

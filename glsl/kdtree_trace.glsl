@@ -14,11 +14,14 @@
 // * the t-intervals of the two children overlap by a few ulps, and triangles are tested against the
 //   whole ray interval, so rounding in a plane distance can only add work, never lose a hit;
 // * loops are bounded (stack size, KD_MAX_STEPS, index checks), so a corrupt tree cannot hang the GPU;
-// * with KD_REFINE_T_F64 defined (needs shaderFloat64), the closest hit's distance is recomputed in
+// * the shear constants are divided in f64 (approximate f32 division would tilt rays through edges);
+//   the include needs shaderFloat64;
+// * with KD_REFINE_T_F64 defined, the closest hit's distance is recomputed in
 //   double precision: f32 t has an absolute error of about eps * |vertex - origin|, which is large
 //   relative to t when the origin is close to the triangle's plane.
 #ifndef KD_TRACE_GLSL
 #define KD_TRACE_GLSL
+#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
 #include "common.glsl"
 
 #ifndef KD_SET
@@ -59,9 +62,13 @@ KdRayPre kd_ray_pre(vec3 d) {
     p.kx = (p.kz + 1u) % 3u;
     p.ky = (p.kx + 1u) % 3u;
     if (d[p.kz] < 0.0) { uint t = p.kx; p.kx = p.ky; p.ky = t; }
-    p.sx = d[p.kx] / d[p.kz];
-    p.sy = d[p.ky] / d[p.kz];
-    p.sz = 1.0 / d[p.kz];
+    // f32 division may be approximate (2.5 ulp in Vulkan, and it is on NVIDIA); dividing in f64 and
+    // rounding once to f32 gives the correctly rounded quotient on every driver, so a ray through an
+    // edge is sheared identically everywhere (the CPU twin and the reference assume IEEE division)
+    double dz = double(d[p.kz]);
+    p.sx = float(double(d[p.kx]) / dz);
+    p.sy = float(double(d[p.ky]) / dz);
+    p.sz = float(1.0lf / dz);
     return p;
 }
 
@@ -94,7 +101,6 @@ bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, flo
 }
 
 #ifdef KD_REFINE_T_F64
-#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
 float kd_refine_t(vec3 o, vec3 d, uint prim, float t) {
     vec3 a, b, c;
     kd_triangle(prim, a, b, c);

@@ -86,6 +86,8 @@ void main() {
                     uint split_bin = kind == 0u ? b : b + 1u;   // starts below it and ends from it on
                     for (uint q = 0u; q < split_bin; ++q) nb += s_bins[(a * 3u) * BUILD_BINS + q];
                     for (uint q = kind == 0u ? b : b + 1u; q < BUILD_BINS; ++q) na += s_bins[(a * 3u + 1u) * BUILD_BINS + q];
+                    // the ablation without empty-space cuts masks the snapped ones that are
+                    if ((pc.flags & BUILD_FLAG_NO_EMPTY_CUT) != 0u && (nb == 0u || na == 0u)) continue;
                 } else {
                     if ((pc.flags & BUILD_FLAG_NO_EMPTY_CUT) != 0u) continue;
                     uint e = c - 3u * (BUILD_BINS - 1u);

@@ -21,7 +21,9 @@ fn example_embed_matches_render() {
     if gpu().is_none() {
         return;
     }
-    let ex = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/release/examples/embed");
+    // the test binary is target/<profile>/deps/embed-*; cargo builds the examples into target/<profile>/examples
+    let exe = std::env::current_exe().unwrap();
+    let ex = exe.parent().and_then(|d| d.parent()).map(|d| d.join("examples/embed")).unwrap_or_else(|| PathBuf::from("embed"));
     if !ex.exists() {
         panic!("{} is missing: cargo test --release builds the examples", ex.display());
     }

@@ -119,16 +119,7 @@ impl Animator {
     /// The tree of the last frame, read back.
     pub fn tree(&self, g: &Gpu) -> Result<crate::kdtree::KdTree> {
         let st = self.out.status(&g.ctx)?;
-        let bytes = g.ctx.read_bytes(self.out.tree(), 48 + st.nodes as u64 * 8)?;
-        let header: crate::gpu_types::KdHeader = bytemuck::pod_read_unaligned(&bytes[..48]);
-        let refs: Vec<u32> = if st.leaf_refs > 0 { g.ctx.read(self.out.leaf_refs(), st.leaf_refs as usize)? } else { Vec::new() };
-        Ok(crate::kdtree::KdTree {
-            bounds: (st.valid_triangles > 0).then(|| crate::scene::Aabb { min: Vec3::from_slice(&header.bmin[..3]), max: Vec3::from_slice(&header.bmax[..3]) }),
-            nodes: bytemuck::pod_collect_to_vec(&bytes[48..]),
-            refs,
-            tri_count: header.tri_count,
-            max_depth: header.max_depth,
-        })
+        crate::kernels::build::read_tree_buffers(&g.ctx, self.out.tree(), self.out.leaf_refs(), st.nodes, st.leaf_refs, st.valid_triangles)
     }
 
     /// Bytes the per-frame buffers hold (constant across frames unless a frame overflowed).

@@ -443,11 +443,16 @@ pub fn build_mesh(ctx: &Context, k: &BuildKernels, mesh: &Mesh, params: &GpuBuil
 
 /// Reads a GPU-built tree back into the host format.
 pub fn read_tree(ctx: &Context, g: &GpuTree) -> Result<KdTree> {
-    let bytes = ctx.read_bytes(&g.tree, 48 + g.node_count as u64 * 8)?;
+    read_tree_buffers(ctx, &g.tree, &g.leaf_refs, g.node_count, g.ref_count, g.valid_tris)
+}
+
+/// Reads a tree from its GPU buffers (header + `nodes` nodes, `refs` leaf references).
+pub fn read_tree_buffers(ctx: &Context, tree: &Buffer, leaf_refs: &Buffer, nodes: u32, refs: u32, valid_tris: u32) -> Result<KdTree> {
+    let bytes = ctx.read_bytes(tree, 48 + nodes as u64 * 8)?;
     let header: KdHeader = bytemuck::pod_read_unaligned(&bytes[..48]);
     let nodes: Vec<KdNode> = bytemuck::pod_collect_to_vec(&bytes[48..]);
-    let refs: Vec<u32> = if g.ref_count > 0 { ctx.read(&g.leaf_refs, g.ref_count as usize)? } else { Vec::new() };
-    let bounds = (g.valid_tris > 0).then(|| Aabb { min: glam::Vec3::from_slice(&header.bmin[..3]), max: glam::Vec3::from_slice(&header.bmax[..3]) });
+    let refs: Vec<u32> = if refs > 0 { ctx.read(leaf_refs, refs as usize)? } else { Vec::new() };
+    let bounds = (valid_tris > 0).then(|| Aabb { min: glam::Vec3::from_slice(&header.bmin[..3]), max: glam::Vec3::from_slice(&header.bmax[..3]) });
     Ok(KdTree { bounds, nodes, refs, tri_count: header.tri_count, max_depth: header.max_depth })
 }
 
@@ -538,39 +543,29 @@ pub mod passes {
     /// Runs the 3-pass exclusive scan over `data` (uvec2 elements); returns n + 1 values (the last is
     /// the total).
     pub fn scan2(ctx: &Context, k: &BuildKernels, data: &[[u32; 2]]) -> Result<Vec<[u32; 2]>> {
-        let n = data.len() as u32;
-        let mut padded = data.to_vec();
-        padded.push([crate::render::SENTINEL; 2]);
-        let buf = Buffer::from_slice(ctx, "scan", &padded)?;
-        let blocks = Buffer::new(ctx, "blocks", (n as u64 / 1024 + 2) * 16, BufferUsage::Storage)?;
-        let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
-        let d = dummy(ctx)?;
-        let push = BuildPush { n_source: 2, ..base_push(ctx, n) };
-        let set = [&d, &d, &d, &state, &d, &d, &d, &d, &d, &d, &d, &buf, &d, &blocks, &d, &d];
-        one_shot(ctx, |cmd| {
-            for (i, kern) in k.scan2.iter().enumerate() {
-                kern.bind(cmd, &set, &push);
-                kern.dispatch_1d(cmd, if i == 1 { 256 } else { (n as u64).div_ceil(1024) * 256 });
-                ctx.compute_to_compute(cmd);
-            }
-            ctx.compute_to_transfer(cmd);
-        })?;
-        ctx.read(&buf, n as usize + 1)
+        scan(ctx, &k.scan2, 11, data)
     }
 
     /// Same for uvec4 elements.
     pub fn scan4(ctx: &Context, k: &BuildKernels, data: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
+        scan(ctx, &k.scan4, 12, data)
+    }
+
+    fn scan<T: bytemuck::Pod>(ctx: &Context, passes: &[Kernel; 3], binding: usize, data: &[T]) -> Result<Vec<T>> {
         let n = data.len() as u32;
-        let mut padded = data.to_vec();
-        padded.push([crate::render::SENTINEL; 4]);
-        let buf = Buffer::from_slice(ctx, "scan", &padded)?;
+        let mut bytes: Vec<u8> = bytemuck::cast_slice(data).to_vec();
+        bytes.extend(std::iter::repeat_n(0xEF, std::mem::size_of::<T>())); // the total's slot, poisoned
+        let buf = Buffer::from_slice(ctx, "scan", &bytes)?;
         let blocks = Buffer::new(ctx, "blocks", (n as u64 / 1024 + 2) * 16, BufferUsage::Storage)?;
         let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
         let d = dummy(ctx)?;
         let push = BuildPush { n_source: 2, ..base_push(ctx, n) };
-        let set = [&d, &d, &d, &state, &d, &d, &d, &d, &d, &d, &d, &d, &buf, &blocks, &d, &d];
+        let mut set = [&d; 16];
+        set[3] = &state;
+        set[binding] = &buf;
+        set[13] = &blocks;
         one_shot(ctx, |cmd| {
-            for (i, kern) in k.scan4.iter().enumerate() {
+            for (i, kern) in passes.iter().enumerate() {
                 kern.bind(cmd, &set, &push);
                 kern.dispatch_1d(cmd, if i == 1 { 256 } else { (n as u64).div_ceil(1024) * 256 });
                 ctx.compute_to_compute(cmd);

@@ -192,6 +192,16 @@ fn unusable(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<String> 
     None
 }
 
+fn largest_device_local_heap(instance: &ash::Instance, physical: vk::PhysicalDevice) -> u64 {
+    let mem = unsafe { instance.get_physical_device_memory_properties(physical) };
+    mem.memory_heaps[..mem.memory_heap_count as usize]
+        .iter()
+        .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+        .map(|h| h.size)
+        .max()
+        .unwrap_or(0)
+}
+
 /// The Vulkan devices visible to the loader.
 pub fn list_devices() -> Result<Vec<DeviceInfo>> {
     let entry = load_entry()?;
@@ -373,13 +383,7 @@ impl Context {
         let pool_ci = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family).flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         let cmd_pool = unsafe { raw.create_command_pool(&pool_ci, None) }.expect("command pool");
         let fence = unsafe { raw.create_fence(&vk::FenceCreateInfo::default(), None) }.expect("fence");
-        let mem = unsafe { instance.get_physical_device_memory_properties(physical) };
-        let device_local_bytes = mem.memory_heaps[..mem.memory_heap_count as usize]
-            .iter()
-            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
-            .map(|h| h.size)
-            .max()
-            .unwrap_or(0);
+        let device_local_bytes = largest_device_local_heap(&instance, physical);
         let debug_device = debug.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
         let push_desc = ash::khr::push_descriptor::Device::new(&instance, &raw);
         let rt = rt_ok.then(|| super::rt::RtDevice::new(&instance, &raw, physical));
@@ -457,13 +461,7 @@ impl Context {
             }
             None => (vk::CommandPool::null(), vk::Fence::null()),
         };
-        let mem = unsafe { instance.get_physical_device_memory_properties(physical) };
-        let device_local_bytes = mem.memory_heaps[..mem.memory_heap_count as usize]
-            .iter()
-            .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
-            .map(|h| h.size)
-            .max()
-            .unwrap_or(0);
+        let device_local_bytes = largest_device_local_heap(&instance, physical);
         let push_desc = ash::khr::push_descriptor::Device::new(&instance, &device);
         let dev = Device {
             _entry: entry,

@@ -64,30 +64,14 @@ impl Kernel {
 
     /// Binds the pipeline and its buffers and pushes the constants.
     pub fn bind<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[&Buffer], push: &P) {
-        assert_eq!(buffers.len() as u32, self.bindings, "kernel {} takes {} buffers", self.name, self.bindings);
-        assert_eq!(std::mem::size_of::<P>() as u32, self.push_size, "kernel {} push size", self.name);
-        let d = &self.dev;
-        let infos: Vec<[vk::DescriptorBufferInfo; 1]> =
-            buffers.iter().map(|b| [vk::DescriptorBufferInfo { buffer: b.raw, offset: 0, range: vk::WHOLE_SIZE }]).collect();
-        let writes: Vec<_> = infos
-            .iter()
-            .enumerate()
-            .map(|(i, info)| {
-                vk::WriteDescriptorSet::default().dst_binding(i as u32).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(info)
-            })
-            .collect();
-        unsafe {
-            d.raw.cmd_bind_pipeline(cmd.0, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-            d.push_desc.cmd_push_descriptor_set(cmd.0, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &writes);
-            if self.push_size > 0 {
-                d.raw.cmd_push_constants(cmd.0, self.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(push));
-            }
-        }
+        let raw: Vec<vk::Buffer> = buffers.iter().map(|b| b.raw).collect();
+        self.bind_raw(cmd, &raw, push);
     }
 
     /// Like `bind`, for buffers that are not the crate's own (an engine's `vk::Buffer`s, whole range).
     pub fn bind_raw<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[vk::Buffer], push: &P) {
         assert_eq!(buffers.len() as u32, self.bindings, "kernel {} takes {} buffers", self.name, self.bindings);
+        assert_eq!(std::mem::size_of::<P>() as u32, self.push_size, "kernel {} push size", self.name);
         let d = &self.dev;
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers.iter().map(|&b| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range: vk::WHOLE_SIZE }]).collect();
         let writes: Vec<_> = infos

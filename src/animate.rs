@@ -25,12 +25,17 @@ struct DeformPush {
 /// GPU times of one frame, in ms.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct FrameTimes {
+    /// The deformation pass.
     pub deform_ms: f64,
+    /// Build time in ms (GPU timestamps for the GPU builder, wall time for the CPU builder).
     pub build_ms: f64,
+    /// Primary and shadow rays.
     pub trace_ms: f64,
+    /// Total GPU ms.
     pub total_ms: f64,
 }
 
+/// Deforms, rebuilds and casts a mesh every frame, reusing all its buffers.
 pub struct Animator {
     builder: KdBuilder,
     out: BuildOutputs,
@@ -43,10 +48,12 @@ pub struct Animator {
     vertex_count: u32,
     tri_count: u32,
     push: DeformPush,
+    /// Point light position.
     pub light: Vec3,
 }
 
 impl Animator {
+    /// Allocates everything for `mesh` at `width` x `height`; nothing is allocated per frame.
     pub fn new(g: &Gpu, mesh: &Mesh, width: u32, height: u32) -> Result<Animator> {
         mesh.validate()?;
         let ctx = &g.ctx;

@@ -37,40 +37,55 @@ pub const KDTREE_TRACE_GLSL: &str = include_str!("../glsl/kdtree_trace.glsl");
 /// 4; stride >= 12). The buffer needs STORAGE_BUFFER usage.
 #[derive(Clone, Copy, Debug)]
 pub struct VertexInput {
+    /// The engine's buffer (STORAGE_BUFFER usage).
     pub buffer: vk::Buffer,
+    /// Byte offset into the buffer (a multiple of 4).
     pub offset: u64,
+    /// Bytes from one vertex to the next (a multiple of 4, at least 12).
     pub stride: u64,
+    /// Number of vertices.
     pub count: u32,
 }
 
 /// The engine's u32 triangle indices at `offset` bytes (a multiple of 4), STORAGE_BUFFER usage.
 #[derive(Clone, Copy, Debug)]
 pub struct IndexInput {
+    /// The engine's buffer (STORAGE_BUFFER usage).
     pub buffer: vk::Buffer,
+    /// Byte offset into the buffer (a multiple of 4).
     pub offset: u64,
 }
 
 #[derive(Clone, Copy, Debug)]
+/// The engine geometry one build reads.
 pub struct BuildInputs {
+    /// Packed xyz f32 vertices (binding KD_BINDING + 2).
     pub vertices: VertexInput,
     /// None: non-indexed, vertices 3i, 3i+1, 3i+2 form triangle i
     pub indices: Option<IndexInput>,
+    /// Number of triangles to build over.
     pub triangles: u32,
 }
 
 /// What a build of up to `triangles` triangles needs on the GPU, per buffer and in all.
 #[derive(Clone, Debug)]
 pub struct MemoryRequirements {
+    /// All buffers together.
     pub total_bytes: u64,
+    /// Per buffer: name and bytes.
     pub buffers: Vec<(&'static str, u64)>,
 }
 
 /// What the GPU reported about the last recorded build (read after the engine's fence).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BuildStatus {
+    /// Nodes in the tree.
     pub nodes: u32,
+    /// Leaf references (binding KD_BINDING + 1).
     pub leaf_refs: u32,
+    /// Depth of the deepest level.
     pub depth: u32,
+    /// Triangles left after dropping zero-area ones.
     pub valid_triangles: u32,
     /// capacity exceeded: the tree is incomplete; recreate the outputs larger (`grown`) and rebuild
     pub overflow: bool,
@@ -105,26 +120,35 @@ pub struct BuildOutputs {
 }
 
 impl BuildOutputs {
+    /// Tree buffer (header + nodes) for the engine's shaders (binding KD_BINDING + 0).
     pub fn tree(&self) -> &Buffer {
         &self.b.tree
     }
+    /// Leaf references (binding KD_BINDING + 1).
     pub fn leaf_refs(&self) -> &Buffer {
         &self.b.leaf_refs
     }
+    /// Packed xyz f32 vertices (binding KD_BINDING + 2).
     pub fn vertices(&self) -> &Buffer {
         &self.verts
     }
+    /// Packed u32 indices (binding KD_BINDING + 3).
     pub fn indices(&self) -> &Buffer {
         &self.indices
     }
+    /// The most triangles these outputs can build over.
     pub fn max_triangles(&self) -> u32 {
         self.max_triangles
     }
+    /// GPU memory these outputs hold.
     pub fn bytes(&self) -> u64 {
         self.b.bytes + self.verts.size + self.indices.size
     }
 
     /// The status of the last build; call only after the submission that recorded it completed.
+    ///
+    /// # Errors
+    /// `Error::Gpu` if the status buffer is not host-visible (never for outputs from `create_outputs`).
     pub fn status(&self, ctx: &Context) -> Result<BuildStatus> {
         let bytes = ctx.read_mapped(&self.status)?;
         let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
@@ -139,6 +163,9 @@ impl BuildOutputs {
     }
 
     /// Per-phase GPU times of the last build (after its submission completed).
+    ///
+    /// # Errors
+    /// `Error::Vulkan` if the timestamp queries cannot be read.
     pub fn times(&self, ctx: &Context) -> Result<PhaseTimes> {
         let st = self.status(ctx)?;
         Ok(phase_times(&self.ts.read_ms(3 + 4 * self.levels)?, self.levels, st.depth))
@@ -152,10 +179,15 @@ pub struct KdBuilder {
 }
 
 impl KdBuilder {
+    /// Creates the builder's pipelines on `ctx`.
+    ///
+    /// # Errors
+    /// `Error::Vulkan` if a pipeline cannot be created.
     pub fn new(ctx: &Context) -> Result<KdBuilder> {
         Ok(KdBuilder { ctx: ctx.clone(), k: BuildKernels::new(ctx)? })
     }
 
+    /// The context the builder records for.
     pub fn context(&self) -> &Context {
         &self.ctx
     }
@@ -185,11 +217,19 @@ impl KdBuilder {
     }
 
     /// Allocates everything builds of up to `triangles` triangles over `vertices` vertices need.
+    ///
+    /// # Errors
+    /// `Error::Invalid` for zero triangles or vertices; `Error::TooLarge` above the triangle limit or
+    /// when a buffer would exceed maxStorageBufferRange (before anything is allocated);
+    /// `Error::OutOfMemory` / `Error::Vulkan` if allocation fails.
     pub fn create_outputs(&self, triangles: u32, vertices: u32, params: &GpuBuildParams) -> Result<BuildOutputs> {
         self.create_with(triangles, vertices, params, None)
     }
 
     /// The same outputs with doubled capacities (after `status().overflow`).
+    ///
+    /// # Errors
+    /// As `create_outputs`.
     pub fn grown(&self, old: &BuildOutputs) -> Result<BuildOutputs> {
         let c = old.cap;
         let g = |x: u32| x.saturating_mul(2);
@@ -224,6 +264,12 @@ impl KdBuilder {
 
     /// Records a whole build into the engine's command buffer `cmd` (recording state). Only records:
     /// no submit, no wait, no host readback. See the module notes for the synchronization contract.
+    ///
+    /// # Errors
+    /// Checked before anything is recorded: `Error::Invalid` for zero triangles, misaligned offsets
+    /// or strides, or too few vertices for non-indexed geometry; `Error::TooLarge` when the inputs
+    /// exceed what `out` was created for. Out-of-range indices and non-finite vertices are found on
+    /// the GPU and reported by `BuildOutputs::status` (`bad_input`).
     pub fn record_build(&self, cmd: vk::CommandBuffer, inputs: &BuildInputs, out: &BuildOutputs) -> Result<()> {
         let v = &inputs.vertices;
         if inputs.triangles == 0 {

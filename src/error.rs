@@ -4,19 +4,38 @@
 use thiserror::Error;
 
 #[derive(Debug, Error)]
+/// Every failure of the library, each with a message naming the problem.
 pub enum Error {
     /// A Vulkan call failed.
     #[error("Vulkan call {call} failed: {result}")]
-    Vulkan { call: &'static str, result: String },
+    /// A Vulkan call failed.
+    Vulkan {
+        /// the Vulkan function
+        call: &'static str,
+        /// the VkResult it returned
+        result: String,
+    },
     /// No usable Vulkan device or driver.
     #[error("no usable Vulkan device: {0}")]
     NoDevice(String),
     /// The Khronos validation layer (enabled with KDTREE_VALIDATION=1) reported messages.
     #[error("validation layer reported {count} message(s); first: {first}")]
-    Validation { count: usize, first: String },
+    /// The validation layer reported messages.
+    Validation {
+        /// how many messages
+        count: usize,
+        /// the first of them
+        first: String,
+    },
     /// GPU memory could not be allocated.
     #[error("GPU memory allocation failed for {what}: {why}")]
-    OutOfMemory { what: String, why: String },
+    /// GPU memory could not be allocated.
+    OutOfMemory {
+        /// what was being allocated
+        what: String,
+        /// the allocator's reason
+        why: String,
+    },
     /// The input exceeds a limit of the device or of the implementation.
     #[error("too large: {0}")]
     TooLarge(String),
@@ -30,7 +49,9 @@ pub enum Error {
     #[error("GPU fault: {0}")]
     Gpu(String),
     #[error("I/O: {0}")]
+    /// A file could not be read or written.
     Io(#[from] std::io::Error),
 }
 
+/// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

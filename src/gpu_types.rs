@@ -7,27 +7,35 @@ use bytemuck::{Pod, Zeroable};
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Pod, Zeroable, Default)]
 pub struct KdNode {
+    /// Interior: split position bits; leaf: first leaf reference.
     pub a: u32,
+    /// Low 2 bits: axis or 3 (leaf); high 30 bits: below child or reference count.
     pub b: u32,
 }
 
+/// Low two bits of a leaf node.
 pub const KD_LEAF: u32 = 3;
 
 impl KdNode {
+    /// An interior node splitting `axis` at `split`, children at `below_child` and the next.
     pub fn interior(axis: usize, split: f32, below_child: u32) -> Self {
         debug_assert!(axis < 3 && below_child < (1 << 30));
         KdNode { a: split.to_bits(), b: (below_child << 2) | axis as u32 }
     }
+    /// A leaf over `count` references starting at `first_ref`.
     pub fn leaf(first_ref: u32, count: u32) -> Self {
         debug_assert!(count < (1 << 30));
         KdNode { a: first_ref, b: (count << 2) | KD_LEAF }
     }
+    /// Whether the node is a leaf.
     pub fn is_leaf(&self) -> bool {
         self.b & 3 == KD_LEAF
     }
+    /// Split axis (0..2), or 3 for a leaf.
     pub fn axis(&self) -> usize {
         (self.b & 3) as usize
     }
+    /// Split position.
     pub fn split(&self) -> f32 {
         f32::from_bits(self.a)
     }
@@ -35,9 +43,11 @@ impl KdNode {
     pub fn below_child(&self) -> u32 {
         self.b >> 2
     }
+    /// Number of references.
     pub fn ref_count(&self) -> u32 {
         self.b >> 2
     }
+    /// First of the node's references in the level arrays.
     pub fn first_ref(&self) -> u32 {
         self.a
     }
@@ -45,63 +55,102 @@ impl KdNode {
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// Header at the start of the tree buffer (glsl `KdHeader`).
 pub struct KdHeader {
+    /// Cell minimum (xyz).
     pub bmin: [f32; 4],
+    /// Cell maximum (xyz).
     pub bmax: [f32; 4],
+    /// Nodes in the tree.
     pub node_count: u32,
+    /// Number of references.
     pub ref_count: u32,
+    /// Triangles in the index buffer.
     pub tri_count: u32,
+    /// Maximum depth.
     pub max_depth: u32,
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// A ray as the shaders read it (glsl `Ray`).
 pub struct GpuRay {
+    /// Origin (xyz) and tmin (w).
     pub org_tmin: [f32; 4],
+    /// Direction (xyz) and tmax (w).
     pub dir_tmax: [f32; 4],
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// A hit record as the shaders write it (glsl `Hit`).
 pub struct GpuHit {
+    /// Hit distance.
     pub t: f32,
+    /// Triangle index, or KD_MISS / KD_FAULT / KD_SKIPPED.
     pub prim: u32,
+    /// Barycentric u.
     pub u: f32,
+    /// Barycentric v.
     pub v: f32,
 }
 
+/// Hit.prim of a ray that hit nothing.
 pub const KD_MISS: u32 = 0xFFFF_FFFF;
+/// Hit.prim of a ray whose traversal gave up.
 pub const KD_FAULT: u32 = 0xFFFF_FFFE;
+/// Hit.prim of an inactive ray (not traced).
 pub const KD_SKIPPED: u32 = 0xFFFF_FFFD;
+/// Trace mode: rays generated from the camera in the push constants.
 pub const TRACE_MODE_CAMERA: u32 = 0;
+/// Trace mode: rays read from the ray buffer.
 pub const TRACE_MODE_BUFFER: u32 = 1;
+/// Trace flag: stop at the first hit (shadow rays).
 pub const TRACE_FLAG_ANY_HIT: u32 = 1;
 /// Must equal KD_STACK_SIZE in common.glsl: the deepest tree the traversal can walk.
 pub const KD_STACK_SIZE: u32 = 64;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// Push constants of the trace pass (glsl `TracePush`).
 pub struct TracePush {
+    /// Camera position.
     pub eye: [f32; 4],
+    /// Direction through the corner of pixel (0, 0).
     pub lower_left: [f32; 4],
+    /// Step of one pixel along x.
     pub du: [f32; 4],
+    /// Step of one pixel along y (downwards).
     pub dv: [f32; 4],
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// Number of rays.
     pub ray_count: u32,
+    /// TRACE_MODE_CAMERA or TRACE_MODE_BUFFER.
     pub mode: u32,
+    /// Flag bits.
     pub flags: u32,
+    /// Padding.
     pub pad: [u32; 3],
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// Push constants of the shade and composite passes (glsl `ShadePush`).
 pub struct ShadePush {
+    /// Point light position.
     pub light: [f32; 4],
+    /// Camera position.
     pub eye: [f32; 4],
+    /// Number of rays.
     pub ray_count: u32,
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// Flag bits.
     pub flags: u32,
 }
 
@@ -109,14 +158,23 @@ pub struct ShadePush {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
 pub struct LayoutProbe {
+    /// A KdNode.
     pub node: KdNode,
+    /// Padding after the node.
     pub pad_node: [u32; 2],
+    /// A KdHeader.
     pub header: KdHeader,
+    /// A GpuRay.
     pub ray: GpuRay,
+    /// A GpuHit.
     pub hit: GpuHit,
+    /// A TracePush.
     pub trace: TracePush,
+    /// A ShadePush.
     pub shade: ShadePush,
+    /// A BuildNode.
     pub bnode: BuildNode,
+    /// A BuildPush.
     pub bpush: BuildPush,
 }
 
@@ -128,83 +186,141 @@ const _: () = assert!(std::mem::size_of::<ShadePush>() <= 128);
 // --- GPU builder (glsl/common.glsl, "GPU builder") ------------------------------------------------
 /// Default bins per axis (glsl BUILD_BINS); the variants are 16, 32 and 64.
 pub const BUILD_BINS: u32 = 32;
+/// Nodes with at most this many references take the exact in-workgroup sweep.
 pub const BUILD_SMALL: u32 = 256;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).
 pub const fn bin_stride(bins: u32) -> u32 {
     15 * bins + 8
 }
+/// uints per large node in the bins buffer at the default bin count.
 pub const BUILD_BIN_STRIDE: u32 = bin_stride(BUILD_BINS);
+/// Ablation flag: no empty-space cut candidates.
 pub const BUILD_FLAG_NO_EMPTY_CUT: u32 = 1;
+/// Ablation flag: no leaf for lack of a paying split (depth cap only).
 pub const BUILD_FLAG_NO_TERMINATION: u32 = 2;
+/// "No bin slot" marker of small nodes.
 pub const BUILD_NONE: u32 = 0xFFFF_FFFF;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// One active node of the level being built (glsl `BuildNode`).
 pub struct BuildNode {
+    /// Cell minimum (xyz).
     pub bmin: [f32; 4],
+    /// Cell maximum (xyz).
     pub bmax: [f32; 4],
+    /// First of the node's references in the level arrays.
     pub first_ref: u32,
+    /// Number of references.
     pub ref_count: u32,
+    /// Index of the node in the output tree.
     pub global_index: u32,
+    /// Depth of the deepest level.
     pub depth: u32,
+    /// pbrt's count of splits on the path that cost more than a leaf.
     pub bad_refines: u32,
+    /// Slot in the bins buffer, or BUILD_NONE for small nodes.
     pub bin_slot: u32,
+    /// Split axis (0..2), or 3 for a leaf.
     pub axis: u32,
+    /// Split position.
     pub split: f32,
+    /// Where the below child's references start in the next level.
     pub out_left: u32,
+    /// Where the above child's references start in the next level.
     pub out_right: u32,
+    /// Where a leaf's references go in the output.
     pub out_leaf: u32,
+    /// Next-level index of the below child.
     pub out_child: u32,
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+/// Counters and indirect-dispatch arguments kept on the GPU during a build (glsl `BuildState`).
 pub struct BuildState {
+    /// Active nodes of the current level.
     pub level_nodes: u32,
+    /// References of the current level.
     pub level_refs: u32,
+    /// Nodes written to the tree so far.
     pub total_nodes: u32,
+    /// Leaf references.
     pub leaf_refs: u32,
+    /// Bin slots handed out for the next level.
     pub large_counter: u32,
+    /// Overflow and bad-input bits.
     pub overflow: u32,
+    /// Depth of the deepest level.
     pub depth: u32,
+    /// Triangles left after dropping zero-area ones.
     pub valid_tris: u32,
+    /// Root cell minimum (order-preserving uints).
     pub root_min: [u32; 4],
+    /// Root cell maximum (order-preserving uints).
     pub root_max: [u32; 4],
+    /// Indirect arguments: 256 references per group.
     pub disp_refs: [u32; 4],
+    /// Indirect arguments: reference scan.
     pub disp_refs_scan: [u32; 4],
+    /// Indirect arguments: one workgroup per node.
     pub disp_nodes_wg: [u32; 4],
+    /// Indirect arguments: 64 nodes per group.
     pub disp_nodes: [u32; 4],
+    /// Indirect arguments: node scan.
     pub disp_nodes_scan: [u32; 4],
+    /// Per level: nodes, references, leaves, large nodes.
     pub level_stats: [[u32; 4]; 64],
 }
 
 impl BuildState {
     /// Byte offsets of the indirect-dispatch arguments inside the state buffer.
     pub const DISP_REFS: u64 = 64;
+    /// Offset of the arguments for the reference scan (1024 per group).
     pub const DISP_REFS_SCAN: u64 = 80;
+    /// Offset of the arguments for one workgroup per node.
     pub const DISP_NODES_WG: u64 = 96;
+    /// Offset of the arguments for 64 nodes per group.
     pub const DISP_NODES: u64 = 112;
+    /// Offset of the arguments for the node scan (1024 per group).
     pub const DISP_NODES_SCAN: u64 = 128;
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// Push constants of every builder pass (glsl `BuildPush`).
 pub struct BuildPush {
+    /// Triangles in the index buffer.
     pub tri_count: u32,
+    /// Maximum depth.
     pub max_depth: u32,
+    /// What a scan counts: 0 level refs, 1 level nodes, 2 triangles.
     pub n_source: u32,
+    /// maxComputeWorkGroupCount.x used for 2-D grids.
     pub max_groups_x: u32,
+    /// Capacity: references per level.
     pub cap_refs: u32,
+    /// Capacity: active nodes per level.
     pub cap_level_nodes: u32,
+    /// Capacity: tree nodes.
     pub cap_nodes: u32,
+    /// Capacity: output leaf references.
     pub cap_leaf_refs: u32,
+    /// Capacity: large-node bin slots.
     pub cap_large: u32,
+    /// Nodes with at most this many references become leaves.
     pub max_leaf_refs: u32,
+    /// SAH cost of one traversal step.
     pub cost_traversal: f32,
+    /// SAH cost of one ray/triangle test.
     pub cost_intersect: f32,
+    /// SAH discount for a split with an empty side.
     pub empty_bonus: f32,
+    /// Flag bits.
     pub flags: u32,
+    /// Number of vertices.
     pub vertex_count: u32,
+    /// Padding.
     pub pad: u32,
 }
 

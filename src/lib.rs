@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! kdtree-vk: kd-trees over triangle meshes, built on the CPU (reference) or GPU, and ray-cast with
 //! Vulkan compute shaders (raw `ash`, SPIR-V compiled ahead of time by build.rs).
 //!
@@ -39,6 +40,7 @@ pub enum BuilderKind {
 }
 
 impl BuilderKind {
+    /// Name used in messages.
     pub fn name(&self) -> &'static str {
         match self {
             BuilderKind::Cpu => "cpu",
@@ -49,7 +51,9 @@ impl BuilderKind {
 
 /// A tree and how long it took.
 pub struct Built {
+    /// The tree.
     pub tree: KdTree,
+    /// Which builder made it.
     pub builder: BuilderKind,
     /// Wall time for the CPU builder, GPU-timestamp time for the GPU builder.
     pub build_ms: f64,
@@ -60,26 +64,35 @@ pub struct Built {
 /// What the GPU builder reports besides the tree.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct GpuBuildInfo {
+    /// Per-phase GPU times.
     pub phases: kernels::build::PhaseTimes,
+    /// Levels built.
     pub levels: usize,
+    /// Per level: nodes, references, leaves, large nodes.
     pub level_stats: Vec<[u32; 4]>,
+    /// GPU memory the build allocated.
     pub peak_bytes: u64,
+    /// Re-runs after an overflow.
     pub retries: u32,
 }
 
 /// A device with the crate's pipelines.
 pub struct Gpu {
+    /// The device.
     pub ctx: vk::Context,
+    /// The crate's pipelines on that device.
     pub kernels: kernels::Kernels,
 }
 
 impl Gpu {
+    /// Opens a device (see `DeviceSelect`) and creates the pipelines.
     pub fn new(select: vk::DeviceSelect) -> Result<Gpu> {
         let ctx = vk::Context::new(select)?;
         let kernels = kernels::Kernels::new(&ctx)?;
         Ok(Gpu { ctx, kernels })
     }
 
+    /// The device's name.
     pub fn device_name(&self) -> &str {
         self.ctx.device_name()
     }

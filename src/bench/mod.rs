@@ -12,13 +12,19 @@ use crate::vk::Buffer;
 use crate::{kdtree, Gpu, Result};
 
 #[derive(Clone, Debug)]
+/// What `bench_scene` measures and how often.
 pub struct BenchOptions {
+    /// Timed repeats.
     pub repeat: usize,
+    /// Untimed warm-up runs.
     pub warmup: usize,
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
     /// side of the square ray subset checked against the brute force (0: none)
     pub verify_size: u32,
+    /// Also measure the CPU reference builder.
     pub cpu: bool,
     /// GPU builder configurations, by name (see `parse_config`)
     pub configs: Vec<String>,
@@ -67,41 +73,73 @@ pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
 }
 
 #[derive(Clone, Debug, Default, serde::Serialize)]
+/// One (scene, configuration) row of a benchmark; the JSON keys are stable.
 pub struct BenchRow {
+    /// Scene name.
     pub scene: String,
+    /// Configuration name (`cpu_reference`, a preset with knobs, or `vk_as_fast_build` / `vk_as_fast_trace`).
     pub config: String,
+    /// Vulkan device name.
     pub device: String,
+    /// Number of triangles.
     pub triangles: usize,
+    /// Median build time, ms.
     pub build_ms_median: f64,
+    /// Fastest build of the repeats, ms.
     pub build_ms_min: f64,
+    /// Slowest build of the repeats, ms.
     pub build_ms_max: f64,
+    /// Bounds, zero-area test and compaction.
     pub bounds_ms: f64,
+    /// Binning and split selection.
     pub split_ms: f64,
+    /// Classification of references.
     pub classify_ms: f64,
+    /// Prefix sums and node counts.
     pub scan_ms: f64,
+    /// Emit and scatter.
     pub scatter_ms: f64,
+    /// Levels built.
     pub levels: usize,
+    /// Nodes.
     pub nodes: usize,
+    /// Number of leaves.
     pub leaves: usize,
+    /// Maximum depth.
     pub max_depth: u32,
+    /// Leaf references per triangle.
     pub refs_per_triangle: f64,
+    /// SAH cost of the tree.
     pub sah_cost: f64,
+    /// SAH cost over the CPU reference builder's.
     pub sah_ratio: f64,
+    /// GPU ms of the primary rays (median).
     pub trace_primary_ms: f64,
+    /// Primary rays per second, millions.
     pub primary_mrays_s: f64,
+    /// GPU ms of the shadow rays (median).
     pub trace_shadow_ms: f64,
+    /// Shadow rays per second, millions.
     pub shadow_mrays_s: f64,
+    /// Rays that differ from the f64 brute force (verify rules).
     pub mismatches: u64,
+    /// Rays of the subset compared with the brute force.
     pub rays_checked: u64,
+    /// Largest relative distance error among rays both hit.
     pub max_rel_t_error: f64,
+    /// GPU memory the build (or acceleration structure) used.
     pub gpu_memory_bytes: u64,
+    /// Build + primary + shadow ms: what a per-frame rebuild pays.
     pub time_to_image_ms: f64,
     /// anchors: primary rays where the driver's BVH and our kd-tree disagree (verify rules)
     pub agreement_mismatches: Option<u64>,
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
 }
 
+/// Median of the values (sorts them).
 pub fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return 0.0;

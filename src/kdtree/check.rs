@@ -16,7 +16,9 @@ use glam::DVec3;
 /// Counts gathered while checking.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CheckReport {
+    /// Leaves the checker visited.
     pub leaves_checked: usize,
+    /// Triangle/cell overlap tests made.
     pub overlaps_checked: usize,
 }
 

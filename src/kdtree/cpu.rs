@@ -10,7 +10,9 @@ use super::{default_max_depth, KdNode, KdTree, SahCosts};
 use crate::scene::{Aabb, Mesh};
 
 #[derive(Clone, Copy, Debug)]
+/// Knobs of the CPU reference builder.
 pub struct CpuBuildParams {
+    /// SAH cost constants.
     pub costs: SahCosts,
     /// None: pbrt's 8 + 1.3 log2(N).
     pub max_depth: Option<u32>,

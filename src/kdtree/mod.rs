@@ -15,8 +15,11 @@ use crate::scene::Aabb;
 /// Cost constants shared by every builder and by `sah::tree_cost` (pbrt-v3's values).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SahCosts {
+    /// Cost of one traversal step.
     pub traversal: f64,
+    /// Cost of one ray/triangle test.
     pub intersect: f64,
+    /// SAH discount for a split with an empty side.
     pub empty_bonus: f64,
 }
 
@@ -36,30 +39,42 @@ pub fn default_max_depth(triangles: usize) -> u32 {
 }
 
 #[derive(Clone, Debug, Default)]
+/// A kd-tree in host memory: root cell, nodes, leaf references.
 pub struct KdTree {
+    /// Root cell, or None for a tree over no valid triangle.
     pub bounds: Option<Aabb>,
+    /// Nodes.
     pub nodes: Vec<KdNode>,
+    /// Leaf references.
     pub refs: Vec<u32>,
     /// Triangles in the mesh the tree was built for (including degenerate ones left out).
     pub tri_count: u32,
+    /// Maximum depth.
     pub max_depth: u32,
 }
 
 /// Shape statistics of a tree.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TreeStats {
+    /// Nodes.
     pub nodes: usize,
+    /// Number of leaves.
     pub leaves: usize,
+    /// Leaves without references.
     pub empty_leaves: usize,
+    /// Maximum depth.
     pub max_depth: u32,
+    /// Leaf references.
     pub leaf_refs: usize,
 }
 
 impl KdTree {
+    /// The root cell (a point at the origin for an empty tree).
     pub fn root_bounds(&self) -> Aabb {
         self.bounds.unwrap_or(Aabb { min: glam::Vec3::ZERO, max: glam::Vec3::ZERO })
     }
 
+    /// A KdHeader.
     pub fn header(&self) -> KdHeader {
         let b = self.root_bounds();
         KdHeader {
@@ -79,6 +94,7 @@ impl KdTree {
         v
     }
 
+    /// Shape statistics.
     pub fn stats(&self) -> TreeStats {
         let mut s = TreeStats { nodes: self.nodes.len(), ..Default::default() };
         let mut stack = vec![(0usize, 0u32)];

@@ -3,6 +3,7 @@
 //! build-time heuristic and is not part of the cost, so trees from different builders compare.
 use super::{KdTree, SahCosts};
 
+/// SAH cost of any tree (see the module notes).
 pub fn tree_cost(tree: &KdTree, costs: &SahCosts) -> f64 {
     if tree.nodes.is_empty() {
         return 0.0;

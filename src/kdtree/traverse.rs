@@ -7,9 +7,18 @@ use glam::Vec3;
 const SLACK: f32 = 1.0 / 1_048_576.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// Outcome of a CPU traversal.
 pub enum TraceResult {
+    /// No hit.
     Miss,
-    Hit { prim: u32, t: f32 },
+    /// The closest hit: triangle and distance.
+    Hit {
+        /// triangle index
+        prim: u32,
+        /// hit distance
+        t: f32,
+    },
+    /// The traversal gave up (corrupt tree or stack overflow).
     Fault,
 }
 

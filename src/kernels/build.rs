@@ -26,13 +26,18 @@ use crate::{Error, Result};
 /// Capacities of one build's buffers, in elements.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Capacities {
+    /// Leaf references.
     pub refs: u32,
+    /// Active nodes of the current level.
     pub level_nodes: u32,
+    /// Nodes.
     pub nodes: u32,
+    /// Leaf references.
     pub leaf_refs: u32,
 }
 
 impl Capacities {
+    /// Initial capacities for `n` triangles (measured on the shared scenes).
     pub fn for_triangles(n: u32) -> Capacities {
         // measured on the shared scenes: up to ~6 references and ~8 nodes per triangle
         let refs = n.saturating_mul(7).saturating_add(4096);
@@ -46,7 +51,9 @@ impl Capacities {
 /// Builder knobs (the CPU builder's constants by default).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GpuBuildParams {
+    /// SAH cost constants.
     pub costs: SahCosts,
+    /// Maximum depth.
     pub max_depth: Option<u32>,
     /// nodes with at most this many references become leaves
     pub max_leaf_refs: u32,
@@ -92,11 +99,17 @@ impl GpuBuildParams {
 /// GPU time of each phase, summed over levels, in ms.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct PhaseTimes {
+    /// Bounds, zero-area test and compaction.
     pub bounds_ms: f64,
+    /// Binning and split selection.
     pub split_ms: f64,
+    /// Classification of references.
     pub classify_ms: f64,
+    /// Prefix sums and node counts.
     pub scan_ms: f64,
+    /// Emit and scatter.
     pub scatter_ms: f64,
+    /// Total GPU ms.
     pub total_ms: f64,
     /// per level: (split, classify, scan, scatter) ms
     pub levels: Vec<[f64; 4]>,
@@ -106,11 +119,17 @@ pub struct PhaseTimes {
 pub struct GpuTree {
     /// header + nodes, the layout the ray cast binds
     pub tree: Buffer,
+    /// Leaf references.
     pub leaf_refs: Buffer,
+    /// Nodes in the tree.
     pub node_count: u32,
+    /// Number of references.
     pub ref_count: u32,
+    /// Depth of the deepest level.
     pub depth: u32,
+    /// Triangles left after dropping zero-area ones.
     pub valid_tris: u32,
+    /// Per-phase GPU times.
     pub times: PhaseTimes,
     /// per level with work: (nodes, refs, leaves, large nodes)
     pub level_stats: Vec<[u32; 4]>,
@@ -184,6 +203,7 @@ pub struct BuildKernels {
 const BINDINGS: u32 = 16;
 
 impl BuildKernels {
+    /// Creates the builder's pipelines.
     pub fn new(ctx: &Context) -> Result<BuildKernels> {
         let p = std::mem::size_of::<BuildPush>() as u32;
         let k = |name: &'static str, spv: &[u8], local: u32| Kernel::new(ctx, name, spv, BINDINGS, p, local);
@@ -223,9 +243,13 @@ impl BuildKernels {
 
 /// Input geometry on the GPU: xyz f32 vertices and u32 triangle indices.
 pub struct BuildInput<'a> {
+    /// Vertex positions (xyz f32).
     pub verts: &'a Buffer,
+    /// Triangle indices.
     pub indices: &'a Buffer,
+    /// Number of vertices.
     pub vertex_count: u32,
+    /// Triangles in the index buffer.
     pub tri_count: u32,
 }
 
@@ -458,6 +482,7 @@ pub fn read_tree_buffers(ctx: &Context, tree: &Buffer, leaf_refs: &Buffer, nodes
 
 /// Kernels for the tests of each pass against its CPU twin.
 impl Kernels {
+    /// The GPU builder's pipelines.
     pub fn build(&self) -> &BuildKernels {
         &self.build
     }
@@ -470,11 +495,15 @@ pub mod passes {
 
     /// One level's input for `LevelInput::run`: the active nodes and their references (tri, node).
     pub struct LevelInput<'a> {
+        /// The mesh.
         pub mesh: &'a Mesh,
+        /// Nodes.
         pub nodes: &'a [BuildNode],
+        /// Leaf references.
         pub refs: &'a [(u32, u32)],
         /// index the level's first child gets in the output tree
         pub total_nodes: u32,
+        /// Maximum depth.
         pub max_depth: u32,
         /// override of maxComputeWorkGroupCount.x for the indirect dispatches (forces 2-D grids)
         pub max_groups_x: Option<u32>,
@@ -579,14 +608,23 @@ pub mod passes {
 /// The outputs of one level, pass by pass (see `passes::run_level`).
 #[derive(Clone, Debug, Default)]
 pub struct LevelOutputs {
+    /// Bins buffer after the bin pass.
     pub bins: Vec<u32>,
+    /// Level nodes after the split pass.
     pub decided: Vec<BuildNode>,
+    /// Flag bits.
     pub flags: Vec<[u32; 2]>,
+    /// Level nodes after emit (output offsets filled in).
     pub emitted: Vec<BuildNode>,
+    /// Next level's node records.
     pub next_level: Vec<BuildNode>,
+    /// Next level's references (triangle, node).
     pub next_refs: Vec<(u32, u32)>,
+    /// Leaf references.
     pub leaf_refs: Vec<u32>,
+    /// Output tree nodes.
     pub tree_nodes: Vec<KdNode>,
+    /// Build state after the level.
     pub state: Option<BuildState>,
 }
 

@@ -3,6 +3,7 @@
 use crate::gpu_types::*;
 use crate::scene::{Aabb, Mesh};
 
+/// Position of bin plane `k` of `[lo, hi]` (as glsl `bin_plane`).
 pub fn bin_plane(lo: f32, hi: f32, k: u32) -> f32 {
     lo + (hi - lo) * (k as f32 / BUILD_BINS as f32)
 }
@@ -78,9 +79,13 @@ pub fn bins(node: &BuildNode, tris: &[u32], bounds: &[Aabb]) -> Vec<u32> {
 
 /// build_split.comp's decision for one node: (axis or 3, split, bad refines, best cost).
 pub struct Decision {
+    /// Split axis (0..2), or 3 for a leaf.
     pub axis: u32,
+    /// Split position.
     pub split: f32,
+    /// pbrt's count of splits on the path that cost more than a leaf.
     pub bad_refines: u32,
+    /// SAH cost of the chosen split.
     pub cost: f32,
 }
 

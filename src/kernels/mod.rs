@@ -17,14 +17,19 @@ macro_rules! spirv {
 
 /// Every pipeline the crate uses, created once per context.
 pub struct Kernels {
+    /// Traces rays (closest or any hit).
     pub trace: Kernel,
+    /// Spawns shadow rays from primary hits.
     pub shade: Kernel,
+    /// Pixel colours from primary and shadow hits.
     pub composite: Kernel,
+    /// Writes every shared struct for the layout test.
     pub layout_probe: Kernel,
     build: build::BuildKernels,
 }
 
 impl Kernels {
+    /// Creates every pipeline on `ctx`.
     pub fn new(ctx: &Context) -> Result<Kernels> {
         let tp = std::mem::size_of::<TracePush>() as u32;
         let sp = std::mem::size_of::<ShadePush>() as u32;

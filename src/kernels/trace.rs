@@ -8,37 +8,49 @@ use crate::vk::{Buffer, Cmd};
 
 /// The four buffers every ray-cast pass reads.
 pub struct SceneBuffers {
+    /// Tree buffer: header + nodes.
     pub tree: Buffer,
+    /// Leaf references.
     pub refs: Buffer,
+    /// Vertex positions (xyz f32).
     pub verts: Buffer,
+    /// Triangle indices.
     pub indices: Buffer,
 }
 
 /// The same four, borrowed (e.g. from an engine build's outputs).
 #[derive(Clone, Copy)]
 pub struct SceneRefs<'a> {
+    /// Tree buffer: header + nodes.
     pub tree: &'a Buffer,
+    /// Leaf references.
     pub refs: &'a Buffer,
+    /// Vertex positions (xyz f32).
     pub verts: &'a Buffer,
+    /// Triangle indices.
     pub indices: &'a Buffer,
 }
 
 impl SceneBuffers {
+    /// Leaf references.
     pub fn refs(&self) -> SceneRefs<'_> {
         SceneRefs { tree: &self.tree, refs: &self.refs, verts: &self.verts, indices: &self.indices }
     }
 }
 
+/// Records the trace pass.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
     k.trace.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, rays, hits], push);
     k.trace.dispatch_1d(cmd, push.ray_count as u64);
 }
 
+/// Records the shadow-ray setup pass.
 pub fn record_shade(k: &Kernels, cmd: Cmd, s: SceneRefs, primary_hits: &Buffer, shadow_rays: &Buffer, push: &ShadePush) {
     k.shade.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, primary_hits, shadow_rays], push);
     k.shade.dispatch_1d(cmd, push.ray_count as u64);
 }
 
+/// Records the composite pass.
 pub fn record_composite(k: &Kernels, cmd: Cmd, s: SceneRefs, primary_hits: &Buffer, shadow_hits: &Buffer, pixels: &Buffer, push: &ShadePush) {
     k.composite.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, primary_hits, shadow_hits, pixels], push);
     k.composite.dispatch_1d(cmd, push.ray_count as u64);

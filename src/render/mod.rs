@@ -17,11 +17,14 @@ pub const SENTINEL: u32 = 0xDEAD_BEEF;
 
 /// A mesh and its tree on the GPU.
 pub struct GpuScene {
+    /// Per buffer: name and bytes.
     pub buffers: SceneBuffers,
+    /// Triangles in the index buffer.
     pub tri_count: u32,
 }
 
 impl GpuScene {
+    /// Uploads a mesh and its tree.
     pub fn upload(ctx: &Context, mesh: &Mesh, tree: &KdTree) -> Result<GpuScene> {
         let refs: &[u32] = if tree.refs.is_empty() { &[0] } else { &tree.refs };
         Ok(GpuScene {
@@ -38,25 +41,38 @@ impl GpuScene {
 
 /// A rendered image with its GPU timings.
 pub struct RenderOutput {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// Pixels, RGBA8, row-major (empty unless read).
     pub rgba: Vec<u8>,
+    /// GPU ms of the primary rays.
     pub primary_ms: f64,
+    /// GPU ms of the shadow-ray setup.
     pub shade_ms: f64,
+    /// GPU ms of the shadow rays.
     pub shadow_ms: f64,
+    /// GPU ms of the composite pass.
     pub composite_ms: f64,
+    /// Total GPU ms.
     pub total_ms: f64,
+    /// Primary rays cast.
     pub primary_rays: u64,
+    /// Primary rays that hit.
     pub primary_hits: u64,
+    /// Shadow rays cast.
     pub shadow_rays: u64,
     /// the primary hits, row-major (filled when the image is read)
     pub hits: Vec<GpuHit>,
 }
 
 impl RenderOutput {
+    /// Primary and shadow rays per second, in millions.
     pub fn mrays_per_s(&self) -> f64 {
         (self.primary_rays + self.shadow_rays) as f64 / (self.primary_ms + self.shadow_ms).max(1e-9) / 1e3
     }
+    /// Writes the image as a PNG.
     pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
         image::save_buffer_with_format(path, &self.rgba, self.width, self.height, image::ColorType::Rgba8, image::ImageFormat::Png)
             .map_err(|e| Error::Io(std::io::Error::other(format!("writing {}: {e}", path.display()))))
@@ -70,6 +86,7 @@ pub fn default_light(mesh: &Mesh) -> Vec3 {
     b.center() + Vec3::new(0.1 * e.x, 0.45 * e.y, 0.25 * e.z)
 }
 
+/// Number of pixels of a `width` x `height` image, or an error if the device cannot hold its buffers.
 pub fn check_size(ctx: &Context, width: u32, height: u32) -> Result<u64> {
     if width == 0 || height == 0 {
         return Err(Error::Invalid(format!("image size {width}x{height} is empty")));
@@ -97,6 +114,7 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// Allocates the buffers for `width` x `height` pixels.
     pub fn new(ctx: &Context, width: u32, height: u32) -> Result<Renderer> {
         let n = check_size(ctx, width, height)?;
         let hit_bytes = n * std::mem::size_of::<GpuHit>() as u64;
@@ -268,9 +286,13 @@ pub fn camera_rays(cam: &Camera, width: u32, height: u32) -> (Vec<GpuRay>, Vec<u
 /// Outcome of comparing GPU hits with the f64 reference.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct VerifyReport {
+    /// Rays compared.
     pub rays: u64,
+    /// Rays that hit (by the reference).
     pub hits: u64,
+    /// Rays that differ from the f64 brute force (verify rules).
     pub mismatches: u64,
+    /// Largest relative distance error among rays both hit.
     pub max_rel_t_error: f64,
     /// up to 10 mismatches: (ray, gpu prim, gpu t, ref prim, ref t)
     pub examples: Vec<(u64, i64, f64, i64, f64)>,
@@ -279,6 +301,7 @@ pub struct VerifyReport {
 /// A ray mismatches if hit/miss differs or t differs by more than 1e-4 relative.
 pub const REL_T_TOLERANCE: f64 = 1e-4;
 
+/// Compares GPU hits with the f64 reference under the verify rules.
 pub fn compare(gpu: &[GpuHit], reference: &[Option<reference::RefHit>]) -> VerifyReport {
     let mut r = VerifyReport { rays: gpu.len() as u64, ..Default::default() };
     for (i, (g, f)) in gpu.iter().zip(reference).enumerate() {

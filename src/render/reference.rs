@@ -9,8 +9,11 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// A hit of the f64 reference.
 pub struct RefHit {
+    /// Hit distance in f64.
     pub t: f64,
+    /// Triangle index.
     pub prim: u32,
 }
 

@@ -6,9 +6,13 @@ use crate::{Error, Result};
 use glam::Vec3;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// A pinhole camera looking from `eye` at `target`.
 pub struct Camera {
+    /// Camera position.
     pub eye: Vec3,
+    /// Point looked at.
     pub target: Vec3,
+    /// Up vector.
     pub up: Vec3,
     /// Vertical field of view in degrees.
     pub fov_deg: f32,
@@ -35,6 +39,7 @@ impl Camera {
         Camera { eye: c + dir * dist, target: c, up: Vec3::Y, fov_deg }
     }
 
+    /// Checks the camera: finite, eye != target, up not zero or parallel, fov in (0, 180).
     pub fn validate(&self) -> Result<()> {
         for (n, v) in [("eye", self.eye), ("target", self.target), ("up", self.up)] {
             if !v.is_finite() {
@@ -57,6 +62,7 @@ impl Camera {
         Ok(())
     }
 
+    /// The per-pixel ray basis for an image size.
     pub fn basis(&self, width: u32, height: u32) -> CameraBasis {
         let f = (self.target - self.eye).normalize();
         let r = f.cross(self.up).normalize();
@@ -66,6 +72,7 @@ impl Camera {
         CameraBasis { eye: self.eye, lower_left: f - r * hw + u * hh, du: r * (2.0 * hw / width as f32), dv: -u * (2.0 * hh / height as f32) }
     }
 
+    /// Push constants for casting this camera's rays at `width` x `height`.
     pub fn trace_push(&self, width: u32, height: u32) -> TracePush {
         let b = self.basis(width, height);
         TracePush {

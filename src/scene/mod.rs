@@ -17,31 +17,42 @@ use glam::{DVec3, Vec3};
 pub const MAX_TRIANGLES: usize = 1 << 28;
 
 #[derive(Clone, Debug, Default)]
+/// An indexed triangle mesh.
 pub struct Mesh {
+    /// Name used in messages (the file path).
     pub name: String,
+    /// Vertex positions.
     pub positions: Vec<[f32; 3]>,
+    /// Triangle indices.
     pub indices: Vec<[u32; 3]>,
 }
 
 /// Axis-aligned box.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// Minimum corner.
     pub min: Vec3,
+    /// Maximum corner.
     pub max: Vec3,
 }
 
 impl Aabb {
+    /// The empty box (grows to the first point).
     pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    /// Grows the box to hold `p`.
     pub fn grow(&mut self, p: Vec3) {
         self.min = self.min.min(p);
         self.max = self.max.max(p);
     }
+    /// The box holding both.
     pub fn union(&self, o: &Aabb) -> Aabb {
         Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
+    /// Size of the box per axis (zero if empty).
     pub fn extent(&self) -> Vec3 {
         (self.max - self.min).max(Vec3::ZERO)
     }
+    /// Centre of the box.
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
     }
@@ -50,26 +61,31 @@ impl Aabb {
         let e = self.extent().as_dvec3();
         2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
     }
+    /// Whether min <= max on every axis.
     pub fn is_valid(&self) -> bool {
         self.min.cmple(self.max).all()
     }
 }
 
 impl Mesh {
+    /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.indices.len()
     }
 
+    /// The three vertices of triangle `i`.
     pub fn tri(&self, i: usize) -> [Vec3; 3] {
         let t = self.indices[i];
         [Vec3::from(self.positions[t[0] as usize]), Vec3::from(self.positions[t[1] as usize]), Vec3::from(self.positions[t[2] as usize])]
     }
 
+    /// The three vertices of triangle `i` in f64.
     pub fn tri_f64(&self, i: usize) -> [DVec3; 3] {
         let [a, b, c] = self.tri(i);
         [a.as_dvec3(), b.as_dvec3(), c.as_dvec3()]
     }
 
+    /// Bounds of triangle `i`.
     pub fn tri_bounds(&self, i: usize) -> Aabb {
         let [a, b, c] = self.tri(i);
         Aabb { min: a.min(b).min(c), max: a.max(b).max(c) }
@@ -140,6 +156,7 @@ impl Mesh {
     pub fn flat_positions(&self) -> &[f32] {
         bytemuck::cast_slice(&self.positions)
     }
+    /// Indices as a flat array (three per triangle).
     pub fn flat_indices(&self) -> &[u32] {
         bytemuck::cast_slice(&self.indices)
     }

@@ -6,6 +6,7 @@ use crate::{Error, Result};
 use std::io::Read;
 use std::path::Path;
 
+/// Loads an OBJ or .obj.gz file (not yet validated).
 pub fn load_obj(path: &Path) -> Result<Mesh> {
     let name = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| Error::Scene(format!("cannot read {name}: {e}")))?;

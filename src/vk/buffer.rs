@@ -9,6 +9,7 @@ use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Where a buffer lives and what it is for.
 pub enum BufferUsage {
     /// Device-local storage buffer, also a transfer source and destination.
     Storage,
@@ -18,8 +19,10 @@ pub enum BufferUsage {
     Readback,
 }
 
+/// A buffer with its gpu-allocator allocation; freed on drop.
 pub struct Buffer {
     pub(crate) raw: vk::Buffer,
+    /// Size in bytes.
     pub size: u64,
     alloc: Option<Allocation>,
     dev: Arc<Device>,
@@ -35,6 +38,7 @@ impl Drop for Buffer {
 }
 
 impl Buffer {
+    /// A buffer of `size` bytes; refused above maxStorageBufferRange.
     pub fn new(ctx: &Context, name: &str, size: u64, usage: BufferUsage) -> Result<Buffer> {
         let size = size.max(16);
         let limit = ctx.max_storage_buffer_range();
@@ -93,6 +97,7 @@ impl Buffer {
         unsafe { self.dev.raw.get_buffer_device_address(&vk::BufferDeviceAddressInfo::default().buffer(self.raw)) }
     }
 
+    /// A device-local buffer holding `data`.
     pub fn from_slice<T: bytemuck::Pod>(ctx: &Context, name: &str, data: &[T]) -> Result<Buffer> {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let b = Buffer::new(ctx, name, bytes.len() as u64, BufferUsage::Storage)?;
@@ -151,6 +156,7 @@ impl Context {
         Ok(a.to_vec())
     }
 
+    /// Records a copy of the first `len` bytes of `src` into `dst`.
     pub fn cmd_copy(&self, cmd: Cmd, src: &Buffer, dst: &Buffer, len: u64) {
         let r = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: len }];
         unsafe { self.dev.raw.cmd_copy_buffer(cmd.0, src.raw, dst.raw, &r) };

@@ -16,11 +16,17 @@ const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 /// Description of one physical device, as `devices` lists it.
 #[derive(Clone, Debug)]
 pub struct DeviceInfo {
+    /// Index for `--device`.
     pub index: usize,
+    /// Name used in messages.
     pub name: String,
+    /// Discrete GPU, integrated GPU, CPU, ...
     pub kind: String,
+    /// Vulkan version the device reports.
     pub api_version: String,
+    /// Whether the crate can use it.
     pub usable: bool,
+    /// Why it cannot be used.
     pub why_not: Option<String>,
 }
 
@@ -30,6 +36,7 @@ pub enum DeviceSelect {
     /// Discrete GPU, else integrated, else virtual, else CPU (lavapipe).
     #[default]
     Auto,
+    /// The device at this index of `kdtree-vk devices`.
     Index(usize),
 }
 
@@ -234,6 +241,7 @@ impl Context {
         Self::with_validation(select, validation_requested())
     }
 
+    /// Opens a device with the validation layer on or off.
     pub fn with_validation(select: DeviceSelect, validation: bool) -> Result<Context> {
         let entry = load_entry()?;
         let instance = make_instance(&entry, validation)?;
@@ -419,6 +427,10 @@ impl Context {
     /// `shaderFloat64` feature enabled. With `queue` the context can also submit its own one-shot work
     /// (uploads, readbacks; it then creates one command pool and one fence); without it, use only the
     /// `record_*` functions in the engine's command buffers.
+    ///
+    /// # Errors
+    /// `Error::Invalid` if `queue_family` does not exist or has no compute; `Error::OutOfMemory` if
+    /// no allocator is given and one cannot be created; `Error::Vulkan` for the pool or fence.
     #[allow(clippy::too_many_arguments)]
     pub fn from_raw(
         entry: ash::Entry,
@@ -497,9 +509,11 @@ impl Context {
     pub fn device_name(&self) -> &str {
         &self.dev.name
     }
+    /// The device's subgroup size.
     pub fn subgroup_size(&self) -> u32 {
         self.dev.subgroup_size
     }
+    /// The largest storage buffer the device binds (maxStorageBufferRange, or a lower test limit).
     pub fn max_storage_buffer_range(&self) -> u64 {
         let dev = self.dev.limits.max_storage_buffer_range as u64;
         self.range_limit.map_or(dev, |l| l.min(dev))
@@ -510,12 +524,15 @@ impl Context {
     pub fn with_storage_range_limit(&self, bytes: u64) -> Context {
         Context { dev: self.dev.clone(), range_limit: Some(bytes) }
     }
+    /// maxComputeWorkGroupCount.x.
     pub fn max_workgroup_count_x(&self) -> u32 {
         self.dev.limits.max_compute_work_group_count[0]
     }
+    /// maxComputeWorkGroupCount.y.
     pub fn max_workgroup_count_y(&self) -> u32 {
         self.dev.limits.max_compute_work_group_count[1]
     }
+    /// Size of the largest device-local heap.
     pub fn device_local_bytes(&self) -> u64 {
         self.dev.device_local_bytes
     }
@@ -523,6 +540,7 @@ impl Context {
     pub fn ray_tracing_supported(&self) -> bool {
         self.dev.rt.is_some()
     }
+    /// Whether the validation layer is on.
     pub fn validation_enabled(&self) -> bool {
         self.dev.debug.is_some()
     }

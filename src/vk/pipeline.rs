@@ -7,13 +7,16 @@ use crate::{Error, Result};
 use ash::vk;
 use std::sync::Arc;
 
+/// A compute pipeline with its push-descriptor set layout and push constants.
 pub struct Kernel {
     pipeline: vk::Pipeline,
     layout: vk::PipelineLayout,
     set_layout: vk::DescriptorSetLayout,
     bindings: u32,
     push_size: u32,
+    /// Name used in messages.
     pub name: &'static str,
+    /// The shader's local_size_x.
     pub local_size: u32,
     dev: Arc<Device>,
 }

@@ -9,6 +9,7 @@ use crate::{Error, Result};
 use ash::vk;
 use std::sync::Arc;
 
+/// Ray-tracing entry points and properties of a device.
 pub struct RtDevice {
     pub(crate) accel: ash::khr::acceleration_structure::Device,
     pub(crate) pipe: ash::khr::ray_tracing_pipeline::Device,
@@ -43,6 +44,7 @@ fn rt(ctx: &Context) -> Result<&RtDevice> {
 pub struct AccelStruct {
     raw: vk::AccelerationStructureKHR,
     _buf: Buffer,
+    /// Bytes it holds.
     pub bytes: u64,
     dev: Arc<Device>,
 }
@@ -66,9 +68,12 @@ fn accel_barrier(ctx: &Context, cmd: Cmd, dst_stage: vk::PipelineStageFlags) {
 
 /// The two-level structure over one mesh, with the GPU time of its build.
 pub struct RtScene {
+    /// The bottom-level structure over the triangles.
     pub blas: AccelStruct,
+    /// The top-level structure (one instance).
     pub tlas: AccelStruct,
     _instances: Buffer,
+    /// Build time in ms (GPU timestamps for the GPU builder, wall time for the CPU builder).
     pub build_ms: f64,
 }
 
@@ -177,6 +182,7 @@ fn module(ctx: &Context, spirv: &[u8]) -> Result<vk::ShaderModule> {
 }
 
 impl RtPipeline {
+    /// Creates the pipeline and its shader binding table.
     pub fn new(ctx: &Context, rgen: &[u8], rmiss: &[u8], rchit: &[u8]) -> Result<RtPipeline> {
         let r = rt(ctx)?;
         let d = &ctx.dev.raw;

@@ -5,6 +5,7 @@ use crate::Result;
 use ash::vk;
 use std::sync::Arc;
 
+/// A pool of GPU timestamp queries.
 pub struct Timestamps {
     pool: vk::QueryPool,
     count: u32,
@@ -18,17 +19,21 @@ impl Drop for Timestamps {
 }
 
 impl Timestamps {
+    /// A pool of `count` timestamps.
     pub fn new(ctx: &Context, count: u32) -> Result<Timestamps> {
         let ci = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(count);
         let pool = unsafe { ctx.dev.raw.create_query_pool(&ci, None) }.map_err(vk_err("vkCreateQueryPool"))?;
         Ok(Timestamps { pool, count, dev: ctx.dev.clone() })
     }
+    /// How many timestamps the pool holds.
     pub fn capacity(&self) -> u32 {
         self.count
     }
+    /// Records a reset of every query.
     pub fn reset(&self, cmd: Cmd) {
         unsafe { self.dev.raw.cmd_reset_query_pool(cmd.0, self.pool, 0, self.count) };
     }
+    /// Records a timestamp after all prior work.
     pub fn write(&self, cmd: Cmd, index: u32) {
         debug_assert!(index < self.count);
         unsafe { self.dev.raw.cmd_write_timestamp(cmd.0, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.pool, index) };

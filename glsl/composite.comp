@@ -7,6 +7,10 @@ layout(local_size_x = 64) in;
 layout(std430, binding = 4) readonly buffer PrimaryHits { Hit phits[]; };
 layout(std430, binding = 5) readonly buffer ShadowHits { Hit shits[]; };
 layout(std430, binding = 6) writeonly buffer Pixels { uint pixels[]; };
+// counts for the host (primary hits, active shadow rays, traversal faults), so it need not read the
+// hit buffers back; summed per workgroup in shared memory, one atomic per workgroup and counter
+layout(std430, binding = 7) buffer Stats { uint stats[4]; };
+shared uint s_stats[3];
 layout(push_constant) uniform Push { ShadePush pc; };
 
 uint pack_rgba(vec3 c) {
@@ -14,10 +18,24 @@ uint pack_rgba(vec3 c) {
     return q.r | (q.g << 8) | (q.b << 16) | (255u << 24);
 }
 
+void count_and_flush(uint hit, uint shadow, uint fault) {
+    if (hit != 0u) atomicAdd(s_stats[0], hit);
+    if (shadow != 0u) atomicAdd(s_stats[1], shadow);
+    if (fault != 0u) atomicAdd(s_stats[2], fault);
+    barrier();
+    if (gl_LocalInvocationID.x < 3u && s_stats[gl_LocalInvocationID.x] != 0u) atomicAdd(stats[gl_LocalInvocationID.x], s_stats[gl_LocalInvocationID.x]);
+}
+
 void main() {
     uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    if (i >= pc.ray_count) return;
+    if (gl_LocalInvocationID.x < 3u) s_stats[gl_LocalInvocationID.x] = 0u;
+    barrier();
+    if (i >= pc.ray_count) {
+        count_and_flush(0u, 0u, 0u);
+        return;
+    }
     Hit h = phits[i];
+    uint sprim = shits[i].prim;
     vec3 col;
     if (h.prim == KD_FAULT || shits[i].prim == KD_FAULT) {
         col = vec3(1.0, 0.0, 1.0);   // loud magenta: traversal gave up
@@ -41,4 +59,6 @@ void main() {
         col = albedo * (0.08 + head + lit);
     }
     pixels[i] = pack_rgba(col);
+    count_and_flush(h.prim < KD_SKIPPED ? 1u : 0u, sprim != KD_SKIPPED ? 1u : 0u,
+                    (h.prim == KD_FAULT ? 1u : 0u) + (sprim == KD_FAULT ? 1u : 0u));
 }

@@ -127,6 +127,9 @@ fn render_writes_every_pixel_and_sees_the_scene() {
     assert!(img.rgba.chunks(4).all(|p| p[3] == 255));
     assert!(img.primary_hits > 160 * 120 * 6 / 10, "{}", img.primary_hits);
     assert!(img.shadow_rays > 0 && img.shadow_rays <= img.primary_hits);
+    // the GPU-side counts agree with the hit buffer itself
+    assert_eq!(img.hits.len(), 160 * 120);
+    assert_eq!(img.primary_hits, img.hits.iter().filter(|h| h.prim < KD_SKIPPED).count() as u64);
     // shading varies: not a flat image
     let distinct: std::collections::HashSet<_> = img.rgba.chunks(4).map(|p| (p[0], p[1], p[2])).collect();
     assert!(distinct.len() > 100, "{}", distinct.len());

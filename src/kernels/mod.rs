@@ -36,7 +36,7 @@ impl Kernels {
         Ok(Kernels {
             trace: Kernel::new(ctx, "trace", spirv!("trace"), 6, tp, 64)?,
             shade: Kernel::new(ctx, "shade", spirv!("shade"), 6, sp, 64)?,
-            composite: Kernel::new(ctx, "composite", spirv!("composite"), 7, sp, 64)?,
+            composite: Kernel::new(ctx, "composite", spirv!("composite"), 8, sp, 64)?,
             layout_probe: Kernel::new(ctx, "layout_probe", spirv!("layout_probe"), 1, 0, 1)?,
             build: build::BuildKernels::new(ctx)?,
         })

@@ -110,6 +110,7 @@ pub struct Renderer {
     shadow_rays: Buffer,
     shadow_hits: Buffer,
     pixels: Buffer,
+    stats: Buffer,
     ts: Timestamps,
 }
 
@@ -126,6 +127,7 @@ impl Renderer {
             shadow_rays: Buffer::new(ctx, "shadow rays", ray_bytes, BufferUsage::Storage)?,
             shadow_hits: Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?,
             pixels: Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?,
+            stats: Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?,
             ts: Timestamps::new(ctx, 5)?,
         })
     }
@@ -155,6 +157,7 @@ impl Renderer {
         for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
             ctx.cmd_fill(cmd, buf, SENTINEL);
         }
+        ctx.cmd_fill(cmd, &self.stats, 0);
         ctx.transfer_to_compute(cmd);
         ts.reset(cmd);
         ts.write(cmd, 0);
@@ -167,7 +170,7 @@ impl Renderer {
         record_trace(k, cmd, b, &self.shadow_rays, &self.shadow_hits, &stp);
         ts.write(cmd, 3);
         ctx.compute_to_compute(cmd);
-        record_composite(k, cmd, b, &self.primary, &self.shadow_hits, &self.pixels, &sp);
+        record_composite(k, cmd, b, &self.primary, &self.shadow_hits, &self.pixels, &self.stats, &sp);
         ts.write(cmd, 4);
         ctx.compute_to_transfer(cmd);
         Ok(())
@@ -199,16 +202,15 @@ impl Renderer {
                 return Err(Error::Gpu(format!("pixel {i} was never written")));
             }
         }
-        let ph: Vec<GpuHit> = ctx.read(&self.primary, n as usize)?;
-        let sh: Vec<GpuHit> = ctx.read(&self.shadow_hits, n as usize)?;
-        let faults = ph.iter().chain(sh.iter()).filter(|h| h.prim == KD_FAULT).count();
-        if faults > 0 {
-            return Err(Error::Gpu(format!("{faults} rays hit a traversal fault (corrupt tree or stack overflow)")));
+        // 16 bytes of counts instead of both hit buffers (2 x 16 bytes per pixel) every frame
+        let st: Vec<u32> = ctx.read(&self.stats, 4)?;
+        if st[2] > 0 {
+            return Err(Error::Gpu(format!("{} rays hit a traversal fault (corrupt tree or stack overflow)", st[2])));
         }
-        out.primary_hits = ph.iter().filter(|h| h.prim < KD_SKIPPED).count() as u64;
-        out.shadow_rays = sh.iter().filter(|h| h.prim != KD_SKIPPED).count() as u64;
+        out.primary_hits = st[0] as u64;
+        out.shadow_rays = st[1] as u64;
         if read_image {
-            out.hits = ph;
+            out.hits = ctx.read(&self.primary, n as usize)?;
         }
         Ok(out)
     }

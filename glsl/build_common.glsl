@@ -23,6 +23,7 @@ layout(std430, binding = 12) buffer ScanNodeBuf { uvec4 scan_nodes[]; };
 layout(std430, binding = 13) buffer BlockBuf { uvec4 block_sums[]; };
 layout(std430, binding = 14) buffer TreeBuf { KdHeader tree_header; KdNode tree_nodes[]; };
 layout(std430, binding = 15) buffer LeafRefBuf { uint leaf_refs[]; };
+layout(std430, binding = 16) buffer GroupListBuf { uint group_list[]; };   // nodes split by a workgroup
 
 layout(push_constant) uniform Push { BuildPush pc; };
 
@@ -86,5 +87,48 @@ uint bin_index(uint slot, uint axis, uint kind, uint b) { return slot * BUILD_BI
 uint bin_bounds_index(uint slot, uint axis, uint which) { return slot * BUILD_BIN_STRIDE + BUILD_BOUNDS_BASE + axis * 2u + which; }
 
 float cell_area(vec3 e) { return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x); }
+
+// --- split selection, shared by build_split (a workgroup per node) and build_split_tiny (a thread) --
+bool is_large(BuildNode nd) { return nd.bin_slot != BUILD_NONE && nd.bin_slot < pc.cap_large; }
+bool worth_splitting(BuildNode nd) {
+    vec3 ext = max(nd.bmax.xyz - nd.bmin.xyz, vec3(0.0));
+    return nd.ref_count > pc.max_leaf_refs && nd.depth < pc.max_depth && cell_area(ext) > 0.0;
+}
+// Nodes the group list holds: binned ones and those too big for one thread. Every other node is
+// decided by build_split_tiny. emit and level_init apply this same rule when they fill the list.
+bool needs_group(BuildNode nd) {
+    return is_large(nd) || (worth_splitting(nd) && nd.ref_count > min(pc.tiny_refs, BUILD_TINY_MAX));
+}
+
+float sah(vec3 ext, uint a, float lo, float hi, float x, uint nb, uint na, float inv_area) {
+    uint o1 = (a + 1u) % 3u, o2 = (a + 2u) % 3u;
+    float cross_ = ext[o1] * ext[o2], perim = ext[o1] + ext[o2];
+    float pb = 2.0 * (cross_ + (x - lo) * perim) * inv_area;
+    float pa = 2.0 * (cross_ + (hi - x) * perim) * inv_area;
+    float eb = (nb == 0u || na == 0u) ? pc.empty_bonus : 0.0;
+    return pc.cost_traversal + pc.cost_intersect * (1.0 - eb) * (pb * float(nb) + pa * float(na));
+}
+
+// The decision from the best candidate: pbrt's bad-refine rule, then the axis the candidate index
+// encodes (large: BINS-1 planes per axis, 6 cuts, 6 x BINS snapped; small: 2m per axis).
+void decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, uint best_c, float best_x) {
+    uint n = nd.ref_count;
+    uint axis = BUILD_AXIS_LEAF;
+    uint bad = nd.bad_refines;
+    if (try_split && best_c != 0xFFFFFFFFu) {
+        float leaf_cost = pc.cost_intersect * float(n);
+        if (best > leaf_cost) bad += 1u;
+        bool leaf = ((best > 4.0 * leaf_cost && n < 16u) || bad >= 3u) && (pc.flags & BUILD_FLAG_NO_TERMINATION) == 0u;
+        if (!leaf) {
+            uint nb_ = 3u * (BUILD_BINS - 1u);
+            axis = large ? (best_c < nb_ ? best_c / (BUILD_BINS - 1u)
+                            : (best_c < nb_ + 6u ? (best_c - nb_) / 2u : (best_c - nb_ - 6u) / (2u * BUILD_BINS)))
+                         : best_c / (2u * min(n, BUILD_SMALL));
+        }
+    }
+    level[j].axis = axis;
+    level[j].split = best_x;
+    level[j].bad_refines = bad;
+}
 
 #endif

@@ -1,7 +1,8 @@
 #version 460
 // build_emit.comp: per node, writes its final tree node (interior: axis, split, first child; leaf:
 // reference range), and for interior nodes the two child records of the next level, in BFS order.
-// Large children get a bin slot. Nothing is written past a capacity: level_end flags the overflow.
+// Large children get a bin slot; children too big for build_split_tiny go on the next level's group
+// list (its order varies from run to run; the decisions do not depend on it). Nothing is written past a capacity: level_end flags the overflow.
 layout(local_size_x = 64) in;
 #include "build_common.glsl"
 
@@ -23,6 +24,7 @@ void child(uint idx, BuildNode parent, vec3 lo, vec3 hi, uint first, uint count,
     c.split = 0.0;
     c.out_left = 0u; c.out_right = 0u; c.out_leaf = 0u; c.out_child = 0u;
     next_level[idx] = c;
+    if (needs_group(c)) group_list[atomicAdd(st.group_next, 1u)] = idx;
 }
 
 void main() {

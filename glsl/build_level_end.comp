@@ -25,6 +25,9 @@ void main() {
         if (tot.x > 0u) st.depth += 1u;
     }
     st.large_counter = 0u;
+    st.group_nodes = st.overflow != 0u ? 0u : st.group_next;
+    st.group_next = 0u;
+    st.disp_split_wg = dispatch_args(st.group_nodes);
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
     st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
     st.disp_nodes_wg = dispatch_args(st.level_nodes);

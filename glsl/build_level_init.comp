@@ -9,6 +9,8 @@ void main() {
     st.total_nodes = 1u;
     st.leaf_refs = 0u;
     st.large_counter = 0u;
+    st.group_nodes = 0u;
+    st.group_next = 0u;
     if (valid == 0u || valid > pc.cap_refs) {
         if (valid > pc.cap_refs) st.overflow |= 1u;
         tree_nodes[0] = KdNode(0u, KD_LEAF);
@@ -28,12 +30,14 @@ void main() {
         r.split = 0.0;
         r.out_left = 0u; r.out_right = 0u; r.out_leaf = 0u; r.out_child = 0u;
         level[0] = r;
+        if (needs_group(r)) { group_list[0] = 0u; st.group_nodes = 1u; }
         st.level_nodes = 1u;
         st.level_refs = valid;
     }
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
     st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
     st.disp_nodes_wg = dispatch_args(st.level_nodes);
+    st.disp_split_wg = dispatch_args(st.group_nodes);
     st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
     st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
 }

@@ -1,60 +1,76 @@
-// build_split.comp: one workgroup per active node chooses its split by the SAH over all three axes,
-// or makes it a leaf (no split beats the leaf cost after pbrt's three bad refines, too few
+// build_split.comp: one workgroup per node of the group list (binned large nodes and small nodes too
+// big for one thread; build_split_tiny decides the rest) chooses its split by the SAH over all three
+// axes, or makes it a leaf (no split beats the leaf cost after pbrt's three bad refines, too few
 // references, or the depth cap).
 // * large nodes (> BUILD_SMALL refs): candidates are the BINS-1 bin planes per axis, counted from
-//   the bins, plus empty-space cuts at the exact bounds of the node's references (Zhou et al. 2008);
-//   the bins are zeroed after reading, ready for the next level;
+//   the bins, plus empty-space cuts at the exact bounds of the node's references (Zhou et al. 2008)
+//   and each bin's extreme event positions; the bin counts are prefix-summed first, so a candidate
+//   costs O(1); the bins are zeroed after reading, ready for the next level;
 // * small nodes: an exact sweep - every reference bound strictly inside the cell is a candidate,
 //   counted against all references in shared memory (the same candidates as the CPU builder).
 // Ties break by candidate order, so the choice is deterministic.
 layout(local_size_x = 64) in;
 #include "build_common.glsl"
 
-shared uint s_bins[BUILD_BIN_STRIDE];
-shared vec3 s_lo[BUILD_SMALL];
-shared vec3 s_hi[BUILD_SMALL];
+// one shared array for both paths: bins (large) or the references' bounds per axis (small)
+#define SPLIT_SHARED (BUILD_BIN_STRIDE > 6u * BUILD_SMALL ? BUILD_BIN_STRIDE : 6u * BUILD_SMALL)
+shared uint s_mem[SPLIT_SHARED];
+// prefix sums: s_pre[a][k] = starts in bins < k, s_suf[a][k] = ends in bins >= k (k = 0..BINS)
+shared uint s_pre[3][BUILD_BINS + 1];
+shared uint s_suf[3][BUILD_BINS + 1];
 shared float s_cost[64];
 shared uint s_cand[64];
 shared float s_pos[64];
 
-float sah(vec3 ext, uint a, float lo, float hi, float x, uint nb, uint na, float inv_area) {
-    uint o1 = (a + 1u) % 3u, o2 = (a + 2u) % 3u;
-    float cross_ = ext[o1] * ext[o2], perim = ext[o1] + ext[o2];
-    float pb = 2.0 * (cross_ + (x - lo) * perim) * inv_area;
-    float pa = 2.0 * (cross_ + (hi - x) * perim) * inv_area;
-    float eb = (nb == 0u || na == 0u) ? pc.empty_bonus : 0.0;
-    return pc.cost_traversal + pc.cost_intersect * (1.0 - eb) * (pb * float(nb) + pa * float(na));
-}
+float small_lo(uint a, uint q) { return uintBitsToFloat(s_mem[(2u * a) * BUILD_SMALL + q]); }
+float small_hi(uint a, uint q) { return uintBitsToFloat(s_mem[(2u * a + 1u) * BUILD_SMALL + q]); }
 
 void main() {
-    uint j = group_id();
-    if (j >= st.level_nodes) return;
+    uint g = group_id();
+    if (g >= st.group_nodes) return;
+    uint j = group_list[g];
     uint t = gl_LocalInvocationID.x;
     BuildNode nd = level[j];
+    if (!needs_group(nd)) return;   // (a list of every node, as the pass tests give, is allowed)
     uint n = nd.ref_count;
     vec3 ext = max(nd.bmax.xyz - nd.bmin.xyz, vec3(0.0));
     float area = cell_area(ext);
-    bool large = nd.bin_slot != BUILD_NONE && nd.bin_slot < pc.cap_large;
-    bool try_split = n > pc.max_leaf_refs && nd.depth < pc.max_depth && area > 0.0;
+    bool large = is_large(nd);
+    bool try_split = worth_splitting(nd);
 
     float best = 3.4e38;
     uint best_c = 0xFFFFFFFFu;
     float best_x = 0.0;
     if (large) {
         uint base = nd.bin_slot * BUILD_BIN_STRIDE;
-        for (uint k = t; k < BUILD_BIN_STRIDE; k += 64u) { s_bins[k] = bins[base + k]; bins[base + k] = 0u; }
+        for (uint k = t; k < BUILD_BIN_STRIDE; k += 64u) { s_mem[k] = bins[base + k]; bins[base + k] = 0u; }
     } else if (try_split) {
         for (uint k = t; k < n && k < BUILD_SMALL; k += 64u) {
             uint tri = cur_tri[nd.first_ref + k];
-            s_lo[k] = tri_min(tri);
-            s_hi[k] = tri_max(tri);
+            vec3 lo = tri_min(tri), hi = tri_max(tri);
+            for (uint a = 0u; a < 3u; ++a) {
+                s_mem[(2u * a) * BUILD_SMALL + k] = floatBitsToUint(lo[a]);
+                s_mem[(2u * a + 1u) * BUILD_SMALL + k] = floatBitsToUint(hi[a]);
+            }
+        }
+    }
+    barrier();
+    if (large && t < 6u) {
+        // thread t: axis t / 2, starts (even) or ends (odd)
+        uint a = t >> 1u;
+        uint acc = 0u;
+        if ((t & 1u) == 0u) {
+            s_pre[a][0] = 0u;
+            for (uint b = 0u; b < BUILD_BINS; ++b) { acc += s_mem[(a * 3u) * BUILD_BINS + b]; s_pre[a][b + 1u] = acc; }
+        } else {
+            s_suf[a][BUILD_BINS] = 0u;
+            for (uint b = BUILD_BINS; b > 0u; --b) { acc += s_mem[(a * 3u + 1u) * BUILD_BINS + b - 1u]; s_suf[a][b - 1u] = acc; }
         }
     }
     barrier();
     if (try_split) {
         float inv_area = 1.0 / area;
         if (large) {
-            // 3 x (BINS - 1) bin planes, then 6 empty-space cuts
             // 3 x (BINS - 1) bin planes, 6 empty-space cuts, 6 x BINS snapped event positions
             uint ncand = 3u * (BUILD_BINS - 1u) + 6u + 6u * BUILD_BINS;
             for (uint c = t; c < ncand; c += 64u) {
@@ -67,10 +83,9 @@ void main() {
                     if (!(hi > lo)) continue;
                     x = bin_plane(lo, hi, k);
                     if (!(x > lo && x < hi)) continue;
-                    for (uint b = 0u; b < k; ++b) nb += s_bins[(a * 3u) * BUILD_BINS + b];
-                    for (uint b = k; b < BUILD_BINS; ++b) na += s_bins[(a * 3u + 1u) * BUILD_BINS + b];
-                    uint on = s_bins[(a * 3u + 2u) * BUILD_BINS + k];
-                    nb += on; na += on;
+                    uint on = s_mem[(a * 3u + 2u) * BUILD_BINS + k];
+                    nb = s_pre[a][k] + on;
+                    na = s_suf[a][k] + on;
                 } else if (c >= 3u * (BUILD_BINS - 1u) + 6u) {
                     // a snapped candidate: the smallest min (kind 0) or largest max (kind 1) in bin b.
                     // One side's count is exact, the other an upper bound (refs of bin b itself).
@@ -79,13 +94,14 @@ void main() {
                     uint kind = (e / BUILD_BINS) & 1u;
                     uint b = e % BUILD_BINS;
                     float lo = nd.bmin[a], hi = nd.bmax[a];
-                    uint raw = s_bins[BUILD_SNAP_BASE + (a * 2u + kind) * BUILD_BINS + b];
+                    uint raw = s_mem[BUILD_SNAP_BASE + (a * 2u + kind) * BUILD_BINS + b];
                     if (raw == 0u) continue;
                     x = kind == 0u ? o2f(~raw) : o2f(raw);
                     if (!(x > lo && x < hi)) continue;
-                    uint split_bin = kind == 0u ? b : b + 1u;   // starts below it and ends from it on
-                    for (uint q = 0u; q < split_bin; ++q) nb += s_bins[(a * 3u) * BUILD_BINS + q];
-                    for (uint q = kind == 0u ? b : b + 1u; q < BUILD_BINS; ++q) na += s_bins[(a * 3u + 1u) * BUILD_BINS + q];
+                    // starts below the split bin; ends from bin b (kind 0) or b + 1 (kind 1) on
+                    uint split_bin = kind == 0u ? b : b + 1u;
+                    nb = s_pre[a][split_bin];
+                    na = s_suf[a][split_bin];
                     // the ablation without empty-space cuts masks the snapped ones that are
                     if ((pc.flags & BUILD_FLAG_NO_EMPTY_CUT) != 0u && (nb == 0u || na == 0u)) continue;
                 } else {
@@ -93,7 +109,7 @@ void main() {
                     uint e = c - 3u * (BUILD_BINS - 1u);
                     a = e / 2u;
                     float lo = nd.bmin[a], hi = nd.bmax[a];
-                    uint raw = s_bins[BUILD_BOUNDS_BASE + a * 2u + (e & 1u)];
+                    uint raw = s_mem[BUILD_BOUNDS_BASE + a * 2u + (e & 1u)];
                     if (raw == 0u) continue;
                     x = (e & 1u) == 0u ? o2f(~raw) : o2f(raw);
                     if (!(x > lo && x < hi)) continue;
@@ -109,12 +125,12 @@ void main() {
             for (uint c = t; c < ncand; c += 64u) {
                 uint a = c / (2u * m);
                 uint r = (c % (2u * m)) >> 1u;
-                float x = (c & 1u) == 0u ? s_lo[r][a] : s_hi[r][a];
+                float x = (c & 1u) == 0u ? small_lo(a, r) : small_hi(a, r);
                 float lo = nd.bmin[a], hi = nd.bmax[a];
                 if (!(x > lo && x < hi)) continue;
                 uint nb = 0u, na = 0u;
                 for (uint q = 0u; q < m; ++q) {
-                    bvec2 side = classify(s_lo[q][a], s_hi[q][a], x);
+                    bvec2 side = classify(small_lo(a, q), small_hi(a, q), x);
                     nb += side.x ? 1u : 0u;
                     na += side.y ? 1u : 0u;
                 }
@@ -123,28 +139,18 @@ void main() {
             }
         }
     }
+    // tree reduction: the lowest cost, ties to the lowest candidate index
     s_cost[t] = best;
     s_cand[t] = best_c;
     s_pos[t] = best_x;
     barrier();
-    if (t != 0u) return;
-    for (uint q = 1u; q < 64u; ++q) {
-        if (s_cost[q] < best || (s_cost[q] == best && s_cand[q] < best_c)) { best = s_cost[q]; best_c = s_cand[q]; best_x = s_pos[q]; }
-    }
-    uint axis = BUILD_AXIS_LEAF;
-    uint bad = nd.bad_refines;
-    if (try_split && best_c != 0xFFFFFFFFu) {
-        float leaf_cost = pc.cost_intersect * float(n);
-        if (best > leaf_cost) bad += 1u;
-        bool leaf = ((best > 4.0 * leaf_cost && n < 16u) || bad >= 3u) && (pc.flags & BUILD_FLAG_NO_TERMINATION) == 0u;
-        if (!leaf) {
-            uint nb_ = 3u * (BUILD_BINS - 1u);
-            axis = large ? (best_c < nb_ ? best_c / (BUILD_BINS - 1u)
-                            : (best_c < nb_ + 6u ? (best_c - nb_) / 2u : (best_c - nb_ - 6u) / (2u * BUILD_BINS)))
-                         : best_c / (2u * min(n, BUILD_SMALL));
+    for (uint off = 32u; off > 0u; off >>= 1u) {
+        if (t < off) {
+            float c2 = s_cost[t + off];
+            uint k2 = s_cand[t + off];
+            if (c2 < s_cost[t] || (c2 == s_cost[t] && k2 < s_cand[t])) { s_cost[t] = c2; s_cand[t] = k2; s_pos[t] = s_pos[t + off]; }
         }
+        barrier();
     }
-    level[j].axis = axis;
-    level[j].split = best_x;
-    level[j].bad_refines = bad;
+    if (t == 0u) decide_split(j, nd, try_split, large, s_cost[0], s_cand[0], s_pos[0]);
 }

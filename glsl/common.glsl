@@ -74,6 +74,8 @@ struct ShadePush {
 #define BUILD_BINS 32            // bins per axis for large nodes (variants: build_*_b16/_b64.comp)
 #endif
 #define BUILD_SMALL 256          // nodes with at most this many refs use the exact in-workgroup sweep
+#define BUILD_TINY_MAX 16        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
+                                 // exact sweep in one thread (build_split_tiny.comp)
 // uints per large node: [0, 9B) 3 axes x (starts, ends, on-plane) x BINS counts; [9B, 15B) 3 axes x
 // (smallest min, largest max) per bin, the exact event positions split candidates snap to;
 // [15B, 15B + 6) the exact bounds of the node's references per axis; 2 pad
@@ -122,6 +124,11 @@ struct BuildState {
     uvec4 disp_nodes;     // 64 nodes per group
     uvec4 disp_nodes_scan;
     uvec4 level_stats[64]; // per depth: nodes, refs, leaves, large nodes
+    uvec4 disp_split_wg;  // one workgroup per node of the group list (large and mid-sized nodes)
+    uint group_nodes;     // length of the current level's group list
+    uint group_next;      // the next level's, counted up by emit
+    uint pad_s0;
+    uint pad_s1;
 };
 
 struct BuildPush {
@@ -140,7 +147,7 @@ struct BuildPush {
     float empty_bonus;
     uint flags;
     uint vertex_count;
-    uint pad1;
+    uint tiny_refs;       // nodes of at most this many refs (<= BUILD_TINY_MAX) split in one thread
 };
 
 #define KD_STACK_SIZE 64

@@ -23,7 +23,7 @@
 //! + 1 leaf refs, + 2 vertices (packed xyz f32), + 3 indices (u32 x 3).
 use crate::gpu_types::*;
 use crate::kdtree::default_max_depth;
-use crate::kernels::build::{check_limits, phase_times, record, BuildInput, BuildKernels, Buffers, Capacities, GpuBuildParams, PhaseTimes};
+use crate::kernels::build::{check_limits, phase_times, timestamp_count, record, BuildInput, BuildKernels, Buffers, Capacities, GpuBuildParams, PhaseTimes};
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
 use ash::vk;
@@ -168,7 +168,7 @@ impl BuildOutputs {
     /// `Error::Vulkan` if the timestamp queries cannot be read.
     pub fn times(&self, ctx: &Context) -> Result<PhaseTimes> {
         let st = self.status(ctx)?;
-        Ok(phase_times(&self.ts.read_ms(3 + 4 * self.levels)?, self.levels, st.depth))
+        Ok(phase_times(&self.ts.read_ms(timestamp_count(self.levels))?, self.levels, st.depth))
     }
 }
 
@@ -212,6 +212,7 @@ impl KdBuilder {
             ("scans", scan_len * 8 + (cap.level_nodes as u64 + 1) * 16 + (scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2) * 16),
             ("tree", 48 + cap.nodes as u64 * 8),
             ("leaf references", cap.leaf_refs as u64 * 4),
+            ("group list", cap.level_nodes as u64 * 4),
         ];
         MemoryRequirements { total_bytes: buffers.iter().map(|b| b.1).sum(), buffers }
     }
@@ -258,7 +259,7 @@ impl KdBuilder {
             indices: Buffer::new(ctx, "kd indices (packed)", triangles as u64 * 12, BufferUsage::Storage)?,
             b: Buffers::new(ctx, triangles, &cap, params.bins)?,
             status: Buffer::new(ctx, "kd build status", std::mem::size_of::<BuildState>() as u64, BufferUsage::Readback)?,
-            ts: Timestamps::new(ctx, 3 + 4 * levels)?,
+            ts: Timestamps::new(ctx, timestamp_count(levels))?,
         })
     }
 

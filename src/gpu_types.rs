@@ -188,6 +188,8 @@ const _: () = assert!(std::mem::size_of::<ShadePush>() <= 128);
 pub const BUILD_BINS: u32 = 32;
 /// Nodes with at most this many references take the exact in-workgroup sweep.
 pub const BUILD_SMALL: u32 = 256;
+/// Largest per-thread split size (glsl BUILD_TINY_MAX; `GpuBuildParams::tiny_refs` is clamped to it).
+pub const BUILD_TINY_MAX: u32 = 16;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).
 pub const fn bin_stride(bins: u32) -> u32 {
     15 * bins + 8
@@ -271,6 +273,14 @@ pub struct BuildState {
     pub disp_nodes_scan: [u32; 4],
     /// Per level: nodes, references, leaves, large nodes.
     pub level_stats: [[u32; 4]; 64],
+    /// Indirect arguments: one workgroup per node of the group list.
+    pub disp_split_wg: [u32; 4],
+    /// Length of the current level's group list.
+    pub group_nodes: u32,
+    /// Length of the next level's group list (counted up by emit).
+    pub group_next: u32,
+    /// Padding.
+    pub pad: [u32; 2],
 }
 
 impl BuildState {
@@ -284,6 +294,8 @@ impl BuildState {
     pub const DISP_NODES: u64 = 112;
     /// Offset of the arguments for the node scan (1024 per group).
     pub const DISP_NODES_SCAN: u64 = 128;
+    /// Offset of the arguments for one workgroup per node of the group list.
+    pub const DISP_SPLIT_WG: u64 = 1168;
 }
 
 #[repr(C)]
@@ -320,11 +332,12 @@ pub struct BuildPush {
     pub flags: u32,
     /// Number of vertices.
     pub vertex_count: u32,
-    /// Padding.
-    pub pad: u32,
+    /// Nodes of at most this many references (at most `BUILD_TINY_MAX`) are split by one thread.
+    pub tiny_refs: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 80);
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_refs) as u64 == BuildState::DISP_REFS);
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_nodes_scan) as u64 == BuildState::DISP_NODES_SCAN);
+const _: () = assert!(std::mem::offset_of!(BuildState, disp_split_wg) as u64 == BuildState::DISP_SPLIT_WG);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 64);

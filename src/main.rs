@@ -52,6 +52,9 @@ enum Cmd {
         builder: Builder,
         #[arg(long)]
         json: bool,
+        /// Builds first and discarded (GPU clocks ramp up; the reported build is the one after)
+        #[arg(long, default_value_t = 0)]
+        warmup: u32,
     },
     /// Benchmark build time, trace time, tree quality and error; CPU reference alongside
     Bench {
@@ -255,9 +258,12 @@ fn run() -> Result<i32> {
             }
             Ok(if rep.mismatches == 0 { 0 } else { 1 })
         }
-        Some(Cmd::Stats { scene, builder, json }) => {
+        Some(Cmd::Stats { scene, builder, json, warmup }) => {
             let (mesh, _) = load_scene(&scene)?;
             let g = gpu(cli.device)?;
+            for _ in 0..warmup {
+                g.build(&mesh, builder.into())?;
+            }
             let built = g.build(&mesh, builder.into())?;
             let s = built.tree.stats();
             let costs = Default::default();
@@ -287,10 +293,10 @@ fn run() -> Result<i32> {
                 println!("build       {:.3} ms{}", built.build_ms, if built.builder == BuilderKind::Gpu { " (GPU timestamps)" } else { " (wall)" });
                 if let Some(info) = &built.gpu {
                     let p = &info.phases;
-                    println!("  phases    bounds {:.3}  split {:.3}  classify {:.3}  scan {:.3}  scatter {:.3} ms", p.bounds_ms, p.split_ms, p.classify_ms, p.scan_ms, p.scatter_ms);
+                    println!("  phases    bounds {:.3}  bin {:.3}  split {:.3}  classify {:.3}  scan {:.3}  scatter {:.3} ms", p.bounds_ms, p.bin_ms, p.split_ms, p.classify_ms, p.scan_ms, p.scatter_ms);
                     println!("  levels    {}   GPU memory {:.1} MiB", info.levels, info.peak_bytes as f64 / (1 << 20) as f64);
                     for (d, (l, t)) in info.level_stats.iter().zip(&p.levels).enumerate() {
-                        println!("    level {d:2}: {:7} nodes {:8} refs {:7} leaves | split {:.3} classify {:.3} scan {:.3} scatter {:.3} ms", l[0], l[1], l[2], t[0], t[1], t[2], t[3]);
+                        println!("    level {d:2}: {:7} nodes {:8} refs {:7} leaves {:6} large | bin {:.3} split {:.3} classify {:.3} scan {:.3} scatter {:.3} ms", l[0], l[1], l[2], l[3], t[0], t[1], t[2], t[3], t[4]);
                     }
                 }
             }

@@ -81,7 +81,7 @@ fn scans_match_cpu() {
     }
 }
 
-use kdtree_vk::gpu_types::{BuildNode, KdNode, BUILD_BIN_STRIDE, BUILD_NONE, BUILD_SMALL};
+use kdtree_vk::gpu_types::{BuildNode, KdNode, BUILD_BIN_STRIDE, BUILD_NONE, BUILD_SMALL, BUILD_TINY_MAX};
 use kdtree_vk::kernels::build_twin as twin;
 use kdtree_vk::scene::Aabb;
 
@@ -102,11 +102,17 @@ fn make_level(rng: &mut impl Rng, mesh: &Mesh, cells: usize) -> (Vec<BuildNode>,
         let hi = lo + ext;
         let cell = Aabb { min: lo, max: hi };
         let first = refs.len() as u32;
-        let take = rng.gen_range(0..4); // some nodes get fewer refs
+        // some nodes get one ref, some a few (the one-thread split path: up to BUILD_TINY_MAX, and
+        // just above it), the rest all that touch the cell
+        let limit = match rng.gen_range(0..5) {
+            0 => 1,
+            1 => rng.gen_range(2..=BUILD_TINY_MAX + 8),
+            _ => u32::MAX,
+        };
         for (t, b) in bounds.iter().enumerate() {
             if b.min.cmple(cell.max).all() && b.max.cmpge(cell.min).all() && !mesh.is_degenerate(t) {
-                if take == 0 && refs.len() as u32 > first {
-                    break; // a one-ref node
+                if refs.len() as u32 - first >= limit {
+                    break;
                 }
                 refs.push((t as u32, nodes.len() as u32));
             }
@@ -132,10 +138,10 @@ fn make_level(rng: &mut impl Rng, mesh: &Mesh, cells: usize) -> (Vec<BuildNode>,
     (nodes, refs)
 }
 
-fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)], max_groups_x: Option<u32>) {
+fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)], max_groups_x: Option<u32>, tiny_refs: u32) {
     let bounds = twin::tri_bounds(mesh);
     let total_nodes = nodes.len() as u32 + 5;
-    let input = passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x };
+    let input = passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x, tiny_refs };
     let out = input.run(&g.ctx, g.kernels.build()).unwrap();
     let mut next_expect: Vec<(u32, u32)> = Vec::new();
     let mut leaf_expect: Vec<u32> = Vec::new();
@@ -211,7 +217,9 @@ fn one_level_matches_cpu_twins() {
     for (tris, cells, maxx) in [(3000usize, 2usize, None), (20_000, 4, None), (5000, 2, Some(7u32))] {
         let m = random_mesh(&mut rng, tris);
         let (nodes, refs) = make_level(&mut rng, &m, cells);
-        check_level(&g, &m, &nodes, &refs, maxx);
+        // small nodes through the one-thread path, then all through the workgroup kernel
+        check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);
+        check_level(&g, &m, &nodes, &refs, maxx, 0);
     }
     // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell
     let mut m = Mesh { name: "grid".into(), ..Default::default() };
@@ -222,7 +230,7 @@ fn one_level_matches_cpu_twins() {
         m.indices.push([b, b + 1, b + 2]);
     }
     let (nodes, refs) = make_level(&mut rng, &m, 1);
-    check_level(&g, &m, &nodes, &refs, None);
+    check_level(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX);
 }
 
 #[test]
@@ -257,7 +265,8 @@ fn split_beyond_one_dispatch_group_limit() {
         refs.push((2 * i as u32 + 1, i as u32));
     }
     // one large node so the check sees binning too
-    let input = passes::LevelInput { mesh: &m, nodes: &nodes, refs: &refs, total_nodes: n_nodes as u32, max_depth: 4, max_groups_x: None };
+    // tiny_refs 0: every node takes the one-workgroup-per-node kernel, whose grid is 2-D here
+    let input = passes::LevelInput { mesh: &m, nodes: &nodes, refs: &refs, total_nodes: n_nodes as u32, max_depth: 4, max_groups_x: None, tiny_refs: 0 };
     let out = input.run(&g.ctx, g.kernels.build()).unwrap();
     let bounds = twin::tri_bounds(&m);
     for (j, nd) in nodes.iter().enumerate() {

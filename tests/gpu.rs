@@ -75,7 +75,7 @@ fn layout_probe() {
             empty_bonus: 97.0,
             flags: 98,
             vertex_count: 99,
-            pad: 100,
+            tiny_refs: 100,
         },
     };
     assert_eq!(p, want);

@@ -61,12 +61,17 @@ pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
             };
         } else if let Some(v) = k.strip_prefix("leaf=") {
             p.max_leaf_refs = v.parse().ok().filter(|&n: &u32| (1..=64).contains(&n)).ok_or(format!("config '{name}': leaf must be 1..=64"))?;
+        } else if let Some(v) = k.strip_prefix("tiny=") {
+            let max = crate::gpu_types::BUILD_TINY_MAX;
+            p.tiny_refs = v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("config '{name}': tiny must be 0..={max}"))?;
+        } else if k == "no-small-path" {
+            p.tiny_refs = 0;
         } else if k == "no-empty-cut" {
             p.empty_cut = false;
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-small-path, no-empty-cut, no-termination)"));
         }
     }
     Ok(p)
@@ -91,7 +96,9 @@ pub struct BenchRow {
     pub build_ms_max: f64,
     /// Bounds, zero-area test and compaction.
     pub bounds_ms: f64,
-    /// Binning and split selection.
+    /// Binning of large nodes.
+    pub bin_ms: f64,
+    /// Split selection.
     pub split_ms: f64,
     /// Classification of references.
     pub classify_ms: f64,
@@ -276,6 +283,7 @@ fn bench_gpu(
     let col = |f: &dyn Fn(&crate::kernels::build::GpuTree) -> f64| -> f64 { median(&mut runs.iter().map(f).collect::<Vec<_>>()) };
     row.build_ms_median = col(&|r| r.times.total_ms);
     row.bounds_ms = col(&|r| r.times.bounds_ms);
+    row.bin_ms = col(&|r| r.times.bin_ms);
     row.split_ms = col(&|r| r.times.split_ms);
     row.classify_ms = col(&|r| r.times.classify_ms);
     row.scan_ms = col(&|r| r.times.scan_ms);

@@ -63,11 +63,14 @@ pub struct GpuBuildParams {
     pub empty_cut: bool,
     /// leaf where no split pays (pbrt's bad refines); off: split down to the depth cap
     pub sah_termination: bool,
+    /// nodes of at most this many references are split by one thread each instead of a workgroup
+    /// (the small-node path; 0 sends every node to the workgroup kernel; clamped to `BUILD_TINY_MAX`)
+    pub tiny_refs: u32,
 }
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_MAX }
     }
 }
 
@@ -101,7 +104,9 @@ impl GpuBuildParams {
 pub struct PhaseTimes {
     /// Bounds, zero-area test and compaction.
     pub bounds_ms: f64,
-    /// Binning and split selection.
+    /// Binning of large nodes' references.
+    pub bin_ms: f64,
+    /// Split selection (binned SAH for large nodes, exact sweep for small ones).
     pub split_ms: f64,
     /// Classification of references.
     pub classify_ms: f64,
@@ -111,8 +116,8 @@ pub struct PhaseTimes {
     pub scatter_ms: f64,
     /// Total GPU ms.
     pub total_ms: f64,
-    /// per level: (split, classify, scan, scatter) ms
-    pub levels: Vec<[f64; 4]>,
+    /// per level: (bin, split, classify, scan, scatter) ms
+    pub levels: Vec<[f64; 5]>,
 }
 
 /// The result of a GPU build, still on the GPU.
@@ -151,6 +156,7 @@ pub(crate) struct Buffers {
     block_sums: Buffer,
     pub(crate) tree: Buffer,
     pub(crate) leaf_refs: Buffer,
+    group_list: Buffer,
     pub(crate) bytes: u64,
 }
 
@@ -176,6 +182,7 @@ impl Buffers {
             block_sums: mk("build block sums", blocks * 16)?,
             tree: mk("kd tree (gpu)", 48 + cap.nodes as u64 * 8)?,
             leaf_refs: mk("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4)?,
+            group_list: mk("build group list", cap.level_nodes as u64 * 4)?,
             bytes,
         })
     }
@@ -190,6 +197,7 @@ pub struct BuildKernels {
     /// per bins variant: 16, 32, 64, 128
     bin: [Kernel; 4],
     split: [Kernel; 4],
+    split_tiny: Kernel,
     classify: Kernel,
     node_counts: Kernel,
     emit: Kernel,
@@ -200,7 +208,7 @@ pub struct BuildKernels {
     scan4: [Kernel; 3],
 }
 
-const BINDINGS: u32 = 16;
+const BINDINGS: u32 = 17;
 
 impl BuildKernels {
     /// Creates the builder's pipelines.
@@ -229,6 +237,7 @@ impl BuildKernels {
                 k("build_split_b64", spv!("build_split_b64"), 64)?,
                 k("build_split_b128", spv!("build_split_b128"), 64)?,
             ],
+            split_tiny: k("build_split_tiny", spv!("build_split_tiny"), 64)?,
             classify: k("build_classify", spv!("build_classify"), 256)?,
             node_counts: k("build_node_counts", spv!("build_node_counts"), 64)?,
             emit: k("build_emit", spv!("build_emit"), 64)?,
@@ -259,7 +268,13 @@ pub(crate) fn initial_state() -> BuildState {
     s
 }
 
-/// Records the whole build into `cmd`. `ts` gets 2 + 4 * levels + 1 timestamps.
+/// Timestamps one build of `levels` levels writes: start, after compaction, five per level, end.
+pub(crate) fn timestamp_count(levels: u32) -> u32 {
+    3 + TS_PER_LEVEL * levels
+}
+const TS_PER_LEVEL: u32 = 5;
+
+/// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels)` timestamps.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) {
     let push = BuildPush {
@@ -278,9 +293,9 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         empty_bonus: params.costs.empty_bonus as f32,
         flags: params.flags(),
         vertex_count: input.vertex_count,
-        pad: 0,
+        tiny_refs: params.tiny_refs.min(BUILD_TINY_MAX),
     };
-    let set = |cur: usize| -> [&Buffer; 16] {
+    let set = |cur: usize| -> [&Buffer; BINDINGS as usize] {
         let nx = 1 - cur;
         [
             input.verts,
@@ -299,15 +314,16 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
             &b.block_sums,
             &b.tree,
             &b.leaf_refs,
+            &b.group_list,
         ]
     };
     let sync = || ctx.compute_to_indirect(cmd);
-    let direct = |kern: &Kernel, bufs: &[&Buffer; 16], p: &BuildPush, threads: u64| {
+    let direct = |kern: &Kernel, bufs: &[&Buffer; BINDINGS as usize], p: &BuildPush, threads: u64| {
         kern.bind(cmd, bufs, p);
         kern.dispatch_1d(cmd, threads);
         sync();
     };
-    let indirect = |kern: &Kernel, bufs: &[&Buffer; 16], p: &BuildPush, offset: u64| {
+    let indirect = |kern: &Kernel, bufs: &[&Buffer; BINDINGS as usize], p: &BuildPush, offset: u64| {
         kern.bind(cmd, bufs, p);
         kern.dispatch_indirect(cmd, &b.state, offset);
         sync();
@@ -331,11 +347,14 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
     let p_nodes = BuildPush { n_source: 1, ..push };
     for level in 0..levels {
         let s = set((level % 2) as usize);
+        let t0 = 2 + TS_PER_LEVEL * level;
         indirect(&k.bin[params.variant()], &s, &push, BuildState::DISP_REFS);
-        indirect(&k.split[params.variant()], &s, &push, BuildState::DISP_NODES_WG);
-        ts.write(cmd, 2 + 4 * level);
+        ts.write(cmd, t0);
+        indirect(&k.split_tiny, &s, &push, BuildState::DISP_NODES);
+        indirect(&k.split[params.variant()], &s, &push, BuildState::DISP_SPLIT_WG);
+        ts.write(cmd, t0 + 1);
         indirect(&k.classify, &s, &push, BuildState::DISP_REFS);
-        ts.write(cmd, 3 + 4 * level);
+        ts.write(cmd, t0 + 2);
         indirect(&k.scan2[0], &s, &p_refs, BuildState::DISP_REFS_SCAN);
         direct(&k.scan2[1], &s, &p_refs, 256);
         indirect(&k.scan2[2], &s, &p_refs, BuildState::DISP_REFS_SCAN);
@@ -343,27 +362,30 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         indirect(&k.scan4[0], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
         direct(&k.scan4[1], &s, &p_nodes, 256);
         indirect(&k.scan4[2], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
-        ts.write(cmd, 4 + 4 * level);
+        ts.write(cmd, t0 + 3);
         indirect(&k.emit, &s, &push, BuildState::DISP_NODES);
         indirect(&k.scatter, &s, &push, BuildState::DISP_REFS);
         direct(&k.level_end, &s, &push, 1);
-        ts.write(cmd, 5 + 4 * level);
+        ts.write(cmd, t0 + 4);
     }
     direct(&k.finish, &set(0), &push, 1);
-    ts.write(cmd, 2 + 4 * levels);
+    ts.write(cmd, timestamp_count(levels) - 1);
 }
 
 /// Per-phase times from the timestamps `record` wrote.
 pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32) -> PhaseTimes {
-    let mut times = PhaseTimes { bounds_ms: t[1], total_ms: t[2 + 4 * levels as usize], ..Default::default() };
+    let mut times = PhaseTimes { bounds_ms: t[1], total_ms: t[timestamp_count(levels) as usize - 1], ..Default::default() };
     let mut prev = t[1];
+    let k = TS_PER_LEVEL as usize;
     for l in 0..levels as usize {
-        let p = [t[2 + 4 * l] - prev, t[3 + 4 * l] - t[2 + 4 * l], t[4 + 4 * l] - t[3 + 4 * l], t[5 + 4 * l] - t[4 + 4 * l]];
-        prev = t[5 + 4 * l];
-        times.split_ms += p[0];
-        times.classify_ms += p[1];
-        times.scan_ms += p[2];
-        times.scatter_ms += p[3];
+        let b = 2 + k * l;
+        let p = [t[b] - prev, t[b + 1] - t[b], t[b + 2] - t[b + 1], t[b + 3] - t[b + 2], t[b + 4] - t[b + 3]];
+        prev = t[b + 4];
+        times.bin_ms += p[0];
+        times.split_ms += p[1];
+        times.classify_ms += p[2];
+        times.scan_ms += p[3];
+        times.scatter_ms += p[4];
         if (l as u32) <= depth {
             times.levels.push(p);
         }
@@ -401,7 +423,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
     loop {
         check_limits(ctx, n, &cap)?;
         let b = Buffers::new(ctx, n, &cap, params.bins)?;
-        let ts = Timestamps::new(ctx, 3 + 4 * levels)?;
+        let ts = Timestamps::new(ctx, timestamp_count(levels))?;
         ctx.submit(|cmd| {
             record(ctx, k, cmd, input, &b, &cap, params, levels, &ts);
             Ok(())
@@ -438,7 +460,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
             }
             continue;
         }
-        let times = phase_times(&ts.read_ms(3 + 4 * levels)?, levels, st.depth);
+        let times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
         let level_stats = st.level_stats.iter().take_while(|s| s[0] > 0).copied().collect();
         return Ok(GpuTree {
             tree: b.tree,
@@ -507,6 +529,8 @@ pub mod passes {
         pub max_depth: u32,
         /// override of maxComputeWorkGroupCount.x for the indirect dispatches (forces 2-D grids)
         pub max_groups_x: Option<u32>,
+        /// `GpuBuildParams::tiny_refs` (0: every node the workgroup split kernel takes)
+        pub tiny_refs: u32,
     }
 
     fn one_shot<R>(ctx: &Context, f: impl FnOnce(Cmd) -> R) -> Result<R> {
@@ -552,7 +576,7 @@ pub mod passes {
             ctx.cmd_fill(cmd, &tb, crate::render::SENTINEL);
             ctx.cmd_fill(cmd, &scan, crate::render::SENTINEL);
             ctx.transfer_to_compute(cmd);
-            k.prep.bind(cmd, &[&verts, &idx, &tb, &state, &d, &d, &d, &d, &d, &d, &d, &scan, &d, &d, &d, &d], &push);
+            k.prep.bind(cmd, &[&verts, &idx, &tb, &state, &d, &d, &d, &d, &d, &d, &d, &scan, &d, &d, &d, &d, &d], &push);
             k.prep.dispatch_1d(cmd, n as u64);
             ctx.compute_to_transfer(cmd);
         })?;
@@ -589,7 +613,7 @@ pub mod passes {
         let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
         let d = dummy(ctx)?;
         let push = BuildPush { n_source: 2, ..base_push(ctx, n) };
-        let mut set = [&d; 16];
+        let mut set = [&d; BINDINGS as usize];
         set[3] = &state;
         set[binding] = &buf;
         set[13] = &blocks;
@@ -668,7 +692,7 @@ impl passes::LevelInput<'_> {
             empty_bonus: 0.5,
             flags: 0,
             vertex_count: input.vertex_count,
-            pad: 0,
+            tiny_refs: self.tiny_refs.min(BUILD_TINY_MAX),
         };
         let mut st = initial_state();
         st.level_nodes = l;
@@ -679,14 +703,20 @@ impl passes::LevelInput<'_> {
         st.disp_nodes_wg = Self::host_dispatch(l, maxx);
         st.disp_nodes = Self::host_dispatch(l.div_ceil(64), maxx);
         st.disp_nodes_scan = Self::host_dispatch(l.div_ceil(1024), maxx);
+        // every node on the group list: the workgroup kernel takes the ones needs_group picks, and
+        // build_split_tiny the rest
+        st.group_nodes = l;
+        st.disp_split_wg = Self::host_dispatch(l, maxx);
+        let all: Vec<u32> = (0..l).collect();
+        ctx.upload(&b.group_list, bytemuck::cast_slice(&all))?;
         let tris: Vec<u32> = self.refs.iter().map(|x| x.0).collect();
         let nodes: Vec<u32> = self.refs.iter().map(|x| x.1).collect();
         ctx.upload(&b.ref_tri[0], bytemuck::cast_slice(&tris))?;
         ctx.upload(&b.ref_node[0], bytemuck::cast_slice(&nodes))?;
         ctx.upload(&b.level[0], bytemuck::cast_slice(self.nodes))?;
-        let set: [&Buffer; 16] = [
+        let set: [&Buffer; BINDINGS as usize] = [
             input.verts, input.indices, &b.tri_bounds, &b.state, &b.ref_tri[0], &b.ref_node[0], &b.ref_tri[1], &b.ref_node[1],
-            &b.level[0], &b.level[1], &b.bins, &b.scan_refs, &b.scan_nodes, &b.block_sums, &b.tree, &b.leaf_refs,
+            &b.level[0], &b.level[1], &b.bins, &b.scan_refs, &b.scan_nodes, &b.block_sums, &b.tree, &b.leaf_refs, &b.group_list,
         ];
         let p_refs = BuildPush { n_source: 0, ..push };
         let p_nodes = BuildPush { n_source: 1, ..push };
@@ -713,8 +743,11 @@ impl passes::LevelInput<'_> {
         })?;
         let mut out = LevelOutputs { bins: ctx.read(&b.bins, (cap.large() * BUILD_BIN_STRIDE) as usize)?, ..Default::default() };
         ctx.submit(|cmd| {
+            k.split_tiny.bind(cmd, &set, &push);
+            k.split_tiny.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES);
+            sync(cmd);
             k.split[1].bind(cmd, &set, &push);
-            k.split[1].dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES_WG);
+            k.split[1].dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_WG);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;

@@ -24,11 +24,14 @@ void main() {
         st.level_refs = tot.z;
         if (tot.x > 0u) st.depth += 1u;
     }
+    uint large_next = st.large_counter;   // bin slots emit handed out: the next level's large nodes
     st.large_counter = 0u;
     st.group_nodes = st.overflow != 0u ? 0u : st.group_next;
     st.group_next = 0u;
     st.disp_split_wg = dispatch_args(st.group_nodes);
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
+    bool any_large = large_next > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
+    st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
     st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
     st.disp_nodes_wg = dispatch_args(st.level_nodes);
     st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);

@@ -35,6 +35,8 @@ void main() {
         st.level_refs = valid;
     }
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
+    bool any_large = st.level_refs > BUILD_SMALL || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
+    st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
     st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
     st.disp_nodes_wg = dispatch_args(st.level_nodes);
     st.disp_split_wg = dispatch_args(st.group_nodes);

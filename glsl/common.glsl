@@ -84,6 +84,7 @@ struct ShadePush {
 #define BUILD_BIN_STRIDE (15u * BUILD_BINS + 8u)
 #define BUILD_FLAG_NO_EMPTY_CUT 1u      // ablation: no empty-space cut candidates
 #define BUILD_FLAG_NO_TERMINATION 2u    // ablation: no leaf for lack of a split that pays (depth cap only)
+#define BUILD_FLAG_NO_ZERO_SKIP 4u      // ablation: the bin pass runs over every level's refs, large nodes or not
 #define BUILD_NONE 0xFFFFFFFFu
 #define BUILD_AXIS_LEAF 3u
 
@@ -125,6 +126,7 @@ struct BuildState {
     uvec4 disp_nodes_scan;
     uvec4 level_stats[64]; // per depth: nodes, refs, leaves, large nodes
     uvec4 disp_split_wg;  // one workgroup per node of the group list (large and mid-sized nodes)
+    uvec4 disp_bin;       // the bin pass: as disp_refs, or no groups on a level without large nodes
     uint group_nodes;     // length of the current level's group list
     uint group_next;      // the next level's, counted up by emit
     uint pad_s0;

@@ -2,6 +2,9 @@
 // workgroup, scan within blocks). Instantiated by tiny .comp files that define SCAN_VEC (uvec2 or
 // uvec4), SCAN_DATA (the buffer array) and SCAN_PASS (1, 2 or 3). The count n comes from the state
 // (pc.n_source); the total lands at SCAN_DATA[n], so element i's run is [x[i], x[i+1]).
+// With SCAN_PRODUCE defined, pass 1 computes each element with `uvec4 produce(uint i)` (defined by
+// the .comp after this include), stores it and reduces it in one go: the pass that fills the array
+// is fused into the scan.
 layout(local_size_x = 256) in;
 #include "build_common.glsl"
 
@@ -13,6 +16,10 @@ shared uvec4 s_scan[256];
 uint scan_count() {
     return pc.n_source == 0u ? st.level_refs : (pc.n_source == 1u ? st.level_nodes : pc.tri_count);
 }
+
+#ifdef SCAN_PRODUCE
+uvec4 produce(uint i);
+#endif
 
 uvec4 load4(uint i, uint n) {
     if (i >= n) return uvec4(0u);
@@ -49,7 +56,17 @@ void main() {
     uint g = group_id();
     uint base = g * SCAN_BLOCK + t * SCAN_PER_THREAD;
     uvec4 sum = uvec4(0u);
-    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) sum += load4(base + k, n);
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
+#ifdef SCAN_PRODUCE
+        if (base + k < n) {
+            uvec4 x = produce(base + k);
+            store4(base + k, x);
+            sum += x;
+        }
+#else
+        sum += load4(base + k, n);
+#endif
+    }
     s_scan[t] = sum;
     barrier();
     for (uint off = 128u; off > 0u; off >>= 1u) {

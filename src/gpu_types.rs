@@ -200,6 +200,8 @@ pub const BUILD_BIN_STRIDE: u32 = bin_stride(BUILD_BINS);
 pub const BUILD_FLAG_NO_EMPTY_CUT: u32 = 1;
 /// Ablation flag: no leaf for lack of a paying split (depth cap only).
 pub const BUILD_FLAG_NO_TERMINATION: u32 = 2;
+/// Ablation flag: the bin pass runs on every level, large nodes or not.
+pub const BUILD_FLAG_NO_ZERO_SKIP: u32 = 4;
 /// "No bin slot" marker of small nodes.
 pub const BUILD_NONE: u32 = 0xFFFF_FFFF;
 
@@ -275,6 +277,8 @@ pub struct BuildState {
     pub level_stats: [[u32; 4]; 64],
     /// Indirect arguments: one workgroup per node of the group list.
     pub disp_split_wg: [u32; 4],
+    /// Indirect arguments: the bin pass (no groups on a level without large nodes).
+    pub disp_bin: [u32; 4],
     /// Length of the current level's group list.
     pub group_nodes: u32,
     /// Length of the next level's group list (counted up by emit).
@@ -296,6 +300,8 @@ impl BuildState {
     pub const DISP_NODES_SCAN: u64 = 128;
     /// Offset of the arguments for one workgroup per node of the group list.
     pub const DISP_SPLIT_WG: u64 = 1168;
+    /// Offset of the arguments for the bin pass.
+    pub const DISP_BIN: u64 = 1184;
 }
 
 #[repr(C)]
@@ -340,4 +346,5 @@ const _: () = assert!(std::mem::size_of::<BuildNode>() == 80);
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_refs) as u64 == BuildState::DISP_REFS);
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_nodes_scan) as u64 == BuildState::DISP_NODES_SCAN);
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_split_wg) as u64 == BuildState::DISP_SPLIT_WG);
+const _: () = assert!(std::mem::offset_of!(BuildState, disp_bin) as u64 == BuildState::DISP_BIN);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 64);

@@ -64,6 +64,8 @@ pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
         } else if let Some(v) = k.strip_prefix("tiny=") {
             let max = crate::gpu_types::BUILD_TINY_MAX;
             p.tiny_refs = v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("config '{name}': tiny must be 0..={max}"))?;
+        } else if k == "no-zero-skip" {
+            p.skip_zero_work = false;
         } else if k == "no-small-path" {
             p.tiny_refs = 0;
         } else if k == "no-empty-cut" {
@@ -71,7 +73,7 @@ pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-small-path, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-small-path, no-zero-skip, no-empty-cut, no-termination)"));
         }
     }
     Ok(p)

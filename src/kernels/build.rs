@@ -3,8 +3,8 @@
 //!
 //! 1. `bin`      per reference: bin counts of large nodes (shared-memory atomics, one flush per group)
 //! 2. `split`    per node: SAH over all three axes (binned for large nodes, exact for small), or a leaf
-//! 3. `classify` per reference: left / right / both flags
-//! 4. scan of the flags over references; `node_counts`; scan over nodes
+//! 3. `classify` per reference: left / right / both flags, fused into pass 1 of their scan
+//! 4. the rest of the reference scan; node counts (fused into pass 1 of the node scan); node scan
 //! 5. `emit`     per node: final tree node, next level's child records (BFS order)
 //! 6. `scatter`  per reference: next level's references or the output leaf references
 //! 7. `level_end` one thread: counters, capacity checks, next level's indirect-dispatch arguments
@@ -66,11 +66,13 @@ pub struct GpuBuildParams {
     /// nodes of at most this many references are split by one thread each instead of a workgroup
     /// (the small-node path; 0 sends every node to the workgroup kernel; clamped to `BUILD_TINY_MAX`)
     pub tiny_refs: u32,
+    /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
+    pub skip_zero_work: bool,
 }
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_MAX }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_MAX, skip_zero_work: true }
     }
 }
 
@@ -96,6 +98,7 @@ impl GpuBuildParams {
     }
     fn flags(&self) -> u32 {
         (if self.empty_cut { 0 } else { BUILD_FLAG_NO_EMPTY_CUT }) | (if self.sah_termination { 0 } else { BUILD_FLAG_NO_TERMINATION })
+            | (if self.skip_zero_work { 0 } else { BUILD_FLAG_NO_ZERO_SKIP })
     }
 }
 
@@ -198,7 +201,9 @@ pub struct BuildKernels {
     bin: [Kernel; 4],
     split: [Kernel; 4],
     split_tiny: Kernel,
+    /// classification fused into pass 1 of the reference scan
     classify: Kernel,
+    /// node counts fused into pass 1 of the node scan
     node_counts: Kernel,
     emit: Kernel,
     scatter: Kernel,
@@ -238,8 +243,8 @@ impl BuildKernels {
                 k("build_split_b128", spv!("build_split_b128"), 64)?,
             ],
             split_tiny: k("build_split_tiny", spv!("build_split_tiny"), 64)?,
-            classify: k("build_classify", spv!("build_classify"), 256)?,
-            node_counts: k("build_node_counts", spv!("build_node_counts"), 64)?,
+            classify: k("scan2_p1_classify", spv!("scan2_p1_classify"), 256)?,
+            node_counts: k("scan4_p1_counts", spv!("scan4_p1_counts"), 256)?,
             emit: k("build_emit", spv!("build_emit"), 64)?,
             scatter: k("build_scatter", spv!("build_scatter"), 256)?,
             level_end: k("build_level_end", spv!("build_level_end"), 1)?,
@@ -348,18 +353,16 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
     for level in 0..levels {
         let s = set((level % 2) as usize);
         let t0 = 2 + TS_PER_LEVEL * level;
-        indirect(&k.bin[params.variant()], &s, &push, BuildState::DISP_REFS);
+        indirect(&k.bin[params.variant()], &s, &push, BuildState::DISP_BIN);
         ts.write(cmd, t0);
         indirect(&k.split_tiny, &s, &push, BuildState::DISP_NODES);
         indirect(&k.split[params.variant()], &s, &push, BuildState::DISP_SPLIT_WG);
         ts.write(cmd, t0 + 1);
-        indirect(&k.classify, &s, &push, BuildState::DISP_REFS);
+        indirect(&k.classify, &s, &p_refs, BuildState::DISP_REFS_SCAN);
         ts.write(cmd, t0 + 2);
-        indirect(&k.scan2[0], &s, &p_refs, BuildState::DISP_REFS_SCAN);
         direct(&k.scan2[1], &s, &p_refs, 256);
         indirect(&k.scan2[2], &s, &p_refs, BuildState::DISP_REFS_SCAN);
-        indirect(&k.node_counts, &s, &push, BuildState::DISP_NODES);
-        indirect(&k.scan4[0], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+        indirect(&k.node_counts, &s, &p_nodes, BuildState::DISP_NODES_SCAN);
         direct(&k.scan4[1], &s, &p_nodes, 256);
         indirect(&k.scan4[2], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
         ts.write(cmd, t0 + 3);
@@ -699,6 +702,7 @@ impl passes::LevelInput<'_> {
         st.level_refs = r;
         st.total_nodes = self.total_nodes;
         st.disp_refs = Self::host_dispatch(r.div_ceil(256), maxx);
+        st.disp_bin = st.disp_refs;
         st.disp_refs_scan = Self::host_dispatch(r.div_ceil(1024), maxx);
         st.disp_nodes_wg = Self::host_dispatch(l, maxx);
         st.disp_nodes = Self::host_dispatch(l.div_ceil(64), maxx);
@@ -753,8 +757,8 @@ impl passes::LevelInput<'_> {
         })?;
         out.decided = ctx.read(&b.level[0], l as usize)?;
         ctx.submit(|cmd| {
-            k.classify.bind(cmd, &set, &push);
-            k.classify.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS);
+            k.classify.bind(cmd, &set, &p_refs);
+            k.classify.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS_SCAN);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;
@@ -770,11 +774,9 @@ impl passes::LevelInput<'_> {
                 kern.dispatch_1d(cmd, 256);
                 sync(cmd);
             };
-            ind(&k.scan2[0], &p_refs, BuildState::DISP_REFS_SCAN);
             dir(&k.scan2[1], &p_refs);
             ind(&k.scan2[2], &p_refs, BuildState::DISP_REFS_SCAN);
-            ind(&k.node_counts, &push, BuildState::DISP_NODES);
-            ind(&k.scan4[0], &p_nodes, BuildState::DISP_NODES_SCAN);
+            ind(&k.node_counts, &p_nodes, BuildState::DISP_NODES_SCAN);
             dir(&k.scan4[1], &p_nodes);
             ind(&k.scan4[2], &p_nodes, BuildState::DISP_NODES_SCAN);
             ind(&k.emit, &push, BuildState::DISP_NODES);

@@ -135,6 +135,28 @@ fn render_writes_every_pixel_and_sees_the_scene() {
     assert!(distinct.len() > 100, "{}", distinct.len());
 }
 
+/// The rendered image (primary rays, shadow rays, shading) against the one rendered from the f64
+/// brute force: pixels may differ only where f32 and f64 disagree about a shadow or a silhouette.
+#[test]
+fn rendered_image_matches_brute_force_image() {
+    let Some(g) = gpu() else { return };
+    for (m, cam) in [(scene::default_scene::mesh(), scene::default_scene::camera()), {
+        let m = scene("teapot.obj.gz");
+        let c = Camera::frame(&m.bounds(), 45.0, 96.0 / 72.0);
+        (m, c)
+    }] {
+        let built = g.build(&m, BuilderKind::Gpu).unwrap();
+        let (w, h) = (96, 72);
+        let img = g.render(&m, &built.tree, &cam, w, h).unwrap();
+        let want = render::reference::reference_image(&m, &cam, render::default_light(&m), w, h);
+        let differ = img.rgba.chunks(4).zip(want.chunks(4)).filter(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > 2)).count();
+        let rmse = render::reference::image_rmse(&img.rgba, &want);
+        eprintln!("{}: {differ} of {} pixels differ by more than 2/255, RMSE {rmse:.5}", m.name, w * h);
+        assert!(differ * 100 <= (w * h) as usize, "{}: {differ} pixels differ", m.name);
+        assert!(rmse < 0.02, "{}: RMSE {rmse}", m.name);
+    }
+}
+
 #[test]
 fn bad_rays_and_cameras_are_rejected() {
     let Some(g) = gpu() else { return };

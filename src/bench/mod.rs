@@ -136,6 +136,9 @@ pub struct BenchRow {
     pub rays_checked: u64,
     /// Largest relative distance error among rays both hit.
     pub max_rel_t_error: f64,
+    /// RMSE (RGB, full scale 1) of the GPU-rendered image of the subset against the image rendered
+    /// from the f64 brute force (`render::reference::reference_image`); not measured for anchors
+    pub image_rmse: Option<f64>,
     /// GPU memory the build (or acceleration structure) used.
     pub gpu_memory_bytes: u64,
     /// Build + primary + shadow ms: what a per-frame rebuild pays.
@@ -207,6 +210,12 @@ fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions,
     row.mismatches = rep.mismatches;
     row.rays_checked = rep.rays;
     row.max_rel_t_error = rep.max_rel_t_error;
+    // the whole pipeline (primary, shade, shadow rays, composite) at the subset's size
+    let light = render::default_light(mesh);
+    let r = Renderer::new(&g.ctx, o.verify_size, o.verify_size)?;
+    let img = r.render(&g.ctx, &g.kernels, scene, cam, light, true)?;
+    let want = render::reference::reference_image(mesh, cam, light, o.verify_size, o.verify_size);
+    row.image_rmse = Some(render::reference::image_rmse(&img.rgba, &want));
     Ok(())
 }
 
@@ -330,7 +339,7 @@ pub fn terrain(tris: usize) -> Mesh {
 /// Markdown table of rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | refs/tri | primary ms | Mrays/s | shadow ms | mismatches | time to image ms |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | refs/tri | primary ms | Mrays/s | shadow ms | mismatches | image RMSE | time to image ms |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let cpu = rows.iter().find(|c| c.scene == r.scene && c.config == "cpu_reference").map(|c| c.build_ms_median);
@@ -339,10 +348,11 @@ pub fn table(rows: &[BenchRow]) -> String {
             (Some(c), _) => format!("{:.1}x", c / r.build_ms_median),
         };
         s += &format!(
-            "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} | {}/{} | {:.2} |\n",
+            "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} | {}/{} | {} | {:.2} |\n",
             r.scene, r.config, r.triangles, r.build_ms_median, r.build_ms_min, r.build_ms_max, speedup,
             r.build_ms_median / (r.triangles as f64 / 1e3), r.sah_cost, r.sah_ratio, r.refs_per_triangle,
-            r.trace_primary_ms, r.primary_mrays_s, r.trace_shadow_ms, r.mismatches, r.rays_checked, r.time_to_image_ms
+            r.trace_primary_ms, r.primary_mrays_s, r.trace_shadow_ms, r.mismatches, r.rays_checked,
+            r.image_rmse.map_or("-".into(), |e| format!("{e:.4}")), r.time_to_image_ms
         );
     }
     s

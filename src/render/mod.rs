@@ -15,6 +15,9 @@ use glam::Vec3;
 /// Sentinel written into every output before a pass: an element still holding it was not written.
 pub const SENTINEL: u32 = 0xDEAD_BEEF;
 
+/// Intensity of the point light (composite.comp's `pc.light.w`; the reference image uses it too).
+pub const LIGHT_INTENSITY: f32 = 0.9;
+
 /// A mesh and its tree on the GPU.
 pub struct GpuScene {
     /// Per buffer: name and bytes.
@@ -151,7 +154,7 @@ impl Renderer {
         let n = width as u64 * height as u64;
         let mut tp = cam.trace_push(width, height);
         tp.mode = TRACE_MODE_CAMERA;
-        let sp = ShadePush { light: light.extend(0.9).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: 0 };
+        let sp = ShadePush { light: light.extend(LIGHT_INTENSITY).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: 0 };
         let stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: TRACE_FLAG_ANY_HIT, width, height, ..Default::default() };
         let ts = &self.ts;
         for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {

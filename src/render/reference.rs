@@ -3,6 +3,9 @@
 //! taken in groups (e.g. 8x8 pixel tiles); when a group shares one origin, triangles whose bounding
 //! sphere lies outside the group's cone of directions (plus a margin far above f64 rounding) are
 //! skipped - a conservative cull, exact for every ray in the group.
+//!
+//! `reference_image` renders what the GPU pipeline renders (primary ray, one shadow ray to the point
+//! light, the composite pass's shading) from these f64 hits, for the image error of `bench`.
 use crate::gpu_types::GpuRay;
 use crate::scene::Mesh;
 use glam::DVec3;
@@ -120,4 +123,95 @@ fn cull<'a>(tris: &'a [Tri], rays: &[GpuRay]) -> Vec<&'a Tri> {
             ang - asr <= half
         })
         .collect()
+}
+
+/// The image the GPU pipeline (trace, shade, shadow rays, composite.comp) should produce, computed
+/// from f64 brute-force hits: primary hits as `closest_hits`, shadow rays cast from the light toward
+/// each lit hit point (so they share one origin and the cone cull applies), stopping short of the
+/// surface by 1e-5 of the distance (the GPU starts its shadow ray a few ulps off the surface, ends
+/// it 1e-4 short of the light). RGBA8, row-major, the same shading and gamma as composite.comp.
+pub fn reference_image(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec3, width: u32, height: u32) -> Vec<u8> {
+    let (rays, pix) = crate::render::camera_rays(cam, width, height);
+    let prim = closest_hits(mesh, &rays, 64);
+    let eye = cam.eye.as_dvec3();
+    let lp = light.as_dvec3();
+    // per ray: hit point, facing normal, and whether the light is in front of it
+    struct Surf {
+        p: DVec3,
+        n: DVec3,
+        faces_light: bool,
+    }
+    let surf: Vec<Option<Surf>> = rays
+        .iter()
+        .zip(&prim)
+        .map(|(r, h)| {
+            let h = (*h)?;
+            let o = DVec3::new(r.org_tmin[0] as f64, r.org_tmin[1] as f64, r.org_tmin[2] as f64);
+            let d = DVec3::new(r.dir_tmax[0] as f64, r.dir_tmax[1] as f64, r.dir_tmax[2] as f64);
+            let p = o + d * h.t;
+            let v = mesh.tri_f64(h.prim as usize);
+            let mut n = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
+            if n.dot(p - eye) > 0.0 {
+                n = -n;
+            }
+            let to_l = lp - p;
+            Some(Surf { p, n, faces_light: to_l.dot(n) > 0.0 && to_l.length() > 0.0 })
+        })
+        .collect();
+    let lit_idx: Vec<usize> = (0..rays.len()).filter(|&i| surf[i].as_ref().is_some_and(|s| s.faces_light)).collect();
+    let shadow_rays: Vec<GpuRay> = lit_idx
+        .iter()
+        .map(|&i| {
+            let s = surf[i].as_ref().unwrap();
+            let dist = (s.p - lp).length();
+            let d = (s.p - lp) / dist;
+            GpuRay { org_tmin: [light.x, light.y, light.z, (1e-4 * dist) as f32], dir_tmax: [d.x as f32, d.y as f32, d.z as f32, (dist * (1.0 - 1e-5)) as f32] }
+        })
+        .collect();
+    let blocked = closest_hits(mesh, &shadow_rays, 64);
+    let mut unshadowed = vec![false; rays.len()];
+    for (k, &i) in lit_idx.iter().enumerate() {
+        unshadowed[i] = blocked[k].is_none();
+    }
+    let pack = |c: DVec3| -> [u8; 4] {
+        let q = |x: f64| (x.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
+        [q(c.x), q(c.y), q(c.z), 255]
+    };
+    let mut out = vec![0u8; (width * height * 4) as usize];
+    for (i, &px) in pix.iter().enumerate() {
+        let c = match &surf[i] {
+            None => {
+                let y = (px / width) as f64 / height.max(1) as f64;
+                DVec3::new(0.35, 0.45, 0.6).lerp(DVec3::new(0.08, 0.1, 0.16), y)
+            }
+            Some(s) => {
+                let to_eye = (eye - s.p).normalize();
+                let albedo = DVec3::new(0.78, 0.74, 0.68).lerp(s.n.abs(), 0.2);
+                let head = 0.35 * s.n.dot(to_eye).max(0.0);
+                let lit = if unshadowed[i] { crate::render::LIGHT_INTENSITY as f64 * s.n.dot((lp - s.p).normalize()).max(0.0) } else { 0.0 };
+                albedo * (0.08 + head + lit)
+            }
+        };
+        out[px as usize * 4..px as usize * 4 + 4].copy_from_slice(&pack(c));
+    }
+    out
+}
+
+/// Root-mean-square difference of two RGBA8 images over their RGB channels, in units of full scale
+/// (0: identical, 1: black against white everywhere).
+pub fn image_rmse(a: &[u8], b: &[u8]) -> f64 {
+    assert_eq!(a.len(), b.len(), "images of different sizes");
+    let (mut sum, mut n) = (0.0f64, 0u64);
+    for (pa, pb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        for c in 0..3 {
+            let d = (pa[c] as f64 - pb[c] as f64) / 255.0;
+            sum += d * d;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        0.0
+    } else {
+        (sum / n as f64).sqrt()
+    }
 }

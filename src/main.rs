@@ -76,7 +76,9 @@ enum Cmd {
         #[arg(long)]
         no_cpu: bool,
         /// GPU builder configurations (repeatable): fast, balanced, quality, optionally with knobs,
-        /// e.g. `balanced,no-empty-cut`, `bins=64,leaf=2`, `no-termination`
+        /// e.g. `balanced,no-empty-cut`, `bins=64,leaf=2`, `no-termination`; knobs: bins=16|32|64|128,
+        /// leaf=N, tiny=0..16 (refs a node may have to be split by one thread), no-small-path
+        /// (tiny=0), no-zero-skip, no-empty-cut, no-termination
         #[arg(long = "config", default_value = "balanced")]
         configs: Vec<String>,
         /// Skip the driver's acceleration-structure anchors
@@ -88,6 +90,9 @@ enum Cmd {
         /// Write all rows as a JSON array
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Write a PNG plot: time to image against SAH ratio and image error, one panel per scene
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Deform the mesh on the GPU every frame, rebuild the tree and cast the frame (one submission each)
     Animate {
@@ -302,7 +307,7 @@ fn run() -> Result<i32> {
             }
             Ok(0)
         }
-        Some(Cmd::Bench { scenes, repeat, warmup, width, height, verify_size, no_cpu, configs, no_anchors, csv, json: json_out }) => {
+        Some(Cmd::Bench { scenes, repeat, warmup, width, height, verify_size, no_cpu, configs, no_anchors, csv, json: json_out, plot }) => {
             for c in &configs {
                 kdtree_vk::bench::parse_config(c).map_err(anyhow::Error::msg)?;
             }
@@ -322,14 +327,32 @@ fn run() -> Result<i32> {
             let g = gpu(cli.device)?;
             let o = kdtree_vk::bench::BenchOptions { repeat, warmup, width, height, verify_size, cpu: !no_cpu, configs, anchors: !no_anchors };
             let mut rows = Vec::new();
+            // a progress bar on a terminal; plain lines in a log
+            let steps = (if o.cpu { 2 } else { 0 } + 2 * o.configs.len() + if o.anchors && g.ctx.ray_tracing_supported() { 2 } else { 0 }) * scenes.len();
+            let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+            let bar = if tty { indicatif::ProgressBar::new(steps as u64) } else { indicatif::ProgressBar::hidden() };
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} {msg}").expect("a valid template").progress_chars("=> "),
+            );
             for s in &scenes {
                 let (mesh, preset) = load_scene(s)?;
                 let cam = camera(&View { width: None, height: None, eye: None, target: None, up: None, fov: None }, &mesh, preset, width, height);
                 let short = Path::new(s).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or(s.clone());
-                let r = kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, |what| eprintln!("[bench] {short}: {what}"))
-                    .with_context(|| format!("benchmarking {s}"))?;
+                let mut first = true;
+                let r = kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, |what| {
+                    if !std::mem::take(&mut first) {
+                        bar.inc(1);
+                    }
+                    bar.set_message(format!("{short}: {what}"));
+                    if !tty {
+                        eprintln!("[bench] {short}: {what}");
+                    }
+                })
+                .with_context(|| format!("benchmarking {s}"))?;
+                bar.inc(1);
                 rows.extend(r);
             }
+            bar.finish_and_clear();
             println!("device: {}  ({}x{}, {} repeats after {} warm-up)\n", g.device_name(), width, height, repeat, warmup);
             println!("{}", kdtree_vk::bench::table(&rows));
             if let Some(p) = json_out {
@@ -337,6 +360,9 @@ fn run() -> Result<i32> {
             }
             if let Some(p) = csv {
                 std::fs::write(&p, kdtree_vk::bench::csv(&rows)).with_context(|| format!("writing {}", p.display()))?;
+            }
+            if let Some(p) = plot {
+                kdtree_vk::bench::plot::plot(&rows, &p)?;
             }
             let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
             Ok(if bad == 0 { 0 } else { 1 })

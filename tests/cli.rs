@@ -97,10 +97,11 @@ fn bench_smoke_rows_are_complete() {
     std::fs::create_dir_all(&dir).unwrap();
     let j = dir.join("b.json");
     let c = dir.join("b.csv");
+    let png = dir.join("b.png");
     let p = scenes_dir().join("CornellBox-Sphere.obj.gz");
     let (code, out, err) = run(&[
         "bench", p.to_str().unwrap(), "--repeat", "1", "--warmup", "0", "--width", "64", "--height", "48", "--verify-size", "32",
-        "--config", "balanced", "--config", "fast", "--json", j.to_str().unwrap(), "--csv", c.to_str().unwrap(),
+        "--config", "balanced", "--config", "fast", "--json", j.to_str().unwrap(), "--csv", c.to_str().unwrap(), "--plot", png.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("| CornellBox-Sphere.obj.gz | balanced |"), "{out}");
@@ -109,7 +110,7 @@ fn bench_smoke_rows_are_complete() {
     assert!(configs.starts_with(&["cpu_reference", "balanced", "fast"]), "{configs:?}");
     let keys = [
         "scene", "config", "device", "triangles", "build_ms_median", "build_ms_min", "build_ms_max", "trace_primary_ms", "primary_mrays_s",
-        "trace_shadow_ms", "shadow_mrays_s", "sah_cost", "sah_ratio", "mismatches", "rays_checked", "max_rel_t_error", "gpu_memory_bytes", "time_to_image_ms",
+        "trace_shadow_ms", "shadow_mrays_s", "sah_cost", "sah_ratio", "mismatches", "rays_checked", "max_rel_t_error", "image_rmse", "gpu_memory_bytes", "time_to_image_ms",
     ];
     for r in &rows {
         for k in keys {
@@ -117,8 +118,13 @@ fn bench_smoke_rows_are_complete() {
         }
         assert_eq!(r["mismatches"], 0, "{r}");
         assert_eq!(r["rays_checked"], 32 * 32);
+        // the rendered subset against the brute-force image (a few shadow-edge pixels may differ)
+        let rmse = r["image_rmse"].as_f64().unwrap();
+        assert!((0.0..0.02).contains(&rmse), "image RMSE {rmse}");
         assert!(r["build_ms_median"].as_f64().unwrap() > 0.0 && r["trace_primary_ms"].as_f64().unwrap() > 0.0);
     }
     assert_eq!(std::fs::read_to_string(&c).unwrap().lines().count(), rows.len() + 1);
+    let plot = image::open(&png).unwrap();
+    assert!(plot.width() >= 600 && plot.height() >= 500, "{}x{}", plot.width(), plot.height());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -3,6 +3,7 @@
 //! the requested size (GPU timestamps, median), measures tree quality (SAH against the CPU reference)
 //! and error (mismatches against the f64 brute force on a ray subset). Rows are JSON-serialisable
 //! with stable keys.
+pub mod plot;
 use crate::kdtree::{sah, KdTree};
 pub use crate::kernels::build::GpuBuildParams;
 use crate::kernels::build::{build_on_gpu, read_tree, BuildInput};

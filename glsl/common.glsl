@@ -44,6 +44,7 @@ struct Hit {
 #define TRACE_MODE_CAMERA 0u      // rays generated from the camera in push constants
 #define TRACE_MODE_BUFFER 1u      // rays read from the ray buffer
 #define TRACE_FLAG_ANY_HIT 1u     // stop at the first hit (shadow rays)
+#define SHADE_FLAG_ALL_HITS 1u    // ablation: a shadow ray for every primary hit, light behind it or not
 
 struct TracePush {
     vec4 eye;         // xyz camera position

@@ -36,7 +36,8 @@ void main() {
         if (dot(n, p - pc.eye.xyz) > 0.0) n = -n;   // face the camera
         vec3 to_l = pc.light.xyz - p;
         float dist = length(to_l);
-        if (dot(to_l, n) > 0.0 && dist > 0.0) {
+        // a surface facing away from the light is unlit without asking (composite: max(n.l, 0) = 0)
+        if ((dot(to_l, n) > 0.0 || (pc.flags & SHADE_FLAG_ALL_HITS) != 0u) && dist > 0.0) {
             s.org_tmin = vec4(offset_ray(p, n), 0.0);
             s.dir_tmax = vec4(to_l / dist, dist * 0.9999);
         }

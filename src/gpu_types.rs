@@ -107,6 +107,8 @@ pub const TRACE_MODE_CAMERA: u32 = 0;
 pub const TRACE_MODE_BUFFER: u32 = 1;
 /// Trace flag: stop at the first hit (shadow rays).
 pub const TRACE_FLAG_ANY_HIT: u32 = 1;
+/// Shade flag (ablation): a shadow ray for every primary hit, the light behind the surface or not.
+pub const SHADE_FLAG_ALL_HITS: u32 = 1;
 /// Must equal KD_STACK_SIZE in common.glsl: the deepest tree the traversal can walk.
 pub const KD_STACK_SIZE: u32 = 64;
 

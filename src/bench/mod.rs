@@ -39,10 +39,21 @@ impl Default for BenchOptions {
     }
 }
 
-/// A configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by knobs,
-/// comma-separated: `bins=16|32|64`, `leaf=N`, `no-empty-cut`, `no-termination`. E.g.
-/// `balanced,no-empty-cut` or `bins=64,leaf=2`.
-pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
+/// A configuration of the benchmark: builder knobs and ray-cast shortcuts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BenchConfig {
+    /// Builder parameters.
+    pub build: GpuBuildParams,
+    /// Ray-cast shortcuts.
+    pub render: render::RenderOptions,
+}
+
+/// Parses a configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by
+/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..16`, `no-small-path` (tiny=0),
+/// `no-zero-skip`, `no-empty-cut`, `no-termination` (builder) and `no-shadow-skip`, `no-any-hit`
+/// (ray cast). E.g. `balanced,no-empty-cut` or `bins=64,leaf=2`.
+pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
+    let mut r = render::RenderOptions::default();
     let mut parts = name.split(',').map(str::trim).peekable();
     let mut p = match parts.peek().and_then(|f| GpuBuildParams::preset(f)) {
         Some(p) => {
@@ -65,6 +76,10 @@ pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
         } else if let Some(v) = k.strip_prefix("tiny=") {
             let max = crate::gpu_types::BUILD_TINY_MAX;
             p.tiny_refs = v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("config '{name}': tiny must be 0..={max}"))?;
+        } else if k == "no-shadow-skip" {
+            r.skip_unlit_shadow_rays = false;
+        } else if k == "no-any-hit" {
+            r.shadow_any_hit = false;
         } else if k == "no-zero-skip" {
             p.skip_zero_work = false;
         } else if k == "no-small-path" {
@@ -74,10 +89,10 @@ pub fn parse_config(name: &str) -> std::result::Result<GpuBuildParams, String> {
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-small-path, no-zero-skip, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
         }
     }
-    Ok(p)
+    Ok(BenchConfig { build: p, render: r })
 }
 
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -166,8 +181,9 @@ pub fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, row: &mut BenchRow) -> Result<Vec<crate::gpu_types::GpuHit>> {
-    let r = Renderer::new(&g.ctx, o.width, o.height)?;
+fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, opts: render::RenderOptions, row: &mut BenchRow) -> Result<Vec<crate::gpu_types::GpuHit>> {
+    let mut r = Renderer::new(&g.ctx, o.width, o.height)?;
+    r.options = opts;
     let light = render::default_light(mesh);
     for _ in 0..o.warmup.max(1) {
         r.render(&g.ctx, &g.kernels, scene, cam, light, false)?;
@@ -200,7 +216,7 @@ fn quality(mesh: &Mesh, tree: &KdTree, cpu_sah: Option<f64>, row: &mut BenchRow)
     row.sah_ratio = cpu_sah.map_or(f64::NAN, |c| row.sah_cost / c);
 }
 
-fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, row: &mut BenchRow) -> Result<()> {
+fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, opts: render::RenderOptions, row: &mut BenchRow) -> Result<()> {
     if o.verify_size == 0 {
         return Ok(());
     }
@@ -213,7 +229,8 @@ fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions,
     row.max_rel_t_error = rep.max_rel_t_error;
     // the whole pipeline (primary, shade, shadow rays, composite) at the subset's size
     let light = render::default_light(mesh);
-    let r = Renderer::new(&g.ctx, o.verify_size, o.verify_size)?;
+    let mut r = Renderer::new(&g.ctx, o.verify_size, o.verify_size)?;
+    r.options = opts;
     let img = r.render(&g.ctx, &g.kernels, scene, cam, light, true)?;
     let want = render::reference::reference_image(mesh, cam, light, o.verify_size, o.verify_size);
     row.image_rmse = Some(render::reference::image_rmse(&img.rgba, &want));
@@ -246,15 +263,15 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
         quality(mesh, &tree, cpu_sah, &mut row);
         progress("cpu trace");
         let scene = GpuScene::upload(&g.ctx, mesh, &tree)?;
-        trace(g, mesh, &scene, cam, o, &mut row)?;
-        error(g, mesh, &scene, cam, o, &mut row)?;
+        trace(g, mesh, &scene, cam, o, Default::default(), &mut row)?;
+        error(g, mesh, &scene, cam, o, Default::default(), &mut row)?;
         row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
         rows.push(row);
     }
     let mut ours = None;
     for config in &o.configs {
-        let params = parse_config(config).map_err(crate::Error::Invalid)?;
-        let (row, hits) = bench_gpu(g, &base, config, &params, mesh, cam, cpu_sah, o, &mut progress)?;
+        let c = parse_config(config).map_err(crate::Error::Invalid)?;
+        let (row, hits) = bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, &mut progress)?;
         ours.get_or_insert(hits);
         rows.push(row);
     }
@@ -272,7 +289,7 @@ fn bench_gpu(
     g: &Gpu,
     base: &BenchRow,
     config: &str,
-    params: &GpuBuildParams,
+    config_: &BenchConfig,
     mesh: &Mesh,
     cam: &Camera,
     cpu_sah: Option<f64>,
@@ -280,6 +297,7 @@ fn bench_gpu(
     progress: &mut impl FnMut(&str),
 ) -> Result<(BenchRow, Vec<crate::gpu_types::GpuHit>)> {
     progress(&format!("gpu build ({config})"));
+    let params = &config_.build;
     let ctx = &g.ctx;
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
@@ -309,8 +327,8 @@ fn bench_gpu(
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");
     let scene = GpuScene { buffers: crate::kernels::trace::SceneBuffers { tree: last.tree, refs: last.leaf_refs, verts, indices }, tri_count: mesh.triangle_count() as u32 };
-    let ours = trace(g, mesh, &scene, cam, o, &mut row)?;
-    error(g, mesh, &scene, cam, o, &mut row)?;
+    let ours = trace(g, mesh, &scene, cam, o, config_.render, &mut row)?;
+    error(g, mesh, &scene, cam, o, config_.render, &mut row)?;
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
     Ok((row, ours))
 }

@@ -105,8 +105,25 @@ pub fn check_size(ctx: &Context, width: u32, height: u32) -> Result<u64> {
     Ok(n)
 }
 
+/// Ray-cast shortcuts, on by default; the benchmark's ablation switches them off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// no shadow ray where the light is behind the surface (it is unlit either way)
+    pub skip_unlit_shadow_rays: bool,
+    /// shadow rays stop at the first hit found (any-hit) instead of finding the closest
+    pub shadow_any_hit: bool,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions { skip_unlit_shadow_rays: true, shadow_any_hit: true }
+    }
+}
+
 /// Buffers for rendering one image size, reusable across frames and cameras.
 pub struct Renderer {
+    /// Shortcuts of the ray cast (all on by default).
+    pub options: RenderOptions,
     width: u32,
     height: u32,
     primary: Buffer,
@@ -124,6 +141,7 @@ impl Renderer {
         let hit_bytes = n * std::mem::size_of::<GpuHit>() as u64;
         let ray_bytes = n * std::mem::size_of::<GpuRay>() as u64;
         Ok(Renderer {
+            options: RenderOptions::default(),
             width,
             height,
             primary: Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?,
@@ -154,8 +172,9 @@ impl Renderer {
         let n = width as u64 * height as u64;
         let mut tp = cam.trace_push(width, height);
         tp.mode = TRACE_MODE_CAMERA;
-        let sp = ShadePush { light: light.extend(LIGHT_INTENSITY).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: 0 };
-        let stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: TRACE_FLAG_ANY_HIT, width, height, ..Default::default() };
+        let sp = ShadePush { light: light.extend(LIGHT_INTENSITY).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: if self.options.skip_unlit_shadow_rays { 0 } else { SHADE_FLAG_ALL_HITS } };
+        let flags = if self.options.shadow_any_hit { TRACE_FLAG_ANY_HIT } else { 0 };
+        let stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags, width, height, ..Default::default() };
         let ts = &self.ts;
         for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
             ctx.cmd_fill(cmd, buf, SENTINEL);

@@ -6,24 +6,49 @@
 //   the bins, plus empty-space cuts at the exact bounds of the node's references (Zhou et al. 2008)
 //   and each bin's extreme event positions; the bin counts are prefix-summed first, so a candidate
 //   costs O(1); the bins are zeroed after reading, ready for the next level;
-// * small nodes: an exact sweep - every reference bound strictly inside the cell is a candidate,
-//   counted against all references in shared memory (the same candidates as the CPU builder).
+// * small nodes: an exact sweep - every reference bound strictly inside the cell is a candidate
+//   (the same candidates as the CPU builder), counted exactly: per axis the references' bounds are
+//   sorted in shared memory (bitonic, as order-preserving uint keys), and a candidate's counts are
+//   two binary searches. A flat reference (lo == hi on the axis) counts on both sides of a plane
+//   through it: its left key is one below its position, its right key one above, so
+//   #left = #(left keys < x) and #right = #(right keys > x) match the `classify` rule exactly.
 // Ties break by candidate order, so the choice is deterministic.
-layout(local_size_x = 64) in;
+#define SPLIT_WG 128u
+layout(local_size_x = 128) in;
 #include "build_common.glsl"
 
-// one shared array for both paths: bins (large) or the references' bounds per axis (small)
+// one shared array for both paths: bins (large) or the sorted keys, 2 per axis (small)
 #define SPLIT_SHARED (BUILD_BIN_STRIDE > 6u * BUILD_SMALL ? BUILD_BIN_STRIDE : 6u * BUILD_SMALL)
 shared uint s_mem[SPLIT_SHARED];
 // prefix sums: s_pre[a][k] = starts in bins < k, s_suf[a][k] = ends in bins >= k (k = 0..BINS)
 shared uint s_pre[3][BUILD_BINS + 1];
 shared uint s_suf[3][BUILD_BINS + 1];
-shared float s_cost[64];
-shared uint s_cand[64];
-shared float s_pos[64];
+shared float s_cost[SPLIT_WG];
+shared uint s_cand[SPLIT_WG];
+shared float s_pos[SPLIT_WG];
 
-float small_lo(uint a, uint q) { return uintBitsToFloat(s_mem[(2u * a) * BUILD_SMALL + q]); }
-float small_hi(uint a, uint q) { return uintBitsToFloat(s_mem[(2u * a + 1u) * BUILD_SMALL + q]); }
+// float -> uint with the same order as float comparison (-0 and +0 one key)
+uint okey(float x) {
+    uint u = floatBitsToUint(x);
+    return u == 0x80000000u ? f2o(0.0) : f2o(x);
+}
+// number of keys < key (strict) / <= key in sorted array `arr` of length p
+uint count_below(uint arr, uint p, uint key) {
+    uint lo = 0u, len = p, base = arr * BUILD_SMALL;
+    while (len > 0u) {
+        uint half_ = len >> 1u;
+        if (s_mem[base + lo + half_] < key) { lo += half_ + 1u; len -= half_ + 1u; } else len = half_;
+    }
+    return lo;
+}
+uint count_at_most(uint arr, uint p, uint key) {
+    uint lo = 0u, len = p, base = arr * BUILD_SMALL;
+    while (len > 0u) {
+        uint half_ = len >> 1u;
+        if (s_mem[base + lo + half_] <= key) { lo += half_ + 1u; len -= half_ + 1u; } else len = half_;
+    }
+    return lo;
+}
 
 void main() {
     uint g = group_id();
@@ -43,14 +68,34 @@ void main() {
     float best_x = 0.0;
     if (large) {
         uint base = nd.bin_slot * BUILD_BIN_STRIDE;
-        for (uint k = t; k < BUILD_BIN_STRIDE; k += 64u) { s_mem[k] = bins[base + k]; bins[base + k] = 0u; }
-    } else if (try_split) {
-        for (uint k = t; k < n && k < BUILD_SMALL; k += 64u) {
-            uint tri = cur_tri[nd.first_ref + k];
-            vec3 lo = tri_min(tri), hi = tri_max(tri);
+        for (uint k = t; k < BUILD_BIN_STRIDE; k += SPLIT_WG) { s_mem[k] = bins[base + k]; bins[base + k] = 0u; }
+    }
+    uint m = min(n, BUILD_SMALL);
+    uint p = 2u;   // sorted length: m rounded up to a power of two, padded with 0xFFFFFFFF
+    while (p < m) p <<= 1u;
+    if (!large && try_split) {
+        for (uint k = t; k < p; k += SPLIT_WG) {
+            vec3 lo = vec3(0.0), hi = vec3(0.0);
+            if (k < m) { uint tri = cur_tri[nd.first_ref + k]; lo = tri_min(tri); hi = tri_max(tri); }
             for (uint a = 0u; a < 3u; ++a) {
-                s_mem[(2u * a) * BUILD_SMALL + k] = floatBitsToUint(lo[a]);
-                s_mem[(2u * a + 1u) * BUILD_SMALL + k] = floatBitsToUint(hi[a]);
+                uint flat_ = lo[a] == hi[a] ? 1u : 0u;
+                s_mem[(2u * a) * BUILD_SMALL + k] = k < m ? okey(lo[a]) - flat_ : 0xFFFFFFFFu;
+                s_mem[(2u * a + 1u) * BUILD_SMALL + k] = k < m ? okey(hi[a]) + flat_ : 0xFFFFFFFFu;
+            }
+        }
+        barrier();
+        // bitonic sort of the six arrays, ascending
+        for (uint size = 2u; size <= p; size <<= 1u) {
+            for (uint stride = size >> 1u; stride > 0u; stride >>= 1u) {
+                for (uint e = t; e < 6u * (p >> 1u); e += SPLIT_WG) {
+                    uint arr = e / (p >> 1u), i = e % (p >> 1u);
+                    uint i0 = 2u * stride * (i / stride) + (i % stride), i1 = i0 + stride;
+                    uint base = arr * BUILD_SMALL;
+                    uint x = s_mem[base + i0], y = s_mem[base + i1];
+                    bool up = (i0 & size) == 0u;
+                    if ((x > y) == up) { s_mem[base + i0] = y; s_mem[base + i1] = x; }
+                }
+                barrier();
             }
         }
     }
@@ -73,7 +118,7 @@ void main() {
         if (large) {
             // 3 x (BINS - 1) bin planes, 6 empty-space cuts, 6 x BINS snapped event positions
             uint ncand = 3u * (BUILD_BINS - 1u) + 6u + 6u * BUILD_BINS;
-            for (uint c = t; c < ncand; c += 64u) {
+            for (uint c = t; c < ncand; c += SPLIT_WG) {
                 uint a, nb = 0u, na = 0u;
                 float x;
                 if (c < 3u * (BUILD_BINS - 1u)) {
@@ -120,20 +165,17 @@ void main() {
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
         } else {
-            uint m = min(n, BUILD_SMALL);
             uint ncand = 6u * m;
-            for (uint c = t; c < ncand; c += 64u) {
+            for (uint c = t; c < ncand; c += SPLIT_WG) {
                 uint a = c / (2u * m);
                 uint r = (c % (2u * m)) >> 1u;
-                float x = (c & 1u) == 0u ? small_lo(a, r) : small_hi(a, r);
+                uint tri = cur_tri[nd.first_ref + r];
+                float x = (c & 1u) == 0u ? tri_min(tri)[a] : tri_max(tri)[a];
                 float lo = nd.bmin[a], hi = nd.bmax[a];
                 if (!(x > lo && x < hi)) continue;
-                uint nb = 0u, na = 0u;
-                for (uint q = 0u; q < m; ++q) {
-                    bvec2 side = classify(small_lo(a, q), small_hi(a, q), x);
-                    nb += side.x ? 1u : 0u;
-                    na += side.y ? 1u : 0u;
-                }
+                uint key = okey(x);
+                uint nb = count_below(2u * a, p, key);
+                uint na = m - count_at_most(2u * a + 1u, p, key);
                 float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
@@ -144,7 +186,7 @@ void main() {
     s_cand[t] = best_c;
     s_pos[t] = best_x;
     barrier();
-    for (uint off = 32u; off > 0u; off >>= 1u) {
+    for (uint off = SPLIT_WG / 2u; off > 0u; off >>= 1u) {
         if (t < off) {
             float c2 = s_cost[t + off];
             uint k2 = s_cand[t + off];

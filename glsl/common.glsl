@@ -74,7 +74,7 @@ struct ShadePush {
 #ifndef BUILD_BINS
 #define BUILD_BINS 32            // bins per axis for large nodes (variants: build_*_b16/_b64.comp)
 #endif
-#define BUILD_SMALL 256          // nodes with at most this many refs use the exact in-workgroup sweep
+#define BUILD_SMALL 1024         // nodes with at most this many refs use the exact in-workgroup sweep
 #define BUILD_TINY_MAX 16        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
                                  // exact sweep in one thread (build_split_tiny.comp)
 // uints per large node: [0, 9B) 3 axes x (starts, ends, on-plane) x BINS counts; [9B, 15B) 3 axes x

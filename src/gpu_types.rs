@@ -189,7 +189,7 @@ const _: () = assert!(std::mem::size_of::<ShadePush>() <= 128);
 /// Default bins per axis (glsl BUILD_BINS); the variants are 16, 32 and 64.
 pub const BUILD_BINS: u32 = 32;
 /// Nodes with at most this many references take the exact in-workgroup sweep.
-pub const BUILD_SMALL: u32 = 256;
+pub const BUILD_SMALL: u32 = 1024;
 /// Largest per-thread split size (glsl BUILD_TINY_MAX; `GpuBuildParams::tiny_refs` is clamped to it).
 pub const BUILD_TINY_MAX: u32 = 16;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).

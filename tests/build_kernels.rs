@@ -104,9 +104,10 @@ fn make_level(rng: &mut impl Rng, mesh: &Mesh, cells: usize) -> (Vec<BuildNode>,
         let first = refs.len() as u32;
         // some nodes get one ref, some a few (the one-thread split path: up to BUILD_TINY_MAX, and
         // just above it), the rest all that touch the cell
-        let limit = match rng.gen_range(0..5) {
+        let limit = match rng.gen_range(0..6) {
             0 => 1,
             1 => rng.gen_range(2..=BUILD_TINY_MAX + 8),
+            2 => rng.gen_range(BUILD_TINY_MAX + 9..=BUILD_SMALL),
             _ => u32::MAX,
         };
         for (t, b) in bounds.iter().enumerate() {
@@ -214,23 +215,72 @@ fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u3
 fn one_level_matches_cpu_twins() {
     let Some(g) = gpu() else { return };
     let mut rng = rand::rngs::StdRng::seed_from_u64(3);
-    for (tris, cells, maxx) in [(3000usize, 2usize, None), (20_000, 4, None), (5000, 2, Some(7u32))] {
+    for (tris, cells, maxx) in [(12_000usize, 2usize, None), (40_000, 3, None), (10_000, 2, Some(7u32))] {
         let m = random_mesh(&mut rng, tris);
         let (nodes, refs) = make_level(&mut rng, &m, cells);
         // small nodes through the one-thread path, then all through the workgroup kernel
         check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);
         check_level(&g, &m, &nodes, &refs, maxx, 0);
     }
-    // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell
+    // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell;
+    // 2000 of them make a binned node, 600 an exactly swept one (many flat refs at equal positions)
+    for count in [2000u32, 600] {
     let mut m = Mesh { name: "grid".into(), ..Default::default() };
-    for i in 0..2000u32 {
+    for i in 0..count {
         let (x, y, z) = ((i % 31 + 1) as f32, (i / 31 % 31) as f32, (i % 7) as f32);
         let b = m.positions.len() as u32;
         m.positions.extend([[x, y, z], [x, y + 1.0, z], [x, y, z + 1.0]]);
         m.indices.push([b, b + 1, b + 2]);
     }
-    let (nodes, refs) = make_level(&mut rng, &m, 1);
-    check_level(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX);
+    let mut nodes;
+    let mut refs;
+    // the level check wants a large node: force the whole-cell node for the binned case
+    loop {
+        (nodes, refs) = make_level(&mut rng, &m, 1);
+        if nodes[0].ref_count == count {
+            break;
+        }
+    }
+    if count <= BUILD_SMALL {
+        check_level_small(&g, &m, &nodes, &refs);
+    } else {
+        check_level(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX);
+    }
+    }
+}
+
+#[test]
+fn flat_references_count_on_both_sides() {
+    // triangles flat in x at x = 1 and x = 3 only: the candidates on x are those two planes, where
+    // the flat references count on both sides (an exact sweep that forgot them would see an empty
+    // side there and take it as an empty-space cut)
+    let Some(g) = gpu() else { return };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+    for n in [12u32, 20, 200, 900] {
+        let mut m = Mesh { name: "flat".into(), ..Default::default() };
+        for i in 0..n {
+            let x = if i % 3 == 0 { 1.0 } else { 3.0 };
+            let (y, z) = (rng.gen_range(0.0..7.0f32), rng.gen_range(0.0..7.0f32));
+            let b = m.positions.len() as u32;
+            m.positions.extend([[x, y, z], [x, y + 1.0, z], [x, y, z + 1.0]]);
+            m.indices.push([b, b + 1, b + 2]);
+        }
+        let node = BuildNode { bmin: [0.0, 0.0, 0.0, 0.0], bmax: [4.0, 8.0, 8.0, 0.0], ref_count: n, bin_slot: BUILD_NONE, axis: 3, ..Default::default() };
+        let refs: Vec<(u32, u32)> = (0..n).map(|t| (t, 0)).collect();
+        check_level_small(&g, &m, &[node], &refs);
+    }
+}
+
+/// Split decisions of a level without large nodes against the twin.
+fn check_level_small(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)]) {
+    let bounds = twin::tri_bounds(mesh);
+    let input = passes::LevelInput { mesh, nodes, refs, total_nodes: nodes.len() as u32 + 5, max_depth: 4, max_groups_x: None, tiny_refs: BUILD_TINY_MAX };
+    let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+    for (j, nd) in nodes.iter().enumerate() {
+        let tris: Vec<u32> = refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
+        let d = twin::decide(nd, &tris, &bounds, None, 4);
+        assert_eq!((out.decided[j].axis, out.decided[j].split), (d.axis, d.split), "node {j} ({} refs)", nd.ref_count);
+    }
 }
 
 #[test]

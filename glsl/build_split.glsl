@@ -71,8 +71,9 @@ void main() {
         for (uint k = t; k < BUILD_BIN_STRIDE; k += SPLIT_WG) { s_mem[k] = bins[base + k]; bins[base + k] = 0u; }
     }
     uint m = min(n, BUILD_SMALL);
-    uint p = 2u;   // sorted length: m rounded up to a power of two, padded with 0xFFFFFFFF
-    while (p < m) p <<= 1u;
+    uint lp = 1u;   // sorted length p = 2^lp >= m, padded with 0xFFFFFFFF
+    while ((1u << lp) < m) ++lp;
+    uint p = 1u << lp;
     if (!large && try_split) {
         for (uint k = t; k < p; k += SPLIT_WG) {
             vec3 lo = vec3(0.0), hi = vec3(0.0);
@@ -84,15 +85,18 @@ void main() {
             }
         }
         barrier();
-        // bitonic sort of the six arrays, ascending
-        for (uint size = 2u; size <= p; size <<= 1u) {
-            for (uint stride = size >> 1u; stride > 0u; stride >>= 1u) {
-                for (uint e = t; e < 6u * (p >> 1u); e += SPLIT_WG) {
-                    uint arr = e / (p >> 1u), i = e % (p >> 1u);
-                    uint i0 = 2u * stride * (i / stride) + (i % stride), i1 = i0 + stride;
+        // bitonic sort of the six arrays, ascending; sizes and strides are powers of two, so the
+        // index arithmetic is shifts and masks
+        uint lh = lp - 1u;   // p / 2 = 2^lh compare-exchanges per array and step
+        for (uint ls = 1u; ls <= lp; ++ls) {
+            for (uint lst = ls; lst > 0u; --lst) {
+                uint stride = 1u << (lst - 1u);
+                for (uint e = t; e < (6u << lh); e += SPLIT_WG) {
+                    uint arr = e >> lh, i = e & ((1u << lh) - 1u);
+                    uint i0 = ((i >> (lst - 1u)) << lst) | (i & (stride - 1u)), i1 = i0 + stride;
                     uint base = arr * BUILD_SMALL;
                     uint x = s_mem[base + i0], y = s_mem[base + i1];
-                    bool up = (i0 & size) == 0u;
+                    bool up = (i0 & (1u << ls)) == 0u;
                     if ((x > y) == up) { s_mem[base + i0] = y; s_mem[base + i1] = x; }
                 }
                 barrier();
@@ -165,19 +169,24 @@ void main() {
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
         } else {
-            uint ncand = 6u * m;
-            for (uint c = t; c < ncand; c += SPLIT_WG) {
-                uint a = c / (2u * m);
-                uint r = (c % (2u * m)) >> 1u;
+            // thread per reference: its six bounds are the candidates a * 2m + 2r + (0: min, 1: max)
+            for (uint r = t; r < m; r += SPLIT_WG) {
                 uint tri = cur_tri[nd.first_ref + r];
-                float x = (c & 1u) == 0u ? tri_min(tri)[a] : tri_max(tri)[a];
-                float lo = nd.bmin[a], hi = nd.bmax[a];
-                if (!(x > lo && x < hi)) continue;
-                uint key = okey(x);
-                uint nb = count_below(2u * a, p, key);
-                uint na = m - count_at_most(2u * a + 1u, p, key);
-                float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
-                if (cost < best) { best = cost; best_c = c; best_x = x; }
+                vec3 rlo = tri_min(tri), rhi = tri_max(tri);
+                for (uint a = 0u; a < 3u; ++a) {
+                    float lo = nd.bmin[a], hi = nd.bmax[a];
+                    for (uint side_ = 0u; side_ < 2u; ++side_) {
+                        float x = side_ == 0u ? rlo[a] : rhi[a];
+                        if (!(x > lo && x < hi)) continue;
+                        uint key = okey(x);
+                        uint nb = count_below(2u * a, p, key);
+                        uint na = m - count_at_most(2u * a + 1u, p, key);
+                        float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                        uint c = a * 2u * m + 2u * r + side_;
+                        // candidates come out of order per thread now: ties to the lower index
+                        if (cost < best || (cost == best && c < best_c)) { best = cost; best_c = c; best_x = x; }
+                    }
+                }
             }
         }
     }

@@ -167,6 +167,22 @@ pub struct BenchRow {
     pub height: u32,
 }
 
+/// Warm-up before timed repeats: at least `o.warmup` runs and (when warming up at all) at least
+/// `WARMUP_SECONDS` of them, so a GPU that idled while the CPU checked the previous configuration
+/// is back at its working clocks (a fixed count of short builds was seen not to be enough).
+fn warm_up(o: &BenchOptions, mut f: impl FnMut() -> Result<()>) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let mut i = 0;
+    while i < o.warmup || (o.warmup > 0 && t0.elapsed().as_secs_f64() < WARMUP_SECONDS) {
+        f()?;
+        i += 1;
+    }
+    Ok(())
+}
+
+/// Least wall time of warm-up per timed series.
+pub const WARMUP_SECONDS: f64 = 0.5;
+
 /// Median of the values (sorts them).
 pub fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
@@ -185,9 +201,7 @@ fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions,
     let mut r = Renderer::new(&g.ctx, o.width, o.height)?;
     r.options = opts;
     let light = render::default_light(mesh);
-    for _ in 0..o.warmup.max(1) {
-        r.render(&g.ctx, &g.kernels, scene, cam, light, false)?;
-    }
+    warm_up(&BenchOptions { warmup: o.warmup.max(1), ..o.clone() }, || r.render(&g.ctx, &g.kernels, scene, cam, light, false).map(|_| ()))?;
     let (mut p, mut s) = (Vec::new(), Vec::new());
     let mut shadow_rays = 0;
     for _ in 0..o.repeat.max(1) {
@@ -302,9 +316,7 @@ fn bench_gpu(
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
     let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
-    for _ in 0..o.warmup {
-        build_on_gpu(ctx, g.kernels.build(), &input, params)?;
-    }
+    warm_up(o, || build_on_gpu(ctx, g.kernels.build(), &input, params).map(|_| ()))?;
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
         runs.push(build_on_gpu(ctx, g.kernels.build(), &input, params)?);
@@ -393,9 +405,7 @@ pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpt
         };
     }
     let pipe = RtPipeline::new(ctx, spv!("rt_trace_rgen"), spv!("rt_trace_rmiss"), spv!("rt_trace_rchit"))?;
-    for _ in 0..o.warmup {
-        RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace)?;
-    }
+    warm_up(o, || RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace).map(|_| ()))?;
     let mut times = Vec::new();
     let mut scene = None;
     for _ in 0..o.repeat.max(1) {
@@ -426,6 +436,12 @@ pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpt
     push.du[3] = light.y;
     push.dv[3] = light.z;
     let (mut p, mut s) = (Vec::new(), Vec::new());
+    warm_up(&BenchOptions { warmup: o.warmup.max(1), ..o.clone() }, || {
+        push.mode = 0;
+        pipe.trace(ctx, &scene, &push, &primary, &shadow)?;
+        push.mode = 1;
+        pipe.trace(ctx, &scene, &push, &primary, &shadow).map(|_| ())
+    })?;
     for i in 0..(o.warmup.max(1) + o.repeat.max(1)) {
         push.mode = 0;
         let tp = pipe.trace(ctx, &scene, &push, &primary, &shadow)?;

@@ -99,6 +99,16 @@ bool worth_splitting(BuildNode nd) {
 bool needs_group(BuildNode nd) {
     return is_large(nd) || (worth_splitting(nd) && nd.ref_count > min(pc.tiny_refs, BUILD_TINY_MAX));
 }
+// Of those, the ones on the mid list (build_split_mid); the rest are on the group list (build_split).
+bool is_mid(BuildNode nd) {
+    return needs_group(nd) && !is_large(nd) && nd.ref_count <= BUILD_MID;
+}
+// Appends next-level node `idx` to the list its split kernel reads.
+void list_node(BuildNode nd, uint idx) {
+    if (!needs_group(nd)) return;
+    if (is_mid(nd)) group_list[pc.cap_level_nodes + atomicAdd(st.mid_next, 1u)] = idx;
+    else group_list[atomicAdd(st.group_next, 1u)] = idx;
+}
 
 float sah(vec3 ext, uint a, float lo, float hi, float x, uint nb, uint na, float inv_area) {
     uint o1 = (a + 1u) % 3u, o2 = (a + 2u) % 3u;

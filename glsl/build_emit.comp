@@ -24,7 +24,7 @@ void child(uint idx, BuildNode parent, vec3 lo, vec3 hi, uint first, uint count,
     c.split = 0.0;
     c.out_left = 0u; c.out_right = 0u; c.out_leaf = 0u; c.out_child = 0u;
     next_level[idx] = c;
-    if (needs_group(c)) group_list[atomicAdd(st.group_next, 1u)] = idx;
+    list_node(c, idx);
 }
 
 void main() {

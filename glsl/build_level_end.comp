@@ -29,6 +29,9 @@ void main() {
     st.group_nodes = st.overflow != 0u ? 0u : st.group_next;
     st.group_next = 0u;
     st.disp_split_wg = dispatch_args(st.group_nodes);
+    st.mid_nodes = st.overflow != 0u ? 0u : st.mid_next;
+    st.mid_next = 0u;
+    st.disp_split_mid = dispatch_args(st.mid_nodes);
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
     bool any_large = large_next > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
     st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);

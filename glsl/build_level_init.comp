@@ -11,6 +11,8 @@ void main() {
     st.large_counter = 0u;
     st.group_nodes = 0u;
     st.group_next = 0u;
+    st.mid_nodes = 0u;
+    st.mid_next = 0u;
     if (valid == 0u || valid > pc.cap_refs) {
         if (valid > pc.cap_refs) st.overflow |= 1u;
         tree_nodes[0] = KdNode(0u, KD_LEAF);
@@ -30,7 +32,9 @@ void main() {
         r.split = 0.0;
         r.out_left = 0u; r.out_right = 0u; r.out_leaf = 0u; r.out_child = 0u;
         level[0] = r;
-        if (needs_group(r)) { group_list[0] = 0u; st.group_nodes = 1u; }
+        list_node(r, 0u);   // counted as "next", moved to the current level's counts below
+        st.group_nodes = st.group_next; st.mid_nodes = st.mid_next;
+        st.group_next = 0u; st.mid_next = 0u;
         st.level_nodes = 1u;
         st.level_refs = valid;
     }
@@ -40,6 +44,7 @@ void main() {
     st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
     st.disp_nodes_wg = dispatch_args(st.level_nodes);
     st.disp_split_wg = dispatch_args(st.group_nodes);
+    st.disp_split_mid = dispatch_args(st.mid_nodes);
     st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
     st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
 }

@@ -13,16 +13,35 @@
 //   through it: its left key is one below its position, its right key one above, so
 //   #left = #(left keys < x) and #right = #(right keys > x) match the `classify` rule exactly.
 // Ties break by candidate order, so the choice is deterministic.
+// The mid variant (build_split_mid.comp: SPLIT_MID defined) takes the nodes of BUILD_TINY_MAX+1 to
+// BUILD_MID refs from their own list, with 64 threads and 1.5 KiB of shared memory, so many more
+// workgroups fit on a multiprocessor than with the big variant's 28 KiB.
+#ifdef SPLIT_MID
+#define SPLIT_WG 64u
+#define SPLIT_SMALL BUILD_MID
+layout(local_size_x = 64) in;
+#else
 #define SPLIT_WG 128u
+#define SPLIT_SMALL BUILD_SMALL
 layout(local_size_x = 128) in;
+#endif
 #include "build_common.glsl"
 
 // one shared array for both paths: bins (large) or the sorted keys, 2 per axis (small)
-#define SPLIT_SHARED (BUILD_BIN_STRIDE > 6u * BUILD_SMALL ? BUILD_BIN_STRIDE : 6u * BUILD_SMALL)
+#ifdef SPLIT_MID
+#define SPLIT_SHARED (6u * SPLIT_SMALL)
+#else
+#define SPLIT_SHARED (BUILD_BIN_STRIDE > 6u * SPLIT_SMALL ? BUILD_BIN_STRIDE : 6u * SPLIT_SMALL)
+#endif
 shared uint s_mem[SPLIT_SHARED];
 // prefix sums: s_pre[a][k] = starts in bins < k, s_suf[a][k] = ends in bins >= k (k = 0..BINS)
-shared uint s_pre[3][BUILD_BINS + 1];
-shared uint s_suf[3][BUILD_BINS + 1];
+#ifdef SPLIT_MID
+#define SPLIT_PRE 1u   // no binned nodes here
+#else
+#define SPLIT_PRE (BUILD_BINS + 1u)
+#endif
+shared uint s_pre[3][SPLIT_PRE];
+shared uint s_suf[3][SPLIT_PRE];
 shared float s_cost[SPLIT_WG];
 shared uint s_cand[SPLIT_WG];
 shared float s_pos[SPLIT_WG];
@@ -34,7 +53,7 @@ uint okey(float x) {
 }
 // number of keys < key (strict) / <= key in sorted array `arr` of length p
 uint count_below(uint arr, uint p, uint key) {
-    uint lo = 0u, len = p, base = arr * BUILD_SMALL;
+    uint lo = 0u, len = p, base = arr * SPLIT_SMALL;
     while (len > 0u) {
         uint half_ = len >> 1u;
         if (s_mem[base + lo + half_] < key) { lo += half_ + 1u; len -= half_ + 1u; } else len = half_;
@@ -42,7 +61,7 @@ uint count_below(uint arr, uint p, uint key) {
     return lo;
 }
 uint count_at_most(uint arr, uint p, uint key) {
-    uint lo = 0u, len = p, base = arr * BUILD_SMALL;
+    uint lo = 0u, len = p, base = arr * SPLIT_SMALL;
     while (len > 0u) {
         uint half_ = len >> 1u;
         if (s_mem[base + lo + half_] <= key) { lo += half_ + 1u; len -= half_ + 1u; } else len = half_;
@@ -52,25 +71,38 @@ uint count_at_most(uint arr, uint p, uint key) {
 
 void main() {
     uint g = group_id();
+    uint t = gl_LocalInvocationID.x;
+#ifdef SPLIT_MID
+    if (g >= st.mid_nodes) return;
+    uint j = group_list[pc.cap_level_nodes + g];
+    BuildNode nd = level[j];
+    if (!is_mid(nd)) return;   // (a list of every node, as the pass tests give, is allowed)
+#else
     if (g >= st.group_nodes) return;
     uint j = group_list[g];
-    uint t = gl_LocalInvocationID.x;
     BuildNode nd = level[j];
-    if (!needs_group(nd)) return;   // (a list of every node, as the pass tests give, is allowed)
+    if (!needs_group(nd) || is_mid(nd)) return;
+#endif
     uint n = nd.ref_count;
     vec3 ext = max(nd.bmax.xyz - nd.bmin.xyz, vec3(0.0));
     float area = cell_area(ext);
+#ifdef SPLIT_MID
+    bool large = false;
+#else
     bool large = is_large(nd);
+#endif
     bool try_split = worth_splitting(nd);
 
     float best = 3.4e38;
     uint best_c = 0xFFFFFFFFu;
     float best_x = 0.0;
+#ifndef SPLIT_MID
     if (large) {
         uint base = nd.bin_slot * BUILD_BIN_STRIDE;
         for (uint k = t; k < BUILD_BIN_STRIDE; k += SPLIT_WG) { s_mem[k] = bins[base + k]; bins[base + k] = 0u; }
     }
-    uint m = min(n, BUILD_SMALL);
+#endif
+    uint m = min(n, SPLIT_SMALL);
     uint lp = 1u;   // sorted length p = 2^lp >= m, padded with 0xFFFFFFFF
     while ((1u << lp) < m) ++lp;
     uint p = 1u << lp;
@@ -80,8 +112,8 @@ void main() {
             if (k < m) { uint tri = cur_tri[nd.first_ref + k]; lo = tri_min(tri); hi = tri_max(tri); }
             for (uint a = 0u; a < 3u; ++a) {
                 uint flat_ = lo[a] == hi[a] ? 1u : 0u;
-                s_mem[(2u * a) * BUILD_SMALL + k] = k < m ? okey(lo[a]) - flat_ : 0xFFFFFFFFu;
-                s_mem[(2u * a + 1u) * BUILD_SMALL + k] = k < m ? okey(hi[a]) + flat_ : 0xFFFFFFFFu;
+                s_mem[(2u * a) * SPLIT_SMALL + k] = k < m ? okey(lo[a]) - flat_ : 0xFFFFFFFFu;
+                s_mem[(2u * a + 1u) * SPLIT_SMALL + k] = k < m ? okey(hi[a]) + flat_ : 0xFFFFFFFFu;
             }
         }
         barrier();
@@ -94,7 +126,7 @@ void main() {
                 for (uint e = t; e < (6u << lh); e += SPLIT_WG) {
                     uint arr = e >> lh, i = e & ((1u << lh) - 1u);
                     uint i0 = ((i >> (lst - 1u)) << lst) | (i & (stride - 1u)), i1 = i0 + stride;
-                    uint base = arr * BUILD_SMALL;
+                    uint base = arr * SPLIT_SMALL;
                     uint x = s_mem[base + i0], y = s_mem[base + i1];
                     bool up = (i0 & (1u << ls)) == 0u;
                     if ((x > y) == up) { s_mem[base + i0] = y; s_mem[base + i1] = x; }
@@ -104,6 +136,7 @@ void main() {
         }
     }
     barrier();
+#ifndef SPLIT_MID
     if (large && t < 6u) {
         // thread t: axis t / 2, starts (even) or ends (odd)
         uint a = t >> 1u;
@@ -116,9 +149,11 @@ void main() {
             for (uint b = BUILD_BINS; b > 0u; --b) { acc += s_mem[(a * 3u + 1u) * BUILD_BINS + b - 1u]; s_suf[a][b - 1u] = acc; }
         }
     }
+#endif
     barrier();
     if (try_split) {
         float inv_area = 1.0 / area;
+#ifndef SPLIT_MID
         if (large) {
             // 3 x (BINS - 1) bin planes, 6 empty-space cuts, 6 x BINS snapped event positions
             uint ncand = 3u * (BUILD_BINS - 1u) + 6u + 6u * BUILD_BINS;
@@ -168,7 +203,9 @@ void main() {
                 float cost = sah(ext, a, nd.bmin[a], nd.bmax[a], x, nb, na, inv_area);
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
-        } else {
+        } else
+#endif
+        {
             // thread per reference: its six bounds are the candidates a * 2m + 2r + (0: min, 1: max)
             for (uint r = t; r < m; r += SPLIT_WG) {
                 uint tri = cur_tri[nd.first_ref + r];

@@ -75,6 +75,7 @@ struct ShadePush {
 #define BUILD_BINS 32            // bins per axis for large nodes (variants: build_*_b16/_b64.comp)
 #endif
 #define BUILD_SMALL 1024         // nodes with at most this many refs use the exact in-workgroup sweep
+#define BUILD_MID 64             // nodes of up to this many refs (and more than tiny) take build_split_mid
 #define BUILD_TINY_MAX 16        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
                                  // exact sweep in one thread (build_split_tiny.comp)
 // uints per large node: [0, 9B) 3 axes x (starts, ends, on-plane) x BINS counts; [9B, 15B) 3 axes x
@@ -130,8 +131,9 @@ struct BuildState {
     uvec4 disp_bin;       // the bin pass: as disp_refs, or no groups on a level without large nodes
     uint group_nodes;     // length of the current level's group list
     uint group_next;      // the next level's, counted up by emit
-    uint pad_s0;
-    uint pad_s1;
+    uint mid_nodes;       // the same for the mid list (group_list[cap_level_nodes + i])
+    uint mid_next;
+    uvec4 disp_split_mid; // one workgroup per node of the mid list
 };
 
 struct BuildPush {

@@ -212,7 +212,7 @@ impl KdBuilder {
             ("scans", scan_len * 8 + (cap.level_nodes as u64 + 1) * 16 + (scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2) * 16),
             ("tree", 48 + cap.nodes as u64 * 8),
             ("leaf references", cap.leaf_refs as u64 * 4),
-            ("group list", cap.level_nodes as u64 * 4),
+            ("group and mid lists", cap.level_nodes as u64 * 8),
         ];
         MemoryRequirements { total_bytes: buffers.iter().map(|b| b.1).sum(), buffers }
     }

@@ -192,6 +192,8 @@ pub const BUILD_BINS: u32 = 32;
 pub const BUILD_SMALL: u32 = 1024;
 /// Largest per-thread split size (glsl BUILD_TINY_MAX; `GpuBuildParams::tiny_refs` is clamped to it).
 pub const BUILD_TINY_MAX: u32 = 16;
+/// Nodes of up to this many references (above the tiny ones) are split by build_split_mid.
+pub const BUILD_MID: u32 = 64;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).
 pub const fn bin_stride(bins: u32) -> u32 {
     15 * bins + 8
@@ -285,8 +287,12 @@ pub struct BuildState {
     pub group_nodes: u32,
     /// Length of the next level's group list (counted up by emit).
     pub group_next: u32,
-    /// Padding.
-    pub pad: [u32; 2],
+    /// Length of the current level's mid list.
+    pub mid_nodes: u32,
+    /// Length of the next level's mid list.
+    pub mid_next: u32,
+    /// Indirect arguments: one workgroup per node of the mid list.
+    pub disp_split_mid: [u32; 4],
 }
 
 impl BuildState {
@@ -304,6 +310,8 @@ impl BuildState {
     pub const DISP_SPLIT_WG: u64 = 1168;
     /// Offset of the arguments for the bin pass.
     pub const DISP_BIN: u64 = 1184;
+    /// Offset of the arguments for the mid list's split kernel.
+    pub const DISP_SPLIT_MID: u64 = 1216;
 }
 
 #[repr(C)]
@@ -349,4 +357,5 @@ const _: () = assert!(std::mem::offset_of!(BuildState, disp_refs) as u64 == Buil
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_nodes_scan) as u64 == BuildState::DISP_NODES_SCAN);
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_split_wg) as u64 == BuildState::DISP_SPLIT_WG);
 const _: () = assert!(std::mem::offset_of!(BuildState, disp_bin) as u64 == BuildState::DISP_BIN);
+const _: () = assert!(std::mem::offset_of!(BuildState, disp_split_mid) as u64 == BuildState::DISP_SPLIT_MID);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 64);

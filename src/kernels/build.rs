@@ -185,7 +185,7 @@ impl Buffers {
             block_sums: mk("build block sums", blocks * 16)?,
             tree: mk("kd tree (gpu)", 48 + cap.nodes as u64 * 8)?,
             leaf_refs: mk("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4)?,
-            group_list: mk("build group list", cap.level_nodes as u64 * 4)?,
+            group_list: mk("build group and mid lists", cap.level_nodes as u64 * 8)?,
             bytes,
         })
     }
@@ -201,6 +201,7 @@ pub struct BuildKernels {
     bin: [Kernel; 4],
     split: [Kernel; 4],
     split_tiny: Kernel,
+    split_mid: Kernel,
     /// classification fused into pass 1 of the reference scan
     classify: Kernel,
     /// node counts fused into pass 1 of the node scan
@@ -243,6 +244,7 @@ impl BuildKernels {
                 k("build_split_b128", spv!("build_split_b128"), 128)?,
             ],
             split_tiny: k("build_split_tiny", spv!("build_split_tiny"), 64)?,
+            split_mid: k("build_split_mid", spv!("build_split_mid"), 64)?,
             classify: k("scan2_p1_classify", spv!("scan2_p1_classify"), 256)?,
             node_counts: k("scan4_p1_counts", spv!("scan4_p1_counts"), 256)?,
             emit: k("build_emit", spv!("build_emit"), 64)?,
@@ -357,6 +359,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         ts.write(cmd, t0);
         indirect(&k.split_tiny, &s, &push, BuildState::DISP_NODES);
         indirect(&k.split[params.variant()], &s, &push, BuildState::DISP_SPLIT_WG);
+        indirect(&k.split_mid, &s, &push, BuildState::DISP_SPLIT_MID);
         ts.write(cmd, t0 + 1);
         indirect(&k.classify, &s, &p_refs, BuildState::DISP_REFS_SCAN);
         ts.write(cmd, t0 + 2);
@@ -711,7 +714,11 @@ impl passes::LevelInput<'_> {
         // build_split_tiny the rest
         st.group_nodes = l;
         st.disp_split_wg = Self::host_dispatch(l, maxx);
-        let all: Vec<u32> = (0..l).collect();
+        st.mid_nodes = l;
+        st.disp_split_mid = st.disp_split_wg;
+        let mut all: Vec<u32> = (0..l).collect();
+        all.resize(cap.level_nodes as usize, 0);
+        all.extend(0..l);
         ctx.upload(&b.group_list, bytemuck::cast_slice(&all))?;
         let tris: Vec<u32> = self.refs.iter().map(|x| x.0).collect();
         let nodes: Vec<u32> = self.refs.iter().map(|x| x.1).collect();
@@ -752,6 +759,9 @@ impl passes::LevelInput<'_> {
             sync(cmd);
             k.split[1].bind(cmd, &set, &push);
             k.split[1].dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_WG);
+            sync(cmd);
+            k.split_mid.bind(cmd, &set, &push);
+            k.split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;

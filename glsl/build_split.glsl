@@ -13,7 +13,7 @@
 //   through it: its left key is one below its position, its right key one above, so
 //   #left = #(left keys < x) and #right = #(right keys > x) match the `classify` rule exactly.
 // Ties break by candidate order, so the choice is deterministic.
-// The mid variant (build_split_mid.comp: SPLIT_MID defined) takes the nodes of BUILD_TINY_MAX+1 to
+// The mid variant (build_split_mid.comp: SPLIT_MID defined) takes the nodes of pc.tiny_refs+1 to
 // BUILD_MID refs from their own list, with 64 threads and 1.5 KiB of shared memory, so many more
 // workgroups fit on a multiprocessor than with the big variant's 28 KiB.
 #ifdef SPLIT_MID

@@ -36,11 +36,10 @@ void main() {
                     if (!(x > lo && x < hi)) continue;
                     uint nb = 0u, na = 0u;
                     [[unroll]] for (uint q = 0u; q < BUILD_TINY_MAX; ++q) {
-                        if (q < n) {
-                            bvec2 side = classify(blo[q], bhi[q], x);
-                            nb += side.x ? 1u : 0u;
-                            na += side.y ? 1u : 0u;
-                        }
+                        if (q >= n) break;
+                        bvec2 side = classify(blo[q], bhi[q], x);
+                        nb += side.x ? 1u : 0u;
+                        na += side.y ? 1u : 0u;
                     }
                     float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
                     if (cost < best) { best = cost; best_c = a * 2u * n + 2u * r + side_; best_x = x; }

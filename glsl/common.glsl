@@ -76,7 +76,7 @@ struct ShadePush {
 #endif
 #define BUILD_SMALL 1024         // nodes with at most this many refs use the exact in-workgroup sweep
 #define BUILD_MID 64             // nodes of up to this many refs (and more than tiny) take build_split_mid
-#define BUILD_TINY_MAX 16        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
+#define BUILD_TINY_MAX 32        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
                                  // exact sweep in one thread (build_split_tiny.comp)
 // uints per large node: [0, 9B) 3 axes x (starts, ends, on-plane) x BINS counts; [9B, 15B) 3 axes x
 // (smallest min, largest max) per bin, the exact event positions split candidates snap to;

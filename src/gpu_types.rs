@@ -191,7 +191,9 @@ pub const BUILD_BINS: u32 = 32;
 /// Nodes with at most this many references take the exact in-workgroup sweep.
 pub const BUILD_SMALL: u32 = 1024;
 /// Largest per-thread split size (glsl BUILD_TINY_MAX; `GpuBuildParams::tiny_refs` is clamped to it).
-pub const BUILD_TINY_MAX: u32 = 16;
+pub const BUILD_TINY_MAX: u32 = 32;
+/// Default `GpuBuildParams::tiny_refs` (the fastest of 8, 16, 24, 32 on the H100's dragon).
+pub const BUILD_TINY_DEFAULT: u32 = 16;
 /// Nodes of up to this many references (above the tiny ones) are split by build_split_mid.
 pub const BUILD_MID: u32 = 64;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).

@@ -53,18 +53,20 @@ void main() {
     uint n = scan_count();
     uint t = gl_LocalInvocationID.x;
 #if SCAN_PASS == 1
+    // a block's sum does not depend on the order: neighbouring threads take neighbouring elements
+    // (coalesced), unlike pass 3, where each thread scans a run of its own
     uint g = group_id();
-    uint base = g * SCAN_BLOCK + t * SCAN_PER_THREAD;
     uvec4 sum = uvec4(0u);
     for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
+        uint i = g * SCAN_BLOCK + k * 256u + t;
 #ifdef SCAN_PRODUCE
-        if (base + k < n) {
-            uvec4 x = produce(base + k);
-            store4(base + k, x);
+        if (i < n) {
+            uvec4 x = produce(i);
+            store4(i, x);
             sum += x;
         }
 #else
-        sum += load4(base + k, n);
+        sum += load4(i, n);
 #endif
     }
     s_scan[t] = sum;

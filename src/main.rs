@@ -110,6 +110,14 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Plot the rows of a `bench --json` file again (no device needed)
+    Plot {
+        /// JSON written by `bench --json`
+        json: PathBuf,
+        /// PNG to write
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// List the Vulkan devices
     Devices,
 }
@@ -411,6 +419,13 @@ fn run() -> Result<i32> {
                 println!("device {}  {} triangles  {frames} frames at {width}x{height}", g.device_name(), mesh.triangle_count());
                 println!("build  median {bm:.3} ms  worst {bw:.3} ms\ntrace  median {tm:.3} ms  worst {tw:.3} ms (primary + shadow rays)\ntotal  median {am:.3} ms  worst {aw:.3} ms (deform + build + trace)");
             }
+            Ok(0)
+        }
+        Some(Cmd::Plot { json: path, out }) => {
+            let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+            let rows = kdtree_vk::bench::rows_from_json(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            kdtree_vk::bench::plot::plot(&rows, &out)?;
+            println!("wrote {} ({} rows)", out.display(), rows.len());
             Ok(0)
         }
         Some(Cmd::Devices) => {

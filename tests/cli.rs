@@ -126,5 +126,11 @@ fn bench_smoke_rows_are_complete() {
     assert_eq!(std::fs::read_to_string(&c).unwrap().lines().count(), rows.len() + 1);
     let plot = image::open(&png).unwrap();
     assert!(plot.width() >= 600 && plot.height() >= 500, "{}x{}", plot.width(), plot.height());
+    // the same plot again from the JSON, no device involved
+    let png2 = dir.join("b2.png");
+    let (code, out, err) = run(&["plot", j.to_str().unwrap(), "--out", png2.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains(&format!("({} rows)", rows.len())), "{out}");
+    assert_eq!(image::open(&png2).unwrap().width(), plot.width());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -367,6 +367,30 @@ pub fn terrain(tris: usize) -> Mesh {
     m
 }
 
+/// Rows read back from `--json` output, enough of each for `plot::plot` (null numbers are NaN).
+pub fn rows_from_json(text: &str) -> std::result::Result<Vec<BenchRow>, String> {
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let arr = v.as_array().ok_or("not a JSON array of benchmark rows")?;
+    let num = |r: &serde_json::Value, k: &str| r.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
+    arr.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let text = |k: &str| r.get(k).and_then(|x| x.as_str()).map(str::to_string).ok_or(format!("row {i} has no string '{k}'"));
+            Ok(BenchRow {
+                scene: text("scene")?,
+                config: text("config")?,
+                device: text("device").unwrap_or_default(),
+                triangles: num(r, "triangles") as usize,
+                build_ms_median: num(r, "build_ms_median"),
+                sah_ratio: num(r, "sah_ratio"),
+                time_to_image_ms: num(r, "time_to_image_ms"),
+                image_rmse: r.get("image_rmse").and_then(|x| x.as_f64()),
+                ..Default::default()
+            })
+        })
+        .collect()
+}
+
 /// Markdown table of rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
@@ -422,6 +446,9 @@ pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpt
         width: o.width,
         height: o.height,
         gpu_memory_bytes: scene.blas.bytes + scene.tlas.bytes,
+        // no kd-tree: no SAH cost (null in JSON)
+        sah_cost: f64::NAN,
+        sah_ratio: f64::NAN,
         ..Default::default()
     };
     row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);

@@ -66,7 +66,7 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
             let title = format!("{scene} ({} tris)", mine[0].triangles);
             let panel = panel.titled(&title, ("sans-serif", 17)).map_err(|e| draw_err(&e))?;
             let (top, bottom) = panel.split_vertically(PANEL.1 * 55 / 100);
-            let sah: Vec<(f64, f64, &str)> = mine.iter().filter(|r| r.sah_ratio.is_finite()).map(|r| (r.time_to_image_ms, r.sah_ratio, r.config.as_str())).collect();
+            let sah: Vec<(f64, f64, &str)> = mine.iter().filter(|r| !is_anchor(r) && r.sah_ratio.is_finite()).map(|r| (r.time_to_image_ms, r.sah_ratio, r.config.as_str())).collect();
             let (smin, smax) = sah.iter().fold((1.0f64, 1.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
             let pad = ((smax - smin) * 0.15).max(0.01);
             let mut c = ChartBuilder::on(&top)

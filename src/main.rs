@@ -319,7 +319,8 @@ fn run() -> Result<i32> {
             for c in &configs {
                 kdtree_vk::bench::parse_config(c).map_err(anyhow::Error::msg)?;
             }
-            let scenes = if scenes.is_empty() {
+            let all_shared = scenes.is_empty();
+            let scenes = if all_shared {
                 let dir = Path::new("../shared/scenes");
                 let mut v: Vec<String> = std::fs::read_dir(dir)
                     .with_context(|| format!("no scenes given and {} cannot be read", dir.display()))?
@@ -355,9 +356,16 @@ fn run() -> Result<i32> {
                     if !tty {
                         eprintln!("[bench] {short}: {what}");
                     }
-                })
-                .with_context(|| format!("benchmarking {s}"))?;
+                });
                 bar.inc(1);
+                let r = match r {
+                    // with no scenes named, the shared scenes that fit the device: skip the others
+                    Err(kdtree_vk::Error::TooLarge(why)) if all_shared => {
+                        bar.suspend(|| eprintln!("[bench] skipping {short}: {why}"));
+                        continue;
+                    }
+                    other => other.with_context(|| format!("benchmarking {s}"))?,
+                };
                 rows.extend(r);
             }
             bar.finish_and_clear();

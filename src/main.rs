@@ -8,6 +8,20 @@ use kdtree_vk::{kdtree, BuilderKind, Gpu};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
+/// `println!` that ends the process quietly when stdout is a closed pipe (`kdtree-vk stats X | head`)
+/// instead of panicking, as std's does.
+macro_rules! println {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+            panic!("writing to stdout: {e}");
+        }
+    }};
+}
+
 #[derive(Parser)]
 #[command(name = "kdtree-vk", version, about = "GPU kd-tree builder and Vulkan ray caster")]
 struct Cli {

@@ -7,7 +7,7 @@ layout(local_size_x = 1) in;
 void main() {
     uint L = st.level_nodes;
     uvec4 tot = scan_nodes[L];
-    if (st.depth < 64u) st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.large_counter);
+    if (st.depth < 64u) st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
     uint ov = 0u;
     if (tot.z > pc.cap_refs) ov |= 1u;
     if (tot.x > pc.cap_level_nodes) ov |= 2u;
@@ -24,7 +24,8 @@ void main() {
         st.level_refs = tot.z;
         if (tot.x > 0u) st.depth += 1u;
     }
-    uint large_next = st.large_counter;   // bin slots emit handed out: the next level's large nodes
+    // bin slots emit handed out: the next level's large nodes
+    st.level_large = st.overflow != 0u ? 0u : min(st.large_counter, pc.cap_large);
     st.large_counter = 0u;
     st.group_nodes = st.overflow != 0u ? 0u : st.group_next;
     st.group_next = 0u;
@@ -33,10 +34,9 @@ void main() {
     st.mid_next = 0u;
     st.disp_split_mid = dispatch_args(st.mid_nodes);
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
-    bool any_large = large_next > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
+    bool any_large = st.level_large > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
     st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
     st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
-    st.disp_nodes_wg = dispatch_args(st.level_nodes);
     st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
     st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
 }

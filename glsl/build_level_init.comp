@@ -10,6 +10,7 @@ void main() {
     st.leaf_refs = 0u;
     st.large_counter = 0u;
     st.group_nodes = 0u;
+    st.level_large = 0u;
     st.group_next = 0u;
     st.mid_nodes = 0u;
     st.mid_next = 0u;
@@ -28,6 +29,7 @@ void main() {
         r.depth = 0u;
         r.bad_refines = 0u;
         r.bin_slot = valid > BUILD_SMALL ? 0u : BUILD_NONE;
+        st.level_large = r.bin_slot != BUILD_NONE ? 1u : 0u;
         r.axis = BUILD_AXIS_LEAF;
         r.split = 0.0;
         r.out_left = 0u; r.out_right = 0u; r.out_leaf = 0u; r.out_child = 0u;
@@ -39,10 +41,9 @@ void main() {
         st.level_refs = valid;
     }
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
-    bool any_large = st.level_refs > BUILD_SMALL || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
+    bool any_large = st.level_large > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
     st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
     st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
-    st.disp_nodes_wg = dispatch_args(st.level_nodes);
     st.disp_split_wg = dispatch_args(st.group_nodes);
     st.disp_split_mid = dispatch_args(st.mid_nodes);
     st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);

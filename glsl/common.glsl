@@ -123,17 +123,20 @@ struct BuildState {
     uvec4 root_max;
     uvec4 disp_refs;      // VkDispatchIndirectCommand for 256 threads per ref group
     uvec4 disp_refs_scan; // 1024 elements per group
-    uvec4 disp_nodes_wg;  // one workgroup per node
+    uvec4 disp_split_wg;  // one workgroup per node of the group list (large and mid-sized nodes)
     uvec4 disp_nodes;     // 64 nodes per group
     uvec4 disp_nodes_scan;
-    uvec4 level_stats[64]; // per depth: nodes, refs, leaves, large nodes
-    uvec4 disp_split_wg;  // one workgroup per node of the group list (large and mid-sized nodes)
+    uvec4 level_stats[64]; // per depth: nodes, refs, leaves, large (binned) nodes
     uvec4 disp_bin;       // the bin pass: as disp_refs, or no groups on a level without large nodes
     uint group_nodes;     // length of the current level's group list
     uint group_next;      // the next level's, counted up by emit
     uint mid_nodes;       // the same for the mid list (group_list[cap_level_nodes + i])
     uint mid_next;
     uvec4 disp_split_mid; // one workgroup per node of the mid list
+    uint level_large;     // large nodes of the current level (bin slots handed out for it)
+    uint pad_s0;
+    uint pad_s1;
+    uint pad_s2;
 };
 
 struct BuildPush {

@@ -15,7 +15,12 @@ layout(std430, binding = 0) writeonly buffer Out {
     ShadePush shade;
     BuildNode bnode;
     BuildPush bpush;
+    BuildState bstate;
 };
+
+uint k = 101u;
+uint w() { return k++; }
+uvec4 w4() { uvec4 v = uvec4(k, k + 1u, k + 2u, k + 3u); k += 4u; return v; }
 
 void main() {
     node = KdNode(1u, 2u);
@@ -28,4 +33,14 @@ void main() {
     shade = ShadePush(vec4(53, 54, 55, 56), vec4(57, 58, 59, 60), 61u, 62u, 63u, 64u);
     bnode = BuildNode(vec4(65, 66, 67, 68), vec4(69, 70, 71, 72), 73u, 74u, 75u, 76u, 77u, 78u, 79u, 80.0, 81u, 82u, 83u, 84u);
     bpush = BuildPush(85u, 86u, 87u, 88u, 89u, 90u, 91u, 92u, 93u, 94u, 95.0, 96.0, 97.0, 98u, 99u, 100u);
+    // BuildState: each 32-bit word gets the next number, in declaration order
+    bstate.level_nodes = w(); bstate.level_refs = w(); bstate.total_nodes = w(); bstate.leaf_refs = w();
+    bstate.large_counter = w(); bstate.overflow = w(); bstate.depth = w(); bstate.valid_tris = w();
+    bstate.root_min = w4(); bstate.root_max = w4(); bstate.disp_refs = w4(); bstate.disp_refs_scan = w4();
+    bstate.disp_split_wg = w4(); bstate.disp_nodes = w4(); bstate.disp_nodes_scan = w4();
+    for (uint i = 0u; i < 64u; ++i) bstate.level_stats[i] = w4();
+    bstate.disp_bin = w4();
+    bstate.group_nodes = w(); bstate.group_next = w(); bstate.mid_nodes = w(); bstate.mid_next = w();
+    bstate.disp_split_mid = w4();
+    bstate.level_large = w(); bstate.pad_s0 = w(); bstate.pad_s1 = w(); bstate.pad_s2 = w();
 }

@@ -158,7 +158,7 @@ pub struct ShadePush {
 
 /// What `layout_probe.comp` writes, in order.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct LayoutProbe {
     /// A KdNode.
     pub node: KdNode,
@@ -178,6 +178,8 @@ pub struct LayoutProbe {
     pub bnode: BuildNode,
     /// A BuildPush.
     pub bpush: BuildPush,
+    /// A BuildState, every word numbered in order from 101.
+    pub bstate: BuildState,
 }
 
 const _: () = assert!(std::mem::size_of::<KdNode>() == 8);
@@ -273,16 +275,14 @@ pub struct BuildState {
     pub disp_refs: [u32; 4],
     /// Indirect arguments: reference scan.
     pub disp_refs_scan: [u32; 4],
-    /// Indirect arguments: one workgroup per node.
-    pub disp_nodes_wg: [u32; 4],
+    /// Indirect arguments: one workgroup per node of the group list.
+    pub disp_split_wg: [u32; 4],
     /// Indirect arguments: 64 nodes per group.
     pub disp_nodes: [u32; 4],
     /// Indirect arguments: node scan.
     pub disp_nodes_scan: [u32; 4],
-    /// Per level: nodes, references, leaves, large nodes.
+    /// Per level: nodes, references, leaves, large (binned) nodes.
     pub level_stats: [[u32; 4]; 64],
-    /// Indirect arguments: one workgroup per node of the group list.
-    pub disp_split_wg: [u32; 4],
     /// Indirect arguments: the bin pass (no groups on a level without large nodes).
     pub disp_bin: [u32; 4],
     /// Length of the current level's group list.
@@ -295,25 +295,28 @@ pub struct BuildState {
     pub mid_next: u32,
     /// Indirect arguments: one workgroup per node of the mid list.
     pub disp_split_mid: [u32; 4],
+    /// Large nodes of the current level.
+    pub level_large: u32,
+    /// Padding.
+    pub pad: [u32; 3],
 }
 
 impl BuildState {
-    /// Byte offsets of the indirect-dispatch arguments inside the state buffer.
-    pub const DISP_REFS: u64 = 64;
+    /// Byte offsets of the indirect-dispatch arguments inside the state buffer (the layout probe
+    /// test checks the struct against the GLSL one).
+    pub const DISP_REFS: u64 = std::mem::offset_of!(BuildState, disp_refs) as u64;
     /// Offset of the arguments for the reference scan (1024 per group).
-    pub const DISP_REFS_SCAN: u64 = 80;
-    /// Offset of the arguments for one workgroup per node.
-    pub const DISP_NODES_WG: u64 = 96;
-    /// Offset of the arguments for 64 nodes per group.
-    pub const DISP_NODES: u64 = 112;
-    /// Offset of the arguments for the node scan (1024 per group).
-    pub const DISP_NODES_SCAN: u64 = 128;
+    pub const DISP_REFS_SCAN: u64 = std::mem::offset_of!(BuildState, disp_refs_scan) as u64;
     /// Offset of the arguments for one workgroup per node of the group list.
-    pub const DISP_SPLIT_WG: u64 = 1168;
+    pub const DISP_SPLIT_WG: u64 = std::mem::offset_of!(BuildState, disp_split_wg) as u64;
+    /// Offset of the arguments for 64 nodes per group.
+    pub const DISP_NODES: u64 = std::mem::offset_of!(BuildState, disp_nodes) as u64;
+    /// Offset of the arguments for the node scan (1024 per group).
+    pub const DISP_NODES_SCAN: u64 = std::mem::offset_of!(BuildState, disp_nodes_scan) as u64;
     /// Offset of the arguments for the bin pass.
-    pub const DISP_BIN: u64 = 1184;
+    pub const DISP_BIN: u64 = std::mem::offset_of!(BuildState, disp_bin) as u64;
     /// Offset of the arguments for the mid list's split kernel.
-    pub const DISP_SPLIT_MID: u64 = 1216;
+    pub const DISP_SPLIT_MID: u64 = std::mem::offset_of!(BuildState, disp_split_mid) as u64;
 }
 
 #[repr(C)]
@@ -355,9 +358,5 @@ pub struct BuildPush {
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 80);
-const _: () = assert!(std::mem::offset_of!(BuildState, disp_refs) as u64 == BuildState::DISP_REFS);
-const _: () = assert!(std::mem::offset_of!(BuildState, disp_nodes_scan) as u64 == BuildState::DISP_NODES_SCAN);
-const _: () = assert!(std::mem::offset_of!(BuildState, disp_split_wg) as u64 == BuildState::DISP_SPLIT_WG);
-const _: () = assert!(std::mem::offset_of!(BuildState, disp_bin) as u64 == BuildState::DISP_BIN);
-const _: () = assert!(std::mem::offset_of!(BuildState, disp_split_mid) as u64 == BuildState::DISP_SPLIT_MID);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 64);
+const _: () = assert!(BuildState::DISP_REFS % 16 == 0 && std::mem::size_of::<BuildState>() % 16 == 0);

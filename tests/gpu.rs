@@ -77,8 +77,15 @@ fn layout_probe() {
             vertex_count: 99,
             tiny_refs: 100,
         },
+        bstate: {
+            let words: Vec<u32> = (101..).take(std::mem::size_of::<BuildState>() / 4).collect();
+            bytemuck::pod_read_unaligned(bytemuck::cast_slice(&words))
+        },
     };
     assert_eq!(p, want);
+    // the indirect-dispatch offsets name the words the GLSL struct puts there
+    let words: &[u32] = bytemuck::cast_slice(std::slice::from_ref(&p.bstate));
+    assert_eq!(words[BuildState::DISP_SPLIT_MID as usize / 4], 101 + BuildState::DISP_SPLIT_MID as u32 / 4);
 }
 
 fn verify_scene(g: &Gpu, mesh: &Mesh, cam: &Camera, w: u32, h: u32) {

@@ -707,7 +707,6 @@ impl passes::LevelInput<'_> {
         st.disp_refs = Self::host_dispatch(r.div_ceil(256), maxx);
         st.disp_bin = st.disp_refs;
         st.disp_refs_scan = Self::host_dispatch(r.div_ceil(1024), maxx);
-        st.disp_nodes_wg = Self::host_dispatch(l, maxx);
         st.disp_nodes = Self::host_dispatch(l.div_ceil(64), maxx);
         st.disp_nodes_scan = Self::host_dispatch(l.div_ceil(1024), maxx);
         // every node on the group list: the workgroup kernel takes the ones needs_group picks, and

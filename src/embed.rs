@@ -22,7 +22,6 @@
 //! Bindings for traversal from an engine shader (see glsl/kdtree_trace.glsl): KD_BINDING + 0 tree,
 //! + 1 leaf refs, + 2 vertices (packed xyz f32), + 3 indices (u32 x 3).
 use crate::gpu_types::*;
-use crate::kdtree::default_max_depth;
 use crate::kernels::build::{check_limits, phase_times, timestamp_count, record, BuildInput, BuildKernels, Buffers, Capacities, GpuBuildParams, PhaseTimes};
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
@@ -193,27 +192,15 @@ impl KdBuilder {
     }
 
     fn plan(triangles: u32, params: &GpuBuildParams) -> (Capacities, u32) {
-        let max_depth = params.max_depth.unwrap_or_else(|| default_max_depth(triangles as usize)).min(crate::kdtree::MAX_DEPTH_LIMIT);
-        (Capacities::for_triangles(triangles), max_depth + 1)
+        (Capacities::for_triangles(triangles), params.levels(triangles))
     }
 
     /// Memory a build of up to `triangles` triangles over `vertices` vertices needs.
     pub fn memory_requirements(&self, triangles: u32, vertices: u32, params: &GpuBuildParams) -> MemoryRequirements {
         let (cap, _) = Self::plan(triangles, params);
-        let n = triangles as u64;
-        let scan_len = cap.refs.max(triangles) as u64 + 1;
-        let buffers = vec![
-            ("packed vertices", vertices as u64 * 12),
-            ("packed indices", n * 12),
-            ("triangle bounds", n * 32),
-            ("references (4 arrays)", cap.refs as u64 * 16),
-            ("level nodes (2 arrays)", cap.level_nodes as u64 * 160),
-            ("bins", (cap.refs / (BUILD_SMALL + 1) + 2) as u64 * bin_stride(params.bins) as u64 * 4),
-            ("scans", scan_len * 8 + (cap.level_nodes as u64 + 1) * 16 + (scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2) * 16),
-            ("tree", 48 + cap.nodes as u64 * 8),
-            ("leaf references", cap.leaf_refs as u64 * 4),
-            ("group and mid lists", cap.level_nodes as u64 * 8),
-        ];
+        let mut buffers = vec![("kd vertices (packed)", vertices as u64 * 12), ("kd indices (packed)", triangles as u64 * 12)];
+        buffers.extend(Buffers::sizes(triangles, &cap, params.bins));
+        buffers.push(("kd build status", std::mem::size_of::<BuildState>() as u64));
         MemoryRequirements { total_bytes: buffers.iter().map(|b| b.1).sum(), buffers }
     }
 

@@ -99,3 +99,17 @@ fn shipped_glsl_is_exposed() {
     assert!(kdtree_vk::embed::COMMON_GLSL.contains("struct KdNode"));
     let _ = scene::default_scene::camera();
 }
+
+#[test]
+fn memory_requirements_list_what_create_outputs_allocates() {
+    let Some(g) = gpu() else { return };
+    let b = kdtree_vk::embed::KdBuilder::new(&g.ctx).unwrap();
+    let p = Default::default();
+    let req = b.memory_requirements(5000, 3000, &p);
+    let out = b.create_outputs(5000, 3000, &p).unwrap();
+    assert_eq!(req.total_bytes, req.buffers.iter().map(|x| x.1).sum::<u64>());
+    // every device buffer of the outputs, plus the host-visible status copy listed last
+    let (name, status) = *req.buffers.last().unwrap();
+    assert_eq!(name, "kd build status");
+    assert_eq!(req.total_bytes - status, out.bytes());
+}

@@ -88,6 +88,10 @@ impl GpuBuildParams {
             _ => None,
         }
     }
+    /// Levels a build of `n` triangles runs: the depth cap (pbrt's 8 + 1.3 log2 n unless set) + 1.
+    pub(crate) fn levels(&self, n: u32) -> u32 {
+        self.max_depth.unwrap_or_else(|| default_max_depth(n as usize)).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1
+    }
     fn variant(&self) -> usize {
         match self.bins {
             16 => 0,
@@ -164,28 +168,52 @@ pub(crate) struct Buffers {
 }
 
 impl Buffers {
+    /// Name and bytes of every buffer a build of `n` triangles with capacities `cap` allocates, in
+    /// the order `new` creates them (`KdBuilder::memory_requirements` reports the same list).
+    pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 15] {
+        let scan_len = cap.refs.max(n) as u64 + 1;
+        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2;
+        let (refs, nodes) = (cap.refs as u64, cap.level_nodes as u64);
+        [
+            ("build tri bounds", n as u64 * 32),
+            ("build state", std::mem::size_of::<BuildState>() as u64),
+            ("build refs tri A", refs * 4),
+            ("build refs tri B", refs * 4),
+            ("build refs node A", refs * 4),
+            ("build refs node B", refs * 4),
+            ("build level A", nodes * std::mem::size_of::<BuildNode>() as u64),
+            ("build level B", nodes * std::mem::size_of::<BuildNode>() as u64),
+            ("build bins", cap.large() as u64 * bin_stride(bins) as u64 * 4),
+            ("build scan refs", scan_len * 8),
+            ("build scan nodes", (nodes + 1) * 16),
+            ("build block sums", blocks * 16),
+            ("kd tree (gpu)", 48 + cap.nodes as u64 * 8),
+            ("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4),
+            ("build group and mid lists", nodes * 8),
+        ]
+    }
+
     pub(crate) fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<Buffers> {
+        let sizes = Self::sizes(n, cap, bins);
         let mut bytes = 0u64;
-        let mut mk = |name: &str, size: u64| -> Result<Buffer> {
-            let b = Buffer::new(ctx, name, size, BufferUsage::Storage)?;
+        let mut mk = |i: usize| -> Result<Buffer> {
+            let b = Buffer::new(ctx, sizes[i].0, sizes[i].1, BufferUsage::Storage)?;
             bytes += b.size;
             Ok(b)
         };
-        let scan_len = cap.refs.max(n) as u64 + 1;
-        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2;
         Ok(Buffers {
-            tri_bounds: mk("build tri bounds", n as u64 * 32)?,
-            state: mk("build state", std::mem::size_of::<BuildState>() as u64)?,
-            ref_tri: [mk("build refs tri A", cap.refs as u64 * 4)?, mk("build refs tri B", cap.refs as u64 * 4)?],
-            ref_node: [mk("build refs node A", cap.refs as u64 * 4)?, mk("build refs node B", cap.refs as u64 * 4)?],
-            level: [mk("build level A", cap.level_nodes as u64 * 80)?, mk("build level B", cap.level_nodes as u64 * 80)?],
-            bins: mk("build bins", cap.large() as u64 * bin_stride(bins) as u64 * 4)?,
-            scan_refs: mk("build scan refs", scan_len * 8)?,
-            scan_nodes: mk("build scan nodes", (cap.level_nodes as u64 + 1) * 16)?,
-            block_sums: mk("build block sums", blocks * 16)?,
-            tree: mk("kd tree (gpu)", 48 + cap.nodes as u64 * 8)?,
-            leaf_refs: mk("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4)?,
-            group_list: mk("build group and mid lists", cap.level_nodes as u64 * 8)?,
+            tri_bounds: mk(0)?,
+            state: mk(1)?,
+            ref_tri: [mk(2)?, mk(3)?],
+            ref_node: [mk(4)?, mk(5)?],
+            level: [mk(6)?, mk(7)?],
+            bins: mk(8)?,
+            scan_refs: mk(9)?,
+            scan_nodes: mk(10)?,
+            block_sums: mk(11)?,
+            tree: mk(12)?,
+            leaf_refs: mk(13)?,
+            group_list: mk(14)?,
             bytes,
         })
     }
@@ -422,8 +450,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
     if n as usize > crate::scene::MAX_TRIANGLES {
         return Err(Error::TooLarge(format!("{n} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
     }
-    let max_depth = params.max_depth.unwrap_or_else(|| default_max_depth(n as usize)).min(crate::kdtree::MAX_DEPTH_LIMIT);
-    let levels = max_depth + 1;
+    let levels = params.levels(n);
     let mut cap = Capacities::for_triangles(n);
     let mut retries = 0;
     loop {

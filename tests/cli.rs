@@ -111,6 +111,8 @@ fn bench_smoke_rows_are_complete() {
     let keys = [
         "scene", "config", "device", "triangles", "build_ms_median", "build_ms_min", "build_ms_max", "trace_primary_ms", "primary_mrays_s",
         "trace_shadow_ms", "shadow_mrays_s", "sah_cost", "sah_ratio", "mismatches", "rays_checked", "max_rel_t_error", "image_rmse", "gpu_memory_bytes", "time_to_image_ms",
+        // the per-phase split of the build
+        "bounds_ms", "bin_ms", "split_ms", "classify_ms", "scan_ms", "scatter_ms",
     ];
     for r in &rows {
         for k in keys {

@@ -6,7 +6,7 @@
 pub mod plot;
 use crate::kdtree::{sah, KdTree};
 pub use crate::kernels::build::GpuBuildParams;
-use crate::kernels::build::{build_on_gpu, read_tree, BuildInput};
+use crate::kernels::build::{build_on_gpu, read_tree, BuildInput, PhaseMs};
 use crate::render::{self, GpuScene, Renderer};
 use crate::scene::{Camera, Mesh};
 use crate::vk::Buffer;
@@ -112,18 +112,9 @@ pub struct BenchRow {
     pub build_ms_min: f64,
     /// Slowest build of the repeats, ms.
     pub build_ms_max: f64,
-    /// Bounds, zero-area test and compaction.
-    pub bounds_ms: f64,
-    /// Binning of large nodes.
-    pub bin_ms: f64,
-    /// Split selection.
-    pub split_ms: f64,
-    /// Classification of references.
-    pub classify_ms: f64,
-    /// Prefix sums and node counts.
-    pub scan_ms: f64,
-    /// Emit and scatter.
-    pub scatter_ms: f64,
+    /// Per-phase GPU ms of the build (medians; JSON keys `bounds_ms` ... `scatter_ms`).
+    #[serde(flatten)]
+    pub phases: PhaseMs,
     /// Levels built.
     pub levels: usize,
     /// Nodes.
@@ -167,13 +158,13 @@ pub struct BenchRow {
     pub height: u32,
 }
 
-/// Warm-up before timed repeats: at least `o.warmup` runs and (when warming up at all) at least
+/// Warm-up before timed repeats: at least `runs` runs and (when warming up at all) at least
 /// `WARMUP_SECONDS` of them, so a GPU that idled while the CPU checked the previous configuration
 /// is back at its working clocks (a fixed count of short builds was seen not to be enough).
-fn warm_up(o: &BenchOptions, mut f: impl FnMut() -> Result<()>) -> Result<()> {
+fn warm_up(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<()> {
     let t0 = std::time::Instant::now();
     let mut i = 0;
-    while i < o.warmup || (o.warmup > 0 && t0.elapsed().as_secs_f64() < WARMUP_SECONDS) {
+    while i < runs || (runs > 0 && t0.elapsed().as_secs_f64() < WARMUP_SECONDS) {
         f()?;
         i += 1;
     }
@@ -197,11 +188,14 @@ pub fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, opts: render::RenderOptions, row: &mut BenchRow) -> Result<Vec<crate::gpu_types::GpuHit>> {
+/// Times primary and shadow rays at the benchmark size; returns the primary hits (row-major) only
+/// when `want_hits` (the anchors compare them), sparing a full-image readback otherwise.
+#[allow(clippy::too_many_arguments)]
+fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, opts: render::RenderOptions, want_hits: bool, row: &mut BenchRow) -> Result<Option<Vec<crate::gpu_types::GpuHit>>> {
     let mut r = Renderer::new(&g.ctx, o.width, o.height)?;
     r.options = opts;
     let light = render::default_light(mesh);
-    warm_up(&BenchOptions { warmup: o.warmup.max(1), ..o.clone() }, || r.render(&g.ctx, &g.kernels, scene, cam, light, false).map(|_| ()))?;
+    warm_up(o.warmup.max(1), || r.render(&g.ctx, &g.kernels, scene, cam, light, false).map(|_| ()))?;
     let (mut p, mut s) = (Vec::new(), Vec::new());
     let mut shadow_rays = 0;
     for _ in 0..o.repeat.max(1) {
@@ -217,7 +211,10 @@ fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions,
     row.shadow_mrays_s = shadow_rays as f64 / row.trace_shadow_ms.max(1e-9) / 1e3;
     row.width = o.width;
     row.height = o.height;
-    r.primary_hits(&g.ctx)
+    if want_hits {
+        return r.primary_hits(&g.ctx).map(Some);
+    }
+    Ok(None)
 }
 
 fn quality(mesh: &Mesh, tree: &KdTree, cpu_sah: Option<f64>, row: &mut BenchRow) {
@@ -230,24 +227,39 @@ fn quality(mesh: &Mesh, tree: &KdTree, cpu_sah: Option<f64>, row: &mut BenchRow)
     row.sah_ratio = cpu_sah.map_or(f64::NAN, |c| row.sah_cost / c);
 }
 
-fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, opts: render::RenderOptions, row: &mut BenchRow) -> Result<()> {
-    if o.verify_size == 0 {
-        return Ok(());
+/// The f64 truth on the verify subset: the same for every tree of a scene, so computed once per
+/// scene. `rays`/`pix` are `render::camera_rays` of the subset, `hits` their brute-force closest
+/// hits, `image` the brute-force image (`render::reference::shade_reference`).
+struct Truth {
+    rays: Vec<crate::gpu_types::GpuRay>,
+    pix: Vec<u32>,
+    hits: Vec<Option<render::reference::RefHit>>,
+    image: Vec<u8>,
+}
+
+impl Truth {
+    fn new(mesh: &Mesh, cam: &Camera, size: u32) -> Truth {
+        let (rays, pix) = render::camera_rays(cam, size, size);
+        let hits = render::reference::closest_hits(mesh, &rays, 64);
+        let image = render::reference::shade_reference(mesh, cam, render::default_light(mesh), size, size, &rays, &pix, &hits);
+        Truth { rays, pix, hits, image }
     }
-    let (rays, _) = render::camera_rays(cam, o.verify_size, o.verify_size);
-    let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, scene, &rays, false)?;
-    let reference = render::reference::closest_hits(mesh, &rays, 64);
-    let rep = render::compare(&hits, &reference);
+}
+
+/// Error of one tree against the truth: mismatches of the subset's rays, and the RMSE of the whole
+/// pipeline's image (primary, shade, shadow rays, composite) at the subset's size.
+fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, opts: render::RenderOptions, truth: Option<&Truth>, row: &mut BenchRow) -> Result<()> {
+    let Some(t) = truth else { return Ok(()) };
+    let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, scene, &t.rays, false)?;
+    let rep = render::compare(&hits, &t.hits);
     row.mismatches = rep.mismatches;
     row.rays_checked = rep.rays;
     row.max_rel_t_error = rep.max_rel_t_error;
-    // the whole pipeline (primary, shade, shadow rays, composite) at the subset's size
-    let light = render::default_light(mesh);
-    let mut r = Renderer::new(&g.ctx, o.verify_size, o.verify_size)?;
+    let size = (t.rays.len() as f64).sqrt() as u32;
+    let mut r = Renderer::new(&g.ctx, size, size)?;
     r.options = opts;
-    let img = r.render(&g.ctx, &g.kernels, scene, cam, light, true)?;
-    let want = render::reference::reference_image(mesh, cam, light, o.verify_size, o.verify_size);
-    row.image_rmse = Some(render::reference::image_rmse(&img.rgba, &want));
+    let img = r.render(&g.ctx, &g.kernels, scene, cam, render::default_light(mesh), true)?;
+    row.image_rmse = Some(render::reference::image_rmse(&img.rgba, &t.image));
     Ok(())
 }
 
@@ -258,6 +270,12 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
     let base = BenchRow { scene: name.into(), device: dev, triangles: mesh.triangle_count(), ..Default::default() };
     let mut rows = Vec::new();
     let mut cpu_sah = None;
+    if o.verify_size > 0 {
+        progress("f64 brute force of the verify subset");
+    }
+    let truth = (o.verify_size > 0).then(|| Truth::new(mesh, cam, o.verify_size));
+    let truth = truth.as_ref();
+    let want_hits = o.anchors && g.ctx.ray_tracing_supported();
     if o.cpu {
         progress("cpu build");
         let mut times = Vec::new();
@@ -277,22 +295,25 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
         quality(mesh, &tree, cpu_sah, &mut row);
         progress("cpu trace");
         let scene = GpuScene::upload(&g.ctx, mesh, &tree)?;
-        trace(g, mesh, &scene, cam, o, Default::default(), &mut row)?;
-        error(g, mesh, &scene, cam, o, Default::default(), &mut row)?;
+        trace(g, mesh, &scene, cam, o, Default::default(), false, &mut row)?;
+        error(g, mesh, &scene, cam, Default::default(), truth, &mut row)?;
         row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
         rows.push(row);
     }
+    // the first configuration's primary hits, for the anchors' agreement
     let mut ours = None;
     for config in &o.configs {
         let c = parse_config(config).map_err(crate::Error::Invalid)?;
-        let (row, hits) = bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, &mut progress)?;
-        ours.get_or_insert(hits);
+        let (row, hits) = bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, want_hits && ours.is_none(), truth, &mut progress)?;
+        if ours.is_none() {
+            ours = hits;
+        }
         rows.push(row);
     }
-    if o.anchors && g.ctx.ray_tracing_supported() {
+    if want_hits {
         for fast_trace in [false, true] {
             progress(if fast_trace { "driver BVH (fast trace)" } else { "driver BVH (fast build)" });
-            rows.push(bench_anchor(g, name, mesh, cam, o, fast_trace, ours.as_deref())?);
+            rows.push(bench_anchor(g, name, mesh, cam, o, fast_trace, ours.as_deref(), truth)?);
         }
     }
     Ok(rows)
@@ -308,15 +329,17 @@ fn bench_gpu(
     cam: &Camera,
     cpu_sah: Option<f64>,
     o: &BenchOptions,
+    want_hits: bool,
+    truth: Option<&Truth>,
     progress: &mut impl FnMut(&str),
-) -> Result<(BenchRow, Vec<crate::gpu_types::GpuHit>)> {
+) -> Result<(BenchRow, Option<Vec<crate::gpu_types::GpuHit>>)> {
     progress(&format!("gpu build ({config})"));
     let params = &config_.build;
     let ctx = &g.ctx;
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
     let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
-    warm_up(o, || build_on_gpu(ctx, g.kernels.build(), &input, params).map(|_| ()))?;
+    warm_up(o.warmup, || build_on_gpu(ctx, g.kernels.build(), &input, params).map(|_| ()))?;
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
         runs.push(build_on_gpu(ctx, g.kernels.build(), &input, params)?);
@@ -324,12 +347,7 @@ fn bench_gpu(
     let mut row = BenchRow { config: config.into(), ..base.clone() };
     let col = |f: &dyn Fn(&crate::kernels::build::GpuTree) -> f64| -> f64 { median(&mut runs.iter().map(f).collect::<Vec<_>>()) };
     row.build_ms_median = col(&|r| r.times.total_ms);
-    row.bounds_ms = col(&|r| r.times.bounds_ms);
-    row.bin_ms = col(&|r| r.times.bin_ms);
-    row.split_ms = col(&|r| r.times.split_ms);
-    row.classify_ms = col(&|r| r.times.classify_ms);
-    row.scan_ms = col(&|r| r.times.scan_ms);
-    row.scatter_ms = col(&|r| r.times.scatter_ms);
+    row.phases = PhaseMs::median(&runs.iter().map(|r| r.times.phases).collect::<Vec<_>>());
     row.build_ms_min = runs.iter().map(|r| r.times.total_ms).fold(f64::MAX, f64::min);
     row.build_ms_max = runs.iter().map(|r| r.times.total_ms).fold(0.0, f64::max);
     let last = runs.pop().unwrap();
@@ -339,8 +357,8 @@ fn bench_gpu(
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");
     let scene = GpuScene { buffers: crate::kernels::trace::SceneBuffers { tree: last.tree, refs: last.leaf_refs, verts, indices }, tri_count: mesh.triangle_count() as u32 };
-    let ours = trace(g, mesh, &scene, cam, o, config_.render, &mut row)?;
-    error(g, mesh, &scene, cam, o, config_.render, &mut row)?;
+    let ours = trace(g, mesh, &scene, cam, o, config_.render, want_hits, &mut row)?;
+    error(g, mesh, &scene, cam, config_.render, truth, &mut row)?;
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
     Ok((row, ours))
 }
@@ -416,7 +434,8 @@ pub fn table(rows: &[BenchRow]) -> String {
 /// The driver's own BVH (VK_KHR_acceleration_structure, PREFER_FAST_BUILD or PREFER_FAST_TRACE) and
 /// ray-tracing pipeline on the same triangles and camera rays: build ms, primary and shadow trace ms,
 /// and hit agreement with the kd-tree's primary hits (`our_hits`, row-major) under the verify rules.
-pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOptions, fast_trace: bool, our_hits: Option<&[crate::gpu_types::GpuHit]>) -> Result<BenchRow> {
+#[allow(clippy::too_many_arguments)]
+fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOptions, fast_trace: bool, our_hits: Option<&[crate::gpu_types::GpuHit]>, truth: Option<&Truth>) -> Result<BenchRow> {
     use crate::gpu_types::{GpuHit, KD_SKIPPED};
     use crate::vk::rt::{hit_bytes, RtPipeline, RtScene};
     let ctx = &g.ctx;
@@ -429,7 +448,7 @@ pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpt
         };
     }
     let pipe = RtPipeline::new(ctx, spv!("rt_trace_rgen"), spv!("rt_trace_rmiss"), spv!("rt_trace_rchit"))?;
-    warm_up(o, || RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace).map(|_| ()))?;
+    warm_up(o.warmup, || RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace).map(|_| ()))?;
     let mut times = Vec::new();
     let mut scene = None;
     for _ in 0..o.repeat.max(1) {
@@ -463,21 +482,17 @@ pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpt
     push.du[3] = light.y;
     push.dv[3] = light.z;
     let (mut p, mut s) = (Vec::new(), Vec::new());
-    warm_up(&BenchOptions { warmup: o.warmup.max(1), ..o.clone() }, || {
+    let both = |push: &mut crate::gpu_types::TracePush| -> Result<(f64, f64)> {
         push.mode = 0;
-        pipe.trace(ctx, &scene, &push, &primary, &shadow)?;
+        let tp = pipe.trace(ctx, &scene, push, &primary, &shadow)?;
         push.mode = 1;
-        pipe.trace(ctx, &scene, &push, &primary, &shadow).map(|_| ())
-    })?;
-    for i in 0..(o.warmup.max(1) + o.repeat.max(1)) {
-        push.mode = 0;
-        let tp = pipe.trace(ctx, &scene, &push, &primary, &shadow)?;
-        push.mode = 1;
-        let ts = pipe.trace(ctx, &scene, &push, &primary, &shadow)?;
-        if i >= o.warmup.max(1) {
-            p.push(tp);
-            s.push(ts);
-        }
+        Ok((tp, pipe.trace(ctx, &scene, push, &primary, &shadow)?))
+    };
+    warm_up(o.warmup.max(1), || both(&mut push).map(|_| ()))?;
+    for _ in 0..o.repeat.max(1) {
+        let (tp, ts) = both(&mut push)?;
+        p.push(tp);
+        s.push(ts);
     }
     row.trace_primary_ms = median(&mut p);
     row.trace_shadow_ms = median(&mut s);
@@ -492,16 +507,15 @@ pub fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpt
         row.agreement_mismatches = Some(render::compare(ours, &as_ref).mismatches);
     }
     // error against the f64 brute force on the same square subset as the kd-tree rows
-    if o.verify_size > 0 {
+    if let Some(t) = truth {
         let v = o.verify_size;
         let mut vp = cam.trace_push(v, v);
         vp.mode = 0;
         let vb = Buffer::new(ctx, "rt verify hits", hit_bytes((v * v) as u64), crate::vk::BufferUsage::Storage)?;
         pipe.trace(ctx, &scene, &vp, &vb, &shadow)?;
         let rm: Vec<GpuHit> = ctx.read(&vb, (v * v) as usize)?;
-        let (rays, pix) = render::camera_rays(cam, v, v);
-        let tiled: Vec<GpuHit> = pix.iter().map(|&i| rm[i as usize]).collect();
-        let rep = render::compare(&tiled, &render::reference::closest_hits(mesh, &rays, 64));
+        let tiled: Vec<GpuHit> = t.pix.iter().map(|&i| rm[i as usize]).collect();
+        let rep = render::compare(&tiled, &t.hits);
         row.mismatches = rep.mismatches;
         row.rays_checked = rep.rays;
         row.max_rel_t_error = rep.max_rel_t_error;

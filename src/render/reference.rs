@@ -133,6 +133,13 @@ fn cull<'a>(tris: &'a [Tri], rays: &[GpuRay]) -> Vec<&'a Tri> {
 pub fn reference_image(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec3, width: u32, height: u32) -> Vec<u8> {
     let (rays, pix) = crate::render::camera_rays(cam, width, height);
     let prim = closest_hits(mesh, &rays, 64);
+    shade_reference(mesh, cam, light, width, height, &rays, &pix, &prim)
+}
+
+/// `reference_image` from primary hits already computed: `rays` and `pix` from
+/// `render::camera_rays(cam, width, height)`, `prim` their `closest_hits`.
+#[allow(clippy::too_many_arguments)]
+pub fn shade_reference(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec3, width: u32, height: u32, rays: &[GpuRay], pix: &[u32], prim: &[Option<RefHit>]) -> Vec<u8> {
     let eye = cam.eye.as_dvec3();
     let lp = light.as_dvec3();
     // per ray: hit point, facing normal, and whether the light is in front of it
@@ -143,7 +150,7 @@ pub fn reference_image(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec
     }
     let surf: Vec<Option<Surf>> = rays
         .iter()
-        .zip(&prim)
+        .zip(prim)
         .map(|(r, h)| {
             let h = (*h)?;
             let o = DVec3::new(r.org_tmin[0] as f64, r.org_tmin[1] as f64, r.org_tmin[2] as f64);

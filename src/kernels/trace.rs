@@ -32,7 +32,7 @@ pub struct SceneRefs<'a> {
 }
 
 impl SceneBuffers {
-    /// Leaf references.
+    /// All four, borrowed.
     pub fn refs(&self) -> SceneRefs<'_> {
         SceneRefs { tree: &self.tree, refs: &self.refs, verts: &self.verts, indices: &self.indices }
     }

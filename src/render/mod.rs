@@ -20,7 +20,7 @@ pub const LIGHT_INTENSITY: f32 = 0.9;
 
 /// A mesh and its tree on the GPU.
 pub struct GpuScene {
-    /// Per buffer: name and bytes.
+    /// Tree, leaf references, vertices and indices.
     pub buffers: SceneBuffers,
     /// Triangles in the index buffer.
     pub tri_count: u32,
@@ -66,7 +66,8 @@ pub struct RenderOutput {
     pub primary_hits: u64,
     /// Shadow rays cast.
     pub shadow_rays: u64,
-    /// the primary hits, row-major (filled when the image is read)
+    /// the primary hits, row-major (filled by the one-shot `render`; a `Renderer` reads them on
+    /// request with `primary_hits`)
     pub hits: Vec<GpuHit>,
 }
 
@@ -231,9 +232,6 @@ impl Renderer {
         }
         out.primary_hits = st[0] as u64;
         out.shadow_rays = st[1] as u64;
-        if read_image {
-            out.hits = ctx.read(&self.primary, n as usize)?;
-        }
         Ok(out)
     }
 }
@@ -248,7 +246,10 @@ impl Renderer {
 /// Renders `width` x `height` pixels with primary rays from `cam` and shadow rays to `light`.
 pub fn render(ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, width: u32, height: u32) -> Result<RenderOutput> {
     cam.validate()?;
-    Renderer::new(ctx, width, height)?.render(ctx, k, scene, cam, light, true)
+    let r = Renderer::new(ctx, width, height)?;
+    let mut out = r.render(ctx, k, scene, cam, light, true)?;
+    out.hits = r.primary_hits(ctx)?;
+    Ok(out)
 }
 
 /// Traces the given rays on the GPU (closest hit unless `any_hit`). Returns the hits and GPU ms.

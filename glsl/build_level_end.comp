@@ -9,10 +9,10 @@ void main() {
     uvec4 tot = scan_nodes[L];
     if (st.depth < 64u) st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
     uint ov = 0u;
-    if (tot.z > pc.cap_refs) ov |= 1u;
-    if (tot.x > pc.cap_level_nodes) ov |= 2u;
-    if (st.total_nodes + tot.x > pc.cap_nodes) ov |= 4u;
-    if (st.leaf_refs + tot.y > pc.cap_leaf_refs) ov |= 8u;
+    if (tot.z > pc.cap_refs) ov |= BUILD_OVF_REFS;
+    if (tot.x > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;
+    if (st.total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
+    if (st.leaf_refs + tot.y > pc.cap_leaf_refs) ov |= BUILD_OVF_LEAF_REFS;
     st.overflow |= ov;
     if (st.overflow != 0u) {
         st.level_nodes = 0u;

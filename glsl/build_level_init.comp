@@ -15,7 +15,7 @@ void main() {
     st.mid_nodes = 0u;
     st.mid_next = 0u;
     if (valid == 0u || valid > pc.cap_refs) {
-        if (valid > pc.cap_refs) st.overflow |= 1u;
+        if (valid > pc.cap_refs) st.overflow |= BUILD_OVF_REFS;
         tree_nodes[0] = KdNode(0u, KD_LEAF);
         st.level_nodes = 0u;
         st.level_refs = 0u;

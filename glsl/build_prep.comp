@@ -18,7 +18,7 @@ void main() {
         bool valid = true;
         if (any(greaterThanEqual(t, uvec3(pc.vertex_count)))) {
             valid = false;
-            atomicOr(st.overflow, 16u);
+            atomicOr(st.overflow, BUILD_OVF_BAD_INDEX);
             t = uvec3(0u);
         }
         vec3 a = vec3(verts[3u * t.x], verts[3u * t.x + 1u], verts[3u * t.x + 2u]);
@@ -29,7 +29,7 @@ void main() {
         bool finite = all(lessThanEqual(abs(lo), vec3(3.4028235e38))) && all(lessThanEqual(abs(hi), vec3(3.4028235e38)));
         if (!finite) {
             valid = false;
-            atomicOr(st.overflow, 32u);
+            atomicOr(st.overflow, BUILD_OVF_BAD_VERTEX);
         }
         if (valid) {
             precise dvec3 e1 = dvec3(b) - dvec3(a);

@@ -87,6 +87,13 @@ struct ShadePush {
 #define BUILD_FLAG_NO_EMPTY_CUT 1u      // ablation: no empty-space cut candidates
 #define BUILD_FLAG_NO_TERMINATION 2u    // ablation: no leaf for lack of a split that pays (depth cap only)
 #define BUILD_FLAG_NO_ZERO_SKIP 4u      // ablation: the bin pass runs over every level's refs, large nodes or not
+// BuildState.overflow bits
+#define BUILD_OVF_REFS 1u          // capacity bits (the host re-runs larger): references,
+#define BUILD_OVF_LEVEL_NODES 2u   // level nodes,
+#define BUILD_OVF_NODES 4u         // tree nodes,
+#define BUILD_OVF_LEAF_REFS 8u     // leaf references
+#define BUILD_OVF_BAD_INDEX 16u    // bad input: an index out of range
+#define BUILD_OVF_BAD_VERTEX 32u   // bad input: a non-finite vertex coordinate
 #define BUILD_NONE 0xFFFFFFFFu
 #define BUILD_AXIS_LEAF 3u
 

@@ -27,7 +27,7 @@ struct DeformPush {
 pub struct FrameTimes {
     /// The deformation pass.
     pub deform_ms: f64,
-    /// Build time in ms (GPU timestamps for the GPU builder, wall time for the CPU builder).
+    /// The GPU build (`record_build`).
     pub build_ms: f64,
     /// Primary and shadow rays.
     pub trace_ms: f64,
@@ -129,7 +129,7 @@ impl Animator {
         crate::kernels::build::read_tree_buffers(&g.ctx, self.out.tree(), self.out.leaf_refs(), st.nodes, st.leaf_refs, st.valid_triangles)
     }
 
-    /// Bytes the per-frame buffers hold (constant across frames unless a frame overflowed).
+    /// Bytes the build's outputs hold (constant across frames unless a frame overflowed).
     pub fn gpu_bytes(&self) -> u64 {
         self.out.bytes()
     }

@@ -156,8 +156,8 @@ impl BuildOutputs {
             leaf_refs: st.leaf_refs,
             depth: st.depth,
             valid_triangles: st.valid_tris,
-            overflow: st.overflow & 15 != 0,
-            bad_input: st.overflow & 48 != 0,
+            overflow: st.overflow & BUILD_OVF_CAPACITY != 0,
+            bad_input: st.overflow & (BUILD_OVF_BAD_INDEX | BUILD_OVF_BAD_VERTEX) != 0,
         })
     }
 

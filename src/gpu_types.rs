@@ -210,6 +210,20 @@ pub const BUILD_FLAG_NO_EMPTY_CUT: u32 = 1;
 pub const BUILD_FLAG_NO_TERMINATION: u32 = 2;
 /// Ablation flag: the bin pass runs on every level, large nodes or not.
 pub const BUILD_FLAG_NO_ZERO_SKIP: u32 = 4;
+/// `BuildState::overflow` bits (glsl BUILD_OVF_*): capacities (the host re-runs with larger buffers)...
+pub const BUILD_OVF_REFS: u32 = 1;
+/// ... level nodes,
+pub const BUILD_OVF_LEVEL_NODES: u32 = 2;
+/// ... tree nodes,
+pub const BUILD_OVF_NODES: u32 = 4;
+/// ... leaf references;
+pub const BUILD_OVF_LEAF_REFS: u32 = 8;
+/// bad input: a triangle index out of range;
+pub const BUILD_OVF_BAD_INDEX: u32 = 16;
+/// bad input: a non-finite vertex coordinate.
+pub const BUILD_OVF_BAD_VERTEX: u32 = 32;
+/// All capacity bits.
+pub const BUILD_OVF_CAPACITY: u32 = BUILD_OVF_REFS | BUILD_OVF_LEVEL_NODES | BUILD_OVF_NODES | BUILD_OVF_LEAF_REFS;
 /// "No bin slot" marker of small nodes.
 pub const BUILD_NONE: u32 = 0xFFFF_FFFF;
 

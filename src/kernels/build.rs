@@ -489,23 +489,23 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
                 eprintln!("  level {d}: nodes {} refs {} leaves {} large {}", l[0], l[1], l[2], l[3]);
             }
         }
-        if st.overflow & 16 != 0 {
+        if st.overflow & BUILD_OVF_BAD_INDEX != 0 {
             return Err(Error::Scene(format!("a triangle index is out of range ({} vertices)", input.vertex_count)));
         }
-        if st.overflow & 32 != 0 {
+        if st.overflow & BUILD_OVF_BAD_VERTEX != 0 {
             return Err(Error::Scene("a vertex has a non-finite (NaN or infinite) coordinate".into()));
         }
         if st.overflow != 0 {
             // grow what overflowed and run again
             let grow = |x: u32| x.saturating_mul(2);
-            if st.overflow & 1 != 0 || st.overflow & 8 != 0 {
+            if st.overflow & (BUILD_OVF_REFS | BUILD_OVF_LEAF_REFS) != 0 {
                 cap.refs = grow(cap.refs);
                 cap.leaf_refs = grow(cap.leaf_refs);
             }
-            if st.overflow & 2 != 0 {
+            if st.overflow & BUILD_OVF_LEVEL_NODES != 0 {
                 cap.level_nodes = grow(cap.level_nodes);
             }
-            if st.overflow & 4 != 0 {
+            if st.overflow & BUILD_OVF_NODES != 0 {
                 cap.nodes = grow(cap.nodes);
             }
             retries += 1;

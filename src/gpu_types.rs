@@ -194,7 +194,8 @@ pub const BUILD_BINS: u32 = 32;
 pub const BUILD_SMALL: u32 = 1024;
 /// Largest per-thread split size (glsl BUILD_TINY_MAX; `GpuBuildParams::tiny_refs` is clamped to it).
 pub const BUILD_TINY_MAX: u32 = 32;
-/// Default `GpuBuildParams::tiny_refs` (the fastest of 8, 16, 24, 32 on the H100's dragon).
+/// Default `GpuBuildParams::tiny_refs`: 16 beat 8 on the H100 for the dragons (13c1848); 24 and 32 are
+/// not measured there yet.
 pub const BUILD_TINY_DEFAULT: u32 = 16;
 /// Nodes of up to this many references (above the tiny ones) are split by build_split_mid.
 pub const BUILD_MID: u32 = 64;

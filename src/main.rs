@@ -91,7 +91,7 @@ enum Cmd {
         no_cpu: bool,
         /// GPU builder configurations (repeatable): fast, balanced, quality, optionally with knobs,
         /// e.g. `balanced,no-empty-cut`, `bins=64,leaf=2`, `no-termination`; knobs: bins=16|32|64|128,
-        /// leaf=N, tiny=0..16 (refs a node may have to be split by one thread), no-small-path
+        /// leaf=N, tiny=0..32 (refs a node may have to be split by one thread), no-small-path
         /// (tiny=0), no-zero-skip, no-empty-cut, no-termination
         #[arg(long = "config", default_value = "balanced")]
         configs: Vec<String>,

@@ -49,7 +49,7 @@ pub struct BenchConfig {
 }
 
 /// Parses a configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by
-/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..16`, `no-small-path` (tiny=0),
+/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `no-small-path` (tiny=0),
 /// `no-zero-skip`, `no-empty-cut`, `no-termination` (builder) and `no-shadow-skip`, `no-any-hit`
 /// (ray cast). E.g. `balanced,no-empty-cut` or `bins=64,leaf=2`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {

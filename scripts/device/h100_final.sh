@@ -1,25 +1,53 @@
 #!/bin/bash
-# final H100 run: full bench of every shared scene with anchors and plot, ablations,
-# procedural scaling, the starting binary in the same run. A short table is printed last.
+# Full H100 run: GPU tests, per-level stats of the dragon, `bench` of every shared scene with the
+# driver's BVH anchors and the CPU reference (one bench per scene, so a timeout loses one scene, not
+# all; the rows are merged and plotted), the ablation configurations, the procedural scaling, the
+# previous binary (kdtree-vk.old) in the same run. Everything lands in $OUT/run.tar.gz; a short
+# table is printed last.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 export KDTREE_SCENES=$PWD/.carry/scenes KDTREE_REQUIRE_GPU=1
-cd .carry; S=scenes
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $OUT/tests.txt
-timeout 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $OUT/stats_dragon.txt 2>&1
-ALL="$S/CornellBox-Original.obj.gz $S/CornellBox-Sphere.obj.gz $S/suzanne.obj.gz $S/teapot.obj.gz $S/stanford-bunny.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz default"
-timeout 170 ./kdtree-vk bench $ALL --config balanced --config quality --repeat 10 --json $OUT/all.json --plot $OUT/all.png > $OUT/all.md 2>/dev/null
-AB="--config balanced --config balanced,tiny=8 --config balanced,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit --config fast"
-timeout 90 ./kdtree-vk bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip.obj.gz $AB --no-anchors --repeat 10 --verify-size 32 --json $OUT/abl.json > /dev/null 2>&1
-timeout 45 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 > $OUT/terrain.md 2>&1
-(echo "== the session's starting binary (9b9b412), same run"; timeout 35 ./kdtree-vk.old bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 0 2>&1 | tail -4) >> $OUT/terrain.md
-cat $OUT/tests.txt; grep -E "build |phases" $OUT/stats_dragon.txt
-python3 - $OUT <<'PY'
+cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
+nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
+timeout 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1
+for sc in CornellBox-Original CornellBox-Sphere suzanne teapot stanford-bunny sponza_dabrovic dragon_vrip_res2 dragon_vrip default; do
+  p=$S/$sc.obj.gz; [ $sc = default ] && p=default
+  lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac
+  timeout $lim ./kdtree-vk bench $p --config balanced --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
+  echo "$sc rc=$?" >> $R/bench_rc.txt
+done
+python3 -c "
+import json, glob
+rows = []
+for f in sorted(glob.glob('$R/all_*.json')): rows += json.load(open(f))
+json.dump(rows, open('$R/all.json', 'w'), indent=1)
+"
+./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
+AB="--config balanced --config balanced,tiny=8 --config balanced,tiny=24 --config balanced,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
+timeout 90 ./kdtree-vk bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
+timeout 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
+# earlier binaries, same scenes, same run: kdtree-vk.old (the issue's start) and, where present,
+# kdtree-vk.head (the session's start), then this binary again
+for b in old head; do [ -x ./kdtree-vk.$b ] || continue
+  timeout 40 ./kdtree-vk.$b bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1
+done
+timeout 40 ./kdtree-vk bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/new.md 2>&1
+# the GPU tests while time is left (the call's limit is 600 s)
+for t in gpu_build build_kernels gpu; do
+  left=$((560 - SECONDS)); [ $left -lt 20 ] && { echo "$t skipped (time)" >> $R/tests.txt; continue; }
+  timeout $left ./tests/$t --test-threads 4 > $R/test_$t.txt 2>&1; echo "$t rc=$?" >> $R/tests.txt
+done
+(cd $OUT && tar czf run.tar.gz r)
+cat $R/device.txt $R/tests.txt $R/bench_rc.txt | tr '\n' ' '; echo; grep -E "build |phases" $R/stats_dragon.txt
+python3 - $R <<'PY'
 import json, sys
 o = sys.argv[1]
-for f in ['all.json', 'abl.json']:
-    for r in json.load(open(o + '/' + f)):
+for f in ['all.json', 'abl.json', 'terrain.json']:
+    try: rows = json.load(open(o + '/' + f))
+    except Exception as e: print(f, 'missing', e); continue
+    for r in rows:
         if f == 'all.json' and r['scene'] not in ('dragon_vrip.obj.gz', 'sponza_dabrovic.obj.gz', 'dragon_vrip_res2.obj.gz'): continue
-        print('%-5s %-18s %-24s %9.3f split %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:18], r['config'], r['build_ms_median'], r['split_ms'], ('%.4f' % r['sah_ratio']) if r['sah_ratio'] is not None else '-', r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
+        sr = r.get('sah_ratio'); sr = ('%.4f' % sr) if isinstance(sr, float) else '-'
+        print('%-3s %-14s %-22s %8.3f split %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:14], r['config'][:22], r['build_ms_median'], r.get('split_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
 PY
-tail -12 $OUT/terrain.md | cut -c1-110
+for b in old head new; do [ -f $R/$b.md ] && { echo "== $b"; tail -n 4 $R/$b.md | cut -c1-100; }; done

@@ -406,8 +406,12 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         let t0 = 2 + TS_PER_LEVEL * level;
         indirect(&k.bin[params.variant()], &s, &push, BuildState::DISP_BIN);
         ts.write(cmd, t0);
-        indirect(&k.split_tiny, &s, &push, BuildState::DISP_NODES);
-        indirect(&k.split[params.variant()], &s, &push, BuildState::DISP_SPLIT_WG);
+        // the three split kernels decide disjoint sets of nodes (see needs_group / is_mid) and
+        // write nothing another reads, so they run concurrently: one barrier after the last
+        for (kern, offset) in [(&k.split_tiny, BuildState::DISP_NODES), (&k.split[params.variant()], BuildState::DISP_SPLIT_WG)] {
+            kern.bind(cmd, &s, &push);
+            kern.dispatch_indirect(cmd, &b.state, offset);
+        }
         indirect(&k.split_mid, &s, &push, BuildState::DISP_SPLIT_MID);
         ts.write(cmd, t0 + 1);
         indirect(&k.classify, &s, &p_refs, BuildState::DISP_REFS_SCAN);

@@ -7,7 +7,10 @@ layout(local_size_x = 1) in;
 void main() {
     uint L = st.level_nodes;
     uvec4 tot = scan_nodes[L];
-    if (st.depth < 64u) st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
+    if (st.depth < 64u) {
+        st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
+        st.level_lists[st.depth] = uvec2(st.group_nodes - min(st.level_large, st.group_nodes), st.mid_nodes);
+    }
     uint ov = 0u;
     if (tot.z > pc.cap_refs) ov |= BUILD_OVF_REFS;
     if (tot.x > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;

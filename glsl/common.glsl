@@ -144,6 +144,7 @@ struct BuildState {
     uint pad_s0;
     uint pad_s1;
     uint pad_s2;
+    uvec2 level_lists[64]; // per depth: nodes on the group list that are not binned, on the mid list
 };
 
 struct BuildPush {

@@ -43,4 +43,5 @@ void main() {
     bstate.group_nodes = w(); bstate.group_next = w(); bstate.mid_nodes = w(); bstate.mid_next = w();
     bstate.disp_split_mid = w4();
     bstate.level_large = w(); bstate.pad_s0 = w(); bstate.pad_s1 = w(); bstate.pad_s2 = w();
+    for (uint i = 0u; i < 64u; ++i) { bstate.level_lists[i].x = w(); bstate.level_lists[i].y = w(); }
 }

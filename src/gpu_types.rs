@@ -314,6 +314,8 @@ pub struct BuildState {
     pub level_large: u32,
     /// Padding.
     pub pad: [u32; 3],
+    /// Per level: nodes on the group list that are not binned, nodes on the mid list.
+    pub level_lists: [[u32; 2]; 64],
 }
 
 impl BuildState {

@@ -68,8 +68,9 @@ pub struct GpuBuildInfo {
     pub phases: kernels::build::PhaseTimes,
     /// Levels built.
     pub levels: usize,
-    /// Per level: nodes, references, leaves, large nodes.
-    pub level_stats: Vec<[u32; 4]>,
+    /// Per level: nodes, references, leaves, large (binned) nodes, other nodes of the group kernel,
+    /// nodes of the mid kernel.
+    pub level_stats: Vec<[u32; 6]>,
     /// GPU memory the build allocated.
     pub peak_bytes: u64,
     /// Re-runs after an overflow.

@@ -164,8 +164,9 @@ pub struct GpuTree {
     pub valid_tris: u32,
     /// Per-phase GPU times.
     pub times: PhaseTimes,
-    /// per level with work: (nodes, refs, leaves, large nodes)
-    pub level_stats: Vec<[u32; 4]>,
+    /// per level with work: nodes, refs, leaves, large (binned) nodes, other nodes split by the
+    /// group kernel, nodes split by the mid kernel
+    pub level_stats: Vec<[u32; 6]>,
     /// bytes of all buffers the build allocated (its peak GPU memory)
     pub peak_bytes: u64,
     /// how many times the build re-ran after an overflow
@@ -519,7 +520,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
             continue;
         }
         let times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
-        let level_stats = st.level_stats.iter().take_while(|s| s[0] > 0).copied().collect();
+        let level_stats = st.level_stats.iter().zip(&st.level_lists).take_while(|(s, _)| s[0] > 0).map(|(s, l)| [s[0], s[1], s[2], s[3], l[0], l[1]]).collect();
         return Ok(GpuTree {
             tree: b.tree,
             leaf_refs: b.leaf_refs,

@@ -24,6 +24,7 @@ layout(std430, binding = 13) buffer BlockBuf { uvec4 block_sums[]; };
 layout(std430, binding = 14) buffer TreeBuf { KdHeader tree_header; KdNode tree_nodes[]; };
 layout(std430, binding = 15) buffer LeafRefBuf { uint leaf_refs[]; };
 layout(std430, binding = 16) buffer GroupListBuf { uint group_list[]; };   // nodes split by a workgroup
+layout(std430, binding = 17) buffer SubtreeBuf { BuildNode subtree_roots[]; }; // first_ref: in leaf_refs
 
 layout(push_constant) uniform Push { BuildPush pc; };
 
@@ -94,10 +95,17 @@ bool worth_splitting(BuildNode nd) {
     vec3 ext = max(nd.bmax.xyz - nd.bmin.xyz, vec3(0.0));
     return nd.ref_count > pc.max_leaf_refs && nd.depth < pc.max_depth && cell_area(ext) > 0.0;
 }
+// Nodes whose whole subtree build_subtree builds after the levels: the levels treat them as leaves
+// (their references go to leaf_refs, where build_subtree reads them).
+bool is_subtree(BuildNode nd) {
+    return (pc.flags & BUILD_FLAG_NO_SUBTREE) == 0u && !is_large(nd) && nd.ref_count <= BUILD_SUBTREE_MAX && worth_splitting(nd);
+}
+// A decision the levels treat as a leaf (no children in the next level).
+bool leaf_like(uint axis) { return axis >= BUILD_AXIS_LEAF; }
 // Nodes the group list holds: binned ones and those too big for one thread. Every other node is
 // decided by build_split_tiny. emit and level_init apply this same rule when they fill the list.
 bool needs_group(BuildNode nd) {
-    return is_large(nd) || (worth_splitting(nd) && nd.ref_count > min(pc.tiny_refs, BUILD_TINY_MAX));
+    return !is_subtree(nd) && (is_large(nd) || (worth_splitting(nd) && nd.ref_count > min(pc.tiny_refs, BUILD_TINY_MAX)));
 }
 // Of those, the ones on the mid list (build_split_mid); the rest are on the group list (build_split).
 bool is_mid(BuildNode nd) {
@@ -120,11 +128,10 @@ float sah(vec3 ext, uint a, float lo, float hi, float x, uint nb, uint na, float
 }
 
 // The decision from the best candidate: pbrt's bad-refine rule, then the axis the candidate index
-// encodes (large: BINS-1 planes per axis, 6 cuts, 6 x BINS snapped; small: 2m per axis).
-void decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, uint best_c, float best_x) {
-    uint n = nd.ref_count;
+// encodes (large: BINS-1 planes per axis, 6 cuts, 6 x BINS snapped; small: 2m per axis). Returns
+// the axis (or BUILD_AXIS_LEAF); `bad` is updated.
+uint decide_axis(uint n, inout uint bad, bool try_split, bool large, float best, uint best_c) {
     uint axis = BUILD_AXIS_LEAF;
-    uint bad = nd.bad_refines;
     if (try_split && best_c != 0xFFFFFFFFu) {
         float leaf_cost = pc.cost_intersect * float(n);
         if (best > leaf_cost) bad += 1u;
@@ -136,6 +143,11 @@ void decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, 
                          : best_c / (2u * min(n, BUILD_SMALL));
         }
     }
+    return axis;
+}
+void decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, uint best_c, float best_x) {
+    uint bad = nd.bad_refines;
+    uint axis = decide_axis(nd.ref_count, bad, try_split, large, best, best_c);
     level[j].axis = axis;
     level[j].split = best_x;
     level[j].bad_refines = bad;

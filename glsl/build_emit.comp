@@ -2,7 +2,9 @@
 // build_emit.comp: per node, writes its final tree node (interior: axis, split, first child; leaf:
 // reference range), and for interior nodes the two child records of the next level, in BFS order.
 // Large children get a bin slot; children too big for build_split_tiny go on the next level's group
-// list (its order varies from run to run; the decisions do not depend on it). Nothing is written past a capacity: level_end flags the overflow.
+// list (its order varies from run to run; the decisions do not depend on it). Subtree roots go on
+// the subtree list in node-scan order (the same every run). Nothing is written past a capacity:
+// level_end flags the overflow.
 layout(local_size_x = 64) in;
 #include "build_common.glsl"
 
@@ -32,10 +34,17 @@ void main() {
     if (j >= st.level_nodes) return;
     BuildNode nd = level[j];
     uvec4 s = scan_nodes[j];
-    if (nd.axis == BUILD_AXIS_LEAF) {
+    if (leaf_like(nd.axis)) {
         uint base = st.leaf_refs + s.y;
         level[j].out_leaf = base;
         tree_nodes[nd.global_index] = KdNode(base, (nd.ref_count << 2) | KD_LEAF);
+        // a subtree root is a leaf until build_subtree splits it, from the refs scatter puts here
+        uint r = st.subtrees + s.w;
+        if (nd.axis == BUILD_AXIS_SUBTREE && r < pc.cap_subtrees) {
+            BuildNode root = nd;
+            root.first_ref = base;
+            subtree_roots[r] = root;
+        }
         return;
     }
     uint cj = s.x;

@@ -14,6 +14,6 @@ void main() {
     h.node_count = st.total_nodes;
     h.ref_count = st.leaf_refs;
     h.tri_count = pc.tri_count;
-    h.max_depth = st.depth;
+    h.max_depth = max(st.depth, st.subtree_depth);
     tree_header = h;
 }

@@ -7,15 +7,16 @@ layout(local_size_x = 1) in;
 void main() {
     uint L = st.level_nodes;
     uvec4 tot = scan_nodes[L];
-    if (st.depth < 64u) {
+    if (st.depth < 64u && L > 0u) {   // (levels after the last one leave its stats alone)
         st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
-        st.level_lists[st.depth] = uvec2(st.group_nodes - min(st.level_large, st.group_nodes), st.mid_nodes);
+        st.level_lists[st.depth] = uvec4(st.group_nodes - min(st.level_large, st.group_nodes), st.mid_nodes, tot.w, 0u);
     }
     uint ov = 0u;
     if (tot.z > pc.cap_refs) ov |= BUILD_OVF_REFS;
     if (tot.x > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;
     if (st.total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
     if (st.leaf_refs + tot.y > pc.cap_leaf_refs) ov |= BUILD_OVF_LEAF_REFS;
+    if (st.subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
     st.overflow |= ov;
     if (st.overflow != 0u) {
         st.level_nodes = 0u;
@@ -25,8 +26,13 @@ void main() {
         st.leaf_refs += tot.y;
         st.level_nodes = tot.x;
         st.level_refs = tot.z;
+        st.subtrees += tot.w;
         if (tot.x > 0u) st.depth += 1u;
     }
+    // the subtree pass after the last level: one workgroup per root, and the scan over them
+    uint roots = st.overflow != 0u ? 0u : st.subtrees;
+    st.disp_subtree = dispatch_args(roots);
+    st.disp_subtree_scan = dispatch_args((roots + 1023u) / 1024u);
     // bin slots emit handed out: the next level's large nodes
     st.level_large = st.overflow != 0u ? 0u : min(st.large_counter, pc.cap_large);
     st.large_counter = 0u;

@@ -9,7 +9,7 @@ void main() {
     uint node = cur_node[i];
     BuildNode nd = level[node];
     uint tri = cur_tri[i];
-    if (nd.axis == BUILD_AXIS_LEAF) {
+    if (leaf_like(nd.axis)) {
         uint dst = nd.out_leaf + (i - nd.first_ref);
         if (dst < pc.cap_leaf_refs) leaf_refs[dst] = tri;
         return;

@@ -1,7 +1,8 @@
 #version 460
 #extension GL_EXT_control_flow_attributes : require
 // build_split_tiny.comp: one thread per node decides every node not on the group list (see
-// needs_group): leaves, and nodes of at most pc.tiny_refs references, by the same exact sweep as the
+// needs_group): subtree roots (left to build_subtree), leaves, and nodes of at most pc.tiny_refs
+// references, by the same exact sweep as the
 // workgroup kernel's small path (same candidates in the same order, same costs, ties to the first).
 // The node's bounds on one axis sit in registers (loops unrolled to BUILD_TINY_MAX).
 layout(local_size_x = 64) in;
@@ -12,6 +13,7 @@ void main() {
     if (j >= st.level_nodes) return;
     BuildNode nd = level[j];
     if (needs_group(nd)) return;
+    if (is_subtree(nd)) { level[j].axis = BUILD_AXIS_SUBTREE; return; }   // decided by build_subtree
     bool try_split = worth_splitting(nd);
     uint n = nd.ref_count;
     float best = 3.4e38;

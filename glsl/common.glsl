@@ -78,6 +78,9 @@ struct ShadePush {
 #define BUILD_MID 64             // nodes of up to this many refs (and more than tiny) take build_split_mid
 #define BUILD_TINY_MAX 32        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
                                  // exact sweep in one thread (build_split_tiny.comp)
+#define BUILD_SUBTREE_MAX 64     // nodes of at most this many refs get their whole subtree built by
+                                 // one workgroup after the levels (build_subtree.glsl); a mask of
+                                 // 64 bits names a subtree node's references
 // uints per large node: [0, 9B) 3 axes x (starts, ends, on-plane) x BINS counts; [9B, 15B) 3 axes x
 // (smallest min, largest max) per bin, the exact event positions split candidates snap to;
 // [15B, 15B + 6) the exact bounds of the node's references per axis; 2 pad
@@ -87,6 +90,7 @@ struct ShadePush {
 #define BUILD_FLAG_NO_EMPTY_CUT 1u      // ablation: no empty-space cut candidates
 #define BUILD_FLAG_NO_TERMINATION 2u    // ablation: no leaf for lack of a split that pays (depth cap only)
 #define BUILD_FLAG_NO_ZERO_SKIP 4u      // ablation: the bin pass runs over every level's refs, large nodes or not
+#define BUILD_FLAG_NO_SUBTREE 8u        // ablation: small nodes stay in the level-by-level build to the end
 // BuildState.overflow bits
 #define BUILD_OVF_REFS 1u          // capacity bits (the host re-runs larger): references,
 #define BUILD_OVF_LEVEL_NODES 2u   // level nodes,
@@ -94,8 +98,10 @@ struct ShadePush {
 #define BUILD_OVF_LEAF_REFS 8u     // leaf references
 #define BUILD_OVF_BAD_INDEX 16u    // bad input: an index out of range
 #define BUILD_OVF_BAD_VERTEX 32u   // bad input: a non-finite vertex coordinate
+#define BUILD_OVF_SUBTREES 64u    // capacity: subtree roots
 #define BUILD_NONE 0xFFFFFFFFu
 #define BUILD_AXIS_LEAF 3u
+#define BUILD_AXIS_SUBTREE 4u   // a leaf for the levels; build_subtree splits it further
 
 // One active node of the level being built.
 struct BuildNode {
@@ -141,16 +147,23 @@ struct BuildState {
     uint mid_next;
     uvec4 disp_split_mid; // one workgroup per node of the mid list
     uint level_large;     // large nodes of the current level (bin slots handed out for it)
+    uint subtrees;        // subtree roots listed so far (emit writes them in node-scan order)
+    uint subtree_depth;   // deepest node build_subtree wrote
+    uint subtree_node_base; // where build_subtree's nodes and leaf refs start (build_subtree_end)
+    uvec4 disp_subtree;   // one workgroup per subtree root
+    uvec4 disp_subtree_scan; // the scan over subtree roots (1024 per group)
+    uint subtree_ref_base;
     uint pad_s0;
     uint pad_s1;
     uint pad_s2;
-    uvec2 level_lists[64]; // per depth: nodes on the group list that are not binned, on the mid list
+    uvec4 level_lists[64]; // per depth: nodes on the group list that are not binned, on the mid
+                           // list, subtree roots, 0
 };
 
 struct BuildPush {
     uint tri_count;
     uint max_depth;
-    uint n_source;        // what a scan counts: 0 level refs, 1 level nodes, 2 tri_count
+    uint n_source;        // what a scan counts: 0 level refs, 1 level nodes, 2 tri_count, 3 subtree roots
     uint max_groups_x;
     uint cap_refs;
     uint cap_level_nodes;
@@ -164,6 +177,10 @@ struct BuildPush {
     uint flags;
     uint vertex_count;
     uint tiny_refs;       // nodes of at most this many refs (<= BUILD_TINY_MAX) split in one thread
+    uint cap_subtrees;    // subtree roots the list holds
+    uint pad_p0;
+    uint pad_p1;
+    uint pad_p2;
 };
 
 #define KD_STACK_SIZE 64

@@ -18,7 +18,7 @@ layout(std430, binding = 0) writeonly buffer Out {
     BuildState bstate;
 };
 
-uint k = 101u;
+uint k = 105u;
 uint w() { return k++; }
 uvec4 w4() { uvec4 v = uvec4(k, k + 1u, k + 2u, k + 3u); k += 4u; return v; }
 
@@ -32,7 +32,7 @@ void main() {
                       45u, 46u, 47u, 48u, 49u, 50u, 51u, 52u);
     shade = ShadePush(vec4(53, 54, 55, 56), vec4(57, 58, 59, 60), 61u, 62u, 63u, 64u);
     bnode = BuildNode(vec4(65, 66, 67, 68), vec4(69, 70, 71, 72), 73u, 74u, 75u, 76u, 77u, 78u, 79u, 80.0, 81u, 82u, 83u, 84u);
-    bpush = BuildPush(85u, 86u, 87u, 88u, 89u, 90u, 91u, 92u, 93u, 94u, 95.0, 96.0, 97.0, 98u, 99u, 100u);
+    bpush = BuildPush(85u, 86u, 87u, 88u, 89u, 90u, 91u, 92u, 93u, 94u, 95.0, 96.0, 97.0, 98u, 99u, 100u, 101u, 102u, 103u, 104u);
     // BuildState: each 32-bit word gets the next number, in declaration order
     bstate.level_nodes = w(); bstate.level_refs = w(); bstate.total_nodes = w(); bstate.leaf_refs = w();
     bstate.large_counter = w(); bstate.overflow = w(); bstate.depth = w(); bstate.valid_tris = w();
@@ -42,6 +42,8 @@ void main() {
     bstate.disp_bin = w4();
     bstate.group_nodes = w(); bstate.group_next = w(); bstate.mid_nodes = w(); bstate.mid_next = w();
     bstate.disp_split_mid = w4();
-    bstate.level_large = w(); bstate.pad_s0 = w(); bstate.pad_s1 = w(); bstate.pad_s2 = w();
-    for (uint i = 0u; i < 64u; ++i) { bstate.level_lists[i].x = w(); bstate.level_lists[i].y = w(); }
+    bstate.level_large = w(); bstate.subtrees = w(); bstate.subtree_depth = w(); bstate.subtree_node_base = w();
+    bstate.disp_subtree = w4(); bstate.disp_subtree_scan = w4();
+    bstate.subtree_ref_base = w(); bstate.pad_s0 = w(); bstate.pad_s1 = w(); bstate.pad_s2 = w();
+    for (uint i = 0u; i < 64u; ++i) bstate.level_lists[i] = w4();
 }

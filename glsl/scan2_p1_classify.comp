@@ -9,7 +9,7 @@
 #include "scan.glsl"
 uvec4 produce(uint i) {
     BuildNode nd = level[cur_node[i]];
-    if (nd.axis == BUILD_AXIS_LEAF) return uvec4(0u);
+    if (leaf_like(nd.axis)) return uvec4(0u);
     uint tri = cur_tri[i];
     bvec2 side = classify(tri_min(tri)[nd.axis], tri_max(tri)[nd.axis], nd.split);
     return uvec4(side.x ? 1u : 0u, side.y ? 1u : 0u, 0u, 0u);

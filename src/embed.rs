@@ -221,7 +221,7 @@ impl KdBuilder {
     pub fn grown(&self, old: &BuildOutputs) -> Result<BuildOutputs> {
         let c = old.cap;
         let g = |x: u32| x.saturating_mul(2);
-        let cap = Capacities { refs: g(c.refs), level_nodes: g(c.level_nodes), nodes: g(c.nodes), leaf_refs: g(c.leaf_refs) };
+        let cap = Capacities { refs: g(c.refs), level_nodes: g(c.level_nodes), nodes: g(c.nodes), leaf_refs: g(c.leaf_refs), subtrees: g(c.subtrees) };
         self.create_with(old.max_triangles, old.max_vertices, &old.params, Some(cap))
     }
 

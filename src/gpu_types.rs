@@ -199,6 +199,9 @@ pub const BUILD_TINY_MAX: u32 = 32;
 pub const BUILD_TINY_DEFAULT: u32 = 16;
 /// Nodes of up to this many references (above the tiny ones) are split by build_split_mid.
 pub const BUILD_MID: u32 = 64;
+/// Nodes of at most this many references get their whole subtree built by one workgroup after the
+/// levels (glsl BUILD_SUBTREE_MAX, build_subtree.glsl).
+pub const BUILD_SUBTREE_MAX: u32 = 64;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).
 pub const fn bin_stride(bins: u32) -> u32 {
     15 * bins + 8
@@ -211,6 +214,8 @@ pub const BUILD_FLAG_NO_EMPTY_CUT: u32 = 1;
 pub const BUILD_FLAG_NO_TERMINATION: u32 = 2;
 /// Ablation flag: the bin pass runs on every level, large nodes or not.
 pub const BUILD_FLAG_NO_ZERO_SKIP: u32 = 4;
+/// Ablation flag: small nodes stay in the level-by-level build (no subtree pass).
+pub const BUILD_FLAG_NO_SUBTREE: u32 = 8;
 /// `BuildState::overflow` bits (glsl BUILD_OVF_*): capacities (the host re-runs with larger buffers)...
 pub const BUILD_OVF_REFS: u32 = 1;
 /// ... level nodes,
@@ -223,8 +228,10 @@ pub const BUILD_OVF_LEAF_REFS: u32 = 8;
 pub const BUILD_OVF_BAD_INDEX: u32 = 16;
 /// bad input: a non-finite vertex coordinate.
 pub const BUILD_OVF_BAD_VERTEX: u32 = 32;
+/// capacity: subtree roots.
+pub const BUILD_OVF_SUBTREES: u32 = 64;
 /// All capacity bits.
-pub const BUILD_OVF_CAPACITY: u32 = BUILD_OVF_REFS | BUILD_OVF_LEVEL_NODES | BUILD_OVF_NODES | BUILD_OVF_LEAF_REFS;
+pub const BUILD_OVF_CAPACITY: u32 = BUILD_OVF_REFS | BUILD_OVF_LEVEL_NODES | BUILD_OVF_NODES | BUILD_OVF_LEAF_REFS | BUILD_OVF_SUBTREES;
 /// "No bin slot" marker of small nodes.
 pub const BUILD_NONE: u32 = 0xFFFF_FFFF;
 
@@ -312,10 +319,23 @@ pub struct BuildState {
     pub disp_split_mid: [u32; 4],
     /// Large nodes of the current level.
     pub level_large: u32,
+    /// Subtree roots listed so far.
+    pub subtrees: u32,
+    /// Deepest node the subtree pass wrote.
+    pub subtree_depth: u32,
+    /// Index of the subtree pass's first node.
+    pub subtree_node_base: u32,
+    /// Indirect arguments: one workgroup per subtree root.
+    pub disp_subtree: [u32; 4],
+    /// Indirect arguments: the scan over subtree roots.
+    pub disp_subtree_scan: [u32; 4],
+    /// Index of the subtree pass's first leaf reference.
+    pub subtree_ref_base: u32,
     /// Padding.
     pub pad: [u32; 3],
-    /// Per level: nodes on the group list that are not binned, nodes on the mid list.
-    pub level_lists: [[u32; 2]; 64],
+    /// Per level: nodes on the group list that are not binned, nodes on the mid list, subtree
+    /// roots, 0.
+    pub level_lists: [[u32; 4]; 64],
 }
 
 impl BuildState {
@@ -334,6 +354,10 @@ impl BuildState {
     pub const DISP_BIN: u64 = std::mem::offset_of!(BuildState, disp_bin) as u64;
     /// Offset of the arguments for the mid list's split kernel.
     pub const DISP_SPLIT_MID: u64 = std::mem::offset_of!(BuildState, disp_split_mid) as u64;
+    /// Offset of the arguments for one workgroup per subtree root.
+    pub const DISP_SUBTREE: u64 = std::mem::offset_of!(BuildState, disp_subtree) as u64;
+    /// Offset of the arguments for the scan over subtree roots.
+    pub const DISP_SUBTREE_SCAN: u64 = std::mem::offset_of!(BuildState, disp_subtree_scan) as u64;
 }
 
 #[repr(C)]
@@ -344,7 +368,7 @@ pub struct BuildPush {
     pub tri_count: u32,
     /// Maximum depth.
     pub max_depth: u32,
-    /// What a scan counts: 0 level refs, 1 level nodes, 2 triangles.
+    /// What a scan counts: 0 level refs, 1 level nodes, 2 triangles, 3 subtree roots.
     pub n_source: u32,
     /// maxComputeWorkGroupCount.x used for 2-D grids.
     pub max_groups_x: u32,
@@ -372,8 +396,12 @@ pub struct BuildPush {
     pub vertex_count: u32,
     /// Nodes of at most this many references (at most `BUILD_TINY_MAX`) are split by one thread.
     pub tiny_refs: u32,
+    /// Capacity: subtree roots.
+    pub cap_subtrees: u32,
+    /// Padding.
+    pub pad: [u32; 3],
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 80);
-const _: () = assert!(std::mem::size_of::<BuildPush>() == 64);
+const _: () = assert!(std::mem::size_of::<BuildPush>() == 80);
 const _: () = assert!(BuildState::DISP_REFS % 16 == 0 && std::mem::size_of::<BuildState>() % 16 == 0);

@@ -68,9 +68,9 @@ pub struct GpuBuildInfo {
     pub phases: kernels::build::PhaseTimes,
     /// Levels built.
     pub levels: usize,
-    /// Per level: nodes, references, leaves, large (binned) nodes, other nodes of the group kernel,
-    /// nodes of the mid kernel.
-    pub level_stats: Vec<[u32; 6]>,
+    /// Per level: nodes, references, leaves (and subtree roots), large (binned) nodes, other nodes
+    /// of the group kernel, nodes of the mid kernel, subtree roots.
+    pub level_stats: Vec<[u32; 7]>,
     /// GPU memory the build allocated.
     pub peak_bytes: u64,
     /// Re-runs after an overflow.

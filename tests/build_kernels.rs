@@ -6,32 +6,13 @@ use kdtree_vk::kernels::build::passes;
 use kdtree_vk::scene::Mesh;
 use rand::{Rng, SeedableRng};
 
-fn random_mesh(rng: &mut impl Rng, n: usize) -> Mesh {
-    let mut m = Mesh { name: "random".into(), ..Default::default() };
-    for i in 0..n {
-        let c = [rng.gen_range(-10.0..10.0f32), rng.gen_range(-10.0..10.0f32), rng.gen_range(-10.0..10.0f32)];
-        for _ in 0..3 {
-            m.positions.push([c[0] + rng.gen_range(-1.0..1.0f32), c[1] + rng.gen_range(-1.0..1.0f32), c[2] + rng.gen_range(-1.0..1.0f32)]);
-        }
-        let b = 3 * i as u32;
-        m.indices.push([b, b + 1, b + 2]);
-    }
-    // some degenerate ones: repeated vertex, collinear
-    if n > 10 {
-        m.indices[3] = [0, 0, 1];
-        let b = m.positions.len() as u32;
-        m.positions.extend([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]]);
-        m.indices[7] = [b, b + 1, b + 2];
-    }
-    m
-}
 
 #[test]
 fn prep_matches_cpu() {
     let Some(g) = gpu() else { return };
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     for n in [1usize, 255, 257, 300, 511, 600, 1000, 5000] {
-        let m = random_mesh(&mut rng, n);
+        let m = shapes::random_soup(&mut rng, n);
         let (bounds, valid, rmin, rmax, ov) = passes::prep(&g.ctx, g.kernels.build(), &m).unwrap();
         assert_eq!(ov, 0);
         let unwritten: Vec<usize> = (0..n).filter(|&i| bounds[i][0][0].to_bits() == 0xDEADBEEF).collect();
@@ -216,7 +197,7 @@ fn one_level_matches_cpu_twins() {
     let Some(g) = gpu() else { return };
     let mut rng = rand::rngs::StdRng::seed_from_u64(3);
     for (tris, cells, maxx) in [(12_000usize, 2usize, None), (40_000, 3, None), (10_000, 2, Some(7u32))] {
-        let m = random_mesh(&mut rng, tris);
+        let m = shapes::random_soup(&mut rng, tris);
         let (nodes, refs) = make_level(&mut rng, &m, cells);
         // small nodes through the one-thread path, then all through the workgroup kernel
         check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);

@@ -76,16 +76,20 @@ fn layout_probe() {
             flags: 98,
             vertex_count: 99,
             tiny_refs: 100,
+            cap_subtrees: 101,
+            pad: [102, 103, 104],
         },
         bstate: {
-            let words: Vec<u32> = (101..).take(std::mem::size_of::<BuildState>() / 4).collect();
+            let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();
             bytemuck::pod_read_unaligned(bytemuck::cast_slice(&words))
         },
     };
     assert_eq!(p, want);
     // the indirect-dispatch offsets name the words the GLSL struct puts there
     let words: &[u32] = bytemuck::cast_slice(std::slice::from_ref(&p.bstate));
-    assert_eq!(words[BuildState::DISP_SPLIT_MID as usize / 4], 101 + BuildState::DISP_SPLIT_MID as u32 / 4);
+    for off in [BuildState::DISP_SPLIT_MID, BuildState::DISP_SUBTREE, BuildState::DISP_SUBTREE_SCAN] {
+        assert_eq!(words[off as usize / 4], 105 + off as u32 / 4);
+    }
 }
 
 fn verify_scene(g: &Gpu, mesh: &Mesh, cam: &Camera, w: u32, h: u32) {

@@ -5,6 +5,7 @@ use common::*;
 use kdtree_vk::kdtree::{check::check, sah};
 use kdtree_vk::scene::{self, Camera, Mesh};
 use kdtree_vk::BuilderKind;
+use rand::SeedableRng;
 
 const CI_SCENES: &[&str] = &["CornellBox-Original.obj.gz", "CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz", "stanford-bunny.obj.gz", "sponza_dabrovic.obj.gz"];
 
@@ -27,7 +28,7 @@ fn gpu_trees_pass_checker_and_match_cpu_sah() {
         rows.push(format!("{}: gpu {sg:.2} cpu {sc:.2} ratio {:.4}", m.name, sg / sc));
         assert!(sg <= sc * 1.10, "{}: GPU SAH {sg} is more than 10% above the CPU's {sc}", m.name);
         let info = gb.gpu.unwrap();
-        assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels > 1);
+        assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels >= 1);
     }
     eprintln!("{}", rows.join("\n"));
 }
@@ -72,4 +73,50 @@ fn degenerate_triangles_are_dropped_and_never_hit() {
     assert!(t.refs.iter().all(|&r| r < n0), "a degenerate triangle is in a leaf");
     let rep = g.verify(&m, &t, &Camera::frame(&m.bounds(), 45.0, 1.0), 128, 128).unwrap();
     assert_eq!(rep.mismatches, 0);
+}
+
+/// The tree as a depth-first list: interior nodes as (axis, split bits), leaves as their references
+/// in order; two trees that differ only in how their nodes are numbered give the same list.
+fn canonical(t: &kdtree_vk::kdtree::KdTree) -> Vec<(u32, u32, Vec<u32>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![0usize];
+    while let Some(i) = stack.pop() {
+        let n = t.nodes[i];
+        if n.is_leaf() {
+            let f = n.first_ref() as usize;
+            out.push((3, n.ref_count(), t.refs[f..f + n.ref_count() as usize].to_vec()));
+        } else {
+            out.push((n.axis() as u32, n.split().to_bits(), Vec::new()));
+            let c = n.below_child() as usize;
+            stack.push(c + 1);
+            stack.push(c);
+        }
+    }
+    out
+}
+
+#[test]
+fn subtree_pass_builds_the_tree_the_levels_build() {
+    // the subtree pass (nodes of <= 64 refs finished by one workgroup each) must make every
+    // decision the level-by-level kernels make: the same tree up to node numbering
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::{build_mesh, GpuBuildParams};
+    let mut meshes = meshes();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
+    for m in meshes {
+        let on = GpuBuildParams::default();
+        let off = GpuBuildParams { subtrees: false, ..on };
+        let (a, ga) = build_mesh(&g.ctx, g.kernels.build(), &m, &on).unwrap();
+        let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
+        let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();
+        assert!(roots > 0 || m.triangle_count() < 3, "{}: no subtree roots", m.name);
+        check(&a, &m).unwrap_or_else(|e| panic!("{}: {e}", m.name));
+        let (ca, cb) = (canonical(&a), canonical(&b));
+        assert_eq!(ca.len(), cb.len(), "{}: {} nodes with the subtree pass, {} without", m.name, ca.len(), cb.len());
+        if let Some(i) = (0..ca.len()).find(|&i| ca[i] != cb[i]) {
+            panic!("{}: depth-first node {i} differs: {:?} vs {:?}", m.name, ca[i], cb[i]);
+        }
+        assert_eq!(a.stats().max_depth, b.stats().max_depth, "{}", m.name);
+    }
 }

@@ -84,12 +84,15 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             p.skip_zero_work = false;
         } else if k == "no-small-path" {
             p.tiny_refs = 0;
+            p.subtrees = false;
+        } else if k == "no-subtree" {
+            p.subtrees = false;
         } else if k == "no-empty-cut" {
             p.empty_cut = false;
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
         }
     }
     Ok(BenchConfig { build: p, render: r })
@@ -112,7 +115,7 @@ pub struct BenchRow {
     pub build_ms_min: f64,
     /// Slowest build of the repeats, ms.
     pub build_ms_max: f64,
-    /// Per-phase GPU ms of the build (medians; JSON keys `bounds_ms` ... `scatter_ms`).
+    /// Per-phase GPU ms of the build (medians; JSON keys `bounds_ms` ... `scatter_ms`, `subtree_ms`).
     #[serde(flatten)]
     pub phases: PhaseMs,
     /// Levels built.

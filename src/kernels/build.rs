@@ -34,6 +34,8 @@ pub struct Capacities {
     pub nodes: u32,
     /// Leaf references.
     pub leaf_refs: u32,
+    /// Subtree roots (nodes the subtree pass finishes).
+    pub subtrees: u32,
 }
 
 impl Capacities {
@@ -41,7 +43,8 @@ impl Capacities {
     pub fn for_triangles(n: u32) -> Capacities {
         // measured on the shared scenes: up to ~6 references and ~8 nodes per triangle
         let refs = n.saturating_mul(7).saturating_add(4096);
-        Capacities { refs, level_nodes: (refs / 6).max(4096), nodes: n.saturating_mul(10).saturating_add(4096), leaf_refs: refs }
+        // a subtree root holds 2 to 64 refs; on the shared scenes there are fewer than refs / 20
+        Capacities { refs, level_nodes: (refs / 6).max(4096), nodes: n.saturating_mul(10).saturating_add(4096), leaf_refs: refs, subtrees: refs / 16 + 1024 }
     }
     pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2
@@ -68,11 +71,14 @@ pub struct GpuBuildParams {
     pub tiny_refs: u32,
     /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
     pub skip_zero_work: bool,
+    /// nodes of at most `BUILD_SUBTREE_MAX` references get their whole subtree built by one
+    /// workgroup after the levels (off: they stay in the level-by-level build)
+    pub subtrees: bool,
 }
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, skip_zero_work: true }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, skip_zero_work: true, subtrees: true }
     }
 }
 
@@ -103,6 +109,7 @@ impl GpuBuildParams {
     fn flags(&self) -> u32 {
         (if self.empty_cut { 0 } else { BUILD_FLAG_NO_EMPTY_CUT }) | (if self.sah_termination { 0 } else { BUILD_FLAG_NO_TERMINATION })
             | (if self.skip_zero_work { 0 } else { BUILD_FLAG_NO_ZERO_SKIP })
+            | (if self.subtrees { 0 } else { BUILD_FLAG_NO_SUBTREE })
     }
 }
 
@@ -121,14 +128,17 @@ pub struct PhaseMs {
     pub scan_ms: f64,
     /// Emit and scatter.
     pub scatter_ms: f64,
+    /// The subtree pass after the levels (both builds of every small subtree, their scan) and the
+    /// header.
+    pub subtree_ms: f64,
 }
 
 impl PhaseMs {
-    fn to_array(self) -> [f64; 6] {
-        [self.bounds_ms, self.bin_ms, self.split_ms, self.classify_ms, self.scan_ms, self.scatter_ms]
+    fn to_array(self) -> [f64; 7] {
+        [self.bounds_ms, self.bin_ms, self.split_ms, self.classify_ms, self.scan_ms, self.scatter_ms, self.subtree_ms]
     }
-    fn from_array(a: [f64; 6]) -> PhaseMs {
-        PhaseMs { bounds_ms: a[0], bin_ms: a[1], split_ms: a[2], classify_ms: a[3], scan_ms: a[4], scatter_ms: a[5] }
+    fn from_array(a: [f64; 7]) -> PhaseMs {
+        PhaseMs { bounds_ms: a[0], bin_ms: a[1], split_ms: a[2], classify_ms: a[3], scan_ms: a[4], scatter_ms: a[5], subtree_ms: a[6] }
     }
     /// The per-phase medians of several builds (zero for none).
     pub fn median(all: &[PhaseMs]) -> PhaseMs {
@@ -164,9 +174,9 @@ pub struct GpuTree {
     pub valid_tris: u32,
     /// Per-phase GPU times.
     pub times: PhaseTimes,
-    /// per level with work: nodes, refs, leaves, large (binned) nodes, other nodes split by the
-    /// group kernel, nodes split by the mid kernel
-    pub level_stats: Vec<[u32; 6]>,
+    /// per level with work: nodes, refs, leaves (and subtree roots), large (binned) nodes, other
+    /// nodes split by the group kernel, nodes split by the mid kernel, subtree roots
+    pub level_stats: Vec<[u32; 7]>,
     /// bytes of all buffers the build allocated (its peak GPU memory)
     pub peak_bytes: u64,
     /// how many times the build re-ran after an overflow
@@ -186,13 +196,14 @@ pub(crate) struct Buffers {
     pub(crate) tree: Buffer,
     pub(crate) leaf_refs: Buffer,
     group_list: Buffer,
+    subtree_roots: Buffer,
     pub(crate) bytes: u64,
 }
 
 impl Buffers {
     /// Name and bytes of every buffer a build of `n` triangles with capacities `cap` allocates, in
     /// the order `new` creates them (`KdBuilder::memory_requirements` reports the same list).
-    pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 15] {
+    pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 16] {
         let scan_len = cap.refs.max(n) as u64 + 1;
         let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2;
         let (refs, nodes) = (cap.refs as u64, cap.level_nodes as u64);
@@ -212,6 +223,7 @@ impl Buffers {
             ("kd tree (gpu)", 48 + cap.nodes as u64 * 8),
             ("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4),
             ("build group and mid lists", nodes * 8),
+            ("build subtree roots", cap.subtrees.max(1) as u64 * std::mem::size_of::<BuildNode>() as u64),
         ]
     }
 
@@ -236,6 +248,7 @@ impl Buffers {
             tree: mk(12)?,
             leaf_refs: mk(13)?,
             group_list: mk(14)?,
+            subtree_roots: mk(15)?,
             bytes,
         })
     }
@@ -259,12 +272,15 @@ pub struct BuildKernels {
     emit: Kernel,
     scatter: Kernel,
     level_end: Kernel,
+    subtree_count: Kernel,
+    subtree_end: Kernel,
+    subtree_write: Kernel,
     finish: Kernel,
     scan2: [Kernel; 3],
     scan4: [Kernel; 3],
 }
 
-const BINDINGS: u32 = 17;
+const BINDINGS: u32 = 18;
 
 impl BuildKernels {
     /// Creates the builder's pipelines.
@@ -300,6 +316,9 @@ impl BuildKernels {
             emit: k("build_emit", spv!("build_emit"), 64)?,
             scatter: k("build_scatter", spv!("build_scatter"), 256)?,
             level_end: k("build_level_end", spv!("build_level_end"), 1)?,
+            subtree_count: k("build_subtree_count", spv!("build_subtree_count"), 32)?,
+            subtree_end: k("build_subtree_end", spv!("build_subtree_end"), 1)?,
+            subtree_write: k("build_subtree_write", spv!("build_subtree_write"), 32)?,
             finish: k("build_finish", spv!("build_finish"), 1)?,
             scan2: [k("scan2_p1", spv!("scan2_p1"), 256)?, k("scan2_p2", spv!("scan2_p2"), 256)?, k("scan2_p3", spv!("scan2_p3"), 256)?],
             scan4: [k("scan4_p1", spv!("scan4_p1"), 256)?, k("scan4_p2", spv!("scan4_p2"), 256)?, k("scan4_p3", spv!("scan4_p3"), 256)?],
@@ -325,7 +344,8 @@ pub(crate) fn initial_state() -> BuildState {
     s
 }
 
-/// Timestamps one build of `levels` levels writes: start, after compaction, five per level, end.
+/// Timestamps one build of `levels` levels writes: start, after compaction, five per level, end
+/// (after the subtree pass and the header).
 pub(crate) fn timestamp_count(levels: u32) -> u32 {
     3 + TS_PER_LEVEL * levels
 }
@@ -351,6 +371,8 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         flags: params.flags(),
         vertex_count: input.vertex_count,
         tiny_refs: params.tiny_refs.min(BUILD_TINY_MAX),
+        cap_subtrees: cap.subtrees,
+        pad: [0; 3],
     };
     let set = |cur: usize| -> [&Buffer; BINDINGS as usize] {
         let nx = 1 - cur;
@@ -372,6 +394,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
             &b.tree,
             &b.leaf_refs,
             &b.group_list,
+            &b.subtree_roots,
         ]
     };
     let sync = || ctx.compute_to_indirect(cmd);
@@ -428,7 +451,16 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         direct(&k.level_end, &s, &push, 1);
         ts.write(cmd, t0 + 4);
     }
-    direct(&k.finish, &set(0), &push, 1);
+    // the subtree pass: count, place (a scan over the roots), write
+    let s = set(0);
+    let p_roots = BuildPush { n_source: 3, ..push };
+    indirect(&k.subtree_count, &s, &push, BuildState::DISP_SUBTREE);
+    indirect(&k.scan2[0], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
+    direct(&k.scan2[1], &s, &p_roots, 256);
+    indirect(&k.scan2[2], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
+    direct(&k.subtree_end, &s, &push, 1);
+    indirect(&k.subtree_write, &s, &push, BuildState::DISP_SUBTREE);
+    direct(&k.finish, &s, &push, 1);
     ts.write(cmd, timestamp_count(levels) - 1);
 }
 
@@ -450,6 +482,7 @@ pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32) -> PhaseTimes {
             times.levels.push(p);
         }
     }
+    times.phases.subtree_ms = times.total_ms - prev;
     times
 }
 
@@ -513,6 +546,9 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
             if st.overflow & BUILD_OVF_NODES != 0 {
                 cap.nodes = grow(cap.nodes);
             }
+            if st.overflow & BUILD_OVF_SUBTREES != 0 {
+                cap.subtrees = grow(cap.subtrees);
+            }
             retries += 1;
             if retries > 8 {
                 return Err(Error::TooLarge(format!("GPU build still overflows after {retries} re-runs (capacities {cap:?})")));
@@ -520,13 +556,13 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
             continue;
         }
         let times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
-        let level_stats = st.level_stats.iter().zip(&st.level_lists).take_while(|(s, _)| s[0] > 0).map(|(s, l)| [s[0], s[1], s[2], s[3], l[0], l[1]]).collect();
+        let level_stats = st.level_stats.iter().zip(&st.level_lists).take_while(|(s, _)| s[0] > 0).map(|(s, l)| [s[0], s[1], s[2], s[3], l[0], l[1], l[2]]).collect();
         return Ok(GpuTree {
             tree: b.tree,
             leaf_refs: b.leaf_refs,
             node_count: st.total_nodes,
             ref_count: st.leaf_refs,
-            depth: st.depth,
+            depth: st.depth.max(st.subtree_depth),
             valid_tris: st.valid_tris,
             times,
             level_stats,
@@ -729,7 +765,7 @@ impl passes::LevelInput<'_> {
         let n = mesh.triangle_count() as u32;
         let l = self.nodes.len() as u32;
         let r = self.refs.len() as u32;
-        let cap = Capacities { refs: (r * 4).max(64), level_nodes: (l * 2).max(64), nodes: self.total_nodes + 2 * l + 64, leaf_refs: (r * 4).max(64) };
+        let cap = Capacities { refs: (r * 4).max(64), level_nodes: (l * 2).max(64), nodes: self.total_nodes + 2 * l + 64, leaf_refs: (r * 4).max(64), subtrees: l.max(64) };
         let b = Buffers::new(ctx, n, &cap, BUILD_BINS)?;
         let verts = Buffer::from_slice(ctx, "v", mesh.flat_positions())?;
         let idx = Buffer::from_slice(ctx, "i", mesh.flat_indices())?;
@@ -749,9 +785,13 @@ impl passes::LevelInput<'_> {
             cost_traversal: 1.0,
             cost_intersect: 80.0,
             empty_bonus: 0.5,
-            flags: 0,
+            // the level's own split kernels decide every node (the subtree pass is checked by
+            // whole builds, tests/gpu_build.rs)
+            flags: BUILD_FLAG_NO_SUBTREE,
             vertex_count: input.vertex_count,
             tiny_refs: self.tiny_refs.min(BUILD_TINY_MAX),
+            cap_subtrees: cap.subtrees,
+            pad: [0; 3],
         };
         let mut st = initial_state();
         st.level_nodes = l;
@@ -779,7 +819,7 @@ impl passes::LevelInput<'_> {
         ctx.upload(&b.level[0], bytemuck::cast_slice(self.nodes))?;
         let set: [&Buffer; BINDINGS as usize] = [
             input.verts, input.indices, &b.tri_bounds, &b.state, &b.ref_tri[0], &b.ref_node[0], &b.ref_tri[1], &b.ref_node[1],
-            &b.level[0], &b.level[1], &b.bins, &b.scan_refs, &b.scan_nodes, &b.block_sums, &b.tree, &b.leaf_refs, &b.group_list,
+            &b.level[0], &b.level[1], &b.bins, &b.scan_refs, &b.scan_nodes, &b.block_sums, &b.tree, &b.leaf_refs, &b.group_list, &b.subtree_roots,
         ];
         let p_refs = BuildPush { n_source: 0, ..push };
         let p_nodes = BuildPush { n_source: 1, ..push };

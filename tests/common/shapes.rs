@@ -154,3 +154,25 @@ pub fn unit(rng: &mut impl rand::Rng) -> Vec3 {
         }
     }
 }
+
+/// `n` random triangles of size ~1 in a 20^3 box, two of them degenerate (a repeated vertex,
+/// collinear).
+pub fn random_soup(rng: &mut impl rand::Rng, n: usize) -> Mesh {
+    let mut m = Mesh { name: "random".into(), ..Default::default() };
+    for i in 0..n {
+        let c = [rng.gen_range(-10.0..10.0f32), rng.gen_range(-10.0..10.0f32), rng.gen_range(-10.0..10.0f32)];
+        for _ in 0..3 {
+            m.positions.push([c[0] + rng.gen_range(-1.0..1.0f32), c[1] + rng.gen_range(-1.0..1.0f32), c[2] + rng.gen_range(-1.0..1.0f32)]);
+        }
+        let b = 3 * i as u32;
+        m.indices.push([b, b + 1, b + 2]);
+    }
+    // some degenerate ones: repeated vertex, collinear
+    if n > 10 {
+        m.indices[3] = [0, 0, 1];
+        let b = m.positions.len() as u32;
+        m.positions.extend([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]]);
+        m.indices[7] = [b, b + 1, b + 2];
+    }
+    m
+}

@@ -1,0 +1,187 @@
+// build_subtree.glsl: after the levels, one workgroup per subtree root (a node of at most
+// BUILD_SUBTREE_MAX references that the levels left as a leaf, see is_subtree) builds the root's
+// whole subtree depth-first in shared memory, so the deep, small-node part of the tree costs no
+// per-level passes over references. A subtree node is a 64-bit mask over its root's references
+// (kept in root order, so a node's references are in the order the levels' stable scatter would
+// give them); its split is the exact sweep of build_split_tiny / build_split_mid - the same
+// candidates, numbered the same way, the same costs and the same tie rule - so the tree is the one
+// the levels would build, numbered depth-first per subtree.
+// Two passes (Zhou et al.'s small-node stage, made deterministic): SUBTREE_WRITE undefined counts
+// each subtree's nodes and leaf references into scan_refs[root]; after their scan and
+// build_subtree_end, SUBTREE_WRITE defined builds again and writes at the scanned offsets.
+#define ST_WG 32u
+layout(local_size_x = 32) in;
+#include "build_common.glsl"
+
+#define ST_N BUILD_SUBTREE_MAX
+// a depth-first stack holds one pending node per depth below the root, at most MAX_DEPTH_LIMIT
+#define ST_STACK KD_STACK_SIZE
+
+shared uint s_tri[ST_N];
+shared float s_lo[3][ST_N];
+shared float s_hi[3][ST_N];
+shared uvec2 s_mask[ST_STACK];
+shared vec4 s_bmin[ST_STACK];
+shared vec4 s_bmax[ST_STACK];
+shared uvec4 s_info[ST_STACK];   // depth, bad refines, tree node index, 1 for the root
+shared uint s_top;
+shared uint s_nodes;             // nodes this subtree added so far
+shared uint s_refs;              // leaf references this subtree added so far
+shared uint s_child[2][2];       // below / above masks of the node being split
+shared float s_cost[ST_WG];
+shared uint s_cand[ST_WG];
+shared float s_pos[ST_WG];
+
+bool in_mask(uvec2 mask, uint r) { return (((r < 32u ? mask.x : mask.y) >> (r & 31u)) & 1u) != 0u; }
+// position of root reference r among the node's references
+uint rank_in(uvec2 mask, uint r) {
+    return r < 32u ? bitCount(mask.x & ((1u << r) - 1u)) : bitCount(mask.x) + bitCount(mask.y & ((1u << (r - 32u)) - 1u));
+}
+uvec2 first_bits(uint n) {
+    uint lo = n >= 32u ? 0xFFFFFFFFu : (1u << n) - 1u;
+    uint hi = n >= 64u ? 0xFFFFFFFFu : (n > 32u ? (1u << (n - 32u)) - 1u : 0u);
+    return uvec2(lo, hi);
+}
+
+void main() {
+    uint g = group_id();
+    uint t = gl_LocalInvocationID.x;
+    if (g >= st.subtrees) return;
+#ifdef SUBTREE_WRITE
+    if (st.overflow != 0u) return;
+    uvec2 offs = scan_refs[g];   // exclusive prefix over the roots of (nodes, leaf refs)
+    uint node_base = st.subtree_node_base + offs.x;
+    uint ref_base = st.subtree_ref_base + offs.y;
+#endif
+    BuildNode root = subtree_roots[g];
+    uint n = min(root.ref_count, ST_N);
+    for (uint r = t; r < n; r += ST_WG) {
+        uint tri = leaf_refs[root.first_ref + r];
+        vec3 lo = tri_min(tri), hi = tri_max(tri);
+        s_tri[r] = tri;
+        for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
+    }
+    if (t == 0u) {
+        s_top = 1u;
+        s_nodes = 0u;
+        s_refs = 0u;
+        s_mask[0] = first_bits(n);
+        s_bmin[0] = root.bmin;
+        s_bmax[0] = root.bmax;
+        s_info[0] = uvec4(root.depth, root.bad_refines, root.global_index, 1u);
+    }
+    uint deepest = root.depth;
+    barrier();
+    for (;;) {
+        uint top = s_top;
+        if (top == 0u) break;
+        uvec2 mask = s_mask[top - 1u];
+        vec3 bmin = s_bmin[top - 1u].xyz, bmax = s_bmax[top - 1u].xyz;
+        uvec4 info = s_info[top - 1u];
+        uint m = bitCount(mask.x) + bitCount(mask.y);
+        vec3 ext = max(bmax - bmin, vec3(0.0));
+        float area = cell_area(ext);
+        bool try_split = m > pc.max_leaf_refs && info.x < pc.max_depth && area > 0.0 && top < ST_STACK;
+        deepest = max(deepest, info.x);
+        float best = 3.4e38;
+        uint best_c = 0xFFFFFFFFu;
+        float best_x = 0.0;
+        if (try_split) {
+            float inv_area = 1.0 / area;
+            for (uint r = t; r < n; r += ST_WG) {
+                if (!in_mask(mask, r)) continue;
+                uint rk = rank_in(mask, r);
+                for (uint a = 0u; a < 3u; ++a) {
+                    float lo = bmin[a], hi = bmax[a];
+                    for (uint side_ = 0u; side_ < 2u; ++side_) {
+                        float x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
+                        if (!(x > lo && x < hi)) continue;
+                        uint nb = 0u, na = 0u;
+                        for (uint w = 0u; w < 2u; ++w) {
+                            uint bits = w == 0u ? mask.x : mask.y;
+                            while (bits != 0u) {
+                                uint q = uint(findLSB(bits)) + 32u * w;
+                                bits &= bits - 1u;
+                                bvec2 sd = classify(s_lo[a][q], s_hi[a][q], x);
+                                nb += sd.x ? 1u : 0u;
+                                na += sd.y ? 1u : 0u;
+                            }
+                        }
+                        float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                        uint c = a * 2u * m + 2u * rk + side_;
+                        if (cost < best || (cost == best && c < best_c)) { best = cost; best_c = c; best_x = x; }
+                    }
+                }
+            }
+        }
+        // the lowest cost, ties to the lowest candidate index
+        s_cost[t] = best;
+        s_cand[t] = best_c;
+        s_pos[t] = best_x;
+        barrier();
+        for (uint off = ST_WG / 2u; off > 0u; off >>= 1u) {
+            if (t < off) {
+                float c2 = s_cost[t + off];
+                uint k2 = s_cand[t + off];
+                if (c2 < s_cost[t] || (c2 == s_cost[t] && k2 < s_cand[t])) { s_cost[t] = c2; s_cand[t] = k2; s_pos[t] = s_pos[t + off]; }
+            }
+            barrier();
+        }
+        uint bad = info.y;
+        uint axis = decide_axis(m, bad, try_split, false, s_cost[0], s_cand[0]);
+        float split = s_pos[0];
+        uint refs_before = s_refs;
+        if (t == 0u) { s_child[0][0] = 0u; s_child[0][1] = 0u; s_child[1][0] = 0u; s_child[1][1] = 0u; }
+        barrier();
+        if (axis == BUILD_AXIS_LEAF) {
+            // the root's leaf (node and references) is already written by the levels
+            if (info.w == 0u) {
+#ifdef SUBTREE_WRITE
+                uint first = ref_base + refs_before;
+                for (uint r = t; r < n; r += ST_WG)
+                    if (in_mask(mask, r)) leaf_refs[first + rank_in(mask, r)] = s_tri[r];
+                if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
+#endif
+                if (t == 0u) s_refs = refs_before + m;
+            }
+            if (t == 0u) s_top = top - 1u;
+        } else {
+            for (uint r = t; r < n; r += ST_WG) {
+                if (!in_mask(mask, r)) continue;
+                bvec2 sd = classify(s_lo[axis][r], s_hi[axis][r], split);
+                if (sd.x) atomicOr(s_child[0][r >> 5u], 1u << (r & 31u));
+                if (sd.y) atomicOr(s_child[1][r >> 5u], 1u << (r & 31u));
+            }
+            barrier();
+            if (t == 0u) {
+                uint ci = s_nodes;
+                s_nodes = ci + 2u;
+#ifdef SUBTREE_WRITE
+                uint cg = node_base + ci;
+                tree_nodes[info.z] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
+#else
+                uint cg = 0u;
+#endif
+                vec3 lo_hi = bmax, hi_lo = bmin;
+                lo_hi[axis] = split;
+                hi_lo[axis] = split;
+                // the above child replaces the node; the below child goes on top (built first)
+                s_mask[top - 1u] = uvec2(s_child[1][0], s_child[1][1]);
+                s_bmin[top - 1u] = vec4(hi_lo, 0.0);
+                s_bmax[top - 1u] = vec4(bmax, 0.0);
+                s_info[top - 1u] = uvec4(info.x + 1u, bad, cg + 1u, 0u);
+                s_mask[top] = uvec2(s_child[0][0], s_child[0][1]);
+                s_bmin[top] = vec4(bmin, 0.0);
+                s_bmax[top] = vec4(lo_hi, 0.0);
+                s_info[top] = uvec4(info.x + 1u, bad, cg, 0u);
+                s_top = top + 1u;
+            }
+        }
+        barrier();
+    }
+#ifdef SUBTREE_WRITE
+    if (t == 0u) atomicMax(st.subtree_depth, deepest);
+#else
+    if (t == 0u) scan_refs[g] = uvec2(s_nodes, s_refs);
+#endif
+}

@@ -9,6 +9,7 @@
 // Two passes (Zhou et al.'s small-node stage, made deterministic): SUBTREE_WRITE undefined counts
 // each subtree's nodes and leaf references into scan_refs[root]; after their scan and
 // build_subtree_end, SUBTREE_WRITE defined builds again and writes at the scanned offsets.
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #define ST_WG 32u
 layout(local_size_x = 32) in;
 #include "build_common.glsl"
@@ -18,17 +19,20 @@ layout(local_size_x = 32) in;
 #define ST_STACK KD_STACK_SIZE
 
 shared uint s_tri[ST_N];
-shared float s_lo[3][ST_N];
+shared float s_lo[3][ST_N];       // the root's references' bounds
 shared float s_hi[3][ST_N];
+shared uint s_list[ST_N];         // the current node's references (root positions), in order
+shared float s_clo[3][ST_N];      // and their bounds, compacted
+shared float s_chi[3][ST_N];
 shared uvec2 s_mask[ST_STACK];
 shared vec4 s_bmin[ST_STACK];
 shared vec4 s_bmax[ST_STACK];
-shared uvec4 s_info[ST_STACK];   // depth, bad refines, tree node index, 1 for the root
+shared uvec4 s_info[ST_STACK];    // depth, bad refines, tree node index, 1 for the root
 shared uint s_top;
-shared uint s_nodes;             // nodes this subtree added so far
-shared uint s_refs;              // leaf references this subtree added so far
-shared uint s_child[2][2];       // below / above masks of the node being split
-shared float s_cost[ST_WG];
+shared uint s_nodes;              // nodes this subtree added so far
+shared uint s_refs;               // leaf references this subtree added so far
+shared uint s_child[2][2];        // below / above masks of the node being split
+shared float s_cost[ST_WG];       // per subgroup: its best candidate
 shared uint s_cand[ST_WG];
 shared float s_pos[ST_WG];
 
@@ -73,87 +77,88 @@ void main() {
     uint deepest = root.depth;
     barrier();
     for (;;) {
+        // A: the node on top of the stack; its references compacted
         uint top = s_top;
         if (top == 0u) break;
         uvec2 mask = s_mask[top - 1u];
         vec3 bmin = s_bmin[top - 1u].xyz, bmax = s_bmax[top - 1u].xyz;
         uvec4 info = s_info[top - 1u];
         uint m = bitCount(mask.x) + bitCount(mask.y);
+        for (uint r = t; r < n; r += ST_WG) {
+            if (!in_mask(mask, r)) continue;
+            uint q = rank_in(mask, r);
+            s_list[q] = r;
+            for (uint a = 0u; a < 3u; ++a) { s_clo[a][q] = s_lo[a][r]; s_chi[a][q] = s_hi[a][r]; }
+        }
+        if (t == 0u) { s_child[0][0] = 0u; s_child[0][1] = 0u; s_child[1][0] = 0u; s_child[1][1] = 0u; }
         vec3 ext = max(bmax - bmin, vec3(0.0));
         float area = cell_area(ext);
         bool try_split = m > pc.max_leaf_refs && info.x < pc.max_depth && area > 0.0 && top < ST_STACK;
         deepest = max(deepest, info.x);
+        barrier();
+        // B: candidate c = a * 2m + 2q + (0: min, 1: max) of reference q, one per thread in turn
         float best = 3.4e38;
         uint best_c = 0xFFFFFFFFu;
         float best_x = 0.0;
         if (try_split) {
             float inv_area = 1.0 / area;
-            for (uint r = t; r < n; r += ST_WG) {
-                if (!in_mask(mask, r)) continue;
-                uint rk = rank_in(mask, r);
-                for (uint a = 0u; a < 3u; ++a) {
-                    float lo = bmin[a], hi = bmax[a];
-                    for (uint side_ = 0u; side_ < 2u; ++side_) {
-                        float x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
-                        if (!(x > lo && x < hi)) continue;
-                        uint nb = 0u, na = 0u;
-                        for (uint w = 0u; w < 2u; ++w) {
-                            uint bits = w == 0u ? mask.x : mask.y;
-                            while (bits != 0u) {
-                                uint q = uint(findLSB(bits)) + 32u * w;
-                                bits &= bits - 1u;
-                                bvec2 sd = classify(s_lo[a][q], s_hi[a][q], x);
-                                nb += sd.x ? 1u : 0u;
-                                na += sd.y ? 1u : 0u;
-                            }
-                        }
-                        float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
-                        uint c = a * 2u * m + 2u * rk + side_;
-                        if (cost < best || (cost == best && c < best_c)) { best = cost; best_c = c; best_x = x; }
-                    }
+            for (uint c = t; c < 6u * m; c += ST_WG) {
+                uint a = c / (2u * m);
+                uint q = (c - a * 2u * m) >> 1u;
+                float x = (c & 1u) == 0u ? s_clo[a][q] : s_chi[a][q];
+                float lo = bmin[a], hi = bmax[a];
+                if (!(x > lo && x < hi)) continue;
+                uint nb = 0u, na = 0u;
+                for (uint k = 0u; k < m; ++k) {
+                    bvec2 sd = classify(s_clo[a][k], s_chi[a][k], x);
+                    nb += sd.x ? 1u : 0u;
+                    na += sd.y ? 1u : 0u;
                 }
+                float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                // a thread's candidates come in increasing order: ties keep the first
+                if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
         }
-        // the lowest cost, ties to the lowest candidate index
-        s_cost[t] = best;
-        s_cand[t] = best_c;
-        s_pos[t] = best_x;
+        // the lowest cost, ties to the lowest candidate index: per subgroup, then across them
+        float sg_best = subgroupMin(best);
+        uint sg_c = subgroupMin(best == sg_best ? best_c : 0xFFFFFFFFu);
+        if (best == sg_best && best_c == sg_c && sg_c != 0xFFFFFFFFu) s_pos[gl_SubgroupID] = best_x;
+        if (subgroupElect()) { s_cost[gl_SubgroupID] = sg_best; s_cand[gl_SubgroupID] = sg_c; }
         barrier();
-        for (uint off = ST_WG / 2u; off > 0u; off >>= 1u) {
-            if (t < off) {
-                float c2 = s_cost[t + off];
-                uint k2 = s_cand[t + off];
-                if (c2 < s_cost[t] || (c2 == s_cost[t] && k2 < s_cand[t])) { s_cost[t] = c2; s_cand[t] = k2; s_pos[t] = s_pos[t + off]; }
-            }
-            barrier();
+        // C: the decision (every thread the same), then the children's masks or the leaf's refs
+        float wbest = s_cost[0];
+        uint wc = s_cand[0];
+        float split = s_pos[0];
+        for (uint sg = 1u; sg < gl_NumSubgroups; ++sg) {
+            if (s_cost[sg] < wbest || (s_cost[sg] == wbest && s_cand[sg] < wc)) { wbest = s_cost[sg]; wc = s_cand[sg]; split = s_pos[sg]; }
         }
         uint bad = info.y;
-        uint axis = decide_axis(m, bad, try_split, false, s_cost[0], s_cand[0]);
-        float split = s_pos[0];
+        uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
         uint refs_before = s_refs;
-        if (t == 0u) { s_child[0][0] = 0u; s_child[0][1] = 0u; s_child[1][0] = 0u; s_child[1][1] = 0u; }
-        barrier();
         if (axis == BUILD_AXIS_LEAF) {
+#ifdef SUBTREE_WRITE
             // the root's leaf (node and references) is already written by the levels
             if (info.w == 0u) {
-#ifdef SUBTREE_WRITE
                 uint first = ref_base + refs_before;
-                for (uint r = t; r < n; r += ST_WG)
-                    if (in_mask(mask, r)) leaf_refs[first + rank_in(mask, r)] = s_tri[r];
+                for (uint q = t; q < m; q += ST_WG) leaf_refs[first + q] = s_tri[s_list[q]];
                 if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
-#endif
-                if (t == 0u) s_refs = refs_before + m;
             }
-            if (t == 0u) s_top = top - 1u;
+#endif
         } else {
-            for (uint r = t; r < n; r += ST_WG) {
-                if (!in_mask(mask, r)) continue;
-                bvec2 sd = classify(s_lo[axis][r], s_hi[axis][r], split);
+            for (uint q = t; q < m; q += ST_WG) {
+                bvec2 sd = classify(s_clo[axis][q], s_chi[axis][q], split);
+                uint r = s_list[q];
                 if (sd.x) atomicOr(s_child[0][r >> 5u], 1u << (r & 31u));
                 if (sd.y) atomicOr(s_child[1][r >> 5u], 1u << (r & 31u));
             }
-            barrier();
-            if (t == 0u) {
+        }
+        barrier();
+        // D: thread 0 pops the node, or replaces it with its children
+        if (t == 0u) {
+            if (axis == BUILD_AXIS_LEAF) {
+                if (info.w == 0u) s_refs = refs_before + m;
+                s_top = top - 1u;
+            } else {
                 uint ci = s_nodes;
                 s_nodes = ci + 2u;
 #ifdef SUBTREE_WRITE

@@ -23,12 +23,12 @@ for f in sorted(glob.glob('$R/all_*.json')): rows += json.load(open(f))
 json.dump(rows, open('$R/all.json', 'w'), indent=1)
 "
 ./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
-AB="--config balanced --config balanced,tiny=8 --config balanced,tiny=24 --config balanced,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
+AB="--config balanced --config balanced,no-subtree --config balanced,no-subtree,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
 timeout 90 ./kdtree-vk bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
 timeout 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
 # earlier binaries, same scenes, same run: kdtree-vk.old (the issue's start) and, where present,
-# kdtree-vk.head (the session's start), then this binary again
-for b in old head; do [ -x ./kdtree-vk.$b ] || continue
+# kdtree-vk.head (the session's start), kdtree-vk.conc (an intermediate commit), then this binary
+for b in old head conc; do [ -x ./kdtree-vk.$b ] || continue
   timeout 40 ./kdtree-vk.$b bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1
 done
 timeout 40 ./kdtree-vk bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/new.md 2>&1
@@ -50,4 +50,4 @@ for f in ['all.json', 'abl.json', 'terrain.json']:
         sr = r.get('sah_ratio'); sr = ('%.4f' % sr) if isinstance(sr, float) else '-'
         print('%-3s %-14s %-22s %8.3f split %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:14], r['config'][:22], r['build_ms_median'], r.get('split_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
 PY
-for b in old head new; do [ -f $R/$b.md ] && { echo "== $b"; tail -n 4 $R/$b.md | cut -c1-100; }; done
+for b in old head conc new; do [ -f $R/$b.md ] && { echo "== $b"; tail -n 4 $R/$b.md | cut -c1-100; }; done

@@ -1,19 +1,30 @@
 #!/bin/bash
-# Full H100 run: GPU tests, per-level stats of the dragon, `bench` of every shared scene with the
-# driver's BVH anchors and the CPU reference (one bench per scene, so a timeout loses one scene, not
-# all; the rows are merged and plotted), the ablation configurations, the procedural scaling, the
-# previous binary (kdtree-vk.old) in the same run. Everything lands in $OUT/run.tar.gz; a short
-# table is printed last.
+# Full device run, within one call's 600 s (each step is skipped or cut short when the budget of
+# BUDGET seconds runs low; everything lands in $OUT/run.tar.gz, a short table is printed last):
+# per-level stats of the dragon; earlier binaries (kdtree-vk.old: the issue's start, kdtree-vk.head:
+# the session's start, kdtree-vk.conc: an intermediate commit) against this one on the three large
+# scenes, same run; `bench` of every shared scene with the driver's BVH anchors and the CPU
+# reference (one bench per scene, merged and plotted); the ablation configurations; the procedural
+# scaling; the GPU tests.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 export KDTREE_SCENES=$PWD/.carry/scenes KDTREE_REQUIRE_GPU=1
+BUDGET=${BUDGET:-540}
 cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
+# seconds left, capped at $1
+left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
+run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" >> $R/skipped.txt; return 1; }; timeout $t "$@"; }
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
-timeout 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1
-for sc in CornellBox-Original CornellBox-Sphere suzanne teapot stanford-bunny sponza_dabrovic dragon_vrip_res2 dragon_vrip default; do
+BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
+run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1
+for b in old head conc; do [ -x ./kdtree-vk.$b ] || continue
+  run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1
+done
+run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,no-subtree > $R/new.md 2>&1
+for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
   p=$S/$sc.obj.gz; [ $sc = default ] && p=default
   lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac
-  timeout $lim ./kdtree-vk bench $p --config balanced --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
+  run $lim ./kdtree-vk bench $p --config balanced --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
   echo "$sc rc=$?" >> $R/bench_rc.txt
 done
 python3 -c "
@@ -24,21 +35,14 @@ json.dump(rows, open('$R/all.json', 'w'), indent=1)
 "
 ./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
 AB="--config balanced --config balanced,no-subtree --config balanced,no-subtree,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
-timeout 90 ./kdtree-vk bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
-timeout 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
-# earlier binaries, same scenes, same run: kdtree-vk.old (the issue's start) and, where present,
-# kdtree-vk.head (the session's start), kdtree-vk.conc (an intermediate commit), then this binary
-for b in old head conc; do [ -x ./kdtree-vk.$b ] || continue
-  timeout 40 ./kdtree-vk.$b bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1
-done
-timeout 40 ./kdtree-vk bench $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/new.md 2>&1
-# the GPU tests while time is left (the call's limit is 600 s)
+run 90 ./kdtree-vk bench $BIG $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
+run 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
 for t in gpu_build build_kernels gpu; do
-  left=$((560 - SECONDS)); [ $left -lt 20 ] && { echo "$t skipped (time)" >> $R/tests.txt; continue; }
-  timeout $left ./tests/$t --test-threads 4 > $R/test_$t.txt 2>&1; echo "$t rc=$?" >> $R/tests.txt
+  run 200 ./tests/$t --test-threads 4 > $R/test_$t.txt 2>&1; echo "$t rc=$?" >> $R/tests.txt
 done
 (cd $OUT && tar czf run.tar.gz r)
-cat $R/device.txt $R/tests.txt $R/bench_rc.txt | tr '\n' ' '; echo; grep -E "build |phases" $R/stats_dragon.txt
+cat $R/device.txt $R/tests.txt $R/bench_rc.txt $R/skipped.txt 2>/dev/null | tr '\n' ' '; echo; grep -E "build |phases" $R/stats_dragon.txt
+for b in old head conc new; do [ -f $R/$b.md ] && { echo "== $b"; grep "^| [a-z]" $R/$b.md | grep -v "^| scene" | cut -d'|' -f2,3,5 | cut -c1-90; }; done
 python3 - $R <<'PY'
 import json, sys
 o = sys.argv[1]
@@ -48,6 +52,5 @@ for f in ['all.json', 'abl.json', 'terrain.json']:
     for r in rows:
         if f == 'all.json' and r['scene'] not in ('dragon_vrip.obj.gz', 'sponza_dabrovic.obj.gz', 'dragon_vrip_res2.obj.gz'): continue
         sr = r.get('sah_ratio'); sr = ('%.4f' % sr) if isinstance(sr, float) else '-'
-        print('%-3s %-14s %-22s %8.3f split %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:14], r['config'][:22], r['build_ms_median'], r.get('split_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
+        print('%-3s %-10s %-22s %8.3f split %6.3f sub %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:10], r['config'][:22], r['build_ms_median'], r.get('split_ms') or 0, r.get('subtree_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
 PY
-for b in old head conc new; do [ -f $R/$b.md ] && { echo "== $b"; tail -n 4 $R/$b.md | cut -c1-100; }; done

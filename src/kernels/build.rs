@@ -9,6 +9,10 @@
 //! 6. `scatter`  per reference: next level's references or the output leaf references
 //! 7. `level_end` one thread: counters, capacity checks, next level's indirect-dispatch arguments
 //!
+//! A node of at most `BUILD_SUBTREE_MAX` references is a leaf for the levels and goes on the subtree
+//! list; after the last level, `build_subtree` builds each one's whole subtree in one workgroup
+//! (count, scan, write: deterministic placement after the levels' nodes and leaf references).
+//!
 //! Counts never leave the GPU: every per-level dispatch is `vkCmdDispatchIndirect` from arguments the
 //! previous level wrote, so a level with no work costs a few empty dispatches. Buffers are sized ahead
 //! from the triangle count; on overflow the GPU stops writing and flags it, and `build` re-runs with

@@ -3,12 +3,16 @@
 // whole subtree depth-first in shared memory, so the deep, small-node part of the tree costs no
 // per-level passes over references. A subtree node is a 64-bit mask over its root's references
 // (kept in root order, so a node's references are in the order the levels' stable scatter would
-// give them); its split is the exact sweep of build_split_tiny / build_split_mid - the same
+// give them). Its split is the exact sweep of build_split_tiny / build_split_mid - the same
 // candidates, numbered the same way, the same costs and the same tie rule - so the tree is the one
 // the levels would build, numbered depth-first per subtree.
-// Two passes (Zhou et al.'s small-node stage, made deterministic): SUBTREE_WRITE undefined counts
-// each subtree's nodes and leaf references into scan_refs[root]; after their scan and
-// build_subtree_end, SUBTREE_WRITE defined builds again and writes at the scanned offsets.
+// As in Zhou et al.'s small-node stage, the root precomputes for each candidate plane (a bound of
+// one of its references) the masks of the references `classify` sends below and above it; a
+// node's counts for that plane are then two popcounts of its mask with them, and its children's
+// masks two ANDs, so only the root pays for counting.
+// Two passes make the placement deterministic: SUBTREE_WRITE undefined counts each subtree's nodes
+// and leaf references into scan_refs[root]; after their scan and build_subtree_end, SUBTREE_WRITE
+// defined builds again and writes at the scanned offsets.
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #define ST_WG 32u
 layout(local_size_x = 32) in;
@@ -21,9 +25,11 @@ layout(local_size_x = 32) in;
 shared uint s_tri[ST_N];
 shared float s_lo[3][ST_N];       // the root's references' bounds
 shared float s_hi[3][ST_N];
+// per candidate plane (axis a, side (0: a reference's min, 1: its max), reference r at
+// (2a + side) * ST_N + r): the references below it and above it
+shared uvec2 s_below[6u * ST_N];
+shared uvec2 s_above[6u * ST_N];
 shared uint s_list[ST_N];         // the current node's references (root positions), in order
-shared float s_clo[3][ST_N];      // and their bounds, compacted
-shared float s_chi[3][ST_N];
 shared uvec2 s_mask[ST_STACK];
 shared vec4 s_bmin[ST_STACK];
 shared vec4 s_bmax[ST_STACK];
@@ -31,7 +37,6 @@ shared uvec4 s_info[ST_STACK];    // depth, bad refines, tree node index, 1 for 
 shared uint s_top;
 shared uint s_nodes;              // nodes this subtree added so far
 shared uint s_refs;               // leaf references this subtree added so far
-shared uint s_child[2][2];        // below / above masks of the node being split
 shared float s_cost[ST_WG];       // per subgroup: its best candidate
 shared uint s_cand[ST_WG];
 shared float s_pos[ST_WG];
@@ -46,6 +51,7 @@ uvec2 first_bits(uint n) {
     uint hi = n >= 64u ? 0xFFFFFFFFu : (n > 32u ? (1u << (n - 32u)) - 1u : 0u);
     return uvec2(lo, hi);
 }
+uint popcount2(uvec2 m) { return bitCount(m.x) + bitCount(m.y); }
 
 void main() {
     uint g = group_id();
@@ -74,29 +80,41 @@ void main() {
         s_bmax[0] = root.bmax;
         s_info[0] = uvec4(root.depth, root.bad_refines, root.global_index, 1u);
     }
+    barrier();
+    // every candidate plane's below / above masks (the `classify` rule, as the level kernels count)
+    for (uint e = t; e < 6u * ST_N; e += ST_WG) {
+        uint r = e % ST_N, as_ = e / ST_N, a = as_ >> 1u;
+        if (r >= n) continue;
+        float x = (as_ & 1u) == 0u ? s_lo[a][r] : s_hi[a][r];
+        uvec2 below = uvec2(0u), above = uvec2(0u);
+        for (uint q = 0u; q < n; ++q) {
+            bvec2 sd = classify(s_lo[a][q], s_hi[a][q], x);
+            uint bit = 1u << (q & 31u);
+            if (q < 32u) { below.x |= sd.x ? bit : 0u; above.x |= sd.y ? bit : 0u; }
+            else { below.y |= sd.x ? bit : 0u; above.y |= sd.y ? bit : 0u; }
+        }
+        s_below[e] = below;
+        s_above[e] = above;
+    }
     uint deepest = root.depth;
     barrier();
     for (;;) {
-        // A: the node on top of the stack; its references compacted
+        // A: the node on top of the stack and the list of its references
         uint top = s_top;
         if (top == 0u) break;
         uvec2 mask = s_mask[top - 1u];
         vec3 bmin = s_bmin[top - 1u].xyz, bmax = s_bmax[top - 1u].xyz;
         uvec4 info = s_info[top - 1u];
-        uint m = bitCount(mask.x) + bitCount(mask.y);
-        for (uint r = t; r < n; r += ST_WG) {
-            if (!in_mask(mask, r)) continue;
-            uint q = rank_in(mask, r);
-            s_list[q] = r;
-            for (uint a = 0u; a < 3u; ++a) { s_clo[a][q] = s_lo[a][r]; s_chi[a][q] = s_hi[a][r]; }
-        }
-        if (t == 0u) { s_child[0][0] = 0u; s_child[0][1] = 0u; s_child[1][0] = 0u; s_child[1][1] = 0u; }
+        uint refs_before = s_refs;
+        uint m = popcount2(mask);
+        for (uint r = t; r < n; r += ST_WG)
+            if (in_mask(mask, r)) s_list[rank_in(mask, r)] = r;
         vec3 ext = max(bmax - bmin, vec3(0.0));
         float area = cell_area(ext);
         bool try_split = m > pc.max_leaf_refs && info.x < pc.max_depth && area > 0.0 && top < ST_STACK;
         deepest = max(deepest, info.x);
         barrier();
-        // B: candidate c = a * 2m + 2q + (0: min, 1: max) of reference q, one per thread in turn
+        // B: candidate c = a * 2m + 2q + side (q: the node's q-th reference), one per thread in turn
         float best = 3.4e38;
         uint best_c = 0xFFFFFFFFu;
         float best_x = 0.0;
@@ -104,16 +122,13 @@ void main() {
             float inv_area = 1.0 / area;
             for (uint c = t; c < 6u * m; c += ST_WG) {
                 uint a = c / (2u * m);
-                uint q = (c - a * 2u * m) >> 1u;
-                float x = (c & 1u) == 0u ? s_clo[a][q] : s_chi[a][q];
+                uint q = (c - a * 2u * m) >> 1u, side_ = c & 1u;
+                uint r = s_list[q];
+                float x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
                 float lo = bmin[a], hi = bmax[a];
                 if (!(x > lo && x < hi)) continue;
-                uint nb = 0u, na = 0u;
-                for (uint k = 0u; k < m; ++k) {
-                    bvec2 sd = classify(s_clo[a][k], s_chi[a][k], x);
-                    nb += sd.x ? 1u : 0u;
-                    na += sd.y ? 1u : 0u;
-                }
+                uint e = (2u * a + side_) * ST_N + r;
+                uint nb = popcount2(mask & s_below[e]), na = popcount2(mask & s_above[e]);
                 float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
                 // a thread's candidates come in increasing order: ties keep the first
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
@@ -125,7 +140,7 @@ void main() {
         if (best == sg_best && best_c == sg_c && sg_c != 0xFFFFFFFFu) s_pos[gl_SubgroupID] = best_x;
         if (subgroupElect()) { s_cost[gl_SubgroupID] = sg_best; s_cand[gl_SubgroupID] = sg_c; }
         barrier();
-        // C: the decision (every thread the same), then the children's masks or the leaf's refs
+        // C: the decision (every thread the same); a leaf's references written
         float wbest = s_cost[0];
         uint wc = s_cand[0];
         float split = s_pos[0];
@@ -134,31 +149,22 @@ void main() {
         }
         uint bad = info.y;
         uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
-        uint refs_before = s_refs;
-        if (axis == BUILD_AXIS_LEAF) {
 #ifdef SUBTREE_WRITE
-            // the root's leaf (node and references) is already written by the levels
-            if (info.w == 0u) {
-                uint first = ref_base + refs_before;
-                for (uint q = t; q < m; q += ST_WG) leaf_refs[first + q] = s_tri[s_list[q]];
-                if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
-            }
-#endif
-        } else {
-            for (uint q = t; q < m; q += ST_WG) {
-                bvec2 sd = classify(s_clo[axis][q], s_chi[axis][q], split);
-                uint r = s_list[q];
-                if (sd.x) atomicOr(s_child[0][r >> 5u], 1u << (r & 31u));
-                if (sd.y) atomicOr(s_child[1][r >> 5u], 1u << (r & 31u));
-            }
+        // (the root's leaf, node and references, is already written by the levels)
+        if (axis == BUILD_AXIS_LEAF && info.w == 0u) {
+            uint first = ref_base + refs_before;
+            for (uint q = t; q < m; q += ST_WG) leaf_refs[first + q] = s_tri[s_list[q]];
+            if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
         }
-        barrier();
+#endif
         // D: thread 0 pops the node, or replaces it with its children
         if (t == 0u) {
             if (axis == BUILD_AXIS_LEAF) {
                 if (info.w == 0u) s_refs = refs_before + m;
                 s_top = top - 1u;
             } else {
+                uint q = (wc - axis * 2u * m) >> 1u;
+                uint e = (2u * axis + (wc & 1u)) * ST_N + s_list[q];
                 uint ci = s_nodes;
                 s_nodes = ci + 2u;
 #ifdef SUBTREE_WRITE
@@ -171,11 +177,11 @@ void main() {
                 lo_hi[axis] = split;
                 hi_lo[axis] = split;
                 // the above child replaces the node; the below child goes on top (built first)
-                s_mask[top - 1u] = uvec2(s_child[1][0], s_child[1][1]);
+                s_mask[top - 1u] = mask & s_above[e];
                 s_bmin[top - 1u] = vec4(hi_lo, 0.0);
                 s_bmax[top - 1u] = vec4(bmax, 0.0);
                 s_info[top - 1u] = uvec4(info.x + 1u, bad, cg + 1u, 0u);
-                s_mask[top] = uvec2(s_child[0][0], s_child[0][1]);
+                s_mask[top] = mask & s_below[e];
                 s_bmin[top] = vec4(bmin, 0.0);
                 s_bmax[top] = vec4(lo_hi, 0.0);
                 s_info[top] = uvec4(info.x + 1u, bad, cg, 0u);

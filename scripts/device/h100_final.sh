@@ -9,7 +9,7 @@
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 export KDTREE_SCENES=$PWD/.carry/scenes KDTREE_REQUIRE_GPU=1
-BUDGET=${BUDGET:-540}
+BUDGET=${BUDGET:-450}
 cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
 # seconds left, capped at $1
 left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
@@ -35,7 +35,7 @@ json.dump(rows, open('$R/all.json', 'w'), indent=1)
 "
 ./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
 AB="--config balanced --config balanced,no-subtree --config balanced,no-subtree,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
-run 90 ./kdtree-vk bench $BIG $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
+run 75 ./kdtree-vk bench $BIG $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
 run 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
 for t in gpu_build build_kernels gpu; do
   run 200 ./tests/$t --test-threads 4 > $R/test_$t.txt 2>&1; echo "$t rc=$?" >> $R/tests.txt

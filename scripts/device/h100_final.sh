@@ -9,7 +9,7 @@
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 export KDTREE_SCENES=$PWD/.carry/scenes KDTREE_REQUIRE_GPU=1
-BUDGET=${BUDGET:-450}
+BUDGET=${BUDGET:-300}
 cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
 # seconds left, capped at $1
 left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
@@ -17,7 +17,7 @@ run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" 
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1
-for b in old head conc; do [ -x ./kdtree-vk.$b ] || continue
+for b in old head; do [ -x ./kdtree-vk.$b ] || continue
   run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1
 done
 run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,no-subtree > $R/new.md 2>&1
@@ -35,7 +35,7 @@ json.dump(rows, open('$R/all.json', 'w'), indent=1)
 "
 ./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
 AB="--config balanced --config balanced,no-subtree --config balanced,no-subtree,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
-run 75 ./kdtree-vk bench $BIG $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
+run 50 ./kdtree-vk bench $S/dragon_vrip.obj.gz $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
 run 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
 for t in gpu_build build_kernels gpu; do
   run 200 ./tests/$t --test-threads 4 > $R/test_$t.txt 2>&1; echo "$t rc=$?" >> $R/tests.txt

@@ -434,13 +434,18 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         let t0 = 2 + TS_PER_LEVEL * level;
         indirect(&k.bin[params.variant()], &s, &push, BuildState::DISP_BIN);
         ts.write(cmd, t0);
-        // the three split kernels decide disjoint sets of nodes (see needs_group / is_mid) and
-        // write nothing another reads, so they run concurrently: one barrier after the last
+        // the split kernels decide disjoint sets of nodes (see needs_group / is_mid) and write
+        // nothing another reads, so they run concurrently: one barrier after the last. With the
+        // subtree pass the mid list is always empty (its nodes are subtree roots): not recorded.
         for (kern, offset) in [(&k.split_tiny, BuildState::DISP_NODES), (&k.split[params.variant()], BuildState::DISP_SPLIT_WG)] {
             kern.bind(cmd, &s, &push);
             kern.dispatch_indirect(cmd, &b.state, offset);
         }
-        indirect(&k.split_mid, &s, &push, BuildState::DISP_SPLIT_MID);
+        if !params.subtrees {
+            k.split_mid.bind(cmd, &s, &push);
+            k.split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
+        }
+        sync();
         ts.write(cmd, t0 + 1);
         indirect(&k.classify, &s, &p_refs, BuildState::DISP_REFS_SCAN);
         ts.write(cmd, t0 + 2);

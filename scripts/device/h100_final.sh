@@ -10,22 +10,23 @@ for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 export KDTREE_SCENES=$PWD/.carry/scenes KDTREE_REQUIRE_GPU=1
 BUDGET=${BUDGET:-300}
+save() { (cd $OUT && tar czf run.tar.gz r); }   # after every step: a run cut short keeps what it did
 cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
 # seconds left, capped at $1
 left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
 run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" >> $R/skipped.txt; return 1; }; timeout $t "$@"; }
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
-run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1
+run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
 for b in old head; do [ -x ./kdtree-vk.$b ] || continue
-  run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1
+  run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1; save
 done
-run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,no-subtree > $R/new.md 2>&1
+run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,no-subtree > $R/new.md 2>&1; save
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
   p=$S/$sc.obj.gz; [ $sc = default ] && p=default
   lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac
   run $lim ./kdtree-vk bench $p --config balanced --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
-  echo "$sc rc=$?" >> $R/bench_rc.txt
+  echo "$sc rc=$?" >> $R/bench_rc.txt; save
 done
 python3 -c "
 import json, glob

@@ -18,10 +18,10 @@ run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" 
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
-for b in old head; do [ -x ./kdtree-vk.$b ] || continue
+run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,no-subtree > $R/new.md 2>&1; save
+for b in head old; do [ -x ./kdtree-vk.$b ] || continue
   run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1; save
 done
-run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,no-subtree > $R/new.md 2>&1; save
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
   p=$S/$sc.obj.gz; [ $sc = default ] && p=default
   lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac

@@ -101,18 +101,18 @@ fn bench_smoke_rows_are_complete() {
     let p = scenes_dir().join("CornellBox-Sphere.obj.gz");
     let (code, out, err) = run(&[
         "bench", p.to_str().unwrap(), "--repeat", "1", "--warmup", "0", "--width", "64", "--height", "48", "--verify-size", "32",
-        "--config", "balanced", "--config", "fast", "--json", j.to_str().unwrap(), "--csv", c.to_str().unwrap(), "--plot", png.to_str().unwrap(),
+        "--config", "balanced", "--config", "fast", "--config", "balanced,subtree", "--json", j.to_str().unwrap(), "--csv", c.to_str().unwrap(), "--plot", png.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("| CornellBox-Sphere.obj.gz | balanced |"), "{out}");
     let rows: Vec<serde_json::Value> = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
     let configs: Vec<&str> = rows.iter().map(|r| r["config"].as_str().unwrap()).collect();
-    assert!(configs.starts_with(&["cpu_reference", "balanced", "fast"]), "{configs:?}");
+    assert!(configs.starts_with(&["cpu_reference", "balanced", "fast", "balanced,subtree"]), "{configs:?}");
     let keys = [
         "scene", "config", "device", "triangles", "build_ms_median", "build_ms_min", "build_ms_max", "trace_primary_ms", "primary_mrays_s",
         "trace_shadow_ms", "shadow_mrays_s", "sah_cost", "sah_ratio", "mismatches", "rays_checked", "max_rel_t_error", "image_rmse", "gpu_memory_bytes", "time_to_image_ms",
         // the per-phase split of the build
-        "bounds_ms", "bin_ms", "split_ms", "classify_ms", "scan_ms", "scatter_ms",
+        "bounds_ms", "bin_ms", "split_ms", "classify_ms", "scan_ms", "scatter_ms", "subtree_ms",
     ];
     for r in &rows {
         for k in keys {
@@ -125,6 +125,9 @@ fn bench_smoke_rows_are_complete() {
         assert!((0.0..0.02).contains(&rmse), "image RMSE {rmse}");
         assert!(r["build_ms_median"].as_f64().unwrap() > 0.0 && r["trace_primary_ms"].as_f64().unwrap() > 0.0);
     }
+    // the subtree pass builds the same tree: the same SAH cost
+    let sah = |cfg: &str| rows.iter().find(|r| r["config"] == cfg).unwrap()["sah_cost"].as_f64().unwrap();
+    assert_eq!(sah("balanced"), sah("balanced,subtree"));
     assert_eq!(std::fs::read_to_string(&c).unwrap().lines().count(), rows.len() + 1);
     let plot = image::open(&png).unwrap();
     assert!(plot.width() >= 600 && plot.height() >= 500, "{}x{}", plot.width(), plot.height());

@@ -105,8 +105,8 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
     for m in meshes {
-        let on = GpuBuildParams::default();
-        let off = GpuBuildParams { subtrees: false, ..on };
+        let off = GpuBuildParams::default();
+        let on = GpuBuildParams { subtrees: true, ..off };
         let (a, ga) = build_mesh(&g.ctx, g.kernels.build(), &m, &on).unwrap();
         let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
         let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();

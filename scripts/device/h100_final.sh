@@ -18,14 +18,14 @@ run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" 
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
-run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,no-subtree > $R/new.md 2>&1; save
+run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,subtree > $R/new.md 2>&1; save
 for b in head old; do [ -x ./kdtree-vk.$b ] || continue
   run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1; save
 done
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
   p=$S/$sc.obj.gz; [ $sc = default ] && p=default
   lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac
-  run $lim ./kdtree-vk bench $p --config balanced --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
+  run $lim ./kdtree-vk bench $p --config balanced --config balanced,subtree --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
   echo "$sc rc=$?" >> $R/bench_rc.txt; save
 done
 python3 -c "
@@ -35,7 +35,7 @@ for f in sorted(glob.glob('$R/all_*.json')): rows += json.load(open(f))
 json.dump(rows, open('$R/all.json', 'w'), indent=1)
 "
 ./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
-AB="--config balanced --config balanced,no-subtree --config balanced,no-subtree,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
+AB="--config balanced --config balanced,subtree --config balanced,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
 run 50 ./kdtree-vk bench $S/dragon_vrip.obj.gz $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
 run 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
 for t in gpu_build build_kernels gpu; do

@@ -87,12 +87,14 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             p.subtrees = false;
         } else if k == "no-subtree" {
             p.subtrees = false;
+        } else if k == "subtree" {
+            p.subtrees = true;
         } else if k == "no-empty-cut" {
             p.empty_cut = false;
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, subtree, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
         }
     }
     Ok(BenchConfig { build: p, render: r })

@@ -9,9 +9,10 @@
 //! 6. `scatter`  per reference: next level's references or the output leaf references
 //! 7. `level_end` one thread: counters, capacity checks, next level's indirect-dispatch arguments
 //!
-//! A node of at most `BUILD_SUBTREE_MAX` references is a leaf for the levels and goes on the subtree
-//! list; after the last level, `build_subtree` builds each one's whole subtree in one workgroup
-//! (count, scan, write: deterministic placement after the levels' nodes and leaf references).
+//! With `GpuBuildParams::subtrees`, a node of at most `BUILD_SUBTREE_MAX` references is a leaf for
+//! the levels and goes on the subtree list; after the last level, `build_subtree` builds each one's
+//! whole subtree in one workgroup (count, scan, write: deterministic placement after the levels'
+//! nodes and leaf references).
 //!
 //! Counts never leave the GPU: every per-level dispatch is `vkCmdDispatchIndirect` from arguments the
 //! previous level wrote, so a level with no work costs a few empty dispatches. Buffers are sized ahead
@@ -76,13 +77,14 @@ pub struct GpuBuildParams {
     /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
     pub skip_zero_work: bool,
     /// nodes of at most `BUILD_SUBTREE_MAX` references get their whole subtree built by one
-    /// workgroup after the levels (off: they stay in the level-by-level build)
+    /// workgroup after the levels (off: they stay in the level-by-level build). Off by default
+    /// until it is measured on a discrete GPU: on lavapipe it is 2x slower (BENCHMARKS.md).
     pub subtrees: bool,
 }
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, skip_zero_work: true, subtrees: true }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, skip_zero_work: true, subtrees: false }
     }
 }
 

@@ -192,7 +192,7 @@ impl KdBuilder {
     }
 
     fn plan(triangles: u32, params: &GpuBuildParams) -> (Capacities, u32) {
-        (Capacities::for_triangles(triangles), params.levels(triangles))
+        (Capacities::for_build(triangles, params), params.levels(triangles))
     }
 
     /// Memory a build of up to `triangles` triangles over `vertices` vertices needs.

@@ -44,6 +44,12 @@ pub struct Capacities {
 }
 
 impl Capacities {
+    /// Initial capacities for a build of `n` triangles with `p` (the subtree list only when the
+    /// subtree pass is on).
+    pub fn for_build(n: u32, p: &GpuBuildParams) -> Capacities {
+        let c = Self::for_triangles(n);
+        Capacities { subtrees: if p.subtrees { c.subtrees } else { 0 }, ..c }
+    }
     /// Initial capacities for `n` triangles (measured on the shared scenes).
     pub fn for_triangles(n: u32) -> Capacities {
         // measured on the shared scenes: up to ~6 references and ~8 nodes per triangle
@@ -521,7 +527,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
         return Err(Error::TooLarge(format!("{n} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
     }
     let levels = params.levels(n);
-    let mut cap = Capacities::for_triangles(n);
+    let mut cap = Capacities::for_build(n, params);
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;

@@ -442,8 +442,10 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         let t0 = 2 + TS_PER_LEVEL * level;
         indirect(&k.bin[params.variant()], &s, &push, BuildState::DISP_BIN);
         ts.write(cmd, t0);
-        // the split kernels decide disjoint sets of nodes (see needs_group / is_mid) and write
-        // nothing another reads, so they run concurrently: one barrier after the last. With the
+        // the split kernels decide disjoint sets of nodes (see needs_group / is_mid); each writes
+        // only the decision fields (axis, split, bad refines) of its own nodes, which the others
+        // load only with a node they skip (the choice of kernel reads none of them), so they run
+        // concurrently: one barrier after the last. With the
         // subtree pass the mid list is always empty (its nodes are subtree roots): not recorded.
         for (kern, offset) in [(&k.split_tiny, BuildState::DISP_NODES), (&k.split[params.variant()], BuildState::DISP_SPLIT_WG)] {
             kern.bind(cmd, &s, &push);

@@ -196,6 +196,14 @@ fn unusable(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<String> 
     if !qf.iter().any(|q| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0) {
         return Some("no compute queue with timestamps".into());
     }
+    // the builder's shaders use subgroup ids (basic) and subgroup minimum (arithmetic) in compute
+    let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
+    let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
+    unsafe { instance.get_physical_device_properties2(pd, &mut p2) };
+    let ops = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC;
+    if !sub.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) || !sub.supported_operations.contains(ops) {
+        return Some("lacks basic and arithmetic subgroup operations in compute shaders".into());
+    }
     None
 }
 

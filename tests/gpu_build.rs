@@ -120,3 +120,22 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         assert_eq!(a.stats().max_depth, b.stats().max_depth, "{}", m.name);
     }
 }
+
+#[test]
+fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
+    // capacities far too small for every buffer the GPU checks: the build must flag each overflow,
+    // re-run larger, and end with the tree the default capacities give (with and without the
+    // subtree pass, whose list and output have their own checks)
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities, GpuBuildParams};
+    let m = scene("teapot.obj.gz");
+    for subtrees in [false, true] {
+        let p = GpuBuildParams { subtrees, ..Default::default() };
+        let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+        let small = Capacities { refs: 16384, level_nodes: 1024, nodes: 8192, leaf_refs: 8192, subtrees: 64 };
+        let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
+        assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);
+        assert_eq!(got.nodes, want.nodes, "subtrees {subtrees}: nodes differ after re-runs");
+        assert_eq!(got.refs, want.refs, "subtrees {subtrees}: leaf references differ after re-runs");
+    }
+}

@@ -521,6 +521,12 @@ pub(crate) fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()
 
 /// Builds a kd-tree on the GPU from geometry already there. Re-runs with larger buffers on overflow.
 pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params: &GpuBuildParams) -> Result<GpuTree> {
+    build_with_capacities(ctx, k, input, params, Capacities::for_build(input.tri_count, params))
+}
+
+/// `build_on_gpu` starting from capacities `cap` (the overflow tests start small, so that every
+/// capacity overflows and the build re-runs larger).
+pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput, params: &GpuBuildParams, cap: Capacities) -> Result<GpuTree> {
     let n = input.tri_count;
     if n == 0 {
         return Err(Error::Invalid("cannot build a tree over zero triangles".into()));
@@ -529,7 +535,7 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
         return Err(Error::TooLarge(format!("{n} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
     }
     let levels = params.levels(n);
-    let mut cap = Capacities::for_build(n, params);
+    let mut cap = cap;
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;
@@ -593,10 +599,15 @@ pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, params:
 
 /// Builds on the GPU from a host mesh and reads the tree back (for checking, stats, the CLI).
 pub fn build_mesh(ctx: &Context, k: &BuildKernels, mesh: &Mesh, params: &GpuBuildParams) -> Result<(KdTree, GpuTree)> {
+    build_mesh_with_capacities(ctx, k, mesh, params, Capacities::for_build(mesh.triangle_count() as u32, params))
+}
+
+/// `build_mesh` starting from capacities `cap` (see `build_with_capacities`).
+pub fn build_mesh_with_capacities(ctx: &Context, k: &BuildKernels, mesh: &Mesh, params: &GpuBuildParams, cap: Capacities) -> Result<(KdTree, GpuTree)> {
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
     let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
-    let g = build_on_gpu(ctx, k, &input, params)?;
+    let g = build_with_capacities(ctx, k, &input, params, cap)?;
     let tree = read_tree(ctx, &g)?;
     Ok((tree, g))
 }

@@ -98,8 +98,13 @@ impl Gpu {
         self.ctx.device_name()
     }
 
-    /// Builds a kd-tree for a validated mesh.
+    /// Builds a kd-tree for a validated mesh (the GPU builder with its default parameters).
     pub fn build(&self, mesh: &Mesh, builder: BuilderKind) -> Result<Built> {
+        self.build_with(mesh, builder, &Default::default())
+    }
+
+    /// The same with the GPU builder's parameters `params` (the CPU builder ignores them).
+    pub fn build_with(&self, mesh: &Mesh, builder: BuilderKind, params: &kernels::build::GpuBuildParams) -> Result<Built> {
         mesh.validate()?;
         match builder {
             BuilderKind::Cpu => {
@@ -108,7 +113,7 @@ impl Gpu {
                 Ok(Built { tree, builder, build_ms: t0.elapsed().as_secs_f64() * 1e3, gpu: None })
             }
             BuilderKind::Gpu => {
-                let (tree, g) = kernels::build::build_mesh(&self.ctx, self.kernels.build(), mesh, &Default::default())?;
+                let (tree, g) = kernels::build::build_mesh(&self.ctx, self.kernels.build(), mesh, params)?;
                 let info = GpuBuildInfo {
                     levels: g.level_stats.len(),
                     level_stats: g.level_stats.clone(),

@@ -69,6 +69,9 @@ enum Cmd {
         /// Builds first and discarded (GPU clocks ramp up; the reported build is the one after)
         #[arg(long, default_value_t = 0)]
         warmup: u32,
+        /// GPU builder configuration, as `bench --config` (e.g. `balanced,subtree`)
+        #[arg(long, default_value = "balanced")]
+        config: String,
     },
     /// Benchmark build time, trace time, tree quality and error; CPU reference alongside
     Bench {
@@ -287,13 +290,14 @@ fn run() -> Result<i32> {
             }
             Ok(if rep.mismatches == 0 { 0 } else { 1 })
         }
-        Some(Cmd::Stats { scene, builder, json, warmup }) => {
+        Some(Cmd::Stats { scene, builder, json, warmup, config }) => {
+            let params = kdtree_vk::bench::parse_config(&config).map_err(kdtree_vk::Error::Invalid)?.build;
             let (mesh, _) = load_scene(&scene)?;
             let g = gpu(cli.device)?;
             for _ in 0..warmup {
-                g.build(&mesh, builder.into())?;
+                g.build_with(&mesh, builder.into(), &params)?;
             }
-            let built = g.build(&mesh, builder.into())?;
+            let built = g.build_with(&mesh, builder.into(), &params)?;
             let s = built.tree.stats();
             let costs = Default::default();
             let sah = kdtree::sah::tree_cost(&built.tree, &costs);

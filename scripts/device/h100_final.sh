@@ -18,6 +18,7 @@ run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" 
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
+run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree > $R/stats_dragon_subtree.txt 2>&1; save
 run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,subtree > $R/new.md 2>&1; save
 for b in head old; do [ -x ./kdtree-vk.$b ] || continue
   run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1; save
@@ -42,7 +43,7 @@ for t in gpu_build build_kernels gpu; do
   run 200 ./tests/$t --test-threads 4 > $R/test_$t.txt 2>&1; echo "$t rc=$?" >> $R/tests.txt
 done
 (cd $OUT && tar czf run.tar.gz r)
-cat $R/device.txt $R/tests.txt $R/bench_rc.txt $R/skipped.txt 2>/dev/null | tr '\n' ' '; echo; grep -E "build |phases" $R/stats_dragon.txt
+cat $R/device.txt $R/tests.txt $R/bench_rc.txt $R/skipped.txt 2>/dev/null | tr '\n' ' '; echo; grep -E "build |phases" $R/stats_dragon.txt $R/stats_dragon_subtree.txt
 for b in old head conc new; do [ -f $R/$b.md ] && { echo "== $b"; grep "^| [a-z]" $R/$b.md | grep -v "^| scene" | cut -d'|' -f2,3,5 | cut -c1-90; }; done
 python3 - $R <<'PY'
 import json, sys

@@ -91,10 +91,13 @@ float cell_area(vec3 e) { return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x); }
 
 // --- split selection, shared by build_split (a workgroup per node) and build_split_tiny (a thread) --
 bool is_large(BuildNode nd) { return nd.bin_slot != BUILD_NONE && nd.bin_slot < pc.cap_large; }
-bool worth_splitting(BuildNode nd) {
-    vec3 ext = max(nd.bmax.xyz - nd.bmin.xyz, vec3(0.0));
-    return nd.ref_count > pc.max_leaf_refs && nd.depth < pc.max_depth && cell_area(ext) > 0.0;
+// (the one rule for a node of n refs at this depth over this cell; build_subtree applies it to its
+// mask nodes)
+bool worth_splitting_cell(uint n, uint depth, vec3 bmin, vec3 bmax) {
+    vec3 ext = max(bmax - bmin, vec3(0.0));
+    return n > pc.max_leaf_refs && depth < pc.max_depth && cell_area(ext) > 0.0;
 }
+bool worth_splitting(BuildNode nd) { return worth_splitting_cell(nd.ref_count, nd.depth, nd.bmin.xyz, nd.bmax.xyz); }
 // Nodes whose whole subtree build_subtree builds after the levels: the levels treat them as leaves
 // (their references go to leaf_refs, where build_subtree reads them).
 bool is_subtree(BuildNode nd) {

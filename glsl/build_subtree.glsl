@@ -111,7 +111,7 @@ void main() {
             if (in_mask(mask, r)) s_list[rank_in(mask, r)] = r;
         vec3 ext = max(bmax - bmin, vec3(0.0));
         float area = cell_area(ext);
-        bool try_split = m > pc.max_leaf_refs && info.x < pc.max_depth && area > 0.0 && top < ST_STACK;
+        bool try_split = worth_splitting_cell(m, info.x, bmin, bmax) && top < ST_STACK;
         deepest = max(deepest, info.x);
         barrier();
         // B: candidate c = a * 2m + 2q + side (q: the node's q-th reference), one per thread in turn

@@ -4,6 +4,7 @@ mod common;
 use common::*;
 use kdtree_vk::kdtree::{check::check, sah};
 use kdtree_vk::scene::{self, Camera, Mesh};
+use kdtree_vk::kernels::build::GpuBuildParams;
 use kdtree_vk::BuilderKind;
 use rand::SeedableRng;
 
@@ -28,7 +29,7 @@ fn gpu_trees_pass_checker_and_match_cpu_sah() {
         rows.push(format!("{}: gpu {sg:.2} cpu {sc:.2} ratio {:.4}", m.name, sg / sc));
         assert!(sg <= sc * 1.10, "{}: GPU SAH {sg} is more than 10% above the CPU's {sc}", m.name);
         let info = gb.gpu.unwrap();
-        assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels >= 1);
+        assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels > 1);
     }
     eprintln!("{}", rows.join("\n"));
 }
@@ -50,11 +51,14 @@ fn two_gpu_builds_are_identical() {
     let Some(g) = gpu() else { return };
     for name in ["teapot.obj.gz", "sponza_dabrovic.obj.gz"] {
         let m = scene(name);
-        let a = g.build(&m, BuilderKind::Gpu).unwrap().tree;
-        let b = g.build(&m, BuilderKind::Gpu).unwrap().tree;
-        assert_eq!(a.nodes, b.nodes, "{name}: nodes differ");
-        assert_eq!(a.refs, b.refs, "{name}: leaf reference order differs");
-        assert_eq!(a.bounds, b.bounds);
+        // with the subtree pass too: its placement comes from a scan, not from atomics
+        for params in [GpuBuildParams::default(), GpuBuildParams { subtrees: true, ..Default::default() }] {
+            let a = g.build_with(&m, BuilderKind::Gpu, &params).unwrap().tree;
+            let b = g.build_with(&m, BuilderKind::Gpu, &params).unwrap().tree;
+            assert_eq!(a.nodes, b.nodes, "{name} (subtrees {}): nodes differ", params.subtrees);
+            assert_eq!(a.refs, b.refs, "{name} (subtrees {}): leaf reference order differs", params.subtrees);
+            assert_eq!(a.bounds, b.bounds);
+        }
     }
 }
 
@@ -100,7 +104,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     // the subtree pass (nodes of <= 64 refs finished by one workgroup each) must make every
     // decision the level-by-level kernels make: the same tree up to node numbering
     let Some(g) = gpu() else { return };
-    use kdtree_vk::kernels::build::{build_mesh, GpuBuildParams};
+    use kdtree_vk::kernels::build::build_mesh;
     let mut meshes = meshes();
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
@@ -127,7 +131,7 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     // re-run larger, and end with the tree the default capacities give (with and without the
     // subtree pass, whose list and output have their own checks)
     let Some(g) = gpu() else { return };
-    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities, GpuBuildParams};
+    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
     let m = scene("teapot.obj.gz");
     for subtrees in [false, true] {
         let p = GpuBuildParams { subtrees, ..Default::default() };
@@ -135,6 +139,12 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
         let small = Capacities { refs: 16384, level_nodes: 1024, nodes: 8192, leaf_refs: 8192, subtrees: 64 };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
         assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);
+        // every capacity the GPU checks had to grow: the subtree list only with the pass, the level
+        // nodes only without it (the pass keeps the teapot's levels within 1024 nodes)
+        let c = info.capacities;
+        assert!(c.refs > small.refs && c.nodes > small.nodes && c.leaf_refs > small.leaf_refs, "{c:?}");
+        assert_eq!(c.subtrees > small.subtrees, subtrees, "{c:?}");
+        assert_eq!(c.level_nodes > small.level_nodes, !subtrees, "{c:?}");
         assert_eq!(got.nodes, want.nodes, "subtrees {subtrees}: nodes differ after re-runs");
         assert_eq!(got.refs, want.refs, "subtrees {subtrees}: leaf references differ after re-runs");
     }

@@ -193,6 +193,8 @@ pub struct GpuTree {
     pub peak_bytes: u64,
     /// how many times the build re-ran after an overflow
     pub retries: u32,
+    /// the capacities of the run that succeeded
+    pub capacities: Capacities,
 }
 
 pub(crate) struct Buffers {
@@ -445,8 +447,8 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         // the split kernels decide disjoint sets of nodes (see needs_group / is_mid); each writes
         // only the decision fields (axis, split, bad refines) of its own nodes, which the others
         // load only with a node they skip (the choice of kernel reads none of them), so they run
-        // concurrently: one barrier after the last. With the
-        // subtree pass the mid list is always empty (its nodes are subtree roots): not recorded.
+        // concurrently: one barrier after the last. With the subtree pass the mid list is always
+        // empty (its nodes are subtree roots): not recorded.
         for (kern, offset) in [(&k.split_tiny, BuildState::DISP_NODES), (&k.split[params.variant()], BuildState::DISP_SPLIT_WG)] {
             kern.bind(cmd, &s, &push);
             kern.dispatch_indirect(cmd, &b.state, offset);
@@ -470,15 +472,17 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         direct(&k.level_end, &s, &push, 1);
         ts.write(cmd, t0 + 4);
     }
-    // the subtree pass: count, place (a scan over the roots), write
     let s = set(0);
-    let p_roots = BuildPush { n_source: 3, ..push };
-    indirect(&k.subtree_count, &s, &push, BuildState::DISP_SUBTREE);
-    indirect(&k.scan2[0], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
-    direct(&k.scan2[1], &s, &p_roots, 256);
-    indirect(&k.scan2[2], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
-    direct(&k.subtree_end, &s, &push, 1);
-    indirect(&k.subtree_write, &s, &push, BuildState::DISP_SUBTREE);
+    if params.subtrees {
+        // the subtree pass: count, place (a scan over the roots), write
+        let p_roots = BuildPush { n_source: 3, ..push };
+        indirect(&k.subtree_count, &s, &push, BuildState::DISP_SUBTREE);
+        indirect(&k.scan2[0], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
+        direct(&k.scan2[1], &s, &p_roots, 256);
+        indirect(&k.scan2[2], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
+        direct(&k.subtree_end, &s, &push, 1);
+        indirect(&k.subtree_write, &s, &push, BuildState::DISP_SUBTREE);
+    }
     direct(&k.finish, &s, &push, 1);
     ts.write(cmd, timestamp_count(levels) - 1);
 }
@@ -593,6 +597,7 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
             level_stats,
             peak_bytes: b.bytes,
             retries,
+            capacities: cap,
         });
     }
 }

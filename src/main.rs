@@ -328,6 +328,10 @@ fn run() -> Result<i32> {
                     let p = &info.phases;
                     println!("  phases    bounds {:.3}  bin {:.3}  split {:.3}  classify {:.3}  scan {:.3}  scatter {:.3}  subtree {:.3} ms", p.phases.bounds_ms, p.phases.bin_ms, p.phases.split_ms, p.phases.classify_ms, p.phases.scan_ms, p.phases.scatter_ms, p.phases.subtree_ms);
                     println!("  levels    {}   GPU memory {:.1} MiB", info.levels, info.peak_bytes as f64 / (1 << 20) as f64);
+                    // levels recorded past the last one with nodes still run their (empty) dispatches
+                    let listed: f64 = p.levels.iter().map(|t| t.iter().sum::<f64>()).sum();
+                    let all = p.phases.bin_ms + p.phases.split_ms + p.phases.classify_ms + p.phases.scan_ms + p.phases.scatter_ms;
+                    println!("  empty     {} recorded levels without nodes: {:.3} ms", p.recorded_levels.saturating_sub(p.levels.len() as u32), all - listed);
                     for (d, (l, t)) in info.level_stats.iter().zip(&p.levels).enumerate() {
                         println!("    level {d:2}: {:7} nodes {:8} refs {:7} leaves {:6} large {:6} group {:6} mid {:6} subtree | bin {:.3} split {:.3} classify {:.3} scan {:.3} scatter {:.3} ms", l[0], l[1], l[2], l[3], l[4], l[5], l[6], t[0], t[1], t[2], t[3], t[4]);
                     }

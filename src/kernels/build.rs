@@ -166,8 +166,11 @@ pub struct PhaseTimes {
     pub phases: PhaseMs,
     /// Total GPU ms.
     pub total_ms: f64,
-    /// per level: (bin, split, classify, scan, scatter) ms
+    /// per level with nodes: (bin, split, classify, scan, scatter) ms
     pub levels: Vec<[f64; 5]>,
+    /// Levels recorded (the deepest possible, `max_depth + 1`); those past the last with nodes
+    /// run empty indirect dispatches.
+    pub recorded_levels: u32,
 }
 
 /// The result of a GPU build, still on the GPU.
@@ -489,7 +492,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
 
 /// Per-phase times from the timestamps `record` wrote.
 pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32) -> PhaseTimes {
-    let mut times = PhaseTimes { phases: PhaseMs { bounds_ms: t[1], ..Default::default() }, total_ms: t[timestamp_count(levels) as usize - 1], ..Default::default() };
+    let mut times = PhaseTimes { phases: PhaseMs { bounds_ms: t[1], ..Default::default() }, total_ms: t[timestamp_count(levels) as usize - 1], recorded_levels: levels, ..Default::default() };
     let mut prev = t[1];
     let k = TS_PER_LEVEL as usize;
     for l in 0..levels as usize {

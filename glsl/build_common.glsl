@@ -112,7 +112,7 @@ bool needs_group(BuildNode nd) {
 }
 // Of those, the ones on the mid list (build_split_mid); the rest are on the group list (build_split).
 bool is_mid(BuildNode nd) {
-    return needs_group(nd) && !is_large(nd) && nd.ref_count <= BUILD_MID;
+    return needs_group(nd) && !is_large(nd) && nd.ref_count <= min(pc.mid_refs, BUILD_MID_MAX);
 }
 // Appends next-level node `idx` to the list its split kernel reads.
 void list_node(BuildNode nd, uint idx) {

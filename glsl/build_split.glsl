@@ -14,11 +14,11 @@
 //   #left = #(left keys < x) and #right = #(right keys > x) match the `classify` rule exactly.
 // Ties break by candidate order, so the choice is deterministic.
 // The mid variant (build_split_mid.comp: SPLIT_MID defined) takes the nodes of pc.tiny_refs+1 to
-// BUILD_MID refs from their own list, with 64 threads and 1.5 KiB of shared memory, so many more
+// pc.mid_refs refs from their own list, with 64 threads and 6 KiB of shared memory, so many more
 // workgroups fit on a multiprocessor than with the big variant's 28 KiB.
 #ifdef SPLIT_MID
 #define SPLIT_WG 64u
-#define SPLIT_SMALL BUILD_MID
+#define SPLIT_SMALL BUILD_MID_MAX
 layout(local_size_x = 64) in;
 #else
 #define SPLIT_WG 128u

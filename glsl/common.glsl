@@ -75,7 +75,7 @@ struct ShadePush {
 #define BUILD_BINS 32            // bins per axis for large nodes (variants: build_*_b16/_b64.comp)
 #endif
 #define BUILD_SMALL 1024         // nodes with at most this many refs use the exact in-workgroup sweep
-#define BUILD_MID 64             // nodes of up to this many refs (and more than tiny) take build_split_mid
+#define BUILD_MID_MAX 256        // largest pc.mid_refs: nodes of up to pc.mid_refs refs (and more than tiny) take build_split_mid
 #define BUILD_TINY_MAX 32        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
                                  // exact sweep in one thread (build_split_tiny.comp)
 #define BUILD_SUBTREE_MAX 64     // nodes of at most this many refs get their whole subtree built by
@@ -178,7 +178,7 @@ struct BuildPush {
     uint vertex_count;
     uint tiny_refs;       // nodes of at most this many refs (<= BUILD_TINY_MAX) split in one thread
     uint cap_subtrees;    // subtree roots the list holds
-    uint pad_p0;
+    uint mid_refs;        // nodes of at most this many refs (<= BUILD_MID_MAX) take build_split_mid
     uint pad_p1;
     uint pad_p2;
 };

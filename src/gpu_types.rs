@@ -197,8 +197,11 @@ pub const BUILD_TINY_MAX: u32 = 32;
 /// Default `GpuBuildParams::tiny_refs`: 16 beat 8 on the H100 for the dragons (13c1848); 24 and 32 are
 /// not measured there yet.
 pub const BUILD_TINY_DEFAULT: u32 = 16;
-/// Nodes of up to this many references (above the tiny ones) are split by build_split_mid.
-pub const BUILD_MID: u32 = 64;
+/// Largest `GpuBuildParams::mid_refs` (glsl BUILD_MID_MAX): nodes of up to `mid_refs` references
+/// (above the tiny ones) are split by build_split_mid.
+pub const BUILD_MID_MAX: u32 = 256;
+/// Default `GpuBuildParams::mid_refs`.
+pub const BUILD_MID_DEFAULT: u32 = 64;
 /// Nodes of at most this many references get their whole subtree built by one workgroup after the
 /// levels (glsl BUILD_SUBTREE_MAX, build_subtree.glsl).
 pub const BUILD_SUBTREE_MAX: u32 = 64;
@@ -398,8 +401,10 @@ pub struct BuildPush {
     pub tiny_refs: u32,
     /// Capacity: subtree roots.
     pub cap_subtrees: u32,
+    /// Nodes of at most this many references (at most `BUILD_MID_MAX`) take build_split_mid.
+    pub mid_refs: u32,
     /// Padding.
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 80);

@@ -126,6 +126,36 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
 }
 
 #[test]
+fn the_mid_kernels_range_does_not_change_the_tree() {
+    // nodes of tiny+1..=mid_refs refs go to the 6 KiB mid kernel, larger ones to the 28 KiB one:
+    // the same exact sweep, so every range must give the same tree, node for node
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let mut meshes = meshes();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
+    for m in meshes {
+        for subtrees in [false, true] {
+            let base = GpuBuildParams { subtrees, ..Default::default() };
+            let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
+            for mid_refs in [0, 256] {
+                let p = GpuBuildParams { mid_refs, ..base };
+                let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+                let mid: u32 = info.level_stats.iter().map(|l| l[5]).sum();
+                let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();
+                if mid_refs == 0 {
+                    assert_eq!(mid, 0, "{}: mid=0 put nodes on the mid list", m.name);
+                } else if m.triangle_count() > 1000 {
+                    assert!(mid > 0, "{}: mid=256 (subtrees {subtrees}) left the mid list empty ({group} group nodes)", m.name);
+                }
+                assert_eq!(got.nodes, want.nodes, "{}: mid={mid_refs} subtrees {subtrees}: nodes differ", m.name);
+                assert_eq!(got.refs, want.refs, "{}: mid={mid_refs} subtrees {subtrees}: leaf references differ", m.name);
+            }
+        }
+    }
+}
+
+#[test]
 fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     // capacities far too small for every buffer the GPU checks: the build must flag each overflow,
     // re-run larger, and end with the tree the default capacities give (with and without the

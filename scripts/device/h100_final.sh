@@ -19,14 +19,16 @@ nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree > $R/stats_dragon_subtree.txt 2>&1; save
-run 40 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 --config balanced --config balanced,subtree > $R/new.md 2>&1; save
+run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree,mid=256 > $R/stats_dragon_subtree_mid.txt 2>&1; save
+NEW="--config balanced --config balanced,mid=256 --config balanced,subtree --config balanced,subtree,mid=256 --config balanced,subtree,mid=128 --config balanced,tiny=32,mid=256"
+run 60 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 $NEW --json $R/new.json > $R/new.md 2>&1; save
 for b in head old; do [ -x ./kdtree-vk.$b ] || continue
   run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1; save
 done
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
   p=$S/$sc.obj.gz; [ $sc = default ] && p=default
   lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac
-  run $lim ./kdtree-vk bench $p --config balanced --config balanced,subtree --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
+  run $lim ./kdtree-vk bench $p --config balanced --config balanced,subtree,mid=256 --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
   echo "$sc rc=$?" >> $R/bench_rc.txt; save
 done
 python3 -c "
@@ -43,16 +45,16 @@ for t in gpu_build build_kernels gpu; do
   run 200 ./tests/$t --test-threads 4 > $R/test_$t.txt 2>&1; echo "$t rc=$?" >> $R/tests.txt
 done
 (cd $OUT && tar czf run.tar.gz r)
-cat $R/device.txt $R/tests.txt $R/bench_rc.txt $R/skipped.txt 2>/dev/null | tr '\n' ' '; echo; grep -E "build |phases" $R/stats_dragon.txt $R/stats_dragon_subtree.txt
+cat $R/device.txt $R/tests.txt $R/bench_rc.txt $R/skipped.txt 2>/dev/null | tr '\n' ' '; echo; grep -E "build |phases|empty" $R/stats_dragon*.txt
 for b in old head conc new; do [ -f $R/$b.md ] && { echo "== $b"; grep "^| [a-z]" $R/$b.md | grep -v "^| scene" | cut -d'|' -f2,3,5 | cut -c1-90; }; done
 python3 - $R <<'PY'
 import json, sys
 o = sys.argv[1]
-for f in ['all.json', 'abl.json', 'terrain.json']:
+for f in ['new.json', 'all.json', 'abl.json', 'terrain.json']:
     try: rows = json.load(open(o + '/' + f))
     except Exception as e: print(f, 'missing', e); continue
     for r in rows:
         if f == 'all.json' and r['scene'] not in ('dragon_vrip.obj.gz', 'sponza_dabrovic.obj.gz', 'dragon_vrip_res2.obj.gz'): continue
         sr = r.get('sah_ratio'); sr = ('%.4f' % sr) if isinstance(sr, float) else '-'
-        print('%-3s %-10s %-22s %8.3f split %6.3f sub %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:10], r['config'][:22], r['build_ms_median'], r.get('split_ms') or 0, r.get('subtree_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
+        print('%-3s %-10s %-28s %8.3f split %6.3f sub %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:10], r['config'][:28], r['build_ms_median'], r.get('split_ms') or 0, r.get('subtree_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
 PY

@@ -49,7 +49,7 @@ pub struct BenchConfig {
 }
 
 /// Parses a configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by
-/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `no-small-path` (tiny=0),
+/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `no-small-path` (tiny=0),
 /// `no-zero-skip`, `no-empty-cut`, `no-termination` (builder) and `no-shadow-skip`, `no-any-hit`
 /// (ray cast). E.g. `balanced,no-empty-cut` or `bins=64,leaf=2`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -76,6 +76,9 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
         } else if let Some(v) = k.strip_prefix("tiny=") {
             let max = crate::gpu_types::BUILD_TINY_MAX;
             p.tiny_refs = v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("config '{name}': tiny must be 0..={max}"))?;
+        } else if let Some(v) = k.strip_prefix("mid=") {
+            let max = crate::gpu_types::BUILD_MID_MAX;
+            p.mid_refs = v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("config '{name}': mid must be 0..={max}"))?;
         } else if k == "no-shadow-skip" {
             r.skip_unlit_shadow_rays = false;
         } else if k == "no-any-hit" {
@@ -94,7 +97,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, subtree, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, mid=, subtree, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
         }
     }
     Ok(BenchConfig { build: p, render: r })

@@ -80,6 +80,9 @@ pub struct GpuBuildParams {
     /// nodes of at most this many references are split by one thread each instead of a workgroup
     /// (the small-node path; 0 sends every node to the workgroup kernel; clamped to `BUILD_TINY_MAX`)
     pub tiny_refs: u32,
+    /// nodes of more than `tiny_refs` and at most this many references are split by the mid
+    /// workgroup kernel (6 KiB of shared memory) instead of the 28 KiB one (clamped to `BUILD_MID_MAX`)
+    pub mid_refs: u32,
     /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
     pub skip_zero_work: bool,
     /// nodes of at most `BUILD_SUBTREE_MAX` references get their whole subtree built by one
@@ -90,7 +93,7 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, skip_zero_work: true, subtrees: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, skip_zero_work: true, subtrees: false }
     }
 }
 
@@ -389,7 +392,8 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         vertex_count: input.vertex_count,
         tiny_refs: params.tiny_refs.min(BUILD_TINY_MAX),
         cap_subtrees: cap.subtrees,
-        pad: [0; 3],
+        mid_refs: params.mid_refs.min(BUILD_MID_MAX),
+        pad: [0; 2],
     };
     let set = |cur: usize| -> [&Buffer; BINDINGS as usize] {
         let nx = 1 - cur;
@@ -450,13 +454,13 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         // the split kernels decide disjoint sets of nodes (see needs_group / is_mid); each writes
         // only the decision fields (axis, split, bad refines) of its own nodes, which the others
         // load only with a node they skip (the choice of kernel reads none of them), so they run
-        // concurrently: one barrier after the last. With the subtree pass the mid list is always
-        // empty (its nodes are subtree roots): not recorded.
+        // concurrently: one barrier after the last. With the subtree pass and mid_refs at most
+        // BUILD_SUBTREE_MAX the mid list is always empty (its nodes are subtree roots): not recorded.
         for (kern, offset) in [(&k.split_tiny, BuildState::DISP_NODES), (&k.split[params.variant()], BuildState::DISP_SPLIT_WG)] {
             kern.bind(cmd, &s, &push);
             kern.dispatch_indirect(cmd, &b.state, offset);
         }
-        if !params.subtrees {
+        if !params.subtrees || params.mid_refs.min(BUILD_MID_MAX) > BUILD_SUBTREE_MAX {
             k.split_mid.bind(cmd, &s, &push);
             k.split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
         }
@@ -829,7 +833,8 @@ impl passes::LevelInput<'_> {
             vertex_count: input.vertex_count,
             tiny_refs: self.tiny_refs.min(BUILD_TINY_MAX),
             cap_subtrees: cap.subtrees,
-            pad: [0; 3],
+            mid_refs: BUILD_MID_DEFAULT,
+            pad: [0; 2],
         };
         let mut st = initial_state();
         st.level_nodes = l;

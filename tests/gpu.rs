@@ -77,7 +77,8 @@ fn layout_probe() {
             vertex_count: 99,
             tiny_refs: 100,
             cap_subtrees: 101,
-            pad: [102, 103, 104],
+            mid_refs: 102,
+            pad: [103, 104],
         },
         bstate: {
             let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();

@@ -131,9 +131,10 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
     // the same exact sweep, so every range must give the same tree, node for node
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
-    let mut meshes = meshes();
+    // (the small CI scenes: the kernels' ranges, not the scene size, are what is tested)
+    let mut meshes: Vec<Mesh> = ["CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
-    meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
+    meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
     for m in meshes {
         for subtrees in [false, true] {
             let base = GpuBuildParams { subtrees, ..Default::default() };

@@ -1,6 +1,8 @@
 #version 460
 // build_emit.comp: per node, writes its final tree node (interior: axis, split, first child; leaf:
 // reference range), and for interior nodes the two child records of the next level, in BFS order.
+// It runs concurrently with build_scatter (no barrier between): both read only the level, the
+// scans and the counters, and neither reads what the other writes.
 // Large children get a bin slot; children too big for build_split_tiny go on the next level's group
 // list (its order varies from run to run; the decisions do not depend on it). Subtree roots go on
 // the subtree list in node-scan order (the same every run). Nothing is written past a capacity:
@@ -24,7 +26,6 @@ void child(uint idx, BuildNode parent, vec3 lo, vec3 hi, uint first, uint count,
     }
     c.axis = BUILD_AXIS_LEAF;
     c.split = 0.0;
-    c.out_left = 0u; c.out_right = 0u; c.out_leaf = 0u; c.out_child = 0u;
     next_level[idx] = c;
     list_node(c, idx);
 }
@@ -36,7 +37,6 @@ void main() {
     uvec4 s = scan_nodes[j];
     if (leaf_like(nd.axis)) {
         uint base = st.leaf_refs + s.y;
-        level[j].out_leaf = base;
         tree_nodes[nd.global_index] = KdNode(base, (nd.ref_count << 2) | KD_LEAF);
         // a subtree root is a leaf until build_subtree splits it, from the refs scatter puts here
         uint r = st.subtrees + s.w;
@@ -51,9 +51,6 @@ void main() {
     uint cg = st.total_nodes + cj;
     uvec2 c = scan_refs[nd.first_ref + nd.ref_count] - scan_refs[nd.first_ref];
     uint lb = s.z, rb = s.z + c.x;
-    level[j].out_left = lb;
-    level[j].out_right = rb;
-    level[j].out_child = cj;
     tree_nodes[nd.global_index] = KdNode(floatBitsToUint(nd.split), (cg << 2) | nd.axis);
     if (cj + 1u >= pc.cap_level_nodes || cg + 1u >= pc.cap_nodes || rb + c.y > pc.cap_refs) return;
     vec3 lo_hi = nd.bmax.xyz, hi_lo = nd.bmin.xyz;

@@ -32,7 +32,6 @@ void main() {
         st.level_large = r.bin_slot != BUILD_NONE ? 1u : 0u;
         r.axis = BUILD_AXIS_LEAF;
         r.split = 0.0;
-        r.out_left = 0u; r.out_right = 0u; r.out_leaf = 0u; r.out_child = 0u;
         level[0] = r;
         list_node(r, 0u);   // counted as "next", moved to the current level's counts below
         st.group_nodes = st.group_next; st.mid_nodes = st.mid_next;

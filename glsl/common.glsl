@@ -115,10 +115,6 @@ struct BuildNode {
     uint bin_slot;        // BUILD_NONE for small nodes
     uint axis;            // decision: 0..2 split axis, BUILD_AXIS_LEAF
     float split;
-    uint out_left;        // written by emit: where its children's refs (or its leaf refs) go
-    uint out_right;
-    uint out_leaf;
-    uint out_child;       // next-level index of the below child
 };
 
 // Counters and indirect-dispatch arguments that stay on the GPU for the whole build.

@@ -262,14 +262,6 @@ pub struct BuildNode {
     pub axis: u32,
     /// Split position.
     pub split: f32,
-    /// Where the below child's references start in the next level.
-    pub out_left: u32,
-    /// Where the above child's references start in the next level.
-    pub out_right: u32,
-    /// Where a leaf's references go in the output.
-    pub out_leaf: u32,
-    /// Next-level index of the below child.
-    pub out_child: u32,
 }
 
 #[repr(C)]
@@ -407,6 +399,6 @@ pub struct BuildPush {
     pub pad: [u32; 2],
 }
 
-const _: () = assert!(std::mem::size_of::<BuildNode>() == 80);
+const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 80);
 const _: () = assert!(BuildState::DISP_REFS % 16 == 0 && std::mem::size_of::<BuildState>() % 16 == 0);

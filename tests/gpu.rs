@@ -54,10 +54,6 @@ fn layout_probe() {
             bin_slot: 78,
             axis: 79,
             split: 80.0,
-            out_left: 81,
-            out_right: 82,
-            out_leaf: 83,
-            out_child: 84,
         },
         bpush: BuildPush {
             tri_count: 85,

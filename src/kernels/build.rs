@@ -474,7 +474,9 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         direct(&k.scan4[1], &s, &p_nodes, 256);
         indirect(&k.scan4[2], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
         ts.write(cmd, t0 + 3);
-        indirect(&k.emit, &s, &push, BuildState::DISP_NODES);
+        // emit and scatter read the same scans and write disjoint buffers: one barrier for both
+        k.emit.bind(cmd, &s, &push);
+        k.emit.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES);
         indirect(&k.scatter, &s, &push, BuildState::DISP_REFS);
         direct(&k.level_end, &s, &push, 1);
         ts.write(cmd, t0 + 4);
@@ -519,7 +521,7 @@ pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32) -> PhaseTimes {
 /// Checks what the device can hold before any dispatch.
 pub(crate) fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()> {
     let range = ctx.max_storage_buffer_range();
-    let biggest = [("level node records", cap.level_nodes as u64 * 80), ("reference scan", (cap.refs.max(n) as u64 + 1) * 8), ("triangle bounds", n as u64 * 32)];
+    let biggest = [("level node records", cap.level_nodes as u64 * std::mem::size_of::<BuildNode>() as u64), ("reference scan", (cap.refs.max(n) as u64 + 1) * 8), ("triangle bounds", n as u64 * 32)];
     for (what, bytes) in biggest {
         if bytes > range {
             return Err(Error::TooLarge(format!(

@@ -25,6 +25,17 @@ layout(std430, binding = 14) buffer TreeBuf { KdHeader tree_header; KdNode tree_
 layout(std430, binding = 15) buffer LeafRefBuf { uint leaf_refs[]; };
 layout(std430, binding = 16) buffer GroupListBuf { uint group_list[]; };   // nodes split by a workgroup
 layout(std430, binding = 17) buffer SubtreeBuf { BuildNode subtree_roots[]; }; // first_ref: in leaf_refs
+// one tile of a look-back scan (scan_lb.glsl): its sum, its inclusive prefix, and which of them is
+// published, with the ticket of the tile that published it
+struct ScanTile {
+    uvec4 agg;
+    uvec4 incl;
+    uint status;   // ((ticket + 1) << 2) | SCAN_LB_AGG or SCAN_LB_INCL; 0: nothing yet
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
+layout(std430, binding = 18) coherent buffer ScanTileBuf { ScanTile scan_tiles[]; };
 
 layout(push_constant) uniform Push { BuildPush pc; };
 

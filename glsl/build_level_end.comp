@@ -6,7 +6,10 @@ layout(local_size_x = 1) in;
 #include "build_common.glsl"
 void main() {
     uint L = st.level_nodes;
-    uvec4 tot = scan_nodes[L];
+    // (a level without nodes has no node scan: the look-back scan writes no total for n = 0)
+    uvec4 tot = L > 0u ? scan_nodes[L] : uvec4(0u);
+    // the next level's look-back tiles take tickets from here on
+    st.scan_base = st.scan_ticket;
     if (st.depth < 64u && L > 0u) {   // (levels after the last one leave its stats alone)
         st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
         st.level_lists[st.depth] = uvec4(st.group_nodes - min(st.level_large, st.group_nodes), st.mid_nodes, tot.w, 0u);

@@ -99,6 +99,7 @@ struct ShadePush {
 #define BUILD_OVF_BAD_INDEX 16u    // bad input: an index out of range
 #define BUILD_OVF_BAD_VERTEX 32u   // bad input: a non-finite vertex coordinate
 #define BUILD_OVF_SUBTREES 64u    // capacity: subtree roots
+#define BUILD_OVF_SCAN_STALL 128u // a look-back scan waited too long for a tile (the host re-runs with the 3-pass scans)
 #define BUILD_NONE 0xFFFFFFFFu
 #define BUILD_AXIS_LEAF 3u
 #define BUILD_AXIS_SUBTREE 4u   // a leaf for the levels; build_subtree splits it further
@@ -149,8 +150,8 @@ struct BuildState {
     uvec4 disp_subtree;   // one workgroup per subtree root
     uvec4 disp_subtree_scan; // the scan over subtree roots (1024 per group)
     uint subtree_ref_base;
-    uint pad_s0;
-    uint pad_s1;
+    uint scan_ticket;      // look-back scans: tickets handed out so far (build_scan_lb)
+    uint scan_base;        // ticket of the current level's first reference-scan tile
     uint pad_s2;
     uvec4 level_lists[64]; // per depth: nodes on the group list that are not binned, on the mid
                            // list, subtree roots, 0

@@ -44,6 +44,6 @@ void main() {
     bstate.disp_split_mid = w4();
     bstate.level_large = w(); bstate.subtrees = w(); bstate.subtree_depth = w(); bstate.subtree_node_base = w();
     bstate.disp_subtree = w4(); bstate.disp_subtree_scan = w4();
-    bstate.subtree_ref_base = w(); bstate.pad_s0 = w(); bstate.pad_s1 = w(); bstate.pad_s2 = w();
+    bstate.subtree_ref_base = w(); bstate.scan_ticket = w(); bstate.scan_base = w(); bstate.pad_s2 = w();
     for (uint i = 0u; i < 64u; ++i) bstate.level_lists[i] = w4();
 }

@@ -1,53 +1,11 @@
 // scan.glsl: device-wide exclusive prefix sum, three passes (reduce blocks, scan block sums in one
-// workgroup, scan within blocks). Instantiated by tiny .comp files that define SCAN_VEC (uvec2 or
-// uvec4), SCAN_DATA (the buffer array) and SCAN_PASS (1, 2 or 3). The count n comes from the state
+// workgroup, scan within blocks). Instantiated by tiny .comp files that define SCAN_WIDTH (2 or
+// 4: uvec2 or uvec4 elements), SCAN_DATA (the buffer array) and SCAN_PASS (1, 2 or 3). The count n comes from the state
 // (pc.n_source); the total lands at SCAN_DATA[n], so element i's run is [x[i], x[i+1]).
 // With SCAN_PRODUCE defined, pass 1 computes each element with `uvec4 produce(uint i)` (defined by
 // the .comp after this include), stores it and reduces it in one go: the pass that fills the array
 // is fused into the scan.
-layout(local_size_x = 256) in;
-#include "build_common.glsl"
-
-#define SCAN_PER_THREAD 4u
-#define SCAN_BLOCK (256u * SCAN_PER_THREAD)
-
-shared uvec4 s_scan[256];
-
-uint scan_count() {
-    return pc.n_source == 0u ? st.level_refs : (pc.n_source == 1u ? st.level_nodes : (pc.n_source == 2u ? pc.tri_count : st.subtrees));
-}
-
-#ifdef SCAN_PRODUCE
-uvec4 produce(uint i);
-#endif
-
-uvec4 load4(uint i, uint n) {
-    if (i >= n) return uvec4(0u);
-#if SCAN_WIDTH == 2
-    return uvec4(SCAN_DATA[i], 0u, 0u);
-#else
-    return SCAN_DATA[i];
-#endif
-}
-
-void store4(uint i, uvec4 v) {
-#if SCAN_WIDTH == 2
-    SCAN_DATA[i] = v.xy;
-#else
-    SCAN_DATA[i] = v;
-#endif
-}
-
-// inclusive scan of s_scan[0..256) in place (Hillis-Steele)
-void scan_shared() {
-    uint t = gl_LocalInvocationID.x;
-    for (uint off = 1u; off < 256u; off <<= 1u) {
-        uvec4 add = t >= off ? s_scan[t - off] : uvec4(0u);
-        barrier();
-        s_scan[t] += add;
-        barrier();
-    }
-}
+#include "scan_common.glsl"
 
 void main() {
     uint n = scan_count();

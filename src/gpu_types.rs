@@ -233,6 +233,8 @@ pub const BUILD_OVF_BAD_INDEX: u32 = 16;
 pub const BUILD_OVF_BAD_VERTEX: u32 = 32;
 /// capacity: subtree roots.
 pub const BUILD_OVF_SUBTREES: u32 = 64;
+/// A look-back scan waited too long for another tile (the host re-runs with the 3-pass scans).
+pub const BUILD_OVF_SCAN_STALL: u32 = 128;
 /// All capacity bits.
 pub const BUILD_OVF_CAPACITY: u32 = BUILD_OVF_REFS | BUILD_OVF_LEVEL_NODES | BUILD_OVF_NODES | BUILD_OVF_LEAF_REFS | BUILD_OVF_SUBTREES;
 /// "No bin slot" marker of small nodes.
@@ -326,8 +328,12 @@ pub struct BuildState {
     pub disp_subtree_scan: [u32; 4],
     /// Index of the subtree pass's first leaf reference.
     pub subtree_ref_base: u32,
+    /// Look-back scans: tickets handed out so far.
+    pub scan_ticket: u32,
+    /// Ticket of the current level's first reference-scan tile.
+    pub scan_base: u32,
     /// Padding.
-    pub pad: [u32; 3],
+    pub pad: u32,
     /// Per level: nodes on the group list that are not binned, nodes on the mid list, subtree
     /// roots, 0.
     pub level_lists: [[u32; 4]; 64],

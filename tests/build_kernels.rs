@@ -121,10 +121,36 @@ fn make_level(rng: &mut impl Rng, mesh: &Mesh, cells: usize) -> (Vec<BuildNode>,
 }
 
 fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)], max_groups_x: Option<u32>, tiny_refs: u32) {
+    check_level_with(g, mesh, nodes, refs, max_groups_x, tiny_refs, false)
+}
+
+fn check_level_with(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)], max_groups_x: Option<u32>, tiny_refs: u32, lookback: bool) {
     let bounds = twin::tri_bounds(mesh);
     let total_nodes = nodes.len() as u32 + 5;
-    let input = passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x, tiny_refs };
+    let input = passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x, tiny_refs, lookback };
     let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+    // the two scans, given the GPU's decisions: exclusive prefix sums, the total last
+    let mut want_refs = vec![[0u32; 2]];
+    let mut want_nodes = vec![[0u32; 4]];
+    for (nd, gd) in nodes.iter().zip(&out.decided) {
+        let mut c = [0u32; 2];
+        for r in &refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize] {
+            let f = if gd.axis == 3 { [0, 0] } else {
+                let (l, r) = kdtree_vk::kdtree::cpu::classify(&bounds[r.0 as usize], gd.axis as usize, gd.split);
+                [l as u32, r as u32]
+            };
+            let last = *want_refs.last().unwrap();
+            want_refs.push([last[0] + f[0], last[1] + f[1]]);
+            c = [c[0] + f[0], c[1] + f[1]];
+        }
+        let add = if gd.axis == 3 { [0, nd.ref_count, 0, 0] } else { [2, 0, c[0] + c[1], 0] };
+        let last = *want_nodes.last().unwrap();
+        want_nodes.push(std::array::from_fn(|k| last[k] + add[k]));
+    }
+    if let Some(i) = (0..want_refs.len()).find(|&i| out.ref_scan[i] != want_refs[i]) {
+        panic!("reference scan (lookback {lookback}) at {i} of {}: {:?}, want {:?} (overflow flags {})", refs.len(), out.ref_scan[i], want_refs[i], out.state.unwrap().overflow);
+    }
+    assert_eq!(out.node_scan, want_nodes, "node scan (lookback {lookback})");
     let mut next_expect: Vec<(u32, u32)> = Vec::new();
     let mut leaf_expect: Vec<u32> = Vec::new();
     let mut child = 0u32;
@@ -162,7 +188,9 @@ fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u3
                 let (l, r) = kdtree_vk::kdtree::cpu::classify(&bounds[t as usize], axis as usize, split);
                 [l as u32, r as u32]
             };
-            assert_eq!(out.flags[nd.first_ref as usize + k], want, "flags of ref {k} of node {j}");
+            if !lookback {
+                assert_eq!(out.flags[nd.first_ref as usize + k], want, "flags of ref {k} of node {j}");
+            }
             if want[0] == 1 { left.push(t) }
             if want[1] == 1 { right.push(t) }
         }
@@ -202,6 +230,8 @@ fn one_level_matches_cpu_twins() {
         // small nodes through the one-thread path, then all through the workgroup kernel
         check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);
         check_level(&g, &m, &nodes, &refs, maxx, 0);
+        // the one-pass look-back scans: the same next level (many tiles: 40,000 triangles' refs)
+        check_level_with(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX, true);
     }
     // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell;
     // 2000 of them make a binned node, 600 an exactly swept one (many flat refs at equal positions)
@@ -255,7 +285,7 @@ fn flat_references_count_on_both_sides() {
 /// Split decisions of a level without large nodes against the twin.
 fn check_level_small(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)]) {
     let bounds = twin::tri_bounds(mesh);
-    let input = passes::LevelInput { mesh, nodes, refs, total_nodes: nodes.len() as u32 + 5, max_depth: 4, max_groups_x: None, tiny_refs: BUILD_TINY_MAX };
+    let input = passes::LevelInput { mesh, nodes, refs, total_nodes: nodes.len() as u32 + 5, max_depth: 4, max_groups_x: None, tiny_refs: BUILD_TINY_MAX, lookback: false };
     let out = input.run(&g.ctx, g.kernels.build()).unwrap();
     for (j, nd) in nodes.iter().enumerate() {
         let tris: Vec<u32> = refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
@@ -297,7 +327,7 @@ fn split_beyond_one_dispatch_group_limit() {
     }
     // one large node so the check sees binning too
     // tiny_refs 0: every node takes the one-workgroup-per-node kernel, whose grid is 2-D here
-    let input = passes::LevelInput { mesh: &m, nodes: &nodes, refs: &refs, total_nodes: n_nodes as u32, max_depth: 4, max_groups_x: None, tiny_refs: 0 };
+    let input = passes::LevelInput { mesh: &m, nodes: &nodes, refs: &refs, total_nodes: n_nodes as u32, max_depth: 4, max_groups_x: None, tiny_refs: 0, lookback: false };
     let out = input.run(&g.ctx, g.kernels.build()).unwrap();
     let bounds = twin::tri_bounds(&m);
     for (j, nd) in nodes.iter().enumerate() {

@@ -157,6 +157,28 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
 }
 
 #[test]
+fn the_lookback_scans_build_the_tree_the_three_pass_scans_build() {
+    // GpuBuildParams::lookback: each level's two scans in one pass each; the same sums, so the
+    // same tree node for node (scenes with up to ~90 tiles of 1024 refs a level)
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let mut meshes: Vec<Mesh> = ["teapot.obj.gz", "stanford-bunny.obj.gz"].iter().map(|s| scene(s)).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(13);
+    meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 8000)]);
+    for m in meshes {
+        for subtrees in [false, true] {
+            let base = GpuBuildParams { subtrees, ..Default::default() };
+            let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
+            let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { lookback: true, ..base }).unwrap();
+            // a stalled scan re-runs without the look-back (one more retry than capacities need)
+            assert_eq!(info.retries, winfo.retries, "{}: the look-back build re-ran", m.name);
+            assert_eq!(got.nodes, want.nodes, "{}: subtrees {subtrees}: nodes differ", m.name);
+            assert_eq!(got.refs, want.refs, "{}: subtrees {subtrees}: leaf references differ", m.name);
+        }
+    }
+}
+
+#[test]
 fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     // capacities far too small for every buffer the GPU checks: the build must flag each overflow,
     // re-run larger, and end with the tree the default capacities give (with and without the

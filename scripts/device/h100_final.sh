@@ -19,8 +19,8 @@ nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree > $R/stats_dragon_subtree.txt 2>&1; save
-run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree,mid=256 > $R/stats_dragon_subtree_mid.txt 2>&1; save
-NEW="--config balanced --config balanced,mid=256 --config balanced,subtree --config balanced,subtree,mid=256 --config balanced,subtree,mid=128 --config balanced,tiny=32,mid=256"
+run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree,mid=256,lookback > $R/stats_dragon_subtree_mid_lb.txt 2>&1; save
+NEW="--config balanced --config balanced,mid=256 --config balanced,lookback --config balanced,subtree --config balanced,subtree,mid=256 --config balanced,subtree,mid=256,lookback --config balanced,tiny=32,mid=256,lookback"
 run 60 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 $NEW --json $R/new.json > $R/new.md 2>&1; save
 for b in head old; do [ -x ./kdtree-vk.$b ] || continue
   run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1; save

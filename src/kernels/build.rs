@@ -85,6 +85,11 @@ pub struct GpuBuildParams {
     pub mid_refs: u32,
     /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
     pub skip_zero_work: bool,
+    /// the level's reference and node scans each in one dispatch by decoupled look-back
+    /// (scan_lb.glsl) instead of three: 4 dispatches and barriers fewer per level. Relies on
+    /// workgroups that have started making progress; a scan that waits too long is flagged and the
+    /// build re-runs without it. Off by default until it is measured on a discrete GPU.
+    pub lookback: bool,
     /// nodes of at most `BUILD_SUBTREE_MAX` references get their whole subtree built by one
     /// workgroup after the levels (off: they stay in the level-by-level build). Off by default
     /// until it is measured on a discrete GPU: on lavapipe it is 2x slower (BENCHMARKS.md).
@@ -93,7 +98,7 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, skip_zero_work: true, subtrees: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, skip_zero_work: true, subtrees: false, lookback: false }
     }
 }
 
@@ -217,13 +222,14 @@ pub(crate) struct Buffers {
     pub(crate) leaf_refs: Buffer,
     group_list: Buffer,
     subtree_roots: Buffer,
+    scan_tiles: Buffer,
     pub(crate) bytes: u64,
 }
 
 impl Buffers {
     /// Name and bytes of every buffer a build of `n` triangles with capacities `cap` allocates, in
     /// the order `new` creates them (`KdBuilder::memory_requirements` reports the same list).
-    pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 16] {
+    pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 17] {
         let scan_len = cap.refs.max(n) as u64 + 1;
         let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2;
         let (refs, nodes) = (cap.refs as u64, cap.level_nodes as u64);
@@ -244,6 +250,8 @@ impl Buffers {
             ("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4),
             ("build group and mid lists", nodes * 8),
             ("build subtree roots", cap.subtrees.max(1) as u64 * std::mem::size_of::<BuildNode>() as u64),
+            // look-back scan tiles (48 bytes each, glsl ScanTile): one per 1024 refs or nodes
+            ("build scan tiles", blocks * 48),
         ]
     }
 
@@ -269,6 +277,7 @@ impl Buffers {
             leaf_refs: mk(13)?,
             group_list: mk(14)?,
             subtree_roots: mk(15)?,
+            scan_tiles: mk(16)?,
             bytes,
         })
     }
@@ -289,6 +298,10 @@ pub struct BuildKernels {
     classify: Kernel,
     /// node counts fused into pass 1 of the node scan
     node_counts: Kernel,
+    /// the whole reference scan (classification fused) in one look-back pass
+    classify_lb: Kernel,
+    /// the whole node scan (node counts fused) in one look-back pass
+    node_counts_lb: Kernel,
     emit: Kernel,
     scatter: Kernel,
     level_end: Kernel,
@@ -300,7 +313,7 @@ pub struct BuildKernels {
     scan4: [Kernel; 3],
 }
 
-const BINDINGS: u32 = 18;
+const BINDINGS: u32 = 19;
 
 impl BuildKernels {
     /// Creates the builder's pipelines.
@@ -333,6 +346,8 @@ impl BuildKernels {
             split_mid: k("build_split_mid", spv!("build_split_mid"), 64)?,
             classify: k("scan2_p1_classify", spv!("scan2_p1_classify"), 256)?,
             node_counts: k("scan4_p1_counts", spv!("scan4_p1_counts"), 256)?,
+            classify_lb: k("scan2_lb_classify", spv!("scan2_lb_classify"), 256)?,
+            node_counts_lb: k("scan4_lb_counts", spv!("scan4_lb_counts"), 256)?,
             emit: k("build_emit", spv!("build_emit"), 64)?,
             scatter: k("build_scatter", spv!("build_scatter"), 256)?,
             level_end: k("build_level_end", spv!("build_level_end"), 1)?,
@@ -416,6 +431,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
             &b.leaf_refs,
             &b.group_list,
             &b.subtree_roots,
+            &b.scan_tiles,
         ]
     };
     let sync = || ctx.compute_to_indirect(cmd);
@@ -431,6 +447,9 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
     };
     ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
     ctx.cmd_fill(cmd, &b.bins, 0);
+    if params.lookback {
+        ctx.cmd_fill(cmd, &b.scan_tiles, 0);
+    }
     ctx.transfer_to_compute(cmd);
     ts.reset(cmd);
     ts.write(cmd, 0);
@@ -466,13 +485,20 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         }
         sync();
         ts.write(cmd, t0 + 1);
-        indirect(&k.classify, &s, &p_refs, BuildState::DISP_REFS_SCAN);
-        ts.write(cmd, t0 + 2);
-        direct(&k.scan2[1], &s, &p_refs, 256);
-        indirect(&k.scan2[2], &s, &p_refs, BuildState::DISP_REFS_SCAN);
-        indirect(&k.node_counts, &s, &p_nodes, BuildState::DISP_NODES_SCAN);
-        direct(&k.scan4[1], &s, &p_nodes, 256);
-        indirect(&k.scan4[2], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+        if params.lookback {
+            // one pass each: "classify" is the whole reference scan, "scan" the node scan
+            indirect(&k.classify_lb, &s, &p_refs, BuildState::DISP_REFS_SCAN);
+            ts.write(cmd, t0 + 2);
+            indirect(&k.node_counts_lb, &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+        } else {
+            indirect(&k.classify, &s, &p_refs, BuildState::DISP_REFS_SCAN);
+            ts.write(cmd, t0 + 2);
+            direct(&k.scan2[1], &s, &p_refs, 256);
+            indirect(&k.scan2[2], &s, &p_refs, BuildState::DISP_REFS_SCAN);
+            indirect(&k.node_counts, &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+            direct(&k.scan4[1], &s, &p_nodes, 256);
+            indirect(&k.scan4[2], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+        }
         ts.write(cmd, t0 + 3);
         // emit and scatter read the same scans and write disjoint buffers: one barrier for both
         k.emit.bind(cmd, &s, &push);
@@ -549,6 +575,8 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
     }
     let levels = params.levels(n);
     let mut cap = cap;
+    let mut params = *params;
+    let params = &mut params;
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;
@@ -570,6 +598,11 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
         }
         if st.overflow & BUILD_OVF_BAD_VERTEX != 0 {
             return Err(Error::Scene("a vertex has a non-finite (NaN or infinite) coordinate".into()));
+        }
+        if st.overflow & BUILD_OVF_SCAN_STALL != 0 {
+            // a look-back scan found a tile that never published (no forward progress between
+            // workgroups on this device): the 3-pass scans need none
+            params.lookback = false;
         }
         if st.overflow != 0 {
             // grow what overflowed and run again
@@ -670,6 +703,9 @@ pub mod passes {
         pub max_groups_x: Option<u32>,
         /// `GpuBuildParams::tiny_refs` (0: every node the workgroup split kernel takes)
         pub tiny_refs: u32,
+        /// `GpuBuildParams::lookback`: the one-pass scans (then `LevelOutputs::flags` is empty:
+        /// they keep no classification)
+        pub lookback: bool,
     }
 
     fn one_shot<R>(ctx: &Context, f: impl FnOnce(Cmd) -> R) -> Result<R> {
@@ -777,8 +813,12 @@ pub struct LevelOutputs {
     pub decided: Vec<BuildNode>,
     /// Flag bits.
     pub flags: Vec<[u32; 2]>,
-    /// Level nodes after emit (output offsets filled in).
+    /// Level nodes after emit.
     pub emitted: Vec<BuildNode>,
+    /// The reference scan after the level: exclusive prefix sums of the flags, total last.
+    pub ref_scan: Vec<[u32; 2]>,
+    /// The node scan after the level: exclusive prefix sums of the node counts, total last.
+    pub node_scan: Vec<[u32; 4]>,
     /// Next level's node records.
     pub next_level: Vec<BuildNode>,
     /// Next level's references (triangle, node).
@@ -864,7 +904,7 @@ impl passes::LevelInput<'_> {
         ctx.upload(&b.level[0], bytemuck::cast_slice(self.nodes))?;
         let set: [&Buffer; BINDINGS as usize] = [
             input.verts, input.indices, &b.tri_bounds, &b.state, &b.ref_tri[0], &b.ref_node[0], &b.ref_tri[1], &b.ref_node[1],
-            &b.level[0], &b.level[1], &b.bins, &b.scan_refs, &b.scan_nodes, &b.block_sums, &b.tree, &b.leaf_refs, &b.group_list, &b.subtree_roots,
+            &b.level[0], &b.level[1], &b.bins, &b.scan_refs, &b.scan_nodes, &b.block_sums, &b.tree, &b.leaf_refs, &b.group_list, &b.subtree_roots, &b.scan_tiles,
         ];
         let p_refs = BuildPush { n_source: 0, ..push };
         let p_nodes = BuildPush { n_source: 1, ..push };
@@ -903,13 +943,15 @@ impl passes::LevelInput<'_> {
             Ok(())
         })?;
         out.decided = ctx.read(&b.level[0], l as usize)?;
-        ctx.submit(|cmd| {
-            k.classify.bind(cmd, &set, &p_refs);
-            k.classify.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS_SCAN);
-            ctx.compute_to_transfer(cmd);
-            Ok(())
-        })?;
-        out.flags = ctx.read(&b.scan_refs, r as usize)?;
+        if !self.lookback {
+            ctx.submit(|cmd| {
+                k.classify.bind(cmd, &set, &p_refs);
+                k.classify.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS_SCAN);
+                ctx.compute_to_transfer(cmd);
+                Ok(())
+            })?;
+            out.flags = ctx.read(&b.scan_refs, r as usize)?;
+        }
         ctx.submit(|cmd| {
             let ind = |kern: &Kernel, p: &BuildPush, off: u64| {
                 kern.bind(cmd, &set, p);
@@ -921,11 +963,18 @@ impl passes::LevelInput<'_> {
                 kern.dispatch_1d(cmd, 256);
                 sync(cmd);
             };
-            dir(&k.scan2[1], &p_refs);
-            ind(&k.scan2[2], &p_refs, BuildState::DISP_REFS_SCAN);
-            ind(&k.node_counts, &p_nodes, BuildState::DISP_NODES_SCAN);
-            dir(&k.scan4[1], &p_nodes);
-            ind(&k.scan4[2], &p_nodes, BuildState::DISP_NODES_SCAN);
+            if self.lookback {
+                ctx.cmd_fill(cmd, &b.scan_tiles, 0);
+                ctx.transfer_to_compute(cmd);
+                ind(&k.classify_lb, &p_refs, BuildState::DISP_REFS_SCAN);
+                ind(&k.node_counts_lb, &p_nodes, BuildState::DISP_NODES_SCAN);
+            } else {
+                dir(&k.scan2[1], &p_refs);
+                ind(&k.scan2[2], &p_refs, BuildState::DISP_REFS_SCAN);
+                ind(&k.node_counts, &p_nodes, BuildState::DISP_NODES_SCAN);
+                dir(&k.scan4[1], &p_nodes);
+                ind(&k.scan4[2], &p_nodes, BuildState::DISP_NODES_SCAN);
+            }
             ind(&k.emit, &push, BuildState::DISP_NODES);
             ind(&k.scatter, &push, BuildState::DISP_REFS);
             k.level_end.bind(cmd, &set, &push);
@@ -935,6 +984,8 @@ impl passes::LevelInput<'_> {
         })?;
         let s: BuildState = ctx.read(&b.state, 1)?[0];
         out.emitted = ctx.read(&b.level[0], l as usize)?;
+        out.ref_scan = ctx.read(&b.scan_refs, r as usize + 1)?;
+        out.node_scan = ctx.read(&b.scan_nodes, l as usize + 1)?;
         out.next_level = ctx.read(&b.level[1], s.level_nodes as usize)?;
         let nt: Vec<u32> = ctx.read(&b.ref_tri[1], s.level_refs as usize)?;
         let nn: Vec<u32> = ctx.read(&b.ref_node[1], s.level_refs as usize)?;

@@ -1,0 +1,115 @@
+// scan_lb.glsl: the whole device-wide exclusive prefix sum in one dispatch, by decoupled look-back
+// (Merrill and Garland, "Single-pass Parallel Prefix Scan with Decoupled Look-back", 2016): each
+// workgroup takes a ticket (tiles are numbered in the order workgroups start, so a tile only ever
+// waits on tiles that have started), computes and scans its 1024 elements with `produce`, publishes
+// its sum, then walks back over the tiles before it, adding their sums until it meets one that has
+// published its inclusive prefix, and publishes its own. The level build uses it for the reference
+// scan (n_source 0) and the node scan (n_source 1) in place of the three passes of scan.glsl.
+// Tiles live in scan_tiles, indexed by tile; a status names the ticket that wrote it, so no status
+// from an earlier scan of the same build is mistaken for this one's (tickets only grow; the buffer
+// is zeroed when a build starts). Forward progress between workgroups is not promised by Vulkan:
+// a tile that waits too long flags BUILD_OVF_SCAN_STALL, publishes anyway (so nothing after it
+// hangs), and the host re-runs the build with the 3-pass scans.
+// Defines as for scan.glsl: SCAN_WIDTH, SCAN_DATA; the .comp defines produce() after the include.
+#include "scan_common.glsl"
+
+#define SCAN_LB_AGG 1u
+#define SCAN_LB_INCL 2u
+#define SCAN_LB_SPINS 1024u   // a tile waits at most SCAN_LB_SPINS^2 status reads for the tiles before it
+
+uvec4 produce(uint i);
+
+shared uvec4 s_val[SCAN_BLOCK];
+shared uint s_ticket;
+shared uvec4 s_excl;
+shared uint s_status;
+
+// the sums are written and read with atomics too: no ordering between plain and atomic accesses
+// is then needed beyond the device scope of the atomics themselves
+void publish(uint tile, uint ticket, uvec4 v, uint kind) {
+    if (kind == SCAN_LB_AGG) {
+        atomicExchange(scan_tiles[tile].agg.x, v.x); atomicExchange(scan_tiles[tile].agg.y, v.y);
+        atomicExchange(scan_tiles[tile].agg.z, v.z); atomicExchange(scan_tiles[tile].agg.w, v.w);
+    } else {
+        atomicExchange(scan_tiles[tile].incl.x, v.x); atomicExchange(scan_tiles[tile].incl.y, v.y);
+        atomicExchange(scan_tiles[tile].incl.z, v.z); atomicExchange(scan_tiles[tile].incl.w, v.w);
+    }
+    memoryBarrierBuffer();
+    atomicExchange(scan_tiles[tile].status, ((ticket + 1u) << 2u) | kind);
+}
+
+void main() {
+    uint n = scan_count();
+    uint t = gl_LocalInvocationID.x;
+    uint tiles = (n + SCAN_BLOCK - 1u) / SCAN_BLOCK;
+    if (group_id() >= tiles) return;   // (the padding of a 2-D grid takes no ticket)
+    if (t == 0u) s_ticket = atomicAdd(st.scan_ticket, 1u);
+    barrier();
+    uint ticket = s_ticket;
+    // the reference scan's tiles come first in a level, then the node scan's
+    uint base = st.scan_base + (pc.n_source == 0u ? 0u : (st.level_refs + SCAN_BLOCK - 1u) / SCAN_BLOCK);
+    uint tile = ticket - base;
+    uint first = tile * SCAN_BLOCK;
+    // produce coalesced (neighbouring threads, neighbouring elements) into shared memory
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
+        uint i = first + k * 256u + t;
+        uvec4 x = uvec4(0u);
+        if (i < n) x = produce(i);
+        s_val[k * 256u + t] = x;
+    }
+    barrier();
+    // each thread scans a run of SCAN_PER_THREAD consecutive elements
+    uvec4 v[SCAN_PER_THREAD];
+    uvec4 sum = uvec4(0u);
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) { v[k] = s_val[t * SCAN_PER_THREAD + k]; sum += v[k]; }
+    s_scan[t] = sum;
+    barrier();
+    scan_shared();
+    uvec4 incl = s_scan[t];
+    uvec4 agg = s_scan[255];
+    // the walk back is uniform across the workgroup (thread 0 reads, a barrier shares): on
+    // lavapipe, a lane spinning alone in a loop was lost for the rest of the shader
+    if (t == 0u) publish(tile, ticket, agg, tile == 0u ? SCAN_LB_INCL : SCAN_LB_AGG);
+    uvec4 excl = uvec4(0u);
+    if (tile > 0u) {
+        uint p = tile - 1u;
+        bool done = false;
+        // lavapipe (gallivm) also ends any one loop after 65535 iterations: two nested loops
+        for (uint round = 0u; round < SCAN_LB_SPINS && !done; ++round) {
+            for (uint k = 0u; k < SCAN_LB_SPINS && !done; ++k) {
+                if (t == 0u) {
+                    uint s = atomicAdd(scan_tiles[p].status, 0u);
+                    uvec4 got = uvec4(0u);
+                    if ((s >> 2u) == base + p + 1u) {
+                        memoryBarrierBuffer();
+                        if ((s & 3u) == SCAN_LB_INCL) got = uvec4(atomicAdd(scan_tiles[p].incl.x, 0u), atomicAdd(scan_tiles[p].incl.y, 0u), atomicAdd(scan_tiles[p].incl.z, 0u), atomicAdd(scan_tiles[p].incl.w, 0u));
+                        else got = uvec4(atomicAdd(scan_tiles[p].agg.x, 0u), atomicAdd(scan_tiles[p].agg.y, 0u), atomicAdd(scan_tiles[p].agg.z, 0u), atomicAdd(scan_tiles[p].agg.w, 0u));
+                    }
+                    s_status = (s >> 2u) == base + p + 1u ? (s & 3u) : 0u;
+                    s_excl = got;
+                }
+                barrier();
+                uint status = s_status;
+                uvec4 got = s_excl;
+                barrier();
+                if (status != 0u) {
+                    excl += got;
+                    // (tile 0 publishes its inclusive prefix at once: p == 0 ends with it)
+                    if (status == SCAN_LB_INCL || p == 0u) done = true; else --p;
+                }
+            }
+        }
+        if (t == 0u) {
+            if (!done) atomicOr(st.overflow, BUILD_OVF_SCAN_STALL);
+            publish(tile, ticket, excl + agg, SCAN_LB_INCL);
+        }
+    }
+    if (t == 0u && tile == tiles - 1u) store4(n, excl + agg);   // the total, at SCAN_DATA[n]
+    uvec4 run = excl + incl - sum;
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) { s_val[t * SCAN_PER_THREAD + k] = run; run += v[k]; }
+    barrier();
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
+        uint i = first + k * 256u + t;
+        if (i < n) store4(i, s_val[k * 256u + t]);
+    }
+}

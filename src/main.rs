@@ -96,7 +96,8 @@ enum Cmd {
         /// e.g. `balanced,no-empty-cut`, `bins=64,leaf=2`, `no-termination`; knobs: bins=16|32|64|128,
         /// leaf=N, tiny=0..32 (refs a node may have to be split by one thread, with no-subtree),
         /// subtree / no-subtree (nodes of <= 64 refs finished by the subtree pass, or kept in the
-        /// levels: the default), no-small-path (no-subtree and tiny=0),
+        /// levels: the default), mid=0..256 (nodes up to this many refs take the 6 KiB mid split
+        /// kernel; default 64), lookback (one-pass look-back scans), no-small-path (no-subtree and tiny=0),
         /// no-zero-skip, no-empty-cut, no-termination, no-shadow-skip, no-any-hit
         #[arg(long = "config", default_value = "balanced")]
         configs: Vec<String>,

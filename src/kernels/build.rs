@@ -751,7 +751,7 @@ pub mod passes {
             ctx.cmd_fill(cmd, &tb, crate::render::SENTINEL);
             ctx.cmd_fill(cmd, &scan, crate::render::SENTINEL);
             ctx.transfer_to_compute(cmd);
-            k.prep.bind(cmd, &[&verts, &idx, &tb, &state, &d, &d, &d, &d, &d, &d, &d, &scan, &d, &d, &d, &d, &d, &d], &push);
+            k.prep.bind(cmd, &[&verts, &idx, &tb, &state, &d, &d, &d, &d, &d, &d, &d, &scan, &d, &d, &d, &d, &d, &d, &d], &push);
             k.prep.dispatch_1d(cmd, n as u64);
             ctx.compute_to_transfer(cmd);
         })?;

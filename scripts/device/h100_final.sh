@@ -1,7 +1,8 @@
 #!/bin/bash
 # Full device run, within one call's 600 s (each step is skipped or cut short when the budget of
 # BUDGET seconds runs low; everything lands in $OUT/run.tar.gz, a short table is printed last):
-# per-level stats of the dragon; earlier binaries (kdtree-vk.old: the start, kdtree-vk.head:
+# the builder variants and earlier binaries first (the comparison that matters most), then per-level
+# stats of the dragon; earlier binaries (kdtree-vk.old: the start, kdtree-vk.head:
 # the session's start, kdtree-vk.conc: an intermediate commit) against this one on the three large
 # scenes, same run; `bench` of every shared scene with the driver's BVH anchors and the CPU
 # reference (one bench per scene, merged and plotted); the ablation configurations; the procedural
@@ -17,14 +18,13 @@ left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
 run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" >> $R/skipped.txt; return 1; }; timeout $t "$@"; }
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
-run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
-run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree > $R/stats_dragon_subtree.txt 2>&1; save
-run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree,mid=256,lookback > $R/stats_dragon_subtree_mid_lb.txt 2>&1; save
 NEW="--config balanced --config balanced,mid=256 --config balanced,lookback --config balanced,subtree --config balanced,subtree,mid=256 --config balanced,subtree,mid=256,lookback --config balanced,tiny=32,mid=256,lookback"
 run 60 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 $NEW --json $R/new.json > $R/new.md 2>&1; save
 for b in head old; do [ -x ./kdtree-vk.$b ] || continue
   run 40 ./kdtree-vk.$b bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 > $R/$b.md 2>&1; save
 done
+run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
+run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree,mid=256,lookback > $R/stats_dragon_subtree_mid_lb.txt 2>&1; save
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
   p=$S/$sc.obj.gz; [ $sc = default ] && p=default
   lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac

@@ -120,6 +120,29 @@ fn checker_catches_broken_trees() {
 }
 
 #[test]
+fn structure_check_catches_what_would_break_a_walk() {
+    // the O(n) check every read-back GPU tree gets (kernels::build::check_structure)
+    use kdtree_vk::kernels::build::check_structure;
+    let mesh = scene("suzanne.obj.gz");
+    let tree = cpu::build(&mesh, &Default::default());
+    check_structure(&tree).unwrap();
+    let c = tree.nodes[0].below_child();
+    let mut t = tree.clone();
+    t.nodes[c as usize] = KdNode::interior(0, 0.0, 0); // a child pointing back at the root
+    assert!(check_structure(&t).unwrap_err().contains("has children 0"), "{:?}", check_structure(&t));
+    let mut t = tree.clone();
+    t.nodes[0] = KdNode::interior(0, 0.0, t.nodes.len() as u32 - 1); // children past the end
+    assert!(check_structure(&t).is_err());
+    let mut t = tree.clone();
+    let li = (0..t.nodes.len()).find(|&i| t.nodes[i].is_leaf()).unwrap();
+    t.nodes[li] = KdNode::leaf(t.refs.len() as u32 - 1, 2); // a range past the references
+    assert!(check_structure(&t).unwrap_err().contains("references ["), "{:?}", check_structure(&t));
+    let mut t = tree.clone();
+    t.refs[0] = t.tri_count; // a triangle that does not exist
+    assert!(check_structure(&t).unwrap_err().contains("references triangle"));
+}
+
+#[test]
 fn cpu_trees_pass_the_checker() {
     for name in ["CornellBox-Original.obj.gz", "CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz", "sponza_dabrovic.obj.gz", "stanford-bunny.obj.gz"] {
         let m = scene(name);

@@ -671,7 +671,36 @@ pub fn read_tree_buffers(ctx: &Context, tree: &Buffer, leaf_refs: &Buffer, nodes
     let nodes: Vec<KdNode> = bytemuck::pod_collect_to_vec(&bytes[48..]);
     let refs: Vec<u32> = if refs > 0 { ctx.read(leaf_refs, refs as usize)? } else { Vec::new() };
     let bounds = (valid_tris > 0).then(|| Aabb { min: glam::Vec3::from_slice(&header.bmin[..3]), max: glam::Vec3::from_slice(&header.bmax[..3]) });
-    Ok(KdTree { bounds, nodes, refs, tri_count: header.tri_count, max_depth: header.max_depth })
+    let tree = KdTree { bounds, nodes, refs, tri_count: header.tri_count, max_depth: header.max_depth };
+    check_structure(&tree).map_err(|e| Error::Gpu(format!("the GPU build wrote a malformed tree: {e}")))?;
+    Ok(tree)
+}
+
+/// What every host-side use of a read-back tree relies on, in O(nodes + refs): interior nodes'
+/// children exist and come after them (so every walk ends), leaves' ranges lie inside the
+/// references, and every reference names a triangle. (`kdtree::check` is the full check.)
+pub fn check_structure(t: &KdTree) -> std::result::Result<(), String> {
+    let (nn, nr) = (t.nodes.len() as u64, t.refs.len() as u64);
+    if nn == 0 {
+        return Err("no nodes".into());
+    }
+    for (i, n) in t.nodes.iter().enumerate() {
+        if n.is_leaf() {
+            let (f, c) = (n.first_ref() as u64, n.ref_count() as u64);
+            if f + c > nr {
+                return Err(format!("leaf {i} references [{f}, {}) of {nr} references", f + c));
+            }
+        } else {
+            let c = n.below_child() as u64;
+            if c <= i as u64 || c + 1 >= nn {
+                return Err(format!("interior node {i} has children {c} and {} of {nn} nodes", c + 1));
+            }
+        }
+    }
+    if let Some(r) = t.refs.iter().find(|&&r| r >= t.tri_count) {
+        return Err(format!("a leaf references triangle {r} of {}", t.tri_count));
+    }
+    Ok(())
 }
 
 /// Kernels for the tests of each pass against its CPU twin.

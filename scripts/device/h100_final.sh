@@ -7,16 +7,7 @@
 # scenes, same run; `bench` of every shared scene with the driver's BVH anchors and the CPU
 # reference (one bench per scene, merged and plotted); the ablation configurations; the procedural
 # scaling; the GPU tests.
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-export KDTREE_SCENES=$PWD/.carry/scenes KDTREE_REQUIRE_GPU=1
-BUDGET=${BUDGET:-300}
-save() { (cd $OUT && tar czf run.tar.gz r); }   # after every step: a run cut short keeps what it did
-cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
-# seconds left, capped at $1
-left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
-run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" >> $R/skipped.txt; return 1; }; timeout $t "$@"; }
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
+BUDGET=${BUDGET:-300}; source .carry/common.sh
 BIG="$S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 NEW="--config balanced --config balanced,mid=256 --config balanced,lookback --config balanced,subtree --config balanced,subtree,mid=256 --config balanced,subtree,mid=256,lookback --config balanced,tiny=32,mid=256,lookback"
 run 60 ./kdtree-vk bench $BIG --no-cpu --no-anchors --repeat 10 --verify-size 0 $NEW --json $R/new.json > $R/new.md 2>&1; save

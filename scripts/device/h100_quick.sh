@@ -2,14 +2,7 @@
 # Short device run (about 2 minutes, for a session with little device time left): the builder
 # variants and the session-start binary on the dragon and res2 in one `bench` each, then the
 # dragon's per-level stats. Results in $OUT/r (tarred to $OUT/run.tar.gz after every step).
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-BUDGET=${BUDGET:-150}
-save() { (cd $OUT && tar czf run.tar.gz r); }
-cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
-left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
-run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" >> $R/skipped.txt; return 1; }; timeout $t "$@"; }
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
+BUDGET=${BUDGET:-150}; source .carry/common.sh
 SC="$S/dragon_vrip_res2.obj.gz $S/dragon_vrip.obj.gz"
 NEW="--config balanced --config balanced,mid=256 --config balanced,lookback --config balanced,subtree --config balanced,subtree,mid=256 --config balanced,subtree,mid=256,lookback"
 run 60 ./kdtree-vk bench $SC --no-cpu --no-anchors --repeat 10 --verify-size 32 $NEW --json $R/new.json > $R/new.md 2>&1; save

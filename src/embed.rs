@@ -90,6 +90,10 @@ pub struct BuildStatus {
     pub overflow: bool,
     /// an index was out of range or a vertex not finite: those triangles were left out
     pub bad_input: bool,
+    /// with `GpuBuildParams::lookback`: a scan waited too long for another workgroup (the device
+    /// gives no forward progress between workgroups); the tree is incomplete: create the outputs
+    /// with `lookback` off and rebuild
+    pub scan_stalled: bool,
 }
 
 #[repr(C)]
@@ -158,6 +162,7 @@ impl BuildOutputs {
             valid_triangles: st.valid_tris,
             overflow: st.overflow & BUILD_OVF_CAPACITY != 0,
             bad_input: st.overflow & (BUILD_OVF_BAD_INDEX | BUILD_OVF_BAD_VERTEX) != 0,
+            scan_stalled: st.overflow & BUILD_OVF_SCAN_STALL != 0,
         })
     }
 

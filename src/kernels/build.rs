@@ -5,7 +5,9 @@
 //! 2. `split`    per node: SAH over all three axes (binned for large nodes, exact for small), or a leaf
 //! 3. `classify` per reference: left / right / both flags, fused into pass 1 of their scan
 //! 4. the rest of the reference scan; node counts (fused into pass 1 of the node scan); node scan
-//! 5. `emit`     per node: final tree node, next level's child records (BFS order)
+//!    (with `GpuBuildParams::lookback` each scan is one dispatch: decoupled look-back, scan_lb.glsl)
+//! 5. `emit`     per node: final tree node, next level's child records (BFS order), and, in the
+//!    same step (no barrier between them: both read only the scans),
 //! 6. `scatter`  per reference: next level's references or the output leaf references
 //! 7. `level_end` one thread: counters, capacity checks, next level's indirect-dispatch arguments
 //!

@@ -16,6 +16,7 @@
 #define SCAN_LB_AGG 1u
 #define SCAN_LB_INCL 2u
 #define SCAN_LB_SPINS 1024u   // a tile waits at most SCAN_LB_SPINS^2 status reads for the tiles before it
+#define SCAN_LB_TEST_SPINS 4u
 
 uvec4 produce(uint i);
 
@@ -74,18 +75,22 @@ void main() {
     if (tile > 0u) {
         uint p = tile - 1u;
         bool done = false;
+        // (the stall test waits for a ticket no tile has, SCAN_LB_TEST_SPINS^2 reads)
+        bool test = (pc.flags & BUILD_FLAG_TEST_STALL) != 0u;
+        uint spins = test ? SCAN_LB_TEST_SPINS : SCAN_LB_SPINS;
+        uint want_off = test ? 1000000u : 1u;
         // lavapipe (gallivm) also ends any one loop after 65535 iterations: two nested loops
-        for (uint round = 0u; round < SCAN_LB_SPINS && !done; ++round) {
-            for (uint k = 0u; k < SCAN_LB_SPINS && !done; ++k) {
+        for (uint round = 0u; round < spins && !done; ++round) {
+            for (uint k = 0u; k < spins && !done; ++k) {
                 if (t == 0u) {
                     uint s = atomicAdd(scan_tiles[p].status, 0u);
                     uvec4 got = uvec4(0u);
-                    if ((s >> 2u) == base + p + 1u) {
+                    if ((s >> 2u) == base + p + want_off) {
                         memoryBarrierBuffer();
                         if ((s & 3u) == SCAN_LB_INCL) got = uvec4(atomicAdd(scan_tiles[p].incl.x, 0u), atomicAdd(scan_tiles[p].incl.y, 0u), atomicAdd(scan_tiles[p].incl.z, 0u), atomicAdd(scan_tiles[p].incl.w, 0u));
                         else got = uvec4(atomicAdd(scan_tiles[p].agg.x, 0u), atomicAdd(scan_tiles[p].agg.y, 0u), atomicAdd(scan_tiles[p].agg.z, 0u), atomicAdd(scan_tiles[p].agg.w, 0u));
                     }
-                    s_status = (s >> 2u) == base + p + 1u ? (s & 3u) : 0u;
+                    s_status = (s >> 2u) == base + p + want_off ? (s & 3u) : 0u;
                     s_excl = got;
                 }
                 barrier();

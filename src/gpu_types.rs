@@ -219,6 +219,8 @@ pub const BUILD_FLAG_NO_TERMINATION: u32 = 2;
 pub const BUILD_FLAG_NO_ZERO_SKIP: u32 = 4;
 /// Ablation flag: small nodes stay in the level-by-level build (no subtree pass).
 pub const BUILD_FLAG_NO_SUBTREE: u32 = 8;
+/// Test only: look-back scans wait for a status no tile writes, for a few reads (the stall path).
+pub const BUILD_FLAG_TEST_STALL: u32 = 16;
 /// `BuildState::overflow` bits (glsl BUILD_OVF_*): capacities (the host re-runs with larger buffers)...
 pub const BUILD_OVF_REFS: u32 = 1;
 /// ... level nodes,

@@ -179,6 +179,22 @@ fn the_lookback_scans_build_the_tree_the_three_pass_scans_build() {
 }
 
 #[test]
+fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {
+    // as on a device where a workgroup never sees another's progress: every look-back wait gives
+    // up; the build must flag it, re-run once without the look-back, and give the same tree
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let m = scene("teapot.obj.gz"); // 6,320 refs at level 0: 7 tiles, so tiles wait
+    let base = GpuBuildParams::default();
+    let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
+    let stall = GpuBuildParams { lookback: true, test_scan_stall: true, ..base };
+    let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &stall).unwrap();
+    assert_eq!(info.retries, winfo.retries + 1, "the stalled build should re-run exactly once");
+    assert_eq!(got.nodes, want.nodes, "nodes differ after the re-run");
+    assert_eq!(got.refs, want.refs, "leaf references differ after the re-run");
+}
+
+#[test]
 fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     // capacities far too small for every buffer the GPU checks: the build must flag each overflow,
     // re-run larger, and end with the tree the default capacities give (with and without the

@@ -92,6 +92,10 @@ pub struct GpuBuildParams {
     /// workgroups that have started making progress; a scan that waits too long is flagged and the
     /// build re-runs without it. Off by default until it is measured on a discrete GPU.
     pub lookback: bool,
+    /// Test only: every look-back wait fails after a few reads, as on a device without forward
+    /// progress between workgroups (the build must flag it and re-run with the 3-pass scans).
+    #[doc(hidden)]
+    pub test_scan_stall: bool,
     /// nodes of at most `BUILD_SUBTREE_MAX` references get their whole subtree built by one
     /// workgroup after the levels (off: they stay in the level-by-level build). Off by default
     /// until it is measured on a discrete GPU: on lavapipe it is 2x slower (BENCHMARKS.md).
@@ -100,7 +104,7 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, skip_zero_work: true, subtrees: false, lookback: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, skip_zero_work: true, subtrees: false, lookback: false, test_scan_stall: false }
     }
 }
 
@@ -132,6 +136,7 @@ impl GpuBuildParams {
         (if self.empty_cut { 0 } else { BUILD_FLAG_NO_EMPTY_CUT }) | (if self.sah_termination { 0 } else { BUILD_FLAG_NO_TERMINATION })
             | (if self.skip_zero_work { 0 } else { BUILD_FLAG_NO_ZERO_SKIP })
             | (if self.subtrees { 0 } else { BUILD_FLAG_NO_SUBTREE })
+            | (if self.test_scan_stall { BUILD_FLAG_TEST_STALL } else { 0 })
     }
 }
 

@@ -11,14 +11,14 @@
 // a tile that waits too long flags BUILD_OVF_SCAN_STALL, publishes anyway (so nothing after it
 // hangs), and the host re-runs the build with the 3-pass scans.
 // Defines as for scan.glsl: SCAN_WIDTH, SCAN_DATA; the .comp defines produce() after the include.
+// (BUILD_FLAG_TEST_STALL, for the tests only, makes every wait look for a ticket no tile has.)
+#define SCAN_PRODUCE   // (declares produce())
 #include "scan_common.glsl"
 
 #define SCAN_LB_AGG 1u
 #define SCAN_LB_INCL 2u
 #define SCAN_LB_SPINS 1024u   // a tile waits at most SCAN_LB_SPINS^2 status reads for the tiles before it
 #define SCAN_LB_TEST_SPINS 4u
-
-uvec4 produce(uint i);
 
 shared uvec4 s_val[SCAN_BLOCK];
 shared uint s_ticket;
@@ -84,13 +84,14 @@ void main() {
             for (uint k = 0u; k < spins && !done; ++k) {
                 if (t == 0u) {
                     uint s = atomicAdd(scan_tiles[p].status, 0u);
+                    bool ready = (s >> 2u) == base + p + want_off;   // tile p's ticket is base + p
                     uvec4 got = uvec4(0u);
-                    if ((s >> 2u) == base + p + want_off) {
+                    if (ready) {
                         memoryBarrierBuffer();
                         if ((s & 3u) == SCAN_LB_INCL) got = uvec4(atomicAdd(scan_tiles[p].incl.x, 0u), atomicAdd(scan_tiles[p].incl.y, 0u), atomicAdd(scan_tiles[p].incl.z, 0u), atomicAdd(scan_tiles[p].incl.w, 0u));
                         else got = uvec4(atomicAdd(scan_tiles[p].agg.x, 0u), atomicAdd(scan_tiles[p].agg.y, 0u), atomicAdd(scan_tiles[p].agg.z, 0u), atomicAdd(scan_tiles[p].agg.w, 0u));
                     }
-                    s_status = (s >> 2u) == base + p + want_off ? (s & 3u) : 0u;
+                    s_status = ready ? (s & 3u) : 0u;
                     s_excl = got;
                 }
                 barrier();

@@ -107,9 +107,6 @@ impl Animator {
             Ok(())
         })?;
         let st = self.out.status(ctx)?;
-        if st.scan_stalled {
-            return Err(crate::Error::Gpu("a look-back scan stalled on this device: animate without the lookback knob".into()));
-        }
         if st.overflow {
             // this frame's tree outgrew the buffers: grow once (an allocation, reported) and redo it
             self.out = self.builder.grown(&self.out)?;

@@ -121,8 +121,8 @@ fn checker_catches_broken_trees() {
 
 #[test]
 fn structure_check_catches_what_would_break_a_walk() {
-    // the O(n) check every read-back GPU tree gets (kernels::build::check_structure)
-    use kdtree_vk::kernels::build::check_structure;
+    // the O(n) check every read-back GPU tree gets, and `check` starts with
+    use kdtree_vk::kdtree::check::structure as check_structure;
     let mesh = scene("suzanne.obj.gz");
     let tree = cpu::build(&mesh, &Default::default());
     check_structure(&tree).unwrap();
@@ -140,6 +140,7 @@ fn structure_check_catches_what_would_break_a_walk() {
     let mut t = tree.clone();
     t.refs[0] = t.tri_count; // a triangle that does not exist
     assert!(check_structure(&t).unwrap_err().contains("references triangle"));
+    assert!(check(&t, &mesh).unwrap_err().contains("references triangle"), "check must start with the structure check");
 }
 
 #[test]

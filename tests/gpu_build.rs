@@ -138,7 +138,9 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
     for m in meshes {
         for subtrees in [false, true] {
             let base = GpuBuildParams { subtrees, ..Default::default() };
-            let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
+            let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
+            let want_mid: u32 = winfo.level_stats.iter().map(|l| l[5]).sum();
+            let want_group: u32 = winfo.level_stats.iter().map(|l| l[4]).sum();
             for mid_refs in [0, 256] {
                 let p = GpuBuildParams { mid_refs, ..base };
                 let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
@@ -148,6 +150,8 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
                     assert_eq!(mid, 0, "{}: mid=0 put nodes on the mid list", m.name);
                 } else if m.triangle_count() > 1000 {
                     assert!(mid > 0, "{}: mid=256 (subtrees {subtrees}) left the mid list empty ({group} group nodes)", m.name);
+                    // the 65-256-ref nodes moved from the group kernel to the mid kernel
+                    assert!(mid > want_mid && group < want_group, "{}: mid=256 (subtrees {subtrees}): mid {mid} group {group}, default mid {want_mid} group {want_group}", m.name);
                 }
                 assert_eq!(got.nodes, want.nodes, "{}: mid={mid_refs} subtrees {subtrees}: nodes differ", m.name);
                 assert_eq!(got.refs, want.refs, "{}: mid={mid_refs} subtrees {subtrees}: leaf references differ", m.name);
@@ -172,6 +176,10 @@ fn the_lookback_scans_build_the_tree_the_three_pass_scans_build() {
             let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { lookback: true, ..base }).unwrap();
             // a stalled scan re-runs without the look-back (one more retry than capacities need)
             assert_eq!(info.retries, winfo.retries, "{}: the look-back build re-ran", m.name);
+            // the knob reached the GPU: one tile per 1024 refs or nodes a level, none without it
+            assert_eq!(winfo.lookback_tiles, 0, "{}: the 3-pass build took look-back tickets", m.name);
+            let levels = info.level_stats.len() as u32;
+            assert!(info.lookback_tiles >= 2 * levels, "{}: {} look-back tiles over {levels} levels", m.name, info.lookback_tiles);
             assert_eq!(got.nodes, want.nodes, "{}: subtrees {subtrees}: nodes differ", m.name);
             assert_eq!(got.refs, want.refs, "{}: subtrees {subtrees}: leaf references differ", m.name);
         }
@@ -190,6 +198,7 @@ fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {
     let stall = GpuBuildParams { lookback: true, test_scan_stall: true, ..base };
     let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &stall).unwrap();
     assert_eq!(info.retries, winfo.retries + 1, "the stalled build should re-run exactly once");
+    assert_eq!(info.lookback_tiles, 0, "the re-run should use the 3-pass scans");
     assert_eq!(got.nodes, want.nodes, "nodes differ after the re-run");
     assert_eq!(got.refs, want.refs, "leaf references differ after the re-run");
 }

@@ -1,5 +1,7 @@
 //! Tree invariants, checkable on any tree from any builder:
-//! * every node is reached exactly once from the root, child and reference indices are in range;
+//! * structure (`structure`, O(n)): children exist and come after their parent, leaf ranges and
+//!   triangle ids are in range;
+//! * every node is reached exactly once from the root;
 //! * each split lies inside its cell (so the children partition the parent's cell);
 //! * the root cell holds every non-degenerate triangle;
 //! * coverage: every non-degenerate triangle that overlaps the interior of a leaf's cell (exact
@@ -22,12 +24,41 @@ pub struct CheckReport {
     pub overlaps_checked: usize,
 }
 
+/// What every host-side use of a read-back tree relies on, in O(nodes + refs): interior nodes'
+/// children exist and come after them (so every walk ends), leaves' ranges lie inside the
+/// references, and every reference names a triangle. Every read-back GPU tree gets it; `check` starts
+/// with it.
+pub fn structure(t: &KdTree) -> Result<(), String> {
+    let (nn, nr) = (t.nodes.len() as u64, t.refs.len() as u64);
+    if nn == 0 {
+        return Err("no nodes".into());
+    }
+    for (i, n) in t.nodes.iter().enumerate() {
+        if n.is_leaf() {
+            let (f, c) = (n.first_ref() as u64, n.ref_count() as u64);
+            if f + c > nr {
+                return Err(format!("leaf {i} references [{f}, {}) of {nr} references", f + c));
+            }
+        } else {
+            let c = n.below_child() as u64;
+            if c <= i as u64 || c + 1 >= nn {
+                return Err(format!("interior node {i} has children {c} and {} of {nn} nodes", c + 1));
+            }
+        }
+    }
+    if let Some(r) = t.refs.iter().find(|&&r| r >= t.tri_count) {
+        return Err(format!("a leaf references triangle {r} of {}", t.tri_count));
+    }
+    Ok(())
+}
+
 /// Returns the first violated invariant as a message.
 pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
     let nn = tree.nodes.len();
     if nn == 0 {
         return Err("tree has no nodes".into());
     }
+    structure(tree)?;
     if tree.tri_count as usize != mesh.triangle_count() {
         return Err(format!("tree built for {} triangles, mesh has {}", tree.tri_count, mesh.triangle_count()));
     }
@@ -49,9 +80,6 @@ pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
     // (node, cell, depth, triangles overlapping the cell)
     let mut stack = vec![(0usize, root, 0u32, valid)];
     while let Some((i, cell, depth, cand)) = stack.pop() {
-        if i >= nn {
-            return Err(format!("node index {i} out of range ({nn} nodes)"));
-        }
         if std::mem::replace(&mut seen[i], true) {
             return Err(format!("node {i} is reached twice"));
         }
@@ -60,16 +88,9 @@ pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
         }
         let n = tree.nodes[i];
         if n.is_leaf() {
+            // (ranges and triangle ids: `structure`)
             let (f, c) = (n.first_ref() as usize, n.ref_count() as usize);
-            if f > tree.refs.len() || c > tree.refs.len() - f {
-                return Err(format!("leaf {i} references [{f}, {}) beyond {} refs", f + c, tree.refs.len()));
-            }
             let mut mine: Vec<u32> = tree.refs[f..f + c].to_vec();
-            for &r in &mine {
-                if r >= tree.tri_count {
-                    return Err(format!("leaf {i} references triangle {r} of {}", tree.tri_count));
-                }
-            }
             mine.sort_unstable();
             if mine.windows(2).any(|w| w[0] == w[1]) {
                 return Err(format!("leaf {i} references a triangle twice"));
@@ -89,9 +110,6 @@ pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
                 return Err(format!("node {i}: split {s} on axis {axis} outside its cell [{}, {}]", cell.min[axis], cell.max[axis]));
             }
             let c = n.below_child() as usize;
-            if c + 1 >= nn {
-                return Err(format!("node {i}: children {c},{} out of range", c + 1));
-            }
             let (lo, hi) = KdTree::child_cells(&cell, axis, s);
             let mut cl = Vec::new();
             let mut ch = Vec::new();

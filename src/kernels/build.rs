@@ -213,6 +213,8 @@ pub struct GpuTree {
     pub retries: u32,
     /// the capacities of the run that succeeded
     pub capacities: Capacities,
+    /// tiles the look-back scans ran over all levels (0: the 3-pass scans ran)
+    pub lookback_tiles: u32,
 }
 
 pub(crate) struct Buffers {
@@ -582,15 +584,14 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
     }
     let levels = params.levels(n);
     let mut cap = cap;
-    let mut params = *params;
-    let params = &mut params;
+    let mut params = *params; // (a stalled look-back scan turns `lookback` off for the re-run)
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;
         let b = Buffers::new(ctx, n, &cap, params.bins)?;
         let ts = Timestamps::new(ctx, timestamp_count(levels))?;
         ctx.submit(|cmd| {
-            record(ctx, k, cmd, input, &b, &cap, params, levels, &ts);
+            record(ctx, k, cmd, input, &b, &cap, &params, levels, &ts);
             Ok(())
         })?;
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
@@ -647,6 +648,7 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
             peak_bytes: b.bytes,
             retries,
             capacities: cap,
+            lookback_tiles: st.scan_ticket,
         });
     }
 }
@@ -679,35 +681,8 @@ pub fn read_tree_buffers(ctx: &Context, tree: &Buffer, leaf_refs: &Buffer, nodes
     let refs: Vec<u32> = if refs > 0 { ctx.read(leaf_refs, refs as usize)? } else { Vec::new() };
     let bounds = (valid_tris > 0).then(|| Aabb { min: glam::Vec3::from_slice(&header.bmin[..3]), max: glam::Vec3::from_slice(&header.bmax[..3]) });
     let tree = KdTree { bounds, nodes, refs, tri_count: header.tri_count, max_depth: header.max_depth };
-    check_structure(&tree).map_err(|e| Error::Gpu(format!("the GPU build wrote a malformed tree: {e}")))?;
+    crate::kdtree::check::structure(&tree).map_err(|e| Error::Gpu(format!("the GPU build wrote a malformed tree: {e}")))?;
     Ok(tree)
-}
-
-/// What every host-side use of a read-back tree relies on, in O(nodes + refs): interior nodes'
-/// children exist and come after them (so every walk ends), leaves' ranges lie inside the
-/// references, and every reference names a triangle. (`kdtree::check` is the full check.)
-pub fn check_structure(t: &KdTree) -> std::result::Result<(), String> {
-    let (nn, nr) = (t.nodes.len() as u64, t.refs.len() as u64);
-    if nn == 0 {
-        return Err("no nodes".into());
-    }
-    for (i, n) in t.nodes.iter().enumerate() {
-        if n.is_leaf() {
-            let (f, c) = (n.first_ref() as u64, n.ref_count() as u64);
-            if f + c > nr {
-                return Err(format!("leaf {i} references [{f}, {}) of {nr} references", f + c));
-            }
-        } else {
-            let c = n.below_child() as u64;
-            if c <= i as u64 || c + 1 >= nn {
-                return Err(format!("interior node {i} has children {c} and {} of {nn} nodes", c + 1));
-            }
-        }
-    }
-    if let Some(r) = t.refs.iter().find(|&&r| r >= t.tri_count) {
-        return Err(format!("a leaf references triangle {r} of {}", t.tri_count));
-    }
-    Ok(())
 }
 
 /// Kernels for the tests of each pass against its CPU twin.
@@ -1011,7 +986,9 @@ impl passes::LevelInput<'_> {
                 dir(&k.scan4[1], &p_nodes);
                 ind(&k.scan4[2], &p_nodes, BuildState::DISP_NODES_SCAN);
             }
-            ind(&k.emit, &push, BuildState::DISP_NODES);
+            // as in `record`: emit and scatter with no barrier between them
+            k.emit.bind(cmd, &set, &push);
+            k.emit.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES);
             ind(&k.scatter, &push, BuildState::DISP_REFS);
             k.level_end.bind(cmd, &set, &push);
             k.level_end.dispatch_1d(cmd, 1);

@@ -15,15 +15,18 @@
 // Ties break by candidate order, so the choice is deterministic.
 // The mid variant (build_split_mid.comp: SPLIT_MID defined) takes the nodes of pc.tiny_refs+1 to
 // pc.mid_refs refs from their own list, with 64 threads and 6 KiB of shared memory, so many more
-// workgroups fit on a multiprocessor than with the big variant's 28 KiB.
+// workgroups fit on a multiprocessor than with the big variant's 28 KiB. The big variant's
+// workgroup size is a specialization constant: a level's split waits for its slowest node, a sweep
+// over up to BUILD_SMALL references, so more threads per node shorten the level.
+// the workgroup size is specialization constant 0 (GpuBuildParams::split_wg: 128, 256 or 512;
+// mid_wg: 64, 128 or 256)
+#define SPLIT_WG gl_WorkGroupSize.x
 #ifdef SPLIT_MID
-#define SPLIT_WG 64u
 #define SPLIT_SMALL BUILD_MID_MAX
-layout(local_size_x = 64) in;
+layout(local_size_x_id = 0, local_size_x = 64) in;
 #else
-#define SPLIT_WG 128u
 #define SPLIT_SMALL BUILD_SMALL
-layout(local_size_x = 128) in;
+layout(local_size_x_id = 0, local_size_x = 128) in;
 #endif
 #include "build_common.glsl"
 
@@ -42,9 +45,11 @@ shared uint s_mem[SPLIT_SHARED];
 #endif
 shared uint s_pre[3][SPLIT_PRE];
 shared uint s_suf[3][SPLIT_PRE];
-shared float s_cost[SPLIT_WG];
-shared uint s_cand[SPLIT_WG];
-shared float s_pos[SPLIT_WG];
+// the final reduction reuses s_mem (3 x SPLIT_WG words: cost, candidate, position), so the shared
+// memory does not grow with the workgroup size
+#define S_COST(i) s_mem[i]
+#define S_CAND(i) s_mem[SPLIT_WG + (i)]
+#define S_POS(i) s_mem[2u * SPLIT_WG + (i)]
 
 // float -> uint with the same order as float comparison (-0 and +0 one key)
 uint okey(float x) {
@@ -227,18 +232,20 @@ void main() {
             }
         }
     }
-    // tree reduction: the lowest cost, ties to the lowest candidate index
-    s_cost[t] = best;
-    s_cand[t] = best_c;
-    s_pos[t] = best_x;
+    // tree reduction: the lowest cost, ties to the lowest candidate index (in s_mem, once every
+    // thread is done reading the sorted keys or bins)
+    barrier();
+    S_COST(t) = floatBitsToUint(best);
+    S_CAND(t) = best_c;
+    S_POS(t) = floatBitsToUint(best_x);
     barrier();
     for (uint off = SPLIT_WG / 2u; off > 0u; off >>= 1u) {
         if (t < off) {
-            float c2 = s_cost[t + off];
-            uint k2 = s_cand[t + off];
-            if (c2 < s_cost[t] || (c2 == s_cost[t] && k2 < s_cand[t])) { s_cost[t] = c2; s_cand[t] = k2; s_pos[t] = s_pos[t + off]; }
+            float c1 = uintBitsToFloat(S_COST(t)), c2 = uintBitsToFloat(S_COST(t + off));
+            uint k2 = S_CAND(t + off);
+            if (c2 < c1 || (c2 == c1 && k2 < S_CAND(t))) { S_COST(t) = S_COST(t + off); S_CAND(t) = k2; S_POS(t) = S_POS(t + off); }
         }
         barrier();
     }
-    if (t == 0u) decide_split(j, nd, try_split, large, s_cost[0], s_cand[0], s_pos[0]);
+    if (t == 0u) decide_split(j, nd, try_split, large, uintBitsToFloat(S_COST(0)), S_CAND(0), uintBitsToFloat(S_POS(0)));
 }

@@ -2,8 +2,8 @@
 // (Merrill and Garland, "Single-pass Parallel Prefix Scan with Decoupled Look-back", 2016): each
 // workgroup takes a ticket (tiles are numbered in the order workgroups start, so a tile only ever
 // waits on tiles that have started), computes and scans its 1024 elements with `produce`, publishes
-// its sum, then walks back over the tiles before it, adding their sums until it meets one that has
-// published its inclusive prefix, and publishes its own. The level build uses it for the reference
+// its sum, then walks back over the tiles before it, SCAN_LB_WINDOW at a time, adding their sums
+// until it meets one that has published its inclusive prefix, and publishes its own. The level build uses it for the reference
 // scan (n_source 0) and the node scan (n_source 1) in place of the three passes of scan.glsl.
 // Tiles live in scan_tiles, indexed by tile; a status names the ticket that wrote it, so no status
 // from an earlier scan of the same build is mistaken for this one's (tickets only grow; the buffer
@@ -22,8 +22,10 @@
 
 shared uvec4 s_val[SCAN_BLOCK];
 shared uint s_ticket;
-shared uvec4 s_excl;
-shared uint s_status;
+#define SCAN_LB_WINDOW 32u   // tiles one step of the walk back reads at once
+shared uvec4 s_sum[2];      // per step parity: the sum of the window's run
+shared uint s_stop[2];      // per step parity: the window's first entry that is no ready aggregate
+shared uint s_done;
 
 // the sums are written and read with atomics too: no ordering between plain and atomic accesses
 // is then needed beyond the device scope of the atomics themselves
@@ -68,8 +70,10 @@ void main() {
     scan_shared();
     uvec4 incl = s_scan[t];
     uvec4 agg = s_scan[255];
-    // the walk back is uniform across the workgroup (thread 0 reads, a barrier shares): on
-    // lavapipe, a lane spinning alone in a loop was lost for the rest of the shader
+    // the walk back reads a window of SCAN_LB_WINDOW tiles at once (thread w reads tile p - w):
+    // it adds the ready aggregates nearest first and stops at the first inclusive prefix, or
+    // moves p past the ready run and reads again. The loop is uniform across the workgroup (a
+    // barrier shares each window): on lavapipe a lane spinning alone in a loop was lost.
     if (t == 0u) publish(tile, ticket, agg, tile == 0u ? SCAN_LB_INCL : SCAN_LB_AGG);
     uvec4 excl = uvec4(0u);
     if (tile > 0u) {
@@ -79,30 +83,43 @@ void main() {
         bool test = (pc.flags & BUILD_FLAG_TEST_STALL) != 0u;
         uint spins = test ? SCAN_LB_TEST_SPINS : SCAN_LB_SPINS;
         uint want_off = test ? 1000000u : 1u;
+        uint it = 0u;
+        if (t == 0u) { s_stop[0] = SCAN_LB_WINDOW; s_stop[1] = SCAN_LB_WINDOW; }
+        barrier();
         // lavapipe (gallivm) also ends any one loop after 65535 iterations: two nested loops
         for (uint round = 0u; round < spins && !done; ++round) {
             for (uint k = 0u; k < spins && !done; ++k) {
-                if (t == 0u) {
-                    uint s = atomicAdd(scan_tiles[p].status, 0u);
-                    bool ready = (s >> 2u) == base + p + want_off;   // tile p's ticket is base + p
-                    uvec4 got = uvec4(0u);
-                    if (ready) {
+                uint slot = it & 1u;
+                uint kind = 0u;   // 0: not ready (or before tile 0)
+                uvec4 got = uvec4(0u);
+                if (t < SCAN_LB_WINDOW && t <= p) {
+                    uint q = p - t;
+                    uint s = atomicAdd(scan_tiles[q].status, 0u);
+                    if ((s >> 2u) == base + q + want_off) {   // tile q's ticket is base + q
                         memoryBarrierBuffer();
-                        if ((s & 3u) == SCAN_LB_INCL) got = uvec4(atomicAdd(scan_tiles[p].incl.x, 0u), atomicAdd(scan_tiles[p].incl.y, 0u), atomicAdd(scan_tiles[p].incl.z, 0u), atomicAdd(scan_tiles[p].incl.w, 0u));
-                        else got = uvec4(atomicAdd(scan_tiles[p].agg.x, 0u), atomicAdd(scan_tiles[p].agg.y, 0u), atomicAdd(scan_tiles[p].agg.z, 0u), atomicAdd(scan_tiles[p].agg.w, 0u));
+                        // (tile 0 publishes its inclusive prefix at once)
+                        kind = q == 0u ? SCAN_LB_INCL : (s & 3u);
+                        if (kind == SCAN_LB_INCL) got = uvec4(atomicAdd(scan_tiles[q].incl.x, 0u), atomicAdd(scan_tiles[q].incl.y, 0u), atomicAdd(scan_tiles[q].incl.z, 0u), atomicAdd(scan_tiles[q].incl.w, 0u));
+                        else got = uvec4(atomicAdd(scan_tiles[q].agg.x, 0u), atomicAdd(scan_tiles[q].agg.y, 0u), atomicAdd(scan_tiles[q].agg.z, 0u), atomicAdd(scan_tiles[q].agg.w, 0u));
                     }
-                    s_status = ready ? (s & 3u) : 0u;
-                    s_excl = got;
+                    if (kind != SCAN_LB_AGG) atomicMin(s_stop[slot], t);
                 }
+                if (t == 0u) { s_sum[slot] = uvec4(0u); s_stop[slot ^ 1u] = SCAN_LB_WINDOW; }
                 barrier();
-                uint status = s_status;
-                uvec4 got = s_excl;
-                barrier();
-                if (status != 0u) {
-                    excl += got;
-                    // (tile 0 publishes its inclusive prefix at once: p == 0 ends with it)
-                    if (status == SCAN_LB_INCL || p == 0u) done = true; else --p;
+                // the window's first entry that is not a ready aggregate ends the run
+                uint stop = s_stop[slot];
+                if (t < SCAN_LB_WINDOW && (t < stop || (t == stop && kind == SCAN_LB_INCL))) {
+                    atomicAdd(s_sum[slot].x, got.x); atomicAdd(s_sum[slot].y, got.y);
+                    atomicAdd(s_sum[slot].z, got.z); atomicAdd(s_sum[slot].w, got.w);
                 }
+                if (t == stop) s_done = kind == SCAN_LB_INCL ? 1u : 0u;
+                if (t == 0u && stop == SCAN_LB_WINDOW) s_done = 0u;
+                barrier();
+                excl += s_sum[slot];
+                done = s_done != 0u;
+                p -= done ? 0u : stop;   // (stop <= p unless done: tile 0 is inclusive)
+                ++it;
+                barrier();
             }
         }
         if (t == 0u) {

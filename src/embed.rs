@@ -298,7 +298,7 @@ impl KdBuilder {
         self.k.gather.dispatch_1d(c, v.count.max(inputs.triangles) as u64);
         ctx.compute_to_compute(c);
         let input = BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };
-        record(ctx, &self.k, c, &input, &out.b, &out.cap, &out.params, out.levels, &out.ts);
+        record(ctx, &self.k, c, &input, &out.b, &out.cap, &out.params, out.levels, &out.ts)?;
         ctx.compute_to_transfer(c);
         ctx.cmd_copy(c, &out.b.state, &out.status, std::mem::size_of::<BuildState>() as u64);
         ctx.transfer_to_host(c);

@@ -202,6 +202,15 @@ pub const BUILD_TINY_DEFAULT: u32 = 16;
 pub const BUILD_MID_MAX: u32 = 256;
 /// Default `GpuBuildParams::mid_refs`.
 pub const BUILD_MID_DEFAULT: u32 = 64;
+/// Workgroup sizes the group split kernel is built for (`GpuBuildParams::split_wg`; a
+/// specialization constant of build_split.glsl).
+pub const BUILD_SPLIT_WGS: [u32; 3] = [128, 256, 512];
+/// Default `GpuBuildParams::split_wg`.
+pub const BUILD_SPLIT_WG_DEFAULT: u32 = 128;
+/// Workgroup sizes the mid split kernel is built for (`GpuBuildParams::mid_wg`).
+pub const BUILD_MID_WGS: [u32; 3] = [64, 128, 256];
+/// Default `GpuBuildParams::mid_wg`.
+pub const BUILD_MID_WG_DEFAULT: u32 = 64;
 /// Nodes of at most this many references get their whole subtree built by one workgroup after the
 /// levels (glsl BUILD_SUBTREE_MAX, build_subtree.glsl).
 pub const BUILD_SUBTREE_MAX: u32 = 64;

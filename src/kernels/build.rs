@@ -85,6 +85,12 @@ pub struct GpuBuildParams {
     /// nodes of more than `tiny_refs` and at most this many references are split by the mid
     /// workgroup kernel (6 KiB of shared memory) instead of the 28 KiB one (clamped to `BUILD_MID_MAX`)
     pub mid_refs: u32,
+    /// threads per workgroup of the group split kernel (nodes above `mid_refs` references and the
+    /// binned ones): one of `BUILD_SPLIT_WGS` (128, 256, 512); on a device whose workgroups hold
+    /// fewer threads, the largest that fits. The tree does not depend on it.
+    pub split_wg: u32,
+    /// threads per workgroup of the mid split kernel: one of `BUILD_MID_WGS` (64, 128, 256)
+    pub mid_wg: u32,
     /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
     pub skip_zero_work: bool,
     /// the level's reference and node scans each in one dispatch by decoupled look-back
@@ -104,7 +110,7 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, skip_zero_work: true, subtrees: false, lookback: false, test_scan_stall: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, skip_zero_work: true, subtrees: false, lookback: false, test_scan_stall: false }
     }
 }
 
@@ -300,9 +306,11 @@ pub struct BuildKernels {
     level_init: Kernel,
     /// per bins variant: 16, 32, 64, 128
     bin: [Kernel; 4],
-    split: [Kernel; 4],
+    /// per bins variant, at each of `BUILD_SPLIT_WGS` threads (made on first use)
+    split: [SizedKernel; 4],
     split_tiny: Kernel,
-    split_mid: Kernel,
+    /// at each of `BUILD_MID_WGS` threads (made on first use)
+    split_mid: SizedKernel,
     /// classification fused into pass 1 of the reference scan
     classify: Kernel,
     /// node counts fused into pass 1 of the node scan
@@ -323,6 +331,37 @@ pub struct BuildKernels {
 }
 
 const BINDINGS: u32 = 19;
+
+/// A kernel whose workgroup size is specialization constant 0 (`local_size_x_id = 0`), one
+/// pipeline per size in `sizes`, each made on first use.
+struct SizedKernel {
+    name: &'static str,
+    spv: &'static [u8],
+    sizes: &'static [u32],
+    made: [std::sync::OnceLock<Kernel>; 3],
+}
+
+impl SizedKernel {
+    fn new(name: &'static str, spv: &'static [u8], sizes: &'static [u32; 3]) -> SizedKernel {
+        SizedKernel { name, spv, sizes, made: Default::default() }
+    }
+    /// The pipeline of `wg` threads (`what` names the knob in the error for a size not in
+    /// `sizes`); above the device's workgroup limit, the largest size that fits (the smallest
+    /// always does: Vulkan promises 128 threads).
+    fn get(&self, ctx: &Context, wg: u32, what: &str) -> Result<&Kernel> {
+        let Some(i) = self.sizes.iter().position(|&w| w == wg) else {
+            return Err(Error::Invalid(format!("{what} {wg} is not one of {:?}", self.sizes)));
+        };
+        let i = (0..=i).rev().find(|&i| self.sizes[i] <= ctx.max_workgroup_invocations()).unwrap_or(0);
+        let cell = &self.made[i];
+        if cell.get().is_none() {
+            let wg = self.sizes[i];
+            let k = Kernel::specialized(ctx, self.name, self.spv, BINDINGS, std::mem::size_of::<BuildPush>() as u32, wg, &[(0, wg)])?;
+            let _ = cell.set(k);
+        }
+        Ok(cell.get().expect("set above"))
+    }
+}
 
 impl BuildKernels {
     /// Creates the builder's pipelines.
@@ -346,13 +385,13 @@ impl BuildKernels {
                 k("build_bin_b128", spv!("build_bin_b128"), 256)?,
             ],
             split: [
-                k("build_split_b16", spv!("build_split_b16"), 128)?,
-                k("build_split", spv!("build_split"), 128)?,
-                k("build_split_b64", spv!("build_split_b64"), 128)?,
-                k("build_split_b128", spv!("build_split_b128"), 128)?,
+                SizedKernel::new("build_split_b16", spv!("build_split_b16"), &BUILD_SPLIT_WGS),
+                SizedKernel::new("build_split", spv!("build_split"), &BUILD_SPLIT_WGS),
+                SizedKernel::new("build_split_b64", spv!("build_split_b64"), &BUILD_SPLIT_WGS),
+                SizedKernel::new("build_split_b128", spv!("build_split_b128"), &BUILD_SPLIT_WGS),
             ],
             split_tiny: k("build_split_tiny", spv!("build_split_tiny"), 64)?,
-            split_mid: k("build_split_mid", spv!("build_split_mid"), 64)?,
+            split_mid: SizedKernel::new("build_split_mid", spv!("build_split_mid"), &BUILD_MID_WGS),
             classify: k("scan2_p1_classify", spv!("scan2_p1_classify"), 256)?,
             node_counts: k("scan4_p1_counts", spv!("scan4_p1_counts"), 256)?,
             classify_lb: k("scan2_lb_classify", spv!("scan2_lb_classify"), 256)?,
@@ -367,6 +406,13 @@ impl BuildKernels {
             scan2: [k("scan2_p1", spv!("scan2_p1"), 256)?, k("scan2_p2", spv!("scan2_p2"), 256)?, k("scan2_p3", spv!("scan2_p3"), 256)?],
             scan4: [k("scan4_p1", spv!("scan4_p1"), 256)?, k("scan4_p2", spv!("scan4_p2"), 256)?, k("scan4_p3", spv!("scan4_p3"), 256)?],
         })
+    }
+}
+
+impl BuildKernels {
+    /// The group and mid split kernels for `params` (bins variant, `split_wg`, `mid_wg`).
+    pub(crate) fn split_kernels(&self, ctx: &Context, params: &GpuBuildParams) -> Result<(&Kernel, &Kernel)> {
+        Ok((self.split[params.variant()].get(ctx, params.split_wg, "split_wg")?, self.split_mid.get(ctx, params.mid_wg, "mid_wg")?))
     }
 }
 
@@ -397,7 +443,8 @@ const TS_PER_LEVEL: u32 = 5;
 
 /// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels)` timestamps.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) {
+pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) -> Result<()> {
+    let (split, split_mid) = k.split_kernels(ctx, params)?;
     let push = BuildPush {
         tri_count: input.tri_count,
         max_depth: levels - 1,
@@ -484,13 +531,13 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         // load only with a node they skip (the choice of kernel reads none of them), so they run
         // concurrently: one barrier after the last. With the subtree pass and mid_refs at most
         // BUILD_SUBTREE_MAX the mid list is always empty (its nodes are subtree roots): not recorded.
-        for (kern, offset) in [(&k.split_tiny, BuildState::DISP_NODES), (&k.split[params.variant()], BuildState::DISP_SPLIT_WG)] {
+        for (kern, offset) in [(&k.split_tiny, BuildState::DISP_NODES), (split, BuildState::DISP_SPLIT_WG)] {
             kern.bind(cmd, &s, &push);
             kern.dispatch_indirect(cmd, &b.state, offset);
         }
         if !params.subtrees || params.mid_refs.min(BUILD_MID_MAX) > BUILD_SUBTREE_MAX {
-            k.split_mid.bind(cmd, &s, &push);
-            k.split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
+            split_mid.bind(cmd, &s, &push);
+            split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
         }
         sync();
         ts.write(cmd, t0 + 1);
@@ -529,6 +576,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
     }
     direct(&k.finish, &s, &push, 1);
     ts.write(cmd, timestamp_count(levels) - 1);
+    Ok(())
 }
 
 /// Per-phase times from the timestamps `record` wrote.
@@ -591,8 +639,7 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
         let b = Buffers::new(ctx, n, &cap, params.bins)?;
         let ts = Timestamps::new(ctx, timestamp_count(levels))?;
         ctx.submit(|cmd| {
-            record(ctx, k, cmd, input, &b, &cap, &params, levels, &ts);
-            Ok(())
+            record(ctx, k, cmd, input, &b, &cap, &params, levels, &ts)
         })?;
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
@@ -941,15 +988,16 @@ impl passes::LevelInput<'_> {
             Ok(())
         })?;
         let mut out = LevelOutputs { bins: ctx.read(&b.bins, (cap.large() * BUILD_BIN_STRIDE) as usize)?, ..Default::default() };
+        let (split, split_mid) = k.split_kernels(ctx, &GpuBuildParams { bins: 32, ..Default::default() })?;
         ctx.submit(|cmd| {
             k.split_tiny.bind(cmd, &set, &push);
             k.split_tiny.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES);
             sync(cmd);
-            k.split[1].bind(cmd, &set, &push);
-            k.split[1].dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_WG);
+            split.bind(cmd, &set, &push);
+            split.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_WG);
             sync(cmd);
-            k.split_mid.bind(cmd, &set, &push);
-            k.split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
+            split_mid.bind(cmd, &set, &push);
+            split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;

@@ -536,6 +536,11 @@ impl Context {
     pub fn max_workgroup_count_x(&self) -> u32 {
         self.dev.limits.max_compute_work_group_count[0]
     }
+    /// The most threads one 1-D workgroup can have (maxComputeWorkGroupInvocations and
+    /// maxComputeWorkGroupSize.x).
+    pub fn max_workgroup_invocations(&self) -> u32 {
+        self.dev.limits.max_compute_work_group_invocations.min(self.dev.limits.max_compute_work_group_size[0])
+    }
     /// maxComputeWorkGroupCount.y.
     pub fn max_workgroup_count_y(&self) -> u32 {
         self.dev.limits.max_compute_work_group_count[1]

@@ -35,6 +35,12 @@ impl Kernel {
     /// `spirv`: the module's bytes; `bindings`: storage buffers 0..bindings; `push_size`: bytes of the
     /// push-constant block; `local_size`: the shader's local_size_x (for dispatch sizing).
     pub fn new(ctx: &Context, name: &'static str, spirv: &[u8], bindings: u32, push_size: u32, local_size: u32) -> Result<Kernel> {
+        Self::specialized(ctx, name, spirv, bindings, push_size, local_size, &[])
+    }
+
+    /// `new` with u32 specialization constants `(constant_id, value)` (a shader with
+    /// `local_size_x_id = 0` takes its workgroup size from constant 0: pass `local_size` there).
+    pub fn specialized(ctx: &Context, name: &'static str, spirv: &[u8], bindings: u32, push_size: u32, local_size: u32, spec: &[(u32, u32)]) -> Result<Kernel> {
         let d = &ctx.dev;
         let code: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| Error::Gpu(format!("bad SPIR-V for {name}: {e}")))?;
         let sm = unsafe { d.raw.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }.map_err(vk_err("vkCreateShaderModule"))?;
@@ -56,7 +62,13 @@ impl Kernel {
             pl_ci = pl_ci.push_constant_ranges(&ranges);
         }
         let layout = unsafe { d.raw.create_pipeline_layout(&pl_ci, None) }.map_err(vk_err("vkCreatePipelineLayout"))?;
-        let stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(sm).name(c"main");
+        let entries: Vec<vk::SpecializationMapEntry> = spec.iter().enumerate().map(|(i, &(id, _))| vk::SpecializationMapEntry { constant_id: id, offset: 4 * i as u32, size: 4 }).collect();
+        let data: Vec<u8> = spec.iter().flat_map(|&(_, v)| v.to_ne_bytes()).collect();
+        let spec_info = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
+        let mut stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(sm).name(c"main");
+        if !spec.is_empty() {
+            stage = stage.specialization_info(&spec_info);
+        }
         let ci = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
         let p = unsafe { d.raw.create_compute_pipelines(vk::PipelineCache::null(), &ci, None) };
         unsafe { d.raw.destroy_shader_module(sm, None) };

@@ -92,6 +92,7 @@ struct ShadePush {
 #define BUILD_FLAG_NO_ZERO_SKIP 4u      // ablation: the bin pass runs over every level's refs, large nodes or not
 #define BUILD_FLAG_NO_SUBTREE 8u        // ablation: small nodes stay in the level-by-level build to the end
 #define BUILD_FLAG_TEST_STALL 16u       // test: look-back scans wait for a status no tile writes, briefly (the stall path)
+#define BUILD_FLAG_LB_REFS 32u          // the reference scan is a look-back scan too (its tiles take the level's first tickets)
 // BuildState.overflow bits
 #define BUILD_OVF_REFS 1u          // capacity bits (the host re-runs larger): references,
 #define BUILD_OVF_LEVEL_NODES 2u   // level nodes,

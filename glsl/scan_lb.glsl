@@ -2,7 +2,7 @@
 // (Merrill and Garland, "Single-pass Parallel Prefix Scan with Decoupled Look-back", 2016): each
 // workgroup takes a ticket (tiles are numbered in the order workgroups start, so a tile only ever
 // waits on tiles that have started), computes and scans its 1024 elements with `produce`, publishes
-// its sum, then walks back over the tiles before it, SCAN_LB_WINDOW at a time, adding their sums
+// its sum, then walks back over the tiles before it, 256 at a time, adding their sums
 // until it meets one that has published its inclusive prefix, and publishes its own. The level build uses it for the reference
 // scan (n_source 0) and the node scan (n_source 1) in place of the three passes of scan.glsl.
 // Tiles live in scan_tiles, indexed by tile; a status names the ticket that wrote it, so no status
@@ -22,8 +22,6 @@
 
 shared uvec4 s_val[SCAN_BLOCK];
 shared uint s_ticket;
-#define SCAN_LB_WINDOW 32u   // tiles one step of the walk back reads at once
-shared uvec4 s_sum[2];      // per step parity: the sum of the window's run
 shared uint s_stop[2];      // per step parity: the window's first entry that is no ready aggregate
 shared uint s_done;
 
@@ -49,8 +47,10 @@ void main() {
     if (t == 0u) s_ticket = atomicAdd(st.scan_ticket, 1u);
     barrier();
     uint ticket = s_ticket;
-    // the reference scan's tiles come first in a level, then the node scan's
-    uint base = st.scan_base + (pc.n_source == 0u ? 0u : (st.level_refs + SCAN_BLOCK - 1u) / SCAN_BLOCK);
+    // the reference scan's tiles (when it is a look-back scan too) come first in a level, then the
+    // node scan's
+    bool after_refs = pc.n_source != 0u && (pc.flags & BUILD_FLAG_LB_REFS) != 0u;
+    uint base = st.scan_base + (after_refs ? (st.level_refs + SCAN_BLOCK - 1u) / SCAN_BLOCK : 0u);
     uint tile = ticket - base;
     uint first = tile * SCAN_BLOCK;
     // produce coalesced (neighbouring threads, neighbouring elements) into shared memory
@@ -70,10 +70,12 @@ void main() {
     scan_shared();
     uvec4 incl = s_scan[t];
     uvec4 agg = s_scan[255];
-    // the walk back reads a window of SCAN_LB_WINDOW tiles at once (thread w reads tile p - w):
-    // it adds the ready aggregates nearest first and stops at the first inclusive prefix, or
-    // moves p past the ready run and reads again. The loop is uniform across the workgroup (a
-    // barrier shares each window): on lavapipe a lane spinning alone in a loop was lost.
+    // the walk back reads a window of 256 tiles at once (thread w reads tile p - w): it adds the
+    // ready aggregates nearest first and stops at the first inclusive prefix, or moves p past the
+    // ready run and reads again. (All of a level's tiles start at once, so inclusive prefixes
+    // spread back to front one window per step: a window of 32 left ~850-tile levels at ~55 us.)
+    // The loop is uniform across the workgroup (barriers share each window): on lavapipe a lane
+    // spinning alone in a loop was lost. s_scan, read into incl and agg above, holds the sums.
     if (t == 0u) publish(tile, ticket, agg, tile == 0u ? SCAN_LB_INCL : SCAN_LB_AGG);
     uvec4 excl = uvec4(0u);
     if (tile > 0u) {
@@ -84,7 +86,7 @@ void main() {
         uint spins = test ? SCAN_LB_TEST_SPINS : SCAN_LB_SPINS;
         uint want_off = test ? 1000000u : 1u;
         uint it = 0u;
-        if (t == 0u) { s_stop[0] = SCAN_LB_WINDOW; s_stop[1] = SCAN_LB_WINDOW; }
+        if (t == 0u) { s_stop[0] = 256u; s_stop[1] = 256u; }
         barrier();
         // lavapipe (gallivm) also ends any one loop after 65535 iterations: two nested loops
         for (uint round = 0u; round < spins && !done; ++round) {
@@ -92,7 +94,7 @@ void main() {
                 uint slot = it & 1u;
                 uint kind = 0u;   // 0: not ready (or before tile 0)
                 uvec4 got = uvec4(0u);
-                if (t < SCAN_LB_WINDOW && t <= p) {
+                if (t <= p) {
                     uint q = p - t;
                     uint s = atomicAdd(scan_tiles[q].status, 0u);
                     if ((s >> 2u) == base + q + want_off) {   // tile q's ticket is base + q
@@ -104,18 +106,19 @@ void main() {
                     }
                     if (kind != SCAN_LB_AGG) atomicMin(s_stop[slot], t);
                 }
-                if (t == 0u) { s_sum[slot] = uvec4(0u); s_stop[slot ^ 1u] = SCAN_LB_WINDOW; }
+                if (t == 0u) s_stop[slot ^ 1u] = 256u;
                 barrier();
                 // the window's first entry that is not a ready aggregate ends the run
                 uint stop = s_stop[slot];
-                if (t < SCAN_LB_WINDOW && (t < stop || (t == stop && kind == SCAN_LB_INCL))) {
-                    atomicAdd(s_sum[slot].x, got.x); atomicAdd(s_sum[slot].y, got.y);
-                    atomicAdd(s_sum[slot].z, got.z); atomicAdd(s_sum[slot].w, got.w);
-                }
+                s_scan[t] = (t < stop || (t == stop && kind == SCAN_LB_INCL)) ? got : uvec4(0u);
                 if (t == stop) s_done = kind == SCAN_LB_INCL ? 1u : 0u;
-                if (t == 0u && stop == SCAN_LB_WINDOW) s_done = 0u;
+                if (t == 0u && stop == 256u) s_done = 0u;
                 barrier();
-                excl += s_sum[slot];
+                for (uint off = 128u; off > 0u; off >>= 1u) {
+                    if (t < off) s_scan[t] += s_scan[t + off];
+                    barrier();
+                }
+                excl += s_scan[0];
                 done = s_done != 0u;
                 p -= done ? 0u : stop;   // (stop <= p unless done: tile 0 is inclusive)
                 ++it;

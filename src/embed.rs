@@ -90,9 +90,9 @@ pub struct BuildStatus {
     pub overflow: bool,
     /// an index was out of range or a vertex not finite: those triangles were left out
     pub bad_input: bool,
-    /// with `GpuBuildParams::lookback`: a scan waited too long for another workgroup (the device
+    /// with `GpuBuildParams::lookback_refs` / `lookback_nodes`: a scan waited too long for another workgroup (the device
     /// gives no forward progress between workgroups); the tree is incomplete: create the outputs
-    /// with `lookback` off and rebuild
+    /// with both off and rebuild
     pub scan_stalled: bool,
 }
 

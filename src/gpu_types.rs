@@ -230,6 +230,8 @@ pub const BUILD_FLAG_NO_ZERO_SKIP: u32 = 4;
 pub const BUILD_FLAG_NO_SUBTREE: u32 = 8;
 /// Test only: look-back scans wait for a status no tile writes, for a few reads (the stall path).
 pub const BUILD_FLAG_TEST_STALL: u32 = 16;
+/// The reference scan is a look-back scan too: its tiles take the level's first tickets.
+pub const BUILD_FLAG_LB_REFS: u32 = 32;
 /// `BuildState::overflow` bits (glsl BUILD_OVF_*): capacities (the host re-runs with larger buffers)...
 pub const BUILD_OVF_REFS: u32 = 1;
 /// ... level nodes,

@@ -233,6 +233,11 @@ fn one_level_matches_cpu_twins() {
         // the one-pass look-back scans: the same next level (many tiles: 40,000 triangles' refs)
         check_level_with(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX, true);
     }
+    // a level of more than 256 tiles (one step of the look-back walk reads 256)
+    let m = shapes::random_soup(&mut rng, 650_000);
+    let (nodes, refs) = make_level(&mut rng, &m, 2);
+    assert!(refs.len() > 257 * 1024, "{} refs", refs.len());
+    check_level_with(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX, true);
     // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell;
     // 2000 of them make a binned node, 600 an exactly swept one (many flat refs at equal positions)
     for count in [2000u32, 600] {

@@ -193,8 +193,9 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
 
 #[test]
 fn the_lookback_scans_build_the_tree_the_three_pass_scans_build() {
-    // GpuBuildParams::lookback: each level's two scans in one pass each; the same sums, so the
-    // same tree node for node (scenes with up to ~90 tiles of 1024 refs a level)
+    // GpuBuildParams::lookback_refs / lookback_nodes: a level's reference and node scans in one
+    // pass each, either or both; the same sums, so the same tree node for node (scenes with up to
+    // ~90 tiles of 1024 refs a level)
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes: Vec<Mesh> = ["teapot.obj.gz", "stanford-bunny.obj.gz"].iter().map(|s| scene(s)).collect();
@@ -202,17 +203,21 @@ fn the_lookback_scans_build_the_tree_the_three_pass_scans_build() {
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 8000)]);
     for m in meshes {
         for subtrees in [false, true] {
-            let base = GpuBuildParams { subtrees, ..Default::default() };
+            let base = GpuBuildParams { subtrees, lookback_refs: false, lookback_nodes: false, ..Default::default() };
             let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-            let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { lookback: true, ..base }).unwrap();
-            // a stalled scan re-runs without the look-back (one more retry than capacities need)
-            assert_eq!(info.retries, winfo.retries, "{}: the look-back build re-ran", m.name);
             // the knob reached the GPU: one tile per 1024 refs or nodes a level, none without it
             assert_eq!(winfo.lookback_tiles, 0, "{}: the 3-pass build took look-back tickets", m.name);
-            let levels = info.level_stats.len() as u32;
-            assert!(info.lookback_tiles >= 2 * levels, "{}: {} look-back tiles over {levels} levels", m.name, info.lookback_tiles);
-            assert_eq!(got.nodes, want.nodes, "{}: subtrees {subtrees}: nodes differ", m.name);
-            assert_eq!(got.refs, want.refs, "{}: subtrees {subtrees}: leaf references differ", m.name);
+            for (lookback_refs, lookback_nodes) in [(true, true), (false, true), (true, false)] {
+                let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { lookback_refs, lookback_nodes, ..base }).unwrap();
+                let what = format!("{}: subtrees {subtrees}, look-back refs {lookback_refs} nodes {lookback_nodes}", m.name);
+                // a stalled scan re-runs without the look-back (one more retry than capacities need)
+                assert_eq!(info.retries, winfo.retries, "{what}: the look-back build re-ran");
+                let levels = info.level_stats.len() as u32;
+                let scans = lookback_refs as u32 + lookback_nodes as u32;
+                assert!(info.lookback_tiles >= scans * levels, "{what}: {} look-back tiles over {levels} levels", info.lookback_tiles);
+                assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
+                assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
+            }
         }
     }
 }
@@ -224,9 +229,9 @@ fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let m = scene("teapot.obj.gz"); // 6,320 refs at level 0: 7 tiles, so tiles wait
-    let base = GpuBuildParams::default();
+    let base = GpuBuildParams { lookback_refs: false, lookback_nodes: false, ..Default::default() };
     let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-    let stall = GpuBuildParams { lookback: true, test_scan_stall: true, ..base };
+    let stall = GpuBuildParams { lookback_refs: true, lookback_nodes: true, test_scan_stall: true, ..base };
     let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &stall).unwrap();
     assert_eq!(info.retries, winfo.retries + 1, "the stalled build should re-run exactly once");
     assert_eq!(info.lookback_tiles, 0, "the re-run should use the 3-pass scans");

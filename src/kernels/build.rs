@@ -5,7 +5,8 @@
 //! 2. `split`    per node: SAH over all three axes (binned for large nodes, exact for small), or a leaf
 //! 3. `classify` per reference: left / right / both flags, fused into pass 1 of their scan
 //! 4. the rest of the reference scan; node counts (fused into pass 1 of the node scan); node scan
-//!    (with `GpuBuildParams::lookback` each scan is one dispatch: decoupled look-back, scan_lb.glsl)
+//!    (with `GpuBuildParams::lookback_refs` / `lookback_nodes` a scan is one dispatch: decoupled
+//!    look-back, scan_lb.glsl)
 //! 5. `emit`     per node: final tree node, next level's child records (BFS order), and, in the
 //!    same step (no barrier between them: both read only the scans),
 //! 6. `scatter`  per reference: next level's references or the output leaf references
@@ -93,11 +94,13 @@ pub struct GpuBuildParams {
     pub mid_wg: u32,
     /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
     pub skip_zero_work: bool,
-    /// the level's reference and node scans each in one dispatch by decoupled look-back
-    /// (scan_lb.glsl) instead of three: 4 dispatches and barriers fewer per level. Relies on
-    /// workgroups that have started making progress; a scan that waits too long is flagged and the
-    /// build re-runs without it. Off by default until it is measured on a discrete GPU.
-    pub lookback: bool,
+    /// the level's reference scan (with the classification) in one dispatch by decoupled
+    /// look-back (scan_lb.glsl) instead of three: 2 dispatches and barriers fewer per level. Relies
+    /// on workgroups that have started making progress; a scan that waits too long is flagged and
+    /// the build re-runs with the 3-pass scans.
+    pub lookback_refs: bool,
+    /// the same for the level's node scan (with the node counts)
+    pub lookback_nodes: bool,
     /// Test only: every look-back wait fails after a few reads, as on a device without forward
     /// progress between workgroups (the build must flag it and re-run with the 3-pass scans).
     #[doc(hidden)]
@@ -110,7 +113,7 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, skip_zero_work: true, subtrees: false, lookback: false, test_scan_stall: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, skip_zero_work: true, subtrees: false, lookback_refs: false, lookback_nodes: false, test_scan_stall: false }
     }
 }
 
@@ -143,6 +146,7 @@ impl GpuBuildParams {
             | (if self.skip_zero_work { 0 } else { BUILD_FLAG_NO_ZERO_SKIP })
             | (if self.subtrees { 0 } else { BUILD_FLAG_NO_SUBTREE })
             | (if self.test_scan_stall { BUILD_FLAG_TEST_STALL } else { 0 })
+            | (if self.lookback_refs { BUILD_FLAG_LB_REFS } else { 0 })
     }
 }
 
@@ -503,7 +507,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
     };
     ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
     ctx.cmd_fill(cmd, &b.bins, 0);
-    if params.lookback {
+    if params.lookback_refs || params.lookback_nodes {
         ctx.cmd_fill(cmd, &b.scan_tiles, 0);
     }
     ctx.transfer_to_compute(cmd);
@@ -541,16 +545,20 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         }
         sync();
         ts.write(cmd, t0 + 1);
-        if params.lookback {
-            // one pass each: "classify" is the whole reference scan, "scan" the node scan
+        // "classify" is the classification with pass 1 of the reference scan (all of it by
+        // look-back), "scan" the rest of the scans
+        if params.lookback_refs {
             indirect(&k.classify_lb, &s, &p_refs, BuildState::DISP_REFS_SCAN);
             ts.write(cmd, t0 + 2);
-            indirect(&k.node_counts_lb, &s, &p_nodes, BuildState::DISP_NODES_SCAN);
         } else {
             indirect(&k.classify, &s, &p_refs, BuildState::DISP_REFS_SCAN);
             ts.write(cmd, t0 + 2);
             direct(&k.scan2[1], &s, &p_refs, 256);
             indirect(&k.scan2[2], &s, &p_refs, BuildState::DISP_REFS_SCAN);
+        }
+        if params.lookback_nodes {
+            indirect(&k.node_counts_lb, &s, &p_nodes, BuildState::DISP_NODES_SCAN);
+        } else {
             indirect(&k.node_counts, &s, &p_nodes, BuildState::DISP_NODES_SCAN);
             direct(&k.scan4[1], &s, &p_nodes, 256);
             indirect(&k.scan4[2], &s, &p_nodes, BuildState::DISP_NODES_SCAN);
@@ -632,7 +640,7 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
     }
     let levels = params.levels(n);
     let mut cap = cap;
-    let mut params = *params; // (a stalled look-back scan turns `lookback` off for the re-run)
+    let mut params = *params; // (a stalled look-back scan turns the look-back scans off for the re-run)
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;
@@ -657,7 +665,8 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
         if st.overflow & BUILD_OVF_SCAN_STALL != 0 {
             // a look-back scan found a tile that never published (no forward progress between
             // workgroups on this device): the 3-pass scans need none
-            params.lookback = false;
+            params.lookback_refs = false;
+            params.lookback_nodes = false;
         }
         if st.overflow != 0 {
             // grow what overflowed and run again
@@ -761,7 +770,7 @@ pub mod passes {
         pub max_groups_x: Option<u32>,
         /// `GpuBuildParams::tiny_refs` (0: every node the workgroup split kernel takes)
         pub tiny_refs: u32,
-        /// `GpuBuildParams::lookback`: the one-pass scans (then `LevelOutputs::flags` is empty:
+        /// `GpuBuildParams::lookback_refs` and `lookback_nodes`: the one-pass scans (then `LevelOutputs::flags` is empty:
         /// they keep no classification)
         pub lookback: bool,
     }
@@ -929,7 +938,7 @@ impl passes::LevelInput<'_> {
             empty_bonus: 0.5,
             // the level's own split kernels decide every node (the subtree pass is checked by
             // whole builds, tests/gpu_build.rs)
-            flags: BUILD_FLAG_NO_SUBTREE,
+            flags: BUILD_FLAG_NO_SUBTREE | if self.lookback { BUILD_FLAG_LB_REFS } else { 0 },
             vertex_count: input.vertex_count,
             tiny_refs: self.tiny_refs.min(BUILD_TINY_MAX),
             cap_subtrees: cap.subtrees,

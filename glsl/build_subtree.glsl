@@ -14,8 +14,9 @@
 // and leaf references into scan_refs[root]; after their scan and build_subtree_end, SUBTREE_WRITE
 // defined builds again and writes at the scanned offsets.
 #extension GL_KHR_shader_subgroup_arithmetic : require
-#define ST_WG 32u
-layout(local_size_x = 32) in;
+// the workgroup size is specialization constant 0 (GpuBuildParams::subtree_wg: 32, 64 or 128)
+#define ST_WG gl_WorkGroupSize.x
+layout(local_size_x_id = 0, local_size_x = 32) in;
 #include "build_common.glsl"
 
 #define ST_N BUILD_SUBTREE_MAX

@@ -211,6 +211,10 @@ pub const BUILD_SPLIT_WG_DEFAULT: u32 = 128;
 pub const BUILD_MID_WGS: [u32; 3] = [64, 128, 256];
 /// Default `GpuBuildParams::mid_wg`.
 pub const BUILD_MID_WG_DEFAULT: u32 = 64;
+/// Workgroup sizes the subtree pass is built for (`GpuBuildParams::subtree_wg`).
+pub const BUILD_SUBTREE_WGS: [u32; 3] = [32, 64, 128];
+/// Default `GpuBuildParams::subtree_wg`.
+pub const BUILD_SUBTREE_WG_DEFAULT: u32 = 32;
 /// Nodes of at most this many references get their whole subtree built by one workgroup after the
 /// levels (glsl BUILD_SUBTREE_MAX, build_subtree.glsl).
 pub const BUILD_SUBTREE_MAX: u32 = 64;

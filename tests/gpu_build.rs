@@ -162,30 +162,32 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
 
 #[test]
 fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
-    // GpuBuildParams::split_wg / mid_wg: the group and mid kernels' threads share out the same
-    // sort, candidates and reduction (ties to the lowest candidate), so every workgroup size must
-    // give the same tree node for node; mid=0 sends every node above the tiny ones to the group
-    // kernel, and the scenes of over 1024 triangles give it binned nodes too
+    // GpuBuildParams::split_wg / mid_wg / subtree_wg: the group and mid kernels' and the subtree
+    // pass's threads share out the same sort (or masks), candidates and reduction (ties to the
+    // lowest candidate), so every workgroup size must give the same tree node for node; mid=0
+    // sends every node above the tiny ones to the group kernel, and the scenes of over 1024
+    // triangles give it binned nodes too
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes: Vec<Mesh> = ["suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(12);
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
     for m in meshes {
-        for mid_refs in [0, kdtree_vk::gpu_types::BUILD_MID_DEFAULT] {
-            let base = GpuBuildParams { mid_refs, split_wg: 128, mid_wg: 64, ..Default::default() };
+        for (mid_refs, subtrees) in [(0, false), (kdtree_vk::gpu_types::BUILD_MID_DEFAULT, false), (256, true)] {
+            let base = GpuBuildParams { mid_refs, subtrees, split_wg: 128, mid_wg: 64, subtree_wg: 32, ..Default::default() };
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();
             assert!(group > 0, "{}: no node reached the group kernel", m.name);
-            for (split_wg, mid_wg) in [(256, 128), (512, 256)] {
-                let p = GpuBuildParams { split_wg, mid_wg, ..base };
+            for (split_wg, mid_wg, subtree_wg) in [(256, 128, 64), (512, 256, 128)] {
+                let p = GpuBuildParams { split_wg, mid_wg, subtree_wg, ..base };
                 let (got, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
-                assert_eq!(got.nodes, want.nodes, "{}: wg={split_wg} mwg={mid_wg} mid={mid_refs}: nodes differ", m.name);
-                assert_eq!(got.refs, want.refs, "{}: wg={split_wg} mwg={mid_wg} mid={mid_refs}: leaf references differ", m.name);
+                let what = format!("{}: wg={split_wg} mwg={mid_wg} swg={subtree_wg} mid={mid_refs} subtrees {subtrees}", m.name);
+                assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
+                assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
             }
         }
     }
-    for (bad, what) in [(GpuBuildParams { split_wg: 100, ..Default::default() }, "split_wg 100"), (GpuBuildParams { mid_wg: 32, ..Default::default() }, "mid_wg 32")] {
+    for (bad, what) in [(GpuBuildParams { split_wg: 100, ..Default::default() }, "split_wg 100"), (GpuBuildParams { mid_wg: 32, ..Default::default() }, "mid_wg 32"), (GpuBuildParams { subtrees: true, subtree_wg: 16, ..Default::default() }, "subtree_wg 16")] {
         let err = build_mesh(&g.ctx, g.kernels.build(), &scene::default_scene::mesh(), &bad).err().expect("an unsupported workgroup size must be refused");
         assert!(err.to_string().contains(what), "{err}");
     }

@@ -49,7 +49,7 @@ pub struct BenchConfig {
 }
 
 /// Parses a configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by
-/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `wg=128|256|512`, `mwg=64|128|256`, `subtree`, `lookback` (both scans), `lookback=nodes`, `lookback=refs`, `no-lookback`, `no-small-path` (tiny=0),
+/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `wg=128|256|512`, `mwg=64|128|256`, `swg=32|64|128`, `subtree`, `lookback` (both scans), `lookback=nodes`, `lookback=refs`, `no-lookback`, `no-small-path` (tiny=0),
 /// `no-zero-skip`, `no-empty-cut`, `no-termination` (builder) and `no-shadow-skip`, `no-any-hit`
 /// (ray cast). E.g. `balanced,no-empty-cut` or `bins=64,leaf=2`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -85,6 +85,9 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
         } else if let Some(v) = k.strip_prefix("mwg=") {
             let all = crate::gpu_types::BUILD_MID_WGS;
             p.mid_wg = v.parse().ok().filter(|n| all.contains(n)).ok_or(format!("config '{name}': mwg must be one of {all:?}"))?;
+        } else if let Some(v) = k.strip_prefix("swg=") {
+            let all = crate::gpu_types::BUILD_SUBTREE_WGS;
+            p.subtree_wg = v.parse().ok().filter(|n| all.contains(n)).ok_or(format!("config '{name}': swg must be one of {all:?}"))?;
         } else if k == "no-shadow-skip" {
             r.skip_unlit_shadow_rays = false;
         } else if k == "no-any-hit" {
@@ -111,7 +114,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, mid=, wg=, mwg=, subtree, lookback, lookback=nodes, lookback=refs, no-lookback, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, mid=, wg=, mwg=, swg=, subtree, lookback, lookback=nodes, lookback=refs, no-lookback, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
         }
     }
     Ok(BenchConfig { build: p, render: r })

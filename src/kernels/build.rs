@@ -92,6 +92,9 @@ pub struct GpuBuildParams {
     pub split_wg: u32,
     /// threads per workgroup of the mid split kernel: one of `BUILD_MID_WGS` (64, 128, 256)
     pub mid_wg: u32,
+    /// threads per workgroup of the subtree pass (one workgroup per subtree root): one of
+    /// `BUILD_SUBTREE_WGS` (32, 64, 128)
+    pub subtree_wg: u32,
     /// no bin-pass groups on levels without large nodes (indirect arguments of zero groups)
     pub skip_zero_work: bool,
     /// the level's reference scan (with the classification) in one dispatch by decoupled
@@ -113,7 +116,7 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, skip_zero_work: true, subtrees: false, lookback_refs: false, lookback_nodes: false, test_scan_stall: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, subtree_wg: BUILD_SUBTREE_WG_DEFAULT, skip_zero_work: true, subtrees: false, lookback_refs: false, lookback_nodes: false, test_scan_stall: false }
     }
 }
 
@@ -326,9 +329,10 @@ pub struct BuildKernels {
     emit: Kernel,
     scatter: Kernel,
     level_end: Kernel,
-    subtree_count: Kernel,
+    /// at each of `BUILD_SUBTREE_WGS` threads (made on first use), as `subtree_write`
+    subtree_count: SizedKernel,
     subtree_end: Kernel,
-    subtree_write: Kernel,
+    subtree_write: SizedKernel,
     finish: Kernel,
     scan2: [Kernel; 3],
     scan4: [Kernel; 3],
@@ -403,9 +407,9 @@ impl BuildKernels {
             emit: k("build_emit", spv!("build_emit"), 64)?,
             scatter: k("build_scatter", spv!("build_scatter"), 256)?,
             level_end: k("build_level_end", spv!("build_level_end"), 1)?,
-            subtree_count: k("build_subtree_count", spv!("build_subtree_count"), 32)?,
+            subtree_count: SizedKernel::new("build_subtree_count", spv!("build_subtree_count"), &BUILD_SUBTREE_WGS),
             subtree_end: k("build_subtree_end", spv!("build_subtree_end"), 1)?,
-            subtree_write: k("build_subtree_write", spv!("build_subtree_write"), 32)?,
+            subtree_write: SizedKernel::new("build_subtree_write", spv!("build_subtree_write"), &BUILD_SUBTREE_WGS),
             finish: k("build_finish", spv!("build_finish"), 1)?,
             scan2: [k("scan2_p1", spv!("scan2_p1"), 256)?, k("scan2_p2", spv!("scan2_p2"), 256)?, k("scan2_p3", spv!("scan2_p3"), 256)?],
             scan4: [k("scan4_p1", spv!("scan4_p1"), 256)?, k("scan4_p2", spv!("scan4_p2"), 256)?, k("scan4_p3", spv!("scan4_p3"), 256)?],
@@ -449,6 +453,8 @@ const TS_PER_LEVEL: u32 = 5;
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) -> Result<()> {
     let (split, split_mid) = k.split_kernels(ctx, params)?;
+    let subtree_count = k.subtree_count.get(ctx, params.subtree_wg, "subtree_wg")?;
+    let subtree_write = k.subtree_write.get(ctx, params.subtree_wg, "subtree_wg")?;
     let push = BuildPush {
         tri_count: input.tri_count,
         max_depth: levels - 1,
@@ -575,12 +581,12 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
     if params.subtrees {
         // the subtree pass: count, place (a scan over the roots), write
         let p_roots = BuildPush { n_source: 3, ..push };
-        indirect(&k.subtree_count, &s, &push, BuildState::DISP_SUBTREE);
+        indirect(subtree_count, &s, &push, BuildState::DISP_SUBTREE);
         indirect(&k.scan2[0], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
         direct(&k.scan2[1], &s, &p_roots, 256);
         indirect(&k.scan2[2], &s, &p_roots, BuildState::DISP_SUBTREE_SCAN);
         direct(&k.subtree_end, &s, &push, 1);
-        indirect(&k.subtree_write, &s, &push, BuildState::DISP_SUBTREE);
+        indirect(subtree_write, &s, &push, BuildState::DISP_SUBTREE);
     }
     direct(&k.finish, &s, &push, 1);
     ts.write(cmd, timestamp_count(levels) - 1);

@@ -200,21 +200,25 @@ pub const BUILD_TINY_DEFAULT: u32 = 16;
 /// Largest `GpuBuildParams::mid_refs` (glsl BUILD_MID_MAX): nodes of up to `mid_refs` references
 /// (above the tiny ones) are split by build_split_mid.
 pub const BUILD_MID_MAX: u32 = 256;
-/// Default `GpuBuildParams::mid_refs`.
-pub const BUILD_MID_DEFAULT: u32 = 64;
+/// Default `GpuBuildParams::mid_refs` (256 beat 64 on the H100 on every large scene, fcff272).
+pub const BUILD_MID_DEFAULT: u32 = 256;
 /// Workgroup sizes the group split kernel is built for (`GpuBuildParams::split_wg`; a
 /// specialization constant of build_split.glsl).
 pub const BUILD_SPLIT_WGS: [u32; 3] = [128, 256, 512];
-/// Default `GpuBuildParams::split_wg`.
-pub const BUILD_SPLIT_WG_DEFAULT: u32 = 128;
+/// Default `GpuBuildParams::split_wg` (512 beat 256 and 128 on the H100, c46e20a).
+pub const BUILD_SPLIT_WG_DEFAULT: u32 = 512;
 /// Workgroup sizes the mid split kernel is built for (`GpuBuildParams::mid_wg`).
 pub const BUILD_MID_WGS: [u32; 3] = [64, 128, 256];
-/// Default `GpuBuildParams::mid_wg`.
-pub const BUILD_MID_WG_DEFAULT: u32 = 64;
+/// Default `GpuBuildParams::mid_wg` (128 beat 64 and 256 on the H100, c46e20a).
+pub const BUILD_MID_WG_DEFAULT: u32 = 128;
 /// Workgroup sizes the subtree pass is built for (`GpuBuildParams::subtree_wg`).
 pub const BUILD_SUBTREE_WGS: [u32; 3] = [32, 64, 128];
-/// Default `GpuBuildParams::subtree_wg`.
-pub const BUILD_SUBTREE_WG_DEFAULT: u32 = 32;
+/// Default `GpuBuildParams::subtree_wg` (64 beat 32 and 128 on the H100, ed24a7d).
+pub const BUILD_SUBTREE_WG_DEFAULT: u32 = 64;
+/// With `GpuBuildParams::auto_subtrees`, scenes of at least this many triangles get the subtree
+/// pass (H100, 91a1514: it paid on the 871k-triangle dragon and the 4M terrain, tied on the 1M and
+/// 10M terrains, and cost ~0.4 ms on the 66k sponza and the 203k dragon).
+pub const BUILD_SUBTREE_AUTO_TRIS: u32 = 500_000;
 /// Nodes of at most this many references get their whole subtree built by one workgroup after the
 /// levels (glsl BUILD_SUBTREE_MAX, build_subtree.glsl).
 pub const BUILD_SUBTREE_MAX: u32 = 64;

@@ -230,3 +230,23 @@ fn reference_cull_is_exact() {
     assert_eq!(a, b);
     assert!(a.iter().filter(|h| h.is_some()).count() > 50);
 }
+
+#[test]
+fn the_subtree_pass_runs_for_large_scenes_unless_a_knob_says_otherwise() {
+    use kdtree_vk::bench::parse_config;
+    use kdtree_vk::gpu_types::BUILD_SUBTREE_AUTO_TRIS as AUTO;
+    use kdtree_vk::kernels::build::GpuBuildParams;
+    let d = GpuBuildParams::default();
+    assert!(!d.subtree_pass(AUTO - 1) && d.subtree_pass(AUTO) && d.subtree_pass(10_000_000), "default: from {AUTO} triangles on");
+    let on = parse_config("balanced,subtree").unwrap().build;
+    assert!(on.subtree_pass(100), "subtree: every scene");
+    for off in ["balanced,no-subtree", "fast,no-small-path"] {
+        let p = parse_config(off).unwrap().build;
+        assert!(!p.subtree_pass(10_000_000), "{off}: no scene");
+    }
+    // the presets keep the scene-size rule
+    for preset in ["fast", "balanced", "quality"] {
+        let p = parse_config(preset).unwrap().build;
+        assert_eq!((p.subtree_pass(AUTO - 1), p.subtree_pass(AUTO)), (false, true), "{preset}");
+    }
+}

@@ -137,7 +137,7 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
     for m in meshes {
         for subtrees in [false, true] {
-            let base = GpuBuildParams { subtrees, ..Default::default() };
+            let base = GpuBuildParams { subtrees, mid_refs: 64, ..Default::default() };
             let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let want_mid: u32 = winfo.level_stats.iter().map(|l| l[5]).sum();
             let want_group: u32 = winfo.level_stats.iter().map(|l| l[4]).sum();
@@ -173,7 +173,7 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(12);
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
     for m in meshes {
-        for (mid_refs, subtrees) in [(0, false), (kdtree_vk::gpu_types::BUILD_MID_DEFAULT, false), (256, true)] {
+        for (mid_refs, subtrees) in [(0, false), (64, false), (256, true)] {
             let base = GpuBuildParams { mid_refs, subtrees, split_wg: 128, mid_wg: 64, subtree_wg: 32, ..Default::default() };
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();

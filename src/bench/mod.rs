@@ -96,9 +96,9 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             p.skip_zero_work = false;
         } else if k == "no-small-path" {
             p.tiny_refs = 0;
-            p.subtrees = false;
+            (p.subtrees, p.auto_subtrees) = (false, false);
         } else if k == "no-subtree" {
-            p.subtrees = false;
+            (p.subtrees, p.auto_subtrees) = (false, false);
         } else if k == "subtree" {
             p.subtrees = true;
         } else if k == "lookback" {

@@ -12,7 +12,8 @@
 //! 6. `scatter`  per reference: next level's references or the output leaf references
 //! 7. `level_end` one thread: counters, capacity checks, next level's indirect-dispatch arguments
 //!
-//! With `GpuBuildParams::subtrees`, a node of at most `BUILD_SUBTREE_MAX` references is a leaf for
+//! With the subtree pass (`GpuBuildParams::subtree_pass`: scenes of `BUILD_SUBTREE_AUTO_TRIS`
+//! triangles or more by default), a node of at most `BUILD_SUBTREE_MAX` references is a leaf for
 //! the levels and goes on the subtree list; after the last level, `build_subtree` builds each one's
 //! whole subtree in one workgroup (count, scan, write: deterministic placement after the levels'
 //! nodes and leaf references).
@@ -51,7 +52,7 @@ impl Capacities {
     /// subtree pass is on).
     pub fn for_build(n: u32, p: &GpuBuildParams) -> Capacities {
         let c = Self::for_triangles(n);
-        Capacities { subtrees: if p.subtrees { c.subtrees } else { 0 }, ..c }
+        Capacities { subtrees: if p.subtree_pass(n) { c.subtrees } else { 0 }, ..c }
     }
     /// Initial capacities for `n` triangles (measured on the shared scenes).
     pub fn for_triangles(n: u32) -> Capacities {
@@ -108,15 +109,19 @@ pub struct GpuBuildParams {
     /// progress between workgroups (the build must flag it and re-run with the 3-pass scans).
     #[doc(hidden)]
     pub test_scan_stall: bool,
-    /// nodes of at most `BUILD_SUBTREE_MAX` references get their whole subtree built by one
-    /// workgroup after the levels (off: they stay in the level-by-level build). Off by default
-    /// until it is measured on a discrete GPU: on lavapipe it is 2x slower (BENCHMARKS.md).
+    /// the subtree pass for every scene: nodes of at most `BUILD_SUBTREE_MAX` references get
+    /// their whole subtree built by one workgroup after the levels (otherwise they stay in the
+    /// level-by-level build)
     pub subtrees: bool,
+    /// the subtree pass for scenes of at least `BUILD_SUBTREE_AUTO_TRIS` triangles (on by
+    /// default: on the H100 it paid on the dragon and the 4M-triangle terrain and cost time on
+    /// sponza and the 203k-triangle dragon, BENCHMARKS.md)
+    pub auto_subtrees: bool,
 }
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, subtree_wg: BUILD_SUBTREE_WG_DEFAULT, skip_zero_work: true, subtrees: false, lookback_refs: false, lookback_nodes: false, test_scan_stall: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, subtree_wg: BUILD_SUBTREE_WG_DEFAULT, skip_zero_work: true, subtrees: false, auto_subtrees: true, lookback_refs: false, lookback_nodes: true, test_scan_stall: false }
     }
 }
 
@@ -144,10 +149,14 @@ impl GpuBuildParams {
             _ => 1,
         }
     }
-    fn flags(&self) -> u32 {
+    /// Whether a build of `n` triangles runs the subtree pass (`subtrees`, `auto_subtrees`).
+    pub fn subtree_pass(&self, n: u32) -> bool {
+        self.subtrees || (self.auto_subtrees && n >= BUILD_SUBTREE_AUTO_TRIS)
+    }
+    fn flags(&self, n: u32) -> u32 {
         (if self.empty_cut { 0 } else { BUILD_FLAG_NO_EMPTY_CUT }) | (if self.sah_termination { 0 } else { BUILD_FLAG_NO_TERMINATION })
             | (if self.skip_zero_work { 0 } else { BUILD_FLAG_NO_ZERO_SKIP })
-            | (if self.subtrees { 0 } else { BUILD_FLAG_NO_SUBTREE })
+            | (if self.subtree_pass(n) { 0 } else { BUILD_FLAG_NO_SUBTREE })
             | (if self.test_scan_stall { BUILD_FLAG_TEST_STALL } else { 0 })
             | (if self.lookback_refs { BUILD_FLAG_LB_REFS } else { 0 })
     }
@@ -469,7 +478,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         cost_traversal: params.costs.traversal as f32,
         cost_intersect: params.costs.intersect as f32,
         empty_bonus: params.costs.empty_bonus as f32,
-        flags: params.flags(),
+        flags: params.flags(input.tri_count),
         vertex_count: input.vertex_count,
         tiny_refs: params.tiny_refs.min(BUILD_TINY_MAX),
         cap_subtrees: cap.subtrees,
@@ -545,7 +554,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
             kern.bind(cmd, &s, &push);
             kern.dispatch_indirect(cmd, &b.state, offset);
         }
-        if !params.subtrees || params.mid_refs.min(BUILD_MID_MAX) > BUILD_SUBTREE_MAX {
+        if !params.subtree_pass(input.tri_count) || params.mid_refs.min(BUILD_MID_MAX) > BUILD_SUBTREE_MAX {
             split_mid.bind(cmd, &s, &push);
             split_mid.dispatch_indirect(cmd, &b.state, BuildState::DISP_SPLIT_MID);
         }
@@ -578,7 +587,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         ts.write(cmd, t0 + 4);
     }
     let s = set(0);
-    if params.subtrees {
+    if params.subtree_pass(input.tri_count) {
         // the subtree pass: count, place (a scan over the roots), write
         let p_roots = BuildPush { n_source: 3, ..push };
         indirect(subtree_count, &s, &push, BuildState::DISP_SUBTREE);

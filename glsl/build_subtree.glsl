@@ -13,6 +13,14 @@
 // Two passes make the placement deterministic: SUBTREE_WRITE undefined counts each subtree's nodes
 // and leaf references into scan_refs[root]; after their scan and build_subtree_end, SUBTREE_WRITE
 // defined builds again and writes at the scanned offsets.
+// With GpuBuildParams::subtree_once (SUBTREE_ONCE: build_subtree_count_once / build_subtree_copy)
+// the counting pass also keeps what it built - nodes in local numbering in shared memory, then
+// copied to a scratch area (the levels' reference buffers, free after the last level) - and the
+// second pass copies it to the scanned offsets instead of building again; a subtree that does not
+// fit (more than ST_OUT_N nodes or ST_OUT_R references, or the scratch is full) is built again.
+// Scratch: next_tri holds nodes (2 words each: the KdNode with the child index or first reference
+// local to the subtree), next_node leaf references, cur_node 8 words per root (scratch node and
+// reference offsets, deepest depth, 1 if kept, the root's split and axis word or ST_NO_ROOT).
 #extension GL_KHR_shader_subgroup_arithmetic : require
 // the workgroup size is specialization constant 0 (GpuBuildParams::subtree_wg: 32, 64 or 128)
 #define ST_WG gl_WorkGroupSize.x
@@ -41,6 +49,19 @@ shared uint s_refs;               // leaf references this subtree added so far
 shared float s_cost[ST_WG];       // per subgroup: its best candidate
 shared uint s_cand[ST_WG];
 shared float s_pos[ST_WG];
+#define ST_NO_ROOT 0xFFFFFFFFu
+#define ST_ENTRY 8u
+#ifdef SUBTREE_ONCE
+#define ST_OUT_N 256u
+#define ST_OUT_R 512u
+#ifndef SUBTREE_WRITE
+shared uvec2 s_out_node[ST_OUT_N];   // the subtree's nodes, numbered from 0 (node_base in the write pass)
+shared uint s_out_ref[ST_OUT_R];
+shared uvec2 s_out_root;             // the root's own record: split bits, axis (ST_NO_ROOT: a leaf)
+shared uint s_fit;
+shared uvec2 s_scratch;              // where the subtree went in the scratch area
+#endif
+#endif
 
 bool in_mask(uvec2 mask, uint r) { return (((r < 32u ? mask.x : mask.y) >> (r & 31u)) & 1u) != 0u; }
 // position of root reference r among the node's references
@@ -65,6 +86,26 @@ void main() {
     uint ref_base = st.subtree_ref_base + offs.y;
 #endif
     BuildNode root = subtree_roots[g];
+#if defined(SUBTREE_ONCE) && defined(SUBTREE_WRITE)
+    // the counting pass kept this subtree: copy it, the children and first references shifted
+    // from local numbering to the scanned offsets
+    if ((g + 1u) * ST_ENTRY <= pc.cap_refs && cur_node[g * ST_ENTRY + 3u] == 1u) {
+        uint no = cur_node[g * ST_ENTRY], ro = cur_node[g * ST_ENTRY + 1u];
+        uvec2 cnt = scan_refs[g + 1u] - offs;
+        for (uint i = t; i < cnt.x; i += ST_WG) {
+            uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
+            if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
+            tree_nodes[node_base + i] = KdNode(a, b);
+        }
+        for (uint i = t; i < cnt.y; i += ST_WG) leaf_refs[ref_base + i] = next_node[ro + i];
+        if (t == 0u) {
+            uint axis = cur_node[g * ST_ENTRY + 5u];
+            if (axis != ST_NO_ROOT) tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
+            atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
+        }
+        return;
+    }
+#endif
     uint n = min(root.ref_count, ST_N);
     for (uint r = t; r < n; r += ST_WG) {
         uint tri = leaf_refs[root.first_ref + r];
@@ -80,6 +121,10 @@ void main() {
         s_bmin[0] = root.bmin;
         s_bmax[0] = root.bmax;
         s_info[0] = uvec4(root.depth, root.bad_refines, root.global_index, 1u);
+#if defined(SUBTREE_ONCE) && !defined(SUBTREE_WRITE)
+        s_fit = 1u;
+        s_out_root = uvec2(0u, ST_NO_ROOT);
+#endif
     }
     barrier();
     // every candidate plane's below / above masks (the `classify` rule, as the level kernels count)
@@ -157,6 +202,14 @@ void main() {
             for (uint q = t; q < m; q += ST_WG) leaf_refs[first + q] = s_tri[s_list[q]];
             if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
         }
+#elif defined(SUBTREE_ONCE)
+        // the same, kept in local numbering (info.z: the node's index from 0)
+        if (axis == BUILD_AXIS_LEAF && info.w == 0u && s_fit != 0u) {
+            if (refs_before + m <= ST_OUT_R && info.z < ST_OUT_N) {
+                for (uint q = t; q < m; q += ST_WG) s_out_ref[refs_before + q] = s_tri[s_list[q]];
+                if (t == 0u) s_out_node[info.z] = uvec2(refs_before, (m << 2) | KD_LEAF);
+            } else if (t == 0u) s_fit = 0u;
+        }
 #endif
         // D: thread 0 pops the node, or replaces it with its children
         if (t == 0u) {
@@ -171,6 +224,11 @@ void main() {
 #ifdef SUBTREE_WRITE
                 uint cg = node_base + ci;
                 tree_nodes[info.z] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
+#elif defined(SUBTREE_ONCE)
+                uint cg = ci;   // local numbering
+                if (info.w == 1u) s_out_root = uvec2(floatBitsToUint(split), axis);
+                else if (info.z < ST_OUT_N) s_out_node[info.z] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
+                if (ci + 2u > ST_OUT_N) s_fit = 0u;
 #else
                 uint cg = 0u;
 #endif
@@ -195,5 +253,34 @@ void main() {
     if (t == 0u) atomicMax(st.subtree_depth, deepest);
 #else
     if (t == 0u) scan_refs[g] = uvec2(s_nodes, s_refs);
+#ifdef SUBTREE_ONCE
+    // keep the subtree in the scratch area for the write pass (when it fits)
+    if (t == 0u) {
+        uint keep = 0u;
+        uvec2 at = uvec2(0u);
+        // (the tests of the fallback keep only every other subtree)
+        if ((pc.flags & BUILD_FLAG_TEST_REBUILD) != 0u && (g & 1u) == 1u) s_fit = 0u;
+        if (s_fit != 0u && (g + 1u) * ST_ENTRY <= pc.cap_refs) {
+            at = uvec2(atomicAdd(st.scratch_nodes, s_nodes), atomicAdd(st.scratch_refs, s_refs));
+            keep = at.x + s_nodes <= pc.cap_refs / 2u && at.y + s_refs <= pc.cap_refs ? 1u : 0u;
+        }
+        if ((g + 1u) * ST_ENTRY <= pc.cap_refs) {
+            cur_node[g * ST_ENTRY] = at.x;
+            cur_node[g * ST_ENTRY + 1u] = at.y;
+            cur_node[g * ST_ENTRY + 2u] = deepest;
+            cur_node[g * ST_ENTRY + 3u] = keep;
+            cur_node[g * ST_ENTRY + 4u] = s_out_root.x;
+            cur_node[g * ST_ENTRY + 5u] = s_out_root.y;
+        }
+        s_scratch = at;
+        s_fit = keep;
+    }
+    barrier();
+    if (s_fit != 0u) {
+        uvec2 at = s_scratch;
+        for (uint i = t; i < s_nodes; i += ST_WG) { next_tri[2u * (at.x + i)] = s_out_node[i].x; next_tri[2u * (at.x + i) + 1u] = s_out_node[i].y; }
+        for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = s_out_ref[i];
+    }
+#endif
 #endif
 }

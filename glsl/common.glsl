@@ -92,6 +92,7 @@ struct ShadePush {
 #define BUILD_FLAG_NO_ZERO_SKIP 4u      // ablation: the bin pass runs over every level's refs, large nodes or not
 #define BUILD_FLAG_NO_SUBTREE 8u        // ablation: small nodes stay in the level-by-level build to the end
 #define BUILD_FLAG_TEST_STALL 16u       // test: look-back scans wait for a status no tile writes, briefly (the stall path)
+#define BUILD_FLAG_TEST_REBUILD 64u     // test: subtree_once keeps only every other subtree (the rest are built again)
 #define BUILD_FLAG_LB_REFS 32u          // the reference scan is a look-back scan too (its tiles take the level's first tickets)
 // BuildState.overflow bits
 #define BUILD_OVF_REFS 1u          // capacity bits (the host re-runs larger): references,
@@ -157,6 +158,10 @@ struct BuildState {
     uint pad_s2;
     uvec4 level_lists[64]; // per depth: nodes on the group list that are not binned, on the mid
                            // list, subtree roots, 0
+    uint scratch_nodes;    // subtree_once: scratch nodes and references the counting pass took
+    uint scratch_refs;
+    uint pad_s3;
+    uint pad_s4;
 };
 
 struct BuildPush {

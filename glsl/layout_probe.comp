@@ -46,4 +46,5 @@ void main() {
     bstate.disp_subtree = w4(); bstate.disp_subtree_scan = w4();
     bstate.subtree_ref_base = w(); bstate.scan_ticket = w(); bstate.scan_base = w(); bstate.pad_s2 = w();
     for (uint i = 0u; i < 64u; ++i) bstate.level_lists[i] = w4();
+    bstate.scratch_nodes = w(); bstate.scratch_refs = w(); bstate.pad_s3 = w(); bstate.pad_s4 = w();
 }

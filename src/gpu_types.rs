@@ -240,6 +240,8 @@ pub const BUILD_FLAG_NO_SUBTREE: u32 = 8;
 pub const BUILD_FLAG_TEST_STALL: u32 = 16;
 /// The reference scan is a look-back scan too: its tiles take the level's first tickets.
 pub const BUILD_FLAG_LB_REFS: u32 = 32;
+/// Test only: `subtree_once` keeps only every other subtree; the write pass builds the rest again.
+pub const BUILD_FLAG_TEST_REBUILD: u32 = 64;
 /// `BuildState::overflow` bits (glsl BUILD_OVF_*): capacities (the host re-runs with larger buffers)...
 pub const BUILD_OVF_REFS: u32 = 1;
 /// ... level nodes,
@@ -358,6 +360,12 @@ pub struct BuildState {
     /// Per level: nodes on the group list that are not binned, nodes on the mid list, subtree
     /// roots, 0.
     pub level_lists: [[u32; 4]; 64],
+    /// With `subtree_once`: scratch nodes and leaf references the subtree counting pass took.
+    pub scratch_nodes: u32,
+    /// (see `scratch_nodes`)
+    pub scratch_refs: u32,
+    /// Padding.
+    pub pad2: [u32; 2],
 }
 
 impl BuildState {

@@ -108,6 +108,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     let mut meshes = meshes();
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
+    let mut subtree_nodes = 0;
     for m in meshes {
         let off = GpuBuildParams::default();
         let on = GpuBuildParams { subtrees: true, ..off };
@@ -115,6 +116,20 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
         let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();
         assert!(roots > 0 || m.triangle_count() < 3, "{}: no subtree roots", m.name);
+        // subtree_once: the write pass copies what the counting pass built: the same tree, node
+        // for node (and it did copy: scratch nodes were taken where a subtree has any)
+        let (o, go) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { subtree_once: true, ..on }).unwrap();
+        assert_eq!(o.nodes, a.nodes, "{}: subtree_once: nodes differ", m.name);
+        assert_eq!(o.refs, a.refs, "{}: subtree_once: leaf references differ", m.name);
+        assert_eq!(ga.subtree_scratch_nodes, 0, "{}", m.name);
+        // and with every other subtree built again instead (the fallback for one that does not fit)
+        let (r, gr) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { subtree_once: true, test_subtree_rebuild: true, ..on }).unwrap();
+        assert_eq!(r.nodes, a.nodes, "{}: subtree_once with rebuilds: nodes differ", m.name);
+        assert_eq!(r.refs, a.refs, "{}: subtree_once with rebuilds: leaf references differ", m.name);
+        assert!(gr.subtree_scratch_nodes <= go.subtree_scratch_nodes, "{}", m.name);
+        let added = ga.node_count - ga.level_stats.iter().map(|l| l[0]).sum::<u32>();
+        assert!(added == 0 || go.subtree_scratch_nodes > 0, "{}: the subtree pass added {added} nodes, subtree_once kept none", m.name);
+        subtree_nodes += added;
         check(&a, &m).unwrap_or_else(|e| panic!("{}: {e}", m.name));
         let (ca, cb) = (canonical(&a), canonical(&b));
         assert_eq!(ca.len(), cb.len(), "{}: {} nodes with the subtree pass, {} without", m.name, ca.len(), cb.len());
@@ -123,6 +138,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         }
         assert_eq!(a.stats().max_depth, b.stats().max_depth, "{}", m.name);
     }
+    assert!(subtree_nodes > 0, "no scene's subtree pass added a node");
 }
 
 #[test]
@@ -249,8 +265,8 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
     let m = scene("teapot.obj.gz");
-    for subtrees in [false, true] {
-        let p = GpuBuildParams { subtrees, ..Default::default() };
+    for (subtrees, subtree_once) in [(false, false), (true, false), (true, true)] {
+        let p = GpuBuildParams { subtrees, subtree_once, ..Default::default() };
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
         let small = Capacities { refs: 16384, level_nodes: 1024, nodes: 8192, leaf_refs: 8192, subtrees: 64 };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();

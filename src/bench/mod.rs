@@ -49,7 +49,7 @@ pub struct BenchConfig {
 }
 
 /// Parses a configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by
-/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `wg=128|256|512`, `mwg=64|128|256`, `swg=32|64|128`, `subtree`, `lookback` (both scans), `lookback=nodes`, `lookback=refs`, `no-lookback`, `no-small-path` (tiny=0),
+/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `wg=128|256|512`, `mwg=64|128|256`, `swg=32|64|128`, `subtree`, `once` / `no-once` (the subtree pass builds each subtree once), `lookback` (both scans), `lookback=nodes`, `lookback=refs`, `no-lookback`, `no-small-path` (tiny=0),
 /// `no-zero-skip`, `no-empty-cut`, `no-termination` (builder) and `no-shadow-skip`, `no-any-hit`
 /// (ray cast). E.g. `balanced,no-empty-cut` or `bins=64,leaf=2`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -99,6 +99,10 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             (p.subtrees, p.auto_subtrees) = (false, false);
         } else if k == "no-subtree" {
             (p.subtrees, p.auto_subtrees) = (false, false);
+        } else if k == "once" {
+            p.subtree_once = true;
+        } else if k == "no-once" {
+            p.subtree_once = false;
         } else if k == "subtree" {
             p.subtrees = true;
         } else if k == "lookback" {
@@ -114,7 +118,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
         } else if k == "no-termination" {
             p.sah_termination = false;
         } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, mid=, wg=, mwg=, swg=, subtree, lookback, lookback=nodes, lookback=refs, no-lookback, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
+            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, mid=, wg=, mwg=, swg=, subtree, once, no-once, lookback, lookback=nodes, lookback=refs, no-lookback, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
         }
     }
     Ok(BenchConfig { build: p, render: r })

@@ -117,11 +117,19 @@ pub struct GpuBuildParams {
     /// default: on the H100 it paid on the dragon and the 4M-triangle terrain and cost time on
     /// sponza and the 203k-triangle dragon, BENCHMARKS.md)
     pub auto_subtrees: bool,
+    /// the subtree pass builds each subtree once: the counting pass keeps what it built (in the
+    /// levels' reference buffers, free by then) and the write pass copies it, building again only
+    /// a subtree that did not fit (more than 256 nodes or 512 references, or the scratch full)
+    pub subtree_once: bool,
+    /// Test only: `subtree_once` keeps every other subtree, so the write pass both copies and
+    /// builds again.
+    #[doc(hidden)]
+    pub test_subtree_rebuild: bool,
 }
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, subtree_wg: BUILD_SUBTREE_WG_DEFAULT, skip_zero_work: true, subtrees: false, auto_subtrees: true, lookback_refs: false, lookback_nodes: true, test_scan_stall: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, subtree_wg: BUILD_SUBTREE_WG_DEFAULT, skip_zero_work: true, subtrees: false, auto_subtrees: true, subtree_once: false, test_subtree_rebuild: false, lookback_refs: false, lookback_nodes: true, test_scan_stall: false }
     }
 }
 
@@ -159,6 +167,7 @@ impl GpuBuildParams {
             | (if self.subtree_pass(n) { 0 } else { BUILD_FLAG_NO_SUBTREE })
             | (if self.test_scan_stall { BUILD_FLAG_TEST_STALL } else { 0 })
             | (if self.lookback_refs { BUILD_FLAG_LB_REFS } else { 0 })
+            | (if self.test_subtree_rebuild { BUILD_FLAG_TEST_REBUILD } else { 0 })
     }
 }
 
@@ -237,6 +246,9 @@ pub struct GpuTree {
     pub capacities: Capacities,
     /// tiles the look-back scans ran over all levels (0: the 3-pass scans ran)
     pub lookback_tiles: u32,
+    /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any
+    /// that found the scratch full); 0 without it
+    pub subtree_scratch_nodes: u32,
 }
 
 pub(crate) struct Buffers {
@@ -342,6 +354,9 @@ pub struct BuildKernels {
     subtree_count: SizedKernel,
     subtree_end: Kernel,
     subtree_write: SizedKernel,
+    /// `subtree_once`'s two passes: count and keep, copy (or build again)
+    subtree_count_once: SizedKernel,
+    subtree_copy: SizedKernel,
     finish: Kernel,
     scan2: [Kernel; 3],
     scan4: [Kernel; 3],
@@ -419,6 +434,8 @@ impl BuildKernels {
             subtree_count: SizedKernel::new("build_subtree_count", spv!("build_subtree_count"), &BUILD_SUBTREE_WGS),
             subtree_end: k("build_subtree_end", spv!("build_subtree_end"), 1)?,
             subtree_write: SizedKernel::new("build_subtree_write", spv!("build_subtree_write"), &BUILD_SUBTREE_WGS),
+            subtree_count_once: SizedKernel::new("build_subtree_count_once", spv!("build_subtree_count_once"), &BUILD_SUBTREE_WGS),
+            subtree_copy: SizedKernel::new("build_subtree_copy", spv!("build_subtree_copy"), &BUILD_SUBTREE_WGS),
             finish: k("build_finish", spv!("build_finish"), 1)?,
             scan2: [k("scan2_p1", spv!("scan2_p1"), 256)?, k("scan2_p2", spv!("scan2_p2"), 256)?, k("scan2_p3", spv!("scan2_p3"), 256)?],
             scan4: [k("scan4_p1", spv!("scan4_p1"), 256)?, k("scan4_p2", spv!("scan4_p2"), 256)?, k("scan4_p3", spv!("scan4_p3"), 256)?],
@@ -462,8 +479,9 @@ const TS_PER_LEVEL: u32 = 5;
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) -> Result<()> {
     let (split, split_mid) = k.split_kernels(ctx, params)?;
-    let subtree_count = k.subtree_count.get(ctx, params.subtree_wg, "subtree_wg")?;
-    let subtree_write = k.subtree_write.get(ctx, params.subtree_wg, "subtree_wg")?;
+    let (count, write) = if params.subtree_once { (&k.subtree_count_once, &k.subtree_copy) } else { (&k.subtree_count, &k.subtree_write) };
+    let subtree_count = count.get(ctx, params.subtree_wg, "subtree_wg")?;
+    let subtree_write = write.get(ctx, params.subtree_wg, "subtree_wg")?;
     let push = BuildPush {
         tri_count: input.tri_count,
         max_depth: levels - 1,
@@ -720,6 +738,7 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
             retries,
             capacities: cap,
             lookback_tiles: st.scan_ticket,
+            subtree_scratch_nodes: st.scratch_nodes,
         });
     }
 }

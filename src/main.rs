@@ -98,7 +98,7 @@ enum Cmd {
         /// subtree / no-subtree (nodes of <= 64 refs finished by the subtree pass for every scene,
         /// or for none; the default: scenes of 500k triangles or more), mid=0..256 (nodes up to
         /// this many refs take the 6 KiB mid split kernel; default 256), once / no-once (the subtree pass builds
-        /// each subtree once and copies it), wg=128|256|512 / mwg=64|128|256 / swg=32|64|128 (threads per group split / mid split / subtree workgroup; defaults 512, 128, 64), lookback / lookback=nodes (the default) / lookback=refs / no-lookback (one-pass look-back scans), no-small-path (no-subtree and tiny=0),
+        /// each subtree once and copies it; default once), wg=128|256|512 / mwg=64|128|256 / swg=32|64|128 (threads per group split / mid split / subtree workgroup; defaults 512, 128, 64), lookback / lookback=nodes (the default) / lookback=refs / no-lookback (one-pass look-back scans), no-small-path (no-subtree and tiny=0),
         /// no-zero-skip, no-empty-cut, no-termination, no-shadow-skip, no-any-hit
         #[arg(long = "config", default_value = "balanced")]
         configs: Vec<String>,

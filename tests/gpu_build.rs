@@ -111,7 +111,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     let mut subtree_nodes = 0;
     for m in meshes {
         let off = GpuBuildParams::default();
-        let on = GpuBuildParams { subtrees: true, ..off };
+        let on = GpuBuildParams { subtrees: true, subtree_once: false, ..off };
         let (a, ga) = build_mesh(&g.ctx, g.kernels.build(), &m, &on).unwrap();
         let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
         let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();

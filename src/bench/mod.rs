@@ -49,7 +49,7 @@ pub struct BenchConfig {
 }
 
 /// Parses a configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by
-/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `wg=128|256|512`, `mwg=64|128|256`, `swg=32|64|128`, `subtree`, `once` / `no-once` (the subtree pass builds each subtree once), `lookback` (both scans), `lookback=nodes`, `lookback=refs`, `no-lookback`, `no-small-path` (tiny=0),
+/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `wg=128|256|512`, `mwg=64|128|256`, `swg=32|64|128`, `subtree`, `once` / `no-once` (the subtree pass builds each subtree once; the default), `lookback` (both scans), `lookback=nodes`, `lookback=refs`, `no-lookback`, `no-small-path` (tiny=0),
 /// `no-zero-skip`, `no-empty-cut`, `no-termination` (builder) and `no-shadow-skip`, `no-any-hit`
 /// (ray cast). E.g. `balanced,no-empty-cut` or `bins=64,leaf=2`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {

@@ -119,7 +119,8 @@ pub struct GpuBuildParams {
     pub auto_subtrees: bool,
     /// the subtree pass builds each subtree once: the counting pass keeps what it built (in the
     /// levels' reference buffers, free by then) and the write pass copies it, building again only
-    /// a subtree that did not fit (more than 256 nodes or 512 references, or the scratch full)
+    /// a subtree that did not fit (more than 256 nodes or 512 references, or the scratch full).
+    /// On by default: -0.47 ms on the dragon on the H100, the same tree (84ba711, BENCHMARKS.md)
     pub subtree_once: bool,
     /// Test only: `subtree_once` keeps every other subtree, so the write pass both copies and
     /// builds again.
@@ -129,7 +130,7 @@ pub struct GpuBuildParams {
 
 impl Default for GpuBuildParams {
     fn default() -> Self {
-        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, subtree_wg: BUILD_SUBTREE_WG_DEFAULT, skip_zero_work: true, subtrees: false, auto_subtrees: true, subtree_once: false, test_subtree_rebuild: false, lookback_refs: false, lookback_nodes: true, test_scan_stall: false }
+        GpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1, bins: 64, empty_cut: true, sah_termination: true, tiny_refs: BUILD_TINY_DEFAULT, mid_refs: BUILD_MID_DEFAULT, split_wg: BUILD_SPLIT_WG_DEFAULT, mid_wg: BUILD_MID_WG_DEFAULT, subtree_wg: BUILD_SUBTREE_WG_DEFAULT, skip_zero_work: true, subtrees: false, auto_subtrees: true, subtree_once: true, test_subtree_rebuild: false, lookback_refs: false, lookback_nodes: true, test_scan_stall: false }
     }
 }
 

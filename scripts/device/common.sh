@@ -2,6 +2,9 @@
 # Vulkan loader from .gl, the NVIDIA driver, a time budget of BUDGET seconds, and
 #   run LIMIT CMD...   CMD with a timeout of at most LIMIT s and what is left of the budget
 #   save               tars $OUT/r into $OUT/run.tar.gz (a run cut short keeps what it did)
+#   all_scenes CONFIG...   one bench per shared scene (and the embedded one) with the CPU reference
+#                          and the driver's BVH, merged into $R/all.json and plotted to $OUT/all.png
+#   table FILE...          one short line per row of the JSON files in $R (all.json: the large scenes)
 # It leaves the shell in .carry with S=scenes, R=$OUT/r and the device's name in $R/device.txt.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
@@ -13,3 +16,33 @@ cd .carry; S=scenes; R=$OUT/r; mkdir -p $R
 left() { local l=$((BUDGET - SECONDS)); [ $l -gt $1 ] && l=$1; echo $l; }
 run() { local t=$(left $1); shift; [ $t -lt 10 ] && { echo "skipped (time): $*" >> $R/skipped.txt; return 1; }; timeout $t "$@"; }
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader > $R/device.txt
+all_scenes() {
+  local cf="" sc p lim
+  for c in "$@"; do cf="$cf --config $c"; done
+  for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
+    p=$S/$sc.obj.gz; [ $sc = default ] && p=default
+    lim=25; case $sc in sponza*|*res2) lim=40;; dragon_vrip) lim=70;; esac
+    run $lim ./kdtree-vk bench $p $cf --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
+    echo "$sc rc=$?" >> $R/bench_rc.txt; save
+  done
+  python3 -c "
+import json, glob
+rows = []
+for f in sorted(glob.glob('$R/all_*.json')): rows += json.load(open(f))
+json.dump(rows, open('$R/all.json', 'w'), indent=1)
+"
+  ./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
+}
+table() {
+  python3 - $R "$@" <<'PY'
+import json, sys
+o = sys.argv[1]
+for f in sys.argv[2:]:
+    try: rows = json.load(open(o + '/' + f))
+    except Exception as e: print(f, 'missing', e); continue
+    for r in rows:
+        if f == 'all.json' and r['scene'] not in ('dragon_vrip.obj.gz', 'sponza_dabrovic.obj.gz', 'dragon_vrip_res2.obj.gz'): continue
+        sr = r.get('sah_ratio'); sr = ('%.4f' % sr) if isinstance(sr, float) else '-'
+        print('%-3s %-10s %-34s %8.3f sp %6.3f cl %5.3f sc %5.3f sub %5.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:10], r['config'].replace('balanced,mid=256,wg=512,mwg=128', 'A')[:34], r['build_ms_median'], r.get('split_ms') or 0, r.get('classify_ms') or 0, r.get('scan_ms') or 0, r.get('subtree_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
+PY
+}

@@ -16,19 +16,7 @@ for b in head old; do [ -x ./kdtree-vk.$b ] || continue
 done
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 > $R/stats_dragon.txt 2>&1; save
 run 40 ./kdtree-vk stats $S/dragon_vrip.obj.gz --warmup 20 --config balanced,subtree,mid=256,lookback > $R/stats_dragon_subtree_mid_lb.txt 2>&1; save
-for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
-  p=$S/$sc.obj.gz; [ $sc = default ] && p=default
-  lim=30; case $sc in sponza*|*res2) lim=45;; dragon_vrip) lim=75;; esac
-  run $lim ./kdtree-vk bench $p --config balanced --config balanced,subtree,mid=256 --config quality --config fast --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
-  echo "$sc rc=$?" >> $R/bench_rc.txt; save
-done
-python3 -c "
-import json, glob
-rows = []
-for f in sorted(glob.glob('$R/all_*.json')): rows += json.load(open(f))
-json.dump(rows, open('$R/all.json', 'w'), indent=1)
-"
-./kdtree-vk plot $R/all.json --out $OUT/all.png > /dev/null 2>&1
+all_scenes balanced balanced,subtree,mid=256 quality fast
 AB="--config balanced --config balanced,subtree --config balanced,tiny=32 --config balanced,no-small-path --config balanced,no-zero-skip --config balanced,no-empty-cut --config balanced,no-shadow-skip --config balanced,no-any-hit"
 run 50 ./kdtree-vk bench $S/dragon_vrip.obj.gz $AB --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/abl.json > $R/abl.md 2>&1
 run 60 ./kdtree-vk bench terrain:100000 terrain:1000000 terrain:4000000 terrain:10000000 --no-cpu --no-anchors --repeat 3 --verify-size 32 --json $R/terrain.json > $R/terrain.md 2>&1
@@ -38,14 +26,4 @@ done
 (cd $OUT && tar czf run.tar.gz r)
 cat $R/device.txt $R/tests.txt $R/bench_rc.txt $R/skipped.txt 2>/dev/null | tr '\n' ' '; echo; grep -E "build |phases|empty" $R/stats_dragon*.txt
 for b in old head conc new; do [ -f $R/$b.md ] && { echo "== $b"; grep "^| [a-z]" $R/$b.md | grep -v "^| scene" | cut -d'|' -f2,3,5 | cut -c1-90; }; done
-python3 - $R <<'PY'
-import json, sys
-o = sys.argv[1]
-for f in ['new.json', 'all.json', 'abl.json', 'terrain.json']:
-    try: rows = json.load(open(o + '/' + f))
-    except Exception as e: print(f, 'missing', e); continue
-    for r in rows:
-        if f == 'all.json' and r['scene'] not in ('dragon_vrip.obj.gz', 'sponza_dabrovic.obj.gz', 'dragon_vrip_res2.obj.gz'): continue
-        sr = r.get('sah_ratio'); sr = ('%.4f' % sr) if isinstance(sr, float) else '-'
-        print('%-3s %-10s %-28s %8.3f split %6.3f sub %6.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:10], r['config'][:28], r['build_ms_median'], r.get('split_ms') or 0, r.get('subtree_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
-PY
+table new.json all.json abl.json terrain.json

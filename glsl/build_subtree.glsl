@@ -51,6 +51,8 @@ shared uint s_cand[ST_WG];
 shared float s_pos[ST_WG];
 #define ST_NO_ROOT 0xFFFFFFFFu
 #define ST_ENTRY 8u
+// whether root g has a scratch entry (cur_node holds pc.cap_refs words)
+bool has_entry(uint g) { return (g + 1u) * ST_ENTRY <= pc.cap_refs; }
 #ifdef SUBTREE_ONCE
 #define ST_OUT_N 256u
 #define ST_OUT_R 512u
@@ -89,7 +91,7 @@ void main() {
 #if defined(SUBTREE_ONCE) && defined(SUBTREE_WRITE)
     // the counting pass kept this subtree: copy it, the children and first references shifted
     // from local numbering to the scanned offsets
-    if ((g + 1u) * ST_ENTRY <= pc.cap_refs && cur_node[g * ST_ENTRY + 3u] == 1u) {
+    if (has_entry(g) && cur_node[g * ST_ENTRY + 3u] == 1u) {
         uint no = cur_node[g * ST_ENTRY], ro = cur_node[g * ST_ENTRY + 1u];
         uvec2 cnt = scan_refs[g + 1u] - offs;
         for (uint i = t; i < cnt.x; i += ST_WG) {
@@ -260,11 +262,11 @@ void main() {
         uvec2 at = uvec2(0u);
         // (the tests of the fallback keep only every other subtree)
         if ((pc.flags & BUILD_FLAG_TEST_REBUILD) != 0u && (g & 1u) == 1u) s_fit = 0u;
-        if (s_fit != 0u && (g + 1u) * ST_ENTRY <= pc.cap_refs) {
+        if (s_fit != 0u && has_entry(g)) {
             at = uvec2(atomicAdd(st.scratch_nodes, s_nodes), atomicAdd(st.scratch_refs, s_refs));
             keep = at.x + s_nodes <= pc.cap_refs / 2u && at.y + s_refs <= pc.cap_refs ? 1u : 0u;
         }
-        if ((g + 1u) * ST_ENTRY <= pc.cap_refs) {
+        if (has_entry(g)) {
             cur_node[g * ST_ENTRY] = at.x;
             cur_node[g * ST_ENTRY + 1u] = at.y;
             cur_node[g * ST_ENTRY + 2u] = deepest;

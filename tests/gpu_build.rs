@@ -109,6 +109,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
     let mut subtree_nodes = 0;
+    let (mut kept_all, mut kept_half) = (0, 0);
     for m in meshes {
         let off = GpuBuildParams::default();
         let on = GpuBuildParams { subtrees: true, subtree_once: false, ..off };
@@ -127,6 +128,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         assert_eq!(r.nodes, a.nodes, "{}: subtree_once with rebuilds: nodes differ", m.name);
         assert_eq!(r.refs, a.refs, "{}: subtree_once with rebuilds: leaf references differ", m.name);
         assert!(gr.subtree_scratch_nodes <= go.subtree_scratch_nodes, "{}", m.name);
+        (kept_all, kept_half) = (kept_all + go.subtree_scratch_nodes, kept_half + gr.subtree_scratch_nodes);
         let added = ga.node_count - ga.level_stats.iter().map(|l| l[0]).sum::<u32>();
         assert!(added == 0 || go.subtree_scratch_nodes > 0, "{}: the subtree pass added {added} nodes, subtree_once kept none", m.name);
         subtree_nodes += added;
@@ -139,6 +141,8 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         assert_eq!(a.stats().max_depth, b.stats().max_depth, "{}", m.name);
     }
     assert!(subtree_nodes > 0, "no scene's subtree pass added a node");
+    // the rebuild flag reached the GPU: fewer subtrees were kept, so the others were built again
+    assert!(kept_half < kept_all, "with every other subtree rebuilt, {kept_half} scratch nodes against {kept_all}");
 }
 
 #[test]
@@ -192,12 +196,17 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
         for (mid_refs, subtrees) in [(0, false), (64, false), (256, true)] {
             let base = GpuBuildParams { mid_refs, subtrees, split_wg: 128, mid_wg: 64, subtree_wg: 32, ..Default::default() };
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
+            assert_eq!(info.workgroup_sizes, [128, 64, if subtrees { 32 } else { 0 }], "{}", m.name);
             let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();
             assert!(group > 0, "{}: no node reached the group kernel", m.name);
             for (split_wg, mid_wg, subtree_wg) in [(256, 128, 64), (512, 256, 128)] {
                 let p = GpuBuildParams { split_wg, mid_wg, subtree_wg, ..base };
-                let (got, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+                let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
                 let what = format!("{}: wg={split_wg} mwg={mid_wg} swg={subtree_wg} mid={mid_refs} subtrees {subtrees}", m.name);
+                // the sizes reached the pipelines (a device with fewer threads a workgroup falls back)
+                if split_wg <= g.ctx.max_workgroup_invocations() {
+                    assert_eq!(ginfo.workgroup_sizes, [split_wg, mid_wg, if subtrees { subtree_wg } else { 0 }], "{what}");
+                }
                 assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
                 assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
             }
@@ -230,9 +239,9 @@ fn the_lookback_scans_build_the_tree_the_three_pass_scans_build() {
                 let what = format!("{}: subtrees {subtrees}, look-back refs {lookback_refs} nodes {lookback_nodes}", m.name);
                 // a stalled scan re-runs without the look-back (one more retry than capacities need)
                 assert_eq!(info.retries, winfo.retries, "{what}: the look-back build re-ran");
-                let levels = info.level_stats.len() as u32;
-                let scans = lookback_refs as u32 + lookback_nodes as u32;
-                assert!(info.lookback_tiles >= scans * levels, "{what}: {} look-back tiles over {levels} levels", info.lookback_tiles);
+                // exactly one ticket per tile of 1024 of each look-back scan's elements a level
+                let tiles: u32 = info.level_stats.iter().map(|l| lookback_nodes as u32 * l[0].div_ceil(1024) + lookback_refs as u32 * l[1].div_ceil(1024)).sum();
+                assert_eq!(info.lookback_tiles, tiles, "{what}: look-back tiles");
                 assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
                 assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
             }

@@ -54,11 +54,8 @@ pub fn structure(t: &KdTree) -> Result<(), String> {
 
 /// Returns the first violated invariant as a message.
 pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
+    structure(tree)?; // (including: at least one node)
     let nn = tree.nodes.len();
-    if nn == 0 {
-        return Err("tree has no nodes".into());
-    }
-    structure(tree)?;
     if tree.tri_count as usize != mesh.triangle_count() {
         return Err(format!("tree built for {} triangles, mesh has {}", tree.tri_count, mesh.triangle_count()));
     }

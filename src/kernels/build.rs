@@ -247,6 +247,9 @@ pub struct GpuTree {
     pub capacities: Capacities,
     /// tiles the look-back scans ran over all levels (0: the 3-pass scans ran)
     pub lookback_tiles: u32,
+    /// the workgroup sizes the build ran with (after any fall-back to the device's limit): group
+    /// split, mid split, subtree pass (0: no subtree pass)
+    pub workgroup_sizes: [u32; 3],
     /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any
     /// that found the scratch full); 0 without it
     pub subtree_scratch_nodes: u32,
@@ -444,10 +447,32 @@ impl BuildKernels {
     }
 }
 
+/// The pipelines of the kernels whose variant or workgroup size `GpuBuildParams` chooses.
+pub(crate) struct SizedPipelines<'a> {
+    split: &'a Kernel,
+    split_mid: &'a Kernel,
+    /// the subtree pass's count and write passes (None: a build without the pass)
+    subtree: Option<(&'a Kernel, &'a Kernel)>,
+}
+
+impl SizedPipelines<'_> {
+    /// The workgroup sizes a build runs with: group split, mid split, subtree pass (0: none).
+    pub(crate) fn sizes(&self) -> [u32; 3] {
+        [self.split.local_size, self.split_mid.local_size, self.subtree.map_or(0, |(c, _)| c.local_size)]
+    }
+}
+
 impl BuildKernels {
-    /// The group and mid split kernels for `params` (bins variant, `split_wg`, `mid_wg`).
-    pub(crate) fn split_kernels(&self, ctx: &Context, params: &GpuBuildParams) -> Result<(&Kernel, &Kernel)> {
-        Ok((self.split[params.variant()].get(ctx, params.split_wg, "split_wg")?, self.split_mid.get(ctx, params.mid_wg, "mid_wg")?))
+    /// The pipelines `params` choose for a build of `n` triangles (bins variant, `split_wg`,
+    /// `mid_wg`, and with the subtree pass `subtree_wg` and `subtree_once`).
+    pub(crate) fn sized(&self, ctx: &Context, params: &GpuBuildParams, n: u32) -> Result<SizedPipelines<'_>> {
+        let subtree = if params.subtree_pass(n) {
+            let (count, write) = if params.subtree_once { (&self.subtree_count_once, &self.subtree_copy) } else { (&self.subtree_count, &self.subtree_write) };
+            Some((count.get(ctx, params.subtree_wg, "subtree_wg")?, write.get(ctx, params.subtree_wg, "subtree_wg")?))
+        } else {
+            None
+        };
+        Ok(SizedPipelines { split: self.split[params.variant()].get(ctx, params.split_wg, "split_wg")?, split_mid: self.split_mid.get(ctx, params.mid_wg, "mid_wg")?, subtree })
     }
 }
 
@@ -479,10 +504,8 @@ const TS_PER_LEVEL: u32 = 5;
 /// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels)` timestamps.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInput, b: &Buffers, cap: &Capacities, params: &GpuBuildParams, levels: u32, ts: &Timestamps) -> Result<()> {
-    let (split, split_mid) = k.split_kernels(ctx, params)?;
-    let (count, write) = if params.subtree_once { (&k.subtree_count_once, &k.subtree_copy) } else { (&k.subtree_count, &k.subtree_write) };
-    let subtree_count = count.get(ctx, params.subtree_wg, "subtree_wg")?;
-    let subtree_write = write.get(ctx, params.subtree_wg, "subtree_wg")?;
+    let sized = k.sized(ctx, params, input.tri_count)?;
+    let (split, split_mid) = (sized.split, sized.split_mid);
     let push = BuildPush {
         tri_count: input.tri_count,
         max_depth: levels - 1,
@@ -606,7 +629,7 @@ pub(crate) fn record(ctx: &Context, k: &BuildKernels, cmd: Cmd, input: &BuildInp
         ts.write(cmd, t0 + 4);
     }
     let s = set(0);
-    if params.subtree_pass(input.tri_count) {
+    if let Some((subtree_count, subtree_write)) = sized.subtree {
         // the subtree pass: count, place (a scan over the roots), write
         let p_roots = BuildPush { n_source: 3, ..push };
         indirect(subtree_count, &s, &push, BuildState::DISP_SUBTREE);
@@ -740,6 +763,7 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
             capacities: cap,
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
+            workgroup_sizes: k.sized(ctx, &params, n)?.sizes(),
         });
     }
 }
@@ -1032,7 +1056,9 @@ impl passes::LevelInput<'_> {
             Ok(())
         })?;
         let mut out = LevelOutputs { bins: ctx.read(&b.bins, (cap.large() * BUILD_BIN_STRIDE) as usize)?, ..Default::default() };
-        let (split, split_mid) = k.split_kernels(ctx, &GpuBuildParams { bins: 32, ..Default::default() })?;
+        let p = GpuBuildParams { bins: 32, ..Default::default() };
+        let sized = k.sized(ctx, &p, self.mesh.triangle_count() as u32)?;
+        let (split, split_mid) = (sized.split, sized.split_mid);
         ctx.submit(|cmd| {
             k.split_tiny.bind(cmd, &set, &push);
             k.split_tiny.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES);

@@ -90,7 +90,9 @@ fn main() -> Result<()> {
     let pixels = engine_buffer(&device, &allocator, n * 4, MemoryLocation::GpuToCpu, "engine pixels")?;
 
     // --- kdtree-vk over the engine's handles: creates only its pipelines and buffers ----------------
-    let ctx = kdtree_vk::vk::Context::from_raw(entry.clone(), instance.clone(), device.clone(), physical, qf, None, Some(allocator.clone()))?;
+    // SAFETY: the handles are this program's, valid until the end of main (dropped after `ctx`);
+    // the device has VK_KHR_push_descriptor and shaderFloat64; no queue is handed over.
+    let ctx = unsafe { kdtree_vk::vk::Context::from_raw(entry.clone(), instance.clone(), device.clone(), physical, qf, None, None, Some(allocator.clone()))? };
     let builder = KdBuilder::new(&ctx)?;
     let params = Default::default();
     let mut out = builder.create_outputs(mesh.triangle_count() as u32, mesh.positions.len() as u32, &params)?;
@@ -135,7 +137,9 @@ fn main() -> Result<()> {
             // host writes of the geometry -> compute reads (the entry contract)
             let mb = [vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::HOST_WRITE).dst_access_mask(vk::AccessFlags::SHADER_READ)];
             device.cmd_pipeline_barrier(cb, vk::PipelineStageFlags::HOST, vk::PipelineStageFlags::COMPUTE_SHADER, vk::DependencyFlags::empty(), &mb, &[], &[]);
-            builder.record_build(cb, &inputs, &out)?;
+            // SAFETY: `cb` is recording on `ctx`'s device; the input buffers hold the geometry
+            // described by `inputs`; `out` is used by no other submission (we wait below).
+            builder.record_build(cb, &inputs, &mut out)?;
             device.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, pipeline);
             device.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::COMPUTE, layout, 0, &[set], &[]);
             device.cmd_push_constants(cb, layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));

@@ -92,14 +92,17 @@ impl Animator {
             indices: Some(crate::embed::IndexInput { buffer: self.indices.raw(), offset: 0 }),
             triangles: self.tri_count,
         };
-        ctx.submit(|cmd| {
+        ctx.submit("animation frame", |cmd| {
             self.ts.reset(cmd);
             self.ts.write(cmd, 0);
             self.deform.bind(cmd, &[&self.rest, &self.moved], &self.push);
             self.deform.dispatch_1d(cmd, self.vertex_count as u64);
             ctx.compute_to_compute(cmd);
             self.ts.write(cmd, 1);
-            self.builder.record_build(cmd.0, &inputs, &self.out)?;
+            // SAFETY: `cmd` is this submission's command buffer on the builder's device; `moved`
+            // and `indices` hold the geometry `inputs` describes; `out` is ours alone and the
+            // submission is waited for before it is read or recorded again.
+            unsafe { self.builder.record_build(cmd.0, &inputs, &mut self.out)? };
             self.ts.write(cmd, 2);
             let s = SceneRefs { tree: self.out.tree(), refs: self.out.leaf_refs(), verts: self.out.vertices(), indices: self.out.indices() };
             self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
@@ -133,4 +136,13 @@ impl Animator {
     pub fn gpu_bytes(&self) -> u64 {
         self.out.bytes()
     }
+}
+
+/// The process's resident set size in bytes (Linux: /proc/self/statm; None elsewhere), for soak
+/// runs that check nothing grows from frame to frame.
+pub fn process_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = s.split_whitespace().nth(1)?.parse().ok()?;
+    // the page size is 4 KiB on every Linux target this crate is built for (x86_64, aarch64 default)
+    Some(pages * 4096)
 }

@@ -3,14 +3,22 @@
 //! engine's shaders with the shipped GLSL (`KDTREE_TRACE_GLSL`, `COMMON_GLSL`).
 //!
 //! ```text
-//! let ctx = Context::from_raw(entry, instance, device, physical, queue_family, None, Some(allocator))?;
+//! let ctx = unsafe { Context::from_raw(entry, instance, device, physical, queue_family, None, None, Some(allocator))? };
 //! let builder = KdBuilder::new(&ctx)?;
-//! let out = builder.create_outputs(max_triangles, max_vertices)?;   // once
+//! let mut out = builder.create_outputs(max_triangles, max_vertices)?;   // once
 //! // every frame, inside the engine's command buffer:
-//! builder.record_build(cmd, &inputs, &out)?;
+//! unsafe { builder.record_build(cmd, &inputs, &mut out)? };
 //! // ... engine's compute shaders bind out.tree(), out.leaf_refs(), out.vertices(), out.indices()
 //! // after the engine's fence: out.status()? tells overflow (then recreate larger) and sizes
 //! ```
+//!
+//! Threads: a `Context` and a `KdBuilder` (its pipelines) are `Send + Sync` and may be shared by any
+//! number of threads, each recording builds into its own command buffers with its own
+//! `BuildOutputs`. A `BuildOutputs` serves one build at a time: `record_build` takes it `&mut`, and
+//! while that build is in flight (until the engine's fence signals) it must not be recorded into
+//! again, read (`status`, `times`) or bound for another submission's writes. A context over the
+//! engine's queue submits under the `QueueLock` given to `Context::from_raw` (or, without one, the
+//! engine must keep its own use of that queue apart from the context's calls).
 //!
 //! Synchronization contract of `record_build`:
 //! * entry: the engine's writes of the vertex and index buffers are made visible to compute-shader
@@ -241,6 +249,9 @@ impl KdBuilder {
         let (c0, levels) = Self::plan(triangles, params);
         let cap = cap.unwrap_or(c0);
         check_limits(ctx, triangles, &cap)?;
+        let mut need: u64 = Buffers::sizes(triangles, &cap, params.bins).iter().map(|b| b.1).sum();
+        need += vertices as u64 * 12 + triangles as u64 * 12;
+        ctx.check_memory(&format!("build outputs for {triangles} triangles"), need)?;
         Ok(BuildOutputs {
             max_triangles: triangles,
             max_vertices: vertices,
@@ -263,7 +274,16 @@ impl KdBuilder {
     /// or strides, or too few vertices for non-indexed geometry; `Error::TooLarge` when the inputs
     /// exceed what `out` was created for. Out-of-range indices and non-finite vertices are found on
     /// the GPU and reported by `BuildOutputs::status` (`bad_input`).
-    pub fn record_build(&self, cmd: vk::CommandBuffer, inputs: &BuildInputs, out: &BuildOutputs) -> Result<()> {
+    ///
+    /// # Safety
+    /// * `cmd` is a valid command buffer of the builder's device, in the recording state, and no
+    ///   other thread records into it or its pool during the call;
+    /// * the buffers in `inputs` are valid, have STORAGE_BUFFER usage, hold at least what `inputs`
+    ///   describes, and stay alive until the command buffer has finished executing;
+    /// * `out` is not used by any other submission until this one has completed (the engine's
+    ///   fence): a `BuildOutputs` whose build is in flight must not be shared, read or recorded
+    ///   into again. The `&mut` keeps two recordings apart; the GPU side is the engine's to order.
+    pub unsafe fn record_build(&self, cmd: vk::CommandBuffer, inputs: &BuildInputs, out: &mut BuildOutputs) -> Result<()> {
         let v = &inputs.vertices;
         if inputs.triangles == 0 {
             return Err(Error::Invalid("a build needs at least one triangle".into()));
@@ -282,7 +302,7 @@ impl KdBuilder {
             return Err(Error::Invalid(format!("vertex offset {} / stride {} / index offset {idx_off} must be multiples of 4 (stride >= 12)", v.offset, v.stride)));
         }
         let ctx = &self.ctx;
-        let c = Cmd::from_raw(cmd);
+        let c = unsafe { Cmd::from_raw(cmd) };
         ctx.compute_and_transfer_to_compute_and_transfer(c);
         let gp = GatherPush {
             vertex_count: v.count,
@@ -294,7 +314,8 @@ impl KdBuilder {
             pad: [0; 2],
         };
         let src_idx = inputs.indices.map_or(v.buffer, |i| i.buffer);
-        self.k.gather.bind_raw(c, &[v.buffer, src_idx, out.verts.raw(), out.indices.raw()], &gp);
+        // SAFETY: the caller's buffers, by this function's contract; ours live in `out`
+        unsafe { self.k.gather.bind_raw(c, &[v.buffer, src_idx, out.verts.raw(), out.indices.raw()], &gp) };
         self.k.gather.dispatch_1d(c, v.count.max(inputs.triangles) as u64);
         ctx.compute_to_compute(c);
         let input = BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };

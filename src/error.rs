@@ -48,6 +48,24 @@ pub enum Error {
     /// The GPU reported a failure it detected itself (e.g. traversal faults).
     #[error("GPU fault: {0}")]
     Gpu(String),
+    /// A submission did not finish within the context's wait limit (`Context::set_wait_limit`).
+    /// The context is unusable afterwards: the work may still be pending on the GPU.
+    #[error("GPU timeout: {what} did not finish within {limit_ms:.3} ms; this context can no longer be used")]
+    Timeout {
+        /// the submission that timed out
+        what: String,
+        /// the wait limit in ms
+        limit_ms: f64,
+    },
+    /// The driver reported the device lost. The context is unusable afterwards.
+    #[error("GPU device lost during {what}; this context can no longer be used")]
+    DeviceLost {
+        /// the submission during which the loss was reported
+        what: String,
+    },
+    /// An earlier timeout or device loss made the context unusable; open a new one.
+    #[error("this Vulkan context can no longer be used: {0}")]
+    ContextUnusable(String),
     #[error("I/O: {0}")]
     /// A file could not be read or written.
     Io(#[from] std::io::Error),

@@ -426,8 +426,15 @@ fn run() -> Result<i32> {
             let mut anim = kdtree_vk::animate::Animator::new(&g, &mesh, width, height)?;
             let bytes0 = anim.gpu_bytes();
             let mut times = Vec::new();
+            // memory after frame 100 (or the last, if fewer) and after the last: a soak run checks
+            // that neither the process nor the GPU allocations grow
+            let sample = || (kdtree_vk::animate::process_rss_bytes().unwrap_or(0), g.ctx.memory_report());
+            let mut at100 = None;
             for i in 0..frames {
                 let (t, img) = anim.frame(&g, i, &cam, out_dir.is_some())?;
+                if i == frames.min(100) - 1 {
+                    at100 = Some(sample());
+                }
                 if let Some(d) = &out_dir {
                     img.save_png(&d.join(format!("frame_{i:04}.png")))?;
                 }
@@ -441,17 +448,30 @@ fn run() -> Result<i32> {
                 let worst = v.iter().copied().fold(0.0, f64::max);
                 (kdtree_vk::bench::median(&mut v), worst)
             };
+            let (rss100, mem100) = at100.unwrap_or_else(sample);
+            let (rss_last, mem_last) = sample();
             let (bm, bw) = stat(&|t| t.build_ms);
             let (tm, tw) = stat(&|t| t.trace_ms);
             let (am, aw) = stat(&|t| t.total_ms);
             let v = json!({"scene": scene, "device": g.device_name(), "triangles": mesh.triangle_count(), "frames": frames, "width": width, "height": height,
                            "build_ms_median": bm, "build_ms_worst": bw, "trace_ms_median": tm, "trace_ms_worst": tw, "total_ms_median": am, "total_ms_worst": aw,
-                           "gpu_bytes": anim.gpu_bytes(), "reallocated": anim.gpu_bytes() != bytes0});
+                           "gpu_bytes": anim.gpu_bytes(), "reallocated": anim.gpu_bytes() != bytes0,
+                           "rss_bytes_frame100": rss100, "rss_bytes_last": rss_last,
+                           "gpu_allocated_frame100": mem100.allocated_bytes, "gpu_allocated_last": mem_last.allocated_bytes,
+                           "gpu_reserved_frame100": mem100.reserved_bytes, "gpu_reserved_last": mem_last.reserved_bytes});
             if as_json {
                 println!("{v}");
             } else {
                 println!("device {}  {} triangles  {frames} frames at {width}x{height}", g.device_name(), mesh.triangle_count());
                 println!("build  median {bm:.3} ms  worst {bw:.3} ms\ntrace  median {tm:.3} ms  worst {tw:.3} ms (primary + shadow rays)\ntotal  median {am:.3} ms  worst {aw:.3} ms (deform + build + trace)");
+                println!(
+                    "memory after frame {} and {frames}: RSS {rss100} -> {rss_last} bytes, GPU buffers {} -> {} bytes, allocator blocks {} -> {} bytes",
+                    frames.min(100),
+                    mem100.allocated_bytes,
+                    mem_last.allocated_bytes,
+                    mem100.reserved_bytes,
+                    mem_last.reserved_bytes
+                );
             }
             Ok(0)
         }

@@ -14,7 +14,7 @@ fn layout_probe() {
     let ctx = &g.ctx;
     let size = std::mem::size_of::<LayoutProbe>() as u64;
     let out = Buffer::new(ctx, "probe", size, BufferUsage::Storage).unwrap();
-    ctx.submit(|cmd| {
+    ctx.submit("layout probe", |cmd| {
         ctx.cmd_fill(cmd, &out, render::SENTINEL);
         ctx.transfer_to_compute(cmd);
         g.kernels.layout_probe.bind(cmd, &[&out], &());
@@ -226,7 +226,7 @@ fn validation_layer_is_silent() {
     let scratch = Buffer::new(&g.ctx, "scratch", 64, BufferUsage::Storage).unwrap();
     let e = g
         .ctx
-        .submit(|cmd| {
+        .submit("validation fault", |cmd| {
             g.ctx.plant_validation_fault(cmd, &scratch);
             Ok(())
         })

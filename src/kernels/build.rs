@@ -701,9 +701,11 @@ pub fn build_with_capacities(ctx: &Context, k: &BuildKernels, input: &BuildInput
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;
+        let need: u64 = Buffers::sizes(n, &cap, params.bins).iter().map(|b| b.1).sum();
+        ctx.check_memory(&format!("the GPU build of {n} triangles ({} buffers)", Buffers::sizes(n, &cap, params.bins).len()), need)?;
         let b = Buffers::new(ctx, n, &cap, params.bins)?;
         let ts = Timestamps::new(ctx, timestamp_count(levels))?;
-        ctx.submit(|cmd| {
+        ctx.submit("GPU build", |cmd| {
             record(ctx, k, cmd, input, &b, &cap, &params, levels, &ts)
         })?;
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
@@ -775,6 +777,10 @@ pub fn build_mesh(ctx: &Context, k: &BuildKernels, mesh: &Mesh, params: &GpuBuil
 
 /// `build_mesh` starting from capacities `cap` (see `build_with_capacities`).
 pub fn build_mesh_with_capacities(ctx: &Context, k: &BuildKernels, mesh: &Mesh, params: &GpuBuildParams, cap: Capacities) -> Result<(KdTree, GpuTree)> {
+    let n = mesh.triangle_count() as u32;
+    let mesh_bytes = mesh.positions.len() as u64 * 12 + n as u64 * 12;
+    let build_bytes: u64 = Buffers::sizes(n, &cap, params.bins).iter().map(|b| b.1).sum();
+    ctx.check_memory(&format!("the GPU build of {n} triangles (mesh and build buffers)"), mesh_bytes + build_bytes)?;
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
     let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
@@ -835,7 +841,7 @@ pub mod passes {
     }
 
     fn one_shot<R>(ctx: &Context, f: impl FnOnce(Cmd) -> R) -> Result<R> {
-        ctx.submit(|cmd| Ok(f(cmd)))
+        ctx.submit("build test pass", |cmd| Ok(f(cmd)))
     }
 
     fn dummy(ctx: &Context) -> Result<Buffer> {
@@ -1036,7 +1042,7 @@ impl passes::LevelInput<'_> {
         let p_nodes = BuildPush { n_source: 1, ..push };
         let sync = |cmd: Cmd| ctx.compute_to_indirect(cmd);
         // prep for the triangle bounds (its state changes are overwritten next)
-        ctx.submit(|cmd| {
+        ctx.submit("build test pass", |cmd| {
             ctx.cmd_fill(cmd, &b.bins, 0);
             ctx.cmd_fill(cmd, &b.scan_refs, crate::render::SENTINEL);
             ctx.cmd_fill(cmd, &b.ref_tri[1], crate::render::SENTINEL);
@@ -1059,7 +1065,7 @@ impl passes::LevelInput<'_> {
         let p = GpuBuildParams { bins: 32, ..Default::default() };
         let sized = k.sized(ctx, &p, self.mesh.triangle_count() as u32)?;
         let (split, split_mid) = (sized.split, sized.split_mid);
-        ctx.submit(|cmd| {
+        ctx.submit("build test pass", |cmd| {
             k.split_tiny.bind(cmd, &set, &push);
             k.split_tiny.dispatch_indirect(cmd, &b.state, BuildState::DISP_NODES);
             sync(cmd);
@@ -1073,7 +1079,7 @@ impl passes::LevelInput<'_> {
         })?;
         out.decided = ctx.read(&b.level[0], l as usize)?;
         if !self.lookback {
-            ctx.submit(|cmd| {
+            ctx.submit("build test pass", |cmd| {
                 k.classify.bind(cmd, &set, &p_refs);
                 k.classify.dispatch_indirect(cmd, &b.state, BuildState::DISP_REFS_SCAN);
                 ctx.compute_to_transfer(cmd);
@@ -1081,7 +1087,7 @@ impl passes::LevelInput<'_> {
             })?;
             out.flags = ctx.read(&b.scan_refs, r as usize)?;
         }
-        ctx.submit(|cmd| {
+        ctx.submit("build test pass", |cmd| {
             let ind = |kern: &Kernel, p: &BuildPush, off: u64| {
                 kern.bind(cmd, &set, p);
                 kern.dispatch_indirect(cmd, &b.state, off);

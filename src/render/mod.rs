@@ -156,15 +156,18 @@ impl Renderer {
 
     /// Renders with primary rays from `cam` and shadow rays to `light`, in one submission.
     /// `read_image`: false skips the readback (benchmarks); the timings are always read.
-    pub fn render(&self, ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, read_image: bool) -> Result<RenderOutput> {
-        ctx.submit(|cmd| self.record(ctx, k, cmd, scene.buffers.refs(), cam, light))?;
+    pub fn render(&mut self, ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, read_image: bool) -> Result<RenderOutput> {
+        ctx.submit("render", |cmd| self.record(ctx, k, cmd, scene.buffers.refs(), cam, light))?;
         self.finish(ctx, read_image)
     }
 
     /// Records the four passes (sentinel fills, primary rays, shadow-ray setup, shadow rays,
     /// composite) into `cmd`. Entry: the scene buffers are visible to compute reads. Exit: pixels
     /// and hits written and visible to transfers. Read the result with `finish` after the submission.
-    pub fn record(&self, ctx: &Context, k: &Kernels, cmd: Cmd, b: SceneRefs, cam: &Camera, light: Vec3) -> Result<()> {
+    ///
+    /// Takes `&mut self`: the renderer's buffers serve one render at a time, so two threads
+    /// cannot record into the same renderer; the caller waits for the submission before the next.
+    pub fn record(&mut self, ctx: &Context, k: &Kernels, cmd: Cmd, b: SceneRefs, cam: &Camera, light: Vec3) -> Result<()> {
         cam.validate()?;
         if !light.is_finite() {
             return Err(Error::Invalid(format!("light position is not finite: {light}")));
@@ -246,7 +249,7 @@ impl Renderer {
 /// Renders `width` x `height` pixels with primary rays from `cam` and shadow rays to `light`.
 pub fn render(ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, width: u32, height: u32) -> Result<RenderOutput> {
     cam.validate()?;
-    let r = Renderer::new(ctx, width, height)?;
+    let mut r = Renderer::new(ctx, width, height)?;
     let mut out = r.render(ctx, k, scene, cam, light, true)?;
     out.hits = r.primary_hits(ctx)?;
     Ok(out)
@@ -271,7 +274,7 @@ pub fn trace_rays(ctx: &Context, k: &Kernels, scene: &GpuScene, rays: &[GpuRay],
     let hits = Buffer::new(ctx, "hits", n * std::mem::size_of::<GpuHit>() as u64, BufferUsage::Storage)?;
     let ts = Timestamps::new(ctx, 2)?;
     let push = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 }, ..Default::default() };
-    ctx.submit(|cmd| {
+    ctx.submit("ray trace", |cmd| {
         ctx.cmd_fill(cmd, &hits, SENTINEL);
         ctx.transfer_to_compute(cmd);
         ts.reset(cmd);

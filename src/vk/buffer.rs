@@ -6,6 +6,8 @@ use crate::{Error, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
+use super::submit::lock;
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,15 +27,21 @@ pub struct Buffer {
     /// Size in bytes.
     pub size: u64,
     alloc: Option<Allocation>,
+    /// bytes counted against the context's memory (the allocation's size)
+    bytes: u64,
     dev: Arc<Device>,
 }
 
 impl Drop for Buffer {
     fn drop(&mut self) {
-        if let Some(a) = self.alloc.take() {
-            let _ = self.dev.allocator.lock().unwrap().free(a);
-        }
-        unsafe { self.dev.raw.destroy_buffer(self.raw, None) };
+        let (raw, alloc, bytes) = (self.raw, self.alloc.take(), self.bytes);
+        self.dev.retire(Box::new(move |d: &Device| {
+            if let Some(a) = alloc {
+                d.allocated.fetch_sub(bytes, Ordering::Relaxed);
+                let _ = lock(&d.allocator).free(a);
+            }
+            unsafe { d.raw.destroy_buffer(raw, None) };
+        }));
     }
 }
 
@@ -47,6 +55,7 @@ impl Buffer {
                 "buffer '{name}' needs {size} bytes but the device's maxStorageBufferRange is {limit} bytes"
             )));
         }
+        ctx.check_usable()?;
         let d = &ctx.dev;
         let flags = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
@@ -63,12 +72,16 @@ impl Buffer {
         let ci = vk::BufferCreateInfo::default().size(size).usage(flags).sharing_mode(vk::SharingMode::EXCLUSIVE);
         let raw = unsafe { d.raw.create_buffer(&ci, None) }.map_err(vk_err("vkCreateBuffer"))?;
         let req = unsafe { d.raw.get_buffer_memory_requirements(raw) };
+        if let Err(e) = ctx.check_limit(&format!("buffer '{name}'"), req.size) {
+            unsafe { d.raw.destroy_buffer(raw, None) };
+            return Err(e);
+        }
         let location = match usage {
             BufferUsage::Storage => MemoryLocation::GpuOnly,
             BufferUsage::Upload => MemoryLocation::CpuToGpu,
             BufferUsage::Readback => MemoryLocation::GpuToCpu,
         };
-        let alloc = d.allocator.lock().unwrap().allocate(&AllocationCreateDesc {
+        let alloc = lock(&d.allocator).allocate(&AllocationCreateDesc {
             name,
             requirements: req,
             location,
@@ -83,12 +96,13 @@ impl Buffer {
             }
         };
         if let Err(e) = unsafe { d.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) } {
-            let _ = d.allocator.lock().unwrap().free(alloc);
+            let _ = lock(&d.allocator).free(alloc);
             unsafe { d.raw.destroy_buffer(raw, None) };
             return Err(vk_err("vkBindBufferMemory")(e));
         }
         ctx.set_name(raw, name);
-        Ok(Buffer { raw, size, alloc: Some(alloc), dev: d.clone() })
+        d.allocated.fetch_add(req.size, Ordering::Relaxed);
+        Ok(Buffer { raw, size, alloc: Some(alloc), bytes: req.size, dev: d.clone() })
     }
 
     /// Device-local buffer holding `data`.
@@ -124,7 +138,7 @@ impl Context {
         }
         let mut staging = Buffer::new(self, "staging upload", bytes.len() as u64, BufferUsage::Upload)?;
         staging.mapped()?[..bytes.len()].copy_from_slice(bytes);
-        self.submit(|cmd| {
+        self.submit("upload", |cmd| {
             self.cmd_copy(cmd, &staging, dst, bytes.len() as u64);
             Ok(())
         })
@@ -137,7 +151,7 @@ impl Context {
             return Ok(Vec::new());
         }
         let mut staging = Buffer::new(self, "staging readback", len, BufferUsage::Readback)?;
-        self.submit(|cmd| {
+        self.submit("readback", |cmd| {
             self.cmd_copy(cmd, src, &staging, len);
             Ok(())
         })?;

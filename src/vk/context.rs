@@ -1,5 +1,7 @@
 //! Instance, physical-device choice, logical device, queue and allocator; headless (no surface).
-//! `Context::submit` records a one-time command buffer, submits it and waits for it. With
+//! `Context::submit` records a one-time command buffer, submits it and waits for it (bounded: see
+//! `submit.rs`); a context is safe to share between threads, each submission has its own command
+//! pool, command buffer and fence, and only `vkQueueSubmit` is serialized. With
 //! `KDTREE_VALIDATION=1` the Khronos validation layer (with synchronization validation) is on and every
 //! message it sends is collected;
 //! `submit` and `check_validation` turn collected messages into `Error::Validation`.
@@ -9,7 +11,10 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 use std::ffi::{c_void, CStr};
 use std::mem::ManuallyDrop;
+use super::submit::{lock, QueueLock, Submitter};
+use std::sync::atomic::AtomicU64;
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
@@ -67,22 +72,55 @@ pub struct Device {
     pub(crate) debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     pub(crate) debug_device: Option<ash::ext::debug_utils::Device>,
     pub(crate) messages: Box<Messages>,
-    pub(crate) cmd_pool: vk::CommandPool,
-    pub(crate) fence: vk::Fence,
+    /// one-shot submissions; None for a context over an engine's device without a queue
+    pub(crate) submitter: Option<Submitter>,
     pub(crate) device_local_bytes: u64,
+    /// index of the largest device-local heap (the one `Storage` buffers come from)
+    pub(crate) device_heap: u32,
+    /// whether VK_EXT_memory_budget is enabled (live budget and usage per heap)
+    pub(crate) memory_budget_ext: bool,
+    /// bytes of live `Buffer`s (counted at allocation and free)
+    pub(crate) allocated: AtomicU64,
+    /// the most bytes of `Buffer`s the context may hold (`Context::set_memory_limit`); u64::MAX: none
+    pub(crate) memory_limit: AtomicU64,
+    /// destructions put off because a timed-out submission may still use the object (see `retire`)
+    pub(crate) graveyard: Mutex<Vec<Retired>>,
+}
+
+/// A destruction put off until the device is idle.
+pub(crate) type Retired = Box<dyn FnOnce(&Device) + Send>;
+
+impl Device {
+    /// Destroys an object now, or, once the context is unusable (a submission that may still be
+    /// running on the GPU was given up on), when the device is dropped and idle: freeing what a
+    /// pending submission reads would be a use-after-free on the GPU.
+    pub(crate) fn retire(&self, f: Retired) {
+        match self.submitter.as_ref().and_then(|s| s.poisoned()) {
+            None => f(self),
+            Some(_) => lock(&self.graveyard).push(f),
+        }
+    }
 }
 
 impl Drop for Device {
     fn drop(&mut self) {
         unsafe {
-            if self.owned {
-                let _ = self.raw.device_wait_idle();
-            }
-            if self.fence != vk::Fence::null() {
-                self.raw.destroy_fence(self.fence, None);
-            }
-            if self.cmd_pool != vk::CommandPool::null() {
-                self.raw.destroy_command_pool(self.cmd_pool, None);
+            // an engine's device is the engine's to wait for; ours is waited idle (all queues are
+            // ours, and this is the last reference, so nothing else can use the queue meanwhile)
+            // (a lost device counts as idle: the spec lets its objects be destroyed)
+            let idle = self.owned && matches!(self.raw.device_wait_idle(), Ok(()) | Err(vk::Result::ERROR_DEVICE_LOST));
+            let done = match self.submitter.as_mut() {
+                Some(s) => s.destroy_all(&self.raw, idle),
+                None => true,
+            };
+            let retired = std::mem::take(&mut *lock(&self.graveyard));
+            if done {
+                for f in retired {
+                    f(self);
+                }
+            } else {
+                // the engine's device with work of ours still pending: leak rather than free it
+                std::mem::forget(retired);
             }
             ManuallyDrop::drop(&mut self.allocator);
             if self.owned {
@@ -116,9 +154,7 @@ unsafe extern "system" fn debug_callback(
             if d.p_message.is_null() { String::from("(no message)") } else { CStr::from_ptr(d.p_message).to_string_lossy().into_owned() }
         };
         let m = unsafe { &*(user as *const Messages) };
-        if let Ok(mut l) = m.list.lock() {
-            l.push(msg);
-        }
+        lock(&m.list).push(msg);
     }
     vk::FALSE
 }
@@ -207,14 +243,16 @@ fn unusable(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<String> 
     None
 }
 
-fn largest_device_local_heap(instance: &ash::Instance, physical: vk::PhysicalDevice) -> u64 {
+/// (index, size) of the largest device-local heap.
+fn largest_device_local_heap(instance: &ash::Instance, physical: vk::PhysicalDevice) -> (u32, u64) {
     let mem = unsafe { instance.get_physical_device_memory_properties(physical) };
     mem.memory_heaps[..mem.memory_heap_count as usize]
         .iter()
-        .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
-        .map(|h| h.size)
-        .max()
-        .unwrap_or(0)
+        .enumerate()
+        .filter(|(_, h)| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+        .map(|(i, h)| (i as u32, h.size))
+        .max_by_key(|&(_, s)| s)
+        .unwrap_or((0, 0))
 }
 
 /// The Vulkan devices visible to the loader.
@@ -334,13 +372,16 @@ impl Context {
         unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
         let subgroup_size = sub.subgroup_size;
         let qfs = unsafe { instance.get_physical_device_queue_family_properties(physical) };
-        let (queue_family, qf) = qfs
+        let (queue_family, qf) = match qfs
             .iter()
             .enumerate()
             .filter(|(_, q)| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0)
             .min_by_key(|(_, q)| q.queue_flags.contains(vk::QueueFlags::GRAPHICS) as u32)
             .map(|(i, q)| (i as u32, *q))
-            .expect("unusable() checked for a compute queue");
+        {
+            Some(x) => x,
+            None => return Err((Error::NoDevice("no compute queue with timestamps".into()), debug)),
+        };
         let prio = [1.0f32];
         let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
         let avail = unsafe { instance.enumerate_device_extension_properties(physical) }.unwrap_or_default();
@@ -361,6 +402,11 @@ impl Context {
             && f12q.buffer_device_address == vk::TRUE
             && std::env::var("KDTREE_NO_RT").is_err();
         let mut exts = vec![ash::khr::push_descriptor::NAME.as_ptr()];
+        // live heap budgets, so a scene too large for the memory left fails before allocating
+        let budget_ext = has(ash::ext::memory_budget::NAME);
+        if budget_ext {
+            exts.push(ash::ext::memory_budget::NAME.as_ptr());
+        }
         if rt_ok {
             exts.extend([ash::khr::acceleration_structure::NAME.as_ptr(), ash::khr::ray_tracing_pipeline::NAME.as_ptr(), ash::khr::deferred_host_operations::NAME.as_ptr()]);
         }
@@ -396,10 +442,7 @@ impl Context {
                 return Err((Error::OutOfMemory { what: "allocator".into(), why: e.to_string() }, debug));
             }
         };
-        let pool_ci = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family).flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        let cmd_pool = unsafe { raw.create_command_pool(&pool_ci, None) }.expect("command pool");
-        let fence = unsafe { raw.create_fence(&vk::FenceCreateInfo::default(), None) }.expect("fence");
-        let device_local_bytes = largest_device_local_heap(&instance, physical);
+        let (device_heap, device_local_bytes) = largest_device_local_heap(&instance, physical);
         let debug_device = debug.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
         let push_desc = ash::khr::push_descriptor::Device::new(&instance, &raw);
         let rt = rt_ok.then(|| super::rt::RtDevice::new(&instance, &raw, physical));
@@ -421,9 +464,13 @@ impl Context {
             debug,
             debug_device,
             messages,
-            cmd_pool,
-            fence,
+            submitter: Some(Submitter::new(queue, queue_family, None)),
             device_local_bytes,
+            device_heap,
+            memory_budget_ext: budget_ext,
+            allocated: AtomicU64::new(0),
+            memory_limit: AtomicU64::new(u64::MAX),
+            graveyard: Mutex::new(Vec::new()),
         };
         Ok(Context { dev: Arc::new(dev), range_limit: None })
     }
@@ -431,22 +478,33 @@ impl Context {
     /// A context over an engine's own Vulkan objects. Nothing is created but what the crate's work
     /// needs later (pipelines, buffers through `allocator` or a new allocator over the engine's
     /// device), and on drop only those are destroyed: the instance, device and queue stay the
-    /// engine's. The device must have been created with VK_KHR_push_descriptor and the
-    /// `shaderFloat64` feature enabled. With `queue` the context can also submit its own one-shot work
-    /// (uploads, readbacks; it then creates one command pool and one fence); without it, use only the
-    /// `record_*` functions in the engine's command buffers.
+    /// engine's. With `queue` the context can also submit its own one-shot work (uploads,
+    /// readbacks); without it, use only the `record_*` functions in the engine's command buffers.
+    ///
+    /// `queue_lock`: the lock the engine takes around its own use of `queue` (`vkQueueSubmit`,
+    /// `vkQueueWaitIdle`, ...). The context takes it around each of its submissions, so the two
+    /// never overlap, as Vulkan requires of a queue. Without it the context makes its own lock,
+    /// and the engine must not use `queue` while any call of the context may submit.
+    ///
+    /// # Safety
+    /// `entry`, `instance`, `device` and `physical` are valid, belong together and outlive the
+    /// context and everything made from it. The device was created with VK_KHR_push_descriptor
+    /// and the `shaderFloat64` feature enabled. `queue`, if given, is a queue of `queue_family` on
+    /// `device`, used by the engine only under `queue_lock` (or not at all while the context may
+    /// submit). `allocator`, if given, allocates from `device`.
     ///
     /// # Errors
     /// `Error::Invalid` if `queue_family` does not exist or has no compute; `Error::OutOfMemory` if
-    /// no allocator is given and one cannot be created; `Error::Vulkan` for the pool or fence.
+    /// no allocator is given and one cannot be created.
     #[allow(clippy::too_many_arguments)]
-    pub fn from_raw(
+    pub unsafe fn from_raw(
         entry: ash::Entry,
         instance: ash::Instance,
         device: ash::Device,
         physical: vk::PhysicalDevice,
         queue_family: u32,
         queue: Option<vk::Queue>,
+        queue_lock: Option<QueueLock>,
         allocator: Option<Arc<Mutex<Allocator>>>,
     ) -> Result<Context> {
         let props = unsafe { instance.get_physical_device_properties(physical) };
@@ -472,16 +530,7 @@ impl Context {
                 .map_err(|e| Error::OutOfMemory { what: "allocator".into(), why: e.to_string() })?,
             )),
         };
-        let (cmd_pool, fence) = match queue {
-            Some(_) => {
-                let pool_ci = vk::CommandPoolCreateInfo::default().queue_family_index(queue_family).flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-                let pool = unsafe { device.create_command_pool(&pool_ci, None) }.map_err(vk_err("vkCreateCommandPool"))?;
-                let fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }.map_err(vk_err("vkCreateFence"))?;
-                (pool, fence)
-            }
-            None => (vk::CommandPool::null(), vk::Fence::null()),
-        };
-        let device_local_bytes = largest_device_local_heap(&instance, physical);
+        let (device_heap, device_local_bytes) = largest_device_local_heap(&instance, physical);
         let push_desc = ash::khr::push_descriptor::Device::new(&instance, &device);
         let dev = Device {
             _entry: entry,
@@ -501,9 +550,14 @@ impl Context {
             debug: None,
             debug_device: None,
             messages: Box::new(Messages { list: Mutex::new(Vec::new()) }),
-            cmd_pool,
-            fence,
+            submitter: queue.map(|q| Submitter::new(q, queue_family, queue_lock)),
             device_local_bytes,
+            device_heap,
+            // the engine's enabled extensions are not known here: no live budget
+            memory_budget_ext: false,
+            allocated: AtomicU64::new(0),
+            memory_limit: AtomicU64::new(u64::MAX),
+            graveyard: Mutex::new(Vec::new()),
         };
         Ok(Context { dev: Arc::new(dev), range_limit: None })
     }
@@ -564,7 +618,7 @@ impl Context {
 
     /// Validation messages collected so far (emptied by the call).
     pub fn take_validation_messages(&self) -> Vec<String> {
-        std::mem::take(&mut *self.dev.messages.list.lock().unwrap())
+        std::mem::take(&mut *lock(&self.dev.messages.list))
     }
 
     /// `Err(Validation)` if the layer has said anything since the last check.
@@ -577,35 +631,50 @@ impl Context {
         }
     }
 
-    /// Records with `f` into a fresh command buffer, submits it and waits for the GPU.
-    pub fn submit<R>(&self, f: impl FnOnce(Cmd) -> Result<R>) -> Result<R> {
-        let d = &self.dev;
-        if d.cmd_pool == vk::CommandPool::null() {
-            return Err(Error::Invalid("this context wraps an engine's device without a queue: record into the engine's command buffer instead".into()));
-        }
-        let ai = vk::CommandBufferAllocateInfo::default().command_pool(d.cmd_pool).level(vk::CommandBufferLevel::PRIMARY).command_buffer_count(1);
-        let cb = unsafe { d.raw.allocate_command_buffers(&ai) }.map_err(vk_err("vkAllocateCommandBuffers"))?[0];
-        let res: Result<R> = (|| {
-            let bi = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-            unsafe { d.raw.begin_command_buffer(cb, &bi) }.map_err(vk_err("vkBeginCommandBuffer"))?;
-            let r = f(Cmd(cb));
-            unsafe { d.raw.end_command_buffer(cb) }.map_err(vk_err("vkEndCommandBuffer"))?;
-            let r = r?;
-            let cbs = [cb];
-            let si = [vk::SubmitInfo::default().command_buffers(&cbs)];
-            unsafe { d.raw.queue_submit(d.queue, &si, d.fence) }.map_err(vk_err("vkQueueSubmit"))?;
-            let w = unsafe { d.raw.wait_for_fences(&[d.fence], true, u64::MAX) };
-            unsafe { d.raw.reset_fences(&[d.fence]) }.map_err(vk_err("vkResetFences"))?;
-            w.map_err(|e| match e {
-                vk::Result::ERROR_DEVICE_LOST => Error::Gpu("device lost".into()),
-                o => vk_err("vkWaitForFences")(o),
-            })?;
-            Ok(r)
-        })();
-        unsafe { d.raw.free_command_buffers(d.cmd_pool, &[cb]) };
-        let r = res?;
+    /// Records with `f` into a command buffer of its own, submits it and waits for the GPU, at most
+    /// the wait limit (`set_wait_limit`). `what` names the submission in errors. Any number of
+    /// threads may submit at once.
+    ///
+    /// # Errors
+    /// `Error::Timeout` or `Error::DeviceLost` (then this and every later call fail:
+    /// `Error::ContextUnusable`), what `f` returns, `Error::Validation` for validation messages.
+    pub fn submit<R>(&self, what: &str, f: impl FnOnce(Cmd) -> Result<R>) -> Result<R> {
+        let s = self.dev.submitter.as_ref().ok_or_else(|| {
+            Error::Invalid("this context wraps an engine's device without a queue: record into the engine's command buffer instead".into())
+        })?;
+        let r = s.run(&self.dev.raw, what, |cb| f(Cmd(cb)))?;
         self.check_validation()?;
         Ok(r)
+    }
+
+    /// The most a submission may take before it fails with `Error::Timeout` (default
+    /// `DEFAULT_WAIT_LIMIT`, or `KDTREE_WAIT_LIMIT_MS`); shared by every clone of the context.
+    pub fn set_wait_limit(&self, limit: Duration) {
+        if let Some(s) = &self.dev.submitter {
+            s.set_limit(limit);
+        }
+    }
+
+    /// The wait limit in force.
+    pub fn wait_limit(&self) -> Duration {
+        self.dev.submitter.as_ref().map_or(super::submit::DEFAULT_WAIT_LIMIT, |s| s.limit())
+    }
+
+    /// Why the context can no longer be used (after a timeout or a lost device), or None.
+    pub fn unusable_reason(&self) -> Option<String> {
+        self.dev.submitter.as_ref().and_then(|s| s.poisoned())
+    }
+
+    /// The lock that serializes submissions to the context's queue (the engine's, if it gave one).
+    pub fn queue_lock(&self) -> Option<QueueLock> {
+        self.dev.submitter.as_ref().map(|s| s.queue_lock())
+    }
+
+    pub(crate) fn check_usable(&self) -> Result<()> {
+        match self.dev.submitter.as_ref().and_then(|s| s.poisoned_error()) {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 
     pub(crate) fn set_name(&self, handle: impl vk::Handle, name: &str) {

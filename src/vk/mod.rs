@@ -1,6 +1,8 @@
 //! The thin ash layer: the only module that calls Vulkan directly.
 //!
-//! * `context`: headless instance, device, queue, allocator, one-shot submissions, validation capture;
+//! * `context`: headless instance, device, queue, allocator, validation capture;
+//! * `submit`: one-shot submissions from any thread, bounded waits, poisoning after a timeout;
+//! * `memory`: bytes held and available, the context's memory limit;
 //! * `buffer`: storage buffers through gpu-allocator, staging uploads and readbacks;
 //! * `pipeline`: compute pipelines with push descriptors and push constants, 1-D dispatch splitting;
 //! * `barrier`: memory barriers named by intent;
@@ -10,13 +12,17 @@
 mod barrier;
 mod buffer;
 mod context;
+mod memory;
 mod pipeline;
 pub mod rt;
+mod submit;
 mod timestamps;
 
 
 pub use buffer::{Buffer, BufferUsage};
 pub use context::{list_devices, Context, Device, DeviceInfo, DeviceSelect};
+pub use memory::MemoryReport;
+pub use submit::{QueueLock, DEFAULT_WAIT_LIMIT};
 pub use pipeline::Kernel;
 pub use timestamps::Timestamps;
 
@@ -26,7 +32,11 @@ pub struct Cmd(pub(crate) ash::vk::CommandBuffer);
 
 impl Cmd {
     /// Wraps an engine's command buffer (in the recording state) for the crate's `record_*` calls.
-    pub fn from_raw(cb: ash::vk::CommandBuffer) -> Cmd {
+    ///
+    /// # Safety
+    /// `cb` is a valid command buffer in the recording state, of the device the `Cmd` is used
+    /// with, and no other thread records into it (or its pool) while the `Cmd` is in use.
+    pub unsafe fn from_raw(cb: ash::vk::CommandBuffer) -> Cmd {
         Cmd(cb)
     }
 }

@@ -23,11 +23,12 @@ pub struct Kernel {
 
 impl Drop for Kernel {
     fn drop(&mut self) {
-        unsafe {
-            self.dev.raw.destroy_pipeline(self.pipeline, None);
-            self.dev.raw.destroy_pipeline_layout(self.layout, None);
-            self.dev.raw.destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        let (p, l, s) = (self.pipeline, self.layout, self.set_layout);
+        self.dev.retire(Box::new(move |d| unsafe {
+            d.raw.destroy_pipeline(p, None);
+            d.raw.destroy_pipeline_layout(l, None);
+            d.raw.destroy_descriptor_set_layout(s, None);
+        }));
     }
 }
 
@@ -80,11 +81,16 @@ impl Kernel {
     /// Binds the pipeline and its buffers and pushes the constants.
     pub fn bind<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[&Buffer], push: &P) {
         let raw: Vec<vk::Buffer> = buffers.iter().map(|b| b.raw).collect();
-        self.bind_raw(cmd, &raw, push);
+        // SAFETY: the crate's own buffers, alive for this call and the command buffer's use
+        unsafe { self.bind_raw(cmd, &raw, push) };
     }
 
     /// Like `bind`, for buffers that are not the crate's own (an engine's `vk::Buffer`s, whole range).
-    pub fn bind_raw<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[vk::Buffer], push: &P) {
+    ///
+    /// # Safety
+    /// Each buffer is a valid buffer of this kernel's device with STORAGE_BUFFER usage, and stays
+    /// alive until the command buffer has finished executing.
+    pub unsafe fn bind_raw<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[vk::Buffer], push: &P) {
         assert_eq!(buffers.len() as u32, self.bindings, "kernel {} takes {} buffers", self.name, self.bindings);
         assert_eq!(std::mem::size_of::<P>() as u32, self.push_size, "kernel {} push size", self.name);
         let d = &self.dev;

@@ -51,9 +51,12 @@ pub struct AccelStruct {
 
 impl Drop for AccelStruct {
     fn drop(&mut self) {
-        if let Some(r) = &self.dev.rt {
-            unsafe { r.accel.destroy_acceleration_structure(self.raw, None) };
-        }
+        let raw = self.raw;
+        self.dev.retire(Box::new(move |d| {
+            if let Some(r) = &d.rt {
+                unsafe { r.accel.destroy_acceleration_structure(raw, None) };
+            }
+        }));
     }
 }
 
@@ -135,7 +138,7 @@ impl RtScene {
         let igs = [ig];
         let (tlas, tlas_scratch, tlas_info) = build_one(ctx, &igs, vk::AccelerationStructureTypeKHR::TOP_LEVEL, flags, 1)?;
         let ts = Timestamps::new(ctx, 3)?;
-        ctx.submit(|cmd| {
+        ctx.submit("driver BVH build", |cmd| {
             ts.reset(cmd);
             ts.write(cmd, 0);
             let range = [vk::AccelerationStructureBuildRangeInfoKHR { primitive_count: tri_count, primitive_offset: 0, first_vertex: 0, transform_offset: 0 }];
@@ -167,12 +170,13 @@ pub struct RtPipeline {
 
 impl Drop for RtPipeline {
     fn drop(&mut self) {
-        unsafe {
-            self.dev.raw.destroy_pipeline(self.pipeline, None);
-            self.dev.raw.destroy_pipeline_layout(self.layout, None);
-            self.dev.raw.destroy_descriptor_pool(self.pool, None);
-            self.dev.raw.destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        let (p, l, pool, s) = (self.pipeline, self.layout, self.pool, self.set_layout);
+        self.dev.retire(Box::new(move |d| unsafe {
+            d.raw.destroy_pipeline(p, None);
+            d.raw.destroy_pipeline_layout(l, None);
+            d.raw.destroy_descriptor_pool(pool, None);
+            d.raw.destroy_descriptor_set_layout(s, None);
+        }));
     }
 }
 
@@ -273,7 +277,7 @@ impl RtPipeline {
         let region = |i: u64| vk::StridedDeviceAddressRegionKHR { device_address: base + i * self.stride, stride: self.stride, size: self.stride };
         let empty = vk::StridedDeviceAddressRegionKHR::default();
         let ts = Timestamps::new(ctx, 2)?;
-        let res = ctx.submit(|cmd| {
+        let res = ctx.submit("driver ray trace", |cmd| {
             ts.reset(cmd);
             unsafe {
                 d.cmd_bind_pipeline(cmd.0, vk::PipelineBindPoint::RAY_TRACING_KHR, self.pipeline);

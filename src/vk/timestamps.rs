@@ -1,7 +1,7 @@
 //! GPU timestamp queries: `write` marks a point after all prior work, `read_ms` turns ticks into
 //! milliseconds with the device's timestamp period.
 use super::{vk_err, Cmd, Context, Device};
-use crate::Result;
+use crate::{Error, Result};
 use ash::vk;
 use std::sync::Arc;
 
@@ -14,7 +14,8 @@ pub struct Timestamps {
 
 impl Drop for Timestamps {
     fn drop(&mut self) {
-        unsafe { self.dev.raw.destroy_query_pool(self.pool, None) };
+        let pool = self.pool;
+        self.dev.retire(Box::new(move |d| unsafe { d.raw.destroy_query_pool(pool, None) }));
     }
 }
 
@@ -41,8 +42,22 @@ impl Timestamps {
     /// Milliseconds between each written timestamp and timestamp 0 (first `n` entries).
     pub fn read_ms(&self, n: u32) -> Result<Vec<f64>> {
         let mut data = vec![0u64; n as usize];
-        unsafe { self.dev.raw.get_query_pool_results(self.pool, 0, &mut data, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }
-            .map_err(vk_err("vkGetQueryPoolResults"))?;
+        // no WAIT: a query that was never submitted would wait forever; after the submission's
+        // fence every timestamp it wrote is available, so NOT_READY means it has not run (yet)
+        let r = unsafe { self.dev.raw.get_query_pool_results(self.pool, 0, &mut data, vk::QueryResultFlags::TYPE_64) };
+        match r {
+            Ok(()) => {}
+            Err(vk::Result::NOT_READY) => {
+                return Err(Error::Invalid("GPU timestamps read before the submission that writes them completed".into()))
+            }
+            Err(vk::Result::ERROR_DEVICE_LOST) => {
+                if let Some(s) = &self.dev.submitter {
+                    s.note_device_lost("vkGetQueryPoolResults");
+                }
+                return Err(Error::DeviceLost { what: "reading GPU timestamps".into() });
+            }
+            Err(e) => return Err(vk_err("vkGetQueryPoolResults")(e)),
+        }
         let bits = self.dev.timestamp_valid_bits;
         let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
         let period = self.dev.limits.timestamp_period as f64;

@@ -1,19 +1,117 @@
-//! Compiles every `glsl/*.comp` (and the ray-tracing stages `*.rgen`, `*.rmiss`, `*.rchit`) to
-//! SPIR-V with shaderc, ahead of time.
+//! Compiles the GLSL to SPIR-V with shaderc, ahead of time, and writes the constants Rust and GLSL
+//! share.
 //!
-//! `#include "x.glsl"` resolves from `glsl/`; each file read (entry points and includes) gets a
-//! `cargo:rerun-if-changed`. A compile error fails the build and prints shaderc's message, which names
-//! the file and line. The SPIR-V lands in `$OUT_DIR/<name>.spv` and is embedded with `include_bytes!`.
+//! * Every `glsl/*.comp` with a body of its own (and the ray-tracing stages `*.rgen`, `*.rmiss`,
+//!   `*.rchit`, and the examples' `*.comp`) compiles as it is.
+//! * Kernels that are one source compiled several ways come from `VARIANTS`: a name, the sources
+//!   it includes in order, and the macro definitions that select the variant. `TEST_VARIANTS`
+//!   (test-only branches and the CPU twin's 32 bins) compile only with the `test-hooks` feature,
+//!   so the shipped SPIR-V holds no test code.
+//! * `SHARED` is the one definition of every constant both sides use: build.rs writes it as
+//!   `$OUT_DIR/shared_constants.glsl` (`#define`s, included by common.glsl) and
+//!   `$OUT_DIR/shared_constants.rs` (`pub const`s, included by src/gpu_types.rs).
+//!
+//! `#include "x.glsl"` resolves from `glsl/` (then `$OUT_DIR`); each file read gets a
+//! `cargo:rerun-if-changed`. A compile error fails the build with shaderc's message, which names the
+//! file and line. The SPIR-V lands in `$OUT_DIR/<name>.spv` and is embedded with `include_bytes!`.
 use anyhow::{anyhow, Context, Result};
 use std::path::{Path, PathBuf};
 
+/// (name, value, meaning): u32 constants shared by Rust and GLSL.
+const SHARED: &[(&str, u32, &str)] = &[
+    ("KD_LEAF", 3, "`KdNode::b & 3` of a leaf (0..2: the split axis of an interior node)"),
+    ("KD_MISS", 0xFFFF_FFFF, "`Hit::prim` of a ray that hit nothing (t = -1)"),
+    ("KD_FAULT", 0xFFFF_FFFE, "`Hit::prim` when traversal gave up: corrupt tree or stack overflow"),
+    ("KD_SKIPPED", 0xFFFF_FFFD, "`Hit::prim` of an inactive ray (tmax < tmin): not traced"),
+    ("KD_STACK_SIZE", 64, "entries of the traversal stack"),
+    ("TRACE_MODE_CAMERA", 0, "trace.comp: rays generated from the camera in push constants"),
+    ("TRACE_MODE_BUFFER", 1, "trace.comp: rays read from the ray buffer"),
+    ("TRACE_FLAG_ANY_HIT", 1, "stop at the first hit (shadow rays)"),
+    ("SHADE_FLAG_ALL_HITS", 1, "ablation: a shadow ray for every primary hit, light behind it or not"),
+    ("SENTINEL", 0xDEAD_BEEF, "written into every output before a pass: an element still holding it was not written"),
+    ("BUILD_TWIN_BINS", 32, "bins per axis of the CPU twin of the bin and split passes (tests)"),
+    ("BUILD_SMALL", 1024, "nodes of at most this many references take the exact in-workgroup sweep"),
+    (
+        "BUILD_MID_MAX",
+        256,
+        "largest mid_refs: nodes of more than tiny_refs and at most mid_refs references take build_split_mid",
+    ),
+    ("BUILD_TINY_MAX", 32, "largest tiny_refs: nodes of at most tiny_refs references take the sweep in one thread"),
+    ("BUILD_SUBTREE_MAX", 64, "nodes of at most this many references get their whole subtree built by one workgroup"),
+    ("BUILD_FLAG_NO_EMPTY_CUT", 1, "ablation: no empty-space cut candidates"),
+    ("BUILD_FLAG_NO_TERMINATION", 2, "ablation: no leaf for lack of a split that pays (depth cap only)"),
+    ("BUILD_FLAG_NO_ZERO_SKIP", 4, "ablation: the bin pass runs over every level's references"),
+    ("BUILD_FLAG_NO_SUBTREE", 8, "small nodes stay in the level-by-level build to the end"),
+    ("BUILD_FLAG_TEST_STALL", 16, "test-hooks: look-back waits look for a ticket no tile has (the stall path)"),
+    ("BUILD_FLAG_TEST_REBUILD", 64, "test-hooks: the subtree pass keeps only every other subtree"),
+    ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
+    ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),
+    ("BUILD_OVF_NODES", 4, "BuildState::overflow: the tree-node capacity"),
+    ("BUILD_OVF_LEAF_REFS", 8, "BuildState::overflow: the leaf-reference capacity"),
+    ("BUILD_OVF_BAD_INDEX", 16, "BuildState::overflow: bad input, an index out of range"),
+    ("BUILD_OVF_BAD_VERTEX", 32, "BuildState::overflow: bad input, a non-finite vertex coordinate"),
+    ("BUILD_OVF_SUBTREES", 64, "BuildState::overflow: the subtree-root capacity"),
+    ("BUILD_OVF_SCAN_STALL", 128, "BuildState::overflow: a look-back scan waited too long (re-run with 3-pass scans)"),
+    ("BUILD_NONE", 0xFFFF_FFFF, "no index (bin slot of a small node, ...)"),
+    ("BUILD_AXIS_LEAF", 3, "BuildNode::axis of a leaf"),
+    ("BUILD_AXIS_SUBTREE", 4, "BuildNode::axis of a subtree root: a leaf for the levels, split by build_subtree"),
+];
+
+/// A kernel compiled from shared sources: output name, sources in order, macro definitions.
+struct Variant(&'static str, &'static [&'static str], &'static [(&'static str, &'static str)]);
+
+const SCAN2: (&str, &str) = ("SCAN_WIDTH", "2");
+const SCAN4: (&str, &str) = ("SCAN_WIDTH", "4");
+const REFS: (&str, &str) = ("SCAN_DATA", "scan_refs");
+const NODES: (&str, &str) = ("SCAN_DATA", "scan_nodes");
+const PRODUCE: (&str, &str) = ("SCAN_PRODUCE", "");
+const ONCE: (&str, &str) = ("SUBTREE_ONCE", "");
+const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
+const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
+
+const VARIANTS: &[Variant] = &[
+    // bins per axis of large nodes: the Fast, Balanced and High presets
+    Variant("build_bin_b16", &["build_bin.glsl"], &[("BUILD_BINS", "16")]),
+    Variant("build_bin_b64", &["build_bin.glsl"], &[("BUILD_BINS", "64")]),
+    Variant("build_bin_b128", &["build_bin.glsl"], &[("BUILD_BINS", "128")]),
+    Variant("build_split_b16", &["build_split.glsl"], &[("BUILD_BINS", "16")]),
+    Variant("build_split_b64", &["build_split.glsl"], &[("BUILD_BINS", "64")]),
+    Variant("build_split_b128", &["build_split.glsl"], &[("BUILD_BINS", "128")]),
+    // nodes of tiny_refs + 1 to mid_refs references (no binning: the bin count does not matter)
+    Variant("build_split_mid", &["build_split.glsl"], &[("SPLIT_MID", "")]),
+    // the subtree pass: count (and keep), then copy (or build again what was not kept)
+    Variant("build_subtree_count", &["build_subtree.glsl"], &[ONCE]),
+    Variant("build_subtree_copy", &["build_subtree.glsl"], &[ONCE, WRITE]),
+    // 3-pass scans: pass 1 (with what it scans produced in place), 2, 3
+    Variant("scan2_p1", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "1")]),
+    Variant("scan2_p2", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "2")]),
+    Variant("scan2_p3", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "3")]),
+    Variant("scan4_p1", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "1")]),
+    Variant("scan4_p2", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "2")]),
+    Variant("scan4_p3", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "3")]),
+    Variant("scan2_p1_classify", &["scan.glsl", "produce_classify.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "1"), PRODUCE]),
+    Variant("scan4_p1_counts", &["scan.glsl", "produce_counts.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "1"), PRODUCE]),
+    // the node scan (with the node counts) in one dispatch by decoupled look-back
+    Variant("scan4_lb_counts", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES]),
+];
+
+/// Only with the `test-hooks` feature: the test flags' branches, and the CPU twin's bin count.
+const TEST_VARIANTS: &[Variant] = &[
+    Variant("build_bin_b32", &["build_bin.glsl"], &[("BUILD_BINS", "32")]),
+    Variant("build_split_b32", &["build_split.glsl"], &[("BUILD_BINS", "32")]),
+    Variant("build_subtree_count_test", &["build_subtree.glsl"], &[ONCE, TEST]),
+    Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),
+];
+
 fn main() -> Result<()> {
-    let glsl = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?).join("glsl");
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?);
+    let glsl = root.join("glsl");
     let out = PathBuf::from(std::env::var("OUT_DIR")?);
     println!("cargo:rerun-if-changed={}", glsl.display());
+    write_constants(&out)?;
 
     let compiler = shaderc::Compiler::new().ok_or_else(|| anyhow!("shaderc: no compiler"))?;
-    let examples = glsl.parent().unwrap().join("examples");
+    let examples = root.join("examples");
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&glsl)
         .with_context(|| format!("reading {}", glsl.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -21,15 +119,41 @@ fn main() -> Result<()> {
     // the examples' own shaders (an engine's, including the shipped GLSL from glsl/)
     if let Ok(rd) = std::fs::read_dir(&examples) {
         println!("cargo:rerun-if-changed={}", examples.display());
-        entries.extend(rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "comp")));
+        entries
+            .extend(rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "comp")));
     }
     entries.sort();
-    for p in &entries {
-        println!("cargo:rerun-if-changed={}", p.display());
-    }
+    let stages = ["comp", "rgen", "rmiss", "rchit"];
     let mut failures = Vec::new();
-    for path in entries.iter().filter(|p| p.extension().is_some_and(|e| ["comp", "rgen", "rmiss", "rchit"].contains(&e.to_str().unwrap_or("")))) {
-        if let Err(e) = compile(&compiler, &glsl, path, &out) {
+    for path in entries.iter().filter(|p| p.extension().is_some_and(|e| stages.contains(&e.to_str().unwrap_or("")))) {
+        println!("cargo:rerun-if-changed={}", path.display());
+        let src = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let ext = path.extension().unwrap().to_string_lossy().to_string();
+        let stem = path.file_stem().unwrap().to_string_lossy();
+        let file = if ext == "comp" { format!("{stem}.spv") } else { format!("{stem}_{ext}.spv") };
+        if let Err(e) = compile(&compiler, &glsl, &out, &src, &path.display().to_string(), &ext, &file) {
+            failures.push(format!("{e:#}"));
+        }
+    }
+    let test_hooks = std::env::var_os("CARGO_FEATURE_TEST_HOOKS").is_some();
+    let variants = VARIANTS.iter().chain(TEST_VARIANTS.iter().filter(|_| test_hooks));
+    for Variant(name, sources, defines) in variants {
+        let mut src = String::from("#version 460\n");
+        for (k, v) in *defines {
+            src += &format!("#define {k} {v}\n");
+        }
+        for s in *sources {
+            src += &format!("#include \"{s}\"\n");
+        }
+        if let Err(e) = compile(
+            &compiler,
+            &glsl,
+            &out,
+            &src,
+            &format!("{name} (variant of {})", sources.join(" + ")),
+            "comp",
+            &format!("{name}.spv"),
+        ) {
             failures.push(format!("{e:#}"));
         }
     }
@@ -39,37 +163,51 @@ fn main() -> Result<()> {
     Ok(())
 }
 
-fn compile(compiler: &shaderc::Compiler, dir: &Path, path: &Path, out: &Path) -> Result<()> {
-    let src = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+/// `SHARED` as GLSL `#define`s and Rust `pub const`s.
+fn write_constants(out: &Path) -> Result<()> {
+    let mut glsl = String::from("// Generated by build.rs from its SHARED table: do not edit.\n");
+    let mut rs = String::from("// Generated by build.rs from its SHARED table: do not edit.\n");
+    for (name, value, doc) in SHARED {
+        glsl += &format!("#define {name} {value:#X}u  // {doc}\n");
+        rs += &format!("/// {doc}\npub const {name}: u32 = {value:#X};\n");
+    }
+    std::fs::write(out.join("shared_constants.glsl"), glsl)?;
+    std::fs::write(out.join("shared_constants.rs"), rs)?;
+    Ok(())
+}
+
+fn compile(
+    compiler: &shaderc::Compiler,
+    dir: &Path,
+    out: &Path,
+    src: &str,
+    what: &str,
+    ext: &str,
+    file: &str,
+) -> Result<()> {
     let mut opts = shaderc::CompileOptions::new().ok_or_else(|| anyhow!("shaderc: no options"))?;
     opts.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
     opts.set_target_spirv(shaderc::SpirvVersion::V1_5);
     opts.set_optimization_level(shaderc::OptimizationLevel::Performance);
     opts.set_generate_debug_info();
-    let dir = dir.to_path_buf();
+    let (dir, gen) = (dir.to_path_buf(), out.to_path_buf());
     opts.set_include_callback(move |name, _ty, _from, _depth| {
-        let p = dir.join(name);
+        let p = if dir.join(name).exists() { dir.join(name) } else { gen.join(name) };
         println!("cargo:rerun-if-changed={}", p.display());
         std::fs::read_to_string(&p)
             .map(|content| shaderc::ResolvedInclude { resolved_name: p.display().to_string(), content })
             .map_err(|e| format!("cannot include {}: {e}", p.display()))
     });
-    let name = path.file_name().unwrap().to_string_lossy().to_string();
-    let ext = path.extension().unwrap().to_string_lossy().to_string();
-    let kind = match ext.as_str() {
+    let kind = match ext {
         "rgen" => shaderc::ShaderKind::RayGeneration,
         "rmiss" => shaderc::ShaderKind::Miss,
         "rchit" => shaderc::ShaderKind::ClosestHit,
         _ => shaderc::ShaderKind::Compute,
     };
-    let art = compiler
-        .compile_into_spirv(&src, kind, &path.display().to_string(), "main", Some(&opts))
-        .map_err(|e| anyhow!("{e}"))?;
+    let art = compiler.compile_into_spirv(src, kind, what, "main", Some(&opts)).map_err(|e| anyhow!("{e}"))?;
     if art.get_num_warnings() > 0 {
-        println!("cargo:warning={}: {}", name, art.get_warning_messages().replace('\n', " | "));
+        println!("cargo:warning={}: {}", what, art.get_warning_messages().replace('\n', " | "));
     }
-    let stem = path.file_stem().unwrap().to_string_lossy();
-    let file = if ext == "comp" { format!("{stem}.spv") } else { format!("{stem}_{ext}.spv") };
     std::fs::write(out.join(file), art.as_binary_u8())?;
     Ok(())
 }

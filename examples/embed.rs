@@ -21,13 +21,25 @@ struct EngineBuffer {
     alloc: Option<Allocation>,
 }
 
-fn engine_buffer(device: &ash::Device, alloc: &Arc<Mutex<Allocator>>, size: u64, location: MemoryLocation, name: &str) -> Result<EngineBuffer> {
-    let ci = vk::BufferCreateInfo::default()
-        .size(size.max(16))
-        .usage(vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC);
+fn engine_buffer(
+    device: &ash::Device,
+    alloc: &Arc<Mutex<Allocator>>,
+    size: u64,
+    location: MemoryLocation,
+    name: &str,
+) -> Result<EngineBuffer> {
+    let ci = vk::BufferCreateInfo::default().size(size.max(16)).usage(
+        vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC,
+    );
     let raw = unsafe { device.create_buffer(&ci, None)? };
     let req = unsafe { device.get_buffer_memory_requirements(raw) };
-    let a = alloc.lock().unwrap().allocate(&AllocationCreateDesc { name, requirements: req, location, linear: true, allocation_scheme: AllocationScheme::GpuAllocatorManaged })?;
+    let a = alloc.lock().unwrap().allocate(&AllocationCreateDesc {
+        name,
+        requirements: req,
+        location,
+        linear: true,
+        allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+    })?;
     unsafe { device.bind_buffer_memory(raw, a.memory(), a.offset())? };
     Ok(EngineBuffer { raw, alloc: Some(a) })
 }
@@ -54,7 +66,9 @@ fn main() -> Result<()> {
     let pds = unsafe { instance.enumerate_physical_devices()? };
     let physical = *pds
         .iter()
-        .max_by_key(|&&pd| unsafe { instance.get_physical_device_properties(pd) }.device_type == vk::PhysicalDeviceType::DISCRETE_GPU)
+        .max_by_key(|&&pd| {
+            unsafe { instance.get_physical_device_properties(pd) }.device_type == vk::PhysicalDeviceType::DISCRETE_GPU
+        })
         .ok_or_else(|| anyhow!("no Vulkan device"))?;
     let qf = unsafe { instance.get_physical_device_queue_family_properties(physical) }
         .iter()
@@ -64,7 +78,16 @@ fn main() -> Result<()> {
     let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(qf).queue_priorities(&prio)];
     let exts = [ash::khr::push_descriptor::NAME.as_ptr()];
     let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
-    let device = unsafe { instance.create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&qci).enabled_extension_names(&exts).enabled_features(&features), None)? };
+    let device = unsafe {
+        instance.create_device(
+            physical,
+            &vk::DeviceCreateInfo::default()
+                .queue_create_infos(&qci)
+                .enabled_extension_names(&exts)
+                .enabled_features(&features),
+            None,
+        )?
+    };
     let queue = unsafe { device.get_device_queue(qf, 0) };
     let allocator = Arc::new(Mutex::new(Allocator::new(&AllocatorCreateDesc {
         instance: instance.clone(),
@@ -74,8 +97,13 @@ fn main() -> Result<()> {
         buffer_device_address: false,
         allocation_sizes: Default::default(),
     })?));
-    let pool = unsafe { device.create_command_pool(&vk::CommandPoolCreateInfo::default().queue_family_index(qf), None)? };
-    let cb = unsafe { device.allocate_command_buffers(&vk::CommandBufferAllocateInfo::default().command_pool(pool).command_buffer_count(1))? }[0];
+    let pool =
+        unsafe { device.create_command_pool(&vk::CommandPoolCreateInfo::default().queue_family_index(qf), None)? };
+    let cb = unsafe {
+        device.allocate_command_buffers(
+            &vk::CommandBufferAllocateInfo::default().command_pool(pool).command_buffer_count(1),
+        )?
+    }[0];
     let fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None)? };
 
     // the engine's geometry, uploaded through host-visible memory
@@ -92,7 +120,18 @@ fn main() -> Result<()> {
     // --- kdtree-vk over the engine's handles: creates only its pipelines and buffers ----------------
     // SAFETY: the handles are this program's, valid until the end of main (dropped after `ctx`);
     // the device has VK_KHR_push_descriptor and shaderFloat64; no queue is handed over.
-    let ctx = unsafe { kdtree_vk::vk::Context::from_raw(entry.clone(), instance.clone(), device.clone(), physical, qf, None, None, Some(allocator.clone()))? };
+    let ctx = unsafe {
+        kdtree_vk::vk::Context::from_raw(
+            entry.clone(),
+            instance.clone(),
+            device.clone(),
+            physical,
+            qf,
+            None,
+            None,
+            Some(allocator.clone()),
+        )?
+    };
     let builder = KdBuilder::new(&ctx)?;
     let params = Default::default();
     let mut out = builder.create_outputs(mesh.triangle_count() as u32, mesh.positions.len() as u32, &params)?;
@@ -103,18 +142,48 @@ fn main() -> Result<()> {
     let code = ash::util::read_spv(&mut std::io::Cursor::new(&spv[..]))?;
     let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None)? };
     let bindings: Vec<_> = (0..6)
-        .map(|i| vk::DescriptorSetLayoutBinding::default().binding(i).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).descriptor_count(1).stage_flags(vk::ShaderStageFlags::COMPUTE))
+        .map(|i| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(i)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(vk::ShaderStageFlags::COMPUTE)
+        })
         .collect();
-    let dsl = unsafe { device.create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)? };
-    let range = [vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::COMPUTE, offset: 0, size: std::mem::size_of::<TracePush>() as u32 }];
+    let dsl = unsafe {
+        device.create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings), None)?
+    };
+    let range = [vk::PushConstantRange {
+        stage_flags: vk::ShaderStageFlags::COMPUTE,
+        offset: 0,
+        size: std::mem::size_of::<TracePush>() as u32,
+    }];
     let dsls = [dsl];
-    let layout = unsafe { device.create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default().set_layouts(&dsls).push_constant_ranges(&range), None)? };
-    let stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(module).name(c"main");
-    let pipeline = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &[vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)], None) }
-        .map_err(|(_, e)| anyhow!("pipeline: {e}"))?[0];
+    let layout = unsafe {
+        device.create_pipeline_layout(
+            &vk::PipelineLayoutCreateInfo::default().set_layouts(&dsls).push_constant_ranges(&range),
+            None,
+        )?
+    };
+    let stage =
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(module).name(c"main");
+    let pipeline = unsafe {
+        device.create_compute_pipelines(
+            vk::PipelineCache::null(),
+            &[vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)],
+            None,
+        )
+    }
+    .map_err(|(_, e)| anyhow!("pipeline: {e}"))?[0];
     let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 6 }];
-    let dpool = unsafe { device.create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)? };
-    let set = unsafe { device.allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(dpool).set_layouts(&dsls))? }[0];
+    let dpool = unsafe {
+        device.create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None)?
+    };
+    let set = unsafe {
+        device.allocate_descriptor_sets(
+            &vk::DescriptorSetAllocateInfo::default().descriptor_pool(dpool).set_layouts(&dsls),
+        )?
+    }[0];
     let inputs = BuildInputs {
         vertices: VertexInput { buffer: vb.raw, offset: 0, stride: 12, count: mesh.positions.len() as u32 },
         indices: Some(IndexInput { buffer: ib.raw, offset: 0 }),
@@ -124,19 +193,37 @@ fn main() -> Result<()> {
 
     // --- one frame: build + traverse in the engine's command buffer; on overflow grow and redo ----
     let st = loop {
-        let bufs = [out.tree().raw(), out.leaf_refs().raw(), out.vertices().raw(), out.indices().raw(), hits.raw, pixels.raw];
-        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = bufs.iter().map(|&b| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range: vk::WHOLE_SIZE }]).collect();
+        let bufs =
+            [out.tree().raw(), out.leaf_refs().raw(), out.vertices().raw(), out.indices().raw(), hits.raw, pixels.raw];
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> =
+            bufs.iter().map(|&b| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range: vk::WHOLE_SIZE }]).collect();
         let writes: Vec<_> = infos
             .iter()
             .enumerate()
-            .map(|(i, inf)| vk::WriteDescriptorSet::default().dst_set(set).dst_binding(i as u32).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(inf))
+            .map(|(i, inf)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(i as u32)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .buffer_info(inf)
+            })
             .collect();
         unsafe {
             device.update_descriptor_sets(&writes, &[]);
             device.begin_command_buffer(cb, &vk::CommandBufferBeginInfo::default())?;
             // host writes of the geometry -> compute reads (the entry contract)
-            let mb = [vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::HOST_WRITE).dst_access_mask(vk::AccessFlags::SHADER_READ)];
-            device.cmd_pipeline_barrier(cb, vk::PipelineStageFlags::HOST, vk::PipelineStageFlags::COMPUTE_SHADER, vk::DependencyFlags::empty(), &mb, &[], &[]);
+            let mb = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::HOST_WRITE)
+                .dst_access_mask(vk::AccessFlags::SHADER_READ)];
+            device.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::HOST,
+                vk::PipelineStageFlags::COMPUTE_SHADER,
+                vk::DependencyFlags::empty(),
+                &mb,
+                &[],
+                &[],
+            );
             // SAFETY: `cb` is recording on `ctx`'s device; the input buffers hold the geometry
             // described by `inputs`; `out` is used by no other submission (we wait below).
             builder.record_build(cb, &inputs, &mut out)?;
@@ -144,8 +231,18 @@ fn main() -> Result<()> {
             device.cmd_bind_descriptor_sets(cb, vk::PipelineBindPoint::COMPUTE, layout, 0, &[set], &[]);
             device.cmd_push_constants(cb, layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
             device.cmd_dispatch(cb, (n as u32).div_ceil(64).min(65535), (n as u32).div_ceil(64).div_ceil(65535), 1);
-            let mb = [vk::MemoryBarrier::default().src_access_mask(vk::AccessFlags::SHADER_WRITE).dst_access_mask(vk::AccessFlags::HOST_READ)];
-            device.cmd_pipeline_barrier(cb, vk::PipelineStageFlags::COMPUTE_SHADER, vk::PipelineStageFlags::HOST, vk::DependencyFlags::empty(), &mb, &[], &[]);
+            let mb = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ)];
+            device.cmd_pipeline_barrier(
+                cb,
+                vk::PipelineStageFlags::COMPUTE_SHADER,
+                vk::PipelineStageFlags::HOST,
+                vk::DependencyFlags::empty(),
+                &mb,
+                &[],
+                &[],
+            );
             device.end_command_buffer(cb)?;
             device.queue_submit(queue, &[vk::SubmitInfo::default().command_buffers(&[cb])], fence)?;
             device.wait_for_fences(&[fence], true, u64::MAX)?;
@@ -162,14 +259,17 @@ fn main() -> Result<()> {
         out = builder.grown(&out)?;
     };
     let px = pixels.alloc.as_ref().unwrap().mapped_slice().unwrap()[..(n * 4) as usize].to_vec();
-    image::save_buffer_with_format(&out_png, &px, width, height, image::ColorType::Rgba8, image::ImageFormat::Png).with_context(|| format!("writing {out_png}"))?;
+    image::save_buffer_with_format(&out_png, &px, width, height, image::ColorType::Rgba8, image::ImageFormat::Png)
+        .with_context(|| format!("writing {out_png}"))?;
     if let Some(h) = hits_out {
-        let hv: &[GpuHit] = bytemuck::cast_slice(&hits.alloc.as_ref().unwrap().mapped_slice().unwrap()[..(n * 16) as usize]);
+        let hv: &[GpuHit] =
+            bytemuck::cast_slice(&hits.alloc.as_ref().unwrap().mapped_slice().unwrap()[..(n * 16) as usize]);
         let raw: Vec<u8> = hv.iter().flat_map(|h| h.t.to_le_bytes().into_iter().chain(h.prim.to_le_bytes())).collect();
         std::fs::write(&h, raw)?;
     }
     println!(
-        "embed: {} triangles, tree of {} nodes (depth {}), {} MiB of builder memory ({} MiB predicted), wrote {out_png}",
+        "embed: {} triangles, tree of {} nodes (depth {}), {} MiB of builder memory ({} MiB predicted), \
+         wrote {out_png}",
         mesh.triangle_count(),
         st.nodes,
         st.depth,

@@ -95,8 +95,12 @@ uint bin_of_max(float lo, float hi, float x) {
 
 // bins layout of one large node: see BUILD_BIN_STRIDE in common.glsl. Minima are stored as
 // ~f2o(x) and maxima as f2o(x), so every position entry is an atomicMax and 0 means "none".
-uint bin_index(uint slot, uint axis, uint kind, uint b) { return slot * BUILD_BIN_STRIDE + (axis * 3u + kind) * BUILD_BINS + b; }
-uint bin_bounds_index(uint slot, uint axis, uint which) { return slot * BUILD_BIN_STRIDE + BUILD_BOUNDS_BASE + axis * 2u + which; }
+uint bin_index(uint slot, uint axis, uint kind, uint b) {
+    return slot * BUILD_BIN_STRIDE + (axis * 3u + kind) * BUILD_BINS + b;
+}
+uint bin_bounds_index(uint slot, uint axis, uint which) {
+    return slot * BUILD_BIN_STRIDE + BUILD_BOUNDS_BASE + axis * 2u + which;
+}
 
 float cell_area(vec3 e) { return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x); }
 
@@ -112,14 +116,16 @@ bool worth_splitting(BuildNode nd) { return worth_splitting_cell(nd.ref_count, n
 // Nodes whose whole subtree build_subtree builds after the levels: the levels treat them as leaves
 // (their references go to leaf_refs, where build_subtree reads them).
 bool is_subtree(BuildNode nd) {
-    return (pc.flags & BUILD_FLAG_NO_SUBTREE) == 0u && !is_large(nd) && nd.ref_count <= BUILD_SUBTREE_MAX && worth_splitting(nd);
+    return (pc.flags & BUILD_FLAG_NO_SUBTREE) == 0u && !is_large(nd) && nd.ref_count <= BUILD_SUBTREE_MAX
+        && worth_splitting(nd);
 }
 // A decision the levels treat as a leaf (no children in the next level).
 bool leaf_like(uint axis) { return axis >= BUILD_AXIS_LEAF; }
 // Nodes the group list holds: binned ones and those too big for one thread. Every other node is
 // decided by build_split_tiny. emit and level_init apply this same rule when they fill the list.
 bool needs_group(BuildNode nd) {
-    return !is_subtree(nd) && (is_large(nd) || (worth_splitting(nd) && nd.ref_count > min(pc.tiny_refs, BUILD_TINY_MAX)));
+    return !is_subtree(nd)
+        && (is_large(nd) || (worth_splitting(nd) && nd.ref_count > min(pc.tiny_refs, BUILD_TINY_MAX)));
 }
 // Of those, the ones on the mid list (build_split_mid); the rest are on the group list (build_split).
 bool is_mid(BuildNode nd) {

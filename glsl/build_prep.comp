@@ -11,7 +11,10 @@ shared uint s_max[3];
 
 void main() {
     uint i = thread_id();
-    if (gl_LocalInvocationID.x < 3u) { s_min[gl_LocalInvocationID.x] = 0xFFFFFFFFu; s_max[gl_LocalInvocationID.x] = 0u; }
+    if (gl_LocalInvocationID.x < 3u) {
+        s_min[gl_LocalInvocationID.x] = 0xFFFFFFFFu;
+        s_max[gl_LocalInvocationID.x] = 0u;
+    }
     barrier();
     if (i < pc.tri_count) {
         uvec3 t = uvec3(indices[3u * i], indices[3u * i + 1u], indices[3u * i + 2u]);
@@ -26,7 +29,8 @@ void main() {
         vec3 c = vec3(verts[3u * t.z], verts[3u * t.z + 1u], verts[3u * t.z + 2u]);
         vec3 lo = min(a, min(b, c)), hi = max(a, max(b, c));
         // finite iff |x| <= FLT_MAX (false for inf and NaN without relying on isnan)
-        bool finite = all(lessThanEqual(abs(lo), vec3(3.4028235e38))) && all(lessThanEqual(abs(hi), vec3(3.4028235e38)));
+        bool finite = all(lessThanEqual(abs(lo), vec3(3.4028235e38)))
+            && all(lessThanEqual(abs(hi), vec3(3.4028235e38)));
         if (!finite) {
             valid = false;
             atomicOr(st.overflow, BUILD_OVF_BAD_VERTEX);

@@ -151,7 +151,10 @@ void main() {
             for (uint b = 0u; b < BUILD_BINS; ++b) { acc += s_mem[(a * 3u) * BUILD_BINS + b]; s_pre[a][b + 1u] = acc; }
         } else {
             s_suf[a][BUILD_BINS] = 0u;
-            for (uint b = BUILD_BINS; b > 0u; --b) { acc += s_mem[(a * 3u + 1u) * BUILD_BINS + b - 1u]; s_suf[a][b - 1u] = acc; }
+            for (uint b = BUILD_BINS; b > 0u; --b) {
+                acc += s_mem[(a * 3u + 1u) * BUILD_BINS + b - 1u];
+                s_suf[a][b - 1u] = acc;
+            }
         }
     }
 #endif
@@ -243,9 +246,14 @@ void main() {
         if (t < off) {
             float c1 = uintBitsToFloat(S_COST(t)), c2 = uintBitsToFloat(S_COST(t + off));
             uint k2 = S_CAND(t + off);
-            if (c2 < c1 || (c2 == c1 && k2 < S_CAND(t))) { S_COST(t) = S_COST(t + off); S_CAND(t) = k2; S_POS(t) = S_POS(t + off); }
+            if (c2 < c1 || (c2 == c1 && k2 < S_CAND(t))) {
+                S_COST(t) = S_COST(t + off);
+                S_CAND(t) = k2;
+                S_POS(t) = S_POS(t + off);
+            }
         }
         barrier();
     }
-    if (t == 0u) decide_split(j, nd, try_split, large, uintBitsToFloat(S_COST(0)), S_CAND(0), uintBitsToFloat(S_POS(0)));
+    if (t == 0u)
+        decide_split(j, nd, try_split, large, uintBitsToFloat(S_COST(0)), S_CAND(0), uintBitsToFloat(S_POS(0)));
 }

@@ -68,7 +68,8 @@ shared uvec2 s_scratch;              // where the subtree went in the scratch ar
 bool in_mask(uvec2 mask, uint r) { return (((r < 32u ? mask.x : mask.y) >> (r & 31u)) & 1u) != 0u; }
 // position of root reference r among the node's references
 uint rank_in(uvec2 mask, uint r) {
-    return r < 32u ? bitCount(mask.x & ((1u << r) - 1u)) : bitCount(mask.x) + bitCount(mask.y & ((1u << (r - 32u)) - 1u));
+    return r < 32u ? bitCount(mask.x & ((1u << r) - 1u))
+                   : bitCount(mask.x) + bitCount(mask.y & ((1u << (r - 32u)) - 1u));
 }
 uvec2 first_bits(uint n) {
     uint lo = n >= 32u ? 0xFFFFFFFFu : (1u << n) - 1u;
@@ -102,7 +103,8 @@ void main() {
         for (uint i = t; i < cnt.y; i += ST_WG) leaf_refs[ref_base + i] = next_node[ro + i];
         if (t == 0u) {
             uint axis = cur_node[g * ST_ENTRY + 5u];
-            if (axis != ST_NO_ROOT) tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
+            if (axis != ST_NO_ROOT)
+                tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
             atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
         }
         return;
@@ -193,7 +195,11 @@ void main() {
         uint wc = s_cand[0];
         float split = s_pos[0];
         for (uint sg = 1u; sg < gl_NumSubgroups; ++sg) {
-            if (s_cost[sg] < wbest || (s_cost[sg] == wbest && s_cand[sg] < wc)) { wbest = s_cost[sg]; wc = s_cand[sg]; split = s_pos[sg]; }
+            if (s_cost[sg] < wbest || (s_cost[sg] == wbest && s_cand[sg] < wc)) {
+                wbest = s_cost[sg];
+                wc = s_cand[sg];
+                split = s_pos[sg];
+            }
         }
         uint bad = info.y;
         uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
@@ -261,7 +267,9 @@ void main() {
         uint keep = 0u;
         uvec2 at = uvec2(0u);
         // (the tests of the fallback keep only every other subtree)
+#ifdef KD_TEST_HOOKS
         if ((pc.flags & BUILD_FLAG_TEST_REBUILD) != 0u && (g & 1u) == 1u) s_fit = 0u;
+#endif
         if (s_fit != 0u && has_entry(g)) {
             at = uvec2(atomicAdd(st.scratch_nodes, s_nodes), atomicAdd(st.scratch_refs, s_refs));
             keep = at.x + s_nodes <= pc.cap_refs / 2u && at.y + s_refs <= pc.cap_refs ? 1u : 0u;
@@ -280,7 +288,10 @@ void main() {
     barrier();
     if (s_fit != 0u) {
         uvec2 at = s_scratch;
-        for (uint i = t; i < s_nodes; i += ST_WG) { next_tri[2u * (at.x + i)] = s_out_node[i].x; next_tri[2u * (at.x + i) + 1u] = s_out_node[i].y; }
+        for (uint i = t; i < s_nodes; i += ST_WG) {
+            next_tri[2u * (at.x + i)] = s_out_node[i].x;
+            next_tri[2u * (at.x + i) + 1u] = s_out_node[i].y;
+        }
         for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = s_out_ref[i];
     }
 #endif

@@ -1,8 +1,12 @@
-// common.glsl: every struct and constant shared between Rust and GLSL, defined once here and mirrored
-// by `#[repr(C)]` types in src/gpu_types.rs. The test `layout_probe` writes each struct from a shader
-// and reads it back through the Rust type, so a drift in either definition fails a test.
+// common.glsl: every struct shared between Rust and GLSL, defined once here and mirrored by
+// `#[repr(C)]` types in src/gpu_types.rs; the constants come from build.rs (shared_constants.glsl).
+// The test `layout_probe` writes each struct from a shader and reads it back through the Rust type,
+// so a drift in either definition fails a test.
 #ifndef KD_COMMON_GLSL
 #define KD_COMMON_GLSL
+// the u32 constants, from build.rs's SHARED table (an engine gets the text as
+// kdtree_vk::embed::SHARED_CONSTANTS_GLSL)
+#include "shared_constants.glsl"
 
 // --- kd-tree node: 8 bytes (pbrt-style, but both children explicit and adjacent) -----------------
 // b & 3   : 0,1,2 = split axis of an interior node; 3 = leaf
@@ -12,7 +16,6 @@ struct KdNode {
     uint a;
     uint b;
 };
-#define KD_LEAF 3u
 
 // Header at the front of the tree buffer; the nodes follow it.
 struct KdHeader {
@@ -37,14 +40,7 @@ struct Hit {
     float u;
     float v;
 };
-#define KD_MISS 0xFFFFFFFFu
-#define KD_FAULT 0xFFFFFFFEu      // traversal gave up: corrupt tree or stack overflow
-#define KD_SKIPPED 0xFFFFFFFDu    // inactive ray (tmax < tmin): not traced
 
-#define TRACE_MODE_CAMERA 0u      // rays generated from the camera in push constants
-#define TRACE_MODE_BUFFER 1u      // rays read from the ray buffer
-#define TRACE_FLAG_ANY_HIT 1u     // stop at the first hit (shadow rays)
-#define SHADE_FLAG_ALL_HITS 1u    // ablation: a shadow ray for every primary hit, light behind it or not
 
 struct TracePush {
     vec4 eye;         // xyz camera position
@@ -72,40 +68,14 @@ struct ShadePush {
 
 // --- GPU builder -------------------------------------------------------------------------------
 #ifndef BUILD_BINS
-#define BUILD_BINS 32            // bins per axis for large nodes (variants: build_*_b16/_b64.comp)
+#define BUILD_BINS BUILD_TWIN_BINS   // bins per axis for large nodes (each variant defines it, build.rs)
 #endif
-#define BUILD_SMALL 1024         // nodes with at most this many refs use the exact in-workgroup sweep
-#define BUILD_MID_MAX 256        // largest pc.mid_refs: nodes of up to pc.mid_refs refs (and more than tiny) take build_split_mid
-#define BUILD_TINY_MAX 32        // largest pc.tiny_refs: nodes of at most pc.tiny_refs refs take the
-                                 // exact sweep in one thread (build_split_tiny.comp)
-#define BUILD_SUBTREE_MAX 64     // nodes of at most this many refs get their whole subtree built by
-                                 // one workgroup after the levels (build_subtree.glsl); a mask of
-                                 // 64 bits names a subtree node's references
 // uints per large node: [0, 9B) 3 axes x (starts, ends, on-plane) x BINS counts; [9B, 15B) 3 axes x
 // (smallest min, largest max) per bin, the exact event positions split candidates snap to;
 // [15B, 15B + 6) the exact bounds of the node's references per axis; 2 pad
 #define BUILD_SNAP_BASE (9u * BUILD_BINS)
 #define BUILD_BOUNDS_BASE (15u * BUILD_BINS)
 #define BUILD_BIN_STRIDE (15u * BUILD_BINS + 8u)
-#define BUILD_FLAG_NO_EMPTY_CUT 1u      // ablation: no empty-space cut candidates
-#define BUILD_FLAG_NO_TERMINATION 2u    // ablation: no leaf for lack of a split that pays (depth cap only)
-#define BUILD_FLAG_NO_ZERO_SKIP 4u      // ablation: the bin pass runs over every level's refs, large nodes or not
-#define BUILD_FLAG_NO_SUBTREE 8u        // ablation: small nodes stay in the level-by-level build to the end
-#define BUILD_FLAG_TEST_STALL 16u       // test: look-back scans wait for a status no tile writes, briefly (the stall path)
-#define BUILD_FLAG_TEST_REBUILD 64u     // test: subtree_once keeps only every other subtree (the rest are built again)
-#define BUILD_FLAG_LB_REFS 32u          // the reference scan is a look-back scan too (its tiles take the level's first tickets)
-// BuildState.overflow bits
-#define BUILD_OVF_REFS 1u          // capacity bits (the host re-runs larger): references,
-#define BUILD_OVF_LEVEL_NODES 2u   // level nodes,
-#define BUILD_OVF_NODES 4u         // tree nodes,
-#define BUILD_OVF_LEAF_REFS 8u     // leaf references
-#define BUILD_OVF_BAD_INDEX 16u    // bad input: an index out of range
-#define BUILD_OVF_BAD_VERTEX 32u   // bad input: a non-finite vertex coordinate
-#define BUILD_OVF_SUBTREES 64u    // capacity: subtree roots
-#define BUILD_OVF_SCAN_STALL 128u // a look-back scan waited too long for a tile (the host re-runs with the 3-pass scans)
-#define BUILD_NONE 0xFFFFFFFFu
-#define BUILD_AXIS_LEAF 3u
-#define BUILD_AXIS_SUBTREE 4u   // a leaf for the levels; build_subtree splits it further
 
 // One active node of the level being built.
 struct BuildNode {
@@ -187,7 +157,6 @@ struct BuildPush {
     uint pad_p2;
 };
 
-#define KD_STACK_SIZE 64
 #define KD_MAX_STEPS (1u << 22)
 
 #endif

@@ -23,7 +23,8 @@ void count_and_flush(uint hit, uint shadow, uint fault) {
     if (shadow != 0u) atomicAdd(s_stats[1], shadow);
     if (fault != 0u) atomicAdd(s_stats[2], fault);
     barrier();
-    if (gl_LocalInvocationID.x < 3u && s_stats[gl_LocalInvocationID.x] != 0u) atomicAdd(stats[gl_LocalInvocationID.x], s_stats[gl_LocalInvocationID.x]);
+    uint lane = gl_LocalInvocationID.x;
+    if (lane < 3u && s_stats[lane] != 0u) atomicAdd(stats[lane], s_stats[lane]);
 }
 
 void main() {

@@ -31,7 +31,10 @@
 #define KD_BINDING 0
 #endif
 
-layout(std430, set = KD_SET, binding = KD_BINDING + 0) readonly buffer KdTreeBuf { KdHeader kd_header; KdNode kd_nodes[]; };
+layout(std430, set = KD_SET, binding = KD_BINDING + 0) readonly buffer KdTreeBuf {
+    KdHeader kd_header;
+    KdNode kd_nodes[];
+};
 layout(std430, set = KD_SET, binding = KD_BINDING + 1) readonly buffer KdRefBuf { uint kd_refs[]; };
 layout(std430, set = KD_SET, binding = KD_BINDING + 2) readonly buffer KdVertBuf { float kd_verts[]; };
 layout(std430, set = KD_SET, binding = KD_BINDING + 3) readonly buffer KdIndexBuf { uint kd_indices[]; };

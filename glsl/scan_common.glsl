@@ -12,7 +12,8 @@ layout(local_size_x = 256) in;
 shared uvec4 s_scan[256];
 
 uint scan_count() {
-    return pc.n_source == 0u ? st.level_refs : (pc.n_source == 1u ? st.level_nodes : (pc.n_source == 2u ? pc.tri_count : st.subtrees));
+    return pc.n_source == 0u ? st.level_refs
+         : (pc.n_source == 1u ? st.level_nodes : (pc.n_source == 2u ? pc.tri_count : st.subtrees));
 }
 
 #ifdef SCAN_PRODUCE

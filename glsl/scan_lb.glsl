@@ -2,16 +2,18 @@
 // (Merrill and Garland, "Single-pass Parallel Prefix Scan with Decoupled Look-back", 2016): each
 // workgroup takes a ticket (tiles are numbered in the order workgroups start, so a tile only ever
 // waits on tiles that have started), computes and scans its 1024 elements with `produce`, publishes
-// its sum, then walks back over the tiles before it, 256 at a time, adding their sums
-// until it meets one that has published its inclusive prefix, and publishes its own. The level build uses it for the reference
-// scan (n_source 0) and the node scan (n_source 1) in place of the three passes of scan.glsl.
+// its sum, then walks back over the tiles before it, 256 at a time, adding their sums until it
+// meets one that has published its inclusive prefix, and publishes its own. The level build uses it
+// for the node scan (n_source 1, with the node counts: scan4_lb_counts) in place of the three passes of
+// scan.glsl. (The reference scan by look-back was slower on the H100 and was removed.)
 // Tiles live in scan_tiles, indexed by tile; a status names the ticket that wrote it, so no status
 // from an earlier scan of the same build is mistaken for this one's (tickets only grow; the buffer
 // is zeroed when a build starts). Forward progress between workgroups is not promised by Vulkan:
 // a tile that waits too long flags BUILD_OVF_SCAN_STALL, publishes anyway (so nothing after it
 // hangs), and the host re-runs the build with the 3-pass scans.
 // Defines as for scan.glsl: SCAN_WIDTH, SCAN_DATA; the .comp defines produce() after the include.
-// (BUILD_FLAG_TEST_STALL, for the tests only, makes every wait look for a ticket no tile has.)
+// (With KD_TEST_HOOKS, a test-only variant, BUILD_FLAG_TEST_STALL makes every wait look for a
+// ticket no tile has.)
 #define SCAN_PRODUCE   // (declares produce())
 #include "scan_common.glsl"
 
@@ -47,10 +49,7 @@ void main() {
     if (t == 0u) s_ticket = atomicAdd(st.scan_ticket, 1u);
     barrier();
     uint ticket = s_ticket;
-    // the reference scan's tiles (when it is a look-back scan too) come first in a level, then the
-    // node scan's
-    bool after_refs = pc.n_source != 0u && (pc.flags & BUILD_FLAG_LB_REFS) != 0u;
-    uint base = st.scan_base + (after_refs ? (st.level_refs + SCAN_BLOCK - 1u) / SCAN_BLOCK : 0u);
+    uint base = st.scan_base;
     uint tile = ticket - base;
     uint first = tile * SCAN_BLOCK;
     // produce coalesced (neighbouring threads, neighbouring elements) into shared memory
@@ -82,7 +81,11 @@ void main() {
         uint p = tile - 1u;
         bool done = false;
         // (the stall test waits for a ticket no tile has, SCAN_LB_TEST_SPINS^2 reads)
+#ifdef KD_TEST_HOOKS
         bool test = (pc.flags & BUILD_FLAG_TEST_STALL) != 0u;
+#else
+        const bool test = false;
+#endif
         uint spins = test ? SCAN_LB_TEST_SPINS : SCAN_LB_SPINS;
         uint want_off = test ? 1000000u : 1u;
         uint it = 0u;
@@ -101,8 +104,12 @@ void main() {
                         memoryBarrierBuffer();
                         // (tile 0 publishes its inclusive prefix at once)
                         kind = q == 0u ? SCAN_LB_INCL : (s & 3u);
-                        if (kind == SCAN_LB_INCL) got = uvec4(atomicAdd(scan_tiles[q].incl.x, 0u), atomicAdd(scan_tiles[q].incl.y, 0u), atomicAdd(scan_tiles[q].incl.z, 0u), atomicAdd(scan_tiles[q].incl.w, 0u));
-                        else got = uvec4(atomicAdd(scan_tiles[q].agg.x, 0u), atomicAdd(scan_tiles[q].agg.y, 0u), atomicAdd(scan_tiles[q].agg.z, 0u), atomicAdd(scan_tiles[q].agg.w, 0u));
+                        if (kind == SCAN_LB_INCL)
+                            got = uvec4(atomicAdd(scan_tiles[q].incl.x, 0u), atomicAdd(scan_tiles[q].incl.y, 0u),
+                                        atomicAdd(scan_tiles[q].incl.z, 0u), atomicAdd(scan_tiles[q].incl.w, 0u));
+                        else
+                            got = uvec4(atomicAdd(scan_tiles[q].agg.x, 0u), atomicAdd(scan_tiles[q].agg.y, 0u),
+                                        atomicAdd(scan_tiles[q].agg.z, 0u), atomicAdd(scan_tiles[q].agg.w, 0u));
                     }
                     if (kind != SCAN_LB_AGG) atomicMin(s_stop[slot], t);
                 }

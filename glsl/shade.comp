@@ -1,6 +1,7 @@
 #version 460
 // shade.comp: from primary hits, spawn one shadow ray per hit pixel toward the point light.
-// Hit points are rebuilt from barycentrics; normals face the eye. Pixels whose primary ray missed get an inactive ray (tmax < tmin), which trace.comp skips.
+// Hit points are rebuilt from barycentrics; normals face the eye. Pixels whose primary ray missed get
+// an inactive ray (tmax < tmin), which trace.comp skips.
 #include "kdtree_trace.glsl"
 
 layout(local_size_x = 64) in;

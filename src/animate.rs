@@ -2,7 +2,6 @@
 //! kd-tree is rebuilt from the moved vertices with `KdBuilder::record_build`, and the frame is cast -
 //! all in one submission per frame, reusing every buffer (nothing is allocated after `new`).
 use crate::embed::{BuildInputs, BuildOutputs, KdBuilder, VertexInput};
-use crate::kernels::build::GpuBuildParams;
 use crate::kernels::trace::SceneRefs;
 use crate::render::{default_light, RenderOutput, Renderer};
 use crate::scene::{Camera, Mesh};
@@ -59,7 +58,7 @@ impl Animator {
         let ctx = &g.ctx;
         let builder = KdBuilder::new(ctx)?;
         let (nv, nt) = (mesh.positions.len() as u32, mesh.triangle_count() as u32);
-        let out = builder.create_outputs(nt, nv, &GpuBuildParams::default())?;
+        let out = builder.create_outputs(nt, nv, &Default::default())?;
         let b = mesh.bounds();
         let spv = include_bytes!(concat!(env!("OUT_DIR"), "/deform.spv"));
         Ok(Animator {
@@ -72,7 +71,15 @@ impl Animator {
             ts: Timestamps::new(ctx, 4)?,
             vertex_count: nv,
             tri_count: nt,
-            push: DeformPush { angle: 0.0, center_x: b.center().x, center_z: b.center().z, y_min: b.min.y, y_extent: b.extent().y, vertex_count: nv, pad: [0; 2] },
+            push: DeformPush {
+                angle: 0.0,
+                center_x: b.center().x,
+                center_z: b.center().z,
+                y_min: b.min.y,
+                y_extent: b.extent().y,
+                vertex_count: nv,
+                pad: [0; 2],
+            },
             light: default_light(mesh),
             builder,
         })
@@ -104,12 +111,22 @@ impl Animator {
             // submission is waited for before it is read or recorded again.
             unsafe { self.builder.record_build(cmd.0, &inputs, &mut self.out)? };
             self.ts.write(cmd, 2);
-            let s = SceneRefs { tree: self.out.tree(), refs: self.out.leaf_refs(), verts: self.out.vertices(), indices: self.out.indices() };
+            let s = SceneRefs {
+                tree: self.out.tree(),
+                refs: self.out.leaf_refs(),
+                verts: self.out.vertices(),
+                indices: self.out.indices(),
+            };
             self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
             self.ts.write(cmd, 3);
             Ok(())
         })?;
         let st = self.out.status(ctx)?;
+        if st.scan_stalled {
+            // no forward progress between workgroups on this device: the 3-pass node scan from now on
+            self.out = self.builder.without_lookback(&self.out)?;
+            return self.frame(g, i, cam, read_image);
+        }
         if st.overflow {
             // this frame's tree outgrew the buffers: grow once (an allocation, reported) and redo it
             self.out = self.builder.grown(&self.out)?;
@@ -129,7 +146,14 @@ impl Animator {
     /// The tree of the last frame, read back.
     pub fn tree(&self, g: &Gpu) -> Result<crate::kdtree::KdTree> {
         let st = self.out.status(&g.ctx)?;
-        crate::kernels::build::read_tree_buffers(&g.ctx, self.out.tree(), self.out.leaf_refs(), st.nodes, st.leaf_refs, st.valid_triangles)
+        crate::kernels::build::read_tree_buffers(
+            &g.ctx,
+            self.out.tree(),
+            self.out.leaf_refs(),
+            st.nodes,
+            st.leaf_refs,
+            st.valid_triangles,
+        )
     }
 
     /// Bytes the build's outputs hold (constant across frames unless a frame overflowed).

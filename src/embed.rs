@@ -3,7 +3,9 @@
 //! engine's shaders with the shipped GLSL (`KDTREE_TRACE_GLSL`, `COMMON_GLSL`).
 //!
 //! ```text
-//! let ctx = unsafe { Context::from_raw(entry, instance, device, physical, queue_family, None, None, Some(allocator))? };
+//! let ctx = unsafe {
+//!     Context::from_raw(entry, instance, device, physical, queue_family, None, None, Some(allocator))?
+//! };
 //! let builder = KdBuilder::new(&ctx)?;
 //! let mut out = builder.create_outputs(max_triangles, max_vertices)?;   // once
 //! // every frame, inside the engine's command buffer:
@@ -30,7 +32,11 @@
 //! Bindings for traversal from an engine shader (see glsl/kdtree_trace.glsl): KD_BINDING + 0 tree,
 //! + 1 leaf refs, + 2 vertices (packed xyz f32), + 3 indices (u32 x 3).
 use crate::gpu_types::*;
-use crate::kernels::build::{check_limits, phase_times, timestamp_count, record, BuildInput, BuildKernels, Buffers, Capacities, GpuBuildParams, PhaseTimes};
+use crate::kernels::build::expert::{Plan, Tuning};
+use crate::kernels::build::{
+    check_limits, phase_times, record, timestamp_count, Buffers, BuildInput, BuildKernels, BuildParams, Capacities,
+    PhaseTimes,
+};
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
 use ash::vk;
@@ -98,9 +104,9 @@ pub struct BuildStatus {
     pub overflow: bool,
     /// an index was out of range or a vertex not finite: those triangles were left out
     pub bad_input: bool,
-    /// with `GpuBuildParams::lookback_refs` / `lookback_nodes`: a scan waited too long for another workgroup (the device
-    /// gives no forward progress between workgroups); the tree is incomplete: create the outputs
-    /// with both off and rebuild
+    /// the node scan by look-back waited too long for another workgroup (the device gives no
+    /// forward progress between workgroups); the tree is incomplete: rebuild with the outputs of
+    /// `KdBuilder::without_lookback`
     pub scan_stalled: bool,
 }
 
@@ -122,7 +128,7 @@ pub struct BuildOutputs {
     max_vertices: u32,
     cap: Capacities,
     levels: u32,
-    params: GpuBuildParams,
+    plan: Plan,
     verts: Buffer,
     indices: Buffer,
     b: Buffers,
@@ -204,15 +210,22 @@ impl KdBuilder {
         &self.ctx
     }
 
-    fn plan(triangles: u32, params: &GpuBuildParams) -> (Capacities, u32) {
-        (Capacities::for_build(triangles, params), params.levels(triangles))
+    /// The plan of a build with `params` on this device (its tuning row).
+    fn plan_for(&self, params: &BuildParams) -> Plan {
+        Plan::new(params, &Tuning::for_device(&self.ctx), &[])
+    }
+
+    fn plan(triangles: u32, plan: &Plan) -> (Capacities, u32) {
+        (Capacities::for_build(triangles, plan), plan.levels(triangles))
     }
 
     /// Memory a build of up to `triangles` triangles over `vertices` vertices needs.
-    pub fn memory_requirements(&self, triangles: u32, vertices: u32, params: &GpuBuildParams) -> MemoryRequirements {
-        let (cap, _) = Self::plan(triangles, params);
-        let mut buffers = vec![("kd vertices (packed)", vertices as u64 * 12), ("kd indices (packed)", triangles as u64 * 12)];
-        buffers.extend(Buffers::sizes(triangles, &cap, params.bins));
+    pub fn memory_requirements(&self, triangles: u32, vertices: u32, params: &BuildParams) -> MemoryRequirements {
+        let plan = self.plan_for(params);
+        let (cap, _) = Self::plan(triangles, &plan);
+        let mut buffers =
+            vec![("kd vertices (packed)", vertices as u64 * 12), ("kd indices (packed)", triangles as u64 * 12)];
+        buffers.extend(Buffers::sizes(triangles, &cap, plan.bins));
         buffers.push(("kd build status", std::mem::size_of::<BuildState>() as u64));
         MemoryRequirements { total_bytes: buffers.iter().map(|b| b.1).sum(), buffers }
     }
@@ -223,8 +236,9 @@ impl KdBuilder {
     /// `Error::Invalid` for zero triangles or vertices; `Error::TooLarge` above the triangle limit or
     /// when a buffer would exceed maxStorageBufferRange (before anything is allocated);
     /// `Error::OutOfMemory` / `Error::Vulkan` if allocation fails.
-    pub fn create_outputs(&self, triangles: u32, vertices: u32, params: &GpuBuildParams) -> Result<BuildOutputs> {
-        self.create_with(triangles, vertices, params, None)
+    pub fn create_outputs(&self, triangles: u32, vertices: u32, params: &BuildParams) -> Result<BuildOutputs> {
+        params.validate()?;
+        self.create_with(triangles, vertices, &self.plan_for(params), None)
     }
 
     /// The same outputs with doubled capacities (after `status().overflow`).
@@ -234,22 +248,42 @@ impl KdBuilder {
     pub fn grown(&self, old: &BuildOutputs) -> Result<BuildOutputs> {
         let c = old.cap;
         let g = |x: u32| x.saturating_mul(2);
-        let cap = Capacities { refs: g(c.refs), level_nodes: g(c.level_nodes), nodes: g(c.nodes), leaf_refs: g(c.leaf_refs), subtrees: g(c.subtrees) };
-        self.create_with(old.max_triangles, old.max_vertices, &old.params, Some(cap))
+        let cap = Capacities {
+            refs: g(c.refs),
+            level_nodes: g(c.level_nodes),
+            nodes: g(c.nodes),
+            leaf_refs: g(c.leaf_refs),
+            subtrees: g(c.subtrees),
+        };
+        self.create_with(old.max_triangles, old.max_vertices, &old.plan, Some(cap))
     }
 
-    fn create_with(&self, triangles: u32, vertices: u32, params: &GpuBuildParams, cap: Option<Capacities>) -> Result<BuildOutputs> {
+    /// The same outputs for builds whose node scan runs in three passes instead of by look-back
+    /// (after `status().scan_stalled`: the device gives no forward progress between workgroups).
+    ///
+    /// # Errors
+    /// As `create_outputs`.
+    pub fn without_lookback(&self, old: &BuildOutputs) -> Result<BuildOutputs> {
+        let mut plan = old.plan;
+        plan.tuning.lookback_nodes = false;
+        self.create_with(old.max_triangles, old.max_vertices, &plan, Some(old.cap))
+    }
+
+    fn create_with(&self, triangles: u32, vertices: u32, plan: &Plan, cap: Option<Capacities>) -> Result<BuildOutputs> {
         if triangles == 0 || vertices == 0 {
             return Err(Error::Invalid("outputs for zero triangles or vertices".into()));
         }
         if triangles as usize > crate::scene::MAX_TRIANGLES {
-            return Err(Error::TooLarge(format!("{triangles} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
+            return Err(Error::TooLarge(format!(
+                "{triangles} triangles exceed the limit of {}",
+                crate::scene::MAX_TRIANGLES
+            )));
         }
         let ctx = &self.ctx;
-        let (c0, levels) = Self::plan(triangles, params);
+        let (c0, levels) = Self::plan(triangles, plan);
         let cap = cap.unwrap_or(c0);
         check_limits(ctx, triangles, &cap)?;
-        let mut need: u64 = Buffers::sizes(triangles, &cap, params.bins).iter().map(|b| b.1).sum();
+        let mut need: u64 = Buffers::sizes(triangles, &cap, plan.bins).iter().map(|b| b.1).sum();
         need += vertices as u64 * 12 + triangles as u64 * 12;
         ctx.check_memory(&format!("build outputs for {triangles} triangles"), need)?;
         Ok(BuildOutputs {
@@ -257,11 +291,16 @@ impl KdBuilder {
             max_vertices: vertices,
             cap,
             levels,
-            params: *params,
+            plan: *plan,
             verts: Buffer::new(ctx, "kd vertices (packed)", vertices as u64 * 12, BufferUsage::Storage)?,
             indices: Buffer::new(ctx, "kd indices (packed)", triangles as u64 * 12, BufferUsage::Storage)?,
-            b: Buffers::new(ctx, triangles, &cap, params.bins)?,
-            status: Buffer::new(ctx, "kd build status", std::mem::size_of::<BuildState>() as u64, BufferUsage::Readback)?,
+            b: Buffers::new(ctx, triangles, &cap, plan.bins)?,
+            status: Buffer::new(
+                ctx,
+                "kd build status",
+                std::mem::size_of::<BuildState>() as u64,
+                BufferUsage::Readback,
+            )?,
             ts: Timestamps::new(ctx, timestamp_count(levels))?,
         })
     }
@@ -283,7 +322,12 @@ impl KdBuilder {
     /// * `out` is not used by any other submission until this one has completed (the engine's
     ///   fence): a `BuildOutputs` whose build is in flight must not be shared, read or recorded
     ///   into again. The `&mut` keeps two recordings apart; the GPU side is the engine's to order.
-    pub unsafe fn record_build(&self, cmd: vk::CommandBuffer, inputs: &BuildInputs, out: &mut BuildOutputs) -> Result<()> {
+    pub unsafe fn record_build(
+        &self,
+        cmd: vk::CommandBuffer,
+        inputs: &BuildInputs,
+        out: &mut BuildOutputs,
+    ) -> Result<()> {
         let v = &inputs.vertices;
         if inputs.triangles == 0 {
             return Err(Error::Invalid("a build needs at least one triangle".into()));
@@ -295,11 +339,19 @@ impl KdBuilder {
             )));
         }
         if inputs.indices.is_none() && (inputs.triangles as u64) * 3 > v.count as u64 {
-            return Err(Error::Invalid(format!("non-indexed: {} triangles need {} vertices, have {}", inputs.triangles, inputs.triangles * 3, v.count)));
+            return Err(Error::Invalid(format!(
+                "non-indexed: {} triangles need {} vertices, have {}",
+                inputs.triangles,
+                inputs.triangles * 3,
+                v.count
+            )));
         }
         let idx_off = inputs.indices.map_or(0, |i| i.offset);
-        if v.offset % 4 != 0 || v.stride % 4 != 0 || v.stride < 12 || idx_off % 4 != 0 {
-            return Err(Error::Invalid(format!("vertex offset {} / stride {} / index offset {idx_off} must be multiples of 4 (stride >= 12)", v.offset, v.stride)));
+        if !v.offset.is_multiple_of(4) || !v.stride.is_multiple_of(4) || v.stride < 12 || !idx_off.is_multiple_of(4) {
+            return Err(Error::Invalid(format!(
+                "vertex offset {} / stride {} / index offset {idx_off} must be multiples of 4 (stride >= 12)",
+                v.offset, v.stride
+            )));
         }
         let ctx = &self.ctx;
         let c = unsafe { Cmd::from_raw(cmd) };
@@ -318,12 +370,12 @@ impl KdBuilder {
         unsafe { self.k.gather.bind_raw(c, &[v.buffer, src_idx, out.verts.raw(), out.indices.raw()], &gp) };
         self.k.gather.dispatch_1d(c, v.count.max(inputs.triangles) as u64);
         ctx.compute_to_compute(c);
-        let input = BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };
-        record(ctx, &self.k, c, &input, &out.b, &out.cap, &out.params, out.levels, &out.ts)?;
+        let input =
+            BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };
+        record(ctx, &self.k, c, &input, &out.b, &out.cap, &out.plan, out.levels, &out.ts)?;
         ctx.compute_to_transfer(c);
         ctx.cmd_copy(c, &out.b.state, &out.status, std::mem::size_of::<BuildState>() as u64);
         ctx.transfer_to_host(c);
         Ok(())
     }
 }
-

@@ -3,6 +3,10 @@
 //! `layout_probe` in tests/gpu.rs reads values written by a shader through these types.
 use bytemuck::{Pod, Zeroable};
 
+// the u32 constants shared with GLSL (KD_*, TRACE_*, BUILD_FLAG_*, BUILD_OVF_*, SENTINEL, ...),
+// written once in build.rs's SHARED table
+include!(concat!(env!("OUT_DIR"), "/shared_constants.rs"));
+
 /// 8-byte kd-tree node; see `KdNode` in common.glsl for the bit layout.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Pod, Zeroable, Default)]
@@ -12,9 +16,6 @@ pub struct KdNode {
     /// Low 2 bits: axis or 3 (leaf); high 30 bits: below child or reference count.
     pub b: u32,
 }
-
-/// Low two bits of a leaf node.
-pub const KD_LEAF: u32 = 3;
 
 impl KdNode {
     /// An interior node splitting `axis` at `split`, children at `below_child` and the next.
@@ -95,23 +96,6 @@ pub struct GpuHit {
     pub v: f32,
 }
 
-/// Hit.prim of a ray that hit nothing.
-pub const KD_MISS: u32 = 0xFFFF_FFFF;
-/// Hit.prim of a ray whose traversal gave up.
-pub const KD_FAULT: u32 = 0xFFFF_FFFE;
-/// Hit.prim of an inactive ray (not traced).
-pub const KD_SKIPPED: u32 = 0xFFFF_FFFD;
-/// Trace mode: rays generated from the camera in the push constants.
-pub const TRACE_MODE_CAMERA: u32 = 0;
-/// Trace mode: rays read from the ray buffer.
-pub const TRACE_MODE_BUFFER: u32 = 1;
-/// Trace flag: stop at the first hit (shadow rays).
-pub const TRACE_FLAG_ANY_HIT: u32 = 1;
-/// Shade flag (ablation): a shadow ray for every primary hit, the light behind the surface or not.
-pub const SHADE_FLAG_ALL_HITS: u32 = 1;
-/// Must equal KD_STACK_SIZE in common.glsl: the deepest tree the traversal can walk.
-pub const KD_STACK_SIZE: u32 = 64;
-
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
 /// Push constants of the trace pass (glsl `TracePush`).
@@ -188,80 +172,22 @@ const _: () = assert!(std::mem::size_of::<TracePush>() <= 128);
 const _: () = assert!(std::mem::size_of::<ShadePush>() <= 128);
 
 // --- GPU builder (glsl/common.glsl, "GPU builder") ------------------------------------------------
-/// Default bins per axis (glsl BUILD_BINS); the variants are 16, 32 and 64.
-pub const BUILD_BINS: u32 = 32;
-/// Nodes with at most this many references take the exact in-workgroup sweep.
-pub const BUILD_SMALL: u32 = 1024;
-/// Largest per-thread split size (glsl BUILD_TINY_MAX; `GpuBuildParams::tiny_refs` is clamped to it).
-pub const BUILD_TINY_MAX: u32 = 32;
-/// Default `GpuBuildParams::tiny_refs`: 16 beat 8 on the H100 for the dragons (13c1848); 24 and 32 are
-/// not measured there yet.
-pub const BUILD_TINY_DEFAULT: u32 = 16;
-/// Largest `GpuBuildParams::mid_refs` (glsl BUILD_MID_MAX): nodes of up to `mid_refs` references
-/// (above the tiny ones) are split by build_split_mid.
-pub const BUILD_MID_MAX: u32 = 256;
-/// Default `GpuBuildParams::mid_refs` (256 beat 64 on the H100 on every large scene, fcff272).
-pub const BUILD_MID_DEFAULT: u32 = 256;
 /// Workgroup sizes the group split kernel is built for (`GpuBuildParams::split_wg`; a
 /// specialization constant of build_split.glsl).
 pub const BUILD_SPLIT_WGS: [u32; 3] = [128, 256, 512];
-/// Default `GpuBuildParams::split_wg` (512 beat 256 and 128 on the H100, c46e20a).
-pub const BUILD_SPLIT_WG_DEFAULT: u32 = 512;
 /// Workgroup sizes the mid split kernel is built for (`GpuBuildParams::mid_wg`).
 pub const BUILD_MID_WGS: [u32; 3] = [64, 128, 256];
-/// Default `GpuBuildParams::mid_wg` (128 beat 64 and 256 on the H100, c46e20a).
-pub const BUILD_MID_WG_DEFAULT: u32 = 128;
 /// Workgroup sizes the subtree pass is built for (`GpuBuildParams::subtree_wg`).
 pub const BUILD_SUBTREE_WGS: [u32; 3] = [32, 64, 128];
-/// Default `GpuBuildParams::subtree_wg` (64 beat 32 and 128 on the H100, ed24a7d).
-pub const BUILD_SUBTREE_WG_DEFAULT: u32 = 64;
-/// With `GpuBuildParams::auto_subtrees`, scenes of at least this many triangles get the subtree
-/// pass (H100, 91a1514: it paid on the 871k-triangle dragon and the 4M terrain, tied on the 1M and
-/// 10M terrains, and cost ~0.4 ms on the 66k sponza and the 203k dragon).
-pub const BUILD_SUBTREE_AUTO_TRIS: u32 = 500_000;
-/// Nodes of at most this many references get their whole subtree built by one workgroup after the
-/// levels (glsl BUILD_SUBTREE_MAX, build_subtree.glsl).
-pub const BUILD_SUBTREE_MAX: u32 = 64;
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).
 pub const fn bin_stride(bins: u32) -> u32 {
     15 * bins + 8
 }
 /// uints per large node in the bins buffer at the default bin count.
-pub const BUILD_BIN_STRIDE: u32 = bin_stride(BUILD_BINS);
-/// Ablation flag: no empty-space cut candidates.
-pub const BUILD_FLAG_NO_EMPTY_CUT: u32 = 1;
-/// Ablation flag: no leaf for lack of a paying split (depth cap only).
-pub const BUILD_FLAG_NO_TERMINATION: u32 = 2;
-/// Ablation flag: the bin pass runs on every level, large nodes or not.
-pub const BUILD_FLAG_NO_ZERO_SKIP: u32 = 4;
-/// Ablation flag: small nodes stay in the level-by-level build (no subtree pass).
-pub const BUILD_FLAG_NO_SUBTREE: u32 = 8;
-/// Test only: look-back scans wait for a status no tile writes, for a few reads (the stall path).
-pub const BUILD_FLAG_TEST_STALL: u32 = 16;
-/// The reference scan is a look-back scan too: its tiles take the level's first tickets.
-pub const BUILD_FLAG_LB_REFS: u32 = 32;
-/// Test only: `subtree_once` keeps only every other subtree; the write pass builds the rest again.
-pub const BUILD_FLAG_TEST_REBUILD: u32 = 64;
-/// `BuildState::overflow` bits (glsl BUILD_OVF_*): capacities (the host re-runs with larger buffers)...
-pub const BUILD_OVF_REFS: u32 = 1;
-/// ... level nodes,
-pub const BUILD_OVF_LEVEL_NODES: u32 = 2;
-/// ... tree nodes,
-pub const BUILD_OVF_NODES: u32 = 4;
-/// ... leaf references;
-pub const BUILD_OVF_LEAF_REFS: u32 = 8;
-/// bad input: a triangle index out of range;
-pub const BUILD_OVF_BAD_INDEX: u32 = 16;
-/// bad input: a non-finite vertex coordinate.
-pub const BUILD_OVF_BAD_VERTEX: u32 = 32;
-/// capacity: subtree roots.
-pub const BUILD_OVF_SUBTREES: u32 = 64;
-/// A look-back scan waited too long for another tile (the host re-runs with the 3-pass scans).
-pub const BUILD_OVF_SCAN_STALL: u32 = 128;
+pub const BUILD_BIN_STRIDE: u32 = bin_stride(BUILD_TWIN_BINS);
 /// All capacity bits.
-pub const BUILD_OVF_CAPACITY: u32 = BUILD_OVF_REFS | BUILD_OVF_LEVEL_NODES | BUILD_OVF_NODES | BUILD_OVF_LEAF_REFS | BUILD_OVF_SUBTREES;
-/// "No bin slot" marker of small nodes.
-pub const BUILD_NONE: u32 = 0xFFFF_FFFF;
+pub const BUILD_OVF_CAPACITY: u32 =
+    BUILD_OVF_REFS | BUILD_OVF_LEVEL_NODES | BUILD_OVF_NODES | BUILD_OVF_LEAF_REFS | BUILD_OVF_SUBTREES;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
@@ -436,4 +362,4 @@ pub struct BuildPush {
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 80);
-const _: () = assert!(BuildState::DISP_REFS % 16 == 0 && std::mem::size_of::<BuildState>() % 16 == 0);
+const _: () = assert!(BuildState::DISP_REFS.is_multiple_of(16) && std::mem::size_of::<BuildState>().is_multiple_of(16));

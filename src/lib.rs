@@ -1,4 +1,6 @@
 #![warn(missing_docs)]
+// `!(a <= b)` is how the NaN-aware comparisons (true for NaN) are written, as in the shaders
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 //! kdtree-vk: kd-trees over triangle meshes, built on the CPU (reference) or GPU, and ray-cast with
 //! Vulkan compute shaders (raw `ash`, SPIR-V compiled ahead of time by build.rs).
 //!
@@ -9,7 +11,7 @@
 //! let gpu = Gpu::new(DeviceSelect::Auto)?;
 //! let mesh = scene::default_scene::mesh();
 //! let built = gpu.build(&mesh, BuilderKind::Cpu)?;
-//! let img = gpu.render(&mesh, &built.tree, &scene::default_scene::camera(), 640, 480)?;
+//! let img = gpu.render(&mesh, &built, &scene::default_scene::camera(), 640, 480)?;
 //! img.save_png(std::path::Path::new("out.png"))?;
 //! # Ok::<(), kdtree_vk::Error>(())
 //! ```
@@ -22,11 +24,14 @@ pub mod kdtree;
 pub mod kernels;
 pub mod render;
 pub mod scene;
+pub mod stats;
 pub mod vk;
 
 pub use error::{Error, Result};
 
 use kdtree::KdTree;
+use kernels::build::expert::Plan;
+pub use kernels::build::{BuildParams, Quality};
 use render::{GpuScene, RenderOutput, VerifyReport};
 use scene::{Camera, Mesh};
 
@@ -49,16 +54,79 @@ impl BuilderKind {
     }
 }
 
-/// A tree and how long it took.
+/// A tree and how long it took. A GPU build's tree stays on the GPU (render and verify bind it
+/// there); `tree()` reads it to the host on first use.
 pub struct Built {
-    /// The tree.
-    pub tree: KdTree,
     /// Which builder made it.
     pub builder: BuilderKind,
     /// Wall time for the CPU builder, GPU-timestamp time for the GPU builder.
     pub build_ms: f64,
     /// GPU builder only: per-phase times, levels, memory.
     pub gpu: Option<GpuBuildInfo>,
+    host: std::sync::OnceLock<KdTree>,
+    /// GPU builds: the tree and its mesh on the GPU, and the context to read them back with
+    device: Option<(kernels::build::GpuTree, vk::Context)>,
+}
+
+impl Built {
+    /// The tree on the host (for a GPU build, read back from the GPU on the first call).
+    pub fn tree(&self) -> Result<&KdTree> {
+        if let Some(t) = self.host.get() {
+            return Ok(t);
+        }
+        let (g, ctx) =
+            self.device.as_ref().ok_or_else(|| Error::Invalid("a build with neither a host nor a GPU tree".into()))?;
+        let t = kernels::build::read_tree(ctx, g)?;
+        Ok(self.host.get_or_init(|| t))
+    }
+
+    /// The host tree, by value.
+    pub fn into_tree(self) -> Result<KdTree> {
+        self.tree()?;
+        Ok(self.host.into_inner().expect("read above"))
+    }
+
+    /// A GPU build's tree on the GPU (None for the CPU builder).
+    pub fn on_gpu(&self) -> Option<&kernels::build::GpuTree> {
+        self.device.as_ref().map(|d| &d.0)
+    }
+}
+
+/// A tree to render or verify with: on the host (uploaded for the call), or a build's (a GPU build's
+/// stays on the GPU with its mesh).
+#[derive(Clone, Copy)]
+pub enum TreeRef<'a> {
+    /// A host tree.
+    Host(&'a KdTree),
+    /// A build.
+    Built(&'a Built),
+}
+
+impl<'a> From<&'a KdTree> for TreeRef<'a> {
+    fn from(t: &'a KdTree) -> Self {
+        TreeRef::Host(t)
+    }
+}
+
+impl<'a> From<&'a Built> for TreeRef<'a> {
+    fn from(b: &'a Built) -> Self {
+        TreeRef::Built(b)
+    }
+}
+
+/// The scene buffers a render or verify binds: borrowed from a GPU build, or uploaded.
+enum Scene<'a> {
+    Borrowed(kernels::trace::SceneRefs<'a>),
+    Uploaded(Box<GpuScene>),
+}
+
+impl Scene<'_> {
+    fn refs(&self) -> kernels::trace::SceneRefs<'_> {
+        match self {
+            Scene::Borrowed(r) => *r,
+            Scene::Uploaded(s) => s.buffers.refs(),
+        }
+    }
 }
 
 /// What the GPU builder reports besides the tree.
@@ -104,16 +172,37 @@ impl Gpu {
     }
 
     /// The same with the GPU builder's parameters `params` (the CPU builder ignores them).
-    pub fn build_with(&self, mesh: &Mesh, builder: BuilderKind, params: &kernels::build::GpuBuildParams) -> Result<Built> {
+    pub fn build_with(&self, mesh: &Mesh, builder: BuilderKind, params: &BuildParams) -> Result<Built> {
+        self.build_expert(mesh, builder, params, &Expert::for_device(&self.ctx))
+    }
+
+    /// The same with the device's tuning replaced and ablations on (`kernels::build::expert`:
+    /// for measurement, as `bench --config` does).
+    pub fn build_expert(
+        &self,
+        mesh: &Mesh,
+        builder: BuilderKind,
+        params: &BuildParams,
+        expert: &Expert,
+    ) -> Result<Built> {
         mesh.validate()?;
         match builder {
             BuilderKind::Cpu => {
                 let t0 = std::time::Instant::now();
                 let tree = kdtree::cpu::build(mesh, &Default::default());
-                Ok(Built { tree, builder, build_ms: t0.elapsed().as_secs_f64() * 1e3, gpu: None })
+                let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+                Ok(Built { builder, build_ms, gpu: None, host: tree.into(), device: None })
             }
             BuilderKind::Gpu => {
-                let (tree, g) = kernels::build::build_mesh(&self.ctx, self.kernels.build(), mesh, params)?;
+                params.validate()?;
+                #[allow(unused_mut)]
+                let mut plan = Plan::new(params, &expert.tuning, &expert.ablations);
+                #[cfg(feature = "test-hooks")]
+                {
+                    plan.test = expert.test;
+                }
+                let cap = kernels::build::Capacities::for_build(mesh.triangle_count() as u32, &plan);
+                let g = kernels::build::build_mesh_on_gpu(&self.ctx, self.kernels.build(), mesh, &plan, cap)?;
                 let info = GpuBuildInfo {
                     levels: g.level_stats.len(),
                     level_stats: g.level_stats.clone(),
@@ -121,26 +210,101 @@ impl Gpu {
                     retries: g.retries,
                     phases: g.times.clone(),
                 };
-                Ok(Built { tree, builder, build_ms: g.times.total_ms, gpu: Some(info) })
+                Ok(Built {
+                    builder,
+                    build_ms: g.times.total_ms,
+                    gpu: Some(info),
+                    host: Default::default(),
+                    device: Some((g, self.ctx.clone())),
+                })
             }
         }
     }
 
+    /// The scene buffers for `tree` over `mesh`: a GPU build's own (no upload), else uploaded.
+    fn scene<'a>(&self, mesh: &Mesh, tree: TreeRef<'a>) -> Result<Scene<'a>> {
+        if let TreeRef::Built(b) = tree {
+            if let Some(g) = b.on_gpu() {
+                if let Some((verts, indices)) = &g.mesh {
+                    if g.valid_tris as usize > mesh.triangle_count() || verts.size < mesh.positions.len() as u64 * 12 {
+                        return Err(Error::Invalid(format!("the build is over another mesh than '{}'", mesh.name)));
+                    }
+                    return Ok(Scene::Borrowed(kernels::trace::SceneRefs {
+                        tree: &g.tree,
+                        refs: &g.leaf_refs,
+                        verts,
+                        indices,
+                    }));
+                }
+            }
+        }
+        let host = match tree {
+            TreeRef::Host(t) => t,
+            TreeRef::Built(b) => b.tree()?,
+        };
+        Ok(Scene::Uploaded(Box::new(GpuScene::upload(&self.ctx, mesh, host)?)))
+    }
+
     /// Renders with primary and shadow rays.
-    pub fn render(&self, mesh: &Mesh, tree: &KdTree, cam: &Camera, width: u32, height: u32) -> Result<RenderOutput> {
-        let s = GpuScene::upload(&self.ctx, mesh, tree)?;
-        render::render(&self.ctx, &self.kernels, &s, cam, render::default_light(mesh), width, height)
+    pub fn render<'a>(
+        &self,
+        mesh: &Mesh,
+        tree: impl Into<TreeRef<'a>>,
+        cam: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<RenderOutput> {
+        cam.validate()?;
+        render::check_size(&self.ctx, width, height)?;
+        let s = self.scene(mesh, tree.into())?;
+        render::render(&self.ctx, &self.kernels, s.refs(), cam, render::default_light(mesh), width, height)
     }
 
     /// Casts one primary ray per pixel through the tree on the GPU and compares every ray with the
     /// f64 brute force.
-    pub fn verify(&self, mesh: &Mesh, tree: &KdTree, cam: &Camera, width: u32, height: u32) -> Result<VerifyReport> {
+    pub fn verify<'a>(
+        &self,
+        mesh: &Mesh,
+        tree: impl Into<TreeRef<'a>>,
+        cam: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<VerifyReport> {
         cam.validate()?;
         render::check_size(&self.ctx, width, height)?;
-        let s = GpuScene::upload(&self.ctx, mesh, tree)?;
+        let s = self.scene(mesh, tree.into())?;
         let (rays, _pix) = render::camera_rays(cam, width, height);
-        let (hits, _) = render::trace_rays(&self.ctx, &self.kernels, &s, &rays, false)?;
+        let (hits, _) = render::trace_rays(&self.ctx, &self.kernels, s.refs(), &rays, false)?;
         let reference = render::reference::closest_hits(mesh, &rays, 64);
         Ok(render::compare(&hits, &reference))
+    }
+}
+
+/// The device's tuning and the ablations of a build (`Gpu::build_expert`): for measurement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expert {
+    /// The hardware tuning.
+    pub tuning: kernels::build::expert::Tuning,
+    /// Ablations (the builder's; the ray cast's are `render::RenderOptions`).
+    pub ablations: Vec<kernels::build::expert::Ablation>,
+    /// Test-only switches.
+    #[cfg(feature = "test-hooks")]
+    pub test: kernels::build::expert::TestFlags,
+}
+
+impl Expert {
+    /// The device's own tuning, no ablations.
+    pub fn for_device(ctx: &vk::Context) -> Expert {
+        Expert::with_tuning(kernels::build::expert::Tuning::for_device(ctx))
+    }
+
+    /// `tuning`, no ablations.
+    pub fn with_tuning(tuning: kernels::build::expert::Tuning) -> Expert {
+        Expert {
+            tuning,
+            ablations: Vec::new(),
+            #[cfg(feature = "test-hooks")]
+            test: Default::default(),
+        }
     }
 }

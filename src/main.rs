@@ -92,14 +92,9 @@ enum Cmd {
         /// Skip the CPU reference builder
         #[arg(long)]
         no_cpu: bool,
-        /// GPU builder configurations (repeatable): fast, balanced, quality, optionally with knobs,
-        /// e.g. `balanced,no-empty-cut`, `bins=64,leaf=2`, `no-termination`; knobs: bins=16|32|64|128,
-        /// leaf=N, tiny=0..32 (refs a node may have to be split by one thread, with no-subtree),
-        /// subtree / no-subtree (nodes of <= 64 refs finished by the subtree pass for every scene,
-        /// or for none; the default: scenes of 500k triangles or more), mid=0..256 (nodes up to
-        /// this many refs take the 6 KiB mid split kernel; default 256), once / no-once (the subtree pass builds
-        /// each subtree once and copies it; default once), wg=128|256|512 / mwg=64|128|256 / swg=32|64|128 (threads per group split / mid split / subtree workgroup; defaults 512, 128, 64), lookback / lookback=nodes (the default) / lookback=refs / no-lookback (one-pass look-back scans), no-small-path (no-subtree and tiny=0),
-        /// no-zero-skip, no-empty-cut, no-termination, no-shadow-skip, no-any-hit
+        /// GPU builder configurations (repeatable): a preset (fast, balanced, high) and knobs, e.g.
+        /// `balanced,no-empty-cut` or `fast,leaf=2,wg=256`; `kdtree-vk bench --config help` lists
+        /// them (the README explains each)
         #[arg(long = "config", default_value = "balanced")]
         configs: Vec<String>,
         /// Skip the driver's acceleration-structure anchors
@@ -246,8 +241,13 @@ fn prepare_output(out: &Path) -> Result<PathBuf> {
     if !dir.is_dir() {
         bail!("--out {}: directory {} does not exist", out.display(), dir.display());
     }
-    let tmp = dir.join(format!(".{}.tmp-{}", out.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(), std::process::id()));
-    std::fs::File::create(&tmp).with_context(|| format!("--out {}: cannot write in {}", out.display(), dir.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        out.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        std::process::id()
+    ));
+    std::fs::File::create(&tmp)
+        .with_context(|| format!("--out {}: cannot write in {}", out.display(), dir.display()))?;
     Ok(tmp)
 }
 
@@ -275,17 +275,21 @@ fn run() -> Result<i32> {
             cam.validate()?;
             let g = gpu(cli.device)?;
             let built = g.build(&mesh, builder.into())?;
-            let rep = g.verify(&mesh, &built.tree, &cam, w, h)?;
+            let rep = g.verify(&mesh, &built, &cam, w, h)?;
             if json {
                 println!(
                     "{}",
-                    json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(), "width": w, "height": h,
-                           "rays": rep.rays, "hits": rep.hits, "mismatches": rep.mismatches, "max_rel_t_error": rep.max_rel_t_error,
+                    json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(),
+                           "width": w, "height": h, "rays": rep.rays, "hits": rep.hits,
+                           "mismatches": rep.mismatches, "max_rel_t_error": rep.max_rel_t_error,
                            "examples": rep.examples})
                 );
             } else {
                 println!("scene      {scene}\ndevice     {}\nbuilder    {}", g.device_name(), built.builder.name());
-                println!("rays       {} ({w}x{h})\nhits       {}\nmismatches {}\nmax rel t error {:.3e}", rep.rays, rep.hits, rep.mismatches, rep.max_rel_t_error);
+                println!(
+                    "rays       {} ({w}x{h})\nhits       {}\nmismatches {}\nmax rel t error {:.3e}",
+                    rep.rays, rep.hits, rep.mismatches, rep.max_rel_t_error
+                );
                 for e in &rep.examples {
                     println!("  ray {}: gpu prim {} t {} | reference prim {} t {}", e.0, e.1, e.2, e.3, e.4);
                 }
@@ -293,27 +297,30 @@ fn run() -> Result<i32> {
             Ok(if rep.mismatches == 0 { 0 } else { 1 })
         }
         Some(Cmd::Stats { scene, builder, json, warmup, config }) => {
-            let params = kdtree_vk::bench::parse_config(&config).map_err(kdtree_vk::Error::Invalid)?.build;
+            let c = kdtree_vk::bench::parse_config(&config).map_err(kdtree_vk::Error::Invalid)?;
             let (mesh, _) = load_scene(&scene)?;
             let g = gpu(cli.device)?;
+            let expert = c.expert(&g.ctx);
             for _ in 0..warmup {
-                g.build_with(&mesh, builder.into(), &params)?;
+                g.build_expert(&mesh, builder.into(), &c.build, &expert)?;
             }
-            let built = g.build_with(&mesh, builder.into(), &params)?;
-            let s = built.tree.stats();
+            let built = g.build_expert(&mesh, builder.into(), &c.build, &expert)?;
+            let s = built.tree()?.stats();
             let costs = Default::default();
-            let sah = kdtree::sah::tree_cost(&built.tree, &costs);
+            let sah = kdtree::sah::tree_cost(built.tree()?, &costs);
             // the GPU tree's quality is judged against the CPU reference builder's
             let cpu_sah = match built.builder {
                 BuilderKind::Cpu => sah,
-                BuilderKind::Gpu => kdtree::sah::tree_cost(&g.build(&mesh, BuilderKind::Cpu)?.tree, &costs),
+                BuilderKind::Gpu => kdtree::sah::tree_cost(g.build(&mesh, BuilderKind::Cpu)?.tree()?, &costs),
             };
             let tris = mesh.triangle_count() as f64;
             if json {
-                let mut v = json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(), "triangles": mesh.triangle_count(),
-                       "nodes": s.nodes, "leaves": s.leaves, "empty_leaves": s.empty_leaves, "max_depth": s.max_depth,
+                let mut v = json!({"scene": scene, "device": g.device_name(), "builder": built.builder.name(),
+                       "triangles": mesh.triangle_count(), "nodes": s.nodes, "leaves": s.leaves,
+                       "empty_leaves": s.empty_leaves, "max_depth": s.max_depth,
                        "leaf_refs": s.leaf_refs, "refs_per_triangle": s.leaf_refs as f64 / tris,
-                       "sah_cost": sah, "cpu_sah_cost": cpu_sah, "sah_ratio": sah / cpu_sah, "build_ms": built.build_ms});
+                       "sah_cost": sah, "cpu_sah_cost": cpu_sah, "sah_ratio": sah / cpu_sah,
+                       "build_ms": built.build_ms});
                 if let Some(info) = &built.gpu {
                     v["levels"] = json!(info.levels);
                     v["phases_ms"] = json!(info.phases);
@@ -322,26 +329,77 @@ fn run() -> Result<i32> {
                 }
                 println!("{v}");
             } else {
-                println!("scene       {scene}\ndevice      {}\nbuilder     {}\ntriangles   {}", g.device_name(), built.builder.name(), mesh.triangle_count());
-                println!("nodes       {}\nleaves      {} ({} empty)\nmax depth   {}\nleaf refs   {} ({:.2} per triangle)", s.nodes, s.leaves, s.empty_leaves, s.max_depth, s.leaf_refs, s.leaf_refs as f64 / tris);
+                println!(
+                    "scene       {scene}\ndevice      {}\nbuilder     {}\ntriangles   {}",
+                    g.device_name(),
+                    built.builder.name(),
+                    mesh.triangle_count()
+                );
+                println!(
+                    "nodes       {}\nleaves      {} ({} empty)\nmax depth   {}\nleaf refs   {} ({:.2} per triangle)",
+                    s.nodes,
+                    s.leaves,
+                    s.empty_leaves,
+                    s.max_depth,
+                    s.leaf_refs,
+                    s.leaf_refs as f64 / tris
+                );
                 println!("SAH cost    {sah:.3} (CPU reference {cpu_sah:.3}, ratio {:.4})", sah / cpu_sah);
-                println!("build       {:.3} ms{}", built.build_ms, if built.builder == BuilderKind::Gpu { " (GPU timestamps)" } else { " (wall)" });
+                println!(
+                    "build       {:.3} ms{}",
+                    built.build_ms,
+                    if built.builder == BuilderKind::Gpu { " (GPU timestamps)" } else { " (wall)" }
+                );
                 if let Some(info) = &built.gpu {
                     let p = &info.phases;
-                    println!("  phases    bounds {:.3}  bin {:.3}  split {:.3}  classify {:.3}  scan {:.3}  scatter {:.3}  subtree {:.3} ms", p.phases.bounds_ms, p.phases.bin_ms, p.phases.split_ms, p.phases.classify_ms, p.phases.scan_ms, p.phases.scatter_ms, p.phases.subtree_ms);
-                    println!("  levels    {}   GPU memory {:.1} MiB", info.levels, info.peak_bytes as f64 / (1 << 20) as f64);
+                    let ph = &p.phases;
+                    println!(
+                        "  phases    bounds {:.3}  bin {:.3}  split {:.3}  classify {:.3}  scan {:.3}  scatter {:.3}  \
+                         subtree {:.3} ms",
+                        ph.bounds_ms, ph.bin_ms, ph.split_ms, ph.classify_ms, ph.scan_ms, ph.scatter_ms, ph.subtree_ms
+                    );
+                    println!(
+                        "  levels    {}   GPU memory {:.1} MiB",
+                        info.levels,
+                        info.peak_bytes as f64 / (1 << 20) as f64
+                    );
                     // levels recorded past the last one with nodes still run their (empty) dispatches
                     let listed: f64 = p.levels.iter().map(|t| t.iter().sum::<f64>()).sum();
-                    let all = p.phases.bin_ms + p.phases.split_ms + p.phases.classify_ms + p.phases.scan_ms + p.phases.scatter_ms;
-                    println!("  empty     {} recorded levels without nodes: {:.3} ms", p.recorded_levels.saturating_sub(p.levels.len() as u32), all - listed);
+                    let all = p.phases.bin_ms
+                        + p.phases.split_ms
+                        + p.phases.classify_ms
+                        + p.phases.scan_ms
+                        + p.phases.scatter_ms;
+                    println!(
+                        "  empty     {} recorded levels without nodes: {:.3} ms",
+                        p.recorded_levels.saturating_sub(p.levels.len() as u32),
+                        all - listed
+                    );
                     for (d, (l, t)) in info.level_stats.iter().zip(&p.levels).enumerate() {
-                        println!("    level {d:2}: {:7} nodes {:8} refs {:7} leaves {:6} large {:6} group {:6} mid {:6} subtree | bin {:.3} split {:.3} classify {:.3} scan {:.3} scatter {:.3} ms", l[0], l[1], l[2], l[3], l[4], l[5], l[6], t[0], t[1], t[2], t[3], t[4]);
+                        println!(
+                            "    level {d:2}: {:7} nodes {:8} refs {:7} leaves {:6} large {:6} group {:6} mid {:6} \
+                             subtree | bin {:.3} split {:.3} classify {:.3} scan {:.3} scatter {:.3} ms",
+                            l[0], l[1], l[2], l[3], l[4], l[5], l[6], t[0], t[1], t[2], t[3], t[4]
+                        );
                     }
                 }
             }
             Ok(0)
         }
-        Some(Cmd::Bench { scenes, repeat, warmup, width, height, verify_size, no_cpu, configs, no_anchors, csv, json: json_out, plot }) => {
+        Some(Cmd::Bench {
+            scenes,
+            repeat,
+            warmup,
+            width,
+            height,
+            verify_size,
+            no_cpu,
+            configs,
+            no_anchors,
+            csv,
+            json: json_out,
+            plot,
+        }) => {
             for c in &configs {
                 kdtree_vk::bench::parse_config(c).map_err(anyhow::Error::msg)?;
             }
@@ -360,18 +418,38 @@ fn run() -> Result<i32> {
                 scenes
             };
             let g = gpu(cli.device)?;
-            let o = kdtree_vk::bench::BenchOptions { repeat, warmup, width, height, verify_size, cpu: !no_cpu, configs, anchors: !no_anchors };
+            let o = kdtree_vk::bench::BenchOptions {
+                repeat,
+                warmup,
+                width,
+                height,
+                verify_size,
+                cpu: !no_cpu,
+                configs,
+                anchors: !no_anchors,
+            };
             let mut rows = Vec::new();
             // a progress bar on a terminal; plain lines in a log
-            let steps = (if o.cpu { 2 } else { 0 } + 2 * o.configs.len() + if o.anchors && g.ctx.ray_tracing_supported() { 2 } else { 0 }) * scenes.len();
+            let steps = (if o.cpu { 2 } else { 0 }
+                + 2 * o.configs.len()
+                + if o.anchors && g.ctx.ray_tracing_supported() { 2 } else { 0 })
+                * scenes.len();
             let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
             let bar = if tty { indicatif::ProgressBar::new(steps as u64) } else { indicatif::ProgressBar::hidden() };
             bar.set_style(
-                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} {msg}").expect("a valid template").progress_chars("=> "),
+                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} {msg}")
+                    .expect("a valid template")
+                    .progress_chars("=> "),
             );
             for s in &scenes {
                 let (mesh, preset) = load_scene(s)?;
-                let cam = camera(&View { width: None, height: None, eye: None, target: None, up: None, fov: None }, &mesh, preset, width, height);
+                let cam = camera(
+                    &View { width: None, height: None, eye: None, target: None, up: None, fov: None },
+                    &mesh,
+                    preset,
+                    width,
+                    height,
+                );
                 let short = Path::new(s).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or(s.clone());
                 let mut first = true;
                 let r = kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, |what| {
@@ -395,10 +473,18 @@ fn run() -> Result<i32> {
                 rows.extend(r);
             }
             bar.finish_and_clear();
-            println!("device: {}  ({}x{}, {} repeats after {} warm-up)\n", g.device_name(), width, height, repeat, warmup);
+            println!(
+                "device: {}  ({}x{}, {} repeats after {} warm-up)\n",
+                g.device_name(),
+                width,
+                height,
+                repeat,
+                warmup
+            );
             println!("{}", kdtree_vk::bench::table(&rows));
             if let Some(p) = json_out {
-                std::fs::write(&p, serde_json::to_string_pretty(&rows)?).with_context(|| format!("writing {}", p.display()))?;
+                std::fs::write(&p, serde_json::to_string_pretty(&rows)?)
+                    .with_context(|| format!("writing {}", p.display()))?;
             }
             if let Some(p) = csv {
                 std::fs::write(&p, kdtree_vk::bench::csv(&rows)).with_context(|| format!("writing {}", p.display()))?;
@@ -421,7 +507,10 @@ fn run() -> Result<i32> {
             let b = mesh.bounds();
             // frame the whole swing: the twist can move points out to the bounding cylinder
             let r = (b.extent().x.max(b.extent().z)) * 0.75;
-            let framed = scene::Aabb { min: b.center() - glam::Vec3::new(r, b.extent().y * 0.5, r), max: b.center() + glam::Vec3::new(r, b.extent().y * 0.5, r) };
+            let framed = scene::Aabb {
+                min: b.center() - glam::Vec3::new(r, b.extent().y * 0.5, r),
+                max: b.center() + glam::Vec3::new(r, b.extent().y * 0.5, r),
+            };
             let cam = preset.unwrap_or_else(|| Camera::frame(&framed, 45.0, width as f32 / height as f32));
             let mut anim = kdtree_vk::animate::Animator::new(&g, &mesh, width, height)?;
             let bytes0 = anim.gpu_bytes();
@@ -439,7 +528,10 @@ fn run() -> Result<i32> {
                     img.save_png(&d.join(format!("frame_{i:04}.png")))?;
                 }
                 if !as_json {
-                    println!("frame {i:4}: deform {:.3} build {:.3} trace {:.3} total {:.3} ms", t.deform_ms, t.build_ms, t.trace_ms, t.total_ms);
+                    println!(
+                        "frame {i:4}: deform {:.3} build {:.3} trace {:.3} total {:.3} ms",
+                        t.deform_ms, t.build_ms, t.trace_ms, t.total_ms
+                    );
                 }
                 times.push(t);
             }
@@ -453,19 +545,30 @@ fn run() -> Result<i32> {
             let (bm, bw) = stat(&|t| t.build_ms);
             let (tm, tw) = stat(&|t| t.trace_ms);
             let (am, aw) = stat(&|t| t.total_ms);
-            let v = json!({"scene": scene, "device": g.device_name(), "triangles": mesh.triangle_count(), "frames": frames, "width": width, "height": height,
-                           "build_ms_median": bm, "build_ms_worst": bw, "trace_ms_median": tm, "trace_ms_worst": tw, "total_ms_median": am, "total_ms_worst": aw,
+            let v = json!({"scene": scene, "device": g.device_name(), "triangles": mesh.triangle_count(),
+                           "frames": frames, "width": width, "height": height,
+                           "build_ms_median": bm, "build_ms_worst": bw, "trace_ms_median": tm, "trace_ms_worst": tw,
+                           "total_ms_median": am, "total_ms_worst": aw,
                            "gpu_bytes": anim.gpu_bytes(), "reallocated": anim.gpu_bytes() != bytes0,
                            "rss_bytes_frame100": rss100, "rss_bytes_last": rss_last,
-                           "gpu_allocated_frame100": mem100.allocated_bytes, "gpu_allocated_last": mem_last.allocated_bytes,
-                           "gpu_reserved_frame100": mem100.reserved_bytes, "gpu_reserved_last": mem_last.reserved_bytes});
+                           "gpu_allocated_frame100": mem100.allocated_bytes,
+                           "gpu_allocated_last": mem_last.allocated_bytes,
+                           "gpu_reserved_frame100": mem100.reserved_bytes,
+                           "gpu_reserved_last": mem_last.reserved_bytes});
             if as_json {
                 println!("{v}");
             } else {
-                println!("device {}  {} triangles  {frames} frames at {width}x{height}", g.device_name(), mesh.triangle_count());
-                println!("build  median {bm:.3} ms  worst {bw:.3} ms\ntrace  median {tm:.3} ms  worst {tw:.3} ms (primary + shadow rays)\ntotal  median {am:.3} ms  worst {aw:.3} ms (deform + build + trace)");
                 println!(
-                    "memory after frame {} and {frames}: RSS {rss100} -> {rss_last} bytes, GPU buffers {} -> {} bytes, allocator blocks {} -> {} bytes",
+                    "device {}  {} triangles  {frames} frames at {width}x{height}",
+                    g.device_name(),
+                    mesh.triangle_count()
+                );
+                println!("build  median {bm:.3} ms  worst {bw:.3} ms");
+                println!("trace  median {tm:.3} ms  worst {tw:.3} ms (primary + shadow rays)");
+                println!("total  median {am:.3} ms  worst {aw:.3} ms (deform + build + trace)");
+                println!(
+                    "memory after frame {} and {frames}: RSS {rss100} -> {rss_last} bytes, \
+                     GPU buffers {} -> {} bytes, allocator blocks {} -> {} bytes",
                     frames.min(100),
                     mem100.allocated_bytes,
                     mem_last.allocated_bytes,
@@ -477,7 +580,8 @@ fn run() -> Result<i32> {
         }
         Some(Cmd::Plot { json: path, out }) => {
             let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-            let rows = kdtree_vk::bench::rows_from_json(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            let rows =
+                kdtree_vk::bench::rows_from_json(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
             kdtree_vk::bench::plot::plot(&rows, &out)?;
             println!("wrote {} ({} rows)", out.display(), rows.len());
             Ok(0)
@@ -492,7 +596,14 @@ fn run() -> Result<i32> {
     }
 }
 
-fn render_cmd(device: Option<usize>, scene_arg: &str, out: &Path, view: &View, builder: Builder, hits_out: Option<&Path>) -> Result<()> {
+fn render_cmd(
+    device: Option<usize>,
+    scene_arg: &str,
+    out: &Path,
+    view: &View,
+    builder: Builder,
+    hits_out: Option<&Path>,
+) -> Result<()> {
     let (mesh, preset) = load_scene(scene_arg)?;
     let (w, h) = (view.width.unwrap_or(1280), view.height.unwrap_or(720));
     let cam = camera(view, &mesh, preset, w, h);
@@ -501,21 +612,34 @@ fn render_cmd(device: Option<usize>, scene_arg: &str, out: &Path, view: &View, b
     let res = (|| -> Result<()> {
         let g = gpu(device)?;
         let built = g.build(&mesh, builder.into())?;
-        let img = g.render(&mesh, &built.tree, &cam, w, h)?;
+        let img = g.render(&mesh, &built, &cam, w, h)?;
         img.save_png(&tmp)?;
         std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
         if let Some(h) = hits_out {
-            let raw: Vec<u8> = img.hits.iter().flat_map(|h| h.t.to_le_bytes().into_iter().chain(h.prim.to_le_bytes())).collect();
+            let raw: Vec<u8> =
+                img.hits.iter().flat_map(|h| h.t.to_le_bytes().into_iter().chain(h.prim.to_le_bytes())).collect();
             std::fs::write(h, raw).with_context(|| format!("writing {}", h.display()))?;
         }
-        let s = built.tree.stats();
+        let s = built.tree()?.stats();
         println!("device     {}", g.device_name());
         println!("scene      {} ({} triangles)", mesh.name, mesh.triangle_count());
-        println!("tree       {} nodes, {} leaves, depth {}, {:.2} refs/triangle", s.nodes, s.leaves, s.max_depth, s.leaf_refs as f64 / mesh.triangle_count() as f64);
+        println!(
+            "tree       {} nodes, {} leaves, depth {}, {:.2} refs/triangle",
+            s.nodes,
+            s.leaves,
+            s.max_depth,
+            s.leaf_refs as f64 / mesh.triangle_count() as f64
+        );
         println!("build      {:.2} ms ({} builder)", built.build_ms, built.builder.name());
         println!(
             "trace      {:.2} ms primary + {:.2} ms shadow ({}x{}, {} + {} rays), {:.1} Mrays/s",
-            img.primary_ms, img.shadow_ms, w, h, img.primary_rays, img.shadow_rays, img.mrays_per_s()
+            img.primary_ms,
+            img.shadow_ms,
+            w,
+            h,
+            img.primary_rays,
+            img.shadow_rays,
+            img.mrays_per_s()
         );
         println!("wrote      {}", out.display());
         Ok(())

@@ -1,344 +1,471 @@
 //! Each GPU builder pass against its CPU twin, on random inputs, including sizes that are not
 //! multiples of the workgroup size and sizes above one dispatch's group limit.
 mod common;
-use common::*;
-use kdtree_vk::kernels::build::passes;
-use kdtree_vk::scene::Mesh;
-use rand::{Rng, SeedableRng};
 
-
+#[cfg(not(feature = "test-hooks"))]
 #[test]
-fn prep_matches_cpu() {
-    let Some(g) = gpu() else { return };
-    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
-    for n in [1usize, 255, 257, 300, 511, 600, 1000, 5000] {
-        let m = shapes::random_soup(&mut rng, n);
-        let (bounds, valid, rmin, rmax, ov) = passes::prep(&g.ctx, g.kernels.build(), &m).unwrap();
-        assert_eq!(ov, 0);
-        let unwritten: Vec<usize> = (0..n).filter(|&i| bounds[i][0][0].to_bits() == 0xDEADBEEF).collect();
-        assert!(unwritten.is_empty(), "n={n}: {} unwritten, first {:?}", unwritten.len(), &unwritten[..unwritten.len().min(20)]);
-        let mut root = kdtree_vk::scene::Aabb::EMPTY;
-        for i in 0..n {
-            let b = m.tri_bounds(i);
-            assert_eq!(&bounds[i][0][..3], &b.min.to_array()[..], "tri {i}");
-            assert_eq!(&bounds[i][1][..3], &b.max.to_array()[..], "tri {i}");
-            let deg = m.is_degenerate(i);
-            assert_eq!(valid[i], (!deg) as u32, "tri {i} degenerate {deg}");
-            if !deg {
-                root = root.union(&b);
-            }
-        }
-        assert_eq!(rmin, root.min.to_array());
-        assert_eq!(rmax, root.max.to_array());
-    }
+fn needs_the_test_hooks_feature() {
+    panic!("the single-pass tests need the test hooks: run with --features test-hooks (the README's test command)");
 }
 
-#[test]
-fn scans_match_cpu() {
-    let Some(g) = gpu() else { return };
-    let mut rng = rand::rngs::StdRng::seed_from_u64(2);
-    for n in [1usize, 7, 1023, 1024, 1025, 70_000, 300_001] {
-        let data: Vec<[u32; 2]> = (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100)]).collect();
-        let got = passes::scan2(&g.ctx, g.kernels.build(), &data).unwrap();
-        let mut acc = [0u32; 2];
-        for i in 0..=n {
-            assert_eq!(got[i], acc, "scan2 n={n} i={i}");
-            if i < n {
-                acc[0] += data[i][0];
-                acc[1] += data[i][1];
+#[cfg(feature = "test-hooks")]
+mod with_hooks {
+    use super::common::*;
+    use kdtree_vk::kernels::build::passes;
+    use kdtree_vk::scene::Mesh;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn prep_matches_cpu() {
+        let Some(g) = gpu() else { return };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+        for n in [1usize, 255, 257, 300, 511, 600, 1000, 5000] {
+            let m = shapes::random_soup(&mut rng, n);
+            let (bounds, valid, rmin, rmax, ov) = passes::prep(&g.ctx, g.kernels.build(), &m).unwrap();
+            assert_eq!(ov, 0);
+            let unwritten: Vec<usize> = (0..n).filter(|&i| bounds[i][0][0].to_bits() == 0xDEADBEEF).collect();
+            assert!(
+                unwritten.is_empty(),
+                "n={n}: {} unwritten, first {:?}",
+                unwritten.len(),
+                &unwritten[..unwritten.len().min(20)]
+            );
+            let mut root = kdtree_vk::scene::Aabb::EMPTY;
+            for i in 0..n {
+                let b = m.tri_bounds(i);
+                assert_eq!(&bounds[i][0][..3], &b.min.to_array()[..], "tri {i}");
+                assert_eq!(&bounds[i][1][..3], &b.max.to_array()[..], "tri {i}");
+                let deg = m.is_degenerate(i);
+                assert_eq!(valid[i], (!deg) as u32, "tri {i} degenerate {deg}");
+                if !deg {
+                    root = root.union(&b);
+                }
             }
+            assert_eq!(rmin, root.min.to_array());
+            assert_eq!(rmax, root.max.to_array());
         }
-        let data: Vec<[u32; 4]> = (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100), 1, rng.gen_range(0..5)]).collect();
-        let got = passes::scan4(&g.ctx, g.kernels.build(), &data).unwrap();
-        let mut acc = [0u32; 4];
-        for i in 0..=n {
-            assert_eq!(got[i], acc, "scan4 n={n} i={i}");
-            if i < n {
-                for c in 0..4 {
-                    acc[c] += data[i][c];
+    }
+
+    #[test]
+    fn scans_match_cpu() {
+        let Some(g) = gpu() else { return };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(2);
+        for n in [1usize, 7, 1023, 1024, 1025, 70_000, 300_001] {
+            let data: Vec<[u32; 2]> = (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100)]).collect();
+            let got = passes::scan2(&g.ctx, g.kernels.build(), &data).unwrap();
+            let mut acc = [0u32; 2];
+            for i in 0..=n {
+                assert_eq!(got[i], acc, "scan2 n={n} i={i}");
+                if i < n {
+                    acc[0] += data[i][0];
+                    acc[1] += data[i][1];
+                }
+            }
+            let data: Vec<[u32; 4]> =
+                (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100), 1, rng.gen_range(0..5)]).collect();
+            let got = passes::scan4(&g.ctx, g.kernels.build(), &data).unwrap();
+            let mut acc = [0u32; 4];
+            for i in 0..=n {
+                assert_eq!(got[i], acc, "scan4 n={n} i={i}");
+                if i < n {
+                    for c in 0..4 {
+                        acc[c] += data[i][c];
+                    }
                 }
             }
         }
     }
-}
 
-use kdtree_vk::gpu_types::{BuildNode, KdNode, BUILD_BIN_STRIDE, BUILD_NONE, BUILD_SMALL, BUILD_TINY_MAX};
-use kdtree_vk::kernels::build_twin as twin;
-use kdtree_vk::scene::Aabb;
+    use kdtree_vk::gpu_types::{BuildNode, KdNode, BUILD_BIN_STRIDE, BUILD_NONE, BUILD_SMALL, BUILD_TINY_MAX};
+    use kdtree_vk::kernels::build_twin as twin;
+    use kdtree_vk::scene::Aabb;
 
-/// A level of `cells^3` nodes over a random mesh (plus empty and one-ref nodes), refs grouped by node.
-fn make_level(rng: &mut impl Rng, mesh: &Mesh, cells: usize) -> (Vec<BuildNode>, Vec<(u32, u32)>) {
-    let bounds = twin::tri_bounds(mesh);
-    let mut root = Aabb::EMPTY;
-    for b in &bounds {
-        root = root.union(b);
+    /// A level of `cells^3` nodes over a random mesh (plus empty and one-ref nodes), refs grouped by node.
+    fn make_level(rng: &mut impl Rng, mesh: &Mesh, cells: usize) -> (Vec<BuildNode>, Vec<(u32, u32)>) {
+        let bounds = twin::tri_bounds(mesh);
+        let mut root = Aabb::EMPTY;
+        for b in &bounds {
+            root = root.union(b);
+        }
+        let ext = root.extent() / cells as f32;
+        let mut nodes = Vec::new();
+        let mut refs = Vec::new();
+        let mut slot = 0;
+        for i in 0..cells * cells * cells {
+            let c = glam::Vec3::new((i % cells) as f32, ((i / cells) % cells) as f32, (i / cells / cells) as f32);
+            let lo = root.min + ext * c;
+            let hi = lo + ext;
+            let cell = Aabb { min: lo, max: hi };
+            let first = refs.len() as u32;
+            // some nodes get one ref, some a few (the one-thread split path: up to BUILD_TINY_MAX, and
+            // just above it), the rest all that touch the cell
+            let limit = match rng.gen_range(0..6) {
+                0 => 1,
+                1 => rng.gen_range(2..=BUILD_TINY_MAX + 8),
+                2 => rng.gen_range(BUILD_TINY_MAX + 9..=BUILD_SMALL),
+                _ => u32::MAX,
+            };
+            for (t, b) in bounds.iter().enumerate() {
+                if b.min.cmple(cell.max).all() && b.max.cmpge(cell.min).all() && !mesh.is_degenerate(t) {
+                    if refs.len() as u32 - first >= limit {
+                        break;
+                    }
+                    refs.push((t as u32, nodes.len() as u32));
+                }
+            }
+            let count = refs.len() as u32 - first;
+            let large = count > BUILD_SMALL;
+            nodes.push(BuildNode {
+                bmin: lo.extend(0.0).into(),
+                bmax: hi.extend(0.0).into(),
+                first_ref: first,
+                ref_count: count,
+                global_index: i as u32,
+                depth: rng.gen_range(0..6),
+                bad_refines: rng.gen_range(0..3),
+                bin_slot: if large { slot } else { BUILD_NONE },
+                axis: 3,
+                ..Default::default()
+            });
+            if large {
+                slot += 1;
+            }
+        }
+        (nodes, refs)
     }
-    let ext = root.extent() / cells as f32;
-    let mut nodes = Vec::new();
-    let mut refs = Vec::new();
-    let mut slot = 0;
-    for i in 0..cells * cells * cells {
-        let c = glam::Vec3::new((i % cells) as f32, ((i / cells) % cells) as f32, (i / cells / cells) as f32);
-        let lo = root.min + ext * c;
-        let hi = lo + ext;
-        let cell = Aabb { min: lo, max: hi };
-        let first = refs.len() as u32;
-        // some nodes get one ref, some a few (the one-thread split path: up to BUILD_TINY_MAX, and
-        // just above it), the rest all that touch the cell
-        let limit = match rng.gen_range(0..6) {
-            0 => 1,
-            1 => rng.gen_range(2..=BUILD_TINY_MAX + 8),
-            2 => rng.gen_range(BUILD_TINY_MAX + 9..=BUILD_SMALL),
-            _ => u32::MAX,
-        };
-        for (t, b) in bounds.iter().enumerate() {
-            if b.min.cmple(cell.max).all() && b.max.cmpge(cell.min).all() && !mesh.is_degenerate(t) {
-                if refs.len() as u32 - first >= limit {
+
+    fn check_level(
+        g: &kdtree_vk::Gpu,
+        mesh: &Mesh,
+        nodes: &[BuildNode],
+        refs: &[(u32, u32)],
+        max_groups_x: Option<u32>,
+        tiny_refs: u32,
+    ) {
+        check_level_with(g, mesh, nodes, refs, max_groups_x, tiny_refs, false)
+    }
+
+    fn check_level_with(
+        g: &kdtree_vk::Gpu,
+        mesh: &Mesh,
+        nodes: &[BuildNode],
+        refs: &[(u32, u32)],
+        max_groups_x: Option<u32>,
+        tiny_refs: u32,
+        lookback: bool,
+    ) {
+        let bounds = twin::tri_bounds(mesh);
+        let total_nodes = nodes.len() as u32 + 5;
+        let input =
+            passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x, tiny_refs, lookback };
+        let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+        // the two scans, given the GPU's decisions: exclusive prefix sums, the total last
+        let mut want_refs = vec![[0u32; 2]];
+        let mut want_nodes = vec![[0u32; 4]];
+        for (nd, gd) in nodes.iter().zip(&out.decided) {
+            let mut c = [0u32; 2];
+            for r in &refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize] {
+                let f = if gd.axis == 3 {
+                    [0, 0]
+                } else {
+                    let (l, r) = kdtree_vk::kdtree::cpu::classify(&bounds[r.0 as usize], gd.axis as usize, gd.split);
+                    [l as u32, r as u32]
+                };
+                let last = *want_refs.last().unwrap();
+                want_refs.push([last[0] + f[0], last[1] + f[1]]);
+                c = [c[0] + f[0], c[1] + f[1]];
+            }
+            let add = if gd.axis == 3 { [0, nd.ref_count, 0, 0] } else { [2, 0, c[0] + c[1], 0] };
+            let last = *want_nodes.last().unwrap();
+            want_nodes.push(std::array::from_fn(|k| last[k] + add[k]));
+        }
+        if let Some(i) = (0..want_refs.len()).find(|&i| out.ref_scan[i] != want_refs[i]) {
+            panic!(
+                "reference scan (lookback {lookback}) at {i} of {}: {:?}, want {:?} (overflow flags {})",
+                refs.len(),
+                out.ref_scan[i],
+                want_refs[i],
+                out.state.unwrap().overflow
+            );
+        }
+        assert_eq!(out.node_scan, want_nodes, "node scan (lookback {lookback})");
+        let mut next_expect: Vec<(u32, u32)> = Vec::new();
+        let mut leaf_expect: Vec<u32> = Vec::new();
+        let mut child = 0u32;
+        let mut large_seen = 0;
+        for (j, nd) in nodes.iter().enumerate() {
+            let tris: Vec<u32> =
+                refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
+            // bins
+            let bins = if nd.bin_slot != BUILD_NONE {
+                large_seen += 1;
+                let s = nd.bin_slot as usize * BUILD_BIN_STRIDE as usize;
+                let got = &out.bins[s..s + BUILD_BIN_STRIDE as usize];
+                assert_eq!(got, &twin::bins(nd, &tris, &bounds)[..], "bins of node {j}");
+                Some(got.to_vec())
+            } else {
+                None
+            };
+            // split choice given the same bins
+            let d = twin::decide(nd, &tris, &bounds, bins.as_deref(), 4);
+            let gd = &out.decided[j];
+            if gd.axis != d.axis || (d.axis != 3 && gd.split != d.split) {
+                // a near-tie decided differently by rounding: the GPU's pick must cost the same
+                let c = twin::candidates(nd, &tris, &bounds, bins.as_deref());
+                let gc = c.iter().find(|c| c.1 as u32 == gd.axis && c.2 == gd.split).map(|c| c.3);
+                let ok = gc.is_some_and(|gc| (gc - d.cost).abs() <= 1e-5 * d.cost);
+                assert!(
+                    ok,
+                    "node {j}: GPU chose axis {} at {} (cost {gc:?}), twin axis {} at {} (cost {})",
+                    gd.axis, gd.split, d.axis, d.split, d.cost
+                );
+            } else {
+                assert_eq!(gd.bad_refines, d.bad_refines, "node {j}");
+            }
+            // classification
+            let (axis, split) = (gd.axis, gd.split);
+            let mut left = Vec::new();
+            let mut right = Vec::new();
+            for (k, &t) in tris.iter().enumerate() {
+                let want = if axis == 3 {
+                    [0, 0]
+                } else {
+                    let (l, r) = kdtree_vk::kdtree::cpu::classify(&bounds[t as usize], axis as usize, split);
+                    [l as u32, r as u32]
+                };
+                assert_eq!(out.flags[nd.first_ref as usize + k], want, "flags of ref {k} of node {j}");
+                if want[0] == 1 {
+                    left.push(t)
+                }
+                if want[1] == 1 {
+                    right.push(t)
+                }
+            }
+            // emission and scatter
+            let tn = out.tree_nodes[nd.global_index as usize];
+            if axis == 3 {
+                assert_eq!(tn, KdNode::leaf(leaf_expect.len() as u32, nd.ref_count), "leaf node {j}");
+                leaf_expect.extend(&tris);
+            } else {
+                assert_eq!(tn, KdNode::interior(axis as usize, split, total_nodes + child), "interior node {j}");
+                for (side, list) in [(0u32, &left), (1, &right)] {
+                    let c = &out.next_level[(child + side) as usize];
+                    assert_eq!(
+                        (c.first_ref, c.ref_count, c.global_index, c.depth),
+                        (next_expect.len() as u32, list.len() as u32, total_nodes + child + side, nd.depth + 1)
+                    );
+                    let (mut lo, mut hi) = (nd.bmin, nd.bmax);
+                    if side == 0 {
+                        hi[axis as usize] = split
+                    } else {
+                        lo[axis as usize] = split
+                    }
+                    assert_eq!((c.bmin, c.bmax), (lo, hi), "child cell of node {j}");
+                    next_expect.extend(list.iter().map(|&t| (t, child + side)));
+                }
+                child += 2;
+            }
+        }
+        assert!(large_seen > 0, "the level has no large node");
+        assert_eq!(out.next_refs, next_expect, "next level references");
+        assert_eq!(out.leaf_refs, leaf_expect, "leaf references");
+        let st = out.state.unwrap();
+        assert_eq!(st.overflow, 0);
+        assert_eq!(st.level_nodes, child);
+    }
+
+    #[test]
+    fn one_level_matches_cpu_twins() {
+        let Some(g) = gpu() else { return };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for (tris, cells, maxx) in [(12_000usize, 2usize, None), (40_000, 3, None), (10_000, 2, Some(7u32))] {
+            let m = shapes::random_soup(&mut rng, tris);
+            let (nodes, refs) = make_level(&mut rng, &m, cells);
+            // small nodes through the one-thread path, then all through the workgroup kernel
+            check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);
+            check_level(&g, &m, &nodes, &refs, maxx, 0);
+            // the node scan by look-back: the same next level
+            check_level_with(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX, true);
+        }
+        // a level of more than 256 tiles of nodes (one step of the look-back walk reads 256): a node
+        // per triangle, its cell the triangle's bounds
+        let m = shapes::random_soup(&mut rng, 270_000);
+        let bounds = twin::tri_bounds(&m);
+        let nodes: Vec<BuildNode> = bounds
+            .iter()
+            .enumerate()
+            .map(|(t, b)| BuildNode {
+                bmin: b.min.extend(0.0).into(),
+                bmax: b.max.extend(0.0).into(),
+                first_ref: t as u32,
+                ref_count: 1,
+                global_index: t as u32,
+                bin_slot: BUILD_NONE,
+                axis: 3,
+                ..Default::default()
+            })
+            .collect();
+        let mut nodes = nodes;
+        let mut refs: Vec<(u32, u32)> = (0..m.triangle_count() as u32).map(|t| (t, t)).collect();
+        // and one large (binned) node over the first 1500 triangles
+        let big = nodes.len() as u32;
+        let mut cell = Aabb::EMPTY;
+        for (t, b) in bounds.iter().enumerate().take(1500) {
+            cell = cell.union(b);
+            refs.push((t as u32, big));
+        }
+        nodes.push(BuildNode {
+            bmin: cell.min.extend(0.0).into(),
+            bmax: cell.max.extend(0.0).into(),
+            first_ref: big,
+            ref_count: 1500,
+            global_index: big,
+            bin_slot: 0,
+            axis: 3,
+            ..Default::default()
+        });
+        assert!(nodes.len() > 257 * 1024, "{} nodes", nodes.len());
+        check_level_with(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX, true);
+        // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell;
+        // 2000 of them make a binned node, 600 an exactly swept one (many flat refs at equal positions)
+        for count in [2000u32, 600] {
+            let mut m = Mesh { name: "grid".into(), ..Default::default() };
+            for i in 0..count {
+                let (x, y, z) = ((i % 31 + 1) as f32, (i / 31 % 31) as f32, (i % 7) as f32);
+                let b = m.positions.len() as u32;
+                m.positions.extend([[x, y, z], [x, y + 1.0, z], [x, y, z + 1.0]]);
+                m.indices.push([b, b + 1, b + 2]);
+            }
+            let mut nodes;
+            let mut refs;
+            // the level check wants a large node: force the whole-cell node for the binned case
+            loop {
+                (nodes, refs) = make_level(&mut rng, &m, 1);
+                if nodes[0].ref_count == count {
                     break;
                 }
-                refs.push((t as u32, nodes.len() as u32));
+            }
+            if count <= BUILD_SMALL {
+                check_level_small(&g, &m, &nodes, &refs);
+            } else {
+                check_level(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX);
             }
         }
-        let count = refs.len() as u32 - first;
-        let large = count > BUILD_SMALL;
-        nodes.push(BuildNode {
-            bmin: lo.extend(0.0).into(),
-            bmax: hi.extend(0.0).into(),
-            first_ref: first,
-            ref_count: count,
-            global_index: i as u32,
-            depth: rng.gen_range(0..6),
-            bad_refines: rng.gen_range(0..3),
-            bin_slot: if large { slot } else { BUILD_NONE },
-            axis: 3,
-            ..Default::default()
-        });
-        if large {
-            slot += 1;
-        }
     }
-    (nodes, refs)
-}
 
-fn check_level(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)], max_groups_x: Option<u32>, tiny_refs: u32) {
-    check_level_with(g, mesh, nodes, refs, max_groups_x, tiny_refs, false)
-}
-
-fn check_level_with(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)], max_groups_x: Option<u32>, tiny_refs: u32, lookback: bool) {
-    let bounds = twin::tri_bounds(mesh);
-    let total_nodes = nodes.len() as u32 + 5;
-    let input = passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x, tiny_refs, lookback };
-    let out = input.run(&g.ctx, g.kernels.build()).unwrap();
-    // the two scans, given the GPU's decisions: exclusive prefix sums, the total last
-    let mut want_refs = vec![[0u32; 2]];
-    let mut want_nodes = vec![[0u32; 4]];
-    for (nd, gd) in nodes.iter().zip(&out.decided) {
-        let mut c = [0u32; 2];
-        for r in &refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize] {
-            let f = if gd.axis == 3 { [0, 0] } else {
-                let (l, r) = kdtree_vk::kdtree::cpu::classify(&bounds[r.0 as usize], gd.axis as usize, gd.split);
-                [l as u32, r as u32]
+    #[test]
+    fn flat_references_count_on_both_sides() {
+        // triangles flat in x at x = 1 and x = 3 only: the candidates on x are those two planes, where
+        // the flat references count on both sides (an exact sweep that forgot them would see an empty
+        // side there and take it as an empty-space cut)
+        let Some(g) = gpu() else { return };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+        for n in [12u32, 20, 200, 900] {
+            let mut m = Mesh { name: "flat".into(), ..Default::default() };
+            for i in 0..n {
+                let x = if i % 3 == 0 { 1.0 } else { 3.0 };
+                let (y, z) = (rng.gen_range(0.0..7.0f32), rng.gen_range(0.0..7.0f32));
+                let b = m.positions.len() as u32;
+                m.positions.extend([[x, y, z], [x, y + 1.0, z], [x, y, z + 1.0]]);
+                m.indices.push([b, b + 1, b + 2]);
+            }
+            let node = BuildNode {
+                bmin: [0.0, 0.0, 0.0, 0.0],
+                bmax: [4.0, 8.0, 8.0, 0.0],
+                ref_count: n,
+                bin_slot: BUILD_NONE,
+                axis: 3,
+                ..Default::default()
             };
-            let last = *want_refs.last().unwrap();
-            want_refs.push([last[0] + f[0], last[1] + f[1]]);
-            c = [c[0] + f[0], c[1] + f[1]];
+            let refs: Vec<(u32, u32)> = (0..n).map(|t| (t, 0)).collect();
+            check_level_small(&g, &m, &[node], &refs);
         }
-        let add = if gd.axis == 3 { [0, nd.ref_count, 0, 0] } else { [2, 0, c[0] + c[1], 0] };
-        let last = *want_nodes.last().unwrap();
-        want_nodes.push(std::array::from_fn(|k| last[k] + add[k]));
     }
-    if let Some(i) = (0..want_refs.len()).find(|&i| out.ref_scan[i] != want_refs[i]) {
-        panic!("reference scan (lookback {lookback}) at {i} of {}: {:?}, want {:?} (overflow flags {})", refs.len(), out.ref_scan[i], want_refs[i], out.state.unwrap().overflow);
-    }
-    assert_eq!(out.node_scan, want_nodes, "node scan (lookback {lookback})");
-    let mut next_expect: Vec<(u32, u32)> = Vec::new();
-    let mut leaf_expect: Vec<u32> = Vec::new();
-    let mut child = 0u32;
-    let mut large_seen = 0;
-    for (j, nd) in nodes.iter().enumerate() {
-        let tris: Vec<u32> = refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
-        // bins
-        let bins = if nd.bin_slot != BUILD_NONE {
-            large_seen += 1;
-            let s = nd.bin_slot as usize * BUILD_BIN_STRIDE as usize;
-            let got = &out.bins[s..s + BUILD_BIN_STRIDE as usize];
-            assert_eq!(got, &twin::bins(nd, &tris, &bounds)[..], "bins of node {j}");
-            Some(got.to_vec())
-        } else {
-            None
+
+    /// Split decisions of a level without large nodes against the twin.
+    fn check_level_small(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)]) {
+        let bounds = twin::tri_bounds(mesh);
+        let input = passes::LevelInput {
+            mesh,
+            nodes,
+            refs,
+            total_nodes: nodes.len() as u32 + 5,
+            max_depth: 4,
+            max_groups_x: None,
+            tiny_refs: BUILD_TINY_MAX,
+            lookback: false,
         };
-        // split choice given the same bins
-        let d = twin::decide(nd, &tris, &bounds, bins.as_deref(), 4);
-        let gd = &out.decided[j];
-        if gd.axis != d.axis || (d.axis != 3 && gd.split != d.split) {
-            // a near-tie decided differently by rounding: the GPU's pick must cost the same
-            let c = twin::candidates(nd, &tris, &bounds, bins.as_deref());
-            let gc = c.iter().find(|c| c.1 as u32 == gd.axis && c.2 == gd.split).map(|c| c.3);
-            let ok = gc.is_some_and(|gc| (gc - d.cost).abs() <= 1e-5 * d.cost);
-            assert!(ok, "node {j}: GPU chose axis {} at {} (cost {gc:?}), twin axis {} at {} (cost {})", gd.axis, gd.split, d.axis, d.split, d.cost);
-        } else {
-            assert_eq!(gd.bad_refines, d.bad_refines, "node {j}");
-        }
-        // classification
-        let (axis, split) = (gd.axis, gd.split);
-        let mut left = Vec::new();
-        let mut right = Vec::new();
-        for (k, &t) in tris.iter().enumerate() {
-            let want = if axis == 3 { [0, 0] } else {
-                let (l, r) = kdtree_vk::kdtree::cpu::classify(&bounds[t as usize], axis as usize, split);
-                [l as u32, r as u32]
-            };
-            if !lookback {
-                assert_eq!(out.flags[nd.first_ref as usize + k], want, "flags of ref {k} of node {j}");
-            }
-            if want[0] == 1 { left.push(t) }
-            if want[1] == 1 { right.push(t) }
-        }
-        // emission and scatter
-        let tn = out.tree_nodes[nd.global_index as usize];
-        if axis == 3 {
-            assert_eq!(tn, KdNode::leaf(leaf_expect.len() as u32, nd.ref_count), "leaf node {j}");
-            leaf_expect.extend(&tris);
-        } else {
-            assert_eq!(tn, KdNode::interior(axis as usize, split, total_nodes + child), "interior node {j}");
-            for (side, list) in [(0u32, &left), (1, &right)] {
-                let c = &out.next_level[(child + side) as usize];
-                assert_eq!((c.first_ref, c.ref_count, c.global_index, c.depth), (next_expect.len() as u32, list.len() as u32, total_nodes + child + side, nd.depth + 1));
-                let (mut lo, mut hi) = (nd.bmin, nd.bmax);
-                if side == 0 { hi[axis as usize] = split } else { lo[axis as usize] = split }
-                assert_eq!((c.bmin, c.bmax), (lo, hi), "child cell of node {j}");
-                next_expect.extend(list.iter().map(|&t| (t, child + side)));
-            }
-            child += 2;
+        let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+        for (j, nd) in nodes.iter().enumerate() {
+            let tris: Vec<u32> =
+                refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
+            let d = twin::decide(nd, &tris, &bounds, None, 4);
+            assert_eq!(
+                (out.decided[j].axis, out.decided[j].split),
+                (d.axis, d.split),
+                "node {j} ({} refs)",
+                nd.ref_count
+            );
         }
     }
-    assert!(large_seen > 0, "the level has no large node");
-    assert_eq!(out.next_refs, next_expect, "next level references");
-    assert_eq!(out.leaf_refs, leaf_expect, "leaf references");
-    let st = out.state.unwrap();
-    assert_eq!(st.overflow, 0);
-    assert_eq!(st.level_nodes, child);
-}
 
-#[test]
-fn one_level_matches_cpu_twins() {
-    let Some(g) = gpu() else { return };
-    let mut rng = rand::rngs::StdRng::seed_from_u64(3);
-    for (tris, cells, maxx) in [(12_000usize, 2usize, None), (40_000, 3, None), (10_000, 2, Some(7u32))] {
-        let m = shapes::random_soup(&mut rng, tris);
-        let (nodes, refs) = make_level(&mut rng, &m, cells);
-        // small nodes through the one-thread path, then all through the workgroup kernel
-        check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);
-        check_level(&g, &m, &nodes, &refs, maxx, 0);
-        // the one-pass look-back scans: the same next level (many tiles: 40,000 triangles' refs)
-        check_level_with(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX, true);
-    }
-    // a level of more than 256 tiles (one step of the look-back walk reads 256)
-    let m = shapes::random_soup(&mut rng, 650_000);
-    let (nodes, refs) = make_level(&mut rng, &m, 2);
-    assert!(refs.len() > 257 * 1024, "{} refs", refs.len());
-    check_level_with(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX, true);
-    // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell;
-    // 2000 of them make a binned node, 600 an exactly swept one (many flat refs at equal positions)
-    for count in [2000u32, 600] {
-    let mut m = Mesh { name: "grid".into(), ..Default::default() };
-    for i in 0..count {
-        let (x, y, z) = ((i % 31 + 1) as f32, (i / 31 % 31) as f32, (i % 7) as f32);
-        let b = m.positions.len() as u32;
-        m.positions.extend([[x, y, z], [x, y + 1.0, z], [x, y, z + 1.0]]);
-        m.indices.push([b, b + 1, b + 2]);
-    }
-    let mut nodes;
-    let mut refs;
-    // the level check wants a large node: force the whole-cell node for the binned case
-    loop {
-        (nodes, refs) = make_level(&mut rng, &m, 1);
-        if nodes[0].ref_count == count {
-            break;
+    #[test]
+    fn split_beyond_one_dispatch_group_limit() {
+        // more nodes than maxComputeWorkGroupCount.x (65535 on lavapipe): one workgroup per node
+        let Some(g) = gpu() else { return };
+        let n_nodes = g.ctx.max_workgroup_count_x() as usize + 1000;
+        if n_nodes > 200_000 {
+            eprintln!("skipping: group limit {} too large to exceed cheaply", n_nodes - 1000);
+            return;
         }
-    }
-    if count <= BUILD_SMALL {
-        check_level_small(&g, &m, &nodes, &refs);
-    } else {
-        check_level(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX);
-    }
-    }
-}
-
-#[test]
-fn flat_references_count_on_both_sides() {
-    // triangles flat in x at x = 1 and x = 3 only: the candidates on x are those two planes, where
-    // the flat references count on both sides (an exact sweep that forgot them would see an empty
-    // side there and take it as an empty-space cut)
-    let Some(g) = gpu() else { return };
-    let mut rng = rand::rngs::StdRng::seed_from_u64(9);
-    for n in [12u32, 20, 200, 900] {
-        let mut m = Mesh { name: "flat".into(), ..Default::default() };
-        for i in 0..n {
-            let x = if i % 3 == 0 { 1.0 } else { 3.0 };
-            let (y, z) = (rng.gen_range(0.0..7.0f32), rng.gen_range(0.0..7.0f32));
+        let mut m = Mesh { name: "pairs".into(), ..Default::default() };
+        let mut nodes = Vec::new();
+        let mut refs = Vec::new();
+        for i in 0..n_nodes {
+            let x = i as f32 * 4.0;
             let b = m.positions.len() as u32;
-            m.positions.extend([[x, y, z], [x, y + 1.0, z], [x, y, z + 1.0]]);
+            m.positions.extend([
+                [x, 0.0, 0.0],
+                [x + 1.0, 0.0, 0.0],
+                [x, 1.0, 0.0],
+                [x + 2.0, 0.0, 1.0],
+                [x + 3.0, 0.0, 1.0],
+                [x + 2.0, 1.0, 1.0],
+            ]);
             m.indices.push([b, b + 1, b + 2]);
+            m.indices.push([b + 3, b + 4, b + 5]);
+            nodes.push(BuildNode {
+                bmin: [x, 0.0, 0.0, 0.0],
+                bmax: [x + 3.0, 1.0, 1.0, 0.0],
+                first_ref: 2 * i as u32,
+                ref_count: 2,
+                global_index: i as u32,
+                bin_slot: BUILD_NONE,
+                axis: 3,
+                ..Default::default()
+            });
+            refs.push((2 * i as u32, i as u32));
+            refs.push((2 * i as u32 + 1, i as u32));
         }
-        let node = BuildNode { bmin: [0.0, 0.0, 0.0, 0.0], bmax: [4.0, 8.0, 8.0, 0.0], ref_count: n, bin_slot: BUILD_NONE, axis: 3, ..Default::default() };
-        let refs: Vec<(u32, u32)> = (0..n).map(|t| (t, 0)).collect();
-        check_level_small(&g, &m, &[node], &refs);
+        // one large node so the check sees binning too
+        // tiny_refs 0: every node takes the one-workgroup-per-node kernel, whose grid is 2-D here
+        let input = passes::LevelInput {
+            mesh: &m,
+            nodes: &nodes,
+            refs: &refs,
+            total_nodes: n_nodes as u32,
+            max_depth: 4,
+            max_groups_x: None,
+            tiny_refs: 0,
+            lookback: false,
+        };
+        let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+        let bounds = twin::tri_bounds(&m);
+        for (j, nd) in nodes.iter().enumerate() {
+            let d = twin::decide(nd, &[2 * j as u32, 2 * j as u32 + 1], &bounds, None, 4);
+            assert_eq!((out.decided[j].axis, out.decided[j].split), (d.axis, d.split), "node {j}");
+            assert_ne!(d.axis, 3, "node {j} should split");
+        }
+        assert_eq!(out.state.unwrap().level_nodes, 2 * n_nodes as u32);
     }
-}
-
-/// Split decisions of a level without large nodes against the twin.
-fn check_level_small(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)]) {
-    let bounds = twin::tri_bounds(mesh);
-    let input = passes::LevelInput { mesh, nodes, refs, total_nodes: nodes.len() as u32 + 5, max_depth: 4, max_groups_x: None, tiny_refs: BUILD_TINY_MAX, lookback: false };
-    let out = input.run(&g.ctx, g.kernels.build()).unwrap();
-    for (j, nd) in nodes.iter().enumerate() {
-        let tris: Vec<u32> = refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
-        let d = twin::decide(nd, &tris, &bounds, None, 4);
-        assert_eq!((out.decided[j].axis, out.decided[j].split), (d.axis, d.split), "node {j} ({} refs)", nd.ref_count);
-    }
-}
-
-#[test]
-fn split_beyond_one_dispatch_group_limit() {
-    // more nodes than maxComputeWorkGroupCount.x (65535 on lavapipe): one workgroup per node
-    let Some(g) = gpu() else { return };
-    let n_nodes = g.ctx.max_workgroup_count_x() as usize + 1000;
-    if n_nodes > 200_000 {
-        eprintln!("skipping: group limit {} too large to exceed cheaply", n_nodes - 1000);
-        return;
-    }
-    let mut m = Mesh { name: "pairs".into(), ..Default::default() };
-    let mut nodes = Vec::new();
-    let mut refs = Vec::new();
-    for i in 0..n_nodes {
-        let x = i as f32 * 4.0;
-        let b = m.positions.len() as u32;
-        m.positions.extend([[x, 0.0, 0.0], [x + 1.0, 0.0, 0.0], [x, 1.0, 0.0], [x + 2.0, 0.0, 1.0], [x + 3.0, 0.0, 1.0], [x + 2.0, 1.0, 1.0]]);
-        m.indices.push([b, b + 1, b + 2]);
-        m.indices.push([b + 3, b + 4, b + 5]);
-        nodes.push(BuildNode {
-            bmin: [x, 0.0, 0.0, 0.0],
-            bmax: [x + 3.0, 1.0, 1.0, 0.0],
-            first_ref: 2 * i as u32,
-            ref_count: 2,
-            global_index: i as u32,
-            bin_slot: BUILD_NONE,
-            axis: 3,
-            ..Default::default()
-        });
-        refs.push((2 * i as u32, i as u32));
-        refs.push((2 * i as u32 + 1, i as u32));
-    }
-    // one large node so the check sees binning too
-    // tiny_refs 0: every node takes the one-workgroup-per-node kernel, whose grid is 2-D here
-    let input = passes::LevelInput { mesh: &m, nodes: &nodes, refs: &refs, total_nodes: n_nodes as u32, max_depth: 4, max_groups_x: None, tiny_refs: 0, lookback: false };
-    let out = input.run(&g.ctx, g.kernels.build()).unwrap();
-    let bounds = twin::tri_bounds(&m);
-    for (j, nd) in nodes.iter().enumerate() {
-        let d = twin::decide(nd, &[2 * j as u32, 2 * j as u32 + 1], &bounds, None, 4);
-        assert_eq!((out.decided[j].axis, out.decided[j].split), (d.axis, d.split), "node {j}");
-        assert_ne!(d.axis, 3, "node {j} should split");
-    }
-    assert_eq!(out.state.unwrap().level_nodes, 2 * n_nodes as u32);
 }

@@ -14,7 +14,11 @@ fn has_gpu() -> bool {
 
 fn run(args: &[&str]) -> (i32, String, String) {
     let o = bin().args(args).output().unwrap();
-    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -43,7 +47,9 @@ fn stats_json_has_stable_keys() {
     let (code, out, err) = run(&["stats", p.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
-    for k in ["scene", "device", "builder", "triangles", "nodes", "leaves", "max_depth", "leaf_refs", "sah_cost", "build_ms"] {
+    for k in
+        ["scene", "device", "builder", "triangles", "nodes", "leaves", "max_depth", "leaf_refs", "sah_cost", "build_ms"]
+    {
         assert!(v.get(k).is_some(), "missing key {k} in {out}");
     }
     assert_eq!(v["triangles"], 968);
@@ -53,7 +59,9 @@ fn stats_json_has_stable_keys() {
     assert_eq!(code, 0, "{err}");
     let w: serde_json::Value = serde_json::from_str(out2.trim()).unwrap();
     assert_eq!(w["sah_cost"], v["sah_cost"]);
-    let roots = |x: &serde_json::Value| x["level_stats"].as_array().unwrap().iter().map(|l| l[6].as_u64().unwrap()).sum::<u64>();
+    let roots = |x: &serde_json::Value| {
+        x["level_stats"].as_array().unwrap().iter().map(|l| l[6].as_u64().unwrap()).sum::<u64>()
+    };
     assert_eq!(roots(&v), 0);
     assert!(roots(&w) > 0, "{out2}");
     let (code, _, err) = run(&["stats", p.to_str().unwrap(), "--config", "balanced,bogus"]);
@@ -70,7 +78,8 @@ fn render_writes_a_png() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("teapot.png");
     let p = scenes_dir().join("teapot.obj.gz");
-    let (code, stdout, err) = run(&["render", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--width", "96", "--height", "64"]);
+    let (code, stdout, err) =
+        run(&["render", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--width", "96", "--height", "64"]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("Mrays/s"), "{stdout}");
     let img = image::open(&out).unwrap();
@@ -111,8 +120,30 @@ fn bench_smoke_rows_are_complete() {
     let png = dir.join("b.png");
     let p = scenes_dir().join("CornellBox-Sphere.obj.gz");
     let (code, out, err) = run(&[
-        "bench", p.to_str().unwrap(), "--repeat", "1", "--warmup", "0", "--width", "64", "--height", "48", "--verify-size", "32",
-        "--config", "balanced", "--config", "fast", "--config", "balanced,subtree", "--json", j.to_str().unwrap(), "--csv", c.to_str().unwrap(), "--plot", png.to_str().unwrap(),
+        "bench",
+        p.to_str().unwrap(),
+        "--repeat",
+        "1",
+        "--warmup",
+        "0",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--verify-size",
+        "32",
+        "--config",
+        "balanced",
+        "--config",
+        "fast",
+        "--config",
+        "balanced,subtree",
+        "--json",
+        j.to_str().unwrap(),
+        "--csv",
+        c.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("| CornellBox-Sphere.obj.gz | balanced |"), "{out}");
@@ -120,10 +151,33 @@ fn bench_smoke_rows_are_complete() {
     let configs: Vec<&str> = rows.iter().map(|r| r["config"].as_str().unwrap()).collect();
     assert!(configs.starts_with(&["cpu_reference", "balanced", "fast", "balanced,subtree"]), "{configs:?}");
     let keys = [
-        "scene", "config", "device", "triangles", "build_ms_median", "build_ms_min", "build_ms_max", "trace_primary_ms", "primary_mrays_s",
-        "trace_shadow_ms", "shadow_mrays_s", "sah_cost", "sah_ratio", "mismatches", "rays_checked", "max_rel_t_error", "image_rmse", "gpu_memory_bytes", "time_to_image_ms",
+        "scene",
+        "config",
+        "device",
+        "triangles",
+        "build_ms_median",
+        "build_ms_min",
+        "build_ms_max",
+        "trace_primary_ms",
+        "primary_mrays_s",
+        "trace_shadow_ms",
+        "shadow_mrays_s",
+        "sah_cost",
+        "sah_ratio",
+        "mismatches",
+        "rays_checked",
+        "max_rel_t_error",
+        "image_rmse",
+        "gpu_memory_bytes",
+        "time_to_image_ms",
         // the per-phase split of the build
-        "bounds_ms", "bin_ms", "split_ms", "classify_ms", "scan_ms", "scatter_ms", "subtree_ms",
+        "bounds_ms",
+        "bin_ms",
+        "split_ms",
+        "classify_ms",
+        "scan_ms",
+        "scatter_ms",
+        "subtree_ms",
     ];
     for r in &rows {
         for k in keys {

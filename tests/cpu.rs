@@ -78,7 +78,14 @@ fn sah_cost_matches_hand_computation() {
     // triangle 0 in x in [0,1], triangle 1 in x in [1.5, 2]; both span y,z in [0,1]
     let mesh = Mesh {
         name: "tiny".into(),
-        positions: vec![[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 1.0], [1.5, 0.0, 0.0], [2.0, 1.0, 0.0], [1.5, 1.0, 1.0]],
+        positions: vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 1.0],
+            [1.5, 0.0, 0.0],
+            [2.0, 1.0, 0.0],
+            [1.5, 1.0, 1.0],
+        ],
         indices: vec![[0, 1, 2], [3, 4, 5]],
     };
     let tree = KdTree {
@@ -145,7 +152,14 @@ fn structure_check_catches_what_would_break_a_walk() {
 
 #[test]
 fn cpu_trees_pass_the_checker() {
-    for name in ["CornellBox-Original.obj.gz", "CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz", "sponza_dabrovic.obj.gz", "stanford-bunny.obj.gz"] {
+    for name in [
+        "CornellBox-Original.obj.gz",
+        "CornellBox-Sphere.obj.gz",
+        "suzanne.obj.gz",
+        "teapot.obj.gz",
+        "sponza_dabrovic.obj.gz",
+        "stanford-bunny.obj.gz",
+    ] {
         let m = scene(name);
         let t = cpu::build(&m, &Default::default());
         let r = check(&t, &m).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -234,19 +248,33 @@ fn reference_cull_is_exact() {
 #[test]
 fn the_subtree_pass_runs_for_large_scenes_unless_a_knob_says_otherwise() {
     use kdtree_vk::bench::parse_config;
-    use kdtree_vk::gpu_types::BUILD_SUBTREE_AUTO_TRIS as AUTO;
-    use kdtree_vk::kernels::build::GpuBuildParams;
-    let d = GpuBuildParams::default();
-    assert!(!d.subtree_pass(AUTO - 1) && d.subtree_pass(AUTO) && d.subtree_pass(10_000_000), "default: from {AUTO} triangles on");
-    let on = parse_config("balanced,subtree").unwrap().build;
-    assert!(on.subtree_pass(100), "subtree: every scene");
+    use kdtree_vk::kernels::build::expert::{Plan, SubtreePass, Tuning};
+    let plan = |c: &str| {
+        let c = parse_config(c).unwrap();
+        let e = c.expert_over(Tuning::default());
+        Plan::new(&c.build, &e.tuning, &e.ablations)
+    };
+    let SubtreePass::FromTriangles(auto) = Tuning::default().subtrees else {
+        panic!("the H100 row runs it from a scene size on")
+    };
+    let d = plan("balanced");
+    assert!(
+        !d.subtree_pass(auto - 1) && d.subtree_pass(auto) && d.subtree_pass(10_000_000),
+        "default: from {auto} triangles on"
+    );
+    assert!(plan("balanced,subtree").subtree_pass(100), "subtree: every scene");
     for off in ["balanced,no-subtree", "fast,no-small-path"] {
-        let p = parse_config(off).unwrap().build;
-        assert!(!p.subtree_pass(10_000_000), "{off}: no scene");
+        assert!(!plan(off).subtree_pass(10_000_000), "{off}: no scene");
     }
     // the presets keep the scene-size rule
-    for preset in ["fast", "balanced", "quality"] {
-        let p = parse_config(preset).unwrap().build;
-        assert_eq!((p.subtree_pass(AUTO - 1), p.subtree_pass(AUTO)), (false, true), "{preset}");
+    for preset in ["fast", "balanced", "high"] {
+        let p = plan(preset);
+        assert_eq!((p.subtree_pass(auto - 1), p.subtree_pass(auto)), (false, true), "{preset}");
     }
+    // every ablation parses by its name, and an unknown knob's error lists them all
+    for a in kdtree_vk::kernels::build::expert::Ablation::ALL {
+        parse_config(&format!("balanced,{}", a.name())).unwrap();
+    }
+    let e = parse_config("balanced,bins=32").unwrap_err();
+    assert!(e.contains("no-small-path") && e.contains("no-any-hit") && e.contains("wg="), "{e}");
 }

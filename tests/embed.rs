@@ -13,7 +13,11 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn read_hits(p: &std::path::Path) -> Vec<(f32, u32)> {
-    std::fs::read(p).unwrap().chunks_exact(8).map(|c| (f32::from_le_bytes(c[..4].try_into().unwrap()), u32::from_le_bytes(c[4..].try_into().unwrap()))).collect()
+    std::fs::read(p)
+        .unwrap()
+        .chunks_exact(8)
+        .map(|c| (f32::from_le_bytes(c[..4].try_into().unwrap()), u32::from_le_bytes(c[4..].try_into().unwrap())))
+        .collect()
 }
 
 #[test]
@@ -23,17 +27,41 @@ fn example_embed_matches_render() {
     }
     // the test binary is target/<profile>/deps/embed-*; cargo builds the examples into target/<profile>/examples
     let exe = std::env::current_exe().unwrap();
-    let ex = exe.parent().and_then(|d| d.parent()).map(|d| d.join("examples/embed")).unwrap_or_else(|| PathBuf::from("embed"));
+    let ex = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .map(|d| d.join("examples/embed"))
+        .unwrap_or_else(|| PathBuf::from("embed"));
     if !ex.exists() {
         panic!("{} is missing: cargo test --release builds the examples", ex.display());
     }
     let dir = std::env::temp_dir().join(format!("kdtree-embed-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = scenes_dir().join("teapot.obj.gz");
-    let o = Command::new(&ex).args([scene.to_str().unwrap(), dir.join("e.png").to_str().unwrap(), "160", "120", dir.join("e.bin").to_str().unwrap()]).output().unwrap();
+    let o = Command::new(&ex)
+        .args([
+            scene.to_str().unwrap(),
+            dir.join("e.png").to_str().unwrap(),
+            "160",
+            "120",
+            dir.join("e.bin").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = Command::new(env!("CARGO_BIN_EXE_kdtree-vk"))
-        .args(["render", scene.to_str().unwrap(), "--out", dir.join("r.png").to_str().unwrap(), "--width", "160", "--height", "120", "--hits-out", dir.join("r.bin").to_str().unwrap()])
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.join("r.png").to_str().unwrap(),
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--hits-out",
+            dir.join("r.bin").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -81,7 +109,7 @@ fn hundred_animated_frames_rebuild_in_place() {
             check(&tree, &m).unwrap_or_else(|e| panic!("frame {i}: {e}"));
             let s = GpuScene::upload(&g.ctx, &m, &tree).unwrap();
             let (rays, _) = render::camera_rays(&cam, 64, 48);
-            let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, &s, &rays, false).unwrap();
+            let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &rays, false).unwrap();
             let rep = render::compare(&hits, &reference::closest_hits(&m, &rays, 64));
             assert!(rep.hits > 300, "frame {i}: {} hits", rep.hits);
             assert_eq!(rep.mismatches, 0, "frame {i}: {:?}", rep.examples);

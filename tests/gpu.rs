@@ -27,7 +27,14 @@ fn layout_probe() {
     let want = LayoutProbe {
         node: KdNode { a: 1, b: 2 },
         pad_node: [3, 4],
-        header: KdHeader { bmin: [5., 6., 7., 8.], bmax: [9., 10., 11., 12.], node_count: 13, ref_count: 14, tri_count: 15, max_depth: 16 },
+        header: KdHeader {
+            bmin: [5., 6., 7., 8.],
+            bmax: [9., 10., 11., 12.],
+            node_count: 13,
+            ref_count: 14,
+            tri_count: 15,
+            max_depth: 16,
+        },
         ray: GpuRay { org_tmin: [17., 18., 19., 20.], dir_tmax: [21., 22., 23., 24.] },
         hit: GpuHit { t: 25., prim: 26, u: 27., v: 28. },
         trace: TracePush {
@@ -42,7 +49,14 @@ fn layout_probe() {
             flags: 49,
             pad: [50, 51, 52],
         },
-        shade: ShadePush { light: [53., 54., 55., 56.], eye: [57., 58., 59., 60.], ray_count: 61, width: 62, height: 63, flags: 64 },
+        shade: ShadePush {
+            light: [53., 54., 55., 56.],
+            eye: [57., 58., 59., 60.],
+            ray_count: 61,
+            width: 62,
+            height: 63,
+            flags: 64,
+        },
         bnode: BuildNode {
             bmin: [65., 66., 67., 68.],
             bmax: [69., 70., 71., 72.],
@@ -91,9 +105,15 @@ fn layout_probe() {
 
 fn verify_scene(g: &Gpu, mesh: &Mesh, cam: &Camera, w: u32, h: u32) {
     let built = g.build(mesh, BuilderKind::Cpu).unwrap();
-    let rep = g.verify(mesh, &built.tree, cam, w, h).unwrap();
+    let rep = g.verify(mesh, &built, cam, w, h).unwrap();
     assert_eq!(rep.rays, (w * h) as u64);
-    assert!(rep.hits > rep.rays / 10, "{}: only {} of {} rays hit: camera misses the scene", mesh.name, rep.hits, rep.rays);
+    assert!(
+        rep.hits > rep.rays / 10,
+        "{}: only {} of {} rays hit: camera misses the scene",
+        mesh.name,
+        rep.hits,
+        rep.rays
+    );
     assert_eq!(rep.mismatches, 0, "{}: {:?}", mesh.name, rep.examples);
     assert!(rep.max_rel_t_error <= render::REL_T_TOLERANCE);
 }
@@ -101,7 +121,14 @@ fn verify_scene(g: &Gpu, mesh: &Mesh, cam: &Camera, w: u32, h: u32) {
 #[test]
 fn gpu_trace_matches_brute_force_on_shared_scenes() {
     let Some(g) = gpu() else { return };
-    for name in ["CornellBox-Original.obj.gz", "CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz", "stanford-bunny.obj.gz", "sponza_dabrovic.obj.gz"] {
+    for name in [
+        "CornellBox-Original.obj.gz",
+        "CornellBox-Sphere.obj.gz",
+        "suzanne.obj.gz",
+        "teapot.obj.gz",
+        "stanford-bunny.obj.gz",
+        "sponza_dabrovic.obj.gz",
+    ] {
         let m = scene(name);
         let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
         verify_scene(&g, &m, &cam, 256, 256);
@@ -113,7 +140,12 @@ fn gpu_trace_matches_brute_force_inside_sponza() {
     // a view from inside the atrium, where the flat axis-aligned floors and walls are
     let Some(g) = gpu() else { return };
     let m = scene("sponza_dabrovic.obj.gz");
-    let cam = Camera { eye: glam::Vec3::new(-10.0, 2.0, 0.5), target: glam::Vec3::new(8.0, 4.0, -0.5), up: glam::Vec3::Y, fov_deg: 70.0 };
+    let cam = Camera {
+        eye: glam::Vec3::new(-10.0, 2.0, 0.5),
+        target: glam::Vec3::new(8.0, 4.0, -0.5),
+        up: glam::Vec3::Y,
+        fov_deg: 70.0,
+    };
     verify_scene(&g, &m, &cam, 256, 256);
 }
 
@@ -129,7 +161,7 @@ fn render_writes_every_pixel_and_sees_the_scene() {
     let Some(g) = gpu() else { return };
     let m = scene::default_scene::mesh();
     let built = g.build(&m, BuilderKind::Cpu).unwrap();
-    let img = g.render(&m, &built.tree, &scene::default_scene::camera(), 160, 120).unwrap();
+    let img = g.render(&m, &built, &scene::default_scene::camera(), 160, 120).unwrap();
     assert_eq!(img.rgba.len(), 160 * 120 * 4);
     // every pixel is opaque (the sentinel's alpha is 0xDE) and the room fills the view
     assert!(img.rgba.chunks(4).all(|p| p[3] == 255));
@@ -155,9 +187,10 @@ fn rendered_image_matches_brute_force_image() {
     }] {
         let built = g.build(&m, BuilderKind::Gpu).unwrap();
         let (w, h) = (96, 72);
-        let img = g.render(&m, &built.tree, &cam, w, h).unwrap();
+        let img = g.render(&m, &built, &cam, w, h).unwrap();
         let want = render::reference::reference_image(&m, &cam, render::default_light(&m), w, h);
-        let differ = img.rgba.chunks(4).zip(want.chunks(4)).filter(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > 2)).count();
+        let differ =
+            img.rgba.chunks(4).zip(want.chunks(4)).filter(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > 2)).count();
         let rmse = render::reference::image_rmse(&img.rgba, &want);
         eprintln!("{}: {differ} of {} pixels differ by more than 2/255, RMSE {rmse:.5}", m.name, w * h);
         assert!(differ * 100 <= (w * h) as usize, "{}: {differ} pixels differ", m.name);
@@ -170,18 +203,18 @@ fn bad_rays_and_cameras_are_rejected() {
     let Some(g) = gpu() else { return };
     let m = scene("suzanne.obj.gz");
     let built = g.build(&m, BuilderKind::Cpu).unwrap();
-    let s = GpuScene::upload(&g.ctx, &m, &built.tree).unwrap();
+    let s = GpuScene::upload(&g.ctx, &m, built.tree().unwrap()).unwrap();
     let bad = [GpuRay { org_tmin: [f32::NAN, 0., 0., 0.], dir_tmax: [0., 0., 1., 1e30] }];
-    let e = render::trace_rays(&g.ctx, &g.kernels, &s, &bad, false).unwrap_err().to_string();
+    let e = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &bad, false).unwrap_err().to_string();
     assert!(e.contains("ray 0 has a NaN or infinite component"), "{e}");
     let bad = [GpuRay { org_tmin: [0., 0., 0., 0.], dir_tmax: [0., 0., 0., 1e30] }];
-    let e = render::trace_rays(&g.ctx, &g.kernels, &s, &bad, false).unwrap_err().to_string();
+    let e = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &bad, false).unwrap_err().to_string();
     assert!(e.contains("zero direction"), "{e}");
     let cam = Camera { eye: glam::Vec3::ONE, target: glam::Vec3::ONE, up: glam::Vec3::Y, fov_deg: 45.0 };
-    let e = g.render(&m, &built.tree, &cam, 8, 8).err().unwrap().to_string();
+    let e = g.render(&m, &built, &cam, 8, 8).err().unwrap().to_string();
     assert!(e.contains("eye and target are the same point"), "{e}");
     let cam = Camera { eye: glam::Vec3::ZERO, target: glam::Vec3::ONE, up: glam::Vec3::ZERO, fov_deg: 45.0 };
-    let e = g.render(&m, &built.tree, &cam, 8, 8).err().unwrap().to_string();
+    let e = g.render(&m, &built, &cam, 8, 8).err().unwrap().to_string();
     assert!(e.contains("up vector is zero"), "{e}");
 }
 
@@ -189,7 +222,7 @@ fn bad_rays_and_cameras_are_rejected() {
 fn corrupt_tree_faults_instead_of_hanging() {
     let Some(g) = gpu() else { return };
     let m = scene("suzanne.obj.gz");
-    let mut t = g.build(&m, BuilderKind::Cpu).unwrap().tree;
+    let mut t = g.build(&m, BuilderKind::Cpu).unwrap().into_tree().unwrap();
     // make node 0 point at itself: an endless loop without the step bound
     let n = t.nodes[0];
     t.nodes[1] = KdNode::interior(n.axis(), n.split(), 0);
@@ -218,11 +251,14 @@ fn validation_layer_is_silent() {
     let m = scene("teapot.obj.gz");
     let built = g.build(&m, BuilderKind::Cpu).unwrap();
     let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
-    g.render(&m, &built.tree, &cam, 64, 64).unwrap();
-    g.verify(&m, &built.tree, &cam, 32, 32).unwrap();
+    g.render(&m, &built, &cam, 64, 64).unwrap();
+    g.verify(&m, &built, &cam, 32, 32).unwrap();
     let msgs = g.ctx.take_validation_messages();
     assert!(msgs.is_empty(), "{msgs:#?}");
     // a silent layer must not pass: plant a known fault and expect it to be reported
+    #[cfg(not(feature = "test-hooks"))]
+    panic!("planting a validation fault needs --features test-hooks (the README's test command)");
+    #[cfg(feature = "test-hooks")]
     let scratch = Buffer::new(&g.ctx, "scratch", 64, BufferUsage::Storage).unwrap();
     let e = g
         .ctx

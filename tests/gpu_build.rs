@@ -3,12 +3,32 @@
 mod common;
 use common::*;
 use kdtree_vk::kdtree::{check::check, sah};
+use kdtree_vk::kernels::build::expert::{Plan, SubtreePass, Tuning};
 use kdtree_vk::scene::{self, Camera, Mesh};
-use kdtree_vk::kernels::build::GpuBuildParams;
 use kdtree_vk::BuilderKind;
 use rand::SeedableRng;
 
-const CI_SCENES: &[&str] = &["CornellBox-Original.obj.gz", "CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz", "stanford-bunny.obj.gz", "sponza_dabrovic.obj.gz"];
+/// The default parameters with the H100 row's tuning, edited.
+fn plan(edit: impl FnOnce(&mut Tuning)) -> Plan {
+    let mut t = Tuning::default();
+    edit(&mut t);
+    Plan::new(&Default::default(), &t, &[])
+}
+
+#[cfg(not(feature = "test-hooks"))]
+#[test]
+fn needs_the_test_hooks_feature() {
+    panic!("the fallback tests need the test-only shader variants: run with --features test-hooks (the README's)");
+}
+
+const CI_SCENES: &[&str] = &[
+    "CornellBox-Original.obj.gz",
+    "CornellBox-Sphere.obj.gz",
+    "suzanne.obj.gz",
+    "teapot.obj.gz",
+    "stanford-bunny.obj.gz",
+    "sponza_dabrovic.obj.gz",
+];
 
 fn meshes() -> Vec<Mesh> {
     let mut v: Vec<Mesh> = CI_SCENES.iter().map(|s| scene(s)).collect();
@@ -22,10 +42,13 @@ fn gpu_trees_pass_checker_and_match_cpu_sah() {
     let mut rows = Vec::new();
     for m in meshes() {
         let gb = g.build(&m, BuilderKind::Gpu).unwrap();
-        let r = check(&gb.tree, &m).unwrap_or_else(|e| panic!("{}: {e}", m.name));
-        assert_eq!(r.leaves_checked, gb.tree.stats().leaves);
+        let r = check(gb.tree().unwrap(), &m).unwrap_or_else(|e| panic!("{}: {e}", m.name));
+        assert_eq!(r.leaves_checked, gb.tree().unwrap().stats().leaves);
         let cb = g.build(&m, BuilderKind::Cpu).unwrap();
-        let (sg, sc) = (sah::tree_cost(&gb.tree, &Default::default()), sah::tree_cost(&cb.tree, &Default::default()));
+        let (sg, sc) = (
+            sah::tree_cost(gb.tree().unwrap(), &Default::default()),
+            sah::tree_cost(cb.tree().unwrap(), &Default::default()),
+        );
         rows.push(format!("{}: gpu {sg:.2} cpu {sc:.2} ratio {:.4}", m.name, sg / sc));
         assert!(sg <= sc * 1.10, "{}: GPU SAH {sg} is more than 10% above the CPU's {sc}", m.name);
         let info = gb.gpu.unwrap();
@@ -39,8 +62,12 @@ fn gpu_trees_trace_like_brute_force() {
     let Some(g) = gpu() else { return };
     for m in meshes() {
         let gb = g.build(&m, BuilderKind::Gpu).unwrap();
-        let cam = if m.name.contains("default") { scene::default_scene::camera() } else { Camera::frame(&m.bounds(), 45.0, 1.0) };
-        let rep = g.verify(&m, &gb.tree, &cam, 256, 256).unwrap();
+        let cam = if m.name.contains("default") {
+            scene::default_scene::camera()
+        } else {
+            Camera::frame(&m.bounds(), 45.0, 1.0)
+        };
+        let rep = g.verify(&m, &gb, &cam, 256, 256).unwrap();
         assert!(rep.hits > 5000, "{}: {} hits", m.name, rep.hits);
         assert_eq!(rep.mismatches, 0, "{}: {:?}", m.name, rep.examples);
     }
@@ -52,11 +79,12 @@ fn two_gpu_builds_are_identical() {
     for name in ["teapot.obj.gz", "sponza_dabrovic.obj.gz"] {
         let m = scene(name);
         // with the subtree pass too: its placement comes from a scan, not from atomics
-        for params in [GpuBuildParams::default(), GpuBuildParams { subtrees: true, ..Default::default() }] {
-            let a = g.build_with(&m, BuilderKind::Gpu, &params).unwrap().tree;
-            let b = g.build_with(&m, BuilderKind::Gpu, &params).unwrap().tree;
-            assert_eq!(a.nodes, b.nodes, "{name} (subtrees {}): nodes differ", params.subtrees);
-            assert_eq!(a.refs, b.refs, "{name} (subtrees {}): leaf reference order differs", params.subtrees);
+        for subtrees in [SubtreePass::Never, SubtreePass::Always] {
+            let p = plan(|t| t.subtrees = subtrees);
+            let a = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;
+            let b = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;
+            assert_eq!(a.nodes, b.nodes, "{name} ({subtrees:?}): nodes differ");
+            assert_eq!(a.refs, b.refs, "{name} ({subtrees:?}): leaf reference order differs");
             assert_eq!(a.bounds, b.bounds);
         }
     }
@@ -72,7 +100,7 @@ fn degenerate_triangles_are_dropped_and_never_hit() {
     m.positions.extend([[-4.0, 1.5, 0.0], [0.0, 1.5, 0.0], [4.0, 1.5, 0.0]]);
     m.indices.push([0, 0, 1]);
     m.indices.push([b, b + 1, b + 2]);
-    let t = g.build(&m, BuilderKind::Gpu).unwrap().tree;
+    let t = g.build(&m, BuilderKind::Gpu).unwrap().into_tree().unwrap();
     check(&t, &m).unwrap();
     assert!(t.refs.iter().all(|&r| r < n0), "a degenerate triangle is in a leaf");
     let rep = g.verify(&m, &t, &Camera::frame(&m.bounds(), 45.0, 1.0), 128, 128).unwrap();
@@ -111,26 +139,32 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     let mut subtree_nodes = 0;
     let (mut kept_all, mut kept_half) = (0, 0);
     for m in meshes {
-        let off = GpuBuildParams::default();
-        let on = GpuBuildParams { subtrees: true, subtree_once: false, ..off };
+        let off = plan(|t| t.subtrees = SubtreePass::Never);
+        let on = plan(|t| t.subtrees = SubtreePass::Always);
         let (a, ga) = build_mesh(&g.ctx, g.kernels.build(), &m, &on).unwrap();
         let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
         let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();
         assert!(roots > 0 || m.triangle_count() < 3, "{}: no subtree roots", m.name);
-        // subtree_once: the write pass copies what the counting pass built: the same tree, node
-        // for node (and it did copy: scratch nodes were taken where a subtree has any)
-        let (o, go) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { subtree_once: true, ..on }).unwrap();
-        assert_eq!(o.nodes, a.nodes, "{}: subtree_once: nodes differ", m.name);
-        assert_eq!(o.refs, a.refs, "{}: subtree_once: leaf references differ", m.name);
-        assert_eq!(ga.subtree_scratch_nodes, 0, "{}", m.name);
-        // and with every other subtree built again instead (the fallback for one that does not fit)
-        let (r, gr) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { subtree_once: true, test_subtree_rebuild: true, ..on }).unwrap();
-        assert_eq!(r.nodes, a.nodes, "{}: subtree_once with rebuilds: nodes differ", m.name);
-        assert_eq!(r.refs, a.refs, "{}: subtree_once with rebuilds: leaf references differ", m.name);
-        assert!(gr.subtree_scratch_nodes <= go.subtree_scratch_nodes, "{}", m.name);
-        (kept_all, kept_half) = (kept_all + go.subtree_scratch_nodes, kept_half + gr.subtree_scratch_nodes);
+        // with every other subtree built again instead of copied (the fallback for one that does
+        // not fit the scratch): the same tree, node for node
+        #[cfg(feature = "test-hooks")]
+        {
+            let mut rebuild = on;
+            rebuild.test.subtree_rebuild = true;
+            let (r, gr) = build_mesh(&g.ctx, g.kernels.build(), &m, &rebuild).unwrap();
+            assert_eq!(r.nodes, a.nodes, "{}: with rebuilds: nodes differ", m.name);
+            assert_eq!(r.refs, a.refs, "{}: with rebuilds: leaf references differ", m.name);
+            assert!(gr.subtree_scratch_nodes <= ga.subtree_scratch_nodes, "{}", m.name);
+            (kept_all, kept_half) = (kept_all + ga.subtree_scratch_nodes, kept_half + gr.subtree_scratch_nodes);
+        }
+        // the write pass copied what the counting pass built: scratch nodes were taken where a
+        // subtree has any
         let added = ga.node_count - ga.level_stats.iter().map(|l| l[0]).sum::<u32>();
-        assert!(added == 0 || go.subtree_scratch_nodes > 0, "{}: the subtree pass added {added} nodes, subtree_once kept none", m.name);
+        assert!(
+            added == 0 || ga.subtree_scratch_nodes > 0,
+            "{}: the subtree pass added {added} nodes, kept none",
+            m.name
+        );
         subtree_nodes += added;
         check(&a, &m).unwrap_or_else(|e| panic!("{}: {e}", m.name));
         let (ca, cb) = (canonical(&a), canonical(&b));
@@ -142,6 +176,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     }
     assert!(subtree_nodes > 0, "no scene's subtree pass added a node");
     // the rebuild flag reached the GPU: fewer subtrees were kept, so the others were built again
+    #[cfg(feature = "test-hooks")]
     assert!(kept_half < kept_all, "with every other subtree rebuilt, {kept_half} scratch nodes against {kept_all}");
 }
 
@@ -152,29 +187,45 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     // (the small CI scenes: the kernels' ranges, not the scene size, are what is tested)
-    let mut meshes: Vec<Mesh> = ["CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
+    let mut meshes: Vec<Mesh> =
+        ["CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
     for m in meshes {
         for subtrees in [false, true] {
-            let base = GpuBuildParams { subtrees, mid_refs: 64, ..Default::default() };
+            let subtree_pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
+            let base = plan(|t| (t.subtrees, t.mid_refs) = (subtree_pass, 64));
             let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let want_mid: u32 = winfo.level_stats.iter().map(|l| l[5]).sum();
             let want_group: u32 = winfo.level_stats.iter().map(|l| l[4]).sum();
             for mid_refs in [0, 256] {
-                let p = GpuBuildParams { mid_refs, ..base };
+                let mut p = base;
+                p.tuning.mid_refs = mid_refs;
                 let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
                 let mid: u32 = info.level_stats.iter().map(|l| l[5]).sum();
                 let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();
                 if mid_refs == 0 {
                     assert_eq!(mid, 0, "{}: mid=0 put nodes on the mid list", m.name);
                 } else if m.triangle_count() > 1000 {
-                    assert!(mid > 0, "{}: mid=256 (subtrees {subtrees}) left the mid list empty ({group} group nodes)", m.name);
+                    assert!(
+                        mid > 0,
+                        "{}: mid=256 (subtrees {subtrees}) left the mid list empty ({group} group nodes)",
+                        m.name
+                    );
                     // the 65-256-ref nodes moved from the group kernel to the mid kernel
-                    assert!(mid > want_mid && group < want_group, "{}: mid=256 (subtrees {subtrees}): mid {mid} group {group}, default mid {want_mid} group {want_group}", m.name);
+                    assert!(
+                        mid > want_mid && group < want_group,
+                        "{}: mid=256 (subtrees {subtrees}): mid {mid} group {group}, \
+                         default mid {want_mid} group {want_group}",
+                        m.name
+                    );
                 }
                 assert_eq!(got.nodes, want.nodes, "{}: mid={mid_refs} subtrees {subtrees}: nodes differ", m.name);
-                assert_eq!(got.refs, want.refs, "{}: mid={mid_refs} subtrees {subtrees}: leaf references differ", m.name);
+                assert_eq!(
+                    got.refs, want.refs,
+                    "{}: mid={mid_refs} subtrees {subtrees}: leaf references differ",
+                    m.name
+                );
             }
         }
     }
@@ -182,7 +233,7 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
 
 #[test]
 fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
-    // GpuBuildParams::split_wg / mid_wg / subtree_wg: the group and mid kernels' and the subtree
+    // Tuning::split_wg / mid_wg / subtree_wg: the group and mid kernels' and the subtree
     // pass's threads share out the same sort (or masks), candidates and reduction (ties to the
     // lowest candidate), so every workgroup size must give the same tree node for node; mid=0
     // sends every node above the tiny ones to the group kernel, and the scenes of over 1024
@@ -194,71 +245,89 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
     for m in meshes {
         for (mid_refs, subtrees) in [(0, false), (64, false), (256, true)] {
-            let base = GpuBuildParams { mid_refs, subtrees, split_wg: 128, mid_wg: 64, subtree_wg: 32, ..Default::default() };
+            let subtree_pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
+            let base = plan(|t| {
+                *t = Tuning { mid_refs, subtrees: subtree_pass, split_wg: 128, mid_wg: 64, subtree_wg: 32, ..*t }
+            });
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             assert_eq!(info.workgroup_sizes, [128, 64, if subtrees { 32 } else { 0 }], "{}", m.name);
             let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();
             assert!(group > 0, "{}: no node reached the group kernel", m.name);
             for (split_wg, mid_wg, subtree_wg) in [(256, 128, 64), (512, 256, 128)] {
-                let p = GpuBuildParams { split_wg, mid_wg, subtree_wg, ..base };
+                let mut p = base;
+                (p.tuning.split_wg, p.tuning.mid_wg, p.tuning.subtree_wg) = (split_wg, mid_wg, subtree_wg);
                 let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
-                let what = format!("{}: wg={split_wg} mwg={mid_wg} swg={subtree_wg} mid={mid_refs} subtrees {subtrees}", m.name);
+                let what = format!(
+                    "{}: wg={split_wg} mwg={mid_wg} swg={subtree_wg} mid={mid_refs} subtrees {subtrees}",
+                    m.name
+                );
                 // the sizes reached the pipelines (a device with fewer threads a workgroup falls back)
                 if split_wg <= g.ctx.max_workgroup_invocations() {
-                    assert_eq!(ginfo.workgroup_sizes, [split_wg, mid_wg, if subtrees { subtree_wg } else { 0 }], "{what}");
+                    assert_eq!(
+                        ginfo.workgroup_sizes,
+                        [split_wg, mid_wg, if subtrees { subtree_wg } else { 0 }],
+                        "{what}"
+                    );
                 }
                 assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
                 assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
             }
         }
     }
-    for (bad, what) in [(GpuBuildParams { split_wg: 100, ..Default::default() }, "split_wg 100"), (GpuBuildParams { mid_wg: 32, ..Default::default() }, "mid_wg 32"), (GpuBuildParams { subtrees: true, subtree_wg: 16, ..Default::default() }, "subtree_wg 16")] {
-        let err = build_mesh(&g.ctx, g.kernels.build(), &scene::default_scene::mesh(), &bad).err().expect("an unsupported workgroup size must be refused");
+    let bad_sizes = [
+        (plan(|t| t.split_wg = 100), "split_wg 100"),
+        (plan(|t| t.mid_wg = 32), "mid_wg 32"),
+        (plan(|t| (t.subtrees, t.subtree_wg) = (SubtreePass::Always, 16)), "subtree_wg 16"),
+    ];
+    for (bad, what) in bad_sizes {
+        let err = build_mesh(&g.ctx, g.kernels.build(), &scene::default_scene::mesh(), &bad)
+            .err()
+            .expect("an unsupported workgroup size must be refused");
         assert!(err.to_string().contains(what), "{err}");
     }
 }
 
 #[test]
-fn the_lookback_scans_build_the_tree_the_three_pass_scans_build() {
-    // GpuBuildParams::lookback_refs / lookback_nodes: a level's reference and node scans in one
-    // pass each, either or both; the same sums, so the same tree node for node (scenes with up to
-    // ~90 tiles of 1024 refs a level)
+fn the_lookback_scan_builds_the_tree_the_three_pass_scans_build() {
+    // Tuning::lookback_nodes: a level's node scan in one pass; the same sums, so the same tree node
+    // for node (scenes with up to ~90 tiles of 1024 nodes a level)
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes: Vec<Mesh> = ["teapot.obj.gz", "stanford-bunny.obj.gz"].iter().map(|s| scene(s)).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(13);
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 8000)]);
     for m in meshes {
-        for subtrees in [false, true] {
-            let base = GpuBuildParams { subtrees, lookback_refs: false, lookback_nodes: false, ..Default::default() };
+        for subtrees in [SubtreePass::Never, SubtreePass::Always] {
+            let base = plan(|t| (t.subtrees, t.lookback_nodes) = (subtrees, false));
             let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-            // the knob reached the GPU: one tile per 1024 refs or nodes a level, none without it
+            // the knob reached the GPU: one tile per 1024 nodes a level, none without it
             assert_eq!(winfo.lookback_tiles, 0, "{}: the 3-pass build took look-back tickets", m.name);
-            for (lookback_refs, lookback_nodes) in [(true, true), (false, true), (true, false)] {
-                let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &GpuBuildParams { lookback_refs, lookback_nodes, ..base }).unwrap();
-                let what = format!("{}: subtrees {subtrees}, look-back refs {lookback_refs} nodes {lookback_nodes}", m.name);
-                // a stalled scan re-runs without the look-back (one more retry than capacities need)
-                assert_eq!(info.retries, winfo.retries, "{what}: the look-back build re-ran");
-                // exactly one ticket per tile of 1024 of each look-back scan's elements a level
-                let tiles: u32 = info.level_stats.iter().map(|l| lookback_nodes as u32 * l[0].div_ceil(1024) + lookback_refs as u32 * l[1].div_ceil(1024)).sum();
-                assert_eq!(info.lookback_tiles, tiles, "{what}: look-back tiles");
-                assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
-                assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
-            }
+            let mut lb = base;
+            lb.tuning.lookback_nodes = true;
+            let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &lb).unwrap();
+            let what = format!("{}: {subtrees:?}, node scan by look-back", m.name);
+            // a stalled scan re-runs without the look-back (one more retry than capacities need)
+            assert_eq!(info.retries, winfo.retries, "{what}: the look-back build re-ran");
+            let tiles: u32 = info.level_stats.iter().map(|l| l[0].div_ceil(1024)).sum();
+            assert_eq!(info.lookback_tiles, tiles, "{what}: look-back tiles");
+            assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
+            assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
         }
     }
 }
 
+#[cfg(feature = "test-hooks")]
 #[test]
 fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {
     // as on a device where a workgroup never sees another's progress: every look-back wait gives
     // up; the build must flag it, re-run once without the look-back, and give the same tree
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
-    let m = scene("teapot.obj.gz"); // 6,320 refs at level 0: 7 tiles, so tiles wait
-    let base = GpuBuildParams { lookback_refs: false, lookback_nodes: false, ..Default::default() };
+    let m = scene("teapot.obj.gz"); // about 1000 nodes a level at the widest: tiles wait
+    let base = plan(|t| t.lookback_nodes = false);
     let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-    let stall = GpuBuildParams { lookback_refs: true, lookback_nodes: true, test_scan_stall: true, ..base };
+    let mut stall = plan(|t| t.lookback_nodes = true);
+    stall.test.scan_stall = true;
     let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &stall).unwrap();
     assert_eq!(info.retries, winfo.retries + 1, "the stalled build should re-run exactly once");
     assert_eq!(info.lookback_tiles, 0, "the re-run should use the 3-pass scans");
@@ -274,8 +343,8 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
     let m = scene("teapot.obj.gz");
-    for (subtrees, subtree_once) in [(false, false), (true, false), (true, true)] {
-        let p = GpuBuildParams { subtrees, subtree_once, ..Default::default() };
+    for subtrees in [false, true] {
+        let p = plan(|t| t.subtrees = if subtrees { SubtreePass::Always } else { SubtreePass::Never });
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
         let small = Capacities { refs: 16384, level_nodes: 1024, nodes: 8192, leaf_refs: 8192, subtrees: 64 };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();

@@ -22,13 +22,16 @@ fn a_submission_past_the_wait_limit_times_out_and_poisons_the_context() {
         }
     };
     let m = scene("teapot.obj.gz");
-    let tree = g.build(&m, BuilderKind::Cpu).unwrap().tree;
+    let tree = g.build(&m, BuilderKind::Cpu).unwrap().into_tree().unwrap();
     let s = GpuScene::upload(&g.ctx, &m, &tree).unwrap();
     let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
     let mut r = Renderer::new(&g.ctx, 512, 512).unwrap();
     // 262k primary and shadow rays take milliseconds on any device; the limit is 1 microsecond
     g.ctx.set_wait_limit(Duration::from_micros(1));
-    let e = r.render(&g.ctx, &g.kernels, &s, &cam, kdtree_vk::render::default_light(&m), false).err().expect("must time out");
+    let e = r
+        .render(&g.ctx, &g.kernels, s.refs(), &cam, kdtree_vk::render::default_light(&m), false)
+        .err()
+        .expect("must time out");
     match &e {
         Error::Timeout { what, limit_ms } => {
             assert!(what.contains("render"), "{e}");
@@ -42,7 +45,11 @@ fn a_submission_past_the_wait_limit_times_out_and_poisons_the_context() {
     g.ctx.set_wait_limit(Duration::from_secs(60));
     let e2 = g.build(&m, BuilderKind::Gpu).err().expect("a poisoned context must refuse").to_string();
     assert!(e2.contains("can no longer be used") && e2.contains("render"), "{e2}");
-    let e3 = r.render(&g.ctx, &g.kernels, &s, &cam, kdtree_vk::render::default_light(&m), false).err().unwrap().to_string();
+    let e3 = r
+        .render(&g.ctx, &g.kernels, s.refs(), &cam, kdtree_vk::render::default_light(&m), false)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e3.contains("can no longer be used"), "{e3}");
     assert!(kdtree_vk::vk::Buffer::new(&g.ctx, "after", 64, kdtree_vk::vk::BufferUsage::Storage).is_err());
     // the renderer's buffers are dropped while the render may still run: their destruction waits
@@ -50,7 +57,10 @@ fn a_submission_past_the_wait_limit_times_out_and_poisons_the_context() {
     drop(r);
     drop(s);
     drop(g);
-    println!("ROBUSTNESS | faults | wait limit 1 us on a 512x512 render | timeout named, context poisoned, 3 later calls refused, clean drop");
+    println!(
+        "ROBUSTNESS | faults | wait limit 1 us on a 512x512 render | timeout named, context poisoned, \
+         3 later calls refused, clean drop"
+    );
 }
 
 #[test]
@@ -69,8 +79,21 @@ fn a_build_beyond_the_memory_limit_fails_clearly_and_leaks_nothing() {
     let _restore = Unlimit(&g);
     g.ctx.set_memory_limit(Some(before.allocated_bytes + (1 << 20)));
     let e = g.build(&bunny, BuilderKind::Gpu).err().expect("must not fit").to_string();
-    assert!(e.contains("GPU memory") && e.contains("needs") && e.contains("available") && e.contains("memory limit"), "{e}");
-    let e = g.render(&bunny, &g.build(&bunny, BuilderKind::Cpu).unwrap().tree, &Camera::frame(&bunny.bounds(), 45.0, 1.0), 1920, 1080).err().expect("must not fit").to_string();
+    assert!(
+        e.contains("GPU memory") && e.contains("needs") && e.contains("available") && e.contains("memory limit"),
+        "{e}"
+    );
+    let e = g
+        .render(
+            &bunny,
+            &g.build(&bunny, BuilderKind::Cpu).unwrap().into_tree().unwrap(),
+            &Camera::frame(&bunny.bounds(), 45.0, 1.0),
+            1920,
+            1080,
+        )
+        .err()
+        .expect("must not fit")
+        .to_string();
     assert!(e.contains("needs") && e.contains("available"), "{e}");
     let kb = kdtree_vk::embed::KdBuilder::new(&g.ctx).unwrap();
     let e = kb.create_outputs(69451, 35947, &Default::default()).err().expect("must not fit").to_string();
@@ -79,10 +102,16 @@ fn a_build_beyond_the_memory_limit_fails_clearly_and_leaks_nothing() {
     g.ctx.set_memory_limit(None);
     // the next build on the same context succeeds, and gives everything back
     let t = g.build(&bunny, BuilderKind::Gpu).unwrap();
-    assert!(t.tree.nodes.len() > 1);
+    assert!(t.tree().unwrap().nodes.len() > 1);
+    // (the build's tree and mesh stay on the GPU while it is alive)
+    assert!(g.ctx.memory_report().allocated_bytes > before.allocated_bytes);
+    drop(t);
     drop(kb);
     assert_eq!(g.ctx.memory_report().allocated_bytes, before.allocated_bytes, "a build left buffers behind");
-    println!("ROBUSTNESS | exhaustion | memory limit 1 MiB above use | build, render, outputs refused with needs/available; next build ok; 0 bytes leaked");
+    println!(
+        "ROBUSTNESS | exhaustion | memory limit 1 MiB above use | build, render, outputs refused with \
+         needs/available; next build ok; 0 bytes leaked"
+    );
 }
 
 #[test]
@@ -105,6 +134,11 @@ fn two_hundred_frames_hold_memory_steady() {
     if let (Some(a), Some(b)) = (rss100, rss) {
         let growth = b as f64 / a as f64 - 1.0;
         assert!(growth.abs() <= 0.01, "RSS {a} -> {b} bytes ({:+.2}%) between frame 100 and 200", growth * 100.0);
-        println!("ROBUSTNESS | soak | 200 frames suzanne 64x48 | RSS {a} -> {b} ({:+.3}%), GPU {} -> {} bytes", growth * 100.0, mem100.allocated_bytes, mem.allocated_bytes);
+        println!(
+            "ROBUSTNESS | soak | 200 frames suzanne 64x48 | RSS {a} -> {b} ({:+.3}%), GPU {} -> {} bytes",
+            growth * 100.0,
+            mem100.allocated_bytes,
+            mem.allocated_bytes
+        );
     }
 }

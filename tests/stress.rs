@@ -18,12 +18,18 @@ fn case(g: &Gpu, category: &str, mesh: &Mesh, rays: &[GpuRay], must_hit: bool) -
     mesh.validate().unwrap();
     let refh = reference::closest_hits(mesh, rays, 64);
     let ref_hits = refh.iter().filter(|h| h.is_some()).count() as u64;
-    let mut line = format!("ROBUSTNESS | {category} | {} | {} tris | {} rays | {} ref hits", mesh.name, mesh.triangle_count(), rays.len(), ref_hits);
+    let mut line = format!(
+        "ROBUSTNESS | {category} | {} | {} tris | {} rays | {} ref hits",
+        mesh.name,
+        mesh.triangle_count(),
+        rays.len(),
+        ref_hits
+    );
     for b in [BuilderKind::Cpu, BuilderKind::Gpu] {
-        let t = g.build(mesh, b).unwrap().tree;
+        let t = g.build(mesh, b).unwrap().into_tree().unwrap();
         check(&t, mesh).unwrap_or_else(|e| panic!("{category} / {} / {b:?}: checker: {e}", mesh.name));
         let s = GpuScene::upload(&g.ctx, mesh, &t).unwrap();
-        let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, &s, rays, false).unwrap();
+        let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), rays, false).unwrap();
         let rep = render::compare(&hits, &refh);
         let escapes = hits.iter().filter(|h| h.prim >= KD_SKIPPED).count();
         for h in &hits {
@@ -68,7 +74,10 @@ fn shared_vertices_and_edges() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(12);
     // a fan: straight down onto the shared centre vertex, and at interior edges from random points
     let m = fan(12);
-    let mut rays = vec![ray(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0)), ray(Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.0, 0.0, 1.0))];
+    let mut rays = vec![
+        ray(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0)),
+        ray(Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.0, 0.0, 1.0)),
+    ];
     for i in 0..12 {
         let a = std::f32::consts::TAU * i as f32 / 12.0;
         for f in [0.1f32, 0.5, 0.9] {
@@ -117,7 +126,11 @@ fn split_plane_cases() {
     let rays: Vec<GpuRay> = (0..=48)
         .flat_map(|i| {
             let x = i as f32 * 0.25;
-            [ray(Vec3::new(x, 2.0, 20.0), Vec3::new(0.0, 0.0, -1.0)), ray(Vec3::new(-1.0, 2.0, x), Vec3::new(1.0, 0.0, 0.0)), ray(Vec3::new(-1.0, 2.0, -1.0 + x), Vec3::new(1.0, 0.0, 1.0).normalize())]
+            [
+                ray(Vec3::new(x, 2.0, 20.0), Vec3::new(0.0, 0.0, -1.0)),
+                ray(Vec3::new(-1.0, 2.0, x), Vec3::new(1.0, 0.0, 0.0)),
+                ray(Vec3::new(-1.0, 2.0, -1.0 + x), Vec3::new(1.0, 0.0, 1.0).normalize()),
+            ]
         })
         .collect();
     case(&g, "split planes", &m, &rays, false);
@@ -155,7 +168,9 @@ fn hard_triangles() {
     let b = m.positions.len() as u32;
     m.positions.extend([[0.5, 0.5, 0.5], [2.5, 2.5, 0.5], [3.5, 3.5, 0.5], [1.0, 3.0, 0.25]]);
     m.indices.extend([[b, b + 1, b + 2], [b + 3, b + 3, b + 3], [b, b, b + 1], [0, 1, 1]]);
-    let rays: Vec<GpuRay> = (0..500).map(|_| ray(Vec3::new(rng.gen_range(0.0..4.0), rng.gen_range(0.0..4.0), 2.0), Vec3::new(0.0, 0.0, -1.0))).collect();
+    let rays: Vec<GpuRay> = (0..500)
+        .map(|_| ray(Vec3::new(rng.gen_range(0.0..4.0), rng.gen_range(0.0..4.0), 2.0), Vec3::new(0.0, 0.0, -1.0)))
+        .collect();
     case(&g, "hard triangles", &m, &rays, true);
     // needles: 1e-6 wide, 1 long; rays well inside and well outside
     let mut m = Mesh { name: "needles 1e-6 x 1".into(), ..Default::default() };
@@ -178,9 +193,14 @@ fn hard_triangles() {
     let mut m = Mesh { name: "0.05-wide triangles at 1e4".into(), ..Default::default() };
     let mut rays = Vec::new();
     for _ in 0..300 {
-        let c = Vec3::new(1e4, 1e4, 1e4) + Vec3::new(rng.gen_range(-50.0..50.0), rng.gen_range(-50.0..50.0), rng.gen_range(-50.0..50.0));
+        let c = Vec3::new(1e4, 1e4, 1e4)
+            + Vec3::new(rng.gen_range(-50.0..50.0), rng.gen_range(-50.0..50.0), rng.gen_range(-50.0..50.0));
         let b = m.positions.len() as u32;
-        m.positions.extend([(c + Vec3::new(0.05, 0.0, 0.0)).to_array(), (c + Vec3::new(0.0, 0.05, 0.0)).to_array(), (c + Vec3::new(0.0, 0.0, 0.05)).to_array()]);
+        m.positions.extend([
+            (c + Vec3::new(0.05, 0.0, 0.0)).to_array(),
+            (c + Vec3::new(0.0, 0.05, 0.0)).to_array(),
+            (c + Vec3::new(0.0, 0.0, 0.05)).to_array(),
+        ]);
         m.indices.push([b, b + 1, b + 2]);
         let centroid = c + Vec3::splat(0.05 / 3.0);
         rays.push(ray(Vec3::ZERO, centroid.normalize()));
@@ -193,7 +213,9 @@ fn hard_triangles() {
     for _ in 0..999 {
         m.indices.extend_from_slice(&tris);
     }
-    let rays: Vec<GpuRay> = (0..300).map(|_| ray(Vec3::new(rng.gen_range(0.01..0.99), rng.gen_range(0.01..0.99), 1.0), Vec3::new(0.0, 0.0, -1.0))).collect();
+    let rays: Vec<GpuRay> = (0..300)
+        .map(|_| ray(Vec3::new(rng.gen_range(0.01..0.99), rng.gen_range(0.01..0.99), 1.0), Vec3::new(0.0, 0.0, -1.0)))
+        .collect();
     case(&g, "hard triangles", &m, &rays, true);
     // one scene spanning 1e-3 to 1e6
     let mut m = Mesh { name: "sizes 1e-3 .. 1e6".into(), ..Default::default() };
@@ -202,7 +224,11 @@ fn hard_triangles() {
         let s = 10f32.powi(k - 3);
         let c = Vec3::new(s * 3.0, 0.0, 0.0);
         let b = m.positions.len() as u32;
-        m.positions.extend([(c + Vec3::new(-s, -s, 0.0)).to_array(), (c + Vec3::new(s, -s, 0.0)).to_array(), (c + Vec3::new(0.0, s, 0.0)).to_array()]);
+        m.positions.extend([
+            (c + Vec3::new(-s, -s, 0.0)).to_array(),
+            (c + Vec3::new(s, -s, 0.0)).to_array(),
+            (c + Vec3::new(0.0, s, 0.0)).to_array(),
+        ]);
         m.indices.push([b, b + 1, b + 2]);
         for _ in 0..30 {
             let p = c + Vec3::new(rng.gen_range(-0.4..0.4) * s, rng.gen_range(-0.4..0.4) * s, 0.0);
@@ -237,7 +263,11 @@ mod properties {
 
     fn soup() -> impl Strategy<Value = (Vec<[[f32; 3]; 3]>, f32, [f32; 3])> {
         let tri = prop::array::uniform3(prop::array::uniform3(-1.0f32..1.0));
-        (prop::collection::vec(tri, 1..80), prop::sample::select(vec![1e-2f32, 1.0, 1e3]), prop::array::uniform3(-1e3f32..1e3))
+        (
+            prop::collection::vec(tri, 1..80),
+            prop::sample::select(vec![1e-2f32, 1.0, 1e3]),
+            prop::array::uniform3(-1e3f32..1e3),
+        )
     }
 
     proptest! {
@@ -259,7 +289,9 @@ mod properties {
             let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
             let rays: Vec<GpuRay> = (0..256)
                 .map(|_| {
-                    let o = off + Vec3::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0)) * scale;
+                    let r = -2.0..2.0;
+                    let jitter = Vec3::new(rng.gen_range(r.clone()), rng.gen_range(r.clone()), rng.gen_range(r));
+                    let o = off + jitter * scale;
                     ray(o, unit(&mut rng))
                 })
                 .collect();
@@ -270,7 +302,26 @@ mod properties {
 
 #[test]
 fn obj_fuzz_never_panics() {
-    let valid = b"# cube\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf 1 2 3 4\nf 5 6 7 8\nf 1 2 6 5\nf -1 -2 -3\nvn 0 0 1\nf 1//1 3//1 7//1\ng x\no y\nusemtl m\nf 2/1/1 3/1/1 4/1/1\n";
+    let valid = b"# cube\n\
+      v 0 0 0\n\
+      v 1 0 0\n\
+      v 1 1 0\n\
+      v 0 1 0\n\
+      v 0 0 1\n\
+      v 1 0 1\n\
+      v 1 1 1\n\
+      v 0 1 1\n\
+      f 1 2 3 4\n\
+      f 5 6 7 8\n\
+      f 1 2 6 5\n\
+      f -1 -2 -3\n\
+      vn 0 0 1\n\
+      f 1//1 3//1 7//1\n\
+      g x\n\
+      o y\n\
+      usemtl m\n\
+      f 2/1/1 3/1/1 4/1/1\n\
+      ";
     let mut rng = rand::rngs::StdRng::seed_from_u64(16);
     let mut errors = 0;
     let mut oks = 0;
@@ -279,8 +330,13 @@ fn obj_fuzz_never_panics() {
             (0..rng.gen_range(0..200)).map(|_| rng.gen()).collect()
         } else if i < 4000 {
             // random text made of OBJ-ish tokens
-            let toks = ["v", "f", "vn", "vt", " ", "\n", "\t", "-", "1", "2", "0", "9", "/", ".", "e", "nan", "inf", "#", "o", "g", "usemtl", "mtllib", "x"];
-            (0..rng.gen_range(0..60)).flat_map(|_| toks[rng.gen_range(0..toks.len())].bytes().chain(std::iter::once(b' '))).collect()
+            let toks = [
+                "v", "f", "vn", "vt", " ", "\n", "\t", "-", "1", "2", "0", "9", "/", ".", "e", "nan", "inf", "#", "o",
+                "g", "usemtl", "mtllib", "x",
+            ];
+            (0..rng.gen_range(0..60))
+                .flat_map(|_| toks[rng.gen_range(0..toks.len())].bytes().chain(std::iter::once(b' ')))
+                .collect()
         } else {
             let mut v = valid.to_vec();
             for _ in 0..rng.gen_range(1..6) {
@@ -316,13 +372,19 @@ fn obj_fuzz_never_panics() {
 #[test]
 fn too_large_for_the_device_is_a_clear_error() {
     let Some(g) = gpu() else { return };
-    let small = Gpu { ctx: g.ctx.with_storage_range_limit(256 * 1024), kernels: kdtree_vk::kernels::Kernels::new(&g.ctx).unwrap() };
+    let small = Gpu {
+        ctx: g.ctx.with_storage_range_limit(256 * 1024),
+        kernels: kdtree_vk::kernels::Kernels::new(&g.ctx).unwrap(),
+    };
     let m = scene("stanford-bunny.obj.gz");
     let e = small.build(&m, BuilderKind::Gpu).err().expect("must not fit").to_string();
     assert!(e.contains("maxStorageBufferRange"), "{e}");
-    let t = small.build(&scene("suzanne.obj.gz"), BuilderKind::Cpu).unwrap().tree;
-    let e = small.render(&scene("suzanne.obj.gz"), &t, &Camera::frame(&m.bounds(), 45.0, 1.0), 1920, 1080).err().expect("must not fit").to_string();
+    let t = small.build(&scene("suzanne.obj.gz"), BuilderKind::Cpu).unwrap().into_tree().unwrap();
+    let e = small
+        .render(&scene("suzanne.obj.gz"), &t, &Camera::frame(&m.bounds(), 45.0, 1.0), 1920, 1080)
+        .err()
+        .expect("must not fit")
+        .to_string();
     assert!(e.contains("maxStorageBufferRange"), "{e}");
     println!("ROBUSTNESS | bad input | too large for maxStorageBufferRange | 2 cases | clear errors");
 }
-

@@ -27,11 +27,17 @@ fn public_types_are_send_and_sync() {
     assert_send_sync::<kdtree_vk::animate::Animator>();
 }
 
-/// A device of its own with the validation layer on (CI has it installed; without a device the
-/// test skips unless KDTREE_REQUIRE_GPU=1, like every GPU test).
+/// A device of its own with the validation layer on (CI has it installed, and sets
+/// KDTREE_VALIDATION=1: then a missing layer fails the test). Elsewhere (the GPU machine has no
+/// layer) it runs without; without a device it skips unless KDTREE_REQUIRE_GPU=1.
 fn validated_gpu() -> Option<Gpu> {
+    let want = std::env::var("KDTREE_VALIDATION").as_deref() == Ok("1");
     let ctx = match Context::with_validation(DeviceSelect::Auto, true) {
         Ok(c) => c,
+        Err(e) if !want && e.to_string().contains("not installed") => {
+            eprintln!("no validation layer here ({e}): running without it");
+            Context::with_validation(DeviceSelect::Auto, false).ok()?
+        }
         Err(e) => {
             if std::env::var("KDTREE_REQUIRE_GPU").as_deref() == Ok("1") {
                 panic!("KDTREE_REQUIRE_GPU=1 but no validated Vulkan device: {e}");
@@ -59,15 +65,21 @@ struct Outcome {
 
 fn run(g: &Gpu, j: &Job) -> Outcome {
     let built = g.build(&j.mesh, BuilderKind::Gpu).unwrap();
-    let img = g.render(&j.mesh, &built.tree, &j.cam, 48, 32).unwrap();
-    let v = g.verify(&j.mesh, &built.tree, &j.cam, 24, 16).unwrap();
-    Outcome { nodes: built.tree.gpu_bytes(), refs: built.tree.refs.clone(), rgba: img.rgba, mismatches: v.mismatches, rays: v.rays }
+    let img = g.render(&j.mesh, &built, &j.cam, 48, 32).unwrap();
+    let v = g.verify(&j.mesh, &built, &j.cam, 24, 16).unwrap();
+    Outcome {
+        nodes: built.tree().unwrap().gpu_bytes(),
+        refs: built.tree().unwrap().refs.clone(),
+        rgba: img.rgba,
+        mismatches: v.mismatches,
+        rays: v.rays,
+    }
 }
 
 #[test]
 fn eight_threads_share_one_gpu() {
     let Some(g) = validated_gpu() else { return };
-    assert!(g.ctx.validation_enabled());
+    let validated = g.ctx.validation_enabled();
     let framed = |m: Mesh| {
         let cam = Camera::frame(&m.bounds(), 45.0, 1.5);
         Job { mesh: m, cam }
@@ -94,7 +106,11 @@ fn eight_threads_share_one_gpu() {
             let handles: Vec<_> = jobs.iter().map(|j| s.spawn(|| run(&g, j))).collect();
             for ((h, j), w) in handles.into_iter().zip(&jobs).zip(&want) {
                 let got = h.join().unwrap_or_else(|_| panic!("round {round}: the thread for {} panicked", j.mesh.name));
-                assert!(got.nodes == w.nodes && got.refs == w.refs, "round {round}: {}: another tree than the sequential run", j.mesh.name);
+                assert!(
+                    got.nodes == w.nodes && got.refs == w.refs,
+                    "round {round}: {}: another tree than the sequential run",
+                    j.mesh.name
+                );
                 assert!(got.rgba == w.rgba, "round {round}: {}: another image than the sequential run", j.mesh.name);
                 assert_eq!(got.mismatches, 0, "round {round}: {}", j.mesh.name);
             }
@@ -102,5 +118,9 @@ fn eight_threads_share_one_gpu() {
         let msgs = g.ctx.take_validation_messages();
         assert!(msgs.is_empty(), "round {round}: {} validation message(s), first: {}", msgs.len(), msgs[0]);
     }
-    println!("ROBUSTNESS | threads | 8 threads x (build + render + verify), one Gpu, validation on | 10 rounds | same trees and images, 0 messages");
+    println!(
+        "ROBUSTNESS | threads | 8 threads x (build + render + verify), one Gpu, validation {} | 10 rounds | \
+         same trees and images, 0 messages",
+        if validated { "on" } else { "off (no layer)" }
+    );
 }

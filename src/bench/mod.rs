@@ -5,12 +5,13 @@
 //! with stable keys.
 pub mod plot;
 use crate::kdtree::{sah, KdTree};
-pub use crate::kernels::build::GpuBuildParams;
-use crate::kernels::build::{build_on_gpu, read_tree, BuildInput, PhaseMs};
+use crate::kernels::build::expert::{Ablation, Plan, Tuning};
+use crate::kernels::build::{build_on_gpu, read_tree, BuildInput, BuildParams, PhaseMs, Quality};
+use crate::kernels::trace::SceneRefs;
 use crate::render::{self, GpuScene, Renderer};
 use crate::scene::{Camera, Mesh};
 use crate::vk::Buffer;
-use crate::{kdtree, Gpu, Result};
+use crate::{kdtree, Expert, Gpu, Result};
 
 #[derive(Clone, Debug)]
 /// What `bench_scene` measures and how often.
@@ -35,93 +36,104 @@ pub struct BenchOptions {
 
 impl Default for BenchOptions {
     fn default() -> Self {
-        BenchOptions { repeat: 10, warmup: 2, width: 1920, height: 1080, verify_size: 128, cpu: true, configs: vec!["balanced".into()], anchors: true }
+        BenchOptions {
+            repeat: 10,
+            warmup: 2,
+            width: 1920,
+            height: 1080,
+            verify_size: 128,
+            cpu: true,
+            configs: vec!["balanced".into()],
+            anchors: true,
+        }
     }
 }
 
-/// A configuration of the benchmark: builder knobs and ray-cast shortcuts.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A configuration of the benchmark: what changes the tree, the expert knobs and ablations, and the
+/// ray-cast shortcuts.
+#[derive(Clone, Debug, PartialEq)]
 pub struct BenchConfig {
     /// Builder parameters.
-    pub build: GpuBuildParams,
+    pub build: BuildParams,
+    /// Tuning knobs (`Tuning::apply_knob`), applied over the device's row.
+    pub tuning_knobs: Vec<String>,
+    /// The builder's ablations.
+    pub ablations: Vec<Ablation>,
     /// Ray-cast shortcuts.
     pub render: render::RenderOptions,
 }
 
-/// Parses a configuration name: a preset (`fast`, `balanced`, `quality`) optionally followed by
-/// comma-separated knobs: `bins=16|32|64|128`, `leaf=N`, `tiny=0..32`, `mid=0..256`, `wg=128|256|512`, `mwg=64|128|256`, `swg=32|64|128`, `subtree`, `once` / `no-once` (the subtree pass builds each subtree once; the default), `lookback` (both scans), `lookback=nodes`, `lookback=refs`, `no-lookback`, `no-small-path` (tiny=0),
-/// `no-zero-skip`, `no-empty-cut`, `no-termination` (builder) and `no-shadow-skip`, `no-any-hit`
-/// (ray cast). E.g. `balanced,no-empty-cut` or `bins=64,leaf=2`.
-pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
-    let mut r = render::RenderOptions::default();
-    let mut parts = name.split(',').map(str::trim).peekable();
-    let mut p = match parts.peek().and_then(|f| GpuBuildParams::preset(f)) {
-        Some(p) => {
-            parts.next();
-            p
+impl BenchConfig {
+    /// The tuning and ablations for `ctx`'s device.
+    pub fn expert(&self, ctx: &crate::vk::Context) -> Expert {
+        self.expert_over(Tuning::for_device(ctx))
+    }
+
+    /// The tuning and ablations with `base` as the device's tuning.
+    pub fn expert_over(&self, base: Tuning) -> Expert {
+        let mut e = Expert::with_tuning(base);
+        for k in &self.tuning_knobs {
+            // (checked by parse_config)
+            let _ = e.tuning.apply_knob(k);
         }
-        None => GpuBuildParams::default(),
+        if self.ablations.contains(&Ablation::NoSmallPath) {
+            e.tuning.subtrees = crate::kernels::build::expert::SubtreePass::Never;
+        }
+        e.ablations = self.ablations.clone();
+        e
+    }
+}
+
+/// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
+/// by comma-separated knobs: `leaf=1..64` (what changes the tree), the tuning knobs of
+/// `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or
+/// `fast,leaf=2,wg=256`.
+pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
+    let mut parts = name.split(',').map(str::trim).peekable();
+    let quality = match parts.peek().and_then(|f| f.parse::<Quality>().ok()) {
+        Some(q) => {
+            parts.next();
+            q
+        }
+        None => Quality::default(),
+    };
+    let mut c = BenchConfig {
+        build: BuildParams::preset(quality),
+        tuning_knobs: Vec::new(),
+        ablations: Vec::new(),
+        render: Default::default(),
     };
     for k in parts {
-        if let Some(v) = k.strip_prefix("bins=") {
-            p.bins = match v {
-                "16" => 16,
-                "32" => 32,
-                "64" => 64,
-                "128" => 128,
-                _ => return Err(format!("config '{name}': bins must be 16, 32, 64 or 128")),
-            };
-        } else if let Some(v) = k.strip_prefix("leaf=") {
-            p.max_leaf_refs = v.parse().ok().filter(|&n: &u32| (1..=64).contains(&n)).ok_or(format!("config '{name}': leaf must be 1..=64"))?;
-        } else if let Some(v) = k.strip_prefix("tiny=") {
-            let max = crate::gpu_types::BUILD_TINY_MAX;
-            p.tiny_refs = v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("config '{name}': tiny must be 0..={max}"))?;
-        } else if let Some(v) = k.strip_prefix("mid=") {
-            let max = crate::gpu_types::BUILD_MID_MAX;
-            p.mid_refs = v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("config '{name}': mid must be 0..={max}"))?;
-        } else if let Some(v) = k.strip_prefix("wg=") {
-            let all = crate::gpu_types::BUILD_SPLIT_WGS;
-            p.split_wg = v.parse().ok().filter(|n| all.contains(n)).ok_or(format!("config '{name}': wg must be one of {all:?}"))?;
-        } else if let Some(v) = k.strip_prefix("mwg=") {
-            let all = crate::gpu_types::BUILD_MID_WGS;
-            p.mid_wg = v.parse().ok().filter(|n| all.contains(n)).ok_or(format!("config '{name}': mwg must be one of {all:?}"))?;
-        } else if let Some(v) = k.strip_prefix("swg=") {
-            let all = crate::gpu_types::BUILD_SUBTREE_WGS;
-            p.subtree_wg = v.parse().ok().filter(|n| all.contains(n)).ok_or(format!("config '{name}': swg must be one of {all:?}"))?;
-        } else if k == "no-shadow-skip" {
-            r.skip_unlit_shadow_rays = false;
-        } else if k == "no-any-hit" {
-            r.shadow_any_hit = false;
-        } else if k == "no-zero-skip" {
-            p.skip_zero_work = false;
-        } else if k == "no-small-path" {
-            p.tiny_refs = 0;
-            (p.subtrees, p.auto_subtrees) = (false, false);
-        } else if k == "no-subtree" {
-            (p.subtrees, p.auto_subtrees) = (false, false);
-        } else if k == "once" {
-            p.subtree_once = true;
-        } else if k == "no-once" {
-            p.subtree_once = false;
-        } else if k == "subtree" {
-            p.subtrees = true;
-        } else if k == "lookback" {
-            (p.lookback_refs, p.lookback_nodes) = (true, true);
-        } else if k == "lookback=nodes" {
-            (p.lookback_refs, p.lookback_nodes) = (false, true);
-        } else if k == "lookback=refs" {
-            (p.lookback_refs, p.lookback_nodes) = (true, false);
-        } else if k == "no-lookback" {
-            (p.lookback_refs, p.lookback_nodes) = (false, false);
-        } else if k == "no-empty-cut" {
-            p.empty_cut = false;
-        } else if k == "no-termination" {
-            p.sah_termination = false;
-        } else {
-            return Err(format!("config '{name}': unknown knob '{k}' (presets fast, balanced, quality; knobs bins=, leaf=, tiny=, mid=, wg=, mwg=, swg=, subtree, once, no-once, lookback, lookback=nodes, lookback=refs, no-lookback, no-subtree, no-small-path, no-zero-skip, no-shadow-skip, no-any-hit, no-empty-cut, no-termination)"));
+        if let Some(v) = k.strip_prefix("leaf=") {
+            c.build.max_leaf_refs = v
+                .parse()
+                .ok()
+                .filter(|&n: &u32| (1..=64).contains(&n))
+                .ok_or(format!("config '{name}': leaf must be 1..=64"))?;
+            continue;
+        }
+        match Tuning::default().apply_knob(k) {
+            Ok(true) => {
+                c.tuning_knobs.push(k.to_string());
+                continue;
+            }
+            Ok(false) => {}
+            Err(e) => return Err(format!("config '{name}': {e}")),
+        }
+        match k.parse::<Ablation>() {
+            Ok(Ablation::NoShadowSkip) => c.render.skip_unlit_shadow_rays = false,
+            Ok(Ablation::NoAnyHit) => c.render.shadow_any_hit = false,
+            Ok(a) => c.ablations.push(a),
+            Err(e) => {
+                return Err(format!(
+                    "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; tuning {}; {}",
+                    Tuning::KNOBS,
+                    e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
+                ))
+            }
         }
     }
-    Ok(BenchConfig { build: p, render: r })
+    Ok(c)
 }
 
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -203,24 +215,21 @@ fn warm_up(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<()> {
 /// Least wall time of warm-up per timed series.
 pub const WARMUP_SECONDS: f64 = 0.5;
 
-/// Median of the values (sorts them).
-pub fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
+pub use crate::stats::median;
 
 /// Times primary and shadow rays at the benchmark size; returns the primary hits (row-major) only
 /// when `want_hits` (the anchors compare them), sparing a full-image readback otherwise.
 #[allow(clippy::too_many_arguments)]
-fn trace(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, o: &BenchOptions, opts: render::RenderOptions, want_hits: bool, row: &mut BenchRow) -> Result<Option<Vec<crate::gpu_types::GpuHit>>> {
+fn trace(
+    g: &Gpu,
+    mesh: &Mesh,
+    scene: SceneRefs,
+    cam: &Camera,
+    o: &BenchOptions,
+    opts: render::RenderOptions,
+    want_hits: bool,
+    row: &mut BenchRow,
+) -> Result<Option<Vec<crate::gpu_types::GpuHit>>> {
     let mut r = Renderer::new(&g.ctx, o.width, o.height)?;
     r.options = opts;
     let light = render::default_light(mesh);
@@ -270,14 +279,23 @@ impl Truth {
     fn new(mesh: &Mesh, cam: &Camera, size: u32) -> Truth {
         let (rays, pix) = render::camera_rays(cam, size, size);
         let hits = render::reference::closest_hits(mesh, &rays, 64);
-        let image = render::reference::shade_reference(mesh, cam, render::default_light(mesh), size, size, &rays, &pix, &hits);
+        let image =
+            render::reference::shade_reference(mesh, cam, render::default_light(mesh), size, size, &rays, &pix, &hits);
         Truth { rays, pix, hits, image }
     }
 }
 
 /// Error of one tree against the truth: mismatches of the subset's rays, and the RMSE of the whole
 /// pipeline's image (primary, shade, shadow rays, composite) at the subset's size.
-fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, opts: render::RenderOptions, truth: Option<&Truth>, row: &mut BenchRow) -> Result<()> {
+fn error(
+    g: &Gpu,
+    mesh: &Mesh,
+    scene: SceneRefs,
+    cam: &Camera,
+    opts: render::RenderOptions,
+    truth: Option<&Truth>,
+    row: &mut BenchRow,
+) -> Result<()> {
     let Some(t) = truth else { return Ok(()) };
     let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, scene, &t.rays, false)?;
     let rep = render::compare(&hits, &t.hits);
@@ -293,7 +311,14 @@ fn error(g: &Gpu, mesh: &Mesh, scene: &GpuScene, cam: &Camera, opts: render::Ren
 }
 
 /// Benchmarks one scene: a `cpu_reference` row (if enabled) and a `gpu` row.
-pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOptions, mut progress: impl FnMut(&str)) -> Result<Vec<BenchRow>> {
+pub fn bench_scene(
+    g: &Gpu,
+    name: &str,
+    mesh: &Mesh,
+    cam: &Camera,
+    o: &BenchOptions,
+    mut progress: impl FnMut(&str),
+) -> Result<Vec<BenchRow>> {
     mesh.validate()?;
     let dev = g.device_name().to_string();
     let base = BenchRow { scene: name.into(), device: dev, triangles: mesh.triangle_count(), ..Default::default() };
@@ -324,8 +349,8 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
         quality(mesh, &tree, cpu_sah, &mut row);
         progress("cpu trace");
         let scene = GpuScene::upload(&g.ctx, mesh, &tree)?;
-        trace(g, mesh, &scene, cam, o, Default::default(), false, &mut row)?;
-        error(g, mesh, &scene, cam, Default::default(), truth, &mut row)?;
+        trace(g, mesh, scene.refs(), cam, o, Default::default(), false, &mut row)?;
+        error(g, mesh, scene.refs(), cam, Default::default(), truth, &mut row)?;
         row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
         rows.push(row);
     }
@@ -333,7 +358,8 @@ pub fn bench_scene(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOpti
     let mut ours = None;
     for config in &o.configs {
         let c = parse_config(config).map_err(crate::Error::Invalid)?;
-        let (row, hits) = bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, want_hits && ours.is_none(), truth, &mut progress)?;
+        let (row, hits) =
+            bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, want_hits && ours.is_none(), truth, &mut progress)?;
         if ours.is_none() {
             ours = hits;
         }
@@ -363,19 +389,24 @@ fn bench_gpu(
     progress: &mut impl FnMut(&str),
 ) -> Result<(BenchRow, Option<Vec<crate::gpu_types::GpuHit>>)> {
     progress(&format!("gpu build ({config})"));
-    let params = &config_.build;
     let ctx = &g.ctx;
+    let e = config_.expert(ctx);
+    let plan = &Plan::new(&config_.build, &e.tuning, &e.ablations);
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
-    let input = BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: mesh.triangle_count() as u32 };
-    warm_up(o.warmup, || build_on_gpu(ctx, g.kernels.build(), &input, params).map(|_| ()))?;
+    let input = BuildInput {
+        verts: &verts,
+        indices: &indices,
+        vertex_count: mesh.positions.len() as u32,
+        tri_count: mesh.triangle_count() as u32,
+    };
+    warm_up(o.warmup, || build_on_gpu(ctx, g.kernels.build(), &input, plan).map(|_| ()))?;
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
-        runs.push(build_on_gpu(ctx, g.kernels.build(), &input, params)?);
+        runs.push(build_on_gpu(ctx, g.kernels.build(), &input, plan)?);
     }
     let mut row = BenchRow { config: config.into(), ..base.clone() };
-    let col = |f: &dyn Fn(&crate::kernels::build::GpuTree) -> f64| -> f64 { median(&mut runs.iter().map(f).collect::<Vec<_>>()) };
-    row.build_ms_median = col(&|r| r.times.total_ms);
+    row.build_ms_median = median(&mut runs.iter().map(|r| r.times.total_ms).collect::<Vec<_>>());
     row.phases = PhaseMs::median(&runs.iter().map(|r| r.times.phases).collect::<Vec<_>>());
     row.build_ms_min = runs.iter().map(|r| r.times.total_ms).fold(f64::MAX, f64::min);
     row.build_ms_max = runs.iter().map(|r| r.times.total_ms).fold(0.0, f64::max);
@@ -385,9 +416,10 @@ fn bench_gpu(
     let tree = read_tree(ctx, &last)?;
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");
-    let scene = GpuScene { buffers: crate::kernels::trace::SceneBuffers { tree: last.tree, refs: last.leaf_refs, verts, indices }, tri_count: mesh.triangle_count() as u32 };
-    let ours = trace(g, mesh, &scene, cam, o, config_.render, want_hits, &mut row)?;
-    error(g, mesh, &scene, cam, config_.render, truth, &mut row)?;
+    let scene =
+        crate::kernels::trace::SceneRefs { tree: &last.tree, refs: &last.leaf_refs, verts: &verts, indices: &indices };
+    let ours = trace(g, mesh, scene, cam, o, config_.render, want_hits, &mut row)?;
+    error(g, mesh, scene, cam, config_.render, truth, &mut row)?;
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
     Ok((row, ours))
 }
@@ -396,7 +428,11 @@ fn bench_gpu(
 pub fn terrain(tris: usize) -> Mesh {
     let side = (((tris / 2) as f64).sqrt().ceil() as usize).max(2);
     let mut m = Mesh { name: format!("terrain:{tris}"), ..Default::default() };
-    let h = |x: f32, z: f32| 0.08 * ((x * 9.0).sin() * (z * 7.0).cos() + 0.5 * (x * 31.0 + z * 17.0).sin() + 0.25 * (x * 77.0 - z * 53.0).cos());
+    let h = |x: f32, z: f32| {
+        0.08 * ((x * 9.0).sin() * (z * 7.0).cos()
+            + 0.5 * (x * 31.0 + z * 17.0).sin()
+            + 0.25 * (x * 77.0 - z * 53.0).cos())
+    };
     for j in 0..=side {
         for i in 0..=side {
             let (x, z) = (i as f32 / side as f32, j as f32 / side as f32);
@@ -422,7 +458,9 @@ pub fn rows_from_json(text: &str) -> std::result::Result<Vec<BenchRow>, String> 
     arr.iter()
         .enumerate()
         .map(|(i, r)| {
-            let text = |k: &str| r.get(k).and_then(|x| x.as_str()).map(str::to_string).ok_or(format!("row {i} has no string '{k}'"));
+            let text = |k: &str| {
+                r.get(k).and_then(|x| x.as_str()).map(str::to_string).ok_or(format!("row {i} has no string '{k}'"))
+            };
             Ok(BenchRow {
                 scene: text("scene")?,
                 config: text("config")?,
@@ -441,7 +479,9 @@ pub fn rows_from_json(text: &str) -> std::result::Result<Vec<BenchRow>, String> 
 /// Markdown table of rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | refs/tri | primary ms | Mrays/s | shadow ms | mismatches | image RMSE | time to image ms |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | \
+         refs/tri | primary ms | Mrays/s | shadow ms | mismatches | image RMSE | time to image ms |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let cpu = rows.iter().find(|c| c.scene == r.scene && c.config == "cpu_reference").map(|c| c.build_ms_median);
@@ -450,11 +490,26 @@ pub fn table(rows: &[BenchRow]) -> String {
             (Some(c), _) => format!("{:.1}x", c / r.build_ms_median),
         };
         s += &format!(
-            "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} | {}/{} | {} | {:.2} |\n",
-            r.scene, r.config, r.triangles, r.build_ms_median, r.build_ms_min, r.build_ms_max, speedup,
-            r.build_ms_median / (r.triangles as f64 / 1e3), r.sah_cost, r.sah_ratio, r.refs_per_triangle,
-            r.trace_primary_ms, r.primary_mrays_s, r.trace_shadow_ms, r.mismatches, r.rays_checked,
-            r.image_rmse.map_or("-".into(), |e| format!("{e:.4}")), r.time_to_image_ms
+            "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} \
+             | {}/{} | {} | {:.2} |\n",
+            r.scene,
+            r.config,
+            r.triangles,
+            r.build_ms_median,
+            r.build_ms_min,
+            r.build_ms_max,
+            speedup,
+            r.build_ms_median / (r.triangles as f64 / 1e3),
+            r.sah_cost,
+            r.sah_ratio,
+            r.refs_per_triangle,
+            r.trace_primary_ms,
+            r.primary_mrays_s,
+            r.trace_shadow_ms,
+            r.mismatches,
+            r.rays_checked,
+            r.image_rmse.map_or("-".into(), |e| format!("{e:.4}")),
+            r.time_to_image_ms
         );
     }
     s
@@ -464,7 +519,16 @@ pub fn table(rows: &[BenchRow]) -> String {
 /// ray-tracing pipeline on the same triangles and camera rays: build ms, primary and shadow trace ms,
 /// and hit agreement with the kd-tree's primary hits (`our_hits`, row-major) under the verify rules.
 #[allow(clippy::too_many_arguments)]
-fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOptions, fast_trace: bool, our_hits: Option<&[crate::gpu_types::GpuHit]>, truth: Option<&Truth>) -> Result<BenchRow> {
+fn bench_anchor(
+    g: &Gpu,
+    name: &str,
+    mesh: &Mesh,
+    cam: &Camera,
+    o: &BenchOptions,
+    fast_trace: bool,
+    our_hits: Option<&[crate::gpu_types::GpuHit]>,
+    truth: Option<&Truth>,
+) -> Result<BenchRow> {
     use crate::gpu_types::{GpuHit, KD_SKIPPED};
     use crate::vk::rt::{hit_bytes, RtPipeline, RtScene};
     let ctx = &g.ctx;
@@ -531,8 +595,10 @@ fn bench_anchor(g: &Gpu, name: &str, mesh: &Mesh, cam: &Camera, o: &BenchOptions
     row.shadow_mrays_s = shadow_rays as f64 / row.trace_shadow_ms.max(1e-9) / 1e3;
     if let Some(ours) = our_hits {
         let theirs: Vec<GpuHit> = ctx.read(&primary, n as usize)?;
-        let as_ref: Vec<Option<render::reference::RefHit>> =
-            theirs.iter().map(|h| (h.prim < KD_SKIPPED).then_some(render::reference::RefHit { t: h.t as f64, prim: h.prim })).collect();
+        let as_ref: Vec<Option<render::reference::RefHit>> = theirs
+            .iter()
+            .map(|h| (h.prim < KD_SKIPPED).then_some(render::reference::RefHit { t: h.t as f64, prim: h.prim }))
+            .collect();
         row.agreement_mismatches = Some(render::compare(ours, &as_ref).mismatches);
     }
     // error against the f64 brute force on the same square subset as the kd-tree rows

@@ -28,8 +28,10 @@ fn is_anchor(r: &BenchRow) -> bool {
 
 /// Writes the plot of `rows` (any number of scenes) as a PNG at `path`.
 pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
-    let draw_err = |e: &dyn std::fmt::Display| Error::Io(std::io::Error::other(format!("drawing {}: {e}", path.display())));
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| draw_err(&"the embedded font does not parse"))?;
+    let draw_err =
+        |e: &dyn std::fmt::Display| Error::Io(std::io::Error::other(format!("drawing {}: {e}", path.display())));
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| draw_err(&"the embedded font does not parse"))?;
     let mut scenes: Vec<&str> = Vec::new();
     for r in rows {
         if !scenes.contains(&r.scene.as_str()) {
@@ -58,7 +60,9 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
         let panels = root.split_evenly((nrows as usize, cols as usize));
         for (scene, panel) in scenes.iter().zip(panels.iter()) {
             let mine: Vec<&BenchRow> = rows.iter().filter(|r| r.scene == *scene && r.time_to_image_ms > 0.0).collect();
-            let (tmin, tmax) = mine.iter().fold((f64::MAX, 0.0f64), |(a, b), r| (a.min(r.time_to_image_ms), b.max(r.time_to_image_ms)));
+            let (tmin, tmax) = mine
+                .iter()
+                .fold((f64::MAX, 0.0f64), |(a, b), r| (a.min(r.time_to_image_ms), b.max(r.time_to_image_ms)));
             if mine.is_empty() {
                 continue;
             }
@@ -66,7 +70,11 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
             let title = format!("{scene} ({} tris)", mine[0].triangles);
             let panel = panel.titled(&title, ("sans-serif", 17)).map_err(|e| draw_err(&e))?;
             let (top, bottom) = panel.split_vertically(PANEL.1 * 55 / 100);
-            let sah: Vec<(f64, f64, &str)> = mine.iter().filter(|r| !is_anchor(r) && r.sah_ratio.is_finite()).map(|r| (r.time_to_image_ms, r.sah_ratio, r.config.as_str())).collect();
+            let sah: Vec<(f64, f64, &str)> = mine
+                .iter()
+                .filter(|r| !is_anchor(r) && r.sah_ratio.is_finite())
+                .map(|r| (r.time_to_image_ms, r.sah_ratio, r.config.as_str()))
+                .collect();
             let (smin, smax) = sah.iter().fold((1.0f64, 1.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
             let pad = ((smax - smin) * 0.15).max(0.01);
             let mut c = ChartBuilder::on(&top)
@@ -75,14 +83,24 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
                 .y_label_area_size(56)
                 .build_cartesian_2d(x_range.clone().log_scale(), (smin - pad)..(smax + pad))
                 .map_err(|e| draw_err(&e))?;
-            c.configure_mesh().y_desc("SAH ratio to CPU").x_desc("time to image ms (log)").x_labels(5).x_label_formatter(&|v| format!("{v:.3}")).label_style(("sans-serif", 12)).draw().map_err(|e| draw_err(&e))?;
+            c.configure_mesh()
+                .y_desc("SAH ratio to CPU")
+                .x_desc("time to image ms (log)")
+                .x_labels(5)
+                .x_label_formatter(&|v| format!("{v:.3}"))
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(|e| draw_err(&e))?;
             for r in mine.iter().filter(|r| is_anchor(r)) {
                 let k = configs.iter().position(|c| *c == r.config).unwrap_or(0);
                 let col = colour(&r.config, k);
-                c.draw_series(LineSeries::new([(r.time_to_image_ms, smin - pad), (r.time_to_image_ms, smax + pad)], col.stroke_width(2)))
-                    .map_err(|e| draw_err(&e))?
-                    .label(format!("{} {:.1} ms", r.config, r.time_to_image_ms))
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], col.stroke_width(2)));
+                c.draw_series(LineSeries::new(
+                    [(r.time_to_image_ms, smin - pad), (r.time_to_image_ms, smax + pad)],
+                    col.stroke_width(2),
+                ))
+                .map_err(|e| draw_err(&e))?
+                .label(format!("{} {:.1} ms", r.config, r.time_to_image_ms))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], col.stroke_width(2)));
             }
             for (x, y, cfg) in &sah {
                 let k = configs.iter().position(|c| c == cfg).unwrap_or(0);
@@ -92,9 +110,15 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
                     .label(format!("{cfg} {x:.1} ms"))
                     .legend(move |(x, y)| Circle::new((x + 7, y), 4, col.filled()));
             }
-            c.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.85)).label_font(("sans-serif", 11)).draw().map_err(|e| draw_err(&e))?;
+            c.configure_series_labels()
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.85))
+                .label_font(("sans-serif", 11))
+                .draw()
+                .map_err(|e| draw_err(&e))?;
             // bottom: image error
-            let err: Vec<(f64, f64, &str)> = mine.iter().filter_map(|r| r.image_rmse.map(|e| (r.time_to_image_ms, e, r.config.as_str()))).collect();
+            let err: Vec<(f64, f64, &str)> =
+                mine.iter().filter_map(|r| r.image_rmse.map(|e| (r.time_to_image_ms, e, r.config.as_str()))).collect();
             let emax = err.iter().fold(0.001f64, |a, p| a.max(p.1)) * 1.3;
             let mut c = ChartBuilder::on(&bottom)
                 .margin(8)
@@ -102,7 +126,14 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
                 .y_label_area_size(56)
                 .build_cartesian_2d(x_range.log_scale(), 0.0..emax)
                 .map_err(|e| draw_err(&e))?;
-            c.configure_mesh().y_desc("image RMSE vs f64").x_desc("time to image ms (log)").x_labels(5).x_label_formatter(&|v| format!("{v:.3}")).label_style(("sans-serif", 12)).draw().map_err(|e| draw_err(&e))?;
+            c.configure_mesh()
+                .y_desc("image RMSE vs f64")
+                .x_desc("time to image ms (log)")
+                .x_labels(5)
+                .x_label_formatter(&|v| format!("{v:.3}"))
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(|e| draw_err(&e))?;
             for (x, y, cfg) in &err {
                 let k = configs.iter().position(|c| c == cfg).unwrap_or(0);
                 c.draw_series([Circle::new((*x, *y), 5, colour(cfg, k).filled())]).map_err(|e| draw_err(&e))?;

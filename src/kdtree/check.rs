@@ -104,7 +104,10 @@ pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
         } else {
             let (axis, s) = (n.axis(), n.split());
             if !(s >= cell.min[axis] && s <= cell.max[axis]) {
-                return Err(format!("node {i}: split {s} on axis {axis} outside its cell [{}, {}]", cell.min[axis], cell.max[axis]));
+                return Err(format!(
+                    "node {i}: split {s} on axis {axis} outside its cell [{}, {}]",
+                    cell.min[axis], cell.max[axis]
+                ));
             }
             let c = n.below_child() as usize;
             let (lo, hi) = KdTree::child_cells(&cell, axis, s);
@@ -152,7 +155,8 @@ pub fn tri_box_overlap(b: &Aabb, tri: &[DVec3; 3], open: bool) -> bool {
     for k in 0..3 {
         let lo = tri[0][k].min(tri[1][k]).min(tri[2][k]);
         let hi = tri[0][k].max(tri[1][k]).max(tri[2][k]);
-        let separated = if open && bmax[k] > bmin[k] { lo >= bmax[k] || hi <= bmin[k] } else { lo > bmax[k] || hi < bmin[k] };
+        let separated =
+            if open && bmax[k] > bmin[k] { lo >= bmax[k] || hi <= bmin[k] } else { lo > bmax[k] || hi < bmin[k] };
         if separated {
             return false;
         }
@@ -163,7 +167,11 @@ pub fn tri_box_overlap(b: &Aabb, tri: &[DVec3; 3], open: bool) -> bool {
     let v = [tri[0] - c, tri[1] - c, tri[2] - c];
     let sep = |lo: f64, hi: f64, r: f64, len: f64| {
         let tol = 1e-12 * scale * len;
-        if open && r > tol { lo >= r - tol || hi <= -r + tol } else { lo > r + tol || hi < -r - tol }
+        if open && r > tol {
+            lo >= r - tol || hi <= -r + tol
+        } else {
+            lo > r + tol || hi < -r - tol
+        }
     };
     let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
     // edge cross axes

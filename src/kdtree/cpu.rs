@@ -54,7 +54,8 @@ pub fn build(mesh: &Mesh, p: &CpuBuildParams) -> KdTree {
     for &i in &prims {
         root = root.union(&bounds[i as usize]);
     }
-    let mut c = Ctx { p, bounds, nodes: vec![KdNode::default()], refs: Vec::new(), edges: Vec::new(), depth_reached: 0 };
+    let mut c =
+        Ctx { p, bounds, nodes: vec![KdNode::default()], refs: Vec::new(), edges: Vec::new(), depth_reached: 0 };
     let max_depth = p.max_depth.unwrap_or_else(|| default_max_depth(prims.len())).min(super::MAX_DEPTH_LIMIT);
     if prims.is_empty() {
         c.nodes[0] = KdNode::leaf(0, 0);
@@ -70,7 +71,15 @@ impl Ctx<'_> {
         self.refs.extend_from_slice(prims);
     }
 
-    fn build_node(&mut self, node: usize, cell: Aabb, prims: Vec<u32>, depth_left: u32, depth: u32, mut bad_refines: u32) {
+    fn build_node(
+        &mut self,
+        node: usize,
+        cell: Aabb,
+        prims: Vec<u32>,
+        depth_left: u32,
+        depth: u32,
+        mut bad_refines: u32,
+    ) {
         self.depth_reached = self.depth_reached.max(depth);
         let n = prims.len();
         if n <= self.p.max_leaf_refs || depth_left == 0 {
@@ -126,7 +135,8 @@ impl Ctx<'_> {
                     let p_below = 2.0 * (cross + below_w * perim) * inv_area;
                     let p_above = 2.0 * (cross + above_w * perim) * inv_area;
                     let eb = if nb == 0 || na == 0 { costs.empty_bonus } else { 0.0 };
-                    let cost = costs.traversal + costs.intersect * (1.0 - eb) * (p_below * nb as f64 + p_above * na as f64);
+                    let cost =
+                        costs.traversal + costs.intersect * (1.0 - eb) * (p_below * nb as f64 + p_above * na as f64);
                     if best.is_none_or(|b| cost < b.0) {
                         best = Some((cost, axis, t));
                     }
@@ -146,8 +156,10 @@ impl Ctx<'_> {
             self.make_leaf(node, &prims);
             return;
         }
-        let below: Vec<u32> = prims.iter().copied().filter(|&i| classify(&self.bounds[i as usize], axis, split).0).collect();
-        let above: Vec<u32> = prims.iter().copied().filter(|&i| classify(&self.bounds[i as usize], axis, split).1).collect();
+        let below: Vec<u32> =
+            prims.iter().copied().filter(|&i| classify(&self.bounds[i as usize], axis, split).0).collect();
+        let above: Vec<u32> =
+            prims.iter().copied().filter(|&i| classify(&self.bounds[i as usize], axis, split).1).collect();
         drop(prims);
         let c = self.nodes.len();
         self.nodes.push(KdNode::default());

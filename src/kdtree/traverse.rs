@@ -33,7 +33,17 @@ struct Pre {
 
 fn pre(d: Vec3) -> Pre {
     let ad = d.abs();
-    let kz = if ad.x >= ad.y { if ad.x >= ad.z { 0 } else { 2 } } else if ad.y >= ad.z { 1 } else { 2 };
+    let kz = if ad.x >= ad.y {
+        if ad.x >= ad.z {
+            0
+        } else {
+            2
+        }
+    } else if ad.y >= ad.z {
+        1
+    } else {
+        2
+    };
     let mut kx = (kz + 1) % 3;
     let mut ky = (kx + 1) % 3;
     if d[kz] < 0.0 {

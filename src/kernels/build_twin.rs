@@ -5,11 +5,11 @@ use crate::scene::{Aabb, Mesh};
 
 /// Position of bin plane `k` of `[lo, hi]` (as glsl `bin_plane`).
 pub fn bin_plane(lo: f32, hi: f32, k: u32) -> f32 {
-    lo + (hi - lo) * (k as f32 / BUILD_BINS as f32)
+    lo + (hi - lo) * (k as f32 / BUILD_TWIN_BINS as f32)
 }
 
 fn first_guess(lo: f32, hi: f32, x: f32) -> u32 {
-    ((x - lo) / (hi - lo) * BUILD_BINS as f32).clamp(0.0, (BUILD_BINS - 1) as f32) as u32
+    ((x - lo) / (hi - lo) * BUILD_TWIN_BINS as f32).clamp(0.0, (BUILD_TWIN_BINS - 1) as f32) as u32
 }
 
 /// Largest b with plane(b) <= x.
@@ -18,7 +18,7 @@ pub fn bin_of_min(lo: f32, hi: f32, x: f32) -> u32 {
     while b > 0 && x < bin_plane(lo, hi, b) {
         b -= 1;
     }
-    while b < BUILD_BINS - 1 && x >= bin_plane(lo, hi, b + 1) {
+    while b < BUILD_TWIN_BINS - 1 && x >= bin_plane(lo, hi, b + 1) {
         b += 1;
     }
     b
@@ -30,7 +30,7 @@ pub fn bin_of_max(lo: f32, hi: f32, x: f32) -> u32 {
     while b > 0 && x <= bin_plane(lo, hi, b) {
         b -= 1;
     }
-    while b < BUILD_BINS - 1 && x > bin_plane(lo, hi, b + 1) {
+    while b < BUILD_TWIN_BINS - 1 && x > bin_plane(lo, hi, b + 1) {
         b += 1;
     }
     b
@@ -48,7 +48,7 @@ fn f2o(f: f32) -> u32 {
 /// The BUILD_BIN_STRIDE counters of one large node, as build_bin.comp leaves them.
 pub fn bins(node: &BuildNode, tris: &[u32], bounds: &[Aabb]) -> Vec<u32> {
     let mut out = vec![0u32; BUILD_BIN_STRIDE as usize];
-    let b = BUILD_BINS as usize;
+    let b = BUILD_TWIN_BINS as usize;
     for &t in tris {
         let tb = &bounds[t as usize];
         for a in 0..3 {
@@ -89,6 +89,7 @@ pub struct Decision {
     pub cost: f32,
 }
 
+#[allow(clippy::too_many_arguments)] // the shader's argument list, kept alike
 fn sah(ext: [f32; 3], a: usize, lo: f32, hi: f32, x: f32, nb: u32, na: u32, inv_area: f32) -> f32 {
     let (o1, o2) = ((a + 1) % 3, (a + 2) % 3);
     let cross = ext[o1] * ext[o2];
@@ -100,22 +101,27 @@ fn sah(ext: [f32; 3], a: usize, lo: f32, hi: f32, x: f32, nb: u32, na: u32, inv_
 }
 
 /// Every candidate build_split.comp evaluates for the node, as (candidate index, axis, x, cost).
-pub fn candidates(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<&[u32]>) -> Vec<(u32, usize, f32, f32)> {
+pub fn candidates(
+    node: &BuildNode,
+    tris: &[u32],
+    bounds: &[Aabb],
+    bins: Option<&[u32]>,
+) -> Vec<(u32, usize, f32, f32)> {
     let n = node.ref_count;
     let ext = [0, 1, 2].map(|a| (node.bmax[a] - node.bmin[a]).max(0.0));
     let area = 2.0 * (ext[0] * ext[1] + ext[1] * ext[2] + ext[2] * ext[0]);
     let inv_area = 1.0 / area;
     let mut out = Vec::new();
-    let b = BUILD_BINS as usize;
+    let b = BUILD_TWIN_BINS as usize;
     if let Some(s) = bins {
         let o2f = |u: u32| f32::from_bits(if u & 0x8000_0000 != 0 { u & 0x7FFF_FFFF } else { !u });
-        for c in 0..(3 * (BUILD_BINS - 1) + 6 + 6 * BUILD_BINS) {
+        for c in 0..(3 * (BUILD_TWIN_BINS - 1) + 6 + 6 * BUILD_TWIN_BINS) {
             let (a, x, nb, na);
-            if c >= 3 * (BUILD_BINS - 1) + 6 {
-                let e = c - 3 * (BUILD_BINS - 1) - 6;
-                a = (e / (2 * BUILD_BINS)) as usize;
-                let kind = (e / BUILD_BINS) & 1;
-                let bb = (e % BUILD_BINS) as usize;
+            if c >= 3 * (BUILD_TWIN_BINS - 1) + 6 {
+                let e = c - 3 * (BUILD_TWIN_BINS - 1) - 6;
+                a = (e / (2 * BUILD_TWIN_BINS)) as usize;
+                let kind = (e / BUILD_TWIN_BINS) & 1;
+                let bb = (e % BUILD_TWIN_BINS) as usize;
                 let raw = s[9 * b + (a * 2 + kind as usize) * b + bb];
                 if raw == 0 {
                     continue;
@@ -127,9 +133,9 @@ pub fn candidates(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<
                 let split_bin = if kind == 0 { bb } else { bb + 1 };
                 nb = s[(a * 3) * b..(a * 3) * b + split_bin].iter().sum::<u32>();
                 na = s[(a * 3 + 1) * b + split_bin..(a * 3 + 2) * b].iter().sum::<u32>();
-            } else if c < 3 * (BUILD_BINS - 1) {
-                a = (c / (BUILD_BINS - 1)) as usize;
-                let k = c % (BUILD_BINS - 1) + 1;
+            } else if c < 3 * (BUILD_TWIN_BINS - 1) {
+                a = (c / (BUILD_TWIN_BINS - 1)) as usize;
+                let k = c % (BUILD_TWIN_BINS - 1) + 1;
                 let (lo, hi) = (node.bmin[a], node.bmax[a]);
                 if !(hi > lo) {
                     continue;
@@ -142,7 +148,7 @@ pub fn candidates(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<
                 nb = s[(a * 3) * b..(a * 3) * b + k as usize].iter().sum::<u32>() + on;
                 na = s[(a * 3 + 1) * b + k as usize..(a * 3 + 2) * b].iter().sum::<u32>() + on;
             } else {
-                let e = c - 3 * (BUILD_BINS - 1);
+                let e = c - 3 * (BUILD_TWIN_BINS - 1);
                 a = (e / 2) as usize;
                 let raw = s[15 * b + a * 2 + (e & 1) as usize];
                 if raw == 0 {

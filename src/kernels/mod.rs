@@ -29,6 +29,13 @@ pub struct Kernels {
 }
 
 impl Kernels {
+    /// The GPU builder's pipelines.
+    pub fn build(&self) -> &build::BuildKernels {
+        &self.build
+    }
+}
+
+impl Kernels {
     /// Creates every pipeline on `ctx`.
     pub fn new(ctx: &Context) -> Result<Kernels> {
         let tp = std::mem::size_of::<TracePush>() as u32;

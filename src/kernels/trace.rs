@@ -45,7 +45,14 @@ pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &B
 }
 
 /// Records the shadow-ray setup pass.
-pub fn record_shade(k: &Kernels, cmd: Cmd, s: SceneRefs, primary_hits: &Buffer, shadow_rays: &Buffer, push: &ShadePush) {
+pub fn record_shade(
+    k: &Kernels,
+    cmd: Cmd,
+    s: SceneRefs,
+    primary_hits: &Buffer,
+    shadow_rays: &Buffer,
+    push: &ShadePush,
+) {
     k.shade.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, primary_hits, shadow_rays], push);
     k.shade.dispatch_1d(cmd, push.ray_count as u64);
 }
@@ -53,7 +60,16 @@ pub fn record_shade(k: &Kernels, cmd: Cmd, s: SceneRefs, primary_hits: &Buffer, 
 /// Records the composite pass; it also adds (primary hits, shadow rays, faults) into `stats`
 /// (four u32, zeroed by the caller).
 #[allow(clippy::too_many_arguments)]
-pub fn record_composite(k: &Kernels, cmd: Cmd, s: SceneRefs, primary_hits: &Buffer, shadow_hits: &Buffer, pixels: &Buffer, stats: &Buffer, push: &ShadePush) {
+pub fn record_composite(
+    k: &Kernels,
+    cmd: Cmd,
+    s: SceneRefs,
+    primary_hits: &Buffer,
+    shadow_hits: &Buffer,
+    pixels: &Buffer,
+    stats: &Buffer,
+    push: &ShadePush,
+) {
     k.composite.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, primary_hits, shadow_hits, pixels, stats], push);
     k.composite.dispatch_1d(cmd, push.ray_count as u64);
 }

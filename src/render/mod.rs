@@ -12,8 +12,7 @@ use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
 use glam::Vec3;
 
-/// Sentinel written into every output before a pass: an element still holding it was not written.
-pub const SENTINEL: u32 = 0xDEAD_BEEF;
+pub use crate::gpu_types::SENTINEL;
 
 /// Intensity of the point light (composite.comp's `pc.light.w`; the reference image uses it too).
 pub const LIGHT_INTENSITY: f32 = 0.9;
@@ -27,6 +26,11 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
+    /// The four buffers, borrowed (what the passes bind).
+    pub fn refs(&self) -> SceneRefs<'_> {
+        self.buffers.refs()
+    }
+
     /// Uploads a mesh and its tree.
     pub fn upload(ctx: &Context, mesh: &Mesh, tree: &KdTree) -> Result<GpuScene> {
         let refs: &[u32] = if tree.refs.is_empty() { &[0] } else { &tree.refs };
@@ -78,8 +82,15 @@ impl RenderOutput {
     }
     /// Writes the image as a PNG.
     pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
-        image::save_buffer_with_format(path, &self.rgba, self.width, self.height, image::ColorType::Rgba8, image::ImageFormat::Png)
-            .map_err(|e| Error::Io(std::io::Error::other(format!("writing {}: {e}", path.display()))))
+        image::save_buffer_with_format(
+            path,
+            &self.rgba,
+            self.width,
+            self.height,
+            image::ColorType::Rgba8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| Error::Io(std::io::Error::other(format!("writing {}: {e}", path.display()))))
     }
 }
 
@@ -156,8 +167,16 @@ impl Renderer {
 
     /// Renders with primary rays from `cam` and shadow rays to `light`, in one submission.
     /// `read_image`: false skips the readback (benchmarks); the timings are always read.
-    pub fn render(&mut self, ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, read_image: bool) -> Result<RenderOutput> {
-        ctx.submit("render", |cmd| self.record(ctx, k, cmd, scene.buffers.refs(), cam, light))?;
+    pub fn render(
+        &mut self,
+        ctx: &Context,
+        k: &Kernels,
+        scene: SceneRefs,
+        cam: &Camera,
+        light: Vec3,
+        read_image: bool,
+    ) -> Result<RenderOutput> {
+        ctx.submit("render", |cmd| self.record(ctx, k, cmd, scene, cam, light))?;
         self.finish(ctx, read_image)
     }
 
@@ -167,7 +186,15 @@ impl Renderer {
     ///
     /// Takes `&mut self`: the renderer's buffers serve one render at a time, so two threads
     /// cannot record into the same renderer; the caller waits for the submission before the next.
-    pub fn record(&mut self, ctx: &Context, k: &Kernels, cmd: Cmd, b: SceneRefs, cam: &Camera, light: Vec3) -> Result<()> {
+    pub fn record(
+        &mut self,
+        ctx: &Context,
+        k: &Kernels,
+        cmd: Cmd,
+        b: SceneRefs,
+        cam: &Camera,
+        light: Vec3,
+    ) -> Result<()> {
         cam.validate()?;
         if !light.is_finite() {
             return Err(Error::Invalid(format!("light position is not finite: {light}")));
@@ -176,9 +203,17 @@ impl Renderer {
         let n = width as u64 * height as u64;
         let mut tp = cam.trace_push(width, height);
         tp.mode = TRACE_MODE_CAMERA;
-        let sp = ShadePush { light: light.extend(LIGHT_INTENSITY).into(), eye: cam.eye.extend(0.0).into(), ray_count: n as u32, width, height, flags: if self.options.skip_unlit_shadow_rays { 0 } else { SHADE_FLAG_ALL_HITS } };
+        let sp = ShadePush {
+            light: light.extend(LIGHT_INTENSITY).into(),
+            eye: cam.eye.extend(0.0).into(),
+            ray_count: n as u32,
+            width,
+            height,
+            flags: if self.options.skip_unlit_shadow_rays { 0 } else { SHADE_FLAG_ALL_HITS },
+        };
         let flags = if self.options.shadow_any_hit { TRACE_FLAG_ANY_HIT } else { 0 };
-        let stp = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags, width, height, ..Default::default() };
+        let stp =
+            TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags, width, height, ..Default::default() };
         let ts = &self.ts;
         for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
             ctx.cmd_fill(cmd, buf, SENTINEL);
@@ -224,7 +259,9 @@ impl Renderer {
         };
         if read_image {
             out.rgba = ctx.read_bytes(&self.pixels, n * 4)?;
-            if let Some(i) = out.rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL) {
+            if let Some(i) =
+                out.rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL)
+            {
                 return Err(Error::Gpu(format!("pixel {i} was never written")));
             }
         }
@@ -247,7 +284,15 @@ impl Renderer {
 }
 
 /// Renders `width` x `height` pixels with primary rays from `cam` and shadow rays to `light`.
-pub fn render(ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light: Vec3, width: u32, height: u32) -> Result<RenderOutput> {
+pub fn render(
+    ctx: &Context,
+    k: &Kernels,
+    scene: SceneRefs,
+    cam: &Camera,
+    light: Vec3,
+    width: u32,
+    height: u32,
+) -> Result<RenderOutput> {
     cam.validate()?;
     let mut r = Renderer::new(ctx, width, height)?;
     let mut out = r.render(ctx, k, scene, cam, light, true)?;
@@ -256,7 +301,13 @@ pub fn render(ctx: &Context, k: &Kernels, scene: &GpuScene, cam: &Camera, light:
 }
 
 /// Traces the given rays on the GPU (closest hit unless `any_hit`). Returns the hits and GPU ms.
-pub fn trace_rays(ctx: &Context, k: &Kernels, scene: &GpuScene, rays: &[GpuRay], any_hit: bool) -> Result<(Vec<GpuHit>, f64)> {
+pub fn trace_rays(
+    ctx: &Context,
+    k: &Kernels,
+    scene: SceneRefs,
+    rays: &[GpuRay],
+    any_hit: bool,
+) -> Result<(Vec<GpuHit>, f64)> {
     for (i, r) in rays.iter().enumerate() {
         let ok = r.org_tmin.iter().chain(&r.dir_tmax[..3]).all(|c| c.is_finite()) && !r.dir_tmax[3].is_nan();
         if !ok {
@@ -273,13 +324,18 @@ pub fn trace_rays(ctx: &Context, k: &Kernels, scene: &GpuScene, rays: &[GpuRay],
     let ray_buf = Buffer::from_slice(ctx, "rays", rays)?;
     let hits = Buffer::new(ctx, "hits", n * std::mem::size_of::<GpuHit>() as u64, BufferUsage::Storage)?;
     let ts = Timestamps::new(ctx, 2)?;
-    let push = TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 }, ..Default::default() };
+    let push = TracePush {
+        ray_count: n as u32,
+        mode: TRACE_MODE_BUFFER,
+        flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
+        ..Default::default()
+    };
     ctx.submit("ray trace", |cmd| {
         ctx.cmd_fill(cmd, &hits, SENTINEL);
         ctx.transfer_to_compute(cmd);
         ts.reset(cmd);
         ts.write(cmd, 0);
-        record_trace(k, cmd, scene.buffers.refs(), &ray_buf, &hits, &push);
+        record_trace(k, cmd, scene, &ray_buf, &hits, &push);
         ts.write(cmd, 1);
         ctx.compute_to_transfer(cmd);
         Ok(())

@@ -30,7 +30,17 @@ struct Tri {
 /// f64 watertight ray/triangle test on the open interval (tmin, tmax).
 pub fn intersect_f64(o: DVec3, d: DVec3, v: &[DVec3; 3], tmin: f64, tmax: f64) -> Option<f64> {
     let ad = d.abs();
-    let kz = if ad.x >= ad.y { if ad.x >= ad.z { 0 } else { 2 } } else if ad.y >= ad.z { 1 } else { 2 };
+    let kz = if ad.x >= ad.y {
+        if ad.x >= ad.z {
+            0
+        } else {
+            2
+        }
+    } else if ad.y >= ad.z {
+        1
+    } else {
+        2
+    };
     let mut kx = (kz + 1) % 3;
     let mut ky = (kx + 1) % 3;
     if d[kz] < 0.0 {
@@ -104,7 +114,7 @@ fn cull<'a>(tris: &'a [Tri], rays: &[GpuRay]) -> Vec<&'a Tri> {
         .map(|r| DVec3::new(r.dir_tmax[0] as f64, r.dir_tmax[1] as f64, r.dir_tmax[2] as f64).normalize_or_zero())
         .collect();
     let axis = dirs.iter().fold(DVec3::ZERO, |a, d| a + *d).normalize_or_zero();
-    if axis == DVec3::ZERO || dirs.iter().any(|d| *d == DVec3::ZERO) {
+    if axis == DVec3::ZERO || dirs.contains(&DVec3::ZERO) {
         return tris.iter().collect();
     }
     let half = dirs.iter().map(|d| d.dot(axis).clamp(-1.0, 1.0).acos()).fold(0.0, f64::max) + 1e-6;
@@ -139,7 +149,16 @@ pub fn reference_image(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec
 /// `reference_image` from primary hits already computed: `rays` and `pix` from
 /// `render::camera_rays(cam, width, height)`, `prim` their `closest_hits`.
 #[allow(clippy::too_many_arguments)]
-pub fn shade_reference(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec3, width: u32, height: u32, rays: &[GpuRay], pix: &[u32], prim: &[Option<RefHit>]) -> Vec<u8> {
+pub fn shade_reference(
+    mesh: &Mesh,
+    cam: &crate::scene::Camera,
+    light: glam::Vec3,
+    width: u32,
+    height: u32,
+    rays: &[GpuRay],
+    pix: &[u32],
+    prim: &[Option<RefHit>],
+) -> Vec<u8> {
     let eye = cam.eye.as_dvec3();
     let lp = light.as_dvec3();
     // per ray: hit point, facing normal, and whether the light is in front of it
@@ -172,7 +191,10 @@ pub fn shade_reference(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec
             let s = surf[i].as_ref().unwrap();
             let dist = (s.p - lp).length();
             let d = (s.p - lp) / dist;
-            GpuRay { org_tmin: [light.x, light.y, light.z, (1e-4 * dist) as f32], dir_tmax: [d.x as f32, d.y as f32, d.z as f32, (dist * (1.0 - 1e-5)) as f32] }
+            GpuRay {
+                org_tmin: [light.x, light.y, light.z, (1e-4 * dist) as f32],
+                dir_tmax: [d.x as f32, d.y as f32, d.z as f32, (dist * (1.0 - 1e-5)) as f32],
+            }
         })
         .collect();
     let blocked = closest_hits(mesh, &shadow_rays, 64);
@@ -195,7 +217,11 @@ pub fn shade_reference(mesh: &Mesh, cam: &crate::scene::Camera, light: glam::Vec
                 let to_eye = (eye - s.p).normalize();
                 let albedo = DVec3::new(0.78, 0.74, 0.68).lerp(s.n.abs(), 0.2);
                 let head = 0.35 * s.n.dot(to_eye).max(0.0);
-                let lit = if unshadowed[i] { crate::render::LIGHT_INTENSITY as f64 * s.n.dot((lp - s.p).normalize()).max(0.0) } else { 0.0 };
+                let lit = if unshadowed[i] {
+                    crate::render::LIGHT_INTENSITY as f64 * s.n.dot((lp - s.p).normalize()).max(0.0)
+                } else {
+                    0.0
+                };
                 albedo * (0.08 + head + lit)
             }
         };

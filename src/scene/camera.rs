@@ -69,7 +69,12 @@ impl Camera {
         let u = r.cross(f);
         let hh = (self.fov_deg.to_radians() * 0.5).tan();
         let hw = hh * width as f32 / height as f32;
-        CameraBasis { eye: self.eye, lower_left: f - r * hw + u * hh, du: r * (2.0 * hw / width as f32), dv: -u * (2.0 * hh / height as f32) }
+        CameraBasis {
+            eye: self.eye,
+            lower_left: f - r * hw + u * hh,
+            du: r * (2.0 * hw / width as f32),
+            dv: -u * (2.0 * hh / height as f32),
+        }
     }
 
     /// Push constants for casting this camera's rays at `width` x `height`.

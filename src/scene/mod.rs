@@ -76,7 +76,11 @@ impl Mesh {
     /// The three vertices of triangle `i`.
     pub fn tri(&self, i: usize) -> [Vec3; 3] {
         let t = self.indices[i];
-        [Vec3::from(self.positions[t[0] as usize]), Vec3::from(self.positions[t[1] as usize]), Vec3::from(self.positions[t[2] as usize])]
+        [
+            Vec3::from(self.positions[t[0] as usize]),
+            Vec3::from(self.positions[t[1] as usize]),
+            Vec3::from(self.positions[t[2] as usize]),
+        ]
     }
 
     /// The three vertices of triangle `i` in f64.
@@ -117,17 +121,26 @@ impl Mesh {
             return Err(Error::Scene(if self.positions.is_empty() {
                 format!("{n}: the mesh is empty (no vertices and no faces)")
             } else {
-                format!("{n}: the mesh has {} vertices but no triangles (no 'f' lines with three or more vertices)", self.positions.len())
+                format!(
+                    "{n}: the mesh has {} vertices but no triangles (no 'f' lines with three or more vertices)",
+                    self.positions.len()
+                )
             }));
         }
         if self.indices.len() > MAX_TRIANGLES {
-            return Err(Error::TooLarge(format!("{n}: {} triangles exceed the limit of {MAX_TRIANGLES}", self.indices.len())));
+            return Err(Error::TooLarge(format!(
+                "{n}: {} triangles exceed the limit of {MAX_TRIANGLES}",
+                self.indices.len()
+            )));
         }
         let nv = self.positions.len();
         for (ti, t) in self.indices.iter().enumerate() {
             for &v in t {
                 if v as usize >= nv {
-                    return Err(Error::Scene(format!("{n}: triangle {ti} uses vertex index {} but there are only {nv} vertices", v as u64 + 1)));
+                    return Err(Error::Scene(format!(
+                        "{n}: triangle {ti} uses vertex index {} but there are only {nv} vertices",
+                        v as u64 + 1
+                    )));
                 }
             }
         }

@@ -67,7 +67,10 @@ pub fn parse_obj(name: &str, bytes: &[u8]) -> Result<Mesh> {
             indices: m.mesh.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
         };
         if let Some(bad) = part.indices.iter().flatten().find(|&&i| i as usize >= nv) {
-            return Err(Error::Scene(format!("{name}: a face uses vertex index {} but there are only {nv} vertices", *bad as u64 + 1)));
+            return Err(Error::Scene(format!(
+                "{name}: a face uses vertex index {} but there are only {nv} vertices",
+                *bad as u64 + 1
+            )));
         }
         mesh.append(&part);
     }
@@ -92,8 +95,20 @@ fn check_faces(name: &str, bytes: &[u8]) -> Result<(usize, usize)> {
                 for s in &c {
                     match s.parse::<f32>() {
                         Ok(v) if v.is_finite() => {}
-                        Ok(_) => return Err(Error::Scene(format!("{name}:{}: vertex {} has a non-finite coordinate '{s}'", ln + 1, nv + 1))),
-                        Err(_) => return Err(Error::Scene(format!("{name}:{}: vertex {} has a coordinate that is not a number: '{s}'", ln + 1, nv + 1))),
+                        Ok(_) => {
+                            return Err(Error::Scene(format!(
+                                "{name}:{}: vertex {} has a non-finite coordinate '{s}'",
+                                ln + 1,
+                                nv + 1
+                            )))
+                        }
+                        Err(_) => {
+                            return Err(Error::Scene(format!(
+                                "{name}:{}: vertex {} has a coordinate that is not a number: '{s}'",
+                                ln + 1,
+                                nv + 1
+                            )))
+                        }
                     }
                 }
                 nv += 1;
@@ -106,7 +121,10 @@ fn check_faces(name: &str, bytes: &[u8]) -> Result<(usize, usize)> {
                         .parse()
                         .map_err(|_| Error::Scene(format!("{name}:{}: face vertex '{tok}' is not an index", ln + 1)))?;
                     if i == 0 {
-                        return Err(Error::Scene(format!("{name}:{}: face index 0 is out of range (OBJ indices start at 1)", ln + 1)));
+                        return Err(Error::Scene(format!(
+                            "{name}:{}: face index 0 is out of range (OBJ indices start at 1)",
+                            ln + 1
+                        )));
                     }
                     if i < 0 && nv + 1 + i < 1 {
                         return Err(Error::Scene(format!(
@@ -115,12 +133,18 @@ fn check_faces(name: &str, bytes: &[u8]) -> Result<(usize, usize)> {
                         )));
                     }
                     if i > total_v {
-                        return Err(Error::Scene(format!("{name}:{}: face index {i} is out of range (the file has {total_v} vertices)", ln + 1)));
+                        return Err(Error::Scene(format!(
+                            "{name}:{}: face index {i} is out of range (the file has {total_v} vertices)",
+                            ln + 1
+                        )));
                     }
                     count += 1;
                 }
                 if count < 3 {
-                    return Err(Error::Scene(format!("{name}:{}: face with {count} vertices (a face needs at least three)", ln + 1)));
+                    return Err(Error::Scene(format!(
+                        "{name}:{}: face with {count} vertices (a face needs at least three)",
+                        ln + 1
+                    )));
                 }
                 nf += 1;
             }

@@ -4,9 +4,18 @@ use super::{Cmd, Context};
 use ash::vk;
 
 impl Context {
-    fn barrier(&self, cmd: Cmd, src_stage: vk::PipelineStageFlags, src: vk::AccessFlags, dst_stage: vk::PipelineStageFlags, dst: vk::AccessFlags) {
+    fn barrier(
+        &self,
+        cmd: Cmd,
+        src_stage: vk::PipelineStageFlags,
+        src: vk::AccessFlags,
+        dst_stage: vk::PipelineStageFlags,
+        dst: vk::AccessFlags,
+    ) {
         let mb = [vk::MemoryBarrier::default().src_access_mask(src).dst_access_mask(dst)];
-        unsafe { self.dev.raw.cmd_pipeline_barrier(cmd.0, src_stage, dst_stage, vk::DependencyFlags::empty(), &mb, &[], &[]) };
+        unsafe {
+            self.dev.raw.cmd_pipeline_barrier(cmd.0, src_stage, dst_stage, vk::DependencyFlags::empty(), &mb, &[], &[])
+        };
     }
     /// A compute pass wrote what the next compute pass reads (or writes again).
     pub fn compute_to_compute(&self, cmd: Cmd) {
@@ -45,12 +54,21 @@ impl Context {
             vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
             vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE,
             vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER,
-            vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_READ | vk::AccessFlags::TRANSFER_WRITE,
+            vk::AccessFlags::SHADER_READ
+                | vk::AccessFlags::SHADER_WRITE
+                | vk::AccessFlags::TRANSFER_READ
+                | vk::AccessFlags::TRANSFER_WRITE,
         );
     }
     /// A copy wrote what the host reads after the fence.
     pub fn transfer_to_host(&self, cmd: Cmd) {
-        self.barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE, vk::PipelineStageFlags::HOST, vk::AccessFlags::HOST_READ);
+        self.barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::AccessFlags::TRANSFER_WRITE,
+            vk::PipelineStageFlags::HOST,
+            vk::AccessFlags::HOST_READ,
+        );
     }
     /// A compute pass wrote what a copy reads (readbacks).
     pub fn compute_to_transfer(&self, cmd: Cmd) {

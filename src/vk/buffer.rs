@@ -1,12 +1,12 @@
 //! Storage buffers allocated through gpu-allocator. Device-local buffers are filled through a staging
 //! buffer (`Context::upload`) and read back the same way (`Context::read`); host-visible staging
 //! buffers are mapped. Sizes above `maxStorageBufferRange` are refused with an error naming the limit.
+use super::submit::lock;
 use super::{vk_err, Cmd, Context, Device};
 use crate::{Error, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
-use super::submit::lock;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
@@ -166,7 +166,11 @@ impl Context {
 
     /// The bytes of a host-visible (Readback) buffer, after the GPU work that wrote it completed.
     pub fn read_mapped(&self, b: &Buffer) -> Result<Vec<u8>> {
-        let a = b.alloc.as_ref().and_then(|a| a.mapped_slice()).ok_or_else(|| Error::Gpu("buffer is not host-visible".into()))?;
+        let a = b
+            .alloc
+            .as_ref()
+            .and_then(|a| a.mapped_slice())
+            .ok_or_else(|| Error::Gpu("buffer is not host-visible".into()))?;
         Ok(a.to_vec())
     }
 
@@ -176,8 +180,10 @@ impl Context {
         unsafe { self.dev.raw.cmd_copy_buffer(cmd.0, src.raw, dst.raw, &r) };
     }
 
-    /// Records one deliberately invalid command - a fill at an offset that is not a multiple of 4
-    /// (VUID-vkCmdFillBuffer-dstOffset-00025) - so tests can prove the validation layer listens.
+    /// Test hook (feature `test-hooks`): records one deliberately invalid command - a fill at an
+    /// offset that is not a multiple of 4 (VUID-vkCmdFillBuffer-dstOffset-00025) - so tests can
+    /// prove the validation layer listens.
+    #[cfg(feature = "test-hooks")]
     pub fn plant_validation_fault(&self, cmd: Cmd, scratch: &Buffer) {
         unsafe { self.dev.raw.cmd_fill_buffer(cmd.0, scratch.raw, 2, 4, 0) };
     }
@@ -191,7 +197,7 @@ impl Context {
 impl Context {
     /// Writes up to 64 KiB of `data` into the start of `dst` from inside the command buffer.
     pub fn cmd_update(&self, cmd: Cmd, dst: &Buffer, data: &[u8]) {
-        debug_assert!(data.len() <= 65536 && data.len() % 4 == 0);
+        debug_assert!(data.len() <= 65536 && data.len().is_multiple_of(4));
         unsafe { self.dev.raw.cmd_update_buffer(cmd.0, dst.raw, 0, data) };
     }
 }

@@ -1,138 +1,22 @@
-//! Instance, physical-device choice, logical device, queue and allocator; headless (no surface).
-//! `Context::submit` records a one-time command buffer, submits it and waits for it (bounded: see
-//! `submit.rs`); a context is safe to share between threads, each submission has its own command
-//! pool, command buffer and fence, and only `vkQueueSubmit` is serialized. With
-//! `KDTREE_VALIDATION=1` the Khronos validation layer (with synchronization validation) is on and every
-//! message it sends is collected;
-//! `submit` and `check_validation` turn collected messages into `Error::Validation`.
-use super::{vk_err, Cmd};
+//! `Context`: a device ready for the crate's work, opened by the crate (`Context::new`: instance,
+//! physical-device choice, device) or over an engine's handles (`Context::from_raw`); both end in
+//! `Device::adopt`. `Context::submit` records a one-time command buffer, submits it and waits for it
+//! (bounded: see `submit.rs`); a context is safe to share between threads. With
+//! `KDTREE_VALIDATION=1` the Khronos validation layer (with synchronization validation) is on and
+//! every message it sends is collected; `submit` and `check_validation` turn them into
+//! `Error::Validation`.
+use super::caps::Caps;
+use super::device::{make_allocator, Adopt, Device};
+use super::instance::{
+    load_entry, make_instance, make_messenger, rank, validation_requested, Debug, DeviceSelect, Messages,
+};
+use super::submit::{lock, QueueLock};
+use super::Cmd;
 use crate::{Error, Result};
 use ash::vk;
-use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
-use std::ffi::{c_void, CStr};
-use std::mem::ManuallyDrop;
-use super::submit::{lock, QueueLock, Submitter};
-use std::sync::atomic::AtomicU64;
+use gpu_allocator::vulkan::Allocator;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
-
-const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
-
-/// Description of one physical device, as `devices` lists it.
-#[derive(Clone, Debug)]
-pub struct DeviceInfo {
-    /// Index for `--device`.
-    pub index: usize,
-    /// Name used in messages.
-    pub name: String,
-    /// Discrete GPU, integrated GPU, CPU, ...
-    pub kind: String,
-    /// Vulkan version the device reports.
-    pub api_version: String,
-    /// Whether the crate can use it.
-    pub usable: bool,
-    /// Why it cannot be used.
-    pub why_not: Option<String>,
-}
-
-/// Which device to open.
-#[derive(Clone, Copy, Debug, Default)]
-pub enum DeviceSelect {
-    /// Discrete GPU, else integrated, else virtual, else CPU (lavapipe).
-    #[default]
-    Auto,
-    /// The device at this index of `kdtree-vk devices`.
-    Index(usize),
-}
-
-pub(crate) struct Messages {
-    list: Mutex<Vec<String>>,
-}
-
-/// Shared core that every Vulkan object keeps alive.
-#[allow(dead_code)] // physical and queue_family are kept for engines embedding the context
-pub struct Device {
-    pub(crate) _entry: ash::Entry,
-    pub(crate) instance: ash::Instance,
-    pub(crate) physical: vk::PhysicalDevice,
-    pub(crate) raw: ash::Device,
-    pub(crate) push_desc: ash::khr::push_descriptor::Device,
-    /// ray-tracing entry points and properties, where the device has them
-    pub(crate) rt: Option<super::rt::RtDevice>,
-    pub(crate) queue: vk::Queue,
-    pub(crate) queue_family: u32,
-    /// ours, or the engine's (shared)
-    pub(crate) allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
-    /// false for a context made from an engine's handles: then nothing but our own objects is destroyed
-    pub(crate) owned: bool,
-    pub(crate) limits: vk::PhysicalDeviceLimits,
-    pub(crate) name: String,
-    pub(crate) subgroup_size: u32,
-    pub(crate) timestamp_valid_bits: u32,
-    pub(crate) debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    pub(crate) debug_device: Option<ash::ext::debug_utils::Device>,
-    pub(crate) messages: Box<Messages>,
-    /// one-shot submissions; None for a context over an engine's device without a queue
-    pub(crate) submitter: Option<Submitter>,
-    pub(crate) device_local_bytes: u64,
-    /// index of the largest device-local heap (the one `Storage` buffers come from)
-    pub(crate) device_heap: u32,
-    /// whether VK_EXT_memory_budget is enabled (live budget and usage per heap)
-    pub(crate) memory_budget_ext: bool,
-    /// bytes of live `Buffer`s (counted at allocation and free)
-    pub(crate) allocated: AtomicU64,
-    /// the most bytes of `Buffer`s the context may hold (`Context::set_memory_limit`); u64::MAX: none
-    pub(crate) memory_limit: AtomicU64,
-    /// destructions put off because a timed-out submission may still use the object (see `retire`)
-    pub(crate) graveyard: Mutex<Vec<Retired>>,
-}
-
-/// A destruction put off until the device is idle.
-pub(crate) type Retired = Box<dyn FnOnce(&Device) + Send>;
-
-impl Device {
-    /// Destroys an object now, or, once the context is unusable (a submission that may still be
-    /// running on the GPU was given up on), when the device is dropped and idle: freeing what a
-    /// pending submission reads would be a use-after-free on the GPU.
-    pub(crate) fn retire(&self, f: Retired) {
-        match self.submitter.as_ref().and_then(|s| s.poisoned()) {
-            None => f(self),
-            Some(_) => lock(&self.graveyard).push(f),
-        }
-    }
-}
-
-impl Drop for Device {
-    fn drop(&mut self) {
-        unsafe {
-            // an engine's device is the engine's to wait for; ours is waited idle (all queues are
-            // ours, and this is the last reference, so nothing else can use the queue meanwhile)
-            // (a lost device counts as idle: the spec lets its objects be destroyed)
-            let idle = self.owned && matches!(self.raw.device_wait_idle(), Ok(()) | Err(vk::Result::ERROR_DEVICE_LOST));
-            let done = match self.submitter.as_mut() {
-                Some(s) => s.destroy_all(&self.raw, idle),
-                None => true,
-            };
-            let retired = std::mem::take(&mut *lock(&self.graveyard));
-            if done {
-                for f in retired {
-                    f(self);
-                }
-            } else {
-                // the engine's device with work of ours still pending: leak rather than free it
-                std::mem::forget(retired);
-            }
-            ManuallyDrop::drop(&mut self.allocator);
-            if self.owned {
-                self.raw.destroy_device(None);
-                if let Some((du, m)) = self.debug.take() {
-                    du.destroy_debug_utils_messenger(m, None);
-                }
-                self.instance.destroy_instance(None);
-            }
-        }
-    }
-}
 
 /// A headless Vulkan context: the device and everything needed to run compute work on it.
 #[derive(Clone)]
@@ -142,143 +26,14 @@ pub struct Context {
     range_limit: Option<u64>,
 }
 
-unsafe extern "system" fn debug_callback(
-    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
-    _types: vk::DebugUtilsMessageTypeFlagsEXT,
-    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
-    user: *mut c_void,
-) -> vk::Bool32 {
-    if severity.intersects(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
-        let msg = unsafe {
-            let d = &*data;
-            if d.p_message.is_null() { String::from("(no message)") } else { CStr::from_ptr(d.p_message).to_string_lossy().into_owned() }
-        };
-        let m = unsafe { &*(user as *const Messages) };
-        lock(&m.list).push(msg);
-    }
-    vk::FALSE
-}
-
-fn validation_requested() -> bool {
-    std::env::var("KDTREE_VALIDATION").map(|v| v == "1").unwrap_or(false)
-}
-
-fn load_entry() -> Result<ash::Entry> {
-    unsafe { ash::Entry::load() }.map_err(|e| Error::NoDevice(format!("cannot load the Vulkan loader (libvulkan): {e}")))
-}
-
-fn make_instance(entry: &ash::Entry, validation: bool) -> Result<ash::Instance> {
-    let app = vk::ApplicationInfo::default()
-        .application_name(c"kdtree-vk")
-        .engine_name(c"kdtree-vk")
-        .api_version(vk::API_VERSION_1_2);
-    let mut layers = Vec::new();
-    let mut exts = Vec::new();
-    if validation {
-        let avail = unsafe { entry.enumerate_instance_layer_properties() }.map_err(vk_err("vkEnumerateInstanceLayerProperties"))?;
-        let has = avail.iter().any(|l| l.layer_name_as_c_str().map(|n| n == VALIDATION_LAYER).unwrap_or(false));
-        if !has {
-            return Err(Error::NoDevice(
-                "KDTREE_VALIDATION=1 but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)".into(),
-            ));
+/// Destroys what `Context::with_validation` made before the device took it over.
+fn destroy_instance(instance: &ash::Instance, debug: Option<Debug>) {
+    unsafe {
+        if let Some((du, m)) = debug {
+            du.destroy_debug_utils_messenger(m, None);
         }
-        layers.push(VALIDATION_LAYER.as_ptr());
-        exts.push(ash::ext::debug_utils::NAME.as_ptr());
+        instance.destroy_instance(None);
     }
-    // with the layer on, synchronization validation is on too (hazards between passes are errors)
-    let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-    let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
-    let mut ci = vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layers).enabled_extension_names(&exts);
-    if validation {
-        ci = ci.push_next(&mut features);
-    }
-    unsafe { entry.create_instance(&ci, None) }.map_err(|e| match e {
-        vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice("no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)".into()),
-        other => Error::Vulkan { call: "vkCreateInstance", result: format!("{other:?}") },
-    })
-}
-
-fn kind_name(t: vk::PhysicalDeviceType) -> &'static str {
-    match t {
-        vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
-        vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated GPU",
-        vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual GPU",
-        vk::PhysicalDeviceType::CPU => "CPU",
-        _ => "other",
-    }
-}
-
-fn rank(t: vk::PhysicalDeviceType) -> u32 {
-    match t {
-        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
-        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
-        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
-        vk::PhysicalDeviceType::CPU => 3,
-        _ => 4,
-    }
-}
-
-/// Why a device cannot be used, or None.
-fn unusable(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<String> {
-    let props = unsafe { instance.get_physical_device_properties(pd) };
-    if props.api_version < vk::API_VERSION_1_2 {
-        return Some("needs Vulkan 1.2".into());
-    }
-    let exts = unsafe { instance.enumerate_device_extension_properties(pd) }.unwrap_or_default();
-    if !exts.iter().any(|e| e.extension_name_as_c_str().map(|n| n == ash::khr::push_descriptor::NAME).unwrap_or(false)) {
-        return Some("lacks VK_KHR_push_descriptor".into());
-    }
-    let qf = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-    if !qf.iter().any(|q| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0) {
-        return Some("no compute queue with timestamps".into());
-    }
-    // the builder's shaders use subgroup ids (basic) and subgroup minimum (arithmetic) in compute
-    let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
-    let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
-    unsafe { instance.get_physical_device_properties2(pd, &mut p2) };
-    let ops = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC;
-    if !sub.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) || !sub.supported_operations.contains(ops) {
-        return Some("lacks basic and arithmetic subgroup operations in compute shaders".into());
-    }
-    None
-}
-
-/// (index, size) of the largest device-local heap.
-fn largest_device_local_heap(instance: &ash::Instance, physical: vk::PhysicalDevice) -> (u32, u64) {
-    let mem = unsafe { instance.get_physical_device_memory_properties(physical) };
-    mem.memory_heaps[..mem.memory_heap_count as usize]
-        .iter()
-        .enumerate()
-        .filter(|(_, h)| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
-        .map(|(i, h)| (i as u32, h.size))
-        .max_by_key(|&(_, s)| s)
-        .unwrap_or((0, 0))
-}
-
-/// The Vulkan devices visible to the loader.
-pub fn list_devices() -> Result<Vec<DeviceInfo>> {
-    let entry = load_entry()?;
-    let instance = make_instance(&entry, false)?;
-    let pds = unsafe { instance.enumerate_physical_devices() }.map_err(vk_err("vkEnumeratePhysicalDevices"));
-    let out = pds.map(|pds| {
-        pds.iter()
-            .enumerate()
-            .map(|(index, &pd)| {
-                let p = unsafe { instance.get_physical_device_properties(pd) };
-                let why = unusable(&instance, pd);
-                DeviceInfo {
-                    index,
-                    name: p.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-                    kind: kind_name(p.device_type).into(),
-                    api_version: format!("{}.{}.{}", vk::api_version_major(p.api_version), vk::api_version_minor(p.api_version), vk::api_version_patch(p.api_version)),
-                    usable: why.is_none(),
-                    why_not: why,
-                }
-            })
-            .collect()
-    });
-    unsafe { instance.destroy_instance(None) };
-    out
 }
 
 impl Context {
@@ -292,187 +47,84 @@ impl Context {
         let entry = load_entry()?;
         let instance = make_instance(&entry, validation)?;
         let messages = Box::new(Messages { list: Mutex::new(Vec::new()) });
-        let debug = if validation {
-            let du = ash::ext::debug_utils::Instance::new(&entry, &instance);
-            let ci = vk::DebugUtilsMessengerCreateInfoEXT::default()
-                .message_severity(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR)
-                .message_type(
-                    vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE
-                        | vk::DebugUtilsMessageTypeFlagsEXT::GENERAL,
-                )
-                .pfn_user_callback(Some(debug_callback))
-                .user_data(&*messages as *const Messages as *mut c_void);
-            let m = unsafe { du.create_debug_utils_messenger(&ci, None) }.map_err(vk_err("vkCreateDebugUtilsMessengerEXT"))?;
-            Some((du, m))
-        } else {
-            None
-        };
-        // From here on, a failure must destroy what was made.
-        let cleanup = |debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>, instance: &ash::Instance| unsafe {
-            if let Some((du, m)) = debug {
-                du.destroy_debug_utils_messenger(m, None);
-            }
-            instance.destroy_instance(None);
-        };
-        let pds = match unsafe { instance.enumerate_physical_devices() } {
-            Ok(p) => p,
+        let debug = match validation.then(|| make_messenger(&entry, &instance, &messages)).transpose() {
+            Ok(d) => d,
             Err(e) => {
-                cleanup(debug, &instance);
-                return Err(vk_err("vkEnumeratePhysicalDevices")(e));
-            }
-        };
-        let chosen = match select {
-            DeviceSelect::Index(i) => match pds.get(i) {
-                None => Err(Error::NoDevice(format!("--device {i}: only {} device(s) found (see `kdtree-vk devices`)", pds.len()))),
-                Some(&pd) => match unusable(&instance, pd) {
-                    Some(why) => Err(Error::NoDevice(format!("device {i} cannot be used: {why}"))),
-                    None => Ok(pd),
-                },
-            },
-            DeviceSelect::Auto => {
-                let mut c: Vec<_> = pds.iter().copied().filter(|&pd| unusable(&instance, pd).is_none()).collect();
-                c.sort_by_key(|&pd| rank(unsafe { instance.get_physical_device_properties(pd) }.device_type));
-                c.first().copied().ok_or_else(|| {
-                    Error::NoDevice(if pds.is_empty() {
-                        "the Vulkan loader found no devices (install mesa-vulkan-drivers for lavapipe)".into()
-                    } else {
-                        "no device supports Vulkan 1.2 compute with push descriptors".into()
-                    })
-                })
-            }
-        };
-        let physical = match chosen {
-            Ok(p) => p,
-            Err(e) => {
-                cleanup(debug, &instance);
+                destroy_instance(&instance, None);
                 return Err(e);
             }
         };
-        match Self::open(entry, instance.clone(), physical, debug, messages) {
-            Ok(c) => Ok(c),
-            Err((e, debug)) => {
-                cleanup(debug, &instance);
+        // from here on, a failure must destroy what was made
+        let opened = (|| {
+            let pds = unsafe { instance.enumerate_physical_devices() }
+                .map_err(super::vk_err("vkEnumeratePhysicalDevices"))?;
+            let (physical, caps) = match select {
+                DeviceSelect::Index(i) => {
+                    let &pd = pds.get(i).ok_or_else(|| {
+                        Error::NoDevice(format!(
+                            "--device {i}: only {} device(s) found (see `kdtree-vk devices`)",
+                            pds.len()
+                        ))
+                    })?;
+                    let caps = Caps::query(&instance, pd);
+                    if let Some(why) = caps.unusable() {
+                        return Err(Error::NoDevice(format!("device {i} cannot be used: {why}")));
+                    }
+                    (pd, caps)
+                }
+                DeviceSelect::Auto => {
+                    let mut c: Vec<(vk::PhysicalDevice, Caps)> = pds
+                        .iter()
+                        .map(|&pd| (pd, Caps::query(&instance, pd)))
+                        .filter(|(_, c)| c.unusable().is_none())
+                        .collect();
+                    c.sort_by_key(|(_, c)| rank(c.props.device_type));
+                    c.into_iter().next().ok_or_else(|| {
+                        Error::NoDevice(if pds.is_empty() {
+                            "the Vulkan loader found no devices (install mesa-vulkan-drivers for lavapipe)".into()
+                        } else {
+                            "no device supports Vulkan 1.2 compute with push descriptors, subgroup operations \
+                             and shaderFloat64 (see `kdtree-vk devices`)"
+                                .into()
+                        })
+                    })?
+                }
+            };
+            let (raw, queue_family, ray_tracing, memory_budget) = Device::create_raw(&instance, physical, &caps)?;
+            let allocator = match make_allocator(&instance, &raw, physical, ray_tracing) {
+                Ok(a) => a,
+                Err(e) => {
+                    unsafe { raw.destroy_device(None) };
+                    return Err(e);
+                }
+            };
+            let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+            Ok((raw, physical, caps, queue_family, queue, allocator, ray_tracing, memory_budget))
+        })();
+        match opened {
+            Err(e) => {
+                destroy_instance(&instance, debug);
                 Err(e)
             }
-        }
-    }
-
-    #[allow(clippy::type_complexity)]
-    fn open(
-        entry: ash::Entry,
-        instance: ash::Instance,
-        physical: vk::PhysicalDevice,
-        debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-        messages: Box<Messages>,
-    ) -> std::result::Result<Context, (Error, Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>)> {
-        let props = unsafe { instance.get_physical_device_properties(physical) };
-        let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
-        let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
-        unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
-        let subgroup_size = sub.subgroup_size;
-        let qfs = unsafe { instance.get_physical_device_queue_family_properties(physical) };
-        let (queue_family, qf) = match qfs
-            .iter()
-            .enumerate()
-            .filter(|(_, q)| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0)
-            .min_by_key(|(_, q)| q.queue_flags.contains(vk::QueueFlags::GRAPHICS) as u32)
-            .map(|(i, q)| (i as u32, *q))
-        {
-            Some(x) => x,
-            None => return Err((Error::NoDevice("no compute queue with timestamps".into()), debug)),
-        };
-        let prio = [1.0f32];
-        let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
-        let avail = unsafe { instance.enumerate_device_extension_properties(physical) }.unwrap_or_default();
-        let has = |n: &CStr| avail.iter().any(|e| e.extension_name_as_c_str().map(|x| x == n).unwrap_or(false));
-        // ray tracing (for the driver's-BVH anchor in benchmarks), when the device has it all
-        let mut rt_feat = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default();
-        let mut as_feat = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default();
-        let mut f12q = vk::PhysicalDeviceVulkan12Features::default();
-        {
-            let mut q = vk::PhysicalDeviceFeatures2::default().push_next(&mut rt_feat).push_next(&mut as_feat).push_next(&mut f12q);
-            unsafe { instance.get_physical_device_features2(physical, &mut q) };
-        }
-        let rt_ok = has(ash::khr::acceleration_structure::NAME)
-            && has(ash::khr::ray_tracing_pipeline::NAME)
-            && has(ash::khr::deferred_host_operations::NAME)
-            && rt_feat.ray_tracing_pipeline == vk::TRUE
-            && as_feat.acceleration_structure == vk::TRUE
-            && f12q.buffer_device_address == vk::TRUE
-            && std::env::var("KDTREE_NO_RT").is_err();
-        let mut exts = vec![ash::khr::push_descriptor::NAME.as_ptr()];
-        // live heap budgets, so a scene too large for the memory left fails before allocating
-        let budget_ext = has(ash::ext::memory_budget::NAME);
-        if budget_ext {
-            exts.push(ash::ext::memory_budget::NAME.as_ptr());
-        }
-        if rt_ok {
-            exts.extend([ash::khr::acceleration_structure::NAME.as_ptr(), ash::khr::ray_tracing_pipeline::NAME.as_ptr(), ash::khr::deferred_host_operations::NAME.as_ptr()]);
-        }
-        let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(rt_ok);
-        let mut rt_on = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
-        let mut as_on = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
-        let supported = unsafe { instance.get_physical_device_features(physical) };
-        if supported.shader_float64 == vk::FALSE {
-            return Err((Error::NoDevice(format!("{} lacks shaderFloat64 (needed for exact zero-area tests and hit distances)", props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default())), debug));
-        }
-        let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
-        let mut f2 = vk::PhysicalDeviceFeatures2::default().features(features);
-        let mut dci = vk::DeviceCreateInfo::default().queue_create_infos(&qci).enabled_extension_names(&exts).push_next(&mut f12).push_next(&mut f2);
-        if rt_ok {
-            dci = dci.push_next(&mut rt_on).push_next(&mut as_on);
-        }
-        let raw = match unsafe { instance.create_device(physical, &dci, None) } {
-            Ok(d) => d,
-            Err(e) => return Err((vk_err("vkCreateDevice")(e), debug)),
-        };
-        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
-        let allocator = match Allocator::new(&AllocatorCreateDesc {
-            instance: instance.clone(),
-            device: raw.clone(),
-            physical_device: physical,
-            debug_settings: Default::default(),
-            buffer_device_address: rt_ok,
-            allocation_sizes: Default::default(),
-        }) {
-            Ok(a) => a,
-            Err(e) => {
-                unsafe { raw.destroy_device(None) };
-                return Err((Error::OutOfMemory { what: "allocator".into(), why: e.to_string() }, debug));
+            Ok((raw, physical, caps, queue_family, queue, allocator, ray_tracing, memory_budget)) => {
+                let a = Adopt {
+                    entry,
+                    instance,
+                    raw,
+                    physical,
+                    queue_family,
+                    queue: Some(queue),
+                    queue_lock: None,
+                    allocator,
+                    owned: true,
+                    ray_tracing,
+                    memory_budget,
+                    debug,
+                    messages,
+                };
+                Ok(Context { dev: Arc::new(Device::adopt(a, &caps)), range_limit: None })
             }
-        };
-        let (device_heap, device_local_bytes) = largest_device_local_heap(&instance, physical);
-        let debug_device = debug.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance, &raw));
-        let push_desc = ash::khr::push_descriptor::Device::new(&instance, &raw);
-        let rt = rt_ok.then(|| super::rt::RtDevice::new(&instance, &raw, physical));
-        let dev = Device {
-            _entry: entry,
-            instance,
-            physical,
-            raw,
-            push_desc,
-            rt,
-            queue,
-            queue_family,
-            allocator: ManuallyDrop::new(Arc::new(Mutex::new(allocator))),
-            owned: true,
-            limits: props.limits,
-            name: props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-            subgroup_size,
-            timestamp_valid_bits: qf.timestamp_valid_bits,
-            debug,
-            debug_device,
-            messages,
-            submitter: Some(Submitter::new(queue, queue_family, None)),
-            device_local_bytes,
-            device_heap,
-            memory_budget_ext: budget_ext,
-            allocated: AtomicU64::new(0),
-            memory_limit: AtomicU64::new(u64::MAX),
-            graveyard: Mutex::new(Vec::new()),
-        };
-        Ok(Context { dev: Arc::new(dev), range_limit: None })
+        }
     }
 
     /// A context over an engine's own Vulkan objects. Nothing is created but what the crate's work
@@ -494,8 +146,9 @@ impl Context {
     /// submit). `allocator`, if given, allocates from `device`.
     ///
     /// # Errors
-    /// `Error::Invalid` if `queue_family` does not exist or has no compute; `Error::OutOfMemory` if
-    /// no allocator is given and one cannot be created.
+    /// `Error::Invalid` if `queue_family` does not exist or has no compute; `Error::NoDevice` if the
+    /// physical device lacks what the crate needs; `Error::OutOfMemory` if no allocator is given
+    /// and one cannot be created.
     #[allow(clippy::too_many_arguments)]
     pub unsafe fn from_raw(
         entry: ash::Entry,
@@ -507,59 +160,38 @@ impl Context {
         queue_lock: Option<QueueLock>,
         allocator: Option<Arc<Mutex<Allocator>>>,
     ) -> Result<Context> {
-        let props = unsafe { instance.get_physical_device_properties(physical) };
-        let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
-        let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
-        unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
-        let qfs = unsafe { instance.get_physical_device_queue_family_properties(physical) };
-        let qf = qfs.get(queue_family as usize).ok_or_else(|| Error::Invalid(format!("queue family {queue_family} does not exist")))?;
+        let caps = Caps::query(&instance, physical);
+        if let Some(why) = caps.unusable() {
+            return Err(Error::NoDevice(format!("{} cannot be used: {why}", caps.name)));
+        }
+        let qf = caps
+            .queue_families
+            .get(queue_family as usize)
+            .ok_or_else(|| Error::Invalid(format!("queue family {queue_family} does not exist")))?;
         if !qf.queue_flags.contains(vk::QueueFlags::COMPUTE) {
             return Err(Error::Invalid(format!("queue family {queue_family} has no compute")));
         }
         let allocator = match allocator {
             Some(a) => a,
-            None => Arc::new(Mutex::new(
-                Allocator::new(&AllocatorCreateDesc {
-                    instance: instance.clone(),
-                    device: device.clone(),
-                    physical_device: physical,
-                    debug_settings: Default::default(),
-                    buffer_device_address: false,
-                    allocation_sizes: Default::default(),
-                })
-                .map_err(|e| Error::OutOfMemory { what: "allocator".into(), why: e.to_string() })?,
-            )),
+            None => make_allocator(&instance, &device, physical, false)?,
         };
-        let (device_heap, device_local_bytes) = largest_device_local_heap(&instance, physical);
-        let push_desc = ash::khr::push_descriptor::Device::new(&instance, &device);
-        let dev = Device {
-            _entry: entry,
+        let a = Adopt {
+            entry,
             instance,
-            physical,
             raw: device,
-            push_desc,
-            rt: None,
-            queue: queue.unwrap_or(vk::Queue::null()),
+            physical,
             queue_family,
-            allocator: ManuallyDrop::new(allocator),
+            queue,
+            queue_lock,
+            allocator,
             owned: false,
-            limits: props.limits,
-            name: props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-            subgroup_size: sub.subgroup_size,
-            timestamp_valid_bits: qf.timestamp_valid_bits,
+            // the engine's enabled extensions are not known here: no ray tracing, no live budget
+            ray_tracing: false,
+            memory_budget: false,
             debug: None,
-            debug_device: None,
             messages: Box::new(Messages { list: Mutex::new(Vec::new()) }),
-            submitter: queue.map(|q| Submitter::new(q, queue_family, queue_lock)),
-            device_local_bytes,
-            device_heap,
-            // the engine's enabled extensions are not known here: no live budget
-            memory_budget_ext: false,
-            allocated: AtomicU64::new(0),
-            memory_limit: AtomicU64::new(u64::MAX),
-            graveyard: Mutex::new(Vec::new()),
         };
-        Ok(Context { dev: Arc::new(dev), range_limit: None })
+        Ok(Context { dev: Arc::new(Device::adopt(a, &caps)), range_limit: None })
     }
 
     /// The allocator the context allocates from (an engine may share it).
@@ -640,7 +272,11 @@ impl Context {
     /// `Error::ContextUnusable`), what `f` returns, `Error::Validation` for validation messages.
     pub fn submit<R>(&self, what: &str, f: impl FnOnce(Cmd) -> Result<R>) -> Result<R> {
         let s = self.dev.submitter.as_ref().ok_or_else(|| {
-            Error::Invalid("this context wraps an engine's device without a queue: record into the engine's command buffer instead".into())
+            Error::Invalid(
+                "this context wraps an engine's device without a queue: record into the engine's command buffer \
+                 instead"
+                    .into(),
+            )
         })?;
         let r = s.run(&self.dev.raw, what, |cb| f(Cmd(cb)))?;
         self.check_validation()?;

@@ -69,7 +69,10 @@ impl Context {
     pub fn check_memory(&self, what: &str, bytes: u64) -> Result<()> {
         let r = self.memory_report();
         if bytes > r.available_bytes {
-            let mut why = format!("needs {bytes} bytes, {} bytes available (the context holds {}", r.available_bytes, r.allocated_bytes);
+            let mut why = format!(
+                "needs {bytes} bytes, {} bytes available (the context holds {}",
+                r.available_bytes, r.allocated_bytes
+            );
             if let Some(l) = r.limit_bytes {
                 why += &format!(", its memory limit is {l}");
             }
@@ -94,7 +97,10 @@ impl Context {
         if held.saturating_add(bytes) > limit {
             return Err(Error::OutOfMemory {
                 what: what.to_string(),
-                why: format!("needs {bytes} bytes, {} bytes available (the context holds {held}, its memory limit is {limit})", limit.saturating_sub(held)),
+                why: format!(
+                    "needs {bytes} bytes, {} bytes available (the context holds {held}, its memory limit is {limit})",
+                    limit.saturating_sub(held)
+                ),
             });
         }
         Ok(())

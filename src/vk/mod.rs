@@ -1,6 +1,9 @@
 //! The thin ash layer: the only module that calls Vulkan directly.
 //!
-//! * `context`: headless instance, device, queue, allocator, validation capture;
+//! * `instance`: the loader, the instance, the validation layer's message capture, `list_devices`;
+//! * `caps`: one query of what a physical device offers, and whether the crate can use it;
+//! * `device`: the logical device every object keeps alive, made (or adopted) one way;
+//! * `context`: `Context`, over a device the crate opened or an engine's handles;
 //! * `submit`: one-shot submissions from any thread, bounded waits, poisoning after a timeout;
 //! * `memory`: bytes held and available, the context's memory limit;
 //! * `buffer`: storage buffers through gpu-allocator, staging uploads and readbacks;
@@ -11,19 +14,23 @@
 //! Everything is RAII: objects hold an `Arc<Device>` and free themselves in `Drop`.
 mod barrier;
 mod buffer;
+mod caps;
 mod context;
+mod device;
+mod instance;
 mod memory;
 mod pipeline;
 pub mod rt;
 mod submit;
 mod timestamps;
 
-
 pub use buffer::{Buffer, BufferUsage};
-pub use context::{list_devices, Context, Device, DeviceInfo, DeviceSelect};
+pub use context::Context;
+pub use device::Device;
+pub use instance::{list_devices, DeviceInfo, DeviceSelect};
 pub use memory::MemoryReport;
-pub use submit::{QueueLock, DEFAULT_WAIT_LIMIT};
 pub use pipeline::Kernel;
+pub use submit::{QueueLock, DEFAULT_WAIT_LIMIT};
 pub use timestamps::Timestamps;
 
 /// A command buffer being recorded; only the Vulkan layer looks inside.

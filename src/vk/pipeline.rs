@@ -35,16 +35,33 @@ impl Drop for Kernel {
 impl Kernel {
     /// `spirv`: the module's bytes; `bindings`: storage buffers 0..bindings; `push_size`: bytes of the
     /// push-constant block; `local_size`: the shader's local_size_x (for dispatch sizing).
-    pub fn new(ctx: &Context, name: &'static str, spirv: &[u8], bindings: u32, push_size: u32, local_size: u32) -> Result<Kernel> {
+    pub fn new(
+        ctx: &Context,
+        name: &'static str,
+        spirv: &[u8],
+        bindings: u32,
+        push_size: u32,
+        local_size: u32,
+    ) -> Result<Kernel> {
         Self::specialized(ctx, name, spirv, bindings, push_size, local_size, &[])
     }
 
     /// `new` with u32 specialization constants `(constant_id, value)` (a shader with
     /// `local_size_x_id = 0` takes its workgroup size from constant 0: pass `local_size` there).
-    pub fn specialized(ctx: &Context, name: &'static str, spirv: &[u8], bindings: u32, push_size: u32, local_size: u32, spec: &[(u32, u32)]) -> Result<Kernel> {
+    pub fn specialized(
+        ctx: &Context,
+        name: &'static str,
+        spirv: &[u8],
+        bindings: u32,
+        push_size: u32,
+        local_size: u32,
+        spec: &[(u32, u32)],
+    ) -> Result<Kernel> {
         let d = &ctx.dev;
-        let code: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| Error::Gpu(format!("bad SPIR-V for {name}: {e}")))?;
-        let sm = unsafe { d.raw.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }.map_err(vk_err("vkCreateShaderModule"))?;
+        let code: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+            .map_err(|e| Error::Gpu(format!("bad SPIR-V for {name}: {e}")))?;
+        let sm = unsafe { d.raw.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
+            .map_err(vk_err("vkCreateShaderModule"))?;
         let b: Vec<_> = (0..bindings)
             .map(|i| {
                 vk::DescriptorSetLayoutBinding::default()
@@ -54,8 +71,11 @@ impl Kernel {
                     .stage_flags(vk::ShaderStageFlags::COMPUTE)
             })
             .collect();
-        let dsl_ci = vk::DescriptorSetLayoutCreateInfo::default().flags(vk::DescriptorSetLayoutCreateFlags::PUSH_DESCRIPTOR_KHR).bindings(&b);
-        let set_layout = unsafe { d.raw.create_descriptor_set_layout(&dsl_ci, None) }.map_err(vk_err("vkCreateDescriptorSetLayout"))?;
+        let dsl_ci = vk::DescriptorSetLayoutCreateInfo::default()
+            .flags(vk::DescriptorSetLayoutCreateFlags::PUSH_DESCRIPTOR_KHR)
+            .bindings(&b);
+        let set_layout = unsafe { d.raw.create_descriptor_set_layout(&dsl_ci, None) }
+            .map_err(vk_err("vkCreateDescriptorSetLayout"))?;
         let ranges = [vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::COMPUTE, offset: 0, size: push_size }];
         let sls = [set_layout];
         let mut pl_ci = vk::PipelineLayoutCreateInfo::default().set_layouts(&sls);
@@ -63,10 +83,15 @@ impl Kernel {
             pl_ci = pl_ci.push_constant_ranges(&ranges);
         }
         let layout = unsafe { d.raw.create_pipeline_layout(&pl_ci, None) }.map_err(vk_err("vkCreatePipelineLayout"))?;
-        let entries: Vec<vk::SpecializationMapEntry> = spec.iter().enumerate().map(|(i, &(id, _))| vk::SpecializationMapEntry { constant_id: id, offset: 4 * i as u32, size: 4 }).collect();
+        let entries: Vec<vk::SpecializationMapEntry> = spec
+            .iter()
+            .enumerate()
+            .map(|(i, &(id, _))| vk::SpecializationMapEntry { constant_id: id, offset: 4 * i as u32, size: 4 })
+            .collect();
         let data: Vec<u8> = spec.iter().flat_map(|&(_, v)| v.to_ne_bytes()).collect();
         let spec_info = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
-        let mut stage = vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(sm).name(c"main");
+        let mut stage =
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(sm).name(c"main");
         if !spec.is_empty() {
             stage = stage.specialization_info(&spec_info);
         }
@@ -94,17 +119,31 @@ impl Kernel {
         assert_eq!(buffers.len() as u32, self.bindings, "kernel {} takes {} buffers", self.name, self.bindings);
         assert_eq!(std::mem::size_of::<P>() as u32, self.push_size, "kernel {} push size", self.name);
         let d = &self.dev;
-        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers.iter().map(|&b| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range: vk::WHOLE_SIZE }]).collect();
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
+            .iter()
+            .map(|&b| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range: vk::WHOLE_SIZE }])
+            .collect();
         let writes: Vec<_> = infos
             .iter()
             .enumerate()
-            .map(|(i, info)| vk::WriteDescriptorSet::default().dst_binding(i as u32).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(info))
+            .map(|(i, info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_binding(i as u32)
+                    .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                    .buffer_info(info)
+            })
             .collect();
         unsafe {
             d.raw.cmd_bind_pipeline(cmd.0, vk::PipelineBindPoint::COMPUTE, self.pipeline);
             d.push_desc.cmd_push_descriptor_set(cmd.0, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &writes);
             if self.push_size > 0 {
-                d.raw.cmd_push_constants(cmd.0, self.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(push));
+                d.raw.cmd_push_constants(
+                    cmd.0,
+                    self.layout,
+                    vk::ShaderStageFlags::COMPUTE,
+                    0,
+                    bytemuck::bytes_of(push),
+                );
             }
         }
     }

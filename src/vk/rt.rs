@@ -37,7 +37,9 @@ impl RtDevice {
 }
 
 fn rt(ctx: &Context) -> Result<&RtDevice> {
-    ctx.dev.rt.as_ref().ok_or_else(|| Error::NoDevice(format!("{} has no ray-tracing pipelines / acceleration structures", ctx.device_name())))
+    ctx.dev.rt.as_ref().ok_or_else(|| {
+        Error::NoDevice(format!("{} has no ray-tracing pipelines / acceleration structures", ctx.device_name()))
+    })
 }
 
 /// An acceleration structure and the buffer that holds it.
@@ -65,7 +67,15 @@ fn accel_barrier(ctx: &Context, cmd: Cmd, dst_stage: vk::PipelineStageFlags) {
         .src_access_mask(vk::AccessFlags::ACCELERATION_STRUCTURE_WRITE_KHR)
         .dst_access_mask(vk::AccessFlags::ACCELERATION_STRUCTURE_READ_KHR | vk::AccessFlags::SHADER_READ)];
     unsafe {
-        ctx.dev.raw.cmd_pipeline_barrier(cmd.0, vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR, dst_stage, vk::DependencyFlags::empty(), &mb, &[], &[])
+        ctx.dev.raw.cmd_pipeline_barrier(
+            cmd.0,
+            vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR,
+            dst_stage,
+            vk::DependencyFlags::empty(),
+            &mb,
+            &[],
+            &[],
+        )
     };
 }
 
@@ -88,13 +98,29 @@ fn build_one<'a>(
     count: u32,
 ) -> Result<(AccelStruct, Buffer, vk::AccelerationStructureBuildGeometryInfoKHR<'a>)> {
     let r = rt(ctx)?;
-    let mut info = vk::AccelerationStructureBuildGeometryInfoKHR::default().ty(ty).flags(flags).mode(vk::BuildAccelerationStructureModeKHR::BUILD).geometries(geoms);
+    let mut info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+        .ty(ty)
+        .flags(flags)
+        .mode(vk::BuildAccelerationStructureModeKHR::BUILD)
+        .geometries(geoms);
     let mut sizes = vk::AccelerationStructureBuildSizesInfoKHR::default();
-    unsafe { r.accel.get_acceleration_structure_build_sizes(vk::AccelerationStructureBuildTypeKHR::DEVICE, &info, &[count], &mut sizes) };
+    unsafe {
+        r.accel.get_acceleration_structure_build_sizes(
+            vk::AccelerationStructureBuildTypeKHR::DEVICE,
+            &info,
+            &[count],
+            &mut sizes,
+        )
+    };
     let buf = Buffer::new(ctx, "accel struct", sizes.acceleration_structure_size, BufferUsage::Storage)?;
-    let ci = vk::AccelerationStructureCreateInfoKHR::default().buffer(buf.raw).size(sizes.acceleration_structure_size).ty(ty);
-    let raw = unsafe { r.accel.create_acceleration_structure(&ci, None) }.map_err(vk_err("vkCreateAccelerationStructureKHR"))?;
-    let scratch = Buffer::new(ctx, "accel scratch", sizes.build_scratch_size + r.scratch_align as u64, BufferUsage::Storage)?;
+    let ci = vk::AccelerationStructureCreateInfoKHR::default()
+        .buffer(buf.raw)
+        .size(sizes.acceleration_structure_size)
+        .ty(ty);
+    let raw = unsafe { r.accel.create_acceleration_structure(&ci, None) }
+        .map_err(vk_err("vkCreateAccelerationStructureKHR"))?;
+    let scratch =
+        Buffer::new(ctx, "accel scratch", sizes.build_scratch_size + r.scratch_align as u64, BufferUsage::Storage)?;
     let addr = scratch.device_address().next_multiple_of(r.scratch_align.max(1) as u64);
     info = info.dst_acceleration_structure(raw).scratch_data(vk::DeviceOrHostAddressKHR { device_address: addr });
     Ok((AccelStruct { raw, _buf: buf, bytes: sizes.acceleration_structure_size, dev: ctx.dev.clone() }, scratch, info))
@@ -102,9 +128,20 @@ fn build_one<'a>(
 
 impl RtScene {
     /// Builds BLAS + TLAS over `verts` (xyz f32) and `indices` (u32 x 3) with the given preference.
-    pub fn build(ctx: &Context, verts: &Buffer, vertex_count: u32, indices: &Buffer, tri_count: u32, fast_trace: bool) -> Result<RtScene> {
+    pub fn build(
+        ctx: &Context,
+        verts: &Buffer,
+        vertex_count: u32,
+        indices: &Buffer,
+        tri_count: u32,
+        fast_trace: bool,
+    ) -> Result<RtScene> {
         let r = rt(ctx)?;
-        let flags = if fast_trace { vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE } else { vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_BUILD };
+        let flags = if fast_trace {
+            vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE
+        } else {
+            vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_BUILD
+        };
         let tri = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
             .vertex_format(vk::Format::R32G32B32_SFLOAT)
             .vertex_data(vk::DeviceOrHostAddressConstKHR { device_address: verts.device_address() })
@@ -117,35 +154,59 @@ impl RtScene {
             .geometry(vk::AccelerationStructureGeometryDataKHR { triangles: tri })
             .flags(vk::GeometryFlagsKHR::OPAQUE);
         let geoms = [geom];
-        let (blas, blas_scratch, blas_info) = build_one(ctx, &geoms, vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL, flags, tri_count)?;
+        let (blas, blas_scratch, blas_info) =
+            build_one(ctx, &geoms, vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL, flags, tri_count)?;
         let blas_addr = unsafe {
-            r.accel.get_acceleration_structure_device_address(&vk::AccelerationStructureDeviceAddressInfoKHR::default().acceleration_structure(blas.raw))
+            r.accel.get_acceleration_structure_device_address(
+                &vk::AccelerationStructureDeviceAddressInfoKHR::default().acceleration_structure(blas.raw),
+            )
         };
         let inst = vk::AccelerationStructureInstanceKHR {
             transform: vk::TransformMatrixKHR { matrix: [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0] },
             instance_custom_index_and_mask: vk::Packed24_8::new(0, 0xff),
-            instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(0, vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8),
+            instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(
+                0,
+                vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8,
+            ),
             acceleration_structure_reference: vk::AccelerationStructureReferenceKHR { device_handle: blas_addr },
         };
-        let inst_bytes: &[u8] = unsafe { std::slice::from_raw_parts(&inst as *const _ as *const u8, std::mem::size_of::<vk::AccelerationStructureInstanceKHR>()) };
+        let inst_bytes: &[u8] = unsafe {
+            std::slice::from_raw_parts(
+                &inst as *const _ as *const u8,
+                std::mem::size_of::<vk::AccelerationStructureInstanceKHR>(),
+            )
+        };
         let instances = Buffer::new(ctx, "tlas instances", inst_bytes.len() as u64, BufferUsage::Storage)?;
         ctx.upload(&instances, inst_bytes)?;
-        let ig = vk::AccelerationStructureGeometryKHR::default().geometry_type(vk::GeometryTypeKHR::INSTANCES).geometry(vk::AccelerationStructureGeometryDataKHR {
-            instances: vk::AccelerationStructureGeometryInstancesDataKHR::default()
-                .array_of_pointers(false)
-                .data(vk::DeviceOrHostAddressConstKHR { device_address: instances.device_address() }),
-        });
+        let ig = vk::AccelerationStructureGeometryKHR::default()
+            .geometry_type(vk::GeometryTypeKHR::INSTANCES)
+            .geometry(vk::AccelerationStructureGeometryDataKHR {
+                instances: vk::AccelerationStructureGeometryInstancesDataKHR::default()
+                    .array_of_pointers(false)
+                    .data(vk::DeviceOrHostAddressConstKHR { device_address: instances.device_address() }),
+            });
         let igs = [ig];
-        let (tlas, tlas_scratch, tlas_info) = build_one(ctx, &igs, vk::AccelerationStructureTypeKHR::TOP_LEVEL, flags, 1)?;
+        let (tlas, tlas_scratch, tlas_info) =
+            build_one(ctx, &igs, vk::AccelerationStructureTypeKHR::TOP_LEVEL, flags, 1)?;
         let ts = Timestamps::new(ctx, 3)?;
         ctx.submit("driver BVH build", |cmd| {
             ts.reset(cmd);
             ts.write(cmd, 0);
-            let range = [vk::AccelerationStructureBuildRangeInfoKHR { primitive_count: tri_count, primitive_offset: 0, first_vertex: 0, transform_offset: 0 }];
+            let range = [vk::AccelerationStructureBuildRangeInfoKHR {
+                primitive_count: tri_count,
+                primitive_offset: 0,
+                first_vertex: 0,
+                transform_offset: 0,
+            }];
             unsafe { r.accel.cmd_build_acceleration_structures(cmd.0, &[blas_info], &[&range[..]]) };
             accel_barrier(ctx, cmd, vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR);
             ts.write(cmd, 1);
-            let range = [vk::AccelerationStructureBuildRangeInfoKHR { primitive_count: 1, primitive_offset: 0, first_vertex: 0, transform_offset: 0 }];
+            let range = [vk::AccelerationStructureBuildRangeInfoKHR {
+                primitive_count: 1,
+                primitive_offset: 0,
+                first_vertex: 0,
+                transform_offset: 0,
+            }];
             unsafe { r.accel.cmd_build_acceleration_structures(cmd.0, &[tlas_info], &[&range[..]]) };
             accel_barrier(ctx, cmd, vk::PipelineStageFlags::RAY_TRACING_SHADER_KHR);
             ts.write(cmd, 2);
@@ -181,8 +242,10 @@ impl Drop for RtPipeline {
 }
 
 fn module(ctx: &Context, spirv: &[u8]) -> Result<vk::ShaderModule> {
-    let code = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| Error::Gpu(format!("bad SPIR-V: {e}")))?;
-    unsafe { ctx.dev.raw.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }.map_err(vk_err("vkCreateShaderModule"))
+    let code =
+        ash::util::read_spv(&mut std::io::Cursor::new(spirv)).map_err(|e| Error::Gpu(format!("bad SPIR-V: {e}")))?;
+    unsafe { ctx.dev.raw.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
+        .map_err(vk_err("vkCreateShaderModule"))
 }
 
 impl RtPipeline {
@@ -190,30 +253,66 @@ impl RtPipeline {
     pub fn new(ctx: &Context, rgen: &[u8], rmiss: &[u8], rchit: &[u8]) -> Result<RtPipeline> {
         let r = rt(ctx)?;
         let d = &ctx.dev.raw;
-        let st = vk::ShaderStageFlags::RAYGEN_KHR | vk::ShaderStageFlags::CLOSEST_HIT_KHR | vk::ShaderStageFlags::MISS_KHR;
+        let st =
+            vk::ShaderStageFlags::RAYGEN_KHR | vk::ShaderStageFlags::CLOSEST_HIT_KHR | vk::ShaderStageFlags::MISS_KHR;
         let b = [
-            vk::DescriptorSetLayoutBinding::default().binding(0).descriptor_type(vk::DescriptorType::ACCELERATION_STRUCTURE_KHR).descriptor_count(1).stage_flags(st),
-            vk::DescriptorSetLayoutBinding::default().binding(1).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).descriptor_count(1).stage_flags(st),
-            vk::DescriptorSetLayoutBinding::default().binding(2).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).descriptor_count(1).stage_flags(st),
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(0)
+                .descriptor_type(vk::DescriptorType::ACCELERATION_STRUCTURE_KHR)
+                .descriptor_count(1)
+                .stage_flags(st),
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(1)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(st),
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(2)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(st),
         ];
-        let set_layout = unsafe { d.create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&b), None) }.map_err(vk_err("vkCreateDescriptorSetLayout"))?;
-        let ranges = [vk::PushConstantRange { stage_flags: st, offset: 0, size: std::mem::size_of::<TracePush>() as u32 }];
+        let set_layout =
+            unsafe { d.create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&b), None) }
+                .map_err(vk_err("vkCreateDescriptorSetLayout"))?;
+        let ranges =
+            [vk::PushConstantRange { stage_flags: st, offset: 0, size: std::mem::size_of::<TracePush>() as u32 }];
         let sls = [set_layout];
-        let layout = unsafe { d.create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default().set_layouts(&sls).push_constant_ranges(&ranges), None) }
-            .map_err(vk_err("vkCreatePipelineLayout"))?;
+        let layout = unsafe {
+            d.create_pipeline_layout(
+                &vk::PipelineLayoutCreateInfo::default().set_layouts(&sls).push_constant_ranges(&ranges),
+                None,
+            )
+        }
+        .map_err(vk_err("vkCreatePipelineLayout"))?;
         let sizes = [
             vk::DescriptorPoolSize { ty: vk::DescriptorType::ACCELERATION_STRUCTURE_KHR, descriptor_count: 8 },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 16 },
         ];
         let pool = unsafe {
-            d.create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(8).pool_sizes(&sizes).flags(vk::DescriptorPoolCreateFlags::FREE_DESCRIPTOR_SET), None)
+            d.create_descriptor_pool(
+                &vk::DescriptorPoolCreateInfo::default()
+                    .max_sets(8)
+                    .pool_sizes(&sizes)
+                    .flags(vk::DescriptorPoolCreateFlags::FREE_DESCRIPTOR_SET),
+                None,
+            )
         }
         .map_err(vk_err("vkCreateDescriptorPool"))?;
         let mods = [module(ctx, rgen)?, module(ctx, rmiss)?, module(ctx, rchit)?];
         let stages = [
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::RAYGEN_KHR).module(mods[0]).name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::MISS_KHR).module(mods[1]).name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::CLOSEST_HIT_KHR).module(mods[2]).name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::RAYGEN_KHR)
+                .module(mods[0])
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::MISS_KHR)
+                .module(mods[1])
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::CLOSEST_HIT_KHR)
+                .module(mods[2])
+                .name(c"main"),
         ];
         let general = |i: u32| {
             vk::RayTracingShaderGroupCreateInfoKHR::default()
@@ -233,8 +332,14 @@ impl RtPipeline {
                 .any_hit_shader(vk::SHADER_UNUSED_KHR)
                 .intersection_shader(vk::SHADER_UNUSED_KHR),
         ];
-        let ci = [vk::RayTracingPipelineCreateInfoKHR::default().stages(&stages).groups(&groups).max_pipeline_ray_recursion_depth(1).layout(layout)];
-        let p = unsafe { r.pipe.create_ray_tracing_pipelines(vk::DeferredOperationKHR::null(), vk::PipelineCache::null(), &ci, None) };
+        let ci = [vk::RayTracingPipelineCreateInfoKHR::default()
+            .stages(&stages)
+            .groups(&groups)
+            .max_pipeline_ray_recursion_depth(1)
+            .layout(layout)];
+        let p = unsafe {
+            r.pipe.create_ray_tracing_pipelines(vk::DeferredOperationKHR::null(), vk::PipelineCache::null(), &ci, None)
+        };
         for m in mods {
             unsafe { d.destroy_shader_module(m, None) };
         }
@@ -242,12 +347,14 @@ impl RtPipeline {
         // shader binding table: one record per group, each region base-aligned
         let hs = r.handle_size as u64;
         let stride = hs.next_multiple_of(r.handle_align.max(1) as u64).next_multiple_of(r.base_align.max(1) as u64);
-        let handles = unsafe { r.pipe.get_ray_tracing_shader_group_handles(pipeline, 0, 3, (3 * hs) as usize) }.map_err(vk_err("vkGetRayTracingShaderGroupHandlesKHR"))?;
+        let handles = unsafe { r.pipe.get_ray_tracing_shader_group_handles(pipeline, 0, 3, (3 * hs) as usize) }
+            .map_err(vk_err("vkGetRayTracingShaderGroupHandlesKHR"))?;
         let mut table = vec![0u8; (3 * stride) as usize + r.base_align as usize];
         let sbt = Buffer::new(ctx, "shader binding table", table.len() as u64, BufferUsage::Storage)?;
         let pad = (sbt.device_address().next_multiple_of(r.base_align.max(1) as u64) - sbt.device_address()) as usize;
         for g in 0..3usize {
-            table[pad + g * stride as usize..pad + g * stride as usize + hs as usize].copy_from_slice(&handles[g * hs as usize..(g + 1) * hs as usize]);
+            table[pad + g * stride as usize..pad + g * stride as usize + hs as usize]
+                .copy_from_slice(&handles[g * hs as usize..(g + 1) * hs as usize]);
         }
         ctx.upload(&sbt, &table)?;
         Ok(RtPipeline { pipeline, layout, set_layout, pool, sbt, stride, dev: ctx.dev.clone() })
@@ -255,26 +362,53 @@ impl RtPipeline {
 
     /// Casts `push.width x push.height` rays (mode in push.mode: 0 primary into `primary`, 1 shadow
     /// from `primary` into `shadow`) and returns the GPU time in ms.
-    pub fn trace(&self, ctx: &Context, scene: &RtScene, push: &TracePush, primary: &Buffer, shadow: &Buffer) -> Result<f64> {
+    pub fn trace(
+        &self,
+        ctx: &Context,
+        scene: &RtScene,
+        push: &TracePush,
+        primary: &Buffer,
+        shadow: &Buffer,
+    ) -> Result<f64> {
         let r = rt(ctx)?;
         let d = &ctx.dev.raw;
         let sls = [self.set_layout];
-        let set = unsafe { d.allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&sls)) }
-            .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
+        let set = unsafe {
+            d.allocate_descriptor_sets(
+                &vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&sls),
+            )
+        }
+        .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
         let accels = [scene.tlas.raw];
         let mut aw = vk::WriteDescriptorSetAccelerationStructureKHR::default().acceleration_structures(&accels);
         let b1 = [vk::DescriptorBufferInfo { buffer: primary.raw, offset: 0, range: vk::WHOLE_SIZE }];
         let b2 = [vk::DescriptorBufferInfo { buffer: shadow.raw, offset: 0, range: vk::WHOLE_SIZE }];
-        let mut w0 = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(0).descriptor_type(vk::DescriptorType::ACCELERATION_STRUCTURE_KHR).push_next(&mut aw);
+        let mut w0 = vk::WriteDescriptorSet::default()
+            .dst_set(set)
+            .dst_binding(0)
+            .descriptor_type(vk::DescriptorType::ACCELERATION_STRUCTURE_KHR)
+            .push_next(&mut aw);
         w0.descriptor_count = 1;
         let writes = [
             w0,
-            vk::WriteDescriptorSet::default().dst_set(set).dst_binding(1).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(&b1),
-            vk::WriteDescriptorSet::default().dst_set(set).dst_binding(2).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(&b2),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(1)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .buffer_info(&b1),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(2)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .buffer_info(&b2),
         ];
         unsafe { d.update_descriptor_sets(&writes, &[]) };
         let base = self.sbt.device_address().next_multiple_of(r.base_align.max(1) as u64);
-        let region = |i: u64| vk::StridedDeviceAddressRegionKHR { device_address: base + i * self.stride, stride: self.stride, size: self.stride };
+        let region = |i: u64| vk::StridedDeviceAddressRegionKHR {
+            device_address: base + i * self.stride,
+            stride: self.stride,
+            size: self.stride,
+        };
         let empty = vk::StridedDeviceAddressRegionKHR::default();
         let ts = Timestamps::new(ctx, 2)?;
         let res = ctx.submit("driver ray trace", |cmd| {
@@ -285,13 +419,17 @@ impl RtPipeline {
                 d.cmd_push_constants(
                     cmd.0,
                     self.layout,
-                    vk::ShaderStageFlags::RAYGEN_KHR | vk::ShaderStageFlags::CLOSEST_HIT_KHR | vk::ShaderStageFlags::MISS_KHR,
+                    vk::ShaderStageFlags::RAYGEN_KHR
+                        | vk::ShaderStageFlags::CLOSEST_HIT_KHR
+                        | vk::ShaderStageFlags::MISS_KHR,
                     0,
                     bytemuck::bytes_of(push),
                 );
             }
             ts.write(cmd, 0);
-            unsafe { r.pipe.cmd_trace_rays(cmd.0, &region(0), &region(1), &region(2), &empty, push.width, push.height, 1) };
+            unsafe {
+                r.pipe.cmd_trace_rays(cmd.0, &region(0), &region(1), &region(2), &empty, push.width, push.height, 1)
+            };
             ts.write(cmd, 1);
             Ok(())
         });

@@ -110,9 +110,14 @@ impl Submitter {
         if let Some(s) = lock(&self.free).pop() {
             return Ok(s);
         }
-        let pool_ci = vk::CommandPoolCreateInfo::default().queue_family_index(self.queue_family).flags(vk::CommandPoolCreateFlags::TRANSIENT);
+        let pool_ci = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(self.queue_family)
+            .flags(vk::CommandPoolCreateFlags::TRANSIENT);
         let pool = unsafe { dev.create_command_pool(&pool_ci, None) }.map_err(vk_err("vkCreateCommandPool"))?;
-        let ai = vk::CommandBufferAllocateInfo::default().command_pool(pool).level(vk::CommandBufferLevel::PRIMARY).command_buffer_count(1);
+        let ai = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
         let cb = match unsafe { dev.allocate_command_buffers(&ai) } {
             Ok(v) => v[0],
             Err(e) => {
@@ -143,7 +148,12 @@ impl Submitter {
     }
 
     /// Records with `f`, submits and waits (bounded). `what` names the submission in errors.
-    pub(crate) fn run<R>(&self, dev: &ash::Device, what: &str, f: impl FnOnce(vk::CommandBuffer) -> Result<R>) -> Result<R> {
+    pub(crate) fn run<R>(
+        &self,
+        dev: &ash::Device,
+        what: &str,
+        f: impl FnOnce(vk::CommandBuffer) -> Result<R>,
+    ) -> Result<R> {
         if let Some(e) = self.poisoned_error() {
             return Err(e);
         }

@@ -48,7 +48,9 @@ impl Timestamps {
         match r {
             Ok(()) => {}
             Err(vk::Result::NOT_READY) => {
-                return Err(Error::Invalid("GPU timestamps read before the submission that writes them completed".into()))
+                return Err(Error::Invalid(
+                    "GPU timestamps read before the submission that writes them completed".into(),
+                ))
             }
             Err(vk::Result::ERROR_DEVICE_LOST) => {
                 if let Some(s) = &self.dev.submitter {

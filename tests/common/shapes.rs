@@ -59,7 +59,12 @@ pub fn cube(c: DVec3, s: f64, n: i32) -> Mesh {
                         g[(axis + 2) % 3] = b;
                         g
                     };
-                    let q = [vert(&mut m, g(i, j)), vert(&mut m, g(i + 1, j)), vert(&mut m, g(i + 1, j + 1)), vert(&mut m, g(i, j + 1))];
+                    let q = [
+                        vert(&mut m, g(i, j)),
+                        vert(&mut m, g(i + 1, j)),
+                        vert(&mut m, g(i + 1, j + 1)),
+                        vert(&mut m, g(i, j + 1)),
+                    ];
                     m.indices.push([q[0], q[1], q[2]]);
                     m.indices.push([q[0], q[2], q[3]]);
                 }
@@ -105,7 +110,11 @@ pub fn quad_grid(n: u32, z0: f32) -> Mesh {
 pub fn add_box(m: &mut Mesh, lo: Vec3, hi: Vec3) {
     let b = m.positions.len() as u32;
     for k in 0..8 {
-        m.positions.push([if k & 1 == 0 { lo.x } else { hi.x }, if k & 2 == 0 { lo.y } else { hi.y }, if k & 4 == 0 { lo.z } else { hi.z }]);
+        m.positions.push([
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        ]);
     }
     for f in [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]] {
         m.indices.push([b + f[0], b + f[1], b + f[2]]);
@@ -162,7 +171,11 @@ pub fn random_soup(rng: &mut impl rand::Rng, n: usize) -> Mesh {
     for i in 0..n {
         let c = [rng.gen_range(-10.0..10.0f32), rng.gen_range(-10.0..10.0f32), rng.gen_range(-10.0..10.0f32)];
         for _ in 0..3 {
-            m.positions.push([c[0] + rng.gen_range(-1.0..1.0f32), c[1] + rng.gen_range(-1.0..1.0f32), c[2] + rng.gen_range(-1.0..1.0f32)]);
+            m.positions.push([
+                c[0] + rng.gen_range(-1.0..1.0f32),
+                c[1] + rng.gen_range(-1.0..1.0f32),
+                c[2] + rng.gen_range(-1.0..1.0f32),
+            ]);
         }
         let b = 3 * i as u32;
         m.indices.push([b, b + 1, b + 2]);

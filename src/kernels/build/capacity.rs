@@ -1,0 +1,175 @@
+//! How much a build holds: element capacities sized ahead from the triangle count (grown and re-run
+//! on overflow), the buffers they give, and the device-limit check made before anything is
+//! allocated.
+use super::params::Plan;
+use crate::gpu_types::*;
+use crate::vk::{Buffer, BufferUsage, Context};
+use crate::{Error, Result};
+
+/// Capacities of one build's buffers, in elements.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Capacities {
+    /// Leaf references.
+    pub refs: u32,
+    /// Active nodes of the current level.
+    pub level_nodes: u32,
+    /// Nodes.
+    pub nodes: u32,
+    /// Leaf references.
+    pub leaf_refs: u32,
+    /// Subtree roots (nodes the subtree pass finishes).
+    pub subtrees: u32,
+}
+
+impl Capacities {
+    /// Initial capacities for a build of `n` triangles with `p` (the subtree list only when the
+    /// subtree pass is on).
+    pub fn for_build(n: u32, p: &Plan) -> Capacities {
+        let c = Self::for_triangles(n);
+        Capacities { subtrees: if p.subtree_pass(n) { c.subtrees } else { 0 }, ..c }
+    }
+    /// Initial capacities for `n` triangles (measured on the shared scenes).
+    pub fn for_triangles(n: u32) -> Capacities {
+        // measured on the shared scenes: up to ~6 references and ~8 nodes per triangle
+        let refs = n.saturating_mul(7).saturating_add(4096);
+        // a subtree root holds 2 to 64 refs; on the shared scenes there are fewer than refs / 20
+        Capacities {
+            refs,
+            level_nodes: (refs / 6).max(4096),
+            nodes: n.saturating_mul(10).saturating_add(4096),
+            leaf_refs: refs,
+            subtrees: refs / 16 + 1024,
+        }
+    }
+    pub(crate) fn large(&self) -> u32 {
+        self.refs / (BUILD_SMALL + 1) + 2
+    }
+}
+
+/// Every buffer of one build.
+pub(crate) struct Buffers {
+    pub(crate) tri_bounds: Buffer,
+    pub(crate) state: Buffer,
+    pub(crate) ref_tri: [Buffer; 2],
+    pub(crate) ref_node: [Buffer; 2],
+    pub(crate) level: [Buffer; 2],
+    pub(crate) bins: Buffer,
+    pub(crate) scan_refs: Buffer,
+    pub(crate) scan_nodes: Buffer,
+    pub(crate) block_sums: Buffer,
+    pub(crate) tree: Buffer,
+    pub(crate) leaf_refs: Buffer,
+    pub(crate) group_list: Buffer,
+    pub(crate) subtree_roots: Buffer,
+    pub(crate) scan_tiles: Buffer,
+    pub(crate) bytes: u64,
+}
+
+impl Buffers {
+    /// Name and bytes of every buffer a build of `n` triangles with capacities `cap` allocates, in
+    /// the order `new` creates them (`KdBuilder::memory_requirements` reports the same list).
+    pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 17] {
+        let scan_len = cap.refs.max(n) as u64 + 1;
+        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2;
+        let (refs, nodes) = (cap.refs as u64, cap.level_nodes as u64);
+        [
+            ("build tri bounds", n as u64 * 32),
+            ("build state", std::mem::size_of::<BuildState>() as u64),
+            ("build refs tri A", refs * 4),
+            ("build refs tri B", refs * 4),
+            ("build refs node A", refs * 4),
+            ("build refs node B", refs * 4),
+            ("build level A", nodes * std::mem::size_of::<BuildNode>() as u64),
+            ("build level B", nodes * std::mem::size_of::<BuildNode>() as u64),
+            ("build bins", cap.large() as u64 * bin_stride(bins) as u64 * 4),
+            ("build scan refs", scan_len * 8),
+            ("build scan nodes", (nodes + 1) * 16),
+            ("build block sums", blocks * 16),
+            ("kd tree (gpu)", 48 + cap.nodes as u64 * 8),
+            ("kd leaf refs (gpu)", cap.leaf_refs as u64 * 4),
+            ("build group and mid lists", nodes * 8),
+            ("build subtree roots", cap.subtrees.max(1) as u64 * std::mem::size_of::<BuildNode>() as u64),
+            // look-back scan tiles (48 bytes each, glsl ScanTile): one per 1024 refs or nodes
+            ("build scan tiles", blocks * 48),
+        ]
+    }
+
+    pub(crate) fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<Buffers> {
+        let sizes = Self::sizes(n, cap, bins);
+        let mut bytes = 0u64;
+        let mut mk = |i: usize| -> Result<Buffer> {
+            let b = Buffer::new(ctx, sizes[i].0, sizes[i].1, BufferUsage::Storage)?;
+            bytes += b.size;
+            Ok(b)
+        };
+        Ok(Buffers {
+            tri_bounds: mk(0)?,
+            state: mk(1)?,
+            ref_tri: [mk(2)?, mk(3)?],
+            ref_node: [mk(4)?, mk(5)?],
+            level: [mk(6)?, mk(7)?],
+            bins: mk(8)?,
+            scan_refs: mk(9)?,
+            scan_nodes: mk(10)?,
+            block_sums: mk(11)?,
+            tree: mk(12)?,
+            leaf_refs: mk(13)?,
+            group_list: mk(14)?,
+            subtree_roots: mk(15)?,
+            scan_tiles: mk(16)?,
+            bytes,
+        })
+    }
+}
+
+/// Checks what the device can hold before any dispatch.
+pub(crate) fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()> {
+    let range = ctx.max_storage_buffer_range();
+    let biggest = [
+        ("level node records", cap.level_nodes as u64 * std::mem::size_of::<BuildNode>() as u64),
+        ("reference scan", (cap.refs.max(n) as u64 + 1) * 8),
+        ("triangle bounds", n as u64 * 32),
+    ];
+    for (what, bytes) in biggest {
+        if bytes > range {
+            return Err(Error::TooLarge(format!(
+                "{n} triangles: the GPU build's {what} buffer needs {bytes} bytes, above the device's maxStorageBufferRange of {range} bytes"
+            )));
+        }
+    }
+    Ok(())
+}
+
+impl Buffers {
+    /// The 19 bindings every build kernel takes (build_common.glsl), with level `cur`'s
+    /// references and nodes as the current ones and the other pair as the next level's.
+    pub(crate) fn set<'a>(
+        &'a self,
+        verts: &'a Buffer,
+        indices: &'a Buffer,
+        cur: usize,
+    ) -> [&'a Buffer; super::pipelines::BINDINGS as usize] {
+        let nx = 1 - cur;
+        [
+            verts,
+            indices,
+            &self.tri_bounds,
+            &self.state,
+            &self.ref_tri[cur],
+            &self.ref_node[cur],
+            &self.ref_tri[nx],
+            &self.ref_node[nx],
+            &self.level[cur],
+            &self.level[nx],
+            &self.bins,
+            &self.scan_refs,
+            &self.scan_nodes,
+            &self.block_sums,
+            &self.tree,
+            &self.leaf_refs,
+            &self.group_list,
+            &self.subtree_roots,
+            &self.scan_tiles,
+        ]
+    }
+}

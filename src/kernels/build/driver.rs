@@ -1,0 +1,225 @@
+//! The build driver: checks limits and memory, allocates, records and submits one build, reads its
+//! state, and on overflow grows what overflowed and runs again (after a look-back scan stalled, with
+//! the 3-pass scans). The tree stays on the GPU (`GpuTree`); `read_tree` brings it to the host only
+//! when something asks.
+use super::capacity::{check_limits, Buffers, Capacities};
+use super::params::Plan;
+use super::pipelines::BuildKernels;
+use super::record::{record, BuildInput};
+use super::timing::{phase_times, timestamp_count, PhaseTimes};
+use crate::gpu_types::*;
+use crate::kdtree::KdTree;
+use crate::scene::{Aabb, Mesh};
+use crate::vk::{Buffer, Context, Timestamps};
+use crate::{Error, Result};
+
+/// The result of a GPU build, still on the GPU.
+pub struct GpuTree {
+    /// header + nodes, the layout the ray cast binds
+    pub tree: Buffer,
+    /// Leaf references.
+    pub leaf_refs: Buffer,
+    /// Nodes in the tree.
+    pub node_count: u32,
+    /// Number of references.
+    pub ref_count: u32,
+    /// Depth of the deepest level.
+    pub depth: u32,
+    /// Triangles left after dropping zero-area ones.
+    pub valid_tris: u32,
+    /// Per-phase GPU times.
+    pub times: PhaseTimes,
+    /// per level with work: nodes, refs, leaves (and subtree roots), large (binned) nodes, other
+    /// nodes split by the group kernel, nodes split by the mid kernel, subtree roots
+    pub level_stats: Vec<[u32; 7]>,
+    /// bytes of all buffers the build allocated (its peak GPU memory)
+    pub peak_bytes: u64,
+    /// how many times the build re-ran after an overflow
+    pub retries: u32,
+    /// the capacities of the run that succeeded
+    pub capacities: Capacities,
+    /// the mesh the tree was built over, as uploaded for the build (None: the caller's buffers)
+    pub mesh: Option<(Buffer, Buffer)>,
+    /// tiles the look-back scans ran over all levels (0: the 3-pass scans ran)
+    pub lookback_tiles: u32,
+    /// the workgroup sizes the build ran with (after any fall-back to the device's limit): group
+    /// split, mid split, subtree pass (0: no subtree pass)
+    pub workgroup_sizes: [u32; 3],
+    /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any
+    /// that found the scratch full); 0 without it
+    pub subtree_scratch_nodes: u32,
+}
+
+/// Builds a kd-tree on the GPU from geometry already there. Re-runs with larger buffers on overflow.
+pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, plan: &Plan) -> Result<GpuTree> {
+    build_with_capacities(ctx, k, input, plan, Capacities::for_build(input.tri_count, plan))
+}
+
+/// `build_on_gpu` starting from capacities `cap` (the overflow tests start small, so that every
+/// capacity overflows and the build re-runs larger).
+pub fn build_with_capacities(
+    ctx: &Context,
+    k: &BuildKernels,
+    input: &BuildInput,
+    plan: &Plan,
+    cap: Capacities,
+) -> Result<GpuTree> {
+    let n = input.tri_count;
+    if n == 0 {
+        return Err(Error::Invalid("cannot build a tree over zero triangles".into()));
+    }
+    if n as usize > crate::scene::MAX_TRIANGLES {
+        return Err(Error::TooLarge(format!("{n} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
+    }
+    let levels = plan.levels(n);
+    let mut cap = cap;
+    let mut plan = *plan; // (a stalled look-back scan turns the look-back scan off for the re-run)
+    let mut retries = 0;
+    loop {
+        check_limits(ctx, n, &cap)?;
+        let need: u64 = Buffers::sizes(n, &cap, plan.bins).iter().map(|b| b.1).sum();
+        ctx.check_memory(
+            &format!("the GPU build of {n} triangles ({} buffers)", Buffers::sizes(n, &cap, plan.bins).len()),
+            need,
+        )?;
+        let b = Buffers::new(ctx, n, &cap, plan.bins)?;
+        let ts = Timestamps::new(ctx, timestamp_count(levels))?;
+        ctx.submit("GPU build", |cmd| record(ctx, k, cmd, input, &b, &cap, &plan, levels, &ts))?;
+        let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
+        if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
+            eprintln!(
+                "build state: overflow {} depth {} nodes {} leaf refs {} valid {} cap {cap:?}",
+                st.overflow, st.depth, st.total_nodes, st.leaf_refs, st.valid_tris
+            );
+            for (d, l) in st.level_stats.iter().enumerate().take_while(|(_, l)| l[0] > 0) {
+                eprintln!("  level {d}: nodes {} refs {} leaves {} large {}", l[0], l[1], l[2], l[3]);
+            }
+        }
+        if st.overflow & BUILD_OVF_BAD_INDEX != 0 {
+            return Err(Error::Scene(format!("a triangle index is out of range ({} vertices)", input.vertex_count)));
+        }
+        if st.overflow & BUILD_OVF_BAD_VERTEX != 0 {
+            return Err(Error::Scene("a vertex has a non-finite (NaN or infinite) coordinate".into()));
+        }
+        if st.overflow & BUILD_OVF_SCAN_STALL != 0 {
+            // a look-back scan found a tile that never published (no forward progress between
+            // workgroups on this device): the 3-pass scans need none
+            plan.tuning.lookback_nodes = false;
+        }
+        if st.overflow != 0 {
+            // grow what overflowed and run again
+            let grow = |x: u32| x.saturating_mul(2);
+            if st.overflow & (BUILD_OVF_REFS | BUILD_OVF_LEAF_REFS) != 0 {
+                cap.refs = grow(cap.refs);
+                cap.leaf_refs = grow(cap.leaf_refs);
+            }
+            if st.overflow & BUILD_OVF_LEVEL_NODES != 0 {
+                cap.level_nodes = grow(cap.level_nodes);
+            }
+            if st.overflow & BUILD_OVF_NODES != 0 {
+                cap.nodes = grow(cap.nodes);
+            }
+            if st.overflow & BUILD_OVF_SUBTREES != 0 {
+                cap.subtrees = grow(cap.subtrees);
+            }
+            retries += 1;
+            if retries > 8 {
+                return Err(Error::TooLarge(format!(
+                    "GPU build still overflows after {retries} re-runs (capacities {cap:?})"
+                )));
+            }
+            continue;
+        }
+        let times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
+        let level_stats = st
+            .level_stats
+            .iter()
+            .zip(&st.level_lists)
+            .take_while(|(s, _)| s[0] > 0)
+            .map(|(s, l)| [s[0], s[1], s[2], s[3], l[0], l[1], l[2]])
+            .collect();
+        return Ok(GpuTree {
+            tree: b.tree,
+            leaf_refs: b.leaf_refs,
+            node_count: st.total_nodes,
+            ref_count: st.leaf_refs,
+            depth: st.depth.max(st.subtree_depth),
+            valid_tris: st.valid_tris,
+            times,
+            level_stats,
+            peak_bytes: b.bytes,
+            retries,
+            capacities: cap,
+            lookback_tiles: st.scan_ticket,
+            subtree_scratch_nodes: st.scratch_nodes,
+            workgroup_sizes: k.choose(ctx, &plan, n)?.sizes(),
+            mesh: None,
+        });
+    }
+}
+
+/// Uploads a host mesh and builds over it; the tree and the mesh stay on the GPU (`GpuTree::mesh`).
+pub fn build_mesh_on_gpu(
+    ctx: &Context,
+    k: &BuildKernels,
+    mesh: &Mesh,
+    plan: &Plan,
+    cap: Capacities,
+) -> Result<GpuTree> {
+    let n = mesh.triangle_count() as u32;
+    let mesh_bytes = mesh.positions.len() as u64 * 12 + n as u64 * 12;
+    let build_bytes: u64 = Buffers::sizes(n, &cap, plan.bins).iter().map(|b| b.1).sum();
+    ctx.check_memory(&format!("the GPU build of {n} triangles (mesh and build buffers)"), mesh_bytes + build_bytes)?;
+    let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
+    let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
+    let input =
+        BuildInput { verts: &verts, indices: &indices, vertex_count: mesh.positions.len() as u32, tri_count: n };
+    let mut g = build_with_capacities(ctx, k, &input, plan, cap)?;
+    g.mesh = Some((verts, indices));
+    Ok(g)
+}
+
+/// Builds on the GPU from a host mesh and reads the tree back (for checking, stats, the CLI).
+pub fn build_mesh(ctx: &Context, k: &BuildKernels, mesh: &Mesh, plan: &Plan) -> Result<(KdTree, GpuTree)> {
+    build_mesh_with_capacities(ctx, k, mesh, plan, Capacities::for_build(mesh.triangle_count() as u32, plan))
+}
+
+/// `build_mesh` starting from capacities `cap` (see `build_with_capacities`).
+pub fn build_mesh_with_capacities(
+    ctx: &Context,
+    k: &BuildKernels,
+    mesh: &Mesh,
+    plan: &Plan,
+    cap: Capacities,
+) -> Result<(KdTree, GpuTree)> {
+    let g = build_mesh_on_gpu(ctx, k, mesh, plan, cap)?;
+    Ok((read_tree(ctx, &g)?, g))
+}
+
+/// Reads a GPU-built tree back into the host format.
+pub fn read_tree(ctx: &Context, g: &GpuTree) -> Result<KdTree> {
+    read_tree_buffers(ctx, &g.tree, &g.leaf_refs, g.node_count, g.ref_count, g.valid_tris)
+}
+
+/// Reads a tree from its GPU buffers (header + `nodes` nodes, `refs` leaf references).
+pub fn read_tree_buffers(
+    ctx: &Context,
+    tree: &Buffer,
+    leaf_refs: &Buffer,
+    nodes: u32,
+    refs: u32,
+    valid_tris: u32,
+) -> Result<KdTree> {
+    let bytes = ctx.read_bytes(tree, 48 + nodes as u64 * 8)?;
+    let header: KdHeader = bytemuck::pod_read_unaligned(&bytes[..48]);
+    let nodes: Vec<KdNode> = bytemuck::pod_collect_to_vec(&bytes[48..]);
+    let refs: Vec<u32> = if refs > 0 { ctx.read(leaf_refs, refs as usize)? } else { Vec::new() };
+    let bounds = (valid_tris > 0).then(|| Aabb {
+        min: glam::Vec3::from_slice(&header.bmin[..3]),
+        max: glam::Vec3::from_slice(&header.bmax[..3]),
+    });
+    let tree = KdTree { bounds, nodes, refs, tri_count: header.tri_count, max_depth: header.max_depth };
+    crate::kdtree::check::structure(&tree)
+        .map_err(|e| Error::Gpu(format!("the GPU build wrote a malformed tree: {e}")))?;
+    Ok(tree)
+}

@@ -1,0 +1,261 @@
+//! The builder's configuration in three tiers:
+//!
+//! 1. `BuildParams` (public): what changes the tree - a quality preset (bins per axis of large
+//!    nodes), the SAH costs, the leaf size and the depth limit.
+//! 2. `expert::Tuning` (per device, `Tuning::for_device`): workgroup sizes, the size thresholds
+//!    between the split kernels, which scan runs by look-back, when the subtree pass runs. None of
+//!    it changes the tree (the tests check node for node); it is reachable for measurement through
+//!    `expert` (what `bench --config` uses), not as fields of `BuildParams`.
+//! 3. `expert::Ablation`: one switch per shortcut, to measure what it buys (`bench`, `stats`).
+//!
+//! `Plan` is the three resolved for one build: what `record` reads.
+use crate::gpu_types::*;
+use crate::kdtree::{default_max_depth, SahCosts};
+use crate::{Error, Result};
+use std::str::FromStr;
+
+use super::tuning::Tuning;
+
+/// How hard the builder looks for good splits of large nodes (bins per axis of the binned SAH).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Quality {
+    /// 16 bins: the fastest build.
+    Fast,
+    /// 64 bins: within 5% of the CPU reference's SAH on every shared scene (32 left the full
+    /// dragon 13% above it).
+    #[default]
+    Balanced,
+    /// 128 bins.
+    High,
+}
+
+impl Quality {
+    /// Every preset, in order.
+    pub const ALL: [Quality; 3] = [Quality::Fast, Quality::Balanced, Quality::High];
+    /// Bins per axis.
+    pub fn bins(self) -> u32 {
+        match self {
+            Quality::Fast => 16,
+            Quality::Balanced => 64,
+            Quality::High => 128,
+        }
+    }
+    /// The name `FromStr` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quality::Fast => "fast",
+            Quality::Balanced => "balanced",
+            Quality::High => "high",
+        }
+    }
+}
+
+impl FromStr for Quality {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "fast" => Ok(Quality::Fast),
+            "balanced" => Ok(Quality::Balanced),
+            // (the old name of the preset)
+            "high" | "quality" => Ok(Quality::High),
+            _ => Err(format!("unknown quality '{s}' (one of fast, balanced, high)")),
+        }
+    }
+}
+
+/// What changes the tree. The default is the `Balanced` preset with pbrt's costs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BuildParams {
+    /// The quality preset.
+    pub quality: Quality,
+    /// SAH cost constants (traversal, intersection, empty bonus).
+    pub costs: SahCosts,
+    /// Nodes of at most this many references become leaves (1..=64).
+    pub max_leaf_refs: u32,
+    /// Maximum depth (None: pbrt's 8 + 1.3 log2 n).
+    pub max_depth: Option<u32>,
+}
+
+impl Default for BuildParams {
+    fn default() -> Self {
+        BuildParams::preset(Quality::Balanced)
+    }
+}
+
+impl BuildParams {
+    /// The parameters of a preset.
+    pub fn preset(quality: Quality) -> BuildParams {
+        BuildParams { quality, costs: SahCosts::default(), max_leaf_refs: 1, max_depth: None }
+    }
+
+    /// `Error::Invalid` for parameters the builder cannot honour.
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=64).contains(&self.max_leaf_refs) {
+            return Err(Error::Invalid(format!("max_leaf_refs {} is not in 1..=64", self.max_leaf_refs)));
+        }
+        let c = &self.costs;
+        if !(c.traversal.is_finite() && c.intersect.is_finite() && c.empty_bonus.is_finite())
+            || c.traversal <= 0.0
+            || c.intersect <= 0.0
+        {
+            return Err(Error::Invalid(format!("SAH costs {c:?} must be finite and positive")));
+        }
+        Ok(())
+    }
+}
+
+/// A switch that turns one shortcut of the builder or the ray cast off, to measure what it buys.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Ablation {
+    /// Every node a workgroup: no per-thread split of tiny nodes, no subtree pass.
+    NoSmallPath,
+    /// The bin pass runs on levels without large nodes too.
+    NoZeroSkip,
+    /// No empty-space cut candidates (changes the tree).
+    NoEmptyCut,
+    /// No leaf for lack of a split that pays: split down to the depth cap (changes the tree).
+    NoTermination,
+    /// A shadow ray for every primary hit, the light behind the surface or not.
+    NoShadowSkip,
+    /// Shadow rays find the closest hit instead of stopping at the first.
+    NoAnyHit,
+}
+
+impl Ablation {
+    /// Every ablation, in the order `FromStr`'s error lists them.
+    pub const ALL: [Ablation; 6] = [
+        Ablation::NoSmallPath,
+        Ablation::NoZeroSkip,
+        Ablation::NoEmptyCut,
+        Ablation::NoTermination,
+        Ablation::NoShadowSkip,
+        Ablation::NoAnyHit,
+    ];
+    /// The name `FromStr` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ablation::NoSmallPath => "no-small-path",
+            Ablation::NoZeroSkip => "no-zero-skip",
+            Ablation::NoEmptyCut => "no-empty-cut",
+            Ablation::NoTermination => "no-termination",
+            Ablation::NoShadowSkip => "no-shadow-skip",
+            Ablation::NoAnyHit => "no-any-hit",
+        }
+    }
+    /// Whether it is a switch of the ray cast (the rest are the builder's).
+    pub fn is_render(self) -> bool {
+        matches!(self, Ablation::NoShadowSkip | Ablation::NoAnyHit)
+    }
+}
+
+impl FromStr for Ablation {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Ablation::ALL.into_iter().find(|a| a.name() == s).ok_or_else(|| {
+            let names: Vec<_> = Ablation::ALL.iter().map(|a| a.name()).collect();
+            format!("unknown ablation '{s}' (one of {})", names.join(", "))
+        })
+    }
+}
+
+/// Test-only switches of the shipped code's fallbacks (the `test-hooks` feature compiles the
+/// shader branches they need; without it there is nothing to switch).
+#[cfg(feature = "test-hooks")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TestFlags {
+    /// Every look-back wait gives up after a few reads, as on a device without forward progress
+    /// between workgroups: the build must flag it and re-run with the 3-pass scans.
+    pub scan_stall: bool,
+    /// The subtree pass keeps only every other subtree, so the write pass both copies and builds.
+    pub subtree_rebuild: bool,
+}
+
+/// One build's configuration, resolved: the parameters, the tuning and the ablations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// What changes the tree.
+    pub params: BuildParams,
+    /// The device's tuning (or an expert's).
+    pub tuning: Tuning,
+    /// Builder ablations.
+    pub no_small_path: bool,
+    /// (see `Ablation::NoZeroSkip`)
+    pub no_zero_skip: bool,
+    /// (see `Ablation::NoEmptyCut`)
+    pub no_empty_cut: bool,
+    /// (see `Ablation::NoTermination`)
+    pub no_termination: bool,
+    /// Test-only switches.
+    #[cfg(feature = "test-hooks")]
+    pub test: TestFlags,
+    /// bins per axis; the presets' unless a test asks for the CPU twin's 32
+    pub(crate) bins: u32,
+}
+
+impl Plan {
+    /// `params` with `tuning` and the builder's ablations among `ablations`.
+    pub fn new(params: &BuildParams, tuning: &Tuning, ablations: &[Ablation]) -> Plan {
+        let has = |a| ablations.contains(&a);
+        Plan {
+            params: *params,
+            tuning: *tuning,
+            no_small_path: has(Ablation::NoSmallPath),
+            no_zero_skip: has(Ablation::NoZeroSkip),
+            no_empty_cut: has(Ablation::NoEmptyCut),
+            no_termination: has(Ablation::NoTermination),
+            #[cfg(feature = "test-hooks")]
+            test: TestFlags::default(),
+            bins: params.quality.bins(),
+        }
+    }
+
+    /// A plan with the CPU twin's 32 bins (tests of single passes against the twin).
+    #[cfg(feature = "test-hooks")]
+    pub fn with_twin_bins(mut self) -> Plan {
+        self.bins = BUILD_TWIN_BINS;
+        self
+    }
+
+    /// Levels a build of `n` triangles runs: the depth cap (pbrt's 8 + 1.3 log2 n unless set) + 1.
+    pub(crate) fn levels(&self, n: u32) -> u32 {
+        self.params.max_depth.unwrap_or_else(|| default_max_depth(n as usize)).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1
+    }
+
+    /// Whether a build of `n` triangles runs the subtree pass.
+    pub fn subtree_pass(&self, n: u32) -> bool {
+        !self.no_small_path && self.tuning.subtrees.runs(n)
+    }
+
+    /// Nodes of at most this many references are split by one thread each.
+    pub(crate) fn tiny_refs(&self) -> u32 {
+        if self.no_small_path {
+            0
+        } else {
+            self.tuning.tiny_refs.min(BUILD_TINY_MAX)
+        }
+    }
+
+    pub(crate) fn mid_refs(&self) -> u32 {
+        self.tuning.mid_refs.min(BUILD_MID_MAX)
+    }
+
+    /// Whether the mid split kernel can have nodes: not when the subtree pass takes every node it
+    /// would (its nodes are subtree roots then).
+    pub(crate) fn mid_kernel_runs(&self, n: u32) -> bool {
+        !self.subtree_pass(n) || self.mid_refs() > BUILD_SUBTREE_MAX
+    }
+
+    pub(crate) fn flags(&self, n: u32) -> u32 {
+        let mut f = 0;
+        f |= if self.no_empty_cut { BUILD_FLAG_NO_EMPTY_CUT } else { 0 };
+        f |= if self.no_termination { BUILD_FLAG_NO_TERMINATION } else { 0 };
+        f |= if self.no_zero_skip { BUILD_FLAG_NO_ZERO_SKIP } else { 0 };
+        f |= if self.subtree_pass(n) { 0 } else { BUILD_FLAG_NO_SUBTREE };
+        #[cfg(feature = "test-hooks")]
+        {
+            f |= if self.test.scan_stall { BUILD_FLAG_TEST_STALL } else { 0 };
+            f |= if self.test.subtree_rebuild { BUILD_FLAG_TEST_REBUILD } else { 0 };
+        }
+        f
+    }
+}

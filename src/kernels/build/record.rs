@@ -1,0 +1,227 @@
+//! Records a whole build into one command buffer: no CPU wait between levels.
+//!
+//! OVERVIEW - one level, in order (`Pass`; every barrier is compute -> compute + indirect):
+//!
+//! | pass         | dispatches (indirect from the previous level's arguments)              | barrier after |
+//! |--------------|------------------------------------------------------------------------|---------------|
+//! | `Bin`        | bin: per reference of a large node, bin counts (shared atomics)          | yes |
+//! | `Split`      | split_tiny (one thread a node), split (a workgroup a node), split_mid    | one, after all three (disjoint nodes) |
+//! | `Classify`   | scan2 pass 1 with the classification (left / right / both) fused in    | yes |
+//! | `Scan`       | scan2 passes 2, 3; the node scan: look-back (1 dispatch) or 3 passes    | after each |
+//! | `Emit`       | emit (tree nodes, next level's records) and scatter (references), then level_end | after scatter (emit and scatter write disjoint buffers), after level_end |
+//!
+//! Before the levels: prep (bounds, zero-area test), a 3-pass scan of the valid triangles,
+//! compact, level_init. After them, with the subtree pass: subtree count, a scan of the roots,
+//! subtree_end, subtree copy; then finish (the header). A timestamp follows each level pass.
+//!
+//! The level test harness (test-hooks, `harness.rs`) records the same passes through `Level`, one
+//! submission per pass, reading back what each wrote.
+use super::capacity::{Buffers, Capacities};
+use super::params::Plan;
+use super::pipelines::{BuildKernels, Chosen, BINDINGS};
+use super::timing::{timestamp_count, TS_PER_LEVEL};
+use crate::gpu_types::*;
+use crate::vk::{Buffer, Cmd, Context, Kernel, Timestamps};
+use crate::Result;
+
+/// Input geometry on the GPU: xyz f32 vertices and u32 triangle indices.
+pub struct BuildInput<'a> {
+    /// Vertex positions (xyz f32).
+    pub verts: &'a Buffer,
+    /// Triangle indices.
+    pub indices: &'a Buffer,
+    /// Number of vertices.
+    pub vertex_count: u32,
+    /// Triangles in the index buffer.
+    pub tri_count: u32,
+}
+
+/// The state a build starts from (root bounds at their identities).
+pub(crate) fn initial_state() -> BuildState {
+    let mut s: BuildState = bytemuck::Zeroable::zeroed();
+    s.root_min = [u32::MAX; 4];
+    s
+}
+
+/// The push constants of a build of `n` triangles over `vertex_count` vertices.
+pub(crate) fn push_constants(
+    ctx: &Context,
+    plan: &Plan,
+    cap: &Capacities,
+    n: u32,
+    vertex_count: u32,
+    levels: u32,
+) -> BuildPush {
+    let c = &plan.params.costs;
+    BuildPush {
+        tri_count: n,
+        max_depth: levels - 1,
+        n_source: 0,
+        max_groups_x: ctx.max_workgroup_count_x(),
+        cap_refs: cap.refs,
+        cap_level_nodes: cap.level_nodes,
+        cap_nodes: cap.nodes,
+        cap_leaf_refs: cap.leaf_refs,
+        cap_large: cap.large(),
+        max_leaf_refs: plan.params.max_leaf_refs,
+        cost_traversal: c.traversal as f32,
+        cost_intersect: c.intersect as f32,
+        empty_bonus: c.empty_bonus as f32,
+        flags: plan.flags(n),
+        vertex_count,
+        tiny_refs: plan.tiny_refs(),
+        cap_subtrees: cap.subtrees,
+        mid_refs: plan.mid_refs(),
+        pad: [0; 2],
+    }
+}
+
+/// The passes of one level, in order (see the OVERVIEW).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Pass {
+    Bin,
+    Split,
+    Classify,
+    Scan,
+    Emit,
+}
+
+impl Pass {
+    pub(crate) const LEVEL: [Pass; 5] = [Pass::Bin, Pass::Split, Pass::Classify, Pass::Scan, Pass::Emit];
+}
+
+/// What one level's passes record with: the chosen pipelines, the plan, the state buffer that
+/// holds the indirect arguments, and the push constants.
+pub(crate) struct Level<'a> {
+    pub(crate) ctx: &'a Context,
+    pub(crate) k: &'a BuildKernels,
+    pub(crate) chosen: &'a Chosen<'a>,
+    pub(crate) plan: &'a Plan,
+    pub(crate) state: &'a Buffer,
+    pub(crate) push: BuildPush,
+}
+
+impl Level<'_> {
+    fn sync(&self, cmd: Cmd) {
+        self.ctx.compute_to_indirect(cmd);
+    }
+    fn indirect(
+        &self,
+        cmd: Cmd,
+        kern: &Kernel,
+        set: &[&Buffer; BINDINGS as usize],
+        p: &BuildPush,
+        offset: u64,
+        barrier: bool,
+    ) {
+        kern.bind(cmd, set, p);
+        kern.dispatch_indirect(cmd, self.state, offset);
+        if barrier {
+            self.sync(cmd);
+        }
+    }
+    fn direct(&self, cmd: Cmd, kern: &Kernel, set: &[&Buffer; BINDINGS as usize], p: &BuildPush, threads: u64) {
+        kern.bind(cmd, set, p);
+        kern.dispatch_1d(cmd, threads);
+        self.sync(cmd);
+    }
+
+    /// Records pass `pass` of a level whose bindings are `set`, with its barrier(s).
+    pub(crate) fn record(&self, cmd: Cmd, pass: Pass, set: &[&Buffer; BINDINGS as usize]) {
+        let (k, push) = (self.k, &self.push);
+        let p_refs = BuildPush { n_source: 0, ..*push };
+        let p_nodes = BuildPush { n_source: 1, ..*push };
+        match pass {
+            Pass::Bin => self.indirect(cmd, self.chosen.bin, set, push, BuildState::DISP_BIN, true),
+            Pass::Split => {
+                // the split kernels decide disjoint sets of nodes (see needs_group / is_mid); each
+                // writes only the decision fields (axis, split, bad refines) of its own nodes, which
+                // the others load only with a node they skip (the choice of kernel reads none of
+                // them), so they run concurrently: one barrier after the last. With the subtree
+                // pass taking every node the mid kernel would, its list is empty: not recorded.
+                self.indirect(cmd, &k.split_tiny, set, push, BuildState::DISP_NODES, false);
+                self.indirect(cmd, self.chosen.split, set, push, BuildState::DISP_SPLIT_WG, false);
+                if self.plan.mid_kernel_runs(push.tri_count) {
+                    self.indirect(cmd, self.chosen.split_mid, set, push, BuildState::DISP_SPLIT_MID, false);
+                }
+                self.sync(cmd);
+            }
+            Pass::Classify => self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, true),
+            Pass::Scan => {
+                self.direct(cmd, &k.scan2[1], set, &p_refs, 256);
+                self.indirect(cmd, &k.scan2[2], set, &p_refs, BuildState::DISP_REFS_SCAN, true);
+                if self.plan.tuning.lookback_nodes {
+                    self.indirect(cmd, self.chosen.node_counts_lb, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
+                } else {
+                    self.indirect(cmd, &k.node_counts, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
+                    self.direct(cmd, &k.scan4[1], set, &p_nodes, 256);
+                    self.indirect(cmd, &k.scan4[2], set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
+                }
+            }
+            Pass::Emit => {
+                // emit and scatter read the same scans and write disjoint buffers: one barrier
+                self.indirect(cmd, &k.emit, set, push, BuildState::DISP_NODES, false);
+                self.indirect(cmd, &k.scatter, set, push, BuildState::DISP_REFS, true);
+                self.direct(cmd, &k.level_end, set, push, 1);
+            }
+        }
+    }
+}
+
+/// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels)` timestamps.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn record(
+    ctx: &Context,
+    k: &BuildKernels,
+    cmd: Cmd,
+    input: &BuildInput,
+    b: &Buffers,
+    cap: &Capacities,
+    plan: &Plan,
+    levels: u32,
+    ts: &Timestamps,
+) -> Result<()> {
+    let n = input.tri_count;
+    let chosen = k.choose(ctx, plan, n)?;
+    let push = push_constants(ctx, plan, cap, n, input.vertex_count, levels);
+    let level = Level { ctx, k, chosen: &chosen, plan, state: &b.state, push };
+    let s0 = b.set(input.verts, input.indices, 0);
+    ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
+    ctx.cmd_fill(cmd, &b.bins, 0);
+    if plan.tuning.lookback_nodes {
+        ctx.cmd_fill(cmd, &b.scan_tiles, 0);
+    }
+    ctx.transfer_to_compute(cmd);
+    ts.reset(cmd);
+    ts.write(cmd, 0);
+    // before the levels: bounds and the zero-area test, a scan of the valid triangles, compaction
+    let t = n as u64;
+    let p_tri = BuildPush { n_source: 2, ..push };
+    level.direct(cmd, &k.prep, &s0, &push, t);
+    level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256);
+    level.direct(cmd, &k.scan2[1], &s0, &p_tri, 256);
+    level.direct(cmd, &k.scan2[2], &s0, &p_tri, t.div_ceil(1024) * 256);
+    level.direct(cmd, &k.compact, &s0, &push, t);
+    level.direct(cmd, &k.level_init, &s0, &push, 1);
+    ts.write(cmd, 1);
+    for l in 0..levels {
+        let set = b.set(input.verts, input.indices, (l % 2) as usize);
+        for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
+            level.record(cmd, pass, &set);
+            ts.write(cmd, 2 + TS_PER_LEVEL * l + i as u32);
+        }
+    }
+    if let Some((count, copy)) = chosen.subtree {
+        // the subtree pass: count (and keep), place (a scan over the roots), copy
+        let p_roots = BuildPush { n_source: 3, ..push };
+        level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, true);
+        level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
+        level.direct(cmd, &k.scan2[1], &s0, &p_roots, 256);
+        level.indirect(cmd, &k.scan2[2], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
+        level.direct(cmd, &k.subtree_end, &s0, &push, 1);
+        level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, true);
+    }
+    level.direct(cmd, &k.finish, &s0, &push, 1);
+    ts.write(cmd, timestamp_count(levels) - 1);
+    Ok(())
+}

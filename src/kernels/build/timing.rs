@@ -1,0 +1,94 @@
+//! GPU time of a build: the timestamps `record` writes (start, after compaction, five per level,
+//! end) and the per-phase and per-level milliseconds they give.
+
+/// GPU ms of each build phase, summed over levels (flattened into the JSON of `stats` and `bench`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PhaseMs {
+    /// Bounds, zero-area test and compaction.
+    pub bounds_ms: f64,
+    /// Binning of large nodes' references.
+    pub bin_ms: f64,
+    /// Split selection (binned SAH for large nodes, exact sweep for small ones).
+    pub split_ms: f64,
+    /// Classification of references (with pass 1 of their scan).
+    pub classify_ms: f64,
+    /// The rest of the prefix sums, and node counts.
+    pub scan_ms: f64,
+    /// Emit and scatter.
+    pub scatter_ms: f64,
+    /// The subtree pass after the levels (both builds of every small subtree, their scan) and the
+    /// header.
+    pub subtree_ms: f64,
+}
+
+impl PhaseMs {
+    fn to_array(self) -> [f64; 7] {
+        [self.bounds_ms, self.bin_ms, self.split_ms, self.classify_ms, self.scan_ms, self.scatter_ms, self.subtree_ms]
+    }
+    fn from_array(a: [f64; 7]) -> PhaseMs {
+        PhaseMs {
+            bounds_ms: a[0],
+            bin_ms: a[1],
+            split_ms: a[2],
+            classify_ms: a[3],
+            scan_ms: a[4],
+            scatter_ms: a[5],
+            subtree_ms: a[6],
+        }
+    }
+    /// The per-phase medians of several builds (zero for none).
+    pub fn median(all: &[PhaseMs]) -> PhaseMs {
+        PhaseMs::from_array(std::array::from_fn(|i| {
+            crate::stats::median(&mut all.iter().map(|p| p.to_array()[i]).collect::<Vec<_>>())
+        }))
+    }
+}
+
+/// GPU time of each phase, summed over levels, and per level, in ms.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PhaseTimes {
+    /// Per-phase sums.
+    #[serde(flatten)]
+    pub phases: PhaseMs,
+    /// Total GPU ms.
+    pub total_ms: f64,
+    /// per level with nodes: (bin, split, classify, scan, scatter) ms
+    pub levels: Vec<[f64; 5]>,
+    /// Levels recorded (the deepest possible, `max_depth + 1`); those past the last with nodes
+    /// run empty indirect dispatches.
+    pub recorded_levels: u32,
+}
+
+/// Timestamps one build of `levels` levels writes: start, after compaction, five per level, end
+/// (after the subtree pass and the header).
+pub(crate) fn timestamp_count(levels: u32) -> u32 {
+    3 + TS_PER_LEVEL * levels
+}
+pub(crate) const TS_PER_LEVEL: u32 = 5;
+
+/// Per-phase times from the timestamps `record` wrote.
+pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32) -> PhaseTimes {
+    let mut times = PhaseTimes {
+        phases: PhaseMs { bounds_ms: t[1], ..Default::default() },
+        total_ms: t[timestamp_count(levels) as usize - 1],
+        recorded_levels: levels,
+        ..Default::default()
+    };
+    let mut prev = t[1];
+    let k = TS_PER_LEVEL as usize;
+    for l in 0..levels as usize {
+        let b = 2 + k * l;
+        let p = [t[b] - prev, t[b + 1] - t[b], t[b + 2] - t[b + 1], t[b + 3] - t[b + 2], t[b + 4] - t[b + 3]];
+        prev = t[b + 4];
+        times.phases.bin_ms += p[0];
+        times.phases.split_ms += p[1];
+        times.phases.classify_ms += p[2];
+        times.phases.scan_ms += p[3];
+        times.phases.scatter_ms += p[4];
+        if (l as u32) <= depth {
+            times.levels.push(p);
+        }
+    }
+    times.phases.subtree_ms = times.total_ms - prev;
+    times
+}

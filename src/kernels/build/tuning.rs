@@ -1,0 +1,113 @@
+//! Hardware tuning: the choices that change how fast a build runs but never the tree, in one table
+//! chosen per device. BENCHMARKS.md records the measurements behind each row; a device with no row
+//! of its own gets the H100's, clamped to what it allows (`SizedKernel::get` falls back to the
+//! largest workgroup that fits).
+use crate::gpu_types::*;
+use crate::vk::Context;
+
+/// When the subtree pass runs (one workgroup builds each small node's whole subtree after the
+/// levels, instead of the levels going on down to the leaves).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SubtreePass {
+    /// For scenes of at least this many triangles.
+    FromTriangles(u32),
+    /// For every scene.
+    Always,
+    /// Never.
+    Never,
+}
+
+impl SubtreePass {
+    pub(crate) fn runs(self, n: u32) -> bool {
+        match self {
+            SubtreePass::FromTriangles(t) => n >= t,
+            SubtreePass::Always => true,
+            SubtreePass::Never => false,
+        }
+    }
+}
+
+/// How a build uses the device.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tuning {
+    /// Threads per workgroup of the group split kernel (nodes above `mid_refs` references and the
+    /// binned ones): one of `BUILD_SPLIT_WGS`.
+    pub split_wg: u32,
+    /// Threads per workgroup of the mid split kernel: one of `BUILD_MID_WGS`.
+    pub mid_wg: u32,
+    /// Threads per workgroup of the subtree pass: one of `BUILD_SUBTREE_WGS`.
+    pub subtree_wg: u32,
+    /// Nodes of at most this many references are split by one thread each (<= `BUILD_TINY_MAX`).
+    pub tiny_refs: u32,
+    /// Nodes above `tiny_refs` and of at most this many references take the mid kernel (6 KiB of
+    /// shared memory) instead of the group kernel (28 KiB) (<= `BUILD_MID_MAX`).
+    pub mid_refs: u32,
+    /// The level's node scan in one dispatch by decoupled look-back instead of three passes (a
+    /// scan that waits too long is flagged and the build re-runs with the three passes).
+    pub lookback_nodes: bool,
+    /// When the subtree pass runs.
+    pub subtrees: SubtreePass,
+}
+
+/// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
+/// threads, mid split 128, subtree pass 64, tiny nodes up to 16 references, the mid kernel up to
+/// 256, the node scan by look-back, the subtree pass from 500k triangles (it paid on the 871k
+/// dragon and the 4M terrain and cost ~0.4 ms on the 66k sponza and the 203k dragon).
+const H100: Tuning = Tuning {
+    split_wg: 512,
+    mid_wg: 128,
+    subtree_wg: 64,
+    tiny_refs: 16,
+    mid_refs: 256,
+    lookback_nodes: true,
+    subtrees: SubtreePass::FromTriangles(500_000),
+};
+
+impl Default for Tuning {
+    fn default() -> Self {
+        H100
+    }
+}
+
+impl Tuning {
+    /// The tuning for `ctx`'s device. Only the H100 has been measured; every device takes its row
+    /// (the workgroup sizes fall back to what the device allows).
+    pub fn for_device(_ctx: &Context) -> Tuning {
+        H100
+    }
+
+    /// Applies one `bench --config` knob; `Ok(false)` if `k` is not a tuning knob.
+    pub fn apply_knob(&mut self, k: &str) -> Result<bool, String> {
+        let pick = |v: &str, all: [u32; 3], what: &str| {
+            v.parse().ok().filter(|n| all.contains(n)).ok_or(format!("{what} must be one of {all:?}"))
+        };
+        let upto = |v: &str, max: u32, what: &str| {
+            v.parse().ok().filter(|&n: &u32| n <= max).ok_or(format!("{what} must be 0..={max}"))
+        };
+        if let Some(v) = k.strip_prefix("wg=") {
+            self.split_wg = pick(v, BUILD_SPLIT_WGS, "wg")?;
+        } else if let Some(v) = k.strip_prefix("mwg=") {
+            self.mid_wg = pick(v, BUILD_MID_WGS, "mwg")?;
+        } else if let Some(v) = k.strip_prefix("swg=") {
+            self.subtree_wg = pick(v, BUILD_SUBTREE_WGS, "swg")?;
+        } else if let Some(v) = k.strip_prefix("tiny=") {
+            self.tiny_refs = upto(v, BUILD_TINY_MAX, "tiny")?;
+        } else if let Some(v) = k.strip_prefix("mid=") {
+            self.mid_refs = upto(v, BUILD_MID_MAX, "mid")?;
+        } else if k == "subtree" {
+            self.subtrees = SubtreePass::Always;
+        } else if k == "no-subtree" {
+            self.subtrees = SubtreePass::Never;
+        } else if k == "lookback" {
+            self.lookback_nodes = true;
+        } else if k == "no-lookback" {
+            self.lookback_nodes = false;
+        } else {
+            return Ok(false);
+        }
+        Ok(true)
+    }
+
+    /// The knobs `apply_knob` takes, for messages.
+    pub const KNOBS: &'static str = "wg=128|256|512, mwg=64|128|256, swg=32|64|128, tiny=0..32, mid=0..256, subtree, no-subtree, lookback, no-lookback";
+}

@@ -1,0 +1,109 @@
+//! What a physical device offers, queried once (`Caps::query`): properties and limits, subgroup
+//! support, queue families, extensions, features, the device-local heap. Both ways of making a
+//! context (`Context::new`, `Context::from_raw`) and `kdtree-vk devices` read the same record.
+use ash::vk;
+use std::ffi::CStr;
+
+/// One physical device's capabilities.
+pub(crate) struct Caps {
+    pub(crate) props: vk::PhysicalDeviceProperties,
+    pub(crate) name: String,
+    pub(crate) subgroup: vk::PhysicalDeviceSubgroupProperties<'static>,
+    pub(crate) queue_families: Vec<vk::QueueFamilyProperties>,
+    extensions: Vec<vk::ExtensionProperties>,
+    pub(crate) features: vk::PhysicalDeviceFeatures,
+    /// acceleration structures and ray-tracing pipelines with buffer device addresses
+    pub(crate) ray_tracing: bool,
+    /// (index, size) of the largest device-local heap
+    pub(crate) device_heap: (u32, u64),
+}
+
+impl Caps {
+    pub(crate) fn query(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Caps {
+        let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
+        let props = {
+            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
+            unsafe { instance.get_physical_device_properties2(pd, &mut p2) };
+            p2.properties
+        };
+        sub.p_next = std::ptr::null_mut();
+        let extensions = unsafe { instance.enumerate_device_extension_properties(pd) }.unwrap_or_default();
+        let queue_families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
+        let features = unsafe { instance.get_physical_device_features(pd) };
+        let mut rt_feat = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default();
+        let mut as_feat = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default();
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+        {
+            let mut q = vk::PhysicalDeviceFeatures2::default()
+                .push_next(&mut rt_feat)
+                .push_next(&mut as_feat)
+                .push_next(&mut f12);
+            unsafe { instance.get_physical_device_features2(pd, &mut q) };
+        }
+        let mem = unsafe { instance.get_physical_device_memory_properties(pd) };
+        let device_heap = mem.memory_heaps[..mem.memory_heap_count as usize]
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+            .map(|(i, h)| (i as u32, h.size))
+            .max_by_key(|&(_, s)| s)
+            .unwrap_or((0, 0));
+        let mut c = Caps {
+            props,
+            name: props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+            subgroup: sub,
+            queue_families,
+            extensions,
+            features,
+            ray_tracing: false,
+            device_heap,
+        };
+        c.ray_tracing = c.has(ash::khr::acceleration_structure::NAME)
+            && c.has(ash::khr::ray_tracing_pipeline::NAME)
+            && c.has(ash::khr::deferred_host_operations::NAME)
+            && rt_feat.ray_tracing_pipeline == vk::TRUE
+            && as_feat.acceleration_structure == vk::TRUE
+            && f12.buffer_device_address == vk::TRUE;
+        c
+    }
+
+    /// Whether the device offers extension `name`.
+    pub(crate) fn has(&self, name: &CStr) -> bool {
+        self.extensions.iter().any(|e| e.extension_name_as_c_str().map(|n| n == name).unwrap_or(false))
+    }
+
+    /// The queue family the crate submits to: compute with timestamps, preferring one without
+    /// graphics (an async compute queue).
+    pub(crate) fn compute_queue(&self) -> Option<(u32, vk::QueueFamilyProperties)> {
+        self.queue_families
+            .iter()
+            .enumerate()
+            .filter(|(_, q)| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0)
+            .min_by_key(|(_, q)| q.queue_flags.contains(vk::QueueFlags::GRAPHICS) as u32)
+            .map(|(i, q)| (i as u32, *q))
+    }
+
+    /// Why the crate cannot use the device, or None.
+    pub(crate) fn unusable(&self) -> Option<String> {
+        if self.props.api_version < vk::API_VERSION_1_2 {
+            return Some("needs Vulkan 1.2".into());
+        }
+        if !self.has(ash::khr::push_descriptor::NAME) {
+            return Some("lacks VK_KHR_push_descriptor".into());
+        }
+        if self.compute_queue().is_none() {
+            return Some("no compute queue with timestamps".into());
+        }
+        // the builder's shaders use subgroup ids (basic) and subgroup minimum (arithmetic) in compute
+        let ops = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC;
+        if !self.subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)
+            || !self.subgroup.supported_operations.contains(ops)
+        {
+            return Some("lacks basic and arithmetic subgroup operations in compute shaders".into());
+        }
+        if self.features.shader_float64 == vk::FALSE {
+            return Some("lacks shaderFloat64 (needed for exact zero-area tests and hit distances)".into());
+        }
+        None
+    }
+}

@@ -1,0 +1,220 @@
+//! The logical device every Vulkan object of the crate keeps alive (`Arc<Device>`), and the one
+//! way it is set up: `Device::create` makes a device on a physical device and hands it to
+//! `Device::adopt`, which is also all `Context::from_raw` does with an engine's device.
+use super::caps::Caps;
+use super::instance::{Debug, Messages};
+use super::submit::{lock, QueueLock, Submitter};
+use super::vk_err;
+use crate::{Error, Result};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::mem::ManuallyDrop;
+use std::sync::atomic::AtomicU64;
+use std::sync::{Arc, Mutex};
+
+/// Shared core that every Vulkan object keeps alive.
+#[allow(dead_code)] // physical and queue_family are kept for engines embedding the context
+pub struct Device {
+    pub(crate) _entry: ash::Entry,
+    pub(crate) instance: ash::Instance,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) raw: ash::Device,
+    pub(crate) push_desc: ash::khr::push_descriptor::Device,
+    /// ray-tracing entry points and properties, where the device has them
+    pub(crate) rt: Option<super::rt::RtDevice>,
+    pub(crate) queue: vk::Queue,
+    pub(crate) queue_family: u32,
+    /// ours, or the engine's (shared)
+    pub(crate) allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
+    /// false for a context made from an engine's handles: then nothing but our own objects is destroyed
+    pub(crate) owned: bool,
+    pub(crate) limits: vk::PhysicalDeviceLimits,
+    pub(crate) name: String,
+    pub(crate) subgroup_size: u32,
+    pub(crate) timestamp_valid_bits: u32,
+    pub(crate) debug: Option<Debug>,
+    pub(crate) debug_device: Option<ash::ext::debug_utils::Device>,
+    pub(crate) messages: Box<Messages>,
+    /// one-shot submissions; None for a context over an engine's device without a queue
+    pub(crate) submitter: Option<Submitter>,
+    pub(crate) device_local_bytes: u64,
+    /// index of the largest device-local heap (the one `Storage` buffers come from)
+    pub(crate) device_heap: u32,
+    /// whether VK_EXT_memory_budget is enabled (live budget and usage per heap)
+    pub(crate) memory_budget_ext: bool,
+    /// bytes of live `Buffer`s (counted at allocation and free)
+    pub(crate) allocated: AtomicU64,
+    /// the most bytes of `Buffer`s the context may hold (`Context::set_memory_limit`); u64::MAX: none
+    pub(crate) memory_limit: AtomicU64,
+    /// destructions put off because a timed-out submission may still use the object (see `retire`)
+    pub(crate) graveyard: Mutex<Vec<Retired>>,
+}
+
+/// A destruction put off until the device is idle.
+pub(crate) type Retired = Box<dyn FnOnce(&Device) + Send>;
+
+impl Device {
+    /// Destroys an object now, or, once the context is unusable (a submission that may still be
+    /// running on the GPU was given up on), when the device is dropped and idle: freeing what a
+    /// pending submission reads would be a use-after-free on the GPU.
+    pub(crate) fn retire(&self, f: Retired) {
+        match self.submitter.as_ref().and_then(|s| s.poisoned()) {
+            None => f(self),
+            Some(_) => lock(&self.graveyard).push(f),
+        }
+    }
+}
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        unsafe {
+            // an engine's device is the engine's to wait for; ours is waited idle (all queues are
+            // ours, and this is the last reference, so nothing else can use the queue meanwhile)
+            // (a lost device counts as idle: the spec lets its objects be destroyed)
+            let idle = self.owned && matches!(self.raw.device_wait_idle(), Ok(()) | Err(vk::Result::ERROR_DEVICE_LOST));
+            let done = match self.submitter.as_mut() {
+                Some(s) => s.destroy_all(&self.raw, idle),
+                None => true,
+            };
+            let retired = std::mem::take(&mut *lock(&self.graveyard));
+            if done {
+                for f in retired {
+                    f(self);
+                }
+            } else {
+                // the engine's device with work of ours still pending: leak rather than free it
+                std::mem::forget(retired);
+            }
+            ManuallyDrop::drop(&mut self.allocator);
+            if self.owned {
+                self.raw.destroy_device(None);
+                if let Some((du, m)) = self.debug.take() {
+                    du.destroy_debug_utils_messenger(m, None);
+                }
+                self.instance.destroy_instance(None);
+            }
+        }
+    }
+}
+
+/// What `Device::adopt` takes: the handles, and who owns them.
+pub(crate) struct Adopt {
+    pub(crate) entry: ash::Entry,
+    pub(crate) instance: ash::Instance,
+    pub(crate) raw: ash::Device,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) queue_family: u32,
+    pub(crate) queue: Option<vk::Queue>,
+    pub(crate) queue_lock: Option<QueueLock>,
+    pub(crate) allocator: Arc<Mutex<Allocator>>,
+    /// false for an engine's device: then only the crate's own objects are destroyed
+    pub(crate) owned: bool,
+    /// ray tracing enabled on the device (the benchmark's anchors)
+    pub(crate) ray_tracing: bool,
+    /// VK_EXT_memory_budget enabled on the device
+    pub(crate) memory_budget: bool,
+    pub(crate) debug: Option<Debug>,
+    pub(crate) messages: Box<Messages>,
+}
+
+/// A gpu-allocator allocator over `raw`.
+pub(crate) fn make_allocator(
+    instance: &ash::Instance,
+    raw: &ash::Device,
+    physical: vk::PhysicalDevice,
+    bda: bool,
+) -> Result<Arc<Mutex<Allocator>>> {
+    let a = Allocator::new(&AllocatorCreateDesc {
+        instance: instance.clone(),
+        device: raw.clone(),
+        physical_device: physical,
+        debug_settings: Default::default(),
+        buffer_device_address: bda,
+        allocation_sizes: Default::default(),
+    })
+    .map_err(|e| Error::OutOfMemory { what: "allocator".into(), why: e.to_string() })?;
+    Ok(Arc::new(Mutex::new(a)))
+}
+
+impl Device {
+    /// Creates a logical device on `physical` (compute queue, push descriptors, shaderFloat64, the
+    /// memory budget and ray tracing where the device has them). On failure nothing is left to
+    /// destroy but the caller's instance.
+    pub(crate) fn create_raw(
+        instance: &ash::Instance,
+        physical: vk::PhysicalDevice,
+        caps: &Caps,
+    ) -> Result<(ash::Device, u32, bool, bool)> {
+        if let Some(why) = caps.unusable() {
+            return Err(Error::NoDevice(format!("{} cannot be used: {why}", caps.name)));
+        }
+        let (queue_family, _) =
+            caps.compute_queue().ok_or_else(|| Error::NoDevice("no compute queue with timestamps".into()))?;
+        let prio = [1.0f32];
+        let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
+        // ray tracing only for the driver's-BVH anchor in benchmarks
+        let rt = caps.ray_tracing && std::env::var("KDTREE_NO_RT").is_err();
+        let mut exts = vec![ash::khr::push_descriptor::NAME.as_ptr()];
+        // live heap budgets, so a scene too large for the memory left fails before allocating
+        let budget = caps.has(ash::ext::memory_budget::NAME);
+        if budget {
+            exts.push(ash::ext::memory_budget::NAME.as_ptr());
+        }
+        if rt {
+            exts.extend([
+                ash::khr::acceleration_structure::NAME.as_ptr(),
+                ash::khr::ray_tracing_pipeline::NAME.as_ptr(),
+                ash::khr::deferred_host_operations::NAME.as_ptr(),
+            ]);
+        }
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(rt);
+        let mut rt_on = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
+        let mut as_on = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
+        let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().features(features);
+        let mut dci = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&qci)
+            .enabled_extension_names(&exts)
+            .push_next(&mut f12)
+            .push_next(&mut f2);
+        if rt {
+            dci = dci.push_next(&mut rt_on).push_next(&mut as_on);
+        }
+        let raw = unsafe { instance.create_device(physical, &dci, None) }.map_err(vk_err("vkCreateDevice"))?;
+        Ok((raw, queue_family, rt, budget))
+    }
+
+    /// Wraps a logical device (ours or an engine's) with everything the crate needs beside it.
+    pub(crate) fn adopt(a: Adopt, caps: &Caps) -> Device {
+        let qf = caps.queue_families.get(a.queue_family as usize).copied().unwrap_or_default();
+        let debug_device = a.debug.as_ref().map(|_| ash::ext::debug_utils::Device::new(&a.instance, &a.raw));
+        let push_desc = ash::khr::push_descriptor::Device::new(&a.instance, &a.raw);
+        let rt = a.ray_tracing.then(|| super::rt::RtDevice::new(&a.instance, &a.raw, a.physical));
+        Device {
+            push_desc,
+            rt,
+            queue: a.queue.unwrap_or(vk::Queue::null()),
+            queue_family: a.queue_family,
+            allocator: ManuallyDrop::new(a.allocator),
+            owned: a.owned,
+            limits: caps.props.limits,
+            name: caps.name.clone(),
+            subgroup_size: caps.subgroup.subgroup_size,
+            timestamp_valid_bits: qf.timestamp_valid_bits,
+            debug: a.debug,
+            debug_device,
+            messages: a.messages,
+            submitter: a.queue.map(|q| Submitter::new(q, a.queue_family, a.queue_lock)),
+            device_local_bytes: caps.device_heap.1,
+            device_heap: caps.device_heap.0,
+            memory_budget_ext: a.memory_budget,
+            allocated: AtomicU64::new(0),
+            memory_limit: AtomicU64::new(u64::MAX),
+            graveyard: Mutex::new(Vec::new()),
+            _entry: a.entry,
+            instance: a.instance,
+            physical: a.physical,
+            raw: a.raw,
+        }
+    }
+}

@@ -61,7 +61,9 @@ fn main() -> Result<()> {
 
     // --- the engine's own Vulkan setup -----------------------------------------------------------
     let entry = unsafe { ash::Entry::load()? };
-    let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_2);
+    // what kdtree-vk needs, merged into the engine's own device creation
+    let req = kdtree_vk::vk::requirements();
+    let app = vk::ApplicationInfo::default().api_version(req.api_version);
     let instance = unsafe { entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None)? };
     let pds = unsafe { instance.enumerate_physical_devices()? };
     let physical = *pds
@@ -70,14 +72,19 @@ fn main() -> Result<()> {
             unsafe { instance.get_physical_device_properties(pd) }.device_type == vk::PhysicalDeviceType::DISCRETE_GPU
         })
         .ok_or_else(|| anyhow!("no Vulkan device"))?;
+    let unmet = unsafe { kdtree_vk::vk::unmet_requirements(&instance, physical) };
+    if !unmet.is_empty() {
+        return Err(anyhow!("the device cannot run kdtree-vk: {}", unmet.join("; ")));
+    }
     let qf = unsafe { instance.get_physical_device_queue_family_properties(physical) }
         .iter()
-        .position(|q| q.queue_flags.contains(vk::QueueFlags::COMPUTE))
+        .position(|q| q.queue_flags.contains(req.queue_flags))
         .ok_or_else(|| anyhow!("no compute queue"))? as u32;
     let prio = [1.0f32];
     let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(qf).queue_priorities(&prio)];
-    let exts = [ash::khr::push_descriptor::NAME.as_ptr()];
-    let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
+    let wanted = unsafe { req.extensions_for(&instance, physical) };
+    let exts: Vec<_> = wanted.iter().map(|e| e.as_ptr()).collect();
+    let features = req.features;
     let device = unsafe {
         instance.create_device(
             physical,
@@ -121,16 +128,18 @@ fn main() -> Result<()> {
     // SAFETY: the handles are this program's, valid until the end of main (dropped after `ctx`);
     // the device has VK_KHR_push_descriptor and shaderFloat64; no queue is handed over.
     let ctx = unsafe {
-        kdtree_vk::vk::Context::from_raw(
-            entry.clone(),
-            instance.clone(),
-            device.clone(),
+        kdtree_vk::vk::Context::from_raw(kdtree_vk::vk::RawDevice {
+            entry: entry.clone(),
+            instance: instance.clone(),
+            device: device.clone(),
             physical,
-            qf,
-            None,
-            None,
-            Some(allocator.clone()),
-        )?
+            queue_family: qf,
+            queue: None,
+            queue_lock: None,
+            allocator: Some(allocator.clone()),
+            enabled_extensions: &wanted,
+            enabled_features: req.features,
+        })?
     };
     let builder = KdBuilder::new(&ctx)?;
     let params = Default::default();

@@ -3,9 +3,10 @@
 //! engine's shaders with the shipped GLSL (`KDTREE_TRACE_GLSL`, `COMMON_GLSL`).
 //!
 //! ```text
-//! let ctx = unsafe {
-//!     Context::from_raw(entry, instance, device, physical, queue_family, None, None, Some(allocator))?
-//! };
+//! let req = kdtree_vk::vk::requirements();      // merge into the engine's VkDeviceCreateInfo
+//! let ctx = unsafe { Context::from_raw(RawDevice { entry, instance, device, physical, queue_family,
+//!     queue: None, queue_lock: None, allocator: Some(allocator),
+//!     enabled_extensions: &exts, enabled_features: req.features })? };
 //! let builder = KdBuilder::new(&ctx)?;
 //! let mut out = builder.create_outputs(max_triangles, max_vertices)?;   // once
 //! // every frame, inside the engine's command buffer:

@@ -36,6 +36,9 @@ pub enum Error {
         /// the allocator's reason
         why: String,
     },
+    /// A kernel needs more of the device than it has (shared memory, threads, bindings).
+    #[error("device limits not met: {0}")]
+    Limits(String),
     /// The input exceeds a limit of the device or of the implementation.
     #[error("too large: {0}")]
     TooLarge(String),

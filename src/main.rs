@@ -135,7 +135,11 @@ enum Cmd {
         out: PathBuf,
     },
     /// List the Vulkan devices
-    Devices,
+    Devices {
+        /// Print the list as JSON (index, name, kind, api_version, usable, unmet requirements)
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Args, Clone)]
@@ -586,10 +590,18 @@ fn run() -> Result<i32> {
             println!("wrote {} ({} rows)", out.display(), rows.len());
             Ok(0)
         }
-        Some(Cmd::Devices) => {
-            for d in kdtree_vk::vk::list_devices()? {
-                let note = d.why_not.map(|w| format!(" (unusable: {w})")).unwrap_or_default();
-                println!("{}: {} [{}, Vulkan {}]{note}", d.index, d.name, d.kind, d.api_version);
+        Some(Cmd::Devices { json: as_json }) => {
+            let list = kdtree_vk::vk::list_devices()?;
+            if as_json {
+                println!("{}", serde_json::to_string_pretty(&list)?);
+                return Ok(0);
+            }
+            for d in list {
+                let state = if d.usable { "usable" } else { "not usable" };
+                println!("{}: {} [{}, Vulkan {}] {state}", d.index, d.name, d.kind, d.api_version);
+                for u in &d.unmet {
+                    println!("    unmet: {u}");
+                }
             }
             Ok(0)
         }

@@ -204,3 +204,27 @@ fn bench_smoke_rows_are_complete() {
     assert_eq!(image::open(&png2).unwrap().width(), plot.width());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn devices_lists_every_device_with_its_unmet_requirements() {
+    if !has_gpu() {
+        return;
+    }
+    let (code, out, err) = run(&["devices", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let list = v.as_array().expect("a list");
+    assert!(!list.is_empty());
+    for d in list {
+        for k in ["index", "name", "kind", "api_version", "usable", "unmet"] {
+            assert!(d.get(k).is_some(), "missing key {k} in {d}");
+        }
+        // usable exactly when nothing is unmet
+        assert_eq!(d["usable"].as_bool().unwrap(), d["unmet"].as_array().unwrap().is_empty(), "{d}");
+    }
+    // the device the tests run on is usable
+    assert!(list.iter().any(|d| d["usable"] == true));
+    let (code, text, _) = run(&["devices"]);
+    assert_eq!(code, 0);
+    assert!(text.contains("usable"), "{text}");
+}

@@ -141,3 +141,51 @@ fn memory_requirements_list_what_create_outputs_allocates() {
     assert_eq!(name, "kd build status");
     assert_eq!(req.total_bytes - status, out.bytes());
 }
+
+#[test]
+fn from_raw_names_every_requirement_the_engines_device_misses() {
+    if gpu().is_none() {
+        return;
+    }
+    use ash::vk;
+    // an engine's device created without what the crate needs: no push descriptors, no shaderFloat64
+    let entry = unsafe { ash::Entry::load() }.unwrap();
+    let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_2);
+    let instance =
+        unsafe { entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None) }.unwrap();
+    let physical = unsafe { instance.enumerate_physical_devices() }.unwrap()[0];
+    assert!(unsafe { kdtree_vk::vk::unmet_requirements(&instance, physical) }.is_empty(), "the test device is usable");
+    let req = kdtree_vk::vk::requirements();
+    let qf = unsafe { instance.get_physical_device_queue_family_properties(physical) }
+        .iter()
+        .position(|q| q.queue_flags.contains(req.queue_flags))
+        .unwrap() as u32;
+    let prio = [1.0f32];
+    let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(qf).queue_priorities(&prio)];
+    let device =
+        unsafe { instance.create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&qci), None) }
+            .unwrap();
+    let raw = kdtree_vk::vk::RawDevice {
+        entry: entry.clone(),
+        instance: instance.clone(),
+        device: device.clone(),
+        physical,
+        queue_family: qf,
+        queue: None,
+        queue_lock: None,
+        allocator: None,
+        enabled_extensions: &[],
+        enabled_features: vk::PhysicalDeviceFeatures::default(),
+    };
+    // SAFETY: the handles are this test's, alive until the end of it
+    let e =
+        unsafe { Context::from_raw(raw) }.err().expect("a device without the requirements must be refused").to_string();
+    assert!(e.contains("VK_KHR_push_descriptor was not enabled") && e.contains("shaderFloat64 was not enabled"), "{e}");
+    // the extensions the requirements name for this device include the required ones
+    let exts = unsafe { req.extensions_for(&instance, physical) };
+    assert!(exts.contains(&ash::khr::push_descriptor::NAME));
+    unsafe {
+        device.destroy_device(None);
+        instance.destroy_instance(None);
+    }
+}

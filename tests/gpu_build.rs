@@ -359,3 +359,37 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
         assert_eq!(got.refs, want.refs, "subtrees {subtrees}: leaf references differ after re-runs");
     }
 }
+
+#[cfg(feature = "test-hooks")]
+#[test]
+fn smaller_compute_limits_pick_kernels_that_fit_or_name_every_unmet_limit() {
+    // a context that reports less shared memory and fewer threads a workgroup than lavapipe has
+    // (test hook): at 32 KiB and 256 threads every kernel still fits (the 512-thread group split
+    // falls back to 256) and the tree is the same; at 16 KiB and 128 the group split kernel's
+    // 28 KiB cannot fit, and the build fails naming the limit, the device's value and the need
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    use kdtree_vk::kernels::Kernels;
+    let p = plan(|t| t.subtrees = SubtreePass::Always);
+    let capped = g.ctx.with_compute_limits(32 * 1024, 256);
+    let k = Kernels::new(&capped).unwrap();
+    for m in [scene("teapot.obj.gz"), scene::default_scene::mesh()] {
+        let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+        let (got, info) = build_mesh(&capped, k.build(), &m, &p).unwrap();
+        assert!(info.workgroup_sizes.iter().all(|&w| w <= 256), "{}: {:?}", m.name, info.workgroup_sizes);
+        assert_eq!(info.workgroup_sizes[0], 256, "{}: the group split kernel should fall back to 256", m.name);
+        assert_eq!(got.nodes, want.nodes, "{}: nodes differ under the smaller limits", m.name);
+        assert_eq!(got.refs, want.refs, "{}: leaf references differ under the smaller limits", m.name);
+    }
+    let tiny = g.ctx.with_compute_limits(16 * 1024, 128);
+    match Kernels::new(&tiny) {
+        Err(e) => assert!(e.to_string().contains("device limits not met"), "{e}"),
+        Ok(k) => {
+            let e = build_mesh(&tiny, k.build(), &scene("teapot.obj.gz"), &p)
+                .err()
+                .expect("28 KiB cannot fit 16")
+                .to_string();
+            assert!(e.contains("device limits not met") && e.contains("shared memory") && e.contains("16384"), "{e}");
+        }
+    }
+}

@@ -9,6 +9,8 @@ pub(crate) struct Caps {
     pub(crate) props: vk::PhysicalDeviceProperties,
     pub(crate) name: String,
     pub(crate) subgroup: vk::PhysicalDeviceSubgroupProperties<'static>,
+    /// maxPushDescriptors (0 without VK_KHR_push_descriptor)
+    pub(crate) max_push_descriptors: u32,
     pub(crate) queue_families: Vec<vk::QueueFamilyProperties>,
     extensions: Vec<vk::ExtensionProperties>,
     pub(crate) features: vk::PhysicalDeviceFeatures,
@@ -21,12 +23,14 @@ pub(crate) struct Caps {
 impl Caps {
     pub(crate) fn query(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Caps {
         let mut sub = vk::PhysicalDeviceSubgroupProperties::default();
+        let mut push = vk::PhysicalDevicePushDescriptorPropertiesKHR::default();
         let props = {
-            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub);
+            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut sub).push_next(&mut push);
             unsafe { instance.get_physical_device_properties2(pd, &mut p2) };
             p2.properties
         };
         sub.p_next = std::ptr::null_mut();
+        push.p_next = std::ptr::null_mut();
         let extensions = unsafe { instance.enumerate_device_extension_properties(pd) }.unwrap_or_default();
         let queue_families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
         let features = unsafe { instance.get_physical_device_features(pd) };
@@ -52,6 +56,7 @@ impl Caps {
             props,
             name: props.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
             subgroup: sub,
+            max_push_descriptors: push.max_push_descriptors,
             queue_families,
             extensions,
             features,
@@ -83,27 +88,39 @@ impl Caps {
             .map(|(i, q)| (i as u32, *q))
     }
 
-    /// Why the crate cannot use the device, or None.
-    pub(crate) fn unusable(&self) -> Option<String> {
+    /// Every requirement of the crate the device does not meet, each with what the device has
+    /// and what the crate needs (empty: usable).
+    pub(crate) fn unmet(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        let ver = |x: u32| format!("{}.{}", vk::api_version_major(x), vk::api_version_minor(x));
         if self.props.api_version < vk::API_VERSION_1_2 {
-            return Some("needs Vulkan 1.2".into());
+            v.push(format!("Vulkan {} (needs 1.2)", ver(self.props.api_version)));
         }
         if !self.has(ash::khr::push_descriptor::NAME) {
-            return Some("lacks VK_KHR_push_descriptor".into());
+            v.push("no VK_KHR_push_descriptor (needed)".into());
         }
         if self.compute_queue().is_none() {
-            return Some("no compute queue with timestamps".into());
+            v.push("no compute queue with timestamps (needed)".into());
         }
         // the builder's shaders use subgroup ids (basic) and subgroup minimum (arithmetic) in compute
         let ops = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC;
-        if !self.subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)
-            || !self.subgroup.supported_operations.contains(ops)
-        {
-            return Some("lacks basic and arithmetic subgroup operations in compute shaders".into());
+        if !self.subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) {
+            v.push("no subgroup operations in compute shaders (needed: basic, arithmetic)".into());
+        } else if !self.subgroup.supported_operations.contains(ops) {
+            v.push(format!(
+                "subgroup operations {:?} (needed: BASIC | ARITHMETIC)",
+                self.subgroup.supported_operations
+            ));
         }
         if self.features.shader_float64 == vk::FALSE {
-            return Some("lacks shaderFloat64 (needed for exact zero-area tests and hit distances)".into());
+            v.push("no shaderFloat64 (needed for exact zero-area tests and hit distances)".into());
         }
-        None
+        v
+    }
+
+    /// Why the crate cannot use the device (every unmet requirement), or None.
+    pub(crate) fn unusable(&self) -> Option<String> {
+        let u = self.unmet();
+        (!u.is_empty()).then(|| u.join("; "))
     }
 }

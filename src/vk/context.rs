@@ -18,12 +18,42 @@ use gpu_allocator::vulkan::Allocator;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+/// An engine's Vulkan objects, for `Context::from_raw`.
+pub struct RawDevice<'a> {
+    /// The loader.
+    pub entry: ash::Entry,
+    /// The engine's instance.
+    pub instance: ash::Instance,
+    /// The engine's device.
+    pub device: ash::Device,
+    /// Its physical device.
+    pub physical: vk::PhysicalDevice,
+    /// The queue family the crate's command buffers are recorded for.
+    pub queue_family: u32,
+    /// A queue of that family for the context's own one-shot work (uploads, readbacks), or None.
+    pub queue: Option<vk::Queue>,
+    /// The lock the engine takes around its own use of `queue` (`vkQueueSubmit`,
+    /// `vkQueueWaitIdle`, ...); the context takes it around each of its submissions, so the two
+    /// never overlap, as Vulkan requires of a queue. None: the context makes its own, and the
+    /// engine must not use `queue` while the context may submit.
+    pub queue_lock: Option<QueueLock>,
+    /// The engine's allocator over `device`, or None for one of the crate's own.
+    pub allocator: Option<Arc<Mutex<Allocator>>>,
+    /// The device extensions the device was created with (Vulkan cannot report them).
+    pub enabled_extensions: &'a [&'a std::ffi::CStr],
+    /// The core features the device was created with.
+    pub enabled_features: vk::PhysicalDeviceFeatures,
+}
+
 /// A headless Vulkan context: the device and everything needed to run compute work on it.
 #[derive(Clone)]
 pub struct Context {
     pub(crate) dev: Arc<Device>,
     /// a lower maxStorageBufferRange to enforce than the device's (tests of the size checks)
     range_limit: Option<u64>,
+    /// lower compute limits to enforce than the device's (test-hooks: shared memory bytes,
+    /// workgroup invocations)
+    compute_caps: Option<(u32, u32)>,
 }
 
 /// Destroys what `Context::with_validation` made before the device took it over.
@@ -122,47 +152,35 @@ impl Context {
                     debug,
                     messages,
                 };
-                Ok(Context { dev: Arc::new(Device::adopt(a, &caps)), range_limit: None })
+                Ok(Context { dev: Arc::new(Device::adopt(a, &caps)), range_limit: None, compute_caps: None })
             }
         }
     }
 
-    /// A context over an engine's own Vulkan objects. Nothing is created but what the crate's work
-    /// needs later (pipelines, buffers through `allocator` or a new allocator over the engine's
-    /// device), and on drop only those are destroyed: the instance, device and queue stay the
-    /// engine's. With `queue` the context can also submit its own one-shot work (uploads,
-    /// readbacks); without it, use only the `record_*` functions in the engine's command buffers.
-    ///
-    /// `queue_lock`: the lock the engine takes around its own use of `queue` (`vkQueueSubmit`,
-    /// `vkQueueWaitIdle`, ...). The context takes it around each of its submissions, so the two
-    /// never overlap, as Vulkan requires of a queue. Without it the context makes its own lock,
-    /// and the engine must not use `queue` while any call of the context may submit.
+    /// A context over an engine's own Vulkan objects (`RawDevice`). Nothing is created but what
+    /// the crate's work needs later (pipelines, buffers through the engine's allocator or a new one
+    /// over its device), and on drop only those are destroyed: the instance, device and queue stay
+    /// the engine's. With a queue the context can also submit its own one-shot work (uploads,
+    /// readbacks); without one, use only the `record_*` functions in the engine's command buffers.
+    /// `requirements()` says what the engine's device must enable.
     ///
     /// # Safety
-    /// `entry`, `instance`, `device` and `physical` are valid, belong together and outlive the
-    /// context and everything made from it. The device was created with VK_KHR_push_descriptor
-    /// and the `shaderFloat64` feature enabled. `queue`, if given, is a queue of `queue_family` on
-    /// `device`, used by the engine only under `queue_lock` (or not at all while the context may
-    /// submit). `allocator`, if given, allocates from `device`.
+    /// The handles are valid, belong together and outlive the context and everything made from it;
+    /// `enabled_extensions` and `enabled_features` are what the device was created with. The queue,
+    /// if given, is a queue of `queue_family`, used by the engine only under `queue_lock` (or not at
+    /// all while the context may submit). The allocator, if given, allocates from the device.
     ///
     /// # Errors
-    /// `Error::Invalid` if `queue_family` does not exist or has no compute; `Error::NoDevice` if the
-    /// physical device lacks what the crate needs; `Error::OutOfMemory` if no allocator is given
-    /// and one cannot be created.
-    #[allow(clippy::too_many_arguments)]
-    pub unsafe fn from_raw(
-        entry: ash::Entry,
-        instance: ash::Instance,
-        device: ash::Device,
-        physical: vk::PhysicalDevice,
-        queue_family: u32,
-        queue: Option<vk::Queue>,
-        queue_lock: Option<QueueLock>,
-        allocator: Option<Arc<Mutex<Allocator>>>,
-    ) -> Result<Context> {
+    /// `Error::NoDevice` naming every requirement the physical device or the enabled extensions and
+    /// features miss; `Error::Invalid` if `queue_family` does not exist or has no compute;
+    /// `Error::OutOfMemory` if no allocator is given and one cannot be created.
+    pub unsafe fn from_raw(raw: RawDevice<'_>) -> Result<Context> {
+        let RawDevice { entry, instance, device, physical, queue_family, queue, queue_lock, allocator, .. } = raw;
         let caps = Caps::query(&instance, physical);
-        if let Some(why) = caps.unusable() {
-            return Err(Error::NoDevice(format!("{} cannot be used: {why}", caps.name)));
+        let mut unmet = caps.unmet();
+        unmet.extend(super::requirements::unmet_enabled(&caps, raw.enabled_extensions, &raw.enabled_features));
+        if !unmet.is_empty() {
+            return Err(Error::NoDevice(format!("{} cannot be used: {}", caps.name, unmet.join("; "))));
         }
         let qf = caps
             .queue_families
@@ -175,6 +193,7 @@ impl Context {
             Some(a) => a,
             None => make_allocator(&instance, &device, physical, false)?,
         };
+        let memory_budget = raw.enabled_extensions.contains(&ash::ext::memory_budget::NAME);
         let a = Adopt {
             entry,
             instance,
@@ -185,13 +204,13 @@ impl Context {
             queue_lock,
             allocator,
             owned: false,
-            // the engine's enabled extensions are not known here: no ray tracing, no live budget
+            // the benchmark's anchors only on devices the crate opened
             ray_tracing: false,
-            memory_budget: false,
+            memory_budget,
             debug: None,
             messages: Box::new(Messages { list: Mutex::new(Vec::new()) }),
         };
-        Ok(Context { dev: Arc::new(Device::adopt(a, &caps)), range_limit: None })
+        Ok(Context { dev: Arc::new(Device::adopt(a, &caps)), range_limit: None, compute_caps: None })
     }
 
     /// The allocator the context allocates from (an engine may share it).
@@ -216,7 +235,19 @@ impl Context {
     /// The same device, but buffers above `bytes` are refused as if that were the device's
     /// maxStorageBufferRange (to exercise size checks without giant inputs).
     pub fn with_storage_range_limit(&self, bytes: u64) -> Context {
-        Context { dev: self.dev.clone(), range_limit: Some(bytes) }
+        Context { dev: self.dev.clone(), range_limit: Some(bytes), compute_caps: self.compute_caps }
+    }
+
+    /// Test hook: the same device, but reporting at most `shared_bytes` of shared memory and
+    /// `invocations` threads a workgroup (as a smaller device would); every kernel is chosen and
+    /// checked against these.
+    #[cfg(feature = "test-hooks")]
+    pub fn with_compute_limits(&self, shared_bytes: u32, invocations: u32) -> Context {
+        Context {
+            dev: self.dev.clone(),
+            range_limit: self.range_limit,
+            compute_caps: Some((shared_bytes, invocations)),
+        }
     }
     /// maxComputeWorkGroupCount.x.
     pub fn max_workgroup_count_x(&self) -> u32 {
@@ -225,7 +256,14 @@ impl Context {
     /// The most threads one 1-D workgroup can have (maxComputeWorkGroupInvocations and
     /// maxComputeWorkGroupSize.x).
     pub fn max_workgroup_invocations(&self) -> u32 {
-        self.dev.limits.max_compute_work_group_invocations.min(self.dev.limits.max_compute_work_group_size[0])
+        let dev =
+            self.dev.limits.max_compute_work_group_invocations.min(self.dev.limits.max_compute_work_group_size[0]);
+        self.compute_caps.map_or(dev, |(_, i)| i.min(dev))
+    }
+    /// maxComputeSharedMemorySize (or a lower test limit).
+    pub fn max_shared_memory(&self) -> u32 {
+        let dev = self.dev.limits.max_compute_shared_memory_size;
+        self.compute_caps.map_or(dev, |(s, _)| s.min(dev))
     }
     /// maxComputeWorkGroupCount.y.
     pub fn max_workgroup_count_y(&self) -> u32 {

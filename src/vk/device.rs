@@ -8,6 +8,7 @@ use super::vk_err;
 use crate::{Error, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::ffi::CStr;
 use std::mem::ManuallyDrop;
 use std::sync::atomic::AtomicU64;
 use std::sync::{Arc, Mutex};
@@ -31,6 +32,8 @@ pub struct Device {
     pub(crate) limits: vk::PhysicalDeviceLimits,
     pub(crate) name: String,
     pub(crate) subgroup_size: u32,
+    /// maxPushDescriptors
+    pub(crate) max_push_descriptors: u32,
     pub(crate) timestamp_valid_bits: u32,
     pub(crate) debug: Option<Debug>,
     pub(crate) debug_device: Option<ash::ext::debug_utils::Device>,
@@ -136,6 +139,29 @@ pub(crate) fn make_allocator(
     Ok(Arc::new(Mutex::new(a)))
 }
 
+/// The device extensions the crate enables, given what the device offers (`has`): push
+/// descriptors (required); VK_KHR_portability_subset where the device exposes it (the spec requires
+/// enabling it then; the crate uses none of the features the subset may withhold - no events,
+/// images, samplers, tessellation, triangle fans or vertex input: compute only); the memory budget
+/// (live heap budgets, so a scene too large for the memory left fails before allocating); and, for
+/// the benchmark's anchors, ray tracing.
+pub(crate) fn device_extensions(has: &dyn Fn(&CStr) -> bool, ray_tracing: bool) -> Vec<&'static CStr> {
+    let mut v = vec![ash::khr::push_descriptor::NAME];
+    for optional in [ash::khr::portability_subset::NAME, ash::ext::memory_budget::NAME] {
+        if has(optional) {
+            v.push(optional);
+        }
+    }
+    if ray_tracing {
+        v.extend([
+            ash::khr::acceleration_structure::NAME,
+            ash::khr::ray_tracing_pipeline::NAME,
+            ash::khr::deferred_host_operations::NAME,
+        ]);
+    }
+    v
+}
+
 impl Device {
     /// Creates a logical device on `physical` (compute queue, push descriptors, shaderFloat64, the
     /// memory budget and ray tracing where the device has them). On failure nothing is left to
@@ -154,19 +180,9 @@ impl Device {
         let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
         // ray tracing only for the driver's-BVH anchor in benchmarks
         let rt = caps.ray_tracing && std::env::var("KDTREE_NO_RT").is_err();
-        let mut exts = vec![ash::khr::push_descriptor::NAME.as_ptr()];
-        // live heap budgets, so a scene too large for the memory left fails before allocating
-        let budget = caps.has(ash::ext::memory_budget::NAME);
-        if budget {
-            exts.push(ash::ext::memory_budget::NAME.as_ptr());
-        }
-        if rt {
-            exts.extend([
-                ash::khr::acceleration_structure::NAME.as_ptr(),
-                ash::khr::ray_tracing_pipeline::NAME.as_ptr(),
-                ash::khr::deferred_host_operations::NAME.as_ptr(),
-            ]);
-        }
+        let chosen = device_extensions(&|n| caps.has(n), rt);
+        let exts: Vec<*const std::ffi::c_char> = chosen.iter().map(|n| n.as_ptr()).collect();
+        let budget = chosen.contains(&ash::ext::memory_budget::NAME);
         let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(rt);
         let mut rt_on = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
         let mut as_on = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
@@ -200,6 +216,7 @@ impl Device {
             limits: caps.props.limits,
             name: caps.name.clone(),
             subgroup_size: caps.subgroup.subgroup_size,
+            max_push_descriptors: caps.max_push_descriptors,
             timestamp_valid_bits: qf.timestamp_valid_bits,
             debug: a.debug,
             debug_device,
@@ -216,5 +233,35 @@ impl Device {
             physical: a.physical,
             raw: a.raw,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn offers(list: &'static [&'static CStr]) -> impl Fn(&CStr) -> bool {
+        move |n| list.contains(&n)
+    }
+
+    #[test]
+    fn portability_subset_is_enabled_exactly_when_offered() {
+        // a MoltenVK-like device: push descriptors and the portability subset
+        let moltenvk: &[&CStr] = &[ash::khr::push_descriptor::NAME, ash::khr::portability_subset::NAME];
+        let e = device_extensions(&offers(moltenvk), false);
+        assert_eq!(e, vec![ash::khr::push_descriptor::NAME, ash::khr::portability_subset::NAME]);
+        // lavapipe / NVIDIA-like: no subset, a memory budget
+        let desktop: &[&CStr] = &[ash::khr::push_descriptor::NAME, ash::ext::memory_budget::NAME];
+        let e = device_extensions(&offers(desktop), false);
+        assert_eq!(e, vec![ash::khr::push_descriptor::NAME, ash::ext::memory_budget::NAME]);
+        assert!(!device_extensions(&offers(desktop), true).contains(&ash::khr::portability_subset::NAME));
+    }
+
+    #[test]
+    fn portability_enumeration_is_asked_for_exactly_when_the_loader_offers_it() {
+        use crate::vk::instance::wants_portability_enumeration;
+        assert!(wants_portability_enumeration(&[ash::ext::debug_utils::NAME, ash::khr::portability_enumeration::NAME]));
+        assert!(!wants_portability_enumeration(&[ash::ext::debug_utils::NAME]));
+        assert!(!wants_portability_enumeration(&[]));
     }
 }

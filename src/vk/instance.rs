@@ -11,7 +11,7 @@ use std::sync::Mutex;
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
 /// Description of one physical device, as `devices` lists it.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize)]
 pub struct DeviceInfo {
     /// Index for `--device`.
     pub index: usize,
@@ -25,6 +25,8 @@ pub struct DeviceInfo {
     pub usable: bool,
     /// Why it cannot be used.
     pub why_not: Option<String>,
+    /// Every requirement it does not meet, with its value and the crate's (empty: usable).
+    pub unmet: Vec<String>,
 }
 
 /// Which device to open.
@@ -87,11 +89,20 @@ pub(crate) fn make_instance(entry: &ash::Entry, validation: bool) -> Result<ash:
         let has = avail.iter().any(|l| l.layer_name_as_c_str().map(|n| n == VALIDATION_LAYER).unwrap_or(false));
         if !has {
             return Err(Error::NoDevice(
-                "KDTREE_VALIDATION=1 but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)".into(),
+                "KDTREE_VALIDATION=1 but VK_LAYER_KHRONOS_validation is not installed (Debian: \
+                 vulkan-validationlayers)"
+                    .into(),
             ));
         }
         layers.push(VALIDATION_LAYER.as_ptr());
         exts.push(ash::ext::debug_utils::NAME.as_ptr());
+    }
+    // MoltenVK-class drivers are listed only to an instance that asks for portability devices
+    let avail_exts = unsafe { entry.enumerate_instance_extension_properties(None) }.unwrap_or_default();
+    let names: Vec<&CStr> = avail_exts.iter().filter_map(|e| e.extension_name_as_c_str().ok()).collect();
+    let portability = wants_portability_enumeration(&names);
+    if portability {
+        exts.push(ash::khr::portability_enumeration::NAME.as_ptr());
     }
     // with the layer on, synchronization validation is on too (hazards between passes are errors)
     let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
@@ -100,6 +111,9 @@ pub(crate) fn make_instance(entry: &ash::Entry, validation: bool) -> Result<ash:
         .application_info(&app)
         .enabled_layer_names(&layers)
         .enabled_extension_names(&exts);
+    if portability {
+        ci = ci.flags(vk::InstanceCreateFlags::ENUMERATE_PORTABILITY_KHR);
+    }
     if validation {
         ci = ci.push_next(&mut features);
     }
@@ -109,6 +123,11 @@ pub(crate) fn make_instance(entry: &ash::Entry, validation: bool) -> Result<ash:
         }
         other => Error::Vulkan { call: "vkCreateInstance", result: format!("{other:?}") },
     })
+}
+
+/// Whether the instance enables VK_KHR_portability_enumeration (when the loader offers it).
+pub(crate) fn wants_portability_enumeration(instance_extensions: &[&CStr]) -> bool {
+    instance_extensions.contains(&ash::khr::portability_enumeration::NAME)
 }
 
 fn kind_name(t: vk::PhysicalDeviceType) -> &'static str {
@@ -159,7 +178,8 @@ pub fn list_devices() -> Result<Vec<DeviceInfo>> {
             .enumerate()
             .map(|(index, &pd)| {
                 let p = unsafe { instance.get_physical_device_properties(pd) };
-                let why = Caps::query(&instance, pd).unusable();
+                let caps = Caps::query(&instance, pd);
+                let why = caps.unusable();
                 DeviceInfo {
                     index,
                     name: p.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -172,6 +192,7 @@ pub fn list_devices() -> Result<Vec<DeviceInfo>> {
                     ),
                     usable: why.is_none(),
                     why_not: why,
+                    unmet: caps.unmet(),
                 }
             })
             .collect()

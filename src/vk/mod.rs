@@ -4,6 +4,7 @@
 //! * `caps`: one query of what a physical device offers, and whether the crate can use it;
 //! * `device`: the logical device every object keeps alive, made (or adopted) one way;
 //! * `context`: `Context`, over a device the crate opened or an engine's handles;
+//! * `requirements`: what the crate needs of a device, for engines, and the checks of it;
 //! * `submit`: one-shot submissions from any thread, bounded waits, poisoning after a timeout;
 //! * `memory`: bytes held and available, the context's memory limit;
 //! * `buffer`: storage buffers through gpu-allocator, staging uploads and readbacks;
@@ -20,16 +21,20 @@ mod device;
 mod instance;
 mod memory;
 mod pipeline;
+mod requirements;
 pub mod rt;
+mod spirv;
 mod submit;
 mod timestamps;
 
 pub use buffer::{Buffer, BufferUsage};
 pub use context::Context;
+pub use context::RawDevice;
 pub use device::Device;
 pub use instance::{list_devices, DeviceInfo, DeviceSelect};
 pub use memory::MemoryReport;
 pub use pipeline::Kernel;
+pub use requirements::{requirements, unmet_requirements, Requirements};
 pub use submit::{QueueLock, DEFAULT_WAIT_LIMIT};
 pub use timestamps::Timestamps;
 

@@ -46,6 +46,55 @@ impl Kernel {
         Self::specialized(ctx, name, spirv, bindings, push_size, local_size, &[])
     }
 
+    /// Every limit of `ctx`'s device the kernel does not fit, each with the device's value and the
+    /// kernel's need (empty: it fits). Shared memory is read from the SPIR-V with `spec` applied.
+    pub fn unmet_limits(
+        ctx: &Context,
+        name: &str,
+        spirv: &[u8],
+        bindings: u32,
+        push_size: u32,
+        local_size: u32,
+        spec: &[(u32, u32)],
+    ) -> Vec<String> {
+        let l = &ctx.dev.limits;
+        let mut v = Vec::new();
+        let words: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).unwrap_or_default();
+        if let Some(shared) = super::spirv::shared_bytes(&words, spec) {
+            if shared > ctx.max_shared_memory() as u64 {
+                v.push(format!(
+                    "{name}: {shared} bytes of shared memory (maxComputeSharedMemorySize {})",
+                    ctx.max_shared_memory()
+                ));
+            }
+        }
+        if local_size > ctx.max_workgroup_invocations() {
+            v.push(format!(
+                "{name}: {local_size} threads a workgroup (maxComputeWorkGroupInvocations / Size.x {})",
+                ctx.max_workgroup_invocations()
+            ));
+        }
+        if bindings > l.max_per_stage_descriptor_storage_buffers {
+            v.push(format!(
+                "{name}: {bindings} storage buffers (maxPerStageDescriptorStorageBuffers {})",
+                l.max_per_stage_descriptor_storage_buffers
+            ));
+        }
+        if bindings > ctx.dev.max_push_descriptors {
+            v.push(format!(
+                "{name}: {bindings} push descriptors (maxPushDescriptors {})",
+                ctx.dev.max_push_descriptors
+            ));
+        }
+        if push_size > l.max_push_constants_size {
+            v.push(format!(
+                "{name}: {push_size} bytes of push constants (maxPushConstantsSize {})",
+                l.max_push_constants_size
+            ));
+        }
+        v
+    }
+
     /// `new` with u32 specialization constants `(constant_id, value)` (a shader with
     /// `local_size_x_id = 0` takes its workgroup size from constant 0: pass `local_size` there).
     pub fn specialized(
@@ -57,6 +106,10 @@ impl Kernel {
         local_size: u32,
         spec: &[(u32, u32)],
     ) -> Result<Kernel> {
+        let unmet = Self::unmet_limits(ctx, name, spirv, bindings, push_size, local_size, spec);
+        if !unmet.is_empty() {
+            return Err(Error::Limits(unmet.join("; ")));
+        }
         let d = &ctx.dev;
         let code: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
             .map_err(|e| Error::Gpu(format!("bad SPIR-V for {name}: {e}")))?;

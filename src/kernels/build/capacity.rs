@@ -133,7 +133,8 @@ pub(crate) fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()
     for (what, bytes) in biggest {
         if bytes > range {
             return Err(Error::TooLarge(format!(
-                "{n} triangles: the GPU build's {what} buffer needs {bytes} bytes, above the device's maxStorageBufferRange of {range} bytes"
+                "{n} triangles: the GPU build's {what} buffer needs {bytes} bytes, above the device's \
+                 maxStorageBufferRange of {range} bytes"
             )));
         }
     }

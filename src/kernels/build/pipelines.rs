@@ -30,13 +30,21 @@ impl SizedKernel {
         SizedKernel { name, spv, sizes, made: Default::default() }
     }
     /// The pipeline of `wg` threads (`what` names the knob in the error for a size not in
-    /// `sizes`); above the device's workgroup limit, the largest size that fits (the smallest
-    /// always does: Vulkan promises 128 threads).
+    /// `sizes`); where the device cannot take it (threads, or shared memory that grows with the
+    /// size), the largest smaller size that fits; none fitting is an error naming every limit.
+    /// The tree does not depend on the size.
     fn get(&self, ctx: &Context, wg: u32, what: &str) -> Result<&Kernel> {
         let Some(i) = self.sizes.iter().position(|&w| w == wg) else {
             return Err(Error::Invalid(format!("{what} {wg} is not one of {:?}", self.sizes)));
         };
-        let i = (0..=i).rev().find(|&i| self.sizes[i] <= ctx.max_workgroup_invocations()).unwrap_or(0);
+        let push = std::mem::size_of::<BuildPush>() as u32;
+        let fits = |i: usize| {
+            let w = self.sizes[i];
+            Kernel::unmet_limits(ctx, self.name, self.spv, BINDINGS, push, w, &[(0, w)])
+        };
+        let Some(i) = (0..=i).rev().find(|&i| fits(i).is_empty()) else {
+            return Err(Error::Limits(fits(0).join("; ")));
+        };
         let cell = &self.made[i];
         if cell.get().is_none() {
             let wg = self.sizes[i];

@@ -1,14 +1,17 @@
 //! Records a whole build into one command buffer: no CPU wait between levels.
 //!
-//! OVERVIEW - one level, in order (`Pass`; every barrier is compute -> compute + indirect):
+//! OVERVIEW - one level, in order (`Pass`; each barrier is compute -> compute + indirect):
 //!
-//! | pass         | dispatches (indirect from the previous level's arguments)              | barrier after |
-//! |--------------|------------------------------------------------------------------------|---------------|
-//! | `Bin`        | bin: per reference of a large node, bin counts (shared atomics)          | yes |
-//! | `Split`      | split_tiny (one thread a node), split (a workgroup a node), split_mid    | one, after all three (disjoint nodes) |
-//! | `Classify`   | scan2 pass 1 with the classification (left / right / both) fused in    | yes |
-//! | `Scan`       | scan2 passes 2, 3; the node scan: look-back (1 dispatch) or 3 passes    | after each |
-//! | `Emit`       | emit (tree nodes, next level's records) and scatter (references), then level_end | after scatter (emit and scatter write disjoint buffers), after level_end |
+//! 1. `Bin`: per reference of a large node, its bin counts (shared-memory atomics). Barrier.
+//! 2. `Split`: split_tiny (one thread a node), split (a workgroup a node), split_mid (a smaller
+//!    workgroup): disjoint sets of nodes, so one barrier after all three.
+//! 3. `Classify`: pass 1 of the reference scan with the classification (left / right / both)
+//!    fused in. Barrier.
+//! 4. `Scan`: passes 2 and 3 of the reference scan; the node scan, by look-back (one dispatch) or
+//!    in three passes. A barrier after each.
+//! 5. `Emit`: emit (tree nodes, next level's records) and scatter (references), which write
+//!    disjoint buffers: one barrier after both; level_end (counters, next level's indirect
+//!    arguments). Barrier.
 //!
 //! Before the levels: prep (bounds, zero-area test), a 3-pass scan of the valid triangles,
 //! compact, level_init. After them, with the subtree pass: subtree count, a scan of the roots,

@@ -109,5 +109,7 @@ impl Tuning {
     }
 
     /// The knobs `apply_knob` takes, for messages.
-    pub const KNOBS: &'static str = "wg=128|256|512, mwg=64|128|256, swg=32|64|128, tiny=0..32, mid=0..256, subtree, no-subtree, lookback, no-lookback";
+    pub const KNOBS: &'static str =
+        "wg=128|256|512, mwg=64|128|256, swg=32|64|128, tiny=0..32, mid=0..256, subtree, no-subtree, lookback, \
+         no-lookback";
 }

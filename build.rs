@@ -108,6 +108,15 @@ fn main() -> Result<()> {
     let glsl = root.join("glsl");
     let out = PathBuf::from(std::env::var("OUT_DIR")?);
     println!("cargo:rerun-if-changed={}", glsl.display());
+    println!("cargo:rerun-if-env-changed=SHADERC_LIB_DIR");
+    // which shaderc the shaderc crate linked (it takes SHADERC_LIB_DIR when the merged archive is
+    // there, else it built from source): one line in the build's output
+    match std::env::var_os("SHADERC_LIB_DIR").map(PathBuf::from) {
+        Some(d) if d.join("libshaderc_combined.a").exists() => {
+            println!("cargo:warning=shaderc: the system library merged in {}", d.display())
+        }
+        _ => println!("cargo:warning=shaderc: built from source (scripts/setup.sh makes the faster system library)"),
+    }
     write_constants(&out)?;
 
     let compiler = shaderc::Compiler::new().ok_or_else(|| anyhow!("shaderc: no compiler"))?;

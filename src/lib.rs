@@ -27,7 +27,12 @@ pub mod scene;
 pub mod stats;
 pub mod vk;
 
+/// The ash and gpu-allocator versions the crate is built against, so an engine can name the same
+/// types (`kdtree_vk::ash::vk::Buffer`); an engine on another ash version embeds through raw
+/// handles (`vk::RawDevice` takes ash's types, which wrap the same `VkDevice`, `VkBuffer`, ...).
+pub use ash;
 pub use error::{Error, Result};
+pub use gpu_allocator;
 
 use kdtree::KdTree;
 use kernels::build::expert::Plan;

@@ -44,6 +44,16 @@ fn engine_buffer(
     Ok(EngineBuffer { raw, alloc: Some(a) })
 }
 
+/// A scene file, where the crate has its `obj` feature (the engine's own loader otherwise).
+#[cfg(feature = "obj")]
+fn load(path: &str) -> Result<scene::Mesh> {
+    Ok(scene::load(std::path::Path::new(path))?)
+}
+#[cfg(not(feature = "obj"))]
+fn load(path: &str) -> Result<scene::Mesh> {
+    Err(anyhow!("{path}: this build has no OBJ loader (the crate's `obj` feature); give `default`"))
+}
+
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let scene_arg = args.first().cloned().unwrap_or_else(|| "default".into());
@@ -54,7 +64,7 @@ fn main() -> Result<()> {
     let (mesh, cam) = if scene_arg == "default" {
         (scene::default_scene::mesh(), scene::default_scene::camera())
     } else {
-        let m = scene::load(std::path::Path::new(&scene_arg))?;
+        let m = load(&scene_arg)?;
         let c = Camera::frame(&m.bounds(), 45.0, width as f32 / height as f32);
         (m, c)
     };

@@ -20,7 +20,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 if ! command -v cargo >/dev/null; then
-  echo "cargo not found: install Rust 1.85 or newer (https://rustup.rs), then run this again" >&2
+  echo "cargo not found: install Rust 1.87 or newer (https://rustup.rs), then run this again" >&2
   exit 1
 fi
 if [ -f target/shaderc-system/libshaderc_combined.a ] || scripts/shaderc-system.sh target/shaderc-system; then

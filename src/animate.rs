@@ -22,7 +22,8 @@ struct DeformPush {
 }
 
 /// GPU times of one frame, in ms.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FrameTimes {
     /// The deformation pass.
     pub deform_ms: f64,

@@ -16,6 +16,7 @@
 //! # Ok::<(), kdtree_vk::Error>(())
 //! ```
 pub mod animate;
+#[cfg(feature = "bench")]
 pub mod bench;
 pub mod embed;
 pub mod error;
@@ -37,7 +38,9 @@ pub use gpu_allocator;
 use kdtree::KdTree;
 use kernels::build::expert::Plan;
 pub use kernels::build::{BuildParams, Quality};
-use render::{GpuScene, RenderOutput, VerifyReport};
+#[cfg(feature = "reference")]
+use render::VerifyReport;
+use render::{GpuScene, RenderOutput};
 use scene::{Camera, Mesh};
 
 /// Which builder makes the tree.
@@ -135,7 +138,8 @@ impl Scene<'_> {
 }
 
 /// What the GPU builder reports besides the tree.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct GpuBuildInfo {
     /// Per-phase GPU times.
     pub phases: kernels::build::PhaseTimes,
@@ -266,7 +270,8 @@ impl Gpu {
     }
 
     /// Casts one primary ray per pixel through the tree on the GPU and compares every ray with the
-    /// f64 brute force.
+    /// f64 brute force (feature `reference`).
+    #[cfg(feature = "reference")]
     pub fn verify<'a>(
         &self,
         mesh: &Mesh,

@@ -1,6 +1,7 @@
 //! Ray casting: upload a scene and its tree (`GpuScene`), render an image in one submission
 //! (primary rays, shadow rays, composite; GPU-timestamped), trace arbitrary rays, and verify GPU hits
 //! against the f64 brute force (`reference`).
+#[cfg(feature = "reference")]
 pub mod reference;
 
 use crate::gpu_types::*;
@@ -80,7 +81,8 @@ impl RenderOutput {
     pub fn mrays_per_s(&self) -> f64 {
         (self.primary_rays + self.shadow_rays) as f64 / (self.primary_ms + self.shadow_ms).max(1e-9) / 1e3
     }
-    /// Writes the image as a PNG.
+    /// Writes the image as a PNG (feature `png`).
+    #[cfg(feature = "png")]
     pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
         image::save_buffer_with_format(
             path,
@@ -368,7 +370,8 @@ pub fn camera_rays(cam: &Camera, width: u32, height: u32) -> (Vec<GpuRay>, Vec<u
 }
 
 /// Outcome of comparing GPU hits with the f64 reference.
-#[derive(Clone, Debug, Default, serde::Serialize)]
+#[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct VerifyReport {
     /// Rays compared.
     pub rays: u64,
@@ -386,6 +389,7 @@ pub struct VerifyReport {
 pub const REL_T_TOLERANCE: f64 = 1e-4;
 
 /// Compares GPU hits with the f64 reference under the verify rules.
+#[cfg(feature = "reference")]
 pub fn compare(gpu: &[GpuHit], reference: &[Option<reference::RefHit>]) -> VerifyReport {
     let mut r = VerifyReport { rays: gpu.len() as u64, ..Default::default() };
     for (i, (g, f)) in gpu.iter().zip(reference).enumerate() {

@@ -5,9 +5,11 @@
 //! marks them: builders leave them out of the tree and the reference never reports them as hits.
 mod camera;
 pub mod default_scene;
+#[cfg(feature = "obj")]
 mod obj;
 
 pub use camera::Camera;
+#[cfg(feature = "obj")]
 pub use obj::{load_obj, parse_obj};
 
 use crate::{Error, Result};
@@ -175,7 +177,8 @@ impl Mesh {
     }
 }
 
-/// Loads a scene by path: `.obj` or `.obj.gz`.
+/// Loads a scene by path: `.obj` or `.obj.gz` (feature `obj`).
+#[cfg(feature = "obj")]
 pub fn load(path: &std::path::Path) -> Result<Mesh> {
     let m = load_obj(path)?;
     m.validate()?;

@@ -13,7 +13,8 @@ use ash::vk;
 use std::sync::atomic::Ordering;
 
 /// What the context holds of the device's memory, and what is left for it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct MemoryReport {
     /// Bytes of the context's live buffers.
     pub allocated_bytes: u64,

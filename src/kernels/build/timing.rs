@@ -2,7 +2,8 @@
 //! end) and the per-phase and per-level milliseconds they give.
 
 /// GPU ms of each build phase, summed over levels (flattened into the JSON of `stats` and `bench`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PhaseMs {
     /// Bounds, zero-area test and compaction.
     pub bounds_ms: f64,
@@ -45,10 +46,11 @@ impl PhaseMs {
 }
 
 /// GPU time of each phase, summed over levels, and per level, in ms.
-#[derive(Clone, Debug, Default, serde::Serialize)]
+#[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PhaseTimes {
     /// Per-phase sums.
-    #[serde(flatten)]
+    #[cfg_attr(feature = "serde", serde(flatten))]
     pub phases: PhaseMs,
     /// Total GPU ms.
     pub total_ms: f64,

@@ -42,8 +42,11 @@ use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
 use ash::vk;
 
-/// The text of glsl/common.glsl (the structs the traversal include needs).
+/// The text of glsl/common.glsl (the structs the traversal include needs). It includes
+/// "shared_constants.glsl": give the engine's compiler `SHARED_CONSTANTS_GLSL` under that name.
 pub const COMMON_GLSL: &str = include_str!("../glsl/common.glsl");
+/// The constants shared by Rust and GLSL (`#define`s, written by build.rs from its table).
+pub const SHARED_CONSTANTS_GLSL: &str = include_str!(concat!(env!("OUT_DIR"), "/shared_constants.glsl"));
 /// The text of glsl/kdtree_trace.glsl: `kd_trace(o, d, tmin, tmax, any_hit, out t, out uv)`.
 pub const KDTREE_TRACE_GLSL: &str = include_str!("../glsl/kdtree_trace.glsl");
 

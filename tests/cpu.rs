@@ -278,3 +278,41 @@ fn the_subtree_pass_runs_for_large_scenes_unless_a_knob_says_otherwise() {
     let e = parse_config("balanced,bins=32").unwrap_err();
     assert!(e.contains("no-small-path") && e.contains("no-any-hit") && e.contains("wg="), "{e}");
 }
+
+#[test]
+fn the_plot_legend_lies_outside_every_panel() {
+    use kdtree_vk::bench::{plot, BenchRow};
+    // 10 scenes x 6 configurations (4 builder configurations and the driver's two anchors)
+    let configs = ["cpu_reference", "balanced", "fast", "high", "vk_as_fast_build", "vk_as_fast_trace"];
+    let mut rows = Vec::new();
+    for s in 0..10 {
+        for (k, c) in configs.iter().enumerate() {
+            let anchor = c.starts_with("vk_as_");
+            rows.push(BenchRow {
+                scene: format!("scene{s}.obj.gz"),
+                config: c.to_string(),
+                triangles: 1000 * (s + 1),
+                time_to_image_ms: 1.0 + k as f64 + s as f64 * 0.1,
+                sah_ratio: if anchor { f64::NAN } else { 1.0 + 0.01 * k as f64 },
+                image_rmse: (!anchor).then_some(0.001 * k as f64),
+                ..Default::default()
+            });
+        }
+    }
+    let lay = plot::layout(&rows);
+    assert_eq!(lay.panels.len(), 10);
+    let (lx0, ly0, lx1, ly1) = lay.legend;
+    assert!(lx1 <= lay.size.0 && ly1 <= lay.size.1, "the legend is inside the figure: {lay:?}");
+    for &(x0, y0, x1, y1) in &lay.panels {
+        let overlap = x0 < lx1 && lx0 < x1 && y0 < ly1 && ly0 < y1;
+        assert!(!overlap, "the legend {:?} covers the panel {:?}", lay.legend, (x0, y0, x1, y1));
+    }
+    // every configuration has a legend slot in the strip
+    let rows_of_entries = (configs.len() as u32).div_ceil(lay.per_row);
+    assert!(ly1 - ly0 >= rows_of_entries * 22, "{lay:?}");
+    let out = std::env::temp_dir().join(format!("kdtree-plot-{}.png", std::process::id()));
+    plot::plot(&rows, &out).unwrap();
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), lay.size);
+    std::fs::remove_file(&out).ok();
+}

@@ -65,7 +65,6 @@ const SCAN4: (&str, &str) = ("SCAN_WIDTH", "4");
 const REFS: (&str, &str) = ("SCAN_DATA", "scan_refs");
 const NODES: (&str, &str) = ("SCAN_DATA", "scan_nodes");
 const PRODUCE: (&str, &str) = ("SCAN_PRODUCE", "");
-const ONCE: (&str, &str) = ("SUBTREE_ONCE", "");
 const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
 const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
 
@@ -80,8 +79,8 @@ const VARIANTS: &[Variant] = &[
     // nodes of tiny_refs + 1 to mid_refs references (no binning: the bin count does not matter)
     Variant("build_split_mid", &["build_split.glsl"], &[("SPLIT_MID", "")]),
     // the subtree pass: count (and keep), then copy (or build again what was not kept)
-    Variant("build_subtree_count", &["build_subtree.glsl"], &[ONCE]),
-    Variant("build_subtree_copy", &["build_subtree.glsl"], &[ONCE, WRITE]),
+    Variant("build_subtree_count", &["build_subtree.glsl"], &[]),
+    Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),
     // 3-pass scans: pass 1 (with what it scans produced in place), 2, 3
     Variant("scan2_p1", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "1")]),
     Variant("scan2_p2", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "2")]),
@@ -99,7 +98,7 @@ const VARIANTS: &[Variant] = &[
 const TEST_VARIANTS: &[Variant] = &[
     Variant("build_bin_b32", &["build_bin.glsl"], &[("BUILD_BINS", "32")]),
     Variant("build_split_b32", &["build_split.glsl"], &[("BUILD_BINS", "32")]),
-    Variant("build_subtree_count_test", &["build_subtree.glsl"], &[ONCE, TEST]),
+    Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),
 ];
 

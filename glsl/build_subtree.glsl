@@ -10,11 +10,10 @@
 // one of its references) the masks of the references `classify` sends below and above it; a
 // node's counts for that plane are then two popcounts of its mask with them, and its children's
 // masks two ANDs, so only the root pays for counting.
-// Two passes make the placement deterministic: SUBTREE_WRITE undefined counts each subtree's nodes
-// and leaf references into scan_refs[root]; after their scan and build_subtree_end, SUBTREE_WRITE
-// defined builds again and writes at the scanned offsets.
-// With GpuBuildParams::subtree_once (SUBTREE_ONCE: build_subtree_count_once / build_subtree_copy)
-// the counting pass also keeps what it built - nodes in local numbering in shared memory, then
+// Two passes make the placement deterministic: SUBTREE_WRITE undefined (build_subtree_count)
+// counts each subtree's nodes and leaf references into scan_refs[root]; after their scan and
+// build_subtree_end, SUBTREE_WRITE defined (build_subtree_copy) writes at the scanned offsets.
+// The counting pass also keeps what it built - nodes in local numbering in shared memory, then
 // copied to a scratch area (the levels' reference buffers, free after the last level) - and the
 // second pass copies it to the scanned offsets instead of building again; a subtree that does not
 // fit (more than ST_OUT_N nodes or ST_OUT_R references, or the scratch is full) is built again.
@@ -53,7 +52,6 @@ shared float s_pos[ST_WG];
 #define ST_ENTRY 8u
 // whether root g has a scratch entry (cur_node holds pc.cap_refs words)
 bool has_entry(uint g) { return (g + 1u) * ST_ENTRY <= pc.cap_refs; }
-#ifdef SUBTREE_ONCE
 #define ST_OUT_N 256u
 #define ST_OUT_R 512u
 #ifndef SUBTREE_WRITE
@@ -62,7 +60,6 @@ shared uint s_out_ref[ST_OUT_R];
 shared uvec2 s_out_root;             // the root's own record: split bits, axis (ST_NO_ROOT: a leaf)
 shared uint s_fit;
 shared uvec2 s_scratch;              // where the subtree went in the scratch area
-#endif
 #endif
 
 bool in_mask(uvec2 mask, uint r) { return (((r < 32u ? mask.x : mask.y) >> (r & 31u)) & 1u) != 0u; }
@@ -89,7 +86,7 @@ void main() {
     uint ref_base = st.subtree_ref_base + offs.y;
 #endif
     BuildNode root = subtree_roots[g];
-#if defined(SUBTREE_ONCE) && defined(SUBTREE_WRITE)
+#ifdef SUBTREE_WRITE
     // the counting pass kept this subtree: copy it, the children and first references shifted
     // from local numbering to the scanned offsets
     if (has_entry(g) && cur_node[g * ST_ENTRY + 3u] == 1u) {
@@ -125,7 +122,7 @@ void main() {
         s_bmin[0] = root.bmin;
         s_bmax[0] = root.bmax;
         s_info[0] = uvec4(root.depth, root.bad_refines, root.global_index, 1u);
-#if defined(SUBTREE_ONCE) && !defined(SUBTREE_WRITE)
+#ifndef SUBTREE_WRITE
         s_fit = 1u;
         s_out_root = uvec2(0u, ST_NO_ROOT);
 #endif
@@ -210,7 +207,7 @@ void main() {
             for (uint q = t; q < m; q += ST_WG) leaf_refs[first + q] = s_tri[s_list[q]];
             if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
         }
-#elif defined(SUBTREE_ONCE)
+#else
         // the same, kept in local numbering (info.z: the node's index from 0)
         if (axis == BUILD_AXIS_LEAF && info.w == 0u && s_fit != 0u) {
             if (refs_before + m <= ST_OUT_R && info.z < ST_OUT_N) {
@@ -232,13 +229,11 @@ void main() {
 #ifdef SUBTREE_WRITE
                 uint cg = node_base + ci;
                 tree_nodes[info.z] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
-#elif defined(SUBTREE_ONCE)
+#else
                 uint cg = ci;   // local numbering
                 if (info.w == 1u) s_out_root = uvec2(floatBitsToUint(split), axis);
                 else if (info.z < ST_OUT_N) s_out_node[info.z] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
                 if (ci + 2u > ST_OUT_N) s_fit = 0u;
-#else
-                uint cg = 0u;
 #endif
                 vec3 lo_hi = bmax, hi_lo = bmin;
                 lo_hi[axis] = split;
@@ -261,7 +256,6 @@ void main() {
     if (t == 0u) atomicMax(st.subtree_depth, deepest);
 #else
     if (t == 0u) scan_refs[g] = uvec2(s_nodes, s_refs);
-#ifdef SUBTREE_ONCE
     // keep the subtree in the scratch area for the write pass (when it fits)
     if (t == 0u) {
         uint keep = 0u;
@@ -294,6 +288,5 @@ void main() {
         }
         for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = s_out_ref[i];
     }
-#endif
 #endif
 }

@@ -227,9 +227,14 @@ impl KdBuilder {
     pub fn memory_requirements(&self, triangles: u32, vertices: u32, params: &BuildParams) -> MemoryRequirements {
         let plan = self.plan_for(params);
         let (cap, _) = Self::plan(triangles, &plan);
+        Self::requirements_for(triangles, vertices, &plan, &cap)
+    }
+
+    /// Every buffer `create_with` allocates, in its order.
+    fn requirements_for(triangles: u32, vertices: u32, plan: &Plan, cap: &Capacities) -> MemoryRequirements {
         let mut buffers =
             vec![("kd vertices (packed)", vertices as u64 * 12), ("kd indices (packed)", triangles as u64 * 12)];
-        buffers.extend(Buffers::sizes(triangles, &cap, plan.bins));
+        buffers.extend(Buffers::sizes(triangles, cap, plan.bins));
         buffers.push(("kd build status", std::mem::size_of::<BuildState>() as u64));
         MemoryRequirements { total_bytes: buffers.iter().map(|b| b.1).sum(), buffers }
     }
@@ -287,8 +292,7 @@ impl KdBuilder {
         let (c0, levels) = Self::plan(triangles, plan);
         let cap = cap.unwrap_or(c0);
         check_limits(ctx, triangles, &cap)?;
-        let mut need: u64 = Buffers::sizes(triangles, &cap, plan.bins).iter().map(|b| b.1).sum();
-        need += vertices as u64 * 12 + triangles as u64 * 12;
+        let need = Self::requirements_for(triangles, vertices, plan, &cap).total_bytes;
         ctx.check_memory(&format!("build outputs for {triangles} triangles"), need)?;
         Ok(BuildOutputs {
             max_triangles: triangles,

@@ -235,7 +235,11 @@ impl Gpu {
         if let TreeRef::Built(b) = tree {
             if let Some(g) = b.on_gpu() {
                 if let Some((verts, indices)) = &g.mesh {
-                    if g.valid_tris as usize > mesh.triangle_count() || verts.size < mesh.positions.len() as u64 * 12 {
+                    // the buffers were made from the mesh the tree was built over (`Buffer::from_slice`)
+                    let made_from = |b: &vk::Buffer, bytes: u64| b.size == bytes.max(16);
+                    let same = made_from(verts, mesh.positions.len() as u64 * 12)
+                        && made_from(indices, mesh.triangle_count() as u64 * 12);
+                    if !same {
                         return Err(Error::Invalid(format!("the build is over another mesh than '{}'", mesh.name)));
                     }
                     return Ok(Scene::Borrowed(kernels::trace::SceneRefs {
@@ -254,6 +258,13 @@ impl Gpu {
         Ok(Scene::Uploaded(Box::new(GpuScene::upload(&self.ctx, mesh, host)?)))
     }
 
+    /// The scene buffers, after the camera and the image size are checked (before any upload).
+    fn checked_scene<'a>(&self, mesh: &Mesh, tree: TreeRef<'a>, cam: &Camera, w: u32, h: u32) -> Result<Scene<'a>> {
+        cam.validate()?;
+        render::check_size(&self.ctx, w, h)?;
+        self.scene(mesh, tree)
+    }
+
     /// Renders with primary and shadow rays.
     pub fn render<'a>(
         &self,
@@ -263,9 +274,7 @@ impl Gpu {
         width: u32,
         height: u32,
     ) -> Result<RenderOutput> {
-        cam.validate()?;
-        render::check_size(&self.ctx, width, height)?;
-        let s = self.scene(mesh, tree.into())?;
+        let s = self.checked_scene(mesh, tree.into(), cam, width, height)?;
         render::render(&self.ctx, &self.kernels, s.refs(), cam, render::default_light(mesh), width, height)
     }
 
@@ -280,9 +289,7 @@ impl Gpu {
         width: u32,
         height: u32,
     ) -> Result<VerifyReport> {
-        cam.validate()?;
-        render::check_size(&self.ctx, width, height)?;
-        let s = self.scene(mesh, tree.into())?;
+        let s = self.checked_scene(mesh, tree.into(), cam, width, height)?;
         let (rays, _pix) = render::camera_rays(cam, width, height);
         let (hits, _) = render::trace_rays(&self.ctx, &self.kernels, s.refs(), &rays, false)?;
         let reference = render::reference::closest_hits(mesh, &rays, 64);

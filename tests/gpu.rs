@@ -269,3 +269,21 @@ fn validation_layer_is_silent() {
         .expect_err("the validation layer did not report a planted fault");
     assert!(e.to_string().contains("validation layer reported"), "{e}");
 }
+
+#[test]
+fn a_gpu_build_renders_only_with_its_own_mesh() {
+    // a GPU build keeps its tree and mesh on the GPU; given another mesh, render and verify refuse
+    let Some(g) = gpu() else { return };
+    let m = scene("suzanne.obj.gz");
+    let other = scene("teapot.obj.gz");
+    let built = g.build(&m, BuilderKind::Gpu).unwrap();
+    assert!(built.on_gpu().is_some());
+    let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
+    let e = g.render(&other, &built, &cam, 16, 16).err().expect("another mesh must be refused").to_string();
+    assert!(e.contains("another mesh"), "{e}");
+    assert!(g.verify(&other, &built, &cam, 16, 16).is_err());
+    // its own mesh renders from the GPU tree, the same image as from the host copy
+    let a = g.render(&m, &built, &cam, 32, 32).unwrap();
+    let b = g.render(&m, built.tree().unwrap(), &cam, 32, 32).unwrap();
+    assert_eq!(a.rgba, b.rgba);
+}

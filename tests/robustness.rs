@@ -129,6 +129,8 @@ fn two_hundred_frames_hold_memory_steady() {
     }
     let (rss100, mem100) = at100.unwrap();
     let (rss, mem) = (kdtree_vk::animate::process_rss_bytes(), g.ctx.memory_report());
+    #[cfg(target_os = "linux")]
+    assert!(rss100.is_some() && rss.is_some(), "RSS must be readable on Linux");
     assert_eq!(mem.allocated_bytes, mem100.allocated_bytes, "GPU buffers grew between frame 100 and 200");
     assert_eq!(mem.reserved_bytes, mem100.reserved_bytes, "gpu-allocator's blocks grew between frame 100 and 200");
     if let (Some(a), Some(b)) = (rss100, rss) {

@@ -76,9 +76,6 @@ impl BenchConfig {
             // (checked by parse_config)
             let _ = e.tuning.apply_knob(k);
         }
-        if self.ablations.contains(&Ablation::NoSmallPath) {
-            e.tuning.subtrees = crate::kernels::build::expert::SubtreePass::Never;
-        }
         e.ablations = self.ablations.clone();
         e
     }

@@ -24,6 +24,32 @@ fn colour(config: &str, k: usize) -> RGBColor {
     }
 }
 
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<LogCoord<f64>, plotters::coord::types::RangedCoordf64>>;
+type DrawResult<'b, T> = std::result::Result<T, DrawingAreaErrorKind<<BitMapBackend<'b> as DrawingBackend>::ErrorType>>;
+
+/// One plot of a panel: time to image (log) on x, `y_desc` on y, the axes drawn.
+fn chart<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    y_desc: &str,
+) -> DrawResult<'b, Chart<'a, 'b>> {
+    let mut c = ChartBuilder::on(area)
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(x.log_scale(), y)?;
+    c.configure_mesh()
+        .y_desc(y_desc)
+        .x_desc("time to image ms (log)")
+        .x_labels(5)
+        .x_label_formatter(&|v| format!("{v:.3}"))
+        .label_style(("sans-serif", 12))
+        .draw()?;
+    Ok(c)
+}
+
 fn is_anchor(r: &BenchRow) -> bool {
     r.config.starts_with("vk_as_")
 }
@@ -113,19 +139,7 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
                 .collect();
             let (smin, smax) = sah.iter().fold((1.0f64, 1.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
             let pad = ((smax - smin) * 0.15).max(0.01);
-            let mut c = ChartBuilder::on(&top)
-                .margin(8)
-                .x_label_area_size(40)
-                .y_label_area_size(56)
-                .build_cartesian_2d(x_range.clone().log_scale(), (smin - pad)..(smax + pad))
-                .map_err(|e| draw_err(&e))?;
-            c.configure_mesh()
-                .y_desc("SAH ratio to CPU")
-                .x_desc("time to image ms (log)")
-                .x_labels(5)
-                .x_label_formatter(&|v| format!("{v:.3}"))
-                .label_style(("sans-serif", 12))
-                .draw()
+            let mut c = chart(&top, x_range.clone(), (smin - pad)..(smax + pad), "SAH ratio to CPU")
                 .map_err(|e| draw_err(&e))?;
             for r in mine.iter().filter(|r| is_anchor(r)) {
                 let k = configs.iter().position(|c| *c == r.config).unwrap_or(0);
@@ -153,20 +167,7 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
             let err: Vec<(f64, f64, &str)> =
                 mine.iter().filter_map(|r| r.image_rmse.map(|e| (r.time_to_image_ms, e, r.config.as_str()))).collect();
             let emax = err.iter().fold(0.001f64, |a, p| a.max(p.1)) * 1.3;
-            let mut c = ChartBuilder::on(&bottom)
-                .margin(8)
-                .x_label_area_size(40)
-                .y_label_area_size(56)
-                .build_cartesian_2d(x_range.log_scale(), 0.0..emax)
-                .map_err(|e| draw_err(&e))?;
-            c.configure_mesh()
-                .y_desc("image RMSE vs f64")
-                .x_desc("time to image ms (log)")
-                .x_labels(5)
-                .x_label_formatter(&|v| format!("{v:.3}"))
-                .label_style(("sans-serif", 12))
-                .draw()
-                .map_err(|e| draw_err(&e))?;
+            let mut c = chart(&bottom, x_range, 0.0..emax, "image RMSE vs f64").map_err(|e| draw_err(&e))?;
             for (x, y, cfg) in &err {
                 let k = configs.iter().position(|c| c == cfg).unwrap_or(0);
                 c.draw_series([Circle::new((*x, *y), 5, colour(cfg, k).filled())]).map_err(|e| draw_err(&e))?;

@@ -80,10 +80,11 @@ impl Caps {
     /// The queue family the crate submits to: compute with timestamps, preferring one without
     /// graphics (an async compute queue).
     pub(crate) fn compute_queue(&self) -> Option<(u32, vk::QueueFamilyProperties)> {
+        let flags = super::requirements::requirements().queue_flags;
         self.queue_families
             .iter()
             .enumerate()
-            .filter(|(_, q)| q.queue_flags.contains(vk::QueueFlags::COMPUTE) && q.timestamp_valid_bits > 0)
+            .filter(|(_, q)| q.queue_flags.contains(flags) && q.timestamp_valid_bits > 0)
             .min_by_key(|(_, q)| q.queue_flags.contains(vk::QueueFlags::GRAPHICS) as u32)
             .map(|(i, q)| (i as u32, *q))
     }
@@ -91,28 +92,30 @@ impl Caps {
     /// Every requirement of the crate the device does not meet, each with what the device has
     /// and what the crate needs (empty: usable).
     pub(crate) fn unmet(&self) -> Vec<String> {
+        // (what is needed is written once, in `requirements()`; this only compares)
+        let r = super::requirements::requirements();
         let mut v = Vec::new();
         let ver = |x: u32| format!("{}.{}", vk::api_version_major(x), vk::api_version_minor(x));
-        if self.props.api_version < vk::API_VERSION_1_2 {
-            v.push(format!("Vulkan {} (needs 1.2)", ver(self.props.api_version)));
+        if self.props.api_version < r.api_version {
+            v.push(format!("Vulkan {} (needs {})", ver(self.props.api_version), ver(r.api_version)));
         }
-        if !self.has(ash::khr::push_descriptor::NAME) {
-            v.push("no VK_KHR_push_descriptor (needed)".into());
+        for e in &r.device_extensions {
+            if !self.has(e) {
+                v.push(format!("no {} (needed)", e.to_string_lossy()));
+            }
         }
         if self.compute_queue().is_none() {
-            v.push("no compute queue with timestamps (needed)".into());
+            v.push(format!("no {:?} queue with timestamps (needed)", r.queue_flags));
         }
-        // the builder's shaders use subgroup ids (basic) and subgroup minimum (arithmetic) in compute
-        let ops = vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC;
         if !self.subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE) {
-            v.push("no subgroup operations in compute shaders (needed: basic, arithmetic)".into());
-        } else if !self.subgroup.supported_operations.contains(ops) {
+            v.push(format!("no subgroup operations in compute shaders (needed: {:?})", r.subgroup_operations));
+        } else if !self.subgroup.supported_operations.contains(r.subgroup_operations) {
             v.push(format!(
-                "subgroup operations {:?} (needed: BASIC | ARITHMETIC)",
-                self.subgroup.supported_operations
+                "subgroup operations {:?} (needed: {:?})",
+                self.subgroup.supported_operations, r.subgroup_operations
             ));
         }
-        if self.features.shader_float64 == vk::FALSE {
+        if r.features.shader_float64 == vk::TRUE && self.features.shader_float64 == vk::FALSE {
             v.push("no shaderFloat64 (needed for exact zero-area tests and hit distances)".into());
         }
         v

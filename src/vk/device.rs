@@ -14,7 +14,6 @@ use std::sync::atomic::AtomicU64;
 use std::sync::{Arc, Mutex};
 
 /// Shared core that every Vulkan object keeps alive.
-#[allow(dead_code)] // physical and queue_family are kept for engines embedding the context
 pub struct Device {
     pub(crate) _entry: ash::Entry,
     pub(crate) instance: ash::Instance,
@@ -23,8 +22,6 @@ pub struct Device {
     pub(crate) push_desc: ash::khr::push_descriptor::Device,
     /// ray-tracing entry points and properties, where the device has them
     pub(crate) rt: Option<super::rt::RtDevice>,
-    pub(crate) queue: vk::Queue,
-    pub(crate) queue_family: u32,
     /// ours, or the engine's (shared)
     pub(crate) allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     /// false for a context made from an engine's handles: then nothing but our own objects is destroyed
@@ -146,8 +143,9 @@ pub(crate) fn make_allocator(
 /// (live heap budgets, so a scene too large for the memory left fails before allocating); and, for
 /// the benchmark's anchors, ray tracing.
 pub(crate) fn device_extensions(has: &dyn Fn(&CStr) -> bool, ray_tracing: bool) -> Vec<&'static CStr> {
-    let mut v = vec![ash::khr::push_descriptor::NAME];
-    for optional in [ash::khr::portability_subset::NAME, ash::ext::memory_budget::NAME] {
+    let r = super::requirements::requirements();
+    let mut v = r.device_extensions.clone();
+    for optional in r.device_extensions_if_offered.iter().copied().chain([ash::ext::memory_budget::NAME]) {
         if has(optional) {
             v.push(optional);
         }
@@ -186,7 +184,7 @@ impl Device {
         let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(rt);
         let mut rt_on = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
         let mut as_on = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
-        let features = vk::PhysicalDeviceFeatures::default().shader_float64(true);
+        let features = super::requirements::requirements().features;
         let mut f2 = vk::PhysicalDeviceFeatures2::default().features(features);
         let mut dci = vk::DeviceCreateInfo::default()
             .queue_create_infos(&qci)
@@ -209,8 +207,6 @@ impl Device {
         Device {
             push_desc,
             rt,
-            queue: a.queue.unwrap_or(vk::Queue::null()),
-            queue_family: a.queue_family,
             allocator: ManuallyDrop::new(a.allocator),
             owned: a.owned,
             limits: caps.props.limits,

@@ -24,8 +24,6 @@ pub struct DeviceInfo {
     pub api_version: String,
     /// Whether the crate can use it.
     pub usable: bool,
-    /// Why it cannot be used.
-    pub why_not: Option<String>,
     /// Every requirement it does not meet, with its value and the crate's (empty: usable).
     pub unmet: Vec<String>,
 }
@@ -180,7 +178,7 @@ pub fn list_devices() -> Result<Vec<DeviceInfo>> {
             .map(|(index, &pd)| {
                 let p = unsafe { instance.get_physical_device_properties(pd) };
                 let caps = Caps::query(&instance, pd);
-                let why = caps.unusable();
+                let unmet = caps.unmet();
                 DeviceInfo {
                     index,
                     name: p.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -191,9 +189,8 @@ pub fn list_devices() -> Result<Vec<DeviceInfo>> {
                         vk::api_version_minor(p.api_version),
                         vk::api_version_patch(p.api_version)
                     ),
-                    usable: why.is_none(),
-                    why_not: why,
-                    unmet: caps.unmet(),
+                    usable: unmet.is_empty(),
+                    unmet,
                 }
             })
             .collect()

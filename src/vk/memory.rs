@@ -4,8 +4,8 @@
 //! both figures instead of failing half-way (or, on drivers that over-commit, losing the device).
 //!
 //! Available = the least of: the context's own limit (`set_memory_limit`) less what it holds; the
-//! heap's live budget less its usage (VK_EXT_memory_budget, where the device has it) plus what our
-//! allocator reserved but has not handed out; or else the heap's size less what we hold.
+//! device-local heap's live budget less its usage (VK_EXT_memory_budget, where the device has it),
+//! or else the heap's size less what we hold.
 use super::submit::lock;
 use super::Context;
 use crate::{Error, Result};
@@ -41,8 +41,22 @@ impl Context {
     /// What the context holds and may still allocate.
     pub fn memory_report(&self) -> MemoryReport {
         let d = &self.dev;
+        let (available, budget) = self.available();
+        let limit = d.memory_limit.load(Ordering::Relaxed);
+        MemoryReport {
+            allocated_bytes: d.allocated.load(Ordering::Relaxed),
+            reserved_bytes: lock(&d.allocator).generate_report().total_reserved_bytes,
+            available_bytes: available,
+            heap_bytes: d.device_local_bytes,
+            heap_budget_bytes: budget,
+            limit_bytes: (limit != u64::MAX).then_some(limit),
+        }
+    }
+
+    /// Bytes a new allocation may take, and the heap's budget where the device reports one.
+    fn available(&self) -> (u64, Option<u64>) {
+        let d = &self.dev;
         let allocated = d.allocated.load(Ordering::Relaxed);
-        let reserved = lock(&d.allocator).generate_report().total_reserved_bytes;
         let limit = d.memory_limit.load(Ordering::Relaxed);
         let budget = d.memory_budget_ext.then(|| {
             let mut b = vk::PhysicalDeviceMemoryBudgetPropertiesEXT::default();
@@ -51,23 +65,21 @@ impl Context {
             let h = d.device_heap as usize;
             (b.heap_budget[h], b.heap_usage[h])
         });
+        // (the heap's usage counts our allocator's blocks whole, free space in them too: so this
+        // errs on the side of refusing, never of over-committing)
         let device_left = match budget {
-            Some((budget, usage)) => budget.saturating_sub(usage).saturating_add(reserved.saturating_sub(allocated)),
+            Some((budget, usage)) => budget.saturating_sub(usage),
             None => d.device_local_bytes.saturating_sub(allocated),
         };
-        MemoryReport {
-            allocated_bytes: allocated,
-            reserved_bytes: reserved,
-            available_bytes: device_left.min(limit.saturating_sub(allocated)),
-            heap_bytes: d.device_local_bytes,
-            heap_budget_bytes: budget.map(|b| b.0),
-            limit_bytes: (limit != u64::MAX).then_some(limit),
-        }
+        (device_left.min(limit.saturating_sub(allocated)), budget.map(|b| b.0))
     }
 
     /// `Err(OutOfMemory)` naming `what`, the bytes it needs and the bytes available, unless `bytes`
     /// fit what the context may still allocate.
     pub fn check_memory(&self, what: &str, bytes: u64) -> Result<()> {
+        if bytes <= self.available().0 {
+            return Ok(());
+        }
         let r = self.memory_report();
         if bytes > r.available_bytes {
             let mut why = format!(

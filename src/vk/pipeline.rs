@@ -46,21 +46,26 @@ impl Kernel {
         Self::specialized(ctx, name, spirv, bindings, push_size, local_size, &[])
     }
 
-    /// Every limit of `ctx`'s device the kernel does not fit, each with the device's value and the
-    /// kernel's need (empty: it fits). Shared memory is read from the SPIR-V with `spec` applied.
+    /// Bytes of shared memory a module declares with the specialization constants `spec` (None if
+    /// the SPIR-V cannot be read: then the driver's own check is all there is).
+    pub fn shared_memory(spirv: &[u8], spec: &[(u32, u32)]) -> Option<u64> {
+        let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).ok()?;
+        super::spirv::shared_bytes(&words, spec)
+    }
+
+    /// Every limit of `ctx`'s device a kernel does not fit, each with the device's value and the
+    /// kernel's need (empty: it fits). `shared`: its shared memory (`shared_memory`).
     pub fn unmet_limits(
         ctx: &Context,
         name: &str,
-        spirv: &[u8],
+        shared: Option<u64>,
         bindings: u32,
         push_size: u32,
         local_size: u32,
-        spec: &[(u32, u32)],
     ) -> Vec<String> {
         let l = &ctx.dev.limits;
         let mut v = Vec::new();
-        let words: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv)).unwrap_or_default();
-        if let Some(shared) = super::spirv::shared_bytes(&words, spec) {
+        if let Some(shared) = shared {
             if shared > ctx.max_shared_memory() as u64 {
                 v.push(format!(
                     "{name}: {shared} bytes of shared memory (maxComputeSharedMemorySize {})",
@@ -106,13 +111,14 @@ impl Kernel {
         local_size: u32,
         spec: &[(u32, u32)],
     ) -> Result<Kernel> {
-        let unmet = Self::unmet_limits(ctx, name, spirv, bindings, push_size, local_size, spec);
+        let code: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
+            .map_err(|e| Error::Gpu(format!("bad SPIR-V for {name}: {e}")))?;
+        let shared = super::spirv::shared_bytes(&code, spec);
+        let unmet = Self::unmet_limits(ctx, name, shared, bindings, push_size, local_size);
         if !unmet.is_empty() {
             return Err(Error::Limits(unmet.join("; ")));
         }
         let d = &ctx.dev;
-        let code: Vec<u32> = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
-            .map_err(|e| Error::Gpu(format!("bad SPIR-V for {name}: {e}")))?;
         let sm = unsafe { d.raw.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&code), None) }
             .map_err(vk_err("vkCreateShaderModule"))?;
         let b: Vec<_> = (0..bindings)

@@ -94,6 +94,11 @@ impl Buffers {
         ]
     }
 
+    /// The bytes of all of them.
+    pub(crate) fn total_bytes(n: u32, cap: &Capacities, bins: u32) -> u64 {
+        Self::sizes(n, cap, bins).iter().map(|b| b.1).sum()
+    }
+
     pub(crate) fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<Buffers> {
         let sizes = Self::sizes(n, cap, bins);
         let mut bytes = 0u64;

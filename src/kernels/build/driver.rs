@@ -77,14 +77,11 @@ pub fn build_with_capacities(
     let mut retries = 0;
     loop {
         check_limits(ctx, n, &cap)?;
-        let need: u64 = Buffers::sizes(n, &cap, plan.bins).iter().map(|b| b.1).sum();
-        ctx.check_memory(
-            &format!("the GPU build of {n} triangles ({} buffers)", Buffers::sizes(n, &cap, plan.bins).len()),
-            need,
-        )?;
+        ctx.check_memory(&format!("the GPU build of {n} triangles"), Buffers::total_bytes(n, &cap, plan.bins))?;
         let b = Buffers::new(ctx, n, &cap, plan.bins)?;
         let ts = Timestamps::new(ctx, timestamp_count(levels))?;
-        ctx.submit("GPU build", |cmd| record(ctx, k, cmd, input, &b, &cap, &plan, levels, &ts))?;
+        let workgroup_sizes =
+            ctx.submit("GPU build", |cmd| record(ctx, k, cmd, input, &b, &cap, &plan, levels, &ts))?;
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
             eprintln!(
@@ -152,7 +149,7 @@ pub fn build_with_capacities(
             capacities: cap,
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
-            workgroup_sizes: k.choose(ctx, &plan, n)?.sizes(),
+            workgroup_sizes,
             mesh: None,
         });
     }
@@ -168,7 +165,7 @@ pub fn build_mesh_on_gpu(
 ) -> Result<GpuTree> {
     let n = mesh.triangle_count() as u32;
     let mesh_bytes = mesh.positions.len() as u64 * 12 + n as u64 * 12;
-    let build_bytes: u64 = Buffers::sizes(n, &cap, plan.bins).iter().map(|b| b.1).sum();
+    let build_bytes = Buffers::total_bytes(n, &cap, plan.bins);
     ctx.check_memory(&format!("the GPU build of {n} triangles (mesh and build buffers)"), mesh_bytes + build_bytes)?;
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;

@@ -23,11 +23,13 @@ pub(crate) struct SizedKernel {
     spv: &'static [u8],
     sizes: &'static [u32; 3],
     made: [OnceLock<Kernel>; 3],
+    /// each size's shared memory, read from the SPIR-V once
+    shared: [OnceLock<Option<u64>>; 3],
 }
 
 impl SizedKernel {
     fn new(name: &'static str, spv: &'static [u8], sizes: &'static [u32; 3]) -> SizedKernel {
-        SizedKernel { name, spv, sizes, made: Default::default() }
+        SizedKernel { name, spv, sizes, made: Default::default(), shared: Default::default() }
     }
     /// The pipeline of `wg` threads (`what` names the knob in the error for a size not in
     /// `sizes`); where the device cannot take it (threads, or shared memory that grows with the
@@ -40,7 +42,8 @@ impl SizedKernel {
         let push = std::mem::size_of::<BuildPush>() as u32;
         let fits = |i: usize| {
             let w = self.sizes[i];
-            Kernel::unmet_limits(ctx, self.name, self.spv, BINDINGS, push, w, &[(0, w)])
+            let shared = *self.shared[i].get_or_init(|| Kernel::shared_memory(self.spv, &[(0, w)]));
+            Kernel::unmet_limits(ctx, self.name, shared, BINDINGS, push, w)
         };
         let Some(i) = (0..=i).rev().find(|&i| fits(i).is_empty()) else {
             return Err(Error::Limits(fits(0).join("; ")));

@@ -171,7 +171,8 @@ impl Level<'_> {
     }
 }
 
-/// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels)` timestamps.
+/// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels)` timestamps. Returns the
+/// workgroup sizes it recorded with (group split, mid split, subtree pass; 0: no subtree pass).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(
     ctx: &Context,
@@ -183,7 +184,7 @@ pub(crate) fn record(
     plan: &Plan,
     levels: u32,
     ts: &Timestamps,
-) -> Result<()> {
+) -> Result<[u32; 3]> {
     let n = input.tri_count;
     let chosen = k.choose(ctx, plan, n)?;
     let push = push_constants(ctx, plan, cap, n, input.vertex_count, levels);
@@ -226,5 +227,5 @@ pub(crate) fn record(
     }
     level.direct(cmd, &k.finish, &s0, &push, 1);
     ts.write(cmd, timestamp_count(levels) - 1);
-    Ok(())
+    Ok(chosen.sizes())
 }

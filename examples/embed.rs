@@ -136,7 +136,7 @@ fn main() -> Result<()> {
 
     // --- kdtree-vk over the engine's handles: creates only its pipelines and buffers ----------------
     // SAFETY: the handles are this program's, valid until the end of main (dropped after `ctx`);
-    // the device has VK_KHR_push_descriptor and shaderFloat64; no queue is handed over.
+    // the device has what `requirements()` names; no queue is handed over.
     let ctx = unsafe {
         kdtree_vk::vk::Context::from_raw(kdtree_vk::vk::RawDevice {
             entry: entry.clone(),

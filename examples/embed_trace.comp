@@ -2,7 +2,7 @@
 // embed_trace.comp: an "engine's own" compute shader that traverses a kd-tree built by kdtree-vk,
 // through the shipped include. The engine puts the tree at set 0, bindings 0-3 (KD_SET / KD_BINDING),
 // and its own output at binding 4: one Hit per pixel and a packed RGBA8 colour.
-#define KD_REFINE_T_F64
+#define KD_REFINE_T
 #include "kdtree_trace.glsl"
 
 layout(local_size_x = 64) in;

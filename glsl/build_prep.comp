@@ -1,10 +1,11 @@
 #version 460
-// build_prep.comp: per triangle - bounds, the zero-area test (f64 cross product exactly zero, the
-// same rule as Mesh::is_degenerate), index and finiteness checks, a valid flag for compaction, and the
-// root cell as a reduction over valid triangles (shared-memory atomics, then one global atomic each).
-#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
+// build_prep.comp: per triangle - bounds, the zero-area test (the vertices exactly collinear, the
+// same rule as Mesh::is_degenerate: exact_collinear.glsl), index and finiteness checks, a valid flag
+// for compaction, and the root cell as a reduction over valid triangles (shared-memory atomics, then
+// one global atomic each).
 layout(local_size_x = 256) in;
 #include "build_common.glsl"
+#include "exact_collinear.glsl"
 
 shared uint s_min[3];
 shared uint s_max[3];
@@ -35,12 +36,7 @@ void main() {
             valid = false;
             atomicOr(st.overflow, BUILD_OVF_BAD_VERTEX);
         }
-        if (valid) {
-            precise dvec3 e1 = dvec3(b) - dvec3(a);
-            precise dvec3 e2 = dvec3(c) - dvec3(a);
-            precise dvec3 n = cross(e1, e2);
-            valid = !(n.x == 0.0lf && n.y == 0.0lf && n.z == 0.0lf);
-        }
+        if (valid) valid = !kd_collinear(a, b, c);
         tri_bounds[2u * i] = vec4(lo, 0.0);
         tri_bounds[2u * i + 1u] = vec4(hi, 0.0);
         scan_refs[i] = uvec2(valid ? 1u : 0u, 0u);

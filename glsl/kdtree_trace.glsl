@@ -14,14 +14,14 @@
 // * the t-intervals of the two children overlap by a few ulps, and triangles are tested against the
 //   whole ray interval, so rounding in a plane distance can only add work, never lose a hit;
 // * loops are bounded (stack size, KD_MAX_STEPS, index checks), so a corrupt tree cannot hang the GPU;
-// * the shear constants are divided in f64 (approximate f32 division would tilt rays through edges);
-//   the include needs shaderFloat64;
-// * with KD_REFINE_T_F64 defined, the closest hit's distance is recomputed in
-//   double precision: f32 t has an absolute error of about eps * |vertex - origin|, which is large
-//   relative to t when the origin is close to the triangle's plane.
+// * the shear constants are correctly rounded quotients computed from the bits in integer arithmetic
+//   (`kd_div_rn`): approximate f32 division would tilt rays through edges, and f64 is missing on many
+//   devices (the include needs no optional feature);
+// * with KD_REFINE_T defined, the closest hit's distance is recomputed in float-float (`kd_refine_t`):
+//   f32 t has an absolute error of about eps * |vertex - origin|, which is large relative to t when
+//   the origin is close to the triangle's plane.
 #ifndef KD_TRACE_GLSL
 #define KD_TRACE_GLSL
-#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
 #include "common.glsl"
 
 #ifndef KD_SET
@@ -52,6 +52,46 @@ void kd_triangle(uint prim, out vec3 a, out vec3 b, out vec3 c) {
     c = kd_vertex(kd_indices[3u * prim + 2u]);
 }
 
+// x / y rounded to nearest even, as IEEE division (denormal results included), from the bits by
+// restoring division: f32 division may be approximate (2.5 ulp in Vulkan, and it is on NVIDIA) and
+// flush denormals. For finite x and finite nonzero y; anything else is left to the hardware division.
+float kd_div_rn(float x, float y) {
+    uint ux = floatBitsToUint(x), uy = floatBitsToUint(y);
+    uint sign = (ux ^ uy) & 0x80000000u;
+    uint ax = ux & 0x7FFFFFFFu, ay = uy & 0x7FFFFFFFu;
+    if (ax >= 0x7F800000u || ay >= 0x7F800000u || ay == 0u) return x / y;
+    if (ax == 0u) return uintBitsToFloat(sign);
+    // significands normalized to [2^23, 2^24): value = m * 2^(e - 150)
+    int ex = int(ax >> 23), ey = int(ay >> 23);
+    uint mx = ax & 0x7FFFFFu, my = ay & 0x7FFFFFu;
+    if (ex == 0) { int sh = 23 - findMSB(mx); mx <<= uint(sh); ex = 1 - sh; } else { mx |= 0x800000u; }
+    if (ey == 0) { int sh = 23 - findMSB(my); my <<= uint(sh); ey = 1 - sh; } else { my |= 0x800000u; }
+    int eq = ex - ey;  // quotient = (mx / my) * 2^eq, mx / my in [1/2, 2)
+    if (mx < my) { mx <<= 1; eq -= 1; }
+    // 24 quotient bits; after the loop r = 2 * remainder, so r vs my compares the rest with a half ulp
+    uint q = 0u, r = mx;
+    for (int i = 0; i < 24; ++i) {
+        q <<= 1;
+        if (r >= my) { r -= my; q |= 1u; }
+        r <<= 1;
+    }
+    int be = eq + 127;  // biased exponent of the result
+    if (be >= 255) return uintBitsToFloat(sign | 0x7F800000u);
+    if (be >= 1) {
+        // q carrying into 2^24 moves into the exponent field: the encoding rounds correctly
+        q += (r > my || (r == my && (q & 1u) != 0u)) ? 1u : 0u;
+        return uintBitsToFloat(sign | ((uint(be - 1) << 23) + q));
+    }
+    // a denormal result: q * 2^(be - 1) in units of 2^-149, rounded to an integer
+    uint k = uint(1 - be);
+    if (k > 24u) return uintBitsToFloat(sign);
+    uint kept = q >> k;
+    bool half_bit = ((q >> (k - 1u)) & 1u) != 0u;
+    bool sticky = (q & ((1u << (k - 1u)) - 1u)) != 0u || r != 0u;
+    kept += (half_bit && (sticky || (kept & 1u) != 0u)) ? 1u : 0u;
+    return uintBitsToFloat(sign | kept);
+}
+
 // Per-ray constants of the watertight test.
 struct KdRayPre {
     uint kx, ky, kz;
@@ -65,13 +105,11 @@ KdRayPre kd_ray_pre(vec3 d) {
     p.kx = (p.kz + 1u) % 3u;
     p.ky = (p.kx + 1u) % 3u;
     if (d[p.kz] < 0.0) { uint t = p.kx; p.kx = p.ky; p.ky = t; }
-    // f32 division may be approximate (2.5 ulp in Vulkan, and it is on NVIDIA); dividing in f64 and
-    // rounding once to f32 gives the correctly rounded quotient on every driver, so a ray through an
-    // edge is sheared identically everywhere (the CPU twin and the reference assume IEEE division)
-    double dz = double(d[p.kz]);
-    p.sx = float(double(d[p.kx]) / dz);
-    p.sy = float(double(d[p.ky]) / dz);
-    p.sz = float(1.0lf / dz);
+    // correctly rounded on every driver, so a ray through an edge is sheared identically everywhere
+    // (the CPU twin and the reference use IEEE division)
+    p.sx = kd_div_rn(d[p.kx], d[p.kz]);
+    p.sy = kd_div_rn(d[p.ky], d[p.kz]);
+    p.sz = kd_div_rn(1.0, d[p.kz]);
     return p;
 }
 
@@ -103,16 +141,71 @@ bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, flo
     return true;
 }
 
-#ifdef KD_REFINE_T_F64
+#ifdef KD_REFINE_T
+// Float-float (hi + lo) arithmetic from + - * alone, `precise` so no fused multiply-add changes a
+// rounding: Knuth's two-sum, Dekker's two-product with Veltkamp's split (exact without overflow; a
+// flushed denormal low part only loses accuracy far below what the refinement needs).
+vec2 kd_ff_two_sum(float a, float b) {
+    precise float s = a + b;
+    precise float v = s - a;
+    precise float e = (a - (s - v)) + (b - v);
+    return vec2(s, e);
+}
+vec2 kd_ff_quick(float a, float b) {
+    precise float s = a + b;
+    precise float e = b - (s - a);
+    return vec2(s, e);
+}
+vec2 kd_ff_two_prod(float a, float b) {
+    precise float p = a * b;
+    precise float ca = 4097.0 * a;
+    precise float ah = ca - (ca - a);
+    precise float al = a - ah;
+    precise float cb = 4097.0 * b;
+    precise float bh = cb - (cb - b);
+    precise float bl = b - bh;
+    precise float e = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    return vec2(p, e);
+}
+vec2 kd_ff_add(vec2 a, vec2 b) {
+    vec2 s = kd_ff_two_sum(a.x, b.x);
+    precise float lo = s.y + (a.y + b.y);
+    return kd_ff_quick(s.x, lo);
+}
+vec2 kd_ff_mul(vec2 a, vec2 b) {
+    vec2 p = kd_ff_two_prod(a.x, b.x);
+    precise float lo = p.y + (a.x * b.y + a.y * b.x);
+    return kd_ff_quick(p.x, lo);
+}
+vec2 kd_ff_neg(vec2 a) { return -a; }
+
+// The closest hit's distance from the triangle's plane, n . (a - o) / n . d with n = (b - a) x (c - a),
+// in float-float, divided with correctly rounded quotients: the same bits as the CPU twin. Coordinates
+// of 2^40 or more keep the f32 t (the float-float products could overflow), as does a result that
+// strays from it by more than half (no such hit exists: a guard, not a rule).
 float kd_refine_t(vec3 o, vec3 d, uint prim, float t) {
     vec3 a, b, c;
     kd_triangle(prim, a, b, c);
-    precise dvec3 e1 = dvec3(b) - dvec3(a);
-    precise dvec3 e2 = dvec3(c) - dvec3(a);
-    precise dvec3 n = cross(e1, e2);
-    precise double num = dot(n, dvec3(a) - dvec3(o));
-    precise double den = dot(n, dvec3(d));
-    return den != 0.0lf ? float(num / den) : t;
+    vec3 m = max(max(abs(a), abs(b)), max(abs(c), max(abs(o), abs(d))));
+    if (!(max(m.x, max(m.y, m.z)) < 1099511627776.0)) return t;
+    vec2 e1[3], e2[3], w[3];
+    for (uint k = 0u; k < 3u; ++k) {
+        e1[k] = kd_ff_two_sum(b[k], -a[k]);
+        e2[k] = kd_ff_two_sum(c[k], -a[k]);
+        w[k] = kd_ff_two_sum(a[k], -o[k]);
+    }
+    vec2 num = vec2(0.0), den = vec2(0.0);
+    for (uint k = 0u; k < 3u; ++k) {
+        uint i = (k + 1u) % 3u, j = (k + 2u) % 3u;
+        vec2 n = kd_ff_add(kd_ff_mul(e1[i], e2[j]), kd_ff_neg(kd_ff_mul(e1[j], e2[i])));
+        num = kd_ff_add(num, kd_ff_mul(n, w[k]));
+        den = kd_ff_add(den, kd_ff_mul(n, vec2(d[k], 0.0)));
+    }
+    if (den.x == 0.0) return t;
+    float q1 = kd_div_rn(num.x, den.x);
+    vec2 r = kd_ff_add(num, kd_ff_neg(kd_ff_mul(den, vec2(q1, 0.0))));
+    precise float tr = q1 + kd_div_rn(r.x, den.x);
+    return abs(tr - t) <= 0.5 * abs(t) ? tr : t;
 }
 #endif
 
@@ -229,7 +322,7 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
             }
         }
         if (!found) {
-#ifdef KD_REFINE_T_F64
+#ifdef KD_REFINE_T
             if (prim_hit != KD_MISS) t_hit = kd_refine_t(o, d, prim_hit, t_hit);
 #endif
             return prim_hit;

@@ -1,7 +1,7 @@
 #version 460
 // trace.comp: one ray per invocation through the kd-tree; closest hit, or any hit for shadow rays.
 // Rays come from the camera in push constants (TRACE_MODE_CAMERA) or from the ray buffer.
-#define KD_REFINE_T_F64
+#define KD_REFINE_T
 #include "kdtree_trace.glsl"
 
 layout(local_size_x = 64) in;

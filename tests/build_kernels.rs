@@ -47,6 +47,74 @@ mod with_hooks {
     }
 
     #[test]
+    fn prep_zero_area_rule_is_exact_over_the_whole_f32_range() {
+        // the GPU's f32 filter and integer sums against triangles collinear or not by construction
+        let Some(g) = gpu() else { return };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(16);
+        let (m, truth) = shapes::collinearity_cases(&mut rng, 20_000);
+        let (_, valid, _, _, ov) = passes::prep(&g.ctx, g.kernels.build(), &m).unwrap();
+        assert_eq!(ov, 0);
+        let wrong: Vec<usize> = (0..truth.len()).filter(|&i| (valid[i] == 0) != truth[i]).collect();
+        assert!(wrong.is_empty(), "{} wrong, first {:?}", wrong.len(), &wrong[..wrong.len().min(10)]);
+        assert!(valid.iter().all(|&v| v <= 1));
+    }
+
+    #[test]
+    fn shear_division_is_correctly_rounded() {
+        // kd_div_rn against IEEE division on the CPU, bit for bit: random bit patterns over every
+        // exponent (denormals included), results that overflow, underflow to denormals or round to
+        // zero, ties, and the shear's own 1 / d
+        let Some(g) = gpu() else { return };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(18);
+        let finite = |rng: &mut rand::rngs::StdRng| loop {
+            let x = f32::from_bits(rng.gen());
+            if x.is_finite() {
+                return x;
+            }
+        };
+        let mut pairs: Vec<(f32, f32)> = Vec::new();
+        for _ in 0..100_000 {
+            let (x, y) = (finite(&mut rng), finite(&mut rng));
+            if y != 0.0 {
+                pairs.push((x, y));
+            }
+        }
+        for _ in 0..50_000 {
+            // quotients of ordinary size, as ray directions give
+            let (x, y) = (rng.gen_range(-1.0..1.0f32), rng.gen_range(-1.0..1.0f32));
+            if y != 0.0 {
+                pairs.push((x, y));
+                pairs.push((1.0, y));
+            }
+        }
+        let tiny = f32::from_bits(1);
+        pairs.extend([
+            (0.0, 3.0),
+            (-0.0, 3.0),
+            (f32::MAX, 0.5),
+            (f32::MIN_POSITIVE, 2.0),
+            (f32::MIN_POSITIVE, 3.0),
+            (tiny, 2.0),
+            (tiny * 3.0, 2.0),
+            (tiny, 1.5),
+            (1.0, f32::MAX),
+            (1.0, 3.0),
+            (-1.0, 3.0),
+            (tiny, tiny),
+            (f32::MAX, tiny),
+        ]);
+        let got = passes::div_rn(&g.ctx, &pairs).unwrap();
+        let bad: Vec<String> = pairs
+            .iter()
+            .zip(&got)
+            .filter(|((x, y), &q)| q != (x / y).to_bits())
+            .take(10)
+            .map(|((x, y), &q)| format!("{x:e} / {y:e}: GPU {:e} ({q:#x}), IEEE {:e}", f32::from_bits(q), x / y))
+            .collect();
+        assert!(bad.is_empty(), "{bad:#?}");
+    }
+
+    #[test]
     fn scans_match_cpu() {
         let Some(g) = gpu() else { return };
         let mut rng = rand::rngs::StdRng::seed_from_u64(2);

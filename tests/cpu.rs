@@ -316,3 +316,17 @@ fn the_plot_legend_lies_outside_every_panel() {
     assert_eq!((img.width(), img.height()), lay.size);
     std::fs::remove_file(&out).ok();
 }
+
+#[test]
+fn zero_area_rule_is_exact_over_the_whole_f32_range() {
+    use rand::SeedableRng;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(16);
+    let (m, truth) = shapes::collinearity_cases(&mut rng, 20_000);
+    let wrong: Vec<usize> = (0..truth.len()).filter(|&i| m.is_degenerate(i) != truth[i]).collect();
+    assert!(wrong.is_empty(), "{} wrong, first {:?}", wrong.len(), &wrong[..wrong.len().min(10)]);
+    let collinear = truth.iter().filter(|&&c| c).count();
+    assert!(collinear > 10_000 && collinear < 18_000, "{collinear} collinear of {}", truth.len());
+    // the cases reach denormals and the top of the range
+    let mags: Vec<f32> = m.positions.iter().flatten().map(|x| x.abs()).filter(|&x| x > 0.0).collect();
+    assert!(mags.iter().any(|&x| x < f32::MIN_POSITIVE) && mags.iter().any(|&x| x > 1e30));
+}

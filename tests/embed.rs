@@ -148,7 +148,7 @@ fn from_raw_names_every_requirement_the_engines_device_misses() {
         return;
     }
     use ash::vk;
-    // an engine's device created without what the crate needs: no push descriptors, no shaderFloat64
+    // an engine's device created without what the crate needs: no push descriptors
     let entry = unsafe { ash::Entry::load() }.unwrap();
     let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_2);
     let instance =
@@ -180,7 +180,7 @@ fn from_raw_names_every_requirement_the_engines_device_misses() {
     // SAFETY: the handles are this test's, alive until the end of it
     let e =
         unsafe { Context::from_raw(raw) }.err().expect("a device without the requirements must be refused").to_string();
-    assert!(e.contains("VK_KHR_push_descriptor was not enabled") && e.contains("shaderFloat64 was not enabled"), "{e}");
+    assert!(e.contains("VK_KHR_push_descriptor was not enabled"), "{e}");
     // the extensions the requirements name for this device include the required ones
     let exts = unsafe { req.extensions_for(&instance, physical) };
     assert!(exts.contains(&ash::khr::push_descriptor::NAME));

@@ -287,3 +287,54 @@ fn a_gpu_build_renders_only_with_its_own_mesh() {
     let b = g.render(&m, built.tree().unwrap(), &cam, 32, 32).unwrap();
     assert_eq!(a.rgba, b.rgba);
 }
+
+#[test]
+fn gpu_traversal_equals_its_cpu_twin_bit_for_bit() {
+    // the shear quotients (kd_div_rn) and the float-float hit distance (kd_refine_t) are computed
+    // from + - * and integers alone, so the GPU's closest hits equal the twin's bits: camera rays,
+    // and rays leaving the surface from just above each hit (shadow-ray origins, where the
+    // refinement matters)
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kdtree::traverse::{trace, TraceResult};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(18);
+    for name in ["CornellBox-Original.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"] {
+        let m = scene(name);
+        let built = g.build(&m, BuilderKind::Cpu).unwrap();
+        let tree = built.tree().unwrap();
+        let s = GpuScene::upload(&g.ctx, &m, tree).unwrap();
+        let cam = Camera::frame(&m.bounds(), 45.0, 1.0);
+        let (mut rays, _) = render::camera_rays(&cam, 96, 96);
+        let (first, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &rays, false).unwrap();
+        for (r, h) in rays.clone().iter().zip(&first) {
+            if h.prim < KD_SKIPPED {
+                let o = glam::Vec3::from_slice(&r.org_tmin[..3]) + glam::Vec3::from_slice(&r.dir_tmax[..3]) * h.t;
+                let d = glam::Vec3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0));
+                rays.push(GpuRay { org_tmin: [o.x, o.y, o.z, 1e-4], dir_tmax: [d.x, d.y, d.z, 1e30] });
+            }
+        }
+        let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &rays, false).unwrap();
+        let mut differ = Vec::new();
+        for (i, (r, h)) in rays.iter().zip(&hits).enumerate() {
+            let o = glam::Vec3::from_slice(&r.org_tmin[..3]);
+            let d = glam::Vec3::from_slice(&r.dir_tmax[..3]);
+            let same = match trace(tree, &m, o, d, r.org_tmin[3], r.dir_tmax[3], false) {
+                TraceResult::Hit { prim, t } => h.prim == prim && h.t.to_bits() == t.to_bits(),
+                TraceResult::Miss => h.prim == kdtree_vk::gpu_types::KD_MISS,
+                TraceResult::Fault => false,
+            };
+            if !same {
+                differ.push(i);
+            }
+        }
+        let n_hits = hits.iter().filter(|h| h.prim < KD_SKIPPED).count();
+        assert!(n_hits > rays.len() / 8, "{name}: {n_hits} hits of {}", rays.len());
+        assert!(
+            differ.is_empty(),
+            "{name}: {} of {} rays differ, first {:?}",
+            differ.len(),
+            rays.len(),
+            &differ[..differ.len().min(8)]
+        );
+    }
+}

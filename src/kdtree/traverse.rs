@@ -70,17 +70,71 @@ fn intersect(o: Vec3, p: &Pre, v: [Vec3; 3], tmin: f32, tmax: f32) -> Option<f32
     if det == 0.0 {
         return None;
     }
-    let t = (u * p.sz * a[p.kz] + vv * p.sz * b[p.kz] + w * p.sz * c[p.kz]) / det;
+    let (az, bz, cz) = (p.sz * a[p.kz], p.sz * b[p.kz], p.sz * c[p.kz]);
+    let t = (u * az + vv * bz + w * cz) / det;
     (t > tmin && t < tmax).then_some(t)
 }
 
-/// The closest hit's distance recomputed in f64 from the triangle's plane (KD_REFINE_T_F64).
+/// Float-float arithmetic of `kd_refine_t`, operation for operation (Rust never fuses or flushes).
+mod ff {
+    pub type Ff = (f32, f32);
+    pub fn two_sum(a: f32, b: f32) -> Ff {
+        let s = a + b;
+        let v = s - a;
+        (s, (a - (s - v)) + (b - v))
+    }
+    fn quick(a: f32, b: f32) -> Ff {
+        let s = a + b;
+        (s, b - (s - a))
+    }
+    fn two_prod(a: f32, b: f32) -> Ff {
+        let p = a * b;
+        let ca = 4097.0 * a;
+        let ah = ca - (ca - a);
+        let al = a - ah;
+        let cb = 4097.0 * b;
+        let bh = cb - (cb - b);
+        let bl = b - bh;
+        (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+    }
+    pub fn add(a: Ff, b: Ff) -> Ff {
+        let s = two_sum(a.0, b.0);
+        quick(s.0, s.1 + (a.1 + b.1))
+    }
+    pub fn mul(a: Ff, b: Ff) -> Ff {
+        let p = two_prod(a.0, b.0);
+        quick(p.0, p.1 + (a.0 * b.1 + a.1 * b.0))
+    }
+    pub fn neg(a: Ff) -> Ff {
+        (-a.0, -a.1)
+    }
+}
+
+/// The closest hit's distance recomputed in float-float from the triangle's plane (KD_REFINE_T).
 fn refine_t(mesh: &Mesh, prim: u32, o: Vec3, d: Vec3, t: f32) -> f32 {
-    let [a, b, c] = mesh.tri_f64(prim as usize);
-    let n = (b - a).cross(c - a);
-    let den = n.dot(d.as_dvec3());
-    if den != 0.0 {
-        (n.dot(a - o.as_dvec3()) / den) as f32
+    let [a, b, c] = mesh.tri(prim as usize);
+    let m = a.abs().max(b.abs()).max(c.abs().max(o.abs().max(d.abs())));
+    if !(m.max_element() < 1_099_511_627_776.0) {
+        return t;
+    }
+    let e1: [ff::Ff; 3] = std::array::from_fn(|k| ff::two_sum(b[k], -a[k]));
+    let e2: [ff::Ff; 3] = std::array::from_fn(|k| ff::two_sum(c[k], -a[k]));
+    let w: [ff::Ff; 3] = std::array::from_fn(|k| ff::two_sum(a[k], -o[k]));
+    let (mut num, mut den) = ((0.0, 0.0), (0.0, 0.0));
+    for k in 0..3 {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let n = ff::add(ff::mul(e1[i], e2[j]), ff::neg(ff::mul(e1[j], e2[i])));
+        num = ff::add(num, ff::mul(n, w[k]));
+        den = ff::add(den, ff::mul(n, (d[k], 0.0)));
+    }
+    if den.0 == 0.0 {
+        return t;
+    }
+    let q1 = num.0 / den.0;
+    let r = ff::add(num, ff::neg(ff::mul(den, (q1, 0.0))));
+    let tr = q1 + r.0 / den.0;
+    if (tr - t).abs() <= 0.5 * t.abs() {
+        tr
     } else {
         t
     }

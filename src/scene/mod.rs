@@ -5,6 +5,7 @@
 //! marks them: builders leave them out of the tree and the reference never reports them as hits.
 mod camera;
 pub mod default_scene;
+pub mod exact;
 #[cfg(feature = "obj")]
 mod obj;
 
@@ -97,11 +98,12 @@ impl Mesh {
         Aabb { min: a.min(b).min(c), max: a.max(b).max(c) }
     }
 
-    /// Zero-area test shared by every builder and the reference: the cross product of two edges,
-    /// in f64 from the f32 vertices, is exactly zero.
+    /// Zero-area test shared by every builder, the GPU prep pass and the reference: the three
+    /// vertices are collinear in exact arithmetic (`exact::collinear`).
     pub fn is_degenerate(&self, i: usize) -> bool {
-        let [a, b, c] = self.tri_f64(i);
-        (b - a).cross(c - a) == DVec3::ZERO
+        let [a, b, c] = self.indices[i];
+        let p = &self.positions;
+        exact::collinear(p[a as usize], p[b as usize], p[c as usize])
     }
 
     /// Bounds of the referenced vertices.

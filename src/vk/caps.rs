@@ -104,6 +104,11 @@ impl Caps {
                 v.push(format!("no {} (needed)", e.to_string_lossy()));
             }
         }
+        v.extend(
+            super::requirements::missing_features(&r.features, &self.features)
+                .into_iter()
+                .map(|f| format!("no {f} (needed)")),
+        );
         if self.compute_queue().is_none() {
             v.push(format!("no {:?} queue with timestamps (needed)", r.queue_flags));
         }
@@ -114,9 +119,6 @@ impl Caps {
                 "subgroup operations {:?} (needed: {:?})",
                 self.subgroup.supported_operations, r.subgroup_operations
             ));
-        }
-        if r.features.shader_float64 == vk::TRUE && self.features.shader_float64 == vk::FALSE {
-            v.push("no shaderFloat64 (needed for exact zero-area tests and hit distances)".into());
         }
         v
     }

@@ -113,8 +113,8 @@ impl Context {
                         Error::NoDevice(if pds.is_empty() {
                             "the Vulkan loader found no devices (install mesa-vulkan-drivers for lavapipe)".into()
                         } else {
-                            "no device supports Vulkan 1.2 compute with push descriptors, subgroup operations \
-                             and shaderFloat64 (see `kdtree-vk devices`)"
+                            "no device supports Vulkan 1.2 compute with push descriptors and subgroup operations \
+                             (see `kdtree-vk devices`)"
                                 .into()
                         })
                     })?

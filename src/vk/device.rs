@@ -161,8 +161,8 @@ pub(crate) fn device_extensions(has: &dyn Fn(&CStr) -> bool, ray_tracing: bool) 
 }
 
 impl Device {
-    /// Creates a logical device on `physical` (compute queue, push descriptors, shaderFloat64, the
-    /// memory budget and ray tracing where the device has them). On failure nothing is left to
+    /// Creates a logical device on `physical` (compute queue, push descriptors, the memory budget
+    /// and ray tracing where the device has them). On failure nothing is left to
     /// destroy but the caller's instance.
     pub(crate) fn create_raw(
         instance: &ash::Instance,

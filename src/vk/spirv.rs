@@ -160,4 +160,43 @@ mod tests {
         assert_eq!(shared_bytes(&scan, &[]), Some(256 * 16));
         assert_eq!(shared_bytes(&[1, 2, 3], &[]), None);
     }
+
+    mod all {
+        include!(concat!(env!("OUT_DIR"), "/spirv_modules.rs"));
+    }
+
+    /// The operands of every OpCapability in the module.
+    fn capabilities(words: &[u32]) -> Vec<u32> {
+        let (mut v, mut i) = (Vec::new(), 5);
+        while i < words.len() {
+            let (n, op) = ((words[i] >> 16) as usize, words[i] & 0xFFFF);
+            assert!(n > 0 && i + n <= words.len(), "malformed SPIR-V");
+            if op == 17 {
+                v.push(words[i + 1]);
+            }
+            i += n;
+        }
+        v
+    }
+
+    #[test]
+    fn no_module_needs_an_optional_arithmetic_feature() {
+        // Float16, Float64, Int64, Int16, Int8 (SPIR-V capability numbers): shaderFloat64 and the
+        // rest are never enabled on the device, and pipelines made lazily would escape the
+        // validation layer's check until a test happened to make them
+        const OPTIONAL: [(u32, &str); 5] =
+            [(9, "Float16"), (10, "Float64"), (11, "Int64"), (22, "Int16"), (39, "Int8")];
+        assert!(all::MODULES.len() >= 30, "{} modules", all::MODULES.len());
+        let mut found = Vec::new();
+        for (name, spv) in all::MODULES {
+            let caps = capabilities(&words(spv));
+            assert!(!caps.is_empty(), "{name}: no capability read");
+            for (c, what) in OPTIONAL {
+                if caps.contains(&c) {
+                    found.push(format!("{name}: {what}"));
+                }
+            }
+        }
+        assert!(found.is_empty(), "modules declaring optional capabilities: {found:?}");
+    }
 }

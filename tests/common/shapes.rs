@@ -189,3 +189,70 @@ pub fn random_soup(rng: &mut impl rand::Rng, n: usize) -> Mesh {
     }
     m
 }
+
+/// Triangles whose collinearity is known by construction, over the whole f32 range: integer points
+/// A, A + k D, A + l D (collinear; or with C's first coordinate moved by one, not, since D has two
+/// or more nonzero components), each axis scaled by its own power of two from 2^-149 (denormals)
+/// to 2^104, so that every coordinate is exact. Returns the mesh and, per triangle, whether it is
+/// collinear. Some triangles repeat a vertex (collinear), some are tame ([2^-40, 2^51): the GPU's
+/// f32 filter), most are not.
+#[allow(dead_code)]
+pub fn collinearity_cases(rng: &mut impl rand::Rng, n: usize) -> (Mesh, Vec<bool>) {
+    let mut m = Mesh { name: "collinearity cases".into(), ..Default::default() };
+    let mut truth = Vec::new();
+    for i in 0..n {
+        let wide = i % 4 != 0;
+        let scale: [i32; 3] =
+            std::array::from_fn(|_| if wide { rng.gen_range(-149..=104) } else { rng.gen_range(-40..=20) });
+        let small = |rng: &mut dyn rand::RngCore, r: i64| rand::Rng::gen_range(rng, -r..=r);
+        let a: [i64; 3] = std::array::from_fn(|_| small(rng, 1 << 21));
+        let mut d: [i64; 3] = std::array::from_fn(|_| small(rng, 1 << 9));
+        if d.iter().filter(|&&x| x != 0).count() < 2 {
+            d = [1, 1, d[2]];
+        }
+        let (k, l) = (rng.gen_range(-64..=64i64), rng.gen_range(-64..=64i64));
+        let mut pts = [a, std::array::from_fn(|j| a[j] + k * d[j]), std::array::from_fn(|j| a[j] + l * d[j])];
+        let collinear = match i % 5 {
+            // C moved off the line (D has another nonzero component): collinear only if A == B
+            0 => {
+                pts[2][0] += 1;
+                k == 0
+            }
+            1 => {
+                pts[1] = pts[0];
+                true
+            }
+            _ => true,
+        };
+        let base = m.positions.len() as u32;
+        if i % 5 >= 3 {
+            // points t D on a line through the origin with t of very different exponents: the edges
+            // (tb - ta) D are not f32 numbers, so the two products of a cross-product component
+            // round differently although the component is zero (or, moved by one, is not)
+            let span = if wide { 50 } else { 20 };
+            let t: [f64; 3] =
+                std::array::from_fn(|_| rng.gen_range(1..1024i64) as f64 * 2f64.powi(rng.gen_range(-span..=span)));
+            let dd: [f64; 3] = std::array::from_fn(|j| d[j] as f64 * 2f64.powi(scale[j] / 3));
+            let moved = i % 5 == 4;
+            for (n, ti) in t.iter().enumerate() {
+                m.positions.push(std::array::from_fn(|j| {
+                    let x = (ti * dd[j]) as f32;
+                    if moved && n == 2 && j == 0 {
+                        f32::from_bits(x.to_bits() + 1)
+                    } else {
+                        x
+                    }
+                }));
+            }
+            m.indices.push([base, base + 1, base + 2]);
+            truth.push(!moved || t[0] == t[1]);
+            continue;
+        }
+        for p in pts {
+            m.positions.push(std::array::from_fn(|j| (p[j] as f64 * 2f64.powi(scale[j])) as f32));
+        }
+        m.indices.push([base, base + 1, base + 2]);
+        truth.push(collinear);
+    }
+    (m, truth)
+}

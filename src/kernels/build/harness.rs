@@ -62,6 +62,25 @@ pub mod passes {
         }
     }
 
+    /// `kd_div_rn` (glsl/kdtree_trace.glsl) on the GPU for each pair (x, y): the quotients' bits.
+    pub fn div_rn(ctx: &Context, pairs: &[(f32, f32)]) -> Result<Vec<u32>> {
+        let spv = include_bytes!(concat!(env!("OUT_DIR"), "/exact_probe.spv"));
+        let k = Kernel::new(ctx, "exact_probe", spv, 6, 4, 64)?;
+        let flat: Vec<u32> = pairs.iter().flat_map(|&(x, y)| [x.to_bits(), y.to_bits()]).collect();
+        let input = Buffer::from_slice(ctx, "probe in", &flat)?;
+        let out = Buffer::new(ctx, "probe out", pairs.len() as u64 * 4, BufferUsage::Storage)?;
+        let d = dummy(ctx)?;
+        let n = pairs.len() as u32;
+        one_shot(ctx, |cmd| {
+            ctx.cmd_fill(cmd, &out, SENTINEL);
+            ctx.transfer_to_compute(cmd);
+            k.bind(cmd, &[&d, &d, &d, &d, &input, &out], &n);
+            k.dispatch_1d(cmd, n as u64);
+            ctx.compute_to_transfer(cmd);
+        })?;
+        ctx.read(&out, pairs.len())
+    }
+
     /// Runs `build_prep`: returns (per-triangle bounds [min, max], valid flags, root min, root max).
     #[allow(clippy::type_complexity)]
     pub fn prep(

@@ -324,7 +324,7 @@ fn run() -> Result<i32> {
                        "empty_leaves": s.empty_leaves, "max_depth": s.max_depth,
                        "leaf_refs": s.leaf_refs, "refs_per_triangle": s.leaf_refs as f64 / tris,
                        "sah_cost": sah, "cpu_sah_cost": cpu_sah, "sah_ratio": sah / cpu_sah,
-                       "build_ms": built.build_ms});
+                       "build_ms": built.build_ms, "digest": format!("{:016x}", built.tree()?.digest())});
                 if let Some(info) = &built.gpu {
                     v["levels"] = json!(info.levels);
                     v["phases_ms"] = json!(info.phases);
@@ -349,6 +349,10 @@ fn run() -> Result<i32> {
                     s.leaf_refs as f64 / tris
                 );
                 println!("SAH cost    {sah:.3} (CPU reference {cpu_sah:.3}, ratio {:.4})", sah / cpu_sah);
+                println!(
+                    "digest      {:016x} (the same tree node for node gives the same digest)",
+                    built.tree()?.digest()
+                );
                 println!(
                     "build       {:.3} ms{}",
                     built.build_ms,

@@ -330,3 +330,25 @@ fn zero_area_rule_is_exact_over_the_whole_f32_range() {
     let mags: Vec<f32> = m.positions.iter().flatten().map(|x| x.abs()).filter(|&x| x > 0.0).collect();
     assert!(mags.iter().any(|&x| x < f32::MIN_POSITIVE) && mags.iter().any(|&x| x > 1e30));
 }
+
+#[test]
+fn the_exact_zero_area_rule_drops_what_the_f64_rule_dropped_on_every_shared_scene() {
+    // the f64 rule of earlier versions (the edges' cross product in f64 exactly zero) and the exact
+    // rule agree on every real scene, so the builders' trees are the same node for node
+    let dir = scenes_dir();
+    let mut names: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).map(|e| e.path()).collect();
+    names.retain(|p| p.to_string_lossy().ends_with(".obj.gz"));
+    names.sort();
+    assert!(names.len() >= 8, "{} scenes in {}", names.len(), dir.display());
+    for p in names {
+        let m = scene::load(&p).unwrap();
+        let mut dropped = 0;
+        for i in 0..m.triangle_count() {
+            let [a, b, c] = m.tri_f64(i);
+            let f64_rule = (b - a).cross(c - a) == glam::DVec3::ZERO;
+            assert_eq!(m.is_degenerate(i), f64_rule, "{}: triangle {i}", p.display());
+            dropped += f64_rule as usize;
+        }
+        eprintln!("{}: {dropped} zero-area triangles of {}", p.display(), m.triangle_count());
+    }
+}

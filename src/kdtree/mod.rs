@@ -94,6 +94,26 @@ impl KdTree {
         v
     }
 
+    /// A 64-bit FNV-1a hash of the root cell, the nodes and the leaf references: equal digests mean
+    /// (but for a collision) the same tree node for node, so runs, devices and builds compare by it.
+    pub fn digest(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |w: u32| {
+            for b in w.to_le_bytes() {
+                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        if let Some(b) = self.bounds {
+            b.min.to_array().iter().chain(&b.max.to_array()).for_each(|c| eat(c.to_bits()));
+        }
+        self.nodes.iter().for_each(|n| {
+            eat(n.a);
+            eat(n.b)
+        });
+        self.refs.iter().for_each(|&r| eat(r));
+        h
+    }
+
     /// Shape statistics.
     pub fn stats(&self) -> TreeStats {
         let mut s = TreeStats { nodes: self.nodes.len(), ..Default::default() };

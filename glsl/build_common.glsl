@@ -9,8 +9,10 @@
 
 layout(std430, binding = 0) readonly buffer VertBuf { float verts[]; };
 layout(std430, binding = 1) readonly buffer IndexBuf { uint indices[]; };
-layout(std430, binding = 2) buffer TriBoundsBuf { vec4 tri_bounds[]; };   // 2 per triangle: min, max
 layout(std430, binding = 3) coherent buffer StateBuf { BuildState st; };
+layout(std430, binding = 13) buffer BlockBuf { uvec4 block_sums[]; };
+#ifndef BUILD_BDA
+layout(std430, binding = 2) buffer TriBoundsBuf { vec4 tri_bounds[]; };   // 2 per triangle: min, max
 layout(std430, binding = 4) buffer CurTriBuf { uint cur_tri[]; };
 layout(std430, binding = 5) buffer CurNodeBuf { uint cur_node[]; };
 layout(std430, binding = 6) buffer NextTriBuf { uint next_tri[]; };
@@ -20,11 +22,52 @@ layout(std430, binding = 9) buffer NextLevelBuf { BuildNode next_level[]; };
 layout(std430, binding = 10) buffer BinBuf { uint bins[]; };
 layout(std430, binding = 11) buffer ScanRefBuf { uvec2 scan_refs[]; };
 layout(std430, binding = 12) buffer ScanNodeBuf { uvec4 scan_nodes[]; };
-layout(std430, binding = 13) buffer BlockBuf { uvec4 block_sums[]; };
 layout(std430, binding = 14) buffer TreeBuf { KdHeader tree_header; KdNode tree_nodes[]; };
-layout(std430, binding = 15) buffer LeafRefBuf { uint leaf_refs[]; };
+layout(std430, binding = 15) buffer LeafRefBuf { uint tree_refs[]; };
 layout(std430, binding = 16) buffer GroupListBuf { uint group_list[]; };   // nodes split by a workgroup
-layout(std430, binding = 17) buffer SubtreeBuf { BuildNode subtree_roots[]; }; // first_ref: in leaf_refs
+layout(std430, binding = 17) buffer SubtreeBuf { BuildNode subtree_roots[]; }; // first_ref: in tree_refs
+#else
+// BUILD_BDA (the `_bda` variant of every build kernel, for a scene whose arrays exceed
+// maxStorageBufferRange on a device with buffer device addresses): the same arrays, reached through
+// their device addresses. Each address sits in a 16-byte cell bound at the array's binding, so the
+// level ping-pong (swapping which buffers go to bindings 4-7 and 8-9) is unchanged.
+#extension GL_EXT_buffer_reference : require
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer KdVec4Arr { vec4 v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer KdUintArr { uint v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer KdUvec2Arr { uvec2 v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer KdUvec4Arr { uvec4 v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer KdNodeArr { BuildNode v[]; };
+layout(buffer_reference, std430, buffer_reference_align = 16) buffer KdTreeArr { KdHeader h; KdNode n[]; };
+layout(std430, binding = 2) readonly buffer TriBoundsCell { KdVec4Arr tri_bounds_p; };
+layout(std430, binding = 4) readonly buffer CurTriCell { KdUintArr cur_tri_p; };
+layout(std430, binding = 5) readonly buffer CurNodeCell { KdUintArr cur_node_p; };
+layout(std430, binding = 6) readonly buffer NextTriCell { KdUintArr next_tri_p; };
+layout(std430, binding = 7) readonly buffer NextNodeCell { KdUintArr next_node_p; };
+layout(std430, binding = 8) readonly buffer LevelCell { KdNodeArr level_p; };
+layout(std430, binding = 9) readonly buffer NextLevelCell { KdNodeArr next_level_p; };
+layout(std430, binding = 10) readonly buffer BinCell { KdUintArr bins_p; };
+layout(std430, binding = 11) readonly buffer ScanRefCell { KdUvec2Arr scan_refs_p; };
+layout(std430, binding = 12) readonly buffer ScanNodeCell { KdUvec4Arr scan_nodes_p; };
+layout(std430, binding = 14) readonly buffer TreeCell { KdTreeArr tree_p; };
+layout(std430, binding = 15) readonly buffer LeafRefCell { KdUintArr tree_refs_p; };
+layout(std430, binding = 16) readonly buffer GroupListCell { KdUintArr group_list_p; };
+layout(std430, binding = 17) readonly buffer SubtreeCell { KdNodeArr subtree_roots_p; };
+#define tri_bounds (tri_bounds_p.v)
+#define cur_tri (cur_tri_p.v)
+#define cur_node (cur_node_p.v)
+#define next_tri (next_tri_p.v)
+#define next_node (next_node_p.v)
+#define level (level_p.v)
+#define next_level (next_level_p.v)
+#define bins (bins_p.v)
+#define scan_refs (scan_refs_p.v)
+#define scan_nodes (scan_nodes_p.v)
+#define tree_header (tree_p.h)
+#define tree_nodes (tree_p.n)
+#define tree_refs (tree_refs_p.v)
+#define group_list (group_list_p.v)
+#define subtree_roots (subtree_roots_p.v)
+#endif
 // one tile of a look-back scan (scan_lb.glsl): its sum, its inclusive prefix, and which of them is
 // published, with the ticket of the tile that published it
 struct ScanTile {

@@ -14,7 +14,7 @@ void main() {
     uint tri = cur_tri[i];
     if (leaf_like(nd.axis)) {
         uint dst = st.leaf_refs + s.y + (i - nd.first_ref);
-        if (dst < pc.cap_leaf_refs) leaf_refs[dst] = tri;
+        if (dst < pc.cap_leaf_refs) tree_refs[dst] = tri;
         return;
     }
     bvec2 side = classify(tri_min(tri)[nd.axis], tri_max(tri)[nd.axis], nd.split);

@@ -97,7 +97,7 @@ void main() {
             if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
             tree_nodes[node_base + i] = KdNode(a, b);
         }
-        for (uint i = t; i < cnt.y; i += ST_WG) leaf_refs[ref_base + i] = next_node[ro + i];
+        for (uint i = t; i < cnt.y; i += ST_WG) tree_refs[ref_base + i] = next_node[ro + i];
         if (t == 0u) {
             uint axis = cur_node[g * ST_ENTRY + 5u];
             if (axis != ST_NO_ROOT)
@@ -109,7 +109,7 @@ void main() {
 #endif
     uint n = min(root.ref_count, ST_N);
     for (uint r = t; r < n; r += ST_WG) {
-        uint tri = leaf_refs[root.first_ref + r];
+        uint tri = tree_refs[root.first_ref + r];
         vec3 lo = tri_min(tri), hi = tri_max(tri);
         s_tri[r] = tri;
         for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
@@ -204,7 +204,7 @@ void main() {
         // (the root's leaf, node and references, is already written by the levels)
         if (axis == BUILD_AXIS_LEAF && info.w == 0u) {
             uint first = ref_base + refs_before;
-            for (uint q = t; q < m; q += ST_WG) leaf_refs[first + q] = s_tri[s_list[q]];
+            for (uint q = t; q < m; q += ST_WG) tree_refs[first + q] = s_tri[s_list[q]];
             if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
         }
 #else

@@ -11,7 +11,7 @@ use glam::Vec3;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct DeformPush {
+pub(crate) struct DeformPush {
     angle: f32,
     center_x: f32,
     center_z: f32,
@@ -61,14 +61,13 @@ impl Animator {
         let (nv, nt) = (mesh.positions.len() as u32, mesh.triangle_count() as u32);
         let out = builder.create_outputs(nt, nv, &Default::default())?;
         let b = mesh.bounds();
-        let spv = include_bytes!(concat!(env!("OUT_DIR"), "/deform.spv"));
         Ok(Animator {
             out,
             rest: Buffer::from_slice(ctx, "rest pose", mesh.flat_positions())?,
             moved: Buffer::new(ctx, "moved vertices", nv as u64 * 12, BufferUsage::Storage)?,
             indices: Buffer::from_slice(ctx, "indices", mesh.flat_indices())?,
             renderer: Renderer::new(ctx, width, height)?,
-            deform: Kernel::new(ctx, "deform", spv, 2, std::mem::size_of::<DeformPush>() as u32, 256)?,
+            deform: crate::kernels::make(ctx, "deform")?,
             ts: Timestamps::new(ctx, 4)?,
             vertex_count: nv,
             tri_count: nt,

@@ -136,6 +136,8 @@ pub struct BuildOutputs {
     verts: Buffer,
     indices: Buffer,
     b: Buffers,
+    /// the arrays through buffer device addresses (they exceed maxStorageBufferRange)
+    addressed: bool,
     status: Buffer,
     ts: Timestamps,
 }
@@ -291,7 +293,7 @@ impl KdBuilder {
         let ctx = &self.ctx;
         let (c0, levels) = Self::plan(triangles, plan);
         let cap = cap.unwrap_or(c0);
-        check_limits(ctx, triangles, &cap)?;
+        let addressed = check_limits(ctx, triangles, &cap, plan.bins)?;
         let need = Self::requirements_for(triangles, vertices, plan, &cap).total_bytes;
         ctx.check_memory(&format!("build outputs for {triangles} triangles"), need)?;
         Ok(BuildOutputs {
@@ -302,7 +304,8 @@ impl KdBuilder {
             plan: *plan,
             verts: Buffer::new(ctx, "kd vertices (packed)", vertices as u64 * 12, BufferUsage::Storage)?,
             indices: Buffer::new(ctx, "kd indices (packed)", triangles as u64 * 12, BufferUsage::Storage)?,
-            b: Buffers::new(ctx, triangles, &cap, plan.bins)?,
+            b: Buffers::new(ctx, triangles, &cap, plan.bins, addressed)?,
+            addressed,
             status: Buffer::new(
                 ctx,
                 "kd build status",
@@ -380,7 +383,8 @@ impl KdBuilder {
         ctx.compute_to_compute(c);
         let input =
             BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };
-        record(ctx, &self.k, c, &input, &out.b, &out.cap, &out.plan, out.levels, &out.ts)?;
+        let k = if out.addressed { self.k.addressed(ctx)? } else { &self.k };
+        record(ctx, k, c, &input, &out.b, &out.cap, &out.plan, out.levels, &out.ts)?;
         ctx.compute_to_transfer(c);
         ctx.cmd_copy(c, &out.b.state, &out.status, std::mem::size_of::<BuildState>() as u64);
         ctx.transfer_to_host(c);

@@ -242,6 +242,16 @@ impl Gpu {
                     if !same {
                         return Err(Error::Invalid(format!("the build is over another mesh than '{}'", mesh.name)));
                     }
+                    // the ray cast binds the tree as descriptors: its used part must fit the range
+                    // (the buffers themselves may be larger, reached by address during the build)
+                    let range = self.ctx.max_storage_buffer_range();
+                    let (tree_bytes, ref_bytes) = (48 + g.node_count as u64 * 8, g.ref_count as u64 * 4);
+                    if tree_bytes.max(ref_bytes) > range {
+                        return Err(Error::TooLarge(format!(
+                            "the tree ({tree_bytes} bytes of nodes, {ref_bytes} of leaf references) exceeds the \
+                             device's maxStorageBufferRange of {range} bytes for the ray cast"
+                        )));
+                    }
                     return Ok(Scene::Borrowed(kernels::trace::SceneRefs {
                         tree: &g.tree,
                         refs: &g.leaf_refs,

@@ -381,15 +381,69 @@ fn smaller_compute_limits_pick_kernels_that_fit_or_name_every_unmet_limit() {
         assert_eq!(got.nodes, want.nodes, "{}: nodes differ under the smaller limits", m.name);
         assert_eq!(got.refs, want.refs, "{}: leaf references differ under the smaller limits", m.name);
     }
+    // at 16 KiB and 128 threads nothing of the group split fits, nor the 256-thread kernels: one
+    // error names every unmet limit of every kernel, before any pipeline is made
     let tiny = g.ctx.with_compute_limits(16 * 1024, 128);
-    match Kernels::new(&tiny) {
-        Err(e) => assert!(e.to_string().contains("device limits not met"), "{e}"),
-        Ok(k) => {
-            let e = build_mesh(&tiny, k.build(), &scene("teapot.obj.gz"), &p)
-                .err()
-                .expect("28 KiB cannot fit 16")
-                .to_string();
-            assert!(e.contains("device limits not met") && e.contains("shared memory") && e.contains("16384"), "{e}");
+    let before = tiny.pipelines_made();
+    let e = Kernels::new(&tiny).err().expect("28 KiB of shared memory cannot fit 16").to_string();
+    assert_eq!(tiny.pipelines_made(), before, "a pipeline was made before the limits error");
+    assert!(e.contains("device limits not met"), "{e}");
+    for want in [
+        "build_split_b64: ",
+        "build_split_b16: ",
+        "bytes of shared memory (maxComputeSharedMemorySize 16384)",
+        "build_prep: 256 threads a workgroup (maxComputeWorkGroupInvocations / Size.x 128)",
+        "scan4_p2: 256 threads",
+    ] {
+        assert!(e.contains(want), "missing {want:?} in {e}");
+    }
+    let e = kdtree_vk::embed::KdBuilder::new(&tiny).err().expect("the builder alone is checked too").to_string();
+    assert!(e.contains("build_split_b128: ") && !e.contains("trace: "), "{e}");
+    assert_eq!(tiny.pipelines_made(), before);
+}
+
+#[test]
+fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
+    // with maxStorageBufferRange capped at 128 KiB (the inputs still fit, most build arrays do
+    // not), the build takes the `_bda` kernels and gives the same tree node for node: with the
+    // subtree pass and without, with the node scan by look-back and in three passes
+    use kdtree_vk::kernels::build::build_mesh;
+    let Some(g) = gpu() else { return };
+    if !g.ctx.buffer_device_address() {
+        assert!(!g.ctx.device_name().contains("llvmpipe"), "lavapipe has buffer device addresses");
+        eprintln!("skipping: {} has no buffer device addresses", g.ctx.device_name());
+        return;
+    }
+    let capped = g.ctx.with_storage_range_limit(128 * 1024);
+    let plans = [
+        plan(|_| {}),
+        plan(|t| t.subtrees = SubtreePass::Always),
+        plan(|t| {
+            t.subtrees = SubtreePass::Always;
+            t.lookback_nodes = false
+        }),
+    ];
+    for m in [scene("teapot.obj.gz"), scene("CornellBox-Sphere.obj.gz")] {
+        for p in &plans {
+            let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, p).unwrap();
+            let (got, info) = build_mesh(&capped, g.kernels.build(), &m, p).unwrap();
+            assert!(
+                !winfo.addressed && info.addressed,
+                "{}: addressed {} / {}",
+                m.name,
+                winfo.addressed,
+                info.addressed
+            );
+            assert_eq!(got.nodes, want.nodes, "{}: nodes differ through addresses", m.name);
+            assert_eq!(got.refs, want.refs, "{}: leaf references differ through addresses", m.name);
+            check(&got, &m).unwrap();
         }
     }
+    // the capped context refuses to trace what it cannot bind, with a clear error
+    let m = scene("teapot.obj.gz");
+    let small = kdtree_vk::Gpu { ctx: capped.clone(), kernels: kdtree_vk::kernels::Kernels::new(&capped).unwrap() };
+    let built = small.build(&m, BuilderKind::Gpu).unwrap();
+    let e = small.render(&m, &built, &Camera::frame(&m.bounds(), 45.0, 1.0), 64, 64).err().unwrap().to_string();
+    assert!(e.contains("maxStorageBufferRange"), "{e}");
+    println!("ROBUSTNESS | limits | build beyond maxStorageBufferRange (128 KiB) | 2 scenes x 3 plans | same trees");
 }

@@ -5,14 +5,51 @@ pub mod build;
 pub mod build_twin;
 pub mod trace;
 
+use crate::animate::DeformPush;
 use crate::gpu_types::{ShadePush, TracePush};
-use crate::vk::{Context, Kernel};
+use crate::vk::{check_table, find_spec, Context, Kernel, KernelSpec};
 use crate::Result;
 
 macro_rules! spirv {
     ($name:literal) => {
         include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))
     };
+}
+
+const TP: u32 = std::mem::size_of::<TracePush>() as u32;
+const SP: u32 = std::mem::size_of::<ShadePush>() as u32;
+const DP: u32 = std::mem::size_of::<DeformPush>() as u32;
+
+/// What the ray-cast kernels (and `animate`'s deform pass) need; the builder's are in
+/// `build::TABLE`. `Kernels::new` checks both tables against the device before making a pipeline.
+pub const TABLE: &[KernelSpec] = &[
+    KernelSpec { name: "trace", spv: spirv!("trace"), bindings: 6, push: TP, sizes: &[64], sized: false, bda: None },
+    KernelSpec { name: "shade", spv: spirv!("shade"), bindings: 6, push: SP, sizes: &[64], sized: false, bda: None },
+    KernelSpec {
+        name: "composite",
+        spv: spirv!("composite"),
+        bindings: 8,
+        push: SP,
+        sizes: &[64],
+        sized: false,
+        bda: None,
+    },
+    KernelSpec {
+        name: "layout_probe",
+        spv: spirv!("layout_probe"),
+        bindings: 1,
+        push: 0,
+        sizes: &[1],
+        sized: false,
+        bda: None,
+    },
+    KernelSpec { name: "deform", spv: spirv!("deform"), bindings: 2, push: DP, sizes: &[256], sized: false, bda: None },
+];
+
+/// The pipeline of `TABLE`'s entry `name`.
+pub(crate) fn make(ctx: &Context, name: &str) -> Result<Kernel> {
+    let s = find_spec(TABLE, name)?;
+    s.make(ctx, s.sizes[0], false)
 }
 
 /// Every pipeline the crate uses, created once per context.
@@ -36,15 +73,15 @@ impl Kernels {
 }
 
 impl Kernels {
-    /// Creates every pipeline on `ctx`.
+    /// Creates every pipeline on `ctx`, after checking every kernel of the tables against the
+    /// device's limits (an error names all that do not fit).
     pub fn new(ctx: &Context) -> Result<Kernels> {
-        let tp = std::mem::size_of::<TracePush>() as u32;
-        let sp = std::mem::size_of::<ShadePush>() as u32;
+        check_table(ctx, &[TABLE, build::TABLE, build::TEST_TABLE])?;
         Ok(Kernels {
-            trace: Kernel::new(ctx, "trace", spirv!("trace"), 6, tp, 64)?,
-            shade: Kernel::new(ctx, "shade", spirv!("shade"), 6, sp, 64)?,
-            composite: Kernel::new(ctx, "composite", spirv!("composite"), 8, sp, 64)?,
-            layout_probe: Kernel::new(ctx, "layout_probe", spirv!("layout_probe"), 1, 0, 1)?,
+            trace: make(ctx, "trace")?,
+            shade: make(ctx, "shade")?,
+            composite: make(ctx, "composite")?,
+            layout_probe: make(ctx, "layout_probe")?,
             build: build::BuildKernels::new(ctx)?,
         })
     }

@@ -19,6 +19,10 @@ pub enum BufferUsage {
     Upload,
     /// Host-visible buffer for readbacks.
     Readback,
+    /// Device-local storage reached through its device address (needs bufferDeviceAddress), so it
+    /// may exceed maxStorageBufferRange; bound as a descriptor, only its first
+    /// maxStorageBufferRange bytes are seen.
+    Addressed,
 }
 
 /// A buffer with its gpu-allocator allocation; freed on drop.
@@ -55,15 +59,21 @@ impl Buffer {
                 "buffer '{name}' needs {size} bytes but the device's maxStorageBufferRange is {limit} bytes"
             )));
         }
+        if usage == BufferUsage::Addressed && !ctx.dev.bda {
+            return Err(Error::TooLarge(format!(
+                "buffer '{name}' needs {size} bytes, above the device's maxStorageBufferRange of {limit} bytes, \
+                 and the device has no buffer device addresses to reach it otherwise"
+            )));
+        }
         ctx.check_usable()?;
         let d = &ctx.dev;
         let flags = vk::BufferUsageFlags::STORAGE_BUFFER
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST
             | vk::BufferUsageFlags::INDIRECT_BUFFER
+            | if d.bda { vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS } else { vk::BufferUsageFlags::empty() }
             | if d.rt.is_some() {
-                vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS
-                    | vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR
+                vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR
                     | vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR
                     | vk::BufferUsageFlags::SHADER_BINDING_TABLE_KHR
             } else {
@@ -77,7 +87,7 @@ impl Buffer {
             return Err(e);
         }
         let location = match usage {
-            BufferUsage::Storage => MemoryLocation::GpuOnly,
+            BufferUsage::Storage | BufferUsage::Addressed => MemoryLocation::GpuOnly,
             BufferUsage::Upload => MemoryLocation::CpuToGpu,
             BufferUsage::Readback => MemoryLocation::GpuToCpu,
         };
@@ -105,8 +115,7 @@ impl Buffer {
         Ok(Buffer { raw, size, alloc: Some(alloc), bytes: req.size, dev: d.clone() })
     }
 
-    /// Device-local buffer holding `data`.
-    /// The buffer's GPU address (ray-tracing devices only).
+    /// The buffer's GPU address (devices with bufferDeviceAddress only).
     pub(crate) fn device_address(&self) -> u64 {
         unsafe { self.dev.raw.get_buffer_device_address(&vk::BufferDeviceAddressInfo::default().buffer(self.raw)) }
     }

@@ -16,6 +16,8 @@ pub(crate) struct Caps {
     pub(crate) features: vk::PhysicalDeviceFeatures,
     /// acceleration structures and ray-tracing pipelines with buffer device addresses
     pub(crate) ray_tracing: bool,
+    /// bufferDeviceAddress (the build's `_bda` kernels for scenes beyond maxStorageBufferRange)
+    pub(crate) bda: bool,
     /// (index, size) of the largest device-local heap
     pub(crate) device_heap: (u32, u64),
 }
@@ -61,6 +63,7 @@ impl Caps {
             extensions,
             features,
             ray_tracing: false,
+            bda: f12.buffer_device_address == vk::TRUE,
             device_heap,
         };
         c.ray_tracing = c.has(ash::khr::acceleration_structure::NAME)

@@ -121,7 +121,7 @@ impl Context {
                 }
             };
             let (raw, queue_family, ray_tracing, memory_budget) = Device::create_raw(&instance, physical, &caps)?;
-            let allocator = match make_allocator(&instance, &raw, physical, ray_tracing) {
+            let allocator = match make_allocator(&instance, &raw, physical, caps.bda) {
                 Ok(a) => a,
                 Err(e) => {
                     unsafe { raw.destroy_device(None) };
@@ -149,6 +149,7 @@ impl Context {
                     owned: true,
                     ray_tracing,
                     memory_budget,
+                    bda: caps.bda,
                     debug,
                     messages,
                 };
@@ -207,6 +208,9 @@ impl Context {
             // the benchmark's anchors only on devices the crate opened
             ray_tracing: false,
             memory_budget,
+            // whether the engine enabled bufferDeviceAddress is not reported: the build of scenes
+            // beyond maxStorageBufferRange is for devices the crate opened
+            bda: false,
             debug: None,
             messages: Box::new(Messages { list: Mutex::new(Vec::new()) }),
         };
@@ -236,6 +240,12 @@ impl Context {
     /// maxStorageBufferRange (to exercise size checks without giant inputs).
     pub fn with_storage_range_limit(&self, bytes: u64) -> Context {
         Context { dev: self.dev.clone(), range_limit: Some(bytes), compute_caps: self.compute_caps }
+    }
+
+    /// Test hook: compute pipelines made on this device so far.
+    #[cfg(feature = "test-hooks")]
+    pub fn pipelines_made(&self) -> u64 {
+        self.dev.pipelines_made.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Test hook: the same device, but reporting at most `shared_bytes` of shared memory and
@@ -273,7 +283,13 @@ impl Context {
     pub fn device_local_bytes(&self) -> u64 {
         self.dev.device_local_bytes
     }
-    /// Whether the device has (and we enabled) acceleration structures and ray-tracing pipelines.
+    /// Whether bufferDeviceAddress is enabled (the crate opened the device and it has the feature):
+    /// then a build may exceed maxStorageBufferRange.
+    pub fn buffer_device_address(&self) -> bool {
+        self.dev.bda
+    }
+
+    /// Whether the device has the driver's ray tracing enabled (the benchmark's anchors).
     pub fn ray_tracing_supported(&self) -> bool {
         self.dev.rt.is_some()
     }

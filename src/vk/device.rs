@@ -22,6 +22,8 @@ pub struct Device {
     pub(crate) push_desc: ash::khr::push_descriptor::Device,
     /// ray-tracing entry points and properties, where the device has them
     pub(crate) rt: Option<super::rt::RtDevice>,
+    /// bufferDeviceAddress enabled: every buffer gets SHADER_DEVICE_ADDRESS usage
+    pub(crate) bda: bool,
     /// ours, or the engine's (shared)
     pub(crate) allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     /// false for a context made from an engine's handles: then nothing but our own objects is destroyed
@@ -44,6 +46,8 @@ pub struct Device {
     pub(crate) memory_budget_ext: bool,
     /// bytes of live `Buffer`s (counted at allocation and free)
     pub(crate) allocated: AtomicU64,
+    /// compute pipelines made on this device (a test checks that a limits error comes first)
+    pub(crate) pipelines_made: AtomicU64,
     /// the most bytes of `Buffer`s the context may hold (`Context::set_memory_limit`); u64::MAX: none
     pub(crate) memory_limit: AtomicU64,
     /// destructions put off because a timed-out submission may still use the object (see `retire`)
@@ -113,6 +117,8 @@ pub(crate) struct Adopt {
     pub(crate) ray_tracing: bool,
     /// VK_EXT_memory_budget enabled on the device
     pub(crate) memory_budget: bool,
+    /// bufferDeviceAddress enabled on the device (and in the allocator)
+    pub(crate) bda: bool,
     pub(crate) debug: Option<Debug>,
     pub(crate) messages: Box<Messages>,
 }
@@ -181,7 +187,9 @@ impl Device {
         let chosen = device_extensions(&|n| caps.has(n), rt);
         let exts: Vec<*const std::ffi::c_char> = chosen.iter().map(|n| n.as_ptr()).collect();
         let budget = chosen.contains(&ash::ext::memory_budget::NAME);
-        let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(rt);
+        // buffer device addresses wherever the device has them: the ray-tracing anchors, and the
+        // build of scenes whose arrays exceed maxStorageBufferRange
+        let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(caps.bda);
         let mut rt_on = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
         let mut as_on = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
         let features = super::requirements::requirements().features;
@@ -221,7 +229,9 @@ impl Device {
             device_local_bytes: caps.device_heap.1,
             device_heap: caps.device_heap.0,
             memory_budget_ext: a.memory_budget,
+            bda: a.bda,
             allocated: AtomicU64::new(0),
+            pipelines_made: AtomicU64::new(0),
             memory_limit: AtomicU64::new(u64::MAX),
             graveyard: Mutex::new(Vec::new()),
             _entry: a.entry,

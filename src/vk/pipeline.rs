@@ -32,6 +32,69 @@ impl Drop for Kernel {
     }
 }
 
+/// What one kernel needs of the device: an entry of a kernel table (`kernels::TABLE`, the builder's
+/// `TABLE`), from which the pipeline is made and against which the limits are checked, every entry
+/// before any pipeline (`check_table`).
+pub struct KernelSpec {
+    /// Name used in messages (the SPIR-V module's).
+    pub name: &'static str,
+    /// The module.
+    pub spv: &'static [u8],
+    /// Its variant with the large arrays reached through buffer device addresses (build kernels).
+    pub bda: Option<&'static [u8]>,
+    /// Storage buffers 0..bindings, all push descriptors.
+    pub bindings: u32,
+    /// Bytes of push constants.
+    pub push: u32,
+    /// Threads a workgroup: the shader's local_size_x, or (`sized`) the sizes it can be made with
+    /// through specialization constant 0, ascending (a build takes the largest that fits).
+    pub sizes: &'static [u32],
+    /// Whether the workgroup size is specialization constant 0.
+    pub sized: bool,
+}
+
+impl KernelSpec {
+    fn spec_constants(&self, w: u32) -> Vec<(u32, u32)> {
+        if self.sized {
+            vec![(0, w)]
+        } else {
+            Vec::new()
+        }
+    }
+    /// Every limit the kernel misses at `w` threads (shared memory read from the SPIR-V with the
+    /// specialization constants of that size).
+    pub fn unmet_at(&self, ctx: &Context, w: u32) -> Vec<String> {
+        let shared = Kernel::shared_memory(self.spv, &self.spec_constants(w));
+        Kernel::unmet_limits(ctx, self.name, shared, self.bindings, self.push, w)
+    }
+    /// The pipeline at `w` threads (`bda`: of the buffer-device-address variant).
+    pub fn make(&self, ctx: &Context, w: u32, bda: bool) -> Result<Kernel> {
+        let spv = match (bda, self.bda) {
+            (false, _) => self.spv,
+            (true, Some(m)) => m,
+            (true, None) => return Err(Error::Gpu(format!("{}: no buffer-device-address variant", self.name))),
+        };
+        Kernel::specialized(ctx, self.name, spv, self.bindings, self.push, w, &self.spec_constants(w))
+    }
+}
+
+/// Checks every kernel of `tables` against the device's limits before any pipeline is made: a
+/// sized kernel fits if its smallest size does (larger ones are only taken where they fit). The
+/// error names every unmet limit of every kernel at once, with the device's value and the need.
+pub fn check_table(ctx: &Context, tables: &[&[KernelSpec]]) -> Result<()> {
+    let unmet: Vec<String> = tables.iter().flat_map(|t| t.iter()).flat_map(|k| k.unmet_at(ctx, k.sizes[0])).collect();
+    if unmet.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Limits(unmet.join("; ")))
+    }
+}
+
+/// The entry named `name` of `table` (an internal inconsistency is an error, not a panic).
+pub fn find_spec<'a>(table: &'a [KernelSpec], name: &str) -> Result<&'a KernelSpec> {
+    table.iter().find(|k| k.name == name).ok_or_else(|| Error::Gpu(format!("no kernel {name} in the kernel table")))
+}
+
 impl Kernel {
     /// `spirv`: the module's bytes; `bindings`: storage buffers 0..bindings; `push_size`: bytes of the
     /// push-constant block; `local_size`: the shader's local_size_x (for dispatch sizing).
@@ -159,14 +222,19 @@ impl Kernel {
         unsafe { d.raw.destroy_shader_module(sm, None) };
         let pipeline = p.map_err(|(_, e)| vk_err("vkCreateComputePipelines")(e))?[0];
         ctx.set_name(pipeline, name);
+        d.pipelines_made.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         Ok(Kernel { pipeline, layout, set_layout, bindings, push_size, name, local_size, dev: d.clone() })
     }
 
     /// Binds the pipeline and its buffers and pushes the constants.
     pub fn bind<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[&Buffer], push: &P) {
-        let raw: Vec<vk::Buffer> = buffers.iter().map(|b| b.raw).collect();
+        // a buffer beyond maxStorageBufferRange (reached through its address) is bound with the
+        // range the device allows: what a descriptor binding may hold
+        let limit = self.dev.limits.max_storage_buffer_range as u64;
+        let raw: Vec<(vk::Buffer, u64)> =
+            buffers.iter().map(|b| (b.raw, if b.size > limit { limit } else { vk::WHOLE_SIZE })).collect();
         // SAFETY: the crate's own buffers, alive for this call and the command buffer's use
-        unsafe { self.bind_raw(cmd, &raw, push) };
+        unsafe { self.bind_ranges(cmd, &raw, push) };
     }
 
     /// Like `bind`, for buffers that are not the crate's own (an engine's `vk::Buffer`s, whole range).
@@ -175,13 +243,18 @@ impl Kernel {
     /// Each buffer is a valid buffer of this kernel's device with STORAGE_BUFFER usage, and stays
     /// alive until the command buffer has finished executing.
     pub unsafe fn bind_raw<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[vk::Buffer], push: &P) {
+        let whole: Vec<(vk::Buffer, u64)> = buffers.iter().map(|&b| (b, vk::WHOLE_SIZE)).collect();
+        unsafe { self.bind_ranges(cmd, &whole, push) }
+    }
+
+    /// `bind_raw` with each buffer's descriptor range (from offset 0). Safety: as `bind_raw`, and
+    /// each range fits its buffer and maxStorageBufferRange.
+    unsafe fn bind_ranges<P: bytemuck::Pod>(&self, cmd: Cmd, buffers: &[(vk::Buffer, u64)], push: &P) {
         assert_eq!(buffers.len() as u32, self.bindings, "kernel {} takes {} buffers", self.name, self.bindings);
         assert_eq!(std::mem::size_of::<P>() as u32, self.push_size, "kernel {} push size", self.name);
         let d = &self.dev;
-        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
-            .iter()
-            .map(|&b| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range: vk::WHOLE_SIZE }])
-            .collect();
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> =
+            buffers.iter().map(|&(b, range)| [vk::DescriptorBufferInfo { buffer: b, offset: 0, range }]).collect();
         let writes: Vec<_> = infos
             .iter()
             .enumerate()

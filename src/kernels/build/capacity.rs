@@ -62,8 +62,32 @@ pub(crate) struct Buffers {
     pub(crate) group_list: Buffer,
     pub(crate) subtree_roots: Buffer,
     pub(crate) scan_tiles: Buffer,
+    /// for a build through buffer device addresses: what is bound instead of each array
+    cells: Option<Box<Cells>>,
     pub(crate) bytes: u64,
 }
+
+/// A build through buffer device addresses binds, instead of each array, a 16-byte cell holding
+/// the array's address (build_common.glsl with BUILD_BDA), so the level ping-pong stays a matter of
+/// which buffer goes to which binding.
+struct Cells {
+    tri_bounds: Buffer,
+    ref_tri: [Buffer; 2],
+    ref_node: [Buffer; 2],
+    level: [Buffer; 2],
+    bins: Buffer,
+    scan_refs: Buffer,
+    scan_nodes: Buffer,
+    tree: Buffer,
+    leaf_refs: Buffer,
+    group_list: Buffer,
+    subtree_roots: Buffer,
+}
+
+/// Which of `Buffers::sizes` a build through buffer device addresses reaches by address (the rest,
+/// small whatever the scene, stay descriptors): all but the state, block sums and scan tiles.
+const ADDRESSED: [bool; 17] =
+    [true, false, true, true, true, true, true, true, true, true, true, false, true, true, true, true, false];
 
 impl Buffers {
     /// Name and bytes of every buffer a build of `n` triangles with capacities `cap` allocates, in
@@ -99,15 +123,18 @@ impl Buffers {
         Self::sizes(n, cap, bins).iter().map(|b| b.1).sum()
     }
 
-    pub(crate) fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<Buffers> {
+    /// Allocates every buffer; `addressed` (`check_limits` says when): the arrays through buffer
+    /// device addresses, so they may exceed maxStorageBufferRange.
+    pub(crate) fn new(ctx: &Context, n: u32, cap: &Capacities, bins: u32, addressed: bool) -> Result<Buffers> {
         let sizes = Self::sizes(n, cap, bins);
         let mut bytes = 0u64;
         let mut mk = |i: usize| -> Result<Buffer> {
-            let b = Buffer::new(ctx, sizes[i].0, sizes[i].1, BufferUsage::Storage)?;
+            let usage = if addressed && ADDRESSED[i] { BufferUsage::Addressed } else { BufferUsage::Storage };
+            let b = Buffer::new(ctx, sizes[i].0, sizes[i].1, usage)?;
             bytes += b.size;
             Ok(b)
         };
-        Ok(Buffers {
+        let mut b = Buffers {
             tri_bounds: mk(0)?,
             state: mk(1)?,
             ref_tri: [mk(2)?, mk(3)?],
@@ -122,28 +149,54 @@ impl Buffers {
             group_list: mk(14)?,
             subtree_roots: mk(15)?,
             scan_tiles: mk(16)?,
+            cells: None,
             bytes,
-        })
+        };
+        if addressed {
+            let cell = |x: &Buffer| -> Result<Buffer> {
+                let a = x.device_address();
+                Buffer::from_slice(ctx, "build array address", &[a as u32, (a >> 32) as u32, 0, 0])
+            };
+            let c = Cells {
+                tri_bounds: cell(&b.tri_bounds)?,
+                ref_tri: [cell(&b.ref_tri[0])?, cell(&b.ref_tri[1])?],
+                ref_node: [cell(&b.ref_node[0])?, cell(&b.ref_node[1])?],
+                level: [cell(&b.level[0])?, cell(&b.level[1])?],
+                bins: cell(&b.bins)?,
+                scan_refs: cell(&b.scan_refs)?,
+                scan_nodes: cell(&b.scan_nodes)?,
+                tree: cell(&b.tree)?,
+                leaf_refs: cell(&b.leaf_refs)?,
+                group_list: cell(&b.group_list)?,
+                subtree_roots: cell(&b.subtree_roots)?,
+            };
+            b.bytes += 15 * 16;
+            b.cells = Some(Box::new(c));
+        }
+        Ok(b)
     }
 }
 
-/// Checks what the device can hold before any dispatch.
-pub(crate) fn check_limits(ctx: &Context, n: u32, cap: &Capacities) -> Result<()> {
+/// Checks what the device can hold before any dispatch: whether the build's arrays must be reached
+/// through buffer device addresses (some exceed maxStorageBufferRange), or an error naming what
+/// does not fit where the device cannot.
+pub(crate) fn check_limits(ctx: &Context, n: u32, cap: &Capacities, bins: u32) -> Result<bool> {
     let range = ctx.max_storage_buffer_range();
-    let biggest = [
-        ("level node records", cap.level_nodes as u64 * std::mem::size_of::<BuildNode>() as u64),
-        ("reference scan", (cap.refs.max(n) as u64 + 1) * 8),
-        ("triangle bounds", n as u64 * 32),
-    ];
-    for (what, bytes) in biggest {
-        if bytes > range {
-            return Err(Error::TooLarge(format!(
-                "{n} triangles: the GPU build's {what} buffer needs {bytes} bytes, above the device's \
-                 maxStorageBufferRange of {range} bytes"
-            )));
-        }
+    let sizes = Buffers::sizes(n, cap, bins);
+    let over: Vec<usize> = (0..sizes.len()).filter(|&i| sizes[i].1 > range).collect();
+    if over.is_empty() {
+        return Ok(false);
     }
-    Ok(())
+    let stuck: Vec<usize> = over.iter().copied().filter(|&i| !ADDRESSED[i] || !ctx.buffer_device_address()).collect();
+    if stuck.is_empty() {
+        return Ok(true);
+    }
+    let what: Vec<String> = stuck.iter().map(|&i| format!("'{}' needs {} bytes", sizes[i].0, sizes[i].1)).collect();
+    Err(Error::TooLarge(format!(
+        "{n} triangles: the GPU build's buffers {}, above the device's maxStorageBufferRange of {range} bytes{}",
+        what.join(", "),
+        if ctx.buffer_device_address() { "" } else { " (and the device has no buffer device addresses)" }
+    )))
 }
 
 impl Buffers {
@@ -156,25 +209,52 @@ impl Buffers {
         cur: usize,
     ) -> [&'a Buffer; super::pipelines::BINDINGS as usize] {
         let nx = 1 - cur;
+        // the arrays, or their address cells
+        let a: &Cells = match &self.cells {
+            Some(c) => c,
+            None => {
+                return [
+                    verts,
+                    indices,
+                    &self.tri_bounds,
+                    &self.state,
+                    &self.ref_tri[cur],
+                    &self.ref_node[cur],
+                    &self.ref_tri[nx],
+                    &self.ref_node[nx],
+                    &self.level[cur],
+                    &self.level[nx],
+                    &self.bins,
+                    &self.scan_refs,
+                    &self.scan_nodes,
+                    &self.block_sums,
+                    &self.tree,
+                    &self.leaf_refs,
+                    &self.group_list,
+                    &self.subtree_roots,
+                    &self.scan_tiles,
+                ]
+            }
+        };
         [
             verts,
             indices,
-            &self.tri_bounds,
+            &a.tri_bounds,
             &self.state,
-            &self.ref_tri[cur],
-            &self.ref_node[cur],
-            &self.ref_tri[nx],
-            &self.ref_node[nx],
-            &self.level[cur],
-            &self.level[nx],
-            &self.bins,
-            &self.scan_refs,
-            &self.scan_nodes,
+            &a.ref_tri[cur],
+            &a.ref_node[cur],
+            &a.ref_tri[nx],
+            &a.ref_node[nx],
+            &a.level[cur],
+            &a.level[nx],
+            &a.bins,
+            &a.scan_refs,
+            &a.scan_nodes,
             &self.block_sums,
-            &self.tree,
-            &self.leaf_refs,
-            &self.group_list,
-            &self.subtree_roots,
+            &a.tree,
+            &a.leaf_refs,
+            &a.group_list,
+            &a.subtree_roots,
             &self.scan_tiles,
         ]
     }

@@ -48,6 +48,9 @@ pub struct GpuTree {
     /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any
     /// that found the scratch full); 0 without it
     pub subtree_scratch_nodes: u32,
+    /// whether the build reached its arrays through buffer device addresses (they exceeded
+    /// maxStorageBufferRange)
+    pub addressed: bool,
 }
 
 /// Builds a kd-tree on the GPU from geometry already there. Re-runs with larger buffers on overflow.
@@ -76,12 +79,14 @@ pub fn build_with_capacities(
     let mut plan = *plan; // (a stalled look-back scan turns the look-back scan off for the re-run)
     let mut retries = 0;
     loop {
-        check_limits(ctx, n, &cap)?;
+        // arrays beyond maxStorageBufferRange: the kernels' `_bda` variants, through addresses
+        let addressed = check_limits(ctx, n, &cap, plan.bins)?;
         ctx.check_memory(&format!("the GPU build of {n} triangles"), Buffers::total_bytes(n, &cap, plan.bins))?;
-        let b = Buffers::new(ctx, n, &cap, plan.bins)?;
+        let b = Buffers::new(ctx, n, &cap, plan.bins, addressed)?;
+        let kk = if addressed { k.addressed(ctx)? } else { k };
         let ts = Timestamps::new(ctx, timestamp_count(levels))?;
         let workgroup_sizes =
-            ctx.submit("GPU build", |cmd| record(ctx, k, cmd, input, &b, &cap, &plan, levels, &ts))?;
+            ctx.submit("GPU build", |cmd| record(ctx, kk, cmd, input, &b, &cap, &plan, levels, &ts))?;
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
             eprintln!(
@@ -150,6 +155,7 @@ pub fn build_with_capacities(
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
             workgroup_sizes,
+            addressed,
             mesh: None,
         });
     }

@@ -218,7 +218,7 @@ impl passes::LevelInput<'_> {
             ..Tuning::default()
         };
         let plan = Plan::new(&BuildParams::default(), &tuning, &[]).with_twin_bins();
-        let b = Buffers::new(ctx, n, &cap, plan.bins)?;
+        let b = Buffers::new(ctx, n, &cap, plan.bins, false)?;
         let verts = Buffer::from_slice(ctx, "v", mesh.flat_positions())?;
         let idx = Buffer::from_slice(ctx, "i", mesh.flat_indices())?;
         let input =

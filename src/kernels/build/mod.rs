@@ -41,7 +41,7 @@ pub use driver::{
 #[cfg(feature = "test-hooks")]
 pub use harness::{passes, LevelOutputs};
 pub use params::{BuildParams, Quality};
-pub use pipelines::BuildKernels;
+pub use pipelines::{BuildKernels, TABLE, TEST_TABLE};
 pub use record::BuildInput;
 pub use timing::{PhaseMs, PhaseTimes};
 

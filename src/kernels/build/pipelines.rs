@@ -1,9 +1,11 @@
 //! The builder's pipelines: one per kernel, per shader variant (bins per axis: build.rs's variant
 //! table) and, for the kernels whose workgroup size is a specialization constant, per size (made on
-//! first use). An unknown variant is an error, never a silent default.
+//! first use), all made from one table of what each kernel needs (`TABLE`), checked against the
+//! device's limits before any pipeline is made. An unknown variant is an error, never a silent
+//! default.
 use super::params::Plan;
 use crate::gpu_types::*;
-use crate::vk::{Context, Kernel};
+use crate::vk::{check_table, find_spec, Context, Kernel, KernelSpec};
 use crate::{Error, Result};
 use std::sync::OnceLock;
 
@@ -16,44 +18,132 @@ macro_rules! spv {
     };
 }
 
+const PUSH: u32 = std::mem::size_of::<BuildPush>() as u32;
+
+macro_rules! spv_bda {
+    ($n:literal) => {
+        Some(include_bytes!(concat!(env!("OUT_DIR"), "/", $n, "_bda.spv")))
+    };
+}
+macro_rules! fixed {
+    ($name:literal, $local:expr) => {
+        KernelSpec {
+            name: $name,
+            spv: spv!($name),
+            bda: spv_bda!($name),
+            bindings: BINDINGS,
+            push: PUSH,
+            sizes: &[$local],
+            sized: false,
+        }
+    };
+}
+macro_rules! sized {
+    ($name:literal, $sizes:expr) => {
+        KernelSpec {
+            name: $name,
+            spv: spv!($name),
+            bda: spv_bda!($name),
+            bindings: BINDINGS,
+            push: PUSH,
+            sizes: &$sizes,
+            sized: true,
+        }
+    };
+}
+
+/// What every builder kernel needs (bindings, push constants, workgroup sizes; shared memory is read
+/// from the SPIR-V): the pipelines are made from these entries, and all of them are checked against
+/// the device's limits first (`check_table`).
+pub const TABLE: &[KernelSpec] = &[
+    KernelSpec {
+        name: "build_gather",
+        spv: spv!("build_gather"),
+        bda: None,
+        bindings: 4,
+        push: 32,
+        sizes: &[256],
+        sized: false,
+    },
+    fixed!("build_prep", 256),
+    fixed!("build_compact", 256),
+    fixed!("build_level_init", 1),
+    fixed!("build_bin_b16", 256),
+    fixed!("build_bin_b64", 256),
+    fixed!("build_bin_b128", 256),
+    sized!("build_split_b16", BUILD_SPLIT_WGS),
+    sized!("build_split_b64", BUILD_SPLIT_WGS),
+    sized!("build_split_b128", BUILD_SPLIT_WGS),
+    fixed!("build_split_tiny", 64),
+    sized!("build_split_mid", BUILD_MID_WGS),
+    fixed!("scan2_p1_classify", 256),
+    fixed!("scan4_p1_counts", 256),
+    fixed!("scan4_lb_counts", 256),
+    fixed!("build_emit", 64),
+    fixed!("build_scatter", 256),
+    fixed!("build_level_end", 1),
+    sized!("build_subtree_count", BUILD_SUBTREE_WGS),
+    fixed!("build_subtree_end", 1),
+    sized!("build_subtree_copy", BUILD_SUBTREE_WGS),
+    fixed!("build_finish", 1),
+    fixed!("scan2_p1", 256),
+    fixed!("scan2_p2", 256),
+    fixed!("scan2_p3", 256),
+    fixed!("scan4_p1", 256),
+    fixed!("scan4_p2", 256),
+    fixed!("scan4_p3", 256),
+];
+
+/// The test-only variants (feature `test-hooks`).
+#[cfg(feature = "test-hooks")]
+pub const TEST_TABLE: &[KernelSpec] = &[
+    fixed!("build_bin_b32", 256),
+    sized!("build_split_b32", BUILD_SPLIT_WGS),
+    sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
+    fixed!("scan4_lb_counts_test", 256),
+];
+/// The test-only variants (none without `test-hooks`).
+#[cfg(not(feature = "test-hooks"))]
+pub const TEST_TABLE: &[KernelSpec] = &[];
+
+fn spec(name: &str) -> Result<&'static KernelSpec> {
+    find_spec(TABLE, name).or_else(|_| find_spec(TEST_TABLE, name))
+}
+
 /// A kernel whose workgroup size is specialization constant 0 (`local_size_x_id = 0`), one
-/// pipeline per size in `sizes`, each made on first use.
+/// pipeline per size of its table entry, each made on first use.
 pub(crate) struct SizedKernel {
-    name: &'static str,
-    spv: &'static [u8],
-    sizes: &'static [u32; 3],
+    spec: &'static KernelSpec,
+    bda: bool,
     made: [OnceLock<Kernel>; 3],
-    /// each size's shared memory, read from the SPIR-V once
-    shared: [OnceLock<Option<u64>>; 3],
+    /// each size's unmet limits, computed once (shared memory read from the SPIR-V)
+    unmet: [OnceLock<Vec<String>>; 3],
 }
 
 impl SizedKernel {
-    fn new(name: &'static str, spv: &'static [u8], sizes: &'static [u32; 3]) -> SizedKernel {
-        SizedKernel { name, spv, sizes, made: Default::default(), shared: Default::default() }
+    fn new(name: &str, bda: bool) -> Result<SizedKernel> {
+        let spec = spec(name)?;
+        if !spec.sized || spec.sizes.len() != 3 {
+            return Err(Error::Gpu(format!("{name}: not a kernel of three workgroup sizes")));
+        }
+        Ok(SizedKernel { spec, bda, made: Default::default(), unmet: Default::default() })
     }
     /// The pipeline of `wg` threads (`what` names the knob in the error for a size not in
     /// `sizes`); where the device cannot take it (threads, or shared memory that grows with the
     /// size), the largest smaller size that fits; none fitting is an error naming every limit.
     /// The tree does not depend on the size.
     fn get(&self, ctx: &Context, wg: u32, what: &str) -> Result<&Kernel> {
-        let Some(i) = self.sizes.iter().position(|&w| w == wg) else {
-            return Err(Error::Invalid(format!("{what} {wg} is not one of {:?}", self.sizes)));
+        let sizes = self.spec.sizes;
+        let Some(i) = sizes.iter().position(|&w| w == wg) else {
+            return Err(Error::Invalid(format!("{what} {wg} is not one of {sizes:?}")));
         };
-        let push = std::mem::size_of::<BuildPush>() as u32;
-        let fits = |i: usize| {
-            let w = self.sizes[i];
-            let shared = *self.shared[i].get_or_init(|| Kernel::shared_memory(self.spv, &[(0, w)]));
-            Kernel::unmet_limits(ctx, self.name, shared, BINDINGS, push, w)
-        };
-        let Some(i) = (0..=i).rev().find(|&i| fits(i).is_empty()) else {
-            return Err(Error::Limits(fits(0).join("; ")));
+        let fits = |i: usize| self.unmet[i].get_or_init(|| self.spec.unmet_at(ctx, sizes[i])).is_empty();
+        let Some(i) = (0..=i).rev().find(|&i| fits(i)) else {
+            return Err(Error::Limits(self.spec.unmet_at(ctx, sizes[0]).join("; ")));
         };
         let cell = &self.made[i];
         if cell.get().is_none() {
-            let wg = self.sizes[i];
-            let push = std::mem::size_of::<BuildPush>() as u32;
-            let k = Kernel::specialized(ctx, self.name, self.spv, BINDINGS, push, wg, &[(0, wg)])?;
-            let _ = cell.set(k);
+            let _ = cell.set(self.spec.make(ctx, sizes[i], self.bda)?);
         }
         Ok(cell.get().expect("set above"))
     }
@@ -99,70 +189,72 @@ pub struct BuildKernels {
     test_subtree_count: SizedKernel,
     #[cfg(feature = "test-hooks")]
     test_node_counts_lb: Kernel,
+    /// whether these are the `_bda` variants (arrays through buffer device addresses)
+    pub(crate) bda: bool,
+    /// the `_bda` variants, made on the first build that needs them
+    addressed: OnceLock<Box<BuildKernels>>,
 }
 
 impl BuildKernels {
-    /// Creates the builder's pipelines (those whose workgroup size a build chooses on first use).
+    /// Creates the builder's pipelines (those whose workgroup size a build chooses on first use),
+    /// after checking every kernel of the table against the device's limits.
     pub fn new(ctx: &Context) -> Result<BuildKernels> {
-        let p = std::mem::size_of::<BuildPush>() as u32;
-        let k = |name: &'static str, spv: &[u8], local: u32| Kernel::new(ctx, name, spv, BINDINGS, p, local);
-        let binned = |bins, bin_name, bin_spv: &'static [u8], split_name, split_spv| -> Result<Binned> {
-            Ok(Binned {
-                bins,
-                bin: k(bin_name, bin_spv, 256)?,
-                split: SizedKernel::new(split_name, split_spv, &BUILD_SPLIT_WGS),
-            })
+        check_table(ctx, &[TABLE, TEST_TABLE])?;
+        Self::variant(ctx, false)
+    }
+
+    /// The kernels for a build whose arrays exceed maxStorageBufferRange: the `_bda` variants
+    /// (made once, on first use), where the device has buffer device addresses.
+    pub(crate) fn addressed(&self, ctx: &Context) -> Result<&BuildKernels> {
+        if self.bda {
+            return Ok(self);
+        }
+        if self.addressed.get().is_none() {
+            let _ = self.addressed.set(Box::new(Self::variant(ctx, true)?));
+        }
+        Ok(self.addressed.get().expect("set above"))
+    }
+
+    fn variant(ctx: &Context, bda: bool) -> Result<BuildKernels> {
+        let k = |name: &str| -> Result<Kernel> {
+            let s = spec(name)?;
+            // build_gather (the engine's geometry into the crate's buffers) has no arrays to address
+            s.make(ctx, s.sizes[0], bda && s.bda.is_some())
+        };
+        let sized = |name: &str| SizedKernel::new(name, bda);
+        let binned = |bins: u32| -> Result<Binned> {
+            Ok(Binned { bins, bin: k(&format!("build_bin_b{bins}"))?, split: sized(&format!("build_split_b{bins}"))? })
         };
         #[allow(unused_mut)]
-        let mut all_binned = vec![
-            binned(16, "build_bin_b16", spv!("build_bin_b16"), "build_split_b16", spv!("build_split_b16"))?,
-            binned(64, "build_bin_b64", spv!("build_bin_b64"), "build_split_b64", spv!("build_split_b64"))?,
-            binned(128, "build_bin_b128", spv!("build_bin_b128"), "build_split_b128", spv!("build_split_b128"))?,
-        ];
+        let mut all_binned = vec![binned(16)?, binned(64)?, binned(128)?];
         #[cfg(feature = "test-hooks")]
-        all_binned.push(binned(
-            32,
-            "build_bin_b32",
-            spv!("build_bin_b32"),
-            "build_split_b32",
-            spv!("build_split_b32"),
-        )?);
+        all_binned.push(binned(32)?);
         Ok(BuildKernels {
-            gather: Kernel::new(ctx, "build_gather", spv!("build_gather"), 4, 32, 256)?,
-            prep: k("build_prep", spv!("build_prep"), 256)?,
-            compact: k("build_compact", spv!("build_compact"), 256)?,
-            level_init: k("build_level_init", spv!("build_level_init"), 1)?,
+            gather: k("build_gather")?,
+            prep: k("build_prep")?,
+            compact: k("build_compact")?,
+            level_init: k("build_level_init")?,
             binned: all_binned,
-            split_tiny: k("build_split_tiny", spv!("build_split_tiny"), 64)?,
-            split_mid: SizedKernel::new("build_split_mid", spv!("build_split_mid"), &BUILD_MID_WGS),
-            classify: k("scan2_p1_classify", spv!("scan2_p1_classify"), 256)?,
-            node_counts: k("scan4_p1_counts", spv!("scan4_p1_counts"), 256)?,
-            node_counts_lb: k("scan4_lb_counts", spv!("scan4_lb_counts"), 256)?,
-            emit: k("build_emit", spv!("build_emit"), 64)?,
-            scatter: k("build_scatter", spv!("build_scatter"), 256)?,
-            level_end: k("build_level_end", spv!("build_level_end"), 1)?,
-            subtree_count: SizedKernel::new("build_subtree_count", spv!("build_subtree_count"), &BUILD_SUBTREE_WGS),
-            subtree_end: k("build_subtree_end", spv!("build_subtree_end"), 1)?,
-            subtree_copy: SizedKernel::new("build_subtree_copy", spv!("build_subtree_copy"), &BUILD_SUBTREE_WGS),
-            finish: k("build_finish", spv!("build_finish"), 1)?,
-            scan2: [
-                k("scan2_p1", spv!("scan2_p1"), 256)?,
-                k("scan2_p2", spv!("scan2_p2"), 256)?,
-                k("scan2_p3", spv!("scan2_p3"), 256)?,
-            ],
-            scan4: [
-                k("scan4_p1", spv!("scan4_p1"), 256)?,
-                k("scan4_p2", spv!("scan4_p2"), 256)?,
-                k("scan4_p3", spv!("scan4_p3"), 256)?,
-            ],
+            split_tiny: k("build_split_tiny")?,
+            split_mid: sized("build_split_mid")?,
+            classify: k("scan2_p1_classify")?,
+            node_counts: k("scan4_p1_counts")?,
+            node_counts_lb: k("scan4_lb_counts")?,
+            emit: k("build_emit")?,
+            scatter: k("build_scatter")?,
+            level_end: k("build_level_end")?,
+            subtree_count: sized("build_subtree_count")?,
+            subtree_end: k("build_subtree_end")?,
+            subtree_copy: sized("build_subtree_copy")?,
+            finish: k("build_finish")?,
+            scan2: [k("scan2_p1")?, k("scan2_p2")?, k("scan2_p3")?],
+            scan4: [k("scan4_p1")?, k("scan4_p2")?, k("scan4_p3")?],
             #[cfg(feature = "test-hooks")]
-            test_subtree_count: SizedKernel::new(
-                "build_subtree_count_test",
-                spv!("build_subtree_count_test"),
-                &BUILD_SUBTREE_WGS,
-            ),
+            test_subtree_count: sized("build_subtree_count_test")?,
             #[cfg(feature = "test-hooks")]
-            test_node_counts_lb: k("scan4_lb_counts_test", spv!("scan4_lb_counts_test"), 256)?,
+            test_node_counts_lb: k("scan4_lb_counts_test")?,
+            bda,
+            addressed: OnceLock::new(),
         })
     }
 

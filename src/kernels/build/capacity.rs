@@ -26,7 +26,15 @@ impl Capacities {
     /// subtree pass is on).
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
         let c = Self::for_triangles(n);
-        Capacities { subtrees: if p.subtree_pass(n) { c.subtrees } else { 0 }, ..c }
+        if p.subtree_pass(n) {
+            // with the subtree pass the levels keep only the nodes too large for it: the widest
+            // level of the dragon held 10.9k nodes, of terrain:1000000 12.0k (refs / 560 and / 585 of
+            // these capacities); refs / 64 leaves an 8x margin (an overflow re-runs larger) and
+            // saves the most memory of any capacity (the level records are 64 bytes each)
+            Capacities { level_nodes: (c.refs / 64).max(4096), ..c }
+        } else {
+            Capacities { subtrees: 0, ..c }
+        }
     }
     /// Initial capacities for `n` triangles (measured on the shared scenes).
     pub fn for_triangles(n: u32) -> Capacities {

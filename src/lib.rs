@@ -152,6 +152,9 @@ pub struct GpuBuildInfo {
     pub peak_bytes: u64,
     /// Re-runs after an overflow.
     pub retries: u32,
+    /// Whether the build's arrays were reached through buffer device addresses (some exceeded
+    /// maxStorageBufferRange).
+    pub addressed: bool,
 }
 
 /// A device with the crate's pipelines.
@@ -217,6 +220,7 @@ impl Gpu {
                     level_stats: g.level_stats.clone(),
                     peak_bytes: g.peak_bytes,
                     retries: g.retries,
+                    addressed: g.addressed,
                     phases: g.times.clone(),
                 };
                 Ok(Built {

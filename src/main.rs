@@ -330,6 +330,8 @@ fn run() -> Result<i32> {
                     v["phases_ms"] = json!(info.phases);
                     v["level_stats"] = json!(info.level_stats);
                     v["gpu_memory_bytes"] = json!(info.peak_bytes);
+                    v["retries"] = json!(info.retries);
+                    v["addressed"] = json!(info.addressed);
                 }
                 println!("{v}");
             } else {
@@ -367,9 +369,11 @@ fn run() -> Result<i32> {
                         ph.bounds_ms, ph.bin_ms, ph.split_ms, ph.classify_ms, ph.scan_ms, ph.scatter_ms, ph.subtree_ms
                     );
                     println!(
-                        "  levels    {}   GPU memory {:.1} MiB",
+                        "  levels    {}   GPU memory {:.1} MiB{}{}",
                         info.levels,
-                        info.peak_bytes as f64 / (1 << 20) as f64
+                        info.peak_bytes as f64 / (1 << 20) as f64,
+                        if info.addressed { ", arrays through buffer device addresses" } else { "" },
+                        if info.retries > 0 { format!(", {} re-runs after overflows", info.retries) } else { String::new() }
                     );
                     // levels recorded past the last one with nodes still run their (empty) dispatches
                     let listed: f64 = p.levels.iter().map(|t| t.iter().sum::<f64>()).sum();

@@ -373,7 +373,11 @@ fn run() -> Result<i32> {
                         info.levels,
                         info.peak_bytes as f64 / (1 << 20) as f64,
                         if info.addressed { ", arrays through buffer device addresses" } else { "" },
-                        if info.retries > 0 { format!(", {} re-runs after overflows", info.retries) } else { String::new() }
+                        if info.retries > 0 {
+                            format!(", {} re-runs after overflows", info.retries)
+                        } else {
+                            String::new()
+                        }
                     );
                     // levels recorded past the last one with nodes still run their (empty) dispatches
                     let listed: f64 = p.levels.iter().map(|t| t.iter().sum::<f64>()).sum();

@@ -7,14 +7,22 @@
 # .carry/tests/ (the stress suite among them).
 BUDGET=${BUDGET:-560}; source .carry/common.sh
 run 60 ./kdtree-vk bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 > /dev/null 2>&1  # warm the clocks
-for round in 1 2; do
+cmp() {  # one round: old, then new
   for b in old new; do
     bin=./kdtree-vk; [ $b = old ] && bin=./kdtree-vk.old
     run 110 $bin bench $S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz \
-      --no-cpu --no-anchors --repeat 10 --json $R/cmp_${b}_$round.json > $R/cmp_${b}_$round.md 2>&1
-    echo "$b $round rc=$?" >> $R/cmp_rc.txt; save
+      --no-cpu --no-anchors --repeat 10 --json $R/cmp_${b}_$1.json > $R/cmp_${b}_$1.md 2>&1
+    echo "$b $1 rc=$?" >> $R/cmp_rc.txt; save
   done
-done
+}
+tests() {  # the test binaries named, in order
+  for n in "$@"; do
+    run 150 tests/$n --test-threads 1 > $R/test_$n.txt 2>&1; echo "$n rc=$?" >> $R/tests_rc.txt; save
+  done
+}
+# in order of need, so a short budget cuts the least needed: round 1, the trees and verify of every
+# scene, the stress suite, round 2, the other GPU tests
+cmp 1
 for p in $S/*.obj.gz default; do
   n=$(basename $p .obj.gz)
   for b in old new; do
@@ -24,9 +32,9 @@ for p in $S/*.obj.gz default; do
   done
   save
 done
-for t in tests/*; do
-  n=$(basename $t); run 150 $t --test-threads 1 > $R/test_$n.txt 2>&1; echo "$n rc=$?" >> $R/tests_rc.txt; save
-done
+tests stress
+cmp 2
+tests gpu gpu_build build_kernels robustness
 cat $R/device.txt $R/skipped.txt $R/cmp_rc.txt $R/verify_rc.txt $R/tests_rc.txt 2>/dev/null
 grep -h "test result" $R/test_*.txt
 python3 - $R <<'PY'

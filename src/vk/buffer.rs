@@ -71,13 +71,7 @@ impl Buffer {
             | vk::BufferUsageFlags::TRANSFER_SRC
             | vk::BufferUsageFlags::TRANSFER_DST
             | vk::BufferUsageFlags::INDIRECT_BUFFER
-            // device addresses only where used: the arrays of a build beyond the range, and
-            // everything on a device with the ray-tracing anchors (their inputs and tables)
-            | if usage == BufferUsage::Addressed || d.rt.is_some() {
-                vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS
-            } else {
-                vk::BufferUsageFlags::empty()
-            }
+            | if d.bda { vk::BufferUsageFlags::SHADER_DEVICE_ADDRESS } else { vk::BufferUsageFlags::empty() }
             | if d.rt.is_some() {
                 vk::BufferUsageFlags::ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_KHR
                     | vk::BufferUsageFlags::ACCELERATION_STRUCTURE_STORAGE_KHR

@@ -217,52 +217,28 @@ impl Buffers {
         cur: usize,
     ) -> [&'a Buffer; super::pipelines::BINDINGS as usize] {
         let nx = 1 - cur;
-        // the arrays, or their address cells
-        let a: &Cells = match &self.cells {
-            Some(c) => c,
-            None => {
-                return [
-                    verts,
-                    indices,
-                    &self.tri_bounds,
-                    &self.state,
-                    &self.ref_tri[cur],
-                    &self.ref_node[cur],
-                    &self.ref_tri[nx],
-                    &self.ref_node[nx],
-                    &self.level[cur],
-                    &self.level[nx],
-                    &self.bins,
-                    &self.scan_refs,
-                    &self.scan_nodes,
-                    &self.block_sums,
-                    &self.tree,
-                    &self.leaf_refs,
-                    &self.group_list,
-                    &self.subtree_roots,
-                    &self.scan_tiles,
-                ]
-            }
-        };
+        // each array, or its address cell in a build through buffer device addresses
+        let c = self.cells.as_deref();
+        let pick = |own: &'a Buffer, cell: Option<&'a Buffer>| cell.unwrap_or(own);
         [
             verts,
             indices,
-            &a.tri_bounds,
+            pick(&self.tri_bounds, c.map(|c| &c.tri_bounds)),
             &self.state,
-            &a.ref_tri[cur],
-            &a.ref_node[cur],
-            &a.ref_tri[nx],
-            &a.ref_node[nx],
-            &a.level[cur],
-            &a.level[nx],
-            &a.bins,
-            &a.scan_refs,
-            &a.scan_nodes,
+            pick(&self.ref_tri[cur], c.map(|c| &c.ref_tri[cur])),
+            pick(&self.ref_node[cur], c.map(|c| &c.ref_node[cur])),
+            pick(&self.ref_tri[nx], c.map(|c| &c.ref_tri[nx])),
+            pick(&self.ref_node[nx], c.map(|c| &c.ref_node[nx])),
+            pick(&self.level[cur], c.map(|c| &c.level[cur])),
+            pick(&self.level[nx], c.map(|c| &c.level[nx])),
+            pick(&self.bins, c.map(|c| &c.bins)),
+            pick(&self.scan_refs, c.map(|c| &c.scan_refs)),
+            pick(&self.scan_nodes, c.map(|c| &c.scan_nodes)),
             &self.block_sums,
-            &a.tree,
-            &a.leaf_refs,
-            &a.group_list,
-            &a.subtree_roots,
+            pick(&self.tree, c.map(|c| &c.tree)),
+            pick(&self.leaf_refs, c.map(|c| &c.leaf_refs)),
+            pick(&self.group_list, c.map(|c| &c.group_list)),
+            pick(&self.subtree_roots, c.map(|c| &c.subtree_roots)),
             &self.scan_tiles,
         ]
     }

@@ -25,30 +25,28 @@ macro_rules! spv_bda {
         Some(include_bytes!(concat!(env!("OUT_DIR"), "/", $n, "_bda.spv")))
     };
 }
-macro_rules! fixed {
-    ($name:literal, $local:expr) => {
+/// A table entry for a build kernel: `fixed!(name, local_size)` or `sized!(name, sizes)`.
+macro_rules! entry {
+    ($name:literal, $sizes:expr, $sized:expr) => {
         KernelSpec {
             name: $name,
             spv: spv!($name),
             bda: spv_bda!($name),
             bindings: BINDINGS,
             push: PUSH,
-            sizes: &[$local],
-            sized: false,
+            sizes: $sizes,
+            sized: $sized,
         }
+    };
+}
+macro_rules! fixed {
+    ($name:literal, $local:expr) => {
+        entry!($name, &[$local], false)
     };
 }
 macro_rules! sized {
     ($name:literal, $sizes:expr) => {
-        KernelSpec {
-            name: $name,
-            spv: spv!($name),
-            bda: spv_bda!($name),
-            bindings: BINDINGS,
-            push: PUSH,
-            sizes: &$sizes,
-            sized: true,
-        }
+        entry!($name, &$sizes, true)
     };
 }
 

@@ -30,6 +30,7 @@ const SHARED: &[(&str, u32, &str)] = &[
     ("TRACE_MODE_BUFFER", 1, "trace.comp: rays read from the ray buffer"),
     ("TRACE_FLAG_ANY_HIT", 1, "stop at the first hit (shadow rays)"),
     ("SHADE_FLAG_ALL_HITS", 1, "ablation: a shadow ray for every primary hit, light behind it or not"),
+    ("SHADE_FLAG_DIFFUSE", 2, "shade.comp: one cosine-distributed bounce ray per primary hit instead of a shadow ray"),
     ("SENTINEL", 0xDEAD_BEEF, "written into every output before a pass: an element still holding it was not written"),
     ("BUILD_TWIN_BINS", 32, "bins per axis of the CPU twin of the bin and split passes (tests)"),
     ("BUILD_SMALL", 1024, "nodes of at most this many references take the exact in-workgroup sweep"),

@@ -28,6 +28,11 @@ struct KdHeader {
 };
 
 // A ray: origin, direction and the open interval (tmin, tmax) of accepted hits.
+// The rule for hits near tmin, for every tracer here (trace.comp, the driver's pipeline in
+// rt_trace.rgen, the CPU twin, the f64 brute force): a hit counts when tmin < t < tmax. Secondary
+// rays (shade.comp) start at tmin = 0 from an origin moved off the surface (`offset_ray`), so the
+// surface they leave is never within rounding of tmin and the driver's closed interval
+// [tmin, tmax] picks the same hits.
 struct Ray {
     vec4 org_tmin;
     vec4 dir_tmax;
@@ -64,6 +69,10 @@ struct ShadePush {
     uint width;
     uint height;
     uint flags;
+    uint seed;        // diffuse rays (SHADE_FLAG_DIFFUSE): the random stream's seed
+    uint pad0;
+    uint pad1;
+    uint pad2;
 };
 
 // --- GPU builder -------------------------------------------------------------------------------

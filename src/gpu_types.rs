@@ -138,6 +138,10 @@ pub struct ShadePush {
     pub height: u32,
     /// Flag bits.
     pub flags: u32,
+    /// Seed of the diffuse rays' random stream (SHADE_FLAG_DIFFUSE).
+    pub seed: u32,
+    /// Padding.
+    pub pad: [u32; 3],
 }
 
 /// What `layout_probe.comp` writes, in order.

@@ -162,9 +162,13 @@ fn bench_smoke_rows_are_complete() {
         "primary_mrays_s",
         "trace_shadow_ms",
         "shadow_mrays_s",
+        "trace_diffuse_ms",
+        "diffuse_mrays_s",
         "sah_cost",
         "sah_ratio",
         "mismatches",
+        "shadow_mismatches",
+        "diffuse_mismatches",
         "rays_checked",
         "max_rel_t_error",
         "image_rmse",
@@ -183,8 +187,14 @@ fn bench_smoke_rows_are_complete() {
         for k in keys {
             assert!(r.get(k).is_some(), "row {} lacks {k}", r["config"]);
         }
-        assert_eq!(r["mismatches"], 0, "{r}");
+        // every kind of ray of the workload's sample against the f64 brute force
+        for k in ["mismatches", "shadow_mismatches", "diffuse_mismatches"] {
+            assert_eq!(r[k], 0, "{k}: {r}");
+        }
         assert_eq!(r["rays_checked"], 32 * 32);
+        for k in ["trace_shadow_ms", "trace_diffuse_ms", "shadow_mrays_s", "diffuse_mrays_s"] {
+            assert!(r[k].as_f64().unwrap() > 0.0, "{k}: {r}");
+        }
         // the rendered subset against the brute-force image (a few shadow-edge pixels may differ)
         let rmse = r["image_rmse"].as_f64().unwrap();
         assert!((0.0..0.02).contains(&rmse), "image RMSE {rmse}");

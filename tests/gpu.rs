@@ -56,6 +56,8 @@ fn layout_probe() {
             width: 62,
             height: 63,
             flags: 64,
+            seed: 1001,
+            pad: [1002, 1003, 1004],
         },
         bnode: BuildNode {
             bmin: [65., 66., 67., 68.],
@@ -336,5 +338,76 @@ fn gpu_traversal_equals_its_cpu_twin_bit_for_bit() {
             rays.len(),
             &differ[..differ.len().min(8)]
         );
+    }
+}
+
+#[test]
+fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_brute_force() {
+    use kdtree_vk::bench::workload::{RayKind, Workload};
+    let Some(g) = gpu() else { return };
+    let m = scene("teapot.obj.gz");
+    let (w, h) = (160, 120);
+    let cam = Camera::frame(&m.bounds(), 45.0, w as f32 / h as f32);
+    let cpu_tree = kdtree_vk::kdtree::cpu::build(&m, &Default::default());
+    let cpu = GpuScene::upload(&g.ctx, &m, &cpu_tree).unwrap();
+    let gpu_tree = g.build(&m, BuilderKind::Gpu).unwrap().into_tree().unwrap();
+    let gs = GpuScene::upload(&g.ctx, &m, &gpu_tree).unwrap();
+    let a = Workload::new(&g, &m, cpu.refs(), &cam, w, h, 40).unwrap();
+    let b = Workload::new(&g, &m, gs.refs(), &cam, w, h, 40).unwrap();
+    // the same rays from either tree wherever the primary hits agree (ties at shared edges may pick
+    // either triangle), and they agree almost everywhere
+    let same: Vec<bool> = a.primary_hits.iter().zip(&b.primary_hits).map(|(x, y)| x == y).collect();
+    assert!(same.iter().filter(|&&s| s).count() * 100 >= same.len() * 99);
+    for k in RayKind::ALL {
+        let (ra, rb) = (a.read_rays(&g, k).unwrap(), b.read_rays(&g, k).unwrap());
+        for (i, s) in same.iter().enumerate() {
+            if *s {
+                assert_eq!(bytemuck::bytes_of(&ra[i]), bytemuck::bytes_of(&rb[i]), "{k:?} ray {i}");
+            }
+        }
+        // both trees, every kind: no mismatch on the sample (whole tiles: 25 of 64 rays)
+        for s in [cpu.refs(), gs.refs()] {
+            let (_, hits) = a.trace(&g, s, k, false, true).unwrap();
+            let rep = a.check(k, &hits);
+            assert_eq!(rep.rays, 25 * 64);
+            assert_eq!(rep.mismatches, 0, "{k:?}: {:?}", rep.examples);
+            assert!(rep.hits > 0, "{k:?}: a sample that hits nothing checks little");
+        }
+    }
+    // diffuse rays: from just off the hit triangle, cosine-distributed about its normal on the eye's
+    // side: E[cos] = 2/3, E[cos^2] = 1/2 (over 1500 rays: standard errors under 0.007)
+    let rays = a.read_rays(&g, RayKind::Diffuse).unwrap();
+    let (mut c1, mut c2, mut n) = (0.0f64, 0.0f64, 0usize);
+    for (r, hit) in rays.iter().zip(&a.primary_hits) {
+        if hit.prim >= KD_SKIPPED {
+            assert!(r.dir_tmax[3] < r.org_tmin[3], "a missed pixel gets an inactive ray");
+            continue;
+        }
+        let v = m.tri_f64(hit.prim as usize);
+        let mut nrm = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
+        let o = glam::DVec3::new(r.org_tmin[0] as f64, r.org_tmin[1] as f64, r.org_tmin[2] as f64);
+        if nrm.dot(o - cam.eye.as_dvec3()) > 0.0 {
+            nrm = -nrm;
+        }
+        let d = glam::DVec3::new(r.dir_tmax[0] as f64, r.dir_tmax[1] as f64, r.dir_tmax[2] as f64);
+        assert!((d.length() - 1.0).abs() < 1e-5);
+        let c = d.dot(nrm);
+        assert!(c > 0.0, "a diffuse ray into the surface: {r:?}");
+        // the origin: on the surface side of the plane, within a hair of it
+        let off = (o - v[0]).dot(nrm);
+        assert!(off >= 0.0 && off < 1e-3 * m.bounds().extent().length() as f64, "offset {off}");
+        c1 += c;
+        c2 += c * c;
+        n += 1;
+    }
+    assert!(n > 1500, "{n} diffuse rays");
+    let (m1, m2) = (c1 / n as f64, c2 / n as f64);
+    assert!((m1 - 2.0 / 3.0).abs() < 0.02 && (m2 - 0.5).abs() < 0.02, "E[cos] {m1}, E[cos^2] {m2}");
+    // shadow rays end just short of the light
+    let light = render::default_light(&m);
+    for r in a.read_rays(&g, RayKind::Shadow).unwrap().iter().filter(|r| r.dir_tmax[3] >= r.org_tmin[3]) {
+        let o = glam::Vec3::from_slice(&r.org_tmin[..3]);
+        let end = o + glam::Vec3::from_slice(&r.dir_tmax[..3]) * (r.dir_tmax[3] / 0.9999);
+        assert!((end - light).length() < 1e-3 * (light - o).length(), "{r:?}");
     }
 }

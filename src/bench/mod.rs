@@ -1,9 +1,11 @@
 //! The benchmark harness behind `kdtree-vk bench`: per scene, builds with each builder (GPU:
-//! timestamps, warm-up, median/min/max of repeats; CPU: wall time), traces primary and shadow rays at
-//! the requested size (GPU timestamps, median), measures tree quality (SAH against the CPU reference)
-//! and error (mismatches against the f64 brute force on a ray subset). Rows are JSON-serialisable
-//! with stable keys.
+//! timestamps, warm-up, median/min/max of repeats; CPU: wall time), traces the scene's workload of
+//! primary, shadow and diffuse rays at the requested size (`workload`: the same ray buffers for
+//! every tree and for the driver's BVH; GPU timestamps, median), measures tree quality (SAH against
+//! the CPU reference) and error (mismatches against the f64 brute force on a sample of each ray
+//! buffer, and the image error). Rows are JSON-serialisable with stable keys.
 pub mod plot;
+pub mod workload;
 use crate::kdtree::{sah, KdTree};
 use crate::kernels::build::expert::{Ablation, Plan, Tuning};
 use crate::kernels::build::{build_on_gpu, read_tree, BuildInput, BuildParams, PhaseMs, Quality};
@@ -12,6 +14,7 @@ use crate::render::{self, GpuScene, Renderer};
 use crate::scene::{Camera, Mesh};
 use crate::vk::Buffer;
 use crate::{kdtree, Expert, Gpu, Result};
+use workload::{RayKind, Workload};
 
 #[derive(Clone, Debug)]
 /// What `bench_scene` measures and how often.
@@ -175,9 +178,17 @@ pub struct BenchRow {
     pub trace_shadow_ms: f64,
     /// Shadow rays per second, millions.
     pub shadow_mrays_s: f64,
-    /// Rays that differ from the f64 brute force (verify rules).
+    /// GPU ms of the diffuse bounce rays (median).
+    pub trace_diffuse_ms: f64,
+    /// Diffuse rays per second, millions.
+    pub diffuse_mrays_s: f64,
+    /// Primary rays of the sample that differ from the f64 brute force (verify rules).
     pub mismatches: u64,
-    /// Rays of the subset compared with the brute force.
+    /// Shadow rays of the sample whose occlusion differs from the f64 brute force.
+    pub shadow_mismatches: u64,
+    /// Diffuse rays of the sample that differ from the f64 brute force (verify rules).
+    pub diffuse_mismatches: u64,
+    /// Rays of the sample compared with the brute force, per kind.
     pub rays_checked: u64,
     /// Largest relative distance error among rays both hit.
     pub max_rel_t_error: f64,
@@ -214,42 +225,66 @@ pub const WARMUP_SECONDS: f64 = 0.5;
 
 pub use crate::stats::median;
 
-/// Times primary and shadow rays at the benchmark size; returns the primary hits (row-major) only
-/// when `want_hits` (the anchors compare them), sparing a full-image readback otherwise.
-#[allow(clippy::too_many_arguments)]
+/// Times the workload's primary, shadow and diffuse rays through `scene`'s tree (one of each per
+/// repeat, medians), then checks each buffer's sample against the brute force. `opts`: the shadow
+/// rays of the `no-shadow-skip` ablation, closest hits for `no-any-hit`.
 fn trace(
     g: &Gpu,
     mesh: &Mesh,
+    w: &mut Workload,
     scene: SceneRefs,
-    cam: &Camera,
     o: &BenchOptions,
     opts: render::RenderOptions,
-    want_hits: bool,
     row: &mut BenchRow,
-) -> Result<Option<Vec<crate::gpu_types::GpuHit>>> {
-    let mut r = Renderer::new(&g.ctx, o.width, o.height)?;
-    r.options = opts;
-    let light = render::default_light(mesh);
-    warm_up(o.warmup.max(1), || r.render(&g.ctx, &g.kernels, scene, cam, light, false).map(|_| ()))?;
-    let (mut p, mut s) = (Vec::new(), Vec::new());
-    let mut shadow_rays = 0;
-    for _ in 0..o.repeat.max(1) {
-        let out = r.render(&g.ctx, &g.kernels, scene, cam, light, false)?;
-        p.push(out.primary_ms);
-        s.push(out.shadow_ms);
-        shadow_rays = out.shadow_rays;
+) -> Result<()> {
+    let kinds = [
+        RayKind::Primary,
+        if opts.skip_unlit_shadow_rays { RayKind::Shadow } else { RayKind::ShadowAll },
+        RayKind::Diffuse,
+    ];
+    for k in kinds {
+        w.ensure(g, mesh, scene, k)?;
     }
-    row.trace_primary_ms = median(&mut p);
-    row.trace_shadow_ms = median(&mut s);
-    let n = (o.width * o.height) as f64;
-    row.primary_mrays_s = n / row.trace_primary_ms / 1e3;
-    row.shadow_mrays_s = shadow_rays as f64 / row.trace_shadow_ms.max(1e-9) / 1e3;
+    let closest = !opts.shadow_any_hit;
+    warm_up(o.warmup.max(1), || kinds.iter().try_for_each(|&k| w.trace(g, scene, k, closest, false).map(|_| ())))?;
+    let mut t = [Vec::new(), Vec::new(), Vec::new()];
+    for _ in 0..o.repeat.max(1) {
+        for (i, &k) in kinds.iter().enumerate() {
+            t[i].push(w.trace(g, scene, k, closest, false)?.0);
+        }
+    }
+    let active = kinds.map(|k| w.active(k));
+    set_times(row, o, active, &mut t);
+    if !w.sample.is_empty() {
+        for (i, &k) in kinds.iter().enumerate() {
+            let (_, hits) = w.trace(g, scene, k, closest, true)?;
+            report(row, RayKind::ALL[i], &w.check(k, &hits));
+        }
+    }
+    Ok(())
+}
+
+/// Medians of the primary, shadow and diffuse times, and rays per second of the `active` rays.
+fn set_times(row: &mut BenchRow, o: &BenchOptions, active: [u64; 3], t: &mut [Vec<f64>; 3]) {
+    let ms = t.each_mut().map(|v| median(v));
+    let mrays = |k: usize| active[k] as f64 / ms[k].max(1e-9) / 1e3;
+    (row.trace_primary_ms, row.trace_shadow_ms, row.trace_diffuse_ms) = (ms[0], ms[1], ms[2]);
+    (row.primary_mrays_s, row.shadow_mrays_s, row.diffuse_mrays_s) = (mrays(0), mrays(1), mrays(2));
     row.width = o.width;
     row.height = o.height;
-    if want_hits {
-        return r.primary_hits(&g.ctx).map(Some);
+}
+
+/// A sample's check into the row's fields for that kind of ray.
+fn report(row: &mut BenchRow, kind: RayKind, rep: &render::VerifyReport) {
+    match kind {
+        RayKind::Primary => {
+            row.mismatches = rep.mismatches;
+            row.rays_checked = rep.rays;
+        }
+        RayKind::Shadow | RayKind::ShadowAll => row.shadow_mismatches = rep.mismatches,
+        RayKind::Diffuse => row.diffuse_mismatches = rep.mismatches,
     }
-    Ok(None)
+    row.max_rel_t_error = row.max_rel_t_error.max(rep.max_rel_t_error);
 }
 
 fn quality(mesh: &Mesh, tree: &KdTree, cpu_sah: Option<f64>, row: &mut BenchRow) {
@@ -262,14 +297,11 @@ fn quality(mesh: &Mesh, tree: &KdTree, cpu_sah: Option<f64>, row: &mut BenchRow)
     row.sah_ratio = cpu_sah.map_or(f64::NAN, |c| row.sah_cost / c);
 }
 
-/// The f64 truth on the verify subset: the same for every tree of a scene, so computed once per
-/// scene. `rays`/`pix` are `render::camera_rays` of the subset, `hits` their brute-force closest
-/// hits, `image` the brute-force image (`render::reference::shade_reference`).
+/// The f64 truth of the image error: the brute-force image of the scene at the verify size
+/// (`render::reference::shade_reference`), the same for every tree of a scene, so made once.
 struct Truth {
-    rays: Vec<crate::gpu_types::GpuRay>,
-    pix: Vec<u32>,
-    hits: Vec<Option<render::reference::RefHit>>,
     image: Vec<u8>,
+    size: u32,
 }
 
 impl Truth {
@@ -278,13 +310,13 @@ impl Truth {
         let hits = render::reference::closest_hits(mesh, &rays, 64);
         let image =
             render::reference::shade_reference(mesh, cam, render::default_light(mesh), size, size, &rays, &pix, &hits);
-        Truth { rays, pix, hits, image }
+        Truth { image, size }
     }
 }
 
-/// Error of one tree against the truth: mismatches of the subset's rays, and the RMSE of the whole
-/// pipeline's image (primary, shade, shadow rays, composite) at the subset's size.
-fn error(
+/// The RMSE of the whole pipeline's image (primary, shade, shadow rays, composite) at the verify
+/// size against the brute force's.
+fn image_error(
     g: &Gpu,
     mesh: &Mesh,
     scene: SceneRefs,
@@ -294,13 +326,7 @@ fn error(
     row: &mut BenchRow,
 ) -> Result<()> {
     let Some(t) = truth else { return Ok(()) };
-    let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, scene, &t.rays, false)?;
-    let rep = render::compare(&hits, &t.hits);
-    row.mismatches = rep.mismatches;
-    row.rays_checked = rep.rays;
-    row.max_rel_t_error = rep.max_rel_t_error;
-    let size = (t.rays.len() as f64).sqrt() as u32;
-    let mut r = Renderer::new(&g.ctx, size, size)?;
+    let mut r = Renderer::new(&g.ctx, t.size, t.size)?;
     r.options = opts;
     let img = r.render(&g.ctx, &g.kernels, scene, cam, render::default_light(mesh), true)?;
     row.image_rmse = Some(render::reference::image_rmse(&img.rgba, &t.image));
@@ -326,7 +352,9 @@ pub fn bench_scene(
     }
     let truth = (o.verify_size > 0).then(|| Truth::new(mesh, cam, o.verify_size));
     let truth = truth.as_ref();
-    let want_hits = o.anchors && g.ctx.ray_tracing_supported();
+    let anchors = o.anchors && g.ctx.ray_tracing_supported();
+    // made from the first tree's primary hits, then traced by every tree and the driver
+    let mut wl = None;
     if o.cpu {
         progress("cpu build");
         let mut times = Vec::new();
@@ -346,29 +374,42 @@ pub fn bench_scene(
         quality(mesh, &tree, cpu_sah, &mut row);
         progress("cpu trace");
         let scene = GpuScene::upload(&g.ctx, mesh, &tree)?;
-        trace(g, mesh, scene.refs(), cam, o, Default::default(), false, &mut row)?;
-        error(g, mesh, scene.refs(), cam, Default::default(), truth, &mut row)?;
+        let w = workload(&mut wl, g, mesh, scene.refs(), cam, o, &mut progress)?;
+        trace(g, mesh, w, scene.refs(), o, Default::default(), &mut row)?;
+        image_error(g, mesh, scene.refs(), cam, Default::default(), truth, &mut row)?;
         row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
         rows.push(row);
     }
-    // the first configuration's primary hits, for the anchors' agreement
-    let mut ours = None;
     for config in &o.configs {
         let c = parse_config(config).map_err(crate::Error::Invalid)?;
-        let (row, hits) =
-            bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, want_hits && ours.is_none(), truth, &mut progress)?;
-        if ours.is_none() {
-            ours = hits;
-        }
-        rows.push(row);
+        rows.push(bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, &mut wl, truth, &mut progress)?);
     }
-    if want_hits {
+    if let (true, Some(w)) = (anchors, wl.as_ref()) {
         for fast_trace in [false, true] {
             progress(if fast_trace { "driver BVH (fast trace)" } else { "driver BVH (fast build)" });
-            rows.push(bench_anchor(g, name, mesh, cam, o, fast_trace, ours.as_deref(), truth)?);
+            rows.push(bench_anchor(g, name, mesh, o, fast_trace, w)?);
         }
     }
     Ok(rows)
+}
+
+/// The scene's workload, made from `scene`'s tree if there is none yet.
+fn workload<'a>(
+    wl: &'a mut Option<Workload>,
+    g: &Gpu,
+    mesh: &Mesh,
+    scene: SceneRefs,
+    cam: &Camera,
+    o: &BenchOptions,
+    progress: &mut impl FnMut(&str),
+) -> Result<&'a mut Workload> {
+    if wl.is_none() {
+        if o.verify_size > 0 {
+            progress("ray workload and the f64 brute force of its sample");
+        }
+        *wl = Some(Workload::new(g, mesh, scene, cam, o.width, o.height, o.verify_size)?);
+    }
+    Ok(wl.as_mut().expect("made above"))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -381,10 +422,10 @@ fn bench_gpu(
     cam: &Camera,
     cpu_sah: Option<f64>,
     o: &BenchOptions,
-    want_hits: bool,
+    wl: &mut Option<Workload>,
     truth: Option<&Truth>,
     progress: &mut impl FnMut(&str),
-) -> Result<(BenchRow, Option<Vec<crate::gpu_types::GpuHit>>)> {
+) -> Result<BenchRow> {
     progress(&format!("gpu build ({config})"));
     let ctx = &g.ctx;
     let e = config_.expert(ctx);
@@ -415,10 +456,11 @@ fn bench_gpu(
     progress("gpu trace");
     let scene =
         crate::kernels::trace::SceneRefs { tree: &last.tree, refs: &last.leaf_refs, verts: &verts, indices: &indices };
-    let ours = trace(g, mesh, scene, cam, o, config_.render, want_hits, &mut row)?;
-    error(g, mesh, scene, cam, config_.render, truth, &mut row)?;
+    let w = workload(wl, g, mesh, scene, cam, o, progress)?;
+    trace(g, mesh, w, scene, o, config_.render, &mut row)?;
+    image_error(g, mesh, scene, cam, config_.render, truth, &mut row)?;
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
-    Ok((row, ours))
+    Ok(row)
 }
 
 /// A heightfield terrain of about `tris` triangles (procedural scaling scenes).
@@ -477,8 +519,9 @@ pub fn rows_from_json(text: &str) -> std::result::Result<Vec<BenchRow>, String> 
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
         "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | \
-         refs/tri | primary ms | Mrays/s | shadow ms | mismatches | image RMSE | time to image ms |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+         refs/tri | primary ms | Mrays/s | shadow ms | diffuse ms | mismatches (primary / shadow / diffuse) \
+         | image RMSE | time to image ms |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let cpu = rows.iter().find(|c| c.scene == r.scene && c.config == "cpu_reference").map(|c| c.build_ms_median);
@@ -488,7 +531,7 @@ pub fn table(rows: &[BenchRow]) -> String {
         };
         s += &format!(
             "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} \
-             | {}/{} | {} | {:.2} |\n",
+             | {:.3} | {} / {} / {} of {} | {} | {:.2} |\n",
             r.scene,
             r.config,
             r.triangles,
@@ -503,7 +546,10 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.trace_primary_ms,
             r.primary_mrays_s,
             r.trace_shadow_ms,
+            r.trace_diffuse_ms,
             r.mismatches,
+            r.shadow_mismatches,
+            r.diffuse_mismatches,
             r.rays_checked,
             r.image_rmse.map_or("-".into(), |e| format!("{e:.4}")),
             r.time_to_image_ms
@@ -513,21 +559,19 @@ pub fn table(rows: &[BenchRow]) -> String {
 }
 
 /// The driver's own BVH (VK_KHR_acceleration_structure, PREFER_FAST_BUILD or PREFER_FAST_TRACE) and
-/// ray-tracing pipeline on the same triangles and camera rays: build ms, primary and shadow trace ms,
-/// and hit agreement with the kd-tree's primary hits (`our_hits`, row-major) under the verify rules.
-#[allow(clippy::too_many_arguments)]
+/// ray-tracing pipeline on the same triangles and the same ray buffers (`w`): build ms, primary,
+/// shadow and diffuse trace ms, each sample's check against the brute force, and the primary hits'
+/// agreement with the kd-tree's the workload was made from.
 fn bench_anchor(
     g: &Gpu,
     name: &str,
     mesh: &Mesh,
-    cam: &Camera,
     o: &BenchOptions,
     fast_trace: bool,
-    our_hits: Option<&[crate::gpu_types::GpuHit]>,
-    truth: Option<&Truth>,
+    w: &Workload,
 ) -> Result<BenchRow> {
-    use crate::gpu_types::{GpuHit, KD_SKIPPED};
-    use crate::vk::rt::{hit_bytes, RtPipeline, RtScene};
+    use crate::gpu_types::KD_SKIPPED;
+    use crate::vk::rt::{buffer_push, RtPipeline, RtScene};
     let ctx = &g.ctx;
     let verts = Buffer::from_slice(ctx, "rt vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "rt indices", mesh.flat_indices())?;
@@ -552,8 +596,6 @@ fn bench_anchor(
         config: if fast_trace { "vk_as_fast_trace" } else { "vk_as_fast_build" }.into(),
         device: g.device_name().into(),
         triangles: mesh.triangle_count(),
-        width: o.width,
-        height: o.height,
         gpu_memory_bytes: scene.blas.bytes + scene.tlas.bytes,
         // no kd-tree: no SAH cost (null in JSON)
         sah_cost: f64::NAN,
@@ -563,54 +605,37 @@ fn bench_anchor(
     row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
     row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
     row.build_ms_median = median(&mut times);
-    let n = (o.width * o.height) as u64;
-    let primary = Buffer::new(ctx, "rt primary hits", hit_bytes(n), crate::vk::BufferUsage::Storage)?;
-    let shadow = Buffer::new(ctx, "rt shadow hits", hit_bytes(n), crate::vk::BufferUsage::Storage)?;
-    let light = render::default_light(mesh);
-    let mut push = cam.trace_push(o.width, o.height);
-    push.lower_left[3] = light.x;
-    push.du[3] = light.y;
-    push.dv[3] = light.z;
-    let (mut p, mut s) = (Vec::new(), Vec::new());
-    let both = |push: &mut crate::gpu_types::TracePush| -> Result<(f64, f64)> {
-        push.mode = 0;
-        let tp = pipe.trace(ctx, &scene, push, &primary, &shadow)?;
-        push.mode = 1;
-        Ok((tp, pipe.trace(ctx, &scene, push, &primary, &shadow)?))
+    let hits = w.hit_buffer();
+    let one = |k: RayKind| {
+        let push = buffer_push(w.n, k.any_hit());
+        ctx.submit("fill", |cmd| {
+            ctx.cmd_fill(cmd, hits, crate::gpu_types::SENTINEL);
+            ctx.transfer_to_compute(cmd);
+            Ok(())
+        })?;
+        pipe.trace(ctx, &scene, &push, w.rays(k), hits)
     };
-    warm_up(o.warmup.max(1), || both(&mut push).map(|_| ()))?;
+    warm_up(o.warmup.max(1), || RayKind::ALL.iter().try_for_each(|&k| one(k).map(|_| ())))?;
+    let mut t = [Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..o.repeat.max(1) {
-        let (tp, ts) = both(&mut push)?;
-        p.push(tp);
-        s.push(ts);
+        for (i, &k) in RayKind::ALL.iter().enumerate() {
+            t[i].push(one(k)?);
+        }
     }
-    row.trace_primary_ms = median(&mut p);
-    row.trace_shadow_ms = median(&mut s);
-    row.primary_mrays_s = n as f64 / row.trace_primary_ms / 1e3;
-    let sh: Vec<GpuHit> = ctx.read(&shadow, n as usize)?;
-    let shadow_rays = sh.iter().filter(|h| h.prim != KD_SKIPPED).count();
-    row.shadow_mrays_s = shadow_rays as f64 / row.trace_shadow_ms.max(1e-9) / 1e3;
-    if let Some(ours) = our_hits {
-        let theirs: Vec<GpuHit> = ctx.read(&primary, n as usize)?;
-        let as_ref: Vec<Option<render::reference::RefHit>> = theirs
-            .iter()
-            .map(|h| (h.prim < KD_SKIPPED).then_some(render::reference::RefHit { t: h.t as f64, prim: h.prim }))
-            .collect();
-        row.agreement_mismatches = Some(render::compare(ours, &as_ref).mismatches);
-    }
-    // error against the f64 brute force on the same square subset as the kd-tree rows
-    if let Some(t) = truth {
-        let v = o.verify_size;
-        let mut vp = cam.trace_push(v, v);
-        vp.mode = 0;
-        let vb = Buffer::new(ctx, "rt verify hits", hit_bytes((v * v) as u64), crate::vk::BufferUsage::Storage)?;
-        pipe.trace(ctx, &scene, &vp, &vb, &shadow)?;
-        let rm: Vec<GpuHit> = ctx.read(&vb, (v * v) as usize)?;
-        let tiled: Vec<GpuHit> = t.pix.iter().map(|&i| rm[i as usize]).collect();
-        let rep = render::compare(&tiled, &t.hits);
-        row.mismatches = rep.mismatches;
-        row.rays_checked = rep.rays;
-        row.max_rel_t_error = rep.max_rel_t_error;
+    set_times(&mut row, o, RayKind::ALL.map(|k| w.active(k)), &mut t);
+    for k in RayKind::ALL {
+        one(k)?;
+        let theirs = w.read_hits(g)?;
+        if !w.sample.is_empty() {
+            report(&mut row, k, &w.check(k, &theirs));
+        }
+        if k == RayKind::Primary {
+            let as_ref: Vec<Option<render::reference::RefHit>> = theirs
+                .iter()
+                .map(|h| (h.prim < KD_SKIPPED).then_some(render::reference::RefHit { t: h.t as f64, prim: h.prim }))
+                .collect();
+            row.agreement_mismatches = Some(render::compare(&w.primary_hits, &as_ref).mismatches);
+        }
     }
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;
     Ok(row)

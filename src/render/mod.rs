@@ -212,6 +212,7 @@ impl Renderer {
             width,
             height,
             flags: if self.options.skip_unlit_shadow_rays { 0 } else { SHADE_FLAG_ALL_HITS },
+            ..Default::default()
         };
         let flags = if self.options.shadow_any_hit { TRACE_FLAG_ANY_HIT } else { 0 };
         let stp =
@@ -348,6 +349,58 @@ pub fn trace_rays(
         return Err(Error::Gpu(format!("hit {i} was never written")));
     }
     Ok((out, t[1] - t[0]))
+}
+
+/// Traces the first `n` rays of the device buffer `rays` into `hits` (filled with the sentinel
+/// first; closest hit unless `any_hit`) in one submission, and returns the GPU ms of the trace alone.
+#[allow(clippy::too_many_arguments)]
+pub fn trace_buffer(
+    ctx: &Context,
+    k: &Kernels,
+    scene: SceneRefs,
+    rays: &Buffer,
+    n: u32,
+    any_hit: bool,
+    hits: &Buffer,
+    ts: &Timestamps,
+) -> Result<f64> {
+    let push = TracePush {
+        ray_count: n,
+        mode: TRACE_MODE_BUFFER,
+        flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
+        ..Default::default()
+    };
+    ctx.submit("ray-buffer trace", |cmd| {
+        ctx.cmd_fill(cmd, hits, SENTINEL);
+        ctx.transfer_to_compute(cmd);
+        ts.reset(cmd);
+        ts.write(cmd, 0);
+        record_trace(k, cmd, scene, rays, hits, &push);
+        ts.write(cmd, 1);
+        ctx.compute_to_transfer(cmd);
+        Ok(())
+    })?;
+    let t = ts.read_ms(2)?;
+    Ok(t[1] - t[0])
+}
+
+/// Secondary rays from the first `push.ray_count` hits of `hits` into `rays` (shade.comp: shadow
+/// rays toward `push.light`, or diffuse bounce rays with `SHADE_FLAG_DIFFUSE`), in one submission.
+pub fn shade_rays(
+    ctx: &Context,
+    k: &Kernels,
+    scene: SceneRefs,
+    hits: &Buffer,
+    rays: &Buffer,
+    push: &ShadePush,
+) -> Result<()> {
+    ctx.submit("secondary rays", |cmd| {
+        ctx.cmd_fill(cmd, rays, SENTINEL);
+        ctx.transfer_to_compute(cmd);
+        record_shade(k, cmd, scene, hits, rays, push);
+        ctx.compute_to_transfer(cmd);
+        Ok(())
+    })
 }
 
 /// Primary rays of a camera in 8x8-tile order (the reference culls per tile); with pixel indices.

@@ -93,7 +93,13 @@ pub fn closest_hits(mesh: &Mesh, rays: &[GpuRay], group: usize) -> Vec<Option<Re
                     if !(best >= tmin) {
                         return None;
                     }
+                    // rays of their own origins (secondary rays) skip triangles whose bounding
+                    // sphere the ray's line misses, with margins far above f64 rounding
+                    let du = d.normalize_or_zero();
                     for t in &cand {
+                        if !shared && du != DVec3::ZERO && !line_meets_sphere(o, du, t) {
+                            continue;
+                        }
                         if let Some(th) = intersect_f64(o, d, &t.v, tmin, best) {
                             best = th;
                             hit = Some(RefHit { t: th, prim: t.id });
@@ -104,6 +110,16 @@ pub fn closest_hits(mesh: &Mesh, rays: &[GpuRay], group: usize) -> Vec<Option<Re
                 .collect::<Vec<_>>()
         })
         .collect()
+}
+
+/// Whether the line through `o` along the unit vector `du` comes within the triangle's bounding
+/// sphere (conservatively: the margins cover the rounding of the squared distance).
+fn line_meets_sphere(o: DVec3, du: DVec3, t: &Tri) -> bool {
+    let oc = t.c - o;
+    let along = oc.dot(du);
+    let oc2 = oc.length_squared();
+    let d2 = oc2 - along * along;
+    d2 <= t.r * t.r * (1.0 + 1e-6) + 1e-12 * oc2
 }
 
 /// Triangles whose bounding sphere can meet a ray of the group (all rays share one origin).

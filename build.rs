@@ -95,6 +95,10 @@ const VARIANTS: &[Variant] = &[
     Variant("scan4_p1_counts", &["scan.glsl", "produce_counts.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "1"), PRODUCE]),
     // the node scan (with the node counts) in one dispatch by decoupled look-back
     Variant("scan4_lb_counts", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES]),
+    // the benchmark's ray-cast ablations and profile (trace.glsl says what each leaves out)
+    Variant("trace_norefine", &["trace.glsl"], &[("KD_NO_REFINE", "")]),
+    Variant("trace_hwdiv", &["trace.glsl"], &[("KD_HW_DIV", "")]),
+    Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
 ];
 
 /// Only with the `test-hooks` feature: the test flags' branches, and the CPU twin's bin count.
@@ -104,6 +108,9 @@ const TEST_VARIANTS: &[Variant] = &[
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),
     Variant("exact_probe", &["exact_probe.glsl"], &[]),
+    // kd_div_rn with its fast path's estimate pushed up to 4 ulps off, so its corrections run even
+    // where the hardware divides exactly (lavapipe)
+    Variant("exact_probe_skew", &["exact_probe.glsl"], &[("KD_DIV_TEST_SKEW", "1")]),
 ];
 
 fn main() -> Result<()> {

@@ -52,9 +52,14 @@ void kd_triangle(uint prim, out vec3 a, out vec3 b, out vec3 c) {
     c = kd_vertex(kd_indices[3u * prim + 2u]);
 }
 
-// x / y rounded to nearest even, as IEEE division (denormal results included), from the bits by
-// restoring division: f32 division may be approximate (2.5 ulp in Vulkan, and it is on NVIDIA) and
-// flush denormals. For finite x and finite nonzero y; anything else is left to the hardware division.
+// x / y rounded to nearest even, as IEEE division (denormal results included), from the bits: f32
+// division may be approximate (2.5 ulp in Vulkan, and it is on NVIDIA) and flush denormals. For finite
+// x and finite nonzero y; anything else is left to the hardware division.
+//
+// Normal operands with a normal quotient (every ray direction but the most extreme) take the fast
+// path: the hardware quotient of the two significands as an estimate m, corrected with the exact
+// integer remainder N - m * my until it lies in [0, my), then rounded from it. Everything else, and
+// an estimate more than 8 ulps off, takes restoring division over all 24 bits.
 float kd_div_rn(float x, float y) {
     uint ux = floatBitsToUint(x), uy = floatBitsToUint(y);
     uint sign = (ux ^ uy) & 0x80000000u;
@@ -64,6 +69,34 @@ float kd_div_rn(float x, float y) {
     // significands normalized to [2^23, 2^24): value = m * 2^(e - 150)
     int ex = int(ax >> 23), ey = int(ay >> 23);
     uint mx = ax & 0x7FFFFFu, my = ay & 0x7FFFFFu;
+    if (ex != 0 && ey != 0) {
+        mx |= 0x800000u;
+        my |= 0x800000u;
+        int be = ex - ey + 127;  // biased exponent of the result, for mx2 / my in [1, 2)
+        uint mx2 = mx;
+        if (mx < my) { mx2 <<= 1; be -= 1; }
+        if (be >= 1 && be <= 254) {
+            // the quotient's significand: (mx2 * 2^23) / my in [2^23, 2^24), estimated in f32 (both
+            // significands are exact floats); the remainder R = mx2 * 2^23 - m * my is exact in the low
+            // 32 bits while |R| < 2^31 (the estimate within 128 ulps)
+            float qf = float(mx2) / float(my);
+            uint m = uint(qf * 8388608.0);
+#ifdef KD_DIV_TEST_SKEW
+            m += (mx ^ my) % 9u - 4u;  // tests: an estimate up to 4 ulps off either way
+#endif
+            int R = int((mx2 << 23) - m * my);
+            for (int k = 0; k < 8 && R < 0; ++k) { m -= 1u; R += int(my); }
+            for (int k = 0; k < 8 && R >= int(my); ++k) { m += 1u; R -= int(my); }
+            if (R >= 0 && R < int(my)) {
+                uint r2 = uint(R) << 1;
+                // m carrying into 2^24 moves into the exponent field: the encoding rounds correctly
+                m += (r2 > my || (r2 == my && (m & 1u) != 0u)) ? 1u : 0u;
+                return uintBitsToFloat(sign | ((uint(be - 1) << 23) + m));
+            }
+        }
+        mx &= 0x7FFFFFu;
+        my &= 0x7FFFFFu;
+    }
     if (ex == 0) { int sh = 23 - findMSB(mx); mx <<= uint(sh); ex = 1 - sh; } else { mx |= 0x800000u; }
     if (ey == 0) { int sh = 23 - findMSB(my); my <<= uint(sh); ey = 1 - sh; } else { my |= 0x800000u; }
     int eq = ex - ey;  // quotient = (mx / my) * 2^eq, mx / my in [1/2, 2)
@@ -107,9 +140,16 @@ KdRayPre kd_ray_pre(vec3 d) {
     if (d[p.kz] < 0.0) { uint t = p.kx; p.kx = p.ky; p.ky = t; }
     // correctly rounded on every driver, so a ray through an edge is sheared identically everywhere
     // (the CPU twin and the reference use IEEE division)
+#ifdef KD_HW_DIV
+    // (benchmark ablation: what the exact division costs)
+    p.sx = d[p.kx] / d[p.kz];
+    p.sy = d[p.ky] / d[p.kz];
+    p.sz = 1.0 / d[p.kz];
+#else
     p.sx = kd_div_rn(d[p.kx], d[p.kz]);
     p.sy = kd_div_rn(d[p.ky], d[p.kz]);
     p.sz = kd_div_rn(1.0, d[p.kz]);
+#endif
     return p;
 }
 
@@ -209,6 +249,17 @@ float kd_refine_t(vec3 o, vec3 d, uint prim, float t) {
 }
 #endif
 
+#ifdef KD_COUNT
+// the benchmark's profile: interior steps, leaves visited, triangle tests, deepest stack of the last
+// kd_trace call
+uvec4 kd_count = uvec4(0u);
+#define KD_COUNT_ADD(c, n) kd_count.c += (n)
+#define KD_COUNT_MAX(c, n) kd_count.c = max(kd_count.c, (n))
+#else
+#define KD_COUNT_ADD(c, n)
+#define KD_COUNT_MAX(c, n)
+#endif
+
 // Closest (or any) hit of the ray (o, d) in (tmin, tmax). Returns the primitive id, KD_MISS or KD_FAULT;
 // on a hit, t and uv describe it.
 uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_hit, out vec2 uv_hit) {
@@ -251,6 +302,7 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
         KdNode nd = kd_nodes[node];
         uint kind = nd.b & 3u;
         if (kind != KD_LEAF) {
+            KD_COUNT_ADD(x, 1u);
             uint axis = kind;
             uint below = nd.b >> 2;
             float split = uintBitsToFloat(nd.a);
@@ -280,6 +332,7 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
             if (go_near && go_far) {
                 if (sp >= KD_STACK_SIZE) return KD_FAULT;
                 stack_node[sp] = far_c; stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
+                KD_COUNT_MAX(w, uint(sp));
                 node = near_c; tf = near_t1;
                 continue;
             } else if (go_near) {
@@ -293,6 +346,8 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
             uint first = nd.a;
             uint count = nd.b >> 2;
             if (first > ref_count || count > ref_count - first) return KD_FAULT;
+            KD_COUNT_ADD(y, 1u);
+            KD_COUNT_ADD(z, count);
             for (uint i = 0u; i < count; ++i) {
                 uint prim = kd_refs[first + i];
                 if (prim >= tri_count) return KD_FAULT;

@@ -103,15 +103,18 @@ mod with_hooks {
             (tiny, tiny),
             (f32::MAX, tiny),
         ]);
-        let got = passes::div_rn(&g.ctx, &pairs).unwrap();
-        let bad: Vec<String> = pairs
-            .iter()
-            .zip(&got)
-            .filter(|((x, y), &q)| q != (x / y).to_bits())
-            .take(10)
-            .map(|((x, y), &q)| format!("{x:e} / {y:e}: GPU {:e} ({q:#x}), IEEE {:e}", f32::from_bits(q), x / y))
-            .collect();
-        assert!(bad.is_empty(), "{bad:#?}");
+        // as shipped, and with the fast path's estimate skewed (its corrections exercised)
+        for skew in [false, true] {
+            let got = passes::div_rn(&g.ctx, &pairs, skew).unwrap();
+            let bad: Vec<String> = pairs
+                .iter()
+                .zip(&got)
+                .filter(|((x, y), &q)| q != (x / y).to_bits())
+                .take(10)
+                .map(|((x, y), &q)| format!("{x:e} / {y:e}: GPU {:e} ({q:#x}), IEEE {:e}", f32::from_bits(q), x / y))
+                .collect();
+            assert!(bad.is_empty(), "skew {skew}: {bad:#?}");
+        }
     }
 
     #[test]

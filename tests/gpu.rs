@@ -344,6 +344,7 @@ fn gpu_traversal_equals_its_cpu_twin_bit_for_bit() {
 #[test]
 fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_brute_force() {
     use kdtree_vk::bench::workload::{RayKind, Workload};
+    use kdtree_vk::kernels::trace::TraceVariant;
     let Some(g) = gpu() else { return };
     let m = scene("teapot.obj.gz");
     let (w, h) = (160, 120);
@@ -367,11 +368,24 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
         }
         // both trees, every kind: no mismatch on the sample (whole tiles: 25 of 64 rays)
         for s in [cpu.refs(), gs.refs()] {
-            let (_, hits) = a.trace(&g, s, k, false, true).unwrap();
+            let (_, hits) = a.trace(&g, s, k, TraceVariant::Shipped, false, true).unwrap();
             let rep = a.check(k, &hits);
             assert_eq!(rep.rays, 25 * 64);
             assert_eq!(rep.mismatches, 0, "{k:?}: {:?}", rep.examples);
             assert!(rep.hits > 0, "{k:?}: a sample that hits nothing checks little");
+            // the benchmark's ablations trace the same rays (the hardware division may move a hit
+            // along an edge, never by the tolerance: none here on lavapipe, whose division is exact)
+            for v in [TraceVariant::NoRefine, TraceVariant::HwDiv] {
+                let (_, vh) = a.trace(&g, s, k, v, false, true).unwrap();
+                assert_eq!(a.check(k, &vh).mismatches, 0, "{k:?} {v:?}");
+            }
+            // the counting kernel: the shipped kernel's hits, and counts that add up
+            let p = a.profile(&g, s, k).unwrap();
+            let counted = a.read_hits(&g).unwrap();
+            assert_eq!(bytemuck::cast_slice::<_, u32>(&counted), bytemuck::cast_slice::<_, u32>(&hits));
+            // (a ray reaches each leaf it visits from an interior step, or the root is the leaf)
+            assert!(p.steps > 1.0 && p.leaves > 0.0 && p.leaves <= p.steps + 1.0 && p.tests > 0.0, "{k:?} {p:?}");
+            assert!(p.deepest_stack >= 1 && p.deepest_stack <= KD_STACK_SIZE, "{p:?}");
         }
     }
     // diffuse rays: from just off the hit triangle, cosine-distributed about its normal on the eye's

@@ -104,6 +104,16 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
         render: Default::default(),
     };
     for k in parts {
+        if let Some(v) = k.strip_prefix("trace=") {
+            use crate::kernels::trace::TraceVariant as V;
+            c.render.trace = match v {
+                "shipped" => V::Shipped,
+                "norefine" => V::NoRefine,
+                "hwdiv" => V::HwDiv,
+                _ => return Err(format!("config '{name}': trace must be shipped, norefine or hwdiv")),
+            };
+            continue;
+        }
         if let Some(v) = k.strip_prefix("leaf=") {
             c.build.max_leaf_refs = v
                 .parse()
@@ -190,6 +200,26 @@ pub struct BenchRow {
     pub diffuse_mismatches: u64,
     /// Rays of the sample compared with the brute force, per kind.
     pub rays_checked: u64,
+    /// Profile (kd-tree rows): interior nodes visited per primary ray.
+    pub primary_steps: f64,
+    /// Leaves visited per primary ray.
+    pub primary_leaves: f64,
+    /// Ray/triangle tests per primary ray.
+    pub primary_tests: f64,
+    /// Interior nodes visited per shadow ray.
+    pub shadow_steps: f64,
+    /// Leaves visited per shadow ray.
+    pub shadow_leaves: f64,
+    /// Ray/triangle tests per shadow ray.
+    pub shadow_tests: f64,
+    /// Interior nodes visited per diffuse ray.
+    pub diffuse_steps: f64,
+    /// Leaves visited per diffuse ray.
+    pub diffuse_leaves: f64,
+    /// Ray/triangle tests per diffuse ray.
+    pub diffuse_tests: f64,
+    /// The deepest traversal stack of any ray of the three kinds.
+    pub deepest_stack: u32,
     /// Largest relative distance error among rays both hit.
     pub max_rel_t_error: f64,
     /// RMSE (RGB, full scale 1) of the GPU-rendered image of the subset against the image rendered
@@ -245,22 +275,28 @@ fn trace(
     for k in kinds {
         w.ensure(g, mesh, scene, k)?;
     }
-    let closest = !opts.shadow_any_hit;
-    warm_up(o.warmup.max(1), || kinds.iter().try_for_each(|&k| w.trace(g, scene, k, closest, false).map(|_| ())))?;
+    let (closest, v) = (!opts.shadow_any_hit, opts.trace);
+    warm_up(o.warmup.max(1), || kinds.iter().try_for_each(|&k| w.trace(g, scene, k, v, closest, false).map(|_| ())))?;
     let mut t = [Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..o.repeat.max(1) {
         for (i, &k) in kinds.iter().enumerate() {
-            t[i].push(w.trace(g, scene, k, closest, false)?.0);
+            t[i].push(w.trace(g, scene, k, v, closest, false)?.0);
         }
     }
     let active = kinds.map(|k| w.active(k));
     set_times(row, o, active, &mut t);
     if !w.sample.is_empty() {
         for (i, &k) in kinds.iter().enumerate() {
-            let (_, hits) = w.trace(g, scene, k, closest, true)?;
+            let (_, hits) = w.trace(g, scene, k, v, closest, true)?;
             report(row, RayKind::ALL[i], &w.check(k, &hits));
         }
     }
+    // the profile: what each ray did in this tree (the counting kernel, untimed)
+    let (p0, p1, p2) = (w.profile(g, scene, kinds[0])?, w.profile(g, scene, kinds[1])?, w.profile(g, scene, kinds[2])?);
+    (row.primary_steps, row.primary_leaves, row.primary_tests) = (p0.steps, p0.leaves, p0.tests);
+    (row.shadow_steps, row.shadow_leaves, row.shadow_tests) = (p1.steps, p1.leaves, p1.tests);
+    (row.diffuse_steps, row.diffuse_leaves, row.diffuse_tests) = (p2.steps, p2.leaves, p2.tests);
+    row.deepest_stack = p0.deepest_stack.max(p1.deepest_stack).max(p2.deepest_stack);
     Ok(())
 }
 

@@ -5,7 +5,7 @@
 //! origins, directions, tmin and tmax). A sample of whole 8x8 tiles of each buffer is checked against
 //! the f64 brute force.
 use crate::gpu_types::{GpuHit, GpuRay, ShadePush, KD_FAULT, KD_SKIPPED, SHADE_FLAG_ALL_HITS, SHADE_FLAG_DIFFUSE};
-use crate::kernels::trace::SceneRefs;
+use crate::kernels::trace::{record_trace_counted, SceneRefs, TraceVariant};
 use crate::render::reference::{closest_hits, RefHit};
 use crate::render::{self, VerifyReport};
 use crate::scene::{Camera, Mesh};
@@ -84,7 +84,7 @@ impl Workload {
         let primary_hit_buf = Buffer::new(ctx, "workload primary hits", hit_bytes, BufferUsage::Storage)?;
         let hits = Buffer::new(ctx, "workload hits", hit_bytes, BufferUsage::Storage)?;
         let ts = Timestamps::new(ctx, 2)?;
-        render::trace_buffer(ctx, &g.kernels, scene, &primary_rays, n, false, &primary_hit_buf, &ts)?;
+        render::trace_buffer(ctx, &g.kernels.trace, scene, &primary_rays, n, false, &primary_hit_buf, &ts)?;
         let primary_hits: Vec<GpuHit> = ctx.read(&primary_hit_buf, n as usize)?;
         if let Some(i) = primary_hits.iter().position(|h| h.prim == KD_FAULT || h.prim == crate::gpu_types::SENTINEL) {
             return Err(crate::Error::Gpu(format!("primary ray {i} of the workload faulted or was never traced")));
@@ -159,20 +159,49 @@ impl Workload {
         g.ctx.read(self.rays(kind), self.n as usize)
     }
 
-    /// Traces one kind with the kd-tree in `scene` (shadow rays: any hit unless `closest`): GPU ms,
-    /// and the hits of the whole buffer when `read` (the sample's check needs them).
+    /// Traces one kind with the kd-tree in `scene` and the trace kernel `variant` (shadow rays: any
+    /// hit unless `closest`): GPU ms, and the hits of the whole buffer when `read` (the sample's
+    /// check needs them).
     pub fn trace(
         &self,
         g: &Gpu,
         scene: SceneRefs,
         kind: RayKind,
+        variant: TraceVariant,
         closest: bool,
         read: bool,
     ) -> Result<(f64, Vec<GpuHit>)> {
         let any = kind.any_hit() && !closest;
-        let ms = render::trace_buffer(&g.ctx, &g.kernels, scene, self.rays(kind), self.n, any, &self.hits, &self.ts)?;
+        let k = g.kernels.trace_variant(&g.ctx, variant)?;
+        let ms = render::trace_buffer(&g.ctx, k, scene, self.rays(kind), self.n, any, &self.hits, &self.ts)?;
         let hits = if read { self.read_hits(g)? } else { Vec::new() };
         Ok((ms, hits))
+    }
+
+    /// The traversal profile of one kind through `scene`'s tree (`TraceVariant::Count`): per traced
+    /// ray, the mean interior steps, leaves visited and triangle tests, and the deepest stack.
+    pub fn profile(&self, g: &Gpu, scene: SceneRefs, kind: RayKind) -> Result<TraceProfile> {
+        let ctx = &g.ctx;
+        let k = g.kernels.trace_variant(ctx, TraceVariant::Count)?;
+        let counts = Buffer::new(ctx, "trace counts", self.n as u64 * 16, BufferUsage::Storage)?;
+        let push = crate::vk::rt::buffer_push(self.n, kind.any_hit());
+        ctx.submit("counted trace", |cmd| {
+            ctx.cmd_fill(cmd, &counts, 0);
+            ctx.cmd_fill(cmd, &self.hits, crate::gpu_types::SENTINEL);
+            ctx.transfer_to_compute(cmd);
+            record_trace_counted(k, cmd, scene, self.rays(kind), &self.hits, &counts, &push);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        let c: Vec<[u32; 4]> = ctx.read(&counts, self.n as usize)?;
+        let traced = self.active(kind).max(1) as f64;
+        let sum = |j: usize| c.iter().map(|v| v[j] as u64).sum::<u64>() as f64 / traced;
+        Ok(TraceProfile {
+            steps: sum(0),
+            leaves: sum(1),
+            tests: sum(2),
+            deepest_stack: c.iter().map(|v| v[3]).max().unwrap_or(0),
+        })
     }
 
     /// The hit buffer the last trace wrote (`trace` and the driver's trace write there).
@@ -217,6 +246,19 @@ impl Workload {
         }
         r
     }
+}
+
+/// Traversal counts per traced ray (`Workload::profile`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TraceProfile {
+    /// Interior nodes visited.
+    pub steps: f64,
+    /// Leaves visited.
+    pub leaves: f64,
+    /// Ray/triangle tests.
+    pub tests: f64,
+    /// The deepest traversal stack of any ray.
+    pub deepest_stack: u32,
 }
 
 /// About `want` indices of `0..n` in whole tiles of `TILE` consecutive rays, evenly spaced.

@@ -44,6 +44,34 @@ pub const TABLE: &[KernelSpec] = &[
         bda: None,
     },
     KernelSpec { name: "deform", spv: spirv!("deform"), bindings: 2, push: DP, sizes: &[256], sized: false, bda: None },
+    // the benchmark's ray-cast ablations and profile (`trace::TraceVariant`), made on first use
+    KernelSpec {
+        name: "trace_norefine",
+        spv: spirv!("trace_norefine"),
+        bindings: 6,
+        push: TP,
+        sizes: &[64],
+        sized: false,
+        bda: None,
+    },
+    KernelSpec {
+        name: "trace_hwdiv",
+        spv: spirv!("trace_hwdiv"),
+        bindings: 6,
+        push: TP,
+        sizes: &[64],
+        sized: false,
+        bda: None,
+    },
+    KernelSpec {
+        name: "trace_count",
+        spv: spirv!("trace_count"),
+        bindings: 7,
+        push: TP,
+        sizes: &[64],
+        sized: false,
+        bda: None,
+    },
 ];
 
 /// The pipeline of `TABLE`'s entry `name`.
@@ -63,12 +91,29 @@ pub struct Kernels {
     /// Writes every shared struct for the layout test.
     pub layout_probe: Kernel,
     build: build::BuildKernels,
+    variants: [std::sync::OnceLock<Kernel>; 3],
 }
 
 impl Kernels {
     /// The GPU builder's pipelines.
     pub fn build(&self) -> &build::BuildKernels {
         &self.build
+    }
+
+    /// The trace kernel of a variant (the ablations' are made on first use).
+    pub fn trace_variant(&self, ctx: &Context, v: trace::TraceVariant) -> Result<&Kernel> {
+        use trace::TraceVariant as V;
+        let (slot, name) = match v {
+            V::Shipped => return Ok(&self.trace),
+            V::NoRefine => (0, "trace_norefine"),
+            V::HwDiv => (1, "trace_hwdiv"),
+            V::Count => (2, "trace_count"),
+        };
+        let cell = &self.variants[slot];
+        if cell.get().is_none() {
+            let _ = cell.set(make(ctx, name)?);
+        }
+        Ok(cell.get().expect("set above"))
     }
 }
 
@@ -83,6 +128,7 @@ impl Kernels {
             composite: make(ctx, "composite")?,
             layout_probe: make(ctx, "layout_probe")?,
             build: build::BuildKernels::new(ctx)?,
+            variants: Default::default(),
         })
     }
 }

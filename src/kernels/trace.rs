@@ -4,7 +4,7 @@
 //! is written; the caller puts `compute_to_compute` (or `compute_to_transfer`) before reading it.
 use super::Kernels;
 use crate::gpu_types::{ShadePush, TracePush};
-use crate::vk::{Buffer, Cmd};
+use crate::vk::{Buffer, Cmd, Kernel};
 
 /// The four buffers every ray-cast pass reads.
 pub struct SceneBuffers {
@@ -38,10 +38,45 @@ impl SceneBuffers {
     }
 }
 
+/// The trace kernel as shipped, or one of the benchmark's ablations (glsl/trace.glsl).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TraceVariant {
+    /// trace.comp.
+    #[default]
+    Shipped,
+    /// Without the float-float refinement of the hit distance.
+    NoRefine,
+    /// The hardware's f32 division for the shear constants.
+    HwDiv,
+    /// Per-ray counters (`record_trace_counted`); not for timing.
+    Count,
+}
+
 /// Records the trace pass.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
-    k.trace.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, rays, hits], push);
-    k.trace.dispatch_1d(cmd, push.ray_count as u64);
+    record_trace_with(&k.trace, cmd, s, rays, hits, push);
+}
+
+/// Records the trace pass with the kernel `k` (`Kernels::trace_variant`; not the counting one).
+pub fn record_trace_with(k: &Kernel, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
+    k.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, rays, hits], push);
+    k.dispatch_1d(cmd, push.ray_count as u64);
+}
+
+/// Records the counting trace (`TraceVariant::Count`): per ray, (interior steps, leaves, triangle
+/// tests, deepest stack) into `counts` (16 bytes a ray).
+#[allow(clippy::too_many_arguments)]
+pub fn record_trace_counted(
+    k: &Kernel,
+    cmd: Cmd,
+    s: SceneRefs,
+    rays: &Buffer,
+    hits: &Buffer,
+    counts: &Buffer,
+    push: &TracePush,
+) {
+    k.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, rays, hits, counts], push);
+    k.dispatch_1d(cmd, push.ray_count as u64);
 }
 
 /// Records the shadow-ray setup pass.

@@ -126,11 +126,13 @@ pub struct RenderOptions {
     pub skip_unlit_shadow_rays: bool,
     /// shadow rays stop at the first hit found (any-hit) instead of finding the closest
     pub shadow_any_hit: bool,
+    /// the trace kernel (the benchmark's ray-buffer traces; `render` uses the shipped one)
+    pub trace: crate::kernels::trace::TraceVariant,
 }
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { skip_unlit_shadow_rays: true, shadow_any_hit: true }
+        RenderOptions { skip_unlit_shadow_rays: true, shadow_any_hit: true, trace: Default::default() }
     }
 }
 
@@ -352,11 +354,12 @@ pub fn trace_rays(
 }
 
 /// Traces the first `n` rays of the device buffer `rays` into `hits` (filled with the sentinel
-/// first; closest hit unless `any_hit`) in one submission, and returns the GPU ms of the trace alone.
+/// first; closest hit unless `any_hit`) with the trace kernel `k` (`Kernels::trace` or a variant's)
+/// in one submission, and returns the GPU ms of the trace alone.
 #[allow(clippy::too_many_arguments)]
 pub fn trace_buffer(
     ctx: &Context,
-    k: &Kernels,
+    k: &crate::vk::Kernel,
     scene: SceneRefs,
     rays: &Buffer,
     n: u32,
@@ -375,7 +378,7 @@ pub fn trace_buffer(
         ctx.transfer_to_compute(cmd);
         ts.reset(cmd);
         ts.write(cmd, 0);
-        record_trace(k, cmd, scene, rays, hits, &push);
+        crate::kernels::trace::record_trace_with(k, cmd, scene, rays, hits, &push);
         ts.write(cmd, 1);
         ctx.compute_to_transfer(cmd);
         Ok(())

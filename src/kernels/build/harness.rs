@@ -63,8 +63,13 @@ pub mod passes {
     }
 
     /// `kd_div_rn` (glsl/kdtree_trace.glsl) on the GPU for each pair (x, y): the quotients' bits.
-    pub fn div_rn(ctx: &Context, pairs: &[(f32, f32)]) -> Result<Vec<u32>> {
-        let spv = include_bytes!(concat!(env!("OUT_DIR"), "/exact_probe.spv"));
+    /// `skew`: the fast path's estimate pushed up to 4 ulps off (KD_DIV_TEST_SKEW).
+    pub fn div_rn(ctx: &Context, pairs: &[(f32, f32)], skew: bool) -> Result<Vec<u32>> {
+        let spv: &[u8] = if skew {
+            include_bytes!(concat!(env!("OUT_DIR"), "/exact_probe_skew.spv"))
+        } else {
+            include_bytes!(concat!(env!("OUT_DIR"), "/exact_probe.spv"))
+        };
         let k = Kernel::new(ctx, "exact_probe", spv, 6, 4, 64)?;
         let flat: Vec<u32> = pairs.iter().flat_map(|&(x, y)| [x.to_bits(), y.to_bits()]).collect();
         let input = Buffer::from_slice(ctx, "probe in", &flat)?;

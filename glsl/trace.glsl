@@ -1,0 +1,50 @@
+// trace.glsl: one ray per invocation through the kd-tree; closest hit, or any hit for shadow rays.
+// Rays come from the camera in push constants (TRACE_MODE_CAMERA) or from the ray buffer. trace.comp
+// is the shipped kernel; build.rs compiles the benchmark's ablations from this file too:
+//   KD_NO_REFINE   the f32 hit distance, without the float-float refinement
+//   KD_HW_DIV      the hardware's f32 division for the shear constants (not correctly rounded)
+//   KD_COUNT       per-ray traversal counters into binding 6 (interior steps, leaves, triangle
+//                  tests, deepest stack), for the benchmark's profile
+#ifndef KD_NO_REFINE
+#define KD_REFINE_T
+#endif
+#include "kdtree_trace.glsl"
+
+layout(local_size_x = 64) in;
+layout(std430, binding = 4) readonly buffer RayBuf { Ray rays[]; };
+layout(std430, binding = 5) writeonly buffer HitBuf { Hit hits[]; };
+layout(push_constant) uniform Push { TracePush pc; };
+#ifdef KD_COUNT
+layout(std430, binding = 6) writeonly buffer CountBuf { uvec4 counts[]; };
+#endif
+
+void main() {
+    uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+    if (i >= pc.ray_count) return;
+    vec3 o, d;
+    float tmin, tmax;
+    if (pc.mode == TRACE_MODE_CAMERA) {
+        uint x = i % pc.width, y = i / pc.width;
+        o = pc.eye.xyz;
+        d = normalize(pc.lower_left.xyz + (float(x) + 0.5) * pc.du.xyz + (float(y) + 0.5) * pc.dv.xyz);
+        tmin = 0.0;
+        tmax = 3.0e38;
+    } else {
+        Ray r = rays[i];
+        o = r.org_tmin.xyz; tmin = r.org_tmin.w;
+        d = r.dir_tmax.xyz; tmax = r.dir_tmax.w;
+    }
+    Hit h;
+    h.u = 0.0; h.v = 0.0;
+    if (!(tmax >= tmin)) {
+        h.t = -1.0; h.prim = KD_SKIPPED;
+    } else {
+        float t; vec2 uv;
+        uint prim = kd_trace(o, d, tmin, tmax, (pc.flags & TRACE_FLAG_ANY_HIT) != 0u, t, uv);
+        h.t = t; h.prim = prim; h.u = uv.x; h.v = uv.y;
+    }
+    hits[i] = h;
+#ifdef KD_COUNT
+    counts[i] = kd_count;
+#endif
+}

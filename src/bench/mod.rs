@@ -85,7 +85,8 @@ impl BenchConfig {
 }
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
-/// by comma-separated knobs: `leaf=1..64` (what changes the tree), the tuning knobs of
+/// by comma-separated knobs: `leaf=1..64` and `isect=X` (the SAH's intersection cost: what changes
+/// the tree), `trace=shipped|norefine|hwdiv` (the trace kernel's ablations), the tuning knobs of
 /// `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or
 /// `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -114,6 +115,15 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             };
             continue;
         }
+        if let Some(v) = k.strip_prefix("isect=") {
+            // the SAH's intersection cost against a traversal step of 1 (pbrt's 80 by default)
+            c.build.costs.intersect = v
+                .parse()
+                .ok()
+                .filter(|&x: &f64| (0.1..=1000.0).contains(&x))
+                .ok_or(format!("config '{name}': isect must be a number in 0.1..=1000"))?;
+            continue;
+        }
         if let Some(v) = k.strip_prefix("leaf=") {
             c.build.max_leaf_refs = v
                 .parse()
@@ -136,7 +146,8 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             Ok(a) => c.ablations.push(a),
             Err(e) => {
                 return Err(format!(
-                    "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; tuning {}; {}",
+                    "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; isect=X; \
+                     trace=shipped|norefine|hwdiv; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))

@@ -70,6 +70,7 @@ const NODES: (&str, &str) = ("SCAN_DATA", "scan_nodes");
 const PRODUCE: (&str, &str) = ("SCAN_PRODUCE", "");
 const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
 const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
+const LEAF: (&str, &str) = ("KD_LEAF_TRIS", "");
 
 const VARIANTS: &[Variant] = &[
     // bins per axis of large nodes: the Fast, Balanced and High presets
@@ -96,9 +97,12 @@ const VARIANTS: &[Variant] = &[
     // the node scan (with the node counts) in one dispatch by decoupled look-back
     Variant("scan4_lb_counts", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES]),
     // the benchmark's ray-cast ablations and profile (trace.glsl says what each leaves out)
-    Variant("trace_norefine", &["trace.glsl"], &[("KD_NO_REFINE", "")]),
-    Variant("trace_hwdiv", &["trace.glsl"], &[("KD_HW_DIV", "")]),
+    // the trace kernel over leaf-ordered triangles (what ships where a tree has them)
+    Variant("trace_leaf", &["trace.glsl"], &[LEAF]),
+    Variant("trace_norefine", &["trace.glsl"], &[LEAF, ("KD_NO_REFINE", "")]),
+    Variant("trace_hwdiv", &["trace.glsl"], &[LEAF, ("KD_HW_DIV", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
+    Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
 ];
 
 /// Only with the `test-hooks` feature: the test flags' branches, and the CPU twin's bin count.

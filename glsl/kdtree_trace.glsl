@@ -6,6 +6,9 @@
 //   KD_BINDING + 1: leaf refs{ uint refs[]; }              triangle ids referenced by leaves
 //   KD_BINDING + 2: vertices { float verts[]; }            xyz per vertex, tightly packed
 //   KD_BINDING + 3: indices  { uint idx[]; }               three per triangle
+//   with KD_LEAF_TRIS, KD_LEAF_TRIS_BINDING (default KD_BINDING + 4): leaf triangles { uvec4 [] }
+//                   three cells per leaf reference (leaf_tris.comp), read by the leaves instead of
+//                   refs -> indices -> vertices (13 scattered loads a test, against 3 contiguous)
 //
 // Robustness (why the code looks the way it does):
 // * intersection is Woop, Benthin and Wald (2013), with `precise` so fused multiply-adds cannot make the
@@ -38,6 +41,14 @@ layout(std430, set = KD_SET, binding = KD_BINDING + 0) readonly buffer KdTreeBuf
 layout(std430, set = KD_SET, binding = KD_BINDING + 1) readonly buffer KdRefBuf { uint kd_refs[]; };
 layout(std430, set = KD_SET, binding = KD_BINDING + 2) readonly buffer KdVertBuf { float kd_verts[]; };
 layout(std430, set = KD_SET, binding = KD_BINDING + 3) readonly buffer KdIndexBuf { uint kd_indices[]; };
+#ifdef KD_LEAF_TRIS
+// the leaf-ordered triangles (leaf_tris.comp): reference j's vertices at 3j .. 3j + 2 (float bits),
+// its triangle id in the first cell's w; leaves read them instead of refs -> indices -> vertices
+#ifndef KD_LEAF_TRIS_BINDING
+#define KD_LEAF_TRIS_BINDING (KD_BINDING + 4)
+#endif
+layout(std430, set = KD_SET, binding = KD_LEAF_TRIS_BINDING) readonly buffer KdLeafTriBuf { uvec4 kd_leaf_tris[]; };
+#endif
 
 // relative slack added to plane distances (about 8 ulp)
 #define KD_T_SLACK (1.0 / 1048576.0)
@@ -349,10 +360,19 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
             KD_COUNT_ADD(y, 1u);
             KD_COUNT_ADD(z, count);
             for (uint i = 0u; i < count; ++i) {
+#ifdef KD_LEAF_TRIS
+                uvec4 c0 = kd_leaf_tris[3u * (first + i)];
+                uvec4 c1 = kd_leaf_tris[3u * (first + i) + 1u];
+                uvec4 c2 = kd_leaf_tris[3u * (first + i) + 2u];
+                uint prim = c0.w;
+                if (prim >= tri_count) return KD_FAULT;
+                vec3 v0 = uintBitsToFloat(c0.xyz), v1 = uintBitsToFloat(c1.xyz), v2 = uintBitsToFloat(c2.xyz);
+#else
                 uint prim = kd_refs[first + i];
                 if (prim >= tri_count) return KD_FAULT;
                 vec3 v0, v1, v2;
                 kd_triangle(prim, v0, v1, v2);
+#endif
                 float t;
                 vec2 uv;
                 if (kd_intersect(o, pre, v0, v1, v2, tmin, closest, t, uv)) {

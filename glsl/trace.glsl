@@ -3,11 +3,15 @@
 // is the shipped kernel; build.rs compiles the benchmark's ablations from this file too:
 //   KD_NO_REFINE   the f32 hit distance, without the float-float refinement
 //   KD_HW_DIV      the hardware's f32 division for the shear constants (not correctly rounded)
-//   KD_COUNT       per-ray traversal counters into binding 6 (interior steps, leaves, triangle
-//                  tests, deepest stack), for the benchmark's profile
+//   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
+//                  has them; trace.comp reads refs -> indices -> vertices)
+//   KD_COUNT       per-ray traversal counters into binding 6, or 7 after the leaf triangles
+//                  (interior steps, leaves, triangle tests, deepest stack), for the benchmark's
+//                  profile
 #ifndef KD_NO_REFINE
 #define KD_REFINE_T
 #endif
+#define KD_LEAF_TRIS_BINDING 6
 #include "kdtree_trace.glsl"
 
 layout(local_size_x = 64) in;
@@ -15,7 +19,11 @@ layout(std430, binding = 4) readonly buffer RayBuf { Ray rays[]; };
 layout(std430, binding = 5) writeonly buffer HitBuf { Hit hits[]; };
 layout(push_constant) uniform Push { TracePush pc; };
 #ifdef KD_COUNT
+#ifdef KD_LEAF_TRIS
+layout(std430, binding = 7) writeonly buffer CountBuf { uvec4 counts[]; };
+#else
 layout(std430, binding = 6) writeonly buffer CountBuf { uvec4 counts[]; };
+#endif
 #endif
 
 void main() {

@@ -116,6 +116,8 @@ impl Animator {
                 refs: self.out.leaf_refs(),
                 verts: self.out.vertices(),
                 indices: self.out.indices(),
+                // (the engine build records no leaf triangles: the frame traces through the refs)
+                leaf_tris: None,
             };
             self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
             self.ts.write(cmd, 3);

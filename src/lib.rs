@@ -261,6 +261,7 @@ impl Gpu {
                         refs: &g.leaf_refs,
                         verts,
                         indices,
+                        leaf_tris: g.leaf_tris.as_ref(),
                     }));
                 }
             }

@@ -373,6 +373,9 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             assert_eq!(rep.rays, 25 * 64);
             assert_eq!(rep.mismatches, 0, "{k:?}: {:?}", rep.examples);
             assert!(rep.hits > 0, "{k:?}: a sample that hits nothing checks little");
+            // through refs -> indices -> vertices: the very same hits as over the leaf triangles
+            let (_, rh) = a.trace(&g, s, k, TraceVariant::Refs, false, true).unwrap();
+            assert_eq!(bytemuck::cast_slice::<_, u32>(&rh), bytemuck::cast_slice::<_, u32>(&hits), "{k:?}");
             // the benchmark's ablations trace the same rays (the hardware division may move a hit
             // along an edge, never by the tolerance: none here on lavapipe, whose division is exact)
             for v in [TraceVariant::NoRefine, TraceVariant::HwDiv] {
@@ -423,5 +426,21 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
         let o = glam::Vec3::from_slice(&r.org_tmin[..3]);
         let end = o + glam::Vec3::from_slice(&r.dir_tmax[..3]) * (r.dir_tmax[3] / 0.9999);
         assert!((end - light).length() < 1e-3 * (light - o).length(), "{r:?}");
+    }
+}
+
+#[test]
+fn gpu_builds_write_the_leaf_triangles_the_host_tree_gives() {
+    let Some(g) = gpu() else { return };
+    for name in ["sponza_dabrovic.obj.gz", "stanford-bunny.obj.gz", "CornellBox-Original.obj.gz"] {
+        let m = scene(name);
+        let built = g.build(&m, BuilderKind::Gpu).unwrap();
+        let gt = built.on_gpu().unwrap();
+        let want = built.tree().unwrap().leaf_triangles(&m).unwrap();
+        let lt = gt.leaf_tris.as_ref().expect("leaf triangles within the storage-buffer range");
+        let got: Vec<[u32; 4]> = g.ctx.read(lt, want.len()).unwrap();
+        assert_eq!(got.len(), 3 * gt.ref_count as usize);
+        assert!(got == want, "{name}: the leaf triangles differ from the host tree's");
+        assert!(gt.times.phases.leaf_tris_ms > 0.0);
     }
 }

@@ -2,7 +2,8 @@
 # Issue 18's trace speed on the H100 (about 5 minutes): `kdtree-vk.18` (the like-for-like ray
 # workload: primary, shadow and diffuse ray buffers traced by every configuration and by the
 # driver's PREFER_FAST_BUILD / PREFER_FAST_TRACE BVH) on the dragon, sponza and res2 at 1920x1080:
-# the shipped trace kernel and its ablations (trace=norefine: no float-float hit distance;
+# the shipped trace kernel (over the leaf-ordered triangles) and its ablations (trace=refs: through
+# refs -> indices -> vertices; trace=norefine: no float-float hit distance;
 # trace=hwdiv: the hardware's division for the shear constants) and SAH intersection costs of 20 and 5
 # instead of pbrt's 80 (isect=: other trees), each row with its traversal
 # profile (steps, leaves, tests per ray); before each scene, `kdtree-vk.18a` (the same workload with
@@ -14,7 +15,8 @@ run 60 $BIN bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-siz
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do
   [ -x ./kdtree-vk.18a ] && run 60 ./kdtree-vk.18a bench $S/$sc.obj.gz --no-cpu --no-anchors --repeat 10 \
     --json $R/trace_a_$sc.json > /dev/null 2>&1
-  run 150 $BIN bench $S/$sc.obj.gz --no-cpu --repeat 10 --config balanced --config balanced,trace=norefine \
+  run 150 $BIN bench $S/$sc.obj.gz --no-cpu --repeat 10 --config balanced --config balanced,trace=refs \
+    --config balanced,trace=norefine \
     --config balanced,trace=hwdiv --config balanced,isect=20 --config balanced,isect=5 --json $R/trace_$sc.json > $R/trace_$sc.md 2>$R/trace_$sc.err
   echo "$sc rc=$?" >> $R/trace_rc.txt; save
 done

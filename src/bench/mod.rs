@@ -86,7 +86,7 @@ impl BenchConfig {
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
 /// by comma-separated knobs: `leaf=1..64` and `isect=X` (the SAH's intersection cost: what changes
-/// the tree), `trace=shipped|norefine|hwdiv` (the trace kernel's ablations), the tuning knobs of
+/// the tree), `trace=shipped|refs|norefine|hwdiv` (the trace kernel's ablations), the tuning knobs of
 /// `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or
 /// `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -109,9 +109,10 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             use crate::kernels::trace::TraceVariant as V;
             c.render.trace = match v {
                 "shipped" => V::Shipped,
+                "refs" => V::Refs,
                 "norefine" => V::NoRefine,
                 "hwdiv" => V::HwDiv,
-                _ => return Err(format!("config '{name}': trace must be shipped, norefine or hwdiv")),
+                _ => return Err(format!("config '{name}': trace must be shipped, refs, norefine or hwdiv")),
             };
             continue;
         }
@@ -147,7 +148,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             Err(e) => {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; isect=X; \
-                     trace=shipped|norefine|hwdiv; tuning {}; {}",
+                     trace=shipped|refs|norefine|hwdiv; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))
@@ -501,8 +502,13 @@ fn bench_gpu(
     let tree = read_tree(ctx, &last)?;
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");
-    let scene =
-        crate::kernels::trace::SceneRefs { tree: &last.tree, refs: &last.leaf_refs, verts: &verts, indices: &indices };
+    let scene = crate::kernels::trace::SceneRefs {
+        tree: &last.tree,
+        refs: &last.leaf_refs,
+        verts: &verts,
+        indices: &indices,
+        leaf_tris: last.leaf_tris.as_ref(),
+    };
     let w = workload(wl, g, mesh, scene, cam, o, progress)?;
     trace(g, mesh, w, scene, o, config_.render, &mut row)?;
     image_error(g, mesh, scene, cam, config_.render, truth, &mut row)?;

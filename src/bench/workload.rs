@@ -5,7 +5,7 @@
 //! origins, directions, tmin and tmax). A sample of whole 8x8 tiles of each buffer is checked against
 //! the f64 brute force.
 use crate::gpu_types::{GpuHit, GpuRay, ShadePush, KD_FAULT, KD_SKIPPED, SHADE_FLAG_ALL_HITS, SHADE_FLAG_DIFFUSE};
-use crate::kernels::trace::{record_trace_counted, SceneRefs, TraceVariant};
+use crate::kernels::trace::{record_trace_with, trace_kernel, SceneRefs, TraceVariant};
 use crate::render::reference::{closest_hits, RefHit};
 use crate::render::{self, VerifyReport};
 use crate::scene::{Camera, Mesh};
@@ -84,7 +84,8 @@ impl Workload {
         let primary_hit_buf = Buffer::new(ctx, "workload primary hits", hit_bytes, BufferUsage::Storage)?;
         let hits = Buffer::new(ctx, "workload hits", hit_bytes, BufferUsage::Storage)?;
         let ts = Timestamps::new(ctx, 2)?;
-        render::trace_buffer(ctx, &g.kernels.trace, scene, &primary_rays, n, false, &primary_hit_buf, &ts)?;
+        let k = trace_kernel(&g.kernels, ctx, TraceVariant::Shipped, &scene, false)?;
+        render::trace_buffer(ctx, k, scene, &primary_rays, n, false, &primary_hit_buf, &ts)?;
         let primary_hits: Vec<GpuHit> = ctx.read(&primary_hit_buf, n as usize)?;
         if let Some(i) = primary_hits.iter().position(|h| h.prim == KD_FAULT || h.prim == crate::gpu_types::SENTINEL) {
             return Err(crate::Error::Gpu(format!("primary ray {i} of the workload faulted or was never traced")));
@@ -172,24 +173,25 @@ impl Workload {
         read: bool,
     ) -> Result<(f64, Vec<GpuHit>)> {
         let any = kind.any_hit() && !closest;
-        let k = g.kernels.trace_variant(&g.ctx, variant)?;
+        let k = trace_kernel(&g.kernels, &g.ctx, variant, &scene, false)?;
         let ms = render::trace_buffer(&g.ctx, k, scene, self.rays(kind), self.n, any, &self.hits, &self.ts)?;
         let hits = if read { self.read_hits(g)? } else { Vec::new() };
         Ok((ms, hits))
     }
 
-    /// The traversal profile of one kind through `scene`'s tree (`TraceVariant::Count`): per traced
-    /// ray, the mean interior steps, leaves visited and triangle tests, and the deepest stack.
+    /// The traversal profile of one kind through `scene`'s tree (the counting kernel of the shipped
+    /// path): per traced ray, the mean interior steps, leaves visited and triangle tests, and the
+    /// deepest stack.
     pub fn profile(&self, g: &Gpu, scene: SceneRefs, kind: RayKind) -> Result<TraceProfile> {
         let ctx = &g.ctx;
-        let k = g.kernels.trace_variant(ctx, TraceVariant::Count)?;
+        let (k, leaf) = trace_kernel(&g.kernels, ctx, TraceVariant::Shipped, &scene, true)?;
         let counts = Buffer::new(ctx, "trace counts", self.n as u64 * 16, BufferUsage::Storage)?;
         let push = crate::vk::rt::buffer_push(self.n, kind.any_hit());
         ctx.submit("counted trace", |cmd| {
             ctx.cmd_fill(cmd, &counts, 0);
             ctx.cmd_fill(cmd, &self.hits, crate::gpu_types::SENTINEL);
             ctx.transfer_to_compute(cmd);
-            record_trace_counted(k, cmd, scene, self.rays(kind), &self.hits, &counts, &push);
+            record_trace_with(k, leaf, cmd, scene, self.rays(kind), &self.hits, Some(&counts), &push);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;

@@ -87,6 +87,24 @@ impl KdTree {
         }
     }
 
+    /// The leaf-ordered triangles the trace reads (glsl/leaf_tris.comp's layout): per leaf
+    /// reference, its triangle's three vertices as f32 bits in three 16-byte cells, the triangle id
+    /// in the first cell's last word. None for a tree without references, or with one out of range.
+    pub fn leaf_triangles(&self, mesh: &crate::scene::Mesh) -> Option<Vec<[u32; 4]>> {
+        if self.refs.is_empty() {
+            return None;
+        }
+        let mut out = Vec::with_capacity(self.refs.len() * 3);
+        for &r in &self.refs {
+            let tri = mesh.indices.get(r as usize)?;
+            for (k, &v) in tri.iter().enumerate() {
+                let p = mesh.positions.get(v as usize)?;
+                out.push([p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), if k == 0 { r } else { 0 }]);
+            }
+        }
+        Some(out)
+    }
+
     /// Header followed by nodes: the bytes of the GPU tree buffer.
     pub fn gpu_bytes(&self) -> Vec<u8> {
         let mut v = bytemuck::bytes_of(&self.header()).to_vec();

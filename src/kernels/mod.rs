@@ -17,6 +17,21 @@ macro_rules! spirv {
 }
 
 const TP: u32 = std::mem::size_of::<TracePush>() as u32;
+
+/// A trace kernel's table entry: its name and bindings.
+macro_rules! trace_spec {
+    ($name:literal, $bindings:expr) => {
+        KernelSpec {
+            name: $name,
+            spv: spirv!($name),
+            bindings: $bindings,
+            push: TP,
+            sizes: &[64],
+            sized: false,
+            bda: None,
+        }
+    };
+}
 const SP: u32 = std::mem::size_of::<ShadePush>() as u32;
 const DP: u32 = std::mem::size_of::<DeformPush>() as u32;
 
@@ -44,34 +59,14 @@ pub const TABLE: &[KernelSpec] = &[
         bda: None,
     },
     KernelSpec { name: "deform", spv: spirv!("deform"), bindings: 2, push: DP, sizes: &[256], sized: false, bda: None },
-    // the benchmark's ray-cast ablations and profile (`trace::TraceVariant`), made on first use
-    KernelSpec {
-        name: "trace_norefine",
-        spv: spirv!("trace_norefine"),
-        bindings: 6,
-        push: TP,
-        sizes: &[64],
-        sized: false,
-        bda: None,
-    },
-    KernelSpec {
-        name: "trace_hwdiv",
-        spv: spirv!("trace_hwdiv"),
-        bindings: 6,
-        push: TP,
-        sizes: &[64],
-        sized: false,
-        bda: None,
-    },
-    KernelSpec {
-        name: "trace_count",
-        spv: spirv!("trace_count"),
-        bindings: 7,
-        push: TP,
-        sizes: &[64],
-        sized: false,
-        bda: None,
-    },
+    // the trace kernel over leaf-ordered triangles (binding 6), what ships where the tree has them
+    trace_spec!("trace_leaf", 7),
+    // the benchmark's ray-cast ablations and profile (`trace::TraceVariant`, counts at the last
+    // binding), made on first use
+    trace_spec!("trace_norefine", 7),
+    trace_spec!("trace_hwdiv", 7),
+    trace_spec!("trace_count", 7),
+    trace_spec!("trace_leaf_count", 8),
 ];
 
 /// The pipeline of `TABLE`'s entry `name`.
@@ -82,8 +77,10 @@ pub(crate) fn make(ctx: &Context, name: &str) -> Result<Kernel> {
 
 /// Every pipeline the crate uses, created once per context.
 pub struct Kernels {
-    /// Traces rays (closest or any hit).
+    /// Traces rays (closest or any hit), through refs -> indices -> vertices.
     pub trace: Kernel,
+    /// The same over the leaf-ordered triangles.
+    pub trace_leaf: Kernel,
     /// Spawns shadow rays from primary hits.
     pub shade: Kernel,
     /// Pixel colours from primary and shadow hits.
@@ -91,7 +88,7 @@ pub struct Kernels {
     /// Writes every shared struct for the layout test.
     pub layout_probe: Kernel,
     build: build::BuildKernels,
-    variants: [std::sync::OnceLock<Kernel>; 3],
+    variants: [std::sync::OnceLock<Kernel>; 4],
 }
 
 impl Kernels {
@@ -100,14 +97,17 @@ impl Kernels {
         &self.build
     }
 
-    /// The trace kernel of a variant (the ablations' are made on first use).
-    pub fn trace_variant(&self, ctx: &Context, v: trace::TraceVariant) -> Result<&Kernel> {
-        use trace::TraceVariant as V;
-        let (slot, name) = match v {
-            V::Shipped => return Ok(&self.trace),
-            V::NoRefine => (0, "trace_norefine"),
-            V::HwDiv => (1, "trace_hwdiv"),
-            V::Count => (2, "trace_count"),
+    /// A trace kernel by name: the two shipped ones, or an ablation's or the counting kernels
+    /// (`trace::trace_kernel` picks; these are made on first use).
+    pub(crate) fn trace_named(&self, ctx: &Context, name: &str) -> Result<&Kernel> {
+        let slot = match name {
+            "trace" => return Ok(&self.trace),
+            "trace_leaf" => return Ok(&self.trace_leaf),
+            "trace_norefine" => 0,
+            "trace_hwdiv" => 1,
+            "trace_count" => 2,
+            "trace_leaf_count" => 3,
+            _ => return Err(crate::Error::Invalid(format!("no trace kernel '{name}'"))),
         };
         let cell = &self.variants[slot];
         if cell.get().is_none() {
@@ -124,6 +124,7 @@ impl Kernels {
         check_table(ctx, &[TABLE, build::TABLE, build::TEST_TABLE])?;
         Ok(Kernels {
             trace: make(ctx, "trace")?,
+            trace_leaf: make(ctx, "trace_leaf")?,
             shade: make(ctx, "shade")?,
             composite: make(ctx, "composite")?,
             layout_probe: make(ctx, "layout_probe")?,

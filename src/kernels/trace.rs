@@ -1,5 +1,6 @@
 //! Ray-cast passes: trace (closest or any hit), shade (spawn shadow rays), composite (pixels).
-//! Bindings 0-3 are the scene (tree, refs, vertices, indices: see glsl/kdtree_trace.glsl).
+//! Bindings 0-3 are the scene (tree, refs, vertices, indices: see glsl/kdtree_trace.glsl); the trace
+//! also binds the scene's leaf-ordered triangles where it has them (`SceneRefs::leaf_tris`).
 //! Entry: the scene buffers and the pass inputs are visible to compute reads. Exit: the pass output
 //! is written; the caller puts `compute_to_compute` (or `compute_to_transfer`) before reading it.
 use super::Kernels;
@@ -16,9 +17,11 @@ pub struct SceneBuffers {
     pub verts: Buffer,
     /// Triangle indices.
     pub indices: Buffer,
+    /// The leaf-ordered triangles (`KdTree::leaf_triangles`), where they fit one storage buffer.
+    pub leaf_tris: Option<Buffer>,
 }
 
-/// The same four, borrowed (e.g. from an engine build's outputs).
+/// The same, borrowed (e.g. from an engine build's outputs).
 #[derive(Clone, Copy)]
 pub struct SceneRefs<'a> {
     /// Tree buffer: header + nodes.
@@ -29,53 +32,86 @@ pub struct SceneRefs<'a> {
     pub verts: &'a Buffer,
     /// Triangle indices.
     pub indices: &'a Buffer,
+    /// The leaf-ordered triangles, where the tree has them (the trace then reads them instead of
+    /// refs -> indices -> vertices).
+    pub leaf_tris: Option<&'a Buffer>,
 }
 
 impl SceneBuffers {
     /// All four, borrowed.
     pub fn refs(&self) -> SceneRefs<'_> {
-        SceneRefs { tree: &self.tree, refs: &self.refs, verts: &self.verts, indices: &self.indices }
+        SceneRefs {
+            tree: &self.tree,
+            refs: &self.refs,
+            verts: &self.verts,
+            indices: &self.indices,
+            leaf_tris: self.leaf_tris.as_ref(),
+        }
     }
 }
 
 /// The trace kernel as shipped, or one of the benchmark's ablations (glsl/trace.glsl).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum TraceVariant {
-    /// trace.comp.
+    /// What ships: over the leaf-ordered triangles where the scene has them, else through the refs.
     #[default]
     Shipped,
-    /// Without the float-float refinement of the hit distance.
+    /// Through refs -> indices -> vertices even where the scene has leaf triangles.
+    Refs,
+    /// Without the float-float refinement of the hit distance (needs leaf triangles).
     NoRefine,
-    /// The hardware's f32 division for the shear constants.
+    /// The hardware's f32 division for the shear constants (needs leaf triangles).
     HwDiv,
-    /// Per-ray counters (`record_trace_counted`); not for timing.
-    Count,
 }
 
-/// Records the trace pass.
+/// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
+/// and whether it binds the leaf triangles.
+pub fn trace_kernel<'k>(
+    k: &'k Kernels,
+    ctx: &crate::vk::Context,
+    v: TraceVariant,
+    s: &SceneRefs,
+    counted: bool,
+) -> crate::Result<(&'k Kernel, bool)> {
+    let leaf = s.leaf_tris.is_some() && v != TraceVariant::Refs;
+    let name = match (v, leaf, counted) {
+        (_, true, true) => "trace_leaf_count",
+        (_, false, true) => "trace_count",
+        (TraceVariant::NoRefine | TraceVariant::HwDiv, false, false) => {
+            return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles")))
+        }
+        (TraceVariant::NoRefine, true, false) => "trace_norefine",
+        (TraceVariant::HwDiv, true, false) => "trace_hwdiv",
+        (_, true, false) => "trace_leaf",
+        (_, false, false) => "trace",
+    };
+    Ok((k.trace_named(ctx, name)?, leaf))
+}
+
+/// Records the trace pass with the shipped kernel for `s`.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
-    record_trace_with(&k.trace, cmd, s, rays, hits, push);
+    let (kernel, leaf) = if s.leaf_tris.is_some() { (&k.trace_leaf, true) } else { (&k.trace, false) };
+    record_trace_with(kernel, leaf, cmd, s, rays, hits, None, push);
 }
 
-/// Records the trace pass with the kernel `k` (`Kernels::trace_variant`; not the counting one).
-pub fn record_trace_with(k: &Kernel, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
-    k.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, rays, hits], push);
-    k.dispatch_1d(cmd, push.ray_count as u64);
-}
-
-/// Records the counting trace (`TraceVariant::Count`): per ray, (interior steps, leaves, triangle
-/// tests, deepest stack) into `counts` (16 bytes a ray).
+/// Records the trace pass with the kernel `k` from `trace_kernel` (`leaf`: it binds the leaf
+/// triangles; `counts`: the counting kernel's per-ray (interior steps, leaves, triangle tests,
+/// deepest stack), 16 bytes a ray).
 #[allow(clippy::too_many_arguments)]
-pub fn record_trace_counted(
+pub fn record_trace_with(
     k: &Kernel,
+    leaf: bool,
     cmd: Cmd,
     s: SceneRefs,
     rays: &Buffer,
     hits: &Buffer,
-    counts: &Buffer,
+    counts: Option<&Buffer>,
     push: &TracePush,
 ) {
-    k.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, rays, hits, counts], push);
+    let mut b = vec![s.tree, s.refs, s.verts, s.indices, rays, hits];
+    b.extend(s.leaf_tris.filter(|_| leaf));
+    b.extend(counts);
+    k.bind(cmd, &b, push);
     k.dispatch_1d(cmd, push.ray_count as u64);
 }
 

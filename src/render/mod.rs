@@ -41,6 +41,12 @@ impl GpuScene {
                 refs: Buffer::from_slice(ctx, "kd leaf refs", refs)?,
                 verts: Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?,
                 indices: Buffer::from_slice(ctx, "indices", mesh.flat_indices())?,
+                leaf_tris: match tree.leaf_triangles(mesh) {
+                    Some(t) if (t.len() * 16) as u64 <= ctx.max_storage_buffer_range() => {
+                        Some(Buffer::from_slice(ctx, "kd leaf triangles", &t)?)
+                    }
+                    _ => None,
+                },
             },
             tri_count: mesh.triangle_count() as u32,
         })
@@ -354,12 +360,12 @@ pub fn trace_rays(
 }
 
 /// Traces the first `n` rays of the device buffer `rays` into `hits` (filled with the sentinel
-/// first; closest hit unless `any_hit`) with the trace kernel `k` (`Kernels::trace` or a variant's)
-/// in one submission, and returns the GPU ms of the trace alone.
+/// first; closest hit unless `any_hit`) with the trace kernel `k` (`kernels::trace::trace_kernel`;
+/// `leaf`: it binds the leaf triangles) in one submission, and returns the GPU ms of the trace alone.
 #[allow(clippy::too_many_arguments)]
 pub fn trace_buffer(
     ctx: &Context,
-    k: &crate::vk::Kernel,
+    (k, leaf): (&crate::vk::Kernel, bool),
     scene: SceneRefs,
     rays: &Buffer,
     n: u32,
@@ -378,7 +384,7 @@ pub fn trace_buffer(
         ctx.transfer_to_compute(cmd);
         ts.reset(cmd);
         ts.write(cmd, 0);
-        crate::kernels::trace::record_trace_with(k, cmd, scene, rays, hits, &push);
+        crate::kernels::trace::record_trace_with(k, leaf, cmd, scene, rays, hits, None, &push);
         ts.write(cmd, 1);
         ctx.compute_to_transfer(cmd);
         Ok(())

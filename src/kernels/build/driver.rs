@@ -19,6 +19,9 @@ pub struct GpuTree {
     pub tree: Buffer,
     /// Leaf references.
     pub leaf_refs: Buffer,
+    /// The leaf-ordered triangles the trace reads (leaf_tris.comp; None where they would exceed
+    /// maxStorageBufferRange, or the tree has no references).
+    pub leaf_tris: Option<Buffer>,
     /// Nodes in the tree.
     pub node_count: u32,
     /// Number of references.
@@ -132,7 +135,8 @@ pub fn build_with_capacities(
             }
             continue;
         }
-        let times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
+        let mut times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
+        let leaf_tris = leaf_triangles(ctx, k, input, &b.tree, &b.leaf_refs, st.leaf_refs, &mut times)?;
         let level_stats = st
             .level_stats
             .iter()
@@ -143,6 +147,7 @@ pub fn build_with_capacities(
         return Ok(GpuTree {
             tree: b.tree,
             leaf_refs: b.leaf_refs,
+            leaf_tris,
             node_count: st.total_nodes,
             ref_count: st.leaf_refs,
             depth: st.depth.max(st.subtree_depth),
@@ -159,6 +164,39 @@ pub fn build_with_capacities(
             mesh: None,
         });
     }
+}
+
+/// The leaf-ordered triangles of a finished build (leaf_tris.comp over its `refs` references), in
+/// one timed submission whose GPU time joins the build's (`leaf_tris_ms`); None where they would
+/// exceed maxStorageBufferRange (the trace then reads through the refs).
+fn leaf_triangles(
+    ctx: &Context,
+    k: &BuildKernels,
+    input: &BuildInput,
+    tree: &Buffer,
+    leaf_refs: &Buffer,
+    refs: u32,
+    times: &mut PhaseTimes,
+) -> Result<Option<Buffer>> {
+    let bytes = refs as u64 * 48;
+    if refs == 0 || bytes > ctx.max_storage_buffer_range() {
+        return Ok(None);
+    }
+    let out = Buffer::new(ctx, "kd leaf triangles (gpu)", bytes, crate::vk::BufferUsage::Storage)?;
+    let ts = Timestamps::new(ctx, 2)?;
+    ctx.submit("leaf triangles", |cmd| {
+        ts.reset(cmd);
+        ts.write(cmd, 0);
+        k.leaf_tris.bind(cmd, &[tree, leaf_refs, input.verts, input.indices, &out], &refs);
+        k.leaf_tris.dispatch_1d(cmd, refs as u64);
+        ts.write(cmd, 1);
+        ctx.compute_to_compute(cmd);
+        Ok(())
+    })?;
+    let t = ts.read_ms(2)?;
+    times.phases.leaf_tris_ms = t[1] - t[0];
+    times.total_ms += t[1] - t[0];
+    Ok(Some(out))
 }
 
 /// Uploads a host mesh and builds over it; the tree and the mesh stay on the GPU (`GpuTree::mesh`).

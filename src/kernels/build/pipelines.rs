@@ -63,6 +63,16 @@ pub const TABLE: &[KernelSpec] = &[
         sizes: &[256],
         sized: false,
     },
+    // after the build: the leaf-ordered triangles the trace reads
+    KernelSpec {
+        name: "leaf_tris",
+        spv: spv!("leaf_tris"),
+        bda: None,
+        bindings: 5,
+        push: 4,
+        sizes: &[256],
+        sized: false,
+    },
     fixed!("build_prep", 256),
     fixed!("build_compact", 256),
     fixed!("build_level_init", 1),
@@ -180,6 +190,8 @@ pub struct BuildKernels {
     pub(crate) subtree_end: Kernel,
     subtree_copy: SizedKernel,
     pub(crate) finish: Kernel,
+    /// the leaf-ordered triangles, after the build
+    pub(crate) leaf_tris: Kernel,
     pub(crate) scan2: [Kernel; 3],
     pub(crate) scan4: [Kernel; 3],
     /// test-hooks: the variants whose test branches are compiled in
@@ -245,6 +257,7 @@ impl BuildKernels {
             subtree_end: k("build_subtree_end")?,
             subtree_copy: sized("build_subtree_copy")?,
             finish: k("build_finish")?,
+            leaf_tris: k("leaf_tris")?,
             scan2: [k("scan2_p1")?, k("scan2_p2")?, k("scan2_p3")?],
             scan4: [k("scan4_p1")?, k("scan4_p2")?, k("scan4_p3")?],
             #[cfg(feature = "test-hooks")]

@@ -20,13 +20,24 @@ pub struct PhaseMs {
     /// The subtree pass after the levels (both builds of every small subtree, their scan) and the
     /// header.
     pub subtree_ms: f64,
+    /// The leaf-ordered triangle array the trace reads (leaf_tris.comp), after the build.
+    pub leaf_tris_ms: f64,
 }
 
 impl PhaseMs {
-    fn to_array(self) -> [f64; 7] {
-        [self.bounds_ms, self.bin_ms, self.split_ms, self.classify_ms, self.scan_ms, self.scatter_ms, self.subtree_ms]
+    fn to_array(self) -> [f64; 8] {
+        [
+            self.bounds_ms,
+            self.bin_ms,
+            self.split_ms,
+            self.classify_ms,
+            self.scan_ms,
+            self.scatter_ms,
+            self.subtree_ms,
+            self.leaf_tris_ms,
+        ]
     }
-    fn from_array(a: [f64; 7]) -> PhaseMs {
+    fn from_array(a: [f64; 8]) -> PhaseMs {
         PhaseMs {
             bounds_ms: a[0],
             bin_ms: a[1],
@@ -35,6 +46,7 @@ impl PhaseMs {
             scan_ms: a[4],
             scatter_ms: a[5],
             subtree_ms: a[6],
+            leaf_tris_ms: a[7],
         }
     }
     /// The per-phase medians of several builds (zero for none).

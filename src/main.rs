@@ -140,6 +140,13 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// The compiler's statistics of the trace kernels (registers, spills, ...), where the device
+    /// reports them (VK_KHR_pipeline_executable_properties)
+    KernelStats {
+        /// Print them as JSON ({kernel: {statistic: value}})
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Args, Clone)]
@@ -600,6 +607,32 @@ fn run() -> Result<i32> {
                 kdtree_vk::bench::rows_from_json(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
             kdtree_vk::bench::plot::plot(&rows, &out)?;
             println!("wrote {} ({} rows)", out.display(), rows.len());
+            Ok(0)
+        }
+        Some(Cmd::KernelStats { json: as_json }) => {
+            // (read when the device is opened: statistics are captured for its pipelines only)
+            std::env::set_var("KDTREE_PIPELINE_STATS", "1");
+            let g = gpu(cli.device)?;
+            let all = g.kernels.trace_statistics(&g.ctx)?;
+            if all.iter().all(|(_, st)| st.is_empty()) {
+                bail!("{} reports no pipeline statistics (VK_KHR_pipeline_executable_properties)", g.device_name());
+            }
+            if as_json {
+                let m: serde_json::Map<String, serde_json::Value> = all
+                    .iter()
+                    .map(|(k, st)| {
+                        let o = st.iter().map(|(n, v)| (n.clone(), serde_json::Value::String(v.clone()))).collect();
+                        (k.to_string(), serde_json::Value::Object(o))
+                    })
+                    .collect();
+                println!("{}", serde_json::to_string_pretty(&m)?);
+                return Ok(0);
+            }
+            println!("{}", g.device_name());
+            for (k, st) in all {
+                let list: Vec<String> = st.iter().map(|(n, v)| format!("{n} {v}")).collect();
+                println!("{k}: {}", list.join(", "));
+            }
             Ok(0)
         }
         Some(Cmd::Devices { json: as_json }) => {

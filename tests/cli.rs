@@ -238,3 +238,21 @@ fn devices_lists_every_device_with_its_unmet_requirements() {
     assert_eq!(code, 0);
     assert!(text.contains("usable"), "{text}");
 }
+
+#[test]
+fn kernel_stats_reports_the_compilers_statistics_or_says_the_device_has_none() {
+    if !has_gpu() {
+        return;
+    }
+    let (code, out, err) = run(&["kernel-stats"]);
+    if code == 0 {
+        // a device with VK_KHR_pipeline_executable_properties: a line per trace kernel
+        for k in ["trace:", "trace_leaf:", "trace_count:"] {
+            assert!(out.lines().any(|l| l.starts_with(k)), "{out}");
+        }
+    } else {
+        // (lavapipe): a clear error, not a panic
+        assert!(err.contains("VK_KHR_pipeline_executable_properties"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

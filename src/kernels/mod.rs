@@ -97,6 +97,15 @@ impl Kernels {
         &self.build
     }
 
+    /// Every trace kernel's compiler statistics (`Kernel::stats`; empty unless the device was
+    /// opened with KDTREE_PIPELINE_STATS and reports them), the ablations' made for it.
+    pub fn trace_statistics(&self, ctx: &Context) -> Result<Vec<(&'static str, crate::vk::Statistics)>> {
+        ["trace", "trace_leaf", "trace_norefine", "trace_hwdiv", "trace_count", "trace_leaf_count"]
+            .into_iter()
+            .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
+            .collect()
+    }
+
     /// A trace kernel by name: the two shipped ones, or an ablation's or the counting kernels
     /// (`trace::trace_kernel` picks; these are made on first use).
     pub(crate) fn trace_named(&self, ctx: &Context, name: &str) -> Result<&Kernel> {

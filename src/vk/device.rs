@@ -20,6 +20,9 @@ pub struct Device {
     pub(crate) physical: vk::PhysicalDevice,
     pub(crate) raw: ash::Device,
     pub(crate) push_desc: ash::khr::push_descriptor::Device,
+    /// VK_KHR_pipeline_executable_properties, on devices the crate opened with
+    /// KDTREE_PIPELINE_STATS set (`pipeline_stats_wanted`): every pipeline's compiler statistics
+    pub(crate) exec_props: Option<ash::khr::pipeline_executable_properties::Device>,
     /// ray-tracing entry points and properties, where the device has them
     pub(crate) rt: Option<super::rt::RtDevice>,
     /// bufferDeviceAddress enabled: every buffer gets SHADER_DEVICE_ADDRESS usage
@@ -166,6 +169,13 @@ pub(crate) fn device_extensions(has: &dyn Fn(&CStr) -> bool, ray_tracing: bool) 
     v
 }
 
+/// Whether to enable VK_KHR_pipeline_executable_properties (the compiler's statistics of every
+/// pipeline, for `kdtree-vk kernel-stats`): asked for with KDTREE_PIPELINE_STATS, where offered.
+/// Off by default: capturing statistics may change how a driver compiles.
+pub(crate) fn pipeline_stats_wanted(caps: &Caps) -> bool {
+    std::env::var_os("KDTREE_PIPELINE_STATS").is_some() && caps.has(ash::khr::pipeline_executable_properties::NAME)
+}
+
 impl Device {
     /// Creates a logical device on `physical` (compute queue, push descriptors, the memory budget
     /// and ray tracing where the device has them). On failure nothing is left to
@@ -184,7 +194,11 @@ impl Device {
         let qci = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&prio)];
         // ray tracing only for the driver's-BVH anchor in benchmarks
         let rt = caps.ray_tracing && std::env::var("KDTREE_NO_RT").is_err();
-        let chosen = device_extensions(&|n| caps.has(n), rt);
+        let mut chosen = device_extensions(&|n| caps.has(n), rt);
+        let stats = pipeline_stats_wanted(caps);
+        if stats {
+            chosen.push(ash::khr::pipeline_executable_properties::NAME);
+        }
         let exts: Vec<*const std::ffi::c_char> = chosen.iter().map(|n| n.as_ptr()).collect();
         let budget = chosen.contains(&ash::ext::memory_budget::NAME);
         // buffer device addresses wherever the device has them: the ray-tracing anchors, and the
@@ -202,6 +216,11 @@ impl Device {
         if rt {
             dci = dci.push_next(&mut rt_on).push_next(&mut as_on);
         }
+        let mut stats_on =
+            vk::PhysicalDevicePipelineExecutablePropertiesFeaturesKHR::default().pipeline_executable_info(true);
+        if stats {
+            dci = dci.push_next(&mut stats_on);
+        }
         let raw = unsafe { instance.create_device(physical, &dci, None) }.map_err(vk_err("vkCreateDevice"))?;
         Ok((raw, queue_family, rt, budget))
     }
@@ -212,8 +231,11 @@ impl Device {
         let debug_device = a.debug.as_ref().map(|_| ash::ext::debug_utils::Device::new(&a.instance, &a.raw));
         let push_desc = ash::khr::push_descriptor::Device::new(&a.instance, &a.raw);
         let rt = a.ray_tracing.then(|| super::rt::RtDevice::new(&a.instance, &a.raw, a.physical));
+        let exec_props = (a.owned && pipeline_stats_wanted(caps))
+            .then(|| ash::khr::pipeline_executable_properties::Device::new(&a.instance, &a.raw));
         Device {
             push_desc,
+            exec_props,
             rt,
             allocator: ManuallyDrop::new(a.allocator),
             owned: a.owned,

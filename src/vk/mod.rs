@@ -33,7 +33,7 @@ pub use context::RawDevice;
 pub use device::Device;
 pub use instance::{list_devices, DeviceInfo, DeviceSelect};
 pub use memory::MemoryReport;
-pub use pipeline::{check_table, find_spec, Kernel, KernelSpec};
+pub use pipeline::{check_table, find_spec, Kernel, KernelSpec, Statistics};
 pub use requirements::{requirements, unmet_requirements, Requirements};
 pub use submit::{QueueLock, DEFAULT_WAIT_LIMIT};
 pub use timestamps::Timestamps;

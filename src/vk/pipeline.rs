@@ -7,6 +7,33 @@ use crate::{Error, Result};
 use ash::vk;
 use std::sync::Arc;
 
+/// A pipeline's compiler statistics: (name, value) as the driver reports them.
+pub type Statistics = Vec<(String, String)>;
+
+/// The statistics of every executable of `pipeline` (a compute pipeline has one), as text.
+fn statistics(x: &ash::khr::pipeline_executable_properties::Device, pipeline: vk::Pipeline) -> Statistics {
+    let info = vk::PipelineInfoKHR::default().pipeline(pipeline);
+    let Ok(execs) = (unsafe { x.get_pipeline_executable_properties(&info) }) else { return Vec::new() };
+    let mut out = Vec::new();
+    for i in 0..execs.len() as u32 {
+        let ei = vk::PipelineExecutableInfoKHR::default().pipeline(pipeline).executable_index(i);
+        let Ok(st) = (unsafe { x.get_pipeline_executable_statistics(&ei) }) else { continue };
+        for s in &st {
+            let name = s.name_as_c_str().map(|c| c.to_string_lossy().into_owned()).unwrap_or_default();
+            let v = unsafe {
+                match s.format {
+                    vk::PipelineExecutableStatisticFormatKHR::BOOL32 => (s.value.b32 != 0).to_string(),
+                    vk::PipelineExecutableStatisticFormatKHR::INT64 => s.value.i64.to_string(),
+                    vk::PipelineExecutableStatisticFormatKHR::UINT64 => s.value.u64.to_string(),
+                    _ => s.value.f64.to_string(),
+                }
+            };
+            out.push((name, v));
+        }
+    }
+    out
+}
+
 /// A compute pipeline with its push-descriptor set layout and push constants.
 pub struct Kernel {
     pipeline: vk::Pipeline,
@@ -18,6 +45,9 @@ pub struct Kernel {
     pub name: &'static str,
     /// The shader's local_size_x.
     pub local_size: u32,
+    /// The compiler's statistics of the pipeline (name, value), where the device reports them
+    /// (VK_KHR_pipeline_executable_properties, enabled with KDTREE_PIPELINE_STATS); else empty.
+    pub stats: Statistics,
     dev: Arc<Device>,
 }
 
@@ -217,13 +247,19 @@ impl Kernel {
         if !spec.is_empty() {
             stage = stage.specialization_info(&spec_info);
         }
-        let ci = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
+        let flags = if d.exec_props.is_some() {
+            vk::PipelineCreateFlags::CAPTURE_STATISTICS_KHR
+        } else {
+            vk::PipelineCreateFlags::empty()
+        };
+        let ci = [vk::ComputePipelineCreateInfo::default().flags(flags).stage(stage).layout(layout)];
         let p = unsafe { d.raw.create_compute_pipelines(vk::PipelineCache::null(), &ci, None) };
         unsafe { d.raw.destroy_shader_module(sm, None) };
         let pipeline = p.map_err(|(_, e)| vk_err("vkCreateComputePipelines")(e))?[0];
         ctx.set_name(pipeline, name);
         d.pipelines_made.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        Ok(Kernel { pipeline, layout, set_layout, bindings, push_size, name, local_size, dev: d.clone() })
+        let stats = d.exec_props.as_ref().map_or(Vec::new(), |x| statistics(x, pipeline));
+        Ok(Kernel { pipeline, layout, set_layout, bindings, push_size, name, local_size, stats, dev: d.clone() })
     }
 
     /// Binds the pipeline and its buffers and pushes the constants.

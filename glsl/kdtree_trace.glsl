@@ -271,6 +271,25 @@ uvec4 kd_count = uvec4(0u);
 #define KD_COUNT_MAX(c, n)
 #endif
 
+// The loop's shape. By default one node an iteration (Aila and Laine's "if-if"): a warp's rays at
+// interior nodes and those in leaves take both branches in turn. With KD_WHILE_WHILE a ray first
+// descends interior nodes down to a leaf ("while-while"), so the warp tests its leaves together.
+// Both visit the same nodes in the same order: the same hits, bit for bit.
+#ifdef KD_WHILE_WHILE
+#define KD_DESCEND while
+#define KD_NEXT_NODE                                                     \
+    ++step;                                                              \
+    if (node >= node_count || step >= KD_MAX_STEPS) return KD_FAULT;     \
+    nd = kd_nodes[node];                                                 \
+    kind = nd.b & 3u;                                                    \
+    continue
+#define KD_NO_CHILD break
+#else
+#define KD_DESCEND if
+#define KD_NEXT_NODE continue
+#define KD_NO_CHILD
+#endif
+
 // Closest (or any) hit of the ray (o, d) in (tmin, tmax). Returns the primitive id, KD_MISS or KD_FAULT;
 // on a hit, t and uv describe it.
 uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_hit, out vec2 uv_hit) {
@@ -312,7 +331,7 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
         if (node >= node_count) return KD_FAULT;
         KdNode nd = kd_nodes[node];
         uint kind = nd.b & 3u;
-        if (kind != KD_LEAF) {
+        KD_DESCEND (kind != KD_LEAF) {
             KD_COUNT_ADD(x, 1u);
             uint axis = kind;
             uint below = nd.b >> 2;
@@ -345,15 +364,17 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
                 stack_node[sp] = far_c; stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
                 KD_COUNT_MAX(w, uint(sp));
                 node = near_c; tf = near_t1;
-                continue;
+                KD_NEXT_NODE;
             } else if (go_near) {
                 node = near_c; tf = near_t1;
-                continue;
+                KD_NEXT_NODE;
             } else if (go_far) {
                 node = far_c; tn = far_t0;
-                continue;
+                KD_NEXT_NODE;
             }
-        } else {
+            KD_NO_CHILD;
+        }
+        if (kind == KD_LEAF) {
             uint first = nd.a;
             uint count = nd.b >> 2;
             if (first > ref_count || count > ref_count - first) return KD_FAULT;

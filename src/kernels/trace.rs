@@ -62,6 +62,8 @@ pub enum TraceVariant {
     NoRefine,
     /// The hardware's f32 division for the shear constants (needs leaf triangles).
     HwDiv,
+    /// The "while-while" loop: down to a leaf before testing it (needs leaf triangles).
+    WhileWhile,
 }
 
 /// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
@@ -77,11 +79,12 @@ pub fn trace_kernel<'k>(
     let name = match (v, leaf, counted) {
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
-        (TraceVariant::NoRefine | TraceVariant::HwDiv, false, false) => {
+        (TraceVariant::NoRefine | TraceVariant::HwDiv | TraceVariant::WhileWhile, false, false) => {
             return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles")))
         }
         (TraceVariant::NoRefine, true, false) => "trace_norefine",
         (TraceVariant::HwDiv, true, false) => "trace_hwdiv",
+        (TraceVariant::WhileWhile, true, false) => "trace_ww",
         (_, true, false) => "trace_leaf",
         (_, false, false) => "trace",
     };

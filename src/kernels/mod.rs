@@ -139,7 +139,7 @@ impl Kernels {
             shade: make(ctx, "shade")?,
             composite: make(ctx, "composite")?,
             layout_probe: make(ctx, "layout_probe")?,
-            build: build::BuildKernels::new(ctx)?,
+            build: build::BuildKernels::checked(ctx)?,
             variants: Default::default(),
         })
     }

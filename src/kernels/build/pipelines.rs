@@ -210,6 +210,12 @@ impl BuildKernels {
     /// after checking every kernel of the table against the device's limits.
     pub fn new(ctx: &Context) -> Result<BuildKernels> {
         check_table(ctx, &[TABLE, TEST_TABLE])?;
+        Self::checked(ctx)
+    }
+
+    /// The same, for a caller that has checked the builder's table already (`Kernels::new` checks
+    /// every table at once).
+    pub(crate) fn checked(ctx: &Context) -> Result<BuildKernels> {
         Self::variant(ctx, false)
     }
 

@@ -29,16 +29,22 @@ layout(std430, binding = 6) writeonly buffer CountBuf { uvec4 counts[]; };
 
 void main() {
     uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    if (i >= pc.ray_count) return;
     vec3 o, d;
     float tmin, tmax;
     if (pc.mode == TRACE_MODE_CAMERA) {
-        uint x = i % pc.width, y = i / pc.width;
+        // a workgroup an 8x8 tile of pixels (coherent warps; `record_trace` launches whole tiles),
+        // the hits row-major
+        uint tiles_x = (pc.width + 7u) / 8u;
+        uint tile = i / 64u, k = i % 64u;
+        uint x = (tile % tiles_x) * 8u + k % 8u, y = (tile / tiles_x) * 8u + k / 8u;
+        if (x >= pc.width || y >= pc.height) return;
+        i = y * pc.width + x;
         o = pc.eye.xyz;
         d = normalize(pc.lower_left.xyz + (float(x) + 0.5) * pc.du.xyz + (float(y) + 0.5) * pc.dv.xyz);
         tmin = 0.0;
         tmax = 3.0e38;
     } else {
+        if (i >= pc.ray_count) return;
         Ray r = rays[i];
         o = r.org_tmin.xyz; tmin = r.org_tmin.w;
         d = r.dir_tmax.xyz; tmax = r.dir_tmax.w;

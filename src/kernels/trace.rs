@@ -115,7 +115,16 @@ pub fn record_trace_with(
     b.extend(s.leaf_tris.filter(|_| leaf));
     b.extend(counts);
     k.bind(cmd, &b, push);
-    k.dispatch_1d(cmd, push.ray_count as u64);
+    k.dispatch_1d(cmd, trace_threads(push));
+}
+
+/// Threads a trace launches: one a ray, or for camera rays whole 8x8 tiles of pixels (trace.glsl).
+fn trace_threads(push: &TracePush) -> u64 {
+    if push.mode == crate::gpu_types::TRACE_MODE_CAMERA {
+        push.width.div_ceil(8) as u64 * push.height.div_ceil(8) as u64 * 64
+    } else {
+        push.ray_count as u64
+    }
 }
 
 /// Records the shadow-ray setup pass.

@@ -101,7 +101,7 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_leaf", &["trace.glsl"], &[LEAF]),
     Variant("trace_norefine", &["trace.glsl"], &[LEAF, ("KD_NO_REFINE", "")]),
     Variant("trace_hwdiv", &["trace.glsl"], &[LEAF, ("KD_HW_DIV", "")]),
-    Variant("trace_ww", &["trace.glsl"], &[LEAF, ("KD_WHILE_WHILE", "")]),
+    Variant("trace_ifif", &["trace.glsl"], &[LEAF, ("KD_IF_IF", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
 ];

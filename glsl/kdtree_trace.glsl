@@ -271,11 +271,12 @@ uvec4 kd_count = uvec4(0u);
 #define KD_COUNT_MAX(c, n)
 #endif
 
-// The loop's shape. By default one node an iteration (Aila and Laine's "if-if"): a warp's rays at
-// interior nodes and those in leaves take both branches in turn. With KD_WHILE_WHILE a ray first
-// descends interior nodes down to a leaf ("while-while"), so the warp tests its leaves together.
-// Both visit the same nodes in the same order: the same hits, bit for bit.
-#ifdef KD_WHILE_WHILE
+// The loop's shape. By default a ray descends interior nodes down to a leaf before testing it (Aila
+// and Laine's "while-while"), so a warp tests its leaves together; with KD_IF_IF one node an
+// iteration ("if-if": a warp's rays at interior nodes and those in leaves take both branches in
+// turn; the benchmark's ablation). Both visit the same nodes in the same order: the same hits, bit
+// for bit. (BENCHMARKS.md, eighth session: while-while 29-37% faster on lavapipe.)
+#ifndef KD_IF_IF
 #define KD_DESCEND while
 #define KD_NEXT_NODE                                                     \
     ++step;                                                              \

@@ -3,7 +3,8 @@
 // is the shipped kernel; build.rs compiles the benchmark's ablations from this file too:
 //   KD_NO_REFINE   the f32 hit distance, without the float-float refinement
 //   KD_HW_DIV      the hardware's f32 division for the shear constants (not correctly rounded)
-//   KD_WHILE_WHILE down to a leaf before testing it (kdtree_trace.glsl: the loop's shape)
+//   KD_IF_IF       one node an iteration instead of down to a leaf first (kdtree_trace.glsl: the
+//                  loop's shape)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
 //                  has them; trace.comp reads refs -> indices -> vertices)
 //   KD_COUNT       per-ray traversal counters into binding 6, or 7 after the leaf triangles

@@ -374,8 +374,8 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             assert_eq!(rep.mismatches, 0, "{k:?}: {:?}", rep.examples);
             assert!(rep.hits > 0, "{k:?}: a sample that hits nothing checks little");
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles
-            // and with the while-while loop (the same nodes in the same order)
-            for v in [TraceVariant::Refs, TraceVariant::WhileWhile] {
+            // and with the if-if loop (the same nodes in the same order)
+            for v in [TraceVariant::Refs, TraceVariant::IfIf] {
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
                 assert_eq!(bytemuck::cast_slice::<_, u32>(&rh), bytemuck::cast_slice::<_, u32>(&hits), "{k:?} {v:?}");
             }

@@ -4,7 +4,7 @@
 # driver's PREFER_FAST_BUILD / PREFER_FAST_TRACE BVH) on the dragon, sponza and res2 at 1920x1080:
 # the shipped trace kernel (over the leaf-ordered triangles) and its ablations (trace=refs: through
 # refs -> indices -> vertices; trace=norefine: no float-float hit distance;
-# trace=hwdiv: the hardware's division for the shear constants; trace=ww: the while-while loop) and an SAH intersection cost of 20
+# trace=hwdiv: the hardware's division for the shear constants; trace=ifif: the if-if loop) and an SAH intersection cost of 20
 # instead of pbrt's 80 (isect=20: another tree), each row with its traversal
 # profile (steps, leaves, tests per ray); before the dragon, `kdtree-vk.18a` (the same workload with
 # the restoring division only, 6abaac3) as the baseline of kd_div_rn's fast path; a table of ours
@@ -18,7 +18,7 @@ for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do
     --json $R/trace_a_$sc.json > /dev/null 2>&1
   run 150 $BIN bench $S/$sc.obj.gz --no-cpu --repeat 10 --config balanced --config balanced,trace=refs \
     --config balanced,trace=norefine \
-    --config balanced,trace=hwdiv --config balanced,trace=ww --config balanced,isect=20 --json $R/trace_$sc.json > $R/trace_$sc.md 2>$R/trace_$sc.err
+    --config balanced,trace=hwdiv --config balanced,trace=ifif --config balanced,isect=20 --json $R/trace_$sc.json > $R/trace_$sc.md 2>$R/trace_$sc.err
   echo "$sc rc=$?" >> $R/trace_rc.txt; save
 done
 cat $R/device.txt $R/skipped.txt $R/trace_rc.txt $R/kernel_stats.txt 2>/dev/null

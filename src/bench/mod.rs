@@ -86,7 +86,7 @@ impl BenchConfig {
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
 /// by comma-separated knobs: `leaf=1..64` and `isect=X` (the SAH's intersection cost: what changes
-/// the tree), `trace=shipped|refs|norefine|hwdiv|ww` (the trace kernel's ablations), the tuning knobs of
+/// the tree), `trace=shipped|refs|norefine|hwdiv|ifif` (the trace kernel's ablations), the tuning knobs of
 /// `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or
 /// `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -112,8 +112,8 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "refs" => V::Refs,
                 "norefine" => V::NoRefine,
                 "hwdiv" => V::HwDiv,
-                "ww" => V::WhileWhile,
-                _ => return Err(format!("config '{name}': trace must be shipped, refs, norefine, hwdiv or ww")),
+                "ifif" => V::IfIf,
+                _ => return Err(format!("config '{name}': trace must be shipped, refs, norefine, hwdiv or ifif")),
             };
             continue;
         }
@@ -149,7 +149,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             Err(e) => {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; isect=X; \
-                     trace=shipped|refs|norefine|hwdiv|ww; tuning {}; {}",
+                     trace=shipped|refs|norefine|hwdiv|ifif; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))

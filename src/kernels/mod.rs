@@ -65,7 +65,7 @@ pub const TABLE: &[KernelSpec] = &[
     // binding), made on first use
     trace_spec!("trace_norefine", 7),
     trace_spec!("trace_hwdiv", 7),
-    trace_spec!("trace_ww", 7),
+    trace_spec!("trace_ifif", 7),
     trace_spec!("trace_count", 7),
     trace_spec!("trace_leaf_count", 8),
 ];
@@ -101,7 +101,7 @@ impl Kernels {
     /// Every trace kernel's compiler statistics (`Kernel::stats`; empty unless the device was
     /// opened with KDTREE_PIPELINE_STATS and reports them), the ablations' made for it.
     pub fn trace_statistics(&self, ctx: &Context) -> Result<Vec<(&'static str, crate::vk::Statistics)>> {
-        ["trace", "trace_leaf", "trace_norefine", "trace_hwdiv", "trace_ww", "trace_count", "trace_leaf_count"]
+        ["trace", "trace_leaf", "trace_norefine", "trace_hwdiv", "trace_ifif", "trace_count", "trace_leaf_count"]
             .into_iter()
             .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
             .collect()
@@ -117,7 +117,7 @@ impl Kernels {
             "trace_hwdiv" => 1,
             "trace_count" => 2,
             "trace_leaf_count" => 3,
-            "trace_ww" => 4,
+            "trace_ifif" => 4,
             _ => return Err(crate::Error::Invalid(format!("no trace kernel '{name}'"))),
         };
         let cell = &self.variants[slot];

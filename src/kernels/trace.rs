@@ -62,8 +62,9 @@ pub enum TraceVariant {
     NoRefine,
     /// The hardware's f32 division for the shear constants (needs leaf triangles).
     HwDiv,
-    /// The "while-while" loop: down to a leaf before testing it (needs leaf triangles).
-    WhileWhile,
+    /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
+    /// leaf before testing it).
+    IfIf,
 }
 
 /// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
@@ -79,12 +80,12 @@ pub fn trace_kernel<'k>(
     let name = match (v, leaf, counted) {
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
-        (TraceVariant::NoRefine | TraceVariant::HwDiv | TraceVariant::WhileWhile, false, false) => {
+        (TraceVariant::NoRefine | TraceVariant::HwDiv | TraceVariant::IfIf, false, false) => {
             return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles")))
         }
         (TraceVariant::NoRefine, true, false) => "trace_norefine",
         (TraceVariant::HwDiv, true, false) => "trace_hwdiv",
-        (TraceVariant::WhileWhile, true, false) => "trace_ww",
+        (TraceVariant::IfIf, true, false) => "trace_ifif",
         (_, true, false) => "trace_leaf",
         (_, false, false) => "trace",
     };

@@ -170,6 +170,26 @@ pub struct LayoutProbe {
     pub bstate: BuildState,
 }
 
+impl TracePush {
+    /// Tracing the first `n` rays of a ray buffer (any hit when `any_hit`): what trace.comp and the
+    /// driver's rt_trace.rgen both take. The driver launches `width` x `height` invocations, rows
+    /// of `BUFFER_LAUNCH_WIDTH`; trace.comp one thread a ray.
+    pub fn for_buffer(n: u32, any_hit: bool) -> TracePush {
+        TracePush {
+            width: BUFFER_LAUNCH_WIDTH.min(n.max(1)),
+            height: n.div_ceil(BUFFER_LAUNCH_WIDTH).max(1),
+            ray_count: n,
+            mode: TRACE_MODE_BUFFER,
+            flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
+            ..Default::default()
+        }
+    }
+}
+
+/// Launch width of the driver's ray-buffer trace (within every device's maxRayDispatchInvocationCount
+/// rows).
+pub const BUFFER_LAUNCH_WIDTH: u32 = 4096;
+
 const _: () = assert!(std::mem::size_of::<KdNode>() == 8);
 const _: () = assert!(std::mem::size_of::<KdHeader>() == 48);
 const _: () = assert!(std::mem::size_of::<TracePush>() <= 128);

@@ -625,7 +625,7 @@ fn bench_anchor(
     w: &Workload,
 ) -> Result<BenchRow> {
     use crate::gpu_types::KD_SKIPPED;
-    use crate::vk::rt::{buffer_push, RtPipeline, RtScene};
+    use crate::vk::rt::{RtPipeline, RtScene};
     let ctx = &g.ctx;
     let verts = Buffer::from_slice(ctx, "rt vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "rt indices", mesh.flat_indices())?;
@@ -661,7 +661,7 @@ fn bench_anchor(
     row.build_ms_median = median(&mut times);
     let hits = w.hit_buffer();
     let one = |k: RayKind| {
-        let push = buffer_push(w.n, k.any_hit());
+        let push = crate::gpu_types::TracePush::for_buffer(w.n, k.any_hit());
         ctx.submit("fill", |cmd| {
             ctx.cmd_fill(cmd, hits, crate::gpu_types::SENTINEL);
             ctx.transfer_to_compute(cmd);

@@ -4,7 +4,7 @@
 //! hits, then traced unchanged by every configuration and by the driver's pipeline (the same f32
 //! origins, directions, tmin and tmax). A sample of whole 8x8 tiles of each buffer is checked against
 //! the f64 brute force.
-use crate::gpu_types::{GpuHit, GpuRay, ShadePush, KD_FAULT, KD_SKIPPED, SHADE_FLAG_ALL_HITS, SHADE_FLAG_DIFFUSE};
+use crate::gpu_types::{GpuHit, GpuRay, ShadePush, KD_FAULT, SHADE_FLAG_ALL_HITS, SHADE_FLAG_DIFFUSE};
 use crate::kernels::trace::{record_trace_with, trace_kernel, SceneRefs, TraceVariant};
 use crate::render::reference::{closest_hits, RefHit};
 use crate::render::{self, VerifyReport};
@@ -186,7 +186,7 @@ impl Workload {
         let ctx = &g.ctx;
         let (k, leaf) = trace_kernel(&g.kernels, ctx, TraceVariant::Shipped, &scene, true)?;
         let counts = Buffer::new(ctx, "trace counts", self.n as u64 * 16, BufferUsage::Storage)?;
-        let push = crate::vk::rt::buffer_push(self.n, kind.any_hit());
+        let push = crate::gpu_types::TracePush::for_buffer(self.n, kind.any_hit());
         ctx.submit("counted trace", |cmd| {
             ctx.cmd_fill(cmd, &counts, 0);
             ctx.cmd_fill(cmd, &self.hits, crate::gpu_types::SENTINEL);
@@ -221,32 +221,11 @@ impl Workload {
     }
 
     /// The sample's hits against the truth: the verify rules for closest-hit kinds; for shadow rays
-    /// (any hit) only whether something is hit in (tmin, tmax).
+    /// (any hit) only whether something is hit in (tmin, tmax). Examples name rays by their place
+    /// in the sample.
     pub fn check(&self, kind: RayKind, hits: &[GpuHit]) -> VerifyReport {
         let got: Vec<GpuHit> = self.sample.iter().map(|&i| hits[i as usize]).collect();
-        let truth = &self.get(kind).truth;
-        if !kind.any_hit() {
-            return render::compare(&got, truth);
-        }
-        let mut r = VerifyReport { rays: got.len() as u64, ..Default::default() };
-        for (i, (g, f)) in got.iter().zip(truth).enumerate() {
-            let occluded = g.prim < KD_SKIPPED;
-            r.hits += f.is_some() as u64;
-            if occluded != f.is_some() || g.prim == KD_FAULT {
-                r.mismatches += 1;
-                if r.examples.len() < 10 {
-                    let gp = if occluded { g.prim as i64 } else { -1 };
-                    r.examples.push((
-                        self.sample[i] as u64,
-                        gp,
-                        g.t as f64,
-                        f.map_or(-1, |f| f.prim as i64),
-                        f.map_or(-1.0, |f| f.t),
-                    ));
-                }
-            }
-        }
-        r
+        render::compare_with(&got, &self.get(kind).truth, kind.any_hit())
     }
 }
 

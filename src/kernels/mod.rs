@@ -17,57 +17,41 @@ macro_rules! spirv {
 }
 
 const TP: u32 = std::mem::size_of::<TracePush>() as u32;
+const SP: u32 = std::mem::size_of::<ShadePush>() as u32;
+const DP: u32 = std::mem::size_of::<DeformPush>() as u32;
 
-/// A trace kernel's table entry: its name and bindings.
-macro_rules! trace_spec {
-    ($name:literal, $bindings:expr) => {
+/// A table entry: name (the SPIR-V module's), bindings, push-constant bytes, local size.
+macro_rules! spec {
+    ($name:literal, $bindings:expr, $push:expr, $local:expr) => {
         KernelSpec {
             name: $name,
             spv: spirv!($name),
             bindings: $bindings,
-            push: TP,
-            sizes: &[64],
+            push: $push,
+            sizes: &[$local],
             sized: false,
             bda: None,
         }
     };
 }
-const SP: u32 = std::mem::size_of::<ShadePush>() as u32;
-const DP: u32 = std::mem::size_of::<DeformPush>() as u32;
 
 /// What the ray-cast kernels (and `animate`'s deform pass) need; the builder's are in
 /// `build::TABLE`. `Kernels::new` checks both tables against the device before making a pipeline.
 pub const TABLE: &[KernelSpec] = &[
-    KernelSpec { name: "trace", spv: spirv!("trace"), bindings: 6, push: TP, sizes: &[64], sized: false, bda: None },
-    KernelSpec { name: "shade", spv: spirv!("shade"), bindings: 6, push: SP, sizes: &[64], sized: false, bda: None },
-    KernelSpec {
-        name: "composite",
-        spv: spirv!("composite"),
-        bindings: 8,
-        push: SP,
-        sizes: &[64],
-        sized: false,
-        bda: None,
-    },
-    KernelSpec {
-        name: "layout_probe",
-        spv: spirv!("layout_probe"),
-        bindings: 1,
-        push: 0,
-        sizes: &[1],
-        sized: false,
-        bda: None,
-    },
-    KernelSpec { name: "deform", spv: spirv!("deform"), bindings: 2, push: DP, sizes: &[256], sized: false, bda: None },
+    spec!("trace", 6, TP, 64),
+    spec!("shade", 6, SP, 64),
+    spec!("composite", 8, SP, 64),
+    spec!("layout_probe", 1, 0, 1),
+    spec!("deform", 2, DP, 256),
     // the trace kernel over leaf-ordered triangles (binding 6), what ships where the tree has them
-    trace_spec!("trace_leaf", 7),
+    spec!("trace_leaf", 7, TP, 64),
     // the benchmark's ray-cast ablations and profile (`trace::TraceVariant`, counts at the last
     // binding), made on first use
-    trace_spec!("trace_norefine", 7),
-    trace_spec!("trace_hwdiv", 7),
-    trace_spec!("trace_ifif", 7),
-    trace_spec!("trace_count", 7),
-    trace_spec!("trace_leaf_count", 8),
+    spec!("trace_norefine", 7, TP, 64),
+    spec!("trace_hwdiv", 7, TP, 64),
+    spec!("trace_ifif", 7, TP, 64),
+    spec!("trace_count", 7, TP, 64),
+    spec!("trace_leaf_count", 8, TP, 64),
 ];
 
 /// The pipeline of `TABLE`'s entry `name`.

@@ -50,6 +50,14 @@ impl SceneBuffers {
     }
 }
 
+/// Bytes of the leaf-ordered triangles of a tree with `refs` leaf references (three 16-byte cells
+/// each), if they fit one storage buffer of `ctx`'s device; None where they do not (the trace then
+/// reads through the refs) or there are no references.
+pub fn leaf_tris_bytes(ctx: &crate::vk::Context, refs: u64) -> Option<u64> {
+    let bytes = refs * 48;
+    (refs > 0 && bytes <= ctx.max_storage_buffer_range()).then_some(bytes)
+}
+
 /// The trace kernel as shipped, or one of the benchmark's ablations (glsl/trace.glsl).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum TraceVariant {

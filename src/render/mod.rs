@@ -41,11 +41,11 @@ impl GpuScene {
                 refs: Buffer::from_slice(ctx, "kd leaf refs", refs)?,
                 verts: Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?,
                 indices: Buffer::from_slice(ctx, "indices", mesh.flat_indices())?,
-                leaf_tris: match tree.leaf_triangles(mesh) {
-                    Some(t) if (t.len() * 16) as u64 <= ctx.max_storage_buffer_range() => {
-                        Some(Buffer::from_slice(ctx, "kd leaf triangles", &t)?)
-                    }
-                    _ => None,
+                leaf_tris: match crate::kernels::trace::leaf_tris_bytes(ctx, tree.refs.len() as u64)
+                    .and_then(|_| tree.leaf_triangles(mesh))
+                {
+                    Some(t) => Some(Buffer::from_slice(ctx, "kd leaf triangles", &t)?),
+                    None => None,
                 },
             },
             tri_count: mesh.triangle_count() as u32,
@@ -335,28 +335,13 @@ pub fn trace_rays(
     let ray_buf = Buffer::from_slice(ctx, "rays", rays)?;
     let hits = Buffer::new(ctx, "hits", n * std::mem::size_of::<GpuHit>() as u64, BufferUsage::Storage)?;
     let ts = Timestamps::new(ctx, 2)?;
-    let push = TracePush {
-        ray_count: n as u32,
-        mode: TRACE_MODE_BUFFER,
-        flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
-        ..Default::default()
-    };
-    ctx.submit("ray trace", |cmd| {
-        ctx.cmd_fill(cmd, &hits, SENTINEL);
-        ctx.transfer_to_compute(cmd);
-        ts.reset(cmd);
-        ts.write(cmd, 0);
-        record_trace(k, cmd, scene, &ray_buf, &hits, &push);
-        ts.write(cmd, 1);
-        ctx.compute_to_transfer(cmd);
-        Ok(())
-    })?;
-    let t = ts.read_ms(2)?;
+    let kernel = crate::kernels::trace::trace_kernel(k, ctx, Default::default(), &scene, false)?;
+    let ms = trace_buffer(ctx, kernel, scene, &ray_buf, n as u32, any_hit, &hits, &ts)?;
     let out: Vec<GpuHit> = ctx.read(&hits, rays.len())?;
     if let Some(i) = out.iter().position(|h| h.prim == SENTINEL && h.t.to_bits() == SENTINEL) {
         return Err(Error::Gpu(format!("hit {i} was never written")));
     }
-    Ok((out, t[1] - t[0]))
+    Ok((out, ms))
 }
 
 /// Traces the first `n` rays of the device buffer `rays` into `hits` (filled with the sentinel
@@ -373,12 +358,7 @@ pub fn trace_buffer(
     hits: &Buffer,
     ts: &Timestamps,
 ) -> Result<f64> {
-    let push = TracePush {
-        ray_count: n,
-        mode: TRACE_MODE_BUFFER,
-        flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
-        ..Default::default()
-    };
+    let push = TracePush::for_buffer(n, any_hit);
     ctx.submit("ray-buffer trace", |cmd| {
         ctx.cmd_fill(cmd, hits, SENTINEL);
         ctx.transfer_to_compute(cmd);
@@ -450,13 +430,44 @@ pub struct VerifyReport {
 /// A ray mismatches if hit/miss differs or t differs by more than 1e-4 relative.
 pub const REL_T_TOLERANCE: f64 = 1e-4;
 
+#[cfg(all(test, feature = "reference"))]
+mod tests {
+    use super::*;
+    use reference::RefHit;
+
+    #[test]
+    fn any_hit_comparison_counts_only_whether_something_is_hit() {
+        let hit = |t: f32, prim: u32| GpuHit { t, prim, u: 0.0, v: 0.0 };
+        let miss = hit(-1.0, KD_MISS);
+        let truth = [Some(RefHit { t: 2.0, prim: 7 }), None, Some(RefHit { t: 1.0, prim: 3 }), None];
+        // the first hit found (another triangle, farther) matches for shadow rays, not for closest
+        let gpu = [hit(5.0, 9), miss, miss, hit(-1.0, KD_FAULT)];
+        let any = compare_with(&gpu, &truth, true);
+        assert_eq!((any.mismatches, any.hits), (2, 2), "{:?}", any.examples);
+        assert_eq!(any.examples.iter().map(|e| e.0).collect::<Vec<_>>(), [2, 3]);
+        assert_eq!(compare(&gpu, &truth).mismatches, 3);
+        assert_eq!(compare_with(&[hit(2.0, 7), miss], &truth[..2], true).mismatches, 0);
+    }
+}
+
 /// Compares GPU hits with the f64 reference under the verify rules.
 #[cfg(feature = "reference")]
 pub fn compare(gpu: &[GpuHit], reference: &[Option<reference::RefHit>]) -> VerifyReport {
+    compare_with(gpu, reference, false)
+}
+
+/// `compare`, or with `any_hit` for rays traced to their first hit (shadow rays): only whether
+/// something is hit in (tmin, tmax) counts, not which triangle or where.
+#[cfg(feature = "reference")]
+pub fn compare_with(gpu: &[GpuHit], reference: &[Option<reference::RefHit>], any_hit: bool) -> VerifyReport {
     let mut r = VerifyReport { rays: gpu.len() as u64, ..Default::default() };
     for (i, (g, f)) in gpu.iter().zip(reference).enumerate() {
         let g_hit = g.prim < KD_SKIPPED;
         let bad = match (g_hit, f) {
+            (true, Some(_)) if any_hit => {
+                r.hits += 1;
+                false
+            }
             (true, Some(f)) => {
                 r.hits += 1;
                 let e = (g.t as f64 - f.t).abs() / f.t.abs().max(1e-30);

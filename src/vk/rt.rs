@@ -218,7 +218,7 @@ impl RtScene {
     }
 }
 
-/// Ray-tracing pipeline casting camera rays or the rays of a buffer, as trace.comp does.
+/// Ray-tracing pipeline casting the rays of a buffer, as trace.comp's ray-buffer mode does.
 pub struct RtPipeline {
     pipeline: vk::Pipeline,
     layout: vk::PipelineLayout,
@@ -360,9 +360,9 @@ impl RtPipeline {
         Ok(RtPipeline { pipeline, layout, set_layout, pool, sbt, stride, dev: ctx.dev.clone() })
     }
 
-    /// Casts `push.width x push.height` invocations (`push.mode`: TRACE_MODE_CAMERA, camera rays; or
-    /// TRACE_MODE_BUFFER, the first `push.ray_count` rays of `rays`), closest or any hit by
-    /// `push.flags`, into `hits`; returns the GPU time in ms.
+    /// Casts the first `push.ray_count` rays of `rays` in `push.width x push.height` invocations
+    /// (`TracePush::for_buffer`), closest or any hit by `push.flags`, into `hits`; returns the GPU
+    /// time in ms.
     pub fn trace(&self, ctx: &Context, scene: &RtScene, push: &TracePush, rays: &Buffer, hits: &Buffer) -> Result<f64> {
         let r = rt(ctx)?;
         let d = &ctx.dev.raw;
@@ -438,19 +438,3 @@ impl RtPipeline {
 pub fn hit_bytes(n: u64) -> u64 {
     n * std::mem::size_of::<GpuHit>() as u64
 }
-
-/// The push constants that trace the first `n` rays of a ray buffer (any hit when `any_hit`), in
-/// a launch of rows of `BUFFER_LAUNCH_WIDTH`.
-pub fn buffer_push(n: u32, any_hit: bool) -> TracePush {
-    TracePush {
-        width: BUFFER_LAUNCH_WIDTH.min(n.max(1)),
-        height: n.div_ceil(BUFFER_LAUNCH_WIDTH).max(1),
-        ray_count: n,
-        mode: crate::gpu_types::TRACE_MODE_BUFFER,
-        flags: if any_hit { crate::gpu_types::TRACE_FLAG_ANY_HIT } else { 0 },
-        ..Default::default()
-    }
-}
-
-/// Launch width of a ray-buffer trace (within every device's maxRayDispatchInvocationCount rows).
-pub const BUFFER_LAUNCH_WIDTH: u32 = 4096;

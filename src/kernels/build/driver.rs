@@ -178,10 +178,7 @@ fn leaf_triangles(
     refs: u32,
     times: &mut PhaseTimes,
 ) -> Result<Option<Buffer>> {
-    let bytes = refs as u64 * 48;
-    if refs == 0 || bytes > ctx.max_storage_buffer_range() {
-        return Ok(None);
-    }
+    let Some(bytes) = crate::kernels::trace::leaf_tris_bytes(ctx, refs as u64) else { return Ok(None) };
     let out = Buffer::new(ctx, "kd leaf triangles (gpu)", bytes, crate::vk::BufferUsage::Storage)?;
     let ts = Timestamps::new(ctx, 2)?;
     ctx.submit("leaf triangles", |cmd| {

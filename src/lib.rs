@@ -249,7 +249,7 @@ impl Gpu {
                     // the ray cast binds the tree as descriptors: its used part must fit the range
                     // (the buffers themselves may be larger, reached by address during the build)
                     let range = self.ctx.max_storage_buffer_range();
-                    let (tree_bytes, ref_bytes) = (48 + g.node_count as u64 * 8, g.ref_count as u64 * 4);
+                    let (tree_bytes, ref_bytes) = (g.node_bytes(), g.ref_count as u64 * 4);
                     if tree_bytes.max(ref_bytes) > range {
                         return Err(Error::TooLarge(format!(
                             "the tree ({tree_bytes} bytes of nodes, {ref_bytes} of leaf references) exceeds the \

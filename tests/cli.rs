@@ -173,6 +173,8 @@ fn bench_smoke_rows_are_complete() {
         "max_rel_t_error",
         "image_rmse",
         "gpu_memory_bytes",
+        "tree_bytes",
+        "build_retries",
         "time_to_image_ms",
         // the per-phase split of the build
         "bounds_ms",
@@ -192,6 +194,10 @@ fn bench_smoke_rows_are_complete() {
             assert_eq!(r[k], 0, "{k}: {r}");
         }
         assert_eq!(r["rays_checked"], 32 * 32);
+        // the finished tree is part of what the GPU build allocated (the CPU's allocates none)
+        let (tree, peak) = (r["tree_bytes"].as_u64().unwrap(), r["gpu_memory_bytes"].as_u64().unwrap());
+        let gpu = r["config"] != "cpu_reference";
+        assert!(tree > 48 && (tree < peak) == gpu && (peak > 0) == gpu, "tree {tree} bytes, build peak {peak}: {r}");
         for k in ["trace_shadow_ms", "trace_diffuse_ms", "shadow_mrays_s", "diffuse_mrays_s"] {
             assert!(r[k].as_f64().unwrap() > 0.0, "{k}: {r}");
         }

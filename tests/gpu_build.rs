@@ -53,6 +53,8 @@ fn gpu_trees_pass_checker_and_match_cpu_sah() {
         assert!(sg <= sc * 1.10, "{}: GPU SAH {sg} is more than 10% above the CPU's {sc}", m.name);
         let info = gb.gpu.unwrap();
         assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels > 1);
+        // an overflow re-runs the whole build: the first capacities must hold the shared scenes
+        assert_eq!(info.retries, 0, "{}: the default capacities overflowed: every build runs twice", m.name);
     }
     eprintln!("{}", rows.join("\n"));
 }
@@ -357,6 +359,14 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
         assert_eq!(c.level_nodes > small.level_nodes, !subtrees, "{c:?}");
         assert_eq!(got.nodes, want.nodes, "subtrees {subtrees}: nodes differ after re-runs");
         assert_eq!(got.refs, want.refs, "subtrees {subtrees}: leaf references differ after re-runs");
+        // what the caller waited for: the attempts that overflowed count in the build's GPU time
+        let t = &info.times;
+        let last: f64 = t.total_ms - t.rerun_ms;
+        assert!(t.rerun_ms > 0.0 && last > 0.0, "subtrees {subtrees}: re-runs {} ms of {} ms", t.rerun_ms, t.total_ms);
+        // the used part of the tree, which the trace binds, is what `bytes` counts
+        let leaf_tris = info.leaf_tris.as_ref().map_or(0, |b| b.size);
+        assert_eq!(info.bytes(), 48 + 8 * got.nodes.len() as u64 + 4 * got.refs.len() as u64 + leaf_tris);
+        assert!(leaf_tris == 48 * got.refs.len() as u64 && info.peak_bytes > info.bytes(), "{leaf_tris}");
     }
 }
 

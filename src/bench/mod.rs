@@ -238,8 +238,16 @@ pub struct BenchRow {
     /// RMSE (RGB, full scale 1) of the GPU-rendered image of the subset against the image rendered
     /// from the f64 brute force (`render::reference::reference_image`); not measured for anchors
     pub image_rmse: Option<f64>,
-    /// GPU memory the build (or acceleration structure) used.
+    /// Peak GPU memory of the build: every buffer it allocated, input excluded (kd-tree rows); the
+    /// acceleration structures and their build scratch (the driver's rows).
     pub gpu_memory_bytes: u64,
+    /// Bytes of the finished structure a trace reads: header, nodes, leaf references and the
+    /// leaf-ordered triangles (kd-tree rows); BLAS + TLAS once compacted, queried on a separate
+    /// build with ALLOW_COMPACTION (the driver's rows; null where the query failed).
+    pub tree_bytes: Option<u64>,
+    /// Times the last timed build overflowed a capacity and ran again larger (its GPU time is in
+    /// the build ms).
+    pub build_retries: u32,
     /// Build + primary + shadow ms: what a per-frame rebuild pays.
     pub time_to_image_ms: f64,
     /// anchors: primary rays where the driver's BVH and our kd-tree disagree (verify rules)
@@ -423,6 +431,8 @@ pub fn bench_scene(
         quality(mesh, &tree, cpu_sah, &mut row);
         progress("cpu trace");
         let scene = GpuScene::upload(&g.ctx, mesh, &tree)?;
+        let sr = scene.refs();
+        row.tree_bytes = Some(tree.gpu_bytes().len() as u64 + sr.refs.size + sr.leaf_tris.map_or(0, |t| t.size));
         let w = workload(&mut wl, g, mesh, scene.refs(), cam, o, &mut progress)?;
         trace(g, mesh, w, scene.refs(), o, Default::default(), &mut row)?;
         image_error(g, mesh, scene.refs(), cam, Default::default(), truth, &mut row)?;
@@ -500,6 +510,8 @@ fn bench_gpu(
     let last = runs.pop().unwrap();
     row.levels = last.level_stats.len();
     row.gpu_memory_bytes = last.peak_bytes;
+    row.tree_bytes = Some(last.bytes());
+    row.build_retries = last.retries;
     let tree = read_tree(ctx, &last)?;
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");
@@ -569,13 +581,15 @@ pub fn rows_from_json(text: &str) -> std::result::Result<Vec<BenchRow>, String> 
         .collect()
 }
 
+const MIB: f64 = (1u64 << 20) as f64;
+
 /// Markdown table of rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
         "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | \
          refs/tri | primary ms | Mrays/s | shadow ms | diffuse ms | mismatches (primary / shadow / diffuse) \
-         | image RMSE | time to image ms |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+         | image RMSE | time to image ms | tree / build peak MiB |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let cpu = rows.iter().find(|c| c.scene == r.scene && c.config == "cpu_reference").map(|c| c.build_ms_median);
@@ -585,7 +599,7 @@ pub fn table(rows: &[BenchRow]) -> String {
         };
         s += &format!(
             "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} \
-             | {:.3} | {} / {} / {} of {} | {} | {:.2} |\n",
+             | {:.3} | {} / {} / {} of {} | {} | {:.2} | {} / {:.1} |\n",
             r.scene,
             r.config,
             r.triangles,
@@ -606,7 +620,9 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.diffuse_mismatches,
             r.rays_checked,
             r.image_rmse.map_or("-".into(), |e| format!("{e:.4}")),
-            r.time_to_image_ms
+            r.time_to_image_ms,
+            r.tree_bytes.map_or("-".into(), |b| format!("{:.1}", b as f64 / MIB)),
+            r.gpu_memory_bytes as f64 / MIB
         );
     }
     s
@@ -650,7 +666,7 @@ fn bench_anchor(
         config: if fast_trace { "vk_as_fast_trace" } else { "vk_as_fast_build" }.into(),
         device: g.device_name().into(),
         triangles: mesh.triangle_count(),
-        gpu_memory_bytes: scene.blas.bytes + scene.tlas.bytes,
+        gpu_memory_bytes: scene.blas.bytes + scene.tlas.bytes + scene.scratch_bytes,
         // no kd-tree: no SAH cost (null in JSON)
         sah_cost: f64::NAN,
         sah_ratio: f64::NAN,
@@ -659,6 +675,14 @@ fn bench_anchor(
     row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
     row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
     row.build_ms_median = median(&mut times);
+    // the size only: a failed query leaves null (and says why) rather than losing the timed rows
+    row.tree_bytes = match RtScene::compacted_bytes(ctx, &verts, nv, &indices, nt, fast_trace) {
+        Ok(b) => Some(b),
+        Err(e) => {
+            eprintln!("warning: {}: the compacted size of the driver's BVH: {e}", row.config);
+            None
+        }
+    };
     let hits = w.hit_buffer();
     let one = |k: RayKind| {
         let push = crate::gpu_types::TracePush::for_buffer(w.n, k.any_hit());

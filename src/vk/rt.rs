@@ -88,6 +88,51 @@ pub struct RtScene {
     _instances: Buffer,
     /// Build time in ms (GPU timestamps for the GPU builder, wall time for the CPU builder).
     pub build_ms: f64,
+    /// Scratch bytes the two builds took (freed after them): with `blas` and `tlas`, the build's
+    /// peak GPU memory.
+    pub scratch_bytes: u64,
+}
+
+/// The compacted sizes of a scene's structures, queried after their builds.
+struct CompactedQuery {
+    pool: vk::QueryPool,
+    dev: Arc<Device>,
+}
+
+impl Drop for CompactedQuery {
+    fn drop(&mut self) {
+        let pool = self.pool;
+        self.dev.retire(Box::new(move |d| unsafe { d.raw.destroy_query_pool(pool, None) }));
+    }
+}
+
+impl CompactedQuery {
+    fn new(ctx: &Context) -> Result<CompactedQuery> {
+        let ci = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR)
+            .query_count(2);
+        let pool = unsafe { ctx.dev.raw.create_query_pool(&ci, None) }.map_err(vk_err("vkCreateQueryPool"))?;
+        Ok(CompactedQuery { pool, dev: ctx.dev.clone() })
+    }
+    /// Records the compacted size of `a` into query `i` (after a barrier from its build).
+    fn write(&self, r: &RtDevice, cmd: Cmd, a: &AccelStruct, i: u32) {
+        unsafe {
+            r.accel.cmd_write_acceleration_structures_properties(
+                cmd.0,
+                &[a.raw],
+                vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR,
+                self.pool,
+                i,
+            )
+        };
+    }
+    /// Both sizes, after the submission that wrote them completed.
+    fn read(&self) -> Result<[u64; 2]> {
+        let mut data = [0u64; 2];
+        unsafe { self.dev.raw.get_query_pool_results(self.pool, 0, &mut data, vk::QueryResultFlags::TYPE_64) }
+            .map_err(vk_err("vkGetQueryPoolResults (compacted acceleration-structure sizes)"))?;
+        Ok(data)
+    }
 }
 
 fn build_one<'a>(
@@ -136,12 +181,43 @@ impl RtScene {
         tri_count: u32,
         fast_trace: bool,
     ) -> Result<RtScene> {
+        Ok(Self::build_with(ctx, verts, vertex_count, indices, tri_count, fast_trace, false)?.0)
+    }
+
+    /// The bytes BLAS + TLAS take once compacted (`vkCmdCopyAccelerationStructureKHR` with
+    /// COMPACT would give structures of this size): a separate build with ALLOW_COMPACTION, so
+    /// that `build`'s timed one is the one a renderer that does not compact runs.
+    pub fn compacted_bytes(
+        ctx: &Context,
+        verts: &Buffer,
+        vertex_count: u32,
+        indices: &Buffer,
+        tri_count: u32,
+        fast_trace: bool,
+    ) -> Result<u64> {
+        let sizes = Self::build_with(ctx, verts, vertex_count, indices, tri_count, fast_trace, true)?.1;
+        Ok(sizes[0] + sizes[1])
+    }
+
+    fn build_with(
+        ctx: &Context,
+        verts: &Buffer,
+        vertex_count: u32,
+        indices: &Buffer,
+        tri_count: u32,
+        fast_trace: bool,
+        compacted: bool,
+    ) -> Result<(RtScene, [u64; 2])> {
         let r = rt(ctx)?;
-        let flags = if fast_trace {
+        let mut flags = if fast_trace {
             vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE
         } else {
             vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_BUILD
         };
+        if compacted {
+            flags |= vk::BuildAccelerationStructureFlagsKHR::ALLOW_COMPACTION;
+        }
+        let query = if compacted { Some(CompactedQuery::new(ctx)?) } else { None };
         let tri = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
             .vertex_format(vk::Format::R32G32B32_SFLOAT)
             .vertex_data(vk::DeviceOrHostAddressConstKHR { device_address: verts.device_address() })
@@ -191,6 +267,9 @@ impl RtScene {
         let ts = Timestamps::new(ctx, 3)?;
         ctx.submit("driver BVH build", |cmd| {
             ts.reset(cmd);
+            if let Some(q) = &query {
+                unsafe { ctx.dev.raw.cmd_reset_query_pool(cmd.0, q.pool, 0, 2) };
+            }
             ts.write(cmd, 0);
             let range = [vk::AccelerationStructureBuildRangeInfoKHR {
                 primitive_count: tri_count,
@@ -200,6 +279,9 @@ impl RtScene {
             }];
             unsafe { r.accel.cmd_build_acceleration_structures(cmd.0, &[blas_info], &[&range[..]]) };
             accel_barrier(ctx, cmd, vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR);
+            if let Some(q) = &query {
+                q.write(r, cmd, &blas, 0);
+            }
             ts.write(cmd, 1);
             let range = [vk::AccelerationStructureBuildRangeInfoKHR {
                 primitive_count: 1,
@@ -210,11 +292,21 @@ impl RtScene {
             unsafe { r.accel.cmd_build_acceleration_structures(cmd.0, &[tlas_info], &[&range[..]]) };
             accel_barrier(ctx, cmd, vk::PipelineStageFlags::RAY_TRACING_SHADER_KHR);
             ts.write(cmd, 2);
+            if let Some(q) = &query {
+                // (after the timestamp: the timed part is the same as `build`'s)
+                accel_barrier(ctx, cmd, vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR);
+                q.write(r, cmd, &tlas, 1);
+            }
             Ok(())
         })?;
         let t = ts.read_ms(3)?;
+        let sizes = match &query {
+            Some(q) => q.read()?,
+            None => [0; 2],
+        };
+        let scratch_bytes = blas_scratch.size + tlas_scratch.size;
         drop((blas_scratch, tlas_scratch));
-        Ok(RtScene { blas, tlas, _instances: instances, build_ms: t[2] })
+        Ok((RtScene { blas, tlas, _instances: instances, build_ms: t[2], scratch_bytes }, sizes))
     }
 }
 

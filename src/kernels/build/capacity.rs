@@ -38,14 +38,22 @@ impl Capacities {
     }
     /// Initial capacities for `n` triangles (measured on the shared scenes).
     pub fn for_triangles(n: u32) -> Capacities {
-        // measured on the shared scenes: up to ~6 references and ~8 nodes per triangle
+        // measured on the shared scenes (BENCHMARKS.md, ninth session): a level holds up to ~6
+        // references per triangle; the finished tree up to 13.1 nodes and 13.1 leaf references per
+        // triangle (suzanne), 8.9 and 9.7 (sponza), but 2-3 on the large scans (the dragons):
+        // small scenes get deeper trees for their size (the depth cap grows with log n). An
+        // overflow re-runs the whole build, so the first 128k triangles get 16 of each (memory
+        // is small there) and the rest the large scenes' ~8 and ~7.
+        let small = n.min(1 << 17);
         let refs = n.saturating_mul(7).saturating_add(4096);
+        let per =
+            |large: u32| n.saturating_mul(large).saturating_add(small.saturating_mul(16 - large)).saturating_add(8192);
         // a subtree root holds 2 to 64 refs; on the shared scenes there are fewer than refs / 20
         Capacities {
             refs,
             level_nodes: (refs / 6).max(4096),
-            nodes: n.saturating_mul(10).saturating_add(4096),
-            leaf_refs: refs,
+            nodes: per(10),
+            leaf_refs: per(7),
             subtrees: refs / 16 + 1024,
         }
     }

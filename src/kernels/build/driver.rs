@@ -56,6 +56,18 @@ pub struct GpuTree {
     pub addressed: bool,
 }
 
+impl GpuTree {
+    /// Bytes of the tree's used part: header and nodes.
+    pub fn node_bytes(&self) -> u64 {
+        (std::mem::size_of::<KdHeader>() + self.node_count as usize * std::mem::size_of::<KdNode>()) as u64
+    }
+    /// Bytes of what a trace reads of the finished tree: header and nodes, leaf references and
+    /// (where written) the leaf-ordered triangles; the buffers themselves are sized for the build.
+    pub fn bytes(&self) -> u64 {
+        self.node_bytes() + self.ref_count as u64 * 4 + self.leaf_tris.as_ref().map_or(0, |t| t.size)
+    }
+}
+
 /// Builds a kd-tree on the GPU from geometry already there. Re-runs with larger buffers on overflow.
 pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, plan: &Plan) -> Result<GpuTree> {
     build_with_capacities(ctx, k, input, plan, Capacities::for_build(input.tri_count, plan))
@@ -81,6 +93,7 @@ pub fn build_with_capacities(
     let mut cap = cap;
     let mut plan = *plan; // (a stalled look-back scan turns the look-back scan off for the re-run)
     let mut retries = 0;
+    let mut rerun_ms = 0.0;
     loop {
         // arrays beyond maxStorageBufferRange: the kernels' `_bda` variants, through addresses
         let addressed = check_limits(ctx, n, &cap, plan.bins)?;
@@ -112,6 +125,9 @@ pub fn build_with_capacities(
             plan.tuning.lookback_nodes = false;
         }
         if st.overflow != 0 {
+            // what a caller waits for: the GPU time of the attempts that overflowed counts in the
+            // build's (`PhaseTimes::rerun_ms`)
+            rerun_ms += ts.read_ms(timestamp_count(levels))?[timestamp_count(levels) as usize - 1];
             // grow what overflowed and run again
             let grow = |x: u32| x.saturating_mul(2);
             if st.overflow & (BUILD_OVF_REFS | BUILD_OVF_LEAF_REFS) != 0 {
@@ -136,7 +152,10 @@ pub fn build_with_capacities(
             continue;
         }
         let mut times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
+        times.rerun_ms = rerun_ms;
+        times.total_ms += rerun_ms;
         let leaf_tris = leaf_triangles(ctx, k, input, &b.tree, &b.leaf_refs, st.leaf_refs, &mut times)?;
+        let peak_bytes = b.bytes + leaf_tris.as_ref().map_or(0, |t| t.size);
         let level_stats = st
             .level_stats
             .iter()
@@ -154,7 +173,7 @@ pub fn build_with_capacities(
             valid_tris: st.valid_tris,
             times,
             level_stats,
-            peak_bytes: b.bytes,
+            peak_bytes,
             retries,
             capacities: cap,
             lookback_tiles: st.scan_ticket,

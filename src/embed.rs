@@ -192,7 +192,8 @@ impl BuildOutputs {
     /// `Error::Vulkan` if the timestamp queries cannot be read.
     pub fn times(&self, ctx: &Context) -> Result<PhaseTimes> {
         let st = self.status(ctx)?;
-        Ok(phase_times(&self.ts.read_ms(timestamp_count(self.levels))?, self.levels, st.depth))
+        let phases = self.plan.tuning.phase_timestamps;
+        Ok(phase_times(&self.ts.read_ms(timestamp_count(self.levels, phases))?, self.levels, st.depth, phases))
     }
 }
 
@@ -312,7 +313,7 @@ impl KdBuilder {
                 std::mem::size_of::<BuildState>() as u64,
                 BufferUsage::Readback,
             )?,
-            ts: Timestamps::new(ctx, timestamp_count(levels))?,
+            ts: Timestamps::new(ctx, timestamp_count(levels, plan.tuning.phase_timestamps))?,
         })
     }
 

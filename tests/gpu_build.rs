@@ -457,3 +457,17 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
     assert!(e.contains("maxStorageBufferRange"), "{e}");
     println!("ROBUSTNESS | limits | build beyond maxStorageBufferRange (128 KiB) | 2 scenes x 3 plans | same trees");
 }
+
+#[test]
+fn coarse_timestamps_time_the_same_build() {
+    // Tuning::phase_timestamps off: only the build's start and end are written; the same tree, a
+    // total and no phase times
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let m = scene("suzanne.obj.gz");
+    let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|_| {})).unwrap();
+    let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|t| t.phase_timestamps = false)).unwrap();
+    assert_eq!((got.nodes, got.refs), (want.nodes, want.refs), "coarse timestamps changed the tree");
+    assert!(winfo.times.phases.split_ms > 0.0 && winfo.times.levels.len() > 1, "{:?}", winfo.times);
+    assert!(info.times.total_ms > 0.0 && info.times.phases.split_ms == 0.0 && info.times.levels.is_empty());
+}

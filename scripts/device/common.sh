@@ -1,5 +1,5 @@
 # common.sh: sourced by the device scripts (from the repository root on the device machine): the
-# Vulkan loader from .gl, the NVIDIA driver, a time budget of BUDGET seconds, and
+# Vulkan loader from .gl, the binaries from .carry/bin.tar.xz, the NVIDIA driver, a time budget of BUDGET seconds, and
 #   run LIMIT CMD...   CMD with a timeout of at most LIMIT s and what is left of the budget
 #   save               tars $OUT/r into $OUT/run.tar.gz (a run cut short keeps what it did)
 #   all_scenes CONFIG...   one bench per shared scene (and the embedded one) with the CPU reference
@@ -7,6 +7,8 @@
 #   table FILE...          one short line per row of the JSON files in $R (all.json: the large scenes)
 # It leaves the shell in .carry with S=scenes, R=$OUT/r and the device's name in $R/device.txt.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
+# the binaries travel packed (the carried tree must stay under 64 MiB)
+[ -f .carry/bin.tar.xz ] && tar xJf .carry/bin.tar.xz -C .carry
 export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
 export KDTREE_SCENES=$PWD/.carry/scenes KDTREE_REQUIRE_GPU=1
 BUDGET=${BUDGET:-300}
@@ -22,7 +24,7 @@ all_scenes() {
   for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default; do
     p=$S/$sc.obj.gz; [ $sc = default ] && p=default
     lim=25; case $sc in sponza*|*res2) lim=40;; dragon_vrip) lim=70;; esac
-    run $lim ./kdtree-vk bench $p $cf --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
+    run $lim ${BIN:-./kdtree-vk} bench $p $cf --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
     echo "$sc rc=$?" >> $R/bench_rc.txt; save
   done
   python3 -c "

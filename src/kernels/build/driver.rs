@@ -100,7 +100,8 @@ pub fn build_with_capacities(
         ctx.check_memory(&format!("the GPU build of {n} triangles"), Buffers::total_bytes(n, &cap, plan.bins))?;
         let b = Buffers::new(ctx, n, &cap, plan.bins, addressed)?;
         let kk = if addressed { k.addressed(ctx)? } else { k };
-        let ts = Timestamps::new(ctx, timestamp_count(levels))?;
+        let nts = timestamp_count(levels, plan.tuning.phase_timestamps);
+        let ts = Timestamps::new(ctx, nts)?;
         let workgroup_sizes =
             ctx.submit("GPU build", |cmd| record(ctx, kk, cmd, input, &b, &cap, &plan, levels, &ts))?;
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
@@ -127,7 +128,7 @@ pub fn build_with_capacities(
         if st.overflow != 0 {
             // what a caller waits for: the GPU time of the attempts that overflowed counts in the
             // build's (`PhaseTimes::rerun_ms`)
-            rerun_ms += ts.read_ms(timestamp_count(levels))?[timestamp_count(levels) as usize - 1];
+            rerun_ms += ts.read_ms(nts)?[nts as usize - 1];
             // grow what overflowed and run again
             let grow = |x: u32| x.saturating_mul(2);
             if st.overflow & (BUILD_OVF_REFS | BUILD_OVF_LEAF_REFS) != 0 {
@@ -151,7 +152,7 @@ pub fn build_with_capacities(
             }
             continue;
         }
-        let mut times = phase_times(&ts.read_ms(timestamp_count(levels))?, levels, st.depth);
+        let mut times = phase_times(&ts.read_ms(nts)?, levels, st.depth, plan.tuning.phase_timestamps);
         times.rerun_ms = rerun_ms;
         times.total_ms += rerun_ms;
         let leaf_tris = leaf_triangles(ctx, k, input, &b.tree, &b.leaf_refs, st.leaf_refs, &mut times)?;

@@ -171,7 +171,7 @@ impl Level<'_> {
     }
 }
 
-/// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels)` timestamps. Returns the
+/// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels, ..)` timestamps. Returns the
 /// workgroup sizes it recorded with (group split, mid split, subtree pass; 0: no subtree pass).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(
@@ -207,12 +207,18 @@ pub(crate) fn record(
     level.direct(cmd, &k.scan2[2], &s0, &p_tri, t.div_ceil(1024) * 256);
     level.direct(cmd, &k.compact, &s0, &push, t);
     level.direct(cmd, &k.level_init, &s0, &push, 1);
-    ts.write(cmd, 1);
+    let phases = plan.tuning.phase_timestamps;
+    let mark = |i: u32| {
+        if phases {
+            ts.write(cmd, i)
+        }
+    };
+    mark(1);
     for l in 0..levels {
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
             level.record(cmd, pass, &set);
-            ts.write(cmd, 2 + TS_PER_LEVEL * l + i as u32);
+            mark(2 + TS_PER_LEVEL * l + i as u32);
         }
     }
     if let Some((count, copy)) = chosen.subtree {
@@ -226,6 +232,6 @@ pub(crate) fn record(
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, true);
     }
     level.direct(cmd, &k.finish, &s0, &push, 1);
-    ts.write(cmd, timestamp_count(levels) - 1);
+    ts.write(cmd, timestamp_count(levels, phases) - 1);
     Ok(chosen.sizes())
 }

@@ -76,17 +76,24 @@ pub struct PhaseTimes {
 }
 
 /// Timestamps one build of `levels` levels writes: start, after compaction, five per level, end
-/// (after the subtree pass and the header).
-pub(crate) fn timestamp_count(levels: u32) -> u32 {
-    3 + TS_PER_LEVEL * levels
+/// (after the subtree pass and the header); without `phases`, start and end.
+pub(crate) fn timestamp_count(levels: u32, phases: bool) -> u32 {
+    if phases {
+        3 + TS_PER_LEVEL * levels
+    } else {
+        2
+    }
 }
 pub(crate) const TS_PER_LEVEL: u32 = 5;
 
-/// Per-phase times from the timestamps `record` wrote.
-pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32) -> PhaseTimes {
+/// Per-phase times from the timestamps `record` wrote (the total only, without `phases`).
+pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32, phases: bool) -> PhaseTimes {
+    if !phases {
+        return PhaseTimes { total_ms: t[1], recorded_levels: levels, ..Default::default() };
+    }
     let mut times = PhaseTimes {
         phases: PhaseMs { bounds_ms: t[1], ..Default::default() },
-        total_ms: t[timestamp_count(levels) as usize - 1],
+        total_ms: t[timestamp_count(levels, true) as usize - 1],
         recorded_levels: levels,
         ..Default::default()
     };

@@ -47,6 +47,10 @@ pub struct Tuning {
     pub lookback_nodes: bool,
     /// When the subtree pass runs.
     pub subtrees: SubtreePass,
+    /// A timestamp after each of a level's five passes (the per-phase and per-level times of
+    /// `stats` and `bench`); off (`coarse-ts`): the build's start and end only, to measure what
+    /// the five a level cost.
+    pub phase_timestamps: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -61,6 +65,7 @@ const H100: Tuning = Tuning {
     mid_refs: 256,
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
+    phase_timestamps: true,
 };
 
 impl Default for Tuning {
@@ -102,6 +107,8 @@ impl Tuning {
             self.lookback_nodes = true;
         } else if k == "no-lookback" {
             self.lookback_nodes = false;
+        } else if k == "coarse-ts" {
+            self.phase_timestamps = false;
         } else {
             return Ok(false);
         }
@@ -111,5 +118,5 @@ impl Tuning {
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, tiny=0..32, mid=0..256, subtree, no-subtree, lookback, \
-         no-lookback";
+         no-lookback, coarse-ts";
 }

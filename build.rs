@@ -55,6 +55,11 @@ const SHARED: &[(&str, u32, &str)] = &[
     ("BUILD_OVF_BAD_VERTEX", 32, "BuildState::overflow: bad input, a non-finite vertex coordinate"),
     ("BUILD_OVF_SUBTREES", 64, "BuildState::overflow: the subtree-root capacity"),
     ("BUILD_OVF_SCAN_STALL", 128, "BuildState::overflow: a look-back scan waited too long (re-run with 3-pass scans)"),
+    (
+        "BUILD_OVF_LEVELS",
+        256,
+        "BuildState::overflow: nodes left after the last recorded level (re-run with the depth cap)",
+    ),
     ("BUILD_NONE", 0xFFFF_FFFF, "no index (bin slot of a small node, ...)"),
     ("BUILD_AXIS_LEAF", 3, "BuildNode::axis of a leaf"),
     ("BUILD_AXIS_SUBTREE", 4, "BuildNode::axis of a subtree root: a leaf for the levels, split by build_subtree"),

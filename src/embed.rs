@@ -266,6 +266,7 @@ impl KdBuilder {
             nodes: g(c.nodes),
             leaf_refs: g(c.leaf_refs),
             subtrees: g(c.subtrees),
+            levels: c.levels,
         };
         self.create_with(old.max_triangles, old.max_vertices, &old.plan, Some(cap))
     }

@@ -348,7 +348,8 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     for subtrees in [false, true] {
         let p = plan(|t| t.subtrees = if subtrees { SubtreePass::Always } else { SubtreePass::Never });
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
-        let small = Capacities { refs: 16384, level_nodes: 1024, nodes: 8192, leaf_refs: 8192, subtrees: 64 };
+        let small =
+            Capacities { refs: 16384, level_nodes: 1024, nodes: 8192, leaf_refs: 8192, subtrees: 64, levels: 64 };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
         assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);
         // every capacity the GPU checks had to grow: the subtree list only with the pass, the level
@@ -470,4 +471,39 @@ fn coarse_timestamps_time_the_same_build() {
     assert_eq!((got.nodes, got.refs), (want.nodes, want.refs), "coarse timestamps changed the tree");
     assert!(winfo.times.phases.split_ms > 0.0 && winfo.times.levels.len() > 1, "{:?}", winfo.times);
     assert!(info.times.total_ms > 0.0 && info.times.phases.split_ms == 0.0 && info.times.levels.is_empty());
+}
+
+#[test]
+fn rebuilds_record_only_the_levels_the_last_tree_used() {
+    // Capacities::levels: a rebuild with the capacities a build returned records the levels its
+    // tree used plus LEVEL_MARGIN, and gives the same tree without a re-run; capacities with too
+    // few levels flag it on the GPU and re-run with the depth cap, again the same tree
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, LEVEL_MARGIN};
+    for name in ["CornellBox-Original.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"] {
+        let m = scene(name);
+        for subtrees in [SubtreePass::Never, SubtreePass::Always] {
+            let what = format!("{name}, {subtrees:?}");
+            let p = plan(|t| t.subtrees = subtrees);
+            let (want, first) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+            let full = first.times.recorded_levels;
+            let used = first.level_stats.len() as u32;
+            assert_eq!(first.capacities.levels, (used + LEVEL_MARGIN).min(full), "{what}");
+            let b = |cap| build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, cap).unwrap();
+            let (got, again) = b(first.capacities);
+            assert_eq!((again.retries, again.times.recorded_levels), (0, first.capacities.levels), "{what}");
+            assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the rebuild's tree differs");
+            if subtrees == SubtreePass::Always && name.starts_with("Cornell") {
+                // the subtree pass takes the 34-triangle root: one level of the depth cap's 15
+                assert!(used == 1 && full > used + LEVEL_MARGIN, "{what}: {used} of {full} levels used");
+            }
+            let few = kdtree_vk::kernels::build::Capacities { levels: 1, ..first.capacities };
+            let (got, short) = b(few);
+            // (one level is enough where the subtree pass takes the root)
+            let want_levels = if used > 1 { full } else { 1 };
+            assert_eq!(short.times.recorded_levels, want_levels, "{what}: the re-run should record every level");
+            assert_eq!(short.retries, u32::from(used > 1), "{what}: re-runs from one level");
+            assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the re-run's tree differs");
+        }
+    }
 }

@@ -8,7 +8,9 @@ pub mod plot;
 pub mod workload;
 use crate::kdtree::{sah, KdTree};
 use crate::kernels::build::expert::{Ablation, Plan, Tuning};
-use crate::kernels::build::{build_on_gpu, read_tree, BuildInput, BuildParams, PhaseMs, Quality};
+use crate::kernels::build::{
+    build_on_gpu, build_with_capacities, read_tree, BuildInput, BuildParams, PhaseMs, Quality,
+};
 use crate::kernels::trace::SceneRefs;
 use crate::render::{self, GpuScene, Renderer};
 use crate::scene::{Camera, Mesh};
@@ -170,7 +172,8 @@ pub struct BenchRow {
     pub device: String,
     /// Number of triangles.
     pub triangles: usize,
-    /// Median build time, ms.
+    /// Median build time, ms (GPU builds: rebuilds that keep the last build's capacities, see
+    /// `build_ms_fresh`).
     pub build_ms_median: f64,
     /// Fastest build of the repeats, ms.
     pub build_ms_min: f64,
@@ -248,6 +251,10 @@ pub struct BenchRow {
     /// Times the last timed build overflowed a capacity and ran again larger (its GPU time is in
     /// the build ms).
     pub build_retries: u32,
+    /// GPU ms of one build from fresh capacities, re-runs included (the build ms are rebuilds
+    /// with the last build's capacities, `Capacities::levels` among them); 0 for the CPU and the
+    /// driver, whose builds keep nothing.
+    pub build_ms_fresh: f64,
     /// Build + primary + shadow ms: what a per-frame rebuild pays.
     pub time_to_image_ms: f64,
     /// anchors: primary rays where the driver's BVH and our kd-tree disagree (verify rules)
@@ -498,11 +505,19 @@ fn bench_gpu(
         tri_count: mesh.triangle_count() as u32,
     };
     warm_up(o.warmup, || build_on_gpu(ctx, g.kernels.build(), &input, plan).map(|_| ()))?;
+    // one build from fresh capacities (what a one-off build pays), then rebuilds that keep the
+    // last one's capacities as a renderer rebuilding every frame does (Capacities::levels: no
+    // empty levels recorded)
+    let fresh = build_on_gpu(ctx, g.kernels.build(), &input, plan)?;
+    let mut cap = fresh.capacities;
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
-        runs.push(build_on_gpu(ctx, g.kernels.build(), &input, plan)?);
+        let r = build_with_capacities(ctx, g.kernels.build(), &input, plan, cap)?;
+        cap = r.capacities;
+        runs.push(r);
     }
     let mut row = BenchRow { config: config.into(), ..base.clone() };
+    row.build_ms_fresh = fresh.times.total_ms;
     row.build_ms_median = median(&mut runs.iter().map(|r| r.times.total_ms).collect::<Vec<_>>());
     row.phases = PhaseMs::median(&runs.iter().map(|r| r.times.phases).collect::<Vec<_>>());
     row.build_ms_min = runs.iter().map(|r| r.times.total_ms).fold(f64::MAX, f64::min);

@@ -19,13 +19,23 @@ pub struct Capacities {
     pub leaf_refs: u32,
     /// Subtree roots (nodes the subtree pass finishes).
     pub subtrees: u32,
+    /// Levels recorded: at first the depth cap + 1 (`Plan::levels`, the most a tree can use). The
+    /// capacities a build returns (`GpuTree::capacities`) hold the levels its tree used plus
+    /// `LEVEL_MARGIN`, so that a caller rebuilding the same scene records no empty levels (each
+    /// costs its dispatches and barriers); a tree that needs more flags it and the build re-runs
+    /// with the depth cap. Never more than the depth cap + 1, never fewer than 1.
+    pub levels: u32,
 }
+
+/// Levels kept beyond those the last build used (`Capacities::levels`): room for a deforming
+/// mesh's tree to grow by this much before a rebuild re-runs.
+pub const LEVEL_MARGIN: u32 = 2;
 
 impl Capacities {
     /// Initial capacities for a build of `n` triangles with `p` (the subtree list only when the
     /// subtree pass is on).
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
-        let c = Self::for_triangles(n);
+        let c = Capacities { levels: p.levels(n), ..Self::for_triangles(n) };
         if p.subtree_pass(n) {
             // with the subtree pass the levels keep only the nodes too large for it: the widest
             // level of the dragon held 10.9k nodes, of terrain:1000000 12.0k (refs / 560 and / 585 of
@@ -55,6 +65,7 @@ impl Capacities {
             nodes: per(10),
             leaf_refs: per(7),
             subtrees: refs / 16 + 1024,
+            levels: crate::kdtree::default_max_depth(n as usize).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1,
         }
     }
     pub(crate) fn large(&self) -> u32 {

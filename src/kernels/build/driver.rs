@@ -2,7 +2,7 @@
 //! state, and on overflow grows what overflowed and runs again (after a look-back scan stalled, with
 //! the 3-pass scans). The tree stays on the GPU (`GpuTree`); `read_tree` brings it to the host only
 //! when something asks.
-use super::capacity::{check_limits, Buffers, Capacities};
+use super::capacity::{check_limits, Buffers, Capacities, LEVEL_MARGIN};
 use super::params::Plan;
 use super::pipelines::BuildKernels;
 use super::record::{record, BuildInput};
@@ -89,12 +89,13 @@ pub fn build_with_capacities(
     if n as usize > crate::scene::MAX_TRIANGLES {
         return Err(Error::TooLarge(format!("{n} triangles exceed the limit of {}", crate::scene::MAX_TRIANGLES)));
     }
-    let levels = plan.levels(n);
+    let full = plan.levels(n);
     let mut cap = cap;
     let mut plan = *plan; // (a stalled look-back scan turns the look-back scan off for the re-run)
     let mut retries = 0;
     let mut rerun_ms = 0.0;
     loop {
+        let levels = cap.levels.clamp(1, full);
         // arrays beyond maxStorageBufferRange: the kernels' `_bda` variants, through addresses
         let addressed = check_limits(ctx, n, &cap, plan.bins)?;
         ctx.check_memory(&format!("the GPU build of {n} triangles"), Buffers::total_bytes(n, &cap, plan.bins))?;
@@ -144,6 +145,9 @@ pub fn build_with_capacities(
             if st.overflow & BUILD_OVF_SUBTREES != 0 {
                 cap.subtrees = grow(cap.subtrees);
             }
+            if st.overflow & BUILD_OVF_LEVELS != 0 {
+                cap.levels = full;
+            }
             retries += 1;
             if retries > 8 {
                 return Err(Error::TooLarge(format!(
@@ -176,7 +180,8 @@ pub fn build_with_capacities(
             level_stats,
             peak_bytes,
             retries,
-            capacities: cap,
+            // the levels this tree used and a margin, for the next build of this scene
+            capacities: Capacities { levels: (st.depth + 1 + LEVEL_MARGIN).min(full), ..cap },
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
             workgroup_sizes,

@@ -187,7 +187,8 @@ pub(crate) fn record(
 ) -> Result<[u32; 3]> {
     let n = input.tri_count;
     let chosen = k.choose(ctx, plan, n)?;
-    let push = push_constants(ctx, plan, cap, n, input.vertex_count, levels);
+    // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
+    let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n));
     let level = Level { ctx, k, chosen: &chosen, plan, state: &b.state, push };
     let s0 = b.set(input.verts, input.indices, 0);
     ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));

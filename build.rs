@@ -41,6 +41,7 @@ const SHARED: &[(&str, u32, &str)] = &[
     ),
     ("BUILD_TINY_MAX", 32, "largest tiny_refs: nodes of at most tiny_refs references take the sweep in one thread"),
     ("BUILD_SUBTREE_MAX", 64, "nodes of at most this many references get their whole subtree built by one workgroup"),
+    ("BUILD_SCAN_SHORT_MAX", 262_144, "scans of at most this many elements (256 blocks) run without their pass 2"),
     ("BUILD_FLAG_NO_EMPTY_CUT", 1, "ablation: no empty-space cut candidates"),
     ("BUILD_FLAG_NO_TERMINATION", 2, "ablation: no leaf for lack of a split that pays (depth cap only)"),
     ("BUILD_FLAG_NO_ZERO_SKIP", 4, "ablation: the bin pass runs over every level's references"),
@@ -73,6 +74,7 @@ const SCAN4: (&str, &str) = ("SCAN_WIDTH", "4");
 const REFS: (&str, &str) = ("SCAN_DATA", "scan_refs");
 const NODES: (&str, &str) = ("SCAN_DATA", "scan_nodes");
 const PRODUCE: (&str, &str) = ("SCAN_PRODUCE", "");
+const SHORT: (&str, &str) = ("SCAN_SHORT", "");
 const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
 const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
 const LEAF: (&str, &str) = ("KD_LEAF_TRIS", "");
@@ -97,6 +99,9 @@ const VARIANTS: &[Variant] = &[
     Variant("scan4_p1", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "1")]),
     Variant("scan4_p2", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "2")]),
     Variant("scan4_p3", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "3")]),
+    // pass 3 without pass 2, for scans of at most BUILD_SCAN_SHORT_MAX elements
+    Variant("scan2_p3_short", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "3"), SHORT]),
+    Variant("scan4_p3_short", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "3"), SHORT]),
     Variant("scan2_p1_classify", &["scan.glsl", "produce_classify.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "1"), PRODUCE]),
     Variant("scan4_p1_counts", &["scan.glsl", "produce_counts.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "1"), PRODUCE]),
     // the node scan (with the node counts) in one dispatch by decoupled look-back

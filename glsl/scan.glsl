@@ -5,6 +5,10 @@
 // With SCAN_PRODUCE defined, pass 1 computes each element with `uvec4 produce(uint i)` (defined by
 // the .comp after this include), stores it and reduces it in one go: the pass that fills the array
 // is fused into the scan.
+// With SCAN_SHORT defined, pass 3 needs no pass 2: each workgroup adds up the block sums before its
+// own (one a thread: at most SCAN_SHORT_BLOCKS blocks, so at most 256 x 256 reads in all, from L2)
+// and the last block writes the total: one dispatch and one barrier fewer, for scans the host knows
+// to be short (BUILD_SCAN_SHORT_MAX elements).
 #include "scan_common.glsl"
 
 void main() {
@@ -53,17 +57,34 @@ void main() {
 #else
     uint g = group_id();
     uint base = g * SCAN_BLOCK + t * SCAN_PER_THREAD;
-    if (g * SCAN_BLOCK >= n) return;
+    if (g * SCAN_BLOCK >= n) return;   // (uniform over the workgroup)
+#ifdef SCAN_SHORT
+    // this block's offset: pass 1's sums of the blocks before it (g < 256 here)
+    s_scan[t] = t < g ? block_sums[t] : uvec4(0u);
+    barrier();
+    for (uint off = 128u; off > 0u; off >>= 1u) {
+        if (t < off) s_scan[t] += s_scan[t + off];
+        barrier();
+    }
+    uvec4 offset = s_scan[0];
+    barrier();
+#else
+    uvec4 offset = block_sums[g];
+#endif
     uvec4 v[SCAN_PER_THREAD];
     uvec4 sum = uvec4(0u);
     for (uint k = 0u; k < SCAN_PER_THREAD; ++k) { v[k] = load4(base + k, n); sum += v[k]; }
     s_scan[t] = sum;
     barrier();
     scan_shared();
-    uvec4 run = block_sums[g] + s_scan[t] - sum;
+    uvec4 run = offset + s_scan[t] - sum;
     for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
         if (base + k < n) store4(base + k, run);
         run += v[k];
     }
+#ifdef SCAN_SHORT
+    // the total: the last block's offset and its sum (elements past n loaded as 0)
+    if (t == 255u && (g + 1u) * SCAN_BLOCK >= n) store4(n, offset + s_scan[255]);
+#endif
 #endif
 }

@@ -119,28 +119,43 @@ mod with_hooks {
 
     #[test]
     fn scans_match_cpu() {
+        // the 3-pass scans at any size; the 2-pass (SCAN_SHORT) ones up to BUILD_SCAN_SHORT_MAX,
+        // its edges among the sizes (255 and 256 blocks, a partial last block)
+        use kdtree_vk::gpu_types::BUILD_SCAN_SHORT_MAX as SHORT;
         let Some(g) = gpu() else { return };
+        let k = g.kernels.build();
         let mut rng = rand::rngs::StdRng::seed_from_u64(2);
-        for n in [1usize, 7, 1023, 1024, 1025, 70_000, 300_001] {
+        let sizes = [1usize, 7, 1023, 1024, 1025, 70_000, 255 * 1024, SHORT as usize - 1, SHORT as usize, 300_001];
+        for n in sizes {
             let data: Vec<[u32; 2]> = (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100)]).collect();
-            let got = passes::scan2(&g.ctx, g.kernels.build(), &data).unwrap();
-            let mut acc = [0u32; 2];
-            for i in 0..=n {
-                assert_eq!(got[i], acc, "scan2 n={n} i={i}");
-                if i < n {
-                    acc[0] += data[i][0];
-                    acc[1] += data[i][1];
+            let mut runs = vec![("scan2", passes::scan2(&g.ctx, k, &data).unwrap())];
+            if n <= SHORT as usize {
+                runs.push(("scan2_short", passes::scan2_short(&g.ctx, k, &data).unwrap()));
+            }
+            for (what, got) in runs {
+                let mut acc = [0u32; 2];
+                for i in 0..=n {
+                    assert_eq!(got[i], acc, "{what} n={n} i={i}");
+                    if i < n {
+                        acc[0] += data[i][0];
+                        acc[1] += data[i][1];
+                    }
                 }
             }
             let data: Vec<[u32; 4]> =
                 (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100), 1, rng.gen_range(0..5)]).collect();
-            let got = passes::scan4(&g.ctx, g.kernels.build(), &data).unwrap();
-            let mut acc = [0u32; 4];
-            for i in 0..=n {
-                assert_eq!(got[i], acc, "scan4 n={n} i={i}");
-                if i < n {
-                    for c in 0..4 {
-                        acc[c] += data[i][c];
+            let mut runs = vec![("scan4", passes::scan4(&g.ctx, k, &data).unwrap())];
+            if n <= SHORT as usize {
+                runs.push(("scan4_short", passes::scan4_short(&g.ctx, k, &data).unwrap()));
+            }
+            for (what, got) in runs {
+                let mut acc = [0u32; 4];
+                for i in 0..=n {
+                    assert_eq!(got[i], acc, "{what} n={n} i={i}");
+                    if i < n {
+                        for c in 0..4 {
+                            acc[c] += data[i][c];
+                        }
                     }
                 }
             }

@@ -2,14 +2,15 @@
 # Issue 19's baseline on the H100 (about 8 minutes): `kdtree-vk.19` (capacities that hold the
 # shared scenes, re-runs counted, tree and peak bytes, the driver's compacted BVH size) on every
 # shared scene with the CPU reference (SAH ratio) and the driver's BVH (fast build, fast trace),
-# the shipped defaults beside `coarse-ts` (no per-pass timestamps: what the 5 a level cost) and
+# the shipped defaults beside `no-short-scan` (every scan in three passes), `coarse-ts` (no
+# per-pass timestamps: what the 5 a level cost) and
 # `subtree` (the subtree pass on every scene; rebuilds record only the levels the tree used); then
 # the scaling terrains at 1M and 10M triangles (with BIG=1, a 30M-triangle terrain built and
 # verified too: about 4 more minutes); a table of build ms against the driver's FAST_TRACE build last.
 BUDGET=${BUDGET:-560}; source .carry/common.sh
 BIN=${BIN:-./kdtree-vk.19}
 run 60 $BIN bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1  # warm the clocks
-LIMX=15 all_scenes balanced balanced,coarse-ts balanced,subtree
+LIMX=15 all_scenes balanced balanced,no-short-scan balanced,coarse-ts balanced,subtree
 for t in 1000000 10000000; do
   run 60 $BIN bench terrain:$t --no-cpu --no-anchors --repeat 5 --verify-size 16 --json $R/terrain_$t.json \
     > $R/terrain_$t.md 2>&1; echo "terrain $t rc=$?" >> $R/bench_rc.txt; save

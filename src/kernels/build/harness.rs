@@ -131,15 +131,27 @@ pub mod passes {
     /// Runs the 3-pass exclusive scan over `data` (uvec2 elements); returns n + 1 values (the last is
     /// the total).
     pub fn scan2(ctx: &Context, k: &BuildKernels, data: &[[u32; 2]]) -> Result<Vec<[u32; 2]>> {
-        scan(ctx, &k.scan2, 11, data)
+        scan(ctx, &[&k.scan2[0], &k.scan2[1], &k.scan2[2]], 11, data)
     }
 
     /// Same for uvec4 elements.
     pub fn scan4(ctx: &Context, k: &BuildKernels, data: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
-        scan(ctx, &k.scan4, 12, data)
+        scan(ctx, &[&k.scan4[0], &k.scan4[1], &k.scan4[2]], 12, data)
     }
 
-    fn scan<T: bytemuck::Pod>(ctx: &Context, passes: &[Kernel; 3], binding: usize, data: &[T]) -> Result<Vec<T>> {
+    /// `scan2` in two passes (pass 1, then pass 3 adding up the block sums itself: SCAN_SHORT), for
+    /// at most `BUILD_SCAN_SHORT_MAX` elements.
+    pub fn scan2_short(ctx: &Context, k: &BuildKernels, data: &[[u32; 2]]) -> Result<Vec<[u32; 2]>> {
+        scan(ctx, &[&k.scan2[0], &k.scan2_short], 11, data)
+    }
+
+    /// `scan4` in two passes.
+    pub fn scan4_short(ctx: &Context, k: &BuildKernels, data: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
+        scan(ctx, &[&k.scan4[0], &k.scan4_short], 12, data)
+    }
+
+    /// Runs `passes` (pass 1, [pass 2,] pass 3) over `data`; pass 2 runs as one workgroup.
+    fn scan<T: bytemuck::Pod>(ctx: &Context, passes: &[&Kernel], binding: usize, data: &[T]) -> Result<Vec<T>> {
         let n = data.len() as u32;
         let mut bytes: Vec<u8> = bytemuck::cast_slice(data).to_vec();
         bytes.extend(std::iter::repeat_n(0xEF, std::mem::size_of::<T>())); // the total's slot, poisoned
@@ -155,7 +167,8 @@ pub mod passes {
         one_shot(ctx, |cmd| {
             for (i, kern) in passes.iter().enumerate() {
                 kern.bind(cmd, &set, &push);
-                kern.dispatch_1d(cmd, if i == 1 { 256 } else { (n as u64).div_ceil(1024) * 256 });
+                let pass2 = passes.len() == 3 && i == 1;
+                kern.dispatch_1d(cmd, if pass2 { 256 } else { (n as u64).div_ceil(1024) * 256 });
                 ctx.compute_to_compute(cmd);
             }
             ctx.compute_to_transfer(cmd);

@@ -100,6 +100,8 @@ pub const TABLE: &[KernelSpec] = &[
     fixed!("scan4_p1", 256),
     fixed!("scan4_p2", 256),
     fixed!("scan4_p3", 256),
+    fixed!("scan2_p3_short", 256),
+    fixed!("scan4_p3_short", 256),
 ];
 
 /// The test-only variants (feature `test-hooks`).
@@ -194,6 +196,9 @@ pub struct BuildKernels {
     pub(crate) leaf_tris: Kernel,
     pub(crate) scan2: [Kernel; 3],
     pub(crate) scan4: [Kernel; 3],
+    /// pass 3 of each, without pass 2 (scans of at most BUILD_SCAN_SHORT_MAX elements)
+    pub(crate) scan2_short: Kernel,
+    pub(crate) scan4_short: Kernel,
     /// test-hooks: the variants whose test branches are compiled in
     #[cfg(feature = "test-hooks")]
     test_subtree_count: SizedKernel,
@@ -266,6 +271,8 @@ impl BuildKernels {
             leaf_tris: k("leaf_tris")?,
             scan2: [k("scan2_p1")?, k("scan2_p2")?, k("scan2_p3")?],
             scan4: [k("scan4_p1")?, k("scan4_p2")?, k("scan4_p3")?],
+            scan2_short: k("scan2_p3_short")?,
+            scan4_short: k("scan4_p3_short")?,
             #[cfg(feature = "test-hooks")]
             test_subtree_count: sized("build_subtree_count_test")?,
             #[cfg(feature = "test-hooks")]

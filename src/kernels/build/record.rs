@@ -7,8 +7,9 @@
 //!    workgroup): disjoint sets of nodes, so one barrier after all three.
 //! 3. `Classify`: pass 1 of the reference scan with the classification (left / right / both)
 //!    fused in. Barrier.
-//! 4. `Scan`: passes 2 and 3 of the reference scan; the node scan, by look-back (one dispatch) or
-//!    in three passes. A barrier after each.
+//! 4. `Scan`: passes 2 and 3 of the reference scan (pass 3 alone where the level's capacity is at
+//!    most `BUILD_SCAN_SHORT_MAX`, scan.glsl's SCAN_SHORT); the node scan, by look-back (one
+//!    dispatch) or in three passes. A barrier after each.
 //! 5. `Emit`: emit (tree nodes, next level's records) and scatter (references), which write
 //!    disjoint buffers: one barrier after both; level_end (counters, next level's indirect
 //!    arguments). Barrier.
@@ -128,6 +129,29 @@ impl Level<'_> {
         kern.dispatch_1d(cmd, threads);
         self.sync(cmd);
     }
+    /// Passes 2 and 3 of a scan of at most `cap` elements (pass 1 recorded): pass 3 alone where the
+    /// host knows the scan to be short (scan.glsl, SCAN_SHORT). `groups`: pass 3's dispatch, from
+    /// the state at this offset or direct for this many threads.
+    fn scan_rest(
+        &self,
+        cmd: Cmd,
+        kern: (&[Kernel; 3], &Kernel),
+        set: &[&Buffer; BINDINGS as usize],
+        p: &BuildPush,
+        cap: u32,
+        groups: Result<u64, u64>,
+    ) {
+        let last = if self.plan.tuning.short_scans && cap <= BUILD_SCAN_SHORT_MAX {
+            kern.1
+        } else {
+            self.direct(cmd, &kern.0[1], set, p, 256);
+            &kern.0[2]
+        };
+        match groups {
+            Ok(offset) => self.indirect(cmd, last, set, p, offset, true),
+            Err(threads) => self.direct(cmd, last, set, p, threads),
+        }
+    }
 
     /// Records pass `pass` of a level whose bindings are `set`, with its barrier(s).
     pub(crate) fn record(&self, cmd: Cmd, pass: Pass, set: &[&Buffer; BINDINGS as usize]) {
@@ -151,14 +175,13 @@ impl Level<'_> {
             }
             Pass::Classify => self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, true),
             Pass::Scan => {
-                self.direct(cmd, &k.scan2[1], set, &p_refs, 256);
-                self.indirect(cmd, &k.scan2[2], set, &p_refs, BuildState::DISP_REFS_SCAN, true);
+                let (refs, nodes) = ((&k.scan2, &k.scan2_short), (&k.scan4, &k.scan4_short));
+                self.scan_rest(cmd, refs, set, &p_refs, push.cap_refs, Ok(BuildState::DISP_REFS_SCAN));
                 if self.plan.tuning.lookback_nodes {
                     self.indirect(cmd, self.chosen.node_counts_lb, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
                 } else {
                     self.indirect(cmd, &k.node_counts, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
-                    self.direct(cmd, &k.scan4[1], set, &p_nodes, 256);
-                    self.indirect(cmd, &k.scan4[2], set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
+                    self.scan_rest(cmd, nodes, set, &p_nodes, push.cap_level_nodes, Ok(BuildState::DISP_NODES_SCAN));
                 }
             }
             Pass::Emit => {
@@ -204,8 +227,7 @@ pub(crate) fn record(
     let p_tri = BuildPush { n_source: 2, ..push };
     level.direct(cmd, &k.prep, &s0, &push, t);
     level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256);
-    level.direct(cmd, &k.scan2[1], &s0, &p_tri, 256);
-    level.direct(cmd, &k.scan2[2], &s0, &p_tri, t.div_ceil(1024) * 256);
+    level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Err(t.div_ceil(1024) * 256));
     level.direct(cmd, &k.compact, &s0, &push, t);
     level.direct(cmd, &k.level_init, &s0, &push, 1);
     let phases = plan.tuning.phase_timestamps;
@@ -227,8 +249,8 @@ pub(crate) fn record(
         let p_roots = BuildPush { n_source: 3, ..push };
         level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, true);
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
-        level.direct(cmd, &k.scan2[1], &s0, &p_roots, 256);
-        level.indirect(cmd, &k.scan2[2], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
+        let roots = (&k.scan2, &k.scan2_short);
+        level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Ok(BuildState::DISP_SUBTREE_SCAN));
         level.direct(cmd, &k.subtree_end, &s0, &push, 1);
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, true);
     }

@@ -47,6 +47,11 @@ pub struct Tuning {
     pub lookback_nodes: bool,
     /// When the subtree pass runs.
     pub subtrees: SubtreePass,
+    /// Scans the host knows to be short (capacity at most `BUILD_SCAN_SHORT_MAX` elements: every
+    /// level of a scene of up to ~36k triangles) run in two passes instead of three, each
+    /// workgroup adding up the block sums before its own (one dispatch and one barrier fewer a
+    /// level).
+    pub short_scans: bool,
     /// A timestamp after each of a level's five passes (the per-phase and per-level times of
     /// `stats` and `bench`); off (`coarse-ts`): the build's start and end only, to measure what
     /// the five a level cost.
@@ -65,6 +70,7 @@ const H100: Tuning = Tuning {
     mid_refs: 256,
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
+    short_scans: true,
     phase_timestamps: true,
 };
 
@@ -107,6 +113,8 @@ impl Tuning {
             self.lookback_nodes = true;
         } else if k == "no-lookback" {
             self.lookback_nodes = false;
+        } else if k == "no-short-scan" {
+            self.short_scans = false;
         } else if k == "coarse-ts" {
             self.phase_timestamps = false;
         } else {
@@ -118,5 +126,5 @@ impl Tuning {
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, tiny=0..32, mid=0..256, subtree, no-subtree, lookback, \
-         no-lookback, coarse-ts";
+         no-lookback, no-short-scan, coarse-ts";
 }

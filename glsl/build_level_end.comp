@@ -20,6 +20,10 @@ void main() {
     if (st.total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
     if (st.leaf_refs + tot.y > pc.cap_leaf_refs) ov |= BUILD_OVF_LEAF_REFS;
     if (st.subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
+    // large nodes (bin slots emit handed out) on a level recorded without its bin pass
+    // (Capacities::bin_levels): the host re-runs with every bin pass; the next level is level
+    // st.depth + 1 where it has nodes
+    if (tot.x > 0u && st.large_counter > 0u && st.depth + 1u >= pc.bin_levels) ov |= BUILD_OVF_LEVELS;
     st.overflow |= ov;
     if (st.overflow != 0u) {
         st.level_nodes = 0u;

@@ -162,7 +162,7 @@ struct BuildPush {
     uint tiny_refs;       // nodes of at most this many refs (<= BUILD_TINY_MAX) split in one thread
     uint cap_subtrees;    // subtree roots the list holds
     uint mid_refs;        // nodes of at most this many refs (<= BUILD_MID_MAX) take build_split_mid
-    uint pad_p1;
+    uint bin_levels;      // levels recorded with a bin pass: a large node past them flags BUILD_OVF_LEVELS
     uint pad_p2;
 };
 

@@ -267,6 +267,7 @@ impl KdBuilder {
             leaf_refs: g(c.leaf_refs),
             subtrees: g(c.subtrees),
             levels: c.levels,
+            bin_levels: c.bin_levels,
         };
         self.create_with(old.max_triangles, old.max_vertices, &old.plan, Some(cap))
     }

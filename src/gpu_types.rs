@@ -380,8 +380,11 @@ pub struct BuildPush {
     pub cap_subtrees: u32,
     /// Nodes of at most this many references (at most `BUILD_MID_MAX`) take build_split_mid.
     pub mid_refs: u32,
+    /// Levels recorded with a bin pass (`Capacities::bin_levels`): a large node on a later level
+    /// flags BUILD_OVF_LEVELS.
+    pub bin_levels: u32,
     /// Padding.
-    pub pad: [u32; 2],
+    pub pad: [u32; 1],
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);

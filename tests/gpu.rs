@@ -90,7 +90,8 @@ fn layout_probe() {
             tiny_refs: 100,
             cap_subtrees: 101,
             mid_refs: 102,
-            pad: [103, 104],
+            bin_levels: 103,
+            pad: [104],
         },
         bstate: {
             let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();

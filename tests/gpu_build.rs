@@ -348,8 +348,15 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     for subtrees in [false, true] {
         let p = plan(|t| t.subtrees = if subtrees { SubtreePass::Always } else { SubtreePass::Never });
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
-        let small =
-            Capacities { refs: 16384, level_nodes: 1024, nodes: 8192, leaf_refs: 8192, subtrees: 64, levels: 64 };
+        let small = Capacities {
+            refs: 16384,
+            level_nodes: 1024,
+            nodes: 8192,
+            leaf_refs: 8192,
+            subtrees: 64,
+            levels: 64,
+            bin_levels: 64,
+        };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
         assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);
         // every capacity the GPU checks had to grow: the subtree list only with the pass, the level
@@ -479,7 +486,7 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
     // tree used plus LEVEL_MARGIN, and gives the same tree without a re-run; capacities with too
     // few levels flag it on the GPU and re-run with the depth cap, again the same tree
     let Some(g) = gpu() else { return };
-    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, LEVEL_MARGIN};
+    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities, LEVEL_MARGIN};
     for name in ["CornellBox-Original.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"] {
         let m = scene(name);
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
@@ -489,6 +496,9 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             let full = first.times.recorded_levels;
             let used = first.level_stats.len() as u32;
             assert_eq!(first.capacities.levels, (used + LEVEL_MARGIN).min(full), "{what}");
+            // and the bin pass only up to the last level with large nodes
+            let binned = first.level_stats.iter().rposition(|l| l[3] > 0).map_or(0, |l| l as u32 + 1);
+            assert_eq!(first.capacities.bin_levels, (binned + LEVEL_MARGIN).min(full), "{what}");
             let b = |cap| build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, cap).unwrap();
             let (got, again) = b(first.capacities);
             assert_eq!((again.retries, again.times.recorded_levels), (0, first.capacities.levels), "{what}");
@@ -497,7 +507,13 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
                 // the subtree pass takes the 34-triangle root: one level of the depth cap's 15
                 assert!(used == 1 && full > used + LEVEL_MARGIN, "{what}: {used} of {full} levels used");
             }
-            let few = kdtree_vk::kernels::build::Capacities { levels: 1, ..first.capacities };
+            // a large node past the bin passes recorded: flagged, re-run with all of them
+            if binned > 1 {
+                let (got, short) = b(Capacities { bin_levels: 1, ..first.capacities });
+                assert_eq!(short.retries, 1, "{what}: a large node on level 1 without its bin pass");
+                assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the re-run's tree differs");
+            }
+            let few = Capacities { levels: 1, ..first.capacities };
             let (got, short) = b(few);
             // (one level is enough where the subtree pass takes the root)
             let want_levels = if used > 1 { full } else { 1 };

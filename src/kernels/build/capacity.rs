@@ -25,6 +25,11 @@ pub struct Capacities {
     /// costs its dispatches and barriers); a tree that needs more flags it and the build re-runs
     /// with the depth cap. Never more than the depth cap + 1, never fewer than 1.
     pub levels: u32,
+    /// Levels recorded with a bin pass (the first ones; at least 1): at first all of them; in the
+    /// capacities a build returns, those up to the last level its tree had large (binned) nodes
+    /// on, plus `LEVEL_MARGIN`. A large node on a later level flags it and the build re-runs with
+    /// every bin pass.
+    pub bin_levels: u32,
 }
 
 /// Levels kept beyond those the last build used (`Capacities::levels`): room for a deforming
@@ -35,7 +40,7 @@ impl Capacities {
     /// Initial capacities for a build of `n` triangles with `p` (the subtree list only when the
     /// subtree pass is on).
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
-        let c = Capacities { levels: p.levels(n), ..Self::for_triangles(n) };
+        let c = Capacities { levels: p.levels(n), bin_levels: p.levels(n), ..Self::for_triangles(n) };
         if p.subtree_pass(n) {
             // with the subtree pass the levels keep only the nodes too large for it: the widest
             // level of the dragon held 10.9k nodes, of terrain:1000000 12.0k (refs / 560 and / 585 of
@@ -66,6 +71,7 @@ impl Capacities {
             leaf_refs: per(7),
             subtrees: refs / 16 + 1024,
             levels: crate::kdtree::default_max_depth(n as usize).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1,
+            bin_levels: crate::kdtree::MAX_DEPTH_LIMIT + 1,
         }
     }
     pub(crate) fn large(&self) -> u32 {

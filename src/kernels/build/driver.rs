@@ -147,6 +147,7 @@ pub fn build_with_capacities(
             }
             if st.overflow & BUILD_OVF_LEVELS != 0 {
                 cap.levels = full;
+                cap.bin_levels = full;
             }
             retries += 1;
             if retries > 8 {
@@ -161,6 +162,8 @@ pub fn build_with_capacities(
         times.total_ms += rerun_ms;
         let leaf_tris = leaf_triangles(ctx, k, input, &b.tree, &b.leaf_refs, st.leaf_refs, &mut times)?;
         let peak_bytes = b.bytes + leaf_tris.as_ref().map_or(0, |t| t.size);
+        // levels up to the last one with large (binned) nodes
+        let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
         let level_stats = st
             .level_stats
             .iter()
@@ -181,7 +184,11 @@ pub fn build_with_capacities(
             peak_bytes,
             retries,
             // the levels this tree used and a margin, for the next build of this scene
-            capacities: Capacities { levels: (st.depth + 1 + LEVEL_MARGIN).min(full), ..cap },
+            capacities: Capacities {
+                levels: (st.depth + 1 + LEVEL_MARGIN).min(full),
+                bin_levels: (binned + LEVEL_MARGIN).min(full),
+                ..cap
+            },
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
             workgroup_sizes,

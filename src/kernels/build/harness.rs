@@ -227,6 +227,7 @@ impl passes::LevelInput<'_> {
             leaf_refs: (r * 4).max(64),
             subtrees: l.max(64),
             levels: 1,
+            bin_levels: 1,
         };
         // the level's own split kernels decide every node (the subtree pass is checked by whole
         // builds, tests/gpu_build.rs); the CPU twin's 32 bins

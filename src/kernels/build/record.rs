@@ -76,7 +76,9 @@ pub(crate) fn push_constants(
         tiny_refs: plan.tiny_refs(),
         cap_subtrees: cap.subtrees,
         mid_refs: plan.mid_refs(),
-        pad: [0; 2],
+        // (level 0 always: level_end checks the levels after it)
+        bin_levels: if plan.no_zero_skip { levels } else { cap.bin_levels.clamp(1, levels) },
+        pad: [0; 1],
     }
 }
 
@@ -240,7 +242,11 @@ pub(crate) fn record(
     for l in 0..levels {
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
-            level.record(cmd, pass, &set);
+            // past the last level the previous tree had large nodes on, no bin pass (its dispatch
+            // would be empty, its barrier not): level_end flags a large node there
+            if pass != Pass::Bin || l < push.bin_levels {
+                level.record(cmd, pass, &set);
+            }
             mark(2 + TS_PER_LEVEL * l + i as u32);
         }
     }

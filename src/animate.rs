@@ -134,6 +134,14 @@ impl Animator {
             self.out = self.builder.grown(&self.out)?;
             return self.frame(g, i, cam, read_image);
         }
+        if st.levels_short {
+            // this frame's tree is deeper than the last one's by more than the margin: redo it
+            // with every level (the next frame fits to this one again)
+            self.out.all_levels();
+            return self.frame(g, i, cam, read_image);
+        }
+        // the next frame records the levels and bin passes this frame's tree used (and a margin)
+        self.out.fit_levels(ctx)?;
         let t = self.ts.read_ms(4)?;
         let img = self.renderer.finish(ctx, read_image)?;
         Ok((FrameTimes { deform_ms: t[1], build_ms: t[2] - t[1], trace_ms: t[3] - t[2], total_ms: t[3] }, img))

@@ -36,7 +36,7 @@ use crate::gpu_types::*;
 use crate::kernels::build::expert::{Plan, Tuning};
 use crate::kernels::build::{
     check_limits, phase_times, record, timestamp_count, Buffers, BuildInput, BuildKernels, BuildParams, Capacities,
-    PhaseTimes,
+    PhaseTimes, LEVEL_MARGIN,
 };
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
@@ -112,6 +112,9 @@ pub struct BuildStatus {
     /// forward progress between workgroups); the tree is incomplete: rebuild with the outputs of
     /// `KdBuilder::without_lookback`
     pub scan_stalled: bool,
+    /// after `BuildOutputs::fit_levels`: the tree needed a level or a bin pass that was not
+    /// recorded; it is incomplete: `BuildOutputs::all_levels`, then rebuild (no allocation)
+    pub levels_short: bool,
 }
 
 #[repr(C)]
@@ -183,7 +186,38 @@ impl BuildOutputs {
             overflow: st.overflow & BUILD_OVF_CAPACITY != 0,
             bad_input: st.overflow & (BUILD_OVF_BAD_INDEX | BUILD_OVF_BAD_VERTEX) != 0,
             scan_stalled: st.overflow & BUILD_OVF_SCAN_STALL != 0,
+            levels_short: st.overflow & BUILD_OVF_LEVELS != 0,
         })
+    }
+
+    /// Fits later builds to the last one's tree (after its submission completed, with no flag in
+    /// its `status`): they record only the levels that tree used and the bin passes up to its
+    /// last level with large nodes, each plus `LEVEL_MARGIN`, as `bench` does with
+    /// `Capacities::levels`. For an engine that rebuilds the same (deforming) geometry every
+    /// frame: empty levels cost their dispatches and barriers. A tree that needs more sets
+    /// `BuildStatus::levels_short`.
+    ///
+    /// # Errors
+    /// As `status`.
+    pub fn fit_levels(&mut self, ctx: &Context) -> Result<()> {
+        let bytes = ctx.read_mapped(&self.status)?;
+        let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
+        let full = self.plan.levels(self.max_triangles);
+        let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
+        self.levels = (st.depth + 1 + LEVEL_MARGIN).min(full);
+        self.cap.bin_levels = (binned + LEVEL_MARGIN).min(full);
+        Ok(())
+    }
+
+    /// Undoes `fit_levels`: every level and bin pass up to the depth cap (after `levels_short`).
+    pub fn all_levels(&mut self) {
+        self.levels = self.plan.levels(self.max_triangles);
+        self.cap.bin_levels = self.levels;
+    }
+
+    /// Levels the next build records.
+    pub fn recorded_levels(&self) -> u32 {
+        self.levels
     }
 
     /// Per-phase GPU times of the last build (after its submission completed).
@@ -267,7 +301,8 @@ impl KdBuilder {
             leaf_refs: g(c.leaf_refs),
             subtrees: g(c.subtrees),
             levels: c.levels,
-            bin_levels: c.bin_levels,
+            // (every bin pass again, as after `all_levels`)
+            bin_levels: old.plan.levels(old.max_triangles),
         };
         self.create_with(old.max_triangles, old.max_vertices, &old.plan, Some(cap))
     }

@@ -189,3 +189,64 @@ fn from_raw_names_every_requirement_the_engines_device_misses() {
         instance.destroy_instance(None);
     }
 }
+
+#[test]
+fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
+    // BuildOutputs::fit_levels: later builds record the levels and bin passes the last tree used
+    // (+ LEVEL_MARGIN); the same geometry gives the same tree; a deeper scene on outputs fitted to
+    // a shallow one is flagged (`levels_short`), and after `all_levels` builds its full tree
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::embed::{BuildInputs, BuildOutputs, BuildStatus, IndexInput, KdBuilder, VertexInput};
+    use kdtree_vk::vk::Buffer;
+    let ctx = &g.ctx;
+    let b = KdBuilder::new(ctx).unwrap();
+    let (small, big) = (scene("CornellBox-Original.obj.gz"), scene("teapot.obj.gz"));
+    let (nt, nv) = (big.triangle_count() as u32, big.positions.len() as u32);
+    let mut out = b.create_outputs(nt, nv, &Default::default()).unwrap();
+    let build = |m: &kdtree_vk::scene::Mesh, out: &mut BuildOutputs| -> (BuildStatus, kdtree_vk::kdtree::KdTree) {
+        let verts = Buffer::from_slice(ctx, "verts", m.flat_positions()).unwrap();
+        let idx = Buffer::from_slice(ctx, "indices", m.flat_indices()).unwrap();
+        let inputs = BuildInputs {
+            vertices: VertexInput { buffer: verts.raw(), offset: 0, stride: 12, count: m.positions.len() as u32 },
+            indices: Some(IndexInput { buffer: idx.raw(), offset: 0 }),
+            triangles: m.triangle_count() as u32,
+        };
+        // SAFETY: this submission's command buffer on the builder's device; the buffers live
+        // until the submission is waited for
+        ctx.submit("embed build", |cmd| unsafe { b.record_build(cmd.raw(), &inputs, out) }).unwrap();
+        let st = out.status(ctx).unwrap();
+        // (a flagged build's tree is incomplete: not read)
+        let read = |st: &BuildStatus| {
+            kdtree_vk::kernels::build::read_tree_buffers(
+                ctx,
+                out.tree(),
+                out.leaf_refs(),
+                st.nodes,
+                st.leaf_refs,
+                st.valid_triangles,
+            )
+            .unwrap()
+        };
+        let tree = if st.levels_short || st.overflow { Default::default() } else { read(&st) };
+        (st, tree)
+    };
+    let full = out.recorded_levels();
+    let (st, want) = build(&big, &mut out);
+    assert!(!st.overflow && !st.levels_short);
+    out.fit_levels(ctx).unwrap();
+    assert!(out.recorded_levels() <= full);
+    let (st, got) = build(&big, &mut out);
+    assert!(!st.overflow && !st.levels_short, "{st:?}");
+    assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the fitted rebuild's tree differs");
+    // fitted to the Cornell box (12 levels, no large node), then the teapot (25, large nodes to level 3)
+    build(&small, &mut out);
+    out.fit_levels(ctx).unwrap();
+    assert!(out.recorded_levels() < 20, "{} levels after the Cornell box", out.recorded_levels());
+    let (st, _) = build(&big, &mut out);
+    assert!(st.levels_short && !st.overflow, "{st:?}");
+    out.all_levels();
+    assert_eq!(out.recorded_levels(), full);
+    let (st, got) = build(&big, &mut out);
+    assert!(!st.overflow && !st.levels_short, "{st:?}");
+    assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the full rebuild's tree differs");
+}

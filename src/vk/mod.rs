@@ -51,6 +51,11 @@ impl Cmd {
     pub unsafe fn from_raw(cb: ash::vk::CommandBuffer) -> Cmd {
         Cmd(cb)
     }
+    /// The raw handle, for an engine's own recording into a submission the crate made
+    /// (`Context::submit`).
+    pub fn raw(self) -> ash::vk::CommandBuffer {
+        self.0
+    }
 }
 
 impl Buffer {

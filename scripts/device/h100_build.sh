@@ -10,7 +10,10 @@
 BUDGET=${BUDGET:-560}; source .carry/common.sh
 BIN=${BIN:-./kdtree-vk.19}
 run 60 $BIN bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1  # warm the clocks
-LIMX=15 all_scenes balanced balanced,no-short-scan balanced,coarse-ts balanced,subtree
+# the small scenes first (issue 19's 0.5 ms at 10k triangles), then the dragon (its 5 ms): a
+# short budget cuts the mid-sized ones
+SCENES="CornellBox-Original suzanne CornellBox-Sphere teapot dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny \
+default" LIMX=15 all_scenes balanced balanced,no-short-scan balanced,coarse-ts balanced,subtree
 for t in 1000000 10000000; do
   run 60 $BIN bench terrain:$t --no-cpu --no-anchors --repeat 5 --verify-size 16 --json $R/terrain_$t.json \
     > $R/terrain_$t.md 2>&1; echo "terrain $t rc=$?" >> $R/bench_rc.txt; save

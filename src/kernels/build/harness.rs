@@ -226,8 +226,9 @@ impl passes::LevelInput<'_> {
             nodes: self.total_nodes + 2 * l + 64,
             leaf_refs: (r * 4).max(64),
             subtrees: l.max(64),
+            // (one level runs, and the next may have large nodes: no bin pass counts as missing)
             levels: 1,
-            bin_levels: 1,
+            bin_levels: u32::MAX,
         };
         // the level's own split kernels decide every node (the subtree pass is checked by whole
         // builds, tests/gpu_build.rs); the CPU twin's 32 bins

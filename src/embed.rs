@@ -36,7 +36,7 @@ use crate::gpu_types::*;
 use crate::kernels::build::expert::{Plan, Tuning};
 use crate::kernels::build::{
     check_limits, phase_times, record, timestamp_count, Buffers, BuildInput, BuildKernels, BuildParams, Capacities,
-    PhaseTimes, LEVEL_MARGIN,
+    PhaseTimes,
 };
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
@@ -202,10 +202,8 @@ impl BuildOutputs {
     pub fn fit_levels(&mut self, ctx: &Context) -> Result<()> {
         let bytes = ctx.read_mapped(&self.status)?;
         let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
-        let full = self.plan.levels(self.max_triangles);
-        let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
-        self.levels = (st.depth + 1 + LEVEL_MARGIN).min(full);
-        self.cap.bin_levels = (binned + LEVEL_MARGIN).min(full);
+        let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles));
+        (self.levels, self.cap.bin_levels) = (fit.levels, fit.bin_levels);
         Ok(())
     }
 

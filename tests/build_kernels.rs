@@ -117,6 +117,18 @@ mod with_hooks {
         }
     }
 
+    /// `got` (n + 1 values, the last the total) against the exclusive prefix sums of `data`.
+    fn check_exclusive_scan<const W: usize>(what: &str, data: &[[u32; W]], got: &[[u32; W]]) {
+        assert_eq!(got.len(), data.len() + 1, "{what}: the scan and its total");
+        let mut acc = [0u32; W];
+        for (i, g) in got.iter().enumerate() {
+            assert_eq!(*g, acc, "{what} n={} i={i}", data.len());
+            if let Some(d) = data.get(i) {
+                acc.iter_mut().zip(d).for_each(|(a, x)| *a += x);
+            }
+        }
+    }
+
     #[test]
     fn scans_match_cpu() {
         // the 3-pass scans at any size; the 2-pass (SCAN_SHORT) ones up to BUILD_SCAN_SHORT_MAX,
@@ -127,37 +139,17 @@ mod with_hooks {
         let mut rng = rand::rngs::StdRng::seed_from_u64(2);
         let sizes = [1usize, 7, 1023, 1024, 1025, 70_000, 255 * 1024, SHORT as usize - 1, SHORT as usize, 300_001];
         for n in sizes {
+            let short = n <= SHORT as usize;
             let data: Vec<[u32; 2]> = (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100)]).collect();
-            let mut runs = vec![("scan2", passes::scan2(&g.ctx, k, &data).unwrap())];
-            if n <= SHORT as usize {
-                runs.push(("scan2_short", passes::scan2_short(&g.ctx, k, &data).unwrap()));
-            }
-            for (what, got) in runs {
-                let mut acc = [0u32; 2];
-                for i in 0..=n {
-                    assert_eq!(got[i], acc, "{what} n={n} i={i}");
-                    if i < n {
-                        acc[0] += data[i][0];
-                        acc[1] += data[i][1];
-                    }
-                }
+            check_exclusive_scan("scan2", &data, &passes::scan2(&g.ctx, k, &data).unwrap());
+            if short {
+                check_exclusive_scan("scan2_short", &data, &passes::scan2_short(&g.ctx, k, &data).unwrap());
             }
             let data: Vec<[u32; 4]> =
                 (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100), 1, rng.gen_range(0..5)]).collect();
-            let mut runs = vec![("scan4", passes::scan4(&g.ctx, k, &data).unwrap())];
-            if n <= SHORT as usize {
-                runs.push(("scan4_short", passes::scan4_short(&g.ctx, k, &data).unwrap()));
-            }
-            for (what, got) in runs {
-                let mut acc = [0u32; 4];
-                for i in 0..=n {
-                    assert_eq!(got[i], acc, "{what} n={n} i={i}");
-                    if i < n {
-                        for c in 0..4 {
-                            acc[c] += data[i][c];
-                        }
-                    }
-                }
+            check_exclusive_scan("scan4", &data, &passes::scan4(&g.ctx, k, &data).unwrap());
+            if short {
+                check_exclusive_scan("scan4_short", &data, &passes::scan4_short(&g.ctx, k, &data).unwrap());
             }
         }
     }

@@ -656,22 +656,27 @@ fn bench_anchor(
     w: &Workload,
 ) -> Result<BenchRow> {
     use crate::gpu_types::KD_SKIPPED;
-    use crate::vk::rt::{RtPipeline, RtScene};
+    use crate::vk::rt::{RtMesh, RtPipeline, RtScene};
     let ctx = &g.ctx;
     let verts = Buffer::from_slice(ctx, "rt vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "rt indices", mesh.flat_indices())?;
-    let (nv, nt) = (mesh.positions.len() as u32, mesh.triangle_count() as u32);
+    let m = RtMesh {
+        verts: &verts,
+        vertex_count: mesh.positions.len() as u32,
+        indices: &indices,
+        tri_count: mesh.triangle_count() as u32,
+    };
     macro_rules! spv {
         ($n:literal) => {
             include_bytes!(concat!(env!("OUT_DIR"), "/", $n, ".spv"))
         };
     }
     let pipe = RtPipeline::new(ctx, spv!("rt_trace_rgen"), spv!("rt_trace_rmiss"), spv!("rt_trace_rchit"))?;
-    warm_up(o.warmup, || RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace).map(|_| ()))?;
+    warm_up(o.warmup, || RtScene::build(ctx, m, fast_trace).map(|_| ()))?;
     let mut times = Vec::new();
     let mut scene = None;
     for _ in 0..o.repeat.max(1) {
-        let s = RtScene::build(ctx, &verts, nv, &indices, nt, fast_trace)?;
+        let s = RtScene::build(ctx, m, fast_trace)?;
         times.push(s.build_ms);
         scene = Some(s);
     }
@@ -691,7 +696,7 @@ fn bench_anchor(
     row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
     row.build_ms_median = median(&mut times);
     // the size only: a failed query leaves null (and says why) rather than losing the timed rows
-    row.tree_bytes = match RtScene::compacted_bytes(ctx, &verts, nv, &indices, nt, fast_trace) {
+    row.tree_bytes = match RtScene::compacted_bytes(ctx, m, fast_trace) {
         Ok(b) => Some(b),
         Err(e) => {
             eprintln!("warning: {}: the compacted size of the driver's BVH: {e}", row.config);

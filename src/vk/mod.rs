@@ -36,6 +36,7 @@ pub use memory::MemoryReport;
 pub use pipeline::{check_table, find_spec, Kernel, KernelSpec, Statistics};
 pub use requirements::{requirements, unmet_requirements, Requirements};
 pub use submit::{QueueLock, DEFAULT_WAIT_LIMIT};
+pub(crate) use timestamps::QueryPool;
 pub use timestamps::Timestamps;
 
 /// A command buffer being recorded; only the Vulkan layer looks inside.

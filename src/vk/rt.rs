@@ -3,7 +3,7 @@
 //! (raygen / closest-hit / miss from glsl/rt_*.r*, compiled by build.rs) that casts the same camera
 //! rays as trace.comp and writes the same `Hit` records. Only on devices with
 //! VK_KHR_acceleration_structure + VK_KHR_ray_tracing_pipeline (not lavapipe).
-use super::{vk_err, Buffer, BufferUsage, Cmd, Context, Device, Timestamps};
+use super::{vk_err, Buffer, BufferUsage, Cmd, Context, Device, QueryPool, Timestamps};
 use crate::gpu_types::{GpuHit, TracePush};
 use crate::{Error, Result};
 use ash::vk;
@@ -93,46 +93,30 @@ pub struct RtScene {
     pub scratch_bytes: u64,
 }
 
-/// The compacted sizes of a scene's structures, queried after their builds.
-struct CompactedQuery {
-    pool: vk::QueryPool,
-    dev: Arc<Device>,
+/// Records the compacted size of `a` into query `i` of `q` (after a barrier from its build).
+fn write_compacted_size(r: &RtDevice, cmd: Cmd, q: &QueryPool, a: &AccelStruct, i: u32) {
+    unsafe {
+        r.accel.cmd_write_acceleration_structures_properties(
+            cmd.0,
+            &[a.raw],
+            vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR,
+            q.pool,
+            i,
+        )
+    };
 }
 
-impl Drop for CompactedQuery {
-    fn drop(&mut self) {
-        let pool = self.pool;
-        self.dev.retire(Box::new(move |d| unsafe { d.raw.destroy_query_pool(pool, None) }));
-    }
-}
-
-impl CompactedQuery {
-    fn new(ctx: &Context) -> Result<CompactedQuery> {
-        let ci = vk::QueryPoolCreateInfo::default()
-            .query_type(vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR)
-            .query_count(2);
-        let pool = unsafe { ctx.dev.raw.create_query_pool(&ci, None) }.map_err(vk_err("vkCreateQueryPool"))?;
-        Ok(CompactedQuery { pool, dev: ctx.dev.clone() })
-    }
-    /// Records the compacted size of `a` into query `i` (after a barrier from its build).
-    fn write(&self, r: &RtDevice, cmd: Cmd, a: &AccelStruct, i: u32) {
-        unsafe {
-            r.accel.cmd_write_acceleration_structures_properties(
-                cmd.0,
-                &[a.raw],
-                vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR,
-                self.pool,
-                i,
-            )
-        };
-    }
-    /// Both sizes, after the submission that wrote them completed.
-    fn read(&self) -> Result<[u64; 2]> {
-        let mut data = [0u64; 2];
-        unsafe { self.dev.raw.get_query_pool_results(self.pool, 0, &mut data, vk::QueryResultFlags::TYPE_64) }
-            .map_err(vk_err("vkGetQueryPoolResults (compacted acceleration-structure sizes)"))?;
-        Ok(data)
-    }
+/// The triangle mesh a scene is built over: xyz f32 vertices and u32 x 3 indices.
+#[derive(Clone, Copy)]
+pub struct RtMesh<'a> {
+    /// Vertex positions (xyz f32).
+    pub verts: &'a Buffer,
+    /// Number of vertices.
+    pub vertex_count: u32,
+    /// Triangle indices.
+    pub indices: &'a Buffer,
+    /// Number of triangles.
+    pub tri_count: u32,
 }
 
 fn build_one<'a>(
@@ -172,42 +156,21 @@ fn build_one<'a>(
 }
 
 impl RtScene {
-    /// Builds BLAS + TLAS over `verts` (xyz f32) and `indices` (u32 x 3) with the given preference.
-    pub fn build(
-        ctx: &Context,
-        verts: &Buffer,
-        vertex_count: u32,
-        indices: &Buffer,
-        tri_count: u32,
-        fast_trace: bool,
-    ) -> Result<RtScene> {
-        Ok(Self::build_with(ctx, verts, vertex_count, indices, tri_count, fast_trace, false)?.0)
+    /// Builds BLAS + TLAS over `m` with the given preference.
+    pub fn build(ctx: &Context, m: RtMesh, fast_trace: bool) -> Result<RtScene> {
+        Ok(Self::build_with(ctx, m, fast_trace, false)?.0)
     }
 
     /// The bytes BLAS + TLAS take once compacted (`vkCmdCopyAccelerationStructureKHR` with
     /// COMPACT would give structures of this size): a separate build with ALLOW_COMPACTION, so
     /// that `build`'s timed one is the one a renderer that does not compact runs.
-    pub fn compacted_bytes(
-        ctx: &Context,
-        verts: &Buffer,
-        vertex_count: u32,
-        indices: &Buffer,
-        tri_count: u32,
-        fast_trace: bool,
-    ) -> Result<u64> {
-        let sizes = Self::build_with(ctx, verts, vertex_count, indices, tri_count, fast_trace, true)?.1;
+    pub fn compacted_bytes(ctx: &Context, m: RtMesh, fast_trace: bool) -> Result<u64> {
+        let sizes = Self::build_with(ctx, m, fast_trace, true)?.1;
         Ok(sizes[0] + sizes[1])
     }
 
-    fn build_with(
-        ctx: &Context,
-        verts: &Buffer,
-        vertex_count: u32,
-        indices: &Buffer,
-        tri_count: u32,
-        fast_trace: bool,
-        compacted: bool,
-    ) -> Result<(RtScene, [u64; 2])> {
+    fn build_with(ctx: &Context, m: RtMesh, fast_trace: bool, compacted: bool) -> Result<(RtScene, [u64; 2])> {
+        let RtMesh { verts, vertex_count, indices, tri_count } = m;
         let r = rt(ctx)?;
         let mut flags = if fast_trace {
             vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE
@@ -217,7 +180,15 @@ impl RtScene {
         if compacted {
             flags |= vk::BuildAccelerationStructureFlagsKHR::ALLOW_COMPACTION;
         }
-        let query = if compacted { Some(CompactedQuery::new(ctx)?) } else { None };
+        let query = match compacted {
+            true => Some(QueryPool::new(
+                ctx,
+                vk::QueryType::ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR,
+                2,
+                "compacted acceleration-structure sizes",
+            )?),
+            false => None,
+        };
         let tri = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
             .vertex_format(vk::Format::R32G32B32_SFLOAT)
             .vertex_data(vk::DeviceOrHostAddressConstKHR { device_address: verts.device_address() })
@@ -268,7 +239,7 @@ impl RtScene {
         ctx.submit("driver BVH build", |cmd| {
             ts.reset(cmd);
             if let Some(q) = &query {
-                unsafe { ctx.dev.raw.cmd_reset_query_pool(cmd.0, q.pool, 0, 2) };
+                q.reset(cmd);
             }
             ts.write(cmd, 0);
             let range = [vk::AccelerationStructureBuildRangeInfoKHR {
@@ -280,7 +251,7 @@ impl RtScene {
             unsafe { r.accel.cmd_build_acceleration_structures(cmd.0, &[blas_info], &[&range[..]]) };
             accel_barrier(ctx, cmd, vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR);
             if let Some(q) = &query {
-                q.write(r, cmd, &blas, 0);
+                write_compacted_size(r, cmd, q, &blas, 0);
             }
             ts.write(cmd, 1);
             let range = [vk::AccelerationStructureBuildRangeInfoKHR {
@@ -295,13 +266,16 @@ impl RtScene {
             if let Some(q) = &query {
                 // (after the timestamp: the timed part is the same as `build`'s)
                 accel_barrier(ctx, cmd, vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR);
-                q.write(r, cmd, &tlas, 1);
+                write_compacted_size(r, cmd, q, &tlas, 1);
             }
             Ok(())
         })?;
         let t = ts.read_ms(3)?;
         let sizes = match &query {
-            Some(q) => q.read()?,
+            Some(q) => {
+                let v = q.read(2)?;
+                [v[0], v[1]]
+            }
             None => [0; 2],
         };
         let scratch_bytes = blas_scratch.size + tlas_scratch.size;

@@ -74,6 +74,17 @@ impl Capacities {
             bin_levels: crate::kdtree::MAX_DEPTH_LIMIT + 1,
         }
     }
+    /// These capacities fitted to the tree a build left in `st` (`levels` and `bin_levels`: what
+    /// it used plus `LEVEL_MARGIN`), for builds of at most `full` levels (the depth cap + 1).
+    pub(crate) fn fitted(self, st: &BuildState, full: u32) -> Capacities {
+        // levels up to the last one with large (binned) nodes
+        let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
+        Capacities {
+            levels: (st.depth + 1 + LEVEL_MARGIN).min(full),
+            bin_levels: (binned + LEVEL_MARGIN).min(full),
+            ..self
+        }
+    }
     pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2
     }

@@ -2,7 +2,7 @@
 //! state, and on overflow grows what overflowed and runs again (after a look-back scan stalled, with
 //! the 3-pass scans). The tree stays on the GPU (`GpuTree`); `read_tree` brings it to the host only
 //! when something asks.
-use super::capacity::{check_limits, Buffers, Capacities, LEVEL_MARGIN};
+use super::capacity::{check_limits, Buffers, Capacities};
 use super::params::Plan;
 use super::pipelines::BuildKernels;
 use super::record::{record, BuildInput};
@@ -162,8 +162,6 @@ pub fn build_with_capacities(
         times.total_ms += rerun_ms;
         let leaf_tris = leaf_triangles(ctx, k, input, &b.tree, &b.leaf_refs, st.leaf_refs, &mut times)?;
         let peak_bytes = b.bytes + leaf_tris.as_ref().map_or(0, |t| t.size);
-        // levels up to the last one with large (binned) nodes
-        let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
         let level_stats = st
             .level_stats
             .iter()
@@ -184,11 +182,7 @@ pub fn build_with_capacities(
             peak_bytes,
             retries,
             // the levels this tree used and a margin, for the next build of this scene
-            capacities: Capacities {
-                levels: (st.depth + 1 + LEVEL_MARGIN).min(full),
-                bin_levels: (binned + LEVEL_MARGIN).min(full),
-                ..cap
-            },
+            capacities: cap.fitted(&st, full),
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
             workgroup_sizes,

@@ -96,6 +96,14 @@ impl Pass {
     pub(crate) const LEVEL: [Pass; 5] = [Pass::Bin, Pass::Split, Pass::Classify, Pass::Scan, Pass::Emit];
 }
 
+/// How a pass is dispatched: from the indirect arguments at this offset of the state, or direct
+/// for this many threads.
+#[derive(Clone, Copy)]
+enum Groups {
+    Indirect(u64),
+    Threads(u64),
+}
+
 /// What one level's passes record with: the chosen pipelines, the plan, the state buffer that
 /// holds the indirect arguments, and the push constants.
 pub(crate) struct Level<'a> {
@@ -132,8 +140,7 @@ impl Level<'_> {
         self.sync(cmd);
     }
     /// Passes 2 and 3 of a scan of at most `cap` elements (pass 1 recorded): pass 3 alone where the
-    /// host knows the scan to be short (scan.glsl, SCAN_SHORT). `groups`: pass 3's dispatch, from
-    /// the state at this offset or direct for this many threads.
+    /// host knows the scan to be short (scan.glsl, SCAN_SHORT), dispatched as `groups`.
     fn scan_rest(
         &self,
         cmd: Cmd,
@@ -141,7 +148,7 @@ impl Level<'_> {
         set: &[&Buffer; BINDINGS as usize],
         p: &BuildPush,
         cap: u32,
-        groups: Result<u64, u64>,
+        groups: Groups,
     ) {
         let last = if self.plan.tuning.short_scans && cap <= BUILD_SCAN_SHORT_MAX {
             kern.1
@@ -150,8 +157,8 @@ impl Level<'_> {
             &kern.0[2]
         };
         match groups {
-            Ok(offset) => self.indirect(cmd, last, set, p, offset, true),
-            Err(threads) => self.direct(cmd, last, set, p, threads),
+            Groups::Indirect(offset) => self.indirect(cmd, last, set, p, offset, true),
+            Groups::Threads(threads) => self.direct(cmd, last, set, p, threads),
         }
     }
 
@@ -178,12 +185,19 @@ impl Level<'_> {
             Pass::Classify => self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, true),
             Pass::Scan => {
                 let (refs, nodes) = ((&k.scan2, &k.scan2_short), (&k.scan4, &k.scan4_short));
-                self.scan_rest(cmd, refs, set, &p_refs, push.cap_refs, Ok(BuildState::DISP_REFS_SCAN));
+                self.scan_rest(cmd, refs, set, &p_refs, push.cap_refs, Groups::Indirect(BuildState::DISP_REFS_SCAN));
                 if self.plan.tuning.lookback_nodes {
                     self.indirect(cmd, self.chosen.node_counts_lb, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
                 } else {
                     self.indirect(cmd, &k.node_counts, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
-                    self.scan_rest(cmd, nodes, set, &p_nodes, push.cap_level_nodes, Ok(BuildState::DISP_NODES_SCAN));
+                    self.scan_rest(
+                        cmd,
+                        nodes,
+                        set,
+                        &p_nodes,
+                        push.cap_level_nodes,
+                        Groups::Indirect(BuildState::DISP_NODES_SCAN),
+                    );
                 }
             }
             Pass::Emit => {
@@ -229,7 +243,7 @@ pub(crate) fn record(
     let p_tri = BuildPush { n_source: 2, ..push };
     level.direct(cmd, &k.prep, &s0, &push, t);
     level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256);
-    level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Err(t.div_ceil(1024) * 256));
+    level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(t.div_ceil(1024) * 256));
     level.direct(cmd, &k.compact, &s0, &push, t);
     level.direct(cmd, &k.level_init, &s0, &push, 1);
     let phases = plan.tuning.phase_timestamps;
@@ -256,7 +270,7 @@ pub(crate) fn record(
         level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, true);
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
         let roots = (&k.scan2, &k.scan2_short);
-        level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Ok(BuildState::DISP_SUBTREE_SCAN));
+        level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
         level.direct(cmd, &k.subtree_end, &s0, &push, 1);
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, true);
     }

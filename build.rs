@@ -47,6 +47,11 @@ const SHARED: &[(&str, u32, &str)] = &[
     ("BUILD_FLAG_NO_ZERO_SKIP", 4, "ablation: the bin pass runs over every level's references"),
     ("BUILD_FLAG_NO_SUBTREE", 8, "small nodes stay in the level-by-level build to the end"),
     ("BUILD_FLAG_TEST_STALL", 16, "test-hooks: look-back waits look for a ticket no tile has (the stall path)"),
+    (
+        "BUILD_FLAG_SCAN_FUSED",
+        32,
+        "scan pass 1: its last workgroup scans the block sums (pass 2 fused in: no dispatch of its own)",
+    ),
     ("BUILD_FLAG_TEST_REBUILD", 64, "test-hooks: the subtree pass keeps only every other subtree"),
     ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
     ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),

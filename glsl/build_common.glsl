@@ -10,7 +10,8 @@
 layout(std430, binding = 0) readonly buffer VertBuf { float verts[]; };
 layout(std430, binding = 1) readonly buffer IndexBuf { uint indices[]; };
 layout(std430, binding = 3) coherent buffer StateBuf { BuildState st; };
-layout(std430, binding = 13) buffer BlockBuf { uvec4 block_sums[]; };
+// (coherent: a fused scan pass 1's last workgroup reads the sums the others wrote, scan.glsl)
+layout(std430, binding = 13) coherent buffer BlockBuf { uvec4 block_sums[]; };
 #ifndef BUILD_BDA
 layout(std430, binding = 2) buffer TriBoundsBuf { vec4 tri_bounds[]; };   // 2 per triangle: min, max
 layout(std430, binding = 4) buffer CurTriBuf { uint cur_tri[]; };
@@ -173,6 +174,20 @@ bool needs_group(BuildNode nd) {
 // Of those, the ones on the mid list (build_split_mid); the rest are on the group list (build_split).
 bool is_mid(BuildNode nd) {
     return needs_group(nd) && !is_large(nd) && nd.ref_count <= min(pc.mid_refs, BUILD_MID_MAX);
+}
+// The current level's indirect-dispatch arguments, from its counts (level_init, level_end).
+void level_dispatches() {
+    st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
+    bool any_large = st.level_large > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
+    st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
+    st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
+    st.disp_split_wg = dispatch_args(st.group_nodes);
+    st.disp_split_mid = dispatch_args(st.mid_nodes);
+    st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
+    st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
+    // build_emit_scatter: 256 nodes a workgroup, then 256 references a workgroup
+    st.emit_groups = (st.level_nodes + 255u) / 256u;
+    st.disp_end = dispatch_args(st.emit_groups + (st.level_refs + 255u) / 256u);
 }
 // Appends next-level node `idx` to the list its split kernel reads.
 void list_node(BuildNode nd, uint idx) {

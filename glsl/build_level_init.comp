@@ -39,12 +39,5 @@ void main() {
         st.level_nodes = 1u;
         st.level_refs = valid;
     }
-    st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
-    bool any_large = st.level_large > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
-    st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
-    st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
-    st.disp_split_wg = dispatch_args(st.group_nodes);
-    st.disp_split_mid = dispatch_args(st.mid_nodes);
-    st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
-    st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
+    level_dispatches();
 }

@@ -5,7 +5,8 @@
 layout(local_size_x = 1) in;
 #include "build_common.glsl"
 void main() {
-    uvec2 tot = scan_refs[st.subtrees];
+    // (no roots, no scan workgroups: nothing wrote the total)
+    uvec2 tot = st.subtrees > 0u ? scan_refs[st.subtrees] : uvec2(0u);
     if (st.overflow == 0u) {
         uint ov = 0u;
         if (st.total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;

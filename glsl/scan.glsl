@@ -5,11 +5,37 @@
 // With SCAN_PRODUCE defined, pass 1 computes each element with `uvec4 produce(uint i)` (defined by
 // the .comp after this include), stores it and reduces it in one go: the pass that fills the array
 // is fused into the scan.
-// With SCAN_SHORT defined, pass 3 needs no pass 2: each workgroup adds up the block sums before its
+// With BUILD_FLAG_SCAN_FUSED in the push constants, pass 1's last workgroup to finish runs pass 2
+// (the counter st.scan_done; sums read through the coherent block_sums): two dispatches at any
+// length. With SCAN_SHORT defined, pass 3 needs no pass 2 either: each workgroup adds up the block sums before its
 // own (one a thread: at most SCAN_SHORT_BLOCKS blocks, so at most 256 x 256 reads in all, from L2)
 // and the last block writes the total: one dispatch and one barrier fewer, for scans the host knows
 // to be short (BUILD_SCAN_SHORT_MAX elements).
 #include "scan_common.glsl"
+
+// pass 2: the block sums' exclusive scan in place, by one workgroup; the total at SCAN_DATA[n]
+void scan_block_sums(uint n) {
+    uint t = gl_LocalInvocationID.x;
+    uint nb = (n + SCAN_BLOCK - 1u) / SCAN_BLOCK;
+    uvec4 carry = uvec4(0u);
+    for (uint c = 0u; c < nb; c += 256u) {
+        uint i = c + t;
+        uvec4 v = i < nb ? block_sums[i] : uvec4(0u);
+        s_scan[t] = v;
+        barrier();
+        scan_shared();
+        uvec4 incl = s_scan[t];
+        uvec4 chunk_total = s_scan[255];
+        if (i < nb) block_sums[i] = carry + incl - v;
+        carry += chunk_total;
+        barrier();
+    }
+    if (t == 0u) store4(n, carry);
+}
+
+#if SCAN_PASS == 1
+shared uint s_last;
+#endif
 
 void main() {
     uint n = scan_count();
@@ -38,22 +64,23 @@ void main() {
         barrier();
     }
     if (t == 0u) block_sums[g] = s_scan[0];
-#elif SCAN_PASS == 2
-    uint nb = (n + SCAN_BLOCK - 1u) / SCAN_BLOCK;
-    uvec4 carry = uvec4(0u);
-    for (uint c = 0u; c < nb; c += 256u) {
-        uint i = c + t;
-        uvec4 v = i < nb ? block_sums[i] : uvec4(0u);
-        s_scan[t] = v;
+    if ((pc.flags & BUILD_FLAG_SCAN_FUSED) != 0u) {
+        // pass 2 fused in: the last workgroup to count itself scans the sums (none waits, so no
+        // forward progress is needed); every workgroup of the grid counts, 2-D padding too
+        memoryBarrierBuffer();
         barrier();
-        scan_shared();
-        uvec4 incl = s_scan[t];
-        uvec4 chunk_total = s_scan[255];
-        if (i < nb) block_sums[i] = carry + incl - v;
-        carry += chunk_total;
+        if (t == 0u) {
+            uint groups = gl_NumWorkGroups.x * gl_NumWorkGroups.y * gl_NumWorkGroups.z;
+            s_last = atomicAdd(st.scan_done, 1u) + 1u == groups ? 1u : 0u;
+        }
         barrier();
+        if (s_last == 0u) return;   // (uniform over the workgroup)
+        memoryBarrierBuffer();
+        if (t == 0u) st.scan_done = 0u;
+        scan_block_sums(n);
     }
-    if (t == 0u) store4(n, carry);
+#elif SCAN_PASS == 2
+    scan_block_sums(n);
 #else
     uint g = group_id();
     uint base = g * SCAN_BLOCK + t * SCAN_PER_THREAD;

@@ -305,8 +305,9 @@ pub struct BuildState {
     pub scan_ticket: u32,
     /// Ticket of the current level's first reference-scan tile.
     pub scan_base: u32,
-    /// Padding.
-    pub pad: u32,
+    /// Workgroups of the current level's build_emit_scatter that are done (the last one ends the
+    /// level and sets it back to 0).
+    pub level_done: u32,
     /// Per level: nodes on the group list that are not binned, nodes on the mid list, subtree
     /// roots, 0.
     pub level_lists: [[u32; 4]; 64],
@@ -314,8 +315,13 @@ pub struct BuildState {
     pub scratch_nodes: u32,
     /// (see `scratch_nodes`)
     pub scratch_refs: u32,
-    /// Padding.
-    pub pad2: [u32; 2],
+    /// build_emit_scatter's first workgroups, which emit (256 nodes each).
+    pub emit_groups: u32,
+    /// Workgroups of a fused scan pass 1 that are done (`BUILD_FLAG_SCAN_FUSED`: the last one scans
+    /// the block sums and sets it back to 0).
+    pub scan_done: u32,
+    /// Indirect arguments: build_emit_scatter (`emit_groups`, then 256 references per group).
+    pub disp_end: [u32; 4],
 }
 
 impl BuildState {
@@ -338,6 +344,8 @@ impl BuildState {
     pub const DISP_SUBTREE: u64 = std::mem::offset_of!(BuildState, disp_subtree) as u64;
     /// Offset of the arguments for the scan over subtree roots.
     pub const DISP_SUBTREE_SCAN: u64 = std::mem::offset_of!(BuildState, disp_subtree_scan) as u64;
+    /// Offset of the arguments for build_emit_scatter.
+    pub const DISP_END: u64 = std::mem::offset_of!(BuildState, disp_end) as u64;
 }
 
 #[repr(C)]

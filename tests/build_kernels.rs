@@ -131,8 +131,10 @@ mod with_hooks {
 
     #[test]
     fn scans_match_cpu() {
-        // the 3-pass scans at any size; the 2-pass (SCAN_SHORT) ones up to BUILD_SCAN_SHORT_MAX,
-        // its edges among the sizes (255 and 256 blocks, a partial last block)
+        // the 3-pass scans and the fused 2-pass ones (pass 2 in pass 1's last workgroup) at any
+        // size (300,001 elements: 293 blocks, two chunks of block sums for pass 2's loop); the
+        // SCAN_SHORT ones up to BUILD_SCAN_SHORT_MAX, its edges among the sizes (255 and 256
+        // blocks, a partial last block)
         use kdtree_vk::gpu_types::BUILD_SCAN_SHORT_MAX as SHORT;
         let Some(g) = gpu() else { return };
         let k = g.kernels.build();
@@ -142,12 +144,14 @@ mod with_hooks {
             let short = n <= SHORT as usize;
             let data: Vec<[u32; 2]> = (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100)]).collect();
             check_exclusive_scan("scan2", &data, &passes::scan2(&g.ctx, k, &data).unwrap());
+            check_exclusive_scan("scan2_fused", &data, &passes::scan2_fused(&g.ctx, k, &data).unwrap());
             if short {
                 check_exclusive_scan("scan2_short", &data, &passes::scan2_short(&g.ctx, k, &data).unwrap());
             }
             let data: Vec<[u32; 4]> =
                 (0..n).map(|_| [rng.gen_range(0..3), rng.gen_range(0..100), 1, rng.gen_range(0..5)]).collect();
             check_exclusive_scan("scan4", &data, &passes::scan4(&g.ctx, k, &data).unwrap());
+            check_exclusive_scan("scan4_fused", &data, &passes::scan4_fused(&g.ctx, k, &data).unwrap());
             if short {
                 check_exclusive_scan("scan4_short", &data, &passes::scan4_short(&g.ctx, k, &data).unwrap());
             }

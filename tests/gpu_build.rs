@@ -526,21 +526,29 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
 
 #[test]
 fn the_two_pass_scans_build_the_tree_the_three_pass_scans_build() {
-    // Tuning::short_scans: scans whose capacity is at most BUILD_SCAN_SHORT_MAX (the triangles',
-    // each level's references, the subtree roots' and, without look-back, each level's nodes) run
-    // without their pass 2; the same sums, so the same tree node for node
+    // Tuning::two_pass_scans: the triangles', each level's references', the subtree roots' and,
+    // without look-back, each level's nodes' scans without a pass 2 of their own - SCAN_SHORT
+    // where the capacity is at most BUILD_SCAN_SHORT_MAX, else pass 1's last workgroup scanning
+    // the block sums; the same sums, so the same tree node for node. Three meshes of short scans,
+    // one whose references' capacity is beyond them (the fused pass 1)
     let Some(g) = gpu() else { return };
+    use kdtree_vk::gpu_types::BUILD_SCAN_SHORT_MAX as SHORT;
     use kdtree_vk::kernels::build::{build_mesh, Capacities};
     let mut rng = rand::rngs::StdRng::seed_from_u64(29);
-    let meshes = [scene("teapot.obj.gz"), scene("CornellBox-Sphere.obj.gz"), shapes::random_soup(&mut rng, 3000)];
-    for m in meshes {
+    let meshes = [
+        (scene("teapot.obj.gz"), false),
+        (shapes::random_soup(&mut rng, 3000), false),
+        (scene("CornellBox-Sphere.obj.gz"), false),
+        (shapes::random_soup(&mut rng, 40_000), true),
+    ];
+    for (m, long) in meshes {
         let n = m.triangle_count() as u32;
         for (subtrees, lookback) in [(SubtreePass::Never, true), (SubtreePass::Always, false)] {
-            let base = plan(|t| (t.subtrees, t.lookback_nodes, t.short_scans) = (subtrees, lookback, false));
+            let base = plan(|t| (t.subtrees, t.lookback_nodes, t.two_pass_scans) = (subtrees, lookback, false));
             let mut short = base;
-            short.tuning.short_scans = true;
+            short.tuning.two_pass_scans = true;
             let cap = Capacities::for_build(n, &short);
-            assert!(cap.refs <= kdtree_vk::gpu_types::BUILD_SCAN_SHORT_MAX, "{}: {cap:?}", m.name);
+            assert_eq!(cap.refs > SHORT, long, "{}: {cap:?}", m.name);
             let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let (got, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &short).unwrap();
             let what = format!("{}: {subtrees:?}, look-back {lookback}", m.name);

@@ -131,27 +131,45 @@ pub mod passes {
     /// Runs the 3-pass exclusive scan over `data` (uvec2 elements); returns n + 1 values (the last is
     /// the total).
     pub fn scan2(ctx: &Context, k: &BuildKernels, data: &[[u32; 2]]) -> Result<Vec<[u32; 2]>> {
-        scan(ctx, &[&k.scan2[0], &k.scan2[1], &k.scan2[2]], 11, data)
+        scan(ctx, &[&k.scan2[0], &k.scan2[1], &k.scan2[2]], 11, data, false)
     }
 
     /// Same for uvec4 elements.
     pub fn scan4(ctx: &Context, k: &BuildKernels, data: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
-        scan(ctx, &[&k.scan4[0], &k.scan4[1], &k.scan4[2]], 12, data)
+        scan(ctx, &[&k.scan4[0], &k.scan4[1], &k.scan4[2]], 12, data, false)
     }
 
     /// `scan2` in two passes (pass 1, then pass 3 adding up the block sums itself: SCAN_SHORT), for
     /// at most `BUILD_SCAN_SHORT_MAX` elements.
     pub fn scan2_short(ctx: &Context, k: &BuildKernels, data: &[[u32; 2]]) -> Result<Vec<[u32; 2]>> {
-        scan(ctx, &[&k.scan2[0], &k.scan2_short], 11, data)
+        scan(ctx, &[&k.scan2[0], &k.scan2_short], 11, data, false)
     }
 
     /// `scan4` in two passes.
     pub fn scan4_short(ctx: &Context, k: &BuildKernels, data: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
-        scan(ctx, &[&k.scan4[0], &k.scan4_short], 12, data)
+        scan(ctx, &[&k.scan4[0], &k.scan4_short], 12, data, false)
     }
 
-    /// Runs `passes` (pass 1, [pass 2,] pass 3) over `data`; pass 2 runs as one workgroup.
-    fn scan<T: bytemuck::Pod>(ctx: &Context, passes: &[&Kernel], binding: usize, data: &[T]) -> Result<Vec<T>> {
+    /// `scan2` in two passes at any length: pass 1 with pass 2 fused in (`BUILD_FLAG_SCAN_FUSED`:
+    /// its last workgroup scans the block sums), then pass 3.
+    pub fn scan2_fused(ctx: &Context, k: &BuildKernels, data: &[[u32; 2]]) -> Result<Vec<[u32; 2]>> {
+        scan(ctx, &[&k.scan2[0], &k.scan2[2]], 11, data, true)
+    }
+
+    /// `scan4` in two passes at any length.
+    pub fn scan4_fused(ctx: &Context, k: &BuildKernels, data: &[[u32; 4]]) -> Result<Vec<[u32; 4]>> {
+        scan(ctx, &[&k.scan4[0], &k.scan4[2]], 12, data, true)
+    }
+
+    /// Runs `passes` (pass 1, [pass 2,] pass 3) over `data`; pass 2 runs as one workgroup. `fused`:
+    /// pass 1 with `BUILD_FLAG_SCAN_FUSED`.
+    fn scan<T: bytemuck::Pod>(
+        ctx: &Context,
+        passes: &[&Kernel],
+        binding: usize,
+        data: &[T],
+        fused: bool,
+    ) -> Result<Vec<T>> {
         let n = data.len() as u32;
         let mut bytes: Vec<u8> = bytemuck::cast_slice(data).to_vec();
         bytes.extend(std::iter::repeat_n(0xEF, std::mem::size_of::<T>())); // the total's slot, poisoned
@@ -160,11 +178,14 @@ pub mod passes {
         let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
         let d = dummy(ctx)?;
         let push = BuildPush { n_source: 2, ..base_push(ctx, n) };
+        let push = BuildPush { flags: if fused { BUILD_FLAG_SCAN_FUSED } else { 0 }, ..push };
         let mut set = [&d; BINDINGS as usize];
         set[3] = &state;
         set[binding] = &buf;
         set[13] = &blocks;
         one_shot(ctx, |cmd| {
+            ctx.cmd_update(cmd, &state, bytemuck::bytes_of(&initial_state()));
+            ctx.transfer_to_compute(cmd);
             for (i, kern) in passes.iter().enumerate() {
                 kern.bind(cmd, &set, &push);
                 let pass2 = passes.len() == 3 && i == 1;
@@ -256,6 +277,8 @@ impl passes::LevelInput<'_> {
         st.disp_refs_scan = Self::host_dispatch(r.div_ceil(1024), maxx);
         st.disp_nodes = Self::host_dispatch(l.div_ceil(64), maxx);
         st.disp_nodes_scan = Self::host_dispatch(l.div_ceil(1024), maxx);
+        st.emit_groups = l.div_ceil(256);
+        st.disp_end = Self::host_dispatch(st.emit_groups + r.div_ceil(256), maxx);
         // every node on the group list: the workgroup kernel takes the ones needs_group picks, and
         // build_split_tiny the rest
         st.group_nodes = l;

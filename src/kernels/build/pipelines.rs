@@ -87,9 +87,7 @@ pub const TABLE: &[KernelSpec] = &[
     fixed!("scan2_p1_classify", 256),
     fixed!("scan4_p1_counts", 256),
     fixed!("scan4_lb_counts", 256),
-    fixed!("build_emit", 64),
-    fixed!("build_scatter", 256),
-    fixed!("build_level_end", 1),
+    fixed!("build_emit_scatter", 256),
     sized!("build_subtree_count", BUILD_SUBTREE_WGS),
     fixed!("build_subtree_end", 1),
     sized!("build_subtree_copy", BUILD_SUBTREE_WGS),
@@ -183,9 +181,8 @@ pub struct BuildKernels {
     pub(crate) node_counts: Kernel,
     /// the whole node scan (node counts fused) in one look-back pass
     pub(crate) node_counts_lb: Kernel,
-    pub(crate) emit: Kernel,
-    pub(crate) scatter: Kernel,
-    pub(crate) level_end: Kernel,
+    /// emit and scatter in one dispatch, its last workgroup ending the level
+    pub(crate) emit_scatter: Kernel,
     /// the subtree pass: count (and keep), then copy (or build again), at each of
     /// `BUILD_SUBTREE_WGS` threads
     subtree_count: SizedKernel,
@@ -261,9 +258,7 @@ impl BuildKernels {
             classify: k("scan2_p1_classify")?,
             node_counts: k("scan4_p1_counts")?,
             node_counts_lb: k("scan4_lb_counts")?,
-            emit: k("build_emit")?,
-            scatter: k("build_scatter")?,
-            level_end: k("build_level_end")?,
+            emit_scatter: k("build_emit_scatter")?,
             subtree_count: sized("build_subtree_count")?,
             subtree_end: k("build_subtree_end")?,
             subtree_copy: sized("build_subtree_copy")?,

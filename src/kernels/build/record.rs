@@ -7,12 +7,14 @@
 //!    workgroup): disjoint sets of nodes, so one barrier after all three.
 //! 3. `Classify`: pass 1 of the reference scan with the classification (left / right / both)
 //!    fused in. Barrier.
-//! 4. `Scan`: passes 2 and 3 of the reference scan (pass 3 alone where the level's capacity is at
-//!    most `BUILD_SCAN_SHORT_MAX`, scan.glsl's SCAN_SHORT); the node scan, by look-back (one
-//!    dispatch) or in three passes. A barrier after each.
+//! 4. `Scan`: passes 2 and 3 of the reference scan (pass 3 alone with two-pass scans: SCAN_SHORT
+//!    where the level's capacity is at most `BUILD_SCAN_SHORT_MAX`, else after pass 1's last
+//!    workgroup scanned the block sums); the node scan, by look-back (one dispatch) or in three
+//!    (two) passes. A barrier after each.
 //! 5. `Emit`: emit (tree nodes, next level's records) and scatter (references), which write
-//!    disjoint buffers: one barrier after both; level_end (counters, next level's indirect
-//!    arguments). Barrier.
+//!    disjoint buffers, in one dispatch (build_emit_scatter). Its last workgroup to finish ends
+//!    the level (build_level_end.glsl: counters, capacity checks, the next level's indirect
+//!    arguments), so that takes no dispatch and barrier of its own. Barrier.
 //!
 //! Before the levels: prep (bounds, zero-area test), a 3-pass scan of the valid triangles,
 //! compact, level_init. After them, with the subtree pass: subtree count, a scan of the roots,
@@ -76,7 +78,7 @@ pub(crate) fn push_constants(
         tiny_refs: plan.tiny_refs(),
         cap_subtrees: cap.subtrees,
         mid_refs: plan.mid_refs(),
-        // (level 0 always: level_end checks the levels after it)
+        // (level 0 always: the end of each level checks the levels after it)
         bin_levels: if plan.no_zero_skip { levels } else { cap.bin_levels.clamp(1, levels) },
         pad: [0; 1],
     }
@@ -139,8 +141,16 @@ impl Level<'_> {
         kern.dispatch_1d(cmd, threads);
         self.sync(cmd);
     }
-    /// Passes 2 and 3 of a scan of at most `cap` elements (pass 1 recorded): pass 3 alone where the
-    /// host knows the scan to be short (scan.glsl, SCAN_SHORT), dispatched as `groups`.
+    /// `p` for every pass of a scan of at most `cap` elements: with two-pass scans, a scan too long
+    /// for SCAN_SHORT gets its pass 2 fused into pass 1 (`BUILD_FLAG_SCAN_FUSED`).
+    fn scan_push(&self, p: BuildPush, cap: u32) -> BuildPush {
+        let fused = self.plan.tuning.two_pass_scans && cap > BUILD_SCAN_SHORT_MAX;
+        BuildPush { flags: p.flags | if fused { BUILD_FLAG_SCAN_FUSED } else { 0 }, ..p }
+    }
+
+    /// Passes 2 and 3 of a scan of at most `cap` elements (pass 1 recorded with `scan_push`'s
+    /// constants, `p`), pass 3 dispatched as `groups`. With two-pass scans pass 3 alone: SCAN_SHORT
+    /// where the host knows the scan to be short, else after pass 1's fused pass 2.
     fn scan_rest(
         &self,
         cmd: Cmd,
@@ -150,10 +160,12 @@ impl Level<'_> {
         cap: u32,
         groups: Groups,
     ) {
-        let last = if self.plan.tuning.short_scans && cap <= BUILD_SCAN_SHORT_MAX {
+        let last = if !self.plan.tuning.two_pass_scans {
+            self.direct(cmd, &kern.0[1], set, p, 256);
+            &kern.0[2]
+        } else if cap <= BUILD_SCAN_SHORT_MAX {
             kern.1
         } else {
-            self.direct(cmd, &kern.0[1], set, p, 256);
             &kern.0[2]
         };
         match groups {
@@ -165,8 +177,8 @@ impl Level<'_> {
     /// Records pass `pass` of a level whose bindings are `set`, with its barrier(s).
     pub(crate) fn record(&self, cmd: Cmd, pass: Pass, set: &[&Buffer; BINDINGS as usize]) {
         let (k, push) = (self.k, &self.push);
-        let p_refs = BuildPush { n_source: 0, ..*push };
-        let p_nodes = BuildPush { n_source: 1, ..*push };
+        let p_refs = self.scan_push(BuildPush { n_source: 0, ..*push }, push.cap_refs);
+        let p_nodes = self.scan_push(BuildPush { n_source: 1, ..*push }, push.cap_level_nodes);
         match pass {
             Pass::Bin => self.indirect(cmd, self.chosen.bin, set, push, BuildState::DISP_BIN, true),
             Pass::Split => {
@@ -201,10 +213,8 @@ impl Level<'_> {
                 }
             }
             Pass::Emit => {
-                // emit and scatter read the same scans and write disjoint buffers: one barrier
-                self.indirect(cmd, &k.emit, set, push, BuildState::DISP_NODES, false);
-                self.indirect(cmd, &k.scatter, set, push, BuildState::DISP_REFS, true);
-                self.direct(cmd, &k.level_end, set, push, 1);
+                // (its last workgroup ends the level)
+                self.indirect(cmd, &k.emit_scatter, set, push, BuildState::DISP_END, true)
             }
         }
     }
@@ -240,7 +250,7 @@ pub(crate) fn record(
     ts.write(cmd, 0);
     // before the levels: bounds and the zero-area test, a scan of the valid triangles, compaction
     let t = n as u64;
-    let p_tri = BuildPush { n_source: 2, ..push };
+    let p_tri = level.scan_push(BuildPush { n_source: 2, ..push }, n);
     level.direct(cmd, &k.prep, &s0, &push, t);
     level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256);
     level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(t.div_ceil(1024) * 256));
@@ -257,7 +267,7 @@ pub(crate) fn record(
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
             // past the last level the previous tree had large nodes on, no bin pass (its dispatch
-            // would be empty, its barrier not): level_end flags a large node there
+            // would be empty, its barrier not): the level's end flags a large node there
             if pass != Pass::Bin || l < push.bin_levels {
                 level.record(cmd, pass, &set);
             }
@@ -266,7 +276,7 @@ pub(crate) fn record(
     }
     if let Some((count, copy)) = chosen.subtree {
         // the subtree pass: count (and keep), place (a scan over the roots), copy
-        let p_roots = BuildPush { n_source: 3, ..push };
+        let p_roots = level.scan_push(BuildPush { n_source: 3, ..push }, cap.subtrees);
         level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, true);
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
         let roots = (&k.scan2, &k.scan2_short);

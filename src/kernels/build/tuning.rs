@@ -47,11 +47,11 @@ pub struct Tuning {
     pub lookback_nodes: bool,
     /// When the subtree pass runs.
     pub subtrees: SubtreePass,
-    /// Scans the host knows to be short (capacity at most `BUILD_SCAN_SHORT_MAX` elements: every
-    /// level of a scene of up to ~36k triangles) run in two passes instead of three, each
-    /// workgroup adding up the block sums before its own (one dispatch and one barrier fewer a
-    /// level).
-    pub short_scans: bool,
+    /// Every scan in two passes instead of three (one dispatch and one barrier fewer for each):
+    /// scans the host knows to be short (capacity at most `BUILD_SCAN_SHORT_MAX` elements: every
+    /// level of a scene of up to ~36k triangles) with each pass-3 workgroup adding up the block
+    /// sums before its own, longer ones with pass 1's last workgroup scanning the block sums.
+    pub two_pass_scans: bool,
     /// A timestamp after each of a level's five passes (the per-phase and per-level times of
     /// `stats` and `bench`); off (`coarse-ts`): the build's start and end only, to measure what
     /// the five a level cost.
@@ -70,7 +70,7 @@ const H100: Tuning = Tuning {
     mid_refs: 256,
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
-    short_scans: true,
+    two_pass_scans: true,
     phase_timestamps: true,
 };
 
@@ -113,8 +113,8 @@ impl Tuning {
             self.lookback_nodes = true;
         } else if k == "no-lookback" {
             self.lookback_nodes = false;
-        } else if k == "no-short-scan" {
-            self.short_scans = false;
+        } else if k == "three-pass-scans" {
+            self.two_pass_scans = false;
         } else if k == "coarse-ts" {
             self.phase_timestamps = false;
         } else {
@@ -126,5 +126,5 @@ impl Tuning {
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, tiny=0..32, mid=0..256, subtree, no-subtree, lookback, \
-         no-lookback, no-short-scan, coarse-ts";
+         no-lookback, three-pass-scans, coarse-ts";
 }

@@ -1,0 +1,103 @@
+#version 460
+// build_emit_scatter.comp: the end of a level, in one dispatch: its first workgroups emit, 256
+// nodes each, the rest scatter, 256 references each; the last workgroup to finish ends the level
+// (build_level_end.glsl). Emit and scatter read only the level, the scans and the counters, and
+// neither reads what the other writes, so they run side by side. One dispatch, not two, because
+// the level's end rewrites the indirect arguments in the state buffer: a second dispatch could
+// still be reading its own when the first one's last workgroup wrote them.
+// Emit, per node: its final tree node (interior: axis, split, first child; leaf: reference
+// range), and for interior nodes the two child records of the next level, in BFS order. Large
+// children get a bin slot; children too big for build_split_tiny go on the next level's group
+// list (its order varies from run to run; the decisions do not depend on it). Subtree roots go on
+// the subtree list in node-scan order (the same every run). Nothing is written past a capacity:
+// the level's end flags the overflow.
+// Scatter, per reference: copies it to the next level (left, right or both children, at its rank
+// among its node's references going that way) or into the output leaf references, at the
+// destinations the node and reference scans give (the same sums emit places the children by).
+layout(local_size_x = 256) in;
+#include "build_common.glsl"
+#include "build_level_end.glsl"
+
+void child(uint idx, BuildNode parent, vec3 lo, vec3 hi, uint first, uint count, uint global_index) {
+    BuildNode c;
+    c.bmin = vec4(lo, 0.0);
+    c.bmax = vec4(hi, 0.0);
+    c.first_ref = first;
+    c.ref_count = count;
+    c.global_index = global_index;
+    c.depth = parent.depth + 1u;
+    c.bad_refines = parent.bad_refines;
+    c.bin_slot = BUILD_NONE;
+    if (count > BUILD_SMALL && count > pc.max_leaf_refs && c.depth < pc.max_depth) {
+        uint s = atomicAdd(st.large_counter, 1u);
+        if (s < pc.cap_large) c.bin_slot = s;
+    }
+    c.axis = BUILD_AXIS_LEAF;
+    c.split = 0.0;
+    next_level[idx] = c;
+    list_node(c, idx);
+}
+
+void emit_node(uint j) {
+    if (j >= st.level_nodes) return;
+    BuildNode nd = level[j];
+    uvec4 s = scan_nodes[j];
+    if (leaf_like(nd.axis)) {
+        uint base = st.leaf_refs + s.y;
+        tree_nodes[nd.global_index] = KdNode(base, (nd.ref_count << 2) | KD_LEAF);
+        // a subtree root is a leaf until build_subtree splits it, from the refs scatter puts here
+        uint r = st.subtrees + s.w;
+        if (nd.axis == BUILD_AXIS_SUBTREE && r < pc.cap_subtrees) {
+            BuildNode root = nd;
+            root.first_ref = base;
+            subtree_roots[r] = root;
+        }
+        return;
+    }
+    uint cj = s.x;
+    uint cg = st.total_nodes + cj;
+    uvec2 c = scan_refs[nd.first_ref + nd.ref_count] - scan_refs[nd.first_ref];
+    uint lb = s.z, rb = s.z + c.x;
+    tree_nodes[nd.global_index] = KdNode(floatBitsToUint(nd.split), (cg << 2) | nd.axis);
+    if (cj + 1u >= pc.cap_level_nodes || cg + 1u >= pc.cap_nodes || rb + c.y > pc.cap_refs) return;
+    vec3 lo_hi = nd.bmax.xyz, hi_lo = nd.bmin.xyz;
+    lo_hi[nd.axis] = nd.split;
+    hi_lo[nd.axis] = nd.split;
+    child(cj, nd, nd.bmin.xyz, lo_hi, lb, c.x, cg);
+    child(cj + 1u, nd, hi_lo, nd.bmax.xyz, rb, c.y, cg + 1u);
+}
+
+void scatter_ref(uint i) {
+    if (i >= st.level_refs) return;
+    uint node = cur_node[i];
+    BuildNode nd = level[node];
+    uvec4 s = scan_nodes[node];
+    uint tri = cur_tri[i];
+    if (leaf_like(nd.axis)) {
+        uint dst = st.leaf_refs + s.y + (i - nd.first_ref);
+        if (dst < pc.cap_leaf_refs) tree_refs[dst] = tri;
+        return;
+    }
+    bvec2 side = classify(tri_min(tri)[nd.axis], tri_max(tri)[nd.axis], nd.split);
+    uvec2 first = scan_refs[nd.first_ref];
+    uvec2 rank = scan_refs[i] - first;
+    // the below child's refs start at s.z, the above child's after them; children s.x and s.x + 1
+    if (side.x) {
+        uint dst = s.z + rank.x;
+        if (dst < pc.cap_refs) { next_tri[dst] = tri; next_node[dst] = s.x; }
+    }
+    if (side.y) {
+        uint below = scan_refs[nd.first_ref + nd.ref_count].x - first.x;
+        uint dst = s.z + below + rank.y;
+        if (dst < pc.cap_refs) { next_tri[dst] = tri; next_node[dst] = s.x + 1u; }
+    }
+}
+
+void main() {
+    uint g = group_id(), t = gl_LocalInvocationID.x;
+    // (st.emit_groups, like the counts, is rewritten only by the last workgroup, after this read)
+    uint eg = st.emit_groups;
+    if (g < eg) emit_node(g * 256u + t);
+    else scatter_ref((g - eg) * 256u + t);
+    end_level_group();
+}

@@ -8,7 +8,8 @@
 //   costs O(1); the bins are zeroed after reading, ready for the next level;
 // * small nodes: an exact sweep - every reference bound strictly inside the cell is a candidate
 //   (the same candidates as the CPU builder), counted exactly: per axis the references' bounds are
-//   sorted in shared memory (bitonic, as order-preserving uint keys), and a candidate's counts are
+//   sorted in shared memory (bitonic, as order-preserving uint keys; the short strides across
+//   lanes, `sort_keys`), and a candidate's counts are
 //   two binary searches. A flat reference (lo == hi on the axis) counts on both sides of a plane
 //   through it: its left key is one below its position, its right key one above, so
 //   #left = #(left keys < x) and #right = #(right keys > x) match the `classify` rule exactly.
@@ -20,6 +21,7 @@
 // over up to BUILD_SMALL references, so more threads per node shorten the level.
 // the workgroup size is specialization constant 0 (GpuBuildParams::split_wg: 128, 256 or 512;
 // mid_wg: 64, 128 or 256)
+#extension GL_KHR_shader_subgroup_shuffle : require
 #define SPLIT_WG gl_WorkGroupSize.x
 #ifdef SPLIT_MID
 #define SPLIT_SMALL BUILD_MID_MAX
@@ -74,6 +76,62 @@ uint count_at_most(uint arr, uint p, uint key) {
     return lo;
 }
 
+// Bitonic sort of the six arrays of p = 2^lp keys each (s_mem[arr * SPLIT_SMALL + k]), ascending.
+// Sizes and strides are powers of two, so the index arithmetic is shifts and masks. A
+// compare-exchange of stride >= the subgroup size goes through shared memory, a barrier after
+// each; the strides below it run in registers, across lanes (subgroupShuffleXor: element e of the
+// six arrays laid end to end in lane e mod S), each run of them between one load, one store and
+// one barrier: for p = 1024 and S = 32, 21 barriers instead of 55. Either way the sorted arrays are
+// the same: a sort has one result. (Where the workgroup is no whole number of subgroups, every
+// stride goes through shared memory.)
+void sort_keys(uint lp) {
+    uint t = gl_LocalInvocationID.x;
+    uint p = 1u << lp, lh = lp - 1u;   // p / 2 = 2^lh compare-exchanges per array and step
+    uint S = gl_SubgroupSize, LS = findLSB(S);
+    bool reg = S >= 2u && SPLIT_WG % S == 0u;
+    uint span = gl_NumSubgroups * S;   // elements one register step covers
+    uint ls = 1u;
+    while (ls <= lp) {
+        uint lst = ls;
+        for (; lst > 0u && (!reg || lst - 1u >= LS); --lst) {
+            uint stride = 1u << (lst - 1u);
+            for (uint e = t; e < (6u << lh); e += SPLIT_WG) {
+                uint arr = e >> lh, i = e & ((1u << lh) - 1u);
+                uint i0 = ((i >> (lst - 1u)) << lst) | (i & (stride - 1u)), i1 = i0 + stride;
+                uint base = arr * SPLIT_SMALL;
+                uint x = s_mem[base + i0], y = s_mem[base + i1];
+                bool up = (i0 & (1u << ls)) == 0u;
+                if ((x > y) == up) { s_mem[base + i0] = y; s_mem[base + i1] = x; }
+            }
+            barrier();
+        }
+        if (lst == 0u) { ++ls; continue; }
+        // registers: this step's strides from 2^(lst - 1) down, then every following step whose
+        // strides are all below S
+        uint ls_end = ls;
+        while (ls_end < lp && ls_end < LS) ++ls_end;
+        for (uint j = 0u; j * span < (6u << lp); ++j) {
+            uint e = (j * gl_NumSubgroups + gl_SubgroupID) * S + gl_SubgroupInvocationID;
+            bool live = e < (6u << lp);
+            uint k = e & (p - 1u);
+            uint addr = (e >> lp) * SPLIT_SMALL + k;
+            uint x = live ? s_mem[addr] : 0u;
+            for (uint l2 = ls; l2 <= ls_end; ++l2) {
+                for (uint q = l2 == ls ? lst : l2; q > 0u; --q) {
+                    uint stride = 1u << (q - 1u);
+                    uint y = subgroupShuffleXor(x, stride);
+                    // the lower of the pair keeps the minimum where this run ascends
+                    bool keep_min = ((k & stride) == 0u) == ((k & (1u << l2)) == 0u);
+                    x = keep_min ? min(x, y) : max(x, y);
+                }
+            }
+            if (live) s_mem[addr] = x;
+        }
+        barrier();
+        ls = ls_end + 1u;
+    }
+}
+
 void main() {
     uint g = group_id();
     uint t = gl_LocalInvocationID.x;
@@ -122,23 +180,7 @@ void main() {
             }
         }
         barrier();
-        // bitonic sort of the six arrays, ascending; sizes and strides are powers of two, so the
-        // index arithmetic is shifts and masks
-        uint lh = lp - 1u;   // p / 2 = 2^lh compare-exchanges per array and step
-        for (uint ls = 1u; ls <= lp; ++ls) {
-            for (uint lst = ls; lst > 0u; --lst) {
-                uint stride = 1u << (lst - 1u);
-                for (uint e = t; e < (6u << lh); e += SPLIT_WG) {
-                    uint arr = e >> lh, i = e & ((1u << lh) - 1u);
-                    uint i0 = ((i >> (lst - 1u)) << lst) | (i & (stride - 1u)), i1 = i0 + stride;
-                    uint base = arr * SPLIT_SMALL;
-                    uint x = s_mem[base + i0], y = s_mem[base + i1];
-                    bool up = (i0 & (1u << ls)) == 0u;
-                    if ((x > y) == up) { s_mem[base + i0] = y; s_mem[base + i1] = x; }
-                }
-                barrier();
-            }
-        }
+        sort_keys(lp);
     }
     barrier();
 #ifndef SPLIT_MID

@@ -2,8 +2,9 @@
 # The least that answers each open issue once (about 4 minutes), for a session with little device
 # time left: the dragon with the driver's BVH from `kdtree-vk.18` (issue 18: our three ray kinds
 # against the driver's fast-trace times), `kdtree-vk.old` then `kdtree-vk` on the dragon (issue 16:
-# build and trace within 3%), `kdtree-vk.19` on the small scenes with the driver's BVH and the
-# 3-pass scans beside (issue 19); one line a row last.
+# build and trace within 3%), `kdtree-vk.19` then `kdtree-vk.20` (tenth session: fewer dispatches
+# a level, the sort's short strides in registers) on the small scenes and the dragon, with
+# `subtree` beside and the driver's BVH with `.20` (issue 19); one line a row last.
 BUDGET=${BUDGET:-240}; source .carry/common.sh
 run 40 ./kdtree-vk.18 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 run 70 ./kdtree-vk.18 bench $S/dragon_vrip.obj.gz --no-cpu --repeat 10 --verify-size 32 --json $R/m18.json > /dev/null 2>&1
@@ -13,14 +14,17 @@ for b in old new; do
   run 40 $bin bench $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 32 --json $R/m16_$b.json \
     > /dev/null 2>&1; save
 done
-run 60 ./kdtree-vk.19 bench $S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/teapot.obj.gz --no-cpu --repeat 10 \
-  --verify-size 16 --config balanced --config balanced,no-short-scan --config balanced,subtree --json $R/m19.json \
-  > /dev/null 2>&1; save
+for b in 19 20; do
+  anchors=--no-anchors; [ $b = 20 ] && anchors=
+  run 70 ./kdtree-vk.$b bench $S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/teapot.obj.gz $S/dragon_vrip.obj.gz \
+    --no-cpu $anchors --repeat 10 --verify-size 16 --config balanced --config balanced,subtree --json $R/m$b.json \
+    > /dev/null 2>&1; save
+done
 cat $R/device.txt $R/skipped.txt 2>/dev/null
 python3 - $R <<'PY'
 import json, sys
 r = sys.argv[1]
-for f in ['m18', 'm16_old', 'm16_new', 'm19']:
+for f in ['m18', 'm16_old', 'm16_new', 'm19', 'm20']:
     try: rows = json.load(open('%s/%s.json' % (r, f)))
     except Exception as e: print(f, 'missing'); continue
     for x in rows:

@@ -32,7 +32,10 @@ pub fn requirements() -> Requirements {
         device_extensions: vec![ash::khr::push_descriptor::NAME],
         device_extensions_if_offered: vec![ash::khr::portability_subset::NAME],
         features: vk::PhysicalDeviceFeatures::default(),
-        subgroup_operations: vk::SubgroupFeatureFlags::BASIC | vk::SubgroupFeatureFlags::ARITHMETIC,
+        // (ARITHMETIC: the subtree pass's reductions; SHUFFLE: the split kernels' sort)
+        subgroup_operations: vk::SubgroupFeatureFlags::BASIC
+            | vk::SubgroupFeatureFlags::ARITHMETIC
+            | vk::SubgroupFeatureFlags::SHUFFLE,
         queue_flags: vk::QueueFlags::COMPUTE,
     }
 }

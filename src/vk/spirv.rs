@@ -199,4 +199,34 @@ mod tests {
         }
         assert!(found.is_empty(), "modules declaring optional capabilities: {found:?}");
     }
+
+    #[test]
+    fn every_subgroup_operation_a_module_uses_is_a_requirement() {
+        // the GroupNonUniform* capabilities (SPIR-V numbers 61-68) against
+        // `requirements().subgroup_operations`: a kernel using an operation the requirements do
+        // not name would pass the device check and fail on a device without it
+        use ash::vk::SubgroupFeatureFlags as F;
+        let ops = [
+            (61, F::BASIC),
+            (62, F::VOTE),
+            (63, F::ARITHMETIC),
+            (64, F::BALLOT),
+            (65, F::SHUFFLE),
+            (66, F::SHUFFLE_RELATIVE),
+            (67, F::CLUSTERED),
+            (68, F::QUAD),
+        ];
+        let required = crate::vk::requirements().subgroup_operations;
+        let mut used = F::empty();
+        for (name, spv) in all::MODULES {
+            for c in capabilities(&words(spv)) {
+                if let Some(&(_, f)) = ops.iter().find(|o| o.0 == c) {
+                    assert!(required.contains(f), "{name} uses {f:?}, which the requirements do not name");
+                    used |= f;
+                }
+            }
+        }
+        // (and the requirements name nothing no module uses)
+        assert_eq!(used, required, "subgroup operations used by the modules against those required");
+    }
 }

@@ -16,9 +16,10 @@
 //!    the level (build_level_end.glsl: counters, capacity checks, the next level's indirect
 //!    arguments), so that takes no dispatch and barrier of its own. Barrier.
 //!
-//! Before the levels: prep (bounds, zero-area test), a 3-pass scan of the valid triangles,
-//! compact, level_init. After them, with the subtree pass: subtree count, a scan of the roots,
-//! subtree_end, subtree copy; then finish (the header). A timestamp follows each level pass.
+//! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles, compact and
+//! level_init (one barrier after both). After them, with the subtree pass: subtree count, a scan
+//! of the roots, subtree_end, subtree copy; then finish (the header). A timestamp follows each
+//! level pass.
 //!
 //! The level test harness (test-hooks, `harness.rs`) records the same passes through `Level`, one
 //! submission per pass, reading back what each wrote.
@@ -254,7 +255,10 @@ pub(crate) fn record(
     level.direct(cmd, &k.prep, &s0, &push, t);
     level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256);
     level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(t.div_ceil(1024) * 256));
-    level.direct(cmd, &k.compact, &s0, &push, t);
+    // compact and level_init both read the scan and write disjoint buffers (level_init reads no
+    // reference): one barrier after both
+    k.compact.bind(cmd, &s0, &push);
+    k.compact.dispatch_1d(cmd, t);
     level.direct(cmd, &k.level_init, &s0, &push, 1);
     let phases = plan.tuning.phase_timestamps;
     let mark = |i: u32| {

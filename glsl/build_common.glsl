@@ -186,8 +186,7 @@ void level_dispatches() {
     st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
     st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
     // build_emit_scatter: 256 nodes a workgroup, then 256 references a workgroup
-    st.emit_groups = (st.level_nodes + 255u) / 256u;
-    st.disp_end = dispatch_args(st.emit_groups + (st.level_refs + 255u) / 256u);
+    st.disp_end = dispatch_args((st.level_nodes + 255u) / 256u + (st.level_refs + 255u) / 256u);
 }
 // Appends next-level node `idx` to the list its split kernel reads.
 void list_node(BuildNode nd, uint idx) {

@@ -17,6 +17,7 @@
 layout(local_size_x = 256) in;
 #include "build_common.glsl"
 #include "build_level_end.glsl"
+#include "last_workgroup.glsl"
 
 void child(uint idx, BuildNode parent, vec3 lo, vec3 hi, uint first, uint count, uint global_index) {
     BuildNode c;
@@ -95,9 +96,9 @@ void scatter_ref(uint i) {
 
 void main() {
     uint g = group_id(), t = gl_LocalInvocationID.x;
-    // (st.emit_groups, like the counts, is rewritten only by the last workgroup, after this read)
-    uint eg = st.emit_groups;
+    // (the counts are rewritten only by the last workgroup, after every workgroup read them)
+    uint eg = (st.level_nodes + 255u) / 256u;
     if (g < eg) emit_node(g * 256u + t);
     else scatter_ref((g - eg) * 256u + t);
-    end_level_group();
+    if (last_workgroup() && t == 0u) level_end();
 }

@@ -1,13 +1,10 @@
-// build_level_end.glsl: the end of a level, run by the last build_emit_scatter workgroup to
-// finish (`end_level_group`), so a level needs no dispatch and barrier of its own for it: advances the
-// counters to the next level from the node scan's totals, checks every capacity (an overflow stops
-// the build: all later levels get zero work and the host re-runs with larger buffers), and writes
-// the next level's indirect-dispatch arguments.
-// "Last" is counted with one atomic over the dispatch's workgroups: a workgroup counts itself after
-// its work, so the one that completes the count runs after every other has read the counters
-// level_end rewrites. No workgroup waits on another, so this holds without forward-progress
-// guarantees. A level without nodes dispatches no workgroup and runs no level_end, which would
-// change nothing there (its counts stay 0, and so do its dispatches).
+// build_level_end.glsl: the end of a level, run by the build_emit_scatter workgroup that finishes
+// last (last_workgroup.glsl: after every other has read the counters it rewrites), so a level
+// needs no dispatch and barrier of its own for it: advances the counters to the next level from
+// the node scan's totals, checks every capacity (an overflow stops the build: all later levels get
+// zero work and the host re-runs with larger buffers), and writes the next level's
+// indirect-dispatch arguments. A level without nodes dispatches no workgroup and runs no
+// level_end, which would change nothing there (its counts stay 0, and so do its dispatches).
 // (Included after build_common.glsl.)
 
 void level_end() {
@@ -54,21 +51,4 @@ void level_end() {
     st.mid_nodes = st.overflow != 0u ? 0u : st.mid_next;
     st.mid_next = 0u;
     level_dispatches();
-}
-
-// Every invocation of a build_emit_scatter workgroup calls this once, after its work.
-void end_level_group() {
-    // (the counters emit counted up are read by the last workgroup, after its own atomic)
-    memoryBarrierBuffer();
-    barrier();
-    if (gl_LocalInvocationID.x == 0u) {
-        // (every workgroup of the grid counts, the padding of a 2-D one too)
-        uint total = st.disp_end.x * st.disp_end.y * st.disp_end.z;
-        uint done = atomicAdd(st.level_done, 1u);
-        if (done + 1u == total) {
-            memoryBarrierBuffer();
-            st.level_done = 0u;
-            level_end();
-        }
-    }
 }

@@ -134,14 +134,14 @@ struct BuildState {
     uint subtree_ref_base;
     uint scan_ticket;      // look-back scans: tickets handed out so far (build_scan_lb)
     uint scan_base;        // ticket of the current level's first reference-scan tile
-    uint level_done;       // build_emit_scatter workgroups done with the level (the last ends it)
+    uint groups_done;      // workgroups done with a dispatch that last_workgroup.glsl counts
     uvec4 level_lists[64]; // per depth: nodes on the group list that are not binned, on the mid
                            // list, subtree roots, 0
     uint scratch_nodes;    // subtree_once: scratch nodes and references the counting pass took
     uint scratch_refs;
-    uint emit_groups;      // build_emit_scatter's first workgroups, which emit (256 nodes each)
-    uint scan_done;        // scan pass 1 workgroups done (BUILD_FLAG_SCAN_FUSED: the last scans the sums)
-    uvec4 disp_end;        // build_emit_scatter: emit_groups, then 256 refs per group
+    uint pad_s3;
+    uint pad_s4;
+    uvec4 disp_end;        // build_emit_scatter: 256 nodes, then 256 refs per group
 };
 
 struct BuildPush {

@@ -46,8 +46,8 @@ void main() {
     bstate.disp_split_mid = w4();
     bstate.level_large = w(); bstate.subtrees = w(); bstate.subtree_depth = w(); bstate.subtree_node_base = w();
     bstate.disp_subtree = w4(); bstate.disp_subtree_scan = w4();
-    bstate.subtree_ref_base = w(); bstate.scan_ticket = w(); bstate.scan_base = w(); bstate.level_done = w();
+    bstate.subtree_ref_base = w(); bstate.scan_ticket = w(); bstate.scan_base = w(); bstate.groups_done = w();
     for (uint i = 0u; i < 64u; ++i) bstate.level_lists[i] = w4();
-    bstate.scratch_nodes = w(); bstate.scratch_refs = w(); bstate.emit_groups = w(); bstate.scan_done = w();
+    bstate.scratch_nodes = w(); bstate.scratch_refs = w(); bstate.pad_s3 = w(); bstate.pad_s4 = w();
     bstate.disp_end = w4();
 }

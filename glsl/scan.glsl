@@ -6,7 +6,7 @@
 // the .comp after this include), stores it and reduces it in one go: the pass that fills the array
 // is fused into the scan.
 // With BUILD_FLAG_SCAN_FUSED in the push constants, pass 1's last workgroup to finish runs pass 2
-// (the counter st.scan_done; sums read through the coherent block_sums): two dispatches at any
+// (last_workgroup.glsl; sums read through the coherent block_sums): two dispatches at any
 // length. With SCAN_SHORT defined, pass 3 needs no pass 2 either: each workgroup adds up the block sums before its
 // own (one a thread: at most SCAN_SHORT_BLOCKS blocks, so at most 256 x 256 reads in all, from L2)
 // and the last block writes the total: one dispatch and one barrier fewer, for scans the host knows
@@ -34,7 +34,7 @@ void scan_block_sums(uint n) {
 }
 
 #if SCAN_PASS == 1
-shared uint s_last;
+#include "last_workgroup.glsl"
 #endif
 
 void main() {
@@ -64,21 +64,8 @@ void main() {
         barrier();
     }
     if (t == 0u) block_sums[g] = s_scan[0];
-    if ((pc.flags & BUILD_FLAG_SCAN_FUSED) != 0u) {
-        // pass 2 fused in: the last workgroup to count itself scans the sums (none waits, so no
-        // forward progress is needed); every workgroup of the grid counts, 2-D padding too
-        memoryBarrierBuffer();
-        barrier();
-        if (t == 0u) {
-            uint groups = gl_NumWorkGroups.x * gl_NumWorkGroups.y * gl_NumWorkGroups.z;
-            s_last = atomicAdd(st.scan_done, 1u) + 1u == groups ? 1u : 0u;
-        }
-        barrier();
-        if (s_last == 0u) return;   // (uniform over the workgroup)
-        memoryBarrierBuffer();
-        if (t == 0u) st.scan_done = 0u;
-        scan_block_sums(n);
-    }
+    // pass 2 fused in: the workgroup that finishes last scans the sums
+    if ((pc.flags & BUILD_FLAG_SCAN_FUSED) != 0u && last_workgroup()) scan_block_sums(n);
 #elif SCAN_PASS == 2
     scan_block_sums(n);
 #else

@@ -305,9 +305,9 @@ pub struct BuildState {
     pub scan_ticket: u32,
     /// Ticket of the current level's first reference-scan tile.
     pub scan_base: u32,
-    /// Workgroups of the current level's build_emit_scatter that are done (the last one ends the
-    /// level and sets it back to 0).
-    pub level_done: u32,
+    /// Workgroups done with the dispatch last_workgroup.glsl counts (build_emit_scatter, a fused
+    /// scan pass 1); the last one sets it back to 0.
+    pub groups_done: u32,
     /// Per level: nodes on the group list that are not binned, nodes on the mid list, subtree
     /// roots, 0.
     pub level_lists: [[u32; 4]; 64],
@@ -315,12 +315,9 @@ pub struct BuildState {
     pub scratch_nodes: u32,
     /// (see `scratch_nodes`)
     pub scratch_refs: u32,
-    /// build_emit_scatter's first workgroups, which emit (256 nodes each).
-    pub emit_groups: u32,
-    /// Workgroups of a fused scan pass 1 that are done (`BUILD_FLAG_SCAN_FUSED`: the last one scans
-    /// the block sums and sets it back to 0).
-    pub scan_done: u32,
-    /// Indirect arguments: build_emit_scatter (`emit_groups`, then 256 references per group).
+    /// Padding.
+    pub pad2: [u32; 2],
+    /// Indirect arguments: build_emit_scatter (256 nodes, then 256 references per group).
     pub disp_end: [u32; 4],
 }
 

@@ -277,8 +277,7 @@ impl passes::LevelInput<'_> {
         st.disp_refs_scan = Self::host_dispatch(r.div_ceil(1024), maxx);
         st.disp_nodes = Self::host_dispatch(l.div_ceil(64), maxx);
         st.disp_nodes_scan = Self::host_dispatch(l.div_ceil(1024), maxx);
-        st.emit_groups = l.div_ceil(256);
-        st.disp_end = Self::host_dispatch(st.emit_groups + r.div_ceil(256), maxx);
+        st.disp_end = Self::host_dispatch(l.div_ceil(256) + r.div_ceil(256), maxx);
         // every node on the group list: the workgroup kernel takes the ones needs_group picks, and
         // build_split_tiny the rest
         st.group_nodes = l;

@@ -107,6 +107,16 @@ enum Groups {
     Threads(u64),
 }
 
+/// How a scan runs (`Tuning::two_pass_scans`, scan.glsl): passes 1, 2 and 3; pass 1 and SCAN_SHORT's
+/// pass 3 (capacity at most `BUILD_SCAN_SHORT_MAX`); pass 1 with pass 2 in its last workgroup, and
+/// pass 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ScanMode {
+    ThreePass,
+    Short,
+    Fused,
+}
+
 /// What one level's passes record with: the chosen pipelines, the plan, the state buffer that
 /// holds the indirect arguments, and the push constants.
 pub(crate) struct Level<'a> {
@@ -137,15 +147,34 @@ impl Level<'_> {
             self.sync(cmd);
         }
     }
-    fn direct(&self, cmd: Cmd, kern: &Kernel, set: &[&Buffer; BINDINGS as usize], p: &BuildPush, threads: u64) {
+    fn direct(
+        &self,
+        cmd: Cmd,
+        kern: &Kernel,
+        set: &[&Buffer; BINDINGS as usize],
+        p: &BuildPush,
+        threads: u64,
+        barrier: bool,
+    ) {
         kern.bind(cmd, set, p);
         kern.dispatch_1d(cmd, threads);
-        self.sync(cmd);
+        if barrier {
+            self.sync(cmd);
+        }
     }
-    /// `p` for every pass of a scan of at most `cap` elements: with two-pass scans, a scan too long
-    /// for SCAN_SHORT gets its pass 2 fused into pass 1 (`BUILD_FLAG_SCAN_FUSED`).
+    /// How a scan of at most `cap` elements runs: the one rule for both its push constants
+    /// (`scan_push`) and its passes (`scan_rest`).
+    fn scan_mode(&self, cap: u32) -> ScanMode {
+        match (self.plan.tuning.two_pass_scans, cap <= BUILD_SCAN_SHORT_MAX) {
+            (false, _) => ScanMode::ThreePass,
+            (true, true) => ScanMode::Short,
+            (true, false) => ScanMode::Fused,
+        }
+    }
+    /// `p` for every pass of a scan of at most `cap` elements (`BUILD_FLAG_SCAN_FUSED` where its
+    /// pass 2 runs in pass 1).
     fn scan_push(&self, p: BuildPush, cap: u32) -> BuildPush {
-        let fused = self.plan.tuning.two_pass_scans && cap > BUILD_SCAN_SHORT_MAX;
+        let fused = self.scan_mode(cap) == ScanMode::Fused;
         BuildPush { flags: p.flags | if fused { BUILD_FLAG_SCAN_FUSED } else { 0 }, ..p }
     }
 
@@ -161,17 +190,17 @@ impl Level<'_> {
         cap: u32,
         groups: Groups,
     ) {
-        let last = if !self.plan.tuning.two_pass_scans {
-            self.direct(cmd, &kern.0[1], set, p, 256);
-            &kern.0[2]
-        } else if cap <= BUILD_SCAN_SHORT_MAX {
-            kern.1
-        } else {
-            &kern.0[2]
+        let last = match self.scan_mode(cap) {
+            ScanMode::ThreePass => {
+                self.direct(cmd, &kern.0[1], set, p, 256, true);
+                &kern.0[2]
+            }
+            ScanMode::Short => kern.1,
+            ScanMode::Fused => &kern.0[2],
         };
         match groups {
             Groups::Indirect(offset) => self.indirect(cmd, last, set, p, offset, true),
-            Groups::Threads(threads) => self.direct(cmd, last, set, p, threads),
+            Groups::Threads(threads) => self.direct(cmd, last, set, p, threads, true),
         }
     }
 
@@ -252,14 +281,13 @@ pub(crate) fn record(
     // before the levels: bounds and the zero-area test, a scan of the valid triangles, compaction
     let t = n as u64;
     let p_tri = level.scan_push(BuildPush { n_source: 2, ..push }, n);
-    level.direct(cmd, &k.prep, &s0, &push, t);
-    level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256);
+    level.direct(cmd, &k.prep, &s0, &push, t, true);
+    level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256, true);
     level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(t.div_ceil(1024) * 256));
     // compact and level_init both read the scan and write disjoint buffers (level_init reads no
     // reference): one barrier after both
-    k.compact.bind(cmd, &s0, &push);
-    k.compact.dispatch_1d(cmd, t);
-    level.direct(cmd, &k.level_init, &s0, &push, 1);
+    level.direct(cmd, &k.compact, &s0, &push, t, false);
+    level.direct(cmd, &k.level_init, &s0, &push, 1, true);
     let phases = plan.tuning.phase_timestamps;
     let mark = |i: u32| {
         if phases {
@@ -285,10 +313,10 @@ pub(crate) fn record(
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
         let roots = (&k.scan2, &k.scan2_short);
         level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
-        level.direct(cmd, &k.subtree_end, &s0, &push, 1);
+        level.direct(cmd, &k.subtree_end, &s0, &push, 1, true);
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, true);
     }
-    level.direct(cmd, &k.finish, &s0, &push, 1);
+    level.direct(cmd, &k.finish, &s0, &push, 1, true);
     ts.write(cmd, timestamp_count(levels, phases) - 1);
     Ok(chosen.sizes())
 }

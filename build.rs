@@ -29,6 +29,10 @@ const SHARED: &[(&str, u32, &str)] = &[
     ("TRACE_MODE_CAMERA", 0, "trace.comp: rays generated from the camera in push constants"),
     ("TRACE_MODE_BUFFER", 1, "trace.comp: rays read from the ray buffer"),
     ("TRACE_FLAG_ANY_HIT", 1, "stop at the first hit (shadow rays)"),
+    ("TRACE_FLAG_CULL_BACK", 2, "skip triangles seen from behind (clockwise from the ray origin, in object space)"),
+    ("TLAS_LEAF", 0x8000_0000, "top-level child reference: an instance (low bits) rather than a node"),
+    ("TLAS_NONE", 0xFFFF_FFFF, "top level: no node (the root of an empty scene, the root's parent)"),
+    ("TLAS_SORT_BLOCK", 512, "keys a workgroup of the top level's bitonic sort holds in shared memory"),
     ("SHADE_FLAG_ALL_HITS", 1, "ablation: a shadow ray for every primary hit, light behind it or not"),
     ("SHADE_FLAG_DIFFUSE", 2, "shade.comp: one cosine-distributed bounce ray per primary hit instead of a shadow ray"),
     ("SENTINEL", 0xDEAD_BEEF, "written into every output before a pass: an element still holding it was not written"),
@@ -119,6 +123,15 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_ifif", &["trace.glsl"], &[LEAF, ("KD_IF_IF", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
+    // the top level of a two-level scene, a pass each (tlas.glsl says what each does)
+    Variant("tlas_prep", &["tlas.glsl"], &[("TLAS_PASS", "1")]),
+    Variant("tlas_morton", &["tlas.glsl"], &[("TLAS_PASS", "2")]),
+    Variant("tlas_sort_local", &["tlas.glsl"], &[("TLAS_PASS", "3")]),
+    Variant("tlas_sort_step", &["tlas.glsl"], &[("TLAS_PASS", "4")]),
+    Variant("tlas_hierarchy", &["tlas.glsl"], &[("TLAS_PASS", "5")]),
+    Variant("tlas_leaves", &["tlas.glsl"], &[("TLAS_PASS", "6")]),
+    Variant("tlas_segments", &["tlas.glsl"], &[("TLAS_PASS", "7")]),
+    Variant("tlas_nodes", &["tlas.glsl"], &[("TLAS_PASS", "8")]),
 ];
 
 /// Only with the `test-hooks` feature: the test flags' branches, and the CPU twin's bin count.

@@ -57,7 +57,7 @@ struct TracePush {
     uint ray_count;
     uint mode;
     uint flags;
-    uint pad0;
+    uint mask;        // instanced scenes: an instance is tested when (its mask & mask) != 0
     uint pad1;
     uint pad2;
 };
@@ -70,6 +70,96 @@ struct ShadePush {
     uint height;
     uint flags;
     uint seed;        // diffuse rays (SHADE_FLAG_DIFFUSE): the random stream's seed
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
+
+// --- two-level scenes: per-mesh kd-trees under a top level over instances ----------------------
+// (glsl/kdtree_instances.glsl traverses them; glsl/tlas.glsl builds the top level)
+
+// One mesh of a mesh set: where its tree, leaf references, triangles and vertices start in the
+// set's concatenated buffers (node, reference and triangle ids in the tree stay the mesh's own).
+struct KdMeshInfo {
+    vec4 bmin;        // the tree's root cell (xyz); an empty mesh has bmin > bmax
+    vec4 bmax;
+    uint node_base;
+    uint node_count;
+    uint ref_base;    // also where its leaf triangles start (three cells a reference)
+    uint ref_count;
+    uint tri_base;
+    uint tri_count;
+    uint vert_base;
+    uint vert_count;
+};
+
+// An instance as the engine writes it: object-to-world rows (world = M * (p, 1)), a mesh of the set,
+// a visibility mask and a value of the engine's own.
+struct KdInstance {
+    vec4 row0;
+    vec4 row1;
+    vec4 row2;
+    uint mesh;
+    uint mask;
+    uint custom;
+    uint pad0;
+};
+
+// An instance as the top-level build prepares it for traversal.
+struct KdInstanceGpu {
+    vec4 w2o0;        // world-to-object rows
+    vec4 w2o1;
+    vec4 w2o2;
+    vec4 o2w0;        // object-to-world rows, as the engine wrote them (the hit distance's refinement)
+    vec4 o2w1;
+    vec4 o2w2;
+    vec4 bmin;        // world bounds, rounded outward; empty (+inf, -inf) for an invalid instance
+    vec4 bmax;
+    uint mesh;
+    uint mask;
+    uint custom;
+    uint valid;       // 0: a bad transform or mesh id (never hit; TlasHeader::bad_instances counts it)
+};
+
+// At the front of the top-level buffer; its nodes follow.
+struct TlasHeader {
+    vec4 pad_a;       // (the root's bounds are its children's, in the root node)
+    vec4 pad_b;
+    uvec4 cmin;       // centroid bounds, order-preserving uint encoding (the Morton codes' frame)
+    uvec4 cmax;
+    uint instance_count;
+    uint root;        // a node, or TLAS_LEAF | instance; TLAS_NONE with no instances
+    uint bad_instances;
+    uint mesh_count;
+};
+
+// A top-level node: both children's bounds, the child references in lmin.w and rmin.w (uint bits:
+// a node index, or TLAS_LEAF | instance).
+struct TlasNode {
+    vec4 lmin;
+    vec4 lmax;
+    vec4 rmin;
+    vec4 rmax;
+};
+
+// A hit in a two-level scene: the primitive is the instance's mesh's own triangle id.
+struct InstanceHit {
+    float t;
+    uint prim;
+    float u;
+    float v;
+    uint instance;
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
+
+struct TlasPush {
+    uint instance_count;
+    uint n_pow2;      // sort length (power of two >= instance_count)
+    uint k;           // bitonic stage
+    uint j;           // bitonic step
+    uint mesh_count;
     uint pad0;
     uint pad1;
     uint pad2;

@@ -53,8 +53,34 @@ layout(std430, set = KD_SET, binding = KD_LEAF_TRIS_BINDING) readonly buffer KdL
 // relative slack added to plane distances (about 8 ulp)
 #define KD_T_SLACK (1.0 / 1048576.0)
 
+// One tree of the bound buffers: the whole of them (kd_root_view), or one mesh of a mesh set
+// (kdtree_instances.glsl), whose node, reference, triangle and vertex ids are offsets from its bases.
+struct KdView {
+    vec3 bmin;
+    uint node_base;
+    vec3 bmax;
+    uint node_count;
+    uint ref_base;
+    uint ref_count;
+    uint tri_base;
+    uint tri_count;
+    uint vert_base;
+};
+
+KdView kd_root_view() {
+    return KdView(kd_header.bmin.xyz, 0u, kd_header.bmax.xyz, kd_header.node_count, 0u, kd_header.ref_count, 0u,
+                  kd_header.tri_count, 0u);
+}
+
 vec3 kd_vertex(uint i) {
     return vec3(kd_verts[3u * i], kd_verts[3u * i + 1u], kd_verts[3u * i + 2u]);
+}
+
+void kd_triangle_in(KdView v, uint prim, out vec3 a, out vec3 b, out vec3 c) {
+    uint t = 3u * (v.tri_base + prim);
+    a = kd_vertex(v.vert_base + kd_indices[t]);
+    b = kd_vertex(v.vert_base + kd_indices[t + 1u]);
+    c = kd_vertex(v.vert_base + kd_indices[t + 2u]);
 }
 
 void kd_triangle(uint prim, out vec3 a, out vec3 b, out vec3 c) {
@@ -165,8 +191,10 @@ KdRayPre kd_ray_pre(vec3 d) {
 }
 
 // Watertight ray/triangle test; on a hit in (tmin, tmax) returns true with t and barycentrics.
-bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, float tmax,
-                  out float t, out vec2 uv) {
+// det > 0: the triangle is counter-clockwise seen from the ray's origin (its normal (v1 - v0) x (v2 - v0)
+// faces the origin): a front face; `cull_back` skips the others.
+bool kd_intersect_cull(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, float tmax, bool cull_back,
+                       out float t, out vec2 uv) {
     precise vec3 A = v0 - o;
     precise vec3 B = v1 - o;
     precise vec3 C = v2 - o;
@@ -181,7 +209,7 @@ bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, flo
     precise float W = bx * ay - by * ax;
     if ((U < 0.0 || V < 0.0 || W < 0.0) && (U > 0.0 || V > 0.0 || W > 0.0)) return false;
     precise float det = U + V + W;
-    if (det == 0.0) return false;
+    if (det == 0.0 || (cull_back && det < 0.0)) return false;
     precise float az = p.sz * A[p.kz];
     precise float bz = p.sz * B[p.kz];
     precise float cz = p.sz * C[p.kz];
@@ -190,6 +218,10 @@ bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, flo
     if (!(t > tmin && t < tmax)) return false;
     uv = vec2(V / det, W / det);
     return true;
+}
+
+bool kd_intersect(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin, float tmax, out float t, out vec2 uv) {
+    return kd_intersect_cull(o, p, v0, v1, v2, tmin, tmax, false, t, uv);
 }
 
 #ifdef KD_REFINE_T
@@ -234,9 +266,9 @@ vec2 kd_ff_neg(vec2 a) { return -a; }
 // in float-float, divided with correctly rounded quotients: the same bits as the CPU twin. Coordinates
 // of 2^40 or more keep the f32 t (the float-float products could overflow), as does a result that
 // strays from it by more than half (no such hit exists: a guard, not a rule).
-float kd_refine_t(vec3 o, vec3 d, uint prim, float t) {
+float kd_refine_t(KdView view, vec3 o, vec3 d, uint prim, float t) {
     vec3 a, b, c;
-    kd_triangle(prim, a, b, c);
+    kd_triangle_in(view, prim, a, b, c);
     vec3 m = max(max(abs(a), abs(b)), max(abs(c), max(abs(o), abs(d))));
     if (!(max(m.x, max(m.y, m.z)) < 1099511627776.0)) return t;
     vec2 e1[3], e2[3], w[3];
@@ -244,6 +276,32 @@ float kd_refine_t(vec3 o, vec3 d, uint prim, float t) {
         e1[k] = kd_ff_two_sum(b[k], -a[k]);
         e2[k] = kd_ff_two_sum(c[k], -a[k]);
         w[k] = kd_ff_two_sum(a[k], -o[k]);
+    }
+    vec2 num = vec2(0.0), den = vec2(0.0);
+    for (uint k = 0u; k < 3u; ++k) {
+        uint i = (k + 1u) % 3u, j = (k + 2u) % 3u;
+        vec2 n = kd_ff_add(kd_ff_mul(e1[i], e2[j]), kd_ff_neg(kd_ff_mul(e1[j], e2[i])));
+        num = kd_ff_add(num, kd_ff_mul(n, w[k]));
+        den = kd_ff_add(den, kd_ff_mul(n, vec2(d[k], 0.0)));
+    }
+    if (den.x == 0.0) return t;
+    float q1 = kd_div_rn(num.x, den.x);
+    vec2 r = kd_ff_add(num, kd_ff_neg(kd_ff_mul(den, vec2(q1, 0.0))));
+    precise float tr = q1 + kd_div_rn(r.x, den.x);
+    return abs(tr - t) <= 0.5 * abs(t) ? tr : t;
+}
+
+// The same for a triangle given in float-float coordinates (a two-level scene's triangle moved to
+// world space in float-float, kdtree_instances.glsl), against the world ray (o, d).
+float kd_refine_t_ff(vec3 o, vec3 d, vec2 a[3], vec2 b[3], vec2 c[3], float t) {
+    float m = max(max(abs(o.x), abs(o.y)), abs(o.z));
+    for (uint k = 0u; k < 3u; ++k) m = max(m, max(abs(a[k].x), max(abs(b[k].x), abs(c[k].x))));
+    if (!(m < 1099511627776.0)) return t;
+    vec2 e1[3], e2[3], w[3];
+    for (uint k = 0u; k < 3u; ++k) {
+        e1[k] = kd_ff_add(b[k], kd_ff_neg(a[k]));
+        e2[k] = kd_ff_add(c[k], kd_ff_neg(a[k]));
+        w[k] = kd_ff_add(a[k], vec2(-o[k], 0.0));
     }
     vec2 num = vec2(0.0), den = vec2(0.0);
     for (uint k = 0u; k < 3u; ++k) {
@@ -281,7 +339,7 @@ uvec4 kd_count = uvec4(0u);
 #define KD_NEXT_NODE                                                     \
     ++step;                                                              \
     if (node >= node_count || step >= KD_MAX_STEPS) return KD_FAULT;     \
-    nd = kd_nodes[node];                                                 \
+    nd = kd_nodes[view.node_base + node];                                \
     kind = nd.b & 3u;                                                    \
     continue
 #define KD_NO_CHILD break
@@ -291,16 +349,22 @@ uvec4 kd_count = uvec4(0u);
 #define KD_NO_CHILD
 #endif
 
-// Closest (or any) hit of the ray (o, d) in (tmin, tmax). Returns the primitive id, KD_MISS or KD_FAULT;
-// on a hit, t and uv describe it.
-uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_hit, out vec2 uv_hit) {
+// Closest (or any) hit of the ray (o, d) in (tmin, tmax) in the tree `view`. `flags`: TRACE_FLAG_ANY_HIT
+// (stop at the first hit found), TRACE_FLAG_CULL_BACK (skip back faces). Returns the primitive id (the
+// view's own), KD_MISS or KD_FAULT; on a hit, t and uv describe it.
+uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint flags, out float t_hit,
+                   out vec2 uv_hit) {
     t_hit = -1.0;
     uv_hit = vec2(0.0);
+    bool any_hit = (flags & TRACE_FLAG_ANY_HIT) != 0u;
+    bool cull_back = (flags & TRACE_FLAG_CULL_BACK) != 0u;
+    // an empty tree (an empty mesh of a set) has an empty root cell
+    if (!(view.bmin.x <= view.bmax.x) || view.node_count == 0u) return KD_MISS;
     // clip to the root cell, axis by axis; a zero direction component is decided by comparison
     float t0 = tmin, t1 = tmax;
     vec3 inv_d;
     for (uint k = 0u; k < 3u; ++k) {
-        float lo = kd_header.bmin[k], hi = kd_header.bmax[k];
+        float lo = view.bmin[k], hi = view.bmax[k];
         if (d[k] == 0.0) {
             if (o[k] < lo || o[k] > hi) return KD_MISS;
             inv_d[k] = 0.0;
@@ -324,13 +388,13 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
     float tn = t0, tf = t1;
     float closest = tmax;
     uint prim_hit = KD_MISS;
-    uint node_count = kd_header.node_count;
-    uint ref_count = kd_header.ref_count;
-    uint tri_count = kd_header.tri_count;
+    uint node_count = view.node_count;
+    uint ref_count = view.ref_count;
+    uint tri_count = view.tri_count;
 
     for (uint step = 0u; step < KD_MAX_STEPS; ++step) {
         if (node >= node_count) return KD_FAULT;
-        KdNode nd = kd_nodes[node];
+        KdNode nd = kd_nodes[view.node_base + node];
         uint kind = nd.b & 3u;
         KD_DESCEND (kind != KD_LEAF) {
             KD_COUNT_ADD(x, 1u);
@@ -383,21 +447,22 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
             KD_COUNT_ADD(z, count);
             for (uint i = 0u; i < count; ++i) {
 #ifdef KD_LEAF_TRIS
-                uvec4 c0 = kd_leaf_tris[3u * (first + i)];
-                uvec4 c1 = kd_leaf_tris[3u * (first + i) + 1u];
-                uvec4 c2 = kd_leaf_tris[3u * (first + i) + 2u];
+                uint cell = 3u * (view.ref_base + first + i);
+                uvec4 c0 = kd_leaf_tris[cell];
+                uvec4 c1 = kd_leaf_tris[cell + 1u];
+                uvec4 c2 = kd_leaf_tris[cell + 2u];
                 uint prim = c0.w;
                 if (prim >= tri_count) return KD_FAULT;
                 vec3 v0 = uintBitsToFloat(c0.xyz), v1 = uintBitsToFloat(c1.xyz), v2 = uintBitsToFloat(c2.xyz);
 #else
-                uint prim = kd_refs[first + i];
+                uint prim = kd_refs[view.ref_base + first + i];
                 if (prim >= tri_count) return KD_FAULT;
                 vec3 v0, v1, v2;
-                kd_triangle(prim, v0, v1, v2);
+                kd_triangle_in(view, prim, v0, v1, v2);
 #endif
                 float t;
                 vec2 uv;
-                if (kd_intersect(o, pre, v0, v1, v2, tmin, closest, t, uv)) {
+                if (kd_intersect_cull(o, pre, v0, v1, v2, tmin, closest, cull_back, t, uv)) {
                     closest = t;
                     prim_hit = prim;
                     t_hit = t;
@@ -420,12 +485,17 @@ uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_
         }
         if (!found) {
 #ifdef KD_REFINE_T
-            if (prim_hit != KD_MISS) t_hit = kd_refine_t(o, d, prim_hit, t_hit);
+            if (prim_hit != KD_MISS) t_hit = kd_refine_t(view, o, d, prim_hit, t_hit);
 #endif
             return prim_hit;
         }
     }
     return KD_FAULT;
+}
+
+// The same over the whole of the bound tree (a one-mesh scene).
+uint kd_trace(vec3 o, vec3 d, float tmin, float tmax, bool any_hit, out float t_hit, out vec2 uv_hit) {
+    return kd_trace_view(kd_root_view(), o, d, tmin, tmax, any_hit ? TRACE_FLAG_ANY_HIT : 0u, t_hit, uv_hit);
 }
 
 #endif

@@ -16,6 +16,13 @@ layout(std430, binding = 0) writeonly buffer Out {
     BuildNode bnode;
     BuildPush bpush;
     BuildState bstate;
+    KdMeshInfo mesh;
+    KdInstance instance;
+    KdInstanceGpu instance_gpu;
+    TlasHeader tlas;
+    TlasNode tlas_node;
+    InstanceHit ihit;
+    TlasPush tpush;
 };
 
 uint k = 105u;
@@ -50,4 +57,13 @@ void main() {
     for (uint i = 0u; i < 64u; ++i) bstate.level_lists[i] = w4();
     bstate.scratch_nodes = w(); bstate.scratch_refs = w(); bstate.pad_s3 = w(); bstate.pad_s4 = w();
     bstate.disp_end = w4();
+    // the two-level scene's structs, numbered on (floats hold the same small integers)
+    mesh = KdMeshInfo(vec4(w4()), vec4(w4()), w(), w(), w(), w(), w(), w(), w(), w());
+    instance = KdInstance(vec4(w4()), vec4(w4()), vec4(w4()), w(), w(), w(), w());
+    instance_gpu = KdInstanceGpu(vec4(w4()), vec4(w4()), vec4(w4()), vec4(w4()), vec4(w4()), vec4(w4()),
+                                 vec4(w4()), vec4(w4()), w(), w(), w(), w());
+    tlas = TlasHeader(vec4(w4()), vec4(w4()), w4(), w4(), w(), w(), w(), w());
+    tlas_node = TlasNode(vec4(w4()), vec4(w4()), vec4(w4()), vec4(w4()));
+    ihit = InstanceHit(float(w()), w(), float(w()), float(w()), w(), w(), w(), w());
+    tpush = TlasPush(w(), w(), w(), w(), w(), w(), w(), w());
 }

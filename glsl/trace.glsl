@@ -56,7 +56,7 @@ void main() {
         h.t = -1.0; h.prim = KD_SKIPPED;
     } else {
         float t; vec2 uv;
-        uint prim = kd_trace(o, d, tmin, tmax, (pc.flags & TRACE_FLAG_ANY_HIT) != 0u, t, uv);
+        uint prim = kd_trace_view(kd_root_view(), o, d, tmin, tmax, pc.flags, t, uv);
         h.t = t; h.prim = prim; h.u = uv.x; h.v = uv.y;
     }
     hits[i] = h;

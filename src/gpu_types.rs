@@ -116,10 +116,12 @@ pub struct TracePush {
     pub ray_count: u32,
     /// TRACE_MODE_CAMERA or TRACE_MODE_BUFFER.
     pub mode: u32,
-    /// Flag bits.
+    /// Flag bits (TRACE_FLAG_*).
     pub flags: u32,
+    /// Two-level scenes: an instance is tested when its mask shares a bit with this one.
+    pub mask: u32,
     /// Padding.
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
 }
 
 #[repr(C)]
@@ -140,6 +142,150 @@ pub struct ShadePush {
     pub flags: u32,
     /// Seed of the diffuse rays' random stream (SHADE_FLAG_DIFFUSE).
     pub seed: u32,
+    /// Padding.
+    pub pad: [u32; 3],
+}
+
+// --- two-level scenes (glsl/common.glsl, "two-level scenes") --------------------------------------
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// One mesh of a mesh set: where its tree and geometry start in the set's buffers (glsl `KdMeshInfo`).
+pub struct KdMeshInfo {
+    /// Root cell minimum (xyz); an empty mesh has min > max.
+    pub bmin: [f32; 4],
+    /// Root cell maximum (xyz).
+    pub bmax: [f32; 4],
+    /// First node.
+    pub node_base: u32,
+    /// Nodes.
+    pub node_count: u32,
+    /// First leaf reference (and leaf triangle).
+    pub ref_base: u32,
+    /// Leaf references.
+    pub ref_count: u32,
+    /// First triangle.
+    pub tri_base: u32,
+    /// Triangles.
+    pub tri_count: u32,
+    /// First vertex.
+    pub vert_base: u32,
+    /// Vertices.
+    pub vert_count: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// An instance as an engine writes it into the instance buffer (glsl `KdInstance`).
+pub struct KdInstance {
+    /// Object-to-world rows: world = M * (p, 1).
+    pub rows: [[f32; 4]; 3],
+    /// Mesh of the set.
+    pub mesh: u32,
+    /// Visibility mask (a ray's mask must share a bit).
+    pub mask: u32,
+    /// The engine's own value, carried to the prepared instance.
+    pub custom: u32,
+    /// Padding.
+    pub pad: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// An instance as the top-level build prepares it (glsl `KdInstanceGpu`).
+pub struct KdInstanceGpu {
+    /// World-to-object rows.
+    pub w2o: [[f32; 4]; 3],
+    /// Object-to-world rows, as written.
+    pub o2w: [[f32; 4]; 3],
+    /// World bounds minimum, rounded outward (empty for an invalid instance).
+    pub bmin: [f32; 4],
+    /// World bounds maximum.
+    pub bmax: [f32; 4],
+    /// Mesh of the set.
+    pub mesh: u32,
+    /// Visibility mask.
+    pub mask: u32,
+    /// The engine's value.
+    pub custom: u32,
+    /// 0: a bad transform or mesh id (never hit).
+    pub valid: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// The front of the top-level buffer (glsl `TlasHeader`).
+pub struct TlasHeader {
+    /// Padding (the root's bounds are its children's, in the root node).
+    pub pad_a: [f32; 4],
+    /// Padding.
+    pub pad_b: [f32; 4],
+    /// Centroid bounds, order-preserving uint encoding.
+    pub cmin: [u32; 4],
+    /// Centroid bounds, order-preserving uint encoding.
+    pub cmax: [u32; 4],
+    /// Instances in the top level.
+    pub instance_count: u32,
+    /// Root: a node, or TLAS_LEAF | instance; TLAS_NONE when empty.
+    pub root: u32,
+    /// Instances with a bad transform or mesh id.
+    pub bad_instances: u32,
+    /// Meshes in the set.
+    pub mesh_count: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// A top-level node: both children's bounds, child references in the w components' bits.
+pub struct TlasNode {
+    /// Left child bounds min; w: its reference.
+    pub lmin: [f32; 4],
+    /// Left child bounds max.
+    pub lmax: [f32; 4],
+    /// Right child bounds min; w: its reference.
+    pub rmin: [f32; 4],
+    /// Right child bounds max.
+    pub rmax: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// A hit in a two-level scene (glsl `InstanceHit`).
+pub struct InstanceHit {
+    /// Hit distance.
+    pub t: f32,
+    /// The instance's mesh's triangle, or KD_MISS / KD_FAULT / KD_SKIPPED.
+    pub prim: u32,
+    /// Barycentric u.
+    pub u: f32,
+    /// Barycentric v.
+    pub v: f32,
+    /// The instance hit (KD_MISS on a miss).
+    pub instance: u32,
+    /// Padding.
+    pub pad: [u32; 3],
+}
+
+impl InstanceHit {
+    /// The hit without its instance.
+    pub fn hit(&self) -> GpuHit {
+        GpuHit { t: self.t, prim: self.prim, u: self.u, v: self.v }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
+/// Push constants of the top-level build passes (glsl `TlasPush`).
+pub struct TlasPush {
+    /// Instances.
+    pub instance_count: u32,
+    /// Sort length.
+    pub n_pow2: u32,
+    /// Bitonic stage.
+    pub k: u32,
+    /// Bitonic step (0 in sort_local: sort each block whole).
+    pub j: u32,
+    /// Meshes in the set.
+    pub mesh_count: u32,
     /// Padding.
     pub pad: [u32; 3],
 }
@@ -168,6 +314,20 @@ pub struct LayoutProbe {
     pub bpush: BuildPush,
     /// A BuildState, every word numbered in order from 101.
     pub bstate: BuildState,
+    /// A KdMeshInfo, every word numbered on from the BuildState's.
+    pub mesh: KdMeshInfo,
+    /// A KdInstance.
+    pub instance: KdInstance,
+    /// A KdInstanceGpu.
+    pub instance_gpu: KdInstanceGpu,
+    /// A TlasHeader.
+    pub tlas: TlasHeader,
+    /// A TlasNode.
+    pub tlas_node: TlasNode,
+    /// An InstanceHit.
+    pub ihit: InstanceHit,
+    /// A TlasPush.
+    pub tpush: TlasPush,
 }
 
 impl TracePush {
@@ -181,6 +341,7 @@ impl TracePush {
             ray_count: n,
             mode: TRACE_MODE_BUFFER,
             flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
+            mask: u32::MAX,
             ..Default::default()
         }
     }

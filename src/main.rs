@@ -50,6 +50,8 @@ enum Cmd {
     },
     /// Compare every GPU primary ray with an f64 brute-force reference
     Verify {
+        /// OBJ or .obj.gz file, `default`, `terrain:N`, or `instances:N[:M]` for a two-level scene of
+        /// N instances of M generated meshes (a top level over per-mesh trees)
         scene: String,
         #[command(flatten)]
         view: View,
@@ -221,6 +223,68 @@ fn load_scene(s: &str) -> Result<(Mesh, Option<Camera>)> {
     Ok((scene::load(Path::new(s))?, None))
 }
 
+/// `instances:N[:M]`: N instances of M generated meshes (10 by default), `scene::instanced::scatter`.
+fn load_instanced(s: &str) -> Result<scene::InstancedScene> {
+    let rest = s.strip_prefix("instances:").unwrap_or(s);
+    let mut it = rest.split(':');
+    let n: usize =
+        it.next().unwrap_or("").parse().with_context(|| format!("instances:N[:M] needs a count, got '{s}'"))?;
+    let m: usize = match it.next() {
+        Some(m) => m.parse().with_context(|| format!("instances:N:M needs a mesh count, got '{s}'"))?,
+        None => 10,
+    };
+    if n == 0 || n > 1 << 24 || m == 0 || m > 1000 || it.next().is_some() {
+        bail!("instances:N[:M] needs 1 <= N <= 2^24 and 1 <= M <= 1000, got '{s}'");
+    }
+    Ok(scene::instanced::scatter(n, m))
+}
+
+/// `verify` of a two-level scene: every primary ray through the top level and the mesh trees,
+/// against the f64 brute force over every instance.
+fn verify_instanced_cmd(device: Option<usize>, name: &str, view: &View, builder: Builder, json: bool) -> Result<i32> {
+    let sc = load_instanced(name)?;
+    let (w, h) = (view.width.unwrap_or(256), view.height.unwrap_or(256));
+    let b = sc.bounds();
+    let frame_mesh =
+        Mesh { name: sc.name.clone(), positions: vec![b.min.to_array(), b.max.to_array()], indices: vec![[0, 1, 1]] };
+    let cam = camera(view, &frame_mesh, None, w, h);
+    cam.validate()?;
+    let g = gpu(device)?;
+    let s = kdtree_vk::render::instanced::GpuInstancedScene::new(&g, &sc, builder.into())?;
+    let (rays, _) = kdtree_vk::render::camera_rays(&cam, w, h);
+    let (hits, trace_ms) = s.trace(&g, &rays, 0, u32::MAX)?;
+    let truth = kdtree_vk::render::reference::closest_hits_instanced(&sc, &rays, 0, u32::MAX);
+    let v = kdtree_vk::render::instanced::compare_instanced(&hits, &truth, false);
+    let rep = &v.report;
+    if json {
+        println!(
+            "{}",
+            json!({"scene": name, "device": g.device_name(), "builder": Into::<BuilderKind>::into(builder).name(),
+                   "meshes": sc.meshes.len(), "instances": sc.instances.len(),
+                   "instanced_triangles": sc.instanced_triangles(), "width": w, "height": h,
+                   "rays": rep.rays, "hits": rep.hits, "mismatches": rep.mismatches,
+                   "other_instance": v.other_instance, "max_rel_t_error": rep.max_rel_t_error,
+                   "top_build_ms": s.top_build_ms, "trace_ms": trace_ms, "examples": rep.examples})
+        );
+    } else {
+        println!(
+            "scene      {name} ({} instances of {} meshes, {} instanced triangles)",
+            sc.instances.len(),
+            sc.meshes.len(),
+            sc.instanced_triangles()
+        );
+        println!("device     {}", g.device_name());
+        println!(
+            "rays       {} ({w}x{h})\nhits       {}\nmismatches {}\nmax rel t error {:.3e}\ntop level  {:.3} ms",
+            rep.rays, rep.hits, rep.mismatches, rep.max_rel_t_error, s.top_build_ms
+        );
+        for e in &rep.examples {
+            println!("  ray {}: gpu prim {} t {} | reference prim {} t {}", e.0, e.1, e.2, e.3, e.4);
+        }
+    }
+    Ok(if rep.mismatches == 0 { 0 } else { 1 })
+}
+
 fn camera(view: &View, mesh: &Mesh, preset: Option<Camera>, w: u32, h: u32) -> Camera {
     let fov = view.fov.unwrap_or(45.0);
     let mut c = match (preset, view.eye.is_none() && view.target.is_none()) {
@@ -278,6 +342,9 @@ fn run() -> Result<i32> {
         Some(Cmd::Render { scene, out, view, builder, hits_out }) => {
             render_cmd(cli.device, &scene, &out, &view, builder, hits_out.as_deref())?;
             Ok(0)
+        }
+        Some(Cmd::Verify { scene, view, builder, json }) if scene.starts_with("instances:") => {
+            verify_instanced_cmd(cli.device, &scene, &view, builder, json)
         }
         Some(Cmd::Verify { scene, view, builder, json }) => {
             let (mesh, preset) = load_scene(&scene)?;

@@ -39,6 +39,25 @@ fn verify_json_has_stable_keys_and_zero_mismatches() {
 }
 
 #[test]
+fn verify_of_a_thousand_instances_of_ten_meshes_has_zero_mismatches() {
+    if !has_gpu() {
+        return;
+    }
+    let (code, out, err) = run(&["verify", "instances:1000:10", "--json", "--width", "96", "--height", "96"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!((v["instances"].as_u64(), v["meshes"].as_u64()), (Some(1000), Some(10)));
+    assert_eq!(v["rays"], 96 * 96);
+    assert_eq!(v["mismatches"], 0, "{out}");
+    assert!(v["hits"].as_u64().unwrap() > 96 * 96 / 5, "{out}");
+    assert!(v["top_build_ms"].as_f64().unwrap() > 0.0);
+    // a bad scene name is an error naming it, not a panic
+    let (code, _, err) = run(&["verify", "instances:0"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("instances:N[:M] needs"), "{err}");
+}
+
+#[test]
 fn stats_json_has_stable_keys() {
     if !has_gpu() {
         return;

@@ -47,7 +47,8 @@ fn layout_probe() {
             ray_count: 47,
             mode: 48,
             flags: 49,
-            pad: [50, 51, 52],
+            mask: 50,
+            pad: [51, 52],
         },
         shade: ShadePush {
             light: [53., 54., 55., 56.],
@@ -97,7 +98,31 @@ fn layout_probe() {
             let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();
             bytemuck::pod_read_unaligned(bytemuck::cast_slice(&words))
         },
+        ..bytemuck::Zeroable::zeroed()
     };
+    // the two-level scene's structs: every word numbered on, as a float where the field is one
+    // ('f') and as a uint elsewhere ('u')
+    let kinds = [
+        "ffffffffuuuuuuuu",                     // KdMeshInfo
+        "ffffffffffffuuuu",                     // KdInstance
+        "ffffffffffffffffffffffffffffffffuuuu", // KdInstanceGpu
+        "ffffffffuuuuuuuuuuuu",                 // TlasHeader
+        "ffffffffffffffff",                     // TlasNode
+        "fuffuuuu",                             // InstanceHit
+        "uuuuuuuu",                             // TlasPush
+    ]
+    .concat();
+    let first = 105 + (std::mem::size_of::<BuildState>() / 4) as u32;
+    let tail: Vec<u32> =
+        kinds.chars().zip(first..).map(|(c, n)| if c == 'f' { (n as f32).to_bits() } else { n }).collect();
+    let head = std::mem::offset_of!(LayoutProbe, mesh);
+    assert_eq!(
+        head + tail.len() * 4,
+        std::mem::size_of::<LayoutProbe>(),
+        "the probe's tail has a field unaccounted for"
+    );
+    let mut want = want;
+    bytemuck::bytes_of_mut(&mut want)[head..].copy_from_slice(bytemuck::cast_slice(&tail));
     assert_eq!(p, want);
     // the indirect-dispatch offsets name the words the GLSL struct puts there
     let words: &[u32] = bytemuck::cast_slice(std::slice::from_ref(&p.bstate));

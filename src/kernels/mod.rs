@@ -3,6 +3,7 @@
 //! dispatches) and say which barrier they expect before and leave after.
 pub mod build;
 pub mod build_twin;
+pub mod tlas;
 pub mod trace;
 
 use crate::animate::DeformPush;
@@ -19,6 +20,7 @@ macro_rules! spirv {
 const TP: u32 = std::mem::size_of::<TracePush>() as u32;
 const SP: u32 = std::mem::size_of::<ShadePush>() as u32;
 const DP: u32 = std::mem::size_of::<DeformPush>() as u32;
+const LP: u32 = std::mem::size_of::<crate::gpu_types::TlasPush>() as u32;
 
 /// A table entry: name (the SPIR-V module's), bindings, push-constant bytes, local size.
 macro_rules! spec {
@@ -52,6 +54,16 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_ifif", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
+    // two-level scenes: the trace, and the top level's build passes (`tlas`)
+    spec!("trace_instances", 10, TP, 64),
+    spec!("tlas_prep", 7, LP, 64),
+    spec!("tlas_morton", 7, LP, 64),
+    spec!("tlas_sort_local", 7, LP, 256),
+    spec!("tlas_sort_step", 7, LP, 64),
+    spec!("tlas_hierarchy", 7, LP, 64),
+    spec!("tlas_leaves", 7, LP, 64),
+    spec!("tlas_segments", 7, LP, 64),
+    spec!("tlas_nodes", 7, LP, 64),
 ];
 
 /// The pipeline of `TABLE`'s entry `name`.
@@ -72,6 +84,8 @@ pub struct Kernels {
     pub composite: Kernel,
     /// Writes every shared struct for the layout test.
     pub layout_probe: Kernel,
+    /// Two-level scenes: the trace and the top level's build passes.
+    pub tlas: tlas::TlasKernels,
     build: build::BuildKernels,
     variants: [std::sync::OnceLock<Kernel>; 5],
 }
@@ -123,6 +137,7 @@ impl Kernels {
             shade: make(ctx, "shade")?,
             composite: make(ctx, "composite")?,
             layout_probe: make(ctx, "layout_probe")?,
+            tlas: tlas::TlasKernels::new(ctx)?,
             build: build::BuildKernels::checked(ctx)?,
             variants: Default::default(),
         })

@@ -128,7 +128,7 @@ pub fn record_trace_with(
 }
 
 /// Threads a trace launches: one a ray, or for camera rays whole 8x8 tiles of pixels (trace.glsl).
-fn trace_threads(push: &TracePush) -> u64 {
+pub(crate) fn trace_threads(push: &TracePush) -> u64 {
     if push.mode == crate::gpu_types::TRACE_MODE_CAMERA {
         push.width.div_ceil(8) as u64 * push.height.div_ceil(8) as u64 * 64
     } else {

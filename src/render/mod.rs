@@ -1,6 +1,7 @@
 //! Ray casting: upload a scene and its tree (`GpuScene`), render an image in one submission
 //! (primary rays, shadow rays, composite; GPU-timestamped), trace arbitrary rays, and verify GPU hits
 //! against the f64 brute force (`reference`).
+pub mod instanced;
 #[cfg(feature = "reference")]
 pub mod reference;
 
@@ -223,8 +224,15 @@ impl Renderer {
             ..Default::default()
         };
         let flags = if self.options.shadow_any_hit { TRACE_FLAG_ANY_HIT } else { 0 };
-        let stp =
-            TracePush { ray_count: n as u32, mode: TRACE_MODE_BUFFER, flags, width, height, ..Default::default() };
+        let stp = TracePush {
+            ray_count: n as u32,
+            mode: TRACE_MODE_BUFFER,
+            flags,
+            width,
+            height,
+            mask: u32::MAX,
+            ..Default::default()
+        };
         let ts = &self.ts;
         for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
             ctx.cmd_fill(cmd, buf, SENTINEL);
@@ -319,15 +327,7 @@ pub fn trace_rays(
     rays: &[GpuRay],
     any_hit: bool,
 ) -> Result<(Vec<GpuHit>, f64)> {
-    for (i, r) in rays.iter().enumerate() {
-        let ok = r.org_tmin.iter().chain(&r.dir_tmax[..3]).all(|c| c.is_finite()) && !r.dir_tmax[3].is_nan();
-        if !ok {
-            return Err(Error::Invalid(format!("ray {i} has a NaN or infinite component")));
-        }
-        if r.dir_tmax[..3].iter().all(|&c| c == 0.0) {
-            return Err(Error::Invalid(format!("ray {i} has a zero direction")));
-        }
-    }
+    check_rays(rays)?;
     if rays.is_empty() {
         return Ok((Vec::new(), 0.0));
     }
@@ -342,6 +342,20 @@ pub fn trace_rays(
         return Err(Error::Gpu(format!("hit {i} was never written")));
     }
     Ok((out, ms))
+}
+
+/// An error naming the first ray with a NaN or infinite component or a zero direction.
+pub fn check_rays(rays: &[GpuRay]) -> Result<()> {
+    for (i, r) in rays.iter().enumerate() {
+        let ok = r.org_tmin.iter().chain(&r.dir_tmax[..3]).all(|c| c.is_finite()) && !r.dir_tmax[3].is_nan();
+        if !ok {
+            return Err(Error::Invalid(format!("ray {i} has a NaN or infinite component")));
+        }
+        if r.dir_tmax[..3].iter().all(|&c| c == 0.0) {
+            return Err(Error::Invalid(format!("ray {i} has a zero direction")));
+        }
+    }
+    Ok(())
 }
 
 /// Traces the first `n` rays of the device buffer `rays` into `hits` (filled with the sentinel

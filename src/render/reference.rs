@@ -29,6 +29,12 @@ struct Tri {
 
 /// f64 watertight ray/triangle test on the open interval (tmin, tmax).
 pub fn intersect_f64(o: DVec3, d: DVec3, v: &[DVec3; 3], tmin: f64, tmax: f64) -> Option<f64> {
+    intersect_f64_facing(o, d, v, tmin, tmax).map(|h| h.0)
+}
+
+/// The same, with whether the triangle is a front face: counter-clockwise seen from the ray's
+/// origin, its normal (v1 - v0) x (v2 - v0) facing the origin (det > 0, as kdtree_trace.glsl has it).
+pub fn intersect_f64_facing(o: DVec3, d: DVec3, v: &[DVec3; 3], tmin: f64, tmax: f64) -> Option<(f64, bool)> {
     let ad = d.abs();
     let kz = if ad.x >= ad.y {
         if ad.x >= ad.z {
@@ -62,7 +68,126 @@ pub fn intersect_f64(o: DVec3, d: DVec3, v: &[DVec3; 3], tmin: f64, tmax: f64) -
         return None;
     }
     let t = (u * sz * a[kz] + vv * sz * b[kz] + w * sz * c[kz]) / det;
-    (t > tmin && t < tmax).then_some(t)
+    (t > tmin && t < tmax).then_some((t, det > 0.0))
+}
+
+/// A hit of the f64 reference in a two-level scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefInstHit {
+    /// Hit distance in f64 (the world ray's parameter).
+    pub t: f64,
+    /// The mesh's triangle.
+    pub prim: u32,
+    /// The instance.
+    pub instance: u32,
+}
+
+/// Closest (or with TRACE_FLAG_ANY_HIT, any) hit of each ray over every instance whose mask shares a
+/// bit with `mask`, each ray moved into each instance's object space in f64 (the inverse of the
+/// f64 transform), every non-degenerate triangle tested with the f64 watertight test;
+/// TRACE_FLAG_CULL_BACK skips back faces (in object space). Instances and triangles whose bounding
+/// sphere the ray's line misses are skipped, with margins far above f64 rounding.
+pub fn closest_hits_instanced(
+    scene: &crate::scene::InstancedScene,
+    rays: &[GpuRay],
+    flags: u32,
+    mask: u32,
+) -> Vec<Option<RefInstHit>> {
+    use crate::gpu_types::{TRACE_FLAG_ANY_HIT, TRACE_FLAG_CULL_BACK};
+    let any = flags & TRACE_FLAG_ANY_HIT != 0;
+    let cull = flags & TRACE_FLAG_CULL_BACK != 0;
+    struct MeshRef {
+        tris: Vec<Tri>,
+        c: DVec3,
+        r: f64,
+    }
+    let meshes: Vec<MeshRef> = scene
+        .meshes
+        .iter()
+        .map(|m| {
+            let tris: Vec<Tri> = (0..m.triangle_count())
+                .filter(|&i| !m.is_degenerate(i))
+                .map(|i| {
+                    let v = m.tri_f64(i);
+                    let c = (v[0] + v[1] + v[2]) / 3.0;
+                    let r = v.iter().map(|p| (*p - c).length()).fold(0.0, f64::max) * (1.0 + 1e-9) + 1e-300;
+                    Tri { v, c, r, id: i as u32 }
+                })
+                .collect();
+            let b = m.bounds();
+            let c = (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
+            let r = tris.iter().map(|t| (t.c - c).length() + t.r).fold(0.0, f64::max) * (1.0 + 1e-9);
+            MeshRef { tris, c, r }
+        })
+        .collect();
+    // per instance: world-to-object in f64 and the world bounding sphere (the radius scaled by the
+    // Frobenius norm, an upper bound of the largest stretch)
+    struct InstRef {
+        inv: glam::DMat3,
+        t: DVec3,
+        c: DVec3,
+        r: f64,
+        mesh: usize,
+        mask: u32,
+    }
+    let insts: Vec<InstRef> = scene
+        .instances
+        .iter()
+        .map(|inst| {
+            let (a, t) = inst.transform_f64();
+            let m = &meshes[inst.mesh as usize];
+            let fro = (a.x_axis.length_squared() + a.y_axis.length_squared() + a.z_axis.length_squared()).sqrt();
+            InstRef {
+                inv: a.inverse(),
+                t,
+                c: a * m.c + t,
+                r: m.r * fro * (1.0 + 1e-9) + 1e-300,
+                mesh: inst.mesh as usize,
+                mask: inst.mask,
+            }
+        })
+        .collect();
+    rays.par_iter()
+        .map(|r| {
+            let o = DVec3::new(r.org_tmin[0] as f64, r.org_tmin[1] as f64, r.org_tmin[2] as f64);
+            let d = DVec3::new(r.dir_tmax[0] as f64, r.dir_tmax[1] as f64, r.dir_tmax[2] as f64);
+            let tmin = r.org_tmin[3] as f64;
+            let mut best = r.dir_tmax[3] as f64;
+            if !(best >= tmin) {
+                return None;
+            }
+            let du = d.normalize_or_zero();
+            let mut hit = None;
+            for (ii, inst) in insts.iter().enumerate() {
+                if inst.mask & mask == 0 {
+                    continue;
+                }
+                let probe = Tri { v: [DVec3::ZERO; 3], c: inst.c, r: inst.r, id: 0 };
+                if du != DVec3::ZERO && !line_meets_sphere(o, du, &probe) {
+                    continue;
+                }
+                let oo = inst.inv * (o - inst.t);
+                let dd = inst.inv * d;
+                let ddu = dd.normalize_or_zero();
+                for t in &meshes[inst.mesh].tris {
+                    if ddu != DVec3::ZERO && !line_meets_sphere(oo, ddu, t) {
+                        continue;
+                    }
+                    if let Some((th, front)) = intersect_f64_facing(oo, dd, &t.v, tmin, best) {
+                        if cull && !front {
+                            continue;
+                        }
+                        best = th;
+                        hit = Some(RefInstHit { t: th, prim: t.id, instance: ii as u32 });
+                        if any {
+                            return hit;
+                        }
+                    }
+                }
+            }
+            hit
+        })
+        .collect()
 }
 
 /// Closest hit of each ray (tmin, tmax from the ray). `group`: rays per culling group.

@@ -88,6 +88,7 @@ impl Camera {
             width,
             height,
             ray_count: width * height,
+            mask: u32::MAX,
             ..Default::default()
         }
     }

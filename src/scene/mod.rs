@@ -6,10 +6,12 @@
 mod camera;
 pub mod default_scene;
 pub mod exact;
+pub mod instanced;
 #[cfg(feature = "obj")]
 mod obj;
 
 pub use camera::Camera;
+pub use instanced::{Instance, InstancedScene};
 #[cfg(feature = "obj")]
 pub use obj::{load_obj, parse_obj};
 

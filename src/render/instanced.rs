@@ -1,0 +1,137 @@
+//! Two-level scenes end to end: build every mesh's tree once, upload the set and the instances,
+//! build the top level on the GPU, trace rays (closest or any hit, back-face culling, an instance
+//! mask), and verify against the f64 brute force over every instance (`reference_instanced`).
+use crate::gpu_types::*;
+use crate::kernels::tlas::{record_trace, MeshSet, TlasStatus, TopLevel};
+use crate::scene::InstancedScene;
+use crate::vk::{Buffer, BufferUsage, Timestamps};
+use crate::{BuilderKind, Error, Gpu, Result};
+
+/// A two-level scene on the GPU: the mesh set and a built top level.
+pub struct GpuInstancedScene {
+    /// Every mesh's tree and geometry.
+    pub set: MeshSet,
+    /// The top level over the instances.
+    pub top: TopLevel,
+    /// Instances in the top level.
+    pub instances: u32,
+    /// GPU ms of the last top-level build.
+    pub top_build_ms: f64,
+    /// ms to build every mesh's tree (wall time for the CPU builder, GPU time for the GPU's).
+    pub mesh_build_ms: f64,
+}
+
+impl GpuInstancedScene {
+    /// Builds every mesh's tree with `builder`, uploads the set and the instances and builds the top
+    /// level. An error names a bad mesh or instance (`InstancedScene::validate`).
+    pub fn new(gpu: &Gpu, scene: &InstancedScene, builder: BuilderKind) -> Result<GpuInstancedScene> {
+        scene.validate()?;
+        let mut ms = 0.0;
+        let mut trees = Vec::with_capacity(scene.meshes.len());
+        for m in &scene.meshes {
+            let b = gpu.build(m, builder)?;
+            ms += b.build_ms;
+            trees.push(b.into_tree()?);
+        }
+        let refs: Vec<&crate::kdtree::KdTree> = trees.iter().collect();
+        let set = MeshSet::upload(&gpu.ctx, &scene.meshes, &refs)?;
+        let top = TopLevel::new(&gpu.ctx, scene.instances.len() as u32)?;
+        let mut s = GpuInstancedScene { set, top, instances: 0, top_build_ms: 0.0, mesh_build_ms: ms };
+        s.set_instances(gpu, scene)?;
+        Ok(s)
+    }
+
+    /// Uploads the scene's instances (same meshes, moved or changed) and rebuilds the top level.
+    pub fn set_instances(&mut self, gpu: &Gpu, scene: &InstancedScene) -> Result<TlasStatus> {
+        if scene.instances.len() > self.top.capacity() as usize {
+            self.top = TopLevel::new(&gpu.ctx, scene.instances.len() as u32)?;
+        }
+        let inst: Vec<KdInstance> = scene.instances.iter().enumerate().map(|(i, x)| x.gpu(i as u32)).collect();
+        self.top.upload(&gpu.ctx, &inst)?;
+        self.instances = inst.len() as u32;
+        self.rebuild(gpu)
+    }
+
+    /// Rebuilds the top level from the instance buffer as it is (one submission, GPU-timed).
+    pub fn rebuild(&mut self, gpu: &Gpu) -> Result<TlasStatus> {
+        let ts = Timestamps::new(&gpu.ctx, 2)?;
+        gpu.ctx.submit("top-level build", |cmd| {
+            ts.reset(cmd);
+            ts.write(cmd, 0);
+            self.top.record_build(&gpu.ctx, &gpu.kernels, cmd, &self.set, self.instances)?;
+            ts.write(cmd, 1);
+            Ok(())
+        })?;
+        let t = ts.read_ms(2)?;
+        self.top_build_ms = t[1] - t[0];
+        let st = self.top.status(&gpu.ctx)?;
+        if st.instances != self.instances {
+            return Err(Error::Gpu(format!("the top level holds {} of {} instances", st.instances, self.instances)));
+        }
+        Ok(st)
+    }
+
+    /// Traces `rays` (flags: TRACE_FLAG_ANY_HIT, TRACE_FLAG_CULL_BACK; `mask`: the ray's instance
+    /// mask). Returns the hits and the GPU ms of the trace.
+    pub fn trace(&self, gpu: &Gpu, rays: &[GpuRay], flags: u32, mask: u32) -> Result<(Vec<InstanceHit>, f64)> {
+        super::check_rays(rays)?;
+        if rays.is_empty() {
+            return Ok((Vec::new(), 0.0));
+        }
+        let ctx = &gpu.ctx;
+        let n = rays.len() as u64;
+        let ray_buf = Buffer::from_slice(ctx, "rays", rays)?;
+        let hits =
+            Buffer::new(ctx, "instance hits", n * std::mem::size_of::<InstanceHit>() as u64, BufferUsage::Storage)?;
+        let ts = Timestamps::new(ctx, 2)?;
+        let mut push = TracePush::for_buffer(n as u32, false);
+        push.flags = flags;
+        push.mask = mask;
+        ctx.submit("two-level trace", |cmd| {
+            ctx.cmd_fill(cmd, &hits, SENTINEL);
+            ctx.transfer_to_compute(cmd);
+            ts.reset(cmd);
+            ts.write(cmd, 0);
+            record_trace(&gpu.kernels, cmd, &self.set, &self.top, &ray_buf, &hits, &push);
+            ts.write(cmd, 1);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        let t = ts.read_ms(2)?;
+        let out: Vec<InstanceHit> = ctx.read(&hits, rays.len())?;
+        if let Some(i) = out.iter().position(|h| h.prim == SENTINEL && h.t.to_bits() == SENTINEL) {
+            return Err(Error::Gpu(format!("hit {i} was never written")));
+        }
+        Ok((out, t[1] - t[0]))
+    }
+}
+
+/// Outcome of `verify_instanced`: the usual report, and rays whose instance differs from the
+/// reference's where both hit at the same distance (not a mismatch: overlapping copies).
+#[cfg(feature = "reference")]
+#[derive(Clone, Debug, Default)]
+pub struct InstancedVerify {
+    /// The hit comparison (verify rules: hit or miss, and t within `REL_T_TOLERANCE`).
+    pub report: super::VerifyReport,
+    /// Rays that hit the same distance in another instance than the reference's.
+    pub other_instance: u64,
+}
+
+/// Compares two-level GPU hits with the f64 reference (`any_hit`: only whether something is hit).
+#[cfg(feature = "reference")]
+pub fn compare_instanced(
+    gpu: &[InstanceHit],
+    reference: &[Option<super::reference::RefInstHit>],
+    any_hit: bool,
+) -> InstancedVerify {
+    let hits: Vec<GpuHit> = gpu.iter().map(|h| h.hit()).collect();
+    let flat: Vec<Option<super::reference::RefHit>> =
+        reference.iter().map(|r| r.map(|r| super::reference::RefHit { t: r.t, prim: r.prim })).collect();
+    let report = super::compare_with(&hits, &flat, any_hit);
+    let other_instance = gpu
+        .iter()
+        .zip(reference)
+        .filter(|(g, r)| matches!(r, Some(r) if g.prim < KD_SKIPPED && g.instance != r.instance))
+        .count() as u64;
+    InstancedVerify { report, other_instance }
+}

@@ -34,6 +34,7 @@ const SHARED: &[(&str, u32, &str)] = &[
     ("TLAS_NONE", 0xFFFF_FFFF, "top level: no node (the root of an empty scene, the root's parent)"),
     ("TLAS_SORT_BLOCK", 512, "keys a workgroup of the top level's bitonic sort holds in shared memory"),
     ("SHADE_FLAG_ALL_HITS", 1, "ablation: a shadow ray for every primary hit, light behind it or not"),
+    ("SHADE_FLAG_COLORS", 4, "composite_instances: each triangle's base colour from the colour buffer"),
     ("SHADE_FLAG_DIFFUSE", 2, "shade.comp: one cosine-distributed bounce ray per primary hit instead of a shadow ray"),
     ("SENTINEL", 0xDEAD_BEEF, "written into every output before a pass: an element still holding it was not written"),
     ("BUILD_TWIN_BINS", 32, "bins per axis of the CPU twin of the bin and split passes (tests)"),
@@ -123,6 +124,9 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_ifif", &["trace.glsl"], &[LEAF, ("KD_IF_IF", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
+    // the shadow-ray setup and the pixel colours of a two-level scene
+    Variant("shade_instances", &["shade.glsl"], &[("KD_INSTANCED", "")]),
+    Variant("composite_instances", &["composite.glsl"], &[("KD_INSTANCED", "")]),
     // the top level of a two-level scene, a pass each (tlas.glsl says what each does)
     Variant("tlas_prep", &["tlas.glsl"], &[("TLAS_PASS", "1")]),
     Variant("tlas_morton", &["tlas.glsl"], &[("TLAS_PASS", "2")]),

@@ -43,6 +43,21 @@ KdView kd_mesh_view(uint mesh) {
                   m.tri_count, m.vert_base);
 }
 
+// The instance's triangle `prim` (its mesh's own id) in world space, f32 (for shading).
+void kd_instance_triangle(uint instance, uint prim, out vec3 a, out vec3 b, out vec3 c) {
+    KdInstanceGpu ins = kd_instances[instance];
+    kd_triangle_in(kd_mesh_view(ins.mesh), prim, a, b, c);
+    mat3x4 m = mat3x4(ins.o2w0, ins.o2w1, ins.o2w2);   // rows as columns: p * m = M (p, 1)
+    a = vec4(a, 1.0) * m;
+    b = vec4(b, 1.0) * m;
+    c = vec4(c, 1.0) * m;
+}
+
+// The triangle's index in the mesh set (colours and other per-triangle data of the set).
+uint kd_instance_tri_index(uint instance, uint prim) {
+    return kd_meshes[kd_instances[instance].mesh].tri_base + prim;
+}
+
 // Entry distance of the ray into the box within [t0, t1], or false; an empty box is never entered.
 bool kd_box_enter(vec3 bmin, vec3 bmax, vec3 o, vec3 d, vec3 inv_d, float t0, float t1, out float t_enter) {
     t_enter = t0;

@@ -36,7 +36,8 @@ struct Cli {
 enum Cmd {
     /// Render a scene to a PNG
     Render {
-        /// OBJ or .obj.gz file, or `default` for the embedded scene
+        /// OBJ or .obj.gz file (with its MTL colours), `default` for the embedded scene, a glTF
+        /// file (.gltf, .glb), or `instances:N[:M]` (N instances of M generated meshes)
         scene: String,
         #[arg(long, default_value = "kdtree.png")]
         out: PathBuf,
@@ -223,6 +224,12 @@ fn load_scene(s: &str) -> Result<(Mesh, Option<Camera>)> {
     Ok((scene::load(Path::new(s))?, None))
 }
 
+/// Whether `verify` takes the scene as a two-level one (instances:N[:M], glTF).
+fn is_two_level_name(s: &str) -> bool {
+    let l = s.to_ascii_lowercase();
+    s.starts_with("instances:") || l.ends_with(".gltf") || l.ends_with(".glb")
+}
+
 /// `instances:N[:M]`: N instances of M generated meshes (10 by default), `scene::instanced::scatter`.
 fn load_instanced(s: &str) -> Result<scene::InstancedScene> {
     let rest = s.strip_prefix("instances:").unwrap_or(s);
@@ -239,14 +246,98 @@ fn load_instanced(s: &str) -> Result<scene::InstancedScene> {
     Ok(scene::instanced::scatter(n, m))
 }
 
+/// The scene as a two-level one where it is one: `instances:N[:M]`, a glTF file, or an OBJ whose
+/// materials give colours (one instance of it); None for the rest.
+fn load_two_level(s: &str) -> Result<Option<scene::InstancedScene>> {
+    if s.starts_with("instances:") {
+        return Ok(Some(load_instanced(s)?));
+    }
+    let lower = s.to_ascii_lowercase();
+    if lower.ends_with(".gltf") || lower.ends_with(".glb") {
+        return Ok(Some(scene::gltf::load_gltf(Path::new(s))?));
+    }
+    if lower.ends_with(".obj") || lower.ends_with(".obj.gz") {
+        let (mesh, colors) = scene::load_obj_colors(Path::new(s))?;
+        if colors.is_empty() {
+            return Ok(None);
+        }
+        mesh.validate()?;
+        return Ok(Some(scene::InstancedScene {
+            name: mesh.name.clone(),
+            instances: vec![scene::Instance::new(0, glam::Affine3A::IDENTITY)],
+            meshes: vec![mesh],
+            colors: vec![colors],
+        }));
+    }
+    Ok(None)
+}
+
+/// A mesh of two points spanning the scene's bounds (what the camera framing and the light take).
+fn bounds_mesh(sc: &scene::InstancedScene) -> Mesh {
+    let b = sc.bounds();
+    Mesh { name: sc.name.clone(), positions: vec![b.min.to_array(), b.max.to_array()], indices: vec![[0, 1, 1]] }
+}
+
+fn render_instanced_cmd(
+    device: Option<usize>,
+    sc: &scene::InstancedScene,
+    out: &Path,
+    view: &View,
+    builder: Builder,
+) -> Result<()> {
+    sc.validate()?;
+    let (w, h) = (view.width.unwrap_or(1280), view.height.unwrap_or(720));
+    let frame = bounds_mesh(sc);
+    let cam = camera(view, &frame, None, w, h);
+    cam.validate()?;
+    let tmp = prepare_output(out)?;
+    let res = (|| -> Result<()> {
+        let g = gpu(device)?;
+        let s = kdtree_vk::render::instanced::GpuInstancedScene::new(&g, sc, builder.into())?;
+        let img = s.render(&g, &cam, kdtree_vk::render::default_light(&frame), w, h)?;
+        img.save_png(&tmp)?;
+        std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
+        println!("device     {}", g.device_name());
+        println!(
+            "scene      {} ({} instances of {} meshes, {} instanced triangles{})",
+            sc.name,
+            sc.instances.len(),
+            sc.meshes.len(),
+            sc.instanced_triangles(),
+            if s.has_colors { ", base colours" } else { "" }
+        );
+        println!(
+            "build      {:.2} ms mesh trees ({} builder), {:.3} ms top level",
+            s.mesh_build_ms,
+            Into::<BuilderKind>::into(builder).name(),
+            s.top_build_ms
+        );
+        println!(
+            "trace      {:.2} ms primary + {:.2} ms shadow ({}x{}, {} + {} rays), {:.1} Mrays/s",
+            img.primary_ms,
+            img.shadow_ms,
+            w,
+            h,
+            img.primary_rays,
+            img.shadow_rays,
+            img.mrays_per_s()
+        );
+        println!("wrote      {}", out.display());
+        Ok(())
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res
+}
+
 /// `verify` of a two-level scene: every primary ray through the top level and the mesh trees,
 /// against the f64 brute force over every instance.
 fn verify_instanced_cmd(device: Option<usize>, name: &str, view: &View, builder: Builder, json: bool) -> Result<i32> {
-    let sc = load_instanced(name)?;
+    let sc = load_two_level(name)?.ok_or_else(|| anyhow::anyhow!("{name} is not a two-level scene"))?;
+    sc.validate()?;
     let (w, h) = (view.width.unwrap_or(256), view.height.unwrap_or(256));
-    let b = sc.bounds();
-    let frame_mesh =
-        Mesh { name: sc.name.clone(), positions: vec![b.min.to_array(), b.max.to_array()], indices: vec![[0, 1, 1]] };
+    let frame_mesh = bounds_mesh(&sc);
     let cam = camera(view, &frame_mesh, None, w, h);
     cam.validate()?;
     let g = gpu(device)?;
@@ -343,7 +434,7 @@ fn run() -> Result<i32> {
             render_cmd(cli.device, &scene, &out, &view, builder, hits_out.as_deref())?;
             Ok(0)
         }
-        Some(Cmd::Verify { scene, view, builder, json }) if scene.starts_with("instances:") => {
+        Some(Cmd::Verify { scene, view, builder, json }) if is_two_level_name(&scene) => {
             verify_instanced_cmd(cli.device, &scene, &view, builder, json)
         }
         Some(Cmd::Verify { scene, view, builder, json }) => {
@@ -728,6 +819,18 @@ fn render_cmd(
     builder: Builder,
     hits_out: Option<&Path>,
 ) -> Result<()> {
+    // a two-level scene (an OBJ's colours among them) renders through the top level; --hits-out is
+    // the one-level path's (an OBJ then renders without its colours)
+    let lower = scene_arg.to_ascii_lowercase();
+    let obj = lower.ends_with(".obj") || lower.ends_with(".obj.gz");
+    if hits_out.is_none() || !obj {
+        if let Some(sc) = load_two_level(scene_arg)? {
+            if hits_out.is_some() {
+                bail!("--hits-out writes one-level hits; {scene_arg} is a two-level scene");
+            }
+            return render_instanced_cmd(device, &sc, out, view, builder);
+        }
+    }
     let (mesh, preset) = load_scene(scene_arg)?;
     let (w, h) = (view.width.unwrap_or(1280), view.height.unwrap_or(720));
     let cam = camera(view, &mesh, preset, w, h);

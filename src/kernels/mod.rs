@@ -56,6 +56,8 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_leaf_count", 8, TP, 64),
     // two-level scenes: the trace, and the top level's build passes (`tlas`)
     spec!("trace_instances", 10, TP, 64),
+    spec!("shade_instances", 12, SP, 64),
+    spec!("composite_instances", 13, SP, 64),
     spec!("tlas_prep", 7, LP, 64),
     spec!("tlas_morton", 7, LP, 64),
     spec!("tlas_sort_local", 7, LP, 256),

@@ -17,6 +17,10 @@ use crate::{Error, Result};
 pub struct TlasKernels {
     /// Traces rays through a two-level scene.
     pub trace: Kernel,
+    /// Spawns shadow rays from a two-level scene's primary hits.
+    pub shade: Kernel,
+    /// Pixel colours from a two-level scene's hits.
+    pub composite: Kernel,
     prep: Kernel,
     morton: Kernel,
     sort_local: Kernel,
@@ -35,6 +39,8 @@ impl TlasKernels {
         };
         Ok(TlasKernels {
             trace: make("trace_instances")?,
+            shade: make("shade_instances")?,
+            composite: make("composite_instances")?,
             prep: make("tlas_prep")?,
             morton: make("tlas_morton")?,
             sort_local: make("tlas_sort_local")?,
@@ -346,4 +352,67 @@ pub fn record_trace(
     ];
     k.tlas.trace.bind(cmd, &b, push);
     k.tlas.trace.dispatch_1d(cmd, super::trace::trace_threads(push));
+}
+
+/// Records the shadow-ray setup from a two-level scene's primary hits (bindings: the set's 0-3,
+/// hits 4, rays 5, leaf triangles 8, the set's table 9, the top level 10, its instances 11).
+pub fn record_shade(
+    k: &Kernels,
+    cmd: Cmd,
+    set: &MeshSet,
+    top: &TopLevel,
+    primary_hits: &Buffer,
+    shadow_rays: &Buffer,
+    push: &ShadePush,
+) {
+    let b = [
+        &set.tree,
+        &set.refs,
+        &set.verts,
+        &set.indices,
+        primary_hits,
+        shadow_rays,
+        primary_hits,
+        primary_hits,
+        &set.leaf_tris,
+        &set.meshes,
+        &top.tlas,
+        &top.prepared,
+    ];
+    k.tlas.shade.bind(cmd, &b, push);
+    k.tlas.shade.dispatch_1d(cmd, push.ray_count as u64);
+}
+
+/// Records the composite pass of a two-level scene (bindings as `record_shade`'s, with the shadow
+/// hits 5, pixels 6, stats 7 and the per-triangle colours 12); it adds (primary hits, shadow rays,
+/// faults) into `stats`.
+#[allow(clippy::too_many_arguments)]
+pub fn record_composite(
+    k: &Kernels,
+    cmd: Cmd,
+    set: &MeshSet,
+    top: &TopLevel,
+    colors: &Buffer,
+    (primary_hits, shadow_hits): (&Buffer, &Buffer),
+    pixels: &Buffer,
+    stats: &Buffer,
+    push: &ShadePush,
+) {
+    let b = [
+        &set.tree,
+        &set.refs,
+        &set.verts,
+        &set.indices,
+        primary_hits,
+        shadow_hits,
+        pixels,
+        stats,
+        &set.leaf_tris,
+        &set.meshes,
+        &top.tlas,
+        &top.prepared,
+        colors,
+    ];
+    k.tlas.composite.bind(cmd, &b, push);
+    k.tlas.composite.dispatch_1d(cmd, push.ray_count as u64);
 }

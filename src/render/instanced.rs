@@ -2,7 +2,7 @@
 //! build the top level on the GPU, trace rays (closest or any hit, back-face culling, an instance
 //! mask), and verify against the f64 brute force over every instance (`reference_instanced`).
 use crate::gpu_types::*;
-use crate::kernels::tlas::{record_trace, MeshSet, TlasStatus, TopLevel};
+use crate::kernels::tlas::{record_composite, record_shade, record_trace, MeshSet, TlasStatus, TopLevel};
 use crate::scene::InstancedScene;
 use crate::vk::{Buffer, BufferUsage, Timestamps};
 use crate::{BuilderKind, Error, Gpu, Result};
@@ -19,6 +19,10 @@ pub struct GpuInstancedScene {
     pub top_build_ms: f64,
     /// ms to build every mesh's tree (wall time for the CPU builder, GPU time for the GPU's).
     pub mesh_build_ms: f64,
+    /// Per triangle of the set: its base colour, packed linear RGBA8 (one word when none).
+    pub colors: Buffer,
+    /// Whether the scene has colours.
+    pub has_colors: bool,
 }
 
 impl GpuInstancedScene {
@@ -36,7 +40,23 @@ impl GpuInstancedScene {
         let refs: Vec<&crate::kdtree::KdTree> = trees.iter().collect();
         let set = MeshSet::upload(&gpu.ctx, &scene.meshes, &refs)?;
         let top = TopLevel::new(&gpu.ctx, scene.instances.len() as u32)?;
-        let mut s = GpuInstancedScene { set, top, instances: 0, top_build_ms: 0.0, mesh_build_ms: ms };
+        let has_colors = scene.colors.iter().any(|c| !c.is_empty());
+        let packed: Vec<u32> = if has_colors {
+            scene
+                .meshes
+                .iter()
+                .enumerate()
+                .flat_map(|(k, m)| {
+                    let c = scene.colors.get(k).filter(|c| !c.is_empty());
+                    (0..m.triangle_count()).map(move |t| pack_color(c.map_or(DEFAULT_ALBEDO, |c| c[t])))
+                })
+                .collect()
+        } else {
+            vec![0]
+        };
+        let colors = Buffer::from_slice(&gpu.ctx, "triangle colours", &packed)?;
+        let mut s =
+            GpuInstancedScene { set, top, instances: 0, top_build_ms: 0.0, mesh_build_ms: ms, colors, has_colors };
         s.set_instances(gpu, scene)?;
         Ok(s)
     }
@@ -103,6 +123,119 @@ impl GpuInstancedScene {
             return Err(Error::Gpu(format!("hit {i} was never written")));
         }
         Ok((out, t[1] - t[0]))
+    }
+}
+
+/// The base colour of a triangle without one (the default shading's, before its normal tint).
+pub const DEFAULT_ALBEDO: [f32; 3] = [0.78, 0.74, 0.68];
+
+/// A linear RGB colour as the composite pass reads it (`unpackUnorm4x8`).
+pub fn pack_color(c: [f32; 3]) -> u32 {
+    let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u32;
+    q(c[0]) | (q(c[1]) << 8) | (q(c[2]) << 16) | (255 << 24)
+}
+
+impl GpuInstancedScene {
+    /// Renders `width` x `height` pixels of the scene from `cam` with shadow rays to `light`
+    /// (primary rays, shadow-ray setup, any-hit shadow rays, composite: one submission, as the
+    /// one-level `Renderer`); base colours where the scene has them.
+    pub fn render(
+        &self,
+        gpu: &Gpu,
+        cam: &crate::scene::Camera,
+        light: glam::Vec3,
+        width: u32,
+        height: u32,
+    ) -> Result<super::RenderOutput> {
+        cam.validate()?;
+        if !light.is_finite() {
+            return Err(Error::Invalid(format!("light position is not finite: {light}")));
+        }
+        let ctx = &gpu.ctx;
+        let n = super::check_size(ctx, width, height)?;
+        let hit_bytes = n * std::mem::size_of::<InstanceHit>() as u64;
+        let primary = Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?;
+        let shadow_rays =
+            Buffer::new(ctx, "shadow rays", n * std::mem::size_of::<GpuRay>() as u64, BufferUsage::Storage)?;
+        let shadow_hits = Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?;
+        let pixels = Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?;
+        let stats = Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?;
+        let ts = Timestamps::new(ctx, 5)?;
+        let tp = cam.trace_push(width, height);
+        let sp = ShadePush {
+            light: light.extend(super::LIGHT_INTENSITY).into(),
+            eye: cam.eye.extend(0.0).into(),
+            ray_count: n as u32,
+            width,
+            height,
+            flags: if self.has_colors { SHADE_FLAG_COLORS } else { 0 },
+            ..Default::default()
+        };
+        let stp = TracePush {
+            ray_count: n as u32,
+            mode: TRACE_MODE_BUFFER,
+            flags: TRACE_FLAG_ANY_HIT,
+            width,
+            height,
+            mask: u32::MAX,
+            ..Default::default()
+        };
+        let k = &gpu.kernels;
+        ctx.submit("two-level render", |cmd| {
+            for buf in [&primary, &shadow_rays, &shadow_hits, &pixels] {
+                ctx.cmd_fill(cmd, buf, SENTINEL);
+            }
+            ctx.cmd_fill(cmd, &stats, 0);
+            ctx.transfer_to_compute(cmd);
+            ts.reset(cmd);
+            ts.write(cmd, 0);
+            record_trace(k, cmd, &self.set, &self.top, &shadow_rays, &primary, &tp);
+            ts.write(cmd, 1);
+            ctx.compute_to_compute(cmd);
+            record_shade(k, cmd, &self.set, &self.top, &primary, &shadow_rays, &sp);
+            ts.write(cmd, 2);
+            ctx.compute_to_compute(cmd);
+            record_trace(k, cmd, &self.set, &self.top, &shadow_rays, &shadow_hits, &stp);
+            ts.write(cmd, 3);
+            ctx.compute_to_compute(cmd);
+            record_composite(
+                k,
+                cmd,
+                &self.set,
+                &self.top,
+                &self.colors,
+                (&primary, &shadow_hits),
+                &pixels,
+                &stats,
+                &sp,
+            );
+            ts.write(cmd, 4);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        let t = ts.read_ms(5)?;
+        let rgba = ctx.read_bytes(&pixels, n * 4)?;
+        if let Some(i) = rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL) {
+            return Err(Error::Gpu(format!("pixel {i} was never written")));
+        }
+        let st: Vec<u32> = ctx.read(&stats, 4)?;
+        if st[2] > 0 {
+            return Err(Error::Gpu(format!("{} rays hit a traversal fault (corrupt tree or stack overflow)", st[2])));
+        }
+        Ok(super::RenderOutput {
+            width,
+            height,
+            rgba,
+            primary_ms: t[1] - t[0],
+            shade_ms: t[2] - t[1],
+            shadow_ms: t[3] - t[2],
+            composite_ms: t[4] - t[3],
+            total_ms: t[4],
+            primary_rays: n,
+            primary_hits: st[0] as u64,
+            shadow_rays: st[1] as u64,
+            hits: Vec::new(),
+        })
     }
 }
 

@@ -6,6 +6,8 @@
 mod camera;
 pub mod default_scene;
 pub mod exact;
+#[cfg(feature = "gltf")]
+pub mod gltf;
 pub mod instanced;
 #[cfg(feature = "obj")]
 mod obj;
@@ -13,7 +15,7 @@ mod obj;
 pub use camera::Camera;
 pub use instanced::{Instance, InstancedScene};
 #[cfg(feature = "obj")]
-pub use obj::{load_obj, parse_obj};
+pub use obj::{load_obj, load_obj_colors, parse_obj};
 
 use crate::{Error, Result};
 use glam::{DVec3, Vec3};

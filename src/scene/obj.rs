@@ -1,5 +1,6 @@
-//! Wavefront OBJ (and gzip-compressed `.obj.gz`) through tobj. Only positions and faces matter;
-//! polygons are triangulated by tobj, materials are ignored (a missing `.mtl` is fine).
+//! Wavefront OBJ (and gzip-compressed `.obj.gz`) through tobj: positions and faces (polygons are
+//! triangulated by tobj), and with `load_obj_colors` each triangle's MTL diffuse colour (`Kd`; a
+//! missing or unreadable `.mtl` leaves the default colour).
 //! Every failure is an `Error::Scene` naming the file and the problem.
 use super::Mesh;
 use crate::{Error, Result};
@@ -8,6 +9,16 @@ use std::path::Path;
 
 /// Loads an OBJ or .obj.gz file (not yet validated).
 pub fn load_obj(path: &Path) -> Result<Mesh> {
+    Ok(load_obj_with(path, false)?.0)
+}
+
+/// The same with each triangle's diffuse colour (`Kd`) from the file's MTL libraries next to it:
+/// empty when no face has a material with one.
+pub fn load_obj_colors(path: &Path) -> Result<(Mesh, Vec<[f32; 3]>)> {
+    load_obj_with(path, true)
+}
+
+fn load_obj_with(path: &Path, colors: bool) -> Result<(Mesh, Vec<[f32; 3]>)> {
     let name = path.display().to_string();
     let meta = std::fs::metadata(path).map_err(|e| Error::Scene(format!("cannot read {name}: {e}")))?;
     if meta.is_dir() {
@@ -24,11 +35,17 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
     } else {
         raw
     };
-    parse_obj(&name, &bytes)
+    let dir = path.parent().map(Path::to_path_buf);
+    parse(&name, &bytes, dir.as_deref().filter(|_| colors))
 }
 
 /// Parses OBJ text already in memory; `name` is used in messages.
 pub fn parse_obj(name: &str, bytes: &[u8]) -> Result<Mesh> {
+    Ok(parse(name, bytes, None)?.0)
+}
+
+/// `mtl_dir`: where the MTL libraries are read from (None: materials are not read).
+fn parse(name: &str, bytes: &[u8], mtl_dir: Option<&Path>) -> Result<(Mesh, Vec<[f32; 3]>)> {
     if bytes.is_empty() {
         return Err(Error::Scene(format!("{name}: the file is empty")));
     }
@@ -47,15 +64,26 @@ pub fn parse_obj(name: &str, bytes: &[u8]) -> Result<Mesh> {
     let mut reader = std::io::BufReader::new(bytes);
     // tobj is not trusted with hostile input: a panic inside it becomes an error.
     let res = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed))
+        tobj::load_obj_buf(&mut reader, &opts, |p| {
+            let dir = mtl_dir.ok_or(tobj::LoadError::OpenFileFailed)?;
+            let f = std::fs::File::open(dir.join(p)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+            tobj::load_mtl_buf(&mut std::io::BufReader::new(f))
+        })
     }));
-    let (models, _) = match res {
+    let (models, materials) = match res {
         Ok(Ok(m)) => m,
         Ok(Err(e)) => return Err(Error::Scene(format!("{name}: not a valid OBJ file ({e})"))),
         Err(_) => return Err(Error::Scene(format!("{name}: not a valid OBJ file (the parser gave up)"))),
     };
+    let materials = materials.unwrap_or_default();
+    let mut colors: Vec<[f32; 3]> = Vec::new();
+    let mut any_color = false;
     let mut mesh = Mesh { name: name.to_string(), ..Default::default() };
     for m in &models {
+        let kd = m.mesh.material_id.and_then(|i| materials.get(i)).and_then(|mat| mat.diffuse);
+        any_color |= kd.is_some();
+        let kd = kd.filter(|c| c.iter().all(|x| x.is_finite())).unwrap_or(crate::render::instanced::DEFAULT_ALBEDO);
+        colors.extend(std::iter::repeat_n(kd, m.mesh.indices.len() / 3));
         let p = &m.mesh.positions;
         if p.len() % 3 != 0 || m.mesh.indices.len() % 3 != 0 {
             return Err(Error::Scene(format!("{name}: malformed mesh '{}'", m.name)));
@@ -74,7 +102,10 @@ pub fn parse_obj(name: &str, bytes: &[u8]) -> Result<Mesh> {
         }
         mesh.append(&part);
     }
-    Ok(mesh)
+    if !any_color || mtl_dir.is_none() {
+        colors.clear();
+    }
+    Ok((mesh, colors))
 }
 
 /// Checks what tobj would silently accept or mangle: face indices of zero, out of range (positive or

@@ -49,6 +49,11 @@ pub const COMMON_GLSL: &str = include_str!("../glsl/common.glsl");
 pub const SHARED_CONSTANTS_GLSL: &str = include_str!(concat!(env!("OUT_DIR"), "/shared_constants.glsl"));
 /// The text of glsl/kdtree_trace.glsl: `kd_trace(o, d, tmin, tmax, any_hit, out t, out uv)`.
 pub const KDTREE_TRACE_GLSL: &str = include_str!("../glsl/kdtree_trace.glsl");
+/// The text of glsl/kdtree_instances.glsl (include it after `KDTREE_TRACE_GLSL`, with KD_LEAF_TRIS):
+/// `kd_trace_instances(o, d, tmin, tmax, flags, mask, out instance, out t, out uv)` through a
+/// `kernels::tlas::TopLevel` over a `kernels::tlas::MeshSet` (bindings KD_BINDING + 0-3 and + 4 the
+/// set's, KD_INST_BINDING + 0-2 its table, the top level and the prepared instances).
+pub const KDTREE_INSTANCES_GLSL: &str = include_str!("../glsl/kdtree_instances.glsl");
 
 /// The engine's vertex positions: xyz f32 at `offset` bytes, every `stride` bytes (both multiples of
 /// 4; stride >= 12). The buffer needs STORAGE_BUFFER usage.

@@ -331,6 +331,90 @@ fn render_instanced_cmd(
     res
 }
 
+/// `animate` of a two-level scene: every instance turns about its own centre and bobs, a little
+/// more each frame; the instances are written, the top level rebuilt (its GPU ms reported apart)
+/// and the frame cast, while the mesh trees stay as built.
+fn animate_instanced_cmd(
+    device: Option<usize>,
+    name: &str,
+    frames: u32,
+    (w, h): (u32, u32),
+    out_dir: Option<&Path>,
+    as_json: bool,
+) -> Result<i32> {
+    if frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    if let Some(d) = out_dir {
+        std::fs::create_dir_all(d).with_context(|| format!("--out-dir {}", d.display()))?;
+    }
+    let rest = load_two_level(name)?.ok_or_else(|| anyhow::anyhow!("{name} is not a two-level scene"))?;
+    rest.validate()?;
+    let frame_mesh = bounds_mesh(&rest);
+    let b = frame_mesh.bounds();
+    let grown = scene::Aabb { min: b.min - b.extent() * 0.15, max: b.max + b.extent() * 0.15 };
+    let cam = Camera::frame(&grown, 45.0, w as f32 / h as f32);
+    let light = kdtree_vk::render::default_light(&frame_mesh);
+    let g = gpu(device)?;
+    let mut s = kdtree_vk::render::instanced::GpuInstancedScene::new(&g, &rest, BuilderKind::Gpu)?;
+    let bob = b.extent().max_element() * 0.01;
+    let (mut top, mut trace) = (Vec::new(), Vec::new());
+    let mut moved = rest.clone();
+    for f in 0..frames {
+        for (i, (m, r)) in moved.instances.iter_mut().zip(&rest.instances).enumerate() {
+            let a = 0.05 * f as f32 + 0.37 * (i % 17) as f32;
+            let c = glam::Vec3::from(r.transform.translation);
+            let spin = glam::Affine3A::from_rotation_translation(
+                glam::Quat::from_rotation_y(a),
+                c + glam::Vec3::Y * bob * a.sin(),
+            ) * glam::Affine3A::from_translation(-c);
+            m.transform = spin * r.transform;
+        }
+        s.set_instances(&g, &moved)?;
+        let img = s.render(&g, &cam, light, w, h)?;
+        if let Some(d) = out_dir {
+            img.save_png(&d.join(format!("frame_{f:04}.png")))?;
+        }
+        if !as_json {
+            println!(
+                "frame {f:4}: top level {:.3} ms, trace {:.3} ms (primary {:.3}, shadow {:.3}), total {:.3} ms",
+                s.top_build_ms,
+                img.total_ms,
+                img.primary_ms,
+                img.shadow_ms,
+                s.top_build_ms + img.total_ms
+            );
+        }
+        top.push(s.top_build_ms);
+        trace.push(img.total_ms);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(|a, b| a.total_cmp(b));
+        v[v.len() / 2]
+    };
+    let (tm, rm) = (median(&mut top), median(&mut trace));
+    if as_json {
+        println!(
+            "{}",
+            json!({"scene": name, "device": g.device_name(), "frames": frames, "width": w, "height": h,
+                   "instances": rest.instances.len(), "meshes": rest.meshes.len(),
+                   "mesh_build_ms": s.mesh_build_ms, "top_build_ms_median": tm, "trace_ms_median": rm})
+        );
+    } else {
+        println!(
+            "{} frames of {} instances of {} meshes: mesh trees built once in {:.2} ms; \
+             per frame (median) top level {:.3} ms, trace {:.3} ms",
+            frames,
+            rest.instances.len(),
+            rest.meshes.len(),
+            s.mesh_build_ms,
+            tm,
+            rm
+        );
+    }
+    Ok(0)
+}
+
 /// `verify` of a two-level scene: every primary ray through the top level and the mesh trees,
 /// against the f64 brute force over every instance.
 fn verify_instanced_cmd(device: Option<usize>, name: &str, view: &View, builder: Builder, json: bool) -> Result<i32> {
@@ -675,6 +759,9 @@ fn run() -> Result<i32> {
             }
             let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
             Ok(if bad == 0 { 0 } else { 1 })
+        }
+        Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json }) if is_two_level_name(&scene) => {
+            animate_instanced_cmd(cli.device, &scene, frames, (width, height), out_dir.as_deref(), as_json)
         }
         Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json }) => {
             if frames == 0 {

@@ -58,6 +58,45 @@ fn verify_of_a_thousand_instances_of_ten_meshes_has_zero_mismatches() {
 }
 
 #[test]
+fn animate_moves_instances_and_reports_the_top_level_apart() {
+    if !has_gpu() {
+        return;
+    }
+    let (code, out, err) =
+        run(&["animate", "instances:120:4", "--frames", "3", "--width", "64", "--height", "48", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!((v["frames"].as_u64(), v["instances"].as_u64()), (Some(3), Some(120)));
+    for k in ["mesh_build_ms", "top_build_ms_median", "trace_ms_median"] {
+        assert!(v[k].as_f64().is_some_and(|x| x > 0.0), "{k} in {out}");
+    }
+}
+
+#[test]
+fn render_of_the_cornell_box_shows_its_mtl_colours() {
+    if !has_gpu() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("kdtree-cli-kd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("cornell.png");
+    let p = scenes_dir().join("CornellBox-Original.obj.gz");
+    let (code, stdout, err) =
+        run(&["render", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--width", "96", "--height", "96"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("base colours"), "{stdout}");
+    let img = image::open(&out).unwrap().to_rgb8();
+    let tint = |p: &image::Rgb<u8>, c: usize| {
+        let (v, o1, o2) = (p[c] as u32, p[(c + 1) % 3] as u32, p[(c + 2) % 3] as u32);
+        v > 40 && 2 * v > 3 * o1 && 2 * v > 3 * o2
+    };
+    let red = img.pixels().filter(|p| tint(p, 0)).count();
+    let green = img.pixels().filter(|p| tint(p, 1)).count();
+    assert!(red > 200 && green > 100, "red wall {red} px, green wall {green} px");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn stats_json_has_stable_keys() {
     if !has_gpu() {
         return;

@@ -124,6 +124,7 @@ fn hundred_animated_frames_rebuild_in_place() {
 #[test]
 fn shipped_glsl_is_exposed() {
     assert!(kdtree_vk::embed::KDTREE_TRACE_GLSL.contains("uint kd_trace("));
+    assert!(kdtree_vk::embed::KDTREE_INSTANCES_GLSL.contains("uint kd_trace_instances("));
     assert!(kdtree_vk::embed::COMMON_GLSL.contains("struct KdNode"));
     let _ = scene::default_scene::camera();
 }

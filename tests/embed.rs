@@ -20,21 +20,69 @@ fn read_hits(p: &std::path::Path) -> Vec<(f32, u32)> {
         .collect()
 }
 
-#[test]
-fn example_embed_matches_render() {
-    if gpu().is_none() {
-        return;
-    }
-    // the test binary is target/<profile>/deps/embed-*; cargo builds the examples into target/<profile>/examples
+/// The example program's path (cargo builds the examples into target/<profile>/examples).
+fn example_exe() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let ex = exe
         .parent()
         .and_then(|d| d.parent())
         .map(|d| d.join("examples/embed"))
         .unwrap_or_else(|| PathBuf::from("embed"));
-    if !ex.exists() {
-        panic!("{} is missing: cargo test --release builds the examples", ex.display());
+    assert!(ex.exists(), "{} is missing: cargo test --release builds the examples", ex.display());
+    ex
+}
+
+#[test]
+fn example_embed_of_instances_matches_the_f64_brute_force() {
+    if gpu().is_none() {
+        return;
     }
+    let dir = std::env::temp_dir().join(format!("kdtree-embed-inst-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (w, h) = (96u32, 72u32);
+    let o = Command::new(example_exe())
+        .args([
+            "--instances",
+            "300",
+            dir.join("e.png").to_str().unwrap(),
+            &w.to_string(),
+            &h.to_string(),
+            dir.join("e.bin").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let raw = std::fs::read(dir.join("e.bin")).unwrap();
+    let word = |k: usize| u32::from_le_bytes(raw[4 * k..4 * k + 4].try_into().unwrap());
+    let hits: Vec<kdtree_vk::gpu_types::InstanceHit> = (0..(w * h) as usize)
+        .map(|i| kdtree_vk::gpu_types::InstanceHit {
+            t: f32::from_bits(word(3 * i)),
+            prim: word(3 * i + 1),
+            instance: word(3 * i + 2),
+            ..Default::default()
+        })
+        .collect();
+    // the same scene and camera, the rays row-major as the example's shader makes them
+    let sc = kdtree_vk::scene::instanced::scatter(300, 6);
+    let cam = kdtree_vk::scene::Camera::frame(&sc.bounds(), 45.0, w as f32 / h as f32);
+    let (tiled, pix) = kdtree_vk::render::camera_rays(&cam, w, h);
+    let mut rays = tiled.clone();
+    for (r, &p) in tiled.iter().zip(&pix) {
+        rays[p as usize] = *r;
+    }
+    let truth = kdtree_vk::render::reference::closest_hits_instanced(&sc, &rays, 0, u32::MAX);
+    let v = kdtree_vk::render::instanced::compare_instanced(&hits, &truth, false);
+    assert_eq!(v.report.mismatches, 0, "{:?}", v.report.examples);
+    assert!(v.report.hits > (w * h / 10) as u64, "only {} hits", v.report.hits);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn example_embed_matches_render() {
+    if gpu().is_none() {
+        return;
+    }
+    let ex = example_exe();
     let dir = std::env::temp_dir().join(format!("kdtree-embed-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = scenes_dir().join("teapot.obj.gz");

@@ -7,16 +7,19 @@
 # line a row last.
 BUDGET=${BUDGET:-400}; source .carry/common.sh
 run 40 ./kdtree-vk.21 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 > /dev/null 2>&1
-for round in 1 2; do
+round() {
   for b in old 19 21; do
     bin=./kdtree-vk.$b; [ $b = old ] && bin=./kdtree-vk.old
-    anchors=--no-anchors; [ $b = 21 ] && [ $round = 1 ] && anchors=
+    anchors=--no-anchors; [ $b = 21 ] && [ $1 = 1 ] && anchors=
     run 100 $bin bench $S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz --no-cpu $anchors \
-      --repeat 10 --verify-size 32 --json $R/n_${b}_$round.json > $R/n_${b}_$round.md 2>&1; save
+      --repeat 10 --verify-size 32 --json $R/n_${b}_$1.json > $R/n_${b}_$1.md 2>&1; save
   done
-done
+}
+# in order of need: round 1, the two-level scenes, round 2 (the noise between rounds)
+round 1
 run 60 ./kdtree-vk.21 verify instances:1000:10 --json > $R/inst1k.json 2>&1; save
 run 90 ./kdtree-vk.21 verify instances:10000:10 --width 64 --height 64 --json > $R/inst10k.json 2>&1; save
+round 2
 cat $R/device.txt $R/skipped.txt 2>/dev/null
 python3 - $R <<'PY'
 import json, sys

@@ -262,6 +262,24 @@ vec2 kd_ff_mul(vec2 a, vec2 b) {
 }
 vec2 kd_ff_neg(vec2 a) { return -a; }
 
+// The refinement's core: n . w / n . d with n = e1 x e2 in float-float, divided with correctly
+// rounded quotients (e1, e2: the triangle's edges from its first vertex, w: that vertex minus the
+// origin, all float-float); t where it strays by more than half.
+float kd_refine_core(vec2 e1[3], vec2 e2[3], vec2 w[3], vec3 d, float t) {
+    vec2 num = vec2(0.0), den = vec2(0.0);
+    for (uint k = 0u; k < 3u; ++k) {
+        uint i = (k + 1u) % 3u, j = (k + 2u) % 3u;
+        vec2 n = kd_ff_add(kd_ff_mul(e1[i], e2[j]), kd_ff_neg(kd_ff_mul(e1[j], e2[i])));
+        num = kd_ff_add(num, kd_ff_mul(n, w[k]));
+        den = kd_ff_add(den, kd_ff_mul(n, vec2(d[k], 0.0)));
+    }
+    if (den.x == 0.0) return t;
+    float q1 = kd_div_rn(num.x, den.x);
+    vec2 r = kd_ff_add(num, kd_ff_neg(kd_ff_mul(den, vec2(q1, 0.0))));
+    precise float tr = q1 + kd_div_rn(r.x, den.x);
+    return abs(tr - t) <= 0.5 * abs(t) ? tr : t;
+}
+
 // The closest hit's distance from the triangle's plane, n . (a - o) / n . d with n = (b - a) x (c - a),
 // in float-float, divided with correctly rounded quotients: the same bits as the CPU twin. Coordinates
 // of 2^40 or more keep the f32 t (the float-float products could overflow), as does a result that
@@ -277,24 +295,14 @@ float kd_refine_t(KdView view, vec3 o, vec3 d, uint prim, float t) {
         e2[k] = kd_ff_two_sum(c[k], -a[k]);
         w[k] = kd_ff_two_sum(a[k], -o[k]);
     }
-    vec2 num = vec2(0.0), den = vec2(0.0);
-    for (uint k = 0u; k < 3u; ++k) {
-        uint i = (k + 1u) % 3u, j = (k + 2u) % 3u;
-        vec2 n = kd_ff_add(kd_ff_mul(e1[i], e2[j]), kd_ff_neg(kd_ff_mul(e1[j], e2[i])));
-        num = kd_ff_add(num, kd_ff_mul(n, w[k]));
-        den = kd_ff_add(den, kd_ff_mul(n, vec2(d[k], 0.0)));
-    }
-    if (den.x == 0.0) return t;
-    float q1 = kd_div_rn(num.x, den.x);
-    vec2 r = kd_ff_add(num, kd_ff_neg(kd_ff_mul(den, vec2(q1, 0.0))));
-    precise float tr = q1 + kd_div_rn(r.x, den.x);
-    return abs(tr - t) <= 0.5 * abs(t) ? tr : t;
+    return kd_refine_core(e1, e2, w, d, t);
 }
 
 // The same for a triangle given in float-float coordinates (a two-level scene's triangle moved to
 // world space in float-float, kdtree_instances.glsl), against the world ray (o, d).
 float kd_refine_t_ff(vec3 o, vec3 d, vec2 a[3], vec2 b[3], vec2 c[3], float t) {
-    float m = max(max(abs(o.x), abs(o.y)), abs(o.z));
+    vec3 od = max(abs(o), abs(d));
+    float m = max(max(od.x, od.y), od.z);
     for (uint k = 0u; k < 3u; ++k) m = max(m, max(abs(a[k].x), max(abs(b[k].x), abs(c[k].x))));
     if (!(m < 1099511627776.0)) return t;
     vec2 e1[3], e2[3], w[3];
@@ -303,18 +311,7 @@ float kd_refine_t_ff(vec3 o, vec3 d, vec2 a[3], vec2 b[3], vec2 c[3], float t) {
         e2[k] = kd_ff_add(c[k], kd_ff_neg(a[k]));
         w[k] = kd_ff_add(a[k], vec2(-o[k], 0.0));
     }
-    vec2 num = vec2(0.0), den = vec2(0.0);
-    for (uint k = 0u; k < 3u; ++k) {
-        uint i = (k + 1u) % 3u, j = (k + 2u) % 3u;
-        vec2 n = kd_ff_add(kd_ff_mul(e1[i], e2[j]), kd_ff_neg(kd_ff_mul(e1[j], e2[i])));
-        num = kd_ff_add(num, kd_ff_mul(n, w[k]));
-        den = kd_ff_add(den, kd_ff_mul(n, vec2(d[k], 0.0)));
-    }
-    if (den.x == 0.0) return t;
-    float q1 = kd_div_rn(num.x, den.x);
-    vec2 r = kd_ff_add(num, kd_ff_neg(kd_ff_mul(den, vec2(q1, 0.0))));
-    precise float tr = q1 + kd_div_rn(r.x, den.x);
-    return abs(tr - t) <= 0.5 * abs(t) ? tr : t;
+    return kd_refine_core(e1, e2, w, d, t);
 }
 #endif
 

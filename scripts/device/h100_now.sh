@@ -1,6 +1,6 @@
 #!/bin/bash
 # Eleventh session (about 6 minutes): the f64 binary from before issue 16 (kdtree-vk.old, dda0808),
-# the ninth session's (kdtree-vk.19, 1c0ab29) and this session's (kdtree-vk.21, 50c079e: the
+# the ninth session's (kdtree-vk.19, 1c0ab29) and the eleventh session's (kdtree-vk.21, f2da1f4: the
 # traversal through KdView, the two-level scenes) on the dragon, sponza and res2 in two rounds
 # (issue 16: build and trace within 3% of the old; issue 19: the build; issue 18: with the driver's
 # BVH in round 1), then `verify` of two-level scenes of 1000 and 10000 instances (issue 20); one

@@ -248,34 +248,65 @@ fn load_instanced(s: &str) -> Result<scene::InstancedScene> {
 
 /// The scene as a two-level one where it is one: `instances:N[:M]`, a glTF file, or an OBJ whose
 /// materials give colours (one instance of it); None for the rest.
-fn load_two_level(s: &str) -> Result<Option<scene::InstancedScene>> {
+fn load_two_level(s: &str) -> Result<Loaded> {
     if s.starts_with("instances:") {
-        return Ok(Some(load_instanced(s)?));
+        return Ok(Loaded::Two(load_instanced(s)?));
     }
     let lower = s.to_ascii_lowercase();
     if lower.ends_with(".gltf") || lower.ends_with(".glb") {
-        return Ok(Some(scene::gltf::load_gltf(Path::new(s))?));
+        return Ok(Loaded::Two(scene::gltf::load_gltf(Path::new(s))?));
     }
     if lower.ends_with(".obj") || lower.ends_with(".obj.gz") {
         let (mesh, colors) = scene::load_obj_colors(Path::new(s))?;
-        if colors.is_empty() {
-            return Ok(None);
-        }
         mesh.validate()?;
-        return Ok(Some(scene::InstancedScene {
+        if colors.is_empty() {
+            return Ok(Loaded::One(mesh));
+        }
+        return Ok(Loaded::Two(scene::InstancedScene {
             name: mesh.name.clone(),
             instances: vec![scene::Instance::new(0, glam::Affine3A::IDENTITY)],
             meshes: vec![mesh],
             colors: vec![colors],
         }));
     }
-    Ok(None)
+    Ok(Loaded::Neither)
+}
+
+/// What `load_two_level` found: a two-level scene, an OBJ without colours (read once, for the
+/// one-level path), or a scene of another kind (`load_scene`'s).
+enum Loaded {
+    Two(scene::InstancedScene),
+    One(Mesh),
+    Neither,
+}
+
+impl Loaded {
+    fn two_level(self, name: &str) -> Result<scene::InstancedScene> {
+        match self {
+            Loaded::Two(sc) => Ok(sc),
+            _ => bail!("{name} is not a two-level scene"),
+        }
+    }
 }
 
 /// A mesh of two points spanning the scene's bounds (what the camera framing and the light take).
 fn bounds_mesh(sc: &scene::InstancedScene) -> Mesh {
     let b = sc.bounds();
     Mesh { name: sc.name.clone(), positions: vec![b.min.to_array(), b.max.to_array()], indices: vec![[0, 1, 1]] }
+}
+
+/// The render's trace line (both render paths).
+fn print_trace(img: &kdtree_vk::render::RenderOutput) {
+    println!(
+        "trace      {:.2} ms primary + {:.2} ms shadow ({}x{}, {} + {} rays), {:.1} Mrays/s",
+        img.primary_ms,
+        img.shadow_ms,
+        img.width,
+        img.height,
+        img.primary_rays,
+        img.shadow_rays,
+        img.mrays_per_s()
+    );
 }
 
 fn render_instanced_cmd(
@@ -312,16 +343,7 @@ fn render_instanced_cmd(
             Into::<BuilderKind>::into(builder).name(),
             s.top_build_ms
         );
-        println!(
-            "trace      {:.2} ms primary + {:.2} ms shadow ({}x{}, {} + {} rays), {:.1} Mrays/s",
-            img.primary_ms,
-            img.shadow_ms,
-            w,
-            h,
-            img.primary_rays,
-            img.shadow_rays,
-            img.mrays_per_s()
-        );
+        print_trace(&img);
         println!("wrote      {}", out.display());
         Ok(())
     })();
@@ -348,7 +370,7 @@ fn animate_instanced_cmd(
     if let Some(d) = out_dir {
         std::fs::create_dir_all(d).with_context(|| format!("--out-dir {}", d.display()))?;
     }
-    let rest = load_two_level(name)?.ok_or_else(|| anyhow::anyhow!("{name} is not a two-level scene"))?;
+    let rest = load_two_level(name)?.two_level(name)?;
     rest.validate()?;
     let frame_mesh = bounds_mesh(&rest);
     let b = frame_mesh.bounds();
@@ -418,7 +440,7 @@ fn animate_instanced_cmd(
 /// `verify` of a two-level scene: every primary ray through the top level and the mesh trees,
 /// against the f64 brute force over every instance.
 fn verify_instanced_cmd(device: Option<usize>, name: &str, view: &View, builder: Builder, json: bool) -> Result<i32> {
-    let sc = load_two_level(name)?.ok_or_else(|| anyhow::anyhow!("{name} is not a two-level scene"))?;
+    let sc = load_two_level(name)?.two_level(name)?;
     sc.validate()?;
     let (w, h) = (view.width.unwrap_or(256), view.height.unwrap_or(256));
     let frame_mesh = bounds_mesh(&sc);
@@ -910,15 +932,15 @@ fn render_cmd(
     // the one-level path's (an OBJ then renders without its colours)
     let lower = scene_arg.to_ascii_lowercase();
     let obj = lower.ends_with(".obj") || lower.ends_with(".obj.gz");
-    if hits_out.is_none() || !obj {
-        if let Some(sc) = load_two_level(scene_arg)? {
-            if hits_out.is_some() {
-                bail!("--hits-out writes one-level hits; {scene_arg} is a two-level scene");
-            }
-            return render_instanced_cmd(device, &sc, out, view, builder);
+    let loaded = if hits_out.is_some() && obj { Loaded::Neither } else { load_two_level(scene_arg)? };
+    let (mesh, preset) = match loaded {
+        Loaded::Two(_) if hits_out.is_some() => {
+            bail!("--hits-out writes one-level hits; {scene_arg} is a two-level scene")
         }
-    }
-    let (mesh, preset) = load_scene(scene_arg)?;
+        Loaded::Two(sc) => return render_instanced_cmd(device, &sc, out, view, builder),
+        Loaded::One(mesh) => (mesh, None),
+        Loaded::Neither => load_scene(scene_arg)?,
+    };
     let (w, h) = (view.width.unwrap_or(1280), view.height.unwrap_or(720));
     let cam = camera(view, &mesh, preset, w, h);
     cam.validate()?;
@@ -945,16 +967,7 @@ fn render_cmd(
             s.leaf_refs as f64 / mesh.triangle_count() as f64
         );
         println!("build      {:.2} ms ({} builder)", built.build_ms, built.builder.name());
-        println!(
-            "trace      {:.2} ms primary + {:.2} ms shadow ({}x{}, {} + {} rays), {:.1} Mrays/s",
-            img.primary_ms,
-            img.shadow_ms,
-            w,
-            h,
-            img.primary_rays,
-            img.shadow_rays,
-            img.mrays_per_s()
-        );
+        print_trace(&img);
         println!("wrote      {}", out.display());
         Ok(())
     })();

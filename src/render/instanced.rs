@@ -213,29 +213,7 @@ impl GpuInstancedScene {
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;
-        let t = ts.read_ms(5)?;
-        let rgba = ctx.read_bytes(&pixels, n * 4)?;
-        if let Some(i) = rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL) {
-            return Err(Error::Gpu(format!("pixel {i} was never written")));
-        }
-        let st: Vec<u32> = ctx.read(&stats, 4)?;
-        if st[2] > 0 {
-            return Err(Error::Gpu(format!("{} rays hit a traversal fault (corrupt tree or stack overflow)", st[2])));
-        }
-        Ok(super::RenderOutput {
-            width,
-            height,
-            rgba,
-            primary_ms: t[1] - t[0],
-            shade_ms: t[2] - t[1],
-            shadow_ms: t[3] - t[2],
-            composite_ms: t[4] - t[3],
-            total_ms: t[4],
-            primary_rays: n,
-            primary_hits: st[0] as u64,
-            shadow_rays: st[1] as u64,
-            hits: Vec::new(),
-        })
+        super::collect_render(ctx, &ts, &pixels, &stats, (width, height), true)
     }
 }
 

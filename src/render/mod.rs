@@ -258,41 +258,53 @@ impl Renderer {
 
     /// Timings (and the image) of the last recorded render, after its submission completed.
     pub fn finish(&self, ctx: &Context, read_image: bool) -> Result<RenderOutput> {
-        let (width, height) = (self.width, self.height);
-        let n = width as u64 * height as u64;
-        let ts = &self.ts;
-        let t = ts.read_ms(5)?;
-        let mut out = RenderOutput {
-            width,
-            height,
-            rgba: Vec::new(),
-            primary_ms: t[1] - t[0],
-            shade_ms: t[2] - t[1],
-            shadow_ms: t[3] - t[2],
-            composite_ms: t[4] - t[3],
-            total_ms: t[4],
-            primary_rays: n,
-            primary_hits: 0,
-            shadow_rays: 0,
-            hits: Vec::new(),
-        };
-        if read_image {
-            out.rgba = ctx.read_bytes(&self.pixels, n * 4)?;
-            if let Some(i) =
-                out.rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL)
-            {
-                return Err(Error::Gpu(format!("pixel {i} was never written")));
-            }
-        }
-        // 16 bytes of counts instead of both hit buffers (2 x 16 bytes per pixel) every frame
-        let st: Vec<u32> = ctx.read(&self.stats, 4)?;
-        if st[2] > 0 {
-            return Err(Error::Gpu(format!("{} rays hit a traversal fault (corrupt tree or stack overflow)", st[2])));
-        }
-        out.primary_hits = st[0] as u64;
-        out.shadow_rays = st[1] as u64;
-        Ok(out)
+        collect_render(ctx, &self.ts, &self.pixels, &self.stats, (self.width, self.height), read_image)
     }
+}
+
+/// A render's output after its submission: the five timestamps of `ts` (primary, shade, shadow,
+/// composite), the pixels (with `read_image`; an error names one still holding the sentinel) and
+/// the composite pass's counts (an error if any ray hit a traversal fault). The one-level
+/// `Renderer` and the two-level scene's render both end here.
+pub(crate) fn collect_render(
+    ctx: &Context,
+    ts: &Timestamps,
+    pixels: &Buffer,
+    stats: &Buffer,
+    (width, height): (u32, u32),
+    read_image: bool,
+) -> Result<RenderOutput> {
+    let n = width as u64 * height as u64;
+    let t = ts.read_ms(5)?;
+    let mut out = RenderOutput {
+        width,
+        height,
+        rgba: Vec::new(),
+        primary_ms: t[1] - t[0],
+        shade_ms: t[2] - t[1],
+        shadow_ms: t[3] - t[2],
+        composite_ms: t[4] - t[3],
+        total_ms: t[4],
+        primary_rays: n,
+        primary_hits: 0,
+        shadow_rays: 0,
+        hits: Vec::new(),
+    };
+    if read_image {
+        out.rgba = ctx.read_bytes(pixels, n * 4)?;
+        if let Some(i) = out.rgba.chunks_exact(4).position(|p| u32::from_le_bytes([p[0], p[1], p[2], p[3]]) == SENTINEL)
+        {
+            return Err(Error::Gpu(format!("pixel {i} was never written")));
+        }
+    }
+    // 16 bytes of counts instead of both hit buffers (2 x 16 bytes per pixel) every frame
+    let st: Vec<u32> = ctx.read(stats, 4)?;
+    if st[2] > 0 {
+        return Err(Error::Gpu(format!("{} rays hit a traversal fault (corrupt tree or stack overflow)", st[2])));
+    }
+    out.primary_hits = st[0] as u64;
+    out.shadow_rays = st[1] as u64;
+    Ok(out)
 }
 
 impl Renderer {

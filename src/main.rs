@@ -78,8 +78,9 @@ enum Cmd {
     },
     /// Benchmark build time, trace time, tree quality and error; CPU reference alongside
     Bench {
-        /// Scenes (OBJ paths, `default`, or `terrain:N` for a procedural N-triangle heightfield);
-        /// none: every scene in ../shared/scenes
+        /// Scenes (OBJ paths, `default`, `terrain:N` for a procedural N-triangle heightfield, or a
+        /// two-level scene: `instances:N[:M]`, `instances:N:A.obj,B.obj`, glTF); none: every scene
+        /// in ../shared/scenes
         scenes: Vec<String>,
         #[arg(long, default_value_t = 10)]
         repeat: usize,
@@ -230,20 +231,48 @@ fn is_two_level_name(s: &str) -> bool {
     s.starts_with("instances:") || l.ends_with(".gltf") || l.ends_with(".glb")
 }
 
-/// `instances:N[:M]`: N instances of M generated meshes (10 by default), `scene::instanced::scatter`.
+/// `instances:N[:M]`: N instances of M generated meshes (10 by default), `scene::instanced::scatter`;
+/// `instances:N:A.obj,B.obj.gz,...`: N instances of those meshes, each scaled to the same size
+/// (`scatter_meshes`; a file named twice is picked twice as often).
 fn load_instanced(s: &str) -> Result<scene::InstancedScene> {
     let rest = s.strip_prefix("instances:").unwrap_or(s);
-    let mut it = rest.split(':');
-    let n: usize =
-        it.next().unwrap_or("").parse().with_context(|| format!("instances:N[:M] needs a count, got '{s}'"))?;
-    let m: usize = match it.next() {
-        Some(m) => m.parse().with_context(|| format!("instances:N:M needs a mesh count, got '{s}'"))?,
-        None => 10,
-    };
-    if n == 0 || n > 1 << 24 || m == 0 || m > 1000 || it.next().is_some() {
-        bail!("instances:N[:M] needs 1 <= N <= 2^24 and 1 <= M <= 1000, got '{s}'");
+    let (count, list) = rest.split_once(':').unwrap_or((rest, "10"));
+    let n: usize = count.parse().with_context(|| format!("instances:N[:M] needs a count, got '{s}'"))?;
+    if n == 0 || n > 1 << 24 {
+        bail!("instances:N needs 1 <= N <= 2^24, got '{s}'");
     }
-    Ok(scene::instanced::scatter(n, m))
+    if let Ok(m) = list.parse::<usize>() {
+        if m == 0 || m > 1000 {
+            bail!("instances:N:M needs 1 <= M <= 1000 generated meshes, got '{s}'");
+        }
+        return Ok(scene::instanced::scatter(n, m));
+    }
+    let (mut files, mut picks): (Vec<&str>, Vec<u32>) = (Vec::new(), Vec::new());
+    for f in list.split(',') {
+        if f.is_empty() {
+            bail!("instances:N:FILES needs comma-separated mesh files or a mesh count, got '{s}'");
+        }
+        let k = files.iter().position(|g| *g == f).unwrap_or_else(|| {
+            files.push(f);
+            files.len() - 1
+        });
+        picks.push(k as u32);
+    }
+    let meshes: Vec<Mesh> = files.iter().map(|f| scene::load(Path::new(f))).collect::<Result<_, _>>()?;
+    let mut sc = scene::instanced::scatter_meshes(n, meshes, &picks, 0x5EED ^ n as u64);
+    let names: Vec<String> =
+        files.iter().map(|f| Path::new(f).file_name().map_or(f.to_string(), |x| x.to_string_lossy().into())).collect();
+    sc.name = format!("instances:{n}:{}", names.join(","));
+    Ok(sc)
+}
+
+/// A scene's name in benchmark rows: file names without their directories.
+fn short_name(s: &str) -> String {
+    let base = |p: &str| Path::new(p).file_name().map_or(p.to_string(), |f| f.to_string_lossy().into_owned());
+    match s.strip_prefix("instances:").and_then(|r| r.split_once(':')) {
+        Some((n, list)) => format!("instances:{n}:{}", list.split(',').map(base).collect::<Vec<_>>().join(",")),
+        None => base(s),
+    }
 }
 
 /// The scene as a two-level one where it is one: `instances:N[:M]`, a glTF file, or an OBJ whose
@@ -728,18 +757,11 @@ fn run() -> Result<i32> {
                     .expect("a valid template")
                     .progress_chars("=> "),
             );
+            let no_view = View { width: None, height: None, eye: None, target: None, up: None, fov: None };
             for s in &scenes {
-                let (mesh, preset) = load_scene(s)?;
-                let cam = camera(
-                    &View { width: None, height: None, eye: None, target: None, up: None, fov: None },
-                    &mesh,
-                    preset,
-                    width,
-                    height,
-                );
-                let short = Path::new(s).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or(s.clone());
+                let short = short_name(s);
                 let mut first = true;
-                let r = kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, |what| {
+                let progress = |what: &str| {
                     if !std::mem::take(&mut first) {
                         bar.inc(1);
                     }
@@ -747,7 +769,19 @@ fn run() -> Result<i32> {
                     if !tty {
                         eprintln!("[bench] {short}: {what}");
                     }
-                });
+                };
+                let r = if is_two_level_name(s) {
+                    // instances over per-mesh trees, against the driver's TLAS + BLAS
+                    let sc = load_two_level(s)?.two_level(s)?;
+                    let frame = bounds_mesh(&sc);
+                    let cam = camera(&no_view, &frame, None, width, height);
+                    let light = kdtree_vk::render::default_light(&frame);
+                    kdtree_vk::bench::instanced::bench_instanced(&g, &short, &sc, &cam, light, &o, progress)
+                } else {
+                    let (mesh, preset) = load_scene(s)?;
+                    let cam = camera(&no_view, &mesh, preset, width, height);
+                    kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, progress)
+                };
                 bar.inc(1);
                 let r = match r {
                     // with no scenes named, the shared scenes that fit the device: skip the others
@@ -779,7 +813,7 @@ fn run() -> Result<i32> {
             if let Some(p) = plot {
                 kdtree_vk::bench::plot::plot(&rows, &p)?;
             }
-            let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
+            let bad: u64 = rows.iter().map(|r| r.mismatches + r.shadow_mismatches + r.diffuse_mismatches).sum();
             Ok(if bad == 0 { 0 } else { 1 })
         }
         Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json }) if is_two_level_name(&scene) => {

@@ -58,6 +58,56 @@ fn verify_of_a_thousand_instances_of_ten_meshes_has_zero_mismatches() {
 }
 
 #[test]
+fn bench_of_instances_of_the_shared_meshes_times_the_top_level_and_checks_the_sample() {
+    if !has_gpu() {
+        return;
+    }
+    let d = scenes_dir();
+    let f = |n: &str| d.join(n).to_str().unwrap().to_string();
+    // the teapot named twice: picked twice as often as the monkey
+    let spec = format!("instances:150:{},{},{}", f("teapot.obj.gz"), f("suzanne.obj.gz"), f("teapot.obj.gz"));
+    let dir = std::env::temp_dir().join(format!("kdtree-bench-inst-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("rows.json");
+    let (code, _, err) = run(&[
+        "bench",
+        &spec,
+        "--no-cpu",
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--repeat",
+        "2",
+        "--warmup",
+        "1",
+        "--verify-size",
+        "32",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let ours = rows.as_array().unwrap().iter().find(|r| r["config"] == "balanced").expect("the kd-tree row");
+    assert_eq!(ours["scene"], "instances:150:teapot.obj.gz,suzanne.obj.gz,teapot.obj.gz");
+    assert_eq!(ours["instances"], 150);
+    assert_eq!(ours["triangles"], 6320 + 968, "each mesh once: {ours}");
+    let inst = ours["instanced_triangles"].as_u64().unwrap();
+    // every instance is one of the two meshes, and both are used
+    assert!(inst > 150 * 968 && inst < 150 * 6320, "{ours}");
+    assert_eq!((ours["mismatches"].as_u64(), ours["shadow_mismatches"].as_u64()), (Some(0), Some(0)), "{ours}");
+    assert!(ours["rays_checked"].as_u64().unwrap() >= 32 * 32, "{ours}");
+    for k in ["mesh_build_ms", "build_ms_median", "trace_primary_ms", "trace_shadow_ms", "primary_mrays_s"] {
+        assert!(ours[k].as_f64().is_some_and(|x| x > 0.0), "{k} in {ours}");
+    }
+    // an unreadable mesh file is named
+    let (code, _, err) = run(&["bench", "instances:10:/nonexistent/mesh.obj", "--no-cpu"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("/nonexistent/mesh.obj"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn animate_moves_instances_and_reports_the_top_level_apart() {
     if !has_gpu() {
         return;

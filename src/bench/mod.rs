@@ -4,6 +4,7 @@
 //! every tree and for the driver's BVH; GPU timestamps, median), measures tree quality (SAH against
 //! the CPU reference) and error (mismatches against the f64 brute force on a sample of each ray
 //! buffer, and the image error). Rows are JSON-serialisable with stable keys.
+pub mod instanced;
 pub mod plot;
 pub mod workload;
 use crate::kdtree::{sah, KdTree};
@@ -170,8 +171,15 @@ pub struct BenchRow {
     pub config: String,
     /// Vulkan device name.
     pub device: String,
-    /// Number of triangles.
+    /// Number of triangles (a two-level scene: of its meshes, each counted once).
     pub triangles: usize,
+    /// Two-level scenes: instances (0 for a one-level scene).
+    pub instances: u32,
+    /// Two-level scenes: triangles over all instances.
+    pub instanced_triangles: u64,
+    /// Two-level scenes: ms to build every mesh's structure once (GPU timestamps); the build ms
+    /// are then the top level's, rebuilt every frame.
+    pub mesh_build_ms: f64,
     /// Median build time, ms (GPU builds: rebuilds that keep the last build's capacities, see
     /// `build_ms_fresh`).
     pub build_ms_median: f64,
@@ -711,7 +719,7 @@ fn bench_anchor(
             ctx.transfer_to_compute(cmd);
             Ok(())
         })?;
-        pipe.trace(ctx, &scene, &push, w.rays(k), hits)
+        pipe.trace(ctx, &scene.tlas, &push, w.rays(k), hits)
     };
     warm_up(o.warmup.max(1), || RayKind::ALL.iter().try_for_each(|&k| one(k).map(|_| ())))?;
     let mut t = [Vec::new(), Vec::new(), Vec::new()];

@@ -243,7 +243,7 @@ pub struct TraceProfile {
 }
 
 /// About `want` indices of `0..n` in whole tiles of `TILE` consecutive rays, evenly spaced.
-fn sample_tiles(n: usize, want: usize) -> Vec<u32> {
+pub(crate) fn sample_tiles(n: usize, want: usize) -> Vec<u32> {
     if want == 0 || n == 0 {
         return Vec::new();
     }

@@ -132,6 +132,11 @@ impl MeshSet {
     pub fn mesh_count(&self) -> u32 {
         self.infos.len() as u32
     }
+
+    /// Bytes of its buffers (trees, leaf references, geometry, leaf triangles, the mesh table).
+    pub fn bytes(&self) -> u64 {
+        [&self.tree, &self.refs, &self.verts, &self.indices, &self.leaf_tris, &self.meshes].iter().map(|b| b.size).sum()
+    }
 }
 
 /// What the last top-level build reported (read after its submission).
@@ -193,6 +198,15 @@ impl TopLevel {
             links: Buffer::new(ctx, "top-level links", sz(4, 4 * cap as u64), BufferUsage::Storage)?,
             segments: Buffer::new(ctx, "top-level segment tree", sz(32, 2 * np), BufferUsage::Storage)?,
         })
+    }
+
+    /// Bytes of every buffer it holds: the instance buffer, what a trace reads and the build's
+    /// scratch (keys, links, segment tree).
+    pub fn bytes(&self) -> u64 {
+        [&self.instances, &self.prepared, &self.tlas, &self.keys, &self.links, &self.segments]
+            .iter()
+            .map(|b| b.size)
+            .sum()
     }
 
     /// Instances it holds at most.

@@ -99,30 +99,88 @@ impl GpuInstancedScene {
             return Ok((Vec::new(), 0.0));
         }
         let ctx = &gpu.ctx;
-        let n = rays.len() as u64;
         let ray_buf = Buffer::from_slice(ctx, "rays", rays)?;
-        let hits =
-            Buffer::new(ctx, "instance hits", n * std::mem::size_of::<InstanceHit>() as u64, BufferUsage::Storage)?;
+        let hits = Buffer::new(
+            ctx,
+            "instance hits",
+            rays.len() as u64 * std::mem::size_of::<InstanceHit>() as u64,
+            BufferUsage::Storage,
+        )?;
+        let ms = self.trace_buffer(gpu, &ray_buf, rays.len() as u32, &hits, flags, mask)?;
+        let out: Vec<InstanceHit> = ctx.read(&hits, rays.len())?;
+        if let Some(i) = out.iter().position(|h| h.prim == SENTINEL && h.t.to_bits() == SENTINEL) {
+            return Err(Error::Gpu(format!("hit {i} was never written")));
+        }
+        Ok((out, ms))
+    }
+
+    /// Traces the first `n` rays of a ray buffer already on the GPU into `hits` (`InstanceHit`
+    /// records, filled with the sentinel first, outside the timed part); returns the trace's GPU ms.
+    pub fn trace_buffer(&self, gpu: &Gpu, rays: &Buffer, n: u32, hits: &Buffer, flags: u32, mask: u32) -> Result<f64> {
+        let ctx = &gpu.ctx;
+        let need = n as u64 * std::mem::size_of::<InstanceHit>() as u64;
+        if rays.size < n as u64 * std::mem::size_of::<GpuRay>() as u64 || hits.size < need {
+            return Err(Error::Invalid(format!("{n} rays need larger ray and hit buffers")));
+        }
         let ts = Timestamps::new(ctx, 2)?;
-        let mut push = TracePush::for_buffer(n as u32, false);
+        let mut push = TracePush::for_buffer(n, false);
         push.flags = flags;
         push.mask = mask;
         ctx.submit("two-level trace", |cmd| {
-            ctx.cmd_fill(cmd, &hits, SENTINEL);
+            ctx.cmd_fill(cmd, hits, SENTINEL);
             ctx.transfer_to_compute(cmd);
             ts.reset(cmd);
             ts.write(cmd, 0);
-            record_trace(&gpu.kernels, cmd, &self.set, &self.top, &ray_buf, &hits, &push);
+            record_trace(&gpu.kernels, cmd, &self.set, &self.top, rays, hits, &push);
             ts.write(cmd, 1);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;
         let t = ts.read_ms(2)?;
-        let out: Vec<InstanceHit> = ctx.read(&hits, rays.len())?;
-        if let Some(i) = out.iter().position(|h| h.prim == SENTINEL && h.t.to_bits() == SENTINEL) {
-            return Err(Error::Gpu(format!("hit {i} was never written")));
+        Ok(t[1] - t[0])
+    }
+
+    /// The shadow rays toward `light` from `n` primary hits (`InstanceHit`s of rays from `eye`):
+    /// the render's shadow-ray setup, one ray per hit, an inactive one (tmax < tmin) per miss.
+    pub fn shadow_rays(
+        &self,
+        gpu: &Gpu,
+        primary: &Buffer,
+        n: u32,
+        eye: glam::Vec3,
+        light: glam::Vec3,
+    ) -> Result<Buffer> {
+        let ctx = &gpu.ctx;
+        if primary.size < n as u64 * std::mem::size_of::<InstanceHit>() as u64 {
+            return Err(Error::Invalid(format!("{n} primary hits need a larger hit buffer")));
         }
-        Ok((out, t[1] - t[0]))
+        let rays = Buffer::new(
+            ctx,
+            "shadow rays",
+            n.max(1) as u64 * std::mem::size_of::<GpuRay>() as u64,
+            BufferUsage::Storage,
+        )?;
+        let sp = ShadePush {
+            light: light.extend(super::LIGHT_INTENSITY).into(),
+            eye: eye.extend(0.0).into(),
+            ray_count: n,
+            width: n,
+            height: 1,
+            ..Default::default()
+        };
+        ctx.submit("two-level shadow rays", |cmd| {
+            ctx.cmd_fill(cmd, &rays, SENTINEL);
+            ctx.transfer_to_compute(cmd);
+            record_shade(&gpu.kernels, cmd, &self.set, &self.top, primary, &rays, &sp);
+            ctx.compute_to_transfer(cmd);
+            Ok(())
+        })?;
+        Ok(rays)
+    }
+
+    /// Bytes a trace reads: the mesh set's buffers and the top level's nodes and instances.
+    pub fn bytes(&self) -> u64 {
+        self.set.bytes() + self.top.tree().size + self.top.prepared().size
     }
 }
 

@@ -164,7 +164,6 @@ impl InstancedScene {
 /// grid from a fixed seed: for the CLI's `instances:N[:M]` and the tests.
 pub fn scatter(count: usize, meshes: usize) -> InstancedScene {
     let meshes = meshes.max(1);
-    let mut rng = Lcg(0x9E37_79B9_7F4A_7C15 ^ (count as u64) << 20 ^ meshes as u64);
     let shapes: Vec<Mesh> = (0..meshes)
         .map(|k| match k % 3 {
             0 => shapes::sphere(6 + 2 * (k / 3) as u32, 10 + 3 * (k / 3) as u32),
@@ -172,6 +171,31 @@ pub fn scatter(count: usize, meshes: usize) -> InstancedScene {
             _ => shapes::torus(10 + 4 * (k / 3) as u32, 6 + (k / 3) as u32, 0.35),
         })
         .collect();
+    let picks: Vec<u32> = (0..meshes as u32).collect();
+    let seed = 0x9E37_79B9_7F4A_7C15 ^ (count as u64) << 20 ^ meshes as u64;
+    let mut sc = scatter_meshes(count, shapes, &picks, seed);
+    sc.name = format!("instances:{count}:{meshes}");
+    sc
+}
+
+/// A scene of `count` instances of the given meshes (an engine's or the shared scenes), placed as
+/// `scatter` places its shapes, each mesh first moved and scaled into [-1, 1]^3 so meshes of any
+/// size sit side by side. Each instance takes its mesh from `picks` (indices into `meshes`; an
+/// index listed twice is picked twice as often) at random from `seed`.
+pub fn scatter_meshes(count: usize, meshes: Vec<Mesh>, picks: &[u32], seed: u64) -> InstancedScene {
+    let mut rng = Lcg(seed);
+    // per mesh: object to the unit cube (the largest extent to 2, centred); a flat mesh of zero
+    // extent keeps its size
+    let unit: Vec<Affine3A> = meshes
+        .iter()
+        .map(|m| {
+            let b = m.bounds();
+            let e = b.extent().max_element();
+            let s = if e > 0.0 && e.is_finite() { 2.0 / e } else { 1.0 };
+            Affine3A::from_scale(Vec3::splat(s)) * Affine3A::from_translation(-(b.min + b.max) * 0.5)
+        })
+        .collect();
+    let picks: Vec<u32> = if picks.is_empty() { (0..meshes.len() as u32).collect() } else { picks.to_vec() };
     let side = (count as f64).cbrt().ceil().max(1.0) as usize;
     let instances = (0..count)
         .map(|i| {
@@ -184,13 +208,13 @@ pub fn scatter(count: usize, meshes: usize) -> InstancedScene {
             if i % 7 == 3 {
                 scale.x = -scale.x; // a mirroring: the winding flips in world space
             }
-            Instance::new(
-                (rng.next() % meshes as u64) as u32,
-                Affine3A::from_scale_rotation_translation(scale, rot, pos),
-            )
+            let mesh = picks[(rng.next() % picks.len() as u64) as usize];
+            let place = Affine3A::from_scale_rotation_translation(scale, rot, pos);
+            Instance::new(mesh, place * unit.get(mesh as usize).copied().unwrap_or(Affine3A::IDENTITY))
         })
         .collect();
-    InstancedScene { name: format!("instances:{count}:{meshes}"), meshes: shapes, instances, colors: Vec::new() }
+    let name = format!("instances:{count} of {} meshes", meshes.len());
+    InstancedScene { name, meshes, instances, colors: Vec::new() }
 }
 
 /// A deterministic generator (Knuth's MMIX LCG): scenes must be the same on every machine.

@@ -1,8 +1,10 @@
 //! The driver's own ray tracing, as an anchor for benchmarks: a bottom-level acceleration structure
-//! over one triangle mesh, a top-level one with a single instance, and a ray-tracing pipeline
-//! (raygen / closest-hit / miss from glsl/rt_*.r*, compiled by build.rs) that casts the same camera
-//! rays as trace.comp and writes the same `Hit` records. Only on devices with
-//! VK_KHR_acceleration_structure + VK_KHR_ray_tracing_pipeline (not lavapipe).
+//! over one triangle mesh under a top-level one with a single instance (`RtScene`), or a BLAS per
+//! mesh under a TLAS over many instances, rebuilt as an engine rebuilds it every frame
+//! (`RtInstances`), and a ray-tracing pipeline (raygen / closest-hit / miss from glsl/rt_*.r*,
+//! compiled by build.rs) that casts the same rays as trace.comp or trace_instances.comp and writes
+//! the same `Hit` or `InstanceHit` records. Only on devices with VK_KHR_acceleration_structure +
+//! VK_KHR_ray_tracing_pipeline (not lavapipe).
 use super::{vk_err, Buffer, BufferUsage, Cmd, Context, Device, QueryPool, Timestamps};
 use crate::gpu_types::{GpuHit, TracePush};
 use crate::{Error, Result};
@@ -83,7 +85,7 @@ fn accel_barrier(ctx: &Context, cmd: Cmd, dst_stage: vk::PipelineStageFlags) {
 pub struct RtScene {
     /// The bottom-level structure over the triangles.
     pub blas: AccelStruct,
-    /// The top-level structure (one instance).
+    /// The top-level structure (one instance): what a trace takes.
     pub tlas: AccelStruct,
     _instances: Buffer,
     /// Build time in ms (GPU timestamps for the GPU builder, wall time for the CPU builder).
@@ -170,13 +172,9 @@ impl RtScene {
     }
 
     fn build_with(ctx: &Context, m: RtMesh, fast_trace: bool, compacted: bool) -> Result<(RtScene, [u64; 2])> {
-        let RtMesh { verts, vertex_count, indices, tri_count } = m;
+        let tri_count = m.tri_count;
         let r = rt(ctx)?;
-        let mut flags = if fast_trace {
-            vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE
-        } else {
-            vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_BUILD
-        };
+        let mut flags = build_flags(fast_trace);
         if compacted {
             flags |= vk::BuildAccelerationStructureFlagsKHR::ALLOW_COMPACTION;
         }
@@ -189,50 +187,14 @@ impl RtScene {
             )?),
             false => None,
         };
-        let tri = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
-            .vertex_format(vk::Format::R32G32B32_SFLOAT)
-            .vertex_data(vk::DeviceOrHostAddressConstKHR { device_address: verts.device_address() })
-            .vertex_stride(12)
-            .max_vertex(vertex_count.saturating_sub(1))
-            .index_type(vk::IndexType::UINT32)
-            .index_data(vk::DeviceOrHostAddressConstKHR { device_address: indices.device_address() });
-        let geom = vk::AccelerationStructureGeometryKHR::default()
-            .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
-            .geometry(vk::AccelerationStructureGeometryDataKHR { triangles: tri })
-            .flags(vk::GeometryFlagsKHR::OPAQUE);
+        let geom = triangle_geometry(&m);
         let geoms = [geom];
         let (blas, blas_scratch, blas_info) =
             build_one(ctx, &geoms, vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL, flags, tri_count)?;
-        let blas_addr = unsafe {
-            r.accel.get_acceleration_structure_device_address(
-                &vk::AccelerationStructureDeviceAddressInfoKHR::default().acceleration_structure(blas.raw),
-            )
-        };
-        let inst = vk::AccelerationStructureInstanceKHR {
-            transform: vk::TransformMatrixKHR { matrix: [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0] },
-            instance_custom_index_and_mask: vk::Packed24_8::new(0, 0xff),
-            instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(
-                0,
-                vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8,
-            ),
-            acceleration_structure_reference: vk::AccelerationStructureReferenceKHR { device_handle: blas_addr },
-        };
-        let inst_bytes: &[u8] = unsafe {
-            std::slice::from_raw_parts(
-                &inst as *const _ as *const u8,
-                std::mem::size_of::<vk::AccelerationStructureInstanceKHR>(),
-            )
-        };
-        let instances = Buffer::new(ctx, "tlas instances", inst_bytes.len() as u64, BufferUsage::Storage)?;
-        ctx.upload(&instances, inst_bytes)?;
-        let ig = vk::AccelerationStructureGeometryKHR::default()
-            .geometry_type(vk::GeometryTypeKHR::INSTANCES)
-            .geometry(vk::AccelerationStructureGeometryDataKHR {
-                instances: vk::AccelerationStructureGeometryInstancesDataKHR::default()
-                    .array_of_pointers(false)
-                    .data(vk::DeviceOrHostAddressConstKHR { device_address: instances.device_address() }),
-            });
-        let igs = [ig];
+        let blas_addr = device_address(r, &blas);
+        let identity = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
+        let instances = upload_instances(ctx, &[instance_record(identity, 0, blas_addr)])?;
+        let igs = [instance_geometry(&instances)];
         let (tlas, tlas_scratch, tlas_info) =
             build_one(ctx, &igs, vk::AccelerationStructureTypeKHR::TOP_LEVEL, flags, 1)?;
         let ts = Timestamps::new(ctx, 3)?;
@@ -281,6 +243,196 @@ impl RtScene {
         let scratch_bytes = blas_scratch.size + tlas_scratch.size;
         drop((blas_scratch, tlas_scratch));
         Ok((RtScene { blas, tlas, _instances: instances, build_ms: t[2], scratch_bytes }, sizes))
+    }
+}
+
+/// The driver's instance record: object-to-world rows, the instance's index as its custom index,
+/// every mask bit (the kd-tree's rays carry them all), no facing culling (neither does ours).
+fn instance_record(rows: [[f32; 4]; 3], index: u32, blas: vk::DeviceAddress) -> vk::AccelerationStructureInstanceKHR {
+    let mut matrix = [0.0; 12];
+    for (k, r) in rows.iter().flatten().enumerate() {
+        matrix[k] = *r;
+    }
+    vk::AccelerationStructureInstanceKHR {
+        transform: vk::TransformMatrixKHR { matrix },
+        instance_custom_index_and_mask: vk::Packed24_8::new(index & 0xFF_FFFF, 0xff),
+        instance_shader_binding_table_record_offset_and_flags: vk::Packed24_8::new(
+            0,
+            vk::GeometryInstanceFlagsKHR::TRIANGLE_FACING_CULL_DISABLE.as_raw() as u8,
+        ),
+        acceleration_structure_reference: vk::AccelerationStructureReferenceKHR { device_handle: blas },
+    }
+}
+
+fn upload_instances(ctx: &Context, records: &[vk::AccelerationStructureInstanceKHR]) -> Result<Buffer> {
+    // (a repr(C) struct of plain words: its bytes are what the driver reads)
+    let bytes: &[u8] =
+        unsafe { std::slice::from_raw_parts(records.as_ptr() as *const u8, std::mem::size_of_val(records)) };
+    let buf = Buffer::new(ctx, "tlas instances", bytes.len().max(64) as u64, BufferUsage::Storage)?;
+    ctx.upload(&buf, bytes)?;
+    Ok(buf)
+}
+
+fn instance_geometry(instances: &Buffer) -> vk::AccelerationStructureGeometryKHR<'static> {
+    vk::AccelerationStructureGeometryKHR::default().geometry_type(vk::GeometryTypeKHR::INSTANCES).geometry(
+        vk::AccelerationStructureGeometryDataKHR {
+            instances: vk::AccelerationStructureGeometryInstancesDataKHR::default()
+                .array_of_pointers(false)
+                .data(vk::DeviceOrHostAddressConstKHR { device_address: instances.device_address() }),
+        },
+    )
+}
+
+fn triangle_geometry(m: &RtMesh) -> vk::AccelerationStructureGeometryKHR<'static> {
+    let tri = vk::AccelerationStructureGeometryTrianglesDataKHR::default()
+        .vertex_format(vk::Format::R32G32B32_SFLOAT)
+        .vertex_data(vk::DeviceOrHostAddressConstKHR { device_address: m.verts.device_address() })
+        .vertex_stride(12)
+        .max_vertex(m.vertex_count.saturating_sub(1))
+        .index_type(vk::IndexType::UINT32)
+        .index_data(vk::DeviceOrHostAddressConstKHR { device_address: m.indices.device_address() });
+    vk::AccelerationStructureGeometryKHR::default()
+        .geometry_type(vk::GeometryTypeKHR::TRIANGLES)
+        .geometry(vk::AccelerationStructureGeometryDataKHR { triangles: tri })
+        .flags(vk::GeometryFlagsKHR::OPAQUE)
+}
+
+fn build_flags(fast_trace: bool) -> vk::BuildAccelerationStructureFlagsKHR {
+    if fast_trace {
+        vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_TRACE
+    } else {
+        vk::BuildAccelerationStructureFlagsKHR::PREFER_FAST_BUILD
+    }
+}
+
+fn device_address(r: &RtDevice, a: &AccelStruct) -> vk::DeviceAddress {
+    unsafe {
+        r.accel.get_acceleration_structure_device_address(
+            &vk::AccelerationStructureDeviceAddressInfoKHR::default().acceleration_structure(a.raw),
+        )
+    }
+}
+
+/// A two-level scene in the driver's structures: a BLAS per mesh, built once, and a TLAS over the
+/// instances, rebuilt from its instance buffer by `rebuild_top` as an engine does every frame.
+pub struct RtInstances {
+    /// One bottom-level structure per mesh.
+    pub blas: Vec<AccelStruct>,
+    /// The top-level structure over the instances: what a trace takes.
+    pub tlas: AccelStruct,
+    instances: Buffer,
+    tlas_scratch: Buffer,
+    scratch_align: u64,
+    count: u32,
+    flags: vk::BuildAccelerationStructureFlagsKHR,
+    /// GPU ms of the bottom-level builds (every mesh, one submission).
+    pub blas_ms: f64,
+    /// GPU ms of the first top-level build.
+    pub tlas_ms: f64,
+    /// Bytes of the bottom-level builds' scratch (freed after them) and the top level's (kept).
+    pub scratch_bytes: u64,
+}
+
+impl RtInstances {
+    /// Builds a BLAS over each of `meshes` and a TLAS over `instances` (object-to-world rows and
+    /// the mesh each places); `fast_trace` picks PREFER_FAST_TRACE over PREFER_FAST_BUILD for both.
+    pub fn build(
+        ctx: &Context,
+        meshes: &[RtMesh],
+        instances: &[([[f32; 4]; 3], u32)],
+        fast_trace: bool,
+    ) -> Result<RtInstances> {
+        let r = rt(ctx)?;
+        let flags = build_flags(fast_trace);
+        if let Some((i, (_, m))) = instances.iter().enumerate().find(|(_, (_, m))| *m as usize >= meshes.len()) {
+            return Err(Error::Invalid(format!("instance {i} uses mesh {m} of {}", meshes.len())));
+        }
+        let geoms: Vec<[vk::AccelerationStructureGeometryKHR; 1]> =
+            meshes.iter().map(|m| [triangle_geometry(m)]).collect();
+        let mut blas = Vec::with_capacity(meshes.len());
+        let mut scratch = Vec::with_capacity(meshes.len());
+        let mut infos = Vec::with_capacity(meshes.len());
+        for (g, m) in geoms.iter().zip(meshes) {
+            let (a, s, info) = build_one(ctx, g, vk::AccelerationStructureTypeKHR::BOTTOM_LEVEL, flags, m.tri_count)?;
+            blas.push(a);
+            scratch.push(s);
+            infos.push(info);
+        }
+        let ranges: Vec<[vk::AccelerationStructureBuildRangeInfoKHR; 1]> = meshes
+            .iter()
+            .map(|m| {
+                [vk::AccelerationStructureBuildRangeInfoKHR { primitive_count: m.tri_count, ..Default::default() }]
+            })
+            .collect();
+        let range_refs: Vec<&[vk::AccelerationStructureBuildRangeInfoKHR]> = ranges.iter().map(|r| &r[..]).collect();
+        let ts = Timestamps::new(ctx, 2)?;
+        ctx.submit("driver BLAS builds", |cmd| {
+            ts.reset(cmd);
+            ts.write(cmd, 0);
+            unsafe { r.accel.cmd_build_acceleration_structures(cmd.0, &infos, &range_refs) };
+            accel_barrier(ctx, cmd, vk::PipelineStageFlags::ACCELERATION_STRUCTURE_BUILD_KHR);
+            ts.write(cmd, 1);
+            Ok(())
+        })?;
+        let t = ts.read_ms(2)?;
+        let blas_scratch: u64 = scratch.iter().map(|s| s.size).sum();
+        drop(scratch);
+        let addrs: Vec<vk::DeviceAddress> = blas.iter().map(|a| device_address(r, a)).collect();
+        let records: Vec<vk::AccelerationStructureInstanceKHR> = instances
+            .iter()
+            .enumerate()
+            .map(|(i, (rows, m))| instance_record(*rows, i as u32, addrs[*m as usize]))
+            .collect();
+        let buf = upload_instances(ctx, &records)?;
+        let igs = [instance_geometry(&buf)];
+        let count = instances.len() as u32;
+        let (tlas, tlas_scratch, _) = build_one(ctx, &igs, vk::AccelerationStructureTypeKHR::TOP_LEVEL, flags, count)?;
+        let mut s = RtInstances {
+            blas,
+            tlas,
+            instances: buf,
+            scratch_bytes: blas_scratch + tlas_scratch.size,
+            tlas_scratch,
+            scratch_align: r.scratch_align.max(1) as u64,
+            count,
+            flags,
+            blas_ms: t[1] - t[0],
+            tlas_ms: 0.0,
+        };
+        s.tlas_ms = s.rebuild_top(ctx)?;
+        Ok(s)
+    }
+
+    /// Bytes of every BLAS and the TLAS.
+    pub fn bytes(&self) -> u64 {
+        self.blas.iter().map(|a| a.bytes).sum::<u64>() + self.tlas.bytes
+    }
+
+    /// Rebuilds the TLAS from its instance buffer (mode BUILD, the same flags: what an engine whose
+    /// instances moved does each frame); returns its GPU ms.
+    pub fn rebuild_top(&self, ctx: &Context) -> Result<f64> {
+        let r = rt(ctx)?;
+        let igs = [instance_geometry(&self.instances)];
+        let addr = self.tlas_scratch.device_address().next_multiple_of(self.scratch_align);
+        let info = vk::AccelerationStructureBuildGeometryInfoKHR::default()
+            .ty(vk::AccelerationStructureTypeKHR::TOP_LEVEL)
+            .flags(self.flags)
+            .mode(vk::BuildAccelerationStructureModeKHR::BUILD)
+            .geometries(&igs)
+            .dst_acceleration_structure(self.tlas.raw)
+            .scratch_data(vk::DeviceOrHostAddressKHR { device_address: addr });
+        let range = [vk::AccelerationStructureBuildRangeInfoKHR { primitive_count: self.count, ..Default::default() }];
+        let ts = Timestamps::new(ctx, 2)?;
+        ctx.submit("driver TLAS build", |cmd| {
+            ts.reset(cmd);
+            ts.write(cmd, 0);
+            unsafe { r.accel.cmd_build_acceleration_structures(cmd.0, &[info], &[&range[..]]) };
+            accel_barrier(ctx, cmd, vk::PipelineStageFlags::RAY_TRACING_SHADER_KHR);
+            ts.write(cmd, 1);
+            Ok(())
+        })?;
+        let t = ts.read_ms(2)?;
+        Ok(t[1] - t[0])
     }
 }
 
@@ -427,9 +579,17 @@ impl RtPipeline {
     }
 
     /// Casts the first `push.ray_count` rays of `rays` in `push.width x push.height` invocations
-    /// (`TracePush::for_buffer`), closest or any hit by `push.flags`, into `hits`; returns the GPU
+    /// (`TracePush::for_buffer`) through `tlas` (an `RtScene`'s or an `RtInstances`'), closest or
+    /// any hit by `push.flags`, into `hits` (records of the pipeline's shaders); returns the GPU
     /// time in ms.
-    pub fn trace(&self, ctx: &Context, scene: &RtScene, push: &TracePush, rays: &Buffer, hits: &Buffer) -> Result<f64> {
+    pub fn trace(
+        &self,
+        ctx: &Context,
+        tlas: &AccelStruct,
+        push: &TracePush,
+        rays: &Buffer,
+        hits: &Buffer,
+    ) -> Result<f64> {
         let r = rt(ctx)?;
         let d = &ctx.dev.raw;
         let sls = [self.set_layout];
@@ -439,7 +599,7 @@ impl RtPipeline {
             )
         }
         .map_err(vk_err("vkAllocateDescriptorSets"))?[0];
-        let accels = [scene.tlas.raw];
+        let accels = [tlas.raw];
         let mut aw = vk::WriteDescriptorSetAccelerationStructureKHR::default().acceleration_structures(&accels);
         let b1 = [vk::DescriptorBufferInfo { buffer: rays.raw, offset: 0, range: vk::WHOLE_SIZE }];
         let b2 = [vk::DescriptorBufferInfo { buffer: hits.raw, offset: 0, range: vk::WHOLE_SIZE }];

@@ -353,7 +353,7 @@ fn render_instanced_cmd(
     let tmp = prepare_output(out)?;
     let res = (|| -> Result<()> {
         let g = gpu(device)?;
-        let s = kdtree_vk::render::instanced::GpuInstancedScene::new(&g, sc, builder.into())?;
+        let mut s = kdtree_vk::render::instanced::GpuInstancedScene::new(&g, sc, builder.into())?;
         let img = s.render(&g, &cam, kdtree_vk::render::default_light(&frame), w, h)?;
         img.save_png(&tmp)?;
         std::fs::rename(&tmp, out).with_context(|| format!("writing {}", out.display()))?;
@@ -421,8 +421,8 @@ fn animate_instanced_cmd(
             ) * glam::Affine3A::from_translation(-c);
             m.transform = spin * r.transform;
         }
-        s.set_instances(&g, &moved)?;
-        let img = s.render(&g, &cam, light, w, h)?;
+        // the instances copied, the top level rebuilt and the frame cast in one submission
+        let img = s.frame(&g, &moved, &cam, light, (w, h), out_dir.is_some())?;
         if let Some(d) = out_dir {
             img.save_png(&d.join(format!("frame_{f:04}.png")))?;
         }

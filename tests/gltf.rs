@@ -150,7 +150,7 @@ fn a_gltf_scene_traces_as_the_f64_brute_force_says() {
     let (bin, o) = geometry();
     let s = parse_gltf("scene.glb", &glb(&json(bin.len(), o, None), &bin), None).unwrap();
     s.validate().unwrap();
-    let gs = GpuInstancedScene::new(&g, &s, BuilderKind::Gpu).unwrap();
+    let mut gs = GpuInstancedScene::new(&g, &s, BuilderKind::Gpu).unwrap();
     let cam = kdtree_vk::scene::Camera::frame(&s.bounds(), 50.0, 1.0);
     let (rays, _) = kdtree_vk::render::camera_rays(&cam, 64, 64);
     let (hits, _) = gs.trace(&g, &rays, 0, u32::MAX).unwrap();

@@ -269,3 +269,40 @@ fn generated_meshes_are_closed_and_valid() {
         assert!(e.iter().all(|(&(a, b), &c)| c == 1 && e.get(&(b, a)) == Some(&1)), "{} is not closed", m.name);
     }
 }
+
+#[test]
+fn a_frame_in_one_submission_renders_what_set_instances_and_render_do() {
+    let Some(g) = gpu() else { return };
+    let scene = scatter(120, 4);
+    let cam = Camera::frame(&scene.bounds(), 45.0, 1.0);
+    let light = scene.bounds().max + Vec3::splat(5.0);
+    let mut moved = scene.clone();
+    for (i, inst) in moved.instances.iter_mut().enumerate() {
+        inst.transform = Affine3A::from_rotation_y(0.1 * i as f32) * inst.transform;
+    }
+    // the old way: upload, rebuild and render, each its own submission
+    let mut a = GpuInstancedScene::new(&g, &scene, BuilderKind::Cpu).unwrap();
+    a.set_instances(&g, &moved).unwrap();
+    let want = a.render(&g, &cam, light, 48, 40).unwrap();
+    // the frame: from the unmoved instances, moved inside the frame's own submission, twice (the
+    // second reuses every buffer)
+    let mut b = GpuInstancedScene::new(&g, &scene, BuilderKind::Cpu).unwrap();
+    for _ in 0..2 {
+        b.top_build_ms = -1.0;
+        let got = b.frame(&g, &moved, &cam, light, (48, 40), true).unwrap();
+        assert!(got.rgba == want.rgba, "the frame's pixels differ from the separate passes'");
+        assert_eq!((got.primary_hits, got.shadow_rays), (want.primary_hits, want.shadow_rays));
+        assert!(want.primary_hits > 100, "{} primary hits", want.primary_hits);
+        assert!(b.top_build_ms > 0.0);
+    }
+    // the moved instances are the ones traced: the unmoved scene's image differs
+    let still = b.frame(&g, &scene, &cam, light, (48, 40), true).unwrap();
+    assert!(still.rgba != want.rgba);
+    // a frame keeps the instance count: another count is an error, not a partial top level
+    let fewer = InstancedScene { instances: scene.instances[..100].to_vec(), ..scene.clone() };
+    let e = match b.frame(&g, &fewer, &cam, light, (48, 40), false) {
+        Ok(_) => panic!("a frame of 100 of 120 instances was taken"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("120 instances"), "{e}");
+}

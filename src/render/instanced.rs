@@ -23,6 +23,46 @@ pub struct GpuInstancedScene {
     pub colors: Buffer,
     /// Whether the scene has colours.
     pub has_colors: bool,
+    /// The render's buffers, kept between frames of one size.
+    targets: Option<Targets>,
+    /// Host-visible copy of the instances `frame` writes (grown as needed).
+    staging: Option<Buffer>,
+}
+
+/// A frame's buffers and timestamps (`GpuInstancedScene::render` and `frame`), made once per size.
+struct Targets {
+    size: (u32, u32),
+    primary: Buffer,
+    shadow_rays: Buffer,
+    shadow_hits: Buffer,
+    pixels: Buffer,
+    stats: Buffer,
+    /// the render's five timestamps
+    ts: Timestamps,
+    /// the top level's build (frame)
+    build_ts: Timestamps,
+}
+
+impl Targets {
+    fn new(ctx: &crate::vk::Context, width: u32, height: u32) -> Result<Targets> {
+        let n = super::check_size(ctx, width, height)?;
+        let hit_bytes = n * std::mem::size_of::<InstanceHit>() as u64;
+        Ok(Targets {
+            size: (width, height),
+            primary: Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?,
+            shadow_rays: Buffer::new(
+                ctx,
+                "shadow rays",
+                n * std::mem::size_of::<GpuRay>() as u64,
+                BufferUsage::Storage,
+            )?,
+            shadow_hits: Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?,
+            pixels: Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?,
+            stats: Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?,
+            ts: Timestamps::new(ctx, 5)?,
+            build_ts: Timestamps::new(ctx, 2)?,
+        })
+    }
 }
 
 impl GpuInstancedScene {
@@ -55,8 +95,17 @@ impl GpuInstancedScene {
             vec![0]
         };
         let colors = Buffer::from_slice(&gpu.ctx, "triangle colours", &packed)?;
-        let mut s =
-            GpuInstancedScene { set, top, instances: 0, top_build_ms: 0.0, mesh_build_ms: ms, colors, has_colors };
+        let mut s = GpuInstancedScene {
+            set,
+            top,
+            instances: 0,
+            top_build_ms: 0.0,
+            mesh_build_ms: ms,
+            colors,
+            has_colors,
+            targets: None,
+            staging: None,
+        };
         s.set_instances(gpu, scene)?;
         Ok(s)
     }
@@ -196,29 +245,75 @@ pub fn pack_color(c: [f32; 3]) -> u32 {
 impl GpuInstancedScene {
     /// Renders `width` x `height` pixels of the scene from `cam` with shadow rays to `light`
     /// (primary rays, shadow-ray setup, any-hit shadow rays, composite: one submission, as the
-    /// one-level `Renderer`); base colours where the scene has them.
+    /// one-level `Renderer`); base colours where the scene has them. The buffers are kept for the
+    /// next render of the same size.
     pub fn render(
-        &self,
+        &mut self,
         gpu: &Gpu,
         cam: &crate::scene::Camera,
         light: glam::Vec3,
         width: u32,
         height: u32,
     ) -> Result<super::RenderOutput> {
+        self.render_with(gpu, None, cam, light, (width, height), true)
+    }
+
+    /// One animation frame in one submission: the scene's instances (the same meshes, moved)
+    /// copied from a host-visible buffer into the top level's, the top level rebuilt
+    /// (`top_build_ms`), and the render as `render` does it; no buffer is made after the first
+    /// frame of a size. `read_image`: also read the pixels back (else `rgba` stays empty).
+    pub fn frame(
+        &mut self,
+        gpu: &Gpu,
+        scene: &InstancedScene,
+        cam: &crate::scene::Camera,
+        light: glam::Vec3,
+        (width, height): (u32, u32),
+        read_image: bool,
+    ) -> Result<super::RenderOutput> {
+        let n = scene.instances.len();
+        if n as u32 != self.instances {
+            return Err(Error::Invalid(format!(
+                "a frame moves the scene's {} instances; it got {n} (set_instances changes the count)",
+                self.instances
+            )));
+        }
+        let inst: Vec<KdInstance> = scene.instances.iter().enumerate().map(|(i, x)| x.gpu(i as u32)).collect();
+        let bytes: &[u8] = bytemuck::cast_slice(&inst);
+        if self.staging.as_ref().is_none_or(|b| b.size < bytes.len() as u64) {
+            self.staging = Some(Buffer::new(&gpu.ctx, "instance staging", bytes.len() as u64, BufferUsage::Upload)?);
+        }
+        self.staging.as_mut().expect("made above").write_mapped(bytes)?;
+        let out = self.render_with(gpu, Some(bytes.len() as u64), cam, light, (width, height), read_image)?;
+        let st = self.top.status(&gpu.ctx)?;
+        if st.instances != self.instances {
+            return Err(Error::Gpu(format!("the top level holds {} of {} instances", st.instances, self.instances)));
+        }
+        Ok(out)
+    }
+
+    /// The render, after a copy of `upload` bytes of instances from the staging buffer and a
+    /// top-level build when given.
+    fn render_with(
+        &mut self,
+        gpu: &Gpu,
+        upload: Option<u64>,
+        cam: &crate::scene::Camera,
+        light: glam::Vec3,
+        (width, height): (u32, u32),
+        read_image: bool,
+    ) -> Result<super::RenderOutput> {
         cam.validate()?;
         if !light.is_finite() {
             return Err(Error::Invalid(format!("light position is not finite: {light}")));
         }
         let ctx = &gpu.ctx;
-        let n = super::check_size(ctx, width, height)?;
-        let hit_bytes = n * std::mem::size_of::<InstanceHit>() as u64;
-        let primary = Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?;
-        let shadow_rays =
-            Buffer::new(ctx, "shadow rays", n * std::mem::size_of::<GpuRay>() as u64, BufferUsage::Storage)?;
-        let shadow_hits = Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?;
-        let pixels = Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?;
-        let stats = Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?;
-        let ts = Timestamps::new(ctx, 5)?;
+        if self.targets.as_ref().is_none_or(|t| t.size != (width, height)) {
+            self.targets = None;
+            self.targets = Some(Targets::new(ctx, width, height)?);
+        }
+        let t = self.targets.as_ref().expect("made above");
+        let n = width as u64 * height as u64;
         let tp = cam.trace_push(width, height);
         let sp = ShadePush {
             light: light.extend(super::LIGHT_INTENSITY).into(),
@@ -239,39 +334,43 @@ impl GpuInstancedScene {
             ..Default::default()
         };
         let k = &gpu.kernels;
+        let (set, top) = (&self.set, &self.top);
         ctx.submit("two-level render", |cmd| {
-            for buf in [&primary, &shadow_rays, &shadow_hits, &pixels] {
+            if let (Some(len), Some(staging)) = (upload, &self.staging) {
+                t.build_ts.reset(cmd);
+                ctx.cmd_copy(cmd, staging, top.instance_buffer(), len);
+                ctx.transfer_to_compute(cmd);
+                t.build_ts.write(cmd, 0);
+                top.record_build(ctx, k, cmd, set, self.instances)?;
+                t.build_ts.write(cmd, 1);
+                ctx.compute_to_compute(cmd);
+            }
+            for buf in [&t.primary, &t.shadow_rays, &t.shadow_hits, &t.pixels] {
                 ctx.cmd_fill(cmd, buf, SENTINEL);
             }
-            ctx.cmd_fill(cmd, &stats, 0);
+            ctx.cmd_fill(cmd, &t.stats, 0);
             ctx.transfer_to_compute(cmd);
-            ts.reset(cmd);
-            ts.write(cmd, 0);
-            record_trace(k, cmd, &self.set, &self.top, &shadow_rays, &primary, &tp);
-            ts.write(cmd, 1);
+            t.ts.reset(cmd);
+            t.ts.write(cmd, 0);
+            record_trace(k, cmd, set, top, &t.shadow_rays, &t.primary, &tp);
+            t.ts.write(cmd, 1);
             ctx.compute_to_compute(cmd);
-            record_shade(k, cmd, &self.set, &self.top, &primary, &shadow_rays, &sp);
-            ts.write(cmd, 2);
+            record_shade(k, cmd, set, top, &t.primary, &t.shadow_rays, &sp);
+            t.ts.write(cmd, 2);
             ctx.compute_to_compute(cmd);
-            record_trace(k, cmd, &self.set, &self.top, &shadow_rays, &shadow_hits, &stp);
-            ts.write(cmd, 3);
+            record_trace(k, cmd, set, top, &t.shadow_rays, &t.shadow_hits, &stp);
+            t.ts.write(cmd, 3);
             ctx.compute_to_compute(cmd);
-            record_composite(
-                k,
-                cmd,
-                &self.set,
-                &self.top,
-                &self.colors,
-                (&primary, &shadow_hits),
-                &pixels,
-                &stats,
-                &sp,
-            );
-            ts.write(cmd, 4);
+            record_composite(k, cmd, set, top, &self.colors, (&t.primary, &t.shadow_hits), &t.pixels, &t.stats, &sp);
+            t.ts.write(cmd, 4);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;
-        super::collect_render(ctx, &ts, &pixels, &stats, (width, height), true)
+        if upload.is_some() {
+            let b = t.build_ts.read_ms(2)?;
+            self.top_build_ms = b[1] - b[0];
+        }
+        super::collect_render(ctx, &t.ts, &t.pixels, &t.stats, (width, height), read_image)
     }
 }
 

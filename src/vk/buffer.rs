@@ -128,6 +128,16 @@ impl Buffer {
         Ok(b)
     }
 
+    /// Writes `bytes` at the start of a host-visible (Upload) buffer; the caller orders it before
+    /// the GPU reads it (a submission after this call does).
+    pub(crate) fn write_mapped(&mut self, bytes: &[u8]) -> Result<()> {
+        if bytes.len() as u64 > self.size {
+            return Err(Error::Invalid(format!("{} bytes into a buffer of {}", bytes.len(), self.size)));
+        }
+        self.mapped()?[..bytes.len()].copy_from_slice(bytes);
+        Ok(())
+    }
+
     fn mapped(&mut self) -> Result<&mut [u8]> {
         self.alloc
             .as_mut()

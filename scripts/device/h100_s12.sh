@@ -1,0 +1,45 @@
+#!/bin/bash
+# Twelfth session (about 6 minutes): first the two-level bench of issue 20 (10k instances of the
+# shared meshes, ~128M instanced triangles, against the driver's TLAS + BLAS, the sample checked
+# against the f64 brute force), then the f64 binary from before issue 16 (kdtree-vk.old, dda0808),
+# the ninth session's (kdtree-vk.19, 1c0ab29) and this session's (kdtree-vk.22, 743275d) on the
+# dragon, sponza and res2 in two rounds (issue 16: within 3% of the old; issue 19: the build, and
+# kdtree-vk.22r, 743275d with the split kernels' sort all through shared memory as before 6f4b250;
+# issue 18: the driver's BVH in round 1); one line a row last.
+BUDGET=${BUDGET:-540}; source .carry/common.sh
+run 40 ./kdtree-vk.22 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
+L=$S/suzanne.obj.gz,$S/teapot.obj.gz,$S/CornellBox-Sphere.obj.gz
+L=$L,$L,$S/stanford-bunny.obj.gz
+run 150 ./kdtree-vk.22 bench instances:10000:$L --no-cpu --repeat 10 --verify-size 128 \
+  --json $R/inst10k.json > $R/inst10k.md 2> $R/inst10k.err; echo "inst rc=$?" >> $R/bench_rc.txt; save
+round() {
+  for b in old 19 22 22r; do
+    anchors=--no-anchors; [ $b = 22 ] && [ $1 = 1 ] && anchors=
+    run 100 ./kdtree-vk.$b bench $S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz --no-cpu \
+      $anchors --repeat 10 --verify-size 32 --json $R/n_${b}_$1.json > $R/n_${b}_$1.md 2>&1; save
+  done
+}
+round 1
+round 2
+cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null; tail -3 $R/inst10k.err
+python3 - $R <<'PY'
+import json, sys
+r = sys.argv[1]
+try:
+    for x in json.load(open(r + '/inst10k.json')):
+        print('inst %-16s inst %d tris %d/%d | mesh %8.2f top %7.3f (%.3f-%.3f) | prim %6.3f %6.0f Mr/s shad %6.3f %6.0f Mr/s | mm %d/%d of %d agree %s | MiB %.1f/%.1f' % (
+            x['config'], x['instances'], x['triangles'], x['instanced_triangles'], x['mesh_build_ms'], x['build_ms_median'],
+            x['build_ms_min'], x['build_ms_max'], x['trace_primary_ms'], x['primary_mrays_s'], x['trace_shadow_ms'],
+            x['shadow_mrays_s'], x['mismatches'], x['shadow_mismatches'], x['rays_checked'], x.get('agreement_mismatches'),
+            (x.get('tree_bytes') or 0) / 2**20, x['gpu_memory_bytes'] / 2**20))
+except Exception as e: print('inst10k missing', e)
+for rd in (1, 2):
+    for b in ('old', '19', '22', '22r'):
+        f = '%s/n_%s_%d.json' % (r, b, rd)
+        try: rows = json.load(open(f))
+        except Exception as e: print(f, 'missing'); continue
+        for x in rows:
+            print('%d %-4s %-10s %-18s build %7.3f | prim %6.3f shad %6.3f diff %6.3f | mm %d/%d/%d' % (rd, b,
+                x['scene'][:10], x['config'][:18], x['build_ms_median'], x['trace_primary_ms'], x['trace_shadow_ms'],
+                x.get('trace_diffuse_ms', 0), x['mismatches'], x.get('shadow_mismatches', 0), x.get('diffuse_mismatches', 0)))
+PY

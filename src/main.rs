@@ -239,7 +239,7 @@ fn load_instanced(s: &str) -> Result<scene::InstancedScene> {
     let (count, list) = rest.split_once(':').unwrap_or((rest, "10"));
     let n: usize = count.parse().with_context(|| format!("instances:N[:M] needs a count, got '{s}'"))?;
     if n == 0 || n > 1 << 24 {
-        bail!("instances:N needs 1 <= N <= 2^24, got '{s}'");
+        bail!("instances:N[:M] needs 1 <= N <= 2^24, got '{s}'");
     }
     if let Ok(m) = list.parse::<usize>() {
         if m == 0 || m > 1000 {

@@ -31,38 +31,9 @@ pub struct GpuInstancedScene {
 
 /// A frame's buffers and timestamps (`GpuInstancedScene::render` and `frame`), made once per size.
 struct Targets {
-    size: (u32, u32),
-    primary: Buffer,
-    shadow_rays: Buffer,
-    shadow_hits: Buffer,
-    pixels: Buffer,
-    stats: Buffer,
-    /// the render's five timestamps
-    ts: Timestamps,
+    f: super::FrameBuffers,
     /// the top level's build (frame)
     build_ts: Timestamps,
-}
-
-impl Targets {
-    fn new(ctx: &crate::vk::Context, width: u32, height: u32) -> Result<Targets> {
-        let n = super::check_size(ctx, width, height)?;
-        let hit_bytes = n * std::mem::size_of::<InstanceHit>() as u64;
-        Ok(Targets {
-            size: (width, height),
-            primary: Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?,
-            shadow_rays: Buffer::new(
-                ctx,
-                "shadow rays",
-                n * std::mem::size_of::<GpuRay>() as u64,
-                BufferUsage::Storage,
-            )?,
-            shadow_hits: Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?,
-            pixels: Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?,
-            stats: Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?,
-            ts: Timestamps::new(ctx, 5)?,
-            build_ts: Timestamps::new(ctx, 2)?,
-        })
-    }
 }
 
 impl GpuInstancedScene {
@@ -308,11 +279,14 @@ impl GpuInstancedScene {
             return Err(Error::Invalid(format!("light position is not finite: {light}")));
         }
         let ctx = &gpu.ctx;
-        if self.targets.as_ref().is_none_or(|t| t.size != (width, height)) {
+        if self.targets.as_ref().is_none_or(|t| t.f.size != (width, height)) {
             self.targets = None;
-            self.targets = Some(Targets::new(ctx, width, height)?);
+            let hit_bytes = std::mem::size_of::<InstanceHit>() as u64;
+            let f = super::FrameBuffers::new(ctx, (width, height), hit_bytes)?;
+            self.targets = Some(Targets { f, build_ts: Timestamps::new(ctx, 2)? });
         }
         let t = self.targets.as_ref().expect("made above");
+        let f = &t.f;
         let n = width as u64 * height as u64;
         let tp = cam.trace_push(width, height);
         let sp = ShadePush {
@@ -345,24 +319,19 @@ impl GpuInstancedScene {
                 t.build_ts.write(cmd, 1);
                 ctx.compute_to_compute(cmd);
             }
-            for buf in [&t.primary, &t.shadow_rays, &t.shadow_hits, &t.pixels] {
-                ctx.cmd_fill(cmd, buf, SENTINEL);
-            }
-            ctx.cmd_fill(cmd, &t.stats, 0);
-            ctx.transfer_to_compute(cmd);
-            t.ts.reset(cmd);
-            t.ts.write(cmd, 0);
-            record_trace(k, cmd, set, top, &t.shadow_rays, &t.primary, &tp);
-            t.ts.write(cmd, 1);
+            f.record_clear(ctx, cmd);
+            f.ts.write(cmd, 0);
+            record_trace(k, cmd, set, top, &f.shadow_rays, &f.primary, &tp);
+            f.ts.write(cmd, 1);
             ctx.compute_to_compute(cmd);
-            record_shade(k, cmd, set, top, &t.primary, &t.shadow_rays, &sp);
-            t.ts.write(cmd, 2);
+            record_shade(k, cmd, set, top, &f.primary, &f.shadow_rays, &sp);
+            f.ts.write(cmd, 2);
             ctx.compute_to_compute(cmd);
-            record_trace(k, cmd, set, top, &t.shadow_rays, &t.shadow_hits, &stp);
-            t.ts.write(cmd, 3);
+            record_trace(k, cmd, set, top, &f.shadow_rays, &f.shadow_hits, &stp);
+            f.ts.write(cmd, 3);
             ctx.compute_to_compute(cmd);
-            record_composite(k, cmd, set, top, &self.colors, (&t.primary, &t.shadow_hits), &t.pixels, &t.stats, &sp);
-            t.ts.write(cmd, 4);
+            record_composite(k, cmd, set, top, &self.colors, (&f.primary, &f.shadow_hits), &f.pixels, &f.stats, &sp);
+            f.ts.write(cmd, 4);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;
@@ -370,7 +339,7 @@ impl GpuInstancedScene {
             let b = t.build_ts.read_ms(2)?;
             self.top_build_ms = b[1] - b[0];
         }
-        super::collect_render(ctx, &t.ts, &t.pixels, &t.stats, (width, height), read_image)
+        f.collect(ctx, read_image)
     }
 }
 

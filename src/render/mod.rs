@@ -147,33 +147,59 @@ impl Default for RenderOptions {
 pub struct Renderer {
     /// Shortcuts of the ray cast (all on by default).
     pub options: RenderOptions,
-    width: u32,
-    height: u32,
-    primary: Buffer,
-    shadow_rays: Buffer,
-    shadow_hits: Buffer,
-    pixels: Buffer,
-    stats: Buffer,
-    ts: Timestamps,
+    f: FrameBuffers,
+}
+
+/// One image size's render buffers: primary hits (records of `hit_bytes` each), shadow rays and
+/// their hits, pixels, the composite's counts and the five timestamps. The one-level `Renderer`
+/// and the two-level scene's render both keep one.
+pub(crate) struct FrameBuffers {
+    pub(crate) size: (u32, u32),
+    pub(crate) primary: Buffer,
+    pub(crate) shadow_rays: Buffer,
+    pub(crate) shadow_hits: Buffer,
+    pub(crate) pixels: Buffer,
+    pub(crate) stats: Buffer,
+    pub(crate) ts: Timestamps,
+}
+
+impl FrameBuffers {
+    pub(crate) fn new(ctx: &Context, (width, height): (u32, u32), hit_bytes: u64) -> Result<FrameBuffers> {
+        let n = check_size(ctx, width, height)?;
+        let ray_bytes = n * std::mem::size_of::<GpuRay>() as u64;
+        Ok(FrameBuffers {
+            size: (width, height),
+            primary: Buffer::new(ctx, "primary hits", n * hit_bytes, BufferUsage::Storage)?,
+            shadow_rays: Buffer::new(ctx, "shadow rays", ray_bytes, BufferUsage::Storage)?,
+            shadow_hits: Buffer::new(ctx, "shadow hits", n * hit_bytes, BufferUsage::Storage)?,
+            pixels: Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?,
+            stats: Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?,
+            ts: Timestamps::new(ctx, 5)?,
+        })
+    }
+
+    /// Records the sentinel fills (hits, rays, pixels), zeroed counts and the timestamps' reset;
+    /// exit: visible to compute.
+    pub(crate) fn record_clear(&self, ctx: &Context, cmd: Cmd) {
+        for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
+            ctx.cmd_fill(cmd, buf, SENTINEL);
+        }
+        ctx.cmd_fill(cmd, &self.stats, 0);
+        ctx.transfer_to_compute(cmd);
+        self.ts.reset(cmd);
+    }
+
+    /// The render's output after its submission completed (`collect_render`).
+    pub(crate) fn collect(&self, ctx: &Context, read_image: bool) -> Result<RenderOutput> {
+        collect_render(ctx, &self.ts, &self.pixels, &self.stats, self.size, read_image)
+    }
 }
 
 impl Renderer {
     /// Allocates the buffers for `width` x `height` pixels.
     pub fn new(ctx: &Context, width: u32, height: u32) -> Result<Renderer> {
-        let n = check_size(ctx, width, height)?;
-        let hit_bytes = n * std::mem::size_of::<GpuHit>() as u64;
-        let ray_bytes = n * std::mem::size_of::<GpuRay>() as u64;
-        Ok(Renderer {
-            options: RenderOptions::default(),
-            width,
-            height,
-            primary: Buffer::new(ctx, "primary hits", hit_bytes, BufferUsage::Storage)?,
-            shadow_rays: Buffer::new(ctx, "shadow rays", ray_bytes, BufferUsage::Storage)?,
-            shadow_hits: Buffer::new(ctx, "shadow hits", hit_bytes, BufferUsage::Storage)?,
-            pixels: Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?,
-            stats: Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?,
-            ts: Timestamps::new(ctx, 5)?,
-        })
+        let f = FrameBuffers::new(ctx, (width, height), std::mem::size_of::<GpuHit>() as u64)?;
+        Ok(Renderer { options: RenderOptions::default(), f })
     }
 
     /// Renders with primary rays from `cam` and shadow rays to `light`, in one submission.
@@ -210,7 +236,7 @@ impl Renderer {
         if !light.is_finite() {
             return Err(Error::Invalid(format!("light position is not finite: {light}")));
         }
-        let (width, height) = (self.width, self.height);
+        let (width, height) = self.f.size;
         let n = width as u64 * height as u64;
         let mut tp = cam.trace_push(width, height);
         tp.mode = TRACE_MODE_CAMERA;
@@ -233,24 +259,20 @@ impl Renderer {
             mask: u32::MAX,
             ..Default::default()
         };
-        let ts = &self.ts;
-        for buf in [&self.primary, &self.shadow_rays, &self.shadow_hits, &self.pixels] {
-            ctx.cmd_fill(cmd, buf, SENTINEL);
-        }
-        ctx.cmd_fill(cmd, &self.stats, 0);
-        ctx.transfer_to_compute(cmd);
-        ts.reset(cmd);
+        let f = &self.f;
+        let ts = &f.ts;
+        f.record_clear(ctx, cmd);
         ts.write(cmd, 0);
-        record_trace(k, cmd, b, &self.shadow_rays, &self.primary, &tp);
+        record_trace(k, cmd, b, &f.shadow_rays, &f.primary, &tp);
         ts.write(cmd, 1);
         ctx.compute_to_compute(cmd);
-        record_shade(k, cmd, b, &self.primary, &self.shadow_rays, &sp);
+        record_shade(k, cmd, b, &f.primary, &f.shadow_rays, &sp);
         ts.write(cmd, 2);
         ctx.compute_to_compute(cmd);
-        record_trace(k, cmd, b, &self.shadow_rays, &self.shadow_hits, &stp);
+        record_trace(k, cmd, b, &f.shadow_rays, &f.shadow_hits, &stp);
         ts.write(cmd, 3);
         ctx.compute_to_compute(cmd);
-        record_composite(k, cmd, b, &self.primary, &self.shadow_hits, &self.pixels, &self.stats, &sp);
+        record_composite(k, cmd, b, &f.primary, &f.shadow_hits, &f.pixels, &f.stats, &sp);
         ts.write(cmd, 4);
         ctx.compute_to_transfer(cmd);
         Ok(())
@@ -258,7 +280,7 @@ impl Renderer {
 
     /// Timings (and the image) of the last recorded render, after its submission completed.
     pub fn finish(&self, ctx: &Context, read_image: bool) -> Result<RenderOutput> {
-        collect_render(ctx, &self.ts, &self.pixels, &self.stats, (self.width, self.height), read_image)
+        self.f.collect(ctx, read_image)
     }
 }
 
@@ -266,7 +288,7 @@ impl Renderer {
 /// composite), the pixels (with `read_image`; an error names one still holding the sentinel) and
 /// the composite pass's counts (an error if any ray hit a traversal fault). The one-level
 /// `Renderer` and the two-level scene's render both end here.
-pub(crate) fn collect_render(
+fn collect_render(
     ctx: &Context,
     ts: &Timestamps,
     pixels: &Buffer,
@@ -310,7 +332,7 @@ pub(crate) fn collect_render(
 impl Renderer {
     /// The primary hits of the last `render`, row-major.
     pub fn primary_hits(&self, ctx: &Context) -> Result<Vec<GpuHit>> {
-        ctx.read(&self.primary, (self.width * self.height) as usize)
+        ctx.read(&self.f.primary, (self.f.size.0 * self.f.size.1) as usize)
     }
 }
 

@@ -2,10 +2,11 @@
 # Twelfth session (about 6 minutes): first the two-level bench of issue 20 (10k instances of the
 # shared meshes, ~128M instanced triangles, against the driver's TLAS + BLAS, the sample checked
 # against the f64 brute force), then the f64 binary from before issue 16 (kdtree-vk.old, dda0808),
-# the ninth session's (kdtree-vk.19, 1c0ab29) and this session's (kdtree-vk.22, 743275d) on the
+# the ninth session's (kdtree-vk.19, 1c0ab29) and this session's (kdtree-vk.22, 238a6a1) on the
 # dragon, sponza and res2 in two rounds (issue 16: within 3% of the old; issue 19: the build, and
 # kdtree-vk.22r, 743275d with the split kernels' sort all through shared memory as before 6f4b250;
-# issue 18: the driver's BVH in round 1); one line a row last.
+# issue 18: the driver's BVH in round 1), with 238a6a1's stress and gpu test binaries between the
+# rounds (issue 16: the f64-free path's suite on the device); one line a row last.
 BUDGET=${BUDGET:-540}; source .carry/common.sh
 run 40 ./kdtree-vk.22 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 L=$S/suzanne.obj.gz,$S/teapot.obj.gz,$S/CornellBox-Sphere.obj.gz
@@ -20,8 +21,12 @@ round() {
   done
 }
 round 1
+for n in stress gpu; do
+  run 120 tests/$n --test-threads 4 > $R/test_$n.txt 2>&1; echo "$n rc=$?" >> $R/tests_rc.txt; save
+done
 round 2
-cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null; tail -3 $R/inst10k.err
+cat $R/device.txt $R/skipped.txt $R/bench_rc.txt $R/tests_rc.txt 2>/dev/null; tail -3 $R/inst10k.err
+grep -h "test result" $R/test_*.txt
 python3 - $R <<'PY'
 import json, sys
 r = sys.argv[1]

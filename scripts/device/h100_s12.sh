@@ -8,7 +8,7 @@
 # issue 18: the driver's BVH in round 1), with 238a6a1's stress and gpu test binaries between the
 # rounds (issue 16: the f64-free path's suite on the device); one line a row last.
 BUDGET=${BUDGET:-540}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
-run 40 ./kdtree-vk.22 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
+run 15 ./kdtree-vk.22 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 L=$S/suzanne.obj.gz,$S/teapot.obj.gz,$S/CornellBox-Sphere.obj.gz
 L=$L,$L,$S/stanford-bunny.obj.gz
 run 150 ./kdtree-vk.22 bench instances:10000:$L --no-cpu --repeat 10 --verify-size 128 \

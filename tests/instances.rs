@@ -305,4 +305,14 @@ fn a_frame_in_one_submission_renders_what_set_instances_and_render_do() {
         Err(e) => e.to_string(),
     };
     assert!(e.contains("120 instances"), "{e}");
+    // bad instances are errors naming them, as `new`'s
+    let mut bad = scene.clone();
+    bad.instances[7].transform.translation.y = f32::NAN;
+    let e = b.frame(&g, &bad, &cam, light, (48, 40), false).err().expect("a NaN transform").to_string();
+    assert!(e.contains("instance 7 has a non-finite transform"), "{e}");
+    bad.instances[7] = scene.instances[7];
+    bad.meshes.push(shapes::sphere(4, 6));
+    bad.instances[9].mesh = 4;
+    let e = b.set_instances(&g, &bad).expect_err("a mesh the set lacks").to_string();
+    assert!(e.contains("instance 9 uses mesh 4 but the GPU scene holds 4 meshes"), "{e}");
 }

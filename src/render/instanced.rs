@@ -83,6 +83,7 @@ impl GpuInstancedScene {
 
     /// Uploads the scene's instances (same meshes, moved or changed) and rebuilds the top level.
     pub fn set_instances(&mut self, gpu: &Gpu, scene: &InstancedScene) -> Result<TlasStatus> {
+        self.check_instances(scene)?;
         if scene.instances.len() > self.top.capacity() as usize {
             self.top = TopLevel::new(&gpu.ctx, scene.instances.len() as u32)?;
         }
@@ -90,6 +91,20 @@ impl GpuInstancedScene {
         self.top.upload(&gpu.ctx, &inst)?;
         self.instances = inst.len() as u32;
         self.rebuild(gpu)
+    }
+
+    /// The instances' host checks (`InstancedScene::validate_instances`) and their meshes against
+    /// this scene's set.
+    fn check_instances(&self, scene: &InstancedScene) -> Result<()> {
+        scene.validate_instances()?;
+        let have = self.set.mesh_count();
+        match scene.instances.iter().position(|x| x.mesh >= have) {
+            Some(i) => Err(Error::Scene(format!(
+                "{}: instance {i} uses mesh {} but the GPU scene holds {have} meshes",
+                scene.name, scene.instances[i].mesh
+            ))),
+            None => Ok(()),
+        }
     }
 
     /// Rebuilds the top level from the instance buffer as it is (one submission, GPU-timed).
@@ -242,6 +257,7 @@ impl GpuInstancedScene {
         (width, height): (u32, u32),
         read_image: bool,
     ) -> Result<super::RenderOutput> {
+        self.check_instances(scene)?;
         let n = scene.instances.len();
         if n as u32 != self.instances {
             return Err(Error::Invalid(format!(

@@ -78,6 +78,32 @@ impl InstancedScene {
         for m in &self.meshes {
             m.validate()?;
         }
+        self.validate_instances()?;
+        if !self.colors.is_empty() {
+            if self.colors.len() != self.meshes.len() {
+                return Err(Error::Scene(format!(
+                    "{n}: colours for {} of {} meshes",
+                    self.colors.len(),
+                    self.meshes.len()
+                )));
+            }
+            for (k, (c, m)) in self.colors.iter().zip(&self.meshes).enumerate() {
+                if !c.is_empty() && c.len() != m.triangle_count() {
+                    return Err(Error::Scene(format!(
+                        "{n}: mesh {k} has {} triangles but {} colours",
+                        m.triangle_count(),
+                        c.len()
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The instances' part of `validate` (mesh ids in range, transforms finite and invertible),
+    /// without the meshes': what a frame that only moved instances needs checked.
+    pub fn validate_instances(&self) -> Result<()> {
+        let n = &self.name;
         for (i, inst) in self.instances.iter().enumerate() {
             if inst.mesh as usize >= self.meshes.len() {
                 return Err(Error::Scene(format!(
@@ -96,24 +122,6 @@ impl InstancedScene {
                 return Err(Error::Scene(format!(
                     "{n}: instance {i} has a singular transform (determinant {det:e}): it cannot be inverted"
                 )));
-            }
-        }
-        if !self.colors.is_empty() {
-            if self.colors.len() != self.meshes.len() {
-                return Err(Error::Scene(format!(
-                    "{n}: colours for {} of {} meshes",
-                    self.colors.len(),
-                    self.meshes.len()
-                )));
-            }
-            for (k, (c, m)) in self.colors.iter().zip(&self.meshes).enumerate() {
-                if !c.is_empty() && c.len() != m.triangle_count() {
-                    return Err(Error::Scene(format!(
-                        "{n}: mesh {k} has {} triangles but {} colours",
-                        m.triangle_count(),
-                        c.len()
-                    )));
-                }
             }
         }
         Ok(())

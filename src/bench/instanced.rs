@@ -4,7 +4,7 @@
 //! one shadow ray per primary hit of ours (any hit). A sample of each buffer is checked against the
 //! f64 brute force over every instance (`closest_hits_instanced`), for ours and the driver's alike.
 use super::workload::sample_tiles;
-use super::{median, set_times, warm_up, BenchOptions, BenchRow};
+use super::{set_build_times, set_times, warm_up, BenchOptions, BenchRow};
 use crate::gpu_types::{GpuRay, InstanceHit, TracePush, KD_SKIPPED, SENTINEL, TRACE_FLAG_ANY_HIT};
 use crate::render::instanced::{compare_instanced, GpuInstancedScene};
 use crate::render::reference::{closest_hits_instanced, RefInstHit};
@@ -111,12 +111,6 @@ pub fn bench_instanced(
         }
     }
     Ok(rows)
-}
-
-fn set_build_times(row: &mut BenchRow, times: &mut [f64]) {
-    row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
-    row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
-    row.build_ms_median = median(times);
 }
 
 fn set_time_to_image(row: &mut BenchRow) {

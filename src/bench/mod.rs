@@ -336,6 +336,13 @@ fn trace(
     Ok(())
 }
 
+/// The row's median, fastest and slowest build of `times`.
+fn set_build_times(row: &mut BenchRow, times: &mut [f64]) {
+    row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
+    row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
+    row.build_ms_median = median(times);
+}
+
 /// Medians of the primary, shadow and diffuse times, and rays per second of the `active` rays.
 fn set_times(row: &mut BenchRow, o: &BenchOptions, active: [u64; 3], t: &mut [Vec<f64>; 3]) {
     let ms = t.each_mut().map(|v| median(v));
@@ -439,9 +446,7 @@ pub fn bench_scene(
         }
         let tree = tree.unwrap();
         let mut row = BenchRow { config: "cpu_reference".into(), ..base.clone() };
-        row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
-        row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
-        row.build_ms_median = median(&mut times);
+        set_build_times(&mut row, &mut times);
         cpu_sah = Some(sah::tree_cost(&tree, &Default::default()));
         quality(mesh, &tree, cpu_sah, &mut row);
         progress("cpu trace");
@@ -700,9 +705,7 @@ fn bench_anchor(
         sah_ratio: f64::NAN,
         ..Default::default()
     };
-    row.build_ms_min = times.iter().copied().fold(f64::MAX, f64::min);
-    row.build_ms_max = times.iter().copied().fold(0.0, f64::max);
-    row.build_ms_median = median(&mut times);
+    set_build_times(&mut row, &mut times);
     // the size only: a failed query leaves null (and says why) rather than losing the timed rows
     row.tree_bytes = match RtScene::compacted_bytes(ctx, m, fast_trace) {
         Ok(b) => Some(b),

@@ -327,8 +327,6 @@ pub struct RtInstances {
     flags: vk::BuildAccelerationStructureFlagsKHR,
     /// GPU ms of the bottom-level builds (every mesh, one submission).
     pub blas_ms: f64,
-    /// GPU ms of the first top-level build.
-    pub tlas_ms: f64,
     /// Bytes of the bottom-level builds' scratch (freed after them) and the top level's (kept).
     pub scratch_bytes: u64,
 }
@@ -387,7 +385,7 @@ impl RtInstances {
         let igs = [instance_geometry(&buf)];
         let count = instances.len() as u32;
         let (tlas, tlas_scratch, _) = build_one(ctx, &igs, vk::AccelerationStructureTypeKHR::TOP_LEVEL, flags, count)?;
-        let mut s = RtInstances {
+        let s = RtInstances {
             blas,
             tlas,
             instances: buf,
@@ -397,9 +395,8 @@ impl RtInstances {
             count,
             flags,
             blas_ms: t[1] - t[0],
-            tlas_ms: 0.0,
         };
-        s.tlas_ms = s.rebuild_top(ctx)?;
+        s.rebuild_top(ctx)?;
         Ok(s)
     }
 

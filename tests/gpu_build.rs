@@ -52,7 +52,11 @@ fn gpu_trees_pass_checker_and_match_cpu_sah() {
         rows.push(format!("{}: gpu {sg:.2} cpu {sc:.2} ratio {:.4}", m.name, sg / sc));
         assert!(sg <= sc * 1.10, "{}: GPU SAH {sg} is more than 10% above the CPU's {sc}", m.name);
         let info = gb.gpu.unwrap();
-        assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels > 1);
+        assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels >= 1);
+        // one level only where the root is the one subtree root (a scene of at most
+        // BUILD_SUBTREE_MAX triangles: the subtree pass builds the rest)
+        let one_subtree = info.level_stats[0][6] == 1 && info.phases.phases.subtree_ms > 0.0;
+        assert!(info.levels > 1 || one_subtree, "{}: {} level(s), {:?}", m.name, info.levels, info.level_stats);
         // an overflow re-runs the whole build: the first capacities must hold the shared scenes
         assert_eq!(info.retries, 0, "{}: the default capacities overflowed: every build runs twice", m.name);
     }

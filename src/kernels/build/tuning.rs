@@ -9,7 +9,9 @@ use crate::vk::Context;
 /// levels, instead of the levels going on down to the leaves).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SubtreePass {
-    /// For scenes of at least this many triangles.
+    /// For scenes of at least this many triangles, and for scenes small enough to be one subtree
+    /// (at most `BUILD_SUBTREE_MAX` triangles: the root is the only subtree root and no level but
+    /// the first runs).
     FromTriangles(u32),
     /// For every scene.
     Always,
@@ -20,7 +22,7 @@ pub enum SubtreePass {
 impl SubtreePass {
     pub(crate) fn runs(self, n: u32) -> bool {
         match self {
-            SubtreePass::FromTriangles(t) => n >= t,
+            SubtreePass::FromTriangles(t) => n >= t || n <= BUILD_SUBTREE_MAX,
             SubtreePass::Always => true,
             SubtreePass::Never => false,
         }
@@ -61,7 +63,9 @@ pub struct Tuning {
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
 /// threads, mid split 128, subtree pass 64, tiny nodes up to 16 references, the mid kernel up to
 /// 256, the node scan by look-back, the subtree pass from 500k triangles (it paid on the 871k
-/// dragon and the 4M terrain and cost ~0.4 ms on the 66k sponza and the 203k dragon).
+/// dragon and the 4M terrain and cost ~0.4 ms on the 66k sponza and the 203k dragon) and for
+/// scenes that are one subtree (the 34-triangle Cornell box: a third of the levels' build time on
+/// the H200, eleventh session).
 const H100: Tuning = Tuning {
     split_wg: 512,
     mid_wg: 128,

@@ -1,0 +1,63 @@
+#!/bin/bash
+# Thirteenth session (about 7 minutes): the twelfth session's list with this session's binary
+# (kdtree-vk.23: the subtree pass for scenes of at most 64 triangles too, issue 19) in front:
+# 1. issue 20's two-level bench (10k instances of the shared meshes, ~128M instanced triangles,
+#    against the driver's TLAS + BLAS, the sample checked against the f64 brute force);
+# 2. the four small scenes and the dragon with .23 and .22 (238a6a1) and the driver's BVH
+#    (issue 19 Must 2: scenes of at most 10k triangles <= 0.5 ms; the run-5 rule on the dragon);
+# 3. `stats` of suzanne and the teapot with .23 (per-level phases: where a small scene's level goes);
+# 4. the dragon, sponza and res2 with .23 (with the driver's BVH: issue 18), .old (dda0808:
+#    issue 16's 3% bar), .19 (1c0ab29) and .22r (743275d with the split sort all through shared
+#    memory: issue 19's suspect);
+# 5. 238a6a1's stress and gpu test binaries (issue 16 on the device); 6. round 4 again (noise).
+# One line a row last.
+BUDGET=${BUDGET:-540}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
+run 15 ./kdtree-vk.23 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
+L=$S/suzanne.obj.gz,$S/teapot.obj.gz,$S/CornellBox-Sphere.obj.gz
+L=$L,$L,$S/stanford-bunny.obj.gz
+run 150 ./kdtree-vk.23 bench instances:10000:$L --no-cpu --repeat 10 --verify-size 128 \
+  --json $R/inst10k.json > $R/inst10k.md 2> $R/inst10k.err; echo "inst rc=$?" >> $R/bench_rc.txt; save
+SMALL="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz $S/dragon_vrip.obj.gz"
+for b in 23 22; do
+  anchors=--no-anchors; [ $b = 23 ] && anchors=
+  run 90 ./kdtree-vk.$b bench $SMALL --no-cpu $anchors --repeat 10 --verify-size 32 \
+    --json $R/s_${b}_1.json > $R/s_${b}_1.md 2>&1; save
+done
+for sc in suzanne teapot; do run 20 ./kdtree-vk.23 stats $S/$sc.obj.gz --warmup 10 > $R/stats_$sc.txt 2>&1; done; save
+round() {
+  for b in 23 old 19 22r; do   # in order of need: a short budget cuts the last
+    anchors=--no-anchors; [ $b = 23 ] && [ $1 = 1 ] && anchors=
+    run 100 ./kdtree-vk.$b bench $S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz --no-cpu \
+      $anchors --repeat 10 --verify-size 32 --json $R/n_${b}_$1.json > $R/n_${b}_$1.md 2>&1; save
+  done
+}
+round 1
+for n in stress gpu; do   # (when budget is left)
+  run 120 tests/$n --test-threads 4 > $R/test_$n.txt 2>&1; echo "$n rc=$?" >> $R/tests_rc.txt; save
+done
+round 2
+cat $R/device.txt $R/skipped.txt $R/bench_rc.txt $R/tests_rc.txt 2>/dev/null; tail -3 $R/inst10k.err
+grep -h "test result" $R/test_*.txt
+grep -h "^build\|phases" $R/stats_*.txt
+python3 - $R <<'PY'
+import json, sys
+r = sys.argv[1]
+try:
+    for x in json.load(open(r + '/inst10k.json')):
+        print('inst %-16s inst %d tris %d/%d | mesh %8.2f top %7.3f (%.3f-%.3f) | prim %6.3f %6.0f Mr/s shad %6.3f %6.0f Mr/s | mm %d/%d of %d agree %s | MiB %.1f/%.1f' % (
+            x['config'], x['instances'], x['triangles'], x['instanced_triangles'], x['mesh_build_ms'], x['build_ms_median'],
+            x['build_ms_min'], x['build_ms_max'], x['trace_primary_ms'], x['primary_mrays_s'], x['trace_shadow_ms'],
+            x['shadow_mrays_s'], x['mismatches'], x['shadow_mismatches'], x['rays_checked'], x.get('agreement_mismatches'),
+            (x.get('tree_bytes') or 0) / 2**20, x['gpu_memory_bytes'] / 2**20))
+except Exception as e: print('inst10k missing', e)
+def rows(f, tag):
+    try: rs = json.load(open(f))
+    except Exception as e: print(f, 'missing'); return
+    for x in rs:
+        print('%-6s %-10s %-18s build %7.3f | prim %6.3f shad %6.3f diff %6.3f | mm %d/%d/%d' % (tag,
+            x['scene'][:10], x['config'][:18], x['build_ms_median'], x['trace_primary_ms'], x['trace_shadow_ms'],
+            x.get('trace_diffuse_ms', 0), x['mismatches'], x.get('shadow_mismatches', 0), x.get('diffuse_mismatches', 0)))
+for b in ('23', '22'): rows('%s/s_%s_1.json' % (r, b), 's ' + b)
+for rd in (1, 2):
+    for b in ('old', '19', '23', '22r'): rows('%s/n_%s_%d.json' % (r, b, rd), '%d %s' % (rd, b))
+PY

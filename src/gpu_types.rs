@@ -233,6 +233,12 @@ pub struct TlasHeader {
     pub mesh_count: u32,
 }
 
+impl TlasHeader {
+    /// Byte offset of the status words (instance count, root, bad instances, mesh count), which
+    /// a frame copies into its readback.
+    pub const STATUS: u64 = std::mem::offset_of!(TlasHeader, instance_count) as u64;
+}
+
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable, Default)]
 /// A top-level node: both children's bounds, child references in the w components' bits.

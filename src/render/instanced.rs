@@ -272,9 +272,10 @@ impl GpuInstancedScene {
         }
         self.staging.as_mut().expect("made above").write_mapped(bytes)?;
         let out = self.render_with(gpu, Some(bytes.len() as u64), cam, light, (width, height), read_image)?;
-        let st = self.top.status(&gpu.ctx)?;
-        if st.instances != self.instances {
-            return Err(Error::Gpu(format!("the top level holds {} of {} instances", st.instances, self.instances)));
+        // the top level's instance count, read back in the frame's submission (render_with)
+        let w = self.targets.as_ref().expect("made by render_with").f.readback_words(&gpu.ctx)?;
+        if w[4] != self.instances {
+            return Err(Error::Gpu(format!("the top level holds {} of {} instances", w[4], self.instances)));
         }
         Ok(out)
     }
@@ -349,6 +350,8 @@ impl GpuInstancedScene {
             record_composite(k, cmd, set, top, &self.colors, (&f.primary, &f.shadow_hits), &f.pixels, &f.stats, &sp);
             f.ts.write(cmd, 4);
             ctx.compute_to_transfer(cmd);
+            // the counts, and the top level's status words (instance count first) after them
+            f.record_readback(ctx, cmd, Some((top.tree(), TlasHeader::STATUS)));
             Ok(())
         })?;
         if upload.is_some() {

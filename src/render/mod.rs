@@ -151,8 +151,10 @@ pub struct Renderer {
 }
 
 /// One image size's render buffers: primary hits (records of `hit_bytes` each), shadow rays and
-/// their hits, pixels, the composite's counts and the five timestamps. The one-level `Renderer`
-/// and the two-level scene's render both keep one.
+/// their hits, pixels, the composite's counts, the five timestamps and a host-visible readback
+/// of `READBACK_WORDS` words (the counts, then what the caller copies there: the two-level
+/// scene's top-level status), so a frame's small results come back in its own submission. The
+/// one-level `Renderer` and the two-level scene's render both keep one.
 pub(crate) struct FrameBuffers {
     pub(crate) size: (u32, u32),
     pub(crate) primary: Buffer,
@@ -160,8 +162,12 @@ pub(crate) struct FrameBuffers {
     pub(crate) shadow_hits: Buffer,
     pub(crate) pixels: Buffer,
     pub(crate) stats: Buffer,
+    pub(crate) readback: Buffer,
     pub(crate) ts: Timestamps,
 }
+
+/// Words of `FrameBuffers::readback`: the composite's four counts, then four of the caller's.
+pub(crate) const READBACK_WORDS: usize = 8;
 
 impl FrameBuffers {
     pub(crate) fn new(ctx: &Context, (width, height): (u32, u32), hit_bytes: u64) -> Result<FrameBuffers> {
@@ -174,6 +180,7 @@ impl FrameBuffers {
             shadow_hits: Buffer::new(ctx, "shadow hits", n * hit_bytes, BufferUsage::Storage)?,
             pixels: Buffer::new(ctx, "pixels", n * 4, BufferUsage::Storage)?,
             stats: Buffer::new(ctx, "render stats", 16, BufferUsage::Storage)?,
+            readback: Buffer::new(ctx, "render readback", READBACK_WORDS as u64 * 4, BufferUsage::Readback)?,
             ts: Timestamps::new(ctx, 5)?,
         })
     }
@@ -189,9 +196,31 @@ impl FrameBuffers {
         self.ts.reset(cmd);
     }
 
+    /// Records, after the composite (entry: compute -> transfer), the copy of its counts into the
+    /// readback, and of `extra` (a buffer, an offset, four words) after them; exit: visible to
+    /// the host.
+    pub(crate) fn record_readback(&self, ctx: &Context, cmd: Cmd, extra: Option<(&Buffer, u64)>) {
+        ctx.cmd_copy(cmd, &self.stats, &self.readback, 16);
+        if let Some((b, offset)) = extra {
+            ctx.cmd_copy_at(cmd, (b, offset), (&self.readback, 16), 16);
+        }
+        ctx.transfer_to_host(cmd);
+    }
+
+    /// The readback's words after the submission that recorded `record_readback` completed.
+    pub(crate) fn readback_words(&self, ctx: &Context) -> Result<[u32; READBACK_WORDS]> {
+        let bytes = ctx.read_mapped(&self.readback)?;
+        let mut w = [0u32; READBACK_WORDS];
+        for (i, c) in bytes.chunks_exact(4).take(READBACK_WORDS).enumerate() {
+            w[i] = u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+        }
+        Ok(w)
+    }
+
     /// The render's output after its submission completed (`collect_render`).
     pub(crate) fn collect(&self, ctx: &Context, read_image: bool) -> Result<RenderOutput> {
-        collect_render(ctx, &self.ts, &self.pixels, &self.stats, self.size, read_image)
+        let w = self.readback_words(ctx)?;
+        collect_render(ctx, &self.ts, &self.pixels, [w[0], w[1], w[2], w[3]], self.size, read_image)
     }
 }
 
@@ -275,6 +304,7 @@ impl Renderer {
         record_composite(k, cmd, b, &f.primary, &f.shadow_hits, &f.pixels, &f.stats, &sp);
         ts.write(cmd, 4);
         ctx.compute_to_transfer(cmd);
+        f.record_readback(ctx, cmd, None);
         Ok(())
     }
 
@@ -286,13 +316,14 @@ impl Renderer {
 
 /// A render's output after its submission: the five timestamps of `ts` (primary, shade, shadow,
 /// composite), the pixels (with `read_image`; an error names one still holding the sentinel) and
-/// the composite pass's counts (an error if any ray hit a traversal fault). The one-level
+/// the composite pass's counts `st`, read back in the render's submission (an error if any ray
+/// hit a traversal fault). The one-level
 /// `Renderer` and the two-level scene's render both end here.
 fn collect_render(
     ctx: &Context,
     ts: &Timestamps,
     pixels: &Buffer,
-    stats: &Buffer,
+    st: [u32; 4],
     (width, height): (u32, u32),
     read_image: bool,
 ) -> Result<RenderOutput> {
@@ -320,7 +351,6 @@ fn collect_render(
         }
     }
     // 16 bytes of counts instead of both hit buffers (2 x 16 bytes per pixel) every frame
-    let st: Vec<u32> = ctx.read(stats, 4)?;
     if st[2] > 0 {
         return Err(Error::Gpu(format!("{} rays hit a traversal fault (corrupt tree or stack overflow)", st[2])));
     }

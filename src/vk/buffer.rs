@@ -195,8 +195,13 @@ impl Context {
 
     /// Records a copy of the first `len` bytes of `src` into `dst`.
     pub fn cmd_copy(&self, cmd: Cmd, src: &Buffer, dst: &Buffer, len: u64) {
-        let r = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: len }];
-        unsafe { self.dev.raw.cmd_copy_buffer(cmd.0, src.raw, dst.raw, &r) };
+        self.cmd_copy_at(cmd, (src, 0), (dst, 0), len);
+    }
+
+    /// Records a copy of `len` bytes of `src` from offset `src.1` into `dst` at offset `dst.1`.
+    pub fn cmd_copy_at(&self, cmd: Cmd, src: (&Buffer, u64), dst: (&Buffer, u64), len: u64) {
+        let r = [vk::BufferCopy { src_offset: src.1, dst_offset: dst.1, size: len }];
+        unsafe { self.dev.raw.cmd_copy_buffer(cmd.0, src.0.raw, dst.0.raw, &r) };
     }
 
     /// Test hook (feature `test-hooks`): records one deliberately invalid command - a fill at an

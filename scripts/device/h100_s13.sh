@@ -9,7 +9,8 @@
 # 4. the dragon, sponza and res2 with .23 (with the driver's BVH: issue 18), .old (dda0808:
 #    issue 16's 3% bar), .19 (1c0ab29) and .22r (743275d with the split sort all through shared
 #    memory: issue 19's suspect);
-# 5. 238a6a1's stress and gpu test binaries (issue 16 on the device); 6. round 4 again (noise).
+# 5. 238a6a1's stress and gpu test binaries (issue 16 on the device); 6. terrains of 1M, 10M and
+#    30M triangles (issue 19's scaling Must); 7. round 4 again (noise).
 # One line a row last.
 BUDGET=${BUDGET:-540}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 run 15 ./kdtree-vk.23 bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
@@ -35,6 +36,11 @@ round 1
 for n in stress gpu; do   # (when budget is left)
   run 120 tests/$n --test-threads 4 > $R/test_$n.txt 2>&1; echo "$n rc=$?" >> $R/tests_rc.txt; save
 done
+# issue 19 Must 3: ms per million triangles at 1M and 10M, and a 30M-triangle terrain built and verified
+run 120 ./kdtree-vk.23 bench terrain:1000000 terrain:10000000 --no-cpu --no-anchors --repeat 5 --verify-size 16 \
+  --width 960 --height 540 --json $R/t_10m.json > $R/t_10m.md 2>&1; echo "t10m rc=$?" >> $R/bench_rc.txt; save
+run 150 ./kdtree-vk.23 bench terrain:30000000 --no-cpu --no-anchors --repeat 3 --verify-size 8 \
+  --width 960 --height 540 --json $R/t_30m.json > $R/t_30m.md 2>&1; echo "t30m rc=$?" >> $R/bench_rc.txt; save
 round 2
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt $R/tests_rc.txt 2>/dev/null; tail -3 $R/inst10k.err
 grep -h "test result" $R/test_*.txt
@@ -58,6 +64,7 @@ def rows(f, tag):
             x['scene'][:10], x['config'][:18], x['build_ms_median'], x['trace_primary_ms'], x['trace_shadow_ms'],
             x.get('trace_diffuse_ms', 0), x['mismatches'], x.get('shadow_mismatches', 0), x.get('diffuse_mismatches', 0)))
 for b in ('23', '22'): rows('%s/s_%s_1.json' % (r, b), 's ' + b)
+for t in ('10m', '30m'): rows('%s/t_%s.json' % (r, t), 't ' + t)
 for rd in (1, 2):
     for b in ('old', '19', '23', '22r'): rows('%s/n_%s_%d.json' % (r, b, rd), '%d %s' % (rd, b))
 PY

@@ -36,9 +36,7 @@ round 1
 for n in stress gpu; do   # (when budget is left)
   run 120 tests/$n --test-threads 4 > $R/test_$n.txt 2>&1; echo "$n rc=$?" >> $R/tests_rc.txt; save
 done
-# the stress suite again on a device made without shaderFloat64 (issue 16: both modes)
-KDTREE_NO_F64=1 run 120 tests/stress --test-threads 4 > $R/test_stress_nof64.txt 2>&1
-echo "stress no-f64 rc=$?" >> $R/tests_rc.txt; save
+# (one mode: the device is always made without shaderFloat64, ROBUSTNESS.md issue 16)
 # issue 19 Must 3: ms per million triangles at 1M and 10M, and a 30M-triangle terrain built and verified
 run 120 ./kdtree-vk.23 bench terrain:1000000 terrain:10000000 --no-cpu --no-anchors --repeat 5 --verify-size 16 \
   --width 960 --height 540 --json $R/t_10m.json > $R/t_10m.md 2>&1; echo "t10m rc=$?" >> $R/bench_rc.txt; save

@@ -13,9 +13,9 @@
 //!
 //! With the subtree pass (`SubtreePass`: on the H100's row scenes of 500k triangles or more, and
 //! scenes of at most `BUILD_SUBTREE_MAX`), a node of at most `BUILD_SUBTREE_MAX` references is a
-//! leaf for the levels and goes on the subtree
-//! list; after the last level one workgroup builds each one's whole subtree (count, scan, copy:
-//! deterministic placement after the levels' nodes and leaf references).
+//! leaf for the levels and goes on the subtree list; after the last level one workgroup builds
+//! each one's whole subtree (count, scan, copy: deterministic placement after the levels' nodes
+//! and leaf references).
 //!
 //! Counts never leave the GPU: every per-level dispatch is `vkCmdDispatchIndirect` from arguments the
 //! previous level wrote, so a level with no work costs a few empty dispatches. Buffers are sized ahead

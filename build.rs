@@ -142,6 +142,10 @@ const VARIANTS: &[Variant] = &[
 const TEST_VARIANTS: &[Variant] = &[
     Variant("build_bin_b32", &["build_bin.glsl"], &[("BUILD_BINS", "32")]),
     Variant("build_split_b32", &["build_split.glsl"], &[("BUILD_BINS", "32")]),
+    // the split kernels' sort with every stride through shared memory (its fallback where a
+    // workgroup is no whole number of subgroups), at the default bin count
+    Variant("build_split_b64_shared", &["build_split.glsl"], &[("BUILD_BINS", "64"), ("SPLIT_SORT_SHARED", "")]),
+    Variant("build_split_mid_shared", &["build_split.glsl"], &[("SPLIT_MID", ""), ("SPLIT_SORT_SHARED", "")]),
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),
     Variant("exact_probe", &["exact_probe.glsl"], &[]),

@@ -237,6 +237,46 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
     }
 }
 
+#[cfg(feature = "test-hooks")]
+#[test]
+fn the_split_sorts_fallback_through_shared_memory_builds_the_same_tree() {
+    // build_split.glsl sorts the strides below the subgroup size in registers; where a workgroup
+    // is no whole number of subgroups every stride goes through shared memory. No device here
+    // has such a workgroup, so the test variants force that path (SPLIT_SORT_SHARED): a sort
+    // has one result, so the tree must be the same node for node, with the group kernel (nodes
+    // of 257-1024 references, mid=256) and with the mid kernel taking 17-256 (mid=256) or only
+    // up to 64 (mid=64, the rest to the group kernel)
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let mut meshes: Vec<Mesh> = ["suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(21);
+    meshes.push(shapes::random_soup(&mut rng, 3000));
+    for m in meshes {
+        for mid_refs in [64, 256] {
+            let base = plan(|t| (t.mid_refs, t.subtrees) = (mid_refs, SubtreePass::Never));
+            let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
+            let (group, mid) = info.level_stats.iter().fold((0, 0), |(a, b), l| (a + l[4], b + l[5]));
+            assert!(group > 0 && mid > 0, "{} mid={mid_refs}: {group} group and {mid} mid nodes", m.name);
+            assert_eq!(info.split_kernels, ["build_split_b64", "build_split_mid"], "{}", m.name);
+            let mut shared = base;
+            shared.test.sort_shared = true;
+            let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &shared).unwrap();
+            // the variants were the pipelines recorded
+            assert_eq!(ginfo.split_kernels, ["build_split_b64_shared", "build_split_mid_shared"], "{}", m.name);
+            fn first<T: PartialEq>(a: &[T], b: &[T]) -> Option<usize> {
+                (0..a.len().max(b.len())).find(|&i| a.get(i) != b.get(i))
+            }
+            assert_eq!(first(&got.nodes, &want.nodes), None, "{} mid={mid_refs}: first node that differs", m.name);
+            assert_eq!(
+                first(&got.refs, &want.refs),
+                None,
+                "{} mid={mid_refs}: first leaf reference that differs",
+                m.name
+            );
+        }
+    }
+}
+
 #[test]
 fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
     // Tuning::split_wg / mid_wg / subtree_wg: the group and mid kernels' and the subtree

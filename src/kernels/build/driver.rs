@@ -48,6 +48,8 @@ pub struct GpuTree {
     /// the workgroup sizes the build ran with (after any fall-back to the device's limit): group
     /// split, mid split, subtree pass (0: no subtree pass)
     pub workgroup_sizes: [u32; 3],
+    /// the pipelines of the group and mid split kernels the build recorded (their names)
+    pub split_kernels: [&'static str; 2],
     /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any
     /// that found the scratch full); 0 without it
     pub subtree_scratch_nodes: u32,
@@ -103,7 +105,7 @@ pub fn build_with_capacities(
         let kk = if addressed { k.addressed(ctx)? } else { k };
         let nts = timestamp_count(levels, plan.tuning.phase_timestamps);
         let ts = Timestamps::new(ctx, nts)?;
-        let workgroup_sizes =
+        let (workgroup_sizes, split_kernels) =
             ctx.submit("GPU build", |cmd| record(ctx, kk, cmd, input, &b, &cap, &plan, levels, &ts))?;
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
@@ -186,6 +188,7 @@ pub fn build_with_capacities(
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
             workgroup_sizes,
+            split_kernels,
             addressed,
             mesh: None,
         });

@@ -107,6 +107,8 @@ pub const TABLE: &[KernelSpec] = &[
 pub const TEST_TABLE: &[KernelSpec] = &[
     fixed!("build_bin_b32", 256),
     sized!("build_split_b32", BUILD_SPLIT_WGS),
+    sized!("build_split_b64_shared", BUILD_SPLIT_WGS),
+    sized!("build_split_mid_shared", BUILD_MID_WGS),
     sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
     fixed!("scan4_lb_counts_test", 256),
 ];
@@ -201,6 +203,11 @@ pub struct BuildKernels {
     test_subtree_count: SizedKernel,
     #[cfg(feature = "test-hooks")]
     test_node_counts_lb: Kernel,
+    /// test-hooks: the group (64 bins) and mid split kernels with the sort's fallback
+    #[cfg(feature = "test-hooks")]
+    test_split_shared: SizedKernel,
+    #[cfg(feature = "test-hooks")]
+    test_split_mid_shared: SizedKernel,
     /// whether these are the `_bda` variants (arrays through buffer device addresses)
     pub(crate) bda: bool,
     /// the `_bda` variants, made on the first build that needs them
@@ -272,6 +279,10 @@ impl BuildKernels {
             test_subtree_count: sized("build_subtree_count_test")?,
             #[cfg(feature = "test-hooks")]
             test_node_counts_lb: k("scan4_lb_counts_test")?,
+            #[cfg(feature = "test-hooks")]
+            test_split_shared: sized("build_split_b64_shared")?,
+            #[cfg(feature = "test-hooks")]
+            test_split_mid_shared: sized("build_split_mid_shared")?,
             bda,
             addressed: OnceLock::new(),
         })
@@ -310,6 +321,8 @@ impl BuildKernels {
         let b = self.binned(plan.bins)?;
         #[allow(unused_mut)]
         let (mut count, mut node_counts_lb) = (&self.subtree_count, &self.node_counts_lb);
+        #[allow(unused_mut)]
+        let (mut split, mut split_mid) = (&b.split, &self.split_mid);
         #[cfg(feature = "test-hooks")]
         {
             if plan.test.subtree_rebuild {
@@ -317,6 +330,15 @@ impl BuildKernels {
             }
             if plan.test.scan_stall {
                 node_counts_lb = &self.test_node_counts_lb;
+            }
+            if plan.test.sort_shared {
+                if plan.bins != 64 {
+                    return Err(Error::Invalid(format!(
+                        "the shared-memory sort variant has 64 bins, not {}",
+                        plan.bins
+                    )));
+                }
+                (split, split_mid) = (&self.test_split_shared, &self.test_split_mid_shared);
             }
         }
         let subtree = if plan.subtree_pass(n) {
@@ -326,8 +348,8 @@ impl BuildKernels {
         };
         Ok(Chosen {
             bin: &b.bin,
-            split: b.split.get(ctx, t.split_wg, "split_wg")?,
-            split_mid: self.split_mid.get(ctx, t.mid_wg, "mid_wg")?,
+            split: split.get(ctx, t.split_wg, "split_wg")?,
+            split_mid: split_mid.get(ctx, t.mid_wg, "mid_wg")?,
             node_counts_lb,
             subtree,
         })

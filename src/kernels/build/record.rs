@@ -251,7 +251,8 @@ impl Level<'_> {
 }
 
 /// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels, ..)` timestamps. Returns the
-/// workgroup sizes it recorded with (group split, mid split, subtree pass; 0: no subtree pass).
+/// workgroup sizes it recorded with (group split, mid split, subtree pass; 0: no subtree pass) and
+/// the names of the group and mid split kernels.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(
     ctx: &Context,
@@ -263,7 +264,7 @@ pub(crate) fn record(
     plan: &Plan,
     levels: u32,
     ts: &Timestamps,
-) -> Result<[u32; 3]> {
+) -> Result<([u32; 3], [&'static str; 2])> {
     let n = input.tri_count;
     let chosen = k.choose(ctx, plan, n)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
@@ -318,5 +319,5 @@ pub(crate) fn record(
     }
     level.direct(cmd, &k.finish, &s0, &push, 1, true);
     ts.write(cmd, timestamp_count(levels, phases) - 1);
-    Ok(chosen.sizes())
+    Ok((chosen.sizes(), [chosen.split.name, chosen.split_mid.name]))
 }

@@ -6,6 +6,7 @@
 #                          and the driver's BVH, merged into $R/all.json and plotted to $OUT/all.png
 #                          (each scene's time limit times LIMX/10; SCENES: which, in what order)
 #   table FILE...          one short line per row of the JSON files in $R (all.json: the large scenes)
+# (rows.py, beside it: one line a row of bench JSON files, TAG=FILE each, for the summaries)
 # It leaves the shell in .carry with S=scenes, R=$OUT/r and the device's name in $R/device.txt.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 # the binaries travel packed (the carried tree must stay under 64 MiB)

@@ -27,24 +27,4 @@ done
 round 2
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt $R/tests_rc.txt 2>/dev/null; tail -3 $R/inst10k.err
 grep -h "test result" $R/test_*.txt
-python3 - $R <<'PY'
-import json, sys
-r = sys.argv[1]
-try:
-    for x in json.load(open(r + '/inst10k.json')):
-        print('inst %-16s inst %d tris %d/%d | mesh %8.2f top %7.3f (%.3f-%.3f) | prim %6.3f %6.0f Mr/s shad %6.3f %6.0f Mr/s | mm %d/%d of %d agree %s | MiB %.1f/%.1f' % (
-            x['config'], x['instances'], x['triangles'], x['instanced_triangles'], x['mesh_build_ms'], x['build_ms_median'],
-            x['build_ms_min'], x['build_ms_max'], x['trace_primary_ms'], x['primary_mrays_s'], x['trace_shadow_ms'],
-            x['shadow_mrays_s'], x['mismatches'], x['shadow_mismatches'], x['rays_checked'], x.get('agreement_mismatches'),
-            (x.get('tree_bytes') or 0) / 2**20, x['gpu_memory_bytes'] / 2**20))
-except Exception as e: print('inst10k missing', e)
-for rd in (1, 2):
-    for b in ('old', '19', '22', '22r'):
-        f = '%s/n_%s_%d.json' % (r, b, rd)
-        try: rows = json.load(open(f))
-        except Exception as e: print(f, 'missing'); continue
-        for x in rows:
-            print('%d %-4s %-10s %-18s build %7.3f | prim %6.3f shad %6.3f diff %6.3f | mm %d/%d/%d' % (rd, b,
-                x['scene'][:10], x['config'][:18], x['build_ms_median'], x['trace_primary_ms'], x['trace_shadow_ms'],
-                x.get('trace_diffuse_ms', 0), x['mismatches'], x.get('shadow_mismatches', 0), x.get('diffuse_mismatches', 0)))
-PY
+python3 rows.py inst=$R/inst10k.json $(for rd in 1 2; do for b in old 19 22 22r; do echo "$rd-$b=$R/n_${b}_$rd.json"; done; done)

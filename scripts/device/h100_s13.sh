@@ -46,26 +46,5 @@ round 2
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt $R/tests_rc.txt 2>/dev/null; tail -3 $R/inst10k.err
 grep -h "test result" $R/test_*.txt
 grep -h "^build\|phases" $R/stats_*.txt
-python3 - $R <<'PY'
-import json, sys
-r = sys.argv[1]
-try:
-    for x in json.load(open(r + '/inst10k.json')):
-        print('inst %-16s inst %d tris %d/%d | mesh %8.2f top %7.3f (%.3f-%.3f) | prim %6.3f %6.0f Mr/s shad %6.3f %6.0f Mr/s | mm %d/%d of %d agree %s | MiB %.1f/%.1f' % (
-            x['config'], x['instances'], x['triangles'], x['instanced_triangles'], x['mesh_build_ms'], x['build_ms_median'],
-            x['build_ms_min'], x['build_ms_max'], x['trace_primary_ms'], x['primary_mrays_s'], x['trace_shadow_ms'],
-            x['shadow_mrays_s'], x['mismatches'], x['shadow_mismatches'], x['rays_checked'], x.get('agreement_mismatches'),
-            (x.get('tree_bytes') or 0) / 2**20, x['gpu_memory_bytes'] / 2**20))
-except Exception as e: print('inst10k missing', e)
-def rows(f, tag):
-    try: rs = json.load(open(f))
-    except Exception as e: print(f, 'missing'); return
-    for x in rs:
-        print('%-6s %-10s %-18s build %7.3f | prim %6.3f shad %6.3f diff %6.3f | mm %d/%d/%d' % (tag,
-            x['scene'][:10], x['config'][:18], x['build_ms_median'], x['trace_primary_ms'], x['trace_shadow_ms'],
-            x.get('trace_diffuse_ms', 0), x['mismatches'], x.get('shadow_mismatches', 0), x.get('diffuse_mismatches', 0)))
-for b in ('23', '22'): rows('%s/s_%s_1.json' % (r, b), 's ' + b)
-for t in ('10m', '30m'): rows('%s/t_%s.json' % (r, t), 't ' + t)
-for rd in (1, 2):
-    for b in ('old', '19', '23', '22r'): rows('%s/n_%s_%d.json' % (r, b, rd), '%d %s' % (rd, b))
-PY
+python3 rows.py inst=$R/inst10k.json "s-23=$R/s_23_1.json" "s-22=$R/s_22_1.json" "t-10m=$R/t_10m.json" \
+  "t-30m=$R/t_30m.json" $(for rd in 1 2; do for b in old 19 23 22r; do echo "$rd-$b=$R/n_${b}_$rd.json"; done; done)

@@ -13,11 +13,4 @@ for i in 1 2; do
 done
 for sc in CornellBox-Sphere suzanne teapot; do run 20 ./kdtree-vk.23 stats $S/$sc.obj.gz > $R/stats_$sc.txt 2>&1; done; save
 cat $R/device.txt $R/skipped.txt 2>/dev/null; grep -h "^build\|phases" $R/stats_*.txt
-python3 - $R <<'PY'
-import json, glob, sys
-for f in sorted(glob.glob(sys.argv[1] + '/d_*.json')):
-    for x in json.load(open(f)):
-        print('%-12s %-12s med %7.3f min %7.3f max %7.3f mm %d/%d/%d' % (f.split('/')[-1], x['scene'][:12],
-            x['build_ms_median'], x['build_ms_min'], x['build_ms_max'], x['mismatches'], x['shadow_mismatches'],
-            x['diffuse_mismatches']))
-PY
+python3 rows.py $(for i in 1 2; do for b in 23 22r; do echo "$i-$b=$R/d_${b}_$i.json"; done; done)

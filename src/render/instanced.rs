@@ -241,7 +241,7 @@ impl GpuInstancedScene {
         width: u32,
         height: u32,
     ) -> Result<super::RenderOutput> {
-        self.render_with(gpu, None, cam, light, (width, height), true)
+        Ok(self.render_with(gpu, None, cam, light, (width, height), true)?.0)
     }
 
     /// One animation frame in one submission: the scene's instances (the same meshes, moved)
@@ -271,9 +271,8 @@ impl GpuInstancedScene {
             self.staging = Some(Buffer::new(&gpu.ctx, "instance staging", bytes.len() as u64, BufferUsage::Upload)?);
         }
         self.staging.as_mut().expect("made above").write_mapped(bytes)?;
-        let out = self.render_with(gpu, Some(bytes.len() as u64), cam, light, (width, height), read_image)?;
-        // the top level's instance count, read back in the frame's submission (render_with)
-        let w = self.targets.as_ref().expect("made by render_with").f.readback_words(&gpu.ctx)?;
+        // the top level's instance count comes back with the counts, in the frame's submission
+        let (out, w) = self.render_with(gpu, Some(bytes.len() as u64), cam, light, (width, height), read_image)?;
         if w[4] != self.instances {
             return Err(Error::Gpu(format!("the top level holds {} of {} instances", w[4], self.instances)));
         }
@@ -281,7 +280,7 @@ impl GpuInstancedScene {
     }
 
     /// The render, after a copy of `upload` bytes of instances from the staging buffer and a
-    /// top-level build when given.
+    /// top-level build when given; with the readback's words (the top level's status at 4..8).
     fn render_with(
         &mut self,
         gpu: &Gpu,
@@ -290,7 +289,7 @@ impl GpuInstancedScene {
         light: glam::Vec3,
         (width, height): (u32, u32),
         read_image: bool,
-    ) -> Result<super::RenderOutput> {
+    ) -> Result<(super::RenderOutput, [u32; super::READBACK_WORDS])> {
         cam.validate()?;
         if !light.is_finite() {
             return Err(Error::Invalid(format!("light position is not finite: {light}")));

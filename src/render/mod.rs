@@ -207,20 +207,13 @@ impl FrameBuffers {
         ctx.transfer_to_host(cmd);
     }
 
-    /// The readback's words after the submission that recorded `record_readback` completed.
-    pub(crate) fn readback_words(&self, ctx: &Context) -> Result<[u32; READBACK_WORDS]> {
+    /// The render's output after its submission (which recorded `record_readback`) completed
+    /// (`collect_render`), and the readback's words (the caller's four after the counts).
+    pub(crate) fn collect(&self, ctx: &Context, read_image: bool) -> Result<(RenderOutput, [u32; READBACK_WORDS])> {
         let bytes = ctx.read_mapped(&self.readback)?;
-        let mut w = [0u32; READBACK_WORDS];
-        for (i, c) in bytes.chunks_exact(4).take(READBACK_WORDS).enumerate() {
-            w[i] = u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
-        }
-        Ok(w)
-    }
-
-    /// The render's output after its submission completed (`collect_render`).
-    pub(crate) fn collect(&self, ctx: &Context, read_image: bool) -> Result<RenderOutput> {
-        let w = self.readback_words(ctx)?;
-        collect_render(ctx, &self.ts, &self.pixels, [w[0], w[1], w[2], w[3]], self.size, read_image)
+        let w: [u32; READBACK_WORDS] = bytemuck::pod_read_unaligned(&bytes[..READBACK_WORDS * 4]);
+        let out = collect_render(ctx, &self.ts, &self.pixels, [w[0], w[1], w[2], w[3]], self.size, read_image)?;
+        Ok((out, w))
     }
 }
 
@@ -310,7 +303,7 @@ impl Renderer {
 
     /// Timings (and the image) of the last recorded render, after its submission completed.
     pub fn finish(&self, ctx: &Context, read_image: bool) -> Result<RenderOutput> {
-        self.f.collect(ctx, read_image)
+        Ok(self.f.collect(ctx, read_image)?.0)
     }
 }
 

@@ -88,6 +88,7 @@ const SHORT: (&str, &str) = ("SCAN_SHORT", "");
 const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
 const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
 const LEAF: (&str, &str) = ("KD_LEAF_TRIS", "");
+const SORT_SHARED: (&str, &str) = ("SPLIT_SORT_SHARED", "");
 
 const VARIANTS: &[Variant] = &[
     // bins per axis of large nodes: the Fast, Balanced and High presets
@@ -99,6 +100,12 @@ const VARIANTS: &[Variant] = &[
     Variant("build_split_b128", &["build_split.glsl"], &[("BUILD_BINS", "128")]),
     // nodes of tiny_refs + 1 to mid_refs references (no binning: the bin count does not matter)
     Variant("build_split_mid", &["build_split.glsl"], &[("SPLIT_MID", "")]),
+    // the same with the sort's every stride through shared memory (`Tuning::register_sort` off;
+    // also its fallback where a workgroup is no whole number of subgroups)
+    Variant("build_split_b16_shared", &["build_split.glsl"], &[("BUILD_BINS", "16"), SORT_SHARED]),
+    Variant("build_split_b64_shared", &["build_split.glsl"], &[("BUILD_BINS", "64"), SORT_SHARED]),
+    Variant("build_split_b128_shared", &["build_split.glsl"], &[("BUILD_BINS", "128"), SORT_SHARED]),
+    Variant("build_split_mid_shared", &["build_split.glsl"], &[("SPLIT_MID", ""), SORT_SHARED]),
     // the subtree pass: count (and keep), then copy (or build again what was not kept)
     Variant("build_subtree_count", &["build_subtree.glsl"], &[]),
     Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),
@@ -122,6 +129,8 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_norefine", &["trace.glsl"], &[LEAF, ("KD_NO_REFINE", "")]),
     Variant("trace_hwdiv", &["trace.glsl"], &[LEAF, ("KD_HW_DIV", "")]),
     Variant("trace_ifif", &["trace.glsl"], &[LEAF, ("KD_IF_IF", "")]),
+    // (needs shaderFloat64: made only on a device created with it, KDTREE_F64=1)
+    Variant("trace_f64", &["trace.glsl"], &[LEAF, ("KD_F64", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
     // the shadow-ray setup and the pixel colours of a two-level scene
@@ -142,10 +151,7 @@ const VARIANTS: &[Variant] = &[
 const TEST_VARIANTS: &[Variant] = &[
     Variant("build_bin_b32", &["build_bin.glsl"], &[("BUILD_BINS", "32")]),
     Variant("build_split_b32", &["build_split.glsl"], &[("BUILD_BINS", "32")]),
-    // the split kernels' sort with every stride through shared memory (its fallback where a
-    // workgroup is no whole number of subgroups), at the default bin count
-    Variant("build_split_b64_shared", &["build_split.glsl"], &[("BUILD_BINS", "64"), ("SPLIT_SORT_SHARED", "")]),
-    Variant("build_split_mid_shared", &["build_split.glsl"], &[("SPLIT_MID", ""), ("SPLIT_SORT_SHARED", "")]),
+    Variant("build_split_b32_shared", &["build_split.glsl"], &[("BUILD_BINS", "32"), SORT_SHARED]),
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),
     Variant("exact_probe", &["exact_probe.glsl"], &[]),

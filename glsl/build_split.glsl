@@ -83,13 +83,14 @@ uint count_at_most(uint arr, uint p, uint key) {
 // six arrays laid end to end in lane e mod S), each run of them between one load, one store and
 // one barrier: for p = 1024 and S = 32, 21 barriers instead of 55. Either way the sorted arrays are
 // the same: a sort has one result. (Where the workgroup is no whole number of subgroups, every
-// stride goes through shared memory; the test variants with SPLIT_SORT_SHARED always do.)
+// stride goes through shared memory; the `_shared` variants, SPLIT_SORT_SHARED, always do:
+// `Tuning::register_sort` off, measured faster on the H100.)
 void sort_keys(uint lp) {
     uint t = gl_LocalInvocationID.x;
     uint p = 1u << lp, lh = lp - 1u;   // p / 2 = 2^lh compare-exchanges per array and step
     uint S = gl_SubgroupSize, LS = findLSB(S);
 #ifdef SPLIT_SORT_SHARED
-    bool reg = false;   // test-hooks variant: the fallback on any device
+    bool reg = false;   // the `_shared` variants: every stride through shared memory
 #else
     bool reg = S >= 2u && SPLIT_WG % S == 0u;
 #endif

@@ -177,11 +177,18 @@ KdRayPre kd_ray_pre(vec3 d) {
     if (d[p.kz] < 0.0) { uint t = p.kx; p.kx = p.ky; p.ky = t; }
     // correctly rounded on every driver, so a ray through an edge is sheared identically everywhere
     // (the CPU twin and the reference use IEEE division)
-#ifdef KD_HW_DIV
+#if defined(KD_HW_DIV)
     // (benchmark ablation: what the exact division costs)
     p.sx = d[p.kx] / d[p.kz];
     p.sy = d[p.ky] / d[p.kz];
     p.sz = 1.0 / d[p.kz];
+#elif defined(KD_F64)
+    // (benchmark ablation, needs shaderFloat64: an f64 quotient rounded once to f32 is the correctly
+    // rounded f32 quotient, the same bits as kd_div_rn)
+    double dz = double(d[p.kz]);
+    p.sx = float(double(d[p.kx]) / dz);
+    p.sy = float(double(d[p.ky]) / dz);
+    p.sz = float(1.0lf / dz);
 #else
     p.sx = kd_div_rn(d[p.kx], d[p.kz]);
     p.sy = kd_div_rn(d[p.ky], d[p.kz]);
@@ -287,6 +294,16 @@ float kd_refine_core(vec2 e1[3], vec2 e2[3], vec2 w[3], vec3 d, float t) {
 float kd_refine_t(KdView view, vec3 o, vec3 d, uint prim, float t) {
     vec3 a, b, c;
     kd_triangle_in(view, prim, a, b, c);
+#ifdef KD_F64
+    // (benchmark ablation, needs shaderFloat64: the refinement of the f64 builds before issue 16, in
+    // double precision; not bit-equal to the float-float one)
+    precise dvec3 de1 = dvec3(b) - dvec3(a);
+    precise dvec3 de2 = dvec3(c) - dvec3(a);
+    precise dvec3 dn = cross(de1, de2);
+    precise double dnum = dot(dn, dvec3(a) - dvec3(o));
+    precise double dden = dot(dn, dvec3(d));
+    return dden != 0.0lf ? float(dnum / dden) : t;
+#else
     vec3 m = max(max(abs(a), abs(b)), max(abs(c), max(abs(o), abs(d))));
     if (!(max(m.x, max(m.y, m.z)) < 1099511627776.0)) return t;
     vec2 e1[3], e2[3], w[3];
@@ -296,6 +313,7 @@ float kd_refine_t(KdView view, vec3 o, vec3 d, uint prim, float t) {
         w[k] = kd_ff_two_sum(a[k], -o[k]);
     }
     return kd_refine_core(e1, e2, w, d, t);
+#endif
 }
 
 // The same for a triangle given in float-float coordinates (a two-level scene's triangle moved to

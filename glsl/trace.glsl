@@ -3,6 +3,8 @@
 // is the shipped kernel; build.rs compiles the benchmark's ablations from this file too:
 //   KD_NO_REFINE   the f32 hit distance, without the float-float refinement
 //   KD_HW_DIV      the hardware's f32 division for the shear constants (not correctly rounded)
+//   KD_F64         the f64 arithmetic of the builds before issue 16 (shear quotients and the hit
+//                  distance's refinement in double precision; needs shaderFloat64, trace_f64 only)
 //   KD_IF_IF       one node an iteration instead of down to a leaf first (kdtree_trace.glsl: the
 //                  loop's shape)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree

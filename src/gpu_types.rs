@@ -368,6 +368,9 @@ const _: () = assert!(std::mem::size_of::<ShadePush>() <= 128);
 pub const BUILD_SPLIT_WGS: [u32; 3] = [128, 256, 512];
 /// Workgroup sizes the mid split kernel is built for (`GpuBuildParams::mid_wg`).
 pub const BUILD_MID_WGS: [u32; 3] = [64, 128, 256];
+/// Workgroup sizes the tiny split kernel is built for (`GpuBuildParams::tiny_wg`: 64 nodes a
+/// workgroup, size / 64 lanes a node).
+pub const BUILD_TINY_WGS: [u32; 3] = [64, 256, 512];
 /// Workgroup sizes the subtree pass is built for (`GpuBuildParams::subtree_wg`).
 pub const BUILD_SUBTREE_WGS: [u32; 3] = [32, 64, 128];
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).

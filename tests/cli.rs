@@ -217,6 +217,50 @@ fn errors_are_clear_and_nonzero() {
 }
 
 #[test]
+fn bench_trace_f64_needs_the_feature_and_then_matches_the_brute_force() {
+    // the f64 ablation (issue 16's old arithmetic) runs only on a device created with shaderFloat64,
+    // which only KDTREE_F64=1 asks for: without it, a clear error; with it (lavapipe offers the
+    // feature), the sampled rays of every kind match the f64 brute force
+    if !has_gpu() {
+        return;
+    }
+    let p = scenes_dir().join("suzanne.obj.gz");
+    let args = |j: &str| {
+        let mut a: Vec<String> = ["bench", p.to_str().unwrap(), "--no-cpu", "--no-anchors", "--repeat", "1"]
+            .into_iter()
+            .map(String::from)
+            .collect();
+        a.extend(["--warmup", "0", "--width", "96", "--height", "64", "--verify-size", "32"].map(String::from));
+        a.extend(["--config", "balanced,trace=f64", "--json", j].map(String::from));
+        a
+    };
+    let dir = std::env::temp_dir().join(format!("kdtree-f64-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let j = dir.join("f.json");
+    let o = bin().args(args(j.to_str().unwrap())).env_remove("KDTREE_F64").output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0));
+    assert!(err.contains("shaderFloat64") && err.contains("KDTREE_F64=1"), "{err}");
+    let o = bin().args(args(j.to_str().unwrap())).env("KDTREE_F64", "1").output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    if o.status.code() != Some(0) && err.contains("needs a device created with shaderFloat64") {
+        eprintln!("skipped: the device does not offer shaderFloat64");
+        return;
+    }
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
+    assert_eq!(rows.len(), 1);
+    let r = &rows[0];
+    assert_eq!(r["config"], "balanced,trace=f64");
+    assert_eq!(r["rays_checked"], 1024);
+    for k in ["mismatches", "shadow_mismatches", "diffuse_mismatches"] {
+        assert_eq!(r[k], 0, "{k}: {r}");
+    }
+    assert!(r["trace_primary_ms"].as_f64().unwrap() > 0.0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn bench_smoke_rows_are_complete() {
     if !has_gpu() {
         return;

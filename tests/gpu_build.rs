@@ -237,15 +237,14 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
     }
 }
 
-#[cfg(feature = "test-hooks")]
 #[test]
-fn the_split_sorts_fallback_through_shared_memory_builds_the_same_tree() {
-    // build_split.glsl sorts the strides below the subgroup size in registers; where a workgroup
-    // is no whole number of subgroups every stride goes through shared memory. No device here
-    // has such a workgroup, so the test variants force that path (SPLIT_SORT_SHARED): a sort
-    // has one result, so the tree must be the same node for node, with the group kernel (nodes
-    // of 257-1024 references, mid=256) and with the mid kernel taking 17-256 (mid=256) or only
-    // up to 64 (mid=64, the rest to the group kernel)
+fn the_split_sorts_through_registers_and_through_shared_memory_build_the_same_tree() {
+    // build_split.glsl sorts the strides below the subgroup size in registers
+    // (`Tuning::register_sort`, lavapipe's row); the `_shared` variants (the H100's row, and the
+    // fallback where a workgroup is no whole number of subgroups) put every stride through shared
+    // memory: a sort has one result, so the tree must be the same node for node, with the group
+    // kernel (nodes of 257-1024 references, mid=256) and with the mid kernel taking 17-256
+    // (mid=256) or only up to 64 (mid=64, the rest to the group kernel)
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes: Vec<Mesh> = ["suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
@@ -253,13 +252,13 @@ fn the_split_sorts_fallback_through_shared_memory_builds_the_same_tree() {
     meshes.push(shapes::random_soup(&mut rng, 3000));
     for m in meshes {
         for mid_refs in [64, 256] {
-            let base = plan(|t| (t.mid_refs, t.subtrees) = (mid_refs, SubtreePass::Never));
+            let base = plan(|t| (t.mid_refs, t.subtrees, t.register_sort) = (mid_refs, SubtreePass::Never, true));
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let (group, mid) = info.level_stats.iter().fold((0, 0), |(a, b), l| (a + l[4], b + l[5]));
             assert!(group > 0 && mid > 0, "{} mid={mid_refs}: {group} group and {mid} mid nodes", m.name);
             assert_eq!(info.split_kernels, ["build_split_b64", "build_split_mid"], "{}", m.name);
             let mut shared = base;
-            shared.test.sort_shared = true;
+            shared.tuning.register_sort = false;
             let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &shared).unwrap();
             // the variants were the pipelines recorded
             assert_eq!(ginfo.split_kernels, ["build_split_b64_shared", "build_split_mid_shared"], "{}", m.name);
@@ -279,9 +278,10 @@ fn the_split_sorts_fallback_through_shared_memory_builds_the_same_tree() {
 
 #[test]
 fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
-    // Tuning::split_wg / mid_wg / subtree_wg: the group and mid kernels' and the subtree
-    // pass's threads share out the same sort (or masks), candidates and reduction (ties to the
-    // lowest candidate), so every workgroup size must give the same tree node for node; mid=0
+    // Tuning::split_wg / mid_wg / subtree_wg / tiny_wg: the group, mid and tiny kernels' and the
+    // subtree pass's threads share out the same sort (or masks, or sweep), candidates and
+    // reduction (ties to the lowest candidate), so every workgroup size must give the same tree
+    // node for node; mid=0
     // sends every node above the tiny ones to the group kernel, and the scenes of over 1024
     // triangles give it binned nodes too
     let Some(g) = gpu() else { return };
@@ -293,25 +293,34 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
         for (mid_refs, subtrees) in [(0, false), (64, false), (256, true)] {
             let subtree_pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
             let base = plan(|t| {
-                *t = Tuning { mid_refs, subtrees: subtree_pass, split_wg: 128, mid_wg: 64, subtree_wg: 32, ..*t }
+                *t = Tuning {
+                    mid_refs,
+                    subtrees: subtree_pass,
+                    split_wg: 128,
+                    mid_wg: 64,
+                    subtree_wg: 32,
+                    tiny_wg: 64,
+                    ..*t
+                }
             });
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-            assert_eq!(info.workgroup_sizes, [128, 64, if subtrees { 32 } else { 0 }], "{}", m.name);
+            assert_eq!(info.workgroup_sizes, [128, 64, if subtrees { 32 } else { 0 }, 64], "{}", m.name);
             let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();
             assert!(group > 0, "{}: no node reached the group kernel", m.name);
-            for (split_wg, mid_wg, subtree_wg) in [(256, 128, 64), (512, 256, 128)] {
+            for (split_wg, mid_wg, subtree_wg, tiny_wg) in [(256, 128, 64, 256), (512, 256, 128, 512)] {
                 let mut p = base;
-                (p.tuning.split_wg, p.tuning.mid_wg, p.tuning.subtree_wg) = (split_wg, mid_wg, subtree_wg);
+                (p.tuning.split_wg, p.tuning.mid_wg, p.tuning.subtree_wg, p.tuning.tiny_wg) =
+                    (split_wg, mid_wg, subtree_wg, tiny_wg);
                 let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
                 let what = format!(
-                    "{}: wg={split_wg} mwg={mid_wg} swg={subtree_wg} mid={mid_refs} subtrees {subtrees}",
+                    "{}: wg={split_wg} mwg={mid_wg} swg={subtree_wg} twg={tiny_wg} mid={mid_refs} subtrees {subtrees}",
                     m.name
                 );
                 // the sizes reached the pipelines (a device with fewer threads a workgroup falls back)
                 if split_wg <= g.ctx.max_workgroup_invocations() {
                     assert_eq!(
                         ginfo.workgroup_sizes,
-                        [split_wg, mid_wg, if subtrees { subtree_wg } else { 0 }],
+                        [split_wg, mid_wg, if subtrees { subtree_wg } else { 0 }, tiny_wg],
                         "{what}"
                     );
                 }
@@ -323,6 +332,7 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
     let bad_sizes = [
         (plan(|t| t.split_wg = 100), "split_wg 100"),
         (plan(|t| t.mid_wg = 32), "mid_wg 32"),
+        (plan(|t| t.tiny_wg = 128), "tiny_wg 128"),
         (plan(|t| (t.subtrees, t.subtree_wg) = (SubtreePass::Always, 16)), "subtree_wg 16"),
     ];
     for (bad, what) in bad_sizes {

@@ -116,7 +116,8 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "norefine" => V::NoRefine,
                 "hwdiv" => V::HwDiv,
                 "ifif" => V::IfIf,
-                _ => return Err(format!("config '{name}': trace must be shipped, refs, norefine, hwdiv or ifif")),
+                "f64" => V::F64,
+                _ => return Err(format!("config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif or f64")),
             };
             continue;
         }

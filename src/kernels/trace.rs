@@ -70,6 +70,10 @@ pub enum TraceVariant {
     NoRefine,
     /// The hardware's f32 division for the shear constants (needs leaf triangles).
     HwDiv,
+    /// The f64 arithmetic of the builds before issue 16: shear quotients and the hit distance's
+    /// refinement in double precision (needs leaf triangles and a device created with
+    /// shaderFloat64: KDTREE_F64=1).
+    F64,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
@@ -88,12 +92,13 @@ pub fn trace_kernel<'k>(
     let name = match (v, leaf, counted) {
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
-        (TraceVariant::NoRefine | TraceVariant::HwDiv | TraceVariant::IfIf, false, false) => {
+        (TraceVariant::NoRefine | TraceVariant::HwDiv | TraceVariant::IfIf | TraceVariant::F64, false, false) => {
             return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles")))
         }
         (TraceVariant::NoRefine, true, false) => "trace_norefine",
         (TraceVariant::HwDiv, true, false) => "trace_hwdiv",
         (TraceVariant::IfIf, true, false) => "trace_ifif",
+        (TraceVariant::F64, true, false) => "trace_f64",
         (_, true, false) => "trace_leaf",
         (_, false, false) => "trace",
     };

@@ -120,7 +120,7 @@ impl Context {
                     })?
                 }
             };
-            let (raw, queue_family, ray_tracing, memory_budget) = Device::create_raw(&instance, physical, &caps)?;
+            let (raw, queue_family, ray_tracing, memory_budget, f64) = Device::create_raw(&instance, physical, &caps)?;
             let allocator = match make_allocator(&instance, &raw, physical, caps.bda) {
                 Ok(a) => a,
                 Err(e) => {
@@ -129,14 +129,14 @@ impl Context {
                 }
             };
             let queue = unsafe { raw.get_device_queue(queue_family, 0) };
-            Ok((raw, physical, caps, queue_family, queue, allocator, ray_tracing, memory_budget))
+            Ok((raw, physical, caps, queue_family, queue, allocator, ray_tracing, memory_budget, f64))
         })();
         match opened {
             Err(e) => {
                 destroy_instance(&instance, debug);
                 Err(e)
             }
-            Ok((raw, physical, caps, queue_family, queue, allocator, ray_tracing, memory_budget)) => {
+            Ok((raw, physical, caps, queue_family, queue, allocator, ray_tracing, memory_budget, f64)) => {
                 let a = Adopt {
                     entry,
                     instance,
@@ -150,6 +150,7 @@ impl Context {
                     ray_tracing,
                     memory_budget,
                     bda: caps.bda,
+                    f64,
                     debug,
                     messages,
                 };
@@ -211,6 +212,8 @@ impl Context {
             // whether the engine enabled bufferDeviceAddress is not reported: the build of scenes
             // beyond maxStorageBufferRange is for devices the crate opened
             bda: false,
+            // the f64 ablation is for devices the crate opened
+            f64: false,
             debug: None,
             messages: Box::new(Messages { list: Mutex::new(Vec::new()) }),
         };
@@ -225,6 +228,10 @@ impl Context {
     /// The device's name, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)" or "NVIDIA H100 80GB HBM3".
     pub fn device_name(&self) -> &str {
         &self.dev.name
+    }
+    /// Whether the device is a CPU driver (lavapipe, SwiftShader).
+    pub fn is_cpu(&self) -> bool {
+        self.dev.device_type == vk::PhysicalDeviceType::CPU
     }
     /// The device's subgroup size.
     pub fn subgroup_size(&self) -> u32 {
@@ -287,6 +294,12 @@ impl Context {
     /// then a build may exceed maxStorageBufferRange.
     pub fn buffer_device_address(&self) -> bool {
         self.dev.bda
+    }
+
+    /// Whether the device was created with shaderFloat64 (KDTREE_F64=1 where offered: the
+    /// benchmark's f64 ablation only).
+    pub fn float64_enabled(&self) -> bool {
+        self.dev.f64
     }
 
     /// Whether the device has the driver's ray tracing enabled (the benchmark's anchors).

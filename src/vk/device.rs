@@ -27,12 +27,16 @@ pub struct Device {
     pub(crate) rt: Option<super::rt::RtDevice>,
     /// bufferDeviceAddress enabled: every buffer gets SHADER_DEVICE_ADDRESS usage
     pub(crate) bda: bool,
+    /// shaderFloat64 enabled (only for the benchmark's f64 ablation: `f64_wanted`)
+    pub(crate) f64: bool,
     /// ours, or the engine's (shared)
     pub(crate) allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     /// false for a context made from an engine's handles: then nothing but our own objects is destroyed
     pub(crate) owned: bool,
     pub(crate) limits: vk::PhysicalDeviceLimits,
     pub(crate) name: String,
+    /// discrete, integrated, CPU, ... (the tuning row: `Tuning::for_device`)
+    pub(crate) device_type: vk::PhysicalDeviceType,
     pub(crate) subgroup_size: u32,
     /// maxPushDescriptors
     pub(crate) max_push_descriptors: u32,
@@ -122,6 +126,8 @@ pub(crate) struct Adopt {
     pub(crate) memory_budget: bool,
     /// bufferDeviceAddress enabled on the device (and in the allocator)
     pub(crate) bda: bool,
+    /// shaderFloat64 enabled on the device
+    pub(crate) f64: bool,
     pub(crate) debug: Option<Debug>,
     pub(crate) messages: Box<Messages>,
 }
@@ -176,6 +182,13 @@ pub(crate) fn pipeline_stats_wanted(caps: &Caps) -> bool {
     std::env::var_os("KDTREE_PIPELINE_STATS").is_some() && caps.has(ash::khr::pipeline_executable_properties::NAME)
 }
 
+/// Whether a device the crate opens gets shaderFloat64: only with KDTREE_F64=1, where offered, for
+/// the benchmark's f64 ablation (`trace=f64`). Nothing that ships needs it, so without it the
+/// validation layer reports any pipeline that declares Float64.
+pub(crate) fn f64_wanted(caps: &Caps) -> bool {
+    caps.features.shader_float64 == vk::TRUE && std::env::var("KDTREE_F64").is_ok_and(|v| v == "1")
+}
+
 impl Device {
     /// Creates a logical device on `physical` (compute queue, push descriptors, the memory budget
     /// and ray tracing where the device has them). On failure nothing is left to
@@ -184,7 +197,7 @@ impl Device {
         instance: &ash::Instance,
         physical: vk::PhysicalDevice,
         caps: &Caps,
-    ) -> Result<(ash::Device, u32, bool, bool)> {
+    ) -> Result<(ash::Device, u32, bool, bool, bool)> {
         if let Some(why) = caps.unusable() {
             return Err(Error::NoDevice(format!("{} cannot be used: {why}", caps.name)));
         }
@@ -206,7 +219,8 @@ impl Device {
         let mut f12 = vk::PhysicalDeviceVulkan12Features::default().buffer_device_address(caps.bda);
         let mut rt_on = vk::PhysicalDeviceRayTracingPipelineFeaturesKHR::default().ray_tracing_pipeline(true);
         let mut as_on = vk::PhysicalDeviceAccelerationStructureFeaturesKHR::default().acceleration_structure(true);
-        let features = super::requirements::requirements().features;
+        let f64 = f64_wanted(caps);
+        let features = super::requirements::requirements().features.shader_float64(f64);
         let mut f2 = vk::PhysicalDeviceFeatures2::default().features(features);
         let mut dci = vk::DeviceCreateInfo::default()
             .queue_create_infos(&qci)
@@ -222,7 +236,7 @@ impl Device {
             dci = dci.push_next(&mut stats_on);
         }
         let raw = unsafe { instance.create_device(physical, &dci, None) }.map_err(vk_err("vkCreateDevice"))?;
-        Ok((raw, queue_family, rt, budget))
+        Ok((raw, queue_family, rt, budget, f64))
     }
 
     /// Wraps a logical device (ours or an engine's) with everything the crate needs beside it.
@@ -241,6 +255,7 @@ impl Device {
             owned: a.owned,
             limits: caps.props.limits,
             name: caps.name.clone(),
+            device_type: caps.props.device_type,
             subgroup_size: caps.subgroup.subgroup_size,
             max_push_descriptors: caps.max_push_descriptors,
             timestamp_valid_bits: qf.timestamp_valid_bits,
@@ -252,6 +267,7 @@ impl Device {
             device_heap: caps.device_heap.0,
             memory_budget_ext: a.memory_budget,
             bda: a.bda,
+            f64: a.f64,
             allocated: AtomicU64::new(0),
             pipelines_made: AtomicU64::new(0),
             memory_limit: AtomicU64::new(u64::MAX),

@@ -187,10 +187,17 @@ mod tests {
         const OPTIONAL: [(u32, &str); 5] =
             [(9, "Float16"), (10, "Float64"), (11, "Int64"), (22, "Int16"), (39, "Int8")];
         assert!(all::MODULES.len() >= 30, "{} modules", all::MODULES.len());
+        // the benchmark's f64 ablation (trace=f64, made only on a device created with
+        // shaderFloat64) is the one module allowed it, and must declare it: the scan sees it
+        const F64_ABLATION: &str = "trace_f64.spv";
         let mut found = Vec::new();
         for (name, spv) in all::MODULES {
             let caps = capabilities(&words(spv));
             assert!(!caps.is_empty(), "{name}: no capability read");
+            if *name == F64_ABLATION {
+                assert!(caps.contains(&10), "{name} does not declare Float64: {caps:?}");
+                continue;
+            }
             for (c, what) in OPTIONAL {
                 if caps.contains(&c) {
                     found.push(format!("{name}: {what}"));

@@ -46,8 +46,8 @@ pub struct GpuTree {
     /// tiles the look-back scans ran over all levels (0: the 3-pass scans ran)
     pub lookback_tiles: u32,
     /// the workgroup sizes the build ran with (after any fall-back to the device's limit): group
-    /// split, mid split, subtree pass (0: no subtree pass)
-    pub workgroup_sizes: [u32; 3],
+    /// split, mid split, subtree pass (0: no subtree pass), tiny split
+    pub workgroup_sizes: [u32; 4],
     /// the pipelines of the group and mid split kernels the build recorded (their names)
     pub split_kernels: [&'static str; 2],
     /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any

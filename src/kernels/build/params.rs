@@ -168,9 +168,6 @@ pub struct TestFlags {
     pub scan_stall: bool,
     /// The subtree pass keeps only every other subtree, so the write pass both copies and builds.
     pub subtree_rebuild: bool,
-    /// The split kernels sort with every stride through shared memory (the fallback where a
-    /// workgroup is no whole number of subgroups); 64 bins only.
-    pub sort_shared: bool,
 }
 
 /// One build's configuration, resolved: the parameters, the tuning and the ablations.

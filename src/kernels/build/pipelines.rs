@@ -82,8 +82,12 @@ pub const TABLE: &[KernelSpec] = &[
     sized!("build_split_b16", BUILD_SPLIT_WGS),
     sized!("build_split_b64", BUILD_SPLIT_WGS),
     sized!("build_split_b128", BUILD_SPLIT_WGS),
-    fixed!("build_split_tiny", 64),
+    sized!("build_split_tiny", BUILD_TINY_WGS),
     sized!("build_split_mid", BUILD_MID_WGS),
+    sized!("build_split_b16_shared", BUILD_SPLIT_WGS),
+    sized!("build_split_b64_shared", BUILD_SPLIT_WGS),
+    sized!("build_split_b128_shared", BUILD_SPLIT_WGS),
+    sized!("build_split_mid_shared", BUILD_MID_WGS),
     fixed!("scan2_p1_classify", 256),
     fixed!("scan4_p1_counts", 256),
     fixed!("scan4_lb_counts", 256),
@@ -107,8 +111,7 @@ pub const TABLE: &[KernelSpec] = &[
 pub const TEST_TABLE: &[KernelSpec] = &[
     fixed!("build_bin_b32", 256),
     sized!("build_split_b32", BUILD_SPLIT_WGS),
-    sized!("build_split_b64_shared", BUILD_SPLIT_WGS),
-    sized!("build_split_mid_shared", BUILD_MID_WGS),
+    sized!("build_split_b32_shared", BUILD_SPLIT_WGS),
     sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
     fixed!("scan4_lb_counts_test", 256),
 ];
@@ -164,6 +167,8 @@ struct Binned {
     bins: u32,
     bin: Kernel,
     split: SizedKernel,
+    /// the split with the sort all through shared memory (`Tuning::register_sort` off)
+    split_shared: SizedKernel,
 }
 
 /// The builder's pipelines.
@@ -174,9 +179,12 @@ pub struct BuildKernels {
     pub(crate) level_init: Kernel,
     /// per bin count (the presets'; with `test-hooks` also the CPU twin's 32)
     binned: Vec<Binned>,
-    pub(crate) split_tiny: Kernel,
+    /// at each of `BUILD_TINY_WGS` threads
+    split_tiny: SizedKernel,
     /// at each of `BUILD_MID_WGS` threads
     split_mid: SizedKernel,
+    /// the same with the sort all through shared memory (`Tuning::register_sort` off)
+    split_mid_shared: SizedKernel,
     /// classification fused into pass 1 of the reference scan
     pub(crate) classify: Kernel,
     /// node counts fused into pass 1 of the node scan
@@ -203,11 +211,6 @@ pub struct BuildKernels {
     test_subtree_count: SizedKernel,
     #[cfg(feature = "test-hooks")]
     test_node_counts_lb: Kernel,
-    /// test-hooks: the group (64 bins) and mid split kernels with the sort's fallback
-    #[cfg(feature = "test-hooks")]
-    test_split_shared: SizedKernel,
-    #[cfg(feature = "test-hooks")]
-    test_split_mid_shared: SizedKernel,
     /// whether these are the `_bda` variants (arrays through buffer device addresses)
     pub(crate) bda: bool,
     /// the `_bda` variants, made on the first build that needs them
@@ -248,7 +251,12 @@ impl BuildKernels {
         };
         let sized = |name: &str| SizedKernel::new(name, bda);
         let binned = |bins: u32| -> Result<Binned> {
-            Ok(Binned { bins, bin: k(&format!("build_bin_b{bins}"))?, split: sized(&format!("build_split_b{bins}"))? })
+            Ok(Binned {
+                bins,
+                bin: k(&format!("build_bin_b{bins}"))?,
+                split: sized(&format!("build_split_b{bins}"))?,
+                split_shared: sized(&format!("build_split_b{bins}_shared"))?,
+            })
         };
         #[allow(unused_mut)]
         let mut all_binned = vec![binned(16)?, binned(64)?, binned(128)?];
@@ -260,8 +268,9 @@ impl BuildKernels {
             compact: k("build_compact")?,
             level_init: k("build_level_init")?,
             binned: all_binned,
-            split_tiny: k("build_split_tiny")?,
+            split_tiny: sized("build_split_tiny")?,
             split_mid: sized("build_split_mid")?,
+            split_mid_shared: sized("build_split_mid_shared")?,
             classify: k("scan2_p1_classify")?,
             node_counts: k("scan4_p1_counts")?,
             node_counts_lb: k("scan4_lb_counts")?,
@@ -279,10 +288,6 @@ impl BuildKernels {
             test_subtree_count: sized("build_subtree_count_test")?,
             #[cfg(feature = "test-hooks")]
             test_node_counts_lb: k("scan4_lb_counts_test")?,
-            #[cfg(feature = "test-hooks")]
-            test_split_shared: sized("build_split_b64_shared")?,
-            #[cfg(feature = "test-hooks")]
-            test_split_mid_shared: sized("build_split_mid_shared")?,
             bda,
             addressed: OnceLock::new(),
         })
@@ -300,6 +305,7 @@ impl BuildKernels {
 /// variants where a test flag asks for them.
 pub(crate) struct Chosen<'a> {
     pub(crate) bin: &'a Kernel,
+    pub(crate) split_tiny: &'a Kernel,
     pub(crate) split: &'a Kernel,
     pub(crate) split_mid: &'a Kernel,
     pub(crate) node_counts_lb: &'a Kernel,
@@ -308,9 +314,15 @@ pub(crate) struct Chosen<'a> {
 }
 
 impl Chosen<'_> {
-    /// The workgroup sizes a build runs with: group split, mid split, subtree pass (0: none).
-    pub(crate) fn sizes(&self) -> [u32; 3] {
-        [self.split.local_size, self.split_mid.local_size, self.subtree.map_or(0, |(c, _)| c.local_size)]
+    /// The workgroup sizes a build runs with: group split, mid split, subtree pass (0: none), tiny
+    /// split.
+    pub(crate) fn sizes(&self) -> [u32; 4] {
+        [
+            self.split.local_size,
+            self.split_mid.local_size,
+            self.subtree.map_or(0, |(c, _)| c.local_size),
+            self.split_tiny.local_size,
+        ]
     }
 }
 
@@ -321,8 +333,8 @@ impl BuildKernels {
         let b = self.binned(plan.bins)?;
         #[allow(unused_mut)]
         let (mut count, mut node_counts_lb) = (&self.subtree_count, &self.node_counts_lb);
-        #[allow(unused_mut)]
-        let (mut split, mut split_mid) = (&b.split, &self.split_mid);
+        let (split, split_mid) =
+            if t.register_sort { (&b.split, &self.split_mid) } else { (&b.split_shared, &self.split_mid_shared) };
         #[cfg(feature = "test-hooks")]
         {
             if plan.test.subtree_rebuild {
@@ -330,15 +342,6 @@ impl BuildKernels {
             }
             if plan.test.scan_stall {
                 node_counts_lb = &self.test_node_counts_lb;
-            }
-            if plan.test.sort_shared {
-                if plan.bins != 64 {
-                    return Err(Error::Invalid(format!(
-                        "the shared-memory sort variant has 64 bins, not {}",
-                        plan.bins
-                    )));
-                }
-                (split, split_mid) = (&self.test_split_shared, &self.test_split_mid_shared);
             }
         }
         let subtree = if plan.subtree_pass(n) {
@@ -348,6 +351,7 @@ impl BuildKernels {
         };
         Ok(Chosen {
             bin: &b.bin,
+            split_tiny: self.split_tiny.get(ctx, t.tiny_wg, "tiny_wg")?,
             split: split.get(ctx, t.split_wg, "split_wg")?,
             split_mid: split_mid.get(ctx, t.mid_wg, "mid_wg")?,
             node_counts_lb,

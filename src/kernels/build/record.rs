@@ -3,7 +3,7 @@
 //! OVERVIEW - one level, in order (`Pass`; each barrier is compute -> compute + indirect):
 //!
 //! 1. `Bin`: per reference of a large node, its bin counts (shared-memory atomics). Barrier.
-//! 2. `Split`: split_tiny (one thread a node), split (a workgroup a node), split_mid (a smaller
+//! 2. `Split`: split_tiny (a few lanes a node), split (a workgroup a node), split_mid (a smaller
 //!    workgroup): disjoint sets of nodes, so one barrier after all three.
 //! 3. `Classify`: pass 1 of the reference scan with the classification (left / right / both)
 //!    fused in. Barrier.
@@ -217,7 +217,7 @@ impl Level<'_> {
                 // the others load only with a node they skip (the choice of kernel reads none of
                 // them), so they run concurrently: one barrier after the last. With the subtree
                 // pass taking every node the mid kernel would, its list is empty: not recorded.
-                self.indirect(cmd, &k.split_tiny, set, push, BuildState::DISP_NODES, false);
+                self.indirect(cmd, self.chosen.split_tiny, set, push, BuildState::DISP_NODES, false);
                 self.indirect(cmd, self.chosen.split, set, push, BuildState::DISP_SPLIT_WG, false);
                 if self.plan.mid_kernel_runs(push.tri_count) {
                     self.indirect(cmd, self.chosen.split_mid, set, push, BuildState::DISP_SPLIT_MID, false);
@@ -251,7 +251,7 @@ impl Level<'_> {
 }
 
 /// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels, ..)` timestamps. Returns the
-/// workgroup sizes it recorded with (group split, mid split, subtree pass; 0: no subtree pass) and
+/// workgroup sizes it recorded with (group split, mid split, subtree pass (0: none), tiny split) and
 /// the names of the group and mid split kernels.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(
@@ -264,7 +264,7 @@ pub(crate) fn record(
     plan: &Plan,
     levels: u32,
     ts: &Timestamps,
-) -> Result<([u32; 3], [&'static str; 2])> {
+) -> Result<([u32; 4], [&'static str; 2])> {
     let n = input.tri_count;
     let chosen = k.choose(ctx, plan, n)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)

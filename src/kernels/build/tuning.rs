@@ -39,8 +39,11 @@ pub struct Tuning {
     pub mid_wg: u32,
     /// Threads per workgroup of the subtree pass: one of `BUILD_SUBTREE_WGS`.
     pub subtree_wg: u32,
-    /// Nodes of at most this many references are split by one thread each (<= `BUILD_TINY_MAX`).
+    /// Nodes of at most this many references are split by the tiny kernel (<= `BUILD_TINY_MAX`).
     pub tiny_refs: u32,
+    /// Threads per workgroup of the tiny split kernel: one of `BUILD_TINY_WGS`, 64 nodes a
+    /// workgroup, so size / 64 lanes share each node's sweep.
+    pub tiny_wg: u32,
     /// Nodes above `tiny_refs` and of at most this many references take the mid kernel (6 KiB of
     /// shared memory) instead of the group kernel (28 KiB) (<= `BUILD_MID_MAX`).
     pub mid_refs: u32,
@@ -54,6 +57,10 @@ pub struct Tuning {
     /// level of a scene of up to ~36k triangles) with each pass-3 workgroup adding up the block
     /// sums before its own, longer ones with pass 1's last workgroup scanning the block sums.
     pub two_pass_scans: bool,
+    /// The split kernels' bitonic sort runs its strides below the subgroup size in registers,
+    /// across lanes (fewer barriers); off: every stride through shared memory. The same sorted
+    /// keys, so the same tree.
+    pub register_sort: bool,
     /// A timestamp after each of a level's five passes (the per-phase and per-level times of
     /// `stats` and `bench`); off (`coarse-ts`): the build's start and end only, to measure what
     /// the five a level cost.
@@ -65,18 +72,28 @@ pub struct Tuning {
 /// 256, the node scan by look-back, the subtree pass from 500k triangles (it paid on the 871k
 /// dragon and the 4M terrain and cost ~0.4 ms on the 66k sponza and the 203k dragon) and for
 /// scenes that are one subtree (the 34-triangle Cornell box: a third of the levels' build time on
-/// the H200, eleventh session).
+/// the H200, eleventh session). Fourteenth session, to be measured (BENCHMARKS.md): 8 lanes a
+/// tiny node (a level of only tiny nodes spent ~0.05 ms in one thread's sweep), the sort all
+/// through shared memory.
 const H100: Tuning = Tuning {
     split_wg: 512,
     mid_wg: 128,
     subtree_wg: 64,
     tiny_refs: 16,
+    tiny_wg: 512,
     mid_refs: 256,
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
     two_pass_scans: true,
+    // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
+    register_sort: false,
     phase_timestamps: true,
 };
+
+/// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
+/// it on lavapipe, tenth session) and one lane a tiny node (lanes add loads and a reduction and
+/// save no latency where a workgroup is one CPU thread's loop).
+const CPU: Tuning = Tuning { register_sort: true, tiny_wg: 64, ..H100 };
 
 impl Default for Tuning {
     fn default() -> Self {
@@ -85,10 +102,14 @@ impl Default for Tuning {
 }
 
 impl Tuning {
-    /// The tuning for `ctx`'s device. Only the H100 has been measured; every device takes its row
-    /// (the workgroup sizes fall back to what the device allows).
-    pub fn for_device(_ctx: &Context) -> Tuning {
-        H100
+    /// The tuning for `ctx`'s device: CPU drivers (lavapipe) their row; every other device the
+    /// H100's, the one GPU measured (the workgroup sizes fall back to what the device allows).
+    pub fn for_device(ctx: &Context) -> Tuning {
+        if ctx.is_cpu() {
+            CPU
+        } else {
+            H100
+        }
     }
 
     /// Applies one `bench --config` knob; `Ok(false)` if `k` is not a tuning knob.
@@ -103,6 +124,8 @@ impl Tuning {
             self.split_wg = pick(v, BUILD_SPLIT_WGS, "wg")?;
         } else if let Some(v) = k.strip_prefix("mwg=") {
             self.mid_wg = pick(v, BUILD_MID_WGS, "mwg")?;
+        } else if let Some(v) = k.strip_prefix("twg=") {
+            self.tiny_wg = pick(v, BUILD_TINY_WGS, "twg")?;
         } else if let Some(v) = k.strip_prefix("swg=") {
             self.subtree_wg = pick(v, BUILD_SUBTREE_WGS, "swg")?;
         } else if let Some(v) = k.strip_prefix("tiny=") {
@@ -119,6 +142,10 @@ impl Tuning {
             self.lookback_nodes = false;
         } else if k == "three-pass-scans" {
             self.two_pass_scans = false;
+        } else if k == "reg-sort" {
+            self.register_sort = true;
+        } else if k == "shared-sort" {
+            self.register_sort = false;
         } else if k == "coarse-ts" {
             self.phase_timestamps = false;
         } else {
@@ -129,6 +156,6 @@ impl Tuning {
 
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
-        "wg=128|256|512, mwg=64|128|256, swg=32|64|128, tiny=0..32, mid=0..256, subtree, no-subtree, lookback, \
-         no-lookback, three-pass-scans, coarse-ts";
+        "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
+         no-subtree, lookback, no-lookback, three-pass-scans, reg-sort, shared-sort, coarse-ts";
 }

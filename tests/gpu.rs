@@ -287,15 +287,17 @@ fn validation_layer_is_silent() {
     #[cfg(not(feature = "test-hooks"))]
     panic!("planting a validation fault needs --features test-hooks (the README's test command)");
     #[cfg(feature = "test-hooks")]
-    let scratch = Buffer::new(&g.ctx, "scratch", 64, BufferUsage::Storage).unwrap();
-    let e = g
-        .ctx
-        .submit("validation fault", |cmd| {
-            g.ctx.plant_validation_fault(cmd, &scratch);
-            Ok(())
-        })
-        .expect_err("the validation layer did not report a planted fault");
-    assert!(e.to_string().contains("validation layer reported"), "{e}");
+    {
+        let scratch = Buffer::new(&g.ctx, "scratch", 64, BufferUsage::Storage).unwrap();
+        let e = g
+            .ctx
+            .submit("validation fault", |cmd| {
+                g.ctx.plant_validation_fault(cmd, &scratch);
+                Ok(())
+            })
+            .expect_err("the validation layer did not report a planted fault");
+        assert!(e.to_string().contains("validation layer reported"), "{e}");
+    }
 }
 
 #[test]

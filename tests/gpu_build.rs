@@ -143,6 +143,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
     let mut subtree_nodes = 0;
+    #[cfg(feature = "test-hooks")]
     let (mut kept_all, mut kept_half) = (0, 0);
     for m in meshes {
         let off = plan(|t| t.subtrees = SubtreePass::Never);

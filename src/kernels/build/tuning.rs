@@ -72,15 +72,15 @@ pub struct Tuning {
 /// 256, the node scan by look-back, the subtree pass from 500k triangles (it paid on the 871k
 /// dragon and the 4M terrain and cost ~0.4 ms on the 66k sponza and the 203k dragon) and for
 /// scenes that are one subtree (the 34-triangle Cornell box: a third of the levels' build time on
-/// the H200, eleventh session). Fourteenth session, to be measured (BENCHMARKS.md): 8 lanes a
-/// tiny node (a level of only tiny nodes spent ~0.05 ms in one thread's sweep), the sort all
-/// through shared memory.
+/// the H200, eleventh session); the sort all through shared memory (thirteenth session). One lane
+/// a tiny node until a device run measures the lanes (`twg=512`, BENCHMARKS.md fourteenth session:
+/// predicted to pay where a level has only tiny nodes).
 const H100: Tuning = Tuning {
     split_wg: 512,
     mid_wg: 128,
     subtree_wg: 64,
     tiny_refs: 16,
-    tiny_wg: 512,
+    tiny_wg: 64,
     mid_refs: 256,
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
@@ -91,8 +91,9 @@ const H100: Tuning = Tuning {
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
-/// it on lavapipe, tenth session) and one lane a tiny node (lanes add loads and a reduction and
-/// save no latency where a workgroup is one CPU thread's loop).
+/// it on lavapipe: tenth and fourteenth sessions); one lane a tiny node there too (8 lanes were
+/// 25-58% slower on lavapipe: they add loads and a reduction and hide no latency where a workgroup
+/// is one CPU thread's loop).
 const CPU: Tuning = Tuning { register_sort: true, tiny_wg: 64, ..H100 };
 
 impl Default for Tuning {

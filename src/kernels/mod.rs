@@ -111,22 +111,22 @@ impl Kernels {
     /// A trace kernel by name: the two shipped ones, or an ablation's or the counting kernels
     /// (`trace::trace_kernel` picks; these are made on first use).
     pub(crate) fn trace_named(&self, ctx: &Context, name: &str) -> Result<&Kernel> {
-        let slot =
-            match name {
-                "trace" => return Ok(&self.trace),
-                "trace_leaf" => return Ok(&self.trace_leaf),
-                "trace_norefine" => 0,
-                "trace_hwdiv" => 1,
-                "trace_count" => 2,
-                "trace_leaf_count" => 3,
-                "trace_ifif" => 4,
-                "trace_f64" if ctx.float64_enabled() => 5,
-                "trace_f64" => return Err(crate::Error::Invalid(
-                    "trace=f64 needs a device created with shaderFloat64 (KDTREE_F64=1, where the device offers it)"
-                        .into(),
-                )),
-                _ => return Err(crate::Error::Invalid(format!("no trace kernel '{name}'"))),
-            };
+        if name == "trace_f64" && !ctx.float64_enabled() {
+            return Err(crate::Error::Invalid(
+                "trace=f64 needs a device created with shaderFloat64 (KDTREE_F64=1, where the device offers it)".into(),
+            ));
+        }
+        let slot = match name {
+            "trace" => return Ok(&self.trace),
+            "trace_leaf" => return Ok(&self.trace_leaf),
+            "trace_norefine" => 0,
+            "trace_hwdiv" => 1,
+            "trace_count" => 2,
+            "trace_leaf_count" => 3,
+            "trace_ifif" => 4,
+            "trace_f64" => 5,
+            _ => return Err(crate::Error::Invalid(format!("no trace kernel '{name}'"))),
+        };
         let cell = &self.variants[slot];
         if cell.get().is_none() {
             let _ = cell.set(make(ctx, name)?);

@@ -106,6 +106,7 @@ const VARIANTS: &[Variant] = &[
     Variant("build_split_b64_shared", &["build_split.glsl"], &[("BUILD_BINS", "64"), SORT_SHARED]),
     Variant("build_split_b128_shared", &["build_split.glsl"], &[("BUILD_BINS", "128"), SORT_SHARED]),
     Variant("build_split_mid_shared", &["build_split.glsl"], &[("SPLIT_MID", ""), SORT_SHARED]),
+    Variant("build_split_mid_count", &["build_split.glsl"], &[("SPLIT_MID", ""), ("SPLIT_COUNT", "")]),
     // the subtree pass: count (and keep), then copy (or build again what was not kept)
     Variant("build_subtree_count", &["build_subtree.glsl"], &[]),
     Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),

@@ -19,10 +19,19 @@
 // workgroups fit on a multiprocessor than with the big variant's 28 KiB. The big variant's
 // workgroup size is a specialization constant: a level's split waits for its slowest node, a sweep
 // over up to BUILD_SMALL references, so more threads per node shorten the level.
+// The counting mid variant (build_split_mid_count.comp: SPLIT_COUNT defined, `Tuning::mid_count`)
+// skips the sort: the node's bounds stay in shared memory as floats and each thread takes
+// candidates c = t, t + SPLIT_WG, ... (the same numbering) and counts each over all m references
+// by `classify`, like build_split_tiny: 6 m^2 compares spread over the workgroup and no barrier
+// between load and reduction, where the sort takes ~lp^2 / 2 dependent stages (36 at p = 256), each
+// ending in a barrier. The counts are the sort's, so the tree is the same.
 // the workgroup size is specialization constant 0 (GpuBuildParams::split_wg: 128, 256 or 512;
 // mid_wg: 64, 128 or 256)
 #extension GL_KHR_shader_subgroup_shuffle : require
 #define SPLIT_WG gl_WorkGroupSize.x
+#if defined(SPLIT_COUNT) && !defined(SPLIT_MID)
+#error "SPLIT_COUNT is a variant of the mid kernel"
+#endif
 #ifdef SPLIT_MID
 #define SPLIT_SMALL BUILD_MID_MAX
 layout(local_size_x_id = 0, local_size_x = 64) in;
@@ -174,6 +183,18 @@ void main() {
     uint lp = 1u;   // sorted length p = 2^lp >= m, padded with 0xFFFFFFFF
     while ((1u << lp) < m) ++lp;
     uint p = 1u << lp;
+#ifdef SPLIT_COUNT
+    if (try_split) {
+        for (uint k = t; k < m; k += SPLIT_WG) {
+            uint tri = cur_tri[nd.first_ref + k];
+            vec3 lo = tri_min(tri), hi = tri_max(tri);
+            for (uint a = 0u; a < 3u; ++a) {
+                s_mem[(2u * a) * SPLIT_SMALL + k] = floatBitsToUint(lo[a]);
+                s_mem[(2u * a + 1u) * SPLIT_SMALL + k] = floatBitsToUint(hi[a]);
+            }
+        }
+    }
+#else
     if (!large && try_split) {
         for (uint k = t; k < p; k += SPLIT_WG) {
             vec3 lo = vec3(0.0), hi = vec3(0.0);
@@ -187,6 +208,7 @@ void main() {
         barrier();
         sort_keys(lp);
     }
+#endif
     barrier();
 #ifndef SPLIT_MID
     if (large && t < 6u) {
@@ -260,6 +282,25 @@ void main() {
             }
         } else
 #endif
+#ifdef SPLIT_COUNT
+        {
+            // thread per candidate c = a * 2m + 2r + side, in increasing order per thread
+            for (uint c = t; c < 6u * m; c += SPLIT_WG) {
+                uint a = c / (2u * m), r = (c >> 1u) % m, side_ = c & 1u;
+                float lo = nd.bmin[a], hi = nd.bmax[a];
+                float x = uintBitsToFloat(s_mem[(2u * a + side_) * SPLIT_SMALL + r]);
+                if (!(x > lo && x < hi)) continue;
+                uint nb = 0u, na = 0u, blo = (2u * a) * SPLIT_SMALL, bhi = blo + SPLIT_SMALL;
+                for (uint q = 0u; q < m; ++q) {
+                    bvec2 sd = classify(uintBitsToFloat(s_mem[blo + q]), uintBitsToFloat(s_mem[bhi + q]), x);
+                    nb += sd.x ? 1u : 0u;
+                    na += sd.y ? 1u : 0u;
+                }
+                float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                if (cost < best) { best = cost; best_c = c; best_x = x; }
+            }
+        }
+#else
         {
             // thread per reference: its six bounds are the candidates a * 2m + 2r + (0: min, 1: max)
             for (uint r = t; r < m; r += SPLIT_WG) {
@@ -281,6 +322,7 @@ void main() {
                 }
             }
         }
+#endif
     }
     // tree reduction: the lowest cost, ties to the lowest candidate index (in s_mem, once every
     // thread is done reading the sorted keys or bins)

@@ -339,11 +339,12 @@ pub struct LayoutProbe {
 impl TracePush {
     /// Tracing the first `n` rays of a ray buffer (any hit when `any_hit`): what trace.comp and the
     /// driver's rt_trace.rgen both take. The driver launches `width` x `height` invocations, rows
-    /// of `BUFFER_LAUNCH_WIDTH`; trace.comp one thread a ray.
+    /// of `buffer_launch_width()`; trace.comp one thread a ray.
     pub fn for_buffer(n: u32, any_hit: bool) -> TracePush {
+        let w = buffer_launch_width();
         TracePush {
-            width: BUFFER_LAUNCH_WIDTH.min(n.max(1)),
-            height: n.div_ceil(BUFFER_LAUNCH_WIDTH).max(1),
+            width: w.min(n.max(1)),
+            height: n.div_ceil(w).max(1),
             ray_count: n,
             mode: TRACE_MODE_BUFFER,
             flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
@@ -353,9 +354,26 @@ impl TracePush {
     }
 }
 
-/// Launch width of the driver's ray-buffer trace (within every device's maxRayDispatchInvocationCount
-/// rows).
-pub const BUFFER_LAUNCH_WIDTH: u32 = 4096;
+/// Launch width of the driver's ray-buffer trace: one row for every buffer of up to 2^22 rays, so
+/// the driver's warps take consecutive rays of the buffer as trace.comp's do (the buffers are in
+/// 8x8-tile order: 32 consecutive rays are an 8x4 block of pixels). In rows of 4096 a 2D launch's
+/// warp (NVIDIA packs 2D launches in blocks of several rows) took rays a whole row apart: strips
+/// of different tiles. 2^22 is within every device's minimum launch width
+/// (maxComputeWorkGroupCount[0] x maxComputeWorkGroupSize[0] >= 65535 x 128).
+pub const BUFFER_LAUNCH_WIDTH: u32 = 1 << 22;
+
+/// `BUFFER_LAUNCH_WIDTH`, or the bench ablation `KDTREE_RT_LAUNCH_WIDTH` (rows of that many rays,
+/// 1 to 2^22: 4096 was the launch before the fifteenth session).
+pub fn buffer_launch_width() -> u32 {
+    static W: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
+    *W.get_or_init(|| {
+        std::env::var("KDTREE_RT_LAUNCH_WIDTH")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .filter(|w| (1..=BUFFER_LAUNCH_WIDTH).contains(w))
+            .unwrap_or(BUFFER_LAUNCH_WIDTH)
+    })
+}
 
 const _: () = assert!(std::mem::size_of::<KdNode>() == 8);
 const _: () = assert!(std::mem::size_of::<KdHeader>() == 48);

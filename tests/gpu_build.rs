@@ -239,18 +239,22 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
 }
 
 #[test]
-fn the_split_sorts_through_registers_and_through_shared_memory_build_the_same_tree() {
+fn the_split_sorts_through_registers_and_through_shared_memory_and_the_counting_mid_kernel_build_the_same_tree() {
     // build_split.glsl sorts the strides below the subgroup size in registers
     // (`Tuning::register_sort`, lavapipe's row); the `_shared` variants (the H100's row, and the
     // fallback where a workgroup is no whole number of subgroups) put every stride through shared
     // memory: a sort has one result, so the tree must be the same node for node, with the group
     // kernel (nodes of 257-1024 references, mid=256) and with the mid kernel taking 17-256
-    // (mid=256) or only up to 64 (mid=64, the rest to the group kernel)
+    // (mid=256) or only up to 64 (mid=64, the rest to the group kernel). The counting mid kernel
+    // (`Tuning::mid_count`: no sort, each candidate counted over the node's references) must give
+    // the same counts, so the same tree again.
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes: Vec<Mesh> = ["suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(21);
     meshes.push(shapes::random_soup(&mut rng, 3000));
+    // flat triangles and shared coordinates: references lying in candidate planes
+    meshes.push(shapes::voxel_terrain(14));
     for m in meshes {
         for mid_refs in [64, 256] {
             let base = plan(|t| (t.mid_refs, t.subtrees, t.register_sort) = (mid_refs, SubtreePass::Never, true));
@@ -260,19 +264,22 @@ fn the_split_sorts_through_registers_and_through_shared_memory_build_the_same_tr
             assert_eq!(info.split_kernels, ["build_split_b64", "build_split_mid"], "{}", m.name);
             let mut shared = base;
             shared.tuning.register_sort = false;
-            let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &shared).unwrap();
-            // the variants were the pipelines recorded
-            assert_eq!(ginfo.split_kernels, ["build_split_b64_shared", "build_split_mid_shared"], "{}", m.name);
-            fn first<T: PartialEq>(a: &[T], b: &[T]) -> Option<usize> {
-                (0..a.len().max(b.len())).find(|&i| a.get(i) != b.get(i))
+            let mut count = shared;
+            count.tuning.mid_count = true;
+            for (p, kernels) in [
+                (shared, ["build_split_b64_shared", "build_split_mid_shared"]),
+                (count, ["build_split_b64_shared", "build_split_mid_count"]),
+            ] {
+                let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+                // the variants were the pipelines recorded
+                assert_eq!(ginfo.split_kernels, kernels, "{}", m.name);
+                fn first<T: PartialEq>(a: &[T], b: &[T]) -> Option<usize> {
+                    (0..a.len().max(b.len())).find(|&i| a.get(i) != b.get(i))
+                }
+                let what = format!("{} mid={mid_refs} {}", m.name, kernels[1]);
+                assert_eq!(first(&got.nodes, &want.nodes), None, "{what}: first node that differs");
+                assert_eq!(first(&got.refs, &want.refs), None, "{what}: first leaf reference that differs");
             }
-            assert_eq!(first(&got.nodes, &want.nodes), None, "{} mid={mid_refs}: first node that differs", m.name);
-            assert_eq!(
-                first(&got.refs, &want.refs),
-                None,
-                "{} mid={mid_refs}: first leaf reference that differs",
-                m.name
-            );
         }
     }
 }

@@ -88,6 +88,7 @@ pub const TABLE: &[KernelSpec] = &[
     sized!("build_split_b64_shared", BUILD_SPLIT_WGS),
     sized!("build_split_b128_shared", BUILD_SPLIT_WGS),
     sized!("build_split_mid_shared", BUILD_MID_WGS),
+    sized!("build_split_mid_count", BUILD_MID_WGS),
     fixed!("scan2_p1_classify", 256),
     fixed!("scan4_p1_counts", 256),
     fixed!("scan4_lb_counts", 256),
@@ -185,6 +186,8 @@ pub struct BuildKernels {
     split_mid: SizedKernel,
     /// the same with the sort all through shared memory (`Tuning::register_sort` off)
     split_mid_shared: SizedKernel,
+    /// the same counting each candidate over the node's references, no sort (`Tuning::mid_count`)
+    split_mid_count: SizedKernel,
     /// classification fused into pass 1 of the reference scan
     pub(crate) classify: Kernel,
     /// node counts fused into pass 1 of the node scan
@@ -271,6 +274,7 @@ impl BuildKernels {
             split_tiny: sized("build_split_tiny")?,
             split_mid: sized("build_split_mid")?,
             split_mid_shared: sized("build_split_mid_shared")?,
+            split_mid_count: sized("build_split_mid_count")?,
             classify: k("scan2_p1_classify")?,
             node_counts: k("scan4_p1_counts")?,
             node_counts_lb: k("scan4_lb_counts")?,
@@ -335,6 +339,7 @@ impl BuildKernels {
         let (mut count, mut node_counts_lb) = (&self.subtree_count, &self.node_counts_lb);
         let (split, split_mid) =
             if t.register_sort { (&b.split, &self.split_mid) } else { (&b.split_shared, &self.split_mid_shared) };
+        let split_mid = if t.mid_count { &self.split_mid_count } else { split_mid };
         #[cfg(feature = "test-hooks")]
         {
             if plan.test.subtree_rebuild {

@@ -61,6 +61,10 @@ pub struct Tuning {
     /// across lanes (fewer barriers); off: every stride through shared memory. The same sorted
     /// keys, so the same tree.
     pub register_sort: bool,
+    /// The mid kernel counts each candidate over the node's references (6 m^2 compares, no
+    /// barrier) instead of sorting its bounds and searching them; the same counts, so the same
+    /// tree.
+    pub mid_count: bool,
     /// A timestamp after each of a level's five passes (the per-phase and per-level times of
     /// `stats` and `bench`); off (`coarse-ts`): the build's start and end only, to measure what
     /// the five a level cost.
@@ -87,6 +91,7 @@ const H100: Tuning = Tuning {
     two_pass_scans: true,
     // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
     register_sort: false,
+    mid_count: false,
     phase_timestamps: true,
 };
 
@@ -147,6 +152,10 @@ impl Tuning {
             self.register_sort = true;
         } else if k == "shared-sort" {
             self.register_sort = false;
+        } else if k == "mid-count" {
+            self.mid_count = true;
+        } else if k == "mid-sort" {
+            self.mid_count = false;
         } else if k == "coarse-ts" {
             self.phase_timestamps = false;
         } else {
@@ -158,5 +167,5 @@ impl Tuning {
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
-         no-subtree, lookback, no-lookback, three-pass-scans, reg-sort, shared-sort, coarse-ts";
+         no-subtree, lookback, no-lookback, three-pass-scans, reg-sort, shared-sort, mid-count, mid-sort, coarse-ts";
 }

@@ -7,7 +7,8 @@
 #    (`subtree`): the H100 row is set from these;
 # 2. `stats` of suzanne (per-level phases);
 # 3. the dragon, sponza and res2 (issues 16, 18, 19): shipped, reg-sort, twg=512, mid-count, trace=f64 (the
-#    f64 arithmetic of before issue 16 on the same rays: KDTREE_F64=1), trace=refs;
+#    f64 arithmetic of before issue 16 on the same rays: KDTREE_F64=1), trace=refs, isect=20 (the
+#    SAH intersection cost 20 instead of 80: another tree, for sponza's shadow rays);
 # 4. the driver's BVH launched in rows of 4096 rays (KDTREE_RT_LAUNCH_WIDTH=4096, the launch of
 #    sessions 8-14) on the same rays, against this binary's one-row launch (issue 18's driver rule);
 # 5. `.old` (dda0808, before issue 16) on the same scenes when it travels, then shipped again.
@@ -22,8 +23,8 @@ run 120 $B bench $SM --no-cpu --repeat 10 --verify-size 16 $C --json $R/small.js
 echo "small rc=$?" >> $R/bench_rc.txt; save
 run 20 $B stats $S/suzanne.obj.gz --warmup 10 > $R/stats_suzanne.txt 2>&1; save
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
-C=""; for c in balanced balanced,reg-sort balanced,twg=512 balanced,mid-count balanced,trace=f64 balanced,trace=refs; do C="$C --config $c"; done
-run 190 $B bench $L --no-cpu --repeat 15 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
+C=""; for c in balanced balanced,reg-sort balanced,twg=512 balanced,mid-count balanced,trace=f64 balanced,trace=refs balanced,isect=20; do C="$C --config $c"; done
+run 210 $B bench $L --no-cpu --repeat 15 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
 echo "large rc=$?" >> $R/bench_rc.txt; save
 run 60 env KDTREE_RT_LAUNCH_WIDTH=4096 $B bench $L --no-cpu --repeat 10 --verify-size 8 --config balanced --json $R/rows4096.json > $R/rows4096.md 2>&1
 echo "rows4096 rc=$?" >> $R/bench_rc.txt; save

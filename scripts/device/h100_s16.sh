@@ -4,33 +4,38 @@
 # 1. the small scenes (issue 19 Must 2): shipped (H100 row: one lane a tiny node, the sort through
 #    shared memory) against twg=256 and twg=512 (4 and 8 lanes a tiny node), reg-sort, and
 #    the counting mid kernel (`mid-count`, alone and with twg=512), and the subtree pass
-#    (`subtree`): the H100 row is set from these;
+#    (`subtree`): the H100 row is set from these; leaf=8 (another tree);
 # 2. `stats` of suzanne (per-level phases);
 # 3. the dragon, sponza and res2 (issues 16, 18, 19): shipped, reg-sort, twg=512, mid-count, trace=f64 (the
-#    f64 arithmetic of before issue 16 on the same rays: KDTREE_F64=1), trace=refs, isect=20 (the
-#    SAH intersection cost 20 instead of 80: another tree, for sponza's shadow rays);
+#    f64 arithmetic of before issue 16 on the same rays: KDTREE_F64=1), trace=refs, leaf=4 and
+#    leaf=8 (leaves of up to 4 or 8 references: other trees; on lavapipe sponza's shadow rays took
+#    32 steps and 15.6 tests with leaf=8 against 39 and 9.1, and the tree is 5x smaller);
 # 4. the driver's BVH launched in rows of 4096 rays (KDTREE_RT_LAUNCH_WIDTH=4096, the launch of
 #    sessions 8-14) on the same rays, against this binary's one-row launch (issue 18's driver rule);
 # 5. `.old` (dda0808, before issue 16) on the same scenes when it travels, then shipped again.
+# (in order of need: the driver's launch before the large set, stats and .old after it)
 # One line a row last.
-BUDGET=${BUDGET:-520}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
+BUDGET=${BUDGET:-540}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
 B=./kdtree-vk.25
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz"
-C=""; for c in balanced balanced,twg=256 balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree; do C="$C --config $c"; done
-run 120 $B bench $SM --no-cpu --repeat 10 --verify-size 16 $C --json $R/small.json > $R/small.md 2>&1
+C=""; for c in balanced balanced,twg=256 balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,leaf=8; do C="$C --config $c"; done
+run 110 $B bench $SM --no-cpu --repeat 10 --verify-size 16 $C --json $R/small.json > $R/small.md 2>&1
 echo "small rc=$?" >> $R/bench_rc.txt; save
-run 20 $B stats $S/suzanne.obj.gz --warmup 10 > $R/stats_suzanne.txt 2>&1; save
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
-C=""; for c in balanced balanced,reg-sort balanced,twg=512 balanced,mid-count balanced,trace=f64 balanced,trace=refs balanced,isect=20; do C="$C --config $c"; done
-run 210 $B bench $L --no-cpu --repeat 15 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
-echo "large rc=$?" >> $R/bench_rc.txt; save
-run 60 env KDTREE_RT_LAUNCH_WIDTH=4096 $B bench $L --no-cpu --repeat 10 --verify-size 8 --config balanced --json $R/rows4096.json > $R/rows4096.md 2>&1
+run 45 env KDTREE_RT_LAUNCH_WIDTH=4096 $B bench $L --no-cpu --repeat 5 --verify-size 8 --config balanced --json $R/rows4096.json > $R/rows4096.md 2>&1
 echo "rows4096 rc=$?" >> $R/bench_rc.txt; save
-[ -x ./kdtree-vk.old ] && { run 70 ./kdtree-vk.old bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --json $R/large_old.json > /dev/null 2>&1; save; }
-run 50 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64 \
+C=""; for c in balanced balanced,twg=512 balanced,mid-count balanced,trace=f64; do C="$C --config $c"; done
+run 130 $B bench $L --no-cpu --repeat 10 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
+echo "large rc=$?" >> $R/bench_rc.txt; save
+C=""; for c in balanced balanced,reg-sort balanced,trace=refs balanced,leaf=4 balanced,leaf=8; do C="$C --config $c"; done
+run 110 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 $C --json $R/large2.json > $R/large2.md 2>&1
+echo "large2 rc=$?" >> $R/bench_rc.txt; save
+run 20 $B stats $S/suzanne.obj.gz --warmup 10 > $R/stats_suzanne.txt 2>&1; save
+[ -x ./kdtree-vk.old ] && { run 60 ./kdtree-vk.old bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --json $R/large_old.json > /dev/null 2>&1; save; }
+run 45 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64 \
   --json $R/large_b.json > /dev/null 2>&1; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 grep -h "^build\|phases" $R/stats_*.txt
-python3 rows.py s=$R/small.json l=$R/large.json old=$R/large_old.json r4096=$R/rows4096.json lb=$R/large_b.json
+python3 rows.py s=$R/small.json l=$R/large.json old=$R/large_old.json r4096=$R/rows4096.json l2=$R/large2.json lb=$R/large_b.json

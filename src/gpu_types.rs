@@ -359,7 +359,7 @@ impl TracePush {
 /// 8x8-tile order: 32 consecutive rays are an 8x4 block of pixels). In rows of 4096 a 2D launch's
 /// warp (NVIDIA packs 2D launches in blocks of several rows) took rays a whole row apart: strips
 /// of different tiles. 2^22 is within every device's minimum launch width
-/// (maxComputeWorkGroupCount[0] x maxComputeWorkGroupSize[0] >= 65535 x 128).
+/// (`maxComputeWorkGroupCount[0] x maxComputeWorkGroupSize[0]` >= 65535 x 128).
 pub const BUFFER_LAUNCH_WIDTH: u32 = 1 << 22;
 
 /// `BUFFER_LAUNCH_WIDTH`, or the bench ablation `KDTREE_RT_LAUNCH_WIDTH` (rows of that many rays,

@@ -583,3 +583,23 @@ pub struct BuildPush {
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 80);
 const _: () = assert!(BuildState::DISP_REFS.is_multiple_of(16) && std::mem::size_of::<BuildState>().is_multiple_of(16));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_drivers_buffer_launch_covers_every_ray_in_rows_of_the_launch_width() {
+        // rt_trace.rgen takes ray i = y * width + x: every ray below n needs an invocation, and a
+        // buffer of at most the launch width is one row (warps of consecutive rays)
+        let w = buffer_launch_width();
+        for n in [0u32, 1, 63, 64, 2_073_600, w - 1, w, w + 1, 3 * w + 5, 10_000_000] {
+            let p = TracePush::for_buffer(n, n % 2 == 1);
+            assert!(p.width >= 1 && p.width <= w, "n {n}: width {}", p.width);
+            assert!(p.width as u64 * p.height as u64 >= n as u64, "n {n}: {} x {}", p.width, p.height);
+            assert!((p.width as u64) * (p.height as u64 - 1) < n.max(1) as u64, "n {n}: a row too many");
+            assert_eq!(p.height == 1, n <= w, "n {n}: {} rows", p.height);
+            assert_eq!((p.ray_count, p.flags == TRACE_FLAG_ANY_HIT), (n, n % 2 == 1));
+        }
+    }
+}

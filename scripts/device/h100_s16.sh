@@ -5,7 +5,8 @@
 #    shared memory) against twg=256 and twg=512 (4 and 8 lanes a tiny node), reg-sort, and
 #    the counting mid kernel (`mid-count`, alone and with twg=512), and the subtree pass
 #    (`subtree`): the H100 row is set from these; leaf=8 (another tree);
-# 2. `stats` of suzanne (per-level phases);
+# 2. `stats` of suzanne and the dragon (per-level phases; the dragon's recorded levels without
+#    nodes after its subtree pass took over, and what they cost);
 # 3. the dragon, sponza and res2 (issues 16, 18, 19): shipped, reg-sort, twg=512, mid-count, trace=f64 (the
 #    f64 arithmetic of before issue 16 on the same rays: KDTREE_F64=1), trace=refs, leaf=4 and
 #    leaf=8 (leaves of up to 4 or 8 references: other trees; on lavapipe sponza's shadow rays took
@@ -32,10 +33,11 @@ echo "large rc=$?" >> $R/bench_rc.txt; save
 C=""; for c in balanced balanced,reg-sort balanced,trace=refs balanced,leaf=4 balanced,leaf=8; do C="$C --config $c"; done
 run 110 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 $C --json $R/large2.json > $R/large2.md 2>&1
 echo "large2 rc=$?" >> $R/bench_rc.txt; save
-run 20 $B stats $S/suzanne.obj.gz --warmup 10 > $R/stats_suzanne.txt 2>&1; save
+run 20 $B stats $S/suzanne.obj.gz --warmup 10 > $R/stats_suzanne.txt 2>&1
+run 20 $B stats $S/dragon_vrip.obj.gz --warmup 5 > $R/stats_dragon.txt 2>&1; save
 [ -x ./kdtree-vk.old ] && { run 60 ./kdtree-vk.old bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --json $R/large_old.json > /dev/null 2>&1; save; }
 run 45 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64 \
   --json $R/large_b.json > /dev/null 2>&1; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
-grep -h "^build\|phases" $R/stats_*.txt
+grep -h "^build\|phases\|empty" $R/stats_*.txt
 python3 rows.py s=$R/small.json l=$R/large.json old=$R/large_old.json r4096=$R/rows4096.json l2=$R/large2.json lb=$R/large_b.json

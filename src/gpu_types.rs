@@ -356,9 +356,10 @@ impl TracePush {
 
 /// Launch width of the driver's ray-buffer trace: one row for every buffer of up to 2^22 rays, so
 /// the driver's warps take consecutive rays of the buffer as trace.comp's do (the buffers are in
-/// 8x8-tile order: 32 consecutive rays are an 8x4 block of pixels). In rows of 4096 a 2D launch's
-/// warp (NVIDIA packs 2D launches in blocks of several rows) took rays a whole row apart: strips
-/// of different tiles. 2^22 is within every device's minimum launch width
+/// 8x8-tile order: 32 consecutive rays are an 8x4 block of pixels). In rows of 4096, a driver that
+/// packs a 2D launch's warps from several rows (as NVIDIA's is thought to: not yet measured, see
+/// BENCHMARKS.md) gives each warp rays a whole row apart: strips of different tiles. 2^22 is
+/// within every device's minimum launch width
 /// (`maxComputeWorkGroupCount[0] x maxComputeWorkGroupSize[0]` >= 65535 x 128).
 pub const BUFFER_LAUNCH_WIDTH: u32 = 1 << 22;
 

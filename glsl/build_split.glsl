@@ -180,9 +180,6 @@ void main() {
     }
 #endif
     uint m = min(n, SPLIT_SMALL);
-    uint lp = 1u;   // sorted length p = 2^lp >= m, padded with 0xFFFFFFFF
-    while ((1u << lp) < m) ++lp;
-    uint p = 1u << lp;
 #ifdef SPLIT_COUNT
     if (try_split) {
         for (uint k = t; k < m; k += SPLIT_WG) {
@@ -195,6 +192,9 @@ void main() {
         }
     }
 #else
+    uint lp = 1u;   // sorted length p = 2^lp >= m, padded with 0xFFFFFFFF
+    while ((1u << lp) < m) ++lp;
+    uint p = 1u << lp;
     if (!large && try_split) {
         for (uint k = t; k < p; k += SPLIT_WG) {
             vec3 lo = vec3(0.0), hi = vec3(0.0);

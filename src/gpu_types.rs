@@ -338,13 +338,13 @@ pub struct LayoutProbe {
 
 impl TracePush {
     /// Tracing the first `n` rays of a ray buffer (any hit when `any_hit`): what trace.comp and the
-    /// driver's rt_trace.rgen both take. The driver launches `width` x `height` invocations, rows
-    /// of `buffer_launch_width()`; trace.comp one thread a ray.
+    /// driver's rt_trace.rgen both take. trace.comp runs one thread a ray (ray i: thread i); the
+    /// driver's launch shape (`width` x `height`, ray i = y * width + x) is the RT layer's choice
+    /// (`vk::rt::buffer_launch`), so this is one logical row.
     pub fn for_buffer(n: u32, any_hit: bool) -> TracePush {
-        let w = buffer_launch_width();
         TracePush {
-            width: w.min(n.max(1)),
-            height: n.div_ceil(w).max(1),
+            width: n.max(1),
+            height: 1,
             ray_count: n,
             mode: TRACE_MODE_BUFFER,
             flags: if any_hit { TRACE_FLAG_ANY_HIT } else { 0 },
@@ -352,28 +352,6 @@ impl TracePush {
             ..Default::default()
         }
     }
-}
-
-/// Launch width of the driver's ray-buffer trace: one row for every buffer of up to 2^22 rays, so
-/// the driver's warps take consecutive rays of the buffer as trace.comp's do (the buffers are in
-/// 8x8-tile order: 32 consecutive rays are an 8x4 block of pixels). In rows of 4096, a driver that
-/// packs a 2D launch's warps from several rows (as NVIDIA's is thought to: not yet measured, see
-/// BENCHMARKS.md) gives each warp rays a whole row apart: strips of different tiles. 2^22 is
-/// within every device's minimum launch width
-/// (`maxComputeWorkGroupCount[0] x maxComputeWorkGroupSize[0]` >= 65535 x 128).
-pub const BUFFER_LAUNCH_WIDTH: u32 = 1 << 22;
-
-/// `BUFFER_LAUNCH_WIDTH`, or the bench ablation `KDTREE_RT_LAUNCH_WIDTH` (rows of that many rays,
-/// 1 to 2^22: 4096 was the launch before the fifteenth session).
-pub fn buffer_launch_width() -> u32 {
-    static W: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
-    *W.get_or_init(|| {
-        std::env::var("KDTREE_RT_LAUNCH_WIDTH")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .filter(|w| (1..=BUFFER_LAUNCH_WIDTH).contains(w))
-            .unwrap_or(BUFFER_LAUNCH_WIDTH)
-    })
 }
 
 const _: () = assert!(std::mem::size_of::<KdNode>() == 8);
@@ -584,23 +562,3 @@ pub struct BuildPush {
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);
 const _: () = assert!(std::mem::size_of::<BuildPush>() == 80);
 const _: () = assert!(BuildState::DISP_REFS.is_multiple_of(16) && std::mem::size_of::<BuildState>().is_multiple_of(16));
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_drivers_buffer_launch_covers_every_ray_in_rows_of_the_launch_width() {
-        // rt_trace.rgen takes ray i = y * width + x: every ray below n needs an invocation, and a
-        // buffer of at most the launch width is one row (warps of consecutive rays)
-        let w = buffer_launch_width();
-        for n in [0u32, 1, 63, 64, 2_073_600, w - 1, w, w + 1, 3 * w + 5, 10_000_000] {
-            let p = TracePush::for_buffer(n, n % 2 == 1);
-            assert!(p.width >= 1 && p.width <= w, "n {n}: width {}", p.width);
-            assert!(p.width as u64 * p.height as u64 >= n as u64, "n {n}: {} x {}", p.width, p.height);
-            assert!((p.width as u64) * (p.height as u64 - 1) < n.max(1) as u64, "n {n}: a row too many");
-            assert_eq!(p.height == 1, n <= w, "n {n}: {} rows", p.height);
-            assert_eq!((p.ray_count, p.flags == TRACE_FLAG_ANY_HIT), (n, n % 2 == 1));
-        }
-    }
-}

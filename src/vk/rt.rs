@@ -6,7 +6,7 @@
 //! the same `Hit` or `InstanceHit` records. Only on devices with VK_KHR_acceleration_structure +
 //! VK_KHR_ray_tracing_pipeline (not lavapipe).
 use super::{vk_err, Buffer, BufferUsage, Cmd, Context, Device, QueryPool, Timestamps};
-use crate::gpu_types::{GpuHit, TracePush};
+use crate::gpu_types::{GpuHit, TracePush, TRACE_MODE_BUFFER};
 use crate::{Error, Result};
 use ash::vk;
 use std::sync::Arc;
@@ -575,8 +575,8 @@ impl RtPipeline {
         Ok(RtPipeline { pipeline, layout, set_layout, pool, sbt, stride, dev: ctx.dev.clone() })
     }
 
-    /// Casts the first `push.ray_count` rays of `rays` in `push.width x push.height` invocations
-    /// (`TracePush::for_buffer`) through `tlas` (an `RtScene`'s or an `RtInstances`'), closest or
+    /// Casts the first `push.ray_count` rays of `rays` (`TracePush::for_buffer`; launched as
+    /// `buffer_launch` shapes it) through `tlas` (an `RtScene`'s or an `RtInstances`'), closest or
     /// any hit by `push.flags`, into `hits` (records of the pipeline's shaders); returns the GPU
     /// time in ms.
     pub fn trace(
@@ -587,6 +587,7 @@ impl RtPipeline {
         rays: &Buffer,
         hits: &Buffer,
     ) -> Result<f64> {
+        let push = &buffer_launch(push, launch_width());
         let r = rt(ctx)?;
         let d = &ctx.dev.raw;
         let sls = [self.set_layout];
@@ -657,7 +658,64 @@ impl RtPipeline {
     }
 }
 
+/// Launch width of the driver's ray-buffer trace: one row for every buffer of up to 2^22 rays, so
+/// the driver's warps take consecutive rays of the buffer as trace.comp's do (the buffers are in
+/// 8x8-tile order: 32 consecutive rays are an 8x4 block of pixels). In rows of 4096, a driver that
+/// packs a 2D launch's warps from several rows (as NVIDIA's is thought to: not yet measured, see
+/// BENCHMARKS.md) gives each warp rays a whole row apart: strips of different tiles. 2^22 is
+/// within every device's minimum launch width
+/// (`maxComputeWorkGroupCount[0] x maxComputeWorkGroupSize[0]` >= 65535 x 128).
+pub const BUFFER_LAUNCH_WIDTH: u32 = 1 << 22;
+
+/// `BUFFER_LAUNCH_WIDTH`, or the bench ablation `KDTREE_RT_LAUNCH_WIDTH` (rows of that many rays,
+/// 1 to 2^22: 4096 was the launch before the fifteenth session).
+fn launch_width() -> u32 {
+    static W: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
+    *W.get_or_init(|| {
+        std::env::var("KDTREE_RT_LAUNCH_WIDTH")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .filter(|w| (1..=BUFFER_LAUNCH_WIDTH).contains(w))
+            .unwrap_or(BUFFER_LAUNCH_WIDTH)
+    })
+}
+
+/// `push` with the driver's launch of a ray-buffer trace: `width` x `height` invocations in rows
+/// of `w` rays (rt_trace_body.glsl takes ray i = y * width + x); other modes as they are.
+fn buffer_launch(push: &TracePush, w: u32) -> TracePush {
+    if push.mode != TRACE_MODE_BUFFER {
+        return *push;
+    }
+    let n = push.ray_count;
+    TracePush { width: w.min(n.max(1)), height: n.div_ceil(w).max(1), ..*push }
+}
+
 /// Bytes of a hit buffer for `n` rays.
 pub fn hit_bytes(n: u64) -> u64 {
     n * std::mem::size_of::<GpuHit>() as u64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_drivers_buffer_launch_covers_every_ray_in_rows_of_the_launch_width() {
+        // rt_trace.rgen takes ray i = y * width + x: every ray below n needs an invocation, and a
+        // buffer of at most the launch width is one row (warps of consecutive rays)
+        for w in [4096, BUFFER_LAUNCH_WIDTH] {
+            for n in [0u32, 1, 63, 64, 4097, 2_073_600, w - 1, w, w + 1, 3 * w + 5, 10_000_000] {
+                let p = buffer_launch(&TracePush::for_buffer(n, n % 2 == 1), w);
+                assert!(p.width >= 1 && p.width <= w, "n {n}: width {}", p.width);
+                assert!(p.width as u64 * p.height as u64 >= n as u64, "n {n}: {} x {}", p.width, p.height);
+                assert!((p.width as u64) * (p.height as u64 - 1) < n.max(1) as u64, "n {n}: a row too many");
+                assert_eq!(p.height == 1, n <= w, "n {n}: {} rows", p.height);
+                assert_eq!((p.ray_count, p.flags == crate::gpu_types::TRACE_FLAG_ANY_HIT), (n, n % 2 == 1));
+            }
+        }
+        // the camera modes keep their own launch
+        let cam =
+            TracePush { mode: crate::gpu_types::TRACE_MODE_CAMERA, width: 640, height: 480, ..Default::default() };
+        assert_eq!(bytemuck::bytes_of(&buffer_launch(&cam, 4096)), bytemuck::bytes_of(&cam));
+    }
 }

@@ -58,6 +58,12 @@ const SHARED: &[(&str, u32, &str)] = &[
         "scan pass 1: its last workgroup scans the block sums (pass 2 fused in: no dispatch of its own)",
     ),
     ("BUILD_FLAG_TEST_REBUILD", 64, "test-hooks: the subtree pass keeps only every other subtree"),
+    ("BUILD_FLAG_SUBTREE_DEEP", 128, "the subtree pass builds a node at a time, depth-first (not a level at a time)"),
+    (
+        "BUILD_FLAG_TEST_NARROW",
+        256,
+        "test-hooks: the subtree pass's frontier holds 2 nodes for every other subtree (its deep fallback)",
+    ),
     ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
     ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),
     ("BUILD_OVF_NODES", 4, "BuildState::overflow: the tree-node capacity"),
@@ -154,6 +160,7 @@ const TEST_VARIANTS: &[Variant] = &[
     Variant("build_split_b32", &["build_split.glsl"], &[("BUILD_BINS", "32")]),
     Variant("build_split_b32_shared", &["build_split.glsl"], &[("BUILD_BINS", "32"), SORT_SHARED]),
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
+    Variant("build_subtree_copy_test", &["build_subtree.glsl"], &[WRITE, TEST]),
     Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),
     Variant("exact_probe", &["exact_probe.glsl"], &[]),
     // kd_div_rn with its fast path's estimate pushed up to 4 ulps off, so its corrections run even

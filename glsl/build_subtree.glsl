@@ -1,11 +1,17 @@
 // build_subtree.glsl: after the levels, one workgroup per subtree root (a node of at most
 // BUILD_SUBTREE_MAX references that the levels left as a leaf, see is_subtree) builds the root's
-// whole subtree depth-first in shared memory, so the deep, small-node part of the tree costs no
-// per-level passes over references. A subtree node is a 64-bit mask over its root's references
-// (kept in root order, so a node's references are in the order the levels' stable scatter would
-// give them). Its split is the exact sweep of build_split_tiny / build_split_mid - the same
-// candidates, numbered the same way, the same costs and the same tie rule - so the tree is the one
-// the levels would build, numbered depth-first per subtree.
+// whole subtree in shared memory, so the deep, small-node part of the tree costs no per-level
+// passes over references. A subtree node is a 64-bit mask over its root's references (kept in
+// root order, so a node's references are in the order the levels' stable scatter would give
+// them). Its split is the exact sweep of build_split_tiny / build_split_mid - the same candidates,
+// numbered the same way, the same costs and the same tie rule - so the tree is the one the levels
+// would build, numbered per subtree.
+// Wide order (`build_wide`, shipped unless BUILD_FLAG_SUBTREE_DEEP): the subtree a level at a
+// time, the candidates of every node of the level's frontier (up to ST_F nodes) shared by the
+// workgroup's threads, a few barriers a level; its nodes numbered breadth-first. Deep order (the
+// flag, and the fallback for a subtree whose frontier outgrows ST_F): a node at a time from a
+// depth-first stack, a few barriers a node; numbered depth-first. Which order a subtree takes is
+// decided by the subtree alone, so the counting and the write pass number it alike.
 // As in Zhou et al.'s small-node stage, the root precomputes for each candidate plane (a bound of
 // one of its references) the masks of the references `classify` sends below and above it; a
 // node's counts for that plane are then two popcounts of its mask with them, and its children's
@@ -38,10 +44,25 @@ shared float s_hi[3][ST_N];
 shared uvec2 s_below[6u * ST_N];
 shared uvec2 s_above[6u * ST_N];
 shared uint s_list[ST_N];         // the current node's references (root positions), in order
-shared uvec2 s_mask[ST_STACK];
-shared vec4 s_bmin[ST_STACK];
-shared vec4 s_bmax[ST_STACK];
-shared uvec4 s_info[ST_STACK];    // depth, bad refines, tree node index, 1 for the root
+// the wide order's frontier, two buffers (a level's nodes, the next level's); per node its mask,
+// cell and info (x: depth | bad refines << 16 | 1 << 31 for the root; y: tree node index)
+#define ST_F 128u
+shared uvec2 s_fmask[2][ST_F];
+shared vec3 s_fmin[2][ST_F];
+shared vec3 s_fmax[2][ST_F];
+shared uvec2 s_finfo[2][ST_F];
+shared uint s_fcand0[ST_F + 1u];  // exclusive prefix of the frontier's candidate counts
+shared uint s_fbest[ST_F];        // per frontier node: its best cost (f2o), then its split bits
+shared uint s_fc[ST_F];           // its best candidate, then e | bad refines << 16
+shared uint s_fout[ST_F];         // its leaf references | children << 16, then their prefix
+shared uint s_fn;                 // frontier size
+shared uint s_deepest;
+// the deep order's stack: one pending node per depth below the root (frontier buffer 1)
+#define s_mask s_fmask[1]
+#define s_bmin s_fmin[1]
+#define s_bmax s_fmax[1]
+#define s_info s_finfo[1]
+#define ST_ROOT_BIT 0x80000000u
 shared uint s_top;
 shared uint s_nodes;              // nodes this subtree added so far
 shared uint s_refs;               // leaf references this subtree added so far
@@ -74,74 +95,264 @@ uvec2 first_bits(uint n) {
     return uvec2(lo, hi);
 }
 uint popcount2(uvec2 m) { return bitCount(m.x) + bitCount(m.y); }
+// position of the q-th set bit of w (q < bitCount(w))
+uint nth_bit32(uint w, uint q) {
+    uint pos = 0u;
+    for (uint s = 16u; s > 0u; s >>= 1u) {
+        uint c = bitCount(w & ((1u << s) - 1u));
+        if (q >= c) { q -= c; w >>= s; pos += s; }
+    }
+    return pos;
+}
+// the root position of a node's q-th reference (the deep order's s_list[q])
+uint nth_ref(uvec2 mask, uint q) {
+    uint c = bitCount(mask.x);
+    return q < c ? nth_bit32(mask.x, q) : 32u + nth_bit32(mask.y, q - c);
+}
 
-void main() {
-    uint g = group_id();
-    uint t = gl_LocalInvocationID.x;
-    if (g >= st.subtrees) return;
+// what every thread of the workgroup shares about the subtree being built
+uint g, t, n;
+BuildNode root;
 #ifdef SUBTREE_WRITE
-    if (st.overflow != 0u) return;
-    uvec2 offs = scan_refs[g];   // exclusive prefix over the roots of (nodes, leaf refs)
-    uint node_base = st.subtree_node_base + offs.x;
-    uint ref_base = st.subtree_ref_base + offs.y;
+uint node_base, ref_base;
 #endif
-    BuildNode root = subtree_roots[g];
+
+// Exclusive prefix over the workgroup of one value a thread, and the total (every thread calls it;
+// s_cand is its scratch).
+uint wg_exclusive(uint v, out uint total) {
+    uint sg = subgroupAdd(v);
+    uint pre = subgroupExclusiveAdd(v);
+    if (subgroupElect()) s_cand[gl_SubgroupID] = sg;
+    barrier();
+    uint off = 0u, tot = 0u;
+    for (uint i = 0u; i < gl_NumSubgroups; ++i) {
+        uint x = s_cand[i];
+        off += i < gl_SubgroupID ? x : 0u;
+        tot += x;
+    }
+    barrier();
+    total = tot;
+    return off + pre;
+}
+
+// A frontier node's candidate loop, pass 0: each thread's lowest cost a node into s_fbest (f2o,
+// atomicMin); pass 1: of the candidates at that cost, the lowest index into s_fc. Candidate c of
+// the frontier is node f's local candidate c - s_fcand0[f], numbered as the deep order numbers
+// them (a * 2m + 2q + side), and each thread takes its candidates in increasing order.
+void sweep(uint b, uint total, uint pass) {
+    uint f = 0u, cur = ST_F, m = 0u;
+    uvec2 mask = uvec2(0u);
+    vec3 bmin = vec3(0.0), bmax = vec3(0.0), ext = vec3(0.0);
+    float inv_area = 0.0, best = 3.4e38;
+    uint best_c = 0xFFFFFFFFu;
+    for (uint c = t; c < total; c += ST_WG) {
+        while (s_fcand0[f + 1u] <= c) ++f;
+        if (f != cur) {
+            if (cur != ST_F) {
+                if (pass == 0u && best < 3.4e38) atomicMin(s_fbest[cur], f2o(best));
+                if (pass == 1u && best_c != 0xFFFFFFFFu) atomicMin(s_fc[cur], best_c);
+            }
+            cur = f;
+            best = 3.4e38;
+            best_c = 0xFFFFFFFFu;
+            mask = s_fmask[b][f];
+            bmin = s_fmin[b][f];
+            bmax = s_fmax[b][f];
+            ext = max(bmax - bmin, vec3(0.0));
+            inv_area = 1.0 / cell_area(ext);
+            m = (s_fcand0[f + 1u] - s_fcand0[f]) / 6u;
+        }
+        uint lc = c - s_fcand0[f];
+        uint a = lc / (2u * m);
+        uint q = (lc - a * 2u * m) >> 1u, side_ = lc & 1u;
+        uint r = nth_ref(mask, q);
+        float x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
+        float lo = bmin[a], hi = bmax[a];
+        if (!(x > lo && x < hi)) continue;
+        uint e = (2u * a + side_) * ST_N + r;
+        uint nb = popcount2(mask & s_below[e]), na = popcount2(mask & s_above[e]);
+        float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+        if (pass == 0u) {
+            if (cost < best) { best = cost; best_c = lc; }
+        } else if (best_c == 0xFFFFFFFFu && cost < 3.4e38 && f2o(cost) == s_fbest[f]) {
+            best_c = lc;
+        }
+    }
+    if (cur != ST_F) {
+        if (pass == 0u && best < 3.4e38) atomicMin(s_fbest[cur], f2o(best));
+        if (pass == 1u && best_c != 0xFFFFFFFFu) atomicMin(s_fc[cur], best_c);
+    }
+}
+
+// The wide order: the subtree a level at a time. Returns false (every thread alike) where a
+// level's frontier would exceed `cap` nodes; the deep order then builds the subtree again from
+// the start (overwriting what this one wrote: its numbering and counts are the deep order's).
+// Each thread owns a chunk of the frontier (at most ST_F / ST_WG nodes) for the decisions and
+// both scans, so those need no barrier of their own.
+bool build_wide(uint cap, out uint deepest) {
+    if (t == 0u) {
+        s_fmask[0][0] = first_bits(n);
+        s_fmin[0][0] = root.bmin.xyz;
+        s_fmax[0][0] = root.bmax.xyz;
+        s_finfo[0][0] = uvec2(root.depth | (root.bad_refines << 16) | ST_ROOT_BIT, root.global_index);
+        s_deepest = root.depth;
+    }
+    barrier();
+    uint b = 0u, nf = 1u, nodes = 0u, refs = 0u;
+    while (nf > 0u) {
+        uint k = (nf + ST_WG - 1u) / ST_WG, f0 = min(t * k, nf), f1 = min(f0 + k, nf);
+        // 1: each node's candidate count (6m where it is worth splitting) and their prefix
+        uint sum = 0u;
+        for (uint f = f0; f < f1; ++f) {
+            uvec2 mask = s_fmask[b][f];
+            uint m = popcount2(mask), depth = s_finfo[b][f].x & 0xFFFFu;
+            uint cnt = worth_splitting_cell(m, depth, s_fmin[b][f], s_fmax[b][f]) ? 6u * m : 0u;
+            s_fcand0[f] = cnt;
+            s_fbest[f] = 0xFFFFFFFFu;
+            s_fc[f] = 0xFFFFFFFFu;
+            sum += cnt;
+            atomicMax(s_deepest, depth);
+        }
+        uint total;
+        uint run = wg_exclusive(sum, total);
+        for (uint f = f0; f < f1; ++f) {
+            uint v = s_fcand0[f];
+            s_fcand0[f] = run;
+            run += v;
+        }
+        if (t == 0u) s_fcand0[nf] = total;
+        barrier();
+        // 2: the lowest cost a node, then the lowest candidate at that cost (the deep order's rule)
+        sweep(b, total, 0u);
+        barrier();
+        sweep(b, total, 1u);
+        barrier();
+        // 3: the decisions of this thread's chunk: leaf references and children, then their prefix
+        uint outs = 0u;
+        uint code[ST_F / 32u];   // per chunk node: e | bad refines << 16 | axis << 24
+        float xs[ST_F / 32u];
+        for (uint f = f0; f < f1; ++f) {
+            uvec2 mask = s_fmask[b][f];
+            uvec2 info = s_finfo[b][f];
+            uint m = popcount2(mask), bad = (info.x >> 16) & 0x7FFFu;
+            bool try_split = s_fcand0[f + 1u] > s_fcand0[f];
+            uint key = s_fbest[f], wc = s_fc[f];
+            float wbest = key == 0xFFFFFFFFu ? 3.4e38 : o2f(key);
+            uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
+            uint e = 0u;
+            float x = 0.0;
+            if (axis != BUILD_AXIS_LEAF) {
+                uint q = (wc - axis * 2u * m) >> 1u, side_ = wc & 1u, r = nth_ref(mask, q);
+                x = side_ == 0u ? s_lo[axis][r] : s_hi[axis][r];
+                e = (2u * axis + side_) * ST_N + r;
+            }
+            code[f - f0] = e | (bad << 16) | (axis << 24);
+            xs[f - f0] = x;
+            bool is_root = (info.x & ST_ROOT_BIT) != 0u;
+            uint v = axis == BUILD_AXIS_LEAF ? (is_root ? 0u : m) : (2u << 16);
+            s_fout[f] = v;
+            outs += v;
+        }
+        uint out_total;
+        uint at = wg_exclusive(outs, out_total);
+        uint n_children = out_total >> 16, n_refs = out_total & 0xFFFFu;
+        uint limit = cap;
+#ifdef KD_TEST_HOOKS
+        if ((pc.flags & BUILD_FLAG_TEST_NARROW) != 0u && (g & 1u) == 1u) limit = 2u;
+#endif
+        if (n_children > limit) return false;
+        // 4: leaves written, interior nodes written and their children on the next frontier
+        uint nb_ = b ^ 1u;
+        for (uint f = f0; f < f1; ++f) {
+            uint off = at;
+            at += s_fout[f];
+            uvec2 mask = s_fmask[b][f];
+            uvec2 info = s_finfo[b][f];
+            uint cd = code[f - f0], e = cd & 0xFFFFu, bad = (cd >> 16) & 0xFFu, axis = cd >> 24;
+            uint m = popcount2(mask), depth = info.x & 0xFFFFu, idx = info.y;
+            bool is_root = (info.x & ST_ROOT_BIT) != 0u;
+            if (axis == BUILD_AXIS_LEAF) {
+                // (the root's leaf, node and references, is already written by the levels)
+                if (is_root) continue;
+                uint refs_before = refs + (off & 0xFFFFu);
 #ifdef SUBTREE_WRITE
-    // the counting pass kept this subtree: copy it, the children and first references shifted
-    // from local numbering to the scanned offsets
-    if (has_entry(g) && cur_node[g * ST_ENTRY + 3u] == 1u) {
-        uint no = cur_node[g * ST_ENTRY], ro = cur_node[g * ST_ENTRY + 1u];
-        uvec2 cnt = scan_refs[g + 1u] - offs;
-        for (uint i = t; i < cnt.x; i += ST_WG) {
-            uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
-            if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
-            tree_nodes[node_base + i] = KdNode(a, b);
-        }
-        for (uint i = t; i < cnt.y; i += ST_WG) tree_refs[ref_base + i] = next_node[ro + i];
-        if (t == 0u) {
-            uint axis = cur_node[g * ST_ENTRY + 5u];
-            if (axis != ST_NO_ROOT)
-                tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
-            atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
-        }
-        return;
-    }
+                uint first = ref_base + refs_before;
+                uint q = 0u;
+                for (uvec2 w = mask; w != uvec2(0u); ++q) {
+                    uint r = w.x != 0u ? findLSB(w.x) : 32u + findLSB(w.y);
+                    if (r < 32u) w.x &= w.x - 1u; else w.y &= w.y - 1u;
+                    tree_refs[first + q] = s_tri[r];
+                }
+                tree_nodes[idx] = KdNode(first, (m << 2) | KD_LEAF);
+#else
+                if (refs_before + m <= ST_OUT_R && idx < ST_OUT_N) {
+                    uint q = 0u;
+                    for (uvec2 w = mask; w != uvec2(0u); ++q) {
+                        uint r = w.x != 0u ? findLSB(w.x) : 32u + findLSB(w.y);
+                        if (r < 32u) w.x &= w.x - 1u; else w.y &= w.y - 1u;
+                        s_out_ref[refs_before + q] = s_tri[r];
+                    }
+                    s_out_node[idx] = uvec2(refs_before, (m << 2) | KD_LEAF);
+                } else {
+                    s_fit = 0u;
+                }
 #endif
-    uint n = min(root.ref_count, ST_N);
-    for (uint r = t; r < n; r += ST_WG) {
-        uint tri = tree_refs[root.first_ref + r];
-        vec3 lo = tri_min(tri), hi = tri_max(tri);
-        s_tri[r] = tri;
-        for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
+                continue;
+            }
+            uint ci = nodes + (off >> 16);
+            float split = xs[f - f0];
+#ifdef SUBTREE_WRITE
+            uint cg = node_base + ci;
+            tree_nodes[idx] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
+#else
+            uint cg = ci;   // local numbering
+            if (is_root) s_out_root = uvec2(floatBitsToUint(split), axis);
+            else if (idx < ST_OUT_N) s_out_node[idx] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
+            if (ci + 2u > ST_OUT_N) s_fit = 0u;
+#endif
+            vec3 bmin = s_fmin[b][f], bmax = s_fmax[b][f];
+            vec3 lo_hi = bmax, hi_lo = bmin;
+            lo_hi[axis] = split;
+            hi_lo[axis] = split;
+            uint p = off >> 16, child_info = (depth + 1u) | (bad << 16);
+            s_fmask[nb_][p] = mask & s_below[e];
+            s_fmin[nb_][p] = bmin;
+            s_fmax[nb_][p] = lo_hi;
+            s_finfo[nb_][p] = uvec2(child_info, cg);
+            s_fmask[nb_][p + 1u] = mask & s_above[e];
+            s_fmin[nb_][p + 1u] = hi_lo;
+            s_fmax[nb_][p + 1u] = bmax;
+            s_finfo[nb_][p + 1u] = uvec2(child_info, cg + 1u);
+        }
+        barrier();
+        nodes += n_children;
+        refs += n_refs;
+        nf = n_children;
+        b = nb_;
     }
+    if (t == 0u) {
+        s_nodes = nodes;
+        s_refs = refs;
+    }
+    barrier();
+    deepest = s_deepest;
+    return true;
+}
+
+// The deep order: a node at a time from a depth-first stack (the below child first).
+uint build_deep() {
     if (t == 0u) {
         s_top = 1u;
         s_nodes = 0u;
         s_refs = 0u;
         s_mask[0] = first_bits(n);
-        s_bmin[0] = root.bmin;
-        s_bmax[0] = root.bmax;
-        s_info[0] = uvec4(root.depth, root.bad_refines, root.global_index, 1u);
+        s_bmin[0] = root.bmin.xyz;
+        s_bmax[0] = root.bmax.xyz;
+        s_info[0] = uvec2(root.depth | (root.bad_refines << 16) | ST_ROOT_BIT, root.global_index);
 #ifndef SUBTREE_WRITE
         s_fit = 1u;
         s_out_root = uvec2(0u, ST_NO_ROOT);
 #endif
-    }
-    barrier();
-    // every candidate plane's below / above masks (the `classify` rule, as the level kernels count)
-    for (uint e = t; e < 6u * ST_N; e += ST_WG) {
-        uint r = e % ST_N, as_ = e / ST_N, a = as_ >> 1u;
-        if (r >= n) continue;
-        float x = (as_ & 1u) == 0u ? s_lo[a][r] : s_hi[a][r];
-        uvec2 below = uvec2(0u), above = uvec2(0u);
-        for (uint q = 0u; q < n; ++q) {
-            bvec2 sd = classify(s_lo[a][q], s_hi[a][q], x);
-            uint bit = 1u << (q & 31u);
-            if (q < 32u) { below.x |= sd.x ? bit : 0u; above.x |= sd.y ? bit : 0u; }
-            else { below.y |= sd.x ? bit : 0u; above.y |= sd.y ? bit : 0u; }
-        }
-        s_below[e] = below;
-        s_above[e] = above;
     }
     uint deepest = root.depth;
     barrier();
@@ -150,16 +361,18 @@ void main() {
         uint top = s_top;
         if (top == 0u) break;
         uvec2 mask = s_mask[top - 1u];
-        vec3 bmin = s_bmin[top - 1u].xyz, bmax = s_bmax[top - 1u].xyz;
-        uvec4 info = s_info[top - 1u];
+        vec3 bmin = s_bmin[top - 1u], bmax = s_bmax[top - 1u];
+        uvec2 info = s_info[top - 1u];
+        uint depth = info.x & 0xFFFFu;
+        bool is_root = (info.x & ST_ROOT_BIT) != 0u;
         uint refs_before = s_refs;
         uint m = popcount2(mask);
         for (uint r = t; r < n; r += ST_WG)
             if (in_mask(mask, r)) s_list[rank_in(mask, r)] = r;
         vec3 ext = max(bmax - bmin, vec3(0.0));
         float area = cell_area(ext);
-        bool try_split = worth_splitting_cell(m, info.x, bmin, bmax) && top < ST_STACK;
-        deepest = max(deepest, info.x);
+        bool try_split = worth_splitting_cell(m, depth, bmin, bmax) && top < ST_STACK;
+        deepest = max(deepest, depth);
         barrier();
         // B: candidate c = a * 2m + 2q + side (q: the node's q-th reference), one per thread in turn
         float best = 3.4e38;
@@ -198,28 +411,28 @@ void main() {
                 split = s_pos[sg];
             }
         }
-        uint bad = info.y;
+        uint bad = (info.x >> 16) & 0x7FFFu;
         uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
 #ifdef SUBTREE_WRITE
         // (the root's leaf, node and references, is already written by the levels)
-        if (axis == BUILD_AXIS_LEAF && info.w == 0u) {
+        if (axis == BUILD_AXIS_LEAF && !is_root) {
             uint first = ref_base + refs_before;
             for (uint q = t; q < m; q += ST_WG) tree_refs[first + q] = s_tri[s_list[q]];
-            if (t == 0u) tree_nodes[info.z] = KdNode(first, (m << 2) | KD_LEAF);
+            if (t == 0u) tree_nodes[info.y] = KdNode(first, (m << 2) | KD_LEAF);
         }
 #else
-        // the same, kept in local numbering (info.z: the node's index from 0)
-        if (axis == BUILD_AXIS_LEAF && info.w == 0u && s_fit != 0u) {
-            if (refs_before + m <= ST_OUT_R && info.z < ST_OUT_N) {
+        // the same, kept in local numbering (info.y: the node's index from 0)
+        if (axis == BUILD_AXIS_LEAF && !is_root && s_fit != 0u) {
+            if (refs_before + m <= ST_OUT_R && info.y < ST_OUT_N) {
                 for (uint q = t; q < m; q += ST_WG) s_out_ref[refs_before + q] = s_tri[s_list[q]];
-                if (t == 0u) s_out_node[info.z] = uvec2(refs_before, (m << 2) | KD_LEAF);
+                if (t == 0u) s_out_node[info.y] = uvec2(refs_before, (m << 2) | KD_LEAF);
             } else if (t == 0u) s_fit = 0u;
         }
 #endif
         // D: thread 0 pops the node, or replaces it with its children
         if (t == 0u) {
             if (axis == BUILD_AXIS_LEAF) {
-                if (info.w == 0u) s_refs = refs_before + m;
+                if (!is_root) s_refs = refs_before + m;
                 s_top = top - 1u;
             } else {
                 uint q = (wc - axis * 2u * m) >> 1u;
@@ -228,29 +441,101 @@ void main() {
                 s_nodes = ci + 2u;
 #ifdef SUBTREE_WRITE
                 uint cg = node_base + ci;
-                tree_nodes[info.z] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
+                tree_nodes[info.y] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
 #else
                 uint cg = ci;   // local numbering
-                if (info.w == 1u) s_out_root = uvec2(floatBitsToUint(split), axis);
-                else if (info.z < ST_OUT_N) s_out_node[info.z] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
+                if (is_root) s_out_root = uvec2(floatBitsToUint(split), axis);
+                else if (info.y < ST_OUT_N) s_out_node[info.y] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
                 if (ci + 2u > ST_OUT_N) s_fit = 0u;
 #endif
                 vec3 lo_hi = bmax, hi_lo = bmin;
                 lo_hi[axis] = split;
                 hi_lo[axis] = split;
+                uint child_info = (depth + 1u) | (bad << 16);
                 // the above child replaces the node; the below child goes on top (built first)
                 s_mask[top - 1u] = mask & s_above[e];
-                s_bmin[top - 1u] = vec4(hi_lo, 0.0);
-                s_bmax[top - 1u] = vec4(bmax, 0.0);
-                s_info[top - 1u] = uvec4(info.x + 1u, bad, cg + 1u, 0u);
+                s_bmin[top - 1u] = hi_lo;
+                s_bmax[top - 1u] = bmax;
+                s_info[top - 1u] = uvec2(child_info, cg + 1u);
                 s_mask[top] = mask & s_below[e];
-                s_bmin[top] = vec4(bmin, 0.0);
-                s_bmax[top] = vec4(lo_hi, 0.0);
-                s_info[top] = uvec4(info.x + 1u, bad, cg, 0u);
+                s_bmin[top] = bmin;
+                s_bmax[top] = lo_hi;
+                s_info[top] = uvec2(child_info, cg);
                 s_top = top + 1u;
             }
         }
         barrier();
+    }
+    return deepest;
+}
+
+void main() {
+    g = group_id();
+    t = gl_LocalInvocationID.x;
+    if (g >= st.subtrees) return;
+#ifdef SUBTREE_WRITE
+    if (st.overflow != 0u) return;
+    uvec2 offs = scan_refs[g];   // exclusive prefix over the roots of (nodes, leaf refs)
+    node_base = st.subtree_node_base + offs.x;
+    ref_base = st.subtree_ref_base + offs.y;
+#endif
+    root = subtree_roots[g];
+#ifdef SUBTREE_WRITE
+    // the counting pass kept this subtree: copy it, the children and first references shifted
+    // from local numbering to the scanned offsets
+    if (has_entry(g) && cur_node[g * ST_ENTRY + 3u] == 1u) {
+        uint no = cur_node[g * ST_ENTRY], ro = cur_node[g * ST_ENTRY + 1u];
+        uvec2 cnt = scan_refs[g + 1u] - offs;
+        for (uint i = t; i < cnt.x; i += ST_WG) {
+            uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
+            if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
+            tree_nodes[node_base + i] = KdNode(a, b);
+        }
+        for (uint i = t; i < cnt.y; i += ST_WG) tree_refs[ref_base + i] = next_node[ro + i];
+        if (t == 0u) {
+            uint axis = cur_node[g * ST_ENTRY + 5u];
+            if (axis != ST_NO_ROOT)
+                tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
+            atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
+        }
+        return;
+    }
+#endif
+    n = min(root.ref_count, ST_N);
+    for (uint r = t; r < n; r += ST_WG) {
+        uint tri = tree_refs[root.first_ref + r];
+        vec3 lo = tri_min(tri), hi = tri_max(tri);
+        s_tri[r] = tri;
+        for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
+    }
+#ifndef SUBTREE_WRITE
+    if (t == 0u) {
+        s_fit = 1u;
+        s_out_root = uvec2(0u, ST_NO_ROOT);
+    }
+#endif
+    barrier();
+    // every candidate plane's below / above masks (the `classify` rule, as the level kernels count)
+    for (uint e = t; e < 6u * ST_N; e += ST_WG) {
+        uint r = e % ST_N, as_ = e / ST_N, a = as_ >> 1u;
+        if (r >= n) continue;
+        float x = (as_ & 1u) == 0u ? s_lo[a][r] : s_hi[a][r];
+        uvec2 below = uvec2(0u), above = uvec2(0u);
+        for (uint q = 0u; q < n; ++q) {
+            bvec2 sd = classify(s_lo[a][q], s_hi[a][q], x);
+            uint bit = 1u << (q & 31u);
+            if (q < 32u) { below.x |= sd.x ? bit : 0u; above.x |= sd.y ? bit : 0u; }
+            else { below.y |= sd.x ? bit : 0u; above.y |= sd.y ? bit : 0u; }
+        }
+        s_below[e] = below;
+        s_above[e] = above;
+    }
+    barrier();
+    uint deepest;
+    bool wide = (pc.flags & BUILD_FLAG_SUBTREE_DEEP) == 0u && build_wide(ST_F, deepest);
+    if (!wide) {
+        barrier();   // (after a wide attempt: every thread done with the frontier the stack reuses)
+        deepest = build_deep();
     }
 #ifdef SUBTREE_WRITE
     if (t == 0u) atomicMax(st.subtree_depth, deepest);

@@ -136,13 +136,18 @@ fn canonical(t: &kdtree_vk::kdtree::KdTree) -> Vec<(u32, u32, Vec<u32>)> {
 #[test]
 fn subtree_pass_builds_the_tree_the_levels_build() {
     // the subtree pass (nodes of <= 64 refs finished by one workgroup each) must make every
-    // decision the level-by-level kernels make: the same tree up to node numbering
+    // decision the level-by-level kernels make: the same tree up to node numbering, in both of
+    // its orders (a level at a time, the shipped one; a node at a time, `st-deep` and the
+    // fallback of a subtree whose frontier outgrows the workgroup's)
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes = meshes();
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
     let mut subtree_nodes = 0;
+    // whether the deep order (and the fallback) numbered some scene's nodes otherwise than the
+    // wide order: the flags reached the GPU
+    let (mut deep_differs, mut narrow_differs) = (false, !cfg!(feature = "test-hooks"));
     #[cfg(feature = "test-hooks")]
     let (mut kept_all, mut kept_half) = (0, 0);
     for m in meshes {
@@ -150,6 +155,27 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         let on = plan(|t| t.subtrees = SubtreePass::Always);
         let (a, ga) = build_mesh(&g.ctx, g.kernels.build(), &m, &on).unwrap();
         let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
+        #[allow(unused_mut)]
+        let mut others = vec![("st-deep", plan(|t| (t.subtrees, t.subtree_wide) = (SubtreePass::Always, false)))];
+        // every other subtree falls back to the deep order after its frontier passes 2 nodes, and
+        // is built again in the write pass (not kept)
+        #[cfg(feature = "test-hooks")]
+        others.push(("narrow", {
+            let mut p = on;
+            (p.test.subtree_narrow, p.test.subtree_rebuild) = (true, true);
+            p
+        }));
+        for (what, p) in others {
+            let (d, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+            check(&d, &m).unwrap_or_else(|e| panic!("{} {what}: {e}", m.name));
+            assert_eq!(canonical(&d), canonical(&b), "{} {what}: not the levels' tree", m.name);
+            let differs = d.nodes != a.nodes;
+            if what == "st-deep" {
+                deep_differs |= differs;
+            } else {
+                narrow_differs |= differs;
+            }
+        }
         let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();
         assert!(roots > 0 || m.triangle_count() < 3, "{}: no subtree roots", m.name);
         // with every other subtree built again instead of copied (the fallback for one that does
@@ -182,6 +208,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         assert_eq!(a.stats().max_depth, b.stats().max_depth, "{}", m.name);
     }
     assert!(subtree_nodes > 0, "no scene's subtree pass added a node");
+    assert!(deep_differs && narrow_differs, "the deep order numbered every tree as the wide order");
     // the rebuild flag reached the GPU: fewer subtrees were kept, so the others were built again
     #[cfg(feature = "test-hooks")]
     assert!(kept_half < kept_all, "with every other subtree rebuilt, {kept_half} scratch nodes against {kept_all}");

@@ -168,6 +168,9 @@ pub struct TestFlags {
     pub scan_stall: bool,
     /// The subtree pass keeps only every other subtree, so the write pass both copies and builds.
     pub subtree_rebuild: bool,
+    /// The subtree pass's wide order gives up on every other subtree once its frontier exceeds
+    /// 2 nodes, so those take the deep order's fallback (after writing part of the subtree).
+    pub subtree_narrow: bool,
 }
 
 /// One build's configuration, resolved: the parameters, the tuning and the ablations.
@@ -251,10 +254,12 @@ impl Plan {
         f |= if self.no_termination { BUILD_FLAG_NO_TERMINATION } else { 0 };
         f |= if self.no_zero_skip { BUILD_FLAG_NO_ZERO_SKIP } else { 0 };
         f |= if self.subtree_pass(n) { 0 } else { BUILD_FLAG_NO_SUBTREE };
+        f |= if self.tuning.subtree_wide { 0 } else { BUILD_FLAG_SUBTREE_DEEP };
         #[cfg(feature = "test-hooks")]
         {
             f |= if self.test.scan_stall { BUILD_FLAG_TEST_STALL } else { 0 };
             f |= if self.test.subtree_rebuild { BUILD_FLAG_TEST_REBUILD } else { 0 };
+            f |= if self.test.subtree_narrow { BUILD_FLAG_TEST_NARROW } else { 0 };
         }
         f
     }

@@ -114,6 +114,7 @@ pub const TEST_TABLE: &[KernelSpec] = &[
     sized!("build_split_b32", BUILD_SPLIT_WGS),
     sized!("build_split_b32_shared", BUILD_SPLIT_WGS),
     sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_copy_test", BUILD_SUBTREE_WGS),
     fixed!("scan4_lb_counts_test", 256),
 ];
 /// The test-only variants (none without `test-hooks`).
@@ -213,6 +214,8 @@ pub struct BuildKernels {
     #[cfg(feature = "test-hooks")]
     test_subtree_count: SizedKernel,
     #[cfg(feature = "test-hooks")]
+    test_subtree_copy: SizedKernel,
+    #[cfg(feature = "test-hooks")]
     test_node_counts_lb: Kernel,
     /// whether these are the `_bda` variants (arrays through buffer device addresses)
     pub(crate) bda: bool,
@@ -291,6 +294,8 @@ impl BuildKernels {
             #[cfg(feature = "test-hooks")]
             test_subtree_count: sized("build_subtree_count_test")?,
             #[cfg(feature = "test-hooks")]
+            test_subtree_copy: sized("build_subtree_copy_test")?,
+            #[cfg(feature = "test-hooks")]
             test_node_counts_lb: k("scan4_lb_counts_test")?,
             bda,
             addressed: OnceLock::new(),
@@ -336,21 +341,21 @@ impl BuildKernels {
         let t = &plan.tuning;
         let b = self.binned(plan.bins)?;
         #[allow(unused_mut)]
-        let (mut count, mut node_counts_lb) = (&self.subtree_count, &self.node_counts_lb);
+        let (mut count, mut copy, mut node_counts_lb) = (&self.subtree_count, &self.subtree_copy, &self.node_counts_lb);
         let (split, split_mid) =
             if t.register_sort { (&b.split, &self.split_mid) } else { (&b.split_shared, &self.split_mid_shared) };
         let split_mid = if t.mid_count { &self.split_mid_count } else { split_mid };
         #[cfg(feature = "test-hooks")]
         {
-            if plan.test.subtree_rebuild {
-                count = &self.test_subtree_count;
+            if plan.test.subtree_rebuild || plan.test.subtree_narrow {
+                (count, copy) = (&self.test_subtree_count, &self.test_subtree_copy);
             }
             if plan.test.scan_stall {
                 node_counts_lb = &self.test_node_counts_lb;
             }
         }
         let subtree = if plan.subtree_pass(n) {
-            Some((count.get(ctx, t.subtree_wg, "subtree_wg")?, self.subtree_copy.get(ctx, t.subtree_wg, "subtree_wg")?))
+            Some((count.get(ctx, t.subtree_wg, "subtree_wg")?, copy.get(ctx, t.subtree_wg, "subtree_wg")?))
         } else {
             None
         };

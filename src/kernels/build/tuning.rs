@@ -65,6 +65,11 @@ pub struct Tuning {
     /// barrier) instead of sorting its bounds and searching them; the same counts, so the same
     /// tree.
     pub mid_count: bool,
+    /// The subtree pass builds each subtree a level at a time, the candidates of a level's nodes
+    /// shared by the workgroup (a few barriers a level); off (`st-deep`): a node at a time,
+    /// depth-first (a few barriers a node). The same decisions, so the same tree (numbered
+    /// breadth-first or depth-first within each subtree).
+    pub subtree_wide: bool,
     /// A timestamp after each of a level's five passes (the per-phase and per-level times of
     /// `stats` and `bench`); off (`coarse-ts`): the build's start and end only, to measure what
     /// the five a level cost.
@@ -92,6 +97,7 @@ const H100: Tuning = Tuning {
     // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
     register_sort: false,
     mid_count: false,
+    subtree_wide: true,
     phase_timestamps: true,
 };
 
@@ -156,6 +162,10 @@ impl Tuning {
             self.mid_count = true;
         } else if k == "mid-sort" {
             self.mid_count = false;
+        } else if k == "st-wide" {
+            self.subtree_wide = true;
+        } else if k == "st-deep" {
+            self.subtree_wide = false;
         } else if k == "coarse-ts" {
             self.phase_timestamps = false;
         } else {
@@ -167,5 +177,6 @@ impl Tuning {
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
-         no-subtree, lookback, no-lookback, three-pass-scans, reg-sort, shared-sort, mid-count, mid-sort, coarse-ts";
+         no-subtree, lookback, no-lookback, three-pass-scans, reg-sort, shared-sort, mid-count, mid-sort, st-wide, \
+         st-deep, coarse-ts";
 }

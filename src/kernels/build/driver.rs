@@ -110,8 +110,8 @@ pub fn build_with_capacities(
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
             eprintln!(
-                "build state: overflow {} depth {} nodes {} leaf refs {} valid {} cap {cap:?}",
-                st.overflow, st.depth, st.total_nodes, st.leaf_refs, st.valid_tris
+                "build state: overflow {} depth {} subtree depth {} nodes {} leaf refs {} valid {} cap {cap:?}",
+                st.overflow, st.depth, st.subtree_depth, st.total_nodes, st.leaf_refs, st.valid_tris
             );
             for (d, l) in st.level_stats.iter().enumerate().take_while(|(_, l)| l[0] > 0) {
                 eprintln!("  level {d}: nodes {} refs {} leaves {} large {}", l[0], l[1], l[2], l[3]);

@@ -130,6 +130,17 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 .ok_or(format!("config '{name}': isect must be a number in 0.1..=1000"))?;
             continue;
         }
+        if let Some(v) = k.strip_prefix("depth=") {
+            // the depth cap (pbrt's 8 + 1.3 log2 n by default)
+            let max = crate::kdtree::MAX_DEPTH_LIMIT;
+            c.build.max_depth = Some(
+                v.parse()
+                    .ok()
+                    .filter(|&n: &u32| (1..=max).contains(&n))
+                    .ok_or(format!("config '{name}': depth must be 1..={max}"))?,
+            );
+            continue;
+        }
         if let Some(v) = k.strip_prefix("leaf=") {
             c.build.max_leaf_refs = v
                 .parse()

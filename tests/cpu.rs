@@ -284,6 +284,29 @@ fn the_subtree_pass_runs_for_large_and_one_subtree_scenes_unless_a_knob_says_oth
 }
 
 #[test]
+fn the_depth_knob_sets_the_depth_cap_and_refuses_what_the_builder_cannot_record() {
+    use kdtree_vk::bench::parse_config;
+    use kdtree_vk::kdtree::MAX_DEPTH_LIMIT;
+    let c = parse_config("balanced,depth=3").unwrap();
+    assert_eq!(c.build.max_depth, Some(3));
+    assert_eq!(parse_config("balanced").unwrap().build.max_depth, None, "without the knob: pbrt's cap");
+    assert_eq!(parse_config(&format!("fast,depth={MAX_DEPTH_LIMIT}")).unwrap().build.max_depth, Some(MAX_DEPTH_LIMIT));
+    // the cap it sets binds a build: a tree of depth 3 at most (suzanne's is ~21 uncapped)
+    let m = scene("suzanne.obj.gz");
+    let p = cpu::CpuBuildParams { max_depth: c.build.max_depth, ..Default::default() };
+    let t = cpu::build(&m, &p);
+    check(&t, &m).unwrap();
+    assert_eq!(t.stats().max_depth, 3);
+    for bad in
+        ["balanced,depth=0", "balanced,depth=-1", "balanced,depth=x", &format!("high,depth={}", MAX_DEPTH_LIMIT + 1)]
+    {
+        let e = parse_config(bad).unwrap_err();
+        assert!(e.contains("depth must be"), "{bad}: {e}");
+    }
+    assert!(parse_config("balanced,bins=32").unwrap_err().contains("depth=N"));
+}
+
+#[test]
 fn the_plot_legend_lies_outside_every_panel() {
     use kdtree_vk::bench::{plot, BenchRow};
     // 10 scenes x 6 configurations (4 builder configurations and the driver's two anchors)

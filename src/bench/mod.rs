@@ -88,8 +88,8 @@ impl BenchConfig {
 }
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
-/// by comma-separated knobs: `leaf=1..64` and `isect=X` (the SAH's intersection cost: what changes
-/// the tree), `trace=shipped|refs|norefine|hwdiv|ifif` (the trace kernel's ablations), the tuning knobs of
+/// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap) and `isect=X` (the SAH's
+/// intersection cost: what changes the tree), `trace=shipped|refs|norefine|hwdiv|ifif` (the trace kernel's ablations), the tuning knobs of
 /// `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or
 /// `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -163,7 +163,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             Ok(a) => c.ablations.push(a),
             Err(e) => {
                 return Err(format!(
-                    "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; isect=X; \
+                    "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
                      trace=shipped|refs|norefine|hwdiv|ifif; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")

@@ -89,9 +89,9 @@ impl BenchConfig {
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap) and `isect=X` (the SAH's
-/// intersection cost: what changes the tree), `trace=shipped|refs|norefine|hwdiv|ifif` (the trace kernel's ablations), the tuning knobs of
-/// `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or
-/// `fast,leaf=2,wg=256`.
+/// intersection cost: what changes the tree), `trace=shipped|refs|norefine|hwdiv|ifif|f64` (the
+/// trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s
+/// names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
     let mut parts = name.split(',').map(str::trim).peekable();
     let quality = match parts.peek().and_then(|f| f.parse::<Quality>().ok()) {

@@ -110,6 +110,13 @@ uint nth_ref(uvec2 mask, uint q) {
     return q < c ? nth_bit32(mask.x, q) : 32u + nth_bit32(mask.y, q - c);
 }
 
+// the lowest set bit of a nonzero mask, cleared from it (a node's references in root order)
+uint take_lowest(inout uvec2 w) {
+    uint r = w.x != 0u ? findLSB(w.x) : 32u + findLSB(w.y);
+    if (r < 32u) w.x &= w.x - 1u; else w.y &= w.y - 1u;
+    return r;
+}
+
 // what every thread of the workgroup shares about the subtree being built
 uint g, t, n;
 BuildNode root;
@@ -277,21 +284,13 @@ bool build_wide(uint cap, out uint deepest) {
                 uint refs_before = refs + (off & 0xFFFFu);
 #ifdef SUBTREE_WRITE
                 uint first = ref_base + refs_before;
-                uint q = 0u;
-                for (uvec2 w = mask; w != uvec2(0u); ++q) {
-                    uint r = w.x != 0u ? findLSB(w.x) : 32u + findLSB(w.y);
-                    if (r < 32u) w.x &= w.x - 1u; else w.y &= w.y - 1u;
-                    tree_refs[first + q] = s_tri[r];
-                }
+                uvec2 w = mask;
+                for (uint q = 0u; q < m; ++q) tree_refs[first + q] = s_tri[take_lowest(w)];
                 tree_nodes[idx] = KdNode(first, (m << 2) | KD_LEAF);
 #else
                 if (refs_before + m <= ST_OUT_R && idx < ST_OUT_N) {
-                    uint q = 0u;
-                    for (uvec2 w = mask; w != uvec2(0u); ++q) {
-                        uint r = w.x != 0u ? findLSB(w.x) : 32u + findLSB(w.y);
-                        if (r < 32u) w.x &= w.x - 1u; else w.y &= w.y - 1u;
-                        s_out_ref[refs_before + q] = s_tri[r];
-                    }
+                    uvec2 w = mask;
+                    for (uint q = 0u; q < m; ++q) s_out_ref[refs_before + q] = s_tri[take_lowest(w)];
                     s_out_node[idx] = uvec2(refs_before, (m << 2) | KD_LEAF);
                 } else {
                     s_fit = 0u;

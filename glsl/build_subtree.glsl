@@ -117,6 +117,21 @@ uint take_lowest(inout uvec2 w) {
     return r;
 }
 
+// The SAH cost of a node's candidate c = a * 2m + 2q + side (both orders number them so), whose
+// q-th reference is root reference r: its plane at that reference's min (side 0) or max (side 1)
+// on axis a, in x; 3.4e38 (never chosen) where the plane is not strictly inside the cell. One
+// function for both orders, so that they compute every cost alike.
+float candidate_cost(uint c, uint m, uint r, uvec2 mask, vec3 bmin, vec3 bmax, vec3 ext, float inv_area,
+                     out float x) {
+    uint a = c / (2u * m), side_ = c & 1u;
+    x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
+    float lo = bmin[a], hi = bmax[a];
+    if (!(x > lo && x < hi)) return 3.4e38;
+    uint e = (2u * a + side_) * ST_N + r;
+    uint nb = popcount2(mask & s_below[e]), na = popcount2(mask & s_above[e]);
+    return sah(ext, a, lo, hi, x, nb, na, inv_area);
+}
+
 // what every thread of the workgroup shares about the subtree being built
 uint g, t, n;
 BuildNode root;
@@ -170,15 +185,8 @@ void sweep(uint b, uint total, uint pass) {
             m = (s_fcand0[f + 1u] - s_fcand0[f]) / 6u;
         }
         uint lc = c - s_fcand0[f];
-        uint a = lc / (2u * m);
-        uint q = (lc - a * 2u * m) >> 1u, side_ = lc & 1u;
-        uint r = nth_ref(mask, q);
-        float x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
-        float lo = bmin[a], hi = bmax[a];
-        if (!(x > lo && x < hi)) continue;
-        uint e = (2u * a + side_) * ST_N + r;
-        uint nb = popcount2(mask & s_below[e]), na = popcount2(mask & s_above[e]);
-        float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+        float x;
+        float cost = candidate_cost(lc, m, nth_ref(mask, (lc % (2u * m)) >> 1u), mask, bmin, bmax, ext, inv_area, x);
         if (pass == 0u) {
             if (cost < best) { best = cost; best_c = lc; }
         } else if (best_c == 0xFFFFFFFFu && cost < 3.4e38 && f2o(cost) == s_fbest[f]) {
@@ -380,15 +388,8 @@ uint build_deep() {
         if (try_split) {
             float inv_area = 1.0 / area;
             for (uint c = t; c < 6u * m; c += ST_WG) {
-                uint a = c / (2u * m);
-                uint q = (c - a * 2u * m) >> 1u, side_ = c & 1u;
-                uint r = s_list[q];
-                float x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
-                float lo = bmin[a], hi = bmax[a];
-                if (!(x > lo && x < hi)) continue;
-                uint e = (2u * a + side_) * ST_N + r;
-                uint nb = popcount2(mask & s_below[e]), na = popcount2(mask & s_above[e]);
-                float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                float x;
+                float cost = candidate_cost(c, m, s_list[(c % (2u * m)) >> 1u], mask, bmin, bmax, ext, inv_area, x);
                 // a thread's candidates come in increasing order: ties keep the first
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }

@@ -164,7 +164,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             Err(e) => {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
-                     trace=shipped|refs|norefine|hwdiv|ifif; tuning {}; {}",
+                     trace=shipped|refs|norefine|hwdiv|ifif|f64; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))

@@ -83,7 +83,9 @@ pub struct Tuning {
 /// scenes that are one subtree (the 34-triangle Cornell box: a third of the levels' build time on
 /// the H200, eleventh session); the sort all through shared memory (thirteenth session). One lane
 /// a tiny node until a device run measures the lanes (`twg=512`, BENCHMARKS.md fourteenth session:
-/// predicted to pay where a level has only tiny nodes).
+/// predicted to pay where a level has only tiny nodes). The subtree pass a level at a time, not yet
+/// measured on the H100 (sixteenth session: the same tree in ~10 steps a subtree instead of ~100;
+/// 3-4x faster on lavapipe; `st-deep` is the order before it).
 const H100: Tuning = Tuning {
     split_wg: 512,
     mid_wg: 128,

@@ -146,7 +146,14 @@ uint bin_bounds_index(uint slot, uint axis, uint which) {
     return slot * BUILD_BIN_STRIDE + BUILD_BOUNDS_BASE + axis * 2u + which;
 }
 
-float cell_area(vec3 e) { return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x); }
+// The SAH's arithmetic is `precise` (no fused multiply-adds, no reassociation: NVIDIA fuses where
+// it may), so that every kernel computes a cost bit for bit alike, as the CPU builder does: the
+// split kernels and the subtree pass must make the same decisions, and the subtree pass's wide
+// order finds its winner by computing the lowest cost twice.
+float cell_area(vec3 e) {
+    precise float a = 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x);
+    return a;
+}
 
 // --- split selection, shared by build_split (a workgroup per node) and build_split_tiny (a thread) --
 bool is_large(BuildNode nd) { return nd.bin_slot != BUILD_NONE && nd.bin_slot < pc.cap_large; }
@@ -197,11 +204,12 @@ void list_node(BuildNode nd, uint idx) {
 
 float sah(vec3 ext, uint a, float lo, float hi, float x, uint nb, uint na, float inv_area) {
     uint o1 = (a + 1u) % 3u, o2 = (a + 2u) % 3u;
-    float cross_ = ext[o1] * ext[o2], perim = ext[o1] + ext[o2];
-    float pb = 2.0 * (cross_ + (x - lo) * perim) * inv_area;
-    float pa = 2.0 * (cross_ + (hi - x) * perim) * inv_area;
+    precise float cross_ = ext[o1] * ext[o2], perim = ext[o1] + ext[o2];
+    precise float pb = 2.0 * (cross_ + (x - lo) * perim) * inv_area;
+    precise float pa = 2.0 * (cross_ + (hi - x) * perim) * inv_area;
     float eb = (nb == 0u || na == 0u) ? pc.empty_bonus : 0.0;
-    return pc.cost_traversal + pc.cost_intersect * (1.0 - eb) * (pb * float(nb) + pa * float(na));
+    precise float c = pc.cost_traversal + pc.cost_intersect * (1.0 - eb) * (pb * float(nb) + pa * float(na));
+    return c;
 }
 
 // The decision from the best candidate: pbrt's bad-refine rule, then the axis the candidate index

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Sixteenth session (about 9 minutes): `kdtree-vk.26` (66ddc8b: the subtree pass a level at a
+# Sixteenth session (about 9 minutes): `kdtree-vk.27` (63fc16e: the subtree pass a level at a
 # time) against its own ablations in one bench per scene set (same binary, ratios), with the
 # driver's BVH, in order of need:
 # 1. the small scenes (issue 19 Must 2): shipped (H100 row: one lane a tiny node, the sort through
@@ -19,7 +19,7 @@
 # One line a row last.
 BUDGET=${BUDGET:-540}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=./kdtree-vk.26
+B=./kdtree-vk.27
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz"
 C=""; for c in balanced balanced,twg=256 balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,subtree,st-deep; do C="$C --config $c"; done

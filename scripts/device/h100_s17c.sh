@@ -6,7 +6,7 @@
 # scenes with the subtree pass in both orders. One line a row last.
 BUDGET=${BUDGET:-150}; source .carry/common.sh
 export KDTREE_F64=1
-B=./kdtree-vk.26
+B=./kdtree-vk.27
 run 10 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 2 --verify-size 0 > /dev/null 2>&1
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
 run 75 $B bench $L --no-cpu --repeat 5 --warmup 1 --verify-size 8 --config balanced --config balanced,trace=f64 \

@@ -52,10 +52,8 @@ shared vec3 s_fmin[2][ST_F];
 shared vec3 s_fmax[2][ST_F];
 shared uvec2 s_finfo[2][ST_F];
 shared uint s_fcand0[ST_F + 1u];  // exclusive prefix of the frontier's candidate counts
-shared uint s_fbest[ST_F];        // per frontier node: its best cost (f2o), then its split bits
-shared uint s_fc[ST_F];           // its best candidate, then e | bad refines << 16
-shared uint s_fout[ST_F];         // its leaf references | children << 16, then their prefix
-shared uint s_fn;                 // frontier size
+shared uint s_fbest[ST_F];        // per frontier node: its lowest cost (f2o)
+shared uint s_fc[ST_F];           // its lowest candidate at that cost
 shared uint s_deepest;
 // the deep order's stack: one pending node per depth below the root (frontier buffer 1)
 #define s_mask s_fmask[1]
@@ -157,6 +155,13 @@ uint wg_exclusive(uint v, out uint total) {
     return off + pre;
 }
 
+// One thread's result for frontier node f in `sweep`'s pass 0 (its lowest cost) or 1 (its lowest
+// candidate at the node's lowest cost).
+void sweep_flush(uint f, uint pass, float best, uint best_c) {
+    if (pass == 0u && best < 3.4e38) atomicMin(s_fbest[f], f2o(best));
+    if (pass == 1u && best_c != 0xFFFFFFFFu) atomicMin(s_fc[f], best_c);
+}
+
 // A frontier node's candidate loop, pass 0: each thread's lowest cost a node into s_fbest (f2o,
 // atomicMin); pass 1: of the candidates at that cost, the lowest index into s_fc. Candidate c of
 // the frontier is node f's local candidate c - s_fcand0[f], numbered as the deep order numbers
@@ -170,10 +175,7 @@ void sweep(uint b, uint total, uint pass) {
     for (uint c = t; c < total; c += ST_WG) {
         while (s_fcand0[f + 1u] <= c) ++f;
         if (f != cur) {
-            if (cur != ST_F) {
-                if (pass == 0u && best < 3.4e38) atomicMin(s_fbest[cur], f2o(best));
-                if (pass == 1u && best_c != 0xFFFFFFFFu) atomicMin(s_fc[cur], best_c);
-            }
+            if (cur != ST_F) sweep_flush(cur, pass, best, best_c);
             cur = f;
             best = 3.4e38;
             best_c = 0xFFFFFFFFu;
@@ -193,10 +195,7 @@ void sweep(uint b, uint total, uint pass) {
             best_c = lc;
         }
     }
-    if (cur != ST_F) {
-        if (pass == 0u && best < 3.4e38) atomicMin(s_fbest[cur], f2o(best));
-        if (pass == 1u && best_c != 0xFFFFFFFFu) atomicMin(s_fc[cur], best_c);
-    }
+    if (cur != ST_F) sweep_flush(cur, pass, best, best_c);
 }
 
 // The wide order: the subtree a level at a time. Returns false (every thread alike) where a
@@ -245,7 +244,8 @@ bool build_wide(uint cap, out uint deepest) {
         // 3: the decisions of this thread's chunk: leaf references and children, then their prefix
         uint outs = 0u;
         uint code[ST_F / 32u];   // per chunk node: e | bad refines << 16 | axis << 24
-        float xs[ST_F / 32u];
+        float xs[ST_F / 32u];    // its split position
+        uint outv[ST_F / 32u];   // its leaf references | children << 16
         for (uint f = f0; f < f1; ++f) {
             uvec2 mask = s_fmask[b][f];
             uvec2 info = s_finfo[b][f];
@@ -265,7 +265,7 @@ bool build_wide(uint cap, out uint deepest) {
             xs[f - f0] = x;
             bool is_root = (info.x & ST_ROOT_BIT) != 0u;
             uint v = axis == BUILD_AXIS_LEAF ? (is_root ? 0u : m) : (2u << 16);
-            s_fout[f] = v;
+            outv[f - f0] = v;
             outs += v;
         }
         uint out_total;
@@ -280,7 +280,7 @@ bool build_wide(uint cap, out uint deepest) {
         uint nb_ = b ^ 1u;
         for (uint f = f0; f < f1; ++f) {
             uint off = at;
-            at += s_fout[f];
+            at += outv[f - f0];
             uvec2 mask = s_fmask[b][f];
             uvec2 info = s_finfo[b][f];
             uint cd = code[f - f0], e = cd & 0xFFFFu, bad = (cd >> 16) & 0xFFu, axis = cd >> 24;

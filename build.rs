@@ -46,6 +46,7 @@ const SHARED: &[(&str, u32, &str)] = &[
     ),
     ("BUILD_TINY_MAX", 32, "largest tiny_refs: nodes of at most tiny_refs references take the sweep in one thread"),
     ("BUILD_SUBTREE_MAX", 64, "nodes of at most this many references get their whole subtree built by one workgroup"),
+    ("BUILD_SCAN_BLOCK", 1024, "elements of one block of a scan (256 threads, 4 elements each)"),
     ("BUILD_SCAN_SHORT_MAX", 262_144, "scans of at most this many elements (256 blocks) run without their pass 2"),
     ("BUILD_FLAG_NO_EMPTY_CUT", 1, "ablation: no empty-space cut candidates"),
     ("BUILD_FLAG_NO_TERMINATION", 2, "ablation: no leaf for lack of a split that pays (depth cap only)"),
@@ -63,6 +64,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         "BUILD_FLAG_TEST_NARROW",
         256,
         "test-hooks: the subtree pass's frontier holds 2 nodes for every other subtree (its deep fallback)",
+    ),
+    (
+        "BUILD_FLAG_REFS_ONE_PASS",
+        512,
+        "the level's reference scan in one dispatch: prefixes within blocks, readers add the block's offset",
     ),
     ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
     ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),
@@ -127,6 +133,12 @@ const VARIANTS: &[Variant] = &[
     Variant("scan2_p3_short", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "3"), SHORT]),
     Variant("scan4_p3_short", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "3"), SHORT]),
     Variant("scan2_p1_classify", &["scan.glsl", "produce_classify.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "1"), PRODUCE]),
+    // the same storing prefixes within blocks (`Tuning::one_pass_refs`: no pass 3)
+    Variant(
+        "scan2_p1_classify_in_block",
+        &["scan.glsl", "produce_classify.glsl"],
+        &[SCAN2, REFS, ("SCAN_PASS", "1"), PRODUCE, ("SCAN_IN_BLOCK", "")],
+    ),
     Variant("scan4_p1_counts", &["scan.glsl", "produce_counts.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "1"), PRODUCE]),
     // the node scan (with the node counts) in one dispatch by decoupled look-back
     Variant("scan4_lb_counts", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES]),

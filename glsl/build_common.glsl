@@ -83,6 +83,17 @@ layout(std430, binding = 18) coherent buffer ScanTileBuf { ScanTile scan_tiles[]
 
 layout(push_constant) uniform Push { BuildPush pc; };
 
+// elements a scan's block holds (scan_common.glsl: 256 threads, 4 each)
+#define SCAN_BLOCK BUILD_SCAN_BLOCK
+// Element i's exclusive prefix in the level's reference scan (i up to the level's reference count,
+// whose prefix is the total): with BUILD_FLAG_REFS_ONE_PASS the scan stored prefixes within blocks
+// and the offsets of the blocks in block_sums (scan.glsl, SCAN_IN_BLOCK), else whole prefixes.
+uvec2 ref_prefix(uint i) {
+    uvec2 p = scan_refs[i];
+    if ((pc.flags & BUILD_FLAG_REFS_ONE_PASS) != 0u) p += block_sums[i / SCAN_BLOCK].xy;
+    return p;
+}
+
 // linear ids over a 2-D grid of workgroups (x limited by maxComputeWorkGroupCount.x)
 uint group_id() { return gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x; }
 uint thread_id() { return group_id() * gl_WorkGroupSize.x + gl_LocalInvocationID.x; }

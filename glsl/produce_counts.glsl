@@ -4,6 +4,6 @@
 uvec4 produce(uint j) {
     BuildNode nd = level[j];
     if (leaf_like(nd.axis)) return uvec4(0u, nd.ref_count, 0u, nd.axis == BUILD_AXIS_SUBTREE ? 1u : 0u);
-    uvec2 c = scan_refs[nd.first_ref + nd.ref_count] - scan_refs[nd.first_ref];
+    uvec2 c = ref_prefix(nd.first_ref + nd.ref_count) - ref_prefix(nd.first_ref);
     return uvec4(2u, 0u, c.x + c.y, 0u);
 }

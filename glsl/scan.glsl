@@ -11,6 +11,12 @@
 // own (one a thread: at most SCAN_SHORT_BLOCKS blocks, so at most 256 x 256 reads in all, from L2)
 // and the last block writes the total: one dispatch and one barrier fewer, for scans the host knows
 // to be short (BUILD_SCAN_SHORT_MAX elements).
+// With SCAN_IN_BLOCK (pass 1 with SCAN_PRODUCE and BUILD_FLAG_SCAN_FUSED: the level's reference
+// scan, `Tuning::one_pass_refs`), pass 1 stores each element's exclusive prefix within its block
+// instead of the element, and no pass 3 runs: element i's prefix is SCAN_DATA[i] +
+// block_sums[i / SCAN_BLOCK] (`ref_prefix`, build_common.glsl), position n included (the last
+// block's sum there, or, where n is a whole number of blocks, 0 with the total as block nb's
+// offset), so a reader adds the offset of its element's block and the scan costs one dispatch.
 #include "scan_common.glsl"
 
 // pass 2: the block sums' exclusive scan in place, by one workgroup; the total at SCAN_DATA[n]
@@ -30,11 +36,26 @@ void scan_block_sums(uint n) {
         carry += chunk_total;
         barrier();
     }
+#ifdef SCAN_IN_BLOCK
+    // position n: in the last block where n is no whole number of blocks (pass 1 stored it), else
+    // the first of a block no workgroup ran
+    if (t == 0u) {
+        block_sums[nb] = carry;
+        if (n % SCAN_BLOCK == 0u) store4(n, uvec4(0u));
+    }
+#else
     if (t == 0u) store4(n, carry);
+#endif
 }
 
 #if SCAN_PASS == 1
 #include "last_workgroup.glsl"
+#endif
+#ifdef SCAN_IN_BLOCK
+#if SCAN_WIDTH != 2 || SCAN_PASS != 1 || !defined(SCAN_PRODUCE)
+#error "SCAN_IN_BLOCK is a variant of the reference scan's pass 1"
+#endif
+shared uvec2 s_in[SCAN_BLOCK];
 #endif
 
 void main() {
@@ -44,6 +65,31 @@ void main() {
     // a block's sum does not depend on the order: neighbouring threads take neighbouring elements
     // (coalesced), unlike pass 3, where each thread scans a run of its own
     uint g = group_id();
+#ifdef SCAN_IN_BLOCK
+    // produced coalesced into shared memory, then scanned as pass 3 scans: a run of
+    // SCAN_PER_THREAD consecutive elements a thread, one scan of the runs' sums across the
+    // workgroup
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
+        uint i = g * SCAN_BLOCK + k * 256u + t;
+        s_in[k * 256u + t] = i < n ? produce(i).xy : uvec2(0u);
+    }
+    barrier();
+    uvec2 v[SCAN_PER_THREAD];
+    uvec2 sum = uvec2(0u);
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) { v[k] = s_in[t * SCAN_PER_THREAD + k]; sum += v[k]; }
+    s_scan[t] = uvec4(sum, 0u, 0u);
+    barrier();
+    scan_shared();
+    uvec2 run = s_scan[t].xy - sum;
+    uint base = g * SCAN_BLOCK + t * SCAN_PER_THREAD;
+    for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
+        if (base + k <= n) store4(base + k, uvec4(run, 0u, 0u));
+        run += v[k];
+    }
+    // (a 2-D grid's padding and the block of position n alone write no sum: pass 2 writes block
+    // nb's)
+    if (t == 0u && g * SCAN_BLOCK < n) block_sums[g] = s_scan[255];
+#else
     uvec4 sum = uvec4(0u);
     for (uint k = 0u; k < SCAN_PER_THREAD; ++k) {
         uint i = g * SCAN_BLOCK + k * 256u + t;
@@ -64,6 +110,7 @@ void main() {
         barrier();
     }
     if (t == 0u) block_sums[g] = s_scan[0];
+#endif
     // pass 2 fused in: the workgroup that finishes last scans the sums
     if ((pc.flags & BUILD_FLAG_SCAN_FUSED) != 0u && last_workgroup()) scan_block_sums(n);
 #elif SCAN_PASS == 2

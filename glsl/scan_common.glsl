@@ -6,8 +6,8 @@
 layout(local_size_x = 256) in;
 #include "build_common.glsl"
 
-#define SCAN_PER_THREAD 4u
-#define SCAN_BLOCK (256u * SCAN_PER_THREAD)
+// (SCAN_BLOCK, build_common.glsl: BUILD_SCAN_BLOCK = 256 x SCAN_PER_THREAD elements)
+#define SCAN_PER_THREAD (BUILD_SCAN_BLOCK / 256u)
 
 shared uvec4 s_scan[256];
 

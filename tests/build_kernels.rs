@@ -356,22 +356,8 @@ mod with_hooks {
         assert_eq!(st.level_nodes, child);
     }
 
-    #[test]
-    fn one_level_matches_cpu_twins() {
-        let Some(g) = gpu() else { return };
-        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
-        for (tris, cells, maxx) in [(12_000usize, 2usize, None), (40_000, 3, None), (10_000, 2, Some(7u32))] {
-            let m = shapes::random_soup(&mut rng, tris);
-            let (nodes, refs) = make_level(&mut rng, &m, cells);
-            // small nodes through the one-thread path, then all through the workgroup kernel
-            check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);
-            check_level(&g, &m, &nodes, &refs, maxx, 0);
-            // the node scan by look-back: the same next level
-            check_level_with(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX, true);
-        }
-        // a level of more than 256 tiles of nodes (one step of the look-back walk reads 256): a node
-        // per triangle, its cell the triangle's bounds
-        let m = shapes::random_soup(&mut rng, 270_000);
+    fn one_node_per_triangle_and_a_binned_one(g: &kdtree_vk::Gpu, rng: &mut rand::rngs::StdRng, tris: usize) {
+        let m = shapes::random_soup(rng, tris);
         let bounds = twin::tri_bounds(&m);
         let nodes: Vec<BuildNode> = bounds
             .iter()
@@ -406,8 +392,31 @@ mod with_hooks {
             axis: 3,
             ..Default::default()
         });
-        assert!(nodes.len() > 257 * 1024, "{} nodes", nodes.len());
-        check_level_with(&g, &m, &nodes, &refs, None, BUILD_TINY_MAX, true);
+        assert!(tris < 257 * 1024 || nodes.len() > 257 * 1024, "{} nodes", nodes.len());
+        check_level_with(g, &m, &nodes, &refs, None, BUILD_TINY_MAX, true);
+    }
+
+    #[test]
+    fn one_level_matches_cpu_twins() {
+        let Some(g) = gpu() else { return };
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for (tris, cells, maxx) in [(12_000usize, 2usize, None), (40_000, 3, None), (10_000, 2, Some(7u32))] {
+            let m = shapes::random_soup(&mut rng, tris);
+            let (nodes, refs) = make_level(&mut rng, &m, cells);
+            // small nodes through the one-thread path, then all through the workgroup kernel
+            check_level(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX);
+            check_level(&g, &m, &nodes, &refs, maxx, 0);
+            // the node scan by look-back, and with it the reference scan in one pass
+            // (`Tuning::one_pass_refs`): the same next level
+            check_level_with(&g, &m, &nodes, &refs, maxx, BUILD_TINY_MAX, true);
+        }
+        // a level of more than 256 tiles of nodes (one step of the look-back walk reads 256): a node
+        // per triangle, its cell the triangle's bounds; and one of 3,620 + 1,500 = 5 x 1024
+        // references, whose last (split) node ends at a whole number of the reference scan's blocks
+        // (`Tuning::one_pass_refs`, on with the look-back: that prefix is the next block's offset)
+        for tris in [270_000, 3_620] {
+            one_node_per_triangle_and_a_binned_one(&g, &mut rng, tris);
+        }
         // flat triangles exactly on bin planes and cell bounds: integer grid triangles in a [0,32]^3 cell;
         // 2000 of them make a binned node, 600 an exactly swept one (many flat refs at equal positions)
         for count in [2000u32, 600] {

@@ -407,6 +407,30 @@ fn the_lookback_scan_builds_the_tree_the_three_pass_scans_build() {
     }
 }
 
+#[test]
+fn the_one_pass_reference_scan_builds_the_tree_the_two_pass_scan_builds() {
+    // Tuning::one_pass_refs: the level's reference scan as prefixes within blocks (readers add
+    // their block's offset) instead of a pass 3; the same sums, so the same tree node for node
+    // (levels of one to ~100 blocks of 1024 references)
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let mut meshes: Vec<Mesh> = ["teapot.obj.gz", "stanford-bunny.obj.gz"].iter().map(|s| scene(s)).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(14);
+    meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 8000)]);
+    for m in meshes {
+        for subtrees in [SubtreePass::Never, SubtreePass::Always] {
+            let (want, _) =
+                build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|t| (t.subtrees, t.one_pass_refs) = (subtrees, false)))
+                    .unwrap();
+            let one = plan(|t| (t.subtrees, t.one_pass_refs) = (subtrees, true));
+            let (got, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &one).unwrap();
+            let what = format!("{}: {subtrees:?}, the reference scan in one pass", m.name);
+            assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
+            assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
+        }
+    }
+}
+
 #[cfg(feature = "test-hooks")]
 #[test]
 fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {

@@ -1,40 +1,42 @@
 #!/bin/bash
-# Seventeenth session (about 9.5 minutes): `kdtree-vk.27` (63fc16e: the subtree pass a level at a
-# time) against its own ablations in one bench per scene set (same binary, ratios), with the
-# driver's BVH, in order of need:
+# Seventeenth session (about 9.5 minutes): `kdtree-vk.28` (the subtree pass a level at a time,
+# the precise SAH, and the level's reference scan in one pass as the knob `one-pass-refs`) against
+# its own ablations in one bench per scene set (same binary, ratios), with the driver's BVH, in
+# order of need:
 # 1. the small scenes (issue 19 Must 2): shipped (H100 row: one lane a tiny node, the sort through
-#    shared memory, no subtree pass but for the 34-triangle box) against twg=256 and twg=512,
-#    reg-sort, mid-count (alone and with twg=512), the subtree pass in its wide order (`subtree`)
-#    and in its deep order (`subtree,st-deep`, the order of sessions 3-15): the H100 row is set
-#    from these;
+#    shared memory, no subtree pass but for the 34-triangle box, the reference scan's pass 3)
+#    against twg=256 and twg=512, reg-sort, mid-count (alone and with twg=512), the subtree pass
+#    in its wide order (`subtree`), one-pass-refs (alone and with twg=512 and mid-count): the
+#    H100 row is set from these;
 # 2. the driver's BVH launched in rows of 4096 rays (KDTREE_RT_LAUNCH_WIDTH=4096, the launch of
 #    sessions 8-14) on the dragon, sponza and res2, against the one-row launch in 3 (issue 18's
 #    driver rule);
 # 3. the dragon, sponza and res2 (issues 16, 18, 19): shipped, st-deep (the dragon's subtree pass
-#    depth-first), subtree (sponza's and res2's with the wide order), twg=512, mid-count,
-#    trace=f64 (the f64 arithmetic of before issue 16 on the same rays: KDTREE_F64=1);
+#    depth-first, the order of sessions 3-15), subtree (sponza's and res2's with the wide order),
+#    twg=512, mid-count, one-pass-refs, trace=f64 (the f64 arithmetic of before issue 16 on the
+#    same rays: KDTREE_F64=1);
 # 4. the same without anchors: reg-sort, trace=refs, leaf=4, leaf=8;
 # 5. `stats` of suzanne and the dragon (per-level phases);
 # 6. `.old` (dda0808, before issue 16) on the same scenes, then shipped and trace=f64 again;
-# 7. the test binary gpu_build.test (tests/gpu_build.rs at 736345f): the subtree-pass and
-#    determinism tests after the large scenes (the precise SAH and the wide order on NVIDIA's
-#    compiler), then the whole file with what is left.
+# 7. the test binary gpu_build.test (tests/gpu_build.rs of the same commit): the subtree-pass,
+#    one-pass and determinism tests after the large scenes (the precise SAH, the wide order and
+#    the one-pass scan on NVIDIA's compiler), then the whole file with what is left.
 # One line a row last.
 BUDGET=${BUDGET:-570}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=./kdtree-vk.27
+B=./kdtree-vk.28
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz"
-C=""; for c in balanced balanced,twg=256 balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,subtree,st-deep; do C="$C --config $c"; done
-run 110 $B bench $SM --no-cpu --repeat 10 --verify-size 16 $C --json $R/small.json > $R/small.md 2>&1
+C=""; for c in balanced balanced,twg=256 balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,one-pass-refs balanced,one-pass-refs,twg=512,mid-count; do C="$C --config $c"; done
+run 125 $B bench $SM --no-cpu --repeat 10 --verify-size 16 $C --json $R/small.json > $R/small.md 2>&1
 echo "small rc=$?" >> $R/bench_rc.txt; save
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
 run 45 env KDTREE_RT_LAUNCH_WIDTH=4096 $B bench $L --no-cpu --repeat 5 --verify-size 8 --config balanced --json $R/rows4096.json > $R/rows4096.md 2>&1
 echo "rows4096 rc=$?" >> $R/bench_rc.txt; save
-C=""; for c in balanced balanced,st-deep balanced,subtree balanced,twg=512 balanced,mid-count balanced,trace=f64; do C="$C --config $c"; done
-run 150 $B bench $L --no-cpu --repeat 10 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
+C=""; for c in balanced balanced,st-deep balanced,subtree balanced,twg=512 balanced,mid-count balanced,one-pass-refs balanced,trace=f64; do C="$C --config $c"; done
+run 165 $B bench $L --no-cpu --repeat 10 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
 echo "large rc=$?" >> $R/bench_rc.txt; save
-run 60 ./gpu_build.test --test-threads 1 subtree_pass two_gpu_builds > $R/tests.txt 2>&1
+run 60 ./gpu_build.test --test-threads 1 subtree_pass two_gpu_builds one_pass > $R/tests.txt 2>&1
 echo "tests rc=$?" >> $R/bench_rc.txt; save
 C=""; for c in balanced balanced,reg-sort balanced,trace=refs balanced,leaf=4 balanced,leaf=8; do C="$C --config $c"; done
 run 100 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 $C --json $R/large2.json > $R/large2.md 2>&1

@@ -32,7 +32,7 @@ pub mod passes {
         pub max_groups_x: Option<u32>,
         /// `Tuning::tiny_refs` (0: every node the workgroup split kernel takes)
         pub tiny_refs: u32,
-        /// `Tuning::lookback_nodes`: the node scan by look-back
+        /// `Tuning::lookback_nodes`: the node scan by look-back, and `Tuning::one_pass_refs`
         pub lookback: bool,
     }
 
@@ -226,6 +226,27 @@ pub struct LevelOutputs {
 }
 
 impl passes::LevelInput<'_> {
+    /// The level's reference scan as whole prefixes (`r` references, the total last): with
+    /// `Tuning::one_pass_refs` the buffer holds prefixes within blocks, each block's offset in
+    /// the block sums (`ref_prefix` in build_common.glsl).
+    fn ref_scan(ctx: &Context, b: &Buffers, plan: &Plan, r: u32) -> Result<Vec<[u32; 2]>> {
+        let mut v: Vec<[u32; 2]> = ctx.read(&b.scan_refs, r as usize + 1)?;
+        if plan.one_pass_refs() {
+            let sums: Vec<[u32; 4]> = ctx.read(&b.block_sums, (r / BUILD_SCAN_BLOCK) as usize + 1)?;
+            for (i, p) in v.iter_mut().enumerate() {
+                let o = sums[i / BUILD_SCAN_BLOCK as usize];
+                *p = [p[0] + o[0], p[1] + o[1]];
+            }
+        }
+        Ok(v)
+    }
+
+    /// Each reference's flags (left, right) from the whole prefixes: one scan pass reads them
+    /// back the same in both modes.
+    fn ref_flags(scan: &[[u32; 2]]) -> Vec<[u32; 2]> {
+        scan.windows(2).map(|w| [w[1][0] - w[0][0], w[1][1] - w[0][1]]).collect()
+    }
+
     fn host_dispatch(groups: u32, max_x: u32) -> [u32; 4] {
         if groups == 0 {
             return [0, 1, 1, 0];
@@ -256,6 +277,8 @@ impl passes::LevelInput<'_> {
         let tuning = Tuning {
             tiny_refs: self.tiny_refs,
             lookback_nodes: self.lookback,
+            // (and with it the reference scan in one pass, which needs the look-back)
+            one_pass_refs: self.lookback,
             subtrees: SubtreePass::Never,
             ..Tuning::default()
         };
@@ -327,6 +350,9 @@ impl passes::LevelInput<'_> {
             match pass {
                 Pass::Bin => out.bins = ctx.read(&b.bins, (cap.large() * BUILD_BIN_STRIDE) as usize)?,
                 Pass::Split => out.decided = ctx.read(&b.level[0], l as usize)?,
+                Pass::Classify if plan.one_pass_refs() => {
+                    out.flags = Self::ref_flags(&Self::ref_scan(ctx, &b, &plan, r)?)
+                }
                 Pass::Classify => out.flags = ctx.read(&b.scan_refs, r as usize)?,
                 Pass::Scan => {}
                 Pass::Emit => {}
@@ -334,7 +360,7 @@ impl passes::LevelInput<'_> {
         }
         let s: BuildState = ctx.read(&b.state, 1)?[0];
         out.emitted = ctx.read(&b.level[0], l as usize)?;
-        out.ref_scan = ctx.read(&b.scan_refs, r as usize + 1)?;
+        out.ref_scan = Self::ref_scan(ctx, &b, &plan, r)?;
         out.node_scan = ctx.read(&b.scan_nodes, l as usize + 1)?;
         out.next_level = ctx.read(&b.level[1], s.level_nodes as usize)?;
         let nt: Vec<u32> = ctx.read(&b.ref_tri[1], s.level_refs as usize)?;

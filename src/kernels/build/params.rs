@@ -248,8 +248,16 @@ impl Plan {
         !self.subtree_pass(n) || self.mid_refs() > BUILD_SUBTREE_MAX
     }
 
+    /// Whether the level's reference scan runs in one dispatch (`Tuning::one_pass_refs`): only
+    /// with pass 2 fused into pass 1 and the node scan by look-back (the three-pass node scan
+    /// would reuse the block sums that the reference scan's readers still need).
+    pub(crate) fn one_pass_refs(&self) -> bool {
+        self.tuning.one_pass_refs && self.tuning.two_pass_scans && self.tuning.lookback_nodes
+    }
+
     pub(crate) fn flags(&self, n: u32) -> u32 {
         let mut f = 0;
+        f |= if self.one_pass_refs() { BUILD_FLAG_REFS_ONE_PASS } else { 0 };
         f |= if self.no_empty_cut { BUILD_FLAG_NO_EMPTY_CUT } else { 0 };
         f |= if self.no_termination { BUILD_FLAG_NO_TERMINATION } else { 0 };
         f |= if self.no_zero_skip { BUILD_FLAG_NO_ZERO_SKIP } else { 0 };

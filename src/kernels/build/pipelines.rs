@@ -90,6 +90,7 @@ pub const TABLE: &[KernelSpec] = &[
     sized!("build_split_mid_shared", BUILD_MID_WGS),
     sized!("build_split_mid_count", BUILD_MID_WGS),
     fixed!("scan2_p1_classify", 256),
+    fixed!("scan2_p1_classify_in_block", 256),
     fixed!("scan4_p1_counts", 256),
     fixed!("scan4_lb_counts", 256),
     fixed!("build_emit_scatter", 256),
@@ -191,6 +192,9 @@ pub struct BuildKernels {
     split_mid_count: SizedKernel,
     /// classification fused into pass 1 of the reference scan
     pub(crate) classify: Kernel,
+    /// the same storing prefixes within blocks: the whole reference scan with pass 2 fused in
+    /// (`Tuning::one_pass_refs`)
+    pub(crate) classify_in_block: Kernel,
     /// node counts fused into pass 1 of the node scan
     pub(crate) node_counts: Kernel,
     /// the whole node scan (node counts fused) in one look-back pass
@@ -279,6 +283,7 @@ impl BuildKernels {
             split_mid_shared: sized("build_split_mid_shared")?,
             split_mid_count: sized("build_split_mid_count")?,
             classify: k("scan2_p1_classify")?,
+            classify_in_block: k("scan2_p1_classify_in_block")?,
             node_counts: k("scan4_p1_counts")?,
             node_counts_lb: k("scan4_lb_counts")?,
             emit_scatter: k("build_emit_scatter")?,

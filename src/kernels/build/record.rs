@@ -9,8 +9,9 @@
 //!    fused in. Barrier.
 //! 4. `Scan`: passes 2 and 3 of the reference scan (pass 3 alone with two-pass scans: SCAN_SHORT
 //!    where the level's capacity is at most `BUILD_SCAN_SHORT_MAX`, else after pass 1's last
-//!    workgroup scanned the block sums); the node scan, by look-back (one dispatch) or in three
-//!    (two) passes. A barrier after each.
+//!    workgroup scanned the block sums; none with `Tuning::one_pass_refs`, whose classify pass
+//!    leaves prefixes within blocks for the readers to add their block's offset to); the node
+//!    scan, by look-back (one dispatch) or in three (two) passes. A barrier after each.
 //! 5. `Emit`: emit (tree nodes, next level's records) and scatter (references), which write
 //!    disjoint buffers, in one dispatch (build_emit_scatter). Its last workgroup to finish ends
 //!    the level (build_level_end.glsl: counters, capacity checks, the next level's indirect
@@ -224,10 +225,18 @@ impl Level<'_> {
                 }
                 self.sync(cmd);
             }
+            Pass::Classify if self.plan.one_pass_refs() => {
+                // the whole reference scan: prefixes within blocks, pass 2 in the last workgroup
+                let p = BuildPush { flags: p_refs.flags | BUILD_FLAG_SCAN_FUSED, ..p_refs };
+                self.indirect(cmd, &k.classify_in_block, set, &p, BuildState::DISP_REFS_SCAN, true)
+            }
             Pass::Classify => self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, true),
             Pass::Scan => {
                 let (refs, nodes) = ((&k.scan2, &k.scan2_short), (&k.scan4, &k.scan4_short));
-                self.scan_rest(cmd, refs, set, &p_refs, push.cap_refs, Groups::Indirect(BuildState::DISP_REFS_SCAN));
+                if !self.plan.one_pass_refs() {
+                    let groups = Groups::Indirect(BuildState::DISP_REFS_SCAN);
+                    self.scan_rest(cmd, refs, set, &p_refs, push.cap_refs, groups);
+                }
                 if self.plan.tuning.lookback_nodes {
                     self.indirect(cmd, self.chosen.node_counts_lb, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
                 } else {

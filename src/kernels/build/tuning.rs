@@ -57,6 +57,12 @@ pub struct Tuning {
     /// level of a scene of up to ~36k triangles) with each pass-3 workgroup adding up the block
     /// sums before its own, longer ones with pass 1's last workgroup scanning the block sums.
     pub two_pass_scans: bool,
+    /// The level's reference scan in one dispatch (with `two_pass_scans` and `lookback_nodes`,
+    /// which keeps the block sums free until the level's end): the classify pass stores each
+    /// reference's prefix within its block of 1024 and its last workgroup scans the blocks' sums;
+    /// the node scan and emit/scatter add the block's offset where they read a prefix, so pass 3
+    /// (a dispatch and a barrier a level) goes. The same sums, so the same tree.
+    pub one_pass_refs: bool,
     /// The split kernels' bitonic sort runs its strides below the subgroup size in registers,
     /// across lanes (fewer barriers); off: every stride through shared memory. The same sorted
     /// keys, so the same tree.
@@ -96,6 +102,8 @@ const H100: Tuning = Tuning {
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
     two_pass_scans: true,
+    // (off until a device run measures it: seventeenth session)
+    one_pass_refs: false,
     // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
     register_sort: false,
     mid_count: false,
@@ -156,6 +164,10 @@ impl Tuning {
             self.lookback_nodes = false;
         } else if k == "three-pass-scans" {
             self.two_pass_scans = false;
+        } else if k == "one-pass-refs" {
+            self.one_pass_refs = true;
+        } else if k == "two-pass-refs" {
+            self.one_pass_refs = false;
         } else if k == "reg-sort" {
             self.register_sort = true;
         } else if k == "shared-sort" {
@@ -179,6 +191,6 @@ impl Tuning {
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
-         no-subtree, lookback, no-lookback, three-pass-scans, reg-sort, shared-sort, mid-count, mid-sort, st-wide, \
-         st-deep, coarse-ts";
+         no-subtree, lookback, no-lookback, three-pass-scans, one-pass-refs, two-pass-refs, reg-sort, \
+         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts";
 }

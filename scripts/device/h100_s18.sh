@@ -5,16 +5,17 @@
 # order of need:
 # 1. the small scenes (issue 19 Must 2): shipped (H100 row: one lane a tiny node, the sort through
 #    shared memory, no subtree pass but for the 34-triangle box, the reference scan's pass 3)
-#    against twg=256 and twg=512, reg-sort, mid-count (alone and with twg=512), the subtree pass
-#    in its wide order (`subtree`), one-pass-refs (alone and with twg=512 and mid-count): the
-#    H100 row is set from these;
+#    against coarse-ts (no timestamp after each pass: what the five a level cost), twg=512,
+#    reg-sort, mid-count (alone and with twg=512), the subtree pass in its wide order
+#    (`subtree`), one-pass-refs (alone and with twg=512 and mid-count): the H100 row is set from
+#    these;
 # 2. the driver's BVH launched in rows of 4096 rays (KDTREE_RT_LAUNCH_WIDTH=4096, the launch of
 #    sessions 8-14) on the dragon, sponza and res2, against the one-row launch in 3 (issue 18's
 #    driver rule);
 # 3. the dragon, sponza and res2 (issues 16, 18, 19): shipped, st-deep (the dragon's subtree pass
 #    depth-first, the order of sessions 3-15), subtree (sponza's and res2's with the wide order),
-#    twg=512, mid-count, one-pass-refs, trace=f64 (the f64 arithmetic of before issue 16 on the
-#    same rays: KDTREE_F64=1);
+#    twg=512, mid-count, one-pass-refs, coarse-ts, trace=f64 (the f64 arithmetic of before issue
+#    16 on the same rays: KDTREE_F64=1);
 # 4. the same without anchors: reg-sort, trace=refs, leaf=4, leaf=8;
 # 5. `stats` of suzanne and the dragon (per-level phases);
 # 6. `.old` (dda0808, before issue 16) on the same scenes, then shipped and trace=f64 again;
@@ -27,13 +28,13 @@ export KDTREE_F64=1
 B=./kdtree-vk.28
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz"
-C=""; for c in balanced balanced,twg=256 balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,one-pass-refs balanced,one-pass-refs,twg=512,mid-count; do C="$C --config $c"; done
+C=""; for c in balanced balanced,coarse-ts balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,one-pass-refs balanced,one-pass-refs,twg=512,mid-count; do C="$C --config $c"; done
 run 125 $B bench $SM --no-cpu --repeat 10 --verify-size 16 $C --json $R/small.json > $R/small.md 2>&1
 echo "small rc=$?" >> $R/bench_rc.txt; save
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
 run 45 env KDTREE_RT_LAUNCH_WIDTH=4096 $B bench $L --no-cpu --repeat 5 --verify-size 8 --config balanced --json $R/rows4096.json > $R/rows4096.md 2>&1
 echo "rows4096 rc=$?" >> $R/bench_rc.txt; save
-C=""; for c in balanced balanced,st-deep balanced,subtree balanced,twg=512 balanced,mid-count balanced,one-pass-refs balanced,trace=f64; do C="$C --config $c"; done
+C=""; for c in balanced balanced,st-deep balanced,subtree balanced,twg=512 balanced,mid-count balanced,one-pass-refs balanced,coarse-ts balanced,trace=f64; do C="$C --config $c"; done
 run 165 $B bench $L --no-cpu --repeat 10 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
 echo "large rc=$?" >> $R/bench_rc.txt; save
 run 60 ./gpu_build.test --test-threads 1 subtree_pass two_gpu_builds one_pass > $R/tests.txt 2>&1

@@ -83,6 +83,14 @@ layout(std430, binding = 18) coherent buffer ScanTileBuf { ScanTile scan_tiles[]
 
 layout(push_constant) uniform Push { BuildPush pc; };
 
+// Counters of the kernels that run beside each other without a barrier (the reference scan's
+// pass 1 and the node scan by look-back, record.rs), kept out of the state buffer that both read:
+// pass 1's last-workgroup count in the block sums' last cell, and the look-back's ticket and
+// stall flag in the scan tiles' last entry (no block or tile reaches either: Buffers::sizes); the
+// level's end copies the ticket and the flag into the state.
+#define REF_SCAN_DONE block_sums[block_sums.length() - 1].x
+#define LB_TICKET scan_tiles[scan_tiles.length() - 1].agg.x
+#define LB_STALL scan_tiles[scan_tiles.length() - 1].agg.y
 // elements a scan's block holds (scan_common.glsl: 256 threads, 4 each)
 #define SCAN_BLOCK BUILD_SCAN_BLOCK
 // Element i's exclusive prefix in the level's reference scan (i up to the level's reference count,
@@ -92,6 +100,14 @@ uvec2 ref_prefix(uint i) {
     uvec2 p = scan_refs[i];
     if ((pc.flags & BUILD_FLAG_REFS_ONE_PASS) != 0u) p += block_sums[i / SCAN_BLOCK].xy;
     return p;
+}
+
+// Where the next level's references of the children of the node whose references start at `first`
+// begin: the left + right prefix there (see produce_counts.glsl). `first` = the level's reference
+// count gives the next level's.
+uint child_refs_start(uint first) {
+    uvec2 p = ref_prefix(first);
+    return p.x + p.y;
 }
 
 // linear ids over a 2-D grid of workgroups (x limited by maxComputeWorkGroupCount.x)

@@ -58,7 +58,7 @@ void emit_node(uint j) {
     uint cj = s.x;
     uint cg = st.total_nodes + cj;
     uvec2 c = ref_prefix(nd.first_ref + nd.ref_count) - ref_prefix(nd.first_ref);
-    uint lb = s.z, rb = s.z + c.x;
+    uint lb = child_refs_start(nd.first_ref), rb = lb + c.x;
     tree_nodes[nd.global_index] = KdNode(floatBitsToUint(nd.split), (cg << 2) | nd.axis);
     if (cj + 1u >= pc.cap_level_nodes || cg + 1u >= pc.cap_nodes || rb + c.y > pc.cap_refs) return;
     vec3 lo_hi = nd.bmax.xyz, hi_lo = nd.bmin.xyz;
@@ -82,14 +82,16 @@ void scatter_ref(uint i) {
     bvec2 side = classify(tri_min(tri)[nd.axis], tri_max(tri)[nd.axis], nd.split);
     uvec2 first = ref_prefix(nd.first_ref);
     uvec2 rank = ref_prefix(i) - first;
-    // the below child's refs start at s.z, the above child's after them; children s.x and s.x + 1
+    // the below child's refs start at first.x + first.y (child_refs_start), the above child's
+    // after them; children s.x and s.x + 1
+    uint base = first.x + first.y;
     if (side.x) {
-        uint dst = s.z + rank.x;
+        uint dst = base + rank.x;
         if (dst < pc.cap_refs) { next_tri[dst] = tri; next_node[dst] = s.x; }
     }
     if (side.y) {
         uint below = ref_prefix(nd.first_ref + nd.ref_count).x - first.x;
-        uint dst = s.z + below + rank.y;
+        uint dst = base + below + rank.y;
         if (dst < pc.cap_refs) { next_tri[dst] = tri; next_node[dst] = s.x + 1u; }
     }
 }

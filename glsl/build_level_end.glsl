@@ -11,8 +11,14 @@ void level_end() {
     uint L = st.level_nodes;
     // (a level without nodes has no node scan: the look-back scan writes no total for n = 0)
     uvec4 tot = L > 0u ? scan_nodes[L] : uvec4(0u);
-    // the next level's look-back tiles take tickets from here on
+    // the next level's references: the reference scan's total (a level without references has
+    // no reference scan)
+    tot.z = st.level_refs > 0u ? child_refs_start(st.level_refs) : 0u;
+    // the next level's look-back tiles take tickets from here on (the ticket and the stall flag
+    // live beside the tiles, build_common.glsl)
+    st.scan_ticket = LB_TICKET;
     st.scan_base = st.scan_ticket;
+    st.overflow |= LB_STALL;
     if (st.depth < 64u && L > 0u) {   // (levels after the last one leave its stats alone)
         st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
         st.level_lists[st.depth] = uvec4(st.group_nodes - min(st.level_large, st.group_nodes), st.mid_nodes, tot.w, 0u);

@@ -5,6 +5,12 @@
 // and sets the counter back to 0 for the next such dispatch. No workgroup waits for another, so
 // this needs no forward progress between workgroups. Every invocation calls it once, in uniform
 // control flow. (Included after build_common.glsl.)
+// The counter is st.groups_done unless the kernel defines LAST_WG_COUNTER: the reference scan's
+// pass 1 counts in the block sums' last cell (`count_cell`, build_common.glsl), so that it writes
+// nothing in the state buffer and the node scan may run beside it (record.rs).
+#ifndef LAST_WG_COUNTER
+#define LAST_WG_COUNTER st.groups_done
+#endif
 shared uint s_last_workgroup;
 
 bool last_workgroup() {
@@ -13,8 +19,8 @@ bool last_workgroup() {
     barrier();
     if (gl_LocalInvocationID.x == 0u) {
         uint groups = gl_NumWorkGroups.x * gl_NumWorkGroups.y * gl_NumWorkGroups.z;
-        bool last = atomicAdd(st.groups_done, 1u) + 1u == groups;
-        if (last) st.groups_done = 0u;
+        bool last = atomicAdd(LAST_WG_COUNTER, 1u) + 1u == groups;
+        if (last) LAST_WG_COUNTER = 0u;
         s_last_workgroup = last ? 1u : 0u;
     }
     barrier();

@@ -49,6 +49,8 @@ void scan_block_sums(uint n) {
 }
 
 #if SCAN_PASS == 1
+// (its own count, not the state's: the level's reference scan runs beside the node scan)
+#define LAST_WG_COUNTER REF_SCAN_DONE
 #include "last_workgroup.glsl"
 #endif
 #ifdef SCAN_IN_BLOCK

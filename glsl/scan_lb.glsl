@@ -46,7 +46,7 @@ void main() {
     uint t = gl_LocalInvocationID.x;
     uint tiles = (n + SCAN_BLOCK - 1u) / SCAN_BLOCK;
     if (group_id() >= tiles) return;   // (the padding of a 2-D grid takes no ticket)
-    if (t == 0u) s_ticket = atomicAdd(st.scan_ticket, 1u);
+    if (t == 0u) s_ticket = atomicAdd(LB_TICKET, 1u);
     barrier();
     uint ticket = s_ticket;
     uint base = st.scan_base;
@@ -133,7 +133,7 @@ void main() {
             }
         }
         if (t == 0u) {
-            if (!done) atomicOr(st.overflow, BUILD_OVF_SCAN_STALL);
+            if (!done) atomicOr(LB_STALL, BUILD_OVF_SCAN_STALL);
             publish(tile, ticket, excl + agg, SCAN_LB_INCL);
         }
     }

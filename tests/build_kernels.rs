@@ -245,7 +245,6 @@ mod with_hooks {
         let mut want_refs = vec![[0u32; 2]];
         let mut want_nodes = vec![[0u32; 4]];
         for (nd, gd) in nodes.iter().zip(&out.decided) {
-            let mut c = [0u32; 2];
             for r in &refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize] {
                 let f = if gd.axis == 3 {
                     [0, 0]
@@ -255,9 +254,10 @@ mod with_hooks {
                 };
                 let last = *want_refs.last().unwrap();
                 want_refs.push([last[0] + f[0], last[1] + f[1]]);
-                c = [c[0] + f[0], c[1] + f[1]];
             }
-            let add = if gd.axis == 3 { [0, nd.ref_count, 0, 0] } else { [2, 0, c[0] + c[1], 0] };
+            // (child nodes, leaf references, 0, subtree roots: where the children's references start
+            // is the reference scan's, produce_counts.glsl)
+            let add = if gd.axis == 3 { [0, nd.ref_count, 0, 0] } else { [2, 0, 0, 0] };
             let last = *want_nodes.last().unwrap();
             want_nodes.push(std::array::from_fn(|k| last[k] + add[k]));
         }

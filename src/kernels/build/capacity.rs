@@ -138,7 +138,9 @@ impl Buffers {
     /// the order `new` creates them (`KdBuilder::memory_requirements` reports the same list).
     pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 17] {
         let scan_len = cap.refs.max(n) as u64 + 1;
-        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 2;
+        // (+ 3: the block of position n, which a one-pass reference scan writes, and the last cell
+        // or tile, which holds the counters of the kernels that run side by side, build_common.glsl)
+        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 3;
         let (refs, nodes) = (cap.refs as u64, cap.level_nodes as u64);
         [
             ("build tri bounds", n as u64 * 32),

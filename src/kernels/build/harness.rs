@@ -185,6 +185,8 @@ pub mod passes {
         set[13] = &blocks;
         one_shot(ctx, |cmd| {
             ctx.cmd_update(cmd, &state, bytemuck::bytes_of(&initial_state()));
+            // (pass 1's last-workgroup count lives in the last cell)
+            ctx.cmd_fill(cmd, &blocks, 0);
             ctx.transfer_to_compute(cmd);
             for (i, kern) in passes.iter().enumerate() {
                 kern.bind(cmd, &set, &push);
@@ -327,6 +329,7 @@ impl passes::LevelInput<'_> {
             ctx.cmd_fill(cmd, &b.leaf_refs, SENTINEL);
             ctx.cmd_fill(cmd, &b.tree, SENTINEL);
             ctx.cmd_fill(cmd, &b.scan_tiles, 0);
+            ctx.cmd_fill(cmd, &b.block_sums, 0);
             ctx.transfer_to_compute(cmd);
             k.prep.bind(cmd, &set, &push);
             k.prep.dispatch_1d(cmd, n as u64);

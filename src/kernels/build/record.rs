@@ -6,12 +6,13 @@
 //! 2. `Split`: split_tiny (a few lanes a node), split (a workgroup a node), split_mid (a smaller
 //!    workgroup): disjoint sets of nodes, so one barrier after all three.
 //! 3. `Classify`: pass 1 of the reference scan with the classification (left / right / both)
-//!    fused in. Barrier.
+//!    fused in; beside it (no barrier between) the node scan by look-back, which needs only the
+//!    split decisions (produce_counts.glsl). Barrier.
 //! 4. `Scan`: passes 2 and 3 of the reference scan (pass 3 alone with two-pass scans: SCAN_SHORT
 //!    where the level's capacity is at most `BUILD_SCAN_SHORT_MAX`, else after pass 1's last
 //!    workgroup scanned the block sums; none with `Tuning::one_pass_refs`, whose classify pass
-//!    leaves prefixes within blocks for the readers to add their block's offset to); the node
-//!    scan, by look-back (one dispatch) or in three (two) passes. A barrier after each.
+//!    leaves prefixes within blocks for the readers to add their block's offset to); without the
+//!    look-back, the node scan in three (two) passes. A barrier after each.
 //! 5. `Emit`: emit (tree nodes, next level's records) and scatter (references), which write
 //!    disjoint buffers, in one dispatch (build_emit_scatter). Its last workgroup to finish ends
 //!    the level (build_level_end.glsl: counters, capacity checks, the next level's indirect
@@ -225,21 +226,32 @@ impl Level<'_> {
                 }
                 self.sync(cmd);
             }
-            Pass::Classify if self.plan.one_pass_refs() => {
-                // the whole reference scan: prefixes within blocks, pass 2 in the last workgroup
-                let p = BuildPush { flags: p_refs.flags | BUILD_FLAG_SCAN_FUSED, ..p_refs };
-                self.indirect(cmd, &k.classify_in_block, set, &p, BuildState::DISP_REFS_SCAN, true)
+            Pass::Classify => {
+                // the node scan needs only the split decisions (produce_counts.glsl): by look-back
+                // it runs beside the reference scan's pass 1, one barrier after both (the 3-pass
+                // node scan shares the block sums with the reference scan: after it, in `Scan`;
+                // `node_scan_beside` off: the look-back scan there too)
+                let lookback = self.plan.tuning.lookback_nodes && self.plan.tuning.node_scan_beside;
+                if self.plan.one_pass_refs() {
+                    // the whole reference scan: prefixes within blocks, pass 2 in the last workgroup
+                    let p = BuildPush { flags: p_refs.flags | BUILD_FLAG_SCAN_FUSED, ..p_refs };
+                    self.indirect(cmd, &k.classify_in_block, set, &p, BuildState::DISP_REFS_SCAN, !lookback);
+                } else {
+                    self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, !lookback);
+                }
+                if lookback {
+                    self.indirect(cmd, self.chosen.node_counts_lb, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
+                }
             }
-            Pass::Classify => self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, true),
             Pass::Scan => {
                 let (refs, nodes) = ((&k.scan2, &k.scan2_short), (&k.scan4, &k.scan4_short));
                 if !self.plan.one_pass_refs() {
                     let groups = Groups::Indirect(BuildState::DISP_REFS_SCAN);
                     self.scan_rest(cmd, refs, set, &p_refs, push.cap_refs, groups);
                 }
-                if self.plan.tuning.lookback_nodes {
+                if self.plan.tuning.lookback_nodes && !self.plan.tuning.node_scan_beside {
                     self.indirect(cmd, self.chosen.node_counts_lb, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
-                } else {
+                } else if !self.plan.tuning.lookback_nodes {
                     self.indirect(cmd, &k.node_counts, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
                     self.scan_rest(
                         cmd,
@@ -282,9 +294,10 @@ pub(crate) fn record(
     let s0 = b.set(input.verts, input.indices, 0);
     ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
     ctx.cmd_fill(cmd, &b.bins, 0);
-    if plan.tuning.lookback_nodes {
-        ctx.cmd_fill(cmd, &b.scan_tiles, 0);
-    }
+    // (also without the look-back: the level's end reads the ticket and stall flag kept there;
+    // the block sums' last cell is scan pass 1's last-workgroup count)
+    ctx.cmd_fill(cmd, &b.scan_tiles, 0);
+    ctx.cmd_fill(cmd, &b.block_sums, 0);
     ctx.transfer_to_compute(cmd);
     ts.reset(cmd);
     ts.write(cmd, 0);

@@ -57,6 +57,10 @@ pub struct Tuning {
     /// level of a scene of up to ~36k triangles) with each pass-3 workgroup adding up the block
     /// sums before its own, longer ones with pass 1's last workgroup scanning the block sums.
     pub two_pass_scans: bool,
+    /// With `lookback_nodes`, the node scan runs beside the reference scan's first pass (it needs
+    /// only the split decisions), one barrier after both; off (`node-scan-after`): after the
+    /// reference scan, with a barrier between, as before the seventeenth session.
+    pub node_scan_beside: bool,
     /// The level's reference scan in one dispatch (with `two_pass_scans` and `lookback_nodes`,
     /// which keeps the block sums free until the level's end): the classify pass stores each
     /// reference's prefix within its block of 1024 and its last workgroup scans the blocks' sums;
@@ -102,6 +106,7 @@ const H100: Tuning = Tuning {
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
     two_pass_scans: true,
+    node_scan_beside: true,
     // (off until a device run measures it: seventeenth session)
     one_pass_refs: false,
     // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
@@ -164,6 +169,10 @@ impl Tuning {
             self.lookback_nodes = false;
         } else if k == "three-pass-scans" {
             self.two_pass_scans = false;
+        } else if k == "node-scan-beside" {
+            self.node_scan_beside = true;
+        } else if k == "node-scan-after" {
+            self.node_scan_beside = false;
         } else if k == "one-pass-refs" {
             self.one_pass_refs = true;
         } else if k == "two-pass-refs" {
@@ -191,6 +200,7 @@ impl Tuning {
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
-         no-subtree, lookback, no-lookback, three-pass-scans, one-pass-refs, two-pass-refs, reg-sort, \
+         no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
+         one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts";
 }

@@ -95,7 +95,10 @@ pub struct Tuning {
 /// a tiny node until a device run measures the lanes (`twg=512`, BENCHMARKS.md fourteenth session:
 /// predicted to pay where a level has only tiny nodes). The subtree pass a level at a time, not yet
 /// measured on the H100 (sixteenth session: the same tree in ~10 steps a subtree instead of ~100;
-/// 3-4x faster on lavapipe; `st-deep` is the order before it).
+/// 3-4x faster on lavapipe; `st-deep` is the order before it). The node scan beside the
+/// reference scan's first pass (seventeenth session: one barrier a level fewer, no extra work); the
+/// reference scan in one pass off until a device run measures it (it trades a dispatch for 16
+/// barriers a workgroup).
 const H100: Tuning = Tuning {
     split_wg: 512,
     mid_wg: 128,

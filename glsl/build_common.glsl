@@ -85,9 +85,9 @@ layout(push_constant) uniform Push { BuildPush pc; };
 
 // Counters of the kernels that run beside each other without a barrier (the reference scan's
 // pass 1 and the node scan by look-back, record.rs), kept out of the state buffer that both read:
-// pass 1's last-workgroup count in the block sums' last cell, and the look-back's ticket and
-// stall flag in the scan tiles' last entry (no block or tile reaches either: Buffers::sizes); the
-// level's end copies the ticket and the flag into the state.
+// pass 1's last-workgroup count (every scan's) in the block sums' last cell, and the look-back's
+// ticket and stall flag in the scan tiles' last entry (no block or tile reaches either:
+// Buffers::sizes); the level's end copies the ticket and the flag into the state.
 #define REF_SCAN_DONE block_sums[block_sums.length() - 1].x
 #define LB_TICKET scan_tiles[scan_tiles.length() - 1].agg.x
 #define LB_STALL scan_tiles[scan_tiles.length() - 1].agg.y

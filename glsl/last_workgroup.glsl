@@ -5,9 +5,9 @@
 // and sets the counter back to 0 for the next such dispatch. No workgroup waits for another, so
 // this needs no forward progress between workgroups. Every invocation calls it once, in uniform
 // control flow. (Included after build_common.glsl.)
-// The counter is st.groups_done unless the kernel defines LAST_WG_COUNTER: the reference scan's
-// pass 1 counts in the block sums' last cell (`count_cell`, build_common.glsl), so that it writes
-// nothing in the state buffer and the node scan may run beside it (record.rs).
+// The counter is st.groups_done unless the kernel defines LAST_WG_COUNTER: every scan's pass 1
+// counts in the block sums' last cell (REF_SCAN_DONE, build_common.glsl), so that the reference
+// scan's writes nothing in the state buffer and the node scan may run beside it (record.rs).
 #ifndef LAST_WG_COUNTER
 #define LAST_WG_COUNTER st.groups_done
 #endif

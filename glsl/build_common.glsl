@@ -214,11 +214,11 @@ void level_dispatches() {
     st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
     bool any_large = st.level_large > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
     st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
-    st.disp_refs_scan = dispatch_args((st.level_refs + 1023u) / 1024u);
+    st.disp_refs_scan = dispatch_args((st.level_refs + SCAN_BLOCK - 1u) / SCAN_BLOCK);
     st.disp_split_wg = dispatch_args(st.group_nodes);
     st.disp_split_mid = dispatch_args(st.mid_nodes);
     st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
-    st.disp_nodes_scan = dispatch_args((st.level_nodes + 1023u) / 1024u);
+    st.disp_nodes_scan = dispatch_args((st.level_nodes + SCAN_BLOCK - 1u) / SCAN_BLOCK);
     // build_emit_scatter: 256 nodes a workgroup, then 256 references a workgroup
     st.disp_end = dispatch_args((st.level_nodes + 255u) / 256u + (st.level_refs + 255u) / 256u);
 }

@@ -57,8 +57,10 @@ void emit_node(uint j) {
     }
     uint cj = s.x;
     uint cg = st.total_nodes + cj;
-    uvec2 c = ref_prefix(nd.first_ref + nd.ref_count) - ref_prefix(nd.first_ref);
-    uint lb = child_refs_start(nd.first_ref), rb = lb + c.x;
+    // (child_refs_start, from the one prefix read here)
+    uvec2 first = ref_prefix(nd.first_ref);
+    uvec2 c = ref_prefix(nd.first_ref + nd.ref_count) - first;
+    uint lb = first.x + first.y, rb = lb + c.x;
     tree_nodes[nd.global_index] = KdNode(floatBitsToUint(nd.split), (cg << 2) | nd.axis);
     if (cj + 1u >= pc.cap_level_nodes || cg + 1u >= pc.cap_nodes || rb + c.y > pc.cap_refs) return;
     vec3 lo_hi = nd.bmax.xyz, hi_lo = nd.bmin.xyz;

@@ -48,7 +48,7 @@ void level_end() {
     // the subtree pass after the last level: one workgroup per root, and the scan over them
     uint roots = st.overflow != 0u ? 0u : st.subtrees;
     st.disp_subtree = dispatch_args(roots);
-    st.disp_subtree_scan = dispatch_args((roots + 1023u) / 1024u);
+    st.disp_subtree_scan = dispatch_args((roots + SCAN_BLOCK - 1u) / SCAN_BLOCK);
     // bin slots emit handed out: the next level's large nodes
     st.level_large = st.overflow != 0u ? 0u : min(st.large_counter, pc.cap_large);
     st.large_counter = 0u;

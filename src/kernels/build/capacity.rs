@@ -140,7 +140,7 @@ impl Buffers {
         let scan_len = cap.refs.max(n) as u64 + 1;
         // (+ 3: the block of position n, which a one-pass reference scan writes, and the last cell
         // or tile, which holds the counters of the kernels that run side by side, build_common.glsl)
-        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / 1024 + 3;
+        let blocks = scan_len.max(cap.level_nodes as u64 + 1) / BUILD_SCAN_BLOCK as u64 + 3;
         let (refs, nodes) = (cap.refs as u64, cap.level_nodes as u64);
         [
             ("build tri bounds", n as u64 * 32),

@@ -174,7 +174,7 @@ pub mod passes {
         let mut bytes: Vec<u8> = bytemuck::cast_slice(data).to_vec();
         bytes.extend(std::iter::repeat_n(0xEF, std::mem::size_of::<T>())); // the total's slot, poisoned
         let buf = Buffer::from_slice(ctx, "scan", &bytes)?;
-        let blocks = Buffer::new(ctx, "blocks", (n as u64 / 1024 + 2) * 16, BufferUsage::Storage)?;
+        let blocks = Buffer::new(ctx, "blocks", (n as u64 / BUILD_SCAN_BLOCK as u64 + 2) * 16, BufferUsage::Storage)?;
         let state = Buffer::new(ctx, "st", std::mem::size_of::<BuildState>() as u64, BufferUsage::Storage)?;
         let d = dummy(ctx)?;
         let push = BuildPush { n_source: 2, ..base_push(ctx, n) };
@@ -191,7 +191,7 @@ pub mod passes {
             for (i, kern) in passes.iter().enumerate() {
                 kern.bind(cmd, &set, &push);
                 let pass2 = passes.len() == 3 && i == 1;
-                kern.dispatch_1d(cmd, if pass2 { 256 } else { (n as u64).div_ceil(1024) * 256 });
+                kern.dispatch_1d(cmd, if pass2 { 256 } else { (n as u64).div_ceil(BUILD_SCAN_BLOCK as u64) * 256 });
                 ctx.compute_to_compute(cmd);
             }
             ctx.compute_to_transfer(cmd);
@@ -299,9 +299,9 @@ impl passes::LevelInput<'_> {
         st.total_nodes = self.total_nodes;
         st.disp_refs = Self::host_dispatch(r.div_ceil(256), maxx);
         st.disp_bin = st.disp_refs;
-        st.disp_refs_scan = Self::host_dispatch(r.div_ceil(1024), maxx);
+        st.disp_refs_scan = Self::host_dispatch(r.div_ceil(BUILD_SCAN_BLOCK), maxx);
         st.disp_nodes = Self::host_dispatch(l.div_ceil(64), maxx);
-        st.disp_nodes_scan = Self::host_dispatch(l.div_ceil(1024), maxx);
+        st.disp_nodes_scan = Self::host_dispatch(l.div_ceil(BUILD_SCAN_BLOCK), maxx);
         st.disp_end = Self::host_dispatch(l.div_ceil(256) + r.div_ceil(256), maxx);
         // every node on the group list: the workgroup kernel takes the ones needs_group picks, and
         // build_split_tiny the rest

@@ -231,15 +231,15 @@ impl Level<'_> {
                 // it runs beside the reference scan's pass 1, one barrier after both (the 3-pass
                 // node scan shares the block sums with the reference scan: after it, in `Scan`;
                 // `node_scan_beside` off: the look-back scan there too)
-                let lookback = self.plan.tuning.lookback_nodes && self.plan.tuning.node_scan_beside;
+                let beside = self.plan.tuning.lookback_nodes && self.plan.tuning.node_scan_beside;
                 if self.plan.one_pass_refs() {
                     // the whole reference scan: prefixes within blocks, pass 2 in the last workgroup
                     let p = BuildPush { flags: p_refs.flags | BUILD_FLAG_SCAN_FUSED, ..p_refs };
-                    self.indirect(cmd, &k.classify_in_block, set, &p, BuildState::DISP_REFS_SCAN, !lookback);
+                    self.indirect(cmd, &k.classify_in_block, set, &p, BuildState::DISP_REFS_SCAN, !beside);
                 } else {
-                    self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, !lookback);
+                    self.indirect(cmd, &k.classify, set, &p_refs, BuildState::DISP_REFS_SCAN, !beside);
                 }
-                if lookback {
+                if beside {
                     self.indirect(cmd, self.chosen.node_counts_lb, set, &p_nodes, BuildState::DISP_NODES_SCAN, true);
                 }
             }
@@ -305,8 +305,9 @@ pub(crate) fn record(
     let t = n as u64;
     let p_tri = level.scan_push(BuildPush { n_source: 2, ..push }, n);
     level.direct(cmd, &k.prep, &s0, &push, t, true);
-    level.direct(cmd, &k.scan2[0], &s0, &p_tri, t.div_ceil(1024) * 256, true);
-    level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(t.div_ceil(1024) * 256));
+    let tri_scan_threads = t.div_ceil(BUILD_SCAN_BLOCK as u64) * 256;
+    level.direct(cmd, &k.scan2[0], &s0, &p_tri, tri_scan_threads, true);
+    level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(tri_scan_threads));
     // compact and level_init both read the scan and write disjoint buffers (level_init reads no
     // reference): one barrier after both
     level.direct(cmd, &k.compact, &s0, &push, t, false);

@@ -256,6 +256,20 @@ pub struct BenchRow {
     pub diffuse_tests: f64,
     /// The deepest traversal stack of any ray of the three kinds.
     pub deepest_stack: u32,
+    /// The most interior steps + triangle tests of any primary ray (a sparse workload's trace
+    /// takes at least this chain of dependent loads).
+    pub primary_longest: u64,
+    /// The same for the shadow rays.
+    pub shadow_longest: u64,
+    /// The same for the diffuse rays.
+    pub diffuse_longest: u64,
+    /// The primary rays' steps + tests over what 32-ray warps of consecutive rays issue (each warp
+    /// as long as its longest ray): 1 when no lane idles.
+    pub primary_lane_use: f64,
+    /// The same for the shadow rays.
+    pub shadow_lane_use: f64,
+    /// The same for the diffuse rays.
+    pub diffuse_lane_use: f64,
     /// Largest relative distance error among rays both hit.
     pub max_rel_t_error: f64,
     /// RMSE (RGB, full scale 1) of the GPU-rendered image of the subset against the image rendered
@@ -345,6 +359,8 @@ fn trace(
     (row.shadow_steps, row.shadow_leaves, row.shadow_tests) = (p1.steps, p1.leaves, p1.tests);
     (row.diffuse_steps, row.diffuse_leaves, row.diffuse_tests) = (p2.steps, p2.leaves, p2.tests);
     row.deepest_stack = p0.deepest_stack.max(p1.deepest_stack).max(p2.deepest_stack);
+    (row.primary_longest, row.shadow_longest, row.diffuse_longest) = (p0.longest, p1.longest, p2.longest);
+    (row.primary_lane_use, row.shadow_lane_use, row.diffuse_lane_use) = (p0.lane_use, p1.lane_use, p2.lane_use);
     Ok(())
 }
 

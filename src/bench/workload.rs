@@ -198,11 +198,16 @@ impl Workload {
         let c: Vec<[u32; 4]> = ctx.read(&counts, self.n as usize)?;
         let traced = self.active(kind).max(1) as f64;
         let sum = |j: usize| c.iter().map(|v| v[j] as u64).sum::<u64>() as f64 / traced;
+        // a ray's loop iterations: its interior steps and its triangle tests
+        let work = |v: &[u32; 4]| v[0] as u64 + v[2] as u64;
+        let (longest, lanes) = warp_work(&c, work);
         Ok(TraceProfile {
             steps: sum(0),
             leaves: sum(1),
             tests: sum(2),
             deepest_stack: c.iter().map(|v| v[3]).max().unwrap_or(0),
+            longest,
+            lane_use: if lanes == 0 { 1.0 } else { c.iter().map(work).sum::<u64>() as f64 / lanes as f64 },
         })
     }
 
@@ -240,6 +245,25 @@ pub struct TraceProfile {
     pub tests: f64,
     /// The deepest traversal stack of any ray.
     pub deepest_stack: u32,
+    /// The most loop iterations (interior steps + triangle tests) of any ray: where few rays are
+    /// live (a sparse shadow workload), the trace takes at least this chain of dependent loads.
+    pub longest: u64,
+    /// The iterations the rays do over what 32-wide warps of consecutive rays issue (each warp as
+    /// long as its longest ray, over all 32 lanes; warps with no work left out): 1 when every lane
+    /// of a warp works as long as the others.
+    pub lane_use: f64,
+}
+
+/// The longest ray's work and the lane-iterations 32-ray warps issue: the sum over the warps with
+/// any work of 32 times their longest ray's work.
+pub(crate) fn warp_work(c: &[[u32; 4]], work: impl Fn(&[u32; 4]) -> u64) -> (u64, u64) {
+    let (mut longest, mut lanes) = (0u64, 0u64);
+    for w in c.chunks(32) {
+        let m = w.iter().map(&work).max().unwrap_or(0);
+        longest = longest.max(m);
+        lanes += 32 * m;
+    }
+    (longest, lanes)
 }
 
 /// About `want` indices of `0..n` in whole tiles of `TILE` consecutive rays, evenly spaced.
@@ -267,5 +291,17 @@ mod tests {
         assert_eq!(s[64], 500 * 64);
         assert_eq!(super::sample_tiles(100, 1 << 20).len(), 100);
         assert!(super::sample_tiles(100, 0).is_empty());
+    }
+
+    #[test]
+    fn warp_work_counts_each_warp_as_long_as_its_longest_ray() {
+        // warp 0: one ray of 10 steps + 5 tests among idle lanes; warp 1: idle; warp 2 (8 rays):
+        // 3 and 4 iterations
+        let mut c = vec![[0u32; 4]; 72];
+        c[7] = [10, 2, 5, 3];
+        c[64] = [3, 0, 0, 0];
+        c[71] = [1, 1, 3, 1];
+        let (longest, lanes) = super::warp_work(&c, |v| v[0] as u64 + v[2] as u64);
+        assert_eq!((longest, lanes), (15, 32 * 15 + 32 * 4));
     }
 }

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Seventeenth session (about 9.5 minutes): `kdtree-vk.28` (the subtree pass a level at a time,
+# Seventeenth session (about 10 minutes): `kdtree-vk.30` (the builder of f531e82, the bench of this commit: the subtree pass a level at a time,
 # the precise SAH, the node scan beside the reference scan's first pass, and the reference scan in
 # one pass as the knob `one-pass-refs`) against its own ablations in one bench per scene set (same
 # binary, ratios), with the driver's BVH, in order of need:
@@ -12,6 +12,9 @@
 # 2. the driver's BVH launched in rows of 4096 rays (KDTREE_RT_LAUNCH_WIDTH=4096, the launch of
 #    sessions 8-14) on the dragon, sponza and res2, against the one-row launch in 3 (issue 18's
 #    driver rule);
+# 2b. the same three, ours and the driver's, each timed trace after an untimed one of the same
+#    rays (KDTREE_TRACE_WARM=1: what the traces spend on misses of a cache the previous kind's 2M
+#    rays left cold; sponza's shadow rays are 8k live rays of 2M, a latency chain);
 # 3. the dragon, sponza and res2 (issues 16, 18, 19): shipped, st-deep (the dragon's subtree pass
 #    depth-first, the order of sessions 3-15), subtree (sponza's and res2's with the wide order),
 #    twg=512, mid-count, one-pass-refs, coarse-ts, trace=f64 (the f64 arithmetic of before issue
@@ -25,7 +28,7 @@
 # One line a row last.
 BUDGET=${BUDGET:-570}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=${B:-./kdtree-vk.29}
+B=${B:-./kdtree-vk.30}
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz"
 C=""; for c in balanced balanced,node-scan-after balanced,coarse-ts balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,one-pass-refs balanced,one-pass-refs,twg=512,mid-count; do C="$C --config $c"; done
@@ -34,6 +37,8 @@ echo "small rc=$?" >> $R/bench_rc.txt; save
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
 run 45 env KDTREE_RT_LAUNCH_WIDTH=4096 $B bench $L --no-cpu --repeat 5 --verify-size 8 --config balanced --json $R/rows4096.json > $R/rows4096.md 2>&1
 echo "rows4096 rc=$?" >> $R/bench_rc.txt; save
+run 45 env KDTREE_TRACE_WARM=1 $B bench $L --no-cpu --repeat 5 --verify-size 8 --config balanced --json $R/warm.json > $R/warm.md 2>&1
+echo "warm rc=$?" >> $R/bench_rc.txt; save
 C=""; for c in balanced balanced,st-deep balanced,subtree balanced,twg=512 balanced,mid-count balanced,one-pass-refs balanced,coarse-ts balanced,trace=f64; do C="$C --config $c"; done
 run 165 $B bench $L --no-cpu --repeat 10 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
 echo "large rc=$?" >> $R/bench_rc.txt; save
@@ -50,4 +55,4 @@ run 45 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --config ba
 run 120 ./gpu_build.test --test-threads 4 > $R/tests_all.txt 2>&1; echo "tests_all rc=$?" >> $R/bench_rc.txt; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 grep -h "^build\|phases\|empty" $R/stats_*.txt; grep -h "^test \|test result" $R/tests*.txt
-python3 rows.py s=$R/small.json l=$R/large.json old=$R/large_old.json r4096=$R/rows4096.json l2=$R/large2.json lb=$R/large_b.json
+python3 rows.py s=$R/small.json l=$R/large.json old=$R/large_old.json r4096=$R/rows4096.json warm=$R/warm.json l2=$R/large2.json lb=$R/large_b.json

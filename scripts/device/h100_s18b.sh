@@ -12,7 +12,7 @@
 # One line a row last.
 BUDGET=${BUDGET:-400}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=${B:-./kdtree-vk.29}
+B=${B:-./kdtree-vk.30}
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
 C=""; for c in balanced balanced,trace=f64 balanced,one-pass-refs balanced,st-deep balanced,coarse-ts; do C="$C --config $c"; done

@@ -5,7 +5,7 @@
 # against one-pass-refs and node-scan-after.
 BUDGET=${BUDGET:-100}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=${B:-./kdtree-vk.29}
+B=${B:-./kdtree-vk.30}
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
 run 80 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64 \
   --json $R/f64.json > $R/f64.md 2>&1

@@ -315,6 +315,15 @@ fn warm_up(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<()> {
 /// Least wall time of warm-up per timed series.
 pub const WARMUP_SECONDS: f64 = 0.5;
 
+/// The bench ablation `KDTREE_TRACE_WARM=1`: each timed trace follows an untimed trace of the same
+/// rays (ours and the driver's alike), so it finds the tree, the rays and the hits in the caches
+/// the previous kind's trace (a buffer of 2M rays is larger than the H100's 50 MB L2) would have
+/// left cold. Against the default order it tells what a trace spends on cache misses.
+fn trace_warm() -> bool {
+    static W: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *W.get_or_init(|| std::env::var("KDTREE_TRACE_WARM").is_ok_and(|v| v == "1"))
+}
+
 pub use crate::stats::median;
 
 /// Times the workload's primary, shadow and diffuse rays through `scene`'s tree (one of each per
@@ -342,6 +351,9 @@ fn trace(
     let mut t = [Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..o.repeat.max(1) {
         for (i, &k) in kinds.iter().enumerate() {
+            if trace_warm() {
+                w.trace(g, scene, k, v, closest, false)?;
+            }
             t[i].push(w.trace(g, scene, k, v, closest, false)?.0);
         }
     }
@@ -756,6 +768,9 @@ fn bench_anchor(
     let mut t = [Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..o.repeat.max(1) {
         for (i, &k) in RayKind::ALL.iter().enumerate() {
+            if trace_warm() {
+                one(k)?;
+            }
             t[i].push(one(k)?);
         }
     }

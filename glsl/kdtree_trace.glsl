@@ -349,18 +349,22 @@ uvec4 kd_count = uvec4(0u);
 // iteration ("if-if": a warp's rays at interior nodes and those in leaves take both branches in
 // turn; the benchmark's ablation). Both visit the same nodes in the same order: the same hits, bit
 // for bit. (BENCHMARKS.md, eighth session: while-while 29-37% faster on lavapipe.)
+// A node's record is loaded where the ray moves to it (KD_NEXT: on with `nd` set). Where a ray
+// visits both children, both records are loaded at once (independent loads, one latency) and the
+// far child's goes on the stack, so the pop that returns to it loads nothing: a ray's chain of
+// dependent loads is its descents alone. With KD_POP_LOAD (the benchmark's ablation, the loop of
+// before) the stack holds the far child's index and the pop loads its record.
 #ifndef KD_IF_IF
 #define KD_DESCEND while
-#define KD_NEXT_NODE                                                     \
-    ++step;                                                              \
-    if (node >= node_count || step >= KD_MAX_STEPS) return KD_FAULT;     \
-    nd = kd_nodes[view.node_base + node];                                \
-    kind = nd.b & 3u;                                                    \
+#define KD_NEXT                                    \
+    ++step;                                        \
+    if (step >= KD_MAX_STEPS) return KD_FAULT;     \
+    kind = nd.b & 3u;                              \
     continue
 #define KD_NO_CHILD break
 #else
 #define KD_DESCEND if
-#define KD_NEXT_NODE continue
+#define KD_NEXT continue
 #define KD_NO_CHILD
 #endif
 
@@ -395,11 +399,14 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     if (!(t0 <= t1)) return KD_MISS;
 
     KdRayPre pre = kd_ray_pre(d);
+    // a pending far child: its record (KD_POP_LOAD: its index in stack_node) and interval
     uint stack_node[KD_STACK_SIZE];
+#ifndef KD_POP_LOAD
+    uint stack_b[KD_STACK_SIZE];
+#endif
     float stack_t0[KD_STACK_SIZE];
     float stack_t1[KD_STACK_SIZE];
     int sp = 0;
-    uint node = 0u;
     float tn = t0, tf = t1;
     float closest = tmax;
     uint prim_hit = KD_MISS;
@@ -407,9 +414,8 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     uint ref_count = view.ref_count;
     uint tri_count = view.tri_count;
 
+    KdNode nd = kd_nodes[view.node_base];  // the root (node_count > 0)
     for (uint step = 0u; step < KD_MAX_STEPS; ++step) {
-        if (node >= node_count) return KD_FAULT;
-        KdNode nd = kd_nodes[view.node_base + node];
         uint kind = nd.b & 3u;
         KD_DESCEND (kind != KD_LEAF) {
             KD_COUNT_ADD(x, 1u);
@@ -439,18 +445,28 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                     go_far = far_t0 <= tf;
                 }
             }
+            // (below + 1 cannot wrap: below has 30 bits)
             if (go_near && go_far) {
-                if (sp >= KD_STACK_SIZE) return KD_FAULT;
-                stack_node[sp] = far_c; stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
+                if (sp >= KD_STACK_SIZE || below + 1u >= node_count) return KD_FAULT;
+#ifdef KD_POP_LOAD
+                stack_node[sp] = far_c;
+#else
+                KdNode far_nd = kd_nodes[view.node_base + far_c];
+                stack_node[sp] = far_nd.a;
+                stack_b[sp] = far_nd.b;
+#endif
+                stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
                 KD_COUNT_MAX(w, uint(sp));
-                node = near_c; tf = near_t1;
-                KD_NEXT_NODE;
+                nd = kd_nodes[view.node_base + near_c]; tf = near_t1;
+                KD_NEXT;
             } else if (go_near) {
-                node = near_c; tf = near_t1;
-                KD_NEXT_NODE;
+                if (near_c >= node_count) return KD_FAULT;
+                nd = kd_nodes[view.node_base + near_c]; tf = near_t1;
+                KD_NEXT;
             } else if (go_far) {
-                node = far_c; tn = far_t0;
-                KD_NEXT_NODE;
+                if (far_c >= node_count) return KD_FAULT;
+                nd = kd_nodes[view.node_base + far_c]; tn = far_t0;
+                KD_NEXT;
             }
             KD_NO_CHILD;
         }
@@ -493,7 +509,12 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
         while (sp > 0) {
             --sp;
             if (stack_t0[sp] <= closest) {
-                node = stack_node[sp]; tn = stack_t0[sp]; tf = stack_t1[sp];
+#ifdef KD_POP_LOAD
+                nd = kd_nodes[view.node_base + stack_node[sp]];
+#else
+                nd = KdNode(stack_node[sp], stack_b[sp]);
+#endif
+                tn = stack_t0[sp]; tf = stack_t1[sp];
                 found = true;
                 break;
             }

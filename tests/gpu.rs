@@ -401,9 +401,10 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             assert_eq!(rep.rays, 25 * 64);
             assert_eq!(rep.mismatches, 0, "{k:?}: {:?}", rep.examples);
             assert!(rep.hits > 0, "{k:?}: a sample that hits nothing checks little");
-            // through refs -> indices -> vertices: the very same hits as over the leaf triangles
-            // and with the if-if loop (the same nodes in the same order)
-            for v in [TraceVariant::Refs, TraceVariant::IfIf] {
+            // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
+            // with the if-if loop and with the pop that loads the far child's record (the same
+            // nodes in the same order)
+            for v in [TraceVariant::Refs, TraceVariant::IfIf, TraceVariant::PopLoad] {
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
                 assert_eq!(bytemuck::cast_slice::<_, u32>(&rh), bytemuck::cast_slice::<_, u32>(&hits), "{k:?} {v:?}");
             }
@@ -420,6 +421,8 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             // (a ray reaches each leaf it visits from an interior step, or the root is the leaf)
             assert!(p.steps > 1.0 && p.leaves > 0.0 && p.leaves <= p.steps + 1.0 && p.tests > 0.0, "{k:?} {p:?}");
             assert!(p.deepest_stack >= 1 && p.deepest_stack <= KD_STACK_SIZE, "{p:?}");
+            // the longest ray does at least the mean ray's work; warps issue at least the rays' work
+            assert!(p.longest as f64 >= p.steps + p.tests && p.lane_use > 0.0 && p.lane_use <= 1.0, "{p:?}");
         }
     }
     // diffuse rays: from just off the hit triangle, cosine-distributed about its normal on the eye's

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Seventeenth session (about 10 minutes): `kdtree-vk.30` (the builder of f531e82, the bench of this commit: the subtree pass a level at a time,
+# Seventeenth session (about 10 minutes): `kdtree-vk.31` (the builder of f531e82, the trace and bench of this commit: the subtree pass a level at a time,
 # the precise SAH, the node scan beside the reference scan's first pass, and the reference scan in
 # one pass as the knob `one-pass-refs`) against its own ablations in one bench per scene set (same
 # binary, ratios), with the driver's BVH, in order of need:
@@ -18,7 +18,8 @@
 # 3. the dragon, sponza and res2 (issues 16, 18, 19): shipped, st-deep (the dragon's subtree pass
 #    depth-first, the order of sessions 3-15), subtree (sponza's and res2's with the wide order),
 #    twg=512, mid-count, one-pass-refs, coarse-ts, trace=f64 (the f64 arithmetic of before issue
-#    16 on the same rays: KDTREE_F64=1);
+#    16 on the same rays: KDTREE_F64=1), trace=popload (the pop that loads the far child's record,
+#    the loop of before this commit: what stacking the record saves);
 # 4. the same without anchors: node-scan-after, reg-sort, trace=refs, leaf=4, leaf=8;
 # 5. `stats` of suzanne and the dragon (per-level phases);
 # 6. `.old` (dda0808, before issue 16) on the same scenes, then shipped and trace=f64 again;
@@ -28,7 +29,7 @@
 # One line a row last.
 BUDGET=${BUDGET:-570}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=${B:-./kdtree-vk.30}
+B=${B:-./kdtree-vk.31}
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz"
 C=""; for c in balanced balanced,node-scan-after balanced,coarse-ts balanced,twg=512 balanced,reg-sort balanced,mid-count balanced,mid-count,twg=512 balanced,subtree balanced,one-pass-refs balanced,one-pass-refs,twg=512,mid-count; do C="$C --config $c"; done
@@ -39,7 +40,7 @@ run 45 env KDTREE_RT_LAUNCH_WIDTH=4096 $B bench $L --no-cpu --repeat 5 --verify-
 echo "rows4096 rc=$?" >> $R/bench_rc.txt; save
 run 45 env KDTREE_TRACE_WARM=1 $B bench $L --no-cpu --repeat 5 --verify-size 8 --config balanced --json $R/warm.json > $R/warm.md 2>&1
 echo "warm rc=$?" >> $R/bench_rc.txt; save
-C=""; for c in balanced balanced,st-deep balanced,subtree balanced,twg=512 balanced,mid-count balanced,one-pass-refs balanced,coarse-ts balanced,trace=f64; do C="$C --config $c"; done
+C=""; for c in balanced balanced,trace=popload balanced,st-deep balanced,subtree balanced,twg=512 balanced,mid-count balanced,one-pass-refs balanced,coarse-ts balanced,trace=f64; do C="$C --config $c"; done
 run 165 $B bench $L --no-cpu --repeat 10 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
 echo "large rc=$?" >> $R/bench_rc.txt; save
 run 75 ./gpu_build.test --test-threads 1 subtree_pass two_gpu_builds one_pass lookback > $R/tests.txt 2>&1

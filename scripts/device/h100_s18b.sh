@@ -12,10 +12,10 @@
 # One line a row last.
 BUDGET=${BUDGET:-400}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=${B:-./kdtree-vk.30}
+B=${B:-./kdtree-vk.31}
 run 15 $B bench $S/teapot.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 0 > /dev/null 2>&1
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
-C=""; for c in balanced balanced,trace=f64 balanced,one-pass-refs balanced,st-deep balanced,coarse-ts; do C="$C --config $c"; done
+C=""; for c in balanced balanced,trace=f64 balanced,trace=popload balanced,one-pass-refs balanced,st-deep balanced,coarse-ts; do C="$C --config $c"; done
 run 110 $B bench $L --no-cpu --repeat 10 --verify-size 16 $C --json $R/large.json > $R/large.md 2>&1
 echo "large rc=$?" >> $R/bench_rc.txt; save
 SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz"

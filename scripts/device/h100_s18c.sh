@@ -5,9 +5,9 @@
 # against one-pass-refs and node-scan-after.
 BUDGET=${BUDGET:-100}; source .carry/common.sh  # BUDGET: seconds of work, in order of need
 export KDTREE_F64=1
-B=${B:-./kdtree-vk.30}
+B=${B:-./kdtree-vk.31}
 L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
-run 80 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64 \
+run 80 $B bench $L --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64 --config balanced,trace=popload \
   --json $R/f64.json > $R/f64.md 2>&1
 echo "f64 rc=$?" >> $R/bench_rc.txt; save
 SM="$S/suzanne.obj.gz $S/teapot.obj.gz"

@@ -52,6 +52,7 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_norefine", 7, TP, 64),
     spec!("trace_hwdiv", 7, TP, 64),
     spec!("trace_ifif", 7, TP, 64),
+    spec!("trace_popload", 7, TP, 64),
     spec!("trace_f64", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
@@ -90,7 +91,7 @@ pub struct Kernels {
     /// Two-level scenes: the trace and the top level's build passes.
     pub tlas: tlas::TlasKernels,
     build: build::BuildKernels,
-    variants: [std::sync::OnceLock<Kernel>; 6],
+    variants: [std::sync::OnceLock<Kernel>; 7],
 }
 
 impl Kernels {
@@ -102,10 +103,19 @@ impl Kernels {
     /// Every trace kernel's compiler statistics (`Kernel::stats`; empty unless the device was
     /// opened with KDTREE_PIPELINE_STATS and reports them), the ablations' made for it.
     pub fn trace_statistics(&self, ctx: &Context) -> Result<Vec<(&'static str, crate::vk::Statistics)>> {
-        ["trace", "trace_leaf", "trace_norefine", "trace_hwdiv", "trace_ifif", "trace_count", "trace_leaf_count"]
-            .into_iter()
-            .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
-            .collect()
+        [
+            "trace",
+            "trace_leaf",
+            "trace_norefine",
+            "trace_hwdiv",
+            "trace_ifif",
+            "trace_popload",
+            "trace_count",
+            "trace_leaf_count",
+        ]
+        .into_iter()
+        .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
+        .collect()
     }
 
     /// A trace kernel by name: the two shipped ones, or an ablation's or the counting kernels
@@ -125,6 +135,7 @@ impl Kernels {
             "trace_leaf_count" => 3,
             "trace_ifif" => 4,
             "trace_f64" => 5,
+            "trace_popload" => 6,
             _ => return Err(crate::Error::Invalid(format!("no trace kernel '{name}'"))),
         };
         let cell = &self.variants[slot];

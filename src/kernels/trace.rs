@@ -77,6 +77,9 @@ pub enum TraceVariant {
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
+    /// The far child's index on the stack and its record loaded at the pop, as before the
+    /// eighteenth session (needs leaf triangles; the shipped loop stacks the record itself).
+    PopLoad,
 }
 
 /// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
@@ -92,13 +95,20 @@ pub fn trace_kernel<'k>(
     let name = match (v, leaf, counted) {
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
-        (TraceVariant::NoRefine | TraceVariant::HwDiv | TraceVariant::IfIf | TraceVariant::F64, false, false) => {
-            return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles")))
-        }
+        (
+            TraceVariant::NoRefine
+            | TraceVariant::HwDiv
+            | TraceVariant::IfIf
+            | TraceVariant::F64
+            | TraceVariant::PopLoad,
+            false,
+            false,
+        ) => return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles"))),
         (TraceVariant::NoRefine, true, false) => "trace_norefine",
         (TraceVariant::HwDiv, true, false) => "trace_hwdiv",
         (TraceVariant::IfIf, true, false) => "trace_ifif",
         (TraceVariant::F64, true, false) => "trace_f64",
+        (TraceVariant::PopLoad, true, false) => "trace_popload",
         (_, true, false) => "trace_leaf",
         (_, false, false) => "trace",
     };

@@ -200,14 +200,14 @@ impl Workload {
         let sum = |j: usize| c.iter().map(|v| v[j] as u64).sum::<u64>() as f64 / traced;
         // a ray's loop iterations: its interior steps and its triangle tests
         let work = |v: &[u32; 4]| v[0] as u64 + v[2] as u64;
-        let (longest, lanes) = warp_work(&c, work);
+        let (longest, lanes, total) = warp_work(&c, work);
         Ok(TraceProfile {
             steps: sum(0),
             leaves: sum(1),
             tests: sum(2),
             deepest_stack: c.iter().map(|v| v[3]).max().unwrap_or(0),
             longest,
-            lane_use: if lanes == 0 { 1.0 } else { c.iter().map(work).sum::<u64>() as f64 / lanes as f64 },
+            lane_use: if lanes == 0 { 1.0 } else { total as f64 / lanes as f64 },
         })
     }
 
@@ -254,16 +254,17 @@ pub struct TraceProfile {
     pub lane_use: f64,
 }
 
-/// The longest ray's work and the lane-iterations 32-ray warps issue: the sum over the warps with
-/// any work of 32 times their longest ray's work.
-pub(crate) fn warp_work(c: &[[u32; 4]], work: impl Fn(&[u32; 4]) -> u64) -> (u64, u64) {
-    let (mut longest, mut lanes) = (0u64, 0u64);
+/// The longest ray's work, the lane-iterations 32-ray warps issue (the sum over the warps with any
+/// work of 32 times their longest ray's work) and the rays' work in all.
+pub(crate) fn warp_work(c: &[[u32; 4]], work: impl Fn(&[u32; 4]) -> u64) -> (u64, u64, u64) {
+    let (mut longest, mut lanes, mut total) = (0u64, 0u64, 0u64);
     for w in c.chunks(32) {
-        let m = w.iter().map(&work).max().unwrap_or(0);
+        let (m, s) = w.iter().map(&work).fold((0, 0), |(m, s), x| (m.max(x), s + x));
         longest = longest.max(m);
         lanes += 32 * m;
+        total += s;
     }
-    (longest, lanes)
+    (longest, lanes, total)
 }
 
 /// About `want` indices of `0..n` in whole tiles of `TILE` consecutive rays, evenly spaced.
@@ -301,7 +302,7 @@ mod tests {
         c[7] = [10, 2, 5, 3];
         c[64] = [3, 0, 0, 0];
         c[71] = [1, 1, 3, 1];
-        let (longest, lanes) = super::warp_work(&c, |v| v[0] as u64 + v[2] as u64);
-        assert_eq!((longest, lanes), (15, 32 * 15 + 32 * 4));
+        let (longest, lanes, total) = super::warp_work(&c, |v| v[0] as u64 + v[2] as u64);
+        assert_eq!((longest, lanes, total), (15, 32 * 15 + 32 * 4, 15 + 3 + 4));
     }
 }

@@ -91,8 +91,13 @@ pub struct Kernels {
     /// Two-level scenes: the trace and the top level's build passes.
     pub tlas: tlas::TlasKernels,
     build: build::BuildKernels,
-    variants: [std::sync::OnceLock<Kernel>; 7],
+    variants: [std::sync::OnceLock<Kernel>; LAZY_TRACE.len()],
 }
+
+/// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
+/// counting kernels, a slot each in `Kernels::variants`. (trace_f64 needs shaderFloat64.)
+const LAZY_TRACE: [&str; 7] =
+    ["trace_norefine", "trace_hwdiv", "trace_ifif", "trace_popload", "trace_count", "trace_leaf_count", "trace_f64"];
 
 impl Kernels {
     /// The GPU builder's pipelines.
@@ -103,19 +108,11 @@ impl Kernels {
     /// Every trace kernel's compiler statistics (`Kernel::stats`; empty unless the device was
     /// opened with KDTREE_PIPELINE_STATS and reports them), the ablations' made for it.
     pub fn trace_statistics(&self, ctx: &Context) -> Result<Vec<(&'static str, crate::vk::Statistics)>> {
-        [
-            "trace",
-            "trace_leaf",
-            "trace_norefine",
-            "trace_hwdiv",
-            "trace_ifif",
-            "trace_popload",
-            "trace_count",
-            "trace_leaf_count",
-        ]
-        .into_iter()
-        .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
-        .collect()
+        ["trace", "trace_leaf"]
+            .into_iter()
+            .chain(LAZY_TRACE.into_iter().filter(|&n| n != "trace_f64" || ctx.float64_enabled()))
+            .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
+            .collect()
     }
 
     /// A trace kernel by name: the two shipped ones, or an ablation's or the counting kernels
@@ -129,14 +126,10 @@ impl Kernels {
         let slot = match name {
             "trace" => return Ok(&self.trace),
             "trace_leaf" => return Ok(&self.trace_leaf),
-            "trace_norefine" => 0,
-            "trace_hwdiv" => 1,
-            "trace_count" => 2,
-            "trace_leaf_count" => 3,
-            "trace_ifif" => 4,
-            "trace_f64" => 5,
-            "trace_popload" => 6,
-            _ => return Err(crate::Error::Invalid(format!("no trace kernel '{name}'"))),
+            _ => LAZY_TRACE
+                .iter()
+                .position(|&n| n == name)
+                .ok_or_else(|| crate::Error::Invalid(format!("no trace kernel '{name}'")))?,
         };
         let cell = &self.variants[slot];
         if cell.get().is_none() {

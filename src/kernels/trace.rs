@@ -95,22 +95,17 @@ pub fn trace_kernel<'k>(
     let name = match (v, leaf, counted) {
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
-        (
-            TraceVariant::NoRefine
-            | TraceVariant::HwDiv
-            | TraceVariant::IfIf
-            | TraceVariant::F64
-            | TraceVariant::PopLoad,
-            false,
-            false,
-        ) => return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles"))),
+        // (every ablation but `Refs` is a variant of the leaf-triangle kernel)
+        (TraceVariant::Shipped | TraceVariant::Refs, false, false) => "trace",
+        (_, false, false) => {
+            return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the scene's leaf triangles")))
+        }
         (TraceVariant::NoRefine, true, false) => "trace_norefine",
         (TraceVariant::HwDiv, true, false) => "trace_hwdiv",
         (TraceVariant::IfIf, true, false) => "trace_ifif",
         (TraceVariant::F64, true, false) => "trace_f64",
         (TraceVariant::PopLoad, true, false) => "trace_popload",
         (_, true, false) => "trace_leaf",
-        (_, false, false) => "trace",
     };
     Ok((k.trace_named(ctx, name)?, leaf))
 }

@@ -148,8 +148,10 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_norefine", &["trace.glsl"], &[LEAF, ("KD_NO_REFINE", "")]),
     Variant("trace_hwdiv", &["trace.glsl"], &[LEAF, ("KD_HW_DIV", "")]),
     Variant("trace_ifif", &["trace.glsl"], &[LEAF, ("KD_IF_IF", "")]),
-    Variant("trace_popload", &["trace.glsl"], &[LEAF, ("KD_POP_LOAD", "")]),
-    // (needs shaderFloat64: made only on a device created with it, KDTREE_F64=1)
+    Variant("trace_stacked", &["trace.glsl"], &[LEAF, ("KD_STACK_RECORD", "")]),
+    // the f64-free kernel by name, for `trace=ff` where the device ships the f64 one
+    Variant("trace_ff", &["trace.glsl"], &[LEAF]),
+    // (needs shaderFloat64: made only on a device created with it, `f64_wanted`)
     Variant("trace_f64", &["trace.glsl"], &[LEAF, ("KD_F64", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),

@@ -349,11 +349,12 @@ uvec4 kd_count = uvec4(0u);
 // iteration ("if-if": a warp's rays at interior nodes and those in leaves take both branches in
 // turn; the benchmark's ablation). Both visit the same nodes in the same order: the same hits, bit
 // for bit. (BENCHMARKS.md, eighth session: while-while 29-37% faster on lavapipe.)
-// A node's record is loaded where the ray moves to it (KD_NEXT: on with `nd` set). Where a ray
-// visits both children, both records are loaded at once (independent loads, one latency) and the
-// far child's goes on the stack, so the pop that returns to it loads nothing: a ray's chain of
-// dependent loads is its descents alone. With KD_POP_LOAD (the benchmark's ablation, the loop of
-// before) the stack holds the far child's index and the pop loads its record.
+// A node's record is loaded where the ray moves to it (KD_NEXT: on with `nd` set); where a ray
+// visits both children the far child's index goes on the stack and the pop loads its record.
+// With KD_STACK_RECORD (the benchmark's ablation `trace=stacked`) both children's records are
+// loaded at once and the far one's goes on the stack, so a pop loads nothing: a shorter chain of
+// dependent loads, but a fourth stack array (256 bytes more private memory an invocation) and a
+// load the near-only path does not need; slower on the H200 (BENCHMARKS.md, nineteenth session).
 #ifndef KD_IF_IF
 #define KD_DESCEND while
 #define KD_NEXT                                    \
@@ -399,9 +400,9 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     if (!(t0 <= t1)) return KD_MISS;
 
     KdRayPre pre = kd_ray_pre(d);
-    // a pending far child: its record (KD_POP_LOAD: its index in stack_node) and interval
+    // a pending far child: its index (KD_STACK_RECORD: its record) and interval
     uint stack_node[KD_STACK_SIZE];
-#ifndef KD_POP_LOAD
+#ifdef KD_STACK_RECORD
     uint stack_b[KD_STACK_SIZE];
 #endif
     float stack_t0[KD_STACK_SIZE];
@@ -448,12 +449,12 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
             // (below + 1 cannot wrap: below has 30 bits)
             if (go_near && go_far) {
                 if (sp >= KD_STACK_SIZE || below + 1u >= node_count) return KD_FAULT;
-#ifdef KD_POP_LOAD
-                stack_node[sp] = far_c;
-#else
+#ifdef KD_STACK_RECORD
                 KdNode far_nd = kd_nodes[view.node_base + far_c];
                 stack_node[sp] = far_nd.a;
                 stack_b[sp] = far_nd.b;
+#else
+                stack_node[sp] = far_c;
 #endif
                 stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
                 KD_COUNT_MAX(w, uint(sp));
@@ -509,10 +510,10 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
         while (sp > 0) {
             --sp;
             if (stack_t0[sp] <= closest) {
-#ifdef KD_POP_LOAD
-                nd = kd_nodes[view.node_base + stack_node[sp]];
-#else
+#ifdef KD_STACK_RECORD
                 nd = KdNode(stack_node[sp], stack_b[sp]);
+#else
+                nd = kd_nodes[view.node_base + stack_node[sp]];
 #endif
                 tn = stack_t0[sp]; tf = stack_t1[sp];
                 found = true;

@@ -7,8 +7,8 @@
 //                  distance's refinement in double precision; needs shaderFloat64, trace_f64 only)
 //   KD_IF_IF       one node an iteration instead of down to a leaf first (kdtree_trace.glsl: the
 //                  loop's shape)
-//   KD_POP_LOAD    the far child's index on the stack, its record loaded at the pop (the loop of
-//                  before the eighteenth session; kdtree_trace.glsl)
+//   KD_STACK_RECORD both children's records loaded where a ray visits both, the far one's on the
+//                  stack, so a pop loads nothing (the eighteenth session's loop; kdtree_trace.glsl)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
 //                  has them; trace.comp reads refs -> indices -> vertices)
 //   KD_COUNT       per-ray traversal counters into binding 6, or 7 after the leaf triangles

@@ -401,12 +401,19 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             assert_eq!(rep.rays, 25 * 64);
             assert_eq!(rep.mismatches, 0, "{k:?}: {:?}", rep.examples);
             assert!(rep.hits > 0, "{k:?}: a sample that hits nothing checks little");
+            // the f64-free kernel: what ships here, unless the device ships the f64 one
+            let (_, ff) = a.trace(&g, s, k, TraceVariant::FloatFloat, false, true).unwrap();
+            let bits = |h: &[GpuHit]| bytemuck::cast_slice::<_, u32>(h).to_vec();
+            if !g.ctx.f64_trace() {
+                assert_eq!(bits(&ff), bits(&hits), "{k:?}: the f64-free kernel is not the shipped one");
+            }
+            assert_eq!(a.check(k, &ff).mismatches, 0, "{k:?} FloatFloat");
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
-            // with the if-if loop and with the pop that loads the far child's record (the same
-            // nodes in the same order)
-            for v in [TraceVariant::Refs, TraceVariant::IfIf, TraceVariant::PopLoad] {
+            // with the if-if loop and with the pop that loads nothing (the same nodes in the same
+            // order, the same arithmetic)
+            for v in [TraceVariant::Refs, TraceVariant::IfIf, TraceVariant::Stacked] {
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
-                assert_eq!(bytemuck::cast_slice::<_, u32>(&rh), bytemuck::cast_slice::<_, u32>(&hits), "{k:?} {v:?}");
+                assert_eq!(bits(&rh), bits(&ff), "{k:?} {v:?}");
             }
             // the benchmark's ablations trace the same rays (the hardware division may move a hit
             // along an edge, never by the tolerance: none here on lavapipe, whose division is exact)
@@ -414,10 +421,10 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 let (_, vh) = a.trace(&g, s, k, v, false, true).unwrap();
                 assert_eq!(a.check(k, &vh).mismatches, 0, "{k:?} {v:?}");
             }
-            // the counting kernel: the shipped kernel's hits, and counts that add up
+            // the counting kernel (f64-free): its hits, and counts that add up
             let p = a.profile(&g, s, k).unwrap();
             let counted = a.read_hits(&g).unwrap();
-            assert_eq!(bytemuck::cast_slice::<_, u32>(&counted), bytemuck::cast_slice::<_, u32>(&hits));
+            assert_eq!(bits(&counted), bits(&ff));
             // (a ray reaches each leaf it visits from an interior step, or the root is the leaf)
             assert!(p.steps > 1.0 && p.leaves > 0.0 && p.leaves <= p.steps + 1.0 && p.tests > 0.0, "{k:?} {p:?}");
             assert!(p.deepest_stack >= 1 && p.deepest_stack <= KD_STACK_SIZE, "{p:?}");

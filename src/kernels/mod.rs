@@ -52,7 +52,8 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_norefine", 7, TP, 64),
     spec!("trace_hwdiv", 7, TP, 64),
     spec!("trace_ifif", 7, TP, 64),
-    spec!("trace_popload", 7, TP, 64),
+    spec!("trace_stacked", 7, TP, 64),
+    spec!("trace_ff", 7, TP, 64),
     spec!("trace_f64", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
@@ -80,7 +81,8 @@ pub(crate) fn make(ctx: &Context, name: &str) -> Result<Kernel> {
 pub struct Kernels {
     /// Traces rays (closest or any hit), through refs -> indices -> vertices.
     pub trace: Kernel,
-    /// The same over the leaf-ordered triangles.
+    /// The same over the leaf-ordered triangles: the f64-free kernel, or on a device where the f64
+    /// one measurably pays (`Context::f64_trace`) the f64 one (`trace_f64`).
     pub trace_leaf: Kernel,
     /// Spawns shadow rays from primary hits.
     pub shade: Kernel,
@@ -96,8 +98,16 @@ pub struct Kernels {
 
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`. (trace_f64 needs shaderFloat64.)
-const LAZY_TRACE: [&str; 7] =
-    ["trace_norefine", "trace_hwdiv", "trace_ifif", "trace_popload", "trace_count", "trace_leaf_count", "trace_f64"];
+const LAZY_TRACE: [&str; 8] = [
+    "trace_norefine",
+    "trace_hwdiv",
+    "trace_ifif",
+    "trace_stacked",
+    "trace_ff",
+    "trace_count",
+    "trace_leaf_count",
+    "trace_f64",
+];
 
 impl Kernels {
     /// The GPU builder's pipelines.
@@ -120,7 +130,9 @@ impl Kernels {
     pub(crate) fn trace_named(&self, ctx: &Context, name: &str) -> Result<&Kernel> {
         if name == "trace_f64" && !ctx.float64_enabled() {
             return Err(crate::Error::Invalid(
-                "trace=f64 needs a device created with shaderFloat64 (KDTREE_F64=1, where the device offers it)".into(),
+                "trace=f64 needs a device created with shaderFloat64 (KDTREE_F64=1, or a device whose shipped trace \
+                 is the f64 one, where the device offers it, without KDTREE_NO_F64=1)"
+                    .into(),
             ));
         }
         let slot = match name {
@@ -146,7 +158,7 @@ impl Kernels {
         check_table(ctx, &[TABLE, build::TABLE, build::TEST_TABLE])?;
         Ok(Kernels {
             trace: make(ctx, "trace")?,
-            trace_leaf: make(ctx, "trace_leaf")?,
+            trace_leaf: make(ctx, if ctx.f64_trace() { "trace_f64" } else { "trace_leaf" })?,
             shade: make(ctx, "shade")?,
             composite: make(ctx, "composite")?,
             layout_probe: make(ctx, "layout_probe")?,

@@ -72,14 +72,18 @@ pub enum TraceVariant {
     HwDiv,
     /// The f64 arithmetic of the builds before issue 16: shear quotients and the hit distance's
     /// refinement in double precision (needs leaf triangles and a device created with
-    /// shaderFloat64: KDTREE_F64=1).
+    /// shaderFloat64: KDTREE_F64=1, or a device whose shipped kernel it is, `Context::f64_trace`).
     F64,
+    /// The f64-free kernel (needs leaf triangles): what ships on every device but those of
+    /// `Context::f64_trace`, where this measures what the f64 one saves.
+    FloatFloat,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
-    /// The far child's index on the stack and its record loaded at the pop, as before the
-    /// eighteenth session (needs leaf triangles; the shipped loop stacks the record itself).
-    PopLoad,
+    /// Both children's records loaded where a ray visits both and the far one's stacked, so a pop
+    /// loads nothing: the eighteenth session's loop (needs leaf triangles; the shipped loop stacks
+    /// the far child's index and loads its record at the pop).
+    Stacked,
 }
 
 /// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
@@ -104,7 +108,8 @@ pub fn trace_kernel<'k>(
         (TraceVariant::HwDiv, true, false) => "trace_hwdiv",
         (TraceVariant::IfIf, true, false) => "trace_ifif",
         (TraceVariant::F64, true, false) => "trace_f64",
-        (TraceVariant::PopLoad, true, false) => "trace_popload",
+        (TraceVariant::Stacked, true, false) => "trace_stacked",
+        (TraceVariant::FloatFloat, true, false) => "trace_ff",
         (_, true, false) => "trace_leaf",
     };
     Ok((k.trace_named(ctx, name)?, leaf))

@@ -212,7 +212,8 @@ impl Context {
             // whether the engine enabled bufferDeviceAddress is not reported: the build of scenes
             // beyond maxStorageBufferRange is for devices the crate opened
             bda: false,
-            // the f64 ablation is for devices the crate opened
+            // the f64 trace (and its ablation) is for devices the crate opened: an engine's chain is
+            // checked for what the crate needs, which shaderFloat64 is not
             f64: false,
             debug: None,
             messages: Box::new(Messages { list: Mutex::new(Vec::new()) }),
@@ -296,10 +297,17 @@ impl Context {
         self.dev.bda
     }
 
-    /// Whether the device was created with shaderFloat64 (KDTREE_F64=1 where offered: the
-    /// benchmark's f64 ablation only).
+    /// Whether the device was created with shaderFloat64 (where offered: a device of
+    /// `f64_trace`, or KDTREE_F64=1 for the benchmark's f64 ablation; never with KDTREE_NO_F64=1).
     pub fn float64_enabled(&self) -> bool {
         self.dev.f64
+    }
+
+    /// Whether the shipped trace kernel is the f64 one: the device was created with shaderFloat64
+    /// and is one where that measurably pays (GH100: H100, H200). Everywhere else, and with
+    /// KDTREE_NO_F64=1, the f64-free kernel ships.
+    pub fn f64_trace(&self) -> bool {
+        self.dev.f64 && super::device::f64_trace_pays(self.device_name())
     }
 
     /// Whether the device has the driver's ray tracing enabled (the benchmark's anchors).

@@ -182,11 +182,24 @@ pub(crate) fn pipeline_stats_wanted(caps: &Caps) -> bool {
     std::env::var_os("KDTREE_PIPELINE_STATS").is_some() && caps.has(ash::khr::pipeline_executable_properties::NAME)
 }
 
-/// Whether a device the crate opens gets shaderFloat64: only with KDTREE_F64=1, where offered, for
-/// the benchmark's f64 ablation (`trace=f64`). Nothing that ships needs it, so without it the
-/// validation layer reports any pipeline that declares Float64.
+/// Whether a device the crate opens gets shaderFloat64, where it offers it: a device whose
+/// shipped trace kernel is the f64 one (`f64_trace_pays`), or any with KDTREE_F64=1 (the
+/// benchmark's f64 ablation, `trace=f64`); never with KDTREE_NO_F64=1, so that the validation
+/// layer reports any pipeline that declares Float64 (nothing else needs it).
 pub(crate) fn f64_wanted(caps: &Caps) -> bool {
-    caps.features.shader_float64 == vk::TRUE && std::env::var("KDTREE_F64").is_ok_and(|v| v == "1")
+    let set = |k: &str| std::env::var(k).is_ok_and(|v| v == "1");
+    caps.features.shader_float64 == vk::TRUE
+        && !set("KDTREE_NO_F64")
+        && (set("KDTREE_F64") || f64_trace_pays(&caps.name))
+}
+
+/// Whether the trace kernel's f64 arithmetic (shear quotients and the hit distance's refinement in
+/// double precision) measurably pays on the device named `name`: GH100 (H100, H200: FP64 at half
+/// the FP32 rate), where it is 6-10% faster than the float-float one (BENCHMARKS.md, nineteenth
+/// session, H200). Elsewhere FP64 runs at 1/32-1/64 of FP32 or not at all, and the f64-free kernel
+/// ships.
+pub(crate) fn f64_trace_pays(name: &str) -> bool {
+    name.contains("H100") || name.contains("H200")
 }
 
 impl Device {

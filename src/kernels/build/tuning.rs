@@ -91,27 +91,25 @@ pub struct Tuning {
 /// 256, the node scan by look-back, the subtree pass from 500k triangles (it paid on the 871k
 /// dragon and the 4M terrain and cost ~0.4 ms on the 66k sponza and the 203k dragon) and for
 /// scenes that are one subtree (the 34-triangle Cornell box: a third of the levels' build time on
-/// the H200, eleventh session); the sort all through shared memory (thirteenth session). One lane
-/// a tiny node until a device run measures the lanes (`twg=512`, BENCHMARKS.md fourteenth session:
-/// predicted to pay where a level has only tiny nodes). The subtree pass a level at a time, not yet
-/// measured on the H100 (sixteenth session: the same tree in ~10 steps a subtree instead of ~100;
-/// 3-4x faster on lavapipe; `st-deep` is the order before it). The node scan beside the
-/// reference scan's first pass (seventeenth session: one barrier a level fewer, no extra work); the
-/// reference scan in one pass off until a device run measures it (it trades a dispatch for 16
-/// barriers a workgroup).
+/// the H200, eleventh session); the sort all through shared memory (thirteenth session). Eight
+/// lanes a tiny node (`twg=512`), the reference scan in one pass and the node scan beside it
+/// (nineteenth session, H200: each measured against its alternative in one run); the counting mid
+/// kernel off (2-4% slower there). The subtree pass a level at a time (sixteenth session: the same
+/// tree in ~10 steps a subtree instead of ~100; `st-deep` is the order before it).
 const H100: Tuning = Tuning {
     split_wg: 512,
     mid_wg: 128,
     subtree_wg: 64,
     tiny_refs: 16,
-    tiny_wg: 64,
+    // (nineteenth session, H200: suzanne 1.94 -> 1.36 ms, the teapot 2.28 -> 1.70)
+    tiny_wg: 512,
     mid_refs: 256,
     lookback_nodes: true,
     subtrees: SubtreePass::FromTriangles(500_000),
     two_pass_scans: true,
     node_scan_beside: true,
-    // (off until a device run measures it: seventeenth session)
-    one_pass_refs: false,
+    // (nineteenth session, H200: 4-6% faster builds on every scene)
+    one_pass_refs: true,
     // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
     register_sort: false,
     mid_count: false,
@@ -123,7 +121,9 @@ const H100: Tuning = Tuning {
 /// it on lavapipe: tenth and fourteenth sessions); one lane a tiny node there too (8 lanes were
 /// 25-58% slower on lavapipe: they add loads and a reduction and hide no latency where a workgroup
 /// is one CPU thread's loop).
-const CPU: Tuning = Tuning { register_sort: true, tiny_wg: 64, ..H100 };
+/// The reference scan in two passes there (seventeenth session: no difference beyond the noise on
+/// lavapipe).
+const CPU: Tuning = Tuning { register_sort: true, tiny_wg: 64, one_pass_refs: false, ..H100 };
 
 impl Default for Tuning {
     fn default() -> Self {

@@ -604,7 +604,10 @@ fn run() -> Result<i32> {
             let c = kdtree_vk::bench::parse_config(&config).map_err(kdtree_vk::Error::Invalid)?;
             let (mesh, _) = load_scene(&scene)?;
             let g = gpu(cli.device)?;
-            let expert = c.expert(&g.ctx);
+            let mut expert = c.expert(&g.ctx);
+            // (the per-phase and per-level times are what `stats` is for: a timestamp after each
+            // pass unless the configuration says `coarse-ts`)
+            expert.tuning.phase_timestamps |= !c.tuning_knobs.iter().any(|k| k == "coarse-ts");
             for _ in 0..warmup {
                 g.build_expert(&mesh, builder.into(), &c.build, &expert)?;
             }

@@ -55,7 +55,7 @@ fn gpu_trees_pass_checker_and_match_cpu_sah() {
         assert!(info.phases.total_ms > 0.0 && info.peak_bytes > 0 && info.levels >= 1);
         // one level only where the root is the one subtree root (a scene of at most
         // BUILD_SUBTREE_MAX triangles: the subtree pass builds the rest)
-        let one_subtree = info.level_stats[0][6] == 1 && info.phases.phases.subtree_ms > 0.0;
+        let one_subtree = info.level_stats[0][6] == 1;
         assert!(info.levels > 1 || one_subtree, "{}: {} level(s), {:?}", m.name, info.levels, info.level_stats);
         // an overflow re-runs the whole build: the first capacities must hold the shared scenes
         assert_eq!(info.retries, 0, "{}: the default capacities overflowed: every build runs twice", m.name);
@@ -586,7 +586,7 @@ fn coarse_timestamps_time_the_same_build() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let m = scene("suzanne.obj.gz");
-    let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|_| {})).unwrap();
+    let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|t| t.phase_timestamps = true)).unwrap();
     let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|t| t.phase_timestamps = false)).unwrap();
     assert_eq!((got.nodes, got.refs), (want.nodes, want.refs), "coarse timestamps changed the tree");
     assert!(winfo.times.phases.split_ms > 0.0 && winfo.times.levels.len() > 1, "{:?}", winfo.times);

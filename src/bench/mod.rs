@@ -578,7 +578,14 @@ fn bench_gpu(
     let mut row = BenchRow { config: config.into(), ..base.clone() };
     row.build_ms_fresh = fresh.times.total_ms;
     row.build_ms_median = median(&mut runs.iter().map(|r| r.times.total_ms).collect::<Vec<_>>());
-    row.phases = PhaseMs::median(&runs.iter().map(|r| r.times.phases).collect::<Vec<_>>());
+    row.phases = if plan.tuning.phase_timestamps {
+        PhaseMs::median(&runs.iter().map(|r| r.times.phases).collect::<Vec<_>>())
+    } else {
+        // (the timed builds write the start and end alone: the phases from one more build with a
+        // timestamp after each pass, untimed)
+        let phased = Plan { tuning: Tuning { phase_timestamps: true, ..plan.tuning }, ..*plan };
+        build_with_capacities(ctx, g.kernels.build(), &input, &phased, cap)?.times.phases
+    };
     row.build_ms_min = runs.iter().map(|r| r.times.total_ms).fold(f64::MAX, f64::min);
     row.build_ms_max = runs.iter().map(|r| r.times.total_ms).fold(0.0, f64::max);
     let last = runs.pop().unwrap();

@@ -80,32 +80,36 @@ pub struct Tuning {
     /// depth-first (a few barriers a node). The same decisions, so the same tree (numbered
     /// breadth-first or depth-first within each subtree).
     pub subtree_wide: bool,
-    /// A timestamp after each of a level's five passes (the per-phase and per-level times of
-    /// `stats` and `bench`); off (`coarse-ts`): the build's start and end only, to measure what
-    /// the five a level cost.
+    /// A timestamp after each of a level's five passes (the per-phase and per-level times);
+    /// off (`coarse-ts`): the build's start and end only. `bench` and `stats` turn it on for a
+    /// build of their own where a row has it off (`phase-ts`: on for every build).
     pub phase_timestamps: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
 /// threads, mid split 128, subtree pass 64, tiny nodes up to 16 references, the mid kernel up to
-/// 256, the node scan by look-back, the subtree pass from 500k triangles (it paid on the 871k
-/// dragon and the 4M terrain and cost ~0.4 ms on the 66k sponza and the 203k dragon) and for
+/// 256, the node scan by look-back, the subtree pass from 120k triangles (nineteenth session,
+/// H200, since it runs a level at a time: the 203k res2 -21%, the 871k dragon -23%; the 66k sponza
+/// +15% and the 69k bunny +20%: 120k lies between, geometrically) and for
 /// scenes that are one subtree (the 34-triangle Cornell box: a third of the levels' build time on
 /// the H200, eleventh session); the sort all through shared memory (thirteenth session). Eight
-/// lanes a tiny node (`twg=512`), the reference scan in one pass and the node scan beside it
-/// (nineteenth session, H200: each measured against its alternative in one run); the counting mid
-/// kernel off (2-4% slower there). The subtree pass a level at a time (sixteenth session: the same
-/// tree in ~10 steps a subtree instead of ~100; `st-deep` is the order before it).
+/// lanes a tiny node (`twg=512`), the reference scan in one pass, the node scan beside it, the
+/// subtree pass at 128 threads and no timestamp between a level's passes (nineteenth session,
+/// H200: each measured against its alternative in one run); the counting mid kernel off (res2
+/// -13% but the dragon +10%, the small scenes +2-8% there). The subtree pass a level at a time
+/// (sixteenth session: the same tree in ~10 steps a subtree instead of ~100; `st-deep` is the
+/// order before it).
 const H100: Tuning = Tuning {
     split_wg: 512,
     mid_wg: 128,
-    subtree_wg: 64,
+    // (nineteenth session, H200: the subtree pass 4.05 -> 3.14 ms on the dragon, 2.07 -> 1.77 on res2)
+    subtree_wg: 128,
     tiny_refs: 16,
     // (nineteenth session, H200: suzanne 1.94 -> 1.36 ms, the teapot 2.28 -> 1.70)
     tiny_wg: 512,
     mid_refs: 256,
     lookback_nodes: true,
-    subtrees: SubtreePass::FromTriangles(500_000),
+    subtrees: SubtreePass::FromTriangles(120_000),
     two_pass_scans: true,
     node_scan_beside: true,
     // (nineteenth session, H200: 4-6% faster builds on every scene)
@@ -114,7 +118,9 @@ const H100: Tuning = Tuning {
     register_sort: false,
     mid_count: false,
     subtree_wide: true,
-    phase_timestamps: true,
+    // (nineteenth session, H200: a timestamp after each pass cost 2-6% of every build; `bench`
+    // and `stats` take the phase times from a build of their own)
+    phase_timestamps: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -122,8 +128,10 @@ const H100: Tuning = Tuning {
 /// 25-58% slower on lavapipe: they add loads and a reduction and hide no latency where a workgroup
 /// is one CPU thread's loop).
 /// The reference scan in two passes there (seventeenth session: no difference beyond the noise on
-/// lavapipe).
-const CPU: Tuning = Tuning { register_sort: true, tiny_wg: 64, one_pass_refs: false, ..H100 };
+/// lavapipe); the subtree pass at 64 threads and a timestamp after each pass, as before the
+/// nineteenth session (neither measured there).
+const CPU: Tuning =
+    Tuning { register_sort: true, tiny_wg: 64, one_pass_refs: false, subtree_wg: 64, phase_timestamps: true, ..H100 };
 
 impl Default for Tuning {
     fn default() -> Self {
@@ -194,6 +202,8 @@ impl Tuning {
             self.subtree_wide = false;
         } else if k == "coarse-ts" {
             self.phase_timestamps = false;
+        } else if k == "phase-ts" {
+            self.phase_timestamps = true;
         } else {
             return Ok(false);
         }
@@ -205,5 +215,5 @@ impl Tuning {
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
-         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts";
+         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts, phase-ts";
 }

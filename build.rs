@@ -151,6 +151,9 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_stacked", &["trace.glsl"], &[LEAF, ("KD_STACK_RECORD", "")]),
     // the f64-free kernel by name, for `trace=ff` where the device ships the f64 one
     Variant("trace_ff", &["trace.glsl"], &[LEAF]),
+    // the f64-free kernel at 128 and 256 threads a workgroup (against trace_ff's 64)
+    Variant("trace_wg128", &["trace.glsl"], &[LEAF, ("KD_TRACE_WG", "128")]),
+    Variant("trace_wg256", &["trace.glsl"], &[LEAF, ("KD_TRACE_WG", "256")]),
     // (needs shaderFloat64: made only on a device created with it, `f64_wanted`)
     Variant("trace_f64", &["trace.glsl"], &[LEAF, ("KD_F64", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),

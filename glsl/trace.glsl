@@ -9,6 +9,7 @@
 //                  loop's shape)
 //   KD_STACK_RECORD both children's records loaded where a ray visits both, the far one's on the
 //                  stack, so a pop loads nothing (the eighteenth session's loop; kdtree_trace.glsl)
+//   KD_TRACE_WG    threads a workgroup (64 by default; trace_wg128, trace_wg256)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
 //                  has them; trace.comp reads refs -> indices -> vertices)
 //   KD_COUNT       per-ray traversal counters into binding 6, or 7 after the leaf triangles
@@ -20,7 +21,10 @@
 #define KD_LEAF_TRIS_BINDING 6
 #include "kdtree_trace.glsl"
 
-layout(local_size_x = 64) in;
+#ifndef KD_TRACE_WG
+#define KD_TRACE_WG 64
+#endif
+layout(local_size_x = KD_TRACE_WG) in;
 layout(std430, binding = 4) readonly buffer RayBuf { Ray rays[]; };
 layout(std430, binding = 5) writeonly buffer HitBuf { Hit hits[]; };
 layout(push_constant) uniform Push { TracePush pc; };

@@ -409,9 +409,15 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             }
             assert_eq!(a.check(k, &ff).mismatches, 0, "{k:?} FloatFloat");
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
-            // with the if-if loop and with the pop that loads nothing (the same nodes in the same
-            // order, the same arithmetic)
-            for v in [TraceVariant::Refs, TraceVariant::IfIf, TraceVariant::Stacked] {
+            // with the if-if loop, with the pop that loads nothing and at 128 and 256 threads a
+            // workgroup (the same nodes in the same order, the same arithmetic)
+            for v in [
+                TraceVariant::Refs,
+                TraceVariant::IfIf,
+                TraceVariant::Stacked,
+                TraceVariant::Wg128,
+                TraceVariant::Wg256,
+            ] {
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
                 assert_eq!(bits(&rh), bits(&ff), "{k:?} {v:?}");
             }

@@ -89,7 +89,7 @@ impl BenchConfig {
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap) and `isect=X` (the SAH's
-/// intersection cost: what changes the tree), `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|f64` (the
+/// intersection cost: what changes the tree), `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|f64` (the
 /// trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s
 /// names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -119,9 +119,12 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "f64" => V::F64,
                 "stacked" => V::Stacked,
                 "ff" => V::FloatFloat,
+                "wg128" => V::Wg128,
+                "wg256" => V::Wg256,
                 _ => {
                     return Err(format!(
-                        "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff or f64"
+                        "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
+                         wg256 or f64"
                     ))
                 }
             };
@@ -170,7 +173,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             Err(e) => {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
-                     trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|f64; tuning {}; {}",
+                     trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|f64; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))

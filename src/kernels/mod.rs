@@ -54,6 +54,8 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_ifif", 7, TP, 64),
     spec!("trace_stacked", 7, TP, 64),
     spec!("trace_ff", 7, TP, 64),
+    spec!("trace_wg128", 7, TP, 128),
+    spec!("trace_wg256", 7, TP, 256),
     spec!("trace_f64", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
@@ -98,12 +100,14 @@ pub struct Kernels {
 
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`. (trace_f64 needs shaderFloat64.)
-const LAZY_TRACE: [&str; 8] = [
+const LAZY_TRACE: [&str; 10] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
     "trace_stacked",
     "trace_ff",
+    "trace_wg128",
+    "trace_wg256",
     "trace_count",
     "trace_leaf_count",
     "trace_f64",

@@ -77,6 +77,10 @@ pub enum TraceVariant {
     /// The f64-free kernel (needs leaf triangles): what ships on every device but those of
     /// `Context::f64_trace`, where this measures what the f64 one saves.
     FloatFloat,
+    /// The f64-free kernel at 128 threads a workgroup (needs leaf triangles; 64 ship).
+    Wg128,
+    /// The same at 256.
+    Wg256,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
@@ -110,6 +114,8 @@ pub fn trace_kernel<'k>(
         (TraceVariant::F64, true, false) => "trace_f64",
         (TraceVariant::Stacked, true, false) => "trace_stacked",
         (TraceVariant::FloatFloat, true, false) => "trace_ff",
+        (TraceVariant::Wg128, true, false) => "trace_wg128",
+        (TraceVariant::Wg256, true, false) => "trace_wg256",
         (_, true, false) => "trace_leaf",
     };
     Ok((k.trace_named(ctx, name)?, leaf))

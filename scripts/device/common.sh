@@ -4,7 +4,8 @@
 #   save               tars $OUT/r into $OUT/run.tar.gz (a run cut short keeps what it did)
 #   all_scenes CONFIG...   one bench per shared scene (and the embedded one) with the CPU reference
 #                          and the driver's BVH, merged into $R/all.json and plotted to $OUT/all.png
-#                          (each scene's time limit times LIMX/10; SCENES: which, in what order)
+#                          (each scene's time limit times LIMX/10; SCENES: which, in what order;
+#                          EXTRA: more bench flags)
 #   table FILE...          one short line per row of the JSON files in $R (all.json: the large scenes)
 # (rows.py, beside it: one line a row of bench JSON files, TAG=FILE each, for the summaries)
 # It leaves the shell in .carry with S=scenes, R=$OUT/r and the device's name in $R/device.txt.
@@ -26,7 +27,7 @@ all_scenes() {
   for sc in ${SCENES:-dragon_vrip sponza_dabrovic dragon_vrip_res2 stanford-bunny teapot suzanne CornellBox-Original CornellBox-Sphere default}; do
     p=$S/$sc.obj.gz; [ $sc = default ] && p=default
     lim=25; case $sc in sponza*|*res2) lim=40;; dragon_vrip) lim=70;; esac; lim=$((lim * ${LIMX:-10} / 10))
-    run $lim ${BIN:-./kdtree-vk} bench $p $cf --repeat 10 --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
+    run $lim ${BIN:-./kdtree-vk} bench $p $cf --repeat 10 ${EXTRA:-} --json $R/all_$sc.json > $R/all_$sc.md 2>/dev/null
     echo "$sc rc=$?" >> $R/bench_rc.txt; save
   done
   python3 -c "

@@ -140,6 +140,12 @@ const VARIANTS: &[Variant] = &[
         &[SCAN2, REFS, ("SCAN_PASS", "1"), PRODUCE, ("SCAN_IN_BLOCK", "")],
     ),
     Variant("scan4_p1_counts", &["scan.glsl", "produce_counts.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "1"), PRODUCE]),
+    // the treelet pass's scan, each top pair's cluster size produced in place (build_treelet.glsl)
+    Variant(
+        "scan2_p1_treelet",
+        &["scan.glsl", "produce_treelet.glsl"],
+        &[SCAN2, REFS, ("SCAN_PASS", "1"), PRODUCE, ("SCAN_PRODUCE_INIT", "")],
+    ),
     // the node scan (with the node counts) in one dispatch by decoupled look-back
     Variant("scan4_lb_counts", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES]),
     // the benchmark's ray-cast ablations and profile (trace.glsl says what each leaves out)

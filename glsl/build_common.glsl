@@ -19,7 +19,13 @@ layout(std430, binding = 5) buffer CurNodeBuf { uint cur_node[]; };
 layout(std430, binding = 6) buffer NextTriBuf { uint next_tri[]; };
 layout(std430, binding = 7) buffer NextNodeBuf { uint next_node[]; };
 layout(std430, binding = 8) buffer LevelBuf { BuildNode level[]; };
+#ifndef BUILD_TREELET_SCRATCH
 layout(std430, binding = 9) buffer NextLevelBuf { BuildNode next_level[]; };
+#else
+// (the treelet pass, build_treelet.glsl: the second level buffer, free after the levels, as its
+// scratch of tree nodes)
+layout(std430, binding = 9) buffer TreeletScratchBuf { uvec2 treelet_scratch[]; };
+#endif
 layout(std430, binding = 10) buffer BinBuf { uint bins[]; };
 layout(std430, binding = 11) buffer ScanRefBuf { uvec2 scan_refs[]; };
 layout(std430, binding = 12) buffer ScanNodeBuf { uvec4 scan_nodes[]; };
@@ -45,7 +51,12 @@ layout(std430, binding = 5) readonly buffer CurNodeCell { KdUintArr cur_node_p; 
 layout(std430, binding = 6) readonly buffer NextTriCell { KdUintArr next_tri_p; };
 layout(std430, binding = 7) readonly buffer NextNodeCell { KdUintArr next_node_p; };
 layout(std430, binding = 8) readonly buffer LevelCell { KdNodeArr level_p; };
+#ifndef BUILD_TREELET_SCRATCH
 layout(std430, binding = 9) readonly buffer NextLevelCell { KdNodeArr next_level_p; };
+#else
+layout(std430, binding = 9) readonly buffer TreeletScratchCell { KdUvec2Arr treelet_scratch_p; };
+#define treelet_scratch (treelet_scratch_p.v)
+#endif
 layout(std430, binding = 10) readonly buffer BinCell { KdUintArr bins_p; };
 layout(std430, binding = 11) readonly buffer ScanRefCell { KdUvec2Arr scan_refs_p; };
 layout(std430, binding = 12) readonly buffer ScanNodeCell { KdUvec4Arr scan_nodes_p; };
@@ -59,7 +70,9 @@ layout(std430, binding = 17) readonly buffer SubtreeCell { KdNodeArr subtree_roo
 #define next_tri (next_tri_p.v)
 #define next_node (next_node_p.v)
 #define level (level_p.v)
+#ifndef BUILD_TREELET_SCRATCH
 #define next_level (next_level_p.v)
+#endif
 #define bins (bins_p.v)
 #define scan_refs (scan_refs_p.v)
 #define scan_nodes (scan_nodes_p.v)

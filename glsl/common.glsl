@@ -229,15 +229,16 @@ struct BuildState {
                            // list, subtree roots, 0
     uint scratch_nodes;    // subtree_once: scratch nodes and references the counting pass took
     uint scratch_refs;
-    uint pad_s3;
-    uint pad_s4;
+    uint treelet_level_nodes; // the treelet pass (build_treelet.glsl): the levels' nodes L
+    uint treelet_pairs;      // and the pairs it orders ((L - 1) / 2; 0: it does not run)
     uvec4 disp_end;        // build_emit_scatter: 256 nodes, then 256 refs per group
 };
 
 struct BuildPush {
     uint tri_count;
     uint max_depth;
-    uint n_source;        // what a scan counts: 0 level refs, 1 level nodes, 2 tri_count, 3 subtree roots
+    uint n_source;        // what a scan counts: 0 level refs, 1 level nodes, 2 tri_count, 3 subtree roots,
+                          // 4 treelet pairs
     uint max_groups_x;
     uint cap_refs;
     uint cap_level_nodes;

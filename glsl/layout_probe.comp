@@ -55,7 +55,7 @@ void main() {
     bstate.disp_subtree = w4(); bstate.disp_subtree_scan = w4();
     bstate.subtree_ref_base = w(); bstate.scan_ticket = w(); bstate.scan_base = w(); bstate.groups_done = w();
     for (uint i = 0u; i < 64u; ++i) bstate.level_lists[i] = w4();
-    bstate.scratch_nodes = w(); bstate.scratch_refs = w(); bstate.pad_s3 = w(); bstate.pad_s4 = w();
+    bstate.scratch_nodes = w(); bstate.scratch_refs = w(); bstate.treelet_level_nodes = w(); bstate.treelet_pairs = w();
     bstate.disp_end = w4();
     // the two-level scene's structs, numbered on (floats hold the same small integers)
     mesh = KdMeshInfo(vec4(w4()), vec4(w4()), w(), w(), w(), w(), w(), w(), w(), w());

@@ -61,6 +61,10 @@ shared uvec2 s_in[SCAN_BLOCK];
 #endif
 
 void main() {
+#ifdef SCAN_PRODUCE_INIT
+    // (what produce() reads from shared memory, in uniform control flow)
+    produce_init();
+#endif
     uint n = scan_count();
     uint t = gl_LocalInvocationID.x;
 #if SCAN_PASS == 1

@@ -13,11 +13,15 @@ shared uvec4 s_scan[256];
 
 uint scan_count() {
     return pc.n_source == 0u ? st.level_refs
-         : (pc.n_source == 1u ? st.level_nodes : (pc.n_source == 2u ? pc.tri_count : st.subtrees));
+         : (pc.n_source == 1u ? st.level_nodes
+         : (pc.n_source == 2u ? pc.tri_count : (pc.n_source == 3u ? st.subtrees : st.treelet_pairs)));
 }
 
 #ifdef SCAN_PRODUCE
 uvec4 produce(uint i);
+#endif
+#ifdef SCAN_PRODUCE_INIT
+void produce_init();
 #endif
 
 uvec4 load4(uint i, uint n) {

@@ -482,8 +482,11 @@ pub struct BuildState {
     pub scratch_nodes: u32,
     /// (see `scratch_nodes`)
     pub scratch_refs: u32,
-    /// Padding.
-    pub pad2: [u32; 2],
+    /// The treelet pass: the levels' nodes (L: the tree's nodes before the subtree pass's).
+    pub treelet_level_nodes: u32,
+    /// The treelet pass: the sibling pairs among the levels' nodes it orders ((L - 1) / 2), 0
+    /// where it does not run (an overflow, or no room in its scratch).
+    pub treelet_pairs: u32,
     /// Indirect arguments: build_emit_scatter (256 nodes, then 256 references per group).
     pub disp_end: [u32; 4],
 }
@@ -520,7 +523,8 @@ pub struct BuildPush {
     pub tri_count: u32,
     /// Maximum depth.
     pub max_depth: u32,
-    /// What a scan counts: 0 level refs, 1 level nodes, 2 triangles, 3 subtree roots.
+    /// What a scan counts: 0 level refs, 1 level nodes, 2 triangles, 3 subtree roots, 4 the
+    /// treelet pass's pairs.
     pub n_source: u32,
     /// maxComputeWorkGroupCount.x used for 2-D grids.
     pub max_groups_x: u32,

@@ -670,3 +670,42 @@ fn the_two_pass_scans_build_the_tree_the_three_pass_scans_build() {
         }
     }
 }
+
+#[test]
+fn the_treelet_order_is_the_levels_tree_renumbered_as_its_cpu_twin_does() {
+    // Tuning::treelets: after the levels (and the subtree pass), the levels' nodes in treelet
+    // order. Node for node what the CPU twin makes of the levels' order, the same tree up to
+    // numbering (the checker, the depth-first list, the leaf references), and it moved nodes
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    use kdtree_vk::kernels::build_twin::treelet_order;
+    let mut meshes: Vec<Mesh> =
+        ["CornellBox-Sphere.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(13);
+    meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
+    for m in &meshes {
+        for subtrees in [SubtreePass::Never, SubtreePass::Always] {
+            let (a, info) =
+                build_mesh(&g.ctx, g.kernels.build(), m, &plan(|t| (t.subtrees, t.treelets) = (subtrees, false)))
+                    .unwrap();
+            let (b, _) =
+                build_mesh(&g.ctx, g.kernels.build(), m, &plan(|t| (t.subtrees, t.treelets) = (subtrees, true)))
+                    .unwrap();
+            let counts: Vec<u32> = info.level_stats.iter().map(|l| l[0]).collect();
+            let level_nodes = counts.iter().sum::<u32>() as usize;
+            let want = treelet_order(&a.nodes, &counts, level_nodes).unwrap();
+            let what = format!("{} ({subtrees:?}, {level_nodes} level nodes)", m.name);
+            if let Some(i) = (0..want.len()).find(|&i| want[i] != b.nodes[i]) {
+                panic!("{what}: node {i} is {:?}, the twin's {:?}", b.nodes[i], want[i]);
+            }
+            assert_eq!(b.nodes.len(), a.nodes.len(), "{what}");
+            assert_eq!(b.refs, a.refs, "{what}: leaf references differ");
+            check(&b, m).unwrap_or_else(|e| panic!("{what}: {e}"));
+            assert_eq!(canonical(&b), canonical(&a), "{what}: not the levels' tree");
+            // (past three levels a cluster's last pair has children of the next band, and the
+            // levels' order places none of them where the treelet order does)
+            let moved = (0..a.nodes.len()).filter(|&i| a.nodes[i] != b.nodes[i]).count();
+            assert!(counts.len() <= 4 || moved > 0, "{what}: the treelet order moved no node");
+        }
+    }
+}

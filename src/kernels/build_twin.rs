@@ -214,3 +214,76 @@ pub fn decide(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<&[u3
 pub fn tri_bounds(mesh: &Mesh) -> Vec<Aabb> {
     (0..mesh.triangle_count()).map(|i| mesh.tri_bounds(i)).collect()
 }
+
+/// The treelet order (`Tuning::treelets`, glsl/build_treelet.glsl), written independently of the
+/// GPU pass: `nodes` as the levels number them (level d's `level_counts[d]` nodes in a row after
+/// level d - 1's, the root at 0), of which the first `level_nodes` are the levels'; the same nodes
+/// with each top pair (a sibling pair on a level 1 mod 3) and its descendant pairs two levels down
+/// placed together, breadth-first, clusters in the order of their top pairs. An error where the
+/// nodes are no such tree.
+pub fn treelet_order(nodes: &[KdNode], level_counts: &[u32], level_nodes: usize) -> Result<Vec<KdNode>, String> {
+    let mut start = vec![0usize];
+    for &c in level_counts {
+        start.push(start.last().unwrap_or(&0) + c as usize);
+    }
+    // (the root and whole sibling pairs: an odd count, so every child pair below it is a pair)
+    if level_nodes > nodes.len() || level_nodes % 2 == 0 || start.last() != Some(&level_nodes) {
+        return Err(format!(
+            "{level_nodes} level nodes: not the levels' counts {level_counts:?} or more than the tree's"
+        ));
+    }
+    let level = |c: usize| start.iter().rposition(|&s| s <= c).unwrap_or(0);
+    let pairs = level_nodes.saturating_sub(1) / 2;
+    // a node's child pair among the levels' nodes
+    let child = |n: &KdNode| {
+        (!n.is_leaf() && (n.below_child() as usize) < level_nodes)
+            .then(|| (n.below_child() as usize).saturating_sub(1) / 2)
+    };
+    let top: Vec<bool> = (0..pairs).map(|p| level(2 * p + 1) % 3 == 1).collect();
+    // each top pair's cluster, breadth-first: the pair, its child pairs, theirs
+    let mut clusters = Vec::new();
+    for p in (0..pairs).filter(|&p| top[p]) {
+        let mut c = vec![p];
+        for depth in 0..2 {
+            let upper: Vec<usize> = if depth == 0 { vec![p] } else { c[1..].to_vec() };
+            for q in upper {
+                c.extend((1..=2).filter_map(|k| child(&nodes[2 * q + k])));
+            }
+        }
+        if c.iter().any(|&q| q >= pairs || (q != p && top[q])) {
+            return Err(format!("pair {p}'s cluster {c:?} leaves its band of levels"));
+        }
+        clusters.push(c);
+    }
+    let mut new_first = vec![usize::MAX; pairs];
+    let mut at = 1;
+    for c in &clusters {
+        new_first[c[0]] = at;
+        at += 2 * c.len();
+    }
+    let mut out = nodes.to_vec();
+    for c in &clusters {
+        let base = new_first[c[0]];
+        for (s, &q) in c.iter().enumerate() {
+            for k in 0..2 {
+                let mut n = nodes[2 * q + 1 + k];
+                if let Some(cq) = child(&n) {
+                    // within the cluster: its slot; else a next band's top pair
+                    let below = match c.iter().position(|&x| x == cq) {
+                        Some(slot) => base + 2 * slot,
+                        None if cq < pairs && top[cq] => new_first[cq],
+                        None => {
+                            return Err(format!(
+                                "node {}'s children are neither in its cluster nor a top pair",
+                                2 * q + 1 + k
+                            ))
+                        }
+                    };
+                    n = KdNode::interior(n.axis(), n.split(), below as u32);
+                }
+                out[base + 2 * s + k] = n;
+            }
+        }
+    }
+    Ok(out)
+}

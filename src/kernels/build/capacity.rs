@@ -137,7 +137,8 @@ impl Buffers {
     /// Name and bytes of every buffer a build of `n` triangles with capacities `cap` allocates, in
     /// the order `new` creates them (`KdBuilder::memory_requirements` reports the same list).
     pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 17] {
-        let scan_len = cap.refs.max(n) as u64 + 1;
+        // (the treelet pass scans up to 4 pairs a level node's room: build_treelet_init.comp)
+        let scan_len = cap.refs.max(n).max(cap.level_nodes.saturating_mul(4)) as u64 + 1;
         // (+ 3: the block of position n, which a one-pass reference scan writes, and the last cell
         // or tile, which holds the counters of the kernels that run side by side, build_common.glsl)
         let blocks = scan_len.max(cap.level_nodes as u64 + 1) / BUILD_SCAN_BLOCK as u64 + 3;

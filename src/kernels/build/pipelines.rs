@@ -98,6 +98,10 @@ pub const TABLE: &[KernelSpec] = &[
     fixed!("build_subtree_end", 1),
     sized!("build_subtree_copy", BUILD_SUBTREE_WGS),
     fixed!("build_finish", 1),
+    fixed!("build_treelet_init", 1),
+    fixed!("scan2_p1_treelet", 256),
+    fixed!("build_treelet_write", 256),
+    fixed!("build_treelet_copy", 256),
     fixed!("scan2_p1", 256),
     fixed!("scan2_p2", 256),
     fixed!("scan2_p3", 256),
@@ -207,6 +211,9 @@ pub struct BuildKernels {
     pub(crate) subtree_end: Kernel,
     subtree_copy: SizedKernel,
     pub(crate) finish: Kernel,
+    /// the treelet order (`Tuning::treelets`): its extent, the clusters' scan (pass 1), the write
+    /// and the copy back
+    pub(crate) treelet: [Kernel; 4],
     /// the leaf-ordered triangles, after the build
     pub(crate) leaf_tris: Kernel,
     pub(crate) scan2: [Kernel; 3],
@@ -291,6 +298,12 @@ impl BuildKernels {
             subtree_end: k("build_subtree_end")?,
             subtree_copy: sized("build_subtree_copy")?,
             finish: k("build_finish")?,
+            treelet: [
+                k("build_treelet_init")?,
+                k("scan2_p1_treelet")?,
+                k("build_treelet_write")?,
+                k("build_treelet_copy")?,
+            ],
             leaf_tris: k("leaf_tris")?,
             scan2: [k("scan2_p1")?, k("scan2_p2")?, k("scan2_p3")?],
             scan4: [k("scan4_p1")?, k("scan4_p2")?, k("scan4_p3")?],

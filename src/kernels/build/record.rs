@@ -20,7 +20,8 @@
 //!
 //! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles, compact and
 //! level_init (one barrier after both). After them, with the subtree pass: subtree count, a scan
-//! of the roots, subtree_end, subtree copy; then finish (the header). A timestamp follows each
+//! of the roots, subtree_end, subtree copy; with `Tuning::treelets` the treelet order
+//! (build_treelet.glsl: init, a scan of the clusters, write, copy); then finish (the header). A timestamp follows each
 //! level pass.
 //!
 //! The level test harness (test-hooks, `harness.rs`) records the same passes through `Level`, one
@@ -339,6 +340,20 @@ pub(crate) fn record(
         level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
         level.direct(cmd, &k.subtree_end, &s0, &push, 1, true);
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, true);
+    }
+    if plan.tuning.treelets {
+        // the treelet order: its extent (none after an overflow, or where the scratch is short),
+        // a scan of the top pairs' cluster sizes (at most `pair_cap` pairs: Buffers::sizes),
+        // write, copy back
+        let pair_cap = cap.refs.max(cap.level_nodes.saturating_mul(4));
+        let p_pairs = level.scan_push(BuildPush { n_source: 4, ..push }, pair_cap);
+        let [init, scan, write, copy] = &k.treelet;
+        level.direct(cmd, init, &s0, &push, 1, true);
+        level.indirect(cmd, scan, &s0, &p_pairs, BuildState::DISP_REFS_SCAN, true);
+        let pairs = Groups::Indirect(BuildState::DISP_REFS_SCAN);
+        level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_pairs, pair_cap, pairs);
+        level.indirect(cmd, write, &s0, &push, BuildState::DISP_REFS, true);
+        level.indirect(cmd, copy, &s0, &push, BuildState::DISP_REFS, true);
     }
     level.direct(cmd, &k.finish, &s0, &push, 1, true);
     ts.write(cmd, timestamp_count(levels, phases) - 1);

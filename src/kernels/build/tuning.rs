@@ -84,6 +84,11 @@ pub struct Tuning {
     /// off (`coarse-ts`): the build's start and end only. `bench` and `stats` turn it on for a
     /// build of their own where a row has it off (`phase-ts`: on for every build).
     pub phase_timestamps: bool,
+    /// After the levels (and the subtree pass), the levels' nodes in treelet order: each sibling
+    /// pair on a level 1 mod 3 with its descendant pairs two levels down next to each other (at
+    /// most 14 nodes, 112 bytes), so that a ray's next nodes tend to lie in the line it loaded;
+    /// off (`level-order`): a level's nodes in a row. The same tree up to numbering.
+    pub treelets: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -121,6 +126,8 @@ const H100: Tuning = Tuning {
     // (nineteenth session, H200: a timestamp after each pass cost 2-6% of every build; `bench`
     // and `stats` take the phase times from a build of their own)
     phase_timestamps: false,
+    // (off until a device run measures it)
+    treelets: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -204,6 +211,10 @@ impl Tuning {
             self.phase_timestamps = false;
         } else if k == "phase-ts" {
             self.phase_timestamps = true;
+        } else if k == "treelets" {
+            self.treelets = true;
+        } else if k == "level-order" {
+            self.treelets = false;
         } else {
             return Ok(false);
         }
@@ -215,5 +226,5 @@ impl Tuning {
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
-         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts, phase-ts";
+         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order";
 }

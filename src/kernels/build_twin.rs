@@ -227,7 +227,7 @@ pub fn treelet_order(nodes: &[KdNode], level_counts: &[u32], level_nodes: usize)
         start.push(start.last().unwrap_or(&0) + c as usize);
     }
     // (the root and whole sibling pairs: an odd count, so every child pair below it is a pair)
-    if level_nodes > nodes.len() || level_nodes % 2 == 0 || start.last() != Some(&level_nodes) {
+    if level_nodes > nodes.len() || level_nodes.is_multiple_of(2) || start.last() != Some(&level_nodes) {
         return Err(format!(
             "{level_nodes} level nodes: not the levels' counts {level_counts:?} or more than the tree's"
         ));

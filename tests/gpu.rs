@@ -408,6 +408,16 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 assert_eq!(bits(&ff), bits(&hits), "{k:?}: the f64-free kernel is not the shipped one");
             }
             assert_eq!(a.check(k, &ff).mismatches, 0, "{k:?} FloatFloat");
+            // the f64 kernel (what ships on an H100 or H200), where the device was made with
+            // shaderFloat64 (.ci/run: a pass of this test with KDTREE_F64=1, which lavapipe takes)
+            if std::env::var("KDTREE_F64").is_ok_and(|v| v == "1") && g.ctx.is_cpu() {
+                assert!(g.ctx.float64_enabled(), "KDTREE_F64=1 did not enable lavapipe's shaderFloat64");
+            }
+            if g.ctx.float64_enabled() {
+                let (_, dh) = a.trace(&g, s, k, TraceVariant::F64, false, true).unwrap();
+                assert_eq!(a.check(k, &dh).mismatches, 0, "{k:?} F64");
+                assert!(std::env::var("KDTREE_NO_F64").is_err());
+            }
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
             // with the if-if loop, with the pop that loads nothing and at 128 and 256 threads a
             // workgroup (the same nodes in the same order, the same arithmetic)

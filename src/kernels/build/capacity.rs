@@ -37,6 +37,13 @@ pub struct Capacities {
 pub const LEVEL_MARGIN: u32 = 2;
 
 impl Capacities {
+    /// The sibling pairs the treelet pass can order (`Tuning::treelets`; build_treelet_init.comp
+    /// computes the same from the push constants): its scan's length, at least 4 a level node's
+    /// room (a tree's levels hold about 2 to 8 times their widest level's nodes).
+    pub(crate) fn treelet_pairs(&self) -> u32 {
+        self.refs.max(self.level_nodes.saturating_mul(4))
+    }
+
     /// Initial capacities for a build of `n` triangles with `p` (the subtree list only when the
     /// subtree pass is on).
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
@@ -137,8 +144,8 @@ impl Buffers {
     /// Name and bytes of every buffer a build of `n` triangles with capacities `cap` allocates, in
     /// the order `new` creates them (`KdBuilder::memory_requirements` reports the same list).
     pub(crate) fn sizes(n: u32, cap: &Capacities, bins: u32) -> [(&'static str, u64); 17] {
-        // (the treelet pass scans up to 4 pairs a level node's room: build_treelet_init.comp)
-        let scan_len = cap.refs.max(n).max(cap.level_nodes.saturating_mul(4)) as u64 + 1;
+        // (with room for the treelet pass's scan, whether or not the build runs it)
+        let scan_len = cap.treelet_pairs().max(n) as u64 + 1;
         // (+ 3: the block of position n, which a one-pass reference scan writes, and the last cell
         // or tile, which holds the counters of the kernels that run side by side, build_common.glsl)
         let blocks = scan_len.max(cap.level_nodes as u64 + 1) / BUILD_SCAN_BLOCK as u64 + 3;

@@ -21,8 +21,8 @@
 //! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles, compact and
 //! level_init (one barrier after both). After them, with the subtree pass: subtree count, a scan
 //! of the roots, subtree_end, subtree copy; with `Tuning::treelets` the treelet order
-//! (build_treelet.glsl: init, a scan of the clusters, write, copy); then finish (the header). A timestamp follows each
-//! level pass.
+//! (build_treelet.glsl: init, a scan of the clusters, write, copy); then finish (the header). With
+//! `Tuning::phase_timestamps` a timestamp follows each level pass.
 //!
 //! The level test harness (test-hooks, `harness.rs`) records the same passes through `Level`, one
 //! submission per pass, reading back what each wrote.
@@ -343,9 +343,8 @@ pub(crate) fn record(
     }
     if plan.tuning.treelets {
         // the treelet order: its extent (none after an overflow, or where the scratch is short),
-        // a scan of the top pairs' cluster sizes (at most `pair_cap` pairs: Buffers::sizes),
-        // write, copy back
-        let pair_cap = cap.refs.max(cap.level_nodes.saturating_mul(4));
+        // a scan of the top pairs' cluster sizes, write, copy back
+        let pair_cap = cap.treelet_pairs();
         let p_pairs = level.scan_push(BuildPush { n_source: 4, ..push }, pair_cap);
         let [init, scan, write, copy] = &k.treelet;
         level.direct(cmd, init, &s0, &push, 1, true);

@@ -195,9 +195,9 @@ pub(crate) fn f64_wanted(caps: &Caps) -> bool {
 
 /// Whether the trace kernel's f64 arithmetic (shear quotients and the hit distance's refinement in
 /// double precision) measurably pays on the device named `name`: GH100 (H100, H200: FP64 at half
-/// the FP32 rate), where it is 6-10% faster than the float-float one (BENCHMARKS.md, nineteenth
-/// session, H200). Elsewhere FP64 runs at 1/32-1/64 of FP32 or not at all, and the f64-free kernel
-/// ships.
+/// the FP32 rate), where it is 3-8% faster than the float-float one on primary and diffuse rays
+/// (shadow rays within 1%; BENCHMARKS.md, nineteenth session, H200). Elsewhere FP64 runs at
+/// 1/32-1/64 of FP32 or not at all, and the f64-free kernel ships.
 pub(crate) fn f64_trace_pays(name: &str) -> bool {
     name.contains("H100") || name.contains("H200")
 }

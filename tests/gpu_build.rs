@@ -537,7 +537,8 @@ fn smaller_compute_limits_pick_kernels_that_fit_or_name_every_unmet_limit() {
 fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
     // with maxStorageBufferRange capped at 128 KiB (the inputs still fit, most build arrays do
     // not), the build takes the `_bda` kernels and gives the same tree node for node: with the
-    // subtree pass and without, with the node scan by look-back and in three passes
+    // subtree pass and without, with the node scan by look-back and in three passes, in the
+    // treelet order
     use kdtree_vk::kernels::build::build_mesh;
     let Some(g) = gpu() else { return };
     if !g.ctx.buffer_device_address() {
@@ -553,6 +554,8 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
             t.subtrees = SubtreePass::Always;
             t.lookback_nodes = false
         }),
+        // (the treelet pass's scratch through its address too)
+        plan(|t| (t.subtrees, t.treelets) = (SubtreePass::Always, true)),
     ];
     for m in [scene("teapot.obj.gz"), scene("CornellBox-Sphere.obj.gz")] {
         for p in &plans {
@@ -576,7 +579,7 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
     let built = small.build(&m, BuilderKind::Gpu).unwrap();
     let e = small.render(&m, &built, &Camera::frame(&m.bounds(), 45.0, 1.0), 64, 64).err().unwrap().to_string();
     assert!(e.contains("maxStorageBufferRange"), "{e}");
-    println!("ROBUSTNESS | limits | build beyond maxStorageBufferRange (128 KiB) | 2 scenes x 3 plans | same trees");
+    println!("ROBUSTNESS | limits | build beyond maxStorageBufferRange (128 KiB) | 2 scenes x 4 plans | same trees");
 }
 
 #[test]

@@ -8,9 +8,12 @@ use kdtree_vk::scene::{self, Camera, Mesh};
 use kdtree_vk::BuilderKind;
 use rand::SeedableRng;
 
-/// The default parameters with the H100 row's tuning, edited.
+/// The default parameters with the H100 row's tuning, edited; the tiny split kernel and the
+/// subtree pass at the CPU row's 64 threads (the H100 row's 512 and 128 make every build of these
+/// tests several times slower on lavapipe; `the_split_kernels_workgroup_sizes_do_not_change_the_tree`
+/// builds at those sizes).
 fn plan(edit: impl FnOnce(&mut Tuning)) -> Plan {
-    let mut t = Tuning::default();
+    let mut t = Tuning { tiny_wg: 64, subtree_wg: 64, ..Tuning::default() };
     edit(&mut t);
     Plan::new(&Default::default(), &t, &[])
 }

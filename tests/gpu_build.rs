@@ -12,8 +12,10 @@ use rand::SeedableRng;
 /// subtree pass at the CPU row's 64 threads (the H100 row's 512 and 128 make every build of these
 /// tests several times slower on lavapipe; `the_split_kernels_workgroup_sizes_do_not_change_the_tree`
 /// builds at those sizes).
-fn plan(edit: impl FnOnce(&mut Tuning)) -> Plan {
-    let mut t = Tuning { tiny_wg: 64, subtree_wg: 64, ..Tuning::default() };
+fn plan(ctx: &kdtree_vk::vk::Context, edit: impl FnOnce(&mut Tuning)) -> Plan {
+    // (the row the device gets: the H100's workgroup sizes make these builds 2-3x slower on
+    // lavapipe; the workgroup-size test builds every size either way)
+    let mut t = Tuning::for_device(ctx);
     edit(&mut t);
     Plan::new(&Default::default(), &t, &[])
 }
@@ -89,7 +91,7 @@ fn two_gpu_builds_are_identical() {
         let m = scene(name);
         // with the subtree pass too: its placement comes from a scan, not from atomics
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
-            let p = plan(|t| t.subtrees = subtrees);
+            let p = plan(&g.ctx, |t| t.subtrees = subtrees);
             let a = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;
             let b = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;
             assert_eq!(a.nodes, b.nodes, "{name} ({subtrees:?}): nodes differ");
@@ -154,12 +156,13 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     #[cfg(feature = "test-hooks")]
     let (mut kept_all, mut kept_half) = (0, 0);
     for m in meshes {
-        let off = plan(|t| t.subtrees = SubtreePass::Never);
-        let on = plan(|t| t.subtrees = SubtreePass::Always);
+        let off = plan(&g.ctx, |t| t.subtrees = SubtreePass::Never);
+        let on = plan(&g.ctx, |t| t.subtrees = SubtreePass::Always);
         let (a, ga) = build_mesh(&g.ctx, g.kernels.build(), &m, &on).unwrap();
         let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
         #[allow(unused_mut)]
-        let mut others = vec![("st-deep", plan(|t| (t.subtrees, t.subtree_wide) = (SubtreePass::Always, false)))];
+        let mut others =
+            vec![("st-deep", plan(&g.ctx, |t| (t.subtrees, t.subtree_wide) = (SubtreePass::Always, false)))];
         // every other subtree falls back to the deep order after its frontier passes 2 nodes, and
         // is built again in the write pass (not kept)
         #[cfg(feature = "test-hooks")]
@@ -231,7 +234,7 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
     for m in meshes {
         for subtrees in [false, true] {
             let subtree_pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
-            let base = plan(|t| (t.subtrees, t.mid_refs) = (subtree_pass, 64));
+            let base = plan(&g.ctx, |t| (t.subtrees, t.mid_refs) = (subtree_pass, 64));
             let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let want_mid: u32 = winfo.level_stats.iter().map(|l| l[5]).sum();
             let want_group: u32 = winfo.level_stats.iter().map(|l| l[4]).sum();
@@ -287,7 +290,8 @@ fn the_split_sorts_through_registers_and_through_shared_memory_and_the_counting_
     meshes.push(shapes::voxel_terrain(14));
     for m in meshes {
         for mid_refs in [64, 256] {
-            let base = plan(|t| (t.mid_refs, t.subtrees, t.register_sort) = (mid_refs, SubtreePass::Never, true));
+            let base =
+                plan(&g.ctx, |t| (t.mid_refs, t.subtrees, t.register_sort) = (mid_refs, SubtreePass::Never, true));
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let (group, mid) = info.level_stats.iter().fold((0, 0), |(a, b), l| (a + l[4], b + l[5]));
             assert!(group > 0 && mid > 0, "{} mid={mid_refs}: {group} group and {mid} mid nodes", m.name);
@@ -330,7 +334,7 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
     for m in meshes {
         for (mid_refs, subtrees) in [(0, false), (64, false), (256, true)] {
             let subtree_pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
-            let base = plan(|t| {
+            let base = plan(&g.ctx, |t| {
                 *t = Tuning {
                     mid_refs,
                     subtrees: subtree_pass,
@@ -368,10 +372,10 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
         }
     }
     let bad_sizes = [
-        (plan(|t| t.split_wg = 100), "split_wg 100"),
-        (plan(|t| t.mid_wg = 32), "mid_wg 32"),
-        (plan(|t| t.tiny_wg = 128), "tiny_wg 128"),
-        (plan(|t| (t.subtrees, t.subtree_wg) = (SubtreePass::Always, 16)), "subtree_wg 16"),
+        (plan(&g.ctx, |t| t.split_wg = 100), "split_wg 100"),
+        (plan(&g.ctx, |t| t.mid_wg = 32), "mid_wg 32"),
+        (plan(&g.ctx, |t| t.tiny_wg = 128), "tiny_wg 128"),
+        (plan(&g.ctx, |t| (t.subtrees, t.subtree_wg) = (SubtreePass::Always, 16)), "subtree_wg 16"),
     ];
     for (bad, what) in bad_sizes {
         let err = build_mesh(&g.ctx, g.kernels.build(), &scene::default_scene::mesh(), &bad)
@@ -392,7 +396,7 @@ fn the_lookback_scan_builds_the_tree_the_three_pass_scans_build() {
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 8000)]);
     for m in meshes {
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
-            let base = plan(|t| (t.subtrees, t.lookback_nodes) = (subtrees, false));
+            let base = plan(&g.ctx, |t| (t.subtrees, t.lookback_nodes) = (subtrees, false));
             let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             // the knob reached the GPU: one tile per 1024 nodes a level, none without it
             assert_eq!(winfo.lookback_tiles, 0, "{}: the 3-pass build took look-back tickets", m.name);
@@ -422,10 +426,14 @@ fn the_one_pass_reference_scan_builds_the_tree_the_two_pass_scan_builds() {
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 8000)]);
     for m in meshes {
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
-            let (want, _) =
-                build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|t| (t.subtrees, t.one_pass_refs) = (subtrees, false)))
-                    .unwrap();
-            let one = plan(|t| (t.subtrees, t.one_pass_refs) = (subtrees, true));
+            let (want, _) = build_mesh(
+                &g.ctx,
+                g.kernels.build(),
+                &m,
+                &plan(&g.ctx, |t| (t.subtrees, t.one_pass_refs) = (subtrees, false)),
+            )
+            .unwrap();
+            let one = plan(&g.ctx, |t| (t.subtrees, t.one_pass_refs) = (subtrees, true));
             let (got, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &one).unwrap();
             let what = format!("{}: {subtrees:?}, the reference scan in one pass", m.name);
             assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
@@ -442,9 +450,9 @@ fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let m = scene("teapot.obj.gz"); // about 1000 nodes a level at the widest: tiles wait
-    let base = plan(|t| t.lookback_nodes = false);
+    let base = plan(&g.ctx, |t| t.lookback_nodes = false);
     let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-    let mut stall = plan(|t| t.lookback_nodes = true);
+    let mut stall = plan(&g.ctx, |t| t.lookback_nodes = true);
     stall.test.scan_stall = true;
     let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &stall).unwrap();
     assert_eq!(info.retries, winfo.retries + 1, "the stalled build should re-run exactly once");
@@ -462,7 +470,7 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
     let m = scene("teapot.obj.gz");
     for subtrees in [false, true] {
-        let p = plan(|t| t.subtrees = if subtrees { SubtreePass::Always } else { SubtreePass::Never });
+        let p = plan(&g.ctx, |t| t.subtrees = if subtrees { SubtreePass::Always } else { SubtreePass::Never });
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
         let small = Capacities {
             refs: 16384,
@@ -504,7 +512,7 @@ fn smaller_compute_limits_pick_kernels_that_fit_or_name_every_unmet_limit() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     use kdtree_vk::kernels::Kernels;
-    let p = plan(|t| t.subtrees = SubtreePass::Always);
+    let p = plan(&g.ctx, |t| t.subtrees = SubtreePass::Always);
     let capped = g.ctx.with_compute_limits(32 * 1024, 256);
     let k = Kernels::new(&capped).unwrap();
     for m in [scene("teapot.obj.gz"), scene::default_scene::mesh()] {
@@ -551,14 +559,14 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
     }
     let capped = g.ctx.with_storage_range_limit(128 * 1024);
     let plans = [
-        plan(|_| {}),
-        plan(|t| t.subtrees = SubtreePass::Always),
-        plan(|t| {
+        plan(&g.ctx, |_| {}),
+        plan(&g.ctx, |t| t.subtrees = SubtreePass::Always),
+        plan(&g.ctx, |t| {
             t.subtrees = SubtreePass::Always;
             t.lookback_nodes = false
         }),
         // (the treelet pass's scratch through its address too)
-        plan(|t| (t.subtrees, t.treelets) = (SubtreePass::Always, true)),
+        plan(&g.ctx, |t| (t.subtrees, t.treelets) = (SubtreePass::Always, true)),
     ];
     for m in [scene("teapot.obj.gz"), scene("CornellBox-Sphere.obj.gz")] {
         for p in &plans {
@@ -592,8 +600,9 @@ fn coarse_timestamps_time_the_same_build() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let m = scene("suzanne.obj.gz");
-    let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|t| t.phase_timestamps = true)).unwrap();
-    let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(|t| t.phase_timestamps = false)).unwrap();
+    let (want, winfo) =
+        build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.phase_timestamps = true)).unwrap();
+    let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.phase_timestamps = false)).unwrap();
     assert_eq!((got.nodes, got.refs), (want.nodes, want.refs), "coarse timestamps changed the tree");
     assert!(winfo.times.phases.split_ms > 0.0 && winfo.times.levels.len() > 1, "{:?}", winfo.times);
     assert!(info.times.total_ms > 0.0 && info.times.phases.split_ms == 0.0 && info.times.levels.is_empty());
@@ -610,7 +619,7 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
         let m = scene(name);
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
             let what = format!("{name}, {subtrees:?}");
-            let p = plan(|t| t.subtrees = subtrees);
+            let p = plan(&g.ctx, |t| t.subtrees = subtrees);
             let (want, first) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
             let full = first.times.recorded_levels;
             let used = first.level_stats.len() as u32;
@@ -658,12 +667,14 @@ fn the_two_pass_scans_build_the_tree_the_three_pass_scans_build() {
         (scene("teapot.obj.gz"), false),
         (shapes::random_soup(&mut rng, 3000), false),
         (scene("CornellBox-Sphere.obj.gz"), false),
-        (shapes::random_soup(&mut rng, 40_000), true),
+        // (69k triangles: a capacity beyond SHORT; a 40k random soup of large, overlapping
+        // triangles took 2 minutes a build on lavapipe)
+        (scene("stanford-bunny.obj.gz"), true),
     ];
     for (m, long) in meshes {
         let n = m.triangle_count() as u32;
         for (subtrees, lookback) in [(SubtreePass::Never, true), (SubtreePass::Always, false)] {
-            let base = plan(|t| (t.subtrees, t.lookback_nodes, t.two_pass_scans) = (subtrees, lookback, false));
+            let base = plan(&g.ctx, |t| (t.subtrees, t.lookback_nodes, t.two_pass_scans) = (subtrees, lookback, false));
             let mut short = base;
             short.tuning.two_pass_scans = true;
             let cap = Capacities::for_build(n, &short);
@@ -691,12 +702,20 @@ fn the_treelet_order_is_the_levels_tree_renumbered_as_its_cpu_twin_does() {
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12)]);
     for m in &meshes {
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
-            let (a, info) =
-                build_mesh(&g.ctx, g.kernels.build(), m, &plan(|t| (t.subtrees, t.treelets) = (subtrees, false)))
-                    .unwrap();
-            let (b, _) =
-                build_mesh(&g.ctx, g.kernels.build(), m, &plan(|t| (t.subtrees, t.treelets) = (subtrees, true)))
-                    .unwrap();
+            let (a, info) = build_mesh(
+                &g.ctx,
+                g.kernels.build(),
+                m,
+                &plan(&g.ctx, |t| (t.subtrees, t.treelets) = (subtrees, false)),
+            )
+            .unwrap();
+            let (b, _) = build_mesh(
+                &g.ctx,
+                g.kernels.build(),
+                m,
+                &plan(&g.ctx, |t| (t.subtrees, t.treelets) = (subtrees, true)),
+            )
+            .unwrap();
             let counts: Vec<u32> = info.level_stats.iter().map(|l| l[0]).collect();
             let level_nodes = counts.iter().sum::<u32>() as usize;
             let want = treelet_order(&a.nodes, &counts, level_nodes).unwrap();

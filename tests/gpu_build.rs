@@ -8,13 +8,11 @@ use kdtree_vk::scene::{self, Camera, Mesh};
 use kdtree_vk::BuilderKind;
 use rand::SeedableRng;
 
-/// The default parameters with the H100 row's tuning, edited; the tiny split kernel and the
-/// subtree pass at the CPU row's 64 threads (the H100 row's 512 and 128 make every build of these
-/// tests several times slower on lavapipe; `the_split_kernels_workgroup_sizes_do_not_change_the_tree`
-/// builds at those sizes).
+/// The default parameters with the tuning row `ctx`'s device gets (lavapipe's on lavapipe: the
+/// H100's workgroup sizes make these builds 2-3x slower there), edited. The H100 row's choices are
+/// built where a test names them: the workgroup-size test at 512 and 128, the one-pass reference
+/// scan in its own test and through addresses.
 fn plan(ctx: &kdtree_vk::vk::Context, edit: impl FnOnce(&mut Tuning)) -> Plan {
-    // (the row the device gets: the H100's workgroup sizes make these builds 2-3x slower on
-    // lavapipe; the workgroup-size test builds every size either way)
     let mut t = Tuning::for_device(ctx);
     edit(&mut t);
     Plan::new(&Default::default(), &t, &[])
@@ -549,7 +547,7 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
     // with maxStorageBufferRange capped at 128 KiB (the inputs still fit, most build arrays do
     // not), the build takes the `_bda` kernels and gives the same tree node for node: with the
     // subtree pass and without, with the node scan by look-back and in three passes, in the
-    // treelet order
+    // treelet order, with the one-pass reference scan
     use kdtree_vk::kernels::build::build_mesh;
     let Some(g) = gpu() else { return };
     if !g.ctx.buffer_device_address() {
@@ -567,6 +565,8 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
         }),
         // (the treelet pass's scratch through its address too)
         plan(&g.ctx, |t| (t.subtrees, t.treelets) = (SubtreePass::Always, true)),
+        // (the H100 row's one-pass reference scan and shared-memory sort, whatever the device's row)
+        plan(&g.ctx, |t| (t.subtrees, t.one_pass_refs, t.register_sort) = (SubtreePass::Always, true, false)),
     ];
     for m in [scene("teapot.obj.gz"), scene("CornellBox-Sphere.obj.gz")] {
         for p in &plans {

@@ -5,8 +5,9 @@
 //! triangle lying flat in the split plane goes to both children, where any traversal finds it. A
 //! triangle that only touches the plane goes to the side it lies on (no duplication along shared
 //! edges of a grid). The sweep counts exactly what the classification does.
-//! Leaves where no split beats the leaf cost (with pbrt's three bad refines), or at the depth cap.
-use super::{default_max_depth, KdNode, KdTree, SahCosts};
+//! Leaves where no split beats the leaf cost (with pbrt's three bad refines), nodes of at most
+//! `DEFAULT_MAX_LEAF_REFS` references, or at the depth cap.
+use super::{default_max_depth, KdNode, KdTree, SahCosts, DEFAULT_MAX_LEAF_REFS};
 use crate::scene::{Aabb, Mesh};
 
 #[derive(Clone, Copy, Debug)]
@@ -22,7 +23,7 @@ pub struct CpuBuildParams {
 
 impl Default for CpuBuildParams {
     fn default() -> Self {
-        CpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: 1 }
+        CpuBuildParams { costs: SahCosts::default(), max_depth: None, max_leaf_refs: DEFAULT_MAX_LEAF_REFS as usize }
     }
 }
 

@@ -10,7 +10,7 @@
 //!
 //! `Plan` is the three resolved for one build: what `record` reads.
 use crate::gpu_types::*;
-use crate::kdtree::{default_max_depth, SahCosts};
+use crate::kdtree::{default_max_depth, SahCosts, DEFAULT_MAX_LEAF_REFS};
 use crate::{Error, Result};
 use std::str::FromStr;
 
@@ -70,7 +70,8 @@ pub struct BuildParams {
     pub quality: Quality,
     /// SAH cost constants (traversal, intersection, empty bonus).
     pub costs: SahCosts,
-    /// Nodes of at most this many references become leaves (1..=64).
+    /// Nodes of at most this many references become leaves (1..=64; `DEFAULT_MAX_LEAF_REFS` in
+    /// every preset).
     pub max_leaf_refs: u32,
     /// Maximum depth (None: pbrt's 8 + 1.3 log2 n).
     pub max_depth: Option<u32>,
@@ -85,7 +86,7 @@ impl Default for BuildParams {
 impl BuildParams {
     /// The parameters of a preset.
     pub fn preset(quality: Quality) -> BuildParams {
-        BuildParams { quality, costs: SahCosts::default(), max_leaf_refs: 1, max_depth: None }
+        BuildParams { quality, costs: SahCosts::default(), max_leaf_refs: DEFAULT_MAX_LEAF_REFS, max_depth: None }
     }
 
     /// `Error::Invalid` for parameters the builder cannot honour.

@@ -126,7 +126,8 @@ const H100: Tuning = Tuning {
     // (nineteenth session, H200: a timestamp after each pass cost 2-6% of every build; `bench`
     // and `stats` take the phase times from a build of their own)
     phase_timestamps: false,
-    // (off until a device run measures it)
+    // (twenty-first session, H200: traces within 2% of the levels' order, builds 0.05-0.15 ms
+    // slower)
     treelets: false,
 };
 

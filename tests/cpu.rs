@@ -246,7 +246,7 @@ fn reference_cull_is_exact() {
 }
 
 #[test]
-fn the_subtree_pass_runs_for_large_and_one_subtree_scenes_unless_a_knob_says_otherwise() {
+fn the_subtree_pass_runs_for_every_scene_unless_a_knob_says_otherwise() {
     use kdtree_vk::bench::parse_config;
     use kdtree_vk::kernels::build::expert::{Plan, SubtreePass, Tuning};
     let plan = |c: &str| {
@@ -254,26 +254,13 @@ fn the_subtree_pass_runs_for_large_and_one_subtree_scenes_unless_a_knob_says_oth
         let e = c.expert_over(Tuning::default());
         Plan::new(&c.build, &e.tuning, &e.ablations)
     };
-    let SubtreePass::FromTriangles(auto) = Tuning::default().subtrees else {
-        panic!("the H100 row runs it from a scene size on")
-    };
-    let d = plan("balanced");
-    assert!(
-        !d.subtree_pass(auto - 1) && d.subtree_pass(auto) && d.subtree_pass(10_000_000),
-        "default: from {auto} triangles on"
-    );
-    // and for a scene that is one subtree (its root the only subtree root)
-    use kdtree_vk::gpu_types::BUILD_SUBTREE_MAX;
-    assert!(d.subtree_pass(34) && d.subtree_pass(BUILD_SUBTREE_MAX) && !d.subtree_pass(BUILD_SUBTREE_MAX + 1));
-    assert!(plan("balanced,subtree").subtree_pass(100), "subtree: every scene");
-    for off in ["balanced,no-subtree", "fast,no-small-path"] {
-        assert!(!plan(off).subtree_pass(10_000_000), "{off}: no scene");
+    assert_eq!(Tuning::default().subtrees, SubtreePass::Always, "the H100 row runs it for every scene");
+    // the presets keep it, and `subtree` asks for it
+    for c in ["fast", "balanced", "high", "balanced,subtree", "balanced,no-subtree,subtree"] {
+        assert!(plan(c).subtree_pass(), "{c}: on");
     }
-    // the presets keep the scene-size rule
-    for preset in ["fast", "balanced", "high"] {
-        let p = plan(preset);
-        assert_eq!((p.subtree_pass(auto - 1), p.subtree_pass(auto)), (false, true), "{preset}");
-        assert!(p.subtree_pass(BUILD_SUBTREE_MAX), "{preset}");
+    for off in ["balanced,no-subtree", "fast,no-small-path", "balanced,subtree,no-subtree"] {
+        assert!(!plan(off).subtree_pass(), "{off}: off");
     }
     // every ablation parses by its name, and an unknown knob's error lists them all
     for a in kdtree_vk::kernels::build::expert::Ablation::ALL {

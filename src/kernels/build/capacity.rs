@@ -48,7 +48,7 @@ impl Capacities {
     /// subtree pass is on).
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
         let c = Capacities { levels: p.levels(n), bin_levels: p.levels(n), ..Self::for_triangles(n) };
-        if p.subtree_pass(n) {
+        if p.subtree_pass() {
             // with the subtree pass the levels keep only the nodes too large for it: the widest
             // level of the dragon held 10.9k nodes, of terrain:1000000 12.0k (refs / 560 and / 585 of
             // these capacities); refs / 64 leaves an 8x margin (an overflow re-runs larger) and

@@ -338,7 +338,7 @@ impl passes::LevelInput<'_> {
             ctx.transfer_to_compute(cmd);
             Ok(())
         })?;
-        let chosen = k.choose(ctx, &plan, n)?;
+        let chosen = k.choose(ctx, &plan)?;
         let level = Level { ctx, k, chosen: &chosen, plan: &plan, state: &b.state, push };
         let mut out = LevelOutputs::default();
         // the build's passes, one submission each, reading back what each wrote

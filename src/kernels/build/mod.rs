@@ -11,9 +11,9 @@
 //! * `harness` (feature `test-hooks`): single passes and one level, for the tests against the CPU
 //!   twins.
 //!
-//! With the subtree pass (`SubtreePass`: on the H100's row scenes of 120k triangles or more, and
-//! scenes of at most `BUILD_SUBTREE_MAX`), a node of at most `BUILD_SUBTREE_MAX` references is a
-//! leaf for the levels and goes on the subtree list; after the last level one workgroup builds
+//! With the subtree pass (`SubtreePass`: on in the H100's row for every scene), a node of at most
+//! `BUILD_SUBTREE_MAX` references is a leaf for the levels and goes on the subtree list; after the
+//! last level one workgroup builds
 //! each one's whole subtree (count, scan, copy: deterministic placement after the levels' nodes
 //! and leaf references).
 //!

@@ -225,9 +225,9 @@ impl Plan {
         self.params.max_depth.unwrap_or_else(|| default_max_depth(n as usize)).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1
     }
 
-    /// Whether a build of `n` triangles runs the subtree pass.
-    pub fn subtree_pass(&self, n: u32) -> bool {
-        !self.no_small_path && self.tuning.subtrees.runs(n)
+    /// Whether a build runs the subtree pass.
+    pub fn subtree_pass(&self) -> bool {
+        !self.no_small_path && self.tuning.subtrees.runs()
     }
 
     /// Nodes of at most this many references are split by one thread each.
@@ -245,8 +245,8 @@ impl Plan {
 
     /// Whether the mid split kernel can have nodes: not when the subtree pass takes every node it
     /// would (its nodes are subtree roots then).
-    pub(crate) fn mid_kernel_runs(&self, n: u32) -> bool {
-        !self.subtree_pass(n) || self.mid_refs() > BUILD_SUBTREE_MAX
+    pub(crate) fn mid_kernel_runs(&self) -> bool {
+        !self.subtree_pass() || self.mid_refs() > BUILD_SUBTREE_MAX
     }
 
     /// Whether the level's reference scan runs in one dispatch (`Tuning::one_pass_refs`): only
@@ -256,13 +256,13 @@ impl Plan {
         self.tuning.one_pass_refs && self.tuning.two_pass_scans && self.tuning.lookback_nodes
     }
 
-    pub(crate) fn flags(&self, n: u32) -> u32 {
+    pub(crate) fn flags(&self) -> u32 {
         let mut f = 0;
         f |= if self.one_pass_refs() { BUILD_FLAG_REFS_ONE_PASS } else { 0 };
         f |= if self.no_empty_cut { BUILD_FLAG_NO_EMPTY_CUT } else { 0 };
         f |= if self.no_termination { BUILD_FLAG_NO_TERMINATION } else { 0 };
         f |= if self.no_zero_skip { BUILD_FLAG_NO_ZERO_SKIP } else { 0 };
-        f |= if self.subtree_pass(n) { 0 } else { BUILD_FLAG_NO_SUBTREE };
+        f |= if self.subtree_pass() { 0 } else { BUILD_FLAG_NO_SUBTREE };
         f |= if self.tuning.subtree_wide { 0 } else { BUILD_FLAG_SUBTREE_DEEP };
         #[cfg(feature = "test-hooks")]
         {

@@ -354,8 +354,8 @@ impl Chosen<'_> {
 }
 
 impl BuildKernels {
-    /// The pipelines `plan` chooses for a build of `n` triangles.
-    pub(crate) fn choose(&self, ctx: &Context, plan: &Plan, n: u32) -> Result<Chosen<'_>> {
+    /// The pipelines `plan` chooses for a build.
+    pub(crate) fn choose(&self, ctx: &Context, plan: &Plan) -> Result<Chosen<'_>> {
         let t = &plan.tuning;
         let b = self.binned(plan.bins)?;
         #[allow(unused_mut)]
@@ -372,7 +372,7 @@ impl BuildKernels {
                 node_counts_lb = &self.test_node_counts_lb;
             }
         }
-        let subtree = if plan.subtree_pass(n) {
+        let subtree = if plan.subtree_pass() {
             Some((count.get(ctx, t.subtree_wg, "subtree_wg")?, copy.get(ctx, t.subtree_wg, "subtree_wg")?))
         } else {
             None

@@ -77,7 +77,7 @@ pub(crate) fn push_constants(
         cost_traversal: c.traversal as f32,
         cost_intersect: c.intersect as f32,
         empty_bonus: c.empty_bonus as f32,
-        flags: plan.flags(n),
+        flags: plan.flags(),
         vertex_count,
         tiny_refs: plan.tiny_refs(),
         cap_subtrees: cap.subtrees,
@@ -222,7 +222,7 @@ impl Level<'_> {
                 // pass taking every node the mid kernel would, its list is empty: not recorded.
                 self.indirect(cmd, self.chosen.split_tiny, set, push, BuildState::DISP_NODES, false);
                 self.indirect(cmd, self.chosen.split, set, push, BuildState::DISP_SPLIT_WG, false);
-                if self.plan.mid_kernel_runs(push.tri_count) {
+                if self.plan.mid_kernel_runs() {
                     self.indirect(cmd, self.chosen.split_mid, set, push, BuildState::DISP_SPLIT_MID, false);
                 }
                 self.sync(cmd);
@@ -288,7 +288,7 @@ pub(crate) fn record(
     ts: &Timestamps,
 ) -> Result<([u32; 4], [&'static str; 2])> {
     let n = input.tri_count;
-    let chosen = k.choose(ctx, plan, n)?;
+    let chosen = k.choose(ctx, plan)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
     let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n));
     let level = Level { ctx, k, chosen: &chosen, plan, state: &b.state, push };

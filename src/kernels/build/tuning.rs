@@ -9,10 +9,6 @@ use crate::vk::Context;
 /// levels, instead of the levels going on down to the leaves).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SubtreePass {
-    /// For scenes of at least this many triangles, and for scenes small enough to be one subtree
-    /// (at most `BUILD_SUBTREE_MAX` triangles: the root is the only subtree root and no level but
-    /// the first runs).
-    FromTriangles(u32),
     /// For every scene.
     Always,
     /// Never.
@@ -20,12 +16,8 @@ pub enum SubtreePass {
 }
 
 impl SubtreePass {
-    pub(crate) fn runs(self, n: u32) -> bool {
-        match self {
-            SubtreePass::FromTriangles(t) => n >= t || n <= BUILD_SUBTREE_MAX,
-            SubtreePass::Always => true,
-            SubtreePass::Never => false,
-        }
+    pub(crate) fn runs(self) -> bool {
+        self == SubtreePass::Always
     }
 }
 
@@ -93,11 +85,11 @@ pub struct Tuning {
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
 /// threads, mid split 128, subtree pass 64, tiny nodes up to 16 references, the mid kernel up to
-/// 256, the node scan by look-back, the subtree pass from 120k triangles (nineteenth session,
-/// H200, since it runs a level at a time: the 203k res2 -21%, the 871k dragon -23%; the 66k sponza
-/// +15% and the 69k bunny +20%: 120k lies between, geometrically) and for
-/// scenes that are one subtree (the 34-triangle Cornell box: a third of the levels' build time on
-/// the H200, eleventh session); the sort all through shared memory (thirteenth session). Eight
+/// 256, the node scan by look-back, the subtree pass for every scene (twenty-first session, H100,
+/// with leaves of up to 8 references: sponza -17%, the bunny -15%, suzanne -27%, the Cornell
+/// sphere -29%, the teapot -11%, the scenes that had it unchanged; with leaves of one it had cost
+/// sponza 15% and the bunny 20%, nineteenth session, so it ran only from 120k triangles and for
+/// scenes that are one subtree); the sort all through shared memory (thirteenth session). Eight
 /// lanes a tiny node (`twg=512`), the reference scan in one pass, the node scan beside it, the
 /// subtree pass at 128 threads and no timestamp between a level's passes (nineteenth session,
 /// H200: each measured against its alternative in one run); the counting mid kernel off (res2
@@ -114,7 +106,7 @@ const H100: Tuning = Tuning {
     tiny_wg: 512,
     mid_refs: 256,
     lookback_nodes: true,
-    subtrees: SubtreePass::FromTriangles(120_000),
+    subtrees: SubtreePass::Always,
     two_pass_scans: true,
     node_scan_beside: true,
     // (nineteenth session, H200: 4-6% faster builds on every scene)

@@ -84,8 +84,8 @@ pub struct Tuning {
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
-/// threads, mid split 128, subtree pass 64, tiny nodes up to 16 references, the mid kernel up to
-/// 256, the node scan by look-back, the subtree pass for every scene (twenty-first session, H100,
+/// threads, mid split 256 (twenty-first session; 128 before), tiny nodes up to 16 references,
+/// the mid kernel up to 256, the node scan by look-back, the subtree pass for every scene (twenty-first session, H100,
 /// with leaves of up to 8 references: sponza -17%, the bunny -15%, suzanne -27%, the Cornell
 /// sphere -29%, the teapot -11%, the scenes that had it unchanged; with leaves of one it had cost
 /// sponza 15% and the bunny 20%, nineteenth session, so it ran only from 120k triangles and for
@@ -98,7 +98,9 @@ pub struct Tuning {
 /// order before it).
 const H100: Tuning = Tuning {
     split_wg: 512,
-    mid_wg: 128,
+    // (twenty-first session, H100, with the subtree pass for every scene: 256 against 128, suzanne
+    // -6%, the Cornell sphere -5%, the teapot -4%, res2 and sponza -1 to -2%, the dragon equal)
+    mid_wg: 256,
     // (nineteenth session, H200: the subtree pass 4.05 -> 3.14 ms on the dragon, 2.07 -> 1.77 on res2)
     subtree_wg: 128,
     tiny_refs: 16,
@@ -128,10 +130,17 @@ const H100: Tuning = Tuning {
 /// 25-58% slower on lavapipe: they add loads and a reduction and hide no latency where a workgroup
 /// is one CPU thread's loop).
 /// The reference scan in two passes there (seventeenth session: no difference beyond the noise on
-/// lavapipe); the subtree pass at 64 threads and a timestamp after each pass, as before the
-/// nineteenth session (neither measured there).
-const CPU: Tuning =
-    Tuning { register_sort: true, tiny_wg: 64, one_pass_refs: false, subtree_wg: 64, phase_timestamps: true, ..H100 };
+/// lavapipe); the subtree pass at 64 threads, the mid kernel at 128 and a timestamp after each
+/// pass, as before the nineteenth and twenty-first sessions (none measured there).
+const CPU: Tuning = Tuning {
+    register_sort: true,
+    tiny_wg: 64,
+    one_pass_refs: false,
+    subtree_wg: 64,
+    mid_wg: 128,
+    phase_timestamps: true,
+    ..H100
+};
 
 impl Default for Tuning {
     fn default() -> Self {

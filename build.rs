@@ -162,6 +162,9 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_wg256", &["trace.glsl"], &[LEAF, ("KD_TRACE_WG", "256")]),
     // (needs shaderFloat64: made only on a device created with it, `f64_wanted`)
     Variant("trace_f64", &["trace.glsl"], &[LEAF, ("KD_F64", "")]),
+    // the leaf loop loading the next triangle before testing this one, f64-free and f64
+    Variant("trace_prefetch", &["trace.glsl"], &[LEAF, ("KD_LEAF_PREFETCH", "")]),
+    Variant("trace_f64_prefetch", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_LEAF_PREFETCH", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
     // the shadow-ray setup and the pixel colours of a two-level scene

@@ -477,8 +477,31 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
             if (first > ref_count || count > ref_count - first) return KD_FAULT;
             KD_COUNT_ADD(y, 1u);
             KD_COUNT_ADD(z, count);
+#if defined(KD_LEAF_TRIS) && defined(KD_LEAF_PREFETCH)
+            // the next triangle's three cells are loaded before this one is tested, so a leaf's
+            // tests wait on one load's latency instead of one a triangle (the same tests in the same
+            // order: the same hits)
+            uint next_cell = 3u * (view.ref_base + first);
+            uvec4 n0 = uvec4(0u), n1 = uvec4(0u), n2 = uvec4(0u);
+            if (count > 0u) {
+                n0 = kd_leaf_tris[next_cell];
+                n1 = kd_leaf_tris[next_cell + 1u];
+                n2 = kd_leaf_tris[next_cell + 2u];
+            }
+#endif
             for (uint i = 0u; i < count; ++i) {
-#ifdef KD_LEAF_TRIS
+#if defined(KD_LEAF_TRIS) && defined(KD_LEAF_PREFETCH)
+                uvec4 c0 = n0, c1 = n1, c2 = n2;
+                if (i + 1u < count) {
+                    next_cell += 3u;
+                    n0 = kd_leaf_tris[next_cell];
+                    n1 = kd_leaf_tris[next_cell + 1u];
+                    n2 = kd_leaf_tris[next_cell + 2u];
+                }
+                uint prim = c0.w;
+                if (prim >= tri_count) return KD_FAULT;
+                vec3 v0 = uintBitsToFloat(c0.xyz), v1 = uintBitsToFloat(c1.xyz), v2 = uintBitsToFloat(c2.xyz);
+#elif defined(KD_LEAF_TRIS)
                 uint cell = 3u * (view.ref_base + first + i);
                 uvec4 c0 = kd_leaf_tris[cell];
                 uvec4 c1 = kd_leaf_tris[cell + 1u];

@@ -10,6 +10,8 @@
 //   KD_STACK_RECORD both children's records loaded where a ray visits both, the far one's on the
 //                  stack, so a pop loads nothing (the eighteenth session's loop; kdtree_trace.glsl)
 //   KD_TRACE_WG    threads a workgroup (64 by default; trace_wg128, trace_wg256)
+//   KD_LEAF_PREFETCH with KD_LEAF_TRIS, the next triangle of a leaf loaded before this one is
+//                  tested (kdtree_trace.glsl; trace_prefetch, trace_f64_prefetch)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
 //                  has them; trace.comp reads refs -> indices -> vertices)
 //   KD_COUNT       per-ray traversal counters into binding 6, or 7 after the leaf triangles

@@ -416,17 +416,22 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             if g.ctx.float64_enabled() {
                 let (_, dh) = a.trace(&g, s, k, TraceVariant::F64, false, true).unwrap();
                 assert_eq!(a.check(k, &dh).mismatches, 0, "{k:?} F64");
+                // with the next triangle loaded ahead: the same tests, so the same hits
+                let (_, dp) = a.trace(&g, s, k, TraceVariant::F64Prefetch, false, true).unwrap();
+                assert_eq!(bits(&dp), bits(&dh), "{k:?} F64Prefetch");
                 assert!(std::env::var("KDTREE_NO_F64").is_err());
             }
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
-            // with the if-if loop, with the pop that loads nothing and at 128 and 256 threads a
-            // workgroup (the same nodes in the same order, the same arithmetic)
+            // with the if-if loop, with the pop that loads nothing, at 128 and 256 threads a
+            // workgroup and with a leaf's next triangle loaded ahead (the same nodes in the same
+            // order, the same arithmetic)
             for v in [
                 TraceVariant::Refs,
                 TraceVariant::IfIf,
                 TraceVariant::Stacked,
                 TraceVariant::Wg128,
                 TraceVariant::Wg256,
+                TraceVariant::Prefetch,
             ] {
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
                 assert_eq!(bits(&rh), bits(&ff), "{k:?} {v:?}");

@@ -89,7 +89,8 @@ impl BenchConfig {
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap) and `isect=X` (the SAH's
-/// intersection cost: what changes the tree), `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|f64` (the
+/// intersection cost: what changes the tree),
+/// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|f64` (the
 /// trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s
 /// names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -121,10 +122,12 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "ff" => V::FloatFloat,
                 "wg128" => V::Wg128,
                 "wg256" => V::Wg256,
+                "prefetch" => V::Prefetch,
+                "f64prefetch" => V::F64Prefetch,
                 _ => {
                     return Err(format!(
                         "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
-                         wg256 or f64"
+                         wg256, prefetch, f64prefetch or f64"
                     ))
                 }
             };

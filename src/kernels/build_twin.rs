@@ -185,7 +185,8 @@ pub fn candidates(
     out
 }
 
-/// The split decision for one node, given its references and (large nodes) its bins.
+/// The split decision for one node, given its references and (large nodes) its bins, with leaves
+/// of one reference (the level harness's `max_leaf_refs`).
 pub fn decide(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<&[u32]>, max_depth: u32) -> Decision {
     let n = node.ref_count;
     let ext = [0, 1, 2].map(|a| (node.bmax[a] - node.bmin[a]).max(0.0));

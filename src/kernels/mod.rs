@@ -57,6 +57,8 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_wg128", 7, TP, 128),
     spec!("trace_wg256", 7, TP, 256),
     spec!("trace_f64", 7, TP, 64),
+    spec!("trace_prefetch", 7, TP, 64),
+    spec!("trace_f64_prefetch", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
     // two-level scenes: the trace, and the top level's build passes (`tlas`)
@@ -99,8 +101,9 @@ pub struct Kernels {
 }
 
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
-/// counting kernels, a slot each in `Kernels::variants`. (trace_f64 needs shaderFloat64.)
-const LAZY_TRACE: [&str; 10] = [
+/// counting kernels, a slot each in `Kernels::variants`. (trace_f64 and trace_f64_prefetch need
+/// shaderFloat64.)
+const LAZY_TRACE: [&str; 12] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -111,6 +114,8 @@ const LAZY_TRACE: [&str; 10] = [
     "trace_count",
     "trace_leaf_count",
     "trace_f64",
+    "trace_prefetch",
+    "trace_f64_prefetch",
 ];
 
 impl Kernels {
@@ -124,7 +129,7 @@ impl Kernels {
     pub fn trace_statistics(&self, ctx: &Context) -> Result<Vec<(&'static str, crate::vk::Statistics)>> {
         ["trace", "trace_leaf"]
             .into_iter()
-            .chain(LAZY_TRACE.into_iter().filter(|&n| n != "trace_f64" || ctx.float64_enabled()))
+            .chain(LAZY_TRACE.into_iter().filter(|&n| !n.starts_with("trace_f64") || ctx.float64_enabled()))
             .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
             .collect()
     }
@@ -132,10 +137,10 @@ impl Kernels {
     /// A trace kernel by name: the two shipped ones, or an ablation's or the counting kernels
     /// (`trace::trace_kernel` picks; these are made on first use).
     pub(crate) fn trace_named(&self, ctx: &Context, name: &str) -> Result<&Kernel> {
-        if name == "trace_f64" && !ctx.float64_enabled() {
+        if name.starts_with("trace_f64") && !ctx.float64_enabled() {
             return Err(crate::Error::Invalid(
-                "trace=f64 needs a device created with shaderFloat64 (KDTREE_F64=1, or a device whose shipped trace \
-                 is the f64 one, where the device offers it, without KDTREE_NO_F64=1)"
+                "trace=f64 and trace=f64prefetch need a device created with shaderFloat64 (KDTREE_F64=1, or a \
+                 device whose shipped trace is the f64 one, where the device offers it, without KDTREE_NO_F64=1)"
                     .into(),
             ));
         }

@@ -81,6 +81,11 @@ pub enum TraceVariant {
     Wg128,
     /// The same at 256.
     Wg256,
+    /// The f64-free kernel with the leaf loop loading the next triangle before it tests this one
+    /// (needs leaf triangles; against `FloatFloat`).
+    Prefetch,
+    /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
+    F64Prefetch,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
@@ -116,6 +121,8 @@ pub fn trace_kernel<'k>(
         (TraceVariant::FloatFloat, true, false) => "trace_ff",
         (TraceVariant::Wg128, true, false) => "trace_wg128",
         (TraceVariant::Wg256, true, false) => "trace_wg256",
+        (TraceVariant::Prefetch, true, false) => "trace_prefetch",
+        (TraceVariant::F64Prefetch, true, false) => "trace_f64_prefetch",
         (_, true, false) => "trace_leaf",
     };
     Ok((k.trace_named(ctx, name)?, leaf))

@@ -284,7 +284,10 @@ impl passes::LevelInput<'_> {
             subtrees: SubtreePass::Never,
             ..Tuning::default()
         };
-        let plan = Plan::new(&BuildParams::default(), &tuning, &[]).with_twin_bins();
+        // leaves of one reference, as `base_push` and the twin's `decide` (so that the split
+        // kernels are tested on nodes of 2-8 references too; the presets make those leaves)
+        let params = BuildParams { max_leaf_refs: 1, ..BuildParams::default() };
+        let plan = Plan::new(&params, &tuning, &[]).with_twin_bins();
         let b = Buffers::new(ctx, n, &cap, plan.bins, false)?;
         let verts = Buffer::from_slice(ctx, "v", mesh.flat_positions())?;
         let idx = Buffer::from_slice(ctx, "i", mesh.flat_indices())?;

@@ -162,16 +162,17 @@ fn stats_json_has_stable_keys() {
     }
     assert_eq!(v["triangles"], 968);
     assert!(v["sah_cost"].as_f64().unwrap() > 0.0);
-    // a builder configuration as bench takes it: the subtree pass, same tree, its roots counted
-    let (code, out2, err) = run(&["stats", p.to_str().unwrap(), "--json", "--config", "balanced,subtree"]);
+    // a builder configuration as bench takes it: without the subtree pass (shipped for every
+    // scene), the same tree, no subtree roots counted
+    let (code, out2, err) = run(&["stats", p.to_str().unwrap(), "--json", "--config", "balanced,no-subtree"]);
     assert_eq!(code, 0, "{err}");
     let w: serde_json::Value = serde_json::from_str(out2.trim()).unwrap();
     assert_eq!(w["sah_cost"], v["sah_cost"]);
     let roots = |x: &serde_json::Value| {
         x["level_stats"].as_array().unwrap().iter().map(|l| l[6].as_u64().unwrap()).sum::<u64>()
     };
-    assert_eq!(roots(&v), 0);
-    assert!(roots(&w) > 0, "{out2}");
+    assert!(roots(&v) > 0, "{out}");
+    assert_eq!(roots(&w), 0, "{out2}");
     let (code, _, err) = run(&["stats", p.to_str().unwrap(), "--config", "balanced,bogus"]);
     assert_ne!(code, 0);
     assert!(err.contains("unknown knob 'bogus'"), "{err}");

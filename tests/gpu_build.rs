@@ -5,7 +5,7 @@ use common::*;
 use kdtree_vk::kdtree::{check::check, sah};
 use kdtree_vk::kernels::build::expert::{Plan, SubtreePass, Tuning};
 use kdtree_vk::scene::{self, Camera, Mesh};
-use kdtree_vk::BuilderKind;
+use kdtree_vk::{BuildParams, BuilderKind};
 use rand::SeedableRng;
 
 /// The default parameters with the tuning row `ctx`'s device gets (lavapipe's on lavapipe: the
@@ -16,6 +16,20 @@ fn plan(ctx: &kdtree_vk::vk::Context, edit: impl FnOnce(&mut Tuning)) -> Plan {
     let mut t = Tuning::for_device(ctx);
     edit(&mut t);
     Plan::new(&Default::default(), &t, &[])
+}
+
+/// Leaves of one reference (pbrt's, the presets' before they made nodes of up to 8 leaves): the
+/// teapot's tree then has ~50k nodes and levels of ~1000, what the overflow, stall and
+/// range tests need to reach every capacity, a waiting look-back tile and a tree over 128 KiB.
+fn leaves_of_one() -> BuildParams {
+    BuildParams { max_leaf_refs: 1, ..Default::default() }
+}
+
+/// `plan` with leaves of one reference.
+fn plan_leaves_of_one(ctx: &kdtree_vk::vk::Context, edit: impl FnOnce(&mut Tuning)) -> Plan {
+    let mut t = Tuning::for_device(ctx);
+    edit(&mut t);
+    Plan::new(&leaves_of_one(), &t, &[])
 }
 
 #[cfg(not(feature = "test-hooks"))]
@@ -447,10 +461,11 @@ fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {
     // up; the build must flag it, re-run once without the look-back, and give the same tree
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
-    let m = scene("teapot.obj.gz"); // about 1000 nodes a level at the widest: tiles wait
-    let base = plan(&g.ctx, |t| t.lookback_nodes = false);
+    // about 1000 nodes a level at the widest, with leaves of one and no subtree pass: tiles wait
+    let m = scene("teapot.obj.gz");
+    let base = plan_leaves_of_one(&g.ctx, |t| (t.lookback_nodes, t.subtrees) = (false, SubtreePass::Never));
     let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-    let mut stall = plan(&g.ctx, |t| t.lookback_nodes = true);
+    let mut stall = plan_leaves_of_one(&g.ctx, |t| (t.lookback_nodes, t.subtrees) = (true, SubtreePass::Never));
     stall.test.scan_stall = true;
     let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &stall).unwrap();
     assert_eq!(info.retries, winfo.retries + 1, "the stalled build should re-run exactly once");
@@ -468,7 +483,8 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
     let m = scene("teapot.obj.gz");
     for subtrees in [false, true] {
-        let p = plan(&g.ctx, |t| t.subtrees = if subtrees { SubtreePass::Always } else { SubtreePass::Never });
+        let pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
+        let p = plan_leaves_of_one(&g.ctx, |t| t.subtrees = pass);
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
         let small = Capacities {
             refs: 16384,
@@ -584,10 +600,11 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
             check(&got, &m).unwrap();
         }
     }
-    // the capped context refuses to trace what it cannot bind, with a clear error
+    // the capped context refuses to trace what it cannot bind (the teapot's tree with leaves of
+    // one: 390 KiB of nodes), with a clear error
     let m = scene("teapot.obj.gz");
     let small = kdtree_vk::Gpu { ctx: capped.clone(), kernels: kdtree_vk::kernels::Kernels::new(&capped).unwrap() };
-    let built = small.build(&m, BuilderKind::Gpu).unwrap();
+    let built = small.build_with(&m, BuilderKind::Gpu, &leaves_of_one()).unwrap();
     let e = small.render(&m, &built, &Camera::frame(&m.bounds(), 45.0, 1.0), 64, 64).err().unwrap().to_string();
     assert!(e.contains("maxStorageBufferRange"), "{e}");
     println!("ROBUSTNESS | limits | build beyond maxStorageBufferRange (128 KiB) | 2 scenes x 4 plans | same trees");

@@ -30,9 +30,9 @@ impl Default for SahCosts {
 }
 
 /// Nodes of at most this many references become leaves, in every preset and in the CPU reference
-/// (pbrt splits down to one): on the H200 leaves of up to 8 traced 2-41% faster than pbrt's and
-/// built 5-26% faster on every shared scene but the dragon's diffuse rays (within 2%); 16 built
-/// faster still but traced slower again (BENCHMARKS.md, twenty-first session).
+/// (pbrt splits down to one): on the GPU a leaf's few more triangle tests cost less than the
+/// traversal steps and levels they save, so these trees build and trace faster; 16 traced slower
+/// again (BENCHMARKS.md, twenty-first session).
 pub const DEFAULT_MAX_LEAF_REFS: u32 = 8;
 
 /// The deepest tree the GPU traversal stack can walk, minus a margin.

@@ -85,11 +85,10 @@ pub struct Tuning {
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
 /// threads, mid split 256 (twenty-first session; 128 before), tiny nodes up to 16 references,
-/// the mid kernel up to 256, the node scan by look-back, the subtree pass for every scene (twenty-first session, H100,
-/// with leaves of up to 8 references: sponza -17%, the bunny -15%, suzanne -27%, the Cornell
-/// sphere -29%, the teapot -11%, the scenes that had it unchanged; with leaves of one it had cost
-/// sponza 15% and the bunny 20%, nineteenth session, so it ran only from 120k triangles and for
-/// scenes that are one subtree); the sort all through shared memory (thirteenth session). Eight
+/// the mid kernel up to 256, the node scan by look-back, the subtree pass for every scene
+/// (twenty-first session: with leaves of up to 8 references it pays on every scene; with leaves
+/// of one it ran only for large scenes and those that are one subtree); the sort all through
+/// shared memory (thirteenth session). Eight
 /// lanes a tiny node (`twg=512`), the reference scan in one pass, the node scan beside it, the
 /// subtree pass at 128 threads and no timestamp between a level's passes (nineteenth session,
 /// H200: each measured against its alternative in one run); the counting mid kernel off (res2
@@ -98,8 +97,8 @@ pub struct Tuning {
 /// order before it).
 const H100: Tuning = Tuning {
     split_wg: 512,
-    // (twenty-first session, H100, with the subtree pass for every scene: 256 against 128, suzanne
-    // -6%, the Cornell sphere -5%, the teapot -4%, res2 and sponza -1 to -2%, the dragon equal)
+    // (twenty-first session: with the subtree pass for every scene the mid kernel's nodes are
+    // those of 65-256 references, which 256 threads sweep faster)
     mid_wg: 256,
     // (nineteenth session, H200: the subtree pass 4.05 -> 3.14 ms on the dragon, 2.07 -> 1.77 on res2)
     subtree_wg: 128,
@@ -120,8 +119,7 @@ const H100: Tuning = Tuning {
     // (nineteenth session, H200: a timestamp after each pass cost 2-6% of every build; `bench`
     // and `stats` take the phase times from a build of their own)
     phase_timestamps: false,
-    // (twenty-first session, H200: traces within 2% of the levels' order, builds 0.05-0.15 ms
-    // slower)
+    // (twenty-first session: the traces no faster than in the levels' order, the build slower)
     treelets: false,
 };
 

@@ -623,6 +623,16 @@ fn coarse_timestamps_time_the_same_build() {
     assert_eq!((got.nodes, got.refs), (want.nodes, want.refs), "coarse timestamps changed the tree");
     assert!(winfo.times.phases.split_ms > 0.0 && winfo.times.levels.len() > 1, "{:?}", winfo.times);
     assert!(info.times.total_ms > 0.0 && info.times.phases.split_ms == 0.0 && info.times.levels.is_empty());
+    // Tuning::light_barriers: compute -> compute barriers within a level, the same tree (lavapipe
+    // runs the passes in order either way: what it shows is that the passes and their order are
+    // the same; the device runs are what test the barriers)
+    for (subtrees, phases) in [(SubtreePass::Always, false), (SubtreePass::Never, true)] {
+        let p =
+            |light| plan(&g.ctx, |t| (t.subtrees, t.phase_timestamps, t.light_barriers) = (subtrees, phases, light));
+        let (a, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p(false)).unwrap();
+        let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p(true)).unwrap();
+        assert_eq!((b.nodes, b.refs), (a.nodes, a.refs), "light barriers changed the tree ({subtrees:?})");
+    }
 }
 
 #[test]

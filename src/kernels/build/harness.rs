@@ -342,7 +342,7 @@ impl passes::LevelInput<'_> {
             Ok(())
         })?;
         let chosen = k.choose(ctx, &plan)?;
-        let level = Level { ctx, k, chosen: &chosen, plan: &plan, state: &b.state, push };
+        let level = Level { ctx, k, chosen: &chosen, plan: &plan, state: &b.state, push, light: Default::default() };
         let mut out = LevelOutputs::default();
         // the build's passes, one submission each, reading back what each wrote
         for pass in Pass::LEVEL {

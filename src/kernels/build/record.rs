@@ -129,11 +129,18 @@ pub(crate) struct Level<'a> {
     pub(crate) plan: &'a Plan,
     pub(crate) state: &'a Buffer,
     pub(crate) push: BuildPush,
+    /// Set while `record` records a level pass whose barriers may be compute -> compute
+    /// (`Tuning::light_barriers`): its next pass reads no indirect arguments it wrote.
+    pub(crate) light: std::cell::Cell<bool>,
 }
 
 impl Level<'_> {
     fn sync(&self, cmd: Cmd) {
-        self.ctx.compute_to_indirect(cmd);
+        if self.light.get() {
+            self.ctx.compute_to_compute(cmd);
+        } else {
+            self.ctx.compute_to_indirect(cmd);
+        }
     }
     fn indirect(
         &self,
@@ -212,6 +219,8 @@ impl Level<'_> {
         let (k, push) = (self.k, &self.push);
         let p_refs = self.scan_push(BuildPush { n_source: 0, ..*push }, push.cap_refs);
         let p_nodes = self.scan_push(BuildPush { n_source: 1, ..*push }, push.cap_level_nodes);
+        // (the emit pass's last workgroup writes the next level's indirect arguments)
+        self.light.set(self.plan.tuning.light_barriers && pass != Pass::Emit);
         match pass {
             Pass::Bin => self.indirect(cmd, self.chosen.bin, set, push, BuildState::DISP_BIN, true),
             Pass::Split => {
@@ -269,6 +278,7 @@ impl Level<'_> {
                 self.indirect(cmd, &k.emit_scatter, set, push, BuildState::DISP_END, true)
             }
         }
+        self.light.set(false);
     }
 }
 
@@ -291,7 +301,7 @@ pub(crate) fn record(
     let chosen = k.choose(ctx, plan)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
     let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n));
-    let level = Level { ctx, k, chosen: &chosen, plan, state: &b.state, push };
+    let level = Level { ctx, k, chosen: &chosen, plan, state: &b.state, push, light: Default::default() };
     let s0 = b.set(input.verts, input.indices, 0);
     ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
     ctx.cmd_fill(cmd, &b.bins, 0);

@@ -81,6 +81,11 @@ pub struct Tuning {
     /// most 14 nodes, 112 bytes), so that a ray's next nodes tend to lie in the line it loaded;
     /// off (`level-order`): a level's nodes in a row. The same tree up to numbering.
     pub treelets: bool,
+    /// The barriers between a level's passes compute -> compute only: every pass of a level
+    /// dispatches from arguments the previous level's end wrote, behind the barrier after its
+    /// emit pass, which stays compute -> indirect (as every barrier is with this off,
+    /// `indirect-barriers`). The same passes in the same order, so the same tree.
+    pub light_barriers: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -121,6 +126,8 @@ const H100: Tuning = Tuning {
     phase_timestamps: false,
     // (twenty-first session: the traces no faster than in the levels' order, the build slower)
     treelets: false,
+    // (off until a device run measures it)
+    light_barriers: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -215,6 +222,10 @@ impl Tuning {
             self.treelets = true;
         } else if k == "level-order" {
             self.treelets = false;
+        } else if k == "light-barriers" {
+            self.light_barriers = true;
+        } else if k == "indirect-barriers" {
+            self.light_barriers = false;
         } else {
             return Ok(false);
         }
@@ -226,5 +237,6 @@ impl Tuning {
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
-         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order";
+         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
+         light-barriers, indirect-barriers";
 }

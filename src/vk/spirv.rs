@@ -187,14 +187,14 @@ mod tests {
         const OPTIONAL: [(u32, &str); 5] =
             [(9, "Float16"), (10, "Float64"), (11, "Int64"), (22, "Int16"), (39, "Int8")];
         assert!(all::MODULES.len() >= 30, "{} modules", all::MODULES.len());
-        // the benchmark's f64 ablation (trace=f64, made only on a device created with
-        // shaderFloat64) is the one module allowed it, and must declare it: the scan sees it
-        const F64_ABLATION: &str = "trace_f64.spv";
+        // the f64 trace kernels (trace=f64 and trace=f64prefetch, made only on a device created
+        // with shaderFloat64) are the modules allowed it, and must declare it: the scan sees it
+        const F64_MODULES: [&str; 2] = ["trace_f64.spv", "trace_f64_prefetch.spv"];
         let mut found = Vec::new();
         for (name, spv) in all::MODULES {
             let caps = capabilities(&words(spv));
             assert!(!caps.is_empty(), "{name}: no capability read");
-            if *name == F64_ABLATION {
+            if F64_MODULES.contains(name) {
                 assert!(caps.contains(&10), "{name} does not declare Float64: {caps:?}");
                 continue;
             }

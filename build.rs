@@ -165,6 +165,10 @@ const VARIANTS: &[Variant] = &[
     // the leaf loop loading the next triangle before testing this one, f64-free and f64
     Variant("trace_prefetch", &["trace.glsl"], &[LEAF, ("KD_LEAF_PREFETCH", "")]),
     Variant("trace_f64_prefetch", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_LEAF_PREFETCH", "")]),
+    // a node's record with its children's (wide_nodes.comp), f64-free and f64, and its profile
+    Variant("trace_wide", &["trace.glsl"], &[LEAF, ("KD_WIDE", "")]),
+    Variant("trace_f64_wide", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_WIDE", "")]),
+    Variant("trace_wide_count", &["trace.glsl"], &[LEAF, ("KD_WIDE", ""), ("KD_COUNT", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
     // the shadow-ray setup and the pixel colours of a two-level scene

@@ -49,6 +49,18 @@ layout(std430, set = KD_SET, binding = KD_BINDING + 3) readonly buffer KdIndexBu
 #endif
 layout(std430, set = KD_SET, binding = KD_LEAF_TRIS_BINDING) readonly buffer KdLeafTriBuf { uvec4 kd_leaf_tris[]; };
 #endif
+#ifdef KD_WIDE
+// (the benchmark's ablation `trace=wide`, one-mesh trees only) each node's record with its two
+// children's, 32 bytes a node (wide_nodes.comp): a ray moving to a child of the node it loaded
+// last finds the child's record in registers, so a descent loads a record every second level
+#ifndef KD_WIDE_BINDING
+#define KD_WIDE_BINDING (KD_BINDING + 5)
+#endif
+#ifdef KD_STACK_RECORD
+#error "KD_WIDE and KD_STACK_RECORD are two answers to one question: one at a time"
+#endif
+layout(std430, set = KD_SET, binding = KD_WIDE_BINDING) readonly buffer KdWideBuf { uvec4 kd_wide[]; };
+#endif
 
 // relative slack added to plane distances (about 8 ulp)
 #define KD_T_SLACK (1.0 / 1048576.0)
@@ -334,14 +346,42 @@ float kd_refine_t_ff(vec3 o, vec3 d, vec2 a[3], vec2 b[3], vec2 c[3], float t) {
 #endif
 
 #ifdef KD_COUNT
-// the benchmark's profile: interior steps, leaves visited, triangle tests, deepest stack of the last
-// kd_trace call
+// the benchmark's profile: interior steps, leaves visited, triangle tests, and in w the deepest
+// stack (low 8 bits) and the node records loaded (above them) of the last kd_trace call
 uvec4 kd_count = uvec4(0u);
 #define KD_COUNT_ADD(c, n) kd_count.c += (n)
-#define KD_COUNT_MAX(c, n) kd_count.c = max(kd_count.c, (n))
+#define KD_COUNT_STACK(n) kd_count.w = max(kd_count.w & 255u, (n)) | (kd_count.w & ~255u)
+#define KD_COUNT_LOAD kd_count.w += 256u
 #else
 #define KD_COUNT_ADD(c, n)
-#define KD_COUNT_MAX(c, n)
+#define KD_COUNT_STACK(n)
+#define KD_COUNT_LOAD
+#endif
+
+// A node's record by its index in the view: from kd_nodes, or with KD_WIDE from the registers
+// where it is a child of the node loaded last (`wc_below`, `wc`: that node's children's records),
+// else from kd_wide, keeping the loaded node's children's records for the next move.
+#ifdef KD_WIDE
+KdNode kd_fetch_wide(KdView view, uint idx, inout uint wc_below, inout uvec4 wc) {
+    if (idx == wc_below) return KdNode(wc.x, wc.y);
+    if (idx == wc_below + 1u) return KdNode(wc.z, wc.w);
+    uint c = 2u * (view.node_base + idx);
+    uvec4 w0 = kd_wide[c], w1 = kd_wide[c + 1u];
+    KD_COUNT_LOAD;
+    KdNode nd = KdNode(w0.x, w0.y);
+    if ((nd.b & 3u) != KD_LEAF) {
+        wc_below = nd.b >> 2;
+        wc = uvec4(w0.zw, w1.xy);
+    }
+    return nd;
+}
+#define KD_FETCH(idx) kd_fetch_wide(view, (idx), wc_below, wc)
+#else
+KdNode kd_fetch(KdView view, uint idx) {
+    KD_COUNT_LOAD;
+    return kd_nodes[view.node_base + idx];
+}
+#define KD_FETCH(idx) kd_fetch(view, (idx))
 #endif
 
 // The loop's shape. By default a ray descends interior nodes down to a leaf before testing it (Aila
@@ -415,7 +455,12 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     uint ref_count = view.ref_count;
     uint tri_count = view.tri_count;
 
-    KdNode nd = kd_nodes[view.node_base];  // the root (node_count > 0)
+#ifdef KD_WIDE
+    // (no index is 0xFFFFFFFE or 0xFFFFFFFF: indices have 30 bits)
+    uint wc_below = 0xFFFFFFFEu;
+    uvec4 wc = uvec4(0u);
+#endif
+    KdNode nd = KD_FETCH(0u);  // the root (node_count > 0)
     for (uint step = 0u; step < KD_MAX_STEPS; ++step) {
         uint kind = nd.b & 3u;
         KD_DESCEND (kind != KD_LEAF) {
@@ -450,23 +495,23 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
             if (go_near && go_far) {
                 if (sp >= KD_STACK_SIZE || below + 1u >= node_count) return KD_FAULT;
 #ifdef KD_STACK_RECORD
-                KdNode far_nd = kd_nodes[view.node_base + far_c];
+                KdNode far_nd = KD_FETCH(far_c);
                 stack_node[sp] = far_nd.a;
                 stack_b[sp] = far_nd.b;
 #else
                 stack_node[sp] = far_c;
 #endif
                 stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
-                KD_COUNT_MAX(w, uint(sp));
-                nd = kd_nodes[view.node_base + near_c]; tf = near_t1;
+                KD_COUNT_STACK(uint(sp));
+                nd = KD_FETCH(near_c); tf = near_t1;
                 KD_NEXT;
             } else if (go_near) {
                 if (near_c >= node_count) return KD_FAULT;
-                nd = kd_nodes[view.node_base + near_c]; tf = near_t1;
+                nd = KD_FETCH(near_c); tf = near_t1;
                 KD_NEXT;
             } else if (go_far) {
                 if (far_c >= node_count) return KD_FAULT;
-                nd = kd_nodes[view.node_base + far_c]; tn = far_t0;
+                nd = KD_FETCH(far_c); tn = far_t0;
                 KD_NEXT;
             }
             KD_NO_CHILD;
@@ -536,7 +581,7 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
 #ifdef KD_STACK_RECORD
                 nd = KdNode(stack_node[sp], stack_b[sp]);
 #else
-                nd = kd_nodes[view.node_base + stack_node[sp]];
+                nd = KD_FETCH(stack_node[sp]);
 #endif
                 tn = stack_t0[sp]; tf = stack_t1[sp];
                 found = true;

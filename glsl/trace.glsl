@@ -14,13 +14,20 @@
 //                  tested (kdtree_trace.glsl; trace_prefetch, trace_f64_prefetch)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
 //                  has them; trace.comp reads refs -> indices -> vertices)
-//   KD_COUNT       per-ray traversal counters into binding 6, or 7 after the leaf triangles
-//                  (interior steps, leaves, triangle tests, deepest stack), for the benchmark's
-//                  profile
+//   KD_WIDE        with KD_LEAF_TRIS, each node's record with its children's at binding 7
+//                  (wide_nodes.comp; kdtree_trace.glsl: a record loaded every second level;
+//                  trace_wide, trace_f64_wide, trace_wide_count)
+//   KD_COUNT       per-ray traversal counters into the binding after the last of those (6, 7 or
+//                  8: interior steps, leaves, triangle tests, deepest stack | records loaded << 8),
+//                  for the benchmark's profile
 #ifndef KD_NO_REFINE
 #define KD_REFINE_T
 #endif
 #define KD_LEAF_TRIS_BINDING 6
+#define KD_WIDE_BINDING 7
+#if defined(KD_WIDE) && !defined(KD_LEAF_TRIS)
+#error "KD_WIDE binds after the leaf triangles"
+#endif
 #include "kdtree_trace.glsl"
 
 #ifndef KD_TRACE_WG
@@ -31,7 +38,9 @@ layout(std430, binding = 4) readonly buffer RayBuf { Ray rays[]; };
 layout(std430, binding = 5) writeonly buffer HitBuf { Hit hits[]; };
 layout(push_constant) uniform Push { TracePush pc; };
 #ifdef KD_COUNT
-#ifdef KD_LEAF_TRIS
+#if defined(KD_WIDE)
+layout(std430, binding = 8) writeonly buffer CountBuf { uvec4 counts[]; };
+#elif defined(KD_LEAF_TRIS)
 layout(std430, binding = 7) writeonly buffer CountBuf { uvec4 counts[]; };
 #else
 layout(std430, binding = 6) writeonly buffer CountBuf { uvec4 counts[]; };

@@ -118,6 +118,7 @@ impl Animator {
                 indices: self.out.indices(),
                 // (the engine build records no leaf triangles: the frame traces through the refs)
                 leaf_tris: None,
+                wide: None,
             };
             self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
             self.ts.write(cmd, 3);

@@ -262,6 +262,7 @@ impl Gpu {
                         verts,
                         indices,
                         leaf_tris: g.leaf_tris.as_ref(),
+                        wide: None,
                     }));
                 }
             }

@@ -395,7 +395,12 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             }
         }
         // both trees, every kind: no mismatch on the sample (whole tiles: 25 of 64 rays)
-        for s in [cpu.refs(), gs.refs()] {
+        for (s, nodes) in [(cpu.refs(), cpu_tree.nodes.len()), (gs.refs(), gpu_tree.nodes.len())] {
+            // (the `trace=wide` ablation's records: wide_nodes fills its buffer with the sentinel,
+            // then writes all 32 bytes of every node; a record it missed would read as a faulting
+            // leaf)
+            let (wb, _) = kdtree_vk::kernels::trace::wide_nodes(&g.ctx, &g.kernels, s.tree, nodes as u32).unwrap();
+            let ws = kdtree_vk::kernels::trace::SceneRefs { wide: Some(&wb), ..s };
             let (_, hits) = a.trace(&g, s, k, TraceVariant::Shipped, false, true).unwrap();
             let rep = a.check(k, &hits);
             assert_eq!(rep.rays, 25 * 64);
@@ -419,6 +424,9 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 // with the next triangle loaded ahead: the same tests, so the same hits
                 let (_, dp) = a.trace(&g, s, k, TraceVariant::F64Prefetch, false, true).unwrap();
                 assert_eq!(bits(&dp), bits(&dh), "{k:?} F64Prefetch");
+                // with the children's records from the registers: the same nodes, the same hits
+                let (_, dw) = a.trace(&g, ws, k, TraceVariant::F64Wide, false, true).unwrap();
+                assert_eq!(bits(&dw), bits(&dh), "{k:?} F64Wide");
                 assert!(std::env::var("KDTREE_NO_F64").is_err());
             }
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
@@ -436,6 +444,10 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
                 assert_eq!(bits(&rh), bits(&ff), "{k:?} {v:?}");
             }
+            // and with each node's record beside its children's
+            let (_, wh) = a.trace(&g, ws, k, TraceVariant::Wide, false, true).unwrap();
+            assert_eq!(bits(&wh), bits(&ff), "{k:?} Wide");
+            assert!(a.trace(&g, s, k, TraceVariant::Wide, false, true).is_err(), "Wide without its records");
             // the benchmark's ablations trace the same rays (the hardware division may move a hit
             // along an edge, never by the tolerance: none here on lavapipe, whose division is exact)
             for v in [TraceVariant::NoRefine, TraceVariant::HwDiv] {
@@ -443,9 +455,22 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 assert_eq!(a.check(k, &vh).mismatches, 0, "{k:?} {v:?}");
             }
             // the counting kernel (f64-free): its hits, and counts that add up
-            let p = a.profile(&g, s, k).unwrap();
+            let p = a.profile(&g, s, k, TraceVariant::Shipped).unwrap();
             let counted = a.read_hits(&g).unwrap();
             assert_eq!(bits(&counted), bits(&ff));
+            // a record loaded for each node visited: the root, a move down, a pop
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * y.max(1.0);
+            assert!(close(p.loads, p.steps + p.leaves), "{k:?} {p:?}");
+            // the wide counting kernel: the same hits and nodes, fewer records loaded (each load
+            // brings a node and its two children, so at least a third of the nodes' count)
+            let pw = a.profile(&g, ws, k, TraceVariant::Wide).unwrap();
+            assert_eq!(bits(&a.read_hits(&g).unwrap()), bits(&ff), "{k:?} wide count");
+            assert_eq!(
+                (pw.steps, pw.leaves, pw.tests, pw.deepest_stack),
+                (p.steps, p.leaves, p.tests, p.deepest_stack)
+            );
+            assert!(pw.loads < p.loads && 3.0 * pw.loads >= p.steps + p.leaves, "{k:?} {pw:?} {p:?}");
+            assert!(pw.longest_loads <= p.longest_loads, "{k:?} {pw:?} {p:?}");
             // (a ray reaches each leaf it visits from an interior step, or the root is the leaf)
             assert!(p.steps > 1.0 && p.leaves > 0.0 && p.leaves <= p.steps + 1.0 && p.tests > 0.0, "{k:?} {p:?}");
             assert!(p.deepest_stack >= 1 && p.deepest_stack <= KD_STACK_SIZE, "{p:?}");

@@ -12,7 +12,7 @@ use crate::kernels::build::expert::{Ablation, Plan, Tuning};
 use crate::kernels::build::{
     build_on_gpu, build_with_capacities, read_tree, BuildInput, BuildParams, PhaseMs, Quality,
 };
-use crate::kernels::trace::SceneRefs;
+use crate::kernels::trace::{SceneRefs, TraceVariant};
 use crate::render::{self, GpuScene, Renderer};
 use crate::scene::{Camera, Mesh};
 use crate::vk::Buffer;
@@ -90,7 +90,7 @@ impl BenchConfig {
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap) and `isect=X` (the SAH's
 /// intersection cost: what changes the tree),
-/// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|f64` (the
+/// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|f64` (the
 /// trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s
 /// names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
@@ -124,10 +124,12 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "wg256" => V::Wg256,
                 "prefetch" => V::Prefetch,
                 "f64prefetch" => V::F64Prefetch,
+                "wide" => V::Wide,
+                "f64wide" => V::F64Wide,
                 _ => {
                     return Err(format!(
                         "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
-                         wg256, prefetch, f64prefetch or f64"
+                         wg256, prefetch, f64prefetch, wide, f64wide or f64"
                     ))
                 }
             };
@@ -266,6 +268,18 @@ pub struct BenchRow {
     pub diffuse_leaves: f64,
     /// Ray/triangle tests per diffuse ray.
     pub diffuse_tests: f64,
+    /// Node records loaded per primary ray (the `Wide` variants load fewer for the same nodes).
+    pub primary_loads: f64,
+    /// The same per shadow ray.
+    pub shadow_loads: f64,
+    /// The same per diffuse ray.
+    pub diffuse_loads: f64,
+    /// The most node records any primary ray loaded (its chain of dependent node loads).
+    pub primary_longest_loads: u64,
+    /// The same for the shadow rays.
+    pub shadow_longest_loads: u64,
+    /// The same for the diffuse rays.
+    pub diffuse_longest_loads: u64,
     /// The deepest traversal stack of any ray of the three kinds.
     pub deepest_stack: u32,
     /// The most interior steps + triangle tests of any primary ray (a sparse workload's trace
@@ -378,7 +392,11 @@ fn trace(
         }
     }
     // the profile: what each ray did in this tree (the counting kernel, untimed)
-    let (p0, p1, p2) = (w.profile(g, scene, kinds[0])?, w.profile(g, scene, kinds[1])?, w.profile(g, scene, kinds[2])?);
+    let (p0, p1, p2) =
+        (w.profile(g, scene, kinds[0], v)?, w.profile(g, scene, kinds[1], v)?, w.profile(g, scene, kinds[2], v)?);
+    (row.primary_loads, row.shadow_loads, row.diffuse_loads) = (p0.loads, p1.loads, p2.loads);
+    (row.primary_longest_loads, row.shadow_longest_loads, row.diffuse_longest_loads) =
+        (p0.longest_loads, p1.longest_loads, p2.longest_loads);
     (row.primary_steps, row.primary_leaves, row.primary_tests) = (p0.steps, p0.leaves, p0.tests);
     (row.shadow_steps, row.shadow_leaves, row.shadow_tests) = (p1.steps, p1.leaves, p1.tests);
     (row.diffuse_steps, row.diffuse_leaves, row.diffuse_tests) = (p2.steps, p2.leaves, p2.tests);
@@ -602,12 +620,20 @@ fn bench_gpu(
     let tree = read_tree(ctx, &last)?;
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");
+    // the wide node records for the `trace=wide` ablations (their pass's time is not the build's)
+    let wide = match config_.render.trace {
+        TraceVariant::Wide | TraceVariant::F64Wide => {
+            Some(crate::kernels::trace::wide_nodes(ctx, &g.kernels, &last.tree, tree.nodes.len() as u32)?.0)
+        }
+        _ => None,
+    };
     let scene = crate::kernels::trace::SceneRefs {
         tree: &last.tree,
         refs: &last.leaf_refs,
         verts: &verts,
         indices: &indices,
         leaf_tris: last.leaf_tris.as_ref(),
+        wide: wide.as_ref(),
     };
     let w = workload(wl, g, mesh, scene, cam, o, progress)?;
     trace(g, mesh, w, scene, o, config_.render, &mut row)?;

@@ -180,11 +180,16 @@ impl Workload {
     }
 
     /// The traversal profile of one kind through `scene`'s tree (the counting kernel of the shipped
-    /// path): per traced ray, the mean interior steps, leaves visited and triangle tests, and the
-    /// deepest stack.
-    pub fn profile(&self, g: &Gpu, scene: SceneRefs, kind: RayKind) -> Result<TraceProfile> {
+    /// path, or of the wide one for the `Wide` variants: every other variant visits the same
+    /// nodes): per traced ray, the mean interior steps, leaves visited, triangle tests and node
+    /// records loaded, and the deepest stack.
+    pub fn profile(&self, g: &Gpu, scene: SceneRefs, kind: RayKind, variant: TraceVariant) -> Result<TraceProfile> {
         let ctx = &g.ctx;
-        let (k, leaf) = trace_kernel(&g.kernels, ctx, TraceVariant::Shipped, &scene, true)?;
+        let counted = match variant {
+            TraceVariant::Wide | TraceVariant::F64Wide => TraceVariant::Wide,
+            _ => TraceVariant::Shipped,
+        };
+        let (k, leaf) = trace_kernel(&g.kernels, ctx, counted, &scene, true)?;
         let counts = Buffer::new(ctx, "trace counts", self.n as u64 * 16, BufferUsage::Storage)?;
         let push = crate::gpu_types::TracePush::for_buffer(self.n, kind.any_hit());
         ctx.submit("counted trace", |cmd| {
@@ -201,11 +206,15 @@ impl Workload {
         // a ray's loop iterations: its interior steps and its triangle tests
         let work = |v: &[u32; 4]| v[0] as u64 + v[2] as u64;
         let (longest, lanes, total) = warp_work(&c, work);
+        // (w: the deepest stack in the low 8 bits, the records loaded above them)
+        let loads = c.iter().map(|v| (v[3] >> 8) as u64).sum::<u64>() as f64 / traced;
         Ok(TraceProfile {
             steps: sum(0),
             leaves: sum(1),
             tests: sum(2),
-            deepest_stack: c.iter().map(|v| v[3]).max().unwrap_or(0),
+            loads,
+            longest_loads: c.iter().map(|v| v[3] >> 8).max().unwrap_or(0) as u64,
+            deepest_stack: c.iter().map(|v| v[3] & 255).max().unwrap_or(0),
             longest,
             lane_use: if lanes == 0 { 1.0 } else { total as f64 / lanes as f64 },
         })
@@ -243,6 +252,10 @@ pub struct TraceProfile {
     pub leaves: f64,
     /// Ray/triangle tests.
     pub tests: f64,
+    /// Node records loaded (the kd-tree's chain of dependent loads, triangles aside).
+    pub loads: f64,
+    /// The most node records any ray loaded.
+    pub longest_loads: u64,
     /// The deepest traversal stack of any ray.
     pub deepest_stack: u32,
     /// The most loop iterations (interior steps + triangle tests) of any ray: where few rays are

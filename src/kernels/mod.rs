@@ -59,6 +59,11 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_f64", 7, TP, 64),
     spec!("trace_prefetch", 7, TP, 64),
     spec!("trace_f64_prefetch", 7, TP, 64),
+    // a node's record with its children's at binding 7 (`trace=wide`), and what makes them
+    spec!("trace_wide", 8, TP, 64),
+    spec!("trace_f64_wide", 8, TP, 64),
+    spec!("trace_wide_count", 9, TP, 64),
+    spec!("wide_nodes", 5, 0, 256),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
     // two-level scenes: the trace, and the top level's build passes (`tlas`)
@@ -101,9 +106,9 @@ pub struct Kernels {
 }
 
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
-/// counting kernels, a slot each in `Kernels::variants`. (trace_f64 and trace_f64_prefetch need
-/// shaderFloat64.)
-const LAZY_TRACE: [&str; 12] = [
+/// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
+/// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
+const LAZY_TRACE: [&str; 16] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -116,6 +121,10 @@ const LAZY_TRACE: [&str; 12] = [
     "trace_f64",
     "trace_prefetch",
     "trace_f64_prefetch",
+    "trace_wide",
+    "trace_f64_wide",
+    "trace_wide_count",
+    "wide_nodes",
 ];
 
 impl Kernels {
@@ -129,7 +138,11 @@ impl Kernels {
     pub fn trace_statistics(&self, ctx: &Context) -> Result<Vec<(&'static str, crate::vk::Statistics)>> {
         ["trace", "trace_leaf"]
             .into_iter()
-            .chain(LAZY_TRACE.into_iter().filter(|&n| !n.starts_with("trace_f64") || ctx.float64_enabled()))
+            .chain(
+                LAZY_TRACE
+                    .into_iter()
+                    .filter(|&n| n.starts_with("trace") && (!n.starts_with("trace_f64") || ctx.float64_enabled())),
+            )
             .map(|n| Ok((n, self.trace_named(ctx, n)?.stats.clone())))
             .collect()
     }
@@ -139,8 +152,9 @@ impl Kernels {
     pub(crate) fn trace_named(&self, ctx: &Context, name: &str) -> Result<&Kernel> {
         if name.starts_with("trace_f64") && !ctx.float64_enabled() {
             return Err(crate::Error::Invalid(
-                "trace=f64 and trace=f64prefetch need a device created with shaderFloat64 (KDTREE_F64=1, or a \
-                 device whose shipped trace is the f64 one, where the device offers it, without KDTREE_NO_F64=1)"
+                "trace=f64, trace=f64prefetch and trace=f64wide need a device created with shaderFloat64 \
+                 (KDTREE_F64=1, or a device whose shipped trace is the f64 one, where the device offers it, without \
+                 KDTREE_NO_F64=1)"
                     .into(),
             ));
         }

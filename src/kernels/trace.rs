@@ -1,6 +1,7 @@
 //! Ray-cast passes: trace (closest or any hit), shade (spawn shadow rays), composite (pixels).
 //! Bindings 0-3 are the scene (tree, refs, vertices, indices: see glsl/kdtree_trace.glsl); the trace
-//! also binds the scene's leaf-ordered triangles where it has them (`SceneRefs::leaf_tris`).
+//! also binds the scene's leaf-ordered triangles where it has them (`SceneRefs::leaf_tris`), and the
+//! `trace=wide` ablation the wide node records after them (`wide_nodes`).
 //! Entry: the scene buffers and the pass inputs are visible to compute reads. Exit: the pass output
 //! is written; the caller puts `compute_to_compute` (or `compute_to_transfer`) before reading it.
 use super::Kernels;
@@ -35,6 +36,8 @@ pub struct SceneRefs<'a> {
     /// The leaf-ordered triangles, where the tree has them (the trace then reads them instead of
     /// refs -> indices -> vertices).
     pub leaf_tris: Option<&'a Buffer>,
+    /// Each node's record with its children's (`wide_nodes`), for the `Wide` trace variants alone.
+    pub wide: Option<&'a Buffer>,
 }
 
 impl SceneBuffers {
@@ -46,6 +49,7 @@ impl SceneBuffers {
             verts: &self.verts,
             indices: &self.indices,
             leaf_tris: self.leaf_tris.as_ref(),
+            wide: None,
         }
     }
 }
@@ -86,6 +90,12 @@ pub enum TraceVariant {
     Prefetch,
     /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
     F64Prefetch,
+    /// The f64-free kernel reading each node's record together with its children's (needs leaf
+    /// triangles and `SceneRefs::wide`, from `wide_nodes`; against `FloatFloat`): a ray moving to a
+    /// child of the node it loaded last loads nothing, so a descent loads every second level.
+    Wide,
+    /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
+    F64Wide,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
@@ -105,7 +115,12 @@ pub fn trace_kernel<'k>(
     counted: bool,
 ) -> crate::Result<(&'k Kernel, bool)> {
     let leaf = s.leaf_tris.is_some() && v != TraceVariant::Refs;
+    let wide = matches!(v, TraceVariant::Wide | TraceVariant::F64Wide);
+    if wide && s.wide.is_none() {
+        return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the wide node records (wide_nodes)")));
+    }
     let name = match (v, leaf, counted) {
+        (TraceVariant::Wide | TraceVariant::F64Wide, true, true) => "trace_wide_count",
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
         // (every ablation but `Refs` is a variant of the leaf-triangle kernel)
@@ -123,6 +138,8 @@ pub fn trace_kernel<'k>(
         (TraceVariant::Wg256, true, false) => "trace_wg256",
         (TraceVariant::Prefetch, true, false) => "trace_prefetch",
         (TraceVariant::F64Prefetch, true, false) => "trace_f64_prefetch",
+        (TraceVariant::Wide, true, false) => "trace_wide",
+        (TraceVariant::F64Wide, true, false) => "trace_f64_wide",
         (_, true, false) => "trace_leaf",
     };
     Ok((k.trace_named(ctx, name)?, leaf))
@@ -135,8 +152,9 @@ pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &B
 }
 
 /// Records the trace pass with the kernel `k` from `trace_kernel` (`leaf`: it binds the leaf
-/// triangles; `counts`: the counting kernel's per-ray (interior steps, leaves, triangle tests,
-/// deepest stack), 16 bytes a ray).
+/// triangles, and a wide kernel's the wide records after them; `counts`: the counting kernel's
+/// per-ray (interior steps, leaves, triangle tests, deepest stack | records loaded << 8), 16
+/// bytes a ray).
 #[allow(clippy::too_many_arguments)]
 pub fn record_trace_with(
     k: &Kernel,
@@ -150,6 +168,8 @@ pub fn record_trace_with(
 ) {
     let mut b = vec![s.tree, s.refs, s.verts, s.indices, rays, hits];
     b.extend(s.leaf_tris.filter(|_| leaf));
+    // (the wide kernels, named so in TABLE: trace_kernel made sure the records are there)
+    b.extend(s.wide.filter(|_| leaf && k.name.contains("_wide")));
     b.extend(counts);
     k.bind(cmd, &b, push);
     k.dispatch_1d(cmd, trace_threads(push));
@@ -192,4 +212,40 @@ pub fn record_composite(
 ) {
     k.composite.bind(cmd, &[s.tree, s.refs, s.verts, s.indices, primary_hits, shadow_hits, pixels, stats], push);
     k.composite.dispatch_1d(cmd, push.ray_count as u64);
+}
+
+/// Each node's record with its two children's, 32 bytes a node (glsl/wide_nodes.comp), for the
+/// `Wide` trace variants: made from the finished tree `tree` of `node_count` nodes (one tree, not a
+/// mesh set's) in one submission. Returns the buffer and the pass's GPU ms.
+pub fn wide_nodes(
+    ctx: &crate::vk::Context,
+    k: &Kernels,
+    tree: &Buffer,
+    node_count: u32,
+) -> crate::Result<(Buffer, f64)> {
+    let bytes = (node_count.max(1) as u64) * 32;
+    if bytes > ctx.max_storage_buffer_range() {
+        return Err(crate::Error::Invalid(format!(
+            "the wide node records ({bytes} bytes) exceed the device's storage buffer range"
+        )));
+    }
+    let kernel = k.trace_named(ctx, "wide_nodes")?;
+    let out = Buffer::new(ctx, "wide node records", bytes, crate::vk::BufferUsage::Storage)?;
+    let ts = crate::vk::Timestamps::new(ctx, 2)?;
+    // (bindings 1-3 unused by the pass: the tree buffer stands in for them)
+    ctx.submit("wide node records", |cmd| {
+        // (every node's 32 bytes are written: a record left out would read as a leaf of 2^30 - 1
+        // references, which the trace reports as a fault)
+        ctx.cmd_fill(cmd, &out, crate::gpu_types::SENTINEL);
+        ctx.transfer_to_compute(cmd);
+        ts.reset(cmd);
+        ts.write(cmd, 0);
+        kernel.bind(cmd, &[tree, tree, tree, tree, &out], &());
+        kernel.dispatch_1d(cmd, node_count as u64);
+        ts.write(cmd, 1);
+        ctx.compute_to_transfer(cmd);
+        Ok(())
+    })?;
+    let t = ts.read_ms(2)?;
+    Ok((out, t[1] - t[0]))
 }

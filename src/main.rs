@@ -816,7 +816,16 @@ fn run() -> Result<i32> {
             if let Some(p) = plot {
                 kdtree_vk::bench::plot::plot(&rows, &p)?;
             }
-            let bad: u64 = rows.iter().map(|r| r.mismatches + r.shadow_mismatches + r.diffuse_mismatches).sum();
+            // the exit status is ours: the driver's BVH rows report their mismatches (a diffuse ray
+            // starts just off a surface, where its pipeline may take a hit the shared tmin rule
+            // excludes) without failing the run
+            let count = |r: &&kdtree_vk::bench::BenchRow| r.mismatches + r.shadow_mismatches + r.diffuse_mismatches;
+            let (driver, ours): (Vec<_>, Vec<_>) = rows.iter().partition(|r| r.is_driver());
+            let driver_bad: u64 = driver.iter().map(count).sum();
+            if driver_bad > 0 {
+                eprintln!("note: the driver's BVH rows traced {driver_bad} sampled rays unlike the f64 brute force");
+            }
+            let bad: u64 = ours.iter().map(count).sum();
             Ok(if bad == 0 { 0 } else { 1 })
         }
         Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json }) if is_two_level_name(&scene) => {

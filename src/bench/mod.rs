@@ -482,6 +482,13 @@ fn image_error(
     Ok(())
 }
 
+impl BenchRow {
+    /// A row of the driver's acceleration structures (`vk_as_fast_build`, `vk_as_fast_trace`).
+    pub fn is_driver(&self) -> bool {
+        self.config.starts_with("vk_as_")
+    }
+}
+
 /// Benchmarks one scene: a `cpu_reference` row (if enabled) and a `gpu` row.
 pub fn bench_scene(
     g: &Gpu,

@@ -51,7 +51,7 @@ fn chart<'a, 'b>(
 }
 
 fn is_anchor(r: &BenchRow) -> bool {
-    r.config.starts_with("vk_as_")
+    r.is_driver()
 }
 
 /// Where the figure puts things, in pixels: each panel's two plot areas and the legend strip.

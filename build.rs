@@ -46,6 +46,11 @@ const SHARED: &[(&str, u32, &str)] = &[
     ),
     ("BUILD_TINY_MAX", 32, "largest tiny_refs: nodes of at most tiny_refs references take the sweep in one thread"),
     ("BUILD_SUBTREE_MAX", 64, "nodes of at most this many references get their whole subtree built by one workgroup"),
+    (
+        "BUILD_SUBTREE_BIG_MAX",
+        256,
+        "with BUILD_FLAG_SUBTREE_BIG: nodes of at most this many references (build_subtree_big beyond 64)",
+    ),
     ("BUILD_SCAN_BLOCK", 1024, "elements of one block of a scan (256 threads, 4 elements each)"),
     ("BUILD_SCAN_SHORT_MAX", 262_144, "scans of at most this many elements (256 blocks) run without their pass 2"),
     ("BUILD_FLAG_NO_EMPTY_CUT", 1, "ablation: no empty-space cut candidates"),
@@ -70,6 +75,12 @@ const SHARED: &[(&str, u32, &str)] = &[
         512,
         "the level's reference scan in one dispatch: prefixes within blocks, readers add the block's offset",
     ),
+    ("BUILD_FLAG_TEST_CUT", 2048, "test-hooks: build_subtree_big flags every subtree as cut short"),
+    (
+        "BUILD_FLAG_SUBTREE_BIG",
+        1024,
+        "the subtree pass takes nodes of up to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)",
+    ),
     ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
     ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),
     ("BUILD_OVF_NODES", 4, "BuildState::overflow: the tree-node capacity"),
@@ -82,6 +93,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         "BUILD_OVF_LEVELS",
         256,
         "BuildState::overflow: nodes left after the last recorded level (re-run with the depth cap)",
+    ),
+    (
+        "BUILD_OVF_SUBTREE_CUT",
+        512,
+        "BuildState::overflow: build_subtree_big's loop was cut short (lavapipe's loop limit; re-run without it)",
     ),
     ("BUILD_NONE", 0xFFFF_FFFF, "no index (bin slot of a small node, ...)"),
     ("BUILD_AXIS_LEAF", 3, "BuildNode::axis of a leaf"),
@@ -122,6 +138,9 @@ const VARIANTS: &[Variant] = &[
     // the subtree pass: count (and keep), then copy (or build again what was not kept)
     Variant("build_subtree_count", &["build_subtree.glsl"], &[]),
     Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),
+    // its roots of BUILD_SUBTREE_MAX + 1 to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)
+    Variant("build_subtree_big_count", &["build_subtree_big.glsl"], &[]),
+    Variant("build_subtree_big_copy", &["build_subtree_big.glsl"], &[WRITE]),
     // 3-pass scans: pass 1 (with what it scans produced in place), 2, 3
     Variant("scan2_p1", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "1")]),
     Variant("scan2_p2", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "2")]),
@@ -192,6 +211,8 @@ const TEST_VARIANTS: &[Variant] = &[
     Variant("build_split_b32_shared", &["build_split.glsl"], &[("BUILD_BINS", "32"), SORT_SHARED]),
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("build_subtree_copy_test", &["build_subtree.glsl"], &[WRITE, TEST]),
+    Variant("build_subtree_big_count_test", &["build_subtree_big.glsl"], &[TEST]),
+    Variant("build_subtree_big_copy_test", &["build_subtree_big.glsl"], &[WRITE, TEST]),
     Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),
     Variant("exact_probe", &["exact_probe.glsl"], &[]),
     // kd_div_rn with its fast path's estimate pushed up to 4 ulps off, so its corrections run even

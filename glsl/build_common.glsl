@@ -206,8 +206,10 @@ bool worth_splitting_cell(uint n, uint depth, vec3 bmin, vec3 bmax) {
 bool worth_splitting(BuildNode nd) { return worth_splitting_cell(nd.ref_count, nd.depth, nd.bmin.xyz, nd.bmax.xyz); }
 // Nodes whose whole subtree build_subtree builds after the levels: the levels treat them as leaves
 // (their references go to leaf_refs, where build_subtree reads them).
+// (BUILD_FLAG_SUBTREE_BIG: build_subtree_big.glsl takes those of more than BUILD_SUBTREE_MAX)
+uint subtree_max() { return (pc.flags & BUILD_FLAG_SUBTREE_BIG) != 0u ? BUILD_SUBTREE_BIG_MAX : BUILD_SUBTREE_MAX; }
 bool is_subtree(BuildNode nd) {
-    return (pc.flags & BUILD_FLAG_NO_SUBTREE) == 0u && !is_large(nd) && nd.ref_count <= BUILD_SUBTREE_MAX
+    return (pc.flags & BUILD_FLAG_NO_SUBTREE) == 0u && !is_large(nd) && nd.ref_count <= subtree_max()
         && worth_splitting(nd);
 }
 // A decision the levels treat as a leaf (no children in the next level).

@@ -1,5 +1,6 @@
 // build_subtree.glsl: after the levels, one workgroup per subtree root (a node of at most
-// BUILD_SUBTREE_MAX references that the levels left as a leaf, see is_subtree) builds the root's
+// BUILD_SUBTREE_MAX references that the levels left as a leaf, see is_subtree; with
+// BUILD_FLAG_SUBTREE_BIG the larger roots are build_subtree_big.glsl's) builds the root's
 // whole subtree in shared memory, so the deep, small-node part of the tree costs no per-level
 // passes over references. A subtree node is a 64-bit mask over its root's references (kept in
 // root order, so a node's references are in the order the levels' stable scatter would give
@@ -480,6 +481,8 @@ void main() {
     ref_base = st.subtree_ref_base + offs.y;
 #endif
     root = subtree_roots[g];
+    // (build_subtree_big.glsl takes the larger roots of BUILD_FLAG_SUBTREE_BIG)
+    if (root.ref_count > ST_N) return;
 #ifdef SUBTREE_WRITE
     // the counting pass kept this subtree: copy it, the children and first references shifted
     // from local numbering to the scanned offsets

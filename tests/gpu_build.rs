@@ -101,13 +101,17 @@ fn two_gpu_builds_are_identical() {
     let Some(g) = gpu() else { return };
     for name in ["teapot.obj.gz", "sponza_dabrovic.obj.gz"] {
         let m = scene(name);
-        // with the subtree pass too: its placement comes from a scan, not from atomics
-        for subtrees in [SubtreePass::Never, SubtreePass::Always] {
-            let p = plan(&g.ctx, |t| t.subtrees = subtrees);
+        // with the subtree pass too: its placement comes from a scan, not from atomics (and with
+        // its big roots, on the teapot: the counting kernel is slow on a CPU driver)
+        let big = name.starts_with("teapot");
+        for (subtrees, subtree_big) in
+            [(SubtreePass::Never, false), (SubtreePass::Always, false), (SubtreePass::Always, big)]
+        {
+            let p = plan(&g.ctx, |t| (t.subtrees, t.subtree_big) = (subtrees, subtree_big));
             let a = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;
             let b = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;
-            assert_eq!(a.nodes, b.nodes, "{name} ({subtrees:?}): nodes differ");
-            assert_eq!(a.refs, b.refs, "{name} ({subtrees:?}): leaf reference order differs");
+            assert_eq!(a.nodes, b.nodes, "{name} ({subtrees:?}, big {subtree_big}): nodes differ");
+            assert_eq!(a.refs, b.refs, "{name} ({subtrees:?}, big {subtree_big}): leaf reference order differs");
             assert_eq!(a.bounds, b.bounds);
         }
     }
@@ -155,13 +159,16 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
     // the subtree pass (nodes of <= 64 refs finished by one workgroup each) must make every
     // decision the level-by-level kernels make: the same tree up to node numbering, in both of
     // its orders (a level at a time, the shipped one; a node at a time, `st-deep` and the
-    // fallback of a subtree whose frontier outgrows the workgroup's)
+    // fallback of a subtree whose frontier outgrows the workgroup's), and with roots of up to
+    // 256 references (`big-subtree`: build_subtree_big.glsl, which counts its candidates instead)
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes = meshes();
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     meshes.extend([shapes::random_soup(&mut rng, 3000), shapes::voxel_terrain(12), shapes::staircase(40)]);
     let mut subtree_nodes = 0;
+    // whether `big-subtree` left some scene fewer levels (its roots reached the GPU)
+    let mut fewer_levels = false;
     // whether the deep order (and the fallback) numbered some scene's nodes otherwise than the
     // wide order: the flags reached the GPU
     let (mut deep_differs, mut narrow_differs) = (false, !cfg!(feature = "test-hooks"));
@@ -173,8 +180,10 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         let (a, ga) = build_mesh(&g.ctx, g.kernels.build(), &m, &on).unwrap();
         let (b, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &off).unwrap();
         #[allow(unused_mut)]
-        let mut others =
-            vec![("st-deep", plan(&g.ctx, |t| (t.subtrees, t.subtree_wide) = (SubtreePass::Always, false)))];
+        let mut others = vec![
+            ("st-deep", plan(&g.ctx, |t| (t.subtrees, t.subtree_wide) = (SubtreePass::Always, false))),
+            ("big-subtree", plan(&g.ctx, |t| (t.subtrees, t.subtree_big) = (SubtreePass::Always, true))),
+        ];
         // every other subtree falls back to the deep order after its frontier passes 2 nodes, and
         // is built again in the write pass (not kept)
         #[cfg(feature = "test-hooks")]
@@ -183,15 +192,28 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
             (p.test.subtree_narrow, p.test.subtree_rebuild) = (true, true);
             p
         }));
+        // the big roots' subtrees built again in the write pass for every other root (scenes of at
+        // most 10k triangles: the counting kernel is slow on a CPU driver)
+        #[cfg(feature = "test-hooks")]
+        if m.triangle_count() <= 10_000 {
+            others.push(("big-subtree rebuilt", {
+                let mut p = plan(&g.ctx, |t| (t.subtrees, t.subtree_big) = (SubtreePass::Always, true));
+                p.test.subtree_rebuild = true;
+                p
+            }));
+        }
         for (what, p) in others {
-            let (d, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+            let (d, gd) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
             check(&d, &m).unwrap_or_else(|e| panic!("{} {what}: {e}", m.name));
             assert_eq!(canonical(&d), canonical(&b), "{} {what}: not the levels' tree", m.name);
             let differs = d.nodes != a.nodes;
             if what == "st-deep" {
                 deep_differs |= differs;
-            } else {
+            } else if what == "narrow" {
                 narrow_differs |= differs;
+            } else {
+                let used = |t: &kdtree_vk::kernels::build::GpuTree| t.level_stats.iter().filter(|l| l[0] > 0).count();
+                fewer_levels |= used(&gd) < used(&ga);
             }
         }
         let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();
@@ -226,6 +248,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         assert_eq!(a.stats().max_depth, b.stats().max_depth, "{}", m.name);
     }
     assert!(subtree_nodes > 0, "no scene's subtree pass added a node");
+    assert!(fewer_levels, "big-subtree left every scene as many levels");
     assert!(deep_differs && narrow_differs, "the deep order numbered every tree as the wide order");
     // the rebuild flag reached the GPU: fewer subtrees were kept, so the others were built again
     #[cfg(feature = "test-hooks")]
@@ -482,16 +505,17 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
     let m = scene("teapot.obj.gz");
-    for subtrees in [false, true] {
+    for (subtrees, big) in [(false, false), (true, false), (true, true)] {
         let pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
-        let p = plan_leaves_of_one(&g.ctx, |t| t.subtrees = pass);
+        let p = plan_leaves_of_one(&g.ctx, |t| (t.subtrees, t.subtree_big) = (pass, big));
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
         let small = Capacities {
             refs: 16384,
             level_nodes: 1024,
             nodes: 8192,
             leaf_refs: 8192,
-            subtrees: 64,
+            // (with roots of up to 256 references the teapot has fewer of them)
+            subtrees: if big { 8 } else { 64 },
             levels: 64,
             bin_levels: 64,
         };
@@ -583,6 +607,8 @@ fn a_scene_beyond_the_storage_buffer_range_builds_through_addresses() {
         plan(&g.ctx, |t| (t.subtrees, t.treelets) = (SubtreePass::Always, true)),
         // (the H100 row's one-pass reference scan and shared-memory sort, whatever the device's row)
         plan(&g.ctx, |t| (t.subtrees, t.one_pass_refs, t.register_sort) = (SubtreePass::Always, true, false)),
+        // (the big roots' kernels through their addresses)
+        plan(&g.ctx, |t| (t.subtrees, t.subtree_big) = (SubtreePass::Always, true)),
     ];
     for m in [scene("teapot.obj.gz"), scene("CornellBox-Sphere.obj.gz")] {
         for p in &plans {
@@ -758,6 +784,51 @@ fn the_treelet_order_is_the_levels_tree_renumbered_as_its_cpu_twin_does() {
             // levels' order places none of them where the treelet order does)
             let moved = (0..a.nodes.len()).filter(|&i| a.nodes[i] != b.nodes[i]).count();
             assert!(counts.len() <= 4 || moved > 0, "{what}: the treelet order moved no node");
+        }
+    }
+}
+
+#[test]
+fn a_scene_of_one_big_subtree_builds_the_levels_tree_at_every_workgroup_size() {
+    // scenes of 65 to 256 triangles: the root itself is a big subtree root (build_subtree_big.glsl
+    // builds the whole tree), leaves of one to eight, every subtree workgroup size
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    for (tris, leaf) in [(200usize, 1u32), (250, 2), (120, 8), (90, 1), (256, 1), (240, 3)] {
+        let m = shapes::random_soup(&mut rng, tris);
+        let bp = BuildParams { max_leaf_refs: leaf, ..Default::default() };
+        let levels = Plan::new(&bp, &Tuning { subtrees: SubtreePass::Never, ..Tuning::for_device(&g.ctx) }, &[]);
+        let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &levels).unwrap();
+        for wg in [32, 64, 128] {
+            let t = Tuning {
+                subtrees: SubtreePass::Always,
+                subtree_big: true,
+                subtree_wg: wg,
+                ..Tuning::for_device(&g.ctx)
+            };
+            let p = Plan::new(&bp, &t, &[]);
+            let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &p)
+                .unwrap_or_else(|e| panic!("{tris} triangles, leaves of {leaf}, {wg} threads: {e}"));
+            check(&got, &m).unwrap();
+            assert_eq!(info.level_stats.len(), 1, "{tris} triangles: the root is the only level's node");
+            assert_eq!(info.retries, 0, "{tris} triangles, leaves of {leaf}, {wg} threads: cut short");
+            assert_eq!(canonical(&got), canonical(&want), "{tris} triangles, leaves of {leaf}, {wg} threads");
+        }
+        // a subtree cut short (lavapipe's loop limit; here the test flag): the build re-runs
+        // without the big kernel, through the levels and the 64-reference pass, to the same tree
+        #[cfg(feature = "test-hooks")]
+        {
+            let t = Tuning { subtrees: SubtreePass::Always, subtree_big: true, ..Tuning::for_device(&g.ctx) };
+            let mut p = Plan::new(&bp, &t, &[]);
+            p.test.subtree_cut = true;
+            let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+            assert!(
+                info.retries >= 1 && info.level_stats.len() > 1,
+                "{tris}: no re-run ({} levels)",
+                info.level_stats.len()
+            );
+            assert_eq!(canonical(&got), canonical(&want), "{tris} triangles after the cut's re-run");
         }
     }
 }

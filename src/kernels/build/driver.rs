@@ -123,6 +123,12 @@ pub fn build_with_capacities(
         if st.overflow & BUILD_OVF_BAD_VERTEX != 0 {
             return Err(Error::Scene("a vertex has a non-finite (NaN or infinite) coordinate".into()));
         }
+        if st.overflow & BUILD_OVF_SUBTREE_CUT != 0 {
+            // build_subtree_big's loops ran past the driver's loop limit (lavapipe ends every loop
+            // of an invocation after 65,535 iterations in all): the 64-reference subtree pass
+            // and the levels build the same tree
+            plan.tuning.subtree_big = false;
+        }
         if st.overflow & BUILD_OVF_SCAN_STALL != 0 {
             // a look-back scan found a tile that never published (no forward progress between
             // workgroups on this device): the 3-pass scans need none

@@ -172,6 +172,9 @@ pub struct TestFlags {
     /// The subtree pass's wide order gives up on every other subtree once its frontier exceeds
     /// 2 nodes, so those take the deep order's fallback (after writing part of the subtree).
     pub subtree_narrow: bool,
+    /// build_subtree_big flags every subtree as cut short (as lavapipe's loop limit would), so the
+    /// build must re-run without it.
+    pub subtree_cut: bool,
 }
 
 /// One build's configuration, resolved: the parameters, the tuning and the ablations.
@@ -243,10 +246,26 @@ impl Plan {
         self.tuning.mid_refs.min(BUILD_MID_MAX)
     }
 
+    /// Whether the subtree pass takes roots of up to `BUILD_SUBTREE_BIG_MAX` references
+    /// (`Tuning::subtree_big`; build_subtree_big.glsl those of more than `BUILD_SUBTREE_MAX`).
+    pub fn subtree_big(&self) -> bool {
+        self.subtree_pass() && self.tuning.subtree_big
+    }
+
+    /// The largest subtree root: `BUILD_SUBTREE_BIG_MAX` with `subtree_big`, else
+    /// `BUILD_SUBTREE_MAX`.
+    pub(crate) fn subtree_max(&self) -> u32 {
+        if self.subtree_big() {
+            BUILD_SUBTREE_BIG_MAX
+        } else {
+            BUILD_SUBTREE_MAX
+        }
+    }
+
     /// Whether the mid split kernel can have nodes: not when the subtree pass takes every node it
     /// would (its nodes are subtree roots then).
     pub(crate) fn mid_kernel_runs(&self) -> bool {
-        !self.subtree_pass() || self.mid_refs() > BUILD_SUBTREE_MAX
+        !self.subtree_pass() || self.mid_refs() > self.subtree_max()
     }
 
     /// Whether the level's reference scan runs in one dispatch (`Tuning::one_pass_refs`): only
@@ -264,10 +283,12 @@ impl Plan {
         f |= if self.no_zero_skip { BUILD_FLAG_NO_ZERO_SKIP } else { 0 };
         f |= if self.subtree_pass() { 0 } else { BUILD_FLAG_NO_SUBTREE };
         f |= if self.tuning.subtree_wide { 0 } else { BUILD_FLAG_SUBTREE_DEEP };
+        f |= if self.subtree_big() { BUILD_FLAG_SUBTREE_BIG } else { 0 };
         #[cfg(feature = "test-hooks")]
         {
             f |= if self.test.scan_stall { BUILD_FLAG_TEST_STALL } else { 0 };
             f |= if self.test.subtree_rebuild { BUILD_FLAG_TEST_REBUILD } else { 0 };
+            f |= if self.test.subtree_cut { BUILD_FLAG_TEST_CUT } else { 0 };
             f |= if self.test.subtree_narrow { BUILD_FLAG_TEST_NARROW } else { 0 };
         }
         f

@@ -97,6 +97,8 @@ pub const TABLE: &[KernelSpec] = &[
     sized!("build_subtree_count", BUILD_SUBTREE_WGS),
     fixed!("build_subtree_end", 1),
     sized!("build_subtree_copy", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_big_count", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_big_copy", BUILD_SUBTREE_WGS),
     fixed!("build_finish", 1),
     fixed!("build_treelet_init", 1),
     fixed!("scan2_p1_treelet", 256),
@@ -120,6 +122,8 @@ pub const TEST_TABLE: &[KernelSpec] = &[
     sized!("build_split_b32_shared", BUILD_SPLIT_WGS),
     sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_copy_test", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_big_count_test", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_big_copy_test", BUILD_SUBTREE_WGS),
     fixed!("scan4_lb_counts_test", 256),
 ];
 /// The test-only variants (none without `test-hooks`).
@@ -210,6 +214,9 @@ pub struct BuildKernels {
     subtree_count: SizedKernel,
     pub(crate) subtree_end: Kernel,
     subtree_copy: SizedKernel,
+    /// its roots of more than `BUILD_SUBTREE_MAX` references (`Tuning::subtree_big`)
+    subtree_big_count: SizedKernel,
+    subtree_big_copy: SizedKernel,
     pub(crate) finish: Kernel,
     /// the treelet order (`Tuning::treelets`): its extent, the clusters' scan (pass 1), the write
     /// and the copy back
@@ -226,6 +233,10 @@ pub struct BuildKernels {
     test_subtree_count: SizedKernel,
     #[cfg(feature = "test-hooks")]
     test_subtree_copy: SizedKernel,
+    #[cfg(feature = "test-hooks")]
+    test_subtree_big_count: SizedKernel,
+    #[cfg(feature = "test-hooks")]
+    test_subtree_big_copy: SizedKernel,
     #[cfg(feature = "test-hooks")]
     test_node_counts_lb: Kernel,
     /// whether these are the `_bda` variants (arrays through buffer device addresses)
@@ -297,6 +308,8 @@ impl BuildKernels {
             subtree_count: sized("build_subtree_count")?,
             subtree_end: k("build_subtree_end")?,
             subtree_copy: sized("build_subtree_copy")?,
+            subtree_big_count: sized("build_subtree_big_count")?,
+            subtree_big_copy: sized("build_subtree_big_copy")?,
             finish: k("build_finish")?,
             treelet: [
                 k("build_treelet_init")?,
@@ -313,6 +326,10 @@ impl BuildKernels {
             test_subtree_count: sized("build_subtree_count_test")?,
             #[cfg(feature = "test-hooks")]
             test_subtree_copy: sized("build_subtree_copy_test")?,
+            #[cfg(feature = "test-hooks")]
+            test_subtree_big_count: sized("build_subtree_big_count_test")?,
+            #[cfg(feature = "test-hooks")]
+            test_subtree_big_copy: sized("build_subtree_big_copy_test")?,
             #[cfg(feature = "test-hooks")]
             test_node_counts_lb: k("scan4_lb_counts_test")?,
             bda,
@@ -338,6 +355,8 @@ pub(crate) struct Chosen<'a> {
     pub(crate) node_counts_lb: &'a Kernel,
     /// the subtree pass's count and write passes (None: a build without the pass)
     pub(crate) subtree: Option<(&'a Kernel, &'a Kernel)>,
+    /// those of its roots of more than `BUILD_SUBTREE_MAX` references (`Tuning::subtree_big`)
+    pub(crate) subtree_big: Option<(&'a Kernel, &'a Kernel)>,
 }
 
 impl Chosen<'_> {
@@ -360,13 +379,16 @@ impl BuildKernels {
         let b = self.binned(plan.bins)?;
         #[allow(unused_mut)]
         let (mut count, mut copy, mut node_counts_lb) = (&self.subtree_count, &self.subtree_copy, &self.node_counts_lb);
+        #[allow(unused_mut)]
+        let (mut big_count, mut big_copy) = (&self.subtree_big_count, &self.subtree_big_copy);
         let (split, split_mid) =
             if t.register_sort { (&b.split, &self.split_mid) } else { (&b.split_shared, &self.split_mid_shared) };
         let split_mid = if t.mid_count { &self.split_mid_count } else { split_mid };
         #[cfg(feature = "test-hooks")]
         {
-            if plan.test.subtree_rebuild || plan.test.subtree_narrow {
+            if plan.test.subtree_rebuild || plan.test.subtree_narrow || plan.test.subtree_cut {
                 (count, copy) = (&self.test_subtree_count, &self.test_subtree_copy);
+                (big_count, big_copy) = (&self.test_subtree_big_count, &self.test_subtree_big_copy);
             }
             if plan.test.scan_stall {
                 node_counts_lb = &self.test_node_counts_lb;
@@ -377,6 +399,11 @@ impl BuildKernels {
         } else {
             None
         };
+        let subtree_big = if plan.subtree_big() {
+            Some((big_count.get(ctx, t.subtree_wg, "subtree_wg")?, big_copy.get(ctx, t.subtree_wg, "subtree_wg")?))
+        } else {
+            None
+        };
         Ok(Chosen {
             bin: &b.bin,
             split_tiny: self.split_tiny.get(ctx, t.tiny_wg, "tiny_wg")?,
@@ -384,6 +411,7 @@ impl BuildKernels {
             split_mid: split_mid.get(ctx, t.mid_wg, "mid_wg")?,
             node_counts_lb,
             subtree,
+            subtree_big,
         })
     }
 }

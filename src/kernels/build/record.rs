@@ -19,8 +19,9 @@
 //!    arguments), so that takes no dispatch and barrier of its own. Barrier.
 //!
 //! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles, compact and
-//! level_init (one barrier after both). After them, with the subtree pass: subtree count, a scan
-//! of the roots, subtree_end, subtree copy; with `Tuning::treelets` the treelet order
+//! level_init (one barrier after both). After them, with the subtree pass: subtree count (beside
+//! it, with `Tuning::subtree_big`, the big roots' count), a scan of the roots, subtree_end,
+//! subtree copy (and the big roots' copy); with `Tuning::treelets` the treelet order
 //! (build_treelet.glsl: init, a scan of the clusters, write, copy); then finish (the header). With
 //! `Tuning::phase_timestamps` a timestamp follows each level pass.
 //!
@@ -344,12 +345,21 @@ pub(crate) fn record(
     if let Some((count, copy)) = chosen.subtree {
         // the subtree pass: count (and keep), place (a scan over the roots), copy
         let p_roots = level.scan_push(BuildPush { n_source: 3, ..push }, cap.subtrees);
-        level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, true);
+        // (with `Tuning::subtree_big` the roots of more than BUILD_SUBTREE_MAX references are the
+        // big kernels': disjoint roots, so each pair runs side by side, one barrier after both)
+        let big = chosen.subtree_big;
+        level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, big.is_none());
+        if let Some((big_count, _)) = big {
+            level.indirect(cmd, big_count, &s0, &push, BuildState::DISP_SUBTREE, true);
+        }
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
         let roots = (&k.scan2, &k.scan2_short);
         level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
         level.direct(cmd, &k.subtree_end, &s0, &push, 1, true);
-        level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, true);
+        level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, big.is_none());
+        if let Some((_, big_copy)) = big {
+            level.indirect(cmd, big_copy, &s0, &push, BuildState::DISP_SUBTREE, true);
+        }
     }
     if plan.tuning.treelets {
         // the treelet order: its extent (none after an overflow, or where the scratch is short),

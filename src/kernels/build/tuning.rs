@@ -86,6 +86,11 @@ pub struct Tuning {
     /// emit pass, which stays compute -> indirect (as every barrier is with this off,
     /// `indirect-barriers`). The same passes in the same order, so the same tree.
     pub light_barriers: bool,
+    /// The subtree pass takes nodes of up to `BUILD_SUBTREE_BIG_MAX` references, those of more
+    /// than `BUILD_SUBTREE_MAX` in build_subtree_big.glsl (a node at a time, each candidate
+    /// counted over the node's references), so the levels stop there; off (`small-subtree`): at
+    /// `BUILD_SUBTREE_MAX`. The same decisions, so the same tree (numbered otherwise).
+    pub subtree_big: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -128,6 +133,8 @@ const H100: Tuning = Tuning {
     treelets: false,
     // (off until a device run measures it)
     light_barriers: false,
+    // (off until a device run measures it: twenty-second session)
+    subtree_big: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -226,6 +233,10 @@ impl Tuning {
             self.light_barriers = true;
         } else if k == "indirect-barriers" {
             self.light_barriers = false;
+        } else if k == "big-subtree" {
+            self.subtree_big = true;
+        } else if k == "small-subtree" {
+            self.subtree_big = false;
         } else {
             return Ok(false);
         }
@@ -238,5 +249,5 @@ impl Tuning {
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
-         light-barriers, indirect-barriers";
+         light-barriers, indirect-barriers, big-subtree, small-subtree";
 }

@@ -75,7 +75,7 @@ const SHARED: &[(&str, u32, &str)] = &[
         512,
         "the level's reference scan in one dispatch: prefixes within blocks, readers add the block's offset",
     ),
-    ("BUILD_FLAG_TEST_CUT", 2048, "test-hooks: build_subtree_big flags every subtree as cut short"),
+    ("BUILD_FLAG_TEST_CUT", 2048, "test-hooks: the subtree kernels flag every subtree as cut short"),
     (
         "BUILD_FLAG_SUBTREE_BIG",
         1024,
@@ -97,7 +97,7 @@ const SHARED: &[(&str, u32, &str)] = &[
     (
         "BUILD_OVF_SUBTREE_CUT",
         512,
-        "BuildState::overflow: build_subtree_big's loop was cut short (lavapipe's loop limit; re-run without it)",
+        "BuildState::overflow: a subtree kernel's loops were cut short (lavapipe's loop limit; re-run without it)",
     ),
     ("BUILD_NONE", 0xFFFF_FFFF, "no index (bin slot of a small node, ...)"),
     ("BUILD_AXIS_LEAF", 3, "BuildNode::axis of a leaf"),

@@ -56,6 +56,7 @@ shared uint s_fcand0[ST_F + 1u];  // exclusive prefix of the frontier's candidat
 shared uint s_fbest[ST_F];        // per frontier node: its lowest cost (f2o)
 shared uint s_fc[ST_F];           // its lowest candidate at that cost
 shared uint s_deepest;
+shared uint s_two;                // 2 (the loop-limit probe's bound)
 // the deep order's stack: one pending node per depth below the root (frontier buffer 1)
 #define s_mask s_fmask[1]
 #define s_bmin s_fmin[1]
@@ -511,6 +512,7 @@ void main() {
         s_tri[r] = tri;
         for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
     }
+    if (t == 0u) s_two = 2u;
 #ifndef SUBTREE_WRITE
     if (t == 0u) {
         s_fit = 1u;
@@ -540,6 +542,16 @@ void main() {
         barrier();   // (after a wide attempt: every thread done with the frontier the stack reuses)
         deepest = build_deep();
     }
+    // lavapipe ends an invocation's loops after 65,535 iterations in all, silently (see
+    // build_subtree_big.glsl): a loop of two (its bound from shared memory, so no compiler unrolls
+    // it) that runs fewer means this subtree was cut short; the host builds again without the pass
+    uint probe = 0u;
+    for (uint k = 0u; k < s_two; ++k) probe += 1u;
+    bool cut = probe != 2u;
+#ifdef KD_TEST_HOOKS
+    cut = cut || (pc.flags & BUILD_FLAG_TEST_CUT) != 0u;
+#endif
+    if (cut) atomicOr(st.overflow, BUILD_OVF_SUBTREE_CUT);
 #ifdef SUBTREE_WRITE
     if (t == 0u) atomicMax(st.subtree_depth, deepest);
 #else

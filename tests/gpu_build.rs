@@ -815,20 +815,23 @@ fn a_scene_of_one_big_subtree_builds_the_levels_tree_at_every_workgroup_size() {
             assert_eq!(info.retries, 0, "{tris} triangles, leaves of {leaf}, {wg} threads: cut short");
             assert_eq!(canonical(&got), canonical(&want), "{tris} triangles, leaves of {leaf}, {wg} threads");
         }
-        // a subtree cut short (lavapipe's loop limit; here the test flag): the build re-runs
-        // without the big kernel, through the levels and the 64-reference pass, to the same tree
+        // a subtree cut short (lavapipe's loop limit; here the test flag, which every subtree
+        // kernel obeys): the build re-runs without the big kernel, then without the subtree pass,
+        // and ends with the levels' own tree
         #[cfg(feature = "test-hooks")]
-        {
-            let t = Tuning { subtrees: SubtreePass::Always, subtree_big: true, ..Tuning::for_device(&g.ctx) };
+        for subtree_big in [true, false] {
+            let t = Tuning { subtrees: SubtreePass::Always, subtree_big, ..Tuning::for_device(&g.ctx) };
             let mut p = Plan::new(&bp, &t, &[]);
             p.test.subtree_cut = true;
             let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
-            assert!(
-                info.retries >= 1 && info.level_stats.len() > 1,
-                "{tris}: no re-run ({} levels)",
-                info.level_stats.len()
+            let want_retries = if subtree_big { 2 } else { 1 };
+            assert_eq!(info.retries, want_retries, "{tris} triangles, big {subtree_big}: re-runs after the cut");
+            assert!(info.level_stats.len() > 1, "{tris}: {} levels", info.level_stats.len());
+            assert_eq!(
+                got.nodes, want.nodes,
+                "{tris} triangles, big {subtree_big}: not the levels' tree after the cut"
             );
-            assert_eq!(canonical(&got), canonical(&want), "{tris} triangles after the cut's re-run");
+            assert_eq!(got.refs, want.refs, "{tris} triangles, big {subtree_big}: leaf references after the cut");
         }
     }
 }

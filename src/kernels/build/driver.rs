@@ -124,10 +124,14 @@ pub fn build_with_capacities(
             return Err(Error::Scene("a vertex has a non-finite (NaN or infinite) coordinate".into()));
         }
         if st.overflow & BUILD_OVF_SUBTREE_CUT != 0 {
-            // build_subtree_big's loops ran past the driver's loop limit (lavapipe ends every loop
-            // of an invocation after 65,535 iterations in all): the 64-reference subtree pass
-            // and the levels build the same tree
-            plan.tuning.subtree_big = false;
+            // a subtree kernel's loops ran past the driver's loop limit (lavapipe ends every loop
+            // of an invocation after 65,535 iterations in all): without the big roots' kernel
+            // first, then without the subtree pass; the levels build the same tree
+            if plan.tuning.subtree_big {
+                plan.tuning.subtree_big = false;
+            } else {
+                plan.tuning.subtrees = super::tuning::SubtreePass::Never;
+            }
         }
         if st.overflow & BUILD_OVF_SCAN_STALL != 0 {
             // a look-back scan found a tile that never published (no forward progress between

@@ -172,8 +172,8 @@ pub struct TestFlags {
     /// The subtree pass's wide order gives up on every other subtree once its frontier exceeds
     /// 2 nodes, so those take the deep order's fallback (after writing part of the subtree).
     pub subtree_narrow: bool,
-    /// build_subtree_big flags every subtree as cut short (as lavapipe's loop limit would), so the
-    /// build must re-run without it.
+    /// The subtree kernels flag every subtree as cut short (as lavapipe's loop limit would), so the
+    /// build must re-run without the big roots' kernel, then without the subtree pass.
     pub subtree_cut: bool,
 }
 

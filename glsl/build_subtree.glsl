@@ -24,9 +24,8 @@
 // copied to a scratch area (the levels' reference buffers, free after the last level) - and the
 // second pass copies it to the scanned offsets instead of building again; a subtree that does not
 // fit (more than ST_OUT_N nodes or ST_OUT_R references, or the scratch is full) is built again.
-// Scratch: next_tri holds nodes (2 words each: the KdNode with the child index or first reference
-// local to the subtree), next_node leaf references, cur_node 8 words per root (scratch node and
-// reference offsets, deepest depth, 1 if kept, the root's split and axis word or ST_NO_ROOT).
+// The scratch's layout, the root's load, keeping and copying: build_subtree_io.glsl (shared with
+// build_subtree_big.glsl).
 #extension GL_KHR_shader_subgroup_arithmetic : require
 // the workgroup size is specialization constant 0 (GpuBuildParams::subtree_wg: 32, 64 or 128)
 #define ST_WG gl_WorkGroupSize.x
@@ -69,10 +68,6 @@ shared uint s_refs;               // leaf references this subtree added so far
 shared float s_cost[ST_WG];       // per subgroup: its best candidate
 shared uint s_cand[ST_WG];
 shared float s_pos[ST_WG];
-#define ST_NO_ROOT 0xFFFFFFFFu
-#define ST_ENTRY 8u
-// whether root g has a scratch entry (cur_node holds pc.cap_refs words)
-bool has_entry(uint g) { return (g + 1u) * ST_ENTRY <= pc.cap_refs; }
 #define ST_OUT_N 256u
 #define ST_OUT_R 512u
 #ifndef SUBTREE_WRITE
@@ -138,6 +133,7 @@ BuildNode root;
 #ifdef SUBTREE_WRITE
 uint node_base, ref_base;
 #endif
+#include "build_subtree_io.glsl"
 
 // Exclusive prefix over the workgroup of one value a thread, and the total (every thread calls it;
 // s_cand is its scratch).
@@ -485,34 +481,11 @@ void main() {
     // (build_subtree_big.glsl takes the larger roots of BUILD_FLAG_SUBTREE_BIG)
     if (root.ref_count > ST_N) return;
 #ifdef SUBTREE_WRITE
-    // the counting pass kept this subtree: copy it, the children and first references shifted
-    // from local numbering to the scanned offsets
-    if (has_entry(g) && cur_node[g * ST_ENTRY + 3u] == 1u) {
-        uint no = cur_node[g * ST_ENTRY], ro = cur_node[g * ST_ENTRY + 1u];
-        uvec2 cnt = scan_refs[g + 1u] - offs;
-        for (uint i = t; i < cnt.x; i += ST_WG) {
-            uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
-            if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
-            tree_nodes[node_base + i] = KdNode(a, b);
-        }
-        for (uint i = t; i < cnt.y; i += ST_WG) tree_refs[ref_base + i] = next_node[ro + i];
-        if (t == 0u) {
-            uint axis = cur_node[g * ST_ENTRY + 5u];
-            if (axis != ST_NO_ROOT)
-                tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
-            atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
-        }
-        return;
-    }
+    // the counting pass kept this subtree: copy it
+    if (copy_kept(offs)) return;
 #endif
     n = min(root.ref_count, ST_N);
-    for (uint r = t; r < n; r += ST_WG) {
-        uint tri = tree_refs[root.first_ref + r];
-        vec3 lo = tri_min(tri), hi = tri_max(tri);
-        s_tri[r] = tri;
-        for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
-    }
-    if (t == 0u) s_two = 2u;
+    load_root();
 #ifndef SUBTREE_WRITE
     if (t == 0u) {
         s_fit = 1u;
@@ -542,51 +515,10 @@ void main() {
         barrier();   // (after a wide attempt: every thread done with the frontier the stack reuses)
         deepest = build_deep();
     }
-    // lavapipe ends an invocation's loops after 65,535 iterations in all, silently (see
-    // build_subtree_big.glsl): a loop of two (its bound from shared memory, so no compiler unrolls
-    // it) that runs fewer means this subtree was cut short; the host builds again without the pass
-    uint probe = 0u;
-    for (uint k = 0u; k < s_two; ++k) probe += 1u;
-    bool cut = probe != 2u;
-#ifdef KD_TEST_HOOKS
-    cut = cut || (pc.flags & BUILD_FLAG_TEST_CUT) != 0u;
-#endif
-    if (cut) atomicOr(st.overflow, BUILD_OVF_SUBTREE_CUT);
+    flag_loop_cut(false);
 #ifdef SUBTREE_WRITE
     if (t == 0u) atomicMax(st.subtree_depth, deepest);
 #else
-    if (t == 0u) scan_refs[g] = uvec2(s_nodes, s_refs);
-    // keep the subtree in the scratch area for the write pass (when it fits)
-    if (t == 0u) {
-        uint keep = 0u;
-        uvec2 at = uvec2(0u);
-        // (the tests of the fallback keep only every other subtree)
-#ifdef KD_TEST_HOOKS
-        if ((pc.flags & BUILD_FLAG_TEST_REBUILD) != 0u && (g & 1u) == 1u) s_fit = 0u;
-#endif
-        if (s_fit != 0u && has_entry(g)) {
-            at = uvec2(atomicAdd(st.scratch_nodes, s_nodes), atomicAdd(st.scratch_refs, s_refs));
-            keep = at.x + s_nodes <= pc.cap_refs / 2u && at.y + s_refs <= pc.cap_refs ? 1u : 0u;
-        }
-        if (has_entry(g)) {
-            cur_node[g * ST_ENTRY] = at.x;
-            cur_node[g * ST_ENTRY + 1u] = at.y;
-            cur_node[g * ST_ENTRY + 2u] = deepest;
-            cur_node[g * ST_ENTRY + 3u] = keep;
-            cur_node[g * ST_ENTRY + 4u] = s_out_root.x;
-            cur_node[g * ST_ENTRY + 5u] = s_out_root.y;
-        }
-        s_scratch = at;
-        s_fit = keep;
-    }
-    barrier();
-    if (s_fit != 0u) {
-        uvec2 at = s_scratch;
-        for (uint i = t; i < s_nodes; i += ST_WG) {
-            next_tri[2u * (at.x + i)] = s_out_node[i].x;
-            next_tri[2u * (at.x + i) + 1u] = s_out_node[i].y;
-        }
-        for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = s_out_ref[i];
-    }
+    count_and_keep(deepest);
 #endif
 }

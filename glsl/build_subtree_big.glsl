@@ -10,7 +10,7 @@
 // instead of popcounts against masks the root precomputed (which take 6 N^2 / 4 bytes of shared
 // memory: 96 KiB at N = 256).
 // The two passes, the scratch it keeps the counting pass's subtree in and the write pass's copy
-// are build_subtree.glsl's (SUBTREE_WRITE undefined: build_subtree_big_count; defined:
+// are build_subtree.glsl's, in build_subtree_io.glsl (SUBTREE_WRITE undefined: build_subtree_big_count; defined:
 // build_subtree_big_copy); a root of at most BUILD_SUBTREE_MAX references is left to it.
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_EXT_control_flow_attributes : require
@@ -48,16 +48,12 @@ shared uint s_refs;               // leaf references this subtree added so far
 shared float s_cost[SB_WG_MAX];
 shared uint s_cand[SB_WG_MAX];
 shared float s_pos[SB_WG_MAX];
-#define SB_NO_ROOT 0xFFFFFFFFu
-#define SB_ENTRY 8u
-// whether root g has a scratch entry (cur_node holds pc.cap_refs words)
-bool has_entry(uint g) { return (g + 1u) * SB_ENTRY <= pc.cap_refs; }
 #define SB_OUT_N 512u
 #define SB_OUT_R 1024u
 #ifndef SUBTREE_WRITE
 shared uvec2 s_out_node[SB_OUT_N];   // the subtree's nodes, numbered from 0 (node_base in the write pass)
 shared uint s_out_ref[SB_OUT_R];
-shared uvec2 s_out_root;             // the root's own record: split bits, axis (SB_NO_ROOT: a leaf)
+shared uvec2 s_out_root;             // the root's own record: split bits, axis (ST_NO_ROOT: a leaf)
 shared uint s_fit;
 shared uvec2 s_scratch;              // where the subtree went in the scratch area
 #endif
@@ -68,6 +64,7 @@ BuildNode root;
 #ifdef SUBTREE_WRITE
 uint node_base, ref_base;
 #endif
+#include "build_subtree_io.glsl"
 
 // The SAH cost of candidate c = a * 2m + 2q + side of the node whose references are s_list[0..m):
 // its plane at the q-th reference's min (side 0) or max (side 1) on axis a, in x; 3.4e38 (never
@@ -128,10 +125,9 @@ uint build_deep() {
         s_bmax[0] = root.bmax.xyz;
         s_info[0] = uvec2(root.depth | (root.bad_refines << 16) | SB_ROOT_BIT, root.global_index);
         s_deepest = root.depth;
-        s_two = 2u;
 #ifndef SUBTREE_WRITE
         s_fit = 1u;
-        s_out_root = uvec2(0u, SB_NO_ROOT);
+        s_out_root = uvec2(0u, ST_NO_ROOT);
 #endif
     }
     // the root: its first n references
@@ -273,16 +269,8 @@ uint build_deep() {
         }
         barrier();
     }
-    // a cut-short loop (lavapipe's limit, above): the stack is not empty, or, where this
-    // invocation's iterations ran out, a loop of two (a bound from shared memory, so no compiler
-    // unrolls it) runs fewer
-    uint probe = 0u;
-    for (uint k = 0u; k < s_two; ++k) probe += 1u;
-    bool cut = s_top != 0u || probe != 2u;
-#ifdef KD_TEST_HOOKS
-    cut = cut || (pc.flags & BUILD_FLAG_TEST_CUT) != 0u;
-#endif
-    if (cut) atomicOr(st.overflow, BUILD_OVF_SUBTREE_CUT);
+    // a cut-short loop (lavapipe's limit, above): the stack not empty, or the probe short
+    flag_loop_cut(s_top != 0u);
     return s_deepest;
 }
 
@@ -300,70 +288,16 @@ void main() {
     uvec2 offs = scan_refs[g];   // exclusive prefix over the roots of (nodes, leaf refs)
     node_base = st.subtree_node_base + offs.x;
     ref_base = st.subtree_ref_base + offs.y;
-    // the counting pass kept this subtree: copy it, the children and first references shifted
-    // from local numbering to the scanned offsets
-    if (has_entry(g) && cur_node[g * SB_ENTRY + 3u] == 1u) {
-        uint no = cur_node[g * SB_ENTRY], ro = cur_node[g * SB_ENTRY + 1u];
-        uvec2 cnt = scan_refs[g + 1u] - offs;
-        for (uint i = t; i < cnt.x; i += ST_WG) {
-            uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
-            if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
-            tree_nodes[node_base + i] = KdNode(a, b);
-        }
-        for (uint i = t; i < cnt.y; i += ST_WG) tree_refs[ref_base + i] = next_node[ro + i];
-        if (t == 0u) {
-            uint axis = cur_node[g * SB_ENTRY + 5u];
-            if (axis != SB_NO_ROOT)
-                tree_nodes[root.global_index] = KdNode(cur_node[g * SB_ENTRY + 4u], (node_base << 2u) | axis);
-            atomicMax(st.subtree_depth, cur_node[g * SB_ENTRY + 2u]);
-        }
-        return;
-    }
+    // the counting pass kept this subtree: copy it
+    if (copy_kept(offs)) return;
 #endif
     n = min(root.ref_count, SB_N);
-    for (uint r = t; r < n; r += ST_WG) {
-        uint tri = tree_refs[root.first_ref + r];
-        vec3 lo = tri_min(tri), hi = tri_max(tri);
-        s_tri[r] = tri;
-        for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
-    }
+    load_root();
     barrier();
     uint deepest = build_deep();
 #ifdef SUBTREE_WRITE
     if (t == 0u) atomicMax(st.subtree_depth, deepest);
 #else
-    if (t == 0u) scan_refs[g] = uvec2(s_nodes, s_refs);
-    // keep the subtree in the scratch area for the write pass (when it fits)
-    if (t == 0u) {
-        uint keep = 0u;
-        uvec2 at = uvec2(0u);
-        // (the tests of the fallback keep only every other subtree)
-#ifdef KD_TEST_HOOKS
-        if ((pc.flags & BUILD_FLAG_TEST_REBUILD) != 0u && (g & 1u) == 1u) s_fit = 0u;
-#endif
-        if (s_fit != 0u && has_entry(g)) {
-            at = uvec2(atomicAdd(st.scratch_nodes, s_nodes), atomicAdd(st.scratch_refs, s_refs));
-            keep = at.x + s_nodes <= pc.cap_refs / 2u && at.y + s_refs <= pc.cap_refs ? 1u : 0u;
-        }
-        if (has_entry(g)) {
-            cur_node[g * SB_ENTRY] = at.x;
-            cur_node[g * SB_ENTRY + 1u] = at.y;
-            cur_node[g * SB_ENTRY + 2u] = deepest;
-            cur_node[g * SB_ENTRY + 3u] = keep;
-            cur_node[g * SB_ENTRY + 4u] = s_out_root.x;
-            cur_node[g * SB_ENTRY + 5u] = s_out_root.y;
-        }
-        s_scratch = at;
-        s_fit = keep;
-    }
-    barrier();
-    if (s_fit != 0u) {
-        uvec2 at = s_scratch;
-        for (uint i = t; i < s_nodes; i += ST_WG) {
-            next_tri[2u * (at.x + i)] = s_out_node[i].x;
-            next_tri[2u * (at.x + i) + 1u] = s_out_node[i].y;
-        }
-        for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = s_out_ref[i];
-    }
+    count_and_keep(deepest);
 #endif
 }

@@ -399,7 +399,7 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             // (the `trace=wide` ablation's records: wide_nodes fills its buffer with the sentinel,
             // then writes all 32 bytes of every node; a record it missed would read as a faulting
             // leaf)
-            let (wb, _) = kdtree_vk::kernels::trace::wide_nodes(&g.ctx, &g.kernels, s.tree, nodes as u32).unwrap();
+            let wb = kdtree_vk::kernels::trace::wide_nodes(&g.ctx, &g.kernels, s.tree, nodes as u32).unwrap();
             let ws = kdtree_vk::kernels::trace::SceneRefs { wide: Some(&wb), ..s };
             let (_, hits) = a.trace(&g, s, k, TraceVariant::Shipped, false, true).unwrap();
             let rep = a.check(k, &hits);

@@ -630,7 +630,7 @@ fn bench_gpu(
     // the wide node records for the `trace=wide` ablations (their pass's time is not the build's)
     let wide = match config_.render.trace {
         TraceVariant::Wide | TraceVariant::F64Wide => {
-            Some(crate::kernels::trace::wide_nodes(ctx, &g.kernels, &last.tree, tree.nodes.len() as u32)?.0)
+            Some(crate::kernels::trace::wide_nodes(ctx, &g.kernels, &last.tree, tree.nodes.len() as u32)?)
         }
         _ => None,
     };

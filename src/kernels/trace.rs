@@ -216,13 +216,8 @@ pub fn record_composite(
 
 /// Each node's record with its two children's, 32 bytes a node (glsl/wide_nodes.comp), for the
 /// `Wide` trace variants: made from the finished tree `tree` of `node_count` nodes (one tree, not a
-/// mesh set's) in one submission. Returns the buffer and the pass's GPU ms.
-pub fn wide_nodes(
-    ctx: &crate::vk::Context,
-    k: &Kernels,
-    tree: &Buffer,
-    node_count: u32,
-) -> crate::Result<(Buffer, f64)> {
+/// mesh set's) in one submission.
+pub fn wide_nodes(ctx: &crate::vk::Context, k: &Kernels, tree: &Buffer, node_count: u32) -> crate::Result<Buffer> {
     let bytes = (node_count.max(1) as u64) * 32;
     if bytes > ctx.max_storage_buffer_range() {
         return Err(crate::Error::Invalid(format!(
@@ -231,21 +226,16 @@ pub fn wide_nodes(
     }
     let kernel = k.trace_named(ctx, "wide_nodes")?;
     let out = Buffer::new(ctx, "wide node records", bytes, crate::vk::BufferUsage::Storage)?;
-    let ts = crate::vk::Timestamps::new(ctx, 2)?;
     // (bindings 1-3 unused by the pass: the tree buffer stands in for them)
     ctx.submit("wide node records", |cmd| {
         // (every node's 32 bytes are written: a record left out would read as a leaf of 2^30 - 1
         // references, which the trace reports as a fault)
         ctx.cmd_fill(cmd, &out, crate::gpu_types::SENTINEL);
         ctx.transfer_to_compute(cmd);
-        ts.reset(cmd);
-        ts.write(cmd, 0);
         kernel.bind(cmd, &[tree, tree, tree, tree, &out], &());
         kernel.dispatch_1d(cmd, node_count as u64);
-        ts.write(cmd, 1);
-        ctx.compute_to_transfer(cmd);
+        ctx.compute_to_compute(cmd);
         Ok(())
     })?;
-    let t = ts.read_ms(2)?;
-    Ok((out, t[1] - t[0]))
+    Ok(out)
 }

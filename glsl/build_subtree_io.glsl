@@ -1,0 +1,99 @@
+// build_subtree_io.glsl: what both subtree kernels (build_subtree.glsl for roots of at most
+// BUILD_SUBTREE_MAX references, build_subtree_big.glsl for the larger) do around their build: the
+// root's references into shared memory, the loop-limit probe, keeping the counting pass's subtree
+// in the scratch area and the write pass's copy of it. Included after each kernel's shared arrays
+// (s_tri, s_lo, s_hi, s_nodes, s_refs, s_two and the counting pass's s_out_*, s_fit, s_scratch)
+// and its per-invocation globals (g, t, n, root; node_base and ref_base in the write pass).
+// Scratch: next_tri holds nodes (2 words each: the KdNode with the child index or first reference
+// local to the subtree), next_node leaf references, cur_node ST_ENTRY words per root (scratch node
+// and reference offsets, deepest depth, 1 if kept, the root's split and axis word or ST_NO_ROOT).
+#define ST_NO_ROOT 0xFFFFFFFFu
+#define ST_ENTRY 8u
+// whether root g has a scratch entry (cur_node holds pc.cap_refs words)
+bool has_entry(uint g) { return (g + 1u) * ST_ENTRY <= pc.cap_refs; }
+
+// The root's first n references and their bounds into shared memory (every thread calls it; a
+// barrier follows in the caller).
+void load_root() {
+    for (uint r = t; r < n; r += ST_WG) {
+        uint tri = tree_refs[root.first_ref + r];
+        vec3 lo = tri_min(tri), hi = tri_max(tri);
+        s_tri[r] = tri;
+        for (uint a = 0u; a < 3u; ++a) { s_lo[a][r] = lo[a]; s_hi[a][r] = hi[a]; }
+    }
+    if (t == 0u) s_two = 2u;
+}
+
+// lavapipe ends an invocation's loops after 65,535 iterations in all (LP_MAX_TGSI_LOOP_ITERATIONS),
+// silently: a loop of two (its bound from shared memory, so no compiler unrolls it) that runs
+// fewer, or `cut` from the caller, flags BUILD_OVF_SUBTREE_CUT and the host builds again without
+// the kernel (BUILD_FLAG_TEST_CUT: every subtree, for the tests).
+void flag_loop_cut(bool cut) {
+    uint probe = 0u;
+    for (uint k = 0u; k < s_two; ++k) probe += 1u;
+    cut = cut || probe != 2u;
+#ifdef KD_TEST_HOOKS
+    cut = cut || (pc.flags & BUILD_FLAG_TEST_CUT) != 0u;
+#endif
+    if (cut) atomicOr(st.overflow, BUILD_OVF_SUBTREE_CUT);
+}
+
+#ifdef SUBTREE_WRITE
+// The write pass: if the counting pass kept this subtree, copies it (the children and first
+// references shifted from local numbering to the scanned offsets `offs`) and returns true.
+bool copy_kept(uvec2 offs) {
+    if (!has_entry(g) || cur_node[g * ST_ENTRY + 3u] != 1u) return false;
+    uint no = cur_node[g * ST_ENTRY], ro = cur_node[g * ST_ENTRY + 1u];
+    uvec2 cnt = scan_refs[g + 1u] - offs;
+    for (uint i = t; i < cnt.x; i += ST_WG) {
+        uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
+        if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
+        tree_nodes[node_base + i] = KdNode(a, b);
+    }
+    for (uint i = t; i < cnt.y; i += ST_WG) tree_refs[ref_base + i] = next_node[ro + i];
+    if (t == 0u) {
+        uint axis = cur_node[g * ST_ENTRY + 5u];
+        if (axis != ST_NO_ROOT)
+            tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
+        atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
+    }
+    return true;
+}
+#else
+// The counting pass's end: the subtree's counts for the scan, and the subtree kept in the scratch
+// area for the write pass where it fits (every thread calls it).
+void count_and_keep(uint deepest) {
+    if (t == 0u) scan_refs[g] = uvec2(s_nodes, s_refs);
+    if (t == 0u) {
+        uint keep = 0u;
+        uvec2 at = uvec2(0u);
+        // (the tests of the fallback keep only every other subtree)
+#ifdef KD_TEST_HOOKS
+        if ((pc.flags & BUILD_FLAG_TEST_REBUILD) != 0u && (g & 1u) == 1u) s_fit = 0u;
+#endif
+        if (s_fit != 0u && has_entry(g)) {
+            at = uvec2(atomicAdd(st.scratch_nodes, s_nodes), atomicAdd(st.scratch_refs, s_refs));
+            keep = at.x + s_nodes <= pc.cap_refs / 2u && at.y + s_refs <= pc.cap_refs ? 1u : 0u;
+        }
+        if (has_entry(g)) {
+            cur_node[g * ST_ENTRY] = at.x;
+            cur_node[g * ST_ENTRY + 1u] = at.y;
+            cur_node[g * ST_ENTRY + 2u] = deepest;
+            cur_node[g * ST_ENTRY + 3u] = keep;
+            cur_node[g * ST_ENTRY + 4u] = s_out_root.x;
+            cur_node[g * ST_ENTRY + 5u] = s_out_root.y;
+        }
+        s_scratch = at;
+        s_fit = keep;
+    }
+    barrier();
+    if (s_fit != 0u) {
+        uvec2 at = s_scratch;
+        for (uint i = t; i < s_nodes; i += ST_WG) {
+            next_tri[2u * (at.x + i)] = s_out_node[i].x;
+            next_tri[2u * (at.x + i) + 1u] = s_out_node[i].y;
+        }
+        for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = s_out_ref[i];
+    }
+}
+#endif

@@ -104,7 +104,7 @@ pub struct Tuning {
 /// H200: each measured against its alternative in one run); the counting mid kernel off (res2
 /// -13% but the dragon +10%, the small scenes +2-8% there). The subtree pass a level at a time
 /// (sixteenth session: the same tree in ~10 steps a subtree instead of ~100; `st-deep` is the
-/// order before it).
+/// order before it). Compute -> compute barriers within a level (twenty-third session).
 const H100: Tuning = Tuning {
     split_wg: 512,
     // (twenty-first session: with the subtree pass for every scene the mid kernel's nodes are
@@ -131,9 +131,11 @@ const H100: Tuning = Tuning {
     phase_timestamps: false,
     // (twenty-first session: the traces no faster than in the levels' order, the build slower)
     treelets: false,
-    // (off until a device run measures it)
-    light_barriers: false,
-    // (off until a device run measures it: twenty-second session)
+    // (twenty-third session, H100: builds -4% (the dragon) to -12% (suzanne, the Cornell sphere),
+    // the same trees)
+    light_barriers: true,
+    // (twenty-third session, H100: builds +10% (res2) to +70% (sponza): the counting costs more
+    // than the levels it saves)
     subtree_big: false,
 };
 

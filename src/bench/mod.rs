@@ -600,6 +600,9 @@ fn bench_gpu(
     // empty levels recorded)
     let fresh = build_on_gpu(ctx, g.kernels.build(), &input, plan)?;
     let mut cap = fresh.capacities;
+    // (and the rebuilds' own warm-up: their buffers, sized by the capacities, are not the fresh
+    // build's; on the H100 the first series of a process was seen at up to 3x its later times)
+    warm_up(o.warmup, || build_with_capacities(ctx, g.kernels.build(), &input, plan, cap).map(|_| ()))?;
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
         let r = build_with_capacities(ctx, g.kernels.build(), &input, plan, cap)?;

@@ -225,17 +225,22 @@ bool is_mid(BuildNode nd) {
     return needs_group(nd) && !is_large(nd) && nd.ref_count <= min(pc.mid_refs, BUILD_MID_MAX);
 }
 // The current level's indirect-dispatch arguments, from its counts (level_init, level_end).
-void level_dispatches() {
-    st.disp_refs = dispatch_args((st.level_refs + 255u) / 256u);
-    bool any_large = st.level_large > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
-    st.disp_bin = dispatch_args(any_large ? (st.level_refs + 255u) / 256u : 0u);
-    st.disp_refs_scan = dispatch_args((st.level_refs + SCAN_BLOCK - 1u) / SCAN_BLOCK);
-    st.disp_split_wg = dispatch_args(st.group_nodes);
-    st.disp_split_mid = dispatch_args(st.mid_nodes);
-    st.disp_nodes = dispatch_args((st.level_nodes + 63u) / 64u);
-    st.disp_nodes_scan = dispatch_args((st.level_nodes + SCAN_BLOCK - 1u) / SCAN_BLOCK);
+// (from the level's counts as arguments: `st` is coherent, so each read of it is a round trip to
+// the L2 that build_level_end.glsl, which has just written them, need not wait for)
+void level_dispatches_of(uint level_nodes, uint level_refs, uint level_large, uint group_nodes, uint mid_nodes) {
+    st.disp_refs = dispatch_args((level_refs + 255u) / 256u);
+    bool any_large = level_large > 0u || (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) != 0u;
+    st.disp_bin = dispatch_args(any_large ? (level_refs + 255u) / 256u : 0u);
+    st.disp_refs_scan = dispatch_args((level_refs + SCAN_BLOCK - 1u) / SCAN_BLOCK);
+    st.disp_split_wg = dispatch_args(group_nodes);
+    st.disp_split_mid = dispatch_args(mid_nodes);
+    st.disp_nodes = dispatch_args((level_nodes + 63u) / 64u);
+    st.disp_nodes_scan = dispatch_args((level_nodes + SCAN_BLOCK - 1u) / SCAN_BLOCK);
     // build_emit_scatter: 256 nodes a workgroup, then 256 references a workgroup
-    st.disp_end = dispatch_args((st.level_nodes + 255u) / 256u + (st.level_refs + 255u) / 256u);
+    st.disp_end = dispatch_args((level_nodes + 255u) / 256u + (level_refs + 255u) / 256u);
+}
+void level_dispatches() {
+    level_dispatches_of(st.level_nodes, st.level_refs, st.level_large, st.group_nodes, st.mid_nodes);
 }
 // Appends next-level node `idx` to the list its split kernel reads.
 void list_node(BuildNode nd, uint idx) {

@@ -8,53 +8,67 @@
 // (Included after build_common.glsl.)
 
 void level_end() {
-    uint L = st.level_nodes;
+    // (every field of `st` read once, up front, into registers: `st` is coherent, so each access
+    // is a round trip to the L2; read together they overlap, where reads between the writes
+    // below would wait one after another. No other workgroup writes these fields meanwhile: the
+    // level's other passes are behind a barrier and this is the dispatch's last workgroup.)
+    uint L = st.level_nodes, level_refs = st.level_refs, depth = st.depth, level_large = st.level_large;
+    uint group_nodes = st.group_nodes, mid_nodes = st.mid_nodes, total_nodes = st.total_nodes;
+    uint leaf_refs = st.leaf_refs, subtrees = st.subtrees, large_counter = st.large_counter;
+    uint group_next = st.group_next, mid_next = st.mid_next, overflow = st.overflow;
     // (a level without nodes has no node scan: the look-back scan writes no total for n = 0)
     uvec4 tot = L > 0u ? scan_nodes[L] : uvec4(0u);
     // the next level's references: the reference scan's total (a level without references has
     // no reference scan)
-    tot.z = st.level_refs > 0u ? child_refs_start(st.level_refs) : 0u;
+    tot.z = level_refs > 0u ? child_refs_start(level_refs) : 0u;
     // the next level's look-back tiles take tickets from here on (the ticket and the stall flag
     // live beside the tiles, build_common.glsl)
-    st.scan_ticket = LB_TICKET;
-    st.scan_base = st.scan_ticket;
-    st.overflow |= LB_STALL;
-    if (st.depth < 64u && L > 0u) {   // (levels after the last one leave its stats alone)
-        st.level_stats[st.depth] = uvec4(L, st.level_refs, L - tot.x / 2u, st.level_large);
-        st.level_lists[st.depth] = uvec4(st.group_nodes - min(st.level_large, st.group_nodes), st.mid_nodes, tot.w, 0u);
+    uint ticket = LB_TICKET;
+    st.scan_ticket = ticket;
+    st.scan_base = ticket;
+    overflow |= LB_STALL;
+    if (depth < 64u && L > 0u) {   // (levels after the last one leave its stats alone)
+        st.level_stats[depth] = uvec4(L, level_refs, L - tot.x / 2u, level_large);
+        st.level_lists[depth] = uvec4(group_nodes - min(level_large, group_nodes), mid_nodes, tot.w, 0u);
     }
     uint ov = 0u;
     if (tot.z > pc.cap_refs) ov |= BUILD_OVF_REFS;
     if (tot.x > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;
-    if (st.total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
-    if (st.leaf_refs + tot.y > pc.cap_leaf_refs) ov |= BUILD_OVF_LEAF_REFS;
-    if (st.subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
+    if (total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
+    if (leaf_refs + tot.y > pc.cap_leaf_refs) ov |= BUILD_OVF_LEAF_REFS;
+    if (subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
     // large nodes (bin slots emit handed out) on a level recorded without its bin pass
     // (Capacities::bin_levels): the host re-runs with every bin pass; the next level is level
-    // st.depth + 1 where it has nodes
-    if (tot.x > 0u && st.large_counter > 0u && st.depth + 1u >= pc.bin_levels) ov |= BUILD_OVF_LEVELS;
-    st.overflow |= ov;
-    if (st.overflow != 0u) {
-        st.level_nodes = 0u;
-        st.level_refs = 0u;
-    } else {
-        st.total_nodes += tot.x;
-        st.leaf_refs += tot.y;
-        st.level_nodes = tot.x;
-        st.level_refs = tot.z;
-        st.subtrees += tot.w;
-        if (tot.x > 0u) st.depth += 1u;
+    // depth + 1 where it has nodes
+    if (tot.x > 0u && large_counter > 0u && depth + 1u >= pc.bin_levels) ov |= BUILD_OVF_LEVELS;
+    overflow |= ov;
+    st.overflow = overflow;
+    bool ok = overflow == 0u;
+    if (ok) {
+        total_nodes += tot.x;
+        leaf_refs += tot.y;
+        subtrees += tot.w;
+        if (tot.x > 0u) depth += 1u;
+        st.total_nodes = total_nodes;
+        st.leaf_refs = leaf_refs;
+        st.subtrees = subtrees;
+        st.depth = depth;
     }
+    uint next_nodes = ok ? tot.x : 0u, next_refs = ok ? tot.z : 0u;
+    st.level_nodes = next_nodes;
+    st.level_refs = next_refs;
     // the subtree pass after the last level: one workgroup per root, and the scan over them
-    uint roots = st.overflow != 0u ? 0u : st.subtrees;
+    uint roots = ok ? subtrees : 0u;
     st.disp_subtree = dispatch_args(roots);
     st.disp_subtree_scan = dispatch_args((roots + SCAN_BLOCK - 1u) / SCAN_BLOCK);
     // bin slots emit handed out: the next level's large nodes
-    st.level_large = st.overflow != 0u ? 0u : min(st.large_counter, pc.cap_large);
+    uint next_large = ok ? min(large_counter, pc.cap_large) : 0u;
+    uint next_group = ok ? group_next : 0u, next_mid = ok ? mid_next : 0u;
+    st.level_large = next_large;
     st.large_counter = 0u;
-    st.group_nodes = st.overflow != 0u ? 0u : st.group_next;
+    st.group_nodes = next_group;
     st.group_next = 0u;
-    st.mid_nodes = st.overflow != 0u ? 0u : st.mid_next;
+    st.mid_nodes = next_mid;
     st.mid_next = 0u;
-    level_dispatches();
+    level_dispatches_of(next_nodes, next_refs, next_large, next_group, next_mid);
 }

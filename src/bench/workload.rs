@@ -189,14 +189,14 @@ impl Workload {
             TraceVariant::Wide | TraceVariant::F64Wide => TraceVariant::Wide,
             _ => TraceVariant::Shipped,
         };
-        let (k, leaf) = trace_kernel(&g.kernels, ctx, counted, &scene, true)?;
+        let (k, binds) = trace_kernel(&g.kernels, ctx, counted, &scene, true)?;
         let counts = Buffer::new(ctx, "trace counts", self.n as u64 * 16, BufferUsage::Storage)?;
         let push = crate::gpu_types::TracePush::for_buffer(self.n, kind.any_hit());
         ctx.submit("counted trace", |cmd| {
             ctx.cmd_fill(cmd, &counts, 0);
             ctx.cmd_fill(cmd, &self.hits, crate::gpu_types::SENTINEL);
             ctx.transfer_to_compute(cmd);
-            record_trace_with(k, leaf, cmd, scene, self.rays(kind), &self.hits, Some(&counts), &push);
+            record_trace_with(k, binds, cmd, scene, self.rays(kind), &self.hits, Some(&counts), &push);
             ctx.compute_to_transfer(cmd);
             Ok(())
         })?;

@@ -105,15 +105,25 @@ pub enum TraceVariant {
     Stacked,
 }
 
+/// Which of a scene's optional buffers a trace kernel binds (after the tree, the references, the
+/// vertices, the indices, the rays and the hits, in this order).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraceBinds {
+    /// The leaf-ordered triangles (`SceneRefs::leaf_tris`).
+    pub leaf_tris: bool,
+    /// The wide node records (`SceneRefs::wide`), after the leaf triangles.
+    pub wide: bool,
+}
+
 /// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
-/// and whether it binds the leaf triangles.
+/// and which of the scene's optional buffers it binds.
 pub fn trace_kernel<'k>(
     k: &'k Kernels,
     ctx: &crate::vk::Context,
     v: TraceVariant,
     s: &SceneRefs,
     counted: bool,
-) -> crate::Result<(&'k Kernel, bool)> {
+) -> crate::Result<(&'k Kernel, TraceBinds)> {
     let leaf = s.leaf_tris.is_some() && v != TraceVariant::Refs;
     let wide = matches!(v, TraceVariant::Wide | TraceVariant::F64Wide);
     if wide && s.wide.is_none() {
@@ -142,23 +152,23 @@ pub fn trace_kernel<'k>(
         (TraceVariant::F64Wide, true, false) => "trace_f64_wide",
         (_, true, false) => "trace_leaf",
     };
-    Ok((k.trace_named(ctx, name)?, leaf))
+    Ok((k.trace_named(ctx, name)?, TraceBinds { leaf_tris: leaf, wide: wide && leaf }))
 }
 
 /// Records the trace pass with the shipped kernel for `s`.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
-    let (kernel, leaf) = if s.leaf_tris.is_some() { (&k.trace_leaf, true) } else { (&k.trace, false) };
-    record_trace_with(kernel, leaf, cmd, s, rays, hits, None, push);
+    let leaf_tris = s.leaf_tris.is_some();
+    let kernel = if leaf_tris { &k.trace_leaf } else { &k.trace };
+    record_trace_with(kernel, TraceBinds { leaf_tris, wide: false }, cmd, s, rays, hits, None, push);
 }
 
-/// Records the trace pass with the kernel `k` from `trace_kernel` (`leaf`: it binds the leaf
-/// triangles, and a wide kernel's the wide records after them; `counts`: the counting kernel's
-/// per-ray (interior steps, leaves, triangle tests, deepest stack | records loaded << 8), 16
-/// bytes a ray).
+/// Records the trace pass with the kernel `k` and the bindings `binds` from `trace_kernel`
+/// (`counts`: the counting kernel's per-ray (interior steps, leaves, triangle tests, deepest
+/// stack | records loaded << 8), 16 bytes a ray).
 #[allow(clippy::too_many_arguments)]
 pub fn record_trace_with(
     k: &Kernel,
-    leaf: bool,
+    binds: TraceBinds,
     cmd: Cmd,
     s: SceneRefs,
     rays: &Buffer,
@@ -167,9 +177,9 @@ pub fn record_trace_with(
     push: &TracePush,
 ) {
     let mut b = vec![s.tree, s.refs, s.verts, s.indices, rays, hits];
-    b.extend(s.leaf_tris.filter(|_| leaf));
-    // (the wide kernels, named so in TABLE: trace_kernel made sure the records are there)
-    b.extend(s.wide.filter(|_| leaf && k.name.contains("_wide")));
+    b.extend(s.leaf_tris.filter(|_| binds.leaf_tris));
+    // (trace_kernel made sure the records are there for a wide kernel)
+    b.extend(s.wide.filter(|_| binds.wide));
     b.extend(counts);
     k.bind(cmd, &b, push);
     k.dispatch_1d(cmd, trace_threads(push));

@@ -416,12 +416,12 @@ pub fn check_rays(rays: &[GpuRay]) -> Result<()> {
 }
 
 /// Traces the first `n` rays of the device buffer `rays` into `hits` (filled with the sentinel
-/// first; closest hit unless `any_hit`) with the trace kernel `k` (`kernels::trace::trace_kernel`;
-/// `leaf`: it binds the leaf triangles) in one submission, and returns the GPU ms of the trace alone.
+/// first; closest hit unless `any_hit`) with the trace kernel `k` and its bindings
+/// (`kernels::trace::trace_kernel`) in one submission, and returns the GPU ms of the trace alone.
 #[allow(clippy::too_many_arguments)]
 pub fn trace_buffer(
     ctx: &Context,
-    (k, leaf): (&crate::vk::Kernel, bool),
+    (k, binds): (&crate::vk::Kernel, crate::kernels::trace::TraceBinds),
     scene: SceneRefs,
     rays: &Buffer,
     n: u32,
@@ -435,7 +435,7 @@ pub fn trace_buffer(
         ctx.transfer_to_compute(cmd);
         ts.reset(cmd);
         ts.write(cmd, 0);
-        crate::kernels::trace::record_trace_with(k, leaf, cmd, scene, rays, hits, None, &push);
+        crate::kernels::trace::record_trace_with(k, binds, cmd, scene, rays, hits, None, &push);
         ts.write(cmd, 1);
         ctx.compute_to_transfer(cmd);
         Ok(())

@@ -65,9 +65,6 @@ shared uint s_two;                // 2 (the loop-limit probe's bound)
 shared uint s_top;
 shared uint s_nodes;              // nodes this subtree added so far
 shared uint s_refs;               // leaf references this subtree added so far
-shared float s_cost[ST_WG];       // per subgroup: its best candidate
-shared uint s_cand[ST_WG];
-shared float s_pos[ST_WG];
 #define ST_OUT_N 256u
 #define ST_OUT_R 512u
 #ifndef SUBTREE_WRITE
@@ -393,22 +390,12 @@ uint build_deep() {
             }
         }
         // the lowest cost, ties to the lowest candidate index: per subgroup, then across them
-        float sg_best = subgroupMin(best);
-        uint sg_c = subgroupMin(best == sg_best ? best_c : 0xFFFFFFFFu);
-        if (best == sg_best && best_c == sg_c && sg_c != 0xFFFFFFFFu) s_pos[gl_SubgroupID] = best_x;
-        if (subgroupElect()) { s_cost[gl_SubgroupID] = sg_best; s_cand[gl_SubgroupID] = sg_c; }
+        sg_best_publish(best, best_c, best_x);
         barrier();
         // C: the decision (every thread the same); a leaf's references written
-        float wbest = s_cost[0];
-        uint wc = s_cand[0];
-        float split = s_pos[0];
-        for (uint sg = 1u; sg < gl_NumSubgroups; ++sg) {
-            if (s_cost[sg] < wbest || (s_cost[sg] == wbest && s_cand[sg] < wc)) {
-                wbest = s_cost[sg];
-                wc = s_cand[sg];
-                split = s_pos[sg];
-            }
-        }
+        float wbest, split;
+        uint wc;
+        wg_best(wbest, wc, split);
         uint bad = (info.x >> 16) & 0x7FFFu;
         uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
 #ifdef SUBTREE_WRITE

@@ -43,11 +43,6 @@ shared uint s_two;                // 2 (the loop-limit probe's bound)
 shared uvec4 s_dec;               // the node's decision: axis, split bits, bad refines
 shared uint s_nodes;              // nodes this subtree added so far
 shared uint s_refs;               // leaf references this subtree added so far
-// per subgroup: its best candidate (room for the largest workgroup, BUILD_SUBTREE_WGS' 128)
-#define SB_WG_MAX 128u
-shared float s_cost[SB_WG_MAX];
-shared uint s_cand[SB_WG_MAX];
-shared float s_pos[SB_WG_MAX];
 #define SB_OUT_N 512u
 #define SB_OUT_R 1024u
 #ifndef SUBTREE_WRITE
@@ -168,10 +163,7 @@ uint build_deep() {
                 }
             }
             // the lowest cost, ties to the lowest candidate index: per subgroup, then across them
-            float sg_best = subgroupMin(best);
-            uint sg_c = subgroupMin(best == sg_best ? best_c : 0xFFFFFFFFu);
-            if (best == sg_best && best_c == sg_c && sg_c != 0xFFFFFFFFu) s_pos[gl_SubgroupID] = best_x;
-            if (subgroupElect()) { s_cost[gl_SubgroupID] = sg_best; s_cand[gl_SubgroupID] = sg_c; }
+            sg_best_publish(best, best_c, best_x);
         }
         barrier();
         // C: the decision, the lowest cost, ties to the lowest candidate index (every thread the
@@ -179,16 +171,9 @@ uint build_deep() {
         // references classified into its children's masks
         {
             SbNode v = sb_top();
-            float wbest = s_cost[0];
-            uint wc = s_cand[0];
-            float split = s_pos[0];
-            for (uint k = 1u; k < gl_NumSubgroups; ++k) {
-                if (s_cost[k] < wbest || (s_cost[k] == wbest && s_cand[k] < wc)) {
-                    wbest = s_cost[k];
-                    wc = s_cand[k];
-                    split = s_pos[k];
-                }
-            }
+            float wbest, split;
+            uint wc;
+            wg_best(wbest, wc, split);
             uint bad = v.bad;
             uint axis = decide_axis(v.m, bad, v.try_split, false, wbest, wc);
             uint refs_before = s_refs;

@@ -1,13 +1,41 @@
 // build_subtree_io.glsl: what both subtree kernels (build_subtree.glsl for roots of at most
 // BUILD_SUBTREE_MAX references, build_subtree_big.glsl for the larger) do around their build: the
-// root's references into shared memory, the loop-limit probe, keeping the counting pass's subtree
-// in the scratch area and the write pass's copy of it. Included after each kernel's shared arrays
-// (s_tri, s_lo, s_hi, s_nodes, s_refs, s_two and the counting pass's s_out_*, s_fit, s_scratch)
-// and its per-invocation globals (g, t, n, root; node_base and ref_base in the write pass).
+// root's references into shared memory, the workgroup's best candidate, the loop-limit probe,
+// keeping the counting pass's subtree in the scratch area and the write pass's copy of it.
+// Included after each kernel's shared arrays (s_tri, s_lo, s_hi, s_nodes, s_refs, s_two and the
+// counting pass's s_out_*, s_fit, s_scratch), its ST_WG and its per-invocation globals (g, t, n,
+// root; node_base and ref_base in the write pass).
 // Scratch: next_tri holds nodes (2 words each: the KdNode with the child index or first reference
 // local to the subtree), next_node leaf references, cur_node ST_ENTRY words per root (scratch node
 // and reference offsets, deepest depth, 1 if kept, the root's split and axis word or ST_NO_ROOT).
 #define ST_NO_ROOT 0xFFFFFFFFu
+// per subgroup: its best candidate (sg_best_publish, wg_best; build_subtree's wg_exclusive uses
+// s_cand as its scratch)
+shared float s_cost[ST_WG];
+shared uint s_cand[ST_WG];
+shared float s_pos[ST_WG];
+
+// A thread's best candidate (cost, index, plane) into its subgroup's entry: the lowest cost, ties
+// to the lowest candidate index (every thread calls it; a barrier before wg_best).
+void sg_best_publish(float best, uint best_c, float best_x) {
+    float sg_best = subgroupMin(best);
+    uint sg_c = subgroupMin(best == sg_best ? best_c : 0xFFFFFFFFu);
+    if (best == sg_best && best_c == sg_c && sg_c != 0xFFFFFFFFu) s_pos[gl_SubgroupID] = best_x;
+    if (subgroupElect()) { s_cost[gl_SubgroupID] = sg_best; s_cand[gl_SubgroupID] = sg_c; }
+}
+// The workgroup's best over the subgroups' entries, the same rule (every thread the same).
+void wg_best(out float wbest, out uint wc, out float split) {
+    wbest = s_cost[0];
+    wc = s_cand[0];
+    split = s_pos[0];
+    for (uint sg = 1u; sg < gl_NumSubgroups; ++sg) {
+        if (s_cost[sg] < wbest || (s_cost[sg] == wbest && s_cand[sg] < wc)) {
+            wbest = s_cost[sg];
+            wc = s_cand[sg];
+            split = s_pos[sg];
+        }
+    }
+}
 #define ST_ENTRY 8u
 // whether root g has a scratch entry (cur_node holds pc.cap_refs words)
 bool has_entry(uint g) { return (g + 1u) * ST_ENTRY <= pc.cap_refs; }

@@ -103,10 +103,11 @@ fn two_gpu_builds_are_identical() {
         let m = scene(name);
         // with the subtree pass too: its placement comes from a scan, not from atomics (and with
         // its big roots, on the teapot: the counting kernel is slow on a CPU driver)
-        let big = name.starts_with("teapot");
-        for (subtrees, subtree_big) in
-            [(SubtreePass::Never, false), (SubtreePass::Always, false), (SubtreePass::Always, big)]
-        {
+        let mut configs = vec![(SubtreePass::Never, false), (SubtreePass::Always, false)];
+        if name.starts_with("teapot") {
+            configs.push((SubtreePass::Always, true));
+        }
+        for (subtrees, subtree_big) in configs {
             let p = plan(&g.ctx, |t| (t.subtrees, t.subtree_big) = (subtrees, subtree_big));
             let a = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;
             let b = kdtree_vk::kernels::build::build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap().0;

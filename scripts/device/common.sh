@@ -7,6 +7,8 @@
 #                          (each scene's time limit times LIMX/10; SCENES: which, in what order;
 #                          EXTRA: more bench flags)
 #   table FILE...          one short line per row of the JSON files in $R (all.json: the large scenes)
+#   alternate OLD NEW LIMIT TAG ARGS...   `bench ARGS` with ./kdtree-vk.OLD, .NEW, .OLD, .NEW, each its
+#                          own process (IDLE=N: after N s of an idle GPU), into $R/TAG<binary>.<1-4>.json
 # (rows.py, beside it: one line a row of bench JSON files, TAG=FILE each, for the summaries)
 # It leaves the shell in .carry with S=scenes, R=$OUT/r and the device's name in $R/device.txt.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
@@ -50,4 +52,13 @@ for f in sys.argv[2:]:
         sr = r.get('sah_ratio'); sr = ('%.4f' % sr) if isinstance(sr, float) else '-'
         print('%-3s %-10s %-34s %8.3f sp %6.3f cl %5.3f sc %5.3f sub %5.3f sah %-6s prim %.3f sh %.3f mm %d tti %.2f' % (f[:3], r['scene'][:10], r['config'].replace('balanced,mid=256,wg=512,mwg=128', 'A')[:34], r['build_ms_median'], r.get('split_ms') or 0, r.get('classify_ms') or 0, r.get('scan_ms') or 0, r.get('subtree_ms') or 0, sr, r['trace_primary_ms'], r['trace_shadow_ms'], r['mismatches'], r['time_to_image_ms']))
 PY
+}
+alternate() {
+  local old=$1 new=$2 lim=$3 tag=$4 b i=0; shift 4
+  for b in $old $new $old $new; do
+    i=$((i + 1))
+    [ -n "${IDLE:-}" ] && sleep "$IDLE"
+    run "$lim" ./kdtree-vk.$b bench "$@" --json $R/$tag$b.$i.json > /dev/null 2>&1
+    echo "$b rc=$?" >> $R/bench_rc.txt; save
+  done
 }

@@ -1,17 +1,4 @@
 #!/bin/bash
-# Twenty-third session, second run (about 2 minutes): the batched kernel with its bookkeeping a thread a node: issue 19, the batched subtree pass for roots of up
-# to 256 references (`big-subtree`, `kdtree-vk.45`) against the shipped 64 (light barriers now on
-# in both), alternating twice, the small scenes with the driver's BVH (the 3x and 0.5 ms bars),
-BUDGET=${BUDGET:-280}; source .carry/common.sh
-A=./kdtree-vk.45
-L="$S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz"
-SM="$S/CornellBox-Original.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz $S/stanford-bunny.obj.gz"
-C=""; for c in balanced balanced,big-subtree balanced balanced,big-subtree; do C="$C --config $c"; done
-run 70 $A bench $SM --no-cpu --repeat 10 --verify-size 16 $C --json $R/big_small.json > $R/big_small.md 2>&1
-echo "big small rc=$?" >> $R/bench_rc.txt; save
-run 60 $A bench $L --no-cpu --no-anchors --repeat 10 --verify-size 16 $C --json $R/big_large.json > $R/big_large.md 2>&1
-echo "big large rc=$?" >> $R/bench_rc.txt; save
-
-
-cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
-python3 rows.py bs=$R/big_small.json bl=$R/big_large.json | cut -c1-110
+# Twenty-third session, second run (about 2 minutes): h100_s24.sh with `kdtree-vk.45` (the batched
+# big-subtree kernel with its bookkeeping a thread a node), without the knobs.
+A=./kdtree-vk.45 KNOBS=0 exec bash .carry/h100_s24.sh

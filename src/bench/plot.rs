@@ -50,10 +50,6 @@ fn chart<'a, 'b>(
     Ok(c)
 }
 
-fn is_anchor(r: &BenchRow) -> bool {
-    r.is_driver()
-}
-
 /// Where the figure puts things, in pixels: each panel's two plot areas and the legend strip.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layout {
@@ -134,14 +130,14 @@ pub fn plot(rows: &[BenchRow], path: &std::path::Path) -> Result<()> {
             let (top, bottom) = panel.split_vertically(PANEL.1 * 55 / 100);
             let sah: Vec<(f64, f64, &str)> = mine
                 .iter()
-                .filter(|r| !is_anchor(r) && r.sah_ratio.is_finite())
+                .filter(|r| !r.is_driver() && r.sah_ratio.is_finite())
                 .map(|r| (r.time_to_image_ms, r.sah_ratio, r.config.as_str()))
                 .collect();
             let (smin, smax) = sah.iter().fold((1.0f64, 1.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
             let pad = ((smax - smin) * 0.15).max(0.01);
             let mut c = chart(&top, x_range.clone(), (smin - pad)..(smax + pad), "SAH ratio to CPU")
                 .map_err(|e| draw_err(&e))?;
-            for r in mine.iter().filter(|r| is_anchor(r)) {
+            for r in mine.iter().filter(|r| r.is_driver()) {
                 let k = configs.iter().position(|c| *c == r.config).unwrap_or(0);
                 let col = colour(&r.config, k);
                 c.draw_series(LineSeries::new(

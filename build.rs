@@ -188,9 +188,6 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_wide", &["trace.glsl"], &[LEAF, ("KD_WIDE", "")]),
     Variant("trace_f64_wide", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_WIDE", "")]),
     Variant("trace_wide_count", &["trace.glsl"], &[LEAF, ("KD_WIDE", ""), ("KD_COUNT", "")]),
-    // the lanes of a subgroup sharing their rays' work (trace_steal.glsl), f64-free and f64
-    Variant("trace_steal", &["trace.glsl"], &[LEAF, ("KD_STEAL", "")]),
-    Variant("trace_f64_steal", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_STEAL", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
     // the shadow-ray setup and the pixel colours of a two-level scene

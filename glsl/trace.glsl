@@ -20,14 +20,6 @@
 //   KD_COUNT       per-ray traversal counters into the binding after the last of those (6, 7 or
 //                  8: interior steps, leaves, triangle tests, deepest stack | records loaded << 8),
 //                  for the benchmark's profile
-//   KD_STEAL       the lanes of a subgroup share their rays' work (trace_steal.glsl; trace_steal,
-//                  trace_f64_steal)
-#ifdef KD_STEAL
-#extension GL_KHR_shader_subgroup_basic : require
-#extension GL_KHR_shader_subgroup_ballot : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
-#extension GL_KHR_shader_subgroup_shuffle : require
-#endif
 #ifndef KD_NO_REFINE
 #define KD_REFINE_T
 #endif
@@ -55,9 +47,6 @@ layout(std430, binding = 6) writeonly buffer CountBuf { uvec4 counts[]; };
 #endif
 #endif
 
-#ifdef KD_STEAL
-#include "trace_steal.glsl"
-#else
 void main() {
     uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
     vec3 o, d;
@@ -94,4 +83,3 @@ void main() {
     counts[i] = kd_count;
 #endif
 }
-#endif

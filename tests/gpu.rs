@@ -427,16 +427,12 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 // with the children's records from the registers: the same nodes, the same hits
                 let (_, dw) = a.trace(&g, ws, k, TraceVariant::F64Wide, false, true).unwrap();
                 assert_eq!(bits(&dw), bits(&dh), "{k:?} F64Wide");
-                // with the lanes sharing their rays' work: the same hits the order rules give
-                let (_, ds) = a.trace(&g, s, k, TraceVariant::F64Steal, false, true).unwrap();
-                assert_eq!(bits(&ds), bits(&dh), "{k:?} F64Steal");
                 assert!(std::env::var("KDTREE_NO_F64").is_err());
             }
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
             // with the if-if loop, with the pop that loads nothing, at 128 and 256 threads a
-            // workgroup, with a leaf's next triangle loaded ahead (the same nodes in the same
-            // order, the same arithmetic) and with the lanes sharing their rays' work (other lanes
-            // take subtrees; the order rules of trace_steal.glsl keep the hit the loop keeps)
+            // workgroup and with a leaf's next triangle loaded ahead (the same nodes in the same
+            // order, the same arithmetic)
             for v in [
                 TraceVariant::Refs,
                 TraceVariant::IfIf,
@@ -444,16 +440,9 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 TraceVariant::Wg128,
                 TraceVariant::Wg256,
                 TraceVariant::Prefetch,
-                TraceVariant::Steal,
             ] {
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
-                let first = rh.iter().zip(&ff).position(|(x, y)| bytemuck::bytes_of(x) != bytemuck::bytes_of(y));
-                assert!(
-                    first.is_none(),
-                    "{k:?} {v:?}: ray {first:?} {:?} against {:?}",
-                    first.map(|i| rh[i]),
-                    first.map(|i| ff[i])
-                );
+                assert_eq!(bits(&rh), bits(&ff), "{k:?} {v:?}");
             }
             // and with each node's record beside its children's
             let (_, wh) = a.trace(&g, ws, k, TraceVariant::Wide, false, true).unwrap();

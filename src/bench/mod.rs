@@ -90,8 +90,8 @@ impl BenchConfig {
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap) and `isect=X` (the SAH's
 /// intersection cost: what changes the tree),
-/// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|steal|f64steal|f64`
-/// (the trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s
+/// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|f64` (the
+/// trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s
 /// names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
     let mut parts = name.split(',').map(str::trim).peekable();
@@ -126,12 +126,10 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "f64prefetch" => V::F64Prefetch,
                 "wide" => V::Wide,
                 "f64wide" => V::F64Wide,
-                "steal" => V::Steal,
-                "f64steal" => V::F64Steal,
                 _ => {
                     return Err(format!(
                         "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
-                         wg256, prefetch, f64prefetch, wide, f64wide, steal, f64steal or f64"
+                         wg256, prefetch, f64prefetch, wide, f64wide or f64"
                     ))
                 }
             };

@@ -103,12 +103,6 @@ pub enum TraceVariant {
     /// loads nothing: the eighteenth session's loop (needs leaf triangles; the shipped loop stacks
     /// the far child's index and loads its record at the pop).
     Stacked,
-    /// The lanes of a subgroup sharing their rays' work (needs leaf triangles; against
-    /// `FloatFloat`): an idle lane takes the farthest pending subtree of a busy lane's ray, so a
-    /// warp does not wait on its longest ray alone (glsl/trace_steal.glsl). The same hits.
-    Steal,
-    /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
-    F64Steal,
 }
 
 /// Which of a scene's optional buffers a trace kernel binds (after the tree, the references, the
@@ -156,8 +150,6 @@ pub fn trace_kernel<'k>(
         (TraceVariant::F64Prefetch, true, false) => "trace_f64_prefetch",
         (TraceVariant::Wide, true, false) => "trace_wide",
         (TraceVariant::F64Wide, true, false) => "trace_f64_wide",
-        (TraceVariant::Steal, true, false) => "trace_steal",
-        (TraceVariant::F64Steal, true, false) => "trace_f64_steal",
         (_, true, false) => "trace_leaf",
     };
     Ok((k.trace_named(ctx, name)?, TraceBinds { leaf_tris: leaf, wide: wide && leaf }))

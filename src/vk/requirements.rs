@@ -32,11 +32,9 @@ pub fn requirements() -> Requirements {
         device_extensions: vec![ash::khr::push_descriptor::NAME],
         device_extensions_if_offered: vec![ash::khr::portability_subset::NAME],
         features: vk::PhysicalDeviceFeatures::default(),
-        // (ARITHMETIC: the subtree pass's reductions; SHUFFLE: the split kernels' sort; BALLOT:
-        // trace=steal's pairing of idle lanes with busy ones)
+        // (ARITHMETIC: the subtree pass's reductions; SHUFFLE: the split kernels' sort)
         subgroup_operations: vk::SubgroupFeatureFlags::BASIC
             | vk::SubgroupFeatureFlags::ARITHMETIC
-            | vk::SubgroupFeatureFlags::BALLOT
             | vk::SubgroupFeatureFlags::SHUFFLE,
         queue_flags: vk::QueueFlags::COMPUTE,
     }

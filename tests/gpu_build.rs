@@ -510,11 +510,12 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
         let pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
         let p = plan_leaves_of_one(&g.ctx, |t| (t.subtrees, t.subtree_big) = (pass, big));
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+        // (each about a quarter of what the tree needs, so the doublings fit the re-run budget)
         let small = Capacities {
             refs: 16384,
-            level_nodes: 1024,
-            nodes: 8192,
-            leaf_refs: 8192,
+            level_nodes: 4096,
+            nodes: 32768,
+            leaf_refs: 16384,
             // (with roots of up to 256 references the teapot has fewer of them)
             subtrees: if big { 8 } else { 64 },
             levels: 64,
@@ -523,7 +524,7 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
         assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);
         // every capacity the GPU checks had to grow: the subtree list only with the pass, the level
-        // nodes only without it (the pass keeps the teapot's levels within 1024 nodes)
+        // nodes only without it (the pass keeps the teapot's levels within 4096 nodes)
         let c = info.capacities;
         assert!(c.refs > small.refs && c.nodes > small.nodes && c.leaf_refs > small.leaf_refs, "{c:?}");
         assert_eq!(c.subtrees > small.subtrees, subtrees, "{c:?}");

@@ -88,8 +88,8 @@ impl BenchConfig {
 }
 
 /// Parses a configuration name: a quality preset (`fast`, `balanced`, `high`) optionally followed
-/// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap) and `isect=X` (the SAH's
-/// intersection cost: what changes the tree),
+/// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap), `isect=X` (the SAH's
+/// intersection cost) and `bonus=X` (its empty-side bonus: what changes the tree),
 /// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|f64` (the
 /// trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s
 /// names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
@@ -144,6 +144,15 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 .ok_or(format!("config '{name}': isect must be a number in 0.1..=1000"))?;
             continue;
         }
+        if let Some(v) = k.strip_prefix("bonus=") {
+            // the SAH's bonus for a split with an empty side: its cost times 1 - bonus (0 by default, pbrt's 0.5)
+            c.build.costs.empty_bonus = v
+                .parse()
+                .ok()
+                .filter(|&x: &f64| (0.0..=0.95).contains(&x))
+                .ok_or(format!("config '{name}': bonus must be a number in 0..=0.95"))?;
+            continue;
+        }
         if let Some(v) = k.strip_prefix("depth=") {
             // the depth cap (pbrt's 8 + 1.3 log2 n by default)
             let max = crate::kdtree::MAX_DEPTH_LIMIT;
@@ -178,7 +187,8 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             Err(e) => {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
-                     trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|f64; tuning {}; {}",
+                     bonus=X; trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|\
+                     wide|f64wide|f64; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))

@@ -12,7 +12,11 @@ pub mod traverse;
 pub use crate::gpu_types::{KdHeader, KdNode};
 use crate::scene::Aabb;
 
-/// Cost constants shared by every builder and by `sah::tree_cost` (pbrt-v3's values).
+/// Cost constants shared by every builder and by `sah::tree_cost`: pbrt-v3's traversal and
+/// intersection costs, but no bonus for a split with an empty side (pbrt's 0.5), in every preset and
+/// in the CPU reference. The bonus cuts off thin empty slabs around surfaces, and on the GPU each
+/// of those cells is another dependent step for every ray that reaches the surface: without it the
+/// traces and the builds are faster on every shared scene (BENCHMARKS.md, twenty-fourth session).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SahCosts {
     /// Cost of one traversal step.
@@ -25,7 +29,7 @@ pub struct SahCosts {
 
 impl Default for SahCosts {
     fn default() -> Self {
-        SahCosts { traversal: 1.0, intersect: 80.0, empty_bonus: 0.5 }
+        SahCosts { traversal: 1.0, intersect: 80.0, empty_bonus: 0.0 }
     }
 }
 

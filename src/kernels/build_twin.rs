@@ -96,8 +96,10 @@ fn sah(ext: [f32; 3], a: usize, lo: f32, hi: f32, x: f32, nb: u32, na: u32, inv_
     let perim = ext[o1] + ext[o2];
     let pb = 2.0 * (cross + (x - lo) * perim) * inv_area;
     let pa = 2.0 * (cross + (hi - x) * perim) * inv_area;
-    let eb = if nb == 0 || na == 0 { 0.5 } else { 0.0 };
-    1.0 + 80.0 * (1.0 - eb) * (pb * nb as f32 + pa * na as f32)
+    // (the presets' costs, as the harness's push constants carry them)
+    let c = crate::kdtree::SahCosts::default();
+    let eb = if nb == 0 || na == 0 { c.empty_bonus as f32 } else { 0.0 };
+    c.traversal as f32 + c.intersect as f32 * (1.0 - eb) * (pb * nb as f32 + pa * na as f32)
 }
 
 /// Every candidate build_split.comp evaluates for the node, as (candidate index, axis, x, cost).
@@ -200,7 +202,7 @@ pub fn decide(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<&[u3
     let Some(&(_, a, x, cost)) = c.iter().min_by(|p, q| p.3.total_cmp(&q.3).then(p.0.cmp(&q.0))) else { return d };
     d.cost = cost;
     d.split = x;
-    let leaf_cost = 80.0 * n as f32;
+    let leaf_cost = crate::kdtree::SahCosts::default().intersect as f32 * n as f32;
     if cost > leaf_cost {
         d.bad_refines += 1;
     }

@@ -55,9 +55,9 @@ pub mod passes {
             cap_leaf_refs: u32::MAX,
             cap_large: u32::MAX,
             max_leaf_refs: 1,
-            cost_traversal: 1.0,
-            cost_intersect: 80.0,
-            empty_bonus: 0.5,
+            cost_traversal: crate::kdtree::SahCosts::default().traversal as f32,
+            cost_intersect: crate::kdtree::SahCosts::default().intersect as f32,
+            empty_bonus: crate::kdtree::SahCosts::default().empty_bonus as f32,
             ..Default::default()
         }
     }

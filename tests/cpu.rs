@@ -294,6 +294,25 @@ fn the_depth_knob_sets_the_depth_cap_and_refuses_what_the_builder_cannot_record(
 }
 
 #[test]
+fn the_bonus_knob_sets_the_empty_side_bonus_which_the_presets_leave_out() {
+    use kdtree_vk::bench::parse_config;
+    assert_eq!(parse_config("balanced").unwrap().build.costs.empty_bonus, 0.0, "the presets: no bonus");
+    let c = parse_config("fast,bonus=0.5").unwrap();
+    assert_eq!(c.build.costs.empty_bonus, 0.5);
+    for bad in ["balanced,bonus=1", "balanced,bonus=-0.1", "balanced,bonus=x"] {
+        let e = parse_config(bad).unwrap_err();
+        assert!(e.contains("bonus must be"), "{bad}: {e}");
+    }
+    // it changes the tree: pbrt's bonus cuts off empty space the SAH alone leaves in
+    let m = scene("suzanne.obj.gz");
+    let with = cpu::build(&m, &cpu::CpuBuildParams { costs: c.build.costs, ..Default::default() });
+    let without = cpu::build(&m, &Default::default());
+    check(&with, &m).unwrap();
+    check(&without, &m).unwrap();
+    assert_ne!(with.nodes.len(), without.nodes.len());
+}
+
+#[test]
 fn the_plot_legend_lies_outside_every_panel() {
     use kdtree_vk::bench::{plot, BenchRow};
     // 10 scenes x 6 configurations (4 builder configurations and the driver's two anchors)

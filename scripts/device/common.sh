@@ -7,6 +7,9 @@
 #                          (each scene's time limit times LIMX/10; SCENES: which, in what order;
 #                          EXTRA: more bench flags)
 #   table FILE...          one short line per row of the JSON files in $R (all.json: the large scenes)
+#   large_small TAG LIM_L LIM_S CONFIG...   `$A bench` of the scenes $L (at most LIM_L s), then of $SM
+#                          (LIM_S s), every CONFIG in each (--no-cpu --no-anchors --repeat 10
+#                          --verify-size ${VS:-16}), into $R/TAG_large.json and $R/TAG_small.json
 #   alternate OLD NEW LIMIT TAG ARGS...   `bench ARGS` with ./kdtree-vk.OLD, .NEW, .OLD, .NEW, each its
 #                          own process (IDLE=N: after N s of an idle GPU), into $R/TAG<binary>.<1-4>.json
 # (rows.py, beside it: one line a row of bench JSON files, TAG=FILE each, for the summaries)
@@ -60,5 +63,15 @@ alternate() {
     [ -n "${IDLE:-}" ] && sleep "$IDLE"
     run "$lim" ./kdtree-vk.$b bench "$@" --json $R/$tag$b.$i.json > /dev/null 2>&1
     echo "$b rc=$?" >> $R/bench_rc.txt; save
+  done
+}
+large_small() {
+  local tag=$1 ll=$2 lsm=$3 c cf="" part sc lim; shift 3
+  for c in "$@"; do cf="$cf --config $c"; done
+  for part in large small; do
+    sc=$L; lim=$ll; [ $part = small ] && { sc=$SM; lim=$lsm; }
+    run "$lim" $A bench $sc --no-cpu --no-anchors --repeat 10 --verify-size ${VS:-16} $cf \
+      --json $R/${tag}_$part.json > $R/${tag}_$part.md 2>&1
+    echo "$tag $part rc=$?" >> $R/bench_rc.txt; save
   done
 }

@@ -7,10 +7,6 @@ A=./kdtree-vk.56
 $A kernel-stats 2>&1 | grep -E "^trace_(leaf|ff|packed|f64_packed)" | cut -c1-60 > $R/regs.txt
 L="$S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz"
 SM="$S/suzanne.obj.gz $S/teapot.obj.gz $S/stanford-bunny.obj.gz"
-C=""; for c in balanced balanced,trace=f64packed balanced,trace=ff balanced,trace=packed balanced,trace=f64packed balanced; do C="$C --config $c"; done
-run 110 $A bench $L --no-cpu --no-anchors --repeat 10 --verify-size 16 $C --json $R/pk_large.json > $R/pk_large.md 2>&1
-echo "pk large rc=$?" >> $R/bench_rc.txt; save
-run 80 $A bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 16 $C --json $R/pk_small.json > $R/pk_small.md 2>&1
-echo "pk small rc=$?" >> $R/bench_rc.txt; save
+large_small pk 110 80 balanced balanced,trace=f64packed balanced,trace=ff balanced,trace=packed balanced,trace=f64packed balanced
 cat $R/device.txt $R/regs.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 python3 rows.py l=$R/pk_large.json s=$R/pk_small.json | cut -c1-18,25-50,104-175

@@ -6,10 +6,6 @@ BUDGET=${BUDGET:-230}; source .carry/common.sh
 A=./kdtree-vk.57
 L="$S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz"
 SM="$S/teapot.obj.gz $S/stanford-bunny.obj.gz"
-C=""; for c in balanced balanced,bonus=0 balanced,bonus=0.2 balanced,bonus=0.8 balanced,no-empty-cut balanced; do C="$C --config $c"; done
-run 130 $A bench $L --no-cpu --no-anchors --repeat 10 --verify-size 16 $C --json $R/bonus_large.json > $R/bonus_large.md 2>&1
-echo "bonus large rc=$?" >> $R/bench_rc.txt; save
-run 60 $A bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 16 $C --json $R/bonus_small.json > $R/bonus_small.md 2>&1
-echo "bonus small rc=$?" >> $R/bench_rc.txt; save
+large_small bonus 130 60 balanced balanced,bonus=0 balanced,bonus=0.2 balanced,bonus=0.8 balanced,no-empty-cut balanced
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 python3 rows.py l=$R/bonus_large.json s=$R/bonus_small.json | cut -c1-18,25-68,104-175

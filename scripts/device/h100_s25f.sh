@@ -6,10 +6,6 @@ BUDGET=${BUDGET:-260}; source .carry/common.sh
 A=./kdtree-vk.57
 L="$S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz"
 SM="$S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/teapot.obj.gz $S/stanford-bunny.obj.gz"
-C=""; for c in balanced balanced,bonus=0 balanced,bonus=0.05 balanced,bonus=0,isect=40 balanced,bonus=0,isect=160 balanced,bonus=0; do C="$C --config $c"; done
-run 130 $A bench $L --no-cpu --no-anchors --repeat 10 --verify-size 16 $C --json $R/b2_large.json > $R/b2_large.md 2>&1
-echo "b2 large rc=$?" >> $R/bench_rc.txt; save
-run 80 $A bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 16 $C --json $R/b2_small.json > $R/b2_small.md 2>&1
-echo "b2 small rc=$?" >> $R/bench_rc.txt; save
+large_small b2 130 80 balanced balanced,bonus=0 balanced,bonus=0.05 balanced,bonus=0,isect=40 balanced,bonus=0,isect=160 balanced,bonus=0
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 python3 rows.py l=$R/b2_large.json s=$R/b2_small.json | cut -c1-18,25-68,104-175

@@ -135,22 +135,22 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
             };
             continue;
         }
+        // a number in lo..=hi, or the knob's error
+        let number = |v: &str, lo: f64, hi: f64, what: &str| {
+            v.parse()
+                .ok()
+                .filter(|x: &f64| (lo..=hi).contains(x))
+                .ok_or(format!("config '{name}': {what} must be a number in {lo}..={hi}"))
+        };
         if let Some(v) = k.strip_prefix("isect=") {
             // the SAH's intersection cost against a traversal step of 1 (pbrt's 80 by default)
-            c.build.costs.intersect = v
-                .parse()
-                .ok()
-                .filter(|&x: &f64| (0.1..=1000.0).contains(&x))
-                .ok_or(format!("config '{name}': isect must be a number in 0.1..=1000"))?;
+            c.build.costs.intersect = number(v, 0.1, 1000.0, "isect")?;
             continue;
         }
         if let Some(v) = k.strip_prefix("bonus=") {
-            // the SAH's bonus for a split with an empty side: its cost times 1 - bonus (0 by default, pbrt's 0.5)
-            c.build.costs.empty_bonus = v
-                .parse()
-                .ok()
-                .filter(|&x: &f64| (0.0..=0.95).contains(&x))
-                .ok_or(format!("config '{name}': bonus must be a number in 0..=0.95"))?;
+            // the SAH's bonus for a split with an empty side: its cost times 1 - bonus (0 by default,
+            // pbrt's 0.5)
+            c.build.costs.empty_bonus = number(v, 0.0, 0.95, "bonus")?;
             continue;
         }
         if let Some(v) = k.strip_prefix("depth=") {

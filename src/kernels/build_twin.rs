@@ -1,7 +1,13 @@
 //! CPU twins of the GPU builder's passes, written from the same formulas in the same f32 order, so
 //! tests can compare every pass with them (tests/build_kernels.rs).
 use crate::gpu_types::*;
+use crate::kdtree::SahCosts;
 use crate::scene::{Aabb, Mesh};
+
+/// The costs the twins and the single-pass harness (`build::passes`) split with: pbrt's, its
+/// empty-side bonus included, which the presets no longer take (`SahCosts::default`), so that the
+/// split kernels' bonus branch stays tested against the twin.
+pub const TWIN_COSTS: SahCosts = SahCosts { traversal: 1.0, intersect: 80.0, empty_bonus: 0.5 };
 
 /// Position of bin plane `k` of `[lo, hi]` (as glsl `bin_plane`).
 pub fn bin_plane(lo: f32, hi: f32, k: u32) -> f32 {
@@ -96,8 +102,8 @@ fn sah(ext: [f32; 3], a: usize, lo: f32, hi: f32, x: f32, nb: u32, na: u32, inv_
     let perim = ext[o1] + ext[o2];
     let pb = 2.0 * (cross + (x - lo) * perim) * inv_area;
     let pa = 2.0 * (cross + (hi - x) * perim) * inv_area;
-    // (the presets' costs, as the harness's push constants carry them)
-    let c = crate::kdtree::SahCosts::default();
+    // (the harness's push constants carry the same)
+    let c = TWIN_COSTS;
     let eb = if nb == 0 || na == 0 { c.empty_bonus as f32 } else { 0.0 };
     c.traversal as f32 + c.intersect as f32 * (1.0 - eb) * (pb * nb as f32 + pa * na as f32)
 }
@@ -202,7 +208,7 @@ pub fn decide(node: &BuildNode, tris: &[u32], bounds: &[Aabb], bins: Option<&[u3
     let Some(&(_, a, x, cost)) = c.iter().min_by(|p, q| p.3.total_cmp(&q.3).then(p.0.cmp(&q.0))) else { return d };
     d.cost = cost;
     d.split = x;
-    let leaf_cost = crate::kdtree::SahCosts::default().intersect as f32 * n as f32;
+    let leaf_cost = TWIN_COSTS.intersect as f32 * n as f32;
     if cost > leaf_cost {
         d.bad_refines += 1;
     }

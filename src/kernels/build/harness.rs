@@ -8,6 +8,7 @@ use super::pipelines::{BuildKernels, BINDINGS};
 use super::record::{initial_state, BuildInput, Level, Pass};
 use super::tuning::{SubtreePass, Tuning};
 use crate::gpu_types::*;
+use crate::kernels::build_twin::TWIN_COSTS;
 use crate::scene::Mesh;
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Kernel};
 use crate::Result;
@@ -55,9 +56,9 @@ pub mod passes {
             cap_leaf_refs: u32::MAX,
             cap_large: u32::MAX,
             max_leaf_refs: 1,
-            cost_traversal: crate::kdtree::SahCosts::default().traversal as f32,
-            cost_intersect: crate::kdtree::SahCosts::default().intersect as f32,
-            empty_bonus: crate::kdtree::SahCosts::default().empty_bonus as f32,
+            cost_traversal: TWIN_COSTS.traversal as f32,
+            cost_intersect: TWIN_COSTS.intersect as f32,
+            empty_bonus: TWIN_COSTS.empty_bonus as f32,
             ..Default::default()
         }
     }
@@ -284,9 +285,10 @@ impl passes::LevelInput<'_> {
             subtrees: SubtreePass::Never,
             ..Tuning::default()
         };
-        // leaves of one reference, as `base_push` and the twin's `decide` (so that the split
-        // kernels are tested on nodes of 2-8 references too; the presets make those leaves)
-        let params = BuildParams { max_leaf_refs: 1, ..BuildParams::default() };
+        // leaves of one reference and the twin's costs, as `base_push` and the twin's `decide` (so
+        // that the split kernels are tested on nodes of 2-8 references too, which the presets make
+        // leaves, and with the empty-side bonus, which they leave out)
+        let params = BuildParams { max_leaf_refs: 1, costs: TWIN_COSTS, ..BuildParams::default() };
         let plan = Plan::new(&params, &tuning, &[]).with_twin_bins();
         let b = Buffers::new(ctx, n, &cap, plan.bins, false)?;
         let verts = Buffer::from_slice(ctx, "v", mesh.flat_positions())?;

@@ -28,7 +28,6 @@ const SHARED: &[(&str, u32, &str)] = &[
     ("KD_STACK_SIZE", 64, "entries of the traversal stack"),
     ("TRACE_MODE_CAMERA", 0, "trace.comp: rays generated from the camera in push constants"),
     ("TRACE_MODE_BUFFER", 1, "trace.comp: rays read from the ray buffer"),
-    ("TRACE_REFILL_BATCH", 4, "trace=refill: rays a lane of each subgroup's batch (trace_refill.glsl)"),
     ("TRACE_FLAG_ANY_HIT", 1, "stop at the first hit (shadow rays)"),
     ("TRACE_FLAG_CULL_BACK", 2, "skip triangles seen from behind (clockwise from the ray origin, in object space)"),
     ("TLAS_LEAF", 0x8000_0000, "top-level child reference: an instance (low bits) rather than a node"),
@@ -189,9 +188,6 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_wide", &["trace.glsl"], &[LEAF, ("KD_WIDE", "")]),
     Variant("trace_f64_wide", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_WIDE", "")]),
     Variant("trace_wide_count", &["trace.glsl"], &[LEAF, ("KD_WIDE", ""), ("KD_COUNT", "")]),
-    // each subgroup a batch of rays, a finished lane taking the next (trace_refill.glsl), f64-free and f64
-    Variant("trace_refill", &["trace.glsl"], &[LEAF, ("KD_REFILL", "")]),
-    Variant("trace_f64_refill", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_REFILL", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
     // the shadow-ray setup and the pixel colours of a two-level scene

@@ -17,14 +17,9 @@
 //   KD_WIDE        with KD_LEAF_TRIS, each node's record with its children's at binding 7
 //                  (wide_nodes.comp; kdtree_trace.glsl: a record loaded every second level;
 //                  trace_wide, trace_f64_wide, trace_wide_count)
-//   KD_REFILL      each subgroup traces a batch of rays, a lane that finishes taking the batch's next
-//                  ray (trace_refill.glsl; trace_refill, trace_f64_refill)
 //   KD_COUNT       per-ray traversal counters into the binding after the last of those (6, 7 or
 //                  8: interior steps, leaves, triangle tests, deepest stack | records loaded << 8),
 //                  for the benchmark's profile
-#ifdef KD_REFILL
-#extension GL_KHR_shader_subgroup_arithmetic : require
-#endif
 #ifndef KD_NO_REFINE
 #define KD_REFINE_T
 #endif
@@ -52,9 +47,6 @@ layout(std430, binding = 6) writeonly buffer CountBuf { uvec4 counts[]; };
 #endif
 #endif
 
-#ifdef KD_REFILL
-#include "trace_refill.glsl"
-#else
 void main() {
     uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x;
     vec3 o, d;
@@ -91,4 +83,3 @@ void main() {
     counts[i] = kd_count;
 #endif
 }
-#endif

@@ -2,7 +2,8 @@
 # Ready for the next session (not yet run; about 3 minutes): issue 18, each subgroup tracing a
 # batch of 4 rays a lane, a lane that finishes taking the batch's next ray (`trace=f64refill`
 # against the shipped f64 kernel, `trace=refill` against `trace=ff`, in one bench, the shipped row
-# first and last). Build the release binary of the commit that added it (or later) as
+# first and last). Build the release binary of branch `exp/trace-refill` (fff3d53 and the review
+# after it; off main until measured: its loop is a near-copy of kdtree_trace.glsl's) as
 # `.carry/kdtree-vk.59`. Prediction: the diffuse rays (lane use 0.38-0.47) -10 to -25%, shadow and
 # primary rays (0.62-0.75) -0 to -10%, or slower where the meetings' subgroup sums cost more than
 # the idle lanes (the twenty-fourth session's `trace=steal` lost 5-11% to its meetings).

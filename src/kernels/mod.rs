@@ -64,8 +64,6 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_f64_wide", 8, TP, 64),
     spec!("trace_wide_count", 9, TP, 64),
     spec!("wide_nodes", 5, 0, 256),
-    spec!("trace_refill", 7, TP, 64),
-    spec!("trace_f64_refill", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
     // two-level scenes: the trace, and the top level's build passes (`tlas`)
@@ -110,7 +108,7 @@ pub struct Kernels {
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
 /// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
-const LAZY_TRACE: [&str; 18] = [
+const LAZY_TRACE: [&str; 16] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -127,8 +125,6 @@ const LAZY_TRACE: [&str; 18] = [
     "trace_f64_wide",
     "trace_wide_count",
     "wide_nodes",
-    "trace_refill",
-    "trace_f64_refill",
 ];
 
 impl Kernels {

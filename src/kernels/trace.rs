@@ -103,12 +103,6 @@ pub enum TraceVariant {
     /// loads nothing: the eighteenth session's loop (needs leaf triangles; the shipped loop stacks
     /// the far child's index and loads its record at the pop).
     Stacked,
-    /// Each subgroup traces a batch of `TRACE_REFILL_BATCH` rays a lane, a lane that finishes its
-    /// ray taking the batch's next one (persistent threads within a subgroup; needs leaf
-    /// triangles; against `FloatFloat`): the same hits.
-    Refill,
-    /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
-    F64Refill,
 }
 
 /// Which of a scene's optional buffers a trace kernel binds (after the tree, the references, the
@@ -119,9 +113,6 @@ pub struct TraceBinds {
     pub leaf_tris: bool,
     /// The wide node records (`SceneRefs::wide`), after the leaf triangles.
     pub wide: bool,
-    /// Rays a thread of the kernel traces (its launch is that much smaller): 1, or
-    /// `TRACE_REFILL_BATCH` for the `Refill` variants.
-    pub rays_per_thread: u32,
 }
 
 /// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
@@ -159,29 +150,16 @@ pub fn trace_kernel<'k>(
         (TraceVariant::F64Prefetch, true, false) => "trace_f64_prefetch",
         (TraceVariant::Wide, true, false) => "trace_wide",
         (TraceVariant::F64Wide, true, false) => "trace_f64_wide",
-        (TraceVariant::Refill, true, false) => "trace_refill",
-        (TraceVariant::F64Refill, true, false) => "trace_f64_refill",
         (_, true, false) => "trace_leaf",
     };
-    let refill = leaf && matches!(v, TraceVariant::Refill | TraceVariant::F64Refill) && !counted;
-    let rays_per_thread = if refill { crate::gpu_types::TRACE_REFILL_BATCH } else { 1 };
-    Ok((k.trace_named(ctx, name)?, TraceBinds { leaf_tris: leaf, wide: wide && leaf, rays_per_thread }))
+    Ok((k.trace_named(ctx, name)?, TraceBinds { leaf_tris: leaf, wide: wide && leaf }))
 }
 
 /// Records the trace pass with the shipped kernel for `s`.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
     let leaf_tris = s.leaf_tris.is_some();
     let kernel = if leaf_tris { &k.trace_leaf } else { &k.trace };
-    record_trace_with(
-        kernel,
-        TraceBinds { leaf_tris, wide: false, rays_per_thread: 1 },
-        cmd,
-        s,
-        rays,
-        hits,
-        None,
-        push,
-    );
+    record_trace_with(kernel, TraceBinds { leaf_tris, wide: false }, cmd, s, rays, hits, None, push);
 }
 
 /// Records the trace pass with the kernel `k` and the bindings `binds` from `trace_kernel`
@@ -204,7 +182,7 @@ pub fn record_trace_with(
     b.extend(s.wide.filter(|_| binds.wide));
     b.extend(counts);
     k.bind(cmd, &b, push);
-    k.dispatch_1d(cmd, trace_threads(push).div_ceil(binds.rays_per_thread.max(1) as u64));
+    k.dispatch_1d(cmd, trace_threads(push));
 }
 
 /// Threads a trace launches: one a ray, or for camera rays whole 8x8 tiles of pixels (trace.glsl).

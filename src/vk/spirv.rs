@@ -189,8 +189,7 @@ mod tests {
         assert!(all::MODULES.len() >= 30, "{} modules", all::MODULES.len());
         // the f64 trace kernels (trace=f64 and trace=f64prefetch, made only on a device created
         // with shaderFloat64) are the modules allowed it, and must declare it: the scan sees it
-        const F64_MODULES: [&str; 4] =
-            ["trace_f64.spv", "trace_f64_prefetch.spv", "trace_f64_wide.spv", "trace_f64_refill.spv"];
+        const F64_MODULES: [&str; 3] = ["trace_f64.spv", "trace_f64_prefetch.spv", "trace_f64_wide.spv"];
         let mut found = Vec::new();
         for (name, spv) in all::MODULES {
             let caps = capabilities(&words(spv));

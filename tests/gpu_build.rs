@@ -510,7 +510,7 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
         let pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
         let p = plan_leaves_of_one(&g.ctx, |t| (t.subtrees, t.subtree_big) = (pass, big));
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
-        // (each about a quarter of what the tree needs, so the doublings fit the re-run budget)
+        // (each a quarter to a half of what the tree needs, so the doublings fit the re-run budget)
         let small = Capacities {
             refs: 16384,
             level_nodes: 4096,

@@ -19,11 +19,12 @@
 // masks two ANDs, so only the root pays for counting.
 // Two passes make the placement deterministic: SUBTREE_WRITE undefined (build_subtree_count)
 // counts each subtree's nodes and leaf references into scan_refs[root]; after their scan and
-// build_subtree_end, SUBTREE_WRITE defined (build_subtree_copy) writes at the scanned offsets.
-// The counting pass also keeps what it built - nodes in local numbering in shared memory, then
-// copied to a scratch area (the levels' reference buffers, free after the last level) - and the
-// second pass copies it to the scanned offsets instead of building again; a subtree that does not
-// fit (more than ST_OUT_N nodes or ST_OUT_R references, or the scratch is full) is built again.
+// build_subtree_end, the write pass writes at the scanned offsets. The counting pass also keeps
+// what it built - nodes in local numbering in shared memory, then copied to a scratch area (the
+// levels' reference buffers, free after the last level) - and build_subtree_kept.comp copies it to
+// the scanned offsets; a subtree that does not fit (more than ST_OUT_N nodes or ST_OUT_R
+// references, or the scratch is full) is built again by SUBTREE_WRITE defined
+// (build_subtree_copy), dispatched only where there is one.
 // The scratch's layout, the root's load, keeping and copying: build_subtree_io.glsl (shared with
 // build_subtree_big.glsl).
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -44,32 +45,44 @@ shared float s_hi[3][ST_N];
 shared uvec2 s_below[6u * ST_N];
 shared uvec2 s_above[6u * ST_N];
 shared uint s_list[ST_N];         // the current node's references (root positions), in order
-// the wide order's frontier, two buffers (a level's nodes, the next level's); per node its mask,
-// cell and info (x: depth | bad refines << 16 | 1 << 31 for the root; y: tree node index)
-#define ST_F 128u
-shared uvec2 s_fmask[2][ST_F];
-shared vec3 s_fmin[2][ST_F];
-shared vec3 s_fmax[2][ST_F];
-shared uvec2 s_finfo[2][ST_F];
+// the wide order's frontier, two buffers (a level's nodes, the next level's; node f of buffer b
+// at FI(b, f)); per node its mask, cell and info (x: depth | bad refines << 16 | 1 << 31 for the
+// root; y: tree node index). The frontier holds 32 nodes: the counting pass's shared memory bounds
+// how many subtrees an SM holds, and a wider frontier is rare (such a subtree goes deep; either
+// order gives the same tree, numbered its own way, and both passes decide alike, so that a
+// subtree the write pass builds again is numbered as the counting pass would have kept it).
+#define ST_F 32u
+// buffer 1 is also the deep order's stack (ST_STACK entries)
+#define ST_FB1 (ST_F > ST_STACK ? ST_F : ST_STACK)
+#define FI(b, f) ((b) * ST_F + (f))
+shared uvec2 s_fmask[ST_F + ST_FB1];
+shared vec3 s_fmin[ST_F + ST_FB1];
+shared vec3 s_fmax[ST_F + ST_FB1];
+shared uvec2 s_finfo[ST_F + ST_FB1];
 shared uint s_fcand0[ST_F + 1u];  // exclusive prefix of the frontier's candidate counts
 shared uint s_fbest[ST_F];        // per frontier node: its lowest cost (f2o)
 shared uint s_fc[ST_F];           // its lowest candidate at that cost
 shared uint s_deepest;
 shared uint s_two;                // 2 (the loop-limit probe's bound)
 // the deep order's stack: one pending node per depth below the root (frontier buffer 1)
-#define s_mask s_fmask[1]
-#define s_bmin s_fmin[1]
-#define s_bmax s_fmax[1]
-#define s_info s_finfo[1]
+#define s_mask(i) s_fmask[ST_F + (i)]
+#define s_bmin(i) s_fmin[ST_F + (i)]
+#define s_bmax(i) s_fmax[ST_F + (i)]
+#define s_info(i) s_finfo[ST_F + (i)]
 #define ST_ROOT_BIT 0x80000000u
 shared uint s_top;
 shared uint s_nodes;              // nodes this subtree added so far
 shared uint s_refs;               // leaf references this subtree added so far
-#define ST_OUT_N 256u
-#define ST_OUT_R 512u
+// (room for every subtree of the shared scenes: at 256 and 512, sponza's 39 largest and the
+// dragon's 3 were built again by the write pass, whose one subtree at a time made a tail of
+// 0.2-0.4 ms; BENCHMARKS.md, twenty-fifth session)
+#define ST_OUT_N 512u
+#define ST_OUT_R 1536u
 #ifndef SUBTREE_WRITE
 shared uvec2 s_out_node[ST_OUT_N];   // the subtree's nodes, numbered from 0 (node_base in the write pass)
-shared uint s_out_ref[ST_OUT_R];
+// its leaf references as root positions (< ST_N), a byte each, four a word (the copy to the
+// scratch looks up their triangles): a quarter of the shared memory of triangle indices
+shared uint s_out_ref[ST_OUT_R / 4u];
 shared uvec2 s_out_root;             // the root's own record: split bits, axis (ST_NO_ROOT: a leaf)
 shared uint s_fit;
 shared uvec2 s_scratch;              // where the subtree went in the scratch area
@@ -130,6 +143,15 @@ BuildNode root;
 #ifdef SUBTREE_WRITE
 uint node_base, ref_base;
 #endif
+#ifndef SUBTREE_WRITE
+// the counting pass's leaf reference i (local numbering): root position r kept, and its triangle
+void keep_ref(uint i, uint r) { atomicOr(s_out_ref[i >> 2], r << ((i & 3u) * 8u)); }
+uint kept_ref(uint i) { return s_tri[(s_out_ref[i >> 2] >> ((i & 3u) * 8u)) & 0xFFu]; }
+// (before each build: keep_ref ORs its bytes in)
+void clear_kept_refs() {
+    for (uint i = t; i < ST_OUT_R / 4u; i += ST_WG) s_out_ref[i] = 0u;
+}
+#endif
 #include "build_subtree_io.glsl"
 
 // Exclusive prefix over the workgroup of one value a thread, and the total (every thread calls it;
@@ -174,9 +196,9 @@ void sweep(uint b, uint total, uint pass) {
             cur = f;
             best = 3.4e38;
             best_c = 0xFFFFFFFFu;
-            mask = s_fmask[b][f];
-            bmin = s_fmin[b][f];
-            bmax = s_fmax[b][f];
+            mask = s_fmask[FI(b, f)];
+            bmin = s_fmin[FI(b, f)];
+            bmax = s_fmax[FI(b, f)];
             ext = max(bmax - bmin, vec3(0.0));
             inv_area = 1.0 / cell_area(ext);
             m = (s_fcand0[f + 1u] - s_fcand0[f]) / 6u;
@@ -200,12 +222,15 @@ void sweep(uint b, uint total, uint pass) {
 // both scans, so those need no barrier of their own.
 bool build_wide(uint cap, out uint deepest) {
     if (t == 0u) {
-        s_fmask[0][0] = first_bits(n);
-        s_fmin[0][0] = root.bmin.xyz;
-        s_fmax[0][0] = root.bmax.xyz;
-        s_finfo[0][0] = uvec2(root.depth | (root.bad_refines << 16) | ST_ROOT_BIT, root.global_index);
+        s_fmask[FI(0, 0)] = first_bits(n);
+        s_fmin[FI(0, 0)] = root.bmin.xyz;
+        s_fmax[FI(0, 0)] = root.bmax.xyz;
+        s_finfo[FI(0, 0)] = uvec2(root.depth | (root.bad_refines << 16) | ST_ROOT_BIT, root.global_index);
         s_deepest = root.depth;
     }
+#ifndef SUBTREE_WRITE
+    clear_kept_refs();
+#endif
     barrier();
     uint b = 0u, nf = 1u, nodes = 0u, refs = 0u;
     while (nf > 0u) {
@@ -213,9 +238,9 @@ bool build_wide(uint cap, out uint deepest) {
         // 1: each node's candidate count (6m where it is worth splitting) and their prefix
         uint sum = 0u;
         for (uint f = f0; f < f1; ++f) {
-            uvec2 mask = s_fmask[b][f];
-            uint m = popcount2(mask), depth = s_finfo[b][f].x & 0xFFFFu;
-            uint cnt = worth_splitting_cell(m, depth, s_fmin[b][f], s_fmax[b][f]) ? 6u * m : 0u;
+            uvec2 mask = s_fmask[FI(b, f)];
+            uint m = popcount2(mask), depth = s_finfo[FI(b, f)].x & 0xFFFFu;
+            uint cnt = worth_splitting_cell(m, depth, s_fmin[FI(b, f)], s_fmax[FI(b, f)]) ? 6u * m : 0u;
             s_fcand0[f] = cnt;
             s_fbest[f] = 0xFFFFFFFFu;
             s_fc[f] = 0xFFFFFFFFu;
@@ -242,8 +267,8 @@ bool build_wide(uint cap, out uint deepest) {
         float xs[ST_F / 32u];    // its split position
         uint outv[ST_F / 32u];   // its leaf references | children << 16
         for (uint f = f0; f < f1; ++f) {
-            uvec2 mask = s_fmask[b][f];
-            uvec2 info = s_finfo[b][f];
+            uvec2 mask = s_fmask[FI(b, f)];
+            uvec2 info = s_finfo[FI(b, f)];
             uint m = popcount2(mask), bad = (info.x >> 16) & 0x7FFFu;
             bool try_split = s_fcand0[f + 1u] > s_fcand0[f];
             uint key = s_fbest[f], wc = s_fc[f];
@@ -276,8 +301,8 @@ bool build_wide(uint cap, out uint deepest) {
         for (uint f = f0; f < f1; ++f) {
             uint off = at;
             at += outv[f - f0];
-            uvec2 mask = s_fmask[b][f];
-            uvec2 info = s_finfo[b][f];
+            uvec2 mask = s_fmask[FI(b, f)];
+            uvec2 info = s_finfo[FI(b, f)];
             uint cd = code[f - f0], e = cd & 0xFFFFu, bad = (cd >> 16) & 0xFFu, axis = cd >> 24;
             uint m = popcount2(mask), depth = info.x & 0xFFFFu, idx = info.y;
             bool is_root = (info.x & ST_ROOT_BIT) != 0u;
@@ -293,7 +318,7 @@ bool build_wide(uint cap, out uint deepest) {
 #else
                 if (refs_before + m <= ST_OUT_R && idx < ST_OUT_N) {
                     uvec2 w = mask;
-                    for (uint q = 0u; q < m; ++q) s_out_ref[refs_before + q] = s_tri[take_lowest(w)];
+                    for (uint q = 0u; q < m; ++q) keep_ref(refs_before + q, take_lowest(w));
                     s_out_node[idx] = uvec2(refs_before, (m << 2) | KD_LEAF);
                 } else {
                     s_fit = 0u;
@@ -312,19 +337,19 @@ bool build_wide(uint cap, out uint deepest) {
             else if (idx < ST_OUT_N) s_out_node[idx] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
             if (ci + 2u > ST_OUT_N) s_fit = 0u;
 #endif
-            vec3 bmin = s_fmin[b][f], bmax = s_fmax[b][f];
+            vec3 bmin = s_fmin[FI(b, f)], bmax = s_fmax[FI(b, f)];
             vec3 lo_hi = bmax, hi_lo = bmin;
             lo_hi[axis] = split;
             hi_lo[axis] = split;
             uint p = off >> 16, child_info = (depth + 1u) | (bad << 16);
-            s_fmask[nb_][p] = mask & s_below[e];
-            s_fmin[nb_][p] = bmin;
-            s_fmax[nb_][p] = lo_hi;
-            s_finfo[nb_][p] = uvec2(child_info, cg);
-            s_fmask[nb_][p + 1u] = mask & s_above[e];
-            s_fmin[nb_][p + 1u] = hi_lo;
-            s_fmax[nb_][p + 1u] = bmax;
-            s_finfo[nb_][p + 1u] = uvec2(child_info, cg + 1u);
+            s_fmask[FI(nb_, p)] = mask & s_below[e];
+            s_fmin[FI(nb_, p)] = bmin;
+            s_fmax[FI(nb_, p)] = lo_hi;
+            s_finfo[FI(nb_, p)] = uvec2(child_info, cg);
+            s_fmask[FI(nb_, p + 1u)] = mask & s_above[e];
+            s_fmin[FI(nb_, p + 1u)] = hi_lo;
+            s_fmax[FI(nb_, p + 1u)] = bmax;
+            s_finfo[FI(nb_, p + 1u)] = uvec2(child_info, cg + 1u);
         }
         barrier();
         nodes += n_children;
@@ -347,24 +372,27 @@ uint build_deep() {
         s_top = 1u;
         s_nodes = 0u;
         s_refs = 0u;
-        s_mask[0] = first_bits(n);
-        s_bmin[0] = root.bmin.xyz;
-        s_bmax[0] = root.bmax.xyz;
-        s_info[0] = uvec2(root.depth | (root.bad_refines << 16) | ST_ROOT_BIT, root.global_index);
+        s_mask(0) = first_bits(n);
+        s_bmin(0) = root.bmin.xyz;
+        s_bmax(0) = root.bmax.xyz;
+        s_info(0) = uvec2(root.depth | (root.bad_refines << 16) | ST_ROOT_BIT, root.global_index);
 #ifndef SUBTREE_WRITE
         s_fit = 1u;
         s_out_root = uvec2(0u, ST_NO_ROOT);
 #endif
     }
+#ifndef SUBTREE_WRITE
+    clear_kept_refs();
+#endif
     uint deepest = root.depth;
     barrier();
     for (;;) {
         // A: the node on top of the stack and the list of its references
         uint top = s_top;
         if (top == 0u) break;
-        uvec2 mask = s_mask[top - 1u];
-        vec3 bmin = s_bmin[top - 1u], bmax = s_bmax[top - 1u];
-        uvec2 info = s_info[top - 1u];
+        uvec2 mask = s_mask(top - 1u);
+        vec3 bmin = s_bmin(top - 1u), bmax = s_bmax(top - 1u);
+        uvec2 info = s_info(top - 1u);
         uint depth = info.x & 0xFFFFu;
         bool is_root = (info.x & ST_ROOT_BIT) != 0u;
         uint refs_before = s_refs;
@@ -409,7 +437,7 @@ uint build_deep() {
         // the same, kept in local numbering (info.y: the node's index from 0)
         if (axis == BUILD_AXIS_LEAF && !is_root && s_fit != 0u) {
             if (refs_before + m <= ST_OUT_R && info.y < ST_OUT_N) {
-                for (uint q = t; q < m; q += ST_WG) s_out_ref[refs_before + q] = s_tri[s_list[q]];
+                for (uint q = t; q < m; q += ST_WG) keep_ref(refs_before + q, s_list[q]);
                 if (t == 0u) s_out_node[info.y] = uvec2(refs_before, (m << 2) | KD_LEAF);
             } else if (t == 0u) s_fit = 0u;
         }
@@ -438,14 +466,14 @@ uint build_deep() {
                 hi_lo[axis] = split;
                 uint child_info = (depth + 1u) | (bad << 16);
                 // the above child replaces the node; the below child goes on top (built first)
-                s_mask[top - 1u] = mask & s_above[e];
-                s_bmin[top - 1u] = hi_lo;
-                s_bmax[top - 1u] = bmax;
-                s_info[top - 1u] = uvec2(child_info, cg + 1u);
-                s_mask[top] = mask & s_below[e];
-                s_bmin[top] = bmin;
-                s_bmax[top] = lo_hi;
-                s_info[top] = uvec2(child_info, cg);
+                s_mask(top - 1u) = mask & s_above[e];
+                s_bmin(top - 1u) = hi_lo;
+                s_bmax(top - 1u) = bmax;
+                s_info(top - 1u) = uvec2(child_info, cg + 1u);
+                s_mask(top) = mask & s_below[e];
+                s_bmin(top) = bmin;
+                s_bmax(top) = lo_hi;
+                s_info(top) = uvec2(child_info, cg);
                 s_top = top + 1u;
             }
         }
@@ -468,8 +496,8 @@ void main() {
     // (build_subtree_big.glsl takes the larger roots of BUILD_FLAG_SUBTREE_BIG)
     if (root.ref_count > ST_N) return;
 #ifdef SUBTREE_WRITE
-    // the counting pass kept this subtree: copy it
-    if (copy_kept(offs)) return;
+    // (the counting pass kept this subtree: build_subtree_kept.comp copies it)
+    if (subtree_kept(g)) return;
 #endif
     n = min(root.ref_count, ST_N);
     load_root();
@@ -481,9 +509,9 @@ void main() {
 #endif
     barrier();
     // every candidate plane's below / above masks (the `classify` rule, as the level kernels count)
-    for (uint e = t; e < 6u * ST_N; e += ST_WG) {
-        uint r = e % ST_N, as_ = e / ST_N, a = as_ >> 1u;
-        if (r >= n) continue;
+    // (over the 6n planes the root has, not 6 ST_N: every thread takes one of them in turn)
+    for (uint i = t; i < 6u * n; i += ST_WG) {
+        uint as_ = i / n, r = i - as_ * n, a = as_ >> 1u, e = as_ * ST_N + r;
         float x = (as_ & 1u) == 0u ? s_lo[a][r] : s_hi[a][r];
         uvec2 below = uvec2(0u), above = uvec2(0u);
         for (uint q = 0u; q < n; ++q) {

@@ -59,6 +59,9 @@ BuildNode root;
 #ifdef SUBTREE_WRITE
 uint node_base, ref_base;
 #endif
+#ifndef SUBTREE_WRITE
+uint kept_ref(uint i) { return s_out_ref[i]; }   // (the counting pass's leaf reference i, kept)
+#endif
 #include "build_subtree_io.glsl"
 
 // The SAH cost of candidate c = a * 2m + 2q + side of the node whose references are s_list[0..m):
@@ -273,8 +276,8 @@ void main() {
     uvec2 offs = scan_refs[g];   // exclusive prefix over the roots of (nodes, leaf refs)
     node_base = st.subtree_node_base + offs.x;
     ref_base = st.subtree_ref_base + offs.y;
-    // the counting pass kept this subtree: copy it
-    if (copy_kept(offs)) return;
+    // (the counting pass kept this subtree: build_subtree_kept.comp copies it)
+    if (subtree_kept(g)) return;
 #endif
     n = min(root.ref_count, SB_N);
     load_root();

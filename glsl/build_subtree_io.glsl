@@ -1,14 +1,15 @@
 // build_subtree_io.glsl: what both subtree kernels (build_subtree.glsl for roots of at most
 // BUILD_SUBTREE_MAX references, build_subtree_big.glsl for the larger) do around their build: the
 // root's references into shared memory, the workgroup's best candidate, the loop-limit probe,
-// keeping the counting pass's subtree in the scratch area and the write pass's copy of it.
+// keeping the counting pass's subtree in the scratch area (build_subtree_kept.comp copies it).
 // Included after each kernel's shared arrays (s_tri, s_lo, s_hi, s_nodes, s_refs, s_two and the
-// counting pass's s_out_*, s_fit, s_scratch), its ST_WG and its per-invocation globals (g, t, n,
-// root; node_base and ref_base in the write pass).
+// counting pass's s_out_*, s_fit, s_scratch), its ST_WG, its per-invocation globals (g, t, n,
+// root; node_base and ref_base in the write pass) and the counting pass's kept_ref(i) (its leaf
+// reference i, from s_out_ref).
 // Scratch: next_tri holds nodes (2 words each: the KdNode with the child index or first reference
-// local to the subtree), next_node leaf references, cur_node ST_ENTRY words per root (scratch node
-// and reference offsets, deepest depth, 1 if kept, the root's split and axis word or ST_NO_ROOT).
-#define ST_NO_ROOT 0xFFFFFFFFu
+// local to the subtree), next_node leaf references, cur_node each root's record
+// (build_subtree_kept.glsl).
+#include "build_subtree_kept.glsl"
 // per subgroup: its best candidate (sg_best_publish, wg_best; build_subtree's wg_exclusive uses
 // s_cand as its scratch)
 shared float s_cost[ST_WG];
@@ -36,9 +37,6 @@ void wg_best(out float wbest, out uint wc, out float split) {
         }
     }
 }
-#define ST_ENTRY 8u
-// whether root g has a scratch entry (cur_node holds pc.cap_refs words)
-bool has_entry(uint g) { return (g + 1u) * ST_ENTRY <= pc.cap_refs; }
 
 // The root's first n references and their bounds into shared memory (every thread calls it; a
 // barrier follows in the caller).
@@ -66,28 +64,7 @@ void flag_loop_cut(bool cut) {
     if (cut) atomicOr(st.overflow, BUILD_OVF_SUBTREE_CUT);
 }
 
-#ifdef SUBTREE_WRITE
-// The write pass: if the counting pass kept this subtree, copies it (the children and first
-// references shifted from local numbering to the scanned offsets `offs`) and returns true.
-bool copy_kept(uvec2 offs) {
-    if (!has_entry(g) || cur_node[g * ST_ENTRY + 3u] != 1u) return false;
-    uint no = cur_node[g * ST_ENTRY], ro = cur_node[g * ST_ENTRY + 1u];
-    uvec2 cnt = scan_refs[g + 1u] - offs;
-    for (uint i = t; i < cnt.x; i += ST_WG) {
-        uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
-        if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
-        tree_nodes[node_base + i] = KdNode(a, b);
-    }
-    for (uint i = t; i < cnt.y; i += ST_WG) tree_refs[ref_base + i] = next_node[ro + i];
-    if (t == 0u) {
-        uint axis = cur_node[g * ST_ENTRY + 5u];
-        if (axis != ST_NO_ROOT)
-            tree_nodes[root.global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
-        atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
-    }
-    return true;
-}
-#else
+#ifndef SUBTREE_WRITE
 // The counting pass's end: the subtree's counts for the scan, and the subtree kept in the scratch
 // area for the write pass where it fits (every thread calls it).
 void count_and_keep(uint deepest) {
@@ -113,6 +90,8 @@ void count_and_keep(uint deepest) {
         }
         s_scratch = at;
         s_fit = keep;
+        // (a subtree not kept is built again by the write pass, which runs only where there is one)
+        if (keep == 0u) atomicAdd(st.subtree_rebuilds, 1u);
     }
     barrier();
     if (s_fit != 0u) {
@@ -121,7 +100,7 @@ void count_and_keep(uint deepest) {
             next_tri[2u * (at.x + i)] = s_out_node[i].x;
             next_tri[2u * (at.x + i) + 1u] = s_out_node[i].y;
         }
-        for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = s_out_ref[i];
+        for (uint i = t; i < s_refs; i += ST_WG) next_node[at.y + i] = kept_ref(i);
     }
 }
 #endif

@@ -232,6 +232,12 @@ struct BuildState {
     uint treelet_level_nodes; // the treelet pass (build_treelet.glsl): the levels' nodes L
     uint treelet_pairs;      // and the pairs it orders ((L - 1) / 2; 0: it does not run)
     uvec4 disp_end;        // build_emit_scatter: 256 nodes, then 256 refs per group
+    uvec4 disp_subtree_kept;    // build_subtree_kept: the kept subtrees' copy (build_subtree_end)
+    uvec4 disp_subtree_rebuild; // the write pass of the subtrees not kept (none: no workgroups)
+    uint subtree_rebuilds;  // subtrees the counting pass could not keep
+    uint state_pad0;
+    uint state_pad1;
+    uint state_pad2;
 };
 
 struct BuildPush {

@@ -489,6 +489,16 @@ pub struct BuildState {
     pub treelet_pairs: u32,
     /// Indirect arguments: build_emit_scatter (256 nodes, then 256 references per group).
     pub disp_end: [u32; 4],
+    /// Indirect arguments: build_subtree_kept, the copy of the subtrees the counting pass kept
+    /// (build_subtree_end).
+    pub disp_subtree_kept: [u32; 4],
+    /// Indirect arguments: the subtree pass's write pass, for the subtrees the counting pass could
+    /// not keep (one workgroup per root; none where it kept them all).
+    pub disp_subtree_rebuild: [u32; 4],
+    /// Subtrees the counting pass could not keep.
+    pub subtree_rebuilds: u32,
+    /// (the GLSL struct's size, a multiple of 16 bytes)
+    pub pad: [u32; 3],
 }
 
 impl BuildState {
@@ -513,6 +523,10 @@ impl BuildState {
     pub const DISP_SUBTREE_SCAN: u64 = std::mem::offset_of!(BuildState, disp_subtree_scan) as u64;
     /// Offset of the arguments for build_emit_scatter.
     pub const DISP_END: u64 = std::mem::offset_of!(BuildState, disp_end) as u64;
+    /// Offset of the arguments for build_subtree_kept.
+    pub const DISP_SUBTREE_KEPT: u64 = std::mem::offset_of!(BuildState, disp_subtree_kept) as u64;
+    /// Offset of the arguments for the subtree pass's write pass (the subtrees not kept).
+    pub const DISP_SUBTREE_REBUILD: u64 = std::mem::offset_of!(BuildState, disp_subtree_rebuild) as u64;
 }
 
 #[repr(C)]

@@ -668,8 +668,16 @@ fn run() -> Result<i32> {
                     let ph = &p.phases;
                     println!(
                         "  phases    bounds {:.3}  bin {:.3}  split {:.3}  classify {:.3}  scan {:.3}  scatter {:.3}  \
-                         subtree {:.3} ms",
-                        ph.bounds_ms, ph.bin_ms, ph.split_ms, ph.classify_ms, ph.scan_ms, ph.scatter_ms, ph.subtree_ms
+                         subtree {:.3} ms (count {:.3}, place {:.3})",
+                        ph.bounds_ms,
+                        ph.bin_ms,
+                        ph.split_ms,
+                        ph.classify_ms,
+                        ph.scan_ms,
+                        ph.scatter_ms,
+                        ph.subtree_ms,
+                        ph.subtree_count_ms,
+                        ph.subtree_place_ms
                     );
                     println!(
                         "  levels    {}   GPU memory {:.1} MiB{}{}",
@@ -926,7 +934,9 @@ fn run() -> Result<i32> {
             // (read when the device is opened: statistics are captured for its pipelines only)
             std::env::set_var("KDTREE_PIPELINE_STATS", "1");
             let g = gpu(cli.device)?;
-            let all = g.kernels.trace_statistics(&g.ctx)?;
+            let mut all: Vec<(String, _)> =
+                g.kernels.trace_statistics(&g.ctx)?.into_iter().map(|(k, st)| (k.to_string(), st)).collect();
+            all.extend(g.kernels.build_statistics(&g.ctx)?);
             if all.iter().all(|(_, st)| st.is_empty()) {
                 bail!("{} reports no pipeline statistics (VK_KHR_pipeline_executable_properties)", g.device_name());
             }

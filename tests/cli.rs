@@ -337,6 +337,8 @@ fn bench_smoke_rows_are_complete() {
         "scan_ms",
         "scatter_ms",
         "subtree_ms",
+        "subtree_count_ms",
+        "subtree_place_ms",
     ];
     for r in &rows {
         for k in keys {

@@ -219,6 +219,9 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         }
         let roots: u32 = ga.level_stats.iter().map(|l| l[6]).sum();
         assert!(roots > 0 || m.triangle_count() < 3, "{}: no subtree roots", m.name);
+        // the counting pass's shared arrays hold every subtree of these scenes, so the write pass
+        // builds none again (it dispatches no workgroups): the shipped sizes' purpose
+        assert_eq!(ga.subtree_rebuilds, 0, "{}: {} of {roots} subtrees built again", m.name, ga.subtree_rebuilds);
         // with every other subtree built again instead of copied (the fallback for one that does
         // not fit the scratch): the same tree, node for node
         #[cfg(feature = "test-hooks")]
@@ -229,6 +232,8 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
             assert_eq!(r.nodes, a.nodes, "{}: with rebuilds: nodes differ", m.name);
             assert_eq!(r.refs, a.refs, "{}: with rebuilds: leaf references differ", m.name);
             assert!(gr.subtree_scratch_nodes <= ga.subtree_scratch_nodes, "{}", m.name);
+            // (every odd root: the write pass ran for them)
+            assert!(gr.subtree_rebuilds >= roots / 2, "{}: {} built again of {roots}", m.name, gr.subtree_rebuilds);
             (kept_all, kept_half) = (kept_all + ga.subtree_scratch_nodes, kept_half + gr.subtree_scratch_nodes);
         }
         // the write pass copied what the counting pass built: scratch nodes were taken where a

@@ -223,7 +223,8 @@ pub struct BenchRow {
     pub build_ms_min: f64,
     /// Slowest build of the repeats, ms.
     pub build_ms_max: f64,
-    /// Per-phase GPU ms of the build (medians; JSON keys `bounds_ms` ... `scatter_ms`, `subtree_ms`).
+    /// Per-phase GPU ms of the build (medians; JSON keys `bounds_ms` ... `scatter_ms`, `subtree_ms`, of it
+    /// `subtree_count_ms` and `subtree_place_ms`).
     #[serde(flatten)]
     pub phases: PhaseMs,
     /// Levels built.

@@ -133,6 +133,13 @@ impl Kernels {
         &self.build
     }
 
+    /// The compiler's statistics of the build kernels the device's default plan chooses (the
+    /// `balanced` preset with `Tuning::for_device`), each named `kernel@workgroup size`.
+    pub fn build_statistics(&self, ctx: &Context) -> Result<Vec<(String, crate::vk::Statistics)>> {
+        let plan = crate::Plan::new(&build::BuildParams::default(), &build::expert::Tuning::for_device(ctx), &[]);
+        self.build.statistics(ctx, &plan)
+    }
+
     /// Every trace kernel's compiler statistics (`Kernel::stats`; empty unless the device was
     /// opened with KDTREE_PIPELINE_STATS and reports them), the ablations' made for it.
     pub fn trace_statistics(&self, ctx: &Context) -> Result<Vec<(&'static str, crate::vk::Statistics)>> {

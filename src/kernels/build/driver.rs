@@ -53,6 +53,10 @@ pub struct GpuTree {
     /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any
     /// that found the scratch full); 0 without it
     pub subtree_scratch_nodes: u32,
+    /// subtrees the counting pass could not keep (more nodes or references than its shared
+    /// arrays hold, or the scratch full), which the write pass built again; 0: that pass
+    /// dispatched no workgroups
+    pub subtree_rebuilds: u32,
     /// whether the build reached its arrays through buffer device addresses (they exceeded
     /// maxStorageBufferRange)
     pub addressed: bool,
@@ -110,8 +114,16 @@ pub fn build_with_capacities(
         let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
             eprintln!(
-                "build state: overflow {} depth {} subtree depth {} nodes {} leaf refs {} valid {} cap {cap:?}",
-                st.overflow, st.depth, st.subtree_depth, st.total_nodes, st.leaf_refs, st.valid_tris
+                "build state: overflow {} depth {} subtree depth {} nodes {} leaf refs {} valid {} subtrees {} \
+                 built again {} cap {cap:?}",
+                st.overflow,
+                st.depth,
+                st.subtree_depth,
+                st.total_nodes,
+                st.leaf_refs,
+                st.valid_tris,
+                st.subtrees,
+                st.subtree_rebuilds
             );
             for (d, l) in st.level_stats.iter().enumerate().take_while(|(_, l)| l[0] > 0) {
                 eprintln!("  level {d}: nodes {} refs {} leaves {} large {}", l[0], l[1], l[2], l[3]);
@@ -197,6 +209,7 @@ pub fn build_with_capacities(
             capacities: cap.fitted(&st, full),
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
+            subtree_rebuilds: st.subtree_rebuilds,
             workgroup_sizes,
             split_kernels,
             addressed,

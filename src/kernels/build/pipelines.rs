@@ -96,6 +96,7 @@ pub const TABLE: &[KernelSpec] = &[
     fixed!("build_emit_scatter", 256),
     sized!("build_subtree_count", BUILD_SUBTREE_WGS),
     fixed!("build_subtree_end", 1),
+    fixed!("build_subtree_kept", 256),
     sized!("build_subtree_copy", BUILD_SUBTREE_WGS),
     sized!("build_subtree_big_count", BUILD_SUBTREE_WGS),
     sized!("build_subtree_big_copy", BUILD_SUBTREE_WGS),
@@ -213,6 +214,8 @@ pub struct BuildKernels {
     /// `BUILD_SUBTREE_WGS` threads
     subtree_count: SizedKernel,
     pub(crate) subtree_end: Kernel,
+    /// the copy of the subtrees the counting pass kept (the write pass builds only the others)
+    pub(crate) subtree_kept: Kernel,
     subtree_copy: SizedKernel,
     /// its roots of more than `BUILD_SUBTREE_MAX` references (`Tuning::subtree_big`)
     subtree_big_count: SizedKernel,
@@ -307,6 +310,7 @@ impl BuildKernels {
             emit_scatter: k("build_emit_scatter")?,
             subtree_count: sized("build_subtree_count")?,
             subtree_end: k("build_subtree_end")?,
+            subtree_kept: k("build_subtree_kept")?,
             subtree_copy: sized("build_subtree_copy")?,
             subtree_big_count: sized("build_subtree_big_count")?,
             subtree_big_copy: sized("build_subtree_big_copy")?,
@@ -373,6 +377,16 @@ impl Chosen<'_> {
 }
 
 impl BuildKernels {
+    /// The compiler's statistics of the pipelines `plan` chooses for a build, each named with its
+    /// workgroup size (`kernel-stats`; empty statistics where the device reports none).
+    pub(crate) fn statistics(&self, ctx: &Context, plan: &Plan) -> Result<Vec<(String, crate::vk::Statistics)>> {
+        let c = self.choose(ctx, plan)?;
+        let mut all = vec![c.bin, c.split_tiny, c.split, c.split_mid, &self.classify_in_block, c.node_counts_lb];
+        all.push(&self.emit_scatter);
+        all.extend(c.subtree.into_iter().flat_map(|(a, b)| [a, b]));
+        Ok(all.into_iter().map(|k| (format!("{}@{}", k.name, k.local_size), k.stats.clone())).collect())
+    }
+
     /// The pipelines `plan` chooses for a build.
     pub(crate) fn choose(&self, ctx: &Context, plan: &Plan) -> Result<Chosen<'_>> {
         let t = &plan.tuning;

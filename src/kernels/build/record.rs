@@ -21,7 +21,8 @@
 //! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles, compact and
 //! level_init (one barrier after both). After them, with the subtree pass: subtree count (beside
 //! it, with `Tuning::subtree_big`, the big roots' count), a scan of the roots, subtree_end,
-//! subtree copy (and the big roots' copy); with `Tuning::treelets` the treelet order
+//! the kept subtrees' copy (build_subtree_kept) beside the write pass of those not kept (and the
+//! big roots' write pass; no workgroups where every subtree was kept); with `Tuning::treelets` the treelet order
 //! (build_treelet.glsl: init, a scan of the clusters, write, copy); then finish (the header). With
 //! `Tuning::phase_timestamps` a timestamp follows each level pass.
 //!
@@ -30,7 +31,7 @@
 use super::capacity::{Buffers, Capacities};
 use super::params::Plan;
 use super::pipelines::{BuildKernels, Chosen, BINDINGS};
-use super::timing::{timestamp_count, TS_PER_LEVEL};
+use super::timing::{subtree_marks, timestamp_count, TS_PER_LEVEL};
 use crate::gpu_types::*;
 use crate::vk::{Buffer, Cmd, Context, Kernel, Timestamps};
 use crate::Result;
@@ -342,6 +343,7 @@ pub(crate) fn record(
             mark(2 + TS_PER_LEVEL * l + i as u32);
         }
     }
+    let [counted, placed] = subtree_marks(levels);
     if let Some((count, copy)) = chosen.subtree {
         // the subtree pass: count (and keep), place (a scan over the roots), copy
         let p_roots = level.scan_push(BuildPush { n_source: 3, ..push }, cap.subtrees);
@@ -352,14 +354,23 @@ pub(crate) fn record(
         if let Some((big_count, _)) = big {
             level.indirect(cmd, big_count, &s0, &push, BuildState::DISP_SUBTREE, true);
         }
+        mark(counted);
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
         let roots = (&k.scan2, &k.scan2_short);
         level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
         level.direct(cmd, &k.subtree_end, &s0, &push, 1, true);
-        level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE, big.is_none());
+        mark(placed);
+        // the kept subtrees' copy, and beside it (disjoint roots) the build again of those not kept
+        // (no workgroups where the counting pass kept every one)
+        level.indirect(cmd, &k.subtree_kept, &s0, &push, BuildState::DISP_SUBTREE_KEPT, false);
+        level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE_REBUILD, big.is_none());
         if let Some((_, big_copy)) = big {
-            level.indirect(cmd, big_copy, &s0, &push, BuildState::DISP_SUBTREE, true);
+            level.indirect(cmd, big_copy, &s0, &push, BuildState::DISP_SUBTREE_REBUILD, true);
         }
+    } else {
+        // (no subtree pass: both marks at the levels' end, its times zero)
+        mark(counted);
+        mark(placed);
     }
     if plan.tuning.treelets {
         // the treelet order: its extent (none after an overflow, or where the scratch is short),

@@ -20,12 +20,16 @@ pub struct PhaseMs {
     /// The subtree pass after the levels (both builds of every small subtree, their scan) and the
     /// header.
     pub subtree_ms: f64,
+    /// Of `subtree_ms`: the counting pass (each subtree built and kept).
+    pub subtree_count_ms: f64,
+    /// Of `subtree_ms`: the roots' scan and subtree_end (the placement).
+    pub subtree_place_ms: f64,
     /// The leaf-ordered triangle array the trace reads (leaf_tris.comp), after the build.
     pub leaf_tris_ms: f64,
 }
 
 impl PhaseMs {
-    fn to_array(self) -> [f64; 8] {
+    fn to_array(self) -> [f64; 10] {
         [
             self.bounds_ms,
             self.bin_ms,
@@ -34,10 +38,12 @@ impl PhaseMs {
             self.scan_ms,
             self.scatter_ms,
             self.subtree_ms,
+            self.subtree_count_ms,
+            self.subtree_place_ms,
             self.leaf_tris_ms,
         ]
     }
-    fn from_array(a: [f64; 8]) -> PhaseMs {
+    fn from_array(a: [f64; 10]) -> PhaseMs {
         PhaseMs {
             bounds_ms: a[0],
             bin_ms: a[1],
@@ -46,7 +52,9 @@ impl PhaseMs {
             scan_ms: a[4],
             scatter_ms: a[5],
             subtree_ms: a[6],
-            leaf_tris_ms: a[7],
+            subtree_count_ms: a[7],
+            subtree_place_ms: a[8],
+            leaf_tris_ms: a[9],
         }
     }
     /// The per-phase medians of several builds (zero for none).
@@ -75,16 +83,23 @@ pub struct PhaseTimes {
     pub recorded_levels: u32,
 }
 
-/// Timestamps one build of `levels` levels writes: start, after compaction, five per level, end
-/// (after the subtree pass and the header); without `phases`, start and end.
+/// Timestamps one build of `levels` levels writes: start, after compaction, five per level, after
+/// the subtree pass's counting pass and after its placement (`subtree_marks`), end (after the
+/// subtree pass and the header); without `phases`, start and end.
 pub(crate) fn timestamp_count(levels: u32, phases: bool) -> u32 {
     if phases {
-        3 + TS_PER_LEVEL * levels
+        5 + TS_PER_LEVEL * levels
     } else {
         2
     }
 }
 pub(crate) const TS_PER_LEVEL: u32 = 5;
+
+/// The two timestamps within the subtree pass of a phase-timestamped build of `levels` levels:
+/// after its counting pass, after the roots' scan and subtree_end.
+pub(crate) fn subtree_marks(levels: u32) -> [u32; 2] {
+    [2 + TS_PER_LEVEL * levels, 3 + TS_PER_LEVEL * levels]
+}
 
 /// Per-phase times from the timestamps `record` wrote (the total only, without `phases`).
 pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32, phases: bool) -> PhaseTimes {
@@ -113,5 +128,8 @@ pub(crate) fn phase_times(t: &[f64], levels: u32, depth: u32, phases: bool) -> P
         }
     }
     times.phases.subtree_ms = times.total_ms - prev;
+    let [c, e] = subtree_marks(levels).map(|i| t[i as usize]);
+    times.phases.subtree_count_ms = c - prev;
+    times.phases.subtree_place_ms = e - c;
     times
 }

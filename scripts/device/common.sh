@@ -75,3 +75,19 @@ large_small() {
     echo "$tag $part rc=$?" >> $R/bench_rc.txt; save
   done
 }
+# alt_bench LIMIT BINARY...   `bench` of the scenes named in SC (names in $S, without .obj.gz)
+#                          with `balanced` and `balanced,phase-ts` (EXTRA: the flags beside
+#                          --repeat 10 --verify-size 16, --no-cpu --no-anchors by default;
+#                          XCFG_<binary>: one more --config for that binary) by ./kdtree-vk.B for
+#                          each B in turn, each its own process, into $R/stB.<i>.json (phases.py,
+#                          beside it, prints them)
+alt_bench() {
+  local lim=$1 sc="" s b x i=0; shift
+  for s in $SC; do sc="$sc $S/$s.obj.gz"; done
+  for b in "$@"; do
+    i=$((i + 1)); x=XCFG_$b
+    run "$lim" ./kdtree-vk.$b bench $sc ${EXTRA:---no-cpu --no-anchors} --repeat 10 --verify-size 16 \
+      --config balanced --config balanced,phase-ts ${!x:+--config ${!x}} --json $R/st$b.$i.json > /dev/null 2>&1
+    echo "$b rc=$?" >> $R/bench_rc.txt; save
+  done
+}

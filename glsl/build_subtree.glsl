@@ -487,7 +487,9 @@ void main() {
     t = gl_LocalInvocationID.x;
     if (g >= st.subtrees) return;
 #ifdef SUBTREE_WRITE
-    if (st.overflow != 0u) return;
+    // (the counting pass kept this subtree: build_subtree_kept.comp copies it; this dispatch,
+    // over every root, runs only where some other one was not kept)
+    if (st.overflow != 0u || subtree_kept(g)) return;
     uvec2 offs = scan_refs[g];   // exclusive prefix over the roots of (nodes, leaf refs)
     node_base = st.subtree_node_base + offs.x;
     ref_base = st.subtree_ref_base + offs.y;
@@ -495,10 +497,6 @@ void main() {
     root = subtree_roots[g];
     // (build_subtree_big.glsl takes the larger roots of BUILD_FLAG_SUBTREE_BIG)
     if (root.ref_count > ST_N) return;
-#ifdef SUBTREE_WRITE
-    // (the counting pass kept this subtree: build_subtree_kept.comp copies it)
-    if (subtree_kept(g)) return;
-#endif
     n = min(root.ref_count, ST_N);
     load_root();
 #ifndef SUBTREE_WRITE

@@ -267,7 +267,8 @@ void main() {
     t = gl_LocalInvocationID.x;
     if (g >= st.subtrees) return;
 #ifdef SUBTREE_WRITE
-    if (st.overflow != 0u) return;
+    // (the counting pass kept this subtree: build_subtree_kept.comp copies it)
+    if (st.overflow != 0u || subtree_kept(g)) return;
 #endif
     root = subtree_roots[g];
     // (build_subtree.glsl takes the roots of at most BUILD_SUBTREE_MAX references)
@@ -276,8 +277,6 @@ void main() {
     uvec2 offs = scan_refs[g];   // exclusive prefix over the roots of (nodes, leaf refs)
     node_base = st.subtree_node_base + offs.x;
     ref_base = st.subtree_ref_base + offs.y;
-    // (the counting pass kept this subtree: build_subtree_kept.comp copies it)
-    if (subtree_kept(g)) return;
 #endif
     n = min(root.ref_count, SB_N);
     load_root();

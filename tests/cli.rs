@@ -344,6 +344,13 @@ fn bench_smoke_rows_are_complete() {
         for k in keys {
             assert!(r.get(k).is_some(), "row {} lacks {k}", r["config"]);
         }
+        // the subtree pass's counting pass and placement are parts of it (lavapipe's row
+        // timestamps every pass)
+        let ms = |k: &str| r[k].as_f64().unwrap_or(-1.0);
+        if r["config"] != "cpu_reference" {
+            let (count, place, all) = (ms("subtree_count_ms"), ms("subtree_place_ms"), ms("subtree_ms"));
+            assert!(count > 0.0 && place > 0.0 && count + place <= all, "{}: {count} + {place} of {all}", r["config"]);
+        }
         // every kind of ray of the workload's sample against the f64 brute force
         for k in ["mismatches", "shadow_mismatches", "diffuse_mismatches"] {
             assert_eq!(r[k], 0, "{k}: {r}");

@@ -50,8 +50,8 @@ pub struct GpuTree {
     pub workgroup_sizes: [u32; 4],
     /// the pipelines of the group and mid split kernels the build recorded (their names)
     pub split_kernels: [&'static str; 2],
-    /// with `subtree_once`: nodes of the subtrees the counting pass kept for copying (plus any
-    /// that found the scratch full); 0 without it
+    /// nodes of the subtrees the counting pass kept for copying (plus any that found the scratch
+    /// full); 0 without the subtree pass
     pub subtree_scratch_nodes: u32,
     /// subtrees the counting pass could not keep (more nodes or references than its shared
     /// arrays hold, or the scratch full), which the write pass built again; 0: that pass

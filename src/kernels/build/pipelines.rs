@@ -381,8 +381,10 @@ impl BuildKernels {
     /// workgroup size (`kernel-stats`; empty statistics where the device reports none).
     pub(crate) fn statistics(&self, ctx: &Context, plan: &Plan) -> Result<Vec<(String, crate::vk::Statistics)>> {
         let c = self.choose(ctx, plan)?;
-        let mut all = vec![c.bin, c.split_tiny, c.split, c.split_mid, &self.classify_in_block, c.node_counts_lb];
-        all.push(&self.emit_scatter);
+        // (the classify and node-scan kernels `record` picks for the plan)
+        let classify = if plan.one_pass_refs() { &self.classify_in_block } else { &self.classify };
+        let nodes = if plan.tuning.lookback_nodes { c.node_counts_lb } else { &self.node_counts };
+        let mut all = vec![c.bin, c.split_tiny, c.split, c.split_mid, classify, nodes, &self.emit_scatter];
         all.extend(c.subtree.into_iter().flat_map(|(a, b)| [a, b]));
         Ok(all.into_iter().map(|k| (format!("{}@{}", k.name, k.local_size), k.stats.clone())).collect())
     }

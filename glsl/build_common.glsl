@@ -32,7 +32,7 @@ layout(std430, binding = 12) buffer ScanNodeBuf { uvec4 scan_nodes[]; };
 layout(std430, binding = 14) buffer TreeBuf { KdHeader tree_header; KdNode tree_nodes[]; };
 layout(std430, binding = 15) buffer LeafRefBuf { uint tree_refs[]; };
 layout(std430, binding = 16) buffer GroupListBuf { uint group_list[]; };   // nodes split by a workgroup
-layout(std430, binding = 17) buffer SubtreeBuf { BuildNode subtree_roots[]; }; // first_ref: in tree_refs
+layout(std430, binding = 17) buffer SubtreeBuf { BuildNode subtree_roots[]; }; // first_ref: in tree_refs, at its end
 #else
 // BUILD_BDA (the `_bda` variant of every build kernel, for a scene whose arrays exceed
 // maxStorageBufferRange on a device with buffer device addresses): the same arrays, reached through
@@ -205,7 +205,8 @@ bool worth_splitting_cell(uint n, uint depth, vec3 bmin, vec3 bmax) {
 }
 bool worth_splitting(BuildNode nd) { return worth_splitting_cell(nd.ref_count, nd.depth, nd.bmin.xyz, nd.bmax.xyz); }
 // Nodes whose whole subtree build_subtree builds after the levels: the levels treat them as leaves
-// (their references go to leaf_refs, where build_subtree reads them).
+// (their references go to the end of tree_refs, where build_subtree reads them, not among the
+// leaves': build_emit_scatter.comp).
 // (BUILD_FLAG_SUBTREE_BIG: build_subtree_big.glsl takes those of more than BUILD_SUBTREE_MAX)
 uint subtree_max() { return (pc.flags & BUILD_FLAG_SUBTREE_BIG) != 0u ? BUILD_SUBTREE_BIG_MAX : BUILD_SUBTREE_MAX; }
 bool is_subtree(BuildNode nd) {

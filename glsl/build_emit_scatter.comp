@@ -10,7 +10,10 @@
 // children get a bin slot; children too big for build_split_tiny go on the next level's group
 // list (its order varies from run to run; the decisions do not depend on it). Subtree roots go on
 // the subtree list in node-scan order (the same every run). Nothing is written past a capacity:
-// the level's end flags the overflow.
+// the level's end flags the overflow. A subtree root's references go to the end of the output
+// leaf references (root_refs_at), not among the leaves': the subtree pass reads them there and
+// writes whatever leaves it makes of them (the root's own, where it stays a leaf) after the
+// levels' leaves, so a root it splits leaves no dead references in the tree.
 // Scatter, per reference: copies it to the next level (left, right or both children, at its rank
 // among its node's references going that way) or into the output leaf references, at the
 // destinations the node and reference scans give (the same sums emit places the children by).
@@ -18,6 +21,14 @@ layout(local_size_x = 256) in;
 #include "build_common.glsl"
 #include "build_level_end.glsl"
 #include "last_workgroup.glsl"
+
+// Where subtree root nd's references start in tree_refs: counted down from the end (s: its node
+// scan entry, whose z is the prefix of the roots' references); BUILD_NONE where they do not fit
+// (the level's end flags the overflow).
+uint root_refs_at(BuildNode nd, uvec4 s) {
+    uint end_ = st.root_refs + s.z + nd.ref_count;
+    return end_ <= pc.cap_leaf_refs ? pc.cap_leaf_refs - end_ : BUILD_NONE;
+}
 
 void child(uint idx, BuildNode parent, vec3 lo, vec3 hi, uint first, uint count, uint global_index) {
     BuildNode c;
@@ -43,16 +54,21 @@ void emit_node(uint j) {
     if (j >= st.level_nodes) return;
     BuildNode nd = level[j];
     uvec4 s = scan_nodes[j];
-    if (leaf_like(nd.axis)) {
-        uint base = st.leaf_refs + s.y;
-        tree_nodes[nd.global_index] = KdNode(base, (nd.ref_count << 2) | KD_LEAF);
-        // a subtree root is a leaf until build_subtree splits it, from the refs scatter puts here
-        uint r = st.subtrees + s.w;
-        if (nd.axis == BUILD_AXIS_SUBTREE && r < pc.cap_subtrees) {
+    if (nd.axis == BUILD_AXIS_SUBTREE) {
+        // its tree node is the subtree pass's to write, from the refs scatter puts here (until
+        // then an empty leaf)
+        tree_nodes[nd.global_index] = KdNode(0u, KD_LEAF);
+        uint r = st.subtrees + s.w, base = root_refs_at(nd, s);
+        if (r < pc.cap_subtrees && base != BUILD_NONE) {
             BuildNode root = nd;
             root.first_ref = base;
             subtree_roots[r] = root;
         }
+        return;
+    }
+    if (leaf_like(nd.axis)) {
+        uint base = st.leaf_refs + s.y;
+        tree_nodes[nd.global_index] = KdNode(base, (nd.ref_count << 2) | KD_LEAF);
         return;
     }
     uint cj = s.x;
@@ -77,8 +93,9 @@ void scatter_ref(uint i) {
     uvec4 s = scan_nodes[node];
     uint tri = cur_tri[i];
     if (leaf_like(nd.axis)) {
-        uint dst = st.leaf_refs + s.y + (i - nd.first_ref);
-        if (dst < pc.cap_leaf_refs) tree_refs[dst] = tri;
+        uint base = nd.axis == BUILD_AXIS_SUBTREE ? root_refs_at(nd, s) : st.leaf_refs + s.y;
+        uint dst = base + (i - nd.first_ref);
+        if (base != BUILD_NONE && dst < pc.cap_leaf_refs) tree_refs[dst] = tri;
         return;
     }
     bvec2 side = classify(tri_min(tri)[nd.axis], tri_max(tri)[nd.axis], nd.split);

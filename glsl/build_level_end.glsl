@@ -15,12 +15,13 @@ void level_end() {
     uint L = st.level_nodes, level_refs = st.level_refs, depth = st.depth, level_large = st.level_large;
     uint group_nodes = st.group_nodes, mid_nodes = st.mid_nodes, total_nodes = st.total_nodes;
     uint leaf_refs = st.leaf_refs, subtrees = st.subtrees, large_counter = st.large_counter;
+    uint root_refs = st.root_refs;
     uint group_next = st.group_next, mid_next = st.mid_next, overflow = st.overflow;
     // (a level without nodes has no node scan: the look-back scan writes no total for n = 0)
     uvec4 tot = L > 0u ? scan_nodes[L] : uvec4(0u);
     // the next level's references: the reference scan's total (a level without references has
     // no reference scan)
-    tot.z = level_refs > 0u ? child_refs_start(level_refs) : 0u;
+    uint next_level_refs = level_refs > 0u ? child_refs_start(level_refs) : 0u;
     // the next level's look-back tiles take tickets from here on (the ticket and the stall flag
     // live beside the tiles, build_common.glsl)
     uint ticket = LB_TICKET;
@@ -32,10 +33,13 @@ void level_end() {
         st.level_lists[depth] = uvec4(group_nodes - min(level_large, group_nodes), mid_nodes, tot.w, 0u);
     }
     uint ov = 0u;
-    if (tot.z > pc.cap_refs) ov |= BUILD_OVF_REFS;
+    if (next_level_refs > pc.cap_refs) ov |= BUILD_OVF_REFS;
     if (tot.x > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;
     if (total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
-    if (leaf_refs + tot.y > pc.cap_leaf_refs) ov |= BUILD_OVF_LEAF_REFS;
+    // (the leaves' references from the start of tree_refs, the subtree roots' from its end; the
+    // earlier levels' fit, so `room` does not wrap, and neither do the comparisons)
+    uint room = pc.cap_leaf_refs - leaf_refs - root_refs;
+    if (tot.y > room || tot.z > room - tot.y) ov |= BUILD_OVF_LEAF_REFS;
     if (subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
     // large nodes (bin slots emit handed out) on a level recorded without its bin pass
     // (Capacities::bin_levels): the host re-runs with every bin pass; the next level is level
@@ -47,14 +51,16 @@ void level_end() {
     if (ok) {
         total_nodes += tot.x;
         leaf_refs += tot.y;
+        root_refs += tot.z;
         subtrees += tot.w;
         if (tot.x > 0u) depth += 1u;
         st.total_nodes = total_nodes;
         st.leaf_refs = leaf_refs;
+        st.root_refs = root_refs;
         st.subtrees = subtrees;
         st.depth = depth;
     }
-    uint next_nodes = ok ? tot.x : 0u, next_refs = ok ? tot.z : 0u;
+    uint next_nodes = ok ? tot.x : 0u, next_refs = ok ? next_level_refs : 0u;
     st.level_nodes = next_nodes;
     st.level_refs = next_refs;
     // the subtree pass after the last level: one workgroup per root, and the scan over them

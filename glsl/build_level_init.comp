@@ -8,6 +8,7 @@ void main() {
     st.depth = 0u;
     st.total_nodes = 1u;
     st.leaf_refs = 0u;
+    st.root_refs = 0u;
     st.large_counter = 0u;
     st.group_nodes = 0u;
     st.level_large = 0u;

@@ -83,7 +83,7 @@ shared uvec2 s_out_node[ST_OUT_N];   // the subtree's nodes, numbered from 0 (no
 // its leaf references as root positions (< ST_N), a byte each, four a word (the copy to the
 // scratch looks up their triangles): a quarter of the shared memory of triangle indices
 shared uint s_out_ref[ST_OUT_R / 4u];
-shared uvec2 s_out_root;             // the root's own record: split bits, axis (ST_NO_ROOT: a leaf)
+shared uvec2 s_out_root;             // the root's own record, as s_out_node's (ST_NO_ROOT: none yet)
 shared uint s_fit;
 shared uvec2 s_scratch;              // where the subtree went in the scratch area
 #endif
@@ -283,8 +283,7 @@ bool build_wide(uint cap, out uint deepest) {
             }
             code[f - f0] = e | (bad << 16) | (axis << 24);
             xs[f - f0] = x;
-            bool is_root = (info.x & ST_ROOT_BIT) != 0u;
-            uint v = axis == BUILD_AXIS_LEAF ? (is_root ? 0u : m) : (2u << 16);
+            uint v = axis == BUILD_AXIS_LEAF ? m : (2u << 16);
             outv[f - f0] = v;
             outs += v;
         }
@@ -307,8 +306,8 @@ bool build_wide(uint cap, out uint deepest) {
             uint m = popcount2(mask), depth = info.x & 0xFFFFu, idx = info.y;
             bool is_root = (info.x & ST_ROOT_BIT) != 0u;
             if (axis == BUILD_AXIS_LEAF) {
-                // (the root's leaf, node and references, is already written by the levels)
-                if (is_root) continue;
+                // (a root that stays a leaf too: the levels wrote its references where the tree's
+                // leaves do not go, build_emit_scatter.comp)
                 uint refs_before = refs + (off & 0xFFFFu);
 #ifdef SUBTREE_WRITE
                 uint first = ref_base + refs_before;
@@ -316,10 +315,11 @@ bool build_wide(uint cap, out uint deepest) {
                 for (uint q = 0u; q < m; ++q) tree_refs[first + q] = s_tri[take_lowest(w)];
                 tree_nodes[idx] = KdNode(first, (m << 2) | KD_LEAF);
 #else
-                if (refs_before + m <= ST_OUT_R && idx < ST_OUT_N) {
+                if (refs_before + m <= ST_OUT_R && (is_root || idx < ST_OUT_N)) {
                     uvec2 w = mask;
                     for (uint q = 0u; q < m; ++q) keep_ref(refs_before + q, take_lowest(w));
-                    s_out_node[idx] = uvec2(refs_before, (m << 2) | KD_LEAF);
+                    if (is_root) s_out_root = uvec2(refs_before, (m << 2) | KD_LEAF);
+                    else s_out_node[idx] = uvec2(refs_before, (m << 2) | KD_LEAF);
                 } else {
                     s_fit = 0u;
                 }
@@ -333,7 +333,7 @@ bool build_wide(uint cap, out uint deepest) {
             tree_nodes[idx] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
 #else
             uint cg = ci;   // local numbering
-            if (is_root) s_out_root = uvec2(floatBitsToUint(split), axis);
+            if (is_root) s_out_root = uvec2(floatBitsToUint(split), (cg << 2) | axis);
             else if (idx < ST_OUT_N) s_out_node[idx] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
             if (ci + 2u > ST_OUT_N) s_fit = 0u;
 #endif
@@ -427,25 +427,26 @@ uint build_deep() {
         uint bad = (info.x >> 16) & 0x7FFFu;
         uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
 #ifdef SUBTREE_WRITE
-        // (the root's leaf, node and references, is already written by the levels)
-        if (axis == BUILD_AXIS_LEAF && !is_root) {
+        if (axis == BUILD_AXIS_LEAF) {
             uint first = ref_base + refs_before;
             for (uint q = t; q < m; q += ST_WG) tree_refs[first + q] = s_tri[s_list[q]];
             if (t == 0u) tree_nodes[info.y] = KdNode(first, (m << 2) | KD_LEAF);
         }
 #else
         // the same, kept in local numbering (info.y: the node's index from 0)
-        if (axis == BUILD_AXIS_LEAF && !is_root && s_fit != 0u) {
-            if (refs_before + m <= ST_OUT_R && info.y < ST_OUT_N) {
+        // (the root's record in s_out_root)
+        if (axis == BUILD_AXIS_LEAF && s_fit != 0u) {
+            if (refs_before + m <= ST_OUT_R && (is_root || info.y < ST_OUT_N)) {
                 for (uint q = t; q < m; q += ST_WG) keep_ref(refs_before + q, s_list[q]);
-                if (t == 0u) s_out_node[info.y] = uvec2(refs_before, (m << 2) | KD_LEAF);
+                if (t == 0u && is_root) s_out_root = uvec2(refs_before, (m << 2) | KD_LEAF);
+                else if (t == 0u) s_out_node[info.y] = uvec2(refs_before, (m << 2) | KD_LEAF);
             } else if (t == 0u) s_fit = 0u;
         }
 #endif
         // D: thread 0 pops the node, or replaces it with its children
         if (t == 0u) {
             if (axis == BUILD_AXIS_LEAF) {
-                if (!is_root) s_refs = refs_before + m;
+                s_refs = refs_before + m;
                 s_top = top - 1u;
             } else {
                 uint q = (wc - axis * 2u * m) >> 1u;
@@ -457,7 +458,7 @@ uint build_deep() {
                 tree_nodes[info.y] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
 #else
                 uint cg = ci;   // local numbering
-                if (is_root) s_out_root = uvec2(floatBitsToUint(split), axis);
+                if (is_root) s_out_root = uvec2(floatBitsToUint(split), (cg << 2) | axis);
                 else if (info.y < ST_OUT_N) s_out_node[info.y] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
                 if (ci + 2u > ST_OUT_N) s_fit = 0u;
 #endif

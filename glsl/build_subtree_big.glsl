@@ -48,7 +48,7 @@ shared uint s_refs;               // leaf references this subtree added so far
 #ifndef SUBTREE_WRITE
 shared uvec2 s_out_node[SB_OUT_N];   // the subtree's nodes, numbered from 0 (node_base in the write pass)
 shared uint s_out_ref[SB_OUT_R];
-shared uvec2 s_out_root;             // the root's own record: split bits, axis (ST_NO_ROOT: a leaf)
+shared uvec2 s_out_root;             // the root's own record, as s_out_node's (ST_NO_ROOT: none yet)
 shared uint s_fit;
 shared uvec2 s_scratch;              // where the subtree went in the scratch area
 #endif
@@ -181,18 +181,21 @@ uint build_deep() {
             uint axis = decide_axis(v.m, bad, v.try_split, false, wbest, wc);
             uint refs_before = s_refs;
 #ifdef SUBTREE_WRITE
-            // (the root's leaf, node and references, is already written by the levels)
-            if (axis == BUILD_AXIS_LEAF && !v.is_root) {
+            // (a root that stays a leaf too: the levels wrote its references where the tree's
+            // leaves do not go, build_emit_scatter.comp)
+            if (axis == BUILD_AXIS_LEAF) {
                 uint first = ref_base + refs_before;
                 for (uint q = t; q < v.m; q += ST_WG) tree_refs[first + q] = s_tri[s_list[q]];
                 if (t == 0u) tree_nodes[v.info.y] = KdNode(first, (v.m << 2) | KD_LEAF);
             }
 #else
-            // the same, kept in local numbering (info.y: the node's index from 0)
-            bool fits = refs_before + v.m <= SB_OUT_R && v.info.y < SB_OUT_N;
-            if (axis == BUILD_AXIS_LEAF && !v.is_root && fits && s_fit != 0u) {
+            // the same, kept in local numbering (info.y: the node's index from 0; the root's record
+            // in s_out_root)
+            bool fits = refs_before + v.m <= SB_OUT_R && (v.is_root || v.info.y < SB_OUT_N);
+            if (axis == BUILD_AXIS_LEAF && fits && s_fit != 0u) {
                 for (uint q = t; q < v.m; q += ST_WG) s_out_ref[refs_before + q] = s_tri[s_list[q]];
-                if (t == 0u) s_out_node[v.info.y] = uvec2(refs_before, (v.m << 2) | KD_LEAF);
+                if (t == 0u && v.is_root) s_out_root = uvec2(refs_before, (v.m << 2) | KD_LEAF);
+                else if (t == 0u) s_out_node[v.info.y] = uvec2(refs_before, (v.m << 2) | KD_LEAF);
             }
 #endif
             if (axis != BUILD_AXIS_LEAF) {
@@ -206,7 +209,7 @@ uint build_deep() {
             if (t == 0u) {
                 s_dec = uvec4(axis, floatBitsToUint(split), bad, 0u);
 #ifndef SUBTREE_WRITE
-                if (axis == BUILD_AXIS_LEAF && !v.is_root && !fits) s_fit = 0u;
+                if (axis == BUILD_AXIS_LEAF && !fits) s_fit = 0u;
 #endif
             }
         }
@@ -226,7 +229,7 @@ uint build_deep() {
             if (t == 0u) {
                 atomicMax(s_deepest, v.depth);
                 if (axis == BUILD_AXIS_LEAF) {
-                    if (!v.is_root) s_refs += v.m;
+                    s_refs += v.m;
                     s_top = v.top - 1u;
                 } else {
                     uint ci = s_nodes;
@@ -236,7 +239,7 @@ uint build_deep() {
                     tree_nodes[v.info.y] = KdNode(floatBitsToUint(split), (cg << 2) | axis);
 #else
                     uint cg = ci;   // local numbering
-                    if (v.is_root) s_out_root = uvec2(floatBitsToUint(split), axis);
+                    if (v.is_root) s_out_root = uvec2(floatBitsToUint(split), (cg << 2) | axis);
                     else if (v.info.y < SB_OUT_N)
                         s_out_node[v.info.y] = uvec2(floatBitsToUint(split), (cg << 2) | axis);
                     if (ci + 2u > SB_OUT_N) s_fit = 0u;

@@ -13,7 +13,10 @@ void main() {
     if (st.overflow == 0u) {
         uint ov = 0u;
         if (st.total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
-        if (st.leaf_refs + tot.y > pc.cap_leaf_refs) ov |= BUILD_OVF_LEAF_REFS;
+        // (the roots' references, which the write pass reads, stay at the end of tree_refs: the
+        // subtrees' leaf references must not reach them; the levels' checks keep the room from
+        // wrapping)
+        if (tot.y > pc.cap_leaf_refs - st.leaf_refs - st.root_refs) ov |= BUILD_OVF_LEAF_REFS;
         st.overflow |= ov;
         st.subtree_node_base = st.total_nodes;
         st.subtree_ref_base = st.leaf_refs;

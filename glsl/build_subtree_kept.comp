@@ -10,6 +10,11 @@ layout(local_size_x = 256) in;
 #include "build_common.glsl"
 #include "build_subtree_kept.glsl"
 #define KEPT_TEAM (256u / ST_KEPT_ROOTS)
+// a kept node's record (local numbering) at the subtree's offsets
+KdNode shifted(uint a, uint b, uint node_base, uint ref_base) {
+    if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
+    return KdNode(a, b);
+}
 void main() {
     uint g = group_id() * ST_KEPT_ROOTS + gl_LocalInvocationID.x / KEPT_TEAM;
     uint lane = gl_LocalInvocationID.x % KEPT_TEAM;
@@ -20,14 +25,14 @@ void main() {
     uvec2 cnt = scan_refs[g + 1u] - offs;
     for (uint i = lane; i < cnt.x; i += KEPT_TEAM) {
         uint a = next_tri[2u * (no + i)], b = next_tri[2u * (no + i) + 1u];
-        if ((b & 3u) == KD_LEAF) a += ref_base; else b += node_base << 2u;
-        tree_nodes[node_base + i] = KdNode(a, b);
+        tree_nodes[node_base + i] = shifted(a, b, node_base, ref_base);
     }
     for (uint i = lane; i < cnt.y; i += KEPT_TEAM) tree_refs[ref_base + i] = next_node[ro + i];
     if (lane == 0u) {
-        uint axis = cur_node[g * ST_ENTRY + 5u];
-        if (axis != ST_NO_ROOT)
-            tree_nodes[subtree_roots[g].global_index] = KdNode(cur_node[g * ST_ENTRY + 4u], (node_base << 2u) | axis);
+        // the root's own record, leaf or not (ST_NO_ROOT: none was made)
+        uint b = cur_node[g * ST_ENTRY + 5u];
+        if (b != ST_NO_ROOT)
+            tree_nodes[subtree_roots[g].global_index] = shifted(cur_node[g * ST_ENTRY + 4u], b, node_base, ref_base);
         atomicMax(st.subtree_depth, cur_node[g * ST_ENTRY + 2u]);
     }
 }

@@ -1,7 +1,8 @@
 // build_subtree_kept.glsl: the counting pass's record of each subtree root, which both subtree
 // kernels (build_subtree_io.glsl) write and build_subtree_kept.comp reads. cur_node holds
 // ST_ENTRY words per root: scratch node and reference offsets, deepest depth, 1 if kept, the
-// root's split and axis word (ST_NO_ROOT: the root stays a leaf).
+// root's own record in local numbering, as its other nodes' (a leaf's first reference, or the
+// split and the children | axis word; ST_NO_ROOT: none made).
 #define ST_NO_ROOT 0xFFFFFFFFu
 #define ST_ENTRY 8u
 // roots a workgroup of build_subtree_kept.comp copies (256 threads: 32 a root)

@@ -235,7 +235,7 @@ struct BuildState {
     uvec4 disp_subtree_kept;    // build_subtree_kept: the kept subtrees' copy (build_subtree_end)
     uvec4 disp_subtree_rebuild; // the write pass of the subtrees not kept (none: no workgroups)
     uint subtree_rebuilds;  // subtrees the counting pass could not keep
-    uint state_pad0;
+    uint root_refs;         // the subtree roots' references, at the end of tree_refs (the last root_refs)
     uint state_pad1;
     uint state_pad2;
 };

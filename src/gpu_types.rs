@@ -497,8 +497,12 @@ pub struct BuildState {
     pub disp_subtree_rebuild: [u32; 4],
     /// Subtrees the counting pass could not keep.
     pub subtree_rebuilds: u32,
+    /// Leaf references of the subtree roots listed so far: the levels put them at the end of the
+    /// leaf reference buffer (the last `root_refs` entries), where the subtree pass reads them, so
+    /// that the tree's leaf references `[0, leaf_refs)` hold none of a root the pass splits.
+    pub root_refs: u32,
     /// (the GLSL struct's size, a multiple of 16 bytes)
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
 }
 
 impl BuildState {

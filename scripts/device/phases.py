@@ -16,9 +16,9 @@ for f in sorted(glob.glob(R + '/st*.json'), key=lambda f: int(f.split('.')[-2]))
         more = ['%s %.3f' % (k, x['build_ms_median']) for k, x in c.items()
                 if k not in ('balanced', 'balanced,phase-ts') and not k.startswith('vk_')]
         print('%s %-16s build %6.3f%s | ts %6.3f split %5.3f sub %5.3f count %5.3f place %5.3f write %5.3f '
-              '| prim %.3f shad %.3f diff %.3f | mm %d/%d/%d%s' % (
+              '| prim %.3f shad %.3f diff %.3f | mm %d/%d/%d | tree %.1f MiB%s' % (
                   b, sc, a['build_ms_median'], (' (%.2fx)' % (a['build_ms_median'] / d['build_ms_median'])) if d else '',
                   p['build_ms_median'], p['split_ms'], p['subtree_ms'], p['subtree_count_ms'], p['subtree_place_ms'],
                   p['subtree_ms'] - p['subtree_count_ms'] - p['subtree_place_ms'], a['trace_primary_ms'],
                   a['trace_shadow_ms'], a['trace_diffuse_ms'], a['mismatches'], a['shadow_mismatches'],
-                  a['diffuse_mismatches'], ''.join(' | ' + m for m in more)))
+                  a['diffuse_mismatches'], (a.get('tree_bytes') or 0) / 2**20, ''.join(' | ' + m for m in more)))

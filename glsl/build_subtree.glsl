@@ -155,19 +155,22 @@ void clear_kept_refs() {
 #include "build_subtree_io.glsl"
 
 // Exclusive prefix over the workgroup of one value a thread, and the total (every thread calls it;
-// s_cand is its scratch).
-uint wg_exclusive(uint v, out uint total) {
+// s_cand is its scratch, half `slot` of it: a level's two prefixes use the two halves, and a
+// barrier comes between a half's reads and its next writes, so none is needed after the reads
+// where the halves hold every subgroup, i.e. a subgroup of at least 2 invocations).
+uint wg_exclusive(uint v, uint slot, out uint total) {
     uint sg = subgroupAdd(v);
     uint pre = subgroupExclusiveAdd(v);
-    if (subgroupElect()) s_cand[gl_SubgroupID] = sg;
+    uint base = slot * gl_NumSubgroups;
+    if (subgroupElect()) s_cand[base + gl_SubgroupID] = sg;
     barrier();
     uint off = 0u, tot = 0u;
     for (uint i = 0u; i < gl_NumSubgroups; ++i) {
-        uint x = s_cand[i];
+        uint x = s_cand[base + i];
         off += i < gl_SubgroupID ? x : 0u;
         tot += x;
     }
-    barrier();
+    if (2u * gl_NumSubgroups > ST_WG) barrier();
     total = tot;
     return off + pre;
 }
@@ -179,20 +182,39 @@ void sweep_flush(uint f, uint pass, float best, uint best_c) {
     if (pass == 1u && best_c != 0xFFFFFFFFu) atomicMin(s_fc[f], best_c);
 }
 
+// A level of at most ST_KEEP candidates a thread sweeps them once: each thread keeps, per frontier
+// node its candidates fall in (ST_KEEP at most), its lowest cost and its lowest candidate at that
+// cost (its candidates come in increasing order: the first at the lowest cost); after the lowest
+// cost a node is known, a thread whose lowest equals it offers its candidate. A wider level (rare:
+// more than ST_KEEP x ST_WG candidates) sweeps twice, computing every cost again (sweep's pass 1).
+#define ST_KEEP 4u
+uint keep_fc[ST_KEEP];    // per kept run of a thread: its node | its candidate << 8 (local)
+float keep_cost[ST_KEEP]; // and that candidate's cost
+uint n_kept;
+
 // A frontier node's candidate loop, pass 0: each thread's lowest cost a node into s_fbest (f2o,
-// atomicMin); pass 1: of the candidates at that cost, the lowest index into s_fc. Candidate c of
-// the frontier is node f's local candidate c - s_fcand0[f], numbered as the deep order numbers
-// them (a * 2m + 2q + side), and each thread takes its candidates in increasing order.
-void sweep(uint b, uint total, uint pass) {
+// atomicMin), and where `keep` its runs into keep_fc / keep_cost; pass 1: of the candidates at
+// that cost, the lowest index into s_fc. Candidate c of the frontier is node f's local candidate
+// c - s_fcand0[f], numbered as the deep order numbers them (a * 2m + 2q + side), and each thread
+// takes its candidates in increasing order.
+void sweep(uint b, uint total, uint pass, bool keep) {
     uint f = 0u, cur = ST_F, m = 0u;
     uvec2 mask = uvec2(0u);
     vec3 bmin = vec3(0.0), bmax = vec3(0.0), ext = vec3(0.0);
     float inv_area = 0.0, best = 3.4e38;
     uint best_c = 0xFFFFFFFFu;
+    n_kept = 0u;
     for (uint c = t; c < total; c += ST_WG) {
         while (s_fcand0[f + 1u] <= c) ++f;
         if (f != cur) {
-            if (cur != ST_F) sweep_flush(cur, pass, best, best_c);
+            if (cur != ST_F) {
+                sweep_flush(cur, pass, best, best_c);
+                if (keep) {
+                    keep_fc[n_kept] = cur | (best_c << 8);
+                    keep_cost[n_kept] = best;
+                    ++n_kept;
+                }
+            }
             cur = f;
             best = 3.4e38;
             best_c = 0xFFFFFFFFu;
@@ -212,7 +234,24 @@ void sweep(uint b, uint total, uint pass) {
             best_c = lc;
         }
     }
-    if (cur != ST_F) sweep_flush(cur, pass, best, best_c);
+    if (cur != ST_F) {
+        sweep_flush(cur, pass, best, best_c);
+        if (keep) {
+            keep_fc[n_kept] = cur | (best_c << 8);
+            keep_cost[n_kept] = best;
+            ++n_kept;
+        }
+    }
+}
+
+// After a kept sweep's barrier: each kept run at its node's lowest cost offers its candidate.
+void offer_kept() {
+    for (uint k = 0u; k < ST_KEEP; ++k) {
+        if (k >= n_kept) break;
+        uint f = keep_fc[k] & 0xFFu;
+        float best = keep_cost[k];
+        if (best < 3.4e38 && f2o(best) == s_fbest[f]) atomicMin(s_fc[f], keep_fc[k] >> 8);
+    }
 }
 
 // The wide order: the subtree a level at a time. Returns false (every thread alike) where a
@@ -248,7 +287,7 @@ bool build_wide(uint cap, out uint deepest) {
             atomicMax(s_deepest, depth);
         }
         uint total;
-        uint run = wg_exclusive(sum, total);
+        uint run = wg_exclusive(sum, 0u, total);
         for (uint f = f0; f < f1; ++f) {
             uint v = s_fcand0[f];
             s_fcand0[f] = run;
@@ -257,9 +296,11 @@ bool build_wide(uint cap, out uint deepest) {
         if (t == 0u) s_fcand0[nf] = total;
         barrier();
         // 2: the lowest cost a node, then the lowest candidate at that cost (the deep order's rule)
-        sweep(b, total, 0u);
+        bool once = total <= ST_KEEP * ST_WG;
+        sweep(b, total, 0u, once);
         barrier();
-        sweep(b, total, 1u);
+        if (once) offer_kept();
+        else sweep(b, total, 1u, false);
         barrier();
         // 3: the decisions of this thread's chunk: leaf references and children, then their prefix
         uint outs = 0u;
@@ -288,7 +329,7 @@ bool build_wide(uint cap, out uint deepest) {
             outs += v;
         }
         uint out_total;
-        uint at = wg_exclusive(outs, out_total);
+        uint at = wg_exclusive(outs, 1u, out_total);
         uint n_children = out_total >> 16, n_refs = out_total & 0xFFFFu;
         uint limit = cap;
 #ifdef KD_TEST_HOOKS

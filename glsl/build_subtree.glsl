@@ -157,11 +157,13 @@ void clear_kept_refs() {
 // Exclusive prefix over the workgroup of one value a thread, and the total (every thread calls it;
 // s_cand is its scratch, half `slot` of it: a level's two prefixes use the two halves, and a
 // barrier comes between a half's reads and its next writes, so none is needed after the reads
-// where the halves hold every subgroup, i.e. a subgroup of at least 2 invocations).
+// where the halves hold every subgroup, i.e. a subgroup of at least 2 invocations; with
+// subgroups of one, both use the whole scratch, with the barrier).
 uint wg_exclusive(uint v, uint slot, out uint total) {
     uint sg = subgroupAdd(v);
     uint pre = subgroupExclusiveAdd(v);
-    uint base = slot * gl_NumSubgroups;
+    bool halves = 2u * gl_NumSubgroups <= ST_WG;
+    uint base = halves ? slot * gl_NumSubgroups : 0u;
     if (subgroupElect()) s_cand[base + gl_SubgroupID] = sg;
     barrier();
     uint off = 0u, tot = 0u;
@@ -170,7 +172,7 @@ uint wg_exclusive(uint v, uint slot, out uint total) {
         off += i < gl_SubgroupID ? x : 0u;
         tot += x;
     }
-    if (2u * gl_NumSubgroups > ST_WG) barrier();
+    if (!halves) barrier();
     total = tot;
     return off + pre;
 }

@@ -3,8 +3,8 @@
 # barriers and the split phase's per-level profile. `.86` = main (7ce695b's code) against `.87` =
 # main with `exp/subgroup-prefix.patch` (a level's frontier of at most a subgroup's nodes takes
 # both of its prefixes as subgroup scans: on the H100, whose subgroups are 32 and whose frontiers
-# are at most 32 nodes, every level, 6 barriers a level -> 4) and `.88` = `.87` with ST_KEEP 8 (levels of
-# up to 1,024 candidates swept once), `.89` = main with `exp/mailbox.patch` (issue 18: each ray
+# are at most 32 nodes, every level, 6 barriers a level -> 4) and `.88` = `.87` with ST_KEEP 8
+# (levels of up to 1,024 candidates swept once), `.89` = main with `exp/mailbox.patch` (issue 18: each ray
 # skips a triangle it tested among its last 4, the same hits), each its own process, alternating;
 # `kernel-stats` of each; `stats` of the dragon with `.86` (the per-level split times, for the
 # split phase's lever).

@@ -194,6 +194,17 @@ uint keep_fc[ST_KEEP];    // per kept run of a thread: its node | its candidate 
 float keep_cost[ST_KEEP]; // and that candidate's cost
 uint n_kept;
 
+// The end of a thread's run of frontier node f in `sweep`: its result flushed, and where `keep`
+// the run kept for offer_kept.
+void end_run(uint f, uint pass, bool keep, float best, uint best_c) {
+    sweep_flush(f, pass, best, best_c);
+    if (keep) {
+        keep_fc[n_kept] = f | (best_c << 8);
+        keep_cost[n_kept] = best;
+        ++n_kept;
+    }
+}
+
 // A frontier node's candidate loop, pass 0: each thread's lowest cost a node into s_fbest (f2o,
 // atomicMin), and where `keep` its runs into keep_fc / keep_cost; pass 1: of the candidates at
 // that cost, the lowest index into s_fc. Candidate c of the frontier is node f's local candidate
@@ -209,14 +220,7 @@ void sweep(uint b, uint total, uint pass, bool keep) {
     for (uint c = t; c < total; c += ST_WG) {
         while (s_fcand0[f + 1u] <= c) ++f;
         if (f != cur) {
-            if (cur != ST_F) {
-                sweep_flush(cur, pass, best, best_c);
-                if (keep) {
-                    keep_fc[n_kept] = cur | (best_c << 8);
-                    keep_cost[n_kept] = best;
-                    ++n_kept;
-                }
-            }
+            if (cur != ST_F) end_run(cur, pass, keep, best, best_c);
             cur = f;
             best = 3.4e38;
             best_c = 0xFFFFFFFFu;
@@ -236,14 +240,7 @@ void sweep(uint b, uint total, uint pass, bool keep) {
             best_c = lc;
         }
     }
-    if (cur != ST_F) {
-        sweep_flush(cur, pass, best, best_c);
-        if (keep) {
-            keep_fc[n_kept] = cur | (best_c << 8);
-            keep_cost[n_kept] = best;
-            ++n_kept;
-        }
-    }
+    if (cur != ST_F) end_run(cur, pass, keep, best, best_c);
 }
 
 // After a kept sweep's barrier: each kept run at its node's lowest cost offers its candidate.

@@ -114,6 +114,11 @@ fn checker_catches_broken_trees() {
     t.nodes[li] = KdNode::leaf(n.first_ref(), 0);
     let e = check(&t, &mesh).unwrap_err();
     assert!(e.contains("does not reference"), "{e}");
+    // a stored reference no leaf holds (the subtree pass's dead root references once)
+    let mut t = tree.clone();
+    t.refs.push(0);
+    let e = check(&t, &mesh).unwrap_err();
+    assert!(e.contains("belong to no leaf"), "{e}");
     // a split outside its cell
     let mut t = tree.clone();
     let n = t.nodes[0];

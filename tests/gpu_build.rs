@@ -2,7 +2,10 @@
 //! force, are deterministic, and are within 10% of the CPU reference builder's SAH cost.
 mod common;
 use common::*;
-use kdtree_vk::kdtree::{check::check, sah};
+use kdtree_vk::kdtree::{
+    check::{check, refs_tile},
+    sah,
+};
 use kdtree_vk::kernels::build::expert::{Plan, SubtreePass, Tuning};
 use kdtree_vk::scene::{self, Camera, Mesh};
 use kdtree_vk::{BuildParams, BuilderKind};
@@ -155,29 +158,6 @@ fn canonical(t: &kdtree_vk::kdtree::KdTree) -> Vec<(u32, u32, Vec<u32>)> {
     out
 }
 
-/// Whether the leaves' reference ranges tile the tree's references exactly: every stored reference
-/// belongs to one leaf (none left behind by a subtree root that the subtree pass split).
-fn refs_all_live(t: &kdtree_vk::kdtree::KdTree) -> Result<(), String> {
-    let mut ranges: Vec<(usize, usize)> = t
-        .nodes
-        .iter()
-        .filter(|n| n.is_leaf() && n.ref_count() > 0)
-        .map(|n| (n.first_ref() as usize, n.ref_count() as usize))
-        .collect();
-    ranges.sort_unstable();
-    let mut at = 0;
-    for (f, c) in ranges {
-        if f != at {
-            return Err(format!("references {at}..{f} belong to no leaf (or overlap one): {} stored", t.refs.len()));
-        }
-        at = f + c;
-    }
-    if at != t.refs.len() {
-        return Err(format!("references {at}..{} belong to no leaf", t.refs.len()));
-    }
-    Ok(())
-}
-
 #[test]
 fn subtree_pass_builds_the_tree_the_levels_build() {
     // the subtree pass (nodes of <= 64 refs finished by one workgroup each) must make every
@@ -228,8 +208,8 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         }
         for (what, p) in others {
             let (d, gd) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
+            // (`check` includes refs_tile: no reference of a split subtree root left in the tree)
             check(&d, &m).unwrap_or_else(|e| panic!("{} {what}: {e}", m.name));
-            refs_all_live(&d).unwrap_or_else(|e| panic!("{} {what}: {e}", m.name));
             assert_eq!(canonical(&d), canonical(&b), "{} {what}: not the levels' tree", m.name);
             let differs = d.nodes != a.nodes;
             if what == "st-deep" {
@@ -255,7 +235,7 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
             let (r, gr) = build_mesh(&g.ctx, g.kernels.build(), &m, &rebuild).unwrap();
             assert_eq!(r.nodes, a.nodes, "{}: with rebuilds: nodes differ", m.name);
             assert_eq!(r.refs, a.refs, "{}: with rebuilds: leaf references differ", m.name);
-            refs_all_live(&r).unwrap_or_else(|e| panic!("{} with rebuilds: {e}", m.name));
+            refs_tile(&r).unwrap_or_else(|e| panic!("{} with rebuilds: {e}", m.name));
             assert!(gr.subtree_scratch_nodes <= ga.subtree_scratch_nodes, "{}", m.name);
             // (every odd root: the write pass ran for them)
             assert!(gr.subtree_rebuilds >= roots / 2, "{}: {} built again of {roots}", m.name, gr.subtree_rebuilds);
@@ -271,10 +251,8 @@ fn subtree_pass_builds_the_tree_the_levels_build() {
         );
         subtree_nodes += added;
         check(&a, &m).unwrap_or_else(|e| panic!("{}: {e}", m.name));
-        // (without the subtree pass too: the levels' leaves alone)
-        for t in [&a, &b] {
-            refs_all_live(t).unwrap_or_else(|e| panic!("{}: {e}", m.name));
-        }
+        // (without the subtree pass too: the levels' leaves alone; `check` has done `a`'s)
+        refs_tile(&b).unwrap_or_else(|e| panic!("{}: {e}", m.name));
         let (ca, cb) = (canonical(&a), canonical(&b));
         assert_eq!(ca.len(), cb.len(), "{}: {} nodes with the subtree pass, {} without", m.name, ca.len(), cb.len());
         if let Some(i) = (0..ca.len()).find(|&i| ca[i] != cb[i]) {

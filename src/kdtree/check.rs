@@ -10,7 +10,8 @@
 //!   its points in the cell. Together these mean: every point of a triangle lies in the closed cell
 //!   of some leaf that references it, which is what traversal needs. (A triangle that merely touches
 //!   a plane along an edge need not be duplicated into the other side.)
-//! * depth within the traversal stack.
+//! * depth within the traversal stack;
+//! * no stored reference left over (`refs_tile`): the leaves' ranges tile the references.
 use super::{KdTree, MAX_DEPTH_LIMIT};
 use crate::scene::{Aabb, Mesh};
 use glam::DVec3;
@@ -48,6 +49,30 @@ pub fn structure(t: &KdTree) -> Result<(), String> {
     }
     if let Some(r) = t.refs.iter().find(|&&r| r >= t.tri_count) {
         return Err(format!("a leaf references triangle {r} of {}", t.tri_count));
+    }
+    Ok(())
+}
+
+/// Whether the leaves' reference ranges tile the tree's references exactly: every stored reference
+/// belongs to one leaf (none left behind, as a subtree root the GPU builder's subtree pass split
+/// once left its own), and no two leaves share one. O(leaves log leaves).
+pub fn refs_tile(t: &KdTree) -> Result<(), String> {
+    let mut ranges: Vec<(usize, usize)> = t
+        .nodes
+        .iter()
+        .filter(|n| n.is_leaf() && n.ref_count() > 0)
+        .map(|n| (n.first_ref() as usize, n.ref_count() as usize))
+        .collect();
+    ranges.sort_unstable();
+    let mut at = 0;
+    for (f, c) in ranges {
+        if f != at {
+            return Err(format!("references {at}..{f} belong to no leaf (or overlap one): {} stored", t.refs.len()));
+        }
+        at = f + c;
+    }
+    if at != t.refs.len() {
+        return Err(format!("references {at}..{} belong to no leaf", t.refs.len()));
     }
     Ok(())
 }
@@ -142,6 +167,8 @@ pub fn check(tree: &KdTree, mesh: &Mesh) -> Result<CheckReport, String> {
             stack.push((c + 1, hi, depth + 1, ch));
         }
     }
+    // (after the walk, so that a leaf missing its triangles is named as such)
+    refs_tile(tree)?;
     Ok(rep)
 }
 

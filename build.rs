@@ -117,6 +117,7 @@ const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
 const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
 const LEAF: (&str, &str) = ("KD_LEAF_TRIS", "");
 const SORT_SHARED: (&str, &str) = ("SPLIT_SORT_SHARED", "");
+const BUCKET: (&str, &str) = ("SPLIT_BUCKET", "");
 
 const VARIANTS: &[Variant] = &[
     // bins per axis of large nodes: the Fast, Balanced and High presets
@@ -135,6 +136,11 @@ const VARIANTS: &[Variant] = &[
     Variant("build_split_b128_shared", &["build_split.glsl"], &[("BUILD_BINS", "128"), SORT_SHARED]),
     Variant("build_split_mid_shared", &["build_split.glsl"], &[("SPLIT_MID", ""), SORT_SHARED]),
     Variant("build_split_mid_count", &["build_split.glsl"], &[("SPLIT_MID", ""), ("SPLIT_COUNT", "")]),
+    // the bucketed sweep: the sorted sweep's counts without the sort (`Tuning::bucket_sweep`)
+    Variant("build_split_b16_bucket", &["build_split.glsl"], &[("BUILD_BINS", "16"), BUCKET]),
+    Variant("build_split_b64_bucket", &["build_split.glsl"], &[("BUILD_BINS", "64"), BUCKET]),
+    Variant("build_split_b128_bucket", &["build_split.glsl"], &[("BUILD_BINS", "128"), BUCKET]),
+    Variant("build_split_mid_bucket", &["build_split.glsl"], &[("SPLIT_MID", ""), BUCKET]),
     // the subtree pass: count (and keep), then copy (or build again what was not kept)
     Variant("build_subtree_count", &["build_subtree.glsl"], &[]),
     Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),
@@ -209,6 +215,7 @@ const TEST_VARIANTS: &[Variant] = &[
     Variant("build_bin_b32", &["build_bin.glsl"], &[("BUILD_BINS", "32")]),
     Variant("build_split_b32", &["build_split.glsl"], &[("BUILD_BINS", "32")]),
     Variant("build_split_b32_shared", &["build_split.glsl"], &[("BUILD_BINS", "32"), SORT_SHARED]),
+    Variant("build_split_b32_bucket", &["build_split.glsl"], &[("BUILD_BINS", "32"), BUCKET]),
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("build_subtree_copy_test", &["build_subtree.glsl"], &[WRITE, TEST]),
     Variant("build_subtree_big_count_test", &["build_subtree_big.glsl"], &[TEST]),

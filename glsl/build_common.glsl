@@ -250,14 +250,22 @@ void list_node(BuildNode nd, uint idx) {
     else group_list[atomicAdd(st.group_next, 1u)] = idx;
 }
 
-float sah(vec3 ext, uint a, float lo, float hi, float x, uint nb, uint na, float inv_area) {
+// The cost with the side below the plane at xb and the side above it at xa (`precise`: the same
+// bits as sah's where xb == xa): every operation is monotone, so over candidates xb <= x <= xa with
+// at least nb and na references it is a lower bound of theirs (and, from xa below and xb above with
+// at most nb and na, an upper bound), the empty bonus (0..1) aside: the bucketed sweep's pruning
+// (build_split.glsl).
+float sah_span(vec3 ext, uint a, float lo, float hi, float xb, float xa, uint nb, uint na, float inv_area) {
     uint o1 = (a + 1u) % 3u, o2 = (a + 2u) % 3u;
     precise float cross_ = ext[o1] * ext[o2], perim = ext[o1] + ext[o2];
-    precise float pb = 2.0 * (cross_ + (x - lo) * perim) * inv_area;
-    precise float pa = 2.0 * (cross_ + (hi - x) * perim) * inv_area;
+    precise float pb = 2.0 * (cross_ + (xb - lo) * perim) * inv_area;
+    precise float pa = 2.0 * (cross_ + (hi - xa) * perim) * inv_area;
     float eb = (nb == 0u || na == 0u) ? pc.empty_bonus : 0.0;
     precise float c = pc.cost_traversal + pc.cost_intersect * (1.0 - eb) * (pb * float(nb) + pa * float(na));
     return c;
+}
+float sah(vec3 ext, uint a, float lo, float hi, float x, uint nb, uint na, float inv_area) {
+    return sah_span(ext, a, lo, hi, x, x, nb, na, inv_area);
 }
 
 // The decision from the best candidate: pbrt's bad-refine rule, then the axis the candidate index

@@ -85,6 +85,37 @@ uint count_at_most(uint arr, uint p, uint key) {
     return lo;
 }
 
+#ifdef SPLIT_BUCKET
+// The bucketed sweep (`Tuning::bucket_sweep`): the sorted sweep's candidates and counts without
+// the sort. Per axis the references' left and right keys (the sort's keys) fall in SB_BINS bins
+// of the cell (sb_bin: monotone in the key, so every key of a lower bin is lower); a counting
+// sort puts each bin's keys together, and a candidate's counts are the keys of the bins below
+// (above) it plus those of its own bin below (above) it: the sort's exact counts, so the same
+// costs and the same tree. Before the candidates, each bin's lower bound of its candidates' costs
+// (sah_span from its lowest and highest candidate, the counts of the bins below and above) is
+// checked against the lowest upper bound of any bin's: a bin whose bound is above it holds no
+// candidate as cheap as the best (ties included), so its candidates are not counted.
+#ifdef SPLIT_MID
+#define SB_BINS 32u
+#else
+#define SB_BINS 64u
+#endif
+// axis a, bin b: kind 0 / 1: the left / right keys' count, then its bin's start (exclusive
+// prefix), then its end (the counting sort's cursor); kind 2: the lowest candidate key (order
+// key of a float), kind 3: the highest, then the bin's lower bound (f2o) or 0xFFFFFFFF (none)
+shared uint s_sb[12u * SB_BINS];
+shared uint s_ub;   // f2o of the lowest upper bound
+#define SB(a, kind, b) s_sb[((a) * 4u + (kind)) * SB_BINS + (b)]
+
+// The bin of a key on an axis of the cell from lo with SB_BINS / width `scale` (0: one bin):
+// `precise`, so every call computes the same bin for a key
+uint sb_bin(uint key, float lo, float scale) {
+    if (!(scale > 0.0)) return 0u;
+    precise float t = (o2f(key) - lo) * scale;
+    return t >= float(SB_BINS - 1u) ? SB_BINS - 1u : (t > 0.0 ? uint(t) : 0u);
+}
+#endif
+
 // Bitonic sort of the six arrays of p = 2^lp keys each (s_mem[arr * SPLIT_SMALL + k]), ascending.
 // Sizes and strides are powers of two, so the index arithmetic is shifts and masks. A
 // compare-exchange of stride >= the subgroup size goes through shared memory, a barrier after
@@ -163,6 +194,7 @@ void main() {
     uint n = nd.ref_count;
     vec3 ext = max(nd.bmax.xyz - nd.bmin.xyz, vec3(0.0));
     float area = cell_area(ext);
+    float inv_area = 1.0 / area;
 #ifdef SPLIT_MID
     bool large = false;
 #else
@@ -188,6 +220,74 @@ void main() {
             for (uint a = 0u; a < 3u; ++a) {
                 s_mem[(2u * a) * SPLIT_SMALL + k] = floatBitsToUint(lo[a]);
                 s_mem[(2u * a + 1u) * SPLIT_SMALL + k] = floatBitsToUint(hi[a]);
+            }
+        }
+    }
+#elif defined(SPLIT_BUCKET)
+    vec3 sb_scale = vec3(0.0);
+    // (the bounds need every term of the cost monotone: an intersection cost of at least 0 and an
+    // empty bonus of 0 to 1)
+    bool prune = pc.cost_intersect >= 0.0 && pc.empty_bonus >= 0.0 && pc.empty_bonus <= 1.0;
+    if (!large && try_split) {
+        for (uint a = 0u; a < 3u; ++a) {
+            float w = nd.bmax[a] - nd.bmin[a];
+            sb_scale[a] = w > 0.0 ? min(float(SB_BINS) / w, 3.0e38) : 0.0;
+        }
+        for (uint k = t; k < 12u * SB_BINS; k += SPLIT_WG) s_sb[k] = ((k / SB_BINS) & 3u) == 2u ? 0xFFFFFFFFu : 0u;
+        if (t == 0u) s_ub = 0xFFFFFFFFu;
+        barrier();
+        // the keys' bins, and each bin's lowest and highest candidate
+        for (uint r = t; r < m; r += SPLIT_WG) {
+            uint tri = cur_tri[nd.first_ref + r];
+            vec3 rlo = tri_min(tri), rhi = tri_max(tri);
+            for (uint a = 0u; a < 3u; ++a) {
+                float lo = nd.bmin[a], hi = nd.bmax[a];
+                uint flat_ = rlo[a] == rhi[a] ? 1u : 0u;
+                atomicAdd(SB(a, 0u, sb_bin(okey(rlo[a]) - flat_, lo, sb_scale[a])), 1u);
+                atomicAdd(SB(a, 1u, sb_bin(okey(rhi[a]) + flat_, lo, sb_scale[a])), 1u);
+                for (uint side_ = 0u; side_ < 2u; ++side_) {
+                    float x = side_ == 0u ? rlo[a] : rhi[a];
+                    if (!(x > lo && x < hi)) continue;
+                    uint key = okey(x), b = sb_bin(key, lo, sb_scale[a]);
+                    atomicMin(SB(a, 2u, b), key);
+                    atomicMax(SB(a, 3u, b), key);
+                }
+            }
+        }
+        barrier();
+        // each bin's start: six exclusive prefixes (a thread each)
+        if (t < 6u) {
+            uint a = t >> 1u, kind = t & 1u, acc = 0u;
+            for (uint b = 0u; b < SB_BINS; ++b) { uint c = SB(a, kind, b); SB(a, kind, b) = acc; acc += c; }
+        }
+        barrier();
+        // each bin's bounds (its lower bound in place of its highest candidate), the lowest upper
+        for (uint i = t; i < 3u * SB_BINS; i += SPLIT_WG) {
+            uint a = i / SB_BINS, b = i % SB_BINS;
+            uint kmin = SB(a, 2u, b), kmax = SB(a, 3u, b);
+            if (kmin == 0xFFFFFFFFu) { SB(a, 3u, b) = 0xFFFFFFFFu; continue; }
+            uint l0 = SB(a, 0u, b), l1 = b + 1u < SB_BINS ? SB(a, 0u, b + 1u) : m;
+            uint r1 = b + 1u < SB_BINS ? SB(a, 1u, b + 1u) : m;
+            uint r0 = SB(a, 1u, b);
+            float lo = nd.bmin[a], hi = nd.bmax[a], xmin = o2f(kmin), xmax = o2f(kmax);
+            // below the plane at least the keys of the lower bins, at most with this bin's; above
+            // at least the keys of the higher bins (m - r1), at most with this bin's
+            float lb = sah_span(ext, a, lo, hi, xmin, xmax, l0, m - r1, inv_area);
+            float ub = sah_span(ext, a, lo, hi, xmax, xmin, l1, m - r0, inv_area);
+            SB(a, 3u, b) = f2o(lb);
+            if (prune) atomicMin(s_ub, f2o(ub));
+        }
+        barrier();
+        // the counting sort: each bin's keys together (its cursor ends at its end)
+        for (uint r = t; r < m; r += SPLIT_WG) {
+            uint tri = cur_tri[nd.first_ref + r];
+            vec3 rlo = tri_min(tri), rhi = tri_max(tri);
+            for (uint a = 0u; a < 3u; ++a) {
+                float lo = nd.bmin[a];
+                uint flat_ = rlo[a] == rhi[a] ? 1u : 0u;
+                uint kl = okey(rlo[a]) - flat_, kr = okey(rhi[a]) + flat_;
+                s_mem[(2u * a) * SPLIT_SMALL + atomicAdd(SB(a, 0u, sb_bin(kl, lo, sb_scale[a])), 1u)] = kl;
+                s_mem[(2u * a + 1u) * SPLIT_SMALL + atomicAdd(SB(a, 1u, sb_bin(kr, lo, sb_scale[a])), 1u)] = kr;
             }
         }
     }
@@ -229,7 +329,6 @@ void main() {
 #endif
     barrier();
     if (try_split) {
-        float inv_area = 1.0 / area;
 #ifndef SPLIT_MID
         if (large) {
             // 3 x (BINS - 1) bin planes, 6 empty-space cuts, 6 x BINS snapped event positions
@@ -298,6 +397,36 @@ void main() {
                 }
                 float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
+            }
+        }
+#elif defined(SPLIT_BUCKET)
+        {
+            // thread per reference: its six bounds are the candidates a * 2m + 2r + (0: min, 1: max),
+            // those of a bin whose lower bound is above the lowest upper bound skipped
+            // (a margin of a few ulps: the bounds hold bit for bit where the compiler keeps
+            // `precise`, and no tie is lost where one rounds another way)
+            float ub = o2f(s_ub);
+            ub += abs(ub) * 1.0e-6;
+            for (uint r = t; r < m; r += SPLIT_WG) {
+                uint tri = cur_tri[nd.first_ref + r];
+                vec3 rlo = tri_min(tri), rhi = tri_max(tri);
+                for (uint a = 0u; a < 3u; ++a) {
+                    float lo = nd.bmin[a], hi = nd.bmax[a];
+                    for (uint side_ = 0u; side_ < 2u; ++side_) {
+                        float x = side_ == 0u ? rlo[a] : rhi[a];
+                        if (!(x > lo && x < hi)) continue;
+                        uint key = okey(x), b = sb_bin(key, lo, sb_scale[a]);
+                        if (o2f(SB(a, 3u, b)) > ub) continue;
+                        uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
+                        uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
+                        uint nb = l0, na = m - r1;
+                        for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
+                        for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
+                        float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                        uint c = a * 2u * m + 2u * r + side_;
+                        if (cost < best || (cost == best && c < best_c)) { best = cost; best_c = c; best_x = x; }
+                    }
+                }
             }
         }
 #else

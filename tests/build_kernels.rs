@@ -227,6 +227,7 @@ mod with_hooks {
         check_level_with(g, mesh, nodes, refs, max_groups_x, tiny_refs, false)
     }
 
+    /// `check_level_sweep` with both of the group and mid kernels' sweeps (sorted and bucketed)
     fn check_level_with(
         g: &kdtree_vk::Gpu,
         mesh: &Mesh,
@@ -236,10 +237,35 @@ mod with_hooks {
         tiny_refs: u32,
         lookback: bool,
     ) {
+        for bucket in [false, true] {
+            check_level_sweep(g, mesh, nodes, refs, max_groups_x, tiny_refs, lookback, bucket)
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn check_level_sweep(
+        g: &kdtree_vk::Gpu,
+        mesh: &Mesh,
+        nodes: &[BuildNode],
+        refs: &[(u32, u32)],
+        max_groups_x: Option<u32>,
+        tiny_refs: u32,
+        lookback: bool,
+        bucket: bool,
+    ) {
         let bounds = twin::tri_bounds(mesh);
         let total_nodes = nodes.len() as u32 + 5;
-        let input =
-            passes::LevelInput { mesh, nodes, refs, total_nodes, max_depth: 4, max_groups_x, tiny_refs, lookback };
+        let input = passes::LevelInput {
+            mesh,
+            nodes,
+            refs,
+            total_nodes,
+            max_depth: 4,
+            max_groups_x,
+            tiny_refs,
+            lookback,
+            bucket,
+        };
         let out = input.run(&g.ctx, g.kernels.build()).unwrap();
         // the two scans, given the GPU's decisions: exclusive prefix sums, the total last
         let mut want_refs = vec![[0u32; 2]];
@@ -476,27 +502,31 @@ mod with_hooks {
     /// Split decisions of a level without large nodes against the twin.
     fn check_level_small(g: &kdtree_vk::Gpu, mesh: &Mesh, nodes: &[BuildNode], refs: &[(u32, u32)]) {
         let bounds = twin::tri_bounds(mesh);
-        let input = passes::LevelInput {
-            mesh,
-            nodes,
-            refs,
-            total_nodes: nodes.len() as u32 + 5,
-            max_depth: 4,
-            max_groups_x: None,
-            tiny_refs: BUILD_TINY_MAX,
-            lookback: false,
-        };
-        let out = input.run(&g.ctx, g.kernels.build()).unwrap();
-        for (j, nd) in nodes.iter().enumerate() {
-            let tris: Vec<u32> =
-                refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
-            let d = twin::decide(nd, &tris, &bounds, None, 4);
-            assert_eq!(
-                (out.decided[j].axis, out.decided[j].split),
-                (d.axis, d.split),
-                "node {j} ({} refs)",
-                nd.ref_count
-            );
+        // (both of the group and mid kernels' sweeps: sorted and bucketed)
+        for bucket in [false, true] {
+            let input = passes::LevelInput {
+                mesh,
+                nodes,
+                refs,
+                total_nodes: nodes.len() as u32 + 5,
+                max_depth: 4,
+                max_groups_x: None,
+                tiny_refs: BUILD_TINY_MAX,
+                lookback: false,
+                bucket,
+            };
+            let out = input.run(&g.ctx, g.kernels.build()).unwrap();
+            for (j, nd) in nodes.iter().enumerate() {
+                let tris: Vec<u32> =
+                    refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
+                let d = twin::decide(nd, &tris, &bounds, None, 4);
+                assert_eq!(
+                    (out.decided[j].axis, out.decided[j].split),
+                    (d.axis, d.split),
+                    "node {j} ({} refs)",
+                    nd.ref_count
+                );
+            }
         }
     }
 
@@ -549,6 +579,7 @@ mod with_hooks {
             max_groups_x: None,
             tiny_refs: 0,
             lookback: false,
+            bucket: false,
         };
         let out = input.run(&g.ctx, g.kernels.build()).unwrap();
         let bounds = twin::tri_bounds(&m);

@@ -320,15 +320,17 @@ fn the_mid_kernels_range_does_not_change_the_tree() {
 }
 
 #[test]
-fn the_split_sorts_through_registers_and_through_shared_memory_and_the_counting_mid_kernel_build_the_same_tree() {
+fn the_split_sweeps_sorted_in_registers_or_shared_memory_counted_or_bucketed_build_the_same_tree() {
     // build_split.glsl sorts the strides below the subgroup size in registers
     // (`Tuning::register_sort`, lavapipe's row); the `_shared` variants (the H100's row, and the
     // fallback where a workgroup is no whole number of subgroups) put every stride through shared
     // memory: a sort has one result, so the tree must be the same node for node, with the group
     // kernel (nodes of 257-1024 references, mid=256) and with the mid kernel taking 17-256
     // (mid=256) or only up to 64 (mid=64, the rest to the group kernel). The counting mid kernel
-    // (`Tuning::mid_count`: no sort, each candidate counted over the node's references) must give
-    // the same counts, so the same tree again.
+    // (`Tuning::mid_count`: no sort, each candidate counted over the node's references) and the
+    // bucketed sweep (`Tuning::bucket_sweep`: a counting sort into bins, a candidate counted against
+    // its own bin's keys, bins pruned by their bounds) must give the same counts, so the same tree
+    // again.
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::build_mesh;
     let mut meshes: Vec<Mesh> = ["suzanne.obj.gz", "teapot.obj.gz"].iter().map(|s| scene(s)).collect();
@@ -338,8 +340,9 @@ fn the_split_sorts_through_registers_and_through_shared_memory_and_the_counting_
     meshes.push(shapes::voxel_terrain(14));
     for m in meshes {
         for mid_refs in [64, 256] {
-            let base =
-                plan(&g.ctx, |t| (t.mid_refs, t.subtrees, t.register_sort) = (mid_refs, SubtreePass::Never, true));
+            let base = plan(&g.ctx, |t| {
+                (t.mid_refs, t.subtrees, t.register_sort, t.bucket_sweep) = (mid_refs, SubtreePass::Never, true, false)
+            });
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
             let (group, mid) = info.level_stats.iter().fold((0, 0), |(a, b), l| (a + l[4], b + l[5]));
             assert!(group > 0 && mid > 0, "{} mid={mid_refs}: {group} group and {mid} mid nodes", m.name);
@@ -348,9 +351,12 @@ fn the_split_sorts_through_registers_and_through_shared_memory_and_the_counting_
             shared.tuning.register_sort = false;
             let mut count = shared;
             count.tuning.mid_count = true;
+            let mut bucket = base;
+            bucket.tuning.bucket_sweep = true;
             for (p, kernels) in [
                 (shared, ["build_split_b64_shared", "build_split_mid_shared"]),
                 (count, ["build_split_b64_shared", "build_split_mid_count"]),
+                (bucket, ["build_split_b64_bucket", "build_split_mid_bucket"]),
             ] {
                 let (got, ginfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
                 // the variants were the pipelines recorded

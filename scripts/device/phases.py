@@ -13,7 +13,8 @@ for f in sorted(glob.glob(R + '/st*.json'), key=lambda f: int(f.split('.')[-2]))
         a, p, d = c.get('balanced'), c.get('balanced,phase-ts'), c.get('vk_as_fast_trace')
         if not a or not p:
             continue
-        more = ['%s %.3f' % (k, x['build_ms_median']) for k, x in c.items()
+        more = ['%s %.3f%s' % (k, x['build_ms_median'], (' split %.3f sub %.3f' % (x['split_ms'], x['subtree_ms']))
+                               if 'phase-ts' in k else '') for k, x in c.items()
                 if k not in ('balanced', 'balanced,phase-ts') and not k.startswith('vk_')]
         print('%s %-16s build %6.3f%s | ts %6.3f split %5.3f sub %5.3f count %5.3f place %5.3f write %5.3f '
               '| prim %.3f shad %.3f diff %.3f | mm %d/%d/%d | tree %.1f MiB%s' % (

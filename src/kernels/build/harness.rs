@@ -35,6 +35,8 @@ pub mod passes {
         pub tiny_refs: u32,
         /// `Tuning::lookback_nodes`: the node scan by look-back, and `Tuning::one_pass_refs`
         pub lookback: bool,
+        /// `Tuning::bucket_sweep`: the group and mid kernels' bucketed sweep
+        pub bucket: bool,
     }
 
     fn one_shot<R>(ctx: &Context, f: impl FnOnce(Cmd) -> R) -> Result<R> {
@@ -282,6 +284,7 @@ impl passes::LevelInput<'_> {
             lookback_nodes: self.lookback,
             // (and with it the reference scan in one pass, which needs the look-back)
             one_pass_refs: self.lookback,
+            bucket_sweep: self.bucket,
             subtrees: SubtreePass::Never,
             ..Tuning::default()
         };

@@ -89,6 +89,10 @@ pub const TABLE: &[KernelSpec] = &[
     sized!("build_split_b128_shared", BUILD_SPLIT_WGS),
     sized!("build_split_mid_shared", BUILD_MID_WGS),
     sized!("build_split_mid_count", BUILD_MID_WGS),
+    sized!("build_split_b16_bucket", BUILD_SPLIT_WGS),
+    sized!("build_split_b64_bucket", BUILD_SPLIT_WGS),
+    sized!("build_split_b128_bucket", BUILD_SPLIT_WGS),
+    sized!("build_split_mid_bucket", BUILD_MID_WGS),
     fixed!("scan2_p1_classify", 256),
     fixed!("scan2_p1_classify_in_block", 256),
     fixed!("scan4_p1_counts", 256),
@@ -121,6 +125,7 @@ pub const TEST_TABLE: &[KernelSpec] = &[
     fixed!("build_bin_b32", 256),
     sized!("build_split_b32", BUILD_SPLIT_WGS),
     sized!("build_split_b32_shared", BUILD_SPLIT_WGS),
+    sized!("build_split_b32_bucket", BUILD_SPLIT_WGS),
     sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_copy_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_big_count_test", BUILD_SUBTREE_WGS),
@@ -181,6 +186,8 @@ struct Binned {
     split: SizedKernel,
     /// the split with the sort all through shared memory (`Tuning::register_sort` off)
     split_shared: SizedKernel,
+    /// the split's bucketed sweep, no sort (`Tuning::bucket_sweep`)
+    split_bucket: SizedKernel,
 }
 
 /// The builder's pipelines.
@@ -199,6 +206,8 @@ pub struct BuildKernels {
     split_mid_shared: SizedKernel,
     /// the same counting each candidate over the node's references, no sort (`Tuning::mid_count`)
     split_mid_count: SizedKernel,
+    /// the same by the bucketed sweep, no sort (`Tuning::bucket_sweep`)
+    split_mid_bucket: SizedKernel,
     /// classification fused into pass 1 of the reference scan
     pub(crate) classify: Kernel,
     /// the same storing prefixes within blocks: the whole reference scan with pass 2 fused in
@@ -287,6 +296,7 @@ impl BuildKernels {
                 bin: k(&format!("build_bin_b{bins}"))?,
                 split: sized(&format!("build_split_b{bins}"))?,
                 split_shared: sized(&format!("build_split_b{bins}_shared"))?,
+                split_bucket: sized(&format!("build_split_b{bins}_bucket"))?,
             })
         };
         #[allow(unused_mut)]
@@ -303,6 +313,7 @@ impl BuildKernels {
             split_mid: sized("build_split_mid")?,
             split_mid_shared: sized("build_split_mid_shared")?,
             split_mid_count: sized("build_split_mid_count")?,
+            split_mid_bucket: sized("build_split_mid_bucket")?,
             classify: k("scan2_p1_classify")?,
             classify_in_block: k("scan2_p1_classify_in_block")?,
             node_counts: k("scan4_p1_counts")?,
@@ -400,6 +411,11 @@ impl BuildKernels {
         let (split, split_mid) =
             if t.register_sort { (&b.split, &self.split_mid) } else { (&b.split_shared, &self.split_mid_shared) };
         let split_mid = if t.mid_count { &self.split_mid_count } else { split_mid };
+        let (split, split_mid) = if t.bucket_sweep {
+            (&b.split_bucket, if t.mid_count { split_mid } else { &self.split_mid_bucket })
+        } else {
+            (split, split_mid)
+        };
         #[cfg(feature = "test-hooks")]
         {
             if plan.test.subtree_rebuild || plan.test.subtree_narrow || plan.test.subtree_cut {

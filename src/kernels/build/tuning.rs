@@ -67,6 +67,11 @@ pub struct Tuning {
     /// barrier) instead of sorting its bounds and searching them; the same counts, so the same
     /// tree.
     pub mid_count: bool,
+    /// The group and mid kernels' sweep without the sort (`bucket`): each axis's keys in bins of
+    /// the cell, a counting sort, a candidate counted against the keys of its own bin; the bins
+    /// whose lower bound of their candidates' costs is above another's upper bound skipped. The
+    /// sort's counts, so the same tree. Off (`sort`): the bitonic sort (`register_sort`).
+    pub bucket_sweep: bool,
     /// The subtree pass builds each subtree a level at a time, the candidates of a level's nodes
     /// shared by the workgroup (a few barriers a level); off (`st-deep`): a node at a time,
     /// depth-first (a few barriers a node). The same decisions, so the same tree (numbered
@@ -125,6 +130,7 @@ const H100: Tuning = Tuning {
     // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
     register_sort: false,
     mid_count: false,
+    bucket_sweep: false,
     subtree_wide: true,
     // (nineteenth session, H200: a timestamp after each pass cost 2-6% of every build; `bench`
     // and `stats` take the phase times from a build of their own)
@@ -219,6 +225,10 @@ impl Tuning {
             self.mid_count = true;
         } else if k == "mid-sort" {
             self.mid_count = false;
+        } else if k == "bucket" {
+            self.bucket_sweep = true;
+        } else if k == "sort" {
+            self.bucket_sweep = false;
         } else if k == "st-wide" {
             self.subtree_wide = true;
         } else if k == "st-deep" {
@@ -250,6 +260,6 @@ impl Tuning {
         "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
-         shared-sort, mid-count, mid-sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
+         shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree";
 }

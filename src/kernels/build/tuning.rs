@@ -154,6 +154,8 @@ const H100: Tuning = Tuning {
 /// pass, as before the nineteenth and twenty-first sessions (none measured there).
 const CPU: Tuning = Tuning {
     register_sort: true,
+    // (twenty-seventh session, lavapipe: the bunny's build 3774 -> 2369 ms, the teapot's 254 -> 171)
+    bucket_sweep: true,
     tiny_wg: 64,
     one_pass_refs: false,
     subtree_wg: 64,

@@ -130,7 +130,9 @@ const H100: Tuning = Tuning {
     // (the thirteenth session: dragon_vrip_res2 6% slower with the register sort, sponza 1%)
     register_sort: false,
     mid_count: false,
-    bucket_sweep: false,
+    // (twenty-seventh session, H200: the dragon 6.04 -> 5.49 ms, res2 -12%, the bunny, the teapot
+    // -10%, suzanne -14%; sponza +2 to +4% (its bins of many equal keys); the same trees)
+    bucket_sweep: true,
     subtree_wide: true,
     // (nineteenth session, H200: a timestamp after each pass cost 2-6% of every build; `bench`
     // and `stats` take the phase times from a build of their own)
@@ -154,8 +156,8 @@ const H100: Tuning = Tuning {
 /// pass, as before the nineteenth and twenty-first sessions (none measured there).
 const CPU: Tuning = Tuning {
     register_sort: true,
-    // (twenty-seventh session, lavapipe: the bunny's build 3774 -> 2369 ms, the teapot's 254 -> 171)
-    bucket_sweep: true,
+    // (twenty-seventh session, lavapipe: the bunny's build 3774 -> 2369 ms, the teapot's 254 -> 171;
+    // the H100's row has it too)
     tiny_wg: 64,
     one_pass_refs: false,
     subtree_wg: 64,

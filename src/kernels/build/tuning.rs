@@ -70,7 +70,8 @@ pub struct Tuning {
     /// The group and mid kernels' sweep without the sort (`bucket`): each axis's keys in bins of
     /// the cell, a counting sort, a candidate counted against the keys of its own bin; the bins
     /// whose lower bound of their candidates' costs is above another's upper bound skipped. The
-    /// sort's counts, so the same tree. Off (`sort`): the bitonic sort (`register_sort`).
+    /// sort's counts, so the same tree. Off (`sort`): the bitonic sort (`register_sort`). With
+    /// `mid_count` the mid kernel counts instead.
     pub bucket_sweep: bool,
     /// The subtree pass builds each subtree a level at a time, the candidates of a level's nodes
     /// shared by the workgroup (a few barriers a level); off (`st-deep`): a node at a time,
@@ -156,8 +157,8 @@ const H100: Tuning = Tuning {
 /// pass, as before the nineteenth and twenty-first sessions (none measured there).
 const CPU: Tuning = Tuning {
     register_sort: true,
-    // (twenty-seventh session, lavapipe: the bunny's build 3774 -> 2369 ms, the teapot's 254 -> 171;
-    // the H100's row has it too)
+    // (twenty-seventh session, lavapipe: the bunny's build 3774 -> 2369 ms, the teapot's 254 -> 171)
+    bucket_sweep: true,
     tiny_wg: 64,
     one_pass_refs: false,
     subtree_wg: 64,

@@ -150,6 +150,10 @@ enum Cmd {
         /// Print them as JSON ({kernel: {statistic: value}})
         #[arg(long)]
         json: bool,
+        /// GPU builder configuration whose build kernels are listed, as `bench --config` (e.g.
+        /// `balanced,sort`)
+        #[arg(long, default_value = "balanced")]
+        config: String,
     },
 }
 
@@ -930,13 +934,18 @@ fn run() -> Result<i32> {
             println!("wrote {} ({} rows)", out.display(), rows.len());
             Ok(0)
         }
-        Some(Cmd::KernelStats { json: as_json }) => {
+        Some(Cmd::KernelStats { json: as_json, config }) => {
+            let c = kdtree_vk::bench::parse_config(&config).map_err(kdtree_vk::Error::Invalid)?;
             // (read when the device is opened: statistics are captured for its pipelines only)
             std::env::set_var("KDTREE_PIPELINE_STATS", "1");
             let g = gpu(cli.device)?;
             let mut all: Vec<(String, _)> =
                 g.kernels.trace_statistics(&g.ctx)?.into_iter().map(|(k, st)| (k.to_string(), st)).collect();
-            all.extend(g.kernels.build_statistics(&g.ctx)?);
+            let e = c.expert(&g.ctx);
+            all.extend(g.kernels.build_statistics(
+                &g.ctx,
+                &kdtree_vk::kernels::build::expert::Plan::new(&c.build, &e.tuning, &e.ablations),
+            )?);
             if all.iter().all(|(_, st)| st.is_empty()) {
                 bail!("{} reports no pipeline statistics (VK_KHR_pipeline_executable_properties)", g.device_name());
             }

@@ -423,4 +423,8 @@ fn kernel_stats_reports_the_compilers_statistics_or_says_the_device_has_none() {
         assert!(err.contains("VK_KHR_pipeline_executable_properties"), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+    // the build kernels of a configuration (`--config`, as `bench`'s): an unknown knob is named
+    let (code, _, err) = run(&["kernel-stats", "--config", "balanced,no-such-knob"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("unknown knob 'no-such-knob'") && !err.contains("panicked"), "{err}");
 }

@@ -31,7 +31,8 @@ b 92 6
 b 93 7
 b 94 8
 for v in 91 92 93 94; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
+./kdtree-vk.91 kernel-stats --config balanced,sort > $R/kstats91s.txt 2>&1
 save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
-grep -E "^build_split" $R/kstats9[1-4].txt | cut -c1-170
+grep -E "^build_split" $R/kstats9*.txt | cut -c1-170
 python3 phases.py $R

@@ -133,11 +133,15 @@ impl Kernels {
         &self.build
     }
 
-    /// The compiler's statistics of the build kernels the device's default plan chooses (the
-    /// `balanced` preset with `Tuning::for_device`), each named `kernel@workgroup size`.
-    pub fn build_statistics(&self, ctx: &Context) -> Result<Vec<(String, crate::vk::Statistics)>> {
-        let plan = crate::Plan::new(&build::BuildParams::default(), &build::expert::Tuning::for_device(ctx), &[]);
-        self.build.statistics(ctx, &plan)
+    /// The compiler's statistics of the build kernels `plan` chooses (`kdtree-vk kernel-stats`:
+    /// the `balanced` preset with `Tuning::for_device` unless `--config` says otherwise), each
+    /// named `kernel@workgroup size`.
+    pub fn build_statistics(
+        &self,
+        ctx: &Context,
+        plan: &build::expert::Plan,
+    ) -> Result<Vec<(String, crate::vk::Statistics)>> {
+        self.build.statistics(ctx, plan)
     }
 
     /// Every trace kernel's compiler statistics (`Kernel::stats`; empty unless the device was

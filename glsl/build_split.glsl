@@ -399,39 +399,16 @@ void main() {
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
         }
-#elif defined(SPLIT_BUCKET)
-        {
-            // thread per reference: its six bounds are the candidates a * 2m + 2r + (0: min, 1: max),
-            // those of a bin whose lower bound is above the lowest upper bound skipped
-            // (a margin of a few ulps: the bounds hold bit for bit where the compiler keeps
-            // `precise`, and no tie is lost where one rounds another way)
-            float ub = o2f(s_ub);
-            ub += abs(ub) * 1.0e-6;
-            for (uint r = t; r < m; r += SPLIT_WG) {
-                uint tri = cur_tri[nd.first_ref + r];
-                vec3 rlo = tri_min(tri), rhi = tri_max(tri);
-                for (uint a = 0u; a < 3u; ++a) {
-                    float lo = nd.bmin[a], hi = nd.bmax[a];
-                    for (uint side_ = 0u; side_ < 2u; ++side_) {
-                        float x = side_ == 0u ? rlo[a] : rhi[a];
-                        if (!(x > lo && x < hi)) continue;
-                        uint key = okey(x), b = sb_bin(key, lo, sb_scale[a]);
-                        if (o2f(SB(a, 3u, b)) > ub) continue;
-                        uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
-                        uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
-                        uint nb = l0, na = m - r1;
-                        for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
-                        for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
-                        float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
-                        uint c = a * 2u * m + 2u * r + side_;
-                        if (cost < best || (cost == best && c < best_c)) { best = cost; best_c = c; best_x = x; }
-                    }
-                }
-            }
-        }
 #else
         {
             // thread per reference: its six bounds are the candidates a * 2m + 2r + (0: min, 1: max)
+#ifdef SPLIT_BUCKET
+            // (the bucketed sweep skips those of a bin whose lower bound is above the lowest upper
+            // bound, with a margin of a few ulps: the bounds hold bit for bit where the compiler
+            // keeps `precise`, and no tie is lost where one rounds another way)
+            float ub = o2f(s_ub);
+            ub += abs(ub) * 1.0e-6;
+#endif
             for (uint r = t; r < m; r += SPLIT_WG) {
                 uint tri = cur_tri[nd.first_ref + r];
                 vec3 rlo = tri_min(tri), rhi = tri_max(tri);
@@ -441,8 +418,19 @@ void main() {
                         float x = side_ == 0u ? rlo[a] : rhi[a];
                         if (!(x > lo && x < hi)) continue;
                         uint key = okey(x);
+#ifdef SPLIT_BUCKET
+                        // the keys of the bins below (above) and its own bin's below (above) it
+                        uint b = sb_bin(key, lo, sb_scale[a]);
+                        if (o2f(SB(a, 3u, b)) > ub) continue;
+                        uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
+                        uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
+                        uint nb = l0, na = m - r1;
+                        for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
+                        for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
+#else
                         uint nb = count_below(2u * a, p, key);
                         uint na = m - count_at_most(2u * a + 1u, p, key);
+#endif
                         float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
                         uint c = a * 2u * m + 2u * r + side_;
                         // candidates come out of order per thread now: ties to the lower index

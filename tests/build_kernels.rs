@@ -227,7 +227,8 @@ mod with_hooks {
         check_level_with(g, mesh, nodes, refs, max_groups_x, tiny_refs, false)
     }
 
-    /// `check_level_sweep` with both of the group and mid kernels' sweeps (sorted and bucketed)
+    /// One level against the twins, with both of the group and mid kernels' sweeps (sorted and
+    /// bucketed)
     fn check_level_with(
         g: &kdtree_vk::Gpu,
         mesh: &Mesh,
@@ -238,21 +239,19 @@ mod with_hooks {
         lookback: bool,
     ) {
         for bucket in [false, true] {
-            check_level_sweep(g, mesh, nodes, refs, max_groups_x, tiny_refs, lookback, bucket)
+            check_level_sweep(g, mesh, nodes, refs, (max_groups_x, tiny_refs, lookback, bucket))
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// `check_level_with` for one sweep: `opts` (max_groups_x, tiny_refs, lookback, bucket)
     fn check_level_sweep(
         g: &kdtree_vk::Gpu,
         mesh: &Mesh,
         nodes: &[BuildNode],
         refs: &[(u32, u32)],
-        max_groups_x: Option<u32>,
-        tiny_refs: u32,
-        lookback: bool,
-        bucket: bool,
+        opts: (Option<u32>, u32, bool, bool),
     ) {
+        let (max_groups_x, tiny_refs, lookback, bucket) = opts;
         let bounds = twin::tri_bounds(mesh);
         let total_nodes = nodes.len() as u32 + 5;
         let input = passes::LevelInput {

@@ -85,6 +85,13 @@ uint count_at_most(uint arr, uint p, uint key) {
     return lo;
 }
 
+// A reference's two keys on an axis from its bounds there: the left key one below a flat
+// reference's position, the right key one above (the header's rule; both sweeps take these)
+uvec2 sweep_keys(float lo, float hi) {
+    uint flat_ = lo == hi ? 1u : 0u;
+    return uvec2(okey(lo) - flat_, okey(hi) + flat_);
+}
+
 #ifdef SPLIT_BUCKET
 // The bucketed sweep (`Tuning::bucket_sweep`): the sorted sweep's candidates and counts without
 // the sort. Per axis the references' left and right keys (the sort's keys) fall in SB_BINS bins
@@ -104,7 +111,7 @@ uint count_at_most(uint arr, uint p, uint key) {
 // prefix), then its end (the counting sort's cursor); kind 2: the lowest candidate key (order
 // key of a float), kind 3: the highest, then the bin's lower bound (f2o) or 0xFFFFFFFF (none)
 shared uint s_sb[12u * SB_BINS];
-shared uint s_ub;   // f2o of the lowest upper bound
+shared uint s_ub;   // f2o of the lowest upper bound (0xFFFFFFFF, a NaN, where none: no pruning)
 #define SB(a, kind, b) s_sb[((a) * 4u + (kind)) * SB_BINS + (b)]
 
 // The bin of a key on an axis of the cell from lo with SB_BINS / width `scale` (0: one bin):
@@ -242,9 +249,9 @@ void main() {
             vec3 rlo = tri_min(tri), rhi = tri_max(tri);
             for (uint a = 0u; a < 3u; ++a) {
                 float lo = nd.bmin[a], hi = nd.bmax[a];
-                uint flat_ = rlo[a] == rhi[a] ? 1u : 0u;
-                atomicAdd(SB(a, 0u, sb_bin(okey(rlo[a]) - flat_, lo, sb_scale[a])), 1u);
-                atomicAdd(SB(a, 1u, sb_bin(okey(rhi[a]) + flat_, lo, sb_scale[a])), 1u);
+                uvec2 k = sweep_keys(rlo[a], rhi[a]);
+                atomicAdd(SB(a, 0u, sb_bin(k.x, lo, sb_scale[a])), 1u);
+                atomicAdd(SB(a, 1u, sb_bin(k.y, lo, sb_scale[a])), 1u);
                 for (uint side_ = 0u; side_ < 2u; ++side_) {
                     float x = side_ == 0u ? rlo[a] : rhi[a];
                     if (!(x > lo && x < hi)) continue;
@@ -284,10 +291,9 @@ void main() {
             vec3 rlo = tri_min(tri), rhi = tri_max(tri);
             for (uint a = 0u; a < 3u; ++a) {
                 float lo = nd.bmin[a];
-                uint flat_ = rlo[a] == rhi[a] ? 1u : 0u;
-                uint kl = okey(rlo[a]) - flat_, kr = okey(rhi[a]) + flat_;
-                s_mem[(2u * a) * SPLIT_SMALL + atomicAdd(SB(a, 0u, sb_bin(kl, lo, sb_scale[a])), 1u)] = kl;
-                s_mem[(2u * a + 1u) * SPLIT_SMALL + atomicAdd(SB(a, 1u, sb_bin(kr, lo, sb_scale[a])), 1u)] = kr;
+                uvec2 k = sweep_keys(rlo[a], rhi[a]);
+                s_mem[(2u * a) * SPLIT_SMALL + atomicAdd(SB(a, 0u, sb_bin(k.x, lo, sb_scale[a])), 1u)] = k.x;
+                s_mem[(2u * a + 1u) * SPLIT_SMALL + atomicAdd(SB(a, 1u, sb_bin(k.y, lo, sb_scale[a])), 1u)] = k.y;
             }
         }
     }
@@ -300,9 +306,9 @@ void main() {
             vec3 lo = vec3(0.0), hi = vec3(0.0);
             if (k < m) { uint tri = cur_tri[nd.first_ref + k]; lo = tri_min(tri); hi = tri_max(tri); }
             for (uint a = 0u; a < 3u; ++a) {
-                uint flat_ = lo[a] == hi[a] ? 1u : 0u;
-                s_mem[(2u * a) * SPLIT_SMALL + k] = k < m ? okey(lo[a]) - flat_ : 0xFFFFFFFFu;
-                s_mem[(2u * a + 1u) * SPLIT_SMALL + k] = k < m ? okey(hi[a]) + flat_ : 0xFFFFFFFFu;
+                uvec2 key = k < m ? sweep_keys(lo[a], hi[a]) : uvec2(0xFFFFFFFFu);
+                s_mem[(2u * a) * SPLIT_SMALL + k] = key.x;
+                s_mem[(2u * a + 1u) * SPLIT_SMALL + k] = key.y;
             }
         }
         barrier();

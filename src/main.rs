@@ -941,11 +941,7 @@ fn run() -> Result<i32> {
             let g = gpu(cli.device)?;
             let mut all: Vec<(String, _)> =
                 g.kernels.trace_statistics(&g.ctx)?.into_iter().map(|(k, st)| (k.to_string(), st)).collect();
-            let e = c.expert(&g.ctx);
-            all.extend(g.kernels.build_statistics(
-                &g.ctx,
-                &kdtree_vk::kernels::build::expert::Plan::new(&c.build, &e.tuning, &e.ablations),
-            )?);
+            all.extend(g.kernels.build_statistics(&g.ctx, &c.plan(&g.ctx))?);
             if all.iter().all(|(_, st)| st.is_empty()) {
                 bail!("{} reports no pipeline statistics (VK_KHR_pipeline_executable_properties)", g.device_name());
             }

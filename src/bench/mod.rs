@@ -75,6 +75,12 @@ impl BenchConfig {
         self.expert_over(Tuning::for_device(ctx))
     }
 
+    /// The resolved plan of a build with this configuration on `ctx`'s device.
+    pub fn plan(&self, ctx: &crate::vk::Context) -> Plan {
+        let e = self.expert(ctx);
+        Plan::new(&self.build, &e.tuning, &e.ablations)
+    }
+
     /// The tuning and ablations with `base` as the device's tuning.
     pub fn expert_over(&self, base: Tuning) -> Expert {
         let mut e = Expert::with_tuning(base);
@@ -595,8 +601,7 @@ fn bench_gpu(
 ) -> Result<BenchRow> {
     progress(&format!("gpu build ({config})"));
     let ctx = &g.ctx;
-    let e = config_.expert(ctx);
-    let plan = &Plan::new(&config_.build, &e.tuning, &e.ablations);
+    let plan = &config_.plan(ctx);
     let verts = Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?;
     let indices = Buffer::from_slice(ctx, "indices", mesh.flat_indices())?;
     let input = BuildInput {

@@ -408,13 +408,18 @@ impl BuildKernels {
         let (mut count, mut copy, mut node_counts_lb) = (&self.subtree_count, &self.subtree_copy, &self.node_counts_lb);
         #[allow(unused_mut)]
         let (mut big_count, mut big_copy) = (&self.subtree_big_count, &self.subtree_big_copy);
-        let (split, split_mid) =
-            if t.register_sort { (&b.split, &self.split_mid) } else { (&b.split_shared, &self.split_mid_shared) };
-        let split_mid = if t.mid_count { &self.split_mid_count } else { split_mid };
-        let (split, split_mid) = if t.bucket_sweep {
-            (&b.split_bucket, if t.mid_count { split_mid } else { &self.split_mid_bucket })
-        } else {
-            (split, split_mid)
+        // (the sweep: bucketed, else sorted through registers or shared memory; the mid kernel
+        // counts instead where `mid_count` says)
+        let split = match (t.bucket_sweep, t.register_sort) {
+            (true, _) => &b.split_bucket,
+            (false, true) => &b.split,
+            (false, false) => &b.split_shared,
+        };
+        let split_mid = match (t.mid_count, t.bucket_sweep, t.register_sort) {
+            (true, _, _) => &self.split_mid_count,
+            (false, true, _) => &self.split_mid_bucket,
+            (false, false, true) => &self.split_mid,
+            (false, false, false) => &self.split_mid_shared,
         };
         #[cfg(feature = "test-hooks")]
         {

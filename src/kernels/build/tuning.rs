@@ -132,7 +132,8 @@ const H100: Tuning = Tuning {
     register_sort: false,
     mid_count: false,
     // (twenty-seventh session, H200: the dragon 6.04 -> 5.49 ms, res2 -12%, the bunny, the teapot
-    // -10%, suzanne -14%; sponza +2 to +4% (its bins of many equal keys); the same trees)
+    // -10%, suzanne -14%; sponza +2 to +4% (its bins of many equal keys); the same trees.
+    // lavapipe too: the bunny 3774 -> 2369 ms, the teapot 254 -> 171)
     bucket_sweep: true,
     subtree_wide: true,
     // (nineteenth session, H200: a timestamp after each pass cost 2-6% of every build; `bench`
@@ -157,8 +158,6 @@ const H100: Tuning = Tuning {
 /// pass, as before the nineteenth and twenty-first sessions (none measured there).
 const CPU: Tuning = Tuning {
     register_sort: true,
-    // (twenty-seventh session, lavapipe: the bunny's build 3774 -> 2369 ms, the teapot's 254 -> 171)
-    bucket_sweep: true,
     tiny_wg: 64,
     one_pass_refs: false,
     subtree_wg: 64,

@@ -29,18 +29,19 @@ b() { run 120 ./kdtree-vk.$1 bench $sc --no-cpu ${ANCH---no-anchors} --repeat 10
 ANCH="" XC="--config balanced,sort" b 91 1
 b 92 2
 b 93 3
-b 94 4
-b 95 5
 # `.97` = main + exp/bucket-scan.patch (the bucketed sweep's six bin prefixes a subgroup each, not a
 # thread each over 32 / 64 bins): prediction: split phase -1 to -3%
 b 97 5
-# `.96` = main + exp/subtree-clock.patch: SM cycles per phase of the subtree counting pass and the bucketed split kernels
-# (thread 0 between its barriers, summed over the workgroups in units of 16 cycles), `stats`
+# `.96` = main + exp/subtree-clock.patch: SM cycles per phase of the subtree counting pass and the
+# bucketed split kernels (thread 0 between its barriers, summed over the workgroups in units of 16
+# cycles), `stats`
 for s in dragon_vrip sponza_dabrovic stanford-bunny suzanne; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.96 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
 for v in 91 92 93 94 95 97; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
 ./kdtree-vk.91 kernel-stats --config balanced,sort > $R/kstats91s.txt 2>&1
 save
+b 95 5
+b 94 4
 XC="--config balanced,sort" b 91 6
 b 92 7
 b 93 8

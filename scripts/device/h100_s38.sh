@@ -14,12 +14,21 @@
 # `balanced`, `balanced,wg=256` (the dragon -5% with the bucket at the twenty-seventh session,
 # sponza +12%: its heavy bins shared by fewer threads) and `balanced,phase-ts`, `.91` also
 # `balanced,sort`.
-# Build each as a stripped release binary into .carry (bin.tar.xz).
+# `.96` = main + `exp/subtree-clock.patch` (stats only, with KDTREE_ST_CLOCK=1), `.97` = main +
+# `exp/bucket-scan.patch` (the twenty-eighth session's; not run yet either).
+# Build each as a stripped release binary into .carry (bin.tar.xz): `cargo build --release`
+# for `.91`; each patch in a worktree (`git worktree add /work/wt HEAD`, `mkdir target; ln -s
+# /work/main/target/shaderc-system target/`, `git apply scripts/device/exp/X.patch`,
+# `CARGO_TARGET_DIR=/work/tgt-dev cargo build --release`); `strip -o kdtree-vk.NN`; `tar cJf
+# .carry/bin.tar.xz kdtree-vk.9*`; copy common.sh, rows.py, phases.py and this script into .carry.
 # Prediction: `.92` sponza's split phase back to the sort's (0.63 ms from 0.68 on the H200) or
 # below, its build -3 to -6%, the other scenes within 1% of `.91`; with `wg=256` the dragon
 # ~5.2 ms and sponza no longer slower than at 512 threads. `.93` every split phase -3 to -8%
 # (suzanne's most: its levels are short), the builds -1 to -3%. `.95` the split phase -3 to -10%
-# if the registers do not cost occupancy.
+# if the registers do not cost occupancy. `.97` the split phase -1 to -3%. `.96`: if the GPU
+# splits the counting pass's time like lavapipe's work (BENCHMARKS.md, twenty-eighth session:
+# the sweep ~50%, the root masks ~20%), the sweep is the lever; if latency rules, the short
+# phases between barriers (the prefixes, the decisions) weigh far more than their lavapipe shares.
 BUDGET=${BUDGET:-540}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done

@@ -7,6 +7,9 @@
 BUDGET=${BUDGET:-300}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
+# (the GPU's clocks up before the first timed process: the twenty-seventh session's first series
+# ran at a cold start)
+run 20 ./kdtree-vk.91 bench $S/dragon_vrip_res2.obj.gz --no-cpu --no-anchors --repeat 5 > /dev/null 2>&1
 b() { run 60 ./kdtree-vk.$1 bench $sc --no-cpu --no-anchors --repeat 10 --verify-size 16 \
   --config balanced --config balanced,phase-ts \
   --json $R/st$1.$2.json > /dev/null 2>&1; echo "$1 rc=$?" >> $R/bench_rc.txt; save; }

@@ -15,7 +15,8 @@
 # sponza +12%: its heavy bins shared by fewer threads) and `balanced,phase-ts`, `.91` also
 # `balanced,sort`.
 # `.96` = main + `exp/subtree-clock.patch` (stats only, with KDTREE_ST_CLOCK=1), `.97` = main +
-# `exp/bucket-scan.patch` (the twenty-eighth session's; not run yet either).
+# `exp/bucket-scan.patch`, `.98` = main + `exp/st-lean.patch` (the twenty-eighth session's; not
+# run yet either).
 # Build each as a stripped release binary into .carry (bin.tar.xz): `cargo build --release`
 # for `.91`; each patch in a worktree (`git worktree add /work/wt HEAD`, `mkdir target; ln -s
 # /work/main/target/shaderc-system target/`, `git apply scripts/device/exp/X.patch`,
@@ -44,12 +45,16 @@ b 93 3
 # `.97` = main + exp/bucket-scan.patch (the bucketed sweep's six bin prefixes a subgroup each, not a
 # thread each over 32 / 64 bins): prediction: split phase -1 to -3%
 b 97 5
+# `.98` = main + exp/st-lean.patch (the counting pass without two integer divisions a candidate,
+# the root's masks a loop a mask word): prediction: the counting pass -5 to -12% if it is bound
+# by instructions issued, ~0 if by latency
+b 98 5
 # `.96` = main + exp/subtree-clock.patch: SM cycles per phase of the subtree counting pass and the
 # bucketed split kernels (thread 0 between its barriers, summed over the workgroups in units of 16
 # cycles), `stats`
 for s in dragon_vrip sponza_dabrovic stanford-bunny suzanne; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.96 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
-for v in 91 92 93 94 95 97; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
+for v in 91 92 93 94 95 97 98; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
 ./kdtree-vk.91 kernel-stats --config balanced,sort > $R/kstats91s.txt 2>&1
 save
 b 95 5

@@ -1,6 +1,6 @@
 #!/bin/bash
 # The short form of h100_s38.sh for a session with little device time left (about 4 minutes):
-# `.91` = main, `.92` = heavy-bins, `.93` = split-reduce, `.97` = bucket-scan (each its own
+# `.91` = main, `.92` = heavy-bins, `.93` = split-reduce, `.97` = bucket-scan, `.98` = st-lean (each its own
 # process, `balanced` and `balanced,phase-ts`), the `.96` clock profile of the dragon and sponza,
 # then the four again. No driver rows: the ratios between binaries of one run only.
 # Predictions: h100_s38.sh's header.
@@ -17,12 +17,14 @@ b 91 1
 b 92 2
 b 93 3
 b 97 4
+b 98 4
 for s in dragon_vrip sponza_dabrovic; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.96 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
 b 91 5
 b 92 6
 b 93 7
 b 97 8
+b 98 8
 save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 grep -H -E "clock|count [0-9]" $R/clock.*.txt | cut -c1-200

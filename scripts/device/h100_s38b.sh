@@ -1,8 +1,8 @@
 #!/bin/bash
 # The short form of h100_s38.sh for a session with little device time left (about 4 minutes):
-# `.91` = main, `.92` = heavy-bins, `.93` = split-reduce, `.97` = bucket-scan, `.98` = st-lean (each its own
-# process, `balanced` and `balanced,phase-ts`), the `.96` clock profile of the dragon and sponza,
-# then the four again. No driver rows: the ratios between binaries of one run only.
+# `.91` = main, `.92` = heavy-bins, `.93` = split-reduce, `.97` = bucket-scan, `.98` = st-lean
+# (each its own process, `balanced` and `balanced,phase-ts`), the `.96` clock profile of the
+# dragon and sponza, then the five again. No driver rows: the ratios between binaries of one run only.
 # Predictions: h100_s38.sh's header.
 BUDGET=${BUDGET:-300}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"

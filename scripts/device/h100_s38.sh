@@ -15,8 +15,8 @@
 # sponza +12%: its heavy bins shared by fewer threads) and `balanced,phase-ts`, `.91` also
 # `balanced,sort`.
 # `.96` = main + `exp/subtree-clock.patch` (stats only, with KDTREE_ST_CLOCK=1), `.97` = main +
-# `exp/bucket-scan.patch`, `.98` = main + `exp/st-lean.patch` (the twenty-eighth session's; not
-# run yet either).
+# `exp/bucket-scan.patch`, `.98` = main + `exp/st-lean.patch`, `.99` = main +
+# `exp/mid-spread.patch` (the twenty-eighth session's; not run yet either).
 # Build each as a stripped release binary into .carry (bin.tar.xz): `cargo build --release`
 # for `.91`; each patch in a worktree (`git worktree add /work/wt HEAD`, `mkdir target; ln -s
 # /work/main/target/shaderc-system target/`, `git apply scripts/device/exp/X.patch`,
@@ -49,12 +49,18 @@ b 97 5
 # the root's masks a loop a mask word): prediction: the counting pass -5 to -12% if it is bound
 # by instructions issued, ~0 if by latency
 b 98 5
+# `.99` = main + exp/mid-spread.patch (the mid kernel's bucketed sweep a thread a candidate, 6m
+# over its 256 threads instead of 6 a reference on m of them, its bounds kept in shared memory
+# by the bins pass for the counting sort and the candidates): prediction: the split phase -5 to
+# -15% (the mid nodes hold most of the dragon's levels 12-17), builds -2 to -5% on the dragon,
+# res2 and the bunny
+b 99 5
 # `.96` = main + exp/subtree-clock.patch: SM cycles per phase of the subtree counting pass and the
 # bucketed split kernels (thread 0 between its barriers, summed over the workgroups in units of 16
 # cycles), `stats`
 for s in dragon_vrip sponza_dabrovic stanford-bunny suzanne; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.96 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
-for v in 91 92 93 94 95 97 98; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
+for v in 91 92 93 94 95 97 98 99; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
 ./kdtree-vk.91 kernel-stats --config balanced,sort > $R/kstats91s.txt 2>&1
 save
 b 95 5

@@ -1,10 +1,11 @@
 #!/bin/bash
-# The short form of h100_s38.sh for a session with little device time left (about 4 minutes):
-# `.91` = main, `.92` = heavy-bins, `.93` = split-reduce, `.97` = bucket-scan, `.98` = st-lean
-# (each its own process, `balanced` and `balanced,phase-ts`), the `.96` clock profile of the
-# dragon and sponza, then the five again. No driver rows: the ratios between binaries of one run only.
+# The short form of h100_s38.sh for a session with little device time left (about 6 minutes, its
+# first round 3): `.91` = main, `.92` = heavy-bins, `.93` = split-reduce, `.97` = bucket-scan,
+# `.98` = st-lean, `.99` = mid-spread (each its own process, `balanced` and `balanced,phase-ts`),
+# the `.96` clock profile of the dragon and sponza, then the six again. No driver rows: the ratios
+# between binaries of one run only.
 # Predictions: h100_s38.sh's header.
-BUDGET=${BUDGET:-300}; source .carry/common.sh
+BUDGET=${BUDGET:-360}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
 # (the GPU's clocks up before the first timed process: the twenty-seventh session's first series
@@ -18,6 +19,7 @@ b 92 2
 b 93 3
 b 97 4
 b 98 4
+b 99 4
 for s in dragon_vrip sponza_dabrovic; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.96 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
 b 91 5
@@ -25,6 +27,7 @@ b 92 6
 b 93 7
 b 97 8
 b 98 8
+b 99 8
 save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 grep -H -E "clock|count [0-9]" $R/clock.*.txt | cut -c1-200

@@ -1,5 +1,6 @@
 #!/bin/bash
-# Ready for the next session (not yet run; about 6 minutes): issue 19, the split kernels.
+# Ready for the next session (not yet run; about 9-10 minutes, the second round cut where time runs
+# out): issue 19, the split kernels and the subtree counting pass.
 # `.91` = main (the bucketed sweep in every row); `.92` = main with
 # `git apply scripts/device/exp/heavy-bins.patch` (a node whose surviving bins would take more
 # compares than twice the sort's compare-exchanges, sum of k^2 over bins of k keys, is swept
@@ -30,7 +31,7 @@
 # splits the counting pass's time like lavapipe's work (BENCHMARKS.md, twenty-eighth session:
 # the sweep ~50%, the root masks ~20%), the sweep is the lever; if latency rules, the short
 # phases between barriers (the prefixes, the decisions) weigh far more than their lavapipe shares.
-BUDGET=${BUDGET:-540}; source .carry/common.sh
+BUDGET=${BUDGET:-580}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
 # (the GPU's clocks up before the first timed process: the twenty-seventh session's first series

@@ -17,7 +17,8 @@
 # `balanced,sort`.
 # `.96` = main + `exp/subtree-clock.patch` (stats only, with KDTREE_ST_CLOCK=1), `.97` = main +
 # `exp/bucket-scan.patch`, `.98` = main + `exp/st-lean.patch`, `.99` = main +
-# `exp/mid-spread.patch` (the twenty-eighth session's; not run yet either).
+# `exp/mid-spread.patch`, `.m0` = main + `exp/margin0.patch` (the twenty-eighth session's; not
+# run yet either).
 # Build each as a stripped release binary into .carry (bin.tar.xz): `cargo build --release`
 # for `.91`; each patch in a worktree (`git worktree add /work/wt HEAD`, `mkdir target; ln -s
 # /work/main/target/shaderc-system target/`, `git apply scripts/device/exp/X.patch`,
@@ -56,6 +57,10 @@ b 98 5
 # -15% (the mid nodes hold most of the dragon's levels 12-17), builds -2 to -5% on the dragon,
 # res2 and the bunny
 b 99 5
+# `.m0` = main + exp/margin0.patch (LEVEL_MARGIN 0: a rebuild records no empty level; a measure
+# of what the two empty levels cost, not a change to ship as is: a deforming mesh's deeper tree
+# would re-run): prediction: suzanne and the teapot -3 to -8%, the large scenes within 1%
+b m0 5
 # `.96` = main + exp/subtree-clock.patch: SM cycles per phase of the subtree counting pass and the
 # bucketed split kernels (thread 0 between its barriers, summed over the workgroups in units of 16
 # cycles), `stats`

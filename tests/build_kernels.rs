@@ -239,32 +239,26 @@ mod with_hooks {
         lookback: bool,
     ) {
         for bucket in [false, true] {
-            check_level_sweep(g, mesh, nodes, refs, (max_groups_x, tiny_refs, lookback, bucket))
+            let input = passes::LevelInput {
+                mesh,
+                nodes,
+                refs,
+                total_nodes: nodes.len() as u32 + 5,
+                max_depth: 4,
+                max_groups_x,
+                tiny_refs,
+                lookback,
+                bucket,
+            };
+            check_level_sweep(g, &input)
         }
     }
 
-    /// `check_level_with` for one sweep: `opts` (max_groups_x, tiny_refs, lookback, bucket)
-    fn check_level_sweep(
-        g: &kdtree_vk::Gpu,
-        mesh: &Mesh,
-        nodes: &[BuildNode],
-        refs: &[(u32, u32)],
-        opts: (Option<u32>, u32, bool, bool),
-    ) {
-        let (max_groups_x, tiny_refs, lookback, bucket) = opts;
+    /// One level of `input` (one of the two sweeps) against the twins
+    fn check_level_sweep(g: &kdtree_vk::Gpu, input: &passes::LevelInput) {
+        let (mesh, nodes, refs, lookback, total_nodes) =
+            (input.mesh, input.nodes, input.refs, input.lookback, input.total_nodes);
         let bounds = twin::tri_bounds(mesh);
-        let total_nodes = nodes.len() as u32 + 5;
-        let input = passes::LevelInput {
-            mesh,
-            nodes,
-            refs,
-            total_nodes,
-            max_depth: 4,
-            max_groups_x,
-            tiny_refs,
-            lookback,
-            bucket,
-        };
         let out = input.run(&g.ctx, g.kernels.build()).unwrap();
         // the two scans, given the GPU's decisions: exclusive prefix sums, the total last
         let mut want_refs = vec![[0u32; 2]];

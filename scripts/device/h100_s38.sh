@@ -42,6 +42,10 @@ b() { run 120 ./kdtree-vk.$1 bench $sc --no-cpu ${ANCH---no-anchors} --repeat 10
   --config balanced --config balanced,wg=256 --config balanced,phase-ts ${XC:-} \
   --json $R/st$1.$2.json > /dev/null 2>&1; echo "$1 rc=$?" >> $R/bench_rc.txt; save; }
 ANCH="" XC="--config balanced,sort" b 91 1
+# `.9c` = main + heavy-bins, split-reduce, bucket-scan, st-lean and mid-spread together (what
+# would ship if each gains; mid-spread's candidates also take the sorted counts of a heavy node):
+# prediction: the dragon 5.49 -> 5.0-5.2 ms (H200), sponza's split back to the sort's
+b 9c 1
 b 92 2
 b 93 3
 # `.97` = main + exp/bucket-scan.patch (the bucketed sweep's six bin prefixes a subgroup each, not a
@@ -66,12 +70,13 @@ b m0 5
 # cycles), `stats`
 for s in dragon_vrip sponza_dabrovic stanford-bunny suzanne; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.96 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
-for v in 91 92 93 94 95 97 98 99; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
+for v in 91 9c 92 93 94 95 97 98 99; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
 ./kdtree-vk.91 kernel-stats --config balanced,sort > $R/kstats91s.txt 2>&1
 save
 b 95 5
 b 94 4
 XC="--config balanced,sort" b 91 6
+b 9c 6
 b 92 7
 b 93 8
 b 94 9

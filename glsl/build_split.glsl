@@ -15,8 +15,8 @@
 //   #left = #(left keys < x) and #right = #(right keys > x) match the `classify` rule exactly.
 // Ties break by candidate order, so the choice is deterministic.
 // The mid variant (build_split_mid.comp: SPLIT_MID defined) takes the nodes of pc.tiny_refs+1 to
-// pc.mid_refs refs from their own list, with 64 threads and 6 KiB of shared memory, so many more
-// workgroups fit on a multiprocessor than with the big variant's 28 KiB. The big variant's
+// pc.mid_refs refs from their own list, with fewer threads and less shared memory, so many more
+// workgroups fit on a multiprocessor than with the big variant's. The big variant's
 // workgroup size is a specialization constant: a level's split waits for its slowest node, a sweep
 // over up to BUILD_SMALL references, so more threads per node shorten the level.
 // The counting mid variant (build_split_mid_count.comp: SPLIT_COUNT defined, `Tuning::mid_count`)
@@ -28,6 +28,7 @@
 // the workgroup size is specialization constant 0 (GpuBuildParams::split_wg: 128, 256 or 512;
 // mid_wg: 64, 128 or 256)
 #extension GL_KHR_shader_subgroup_shuffle : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #define SPLIT_WG gl_WorkGroupSize.x
 #if defined(SPLIT_COUNT) && !defined(SPLIT_MID)
 #error "SPLIT_COUNT is a variant of the mid kernel"
@@ -56,8 +57,8 @@ shared uint s_mem[SPLIT_SHARED];
 #endif
 shared uint s_pre[3][SPLIT_PRE];
 shared uint s_suf[3][SPLIT_PRE];
-// the final reduction reuses s_mem (3 x SPLIT_WG words: cost, candidate, position), so the shared
-// memory does not grow with the workgroup size
+// the final reduction reuses s_mem (3 words a subgroup: its lowest cost, candidate, position), so
+// the shared memory does not grow with the workgroup size
 #define S_COST(i) s_mem[i]
 #define S_CAND(i) s_mem[SPLIT_WG + (i)]
 #define S_POS(i) s_mem[2u * SPLIT_WG + (i)]
@@ -112,6 +113,18 @@ uvec2 sweep_keys(float lo, float hi) {
 // key of a float), kind 3: the highest, then the bin's lower bound (f2o) or 0xFFFFFFFF (none)
 shared uint s_sb[12u * SB_BINS];
 shared uint s_ub;   // f2o of the lowest upper bound (0xFFFFFFFF, a NaN, where none: no pruning)
+// A node whose surviving bins would take more compares than SB_HEAVY times the sort's
+// compare-exchanges (bins of many equal keys: a bin of k keys costs ~k^2) is swept sorted, the
+// bounds' pruning kept: the same counts either way
+#define SB_HEAVY 2u
+shared uint s_work;   // the surviving bins' sum of k^2
+#ifdef SPLIT_MID
+// (the mid kernel: the node's references' bounds, kept by the bins pass for the counting sort and
+// the candidates, which it takes a thread a candidate: 6m over the workgroup, not 6 a reference)
+#define SB_SPREAD
+shared float s_rlo[3][SPLIT_SMALL];
+shared float s_rhi[3][SPLIT_SMALL];
+#endif
 #define SB(a, kind, b) s_sb[((a) * 4u + (kind)) * SB_BINS + (b)]
 
 // The bin of a key on an axis of the cell from lo with SB_BINS / width `scale` (0: one bin):
@@ -122,6 +135,20 @@ uint sb_bin(uint key, float lo, float scale) {
     return t >= float(SB_BINS - 1u) ? SB_BINS - 1u : (t > 0.0 ? uint(t) : 0u);
 }
 #endif
+
+// The six arrays of the sort's keys of the node's m references (sweep_keys), padded to p with
+// 0xFFFFFFFF
+void fill_sort_keys(BuildNode nd, uint m, uint p) {
+    for (uint k = gl_LocalInvocationID.x; k < p; k += SPLIT_WG) {
+        vec3 lo = vec3(0.0), hi = vec3(0.0);
+        if (k < m) { uint tri = cur_tri[nd.first_ref + k]; lo = tri_min(tri); hi = tri_max(tri); }
+        for (uint a = 0u; a < 3u; ++a) {
+            uvec2 key = k < m ? sweep_keys(lo[a], hi[a]) : uvec2(0xFFFFFFFFu);
+            s_mem[(2u * a) * SPLIT_SMALL + k] = key.x;
+            s_mem[(2u * a + 1u) * SPLIT_SMALL + k] = key.y;
+        }
+    }
+}
 
 // Bitonic sort of the six arrays of p = 2^lp keys each (s_mem[arr * SPLIT_SMALL + k]), ascending.
 // Sizes and strides are powers of two, so the index arithmetic is shifts and masks. A
@@ -235,18 +262,26 @@ void main() {
     // (the bounds need every term of the cost monotone: an intersection cost of at least 0 and an
     // empty bonus of 0 to 1)
     bool prune = pc.cost_intersect >= 0.0 && pc.empty_bonus >= 0.0 && pc.empty_bonus <= 1.0;
+    uint lp = 1u;   // (the sort's length p = 2^lp >= m, for a heavy node)
+    while ((1u << lp) < m) ++lp;
+    uint p = 1u << lp;
+    bool heavy = false;
+    float ub = 0.0;
     if (!large && try_split) {
         for (uint a = 0u; a < 3u; ++a) {
             float w = nd.bmax[a] - nd.bmin[a];
             sb_scale[a] = w > 0.0 ? min(float(SB_BINS) / w, 3.0e38) : 0.0;
         }
         for (uint k = t; k < 12u * SB_BINS; k += SPLIT_WG) s_sb[k] = ((k / SB_BINS) & 3u) == 2u ? 0xFFFFFFFFu : 0u;
-        if (t == 0u) s_ub = 0xFFFFFFFFu;
+        if (t == 0u) { s_ub = 0xFFFFFFFFu; s_work = 0u; }
         barrier();
         // the keys' bins, and each bin's lowest and highest candidate
         for (uint r = t; r < m; r += SPLIT_WG) {
             uint tri = cur_tri[nd.first_ref + r];
             vec3 rlo = tri_min(tri), rhi = tri_max(tri);
+#ifdef SB_SPREAD
+            for (uint a = 0u; a < 3u; ++a) { s_rlo[a][r] = rlo[a]; s_rhi[a][r] = rhi[a]; }
+#endif
             for (uint a = 0u; a < 3u; ++a) {
                 float lo = nd.bmin[a], hi = nd.bmax[a];
                 uvec2 k = sweep_keys(rlo[a], rhi[a]);
@@ -262,10 +297,17 @@ void main() {
             }
         }
         barrier();
-        // each bin's start: six exclusive prefixes (a thread each)
-        if (t < 6u) {
-            uint a = t >> 1u, kind = t & 1u, acc = 0u;
-            for (uint b = 0u; b < SB_BINS; ++b) { uint c = SB(a, kind, b); SB(a, kind, b) = acc; acc += c; }
+        // each bin's start: six exclusive prefixes, a subgroup each (each lane SB_BINS / S bins in
+        // a row, or one where the subgroup has at least SB_BINS lanes)
+        for (uint k = gl_SubgroupID; k < 6u; k += gl_NumSubgroups) {
+            uint a = k >> 1u, kind = k & 1u;
+            uint per = max(1u, SB_BINS / gl_SubgroupSize), b0 = gl_SubgroupInvocationID * per;
+            uint own = 0u;
+            for (uint q = 0u; q < per; ++q) own += b0 + q < SB_BINS ? SB(a, kind, b0 + q) : 0u;
+            uint acc = subgroupExclusiveAdd(own);
+            for (uint q = 0u; q < per; ++q) {
+                if (b0 + q < SB_BINS) { uint c = SB(a, kind, b0 + q); SB(a, kind, b0 + q) = acc; acc += c; }
+            }
         }
         barrier();
         // each bin's bounds (its lower bound in place of its highest candidate), the lowest upper
@@ -285,10 +327,34 @@ void main() {
             if (prune) atomicMin(s_ub, f2o(ub));
         }
         barrier();
+        // (a margin of a few ulps: the bounds hold bit for bit where the compiler keeps
+        // `precise`, and no tie is lost where one rounds another way)
+        ub = o2f(s_ub);
+        ub += abs(ub) * 1.0e-6;
+        // the surviving bins' compares
+        for (uint i = t; i < 3u * SB_BINS; i += SPLIT_WG) {
+            uint a = i / SB_BINS, b = i % SB_BINS;
+            if (SB(a, 3u, b) == 0xFFFFFFFFu || o2f(SB(a, 3u, b)) > ub) continue;
+            uint k = (b + 1u < SB_BINS ? SB(a, 0u, b + 1u) + SB(a, 1u, b + 1u) : 2u * m) - SB(a, 0u, b) - SB(a, 1u, b);
+            atomicAdd(s_work, k * k);
+        }
+        barrier();
+        heavy = s_work > SB_HEAVY * 3u * p * (lp * (lp + 1u) / 2u);
+    }
+    if (!large && try_split && heavy) {
+        fill_sort_keys(nd, m, p);
+        barrier();
+        sort_keys(lp);
+    } else if (!large && try_split) {
         // the counting sort: each bin's keys together (its cursor ends at its end)
         for (uint r = t; r < m; r += SPLIT_WG) {
+#ifdef SB_SPREAD
+            vec3 rlo = vec3(s_rlo[0][r], s_rlo[1][r], s_rlo[2][r]);
+            vec3 rhi = vec3(s_rhi[0][r], s_rhi[1][r], s_rhi[2][r]);
+#else
             uint tri = cur_tri[nd.first_ref + r];
             vec3 rlo = tri_min(tri), rhi = tri_max(tri);
+#endif
             for (uint a = 0u; a < 3u; ++a) {
                 float lo = nd.bmin[a];
                 uvec2 k = sweep_keys(rlo[a], rhi[a]);
@@ -302,15 +368,7 @@ void main() {
     while ((1u << lp) < m) ++lp;
     uint p = 1u << lp;
     if (!large && try_split) {
-        for (uint k = t; k < p; k += SPLIT_WG) {
-            vec3 lo = vec3(0.0), hi = vec3(0.0);
-            if (k < m) { uint tri = cur_tri[nd.first_ref + k]; lo = tri_min(tri); hi = tri_max(tri); }
-            for (uint a = 0u; a < 3u; ++a) {
-                uvec2 key = k < m ? sweep_keys(lo[a], hi[a]) : uvec2(0xFFFFFFFFu);
-                s_mem[(2u * a) * SPLIT_SMALL + k] = key.x;
-                s_mem[(2u * a + 1u) * SPLIT_SMALL + k] = key.y;
-            }
-        }
+        fill_sort_keys(nd, m, p);
         barrier();
         sort_keys(lp);
     }
@@ -408,13 +466,37 @@ void main() {
 #else
         {
             // thread per reference: its six bounds are the candidates a * 2m + 2r + (0: min, 1: max)
-#ifdef SPLIT_BUCKET
             // (the bucketed sweep skips those of a bin whose lower bound is above the lowest upper
-            // bound, with a margin of a few ulps: the bounds hold bit for bit where the compiler
-            // keeps `precise`, and no tie is lost where one rounds another way)
-            float ub = o2f(s_ub);
-            ub += abs(ub) * 1.0e-6;
-#endif
+            // bound, `ub` with its margin)
+#ifdef SB_SPREAD
+            // candidate c = a * 2m + 2r + side, a thread each in turn (the same candidates and
+            // counts as a thread a reference, so the same costs and the same winner)
+            for (uint c = t; c < 6u * m; c += SPLIT_WG) {
+                uint a = c >= 4u * m ? 2u : (c >= 2u * m ? 1u : 0u), rs = c - a * 2u * m;
+                uint r = rs >> 1u, side_ = rs & 1u;
+                float lo = nd.bmin[a], hi = nd.bmax[a];
+                float x = side_ == 0u ? s_rlo[a][r] : s_rhi[a][r];
+                if (!(x > lo && x < hi)) continue;
+                uint key = okey(x);
+                uint b = sb_bin(key, lo, sb_scale[a]);
+                if (o2f(SB(a, 3u, b)) > ub) continue;
+                uint nb, na;
+                if (heavy) {
+                    nb = count_below(2u * a, p, key);
+                    na = m - count_at_most(2u * a + 1u, p, key);
+                } else {
+                    uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
+                    uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
+                    nb = l0;
+                    na = m - r1;
+                    for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
+                    for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
+                }
+                float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                // (a thread's candidates come in increasing order: ties keep the first)
+                if (cost < best) { best = cost; best_c = c; best_x = x; }
+            }
+#else
             for (uint r = t; r < m; r += SPLIT_WG) {
                 uint tri = cur_tri[nd.first_ref + r];
                 vec3 rlo = tri_min(tri), rhi = tri_max(tri);
@@ -428,11 +510,18 @@ void main() {
                         // the keys of the bins below (above) and its own bin's below (above) it
                         uint b = sb_bin(key, lo, sb_scale[a]);
                         if (o2f(SB(a, 3u, b)) > ub) continue;
-                        uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
-                        uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
-                        uint nb = l0, na = m - r1;
-                        for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
-                        for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
+                        uint nb, na;
+                        if (heavy) {
+                            nb = count_below(2u * a, p, key);
+                            na = m - count_at_most(2u * a + 1u, p, key);
+                        } else {
+                            uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
+                            uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
+                            nb = l0;
+                            na = m - r1;
+                            for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
+                            for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
+                        }
 #else
                         uint nb = count_below(2u * a, p, key);
                         uint na = m - count_at_most(2u * a + 1u, p, key);
@@ -444,28 +533,31 @@ void main() {
                     }
                 }
             }
+#endif
         }
 #endif
     }
-    // tree reduction: the lowest cost, ties to the lowest candidate index (in s_mem, once every
-    // thread is done reading the sorted keys or bins)
+    // the lowest cost, ties to the lowest candidate index: each subgroup's by subgroup operations
+    // into s_mem (once every thread is done reading the sorted keys or bins), then thread 0 over
+    // the subgroups' (two barriers, where a tree over the threads took one a halving)
     barrier();
-    S_COST(t) = floatBitsToUint(best);
-    S_CAND(t) = best_c;
-    S_POS(t) = floatBitsToUint(best_x);
+    float sg_best = subgroupMin(best);
+    uint sg_c = subgroupMin(best == sg_best ? best_c : 0xFFFFFFFFu);
+    if (best == sg_best && best_c == sg_c && sg_c != 0xFFFFFFFFu) S_POS(gl_SubgroupID) = floatBitsToUint(best_x);
+    if (subgroupElect()) { S_COST(gl_SubgroupID) = floatBitsToUint(sg_best); S_CAND(gl_SubgroupID) = sg_c; }
     barrier();
-    for (uint off = SPLIT_WG / 2u; off > 0u; off >>= 1u) {
-        if (t < off) {
-            float c1 = uintBitsToFloat(S_COST(t)), c2 = uintBitsToFloat(S_COST(t + off));
-            uint k2 = S_CAND(t + off);
-            if (c2 < c1 || (c2 == c1 && k2 < S_CAND(t))) {
-                S_COST(t) = S_COST(t + off);
-                S_CAND(t) = k2;
-                S_POS(t) = S_POS(t + off);
+    if (t == 0u) {
+        float wbest = uintBitsToFloat(S_COST(0));
+        uint wc = S_CAND(0);
+        float split = uintBitsToFloat(S_POS(0));
+        for (uint sg = 1u; sg < gl_NumSubgroups; ++sg) {
+            float c = uintBitsToFloat(S_COST(sg));
+            if (c < wbest || (c == wbest && S_CAND(sg) < wc)) {
+                wbest = c;
+                wc = S_CAND(sg);
+                split = uintBitsToFloat(S_POS(sg));
             }
         }
-        barrier();
+        decide_split(j, nd, try_split, large, wbest, wc, split);
     }
-    if (t == 0u)
-        decide_split(j, nd, try_split, large, uintBitsToFloat(S_COST(0)), S_CAND(0), uintBitsToFloat(S_POS(0)));
 }

@@ -126,9 +126,13 @@ uint take_lowest(inout uvec2 w) {
 // q-th reference is root reference r: its plane at that reference's min (side 0) or max (side 1)
 // on axis a, in x; 3.4e38 (never chosen) where the plane is not strictly inside the cell. One
 // function for both orders, so that they compute every cost alike.
+// (c < 6m: its axis by two compares, not a division)
+uint cand_axis(uint c, uint m) { return c >= 4u * m ? 2u : (c >= 2u * m ? 1u : 0u); }
+// its reference's position q among the node's references
+uint cand_q(uint c, uint m) { return (c - cand_axis(c, m) * 2u * m) >> 1u; }
 float candidate_cost(uint c, uint m, uint r, uvec2 mask, vec3 bmin, vec3 bmax, vec3 ext, float inv_area,
                      out float x) {
-    uint a = c / (2u * m), side_ = c & 1u;
+    uint a = cand_axis(c, m), side_ = c & 1u;
     x = side_ == 0u ? s_lo[a][r] : s_hi[a][r];
     float lo = bmin[a], hi = bmax[a];
     if (!(x > lo && x < hi)) return 3.4e38;
@@ -233,7 +237,7 @@ void sweep(uint b, uint total, uint pass, bool keep) {
         }
         uint lc = c - s_fcand0[f];
         float x;
-        float cost = candidate_cost(lc, m, nth_ref(mask, (lc % (2u * m)) >> 1u), mask, bmin, bmax, ext, inv_area, x);
+        float cost = candidate_cost(lc, m, nth_ref(mask, cand_q(lc, m)), mask, bmin, bmax, ext, inv_area, x);
         if (pass == 0u) {
             if (cost < best) { best = cost; best_c = lc; }
         } else if (best_c == 0xFFFFFFFFu && cost < 3.4e38 && f2o(cost) == s_fbest[f]) {
@@ -452,7 +456,7 @@ uint build_deep() {
             float inv_area = 1.0 / area;
             for (uint c = t; c < 6u * m; c += ST_WG) {
                 float x;
-                float cost = candidate_cost(c, m, s_list[(c % (2u * m)) >> 1u], mask, bmin, bmax, ext, inv_area, x);
+                float cost = candidate_cost(c, m, s_list[cand_q(c, m)], mask, bmin, bmax, ext, inv_area, x);
                 // a thread's candidates come in increasing order: ties keep the first
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
@@ -553,11 +557,16 @@ void main() {
         uint as_ = i / n, r = i - as_ * n, a = as_ >> 1u, e = as_ * ST_N + r;
         float x = (as_ & 1u) == 0u ? s_lo[a][r] : s_hi[a][r];
         uvec2 below = uvec2(0u), above = uvec2(0u);
-        for (uint q = 0u; q < n; ++q) {
+        // (each word's references in a loop of its own: no branch on the word a reference)
+        for (uint q = 0u; q < min(n, 32u); ++q) {
             bvec2 sd = classify(s_lo[a][q], s_hi[a][q], x);
-            uint bit = 1u << (q & 31u);
-            if (q < 32u) { below.x |= sd.x ? bit : 0u; above.x |= sd.y ? bit : 0u; }
-            else { below.y |= sd.x ? bit : 0u; above.y |= sd.y ? bit : 0u; }
+            below.x |= sd.x ? 1u << q : 0u;
+            above.x |= sd.y ? 1u << q : 0u;
+        }
+        for (uint q = 32u; q < n; ++q) {
+            bvec2 sd = classify(s_lo[a][q], s_hi[a][q], x);
+            below.y |= sd.x ? 1u << (q - 32u) : 0u;
+            above.y |= sd.y ? 1u << (q - 32u) : 0u;
         }
         s_below[e] = below;
         s_above[e] = above;

@@ -8,7 +8,11 @@ for f in sorted(glob.glob(R + '/st*.json'), key=lambda f: int(f.split('.')[-2]))
     b = f.split('/')[-1][2:].split('.')[0]
     by = {}
     for x in json.load(open(f)):
-        by.setdefault(x['scene'].replace('.obj.gz', '')[:16], {})[x['config']] = x
+        d = by.setdefault(x['scene'].replace('.obj.gz', '')[:16], {})
+        # (a configuration run twice: the later series is the row, the first one beside it)
+        if x['config'] in d:
+            d[x['config'] + ' (first)'] = d[x['config']]
+        d[x['config']] = x
     for sc, c in by.items():
         a, p, d = c.get('balanced'), c.get('balanced,phase-ts'), c.get('vk_as_fast_trace')
         if not a or not p:

@@ -1,0 +1,54 @@
+#!/bin/bash
+# Ready for the next session (not yet run; about 8 minutes, the second round cut where time runs
+# out): issue 19, the subtree counting pass and the dragon's disturbed first series.
+# `.b0` = main (68a7ba9: the twenty-ninth session's shipped code); `.b1` = main +
+# `git apply scripts/device/exp/st-fuse.patch` (the counting pass's level prefix fused into the
+# previous level's decisions: each split's children's candidate counts computed where the
+# children are made, one scan of two values for the leaf references, children and candidates,
+# so a level takes 4 barriers where it took 6 and no pass over the frontier of its own); `.b2` =
+# main + `exp/st-keep2.patch` (ST_KEEP 4 -> 2: the once-swept levels keep 2 runs a thread, 4
+# registers fewer; the counting kernel's 63 registers hold it at 8 workgroups an SM, and 56 would
+# give 9); `.b3` = main + `exp/margin0.patch` (no empty levels recorded on rebuilds, a measure);
+# `.b6` = main + `exp/subtree-clock.patch` (`stats` with KDTREE_ST_CLOCK=1). The same trees on
+# lavapipe (`stats` digests of suzanne and the teapot for each; st-fuse also the bunny and
+# tests/build_kernels.rs, tests/gpu_build.rs).
+# Build: `cargo build --release` for `.b0`; each patch in a worktree (`git worktree add /work/wt
+# HEAD`, `mkdir target; ln -s /work/main/target/shaderc-system target/`, `git apply
+# scripts/device/exp/X.patch`, `CARGO_TARGET_DIR=/work/tgt-dev cargo build --release`); `strip
+# -o kdtree-vk.bN`; `tar cJf .carry/bin.tar.xz kdtree-vk.b*`; copy common.sh, rows.py,
+# phases.py and this script into .carry.
+# Predictions: `.b1` the counting pass -8 to -15% (its level prefix was 16% of its cycles on the
+# H200, BENCHMARKS.md twenty-ninth session; the children's counts cost a little in the
+# decisions), the dragon's build -0.15 to -0.3 ms, the other scenes -2 to -5%; `.b2` the
+# counting pass -3 to -10% if the registers drop below 57 (`kernel-stats`), else within 1%;
+# `.b3` suzanne and the teapot -3 to -8%, the large scenes within 1%. The first series: if the
+# SM clock (sampled every 100 ms during the first process) sits below its later value while the
+# dragon's first series runs, the disturbance is the clocks.
+BUDGET=${BUDGET:-480}; source .carry/common.sh
+SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
+sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
+nvidia-smi --query-gpu=timestamp,clocks.sm,clocks.mem,utilization.gpu,power.draw --format=csv -lms 100 > $R/smi.csv 2>&1 &
+SMI=$!
+run 20 ./kdtree-vk.b0 bench $S/dragon_vrip_res2.obj.gz --no-cpu --no-anchors --repeat 5 > /dev/null 2>&1
+b() { run 90 ./kdtree-vk.$1 bench $sc --no-cpu ${ANCH---no-anchors} --repeat 10 --verify-size 16 \
+  --config balanced --config balanced,phase-ts --config balanced \
+  --json $R/st$1.$2.json > $R/st$1.$2.log 2>&1; echo "$1 rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save; }
+ANCH="" b b0 1
+b b1 2
+b b2 3
+for s in dragon_vrip sponza_dabrovic stanford-bunny; do
+  run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.b6 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
+for v in b0 b1 b2; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
+save
+b b3 4
+b b0 5
+b b1 6
+b b2 7
+kill $SMI 2>/dev/null
+save
+cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
+grep -E "^build_subtree" $R/kstats*.txt | cut -c1-170
+grep -H -E "clock" $R/clock.*.txt | cut -c1-200
+python3 phases.py $R
+# the SM clock during the first process (its first series is the dragon's)
+awk -F', ' 'NR > 1 && NR % 10 == 0 { print $1, $2, $4 }' $R/smi.csv | head -60

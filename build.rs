@@ -77,6 +77,11 @@ const SHARED: &[(&str, u32, &str)] = &[
     ),
     ("BUILD_FLAG_TEST_CUT", 2048, "test-hooks: the subtree kernels flag every subtree as cut short"),
     (
+        "BUILD_FLAG_RESUME",
+        4096,
+        "build_level_init continues a paused build: the next level's dispatches from the state",
+    ),
+    (
         "BUILD_FLAG_SUBTREE_BIG",
         1024,
         "the subtree pass takes nodes of up to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)",
@@ -92,7 +97,7 @@ const SHARED: &[(&str, u32, &str)] = &[
     (
         "BUILD_OVF_LEVELS",
         256,
-        "BuildState::overflow: nodes left after the last recorded level (re-run with the depth cap)",
+        "BuildState::overflow: the build paused before a level it did not record, or recorded without its bin pass",
     ),
     (
         "BUILD_OVF_SUBTREE_CUT",

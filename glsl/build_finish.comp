@@ -16,7 +16,7 @@ void main() {
     h.tri_count = pc.tri_count;
     h.max_depth = max(st.depth, st.subtree_depth);
     tree_header = h;
-    // nodes left for a level that was not recorded (Capacities::levels below the depth cap): the
-    // tree is unfinished, the host re-runs with every level (at the depth cap every node is a leaf)
+    // nodes left for a level that was not recorded (the build paused: build_level_end.glsl): the
+    // tree is unfinished, the host continues it (at the depth cap every node is a leaf)
     if (st.level_nodes > 0u) st.overflow |= BUILD_OVF_LEVELS;
 }

@@ -2,7 +2,8 @@
 // last (last_workgroup.glsl: after every other has read the counters it rewrites), so a level
 // needs no dispatch and barrier of its own for it: advances the counters to the next level from
 // the node scan's totals, checks every capacity (an overflow stops the build: all later levels get
-// zero work and the host re-runs with larger buffers), and writes the next level's
+// zero work and the host re-runs with larger buffers), pauses the build before a level the
+// submission did not record (the host continues it: record.rs), and writes the next level's
 // indirect-dispatch arguments. A level without nodes dispatches no workgroup and runs no
 // level_end, which would change nothing there (its counts stay 0, and so do its dispatches).
 // (Included after build_common.glsl.)
@@ -41,13 +42,17 @@ void level_end() {
     uint room = pc.cap_leaf_refs - leaf_refs - root_refs;
     if (tot.y > room || tot.z > room - tot.y) ov |= BUILD_OVF_LEAF_REFS;
     if (subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
-    // large nodes (bin slots emit handed out) on a level recorded without its bin pass
-    // (Capacities::bin_levels): the host re-runs with every bin pass; the next level is level
-    // depth + 1 where it has nodes
-    if (tot.x > 0u && large_counter > 0u && depth + 1u >= pc.bin_levels) ov |= BUILD_OVF_LEVELS;
     overflow |= ov;
-    st.overflow = overflow;
     bool ok = overflow == 0u;
+    // the next level (depth + 1, where it has nodes) not recorded, or recorded without its bin pass
+    // where it has large nodes (bin slots emit handed out; Capacities::bin_levels): the build
+    // pauses. This level's results stand and the state holds the next level's counts, but no
+    // later pass of this submission gets work (its levels, the subtree pass; subtree_end and
+    // finish see the flag), and the host continues from the next level (record.rs, BUILD_FLAG_RESUME)
+    bool unbinned = large_counter > 0u && depth + 1u >= pc.bin_levels;
+    bool pause = ok && tot.x > 0u && (depth + 1u >= pc.levels_end || unbinned);
+    if (pause) overflow |= BUILD_OVF_LEVELS;
+    st.overflow = overflow;
     if (ok) {
         total_nodes += tot.x;
         leaf_refs += tot.y;
@@ -64,7 +69,8 @@ void level_end() {
     st.level_nodes = next_nodes;
     st.level_refs = next_refs;
     // the subtree pass after the last level: one workgroup per root, and the scan over them
-    uint roots = ok ? subtrees : 0u;
+    bool go = ok && !pause;
+    uint roots = go ? subtrees : 0u;
     st.disp_subtree = dispatch_args(roots);
     st.disp_subtree_scan = dispatch_args((roots + SCAN_BLOCK - 1u) / SCAN_BLOCK);
     // bin slots emit handed out: the next level's large nodes
@@ -76,5 +82,6 @@ void level_end() {
     st.group_next = 0u;
     st.mid_nodes = next_mid;
     st.mid_next = 0u;
-    level_dispatches_of(next_nodes, next_refs, next_large, next_group, next_mid);
+    if (go) level_dispatches_of(next_nodes, next_refs, next_large, next_group, next_mid);
+    else level_dispatches_of(0u, 0u, 0u, 0u, 0u);
 }

@@ -1,8 +1,16 @@
 #version 460
-// build_level_init.comp (one thread): the root record, counters and dispatch arguments of level 0.
+// build_level_init.comp (one thread): the root record, counters and dispatch arguments of level 0;
+// with BUILD_FLAG_RESUME, the dispatch arguments of a paused build's next level.
 layout(local_size_x = 1) in;
 #include "build_common.glsl"
 void main() {
+    if ((pc.flags & BUILD_FLAG_RESUME) != 0u) {
+        // a paused build's continuation (build_level_end.glsl): the state holds the next level's
+        // counts and lists; its dispatches, which the pause left empty
+        st.overflow &= ~BUILD_OVF_LEVELS;
+        level_dispatches();
+        return;
+    }
     uint valid = scan_refs[pc.tri_count].x;
     st.valid_tris = valid;
     st.depth = 0u;

@@ -260,8 +260,8 @@ struct BuildPush {
     uint tiny_refs;       // nodes of at most this many refs (<= BUILD_TINY_MAX) split in one thread
     uint cap_subtrees;    // subtree roots the list holds
     uint mid_refs;        // nodes of at most this many refs (<= BUILD_MID_MAX) take build_split_mid
-    uint bin_levels;      // levels recorded with a bin pass: a large node past them flags BUILD_OVF_LEVELS
-    uint pad_p2;
+    uint bin_levels;      // levels recorded with a bin pass: a large node past them pauses the build
+    uint levels_end;      // the first level not recorded in this submission: nodes for it pause the build
 };
 
 #define KD_MAX_STEPS (1u << 22)

@@ -425,7 +425,7 @@ impl KdBuilder {
         let input =
             BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };
         let k = if out.addressed { self.k.addressed(ctx)? } else { &self.k };
-        record(ctx, k, c, &input, &out.b, &out.cap, &out.plan, out.levels, &out.ts)?;
+        record(ctx, k, c, &input, &out.b, &out.cap, &out.plan, out.levels, 0, &out.ts)?;
         ctx.compute_to_transfer(c);
         ctx.cmd_copy(c, &out.b.state, &out.status, std::mem::size_of::<BuildState>() as u64);
         ctx.transfer_to_host(c);

@@ -575,10 +575,11 @@ pub struct BuildPush {
     /// Nodes of at most this many references (at most `BUILD_MID_MAX`) take build_split_mid.
     pub mid_refs: u32,
     /// Levels recorded with a bin pass (`Capacities::bin_levels`): a large node on a later level
-    /// flags BUILD_OVF_LEVELS.
+    /// pauses the build (BUILD_OVF_LEVELS) before that level.
     pub bin_levels: u32,
-    /// Padding.
-    pub pad: [u32; 1],
+    /// The first level this submission does not record (`record`'s `levels`): nodes for it pause
+    /// the build (BUILD_OVF_LEVELS), which the host continues from there.
+    pub levels_end: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);

@@ -152,6 +152,9 @@ pub struct GpuBuildInfo {
     pub peak_bytes: u64,
     /// Re-runs after an overflow.
     pub retries: u32,
+    /// Submissions that continued the build after it paused (its tree deeper than the levels
+    /// recorded: `Capacities::levels`).
+    pub continuations: u32,
     /// Whether the build's arrays were reached through buffer device addresses (some exceeded
     /// maxStorageBufferRange).
     pub addressed: bool,
@@ -220,6 +223,7 @@ impl Gpu {
                     level_stats: g.level_stats.clone(),
                     peak_bytes: g.peak_bytes,
                     retries: g.retries,
+                    continuations: g.continuations,
                     addressed: g.addressed,
                     phases: g.times.clone(),
                 };

@@ -638,6 +638,7 @@ fn run() -> Result<i32> {
                     v["level_stats"] = json!(info.level_stats);
                     v["gpu_memory_bytes"] = json!(info.peak_bytes);
                     v["retries"] = json!(info.retries);
+                    v["continuations"] = json!(info.continuations);
                     v["addressed"] = json!(info.addressed);
                 }
                 println!("{v}");
@@ -684,12 +685,17 @@ fn run() -> Result<i32> {
                         ph.subtree_place_ms
                     );
                     println!(
-                        "  levels    {}   GPU memory {:.1} MiB{}{}",
+                        "  levels    {}   GPU memory {:.1} MiB{}{}{}",
                         info.levels,
                         info.peak_bytes as f64 / (1 << 20) as f64,
                         if info.addressed { ", arrays through buffer device addresses" } else { "" },
                         if info.retries > 0 {
                             format!(", {} re-runs after overflows", info.retries)
+                        } else {
+                            String::new()
+                        },
+                        if info.continuations > 0 {
+                            format!(", continued {} times", info.continuations)
                         } else {
                             String::new()
                         }

@@ -92,7 +92,7 @@ fn layout_probe() {
             cap_subtrees: 101,
             mid_refs: 102,
             bin_levels: 103,
-            pad: [104],
+            levels_end: 104,
         },
         bstate: {
             let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();

@@ -684,10 +684,14 @@ fn coarse_timestamps_time_the_same_build() {
 #[test]
 fn rebuilds_record_only_the_levels_the_last_tree_used() {
     // Capacities::levels: a rebuild with the capacities a build returned records the levels its
-    // tree used plus LEVEL_MARGIN, and gives the same tree without a re-run; capacities with too
-    // few levels flag it on the GPU and re-run with the depth cap, again the same tree
+    // tree used plus LEVEL_MARGIN, and gives the same tree without a re-run; with too few levels
+    // (or bin passes) recorded the build pauses on the GPU before the first level it lacks, and a
+    // second submission continues it from there with the depth cap: again the same tree, without
+    // a re-run
     let Some(g) = gpu() else { return };
-    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities, LEVEL_MARGIN};
+    use kdtree_vk::kernels::build::{
+        build_mesh, build_mesh_with_capacities, Capacities, CONTINUE_LEVELS, LEVEL_MARGIN,
+    };
     for name in ["CornellBox-Original.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"] {
         let m = scene(name);
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
@@ -703,24 +707,33 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             let b = |cap| build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, cap).unwrap();
             let (got, again) = b(first.capacities);
             assert_eq!((again.retries, again.times.recorded_levels), (0, first.capacities.levels), "{what}");
+            let ran = (first.continuations, again.continuations);
+            assert_eq!(ran, (0, 0), "{what}: a build with the levels it needs continued");
             assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the rebuild's tree differs");
             if subtrees == SubtreePass::Always && name.starts_with("Cornell") {
                 // the subtree pass takes the 34-triangle root: one level of the depth cap's 15
                 assert!(used == 1 && full > used + LEVEL_MARGIN, "{what}: {used} of {full} levels used");
             }
-            // a large node past the bin passes recorded: flagged, re-run with all of them
+            // a large node past the bin passes recorded: paused before its level, continued with
+            // every bin pass
             if binned > 1 {
                 let (got, short) = b(Capacities { bin_levels: 1, ..first.capacities });
-                assert_eq!(short.retries, 1, "{what}: a large node on level 1 without its bin pass");
-                assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the re-run's tree differs");
+                let ran = (short.retries, short.continuations);
+                assert_eq!(ran, (0, 1), "{what}: a large node on level 1 without its bin pass");
+                assert!(short.times.continue_ms > 0.0, "{what}: {:?}", short.times);
+                assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the continued tree differs");
             }
-            let few = Capacities { levels: 1, ..first.capacities };
-            let (got, short) = b(few);
-            // (one level is enough where the subtree pass takes the root)
-            let want_levels = if used > 1 { full } else { 1 };
-            assert_eq!(short.times.recorded_levels, want_levels, "{what}: the re-run should record every level");
-            assert_eq!(short.retries, u32::from(used > 1), "{what}: re-runs from one level");
-            assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the re-run's tree differs");
+            // every number of levels short of the tree's: paused there, the rest continued
+            for levels in [1, used / 2, used - 1].into_iter().filter(|&l| l >= 1) {
+                let (got, short) = b(Capacities { levels, ..first.capacities });
+                // (one level is enough where the subtree pass takes the root)
+                let continuations = (used - levels).div_ceil(CONTINUE_LEVELS);
+                let ran = (short.retries, short.continuations, short.times.recorded_levels);
+                assert_eq!(ran, (0, continuations, levels), "{what}: {levels} of {used} levels recorded");
+                assert_eq!(short.depth, again.depth, "{what}: {levels} levels recorded");
+                let what = format!("{what}, {levels} levels recorded");
+                assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the continued tree differs");
+            }
         }
     }
 }

@@ -22,18 +22,21 @@ pub struct Capacities {
     /// Levels recorded: at first the depth cap + 1 (`Plan::levels`, the most a tree can use). The
     /// capacities a build returns (`GpuTree::capacities`) hold the levels its tree used plus
     /// `LEVEL_MARGIN`, so that a caller rebuilding the same scene records no empty levels (each
-    /// costs its dispatches and barriers); a tree that needs more flags it and the build re-runs
-    /// with the depth cap. Never more than the depth cap + 1, never fewer than 1.
+    /// costs its dispatches and barriers); a tree that needs more pauses on the GPU before the
+    /// first level not recorded, and the build driver continues it in another submission
+    /// (`GpuTree::continuations`; an embedded build reports `BuildStatus::levels_short`). Never
+    /// more than the depth cap + 1, never fewer than 1.
     pub levels: u32,
     /// Levels recorded with a bin pass (the first ones; at least 1): at first all of them; in the
     /// capacities a build returns, those up to the last level its tree had large (binned) nodes
-    /// on, plus `LEVEL_MARGIN`. A large node on a later level flags it and the build re-runs with
-    /// every bin pass.
+    /// on, plus `LEVEL_MARGIN`. A large node on a later level pauses the build before that level,
+    /// as for `levels`.
     pub bin_levels: u32,
 }
 
 /// Levels kept beyond those the last build used (`Capacities::levels`): room for a deforming
-/// mesh's tree to grow by this much before a rebuild re-runs.
+/// mesh's tree to grow by this much before a rebuild pauses (the driver then continues it in a
+/// second submission, an embedded build reports `levels_short`).
 pub const LEVEL_MARGIN: u32 = 2;
 
 impl Capacities {

@@ -39,6 +39,9 @@ pub struct GpuTree {
     pub peak_bytes: u64,
     /// how many times the build re-ran after an overflow
     pub retries: u32,
+    /// submissions that continued the (last) run after it paused before a level it had not
+    /// recorded, or recorded without its bin pass (`Capacities::levels`, `CONTINUE_LEVELS`)
+    pub continuations: u32,
     /// the capacities of the run that succeeded
     pub capacities: Capacities,
     /// the mesh the tree was built over, as uploaded for the build (None: the caller's buffers)
@@ -73,6 +76,11 @@ impl GpuTree {
         self.node_bytes() + self.ref_count as u64 * 4 + self.leaf_tris.as_ref().map_or(0, |t| t.size)
     }
 }
+
+/// Levels each submission that continues a paused build records (`GpuTree::continuations`): a
+/// deforming mesh's tree deepens by a level or two between rebuilds; each submission more costs a
+/// wait on the host, each level more its dispatches and barriers.
+pub const CONTINUE_LEVELS: u32 = 4;
 
 /// Builds a kd-tree on the GPU from geometry already there. Re-runs with larger buffers on overflow.
 pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, plan: &Plan) -> Result<GpuTree> {
@@ -110,8 +118,35 @@ pub fn build_with_capacities(
         let nts = timestamp_count(levels, plan.tuning.phase_timestamps);
         let ts = Timestamps::new(ctx, nts)?;
         let (workgroup_sizes, split_kernels) =
-            ctx.submit("GPU build", |cmd| record(ctx, kk, cmd, input, &b, &cap, &plan, levels, &ts))?;
-        let st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
+            ctx.submit("GPU build", |cmd| record(ctx, kk, cmd, input, &b, &cap, &plan, levels, 0, &ts))?;
+        let mut st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
+        let mut continue_ms = 0.0;
+        let mut continuations = 0;
+        while st.overflow == BUILD_OVF_LEVELS && st.level_nodes > 0 && st.depth < full {
+            // the tree goes deeper than the levels recorded (a deforming mesh's rebuild with the
+            // last tree's levels), or has large nodes on a level recorded without its bin pass:
+            // the build paused before level st.depth with every buffer intact, and another
+            // submission goes on from there to the levels first recorded or CONTINUE_LEVELS more,
+            // each with its bin pass (its timestamps the total only), where a re-run would build
+            // the levels before it again
+            let mut rest = plan;
+            rest.tuning.phase_timestamps = false;
+            let end = (st.depth + CONTINUE_LEVELS).max(levels).min(full);
+            let cap_rest = Capacities { levels: end, bin_levels: end, ..cap };
+            let ts_rest = Timestamps::new(ctx, timestamp_count(end, false))?;
+            ctx.submit("GPU build (continued)", |cmd| {
+                record(ctx, kk, cmd, input, &b, &cap_rest, &rest, end, st.depth, &ts_rest)
+            })?;
+            let from = st.depth;
+            st = ctx.read::<BuildState>(&b.state, 1)?[0];
+            continue_ms += ts_rest.read_ms(timestamp_count(end, false))?[1];
+            continuations += 1;
+            if st.overflow == BUILD_OVF_LEVELS && st.depth <= from {
+                // (paused again where it was: never seen, but a loop here must end) the re-run
+                // below records every level from the start
+                break;
+            }
+        }
         if std::env::var("KDTREE_DEBUG_BUILD").is_ok() {
             eprintln!(
                 "build state: overflow {} depth {} subtree depth {} nodes {} leaf refs {} valid {} subtrees {} \
@@ -153,7 +188,7 @@ pub fn build_with_capacities(
         if st.overflow != 0 {
             // what a caller waits for: the GPU time of the attempts that overflowed counts in the
             // build's (`PhaseTimes::rerun_ms`)
-            rerun_ms += ts.read_ms(nts)?[nts as usize - 1];
+            rerun_ms += ts.read_ms(nts)?[nts as usize - 1] + continue_ms;
             // grow what overflowed and run again
             let grow = |x: u32| x.saturating_mul(2);
             if st.overflow & (BUILD_OVF_REFS | BUILD_OVF_LEAF_REFS) != 0 {
@@ -183,7 +218,8 @@ pub fn build_with_capacities(
         }
         let mut times = phase_times(&ts.read_ms(nts)?, levels, st.depth, plan.tuning.phase_timestamps);
         times.rerun_ms = rerun_ms;
-        times.total_ms += rerun_ms;
+        times.continue_ms = continue_ms;
+        times.total_ms += rerun_ms + continue_ms;
         let leaf_tris = leaf_triangles(ctx, k, input, &b.tree, &b.leaf_refs, st.leaf_refs, &mut times)?;
         let peak_bytes = b.bytes + leaf_tris.as_ref().map_or(0, |t| t.size);
         let level_stats = st
@@ -205,6 +241,7 @@ pub fn build_with_capacities(
             level_stats,
             peak_bytes,
             retries,
+            continuations,
             // the levels this tree used and a margin, for the next build of this scene
             capacities: cap.fitted(&st, full),
             lookback_tiles: st.scan_ticket,

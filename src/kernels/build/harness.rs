@@ -299,7 +299,15 @@ impl passes::LevelInput<'_> {
         let input =
             BuildInput { verts: &verts, indices: &idx, vertex_count: mesh.positions.len() as u32, tri_count: n };
         let maxx = self.max_groups_x.unwrap_or(ctx.max_workgroup_count_x());
-        let mut push = super::record::push_constants(ctx, &plan, &cap, n, input.vertex_count, self.max_depth + 1);
+        let mut push = super::record::push_constants(
+            ctx,
+            &plan,
+            &cap,
+            n,
+            input.vertex_count,
+            self.max_depth + 1,
+            self.max_depth + 1,
+        );
         push.max_groups_x = maxx;
         let mut st = initial_state();
         st.level_nodes = l;

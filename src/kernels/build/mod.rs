@@ -6,7 +6,8 @@
 //! * `capacity`: buffer capacities, the buffers, the device-limit check;
 //! * `pipelines`: every kernel and shader variant;
 //! * `record`: the passes of a build into one command buffer (the level recorder);
-//! * `driver`: limits, memory, submit, read the state, grow and re-run on overflow; read-back;
+//! * `driver`: limits, memory, submit, read the state, grow and re-run on overflow, continue a
+//!   paused build; read-back;
 //! * `timing`: timestamps to per-phase and per-level ms;
 //! * `harness` (feature `test-hooks`): single passes and one level, for the tests against the CPU
 //!   twins.
@@ -20,7 +21,9 @@
 //! Counts never leave the GPU: every per-level dispatch is `vkCmdDispatchIndirect` from arguments the
 //! previous level wrote, so a level with no work costs a few empty dispatches. Buffers are sized ahead
 //! from the triangle count; on overflow the GPU stops writing and flags it, and the driver re-runs
-//! with larger buffers. Degenerate (zero-area) triangles are dropped before level 0.
+//! with larger buffers. A tree deeper than the levels recorded pauses before the first level
+//! missing, and the driver continues it from there in another submission. Degenerate (zero-area)
+//! triangles are dropped before level 0.
 //!
 //! Entry: vertex and index buffers readable by compute shaders. Exit: `tree` (header + nodes) and
 //! `leaf_refs` written and visible to compute reads (the ray cast binds them directly).
@@ -37,7 +40,7 @@ mod tuning;
 pub use capacity::{Capacities, LEVEL_MARGIN};
 pub use driver::{
     build_mesh, build_mesh_on_gpu, build_mesh_with_capacities, build_on_gpu, build_with_capacities, read_tree,
-    read_tree_buffers, GpuTree,
+    read_tree_buffers, GpuTree, CONTINUE_LEVELS,
 };
 #[cfg(feature = "test-hooks")]
 pub use harness::{passes, LevelOutputs};

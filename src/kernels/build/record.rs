@@ -19,12 +19,15 @@
 //!    arguments), so that takes no dispatch and barrier of its own. Barrier.
 //!
 //! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles, compact and
-//! level_init (one barrier after both). After them, with the subtree pass: subtree count (beside
-//! it, with `Tuning::subtree_big`, the big roots' count), a scan of the roots, subtree_end,
-//! the kept subtrees' copy (build_subtree_kept) beside the write pass of those not kept (and the
-//! big roots' write pass; no workgroups where every subtree was kept); with `Tuning::treelets` the treelet order
-//! (build_treelet.glsl: init, a scan of the clusters, write, copy); then finish (the header). With
-//! `Tuning::phase_timestamps` a timestamp follows each level pass.
+//! level_init (one barrier after both); in a submission that continues a paused build (a level's
+//! end found its children on a level not recorded, or large nodes on one recorded without its bin
+//! pass), level_init's resume instead (the paused level's dispatches). After them, with the
+//! subtree pass: subtree count (beside it, with `Tuning::subtree_big`, the big roots' count), a
+//! scan of the roots, subtree_end, the kept subtrees' copy (build_subtree_kept) beside the write
+//! pass of those not kept (and the big roots' write pass; no workgroups where every subtree was
+//! kept); with `Tuning::treelets` the treelet order (build_treelet.glsl: init, a scan of the
+//! clusters, write, copy); then finish (the header). With `Tuning::phase_timestamps` a timestamp
+//! follows each level pass.
 //!
 //! The level test harness (test-hooks, `harness.rs`) records the same passes through `Level`, one
 //! submission per pass, reading back what each wrote.
@@ -55,7 +58,8 @@ pub(crate) fn initial_state() -> BuildState {
     s
 }
 
-/// The push constants of a build of `n` triangles over `vertex_count` vertices.
+/// The push constants of a build of `n` triangles over `vertex_count` vertices with the depth cap
+/// `levels - 1`, whose submission records the levels before `levels_end`.
 pub(crate) fn push_constants(
     ctx: &Context,
     plan: &Plan,
@@ -63,6 +67,7 @@ pub(crate) fn push_constants(
     n: u32,
     vertex_count: u32,
     levels: u32,
+    levels_end: u32,
 ) -> BuildPush {
     let c = &plan.params.costs;
     BuildPush {
@@ -86,7 +91,7 @@ pub(crate) fn push_constants(
         mid_refs: plan.mid_refs(),
         // (level 0 always: the end of each level checks the levels after it)
         bin_levels: if plan.no_zero_skip { levels } else { cap.bin_levels.clamp(1, levels) },
-        pad: [0; 1],
+        levels_end,
     }
 }
 
@@ -284,9 +289,13 @@ impl Level<'_> {
     }
 }
 
-/// Records the whole build into `cmd`. `ts` gets `timestamp_count(levels, ..)` timestamps. Returns the
-/// workgroup sizes it recorded with (group split, mid split, subtree pass (0: none), tiny split) and
-/// the names of the group and mid split kernels.
+/// Records the build into `cmd`: levels `from` to `levels - 1`, then the subtree pass and the
+/// header. `from` 0 is a whole build; a later `from` continues one that paused before level
+/// `from` (BUILD_OVF_LEVELS with nodes left: build_level_end.glsl) from the state and buffers it
+/// left. `ts` gets `timestamp_count(levels, ..)` timestamps (a continuation's phase timestamps
+/// of the levels before `from` are not written: record it without them). Returns the workgroup
+/// sizes it recorded with (group split, mid split, subtree pass (0: none), tiny split) and the
+/// names of the group and mid split kernels.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(
     ctx: &Context,
@@ -297,34 +306,43 @@ pub(crate) fn record(
     cap: &Capacities,
     plan: &Plan,
     levels: u32,
+    from: u32,
     ts: &Timestamps,
 ) -> Result<([u32; 4], [&'static str; 2])> {
     let n = input.tri_count;
     let chosen = k.choose(ctx, plan)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
-    let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n));
+    let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n), levels);
     let level = Level { ctx, k, chosen: &chosen, plan, state: &b.state, push, light: Default::default() };
     let s0 = b.set(input.verts, input.indices, 0);
-    ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
-    ctx.cmd_fill(cmd, &b.bins, 0);
-    // (also without the look-back: the level's end reads the ticket and stall flag kept there;
-    // the block sums' last cell is scan pass 1's last-workgroup count)
-    ctx.cmd_fill(cmd, &b.scan_tiles, 0);
-    ctx.cmd_fill(cmd, &b.block_sums, 0);
-    ctx.transfer_to_compute(cmd);
+    if from == 0 {
+        ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
+        ctx.cmd_fill(cmd, &b.bins, 0);
+        // (also without the look-back: the level's end reads the ticket and stall flag kept there;
+        // the block sums' last cell is scan pass 1's last-workgroup count)
+        ctx.cmd_fill(cmd, &b.scan_tiles, 0);
+        ctx.cmd_fill(cmd, &b.block_sums, 0);
+        ctx.transfer_to_compute(cmd);
+    }
     ts.reset(cmd);
     ts.write(cmd, 0);
-    // before the levels: bounds and the zero-area test, a scan of the valid triangles, compaction
-    let t = n as u64;
-    let p_tri = level.scan_push(BuildPush { n_source: 2, ..push }, n);
-    level.direct(cmd, &k.prep, &s0, &push, t, true);
-    let tri_scan_threads = t.div_ceil(BUILD_SCAN_BLOCK as u64) * 256;
-    level.direct(cmd, &k.scan2[0], &s0, &p_tri, tri_scan_threads, true);
-    level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(tri_scan_threads));
-    // compact and level_init both read the scan and write disjoint buffers (level_init reads no
-    // reference): one barrier after both
-    level.direct(cmd, &k.compact, &s0, &push, t, false);
-    level.direct(cmd, &k.level_init, &s0, &push, 1, true);
+    if from == 0 {
+        // before the levels: bounds and the zero-area test, a scan of the valid triangles, compaction
+        let t = n as u64;
+        let p_tri = level.scan_push(BuildPush { n_source: 2, ..push }, n);
+        level.direct(cmd, &k.prep, &s0, &push, t, true);
+        let tri_scan_threads = t.div_ceil(BUILD_SCAN_BLOCK as u64) * 256;
+        level.direct(cmd, &k.scan2[0], &s0, &p_tri, tri_scan_threads, true);
+        level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(tri_scan_threads));
+        // compact and level_init both read the scan and write disjoint buffers (level_init reads no
+        // reference): one barrier after both
+        level.direct(cmd, &k.compact, &s0, &push, t, false);
+        level.direct(cmd, &k.level_init, &s0, &push, 1, true);
+    } else {
+        // the paused level's dispatches, which its end left empty (and the pause flag cleared)
+        let resume = BuildPush { flags: push.flags | BUILD_FLAG_RESUME, ..push };
+        level.direct(cmd, &k.level_init, &s0, &resume, 1, true);
+    }
     let phases = plan.tuning.phase_timestamps;
     let mark = |i: u32| {
         if phases {
@@ -332,7 +350,7 @@ pub(crate) fn record(
         }
     };
     mark(1);
-    for l in 0..levels {
+    for l in from..levels {
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
             // past the last level the previous tree had large nodes on, no bin pass (its dispatch

@@ -72,10 +72,13 @@ pub struct PhaseTimes {
     /// Per-phase sums.
     #[cfg_attr(feature = "serde", serde(flatten))]
     pub phases: PhaseMs,
-    /// Total GPU ms, `rerun_ms` included.
+    /// Total GPU ms, `rerun_ms` and `continue_ms` included.
     pub total_ms: f64,
     /// GPU ms of the attempts that overflowed a capacity and ran again larger (`GpuTree::retries`).
     pub rerun_ms: f64,
+    /// GPU ms of the submissions that continued a paused build (`GpuTree::continuations`; the
+    /// phases are the first submission's).
+    pub continue_ms: f64,
     /// per level with nodes: (bin, split, classify, scan, scatter) ms
     pub levels: Vec<[f64; 5]>,
     /// Levels recorded (the deepest possible, `max_depth + 1`); those past the last with nodes

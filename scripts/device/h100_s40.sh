@@ -1,14 +1,17 @@
 #!/bin/bash
 # Ready for the next session (not yet run; about 8 minutes, the second round cut where time runs
 # out): issue 19, the subtree counting pass and the dragon's disturbed first series.
-# `.b0` = main (68a7ba9: the twenty-ninth session's shipped code); `.b1` = main +
+# `.b0` = main (the thirtieth session's: 68a7ba9's kernels, and 3380e1c's paused builds, which
+# change nothing for a rebuild that fits its levels); `.b1` = main +
 # `git apply scripts/device/exp/st-fuse.patch` (the counting pass's level prefix fused into the
 # previous level's decisions: each split's children's candidate counts computed where the
 # children are made, one scan of two values for the leaf references, children and candidates,
 # so a level takes 4 barriers where it took 6 and no pass over the frontier of its own); `.b2` =
 # main + `exp/st-keep2.patch` (ST_KEEP 4 -> 2: the once-swept levels keep 2 runs a thread, 4
 # registers fewer; the counting kernel's 63 registers hold it at 8 workgroups an SM, and 56 would
-# give 9); `.b3` = main + `exp/margin0.patch` (no empty levels recorded on rebuilds, a measure);
+# give 9); `.b3` = main + `exp/margin0.patch` (no empty levels recorded on rebuilds; since
+# 3380e1c a deeper tree continues in a second submission instead of re-running, so a candidate
+# to ship for the driver's rebuilds);
 # `.b6` = main + `exp/subtree-clock.patch` (`stats` with KDTREE_ST_CLOCK=1). The same trees on
 # lavapipe (`stats` digests of suzanne and the teapot for each; st-fuse also the bunny and
 # tests/build_kernels.rs, tests/gpu_build.rs).

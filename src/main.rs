@@ -779,6 +779,9 @@ fn run() -> Result<i32> {
                     .progress_chars("=> "),
             );
             let no_view = View { width: None, height: None, eye: None, target: None, up: None, fov: None };
+            if let Some(mib) = std::env::var("KDTREE_PREWARM_MB").ok().and_then(|v| v.parse().ok()) {
+                kdtree_vk::bench::prewarm(&g.ctx, mib)?;
+            }
             for s in &scenes {
                 let short = short_name(s);
                 let mut first = true;

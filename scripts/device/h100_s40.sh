@@ -26,7 +26,9 @@
 # counting pass -3 to -10% if the registers drop below 57 (`kernel-stats`), else within 1%;
 # `.b3` suzanne and the teapot -3 to -8%, the large scenes within 1%. The first series: if the
 # SM clock (sampled every 100 ms during the first process) sits below its later value while the
-# dragon's first series runs, the disturbance is the clocks.
+# dragon's first series runs, the disturbance is the clocks; if the process that allocated and
+# freed 4 GiB first (`pw4096`) has a first series as fast as its second and the one that did not
+# (`pw0`) not, it is the driver's fresh allocations (every build allocates its own buffers).
 BUDGET=${BUDGET:-480}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
@@ -37,6 +39,13 @@ b() { run 90 ./kdtree-vk.$1 bench $sc --no-cpu ${ANCH---no-anchors} --repeat 10 
   --config balanced --config balanced,phase-ts --config balanced \
   --json $R/st$1.$2.json > $R/st$1.$2.log 2>&1; echo "$1 rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save; }
 ANCH="" b b0 1
+# the first series and fresh allocations: the dragon alone in a process that first allocates,
+# writes and frees 4 GiB (bench's KDTREE_PREWARM_MB), then in one that does not
+pw() { run 40 env KDTREE_PREWARM_MB=$1 ./kdtree-vk.b0 bench $S/dragon_vrip.obj.gz --no-cpu --no-anchors \
+  --repeat 10 --verify-size 16 --config balanced --config balanced --json $R/pw$1.json > $R/pw$1.log 2>&1
+  echo "pw$1 rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save; }
+pw 4096
+pw 0
 b b1 2
 b b2 3
 for s in dragon_vrip sponza_dabrovic stanford-bunny; do
@@ -53,5 +62,6 @@ cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 grep -E "^build_subtree" $R/kstats*.txt | cut -c1-170
 grep -H -E "clock" $R/clock.*.txt | cut -c1-200
 python3 phases.py $R
+python3 rows.py pw4096=$R/pw4096.json pw0=$R/pw0.json
 # the SM clock during the first process (its first series is the dragon's)
 awk -F', ' 'NR > 1 && NR % 10 == 0 { print $1, $2, $4 }' $R/smi.csv | head -60

@@ -358,6 +358,24 @@ fn warm_up(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<()> {
 /// Least wall time of warm-up per timed series.
 pub const WARMUP_SECONDS: f64 = 0.5;
 
+/// The bench ablation `KDTREE_PREWARM_MB=N` (called before the first scene): N MiB of device
+/// memory allocated, written and freed, so that the first scene's builds allocate from memory the
+/// process has held before. The first series of a process (the dragon's, in every device run since
+/// the twenty-third session) runs slower than the same process's later series; the driver may be
+/// clearing or mapping fresh allocations, of which every build makes its own (BENCHMARKS.md,
+/// thirtieth session: a question for the device).
+pub fn prewarm(ctx: &crate::vk::Context, mib: u64) -> Result<()> {
+    let piece = ctx.max_storage_buffer_range().min(256 << 20);
+    let pieces = (mib << 20).div_ceil(piece);
+    let bufs: Vec<Buffer> = (0..pieces)
+        .map(|_| Buffer::new(ctx, "prewarm", piece, crate::vk::BufferUsage::Storage))
+        .collect::<Result<_>>()?;
+    ctx.submit("prewarm", |cmd| {
+        bufs.iter().for_each(|b| ctx.cmd_fill(cmd, b, 0));
+        Ok(())
+    })
+}
+
 /// The bench ablation `KDTREE_TRACE_WARM=1`: each timed trace follows an untimed trace of the same
 /// rays (ours and the driver's alike), so it finds the tree, the rays and the hits in the caches
 /// the previous kind's trace (a buffer of 2M rays is larger than the H100's 50 MB L2) would have

@@ -33,6 +33,9 @@ pub struct FrameTimes {
     pub trace_ms: f64,
     /// Total GPU ms.
     pub total_ms: f64,
+    /// Whether the frame's build paused (its tree deeper than the levels recorded) and was
+    /// continued (`KdBuilder::record_continuation`), its cast done again.
+    pub continued: bool,
 }
 
 /// Deforms, rebuilds and casts a mesh every frame, reusing all its buffers.
@@ -90,6 +93,46 @@ impl Animator {
         0.8 * (i as f32 * 0.15).sin()
     }
 
+    /// After a frame whose build paused (`levels_short`): the rest of the build and the cast, in
+    /// one submission (another where the tree goes deeper than a continuation's levels). Returns
+    /// the continuations' build ms and the last cast's ms; None where one overflowed or stalled
+    /// (never seen: the caller builds the frame again).
+    fn continue_frame(&mut self, g: &Gpu, cam: &Camera) -> Result<Option<(f64, f64)>> {
+        let ctx = &g.ctx;
+        let mut build_ms = 0.0;
+        loop {
+            ctx.submit("animation frame (continued)", |cmd| {
+                self.ts.reset(cmd);
+                self.ts.write(cmd, 0);
+                self.ts.write(cmd, 1);
+                // SAFETY: `cmd` is this submission's command buffer on the builder's device; the
+                // paused build's submission was waited for, and `out` is ours alone
+                unsafe { self.builder.record_continuation(cmd.0, &mut self.out)? };
+                self.ts.write(cmd, 2);
+                let s = SceneRefs {
+                    tree: self.out.tree(),
+                    refs: self.out.leaf_refs(),
+                    verts: self.out.vertices(),
+                    indices: self.out.indices(),
+                    leaf_tris: None,
+                    wide: None,
+                };
+                self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
+                self.ts.write(cmd, 3);
+                Ok(())
+            })?;
+            let t = self.ts.read_ms(4)?;
+            build_ms += t[2] - t[1];
+            let st = self.out.status(ctx)?;
+            if st.overflow || st.scan_stalled {
+                return Ok(None);
+            }
+            if !st.levels_short {
+                return Ok(Some((build_ms, t[3] - t[2])));
+            }
+        }
+    }
+
     /// Deforms, rebuilds and casts frame `i` in one submission.
     pub fn frame(&mut self, g: &Gpu, i: u32, cam: &Camera, read_image: bool) -> Result<(FrameTimes, RenderOutput)> {
         let ctx = &g.ctx;
@@ -135,17 +178,33 @@ impl Animator {
             self.out = self.builder.grown(&self.out)?;
             return self.frame(g, i, cam, read_image);
         }
+        let mut t = self.ts.read_ms(4)?;
+        let continued = st.levels_short;
         if st.levels_short {
-            // this frame's tree is deeper than the last one's by more than the margin: redo it
-            // with every level (the next frame fits to this one again)
-            self.out.all_levels();
-            return self.frame(g, i, cam, read_image);
+            // this frame's tree is deeper than the last one's by more than the margin: its build
+            // paused before the first level it lacks; the rest of it, and the frame's cast again
+            // on the finished tree (the next frame fits to this one)
+            let Some((more_build, trace)) = self.continue_frame(g, cam)? else {
+                self.out.all_levels();
+                return self.frame(g, i, cam, read_image);
+            };
+            // (the frame's times: its deformation, both parts of its build, the casts of both)
+            let build = t[2] - t[1] + more_build;
+            t = vec![t[0], t[1], t[1] + build, t[3] + more_build + trace];
         }
         // the next frame records the levels and bin passes this frame's tree used (and a margin)
         self.out.fit_levels(ctx)?;
-        let t = self.ts.read_ms(4)?;
         let img = self.renderer.finish(ctx, read_image)?;
-        Ok((FrameTimes { deform_ms: t[1], build_ms: t[2] - t[1], trace_ms: t[3] - t[2], total_ms: t[3] }, img))
+        let times =
+            FrameTimes { deform_ms: t[1], build_ms: t[2] - t[1], trace_ms: t[3] - t[2], total_ms: t[3], continued };
+        Ok((times, img))
+    }
+
+    /// Test hook: the next frame's build records only `levels` levels and bin passes (it then
+    /// pauses and continues where its tree needs more).
+    #[cfg(feature = "test-hooks")]
+    pub fn shorten_levels(&mut self, levels: u32) {
+        self.out.shorten_levels(levels);
     }
 
     /// The current (moved) vertices, for checking a frame against the brute force.

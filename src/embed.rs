@@ -36,7 +36,7 @@ use crate::gpu_types::*;
 use crate::kernels::build::expert::{Plan, Tuning};
 use crate::kernels::build::{
     check_limits, phase_times, record, timestamp_count, Buffers, BuildInput, BuildKernels, BuildParams, Capacities,
-    PhaseTimes,
+    PhaseTimes, CONTINUE_LEVELS,
 };
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
@@ -118,7 +118,9 @@ pub struct BuildStatus {
     /// `KdBuilder::without_lookback`
     pub scan_stalled: bool,
     /// after `BuildOutputs::fit_levels`: the tree needed a level or a bin pass that was not
-    /// recorded; it is incomplete: `BuildOutputs::all_levels`, then rebuild (no allocation)
+    /// recorded, and the build paused before it; the tree is incomplete: `KdBuilder::
+    /// record_continuation` builds the rest, or `BuildOutputs::all_levels` and a rebuild (no
+    /// allocation either way)
     pub levels_short: bool,
 }
 
@@ -148,6 +150,11 @@ pub struct BuildOutputs {
     addressed: bool,
     status: Buffer,
     ts: Timestamps,
+    /// the vertex and triangle counts of the last build recorded (`record_continuation` goes on
+    /// with them)
+    last: Option<(u32, u32)>,
+    /// the levels a continuation recorded last (its timestamps: the total alone), None after a build
+    continued: Option<u32>,
 }
 
 impl BuildOutputs {
@@ -218,6 +225,14 @@ impl BuildOutputs {
         self.cap.bin_levels = self.levels;
     }
 
+    /// Test hook: the next builds record `levels` levels and as many bin passes (at least 1,
+    /// at most the depth cap's).
+    #[cfg(feature = "test-hooks")]
+    pub fn shorten_levels(&mut self, levels: u32) {
+        self.levels = levels.clamp(1, self.plan.levels(self.max_triangles));
+        self.cap.bin_levels = self.levels;
+    }
+
     /// Levels the next build records.
     pub fn recorded_levels(&self) -> u32 {
         self.levels
@@ -229,6 +244,11 @@ impl BuildOutputs {
     /// `Error::Vulkan` if the timestamp queries cannot be read.
     pub fn times(&self, ctx: &Context) -> Result<PhaseTimes> {
         let st = self.status(ctx)?;
+        if let Some(levels) = self.continued {
+            // (a continuation writes the start and end alone: KdBuilder::record_continuation)
+            let t = phase_times(&self.ts.read_ms(timestamp_count(levels, false))?, levels, st.depth, false);
+            return Ok(PhaseTimes { continue_ms: t.total_ms, ..t });
+        }
         let phases = self.plan.tuning.phase_timestamps;
         Ok(phase_times(&self.ts.read_ms(timestamp_count(self.levels, phases))?, self.levels, st.depth, phases))
     }
@@ -354,6 +374,8 @@ impl KdBuilder {
                 BufferUsage::Readback,
             )?,
             ts: Timestamps::new(ctx, timestamp_count(levels, plan.tuning.phase_timestamps))?,
+            last: None,
+            continued: None,
         })
     }
 
@@ -426,9 +448,61 @@ impl KdBuilder {
             BuildInput { verts: &out.verts, indices: &out.indices, vertex_count: v.count, tri_count: inputs.triangles };
         let k = if out.addressed { self.k.addressed(ctx)? } else { &self.k };
         record(ctx, k, c, &input, &out.b, &out.cap, &out.plan, out.levels, 0, &out.ts)?;
+        Self::copy_status(ctx, c, out);
+        (out.last, out.continued) = (Some((v.count, inputs.triangles)), None);
+        Ok(())
+    }
+
+    /// Records into `cmd` the rest of the last build recorded into `out`, after its `status`
+    /// said `levels_short` (and nothing else): the levels from the one it paused before, each
+    /// with its bin pass (`CONTINUE_LEVELS` of them at least, and as far as the build recorded),
+    /// then the subtree pass and the header, from the state and buffers it left in `out` (the
+    /// geometry it gathered: no input is read). The tree a build of every level gives, without
+    /// its first levels built again. `status` then tells as after a build (`levels_short` again
+    /// where the tree goes deeper still: continue again); `times` gives the continuation's total.
+    ///
+    /// # Errors
+    /// `Error::Invalid` where no build was recorded into `out`, or the last one did not pause
+    /// (its status is not `levels_short` alone).
+    ///
+    /// # Safety
+    /// * `cmd` is a valid command buffer of the builder's device, in the recording state, and no
+    ///   other thread records into it or its pool during the call;
+    /// * the submission of the build it continues has completed, and `out` is not used by any
+    ///   other submission until this one has (as for `record_build`).
+    pub unsafe fn record_continuation(&self, cmd: vk::CommandBuffer, out: &mut BuildOutputs) -> Result<()> {
+        let ctx = &self.ctx;
+        let Some((vertex_count, tri_count)) = out.last else {
+            return Err(Error::Invalid("no build was recorded into these outputs to continue".into()));
+        };
+        let bytes = ctx.read_mapped(&out.status)?;
+        let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
+        let full = out.plan.levels(tri_count);
+        if st.overflow != BUILD_OVF_LEVELS || st.level_nodes == 0 || st.depth >= full {
+            return Err(Error::Invalid(format!(
+                "the last build did not pause (overflow flags {:#x}, {} nodes for level {})",
+                st.overflow, st.level_nodes, st.depth
+            )));
+        }
+        let end = (st.depth + CONTINUE_LEVELS).max(out.levels).min(full);
+        let mut plan = out.plan;
+        plan.tuning.phase_timestamps = false;
+        let cap = Capacities { levels: end, bin_levels: end, ..out.cap };
+        // SAFETY: a valid command buffer of this device in the recording state, by the contract
+        let c = unsafe { Cmd::from_raw(cmd) };
+        ctx.compute_and_transfer_to_compute_and_transfer(c);
+        let input = BuildInput { verts: &out.verts, indices: &out.indices, vertex_count, tri_count };
+        let k = if out.addressed { self.k.addressed(ctx)? } else { &self.k };
+        record(ctx, k, c, &input, &out.b, &cap, &plan, end, st.depth, &out.ts)?;
+        Self::copy_status(ctx, c, out);
+        out.continued = Some(end);
+        Ok(())
+    }
+
+    /// The build state into the host-visible status buffer, after the build's passes.
+    fn copy_status(ctx: &Context, c: Cmd, out: &BuildOutputs) {
         ctx.compute_to_transfer(c);
         ctx.cmd_copy(c, &out.b.state, &out.status, std::mem::size_of::<BuildState>() as u64);
         ctx.transfer_to_host(c);
-        Ok(())
     }
 }

@@ -148,8 +148,13 @@ fn hundred_animated_frames_rebuild_in_place() {
     anim.frame(&g, 0, &cam, false).unwrap();
     let bytes = anim.gpu_bytes();
     for i in 1..100 {
+        // the checked frames' builds record 3 levels: they pause and continue (its tree has more)
+        if i % 33 == 0 {
+            anim.shorten_levels(3);
+        }
         let (t, _) = anim.frame(&g, i, &cam, false).unwrap();
         assert!(t.build_ms > 0.0 && t.trace_ms > 0.0);
+        assert_eq!(t.continued, i % 33 == 0, "frame {i}");
         assert_eq!(anim.gpu_bytes(), bytes, "frame {i} reallocated");
         if i % 33 == 0 {
             let m = anim.moved_mesh(&g, &rest).unwrap();
@@ -243,7 +248,8 @@ fn from_raw_names_every_requirement_the_engines_device_misses() {
 fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     // BuildOutputs::fit_levels: later builds record the levels and bin passes the last tree used
     // (+ LEVEL_MARGIN); the same geometry gives the same tree; a deeper scene on outputs fitted to
-    // a shallow one is flagged (`levels_short`), and after `all_levels` builds its full tree
+    // a shallow one is flagged (`levels_short`); continued, and after `all_levels`, it gives its
+    // full tree
     let Some(g) = gpu() else { return };
     use kdtree_vk::embed::{BuildInputs, BuildOutputs, BuildStatus, IndexInput, KdBuilder, VertexInput};
     use kdtree_vk::vk::Buffer;
@@ -293,6 +299,36 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     assert!(out.recorded_levels() < 20, "{} levels after the Cornell box", out.recorded_levels());
     let (st, _) = build(&big, &mut out);
     assert!(st.levels_short && !st.overflow, "{st:?}");
+    // the paused build continued (KdBuilder::record_continuation): the rest of its levels, as many
+    // continuations as it takes, then the full build's tree
+    let mut continuations = 0;
+    let st = loop {
+        // SAFETY: this submission's command buffer on the builder's device; the paused build's
+        // submission was waited for, and `out` is used by no other
+        ctx.submit("embed continuation", |cmd| unsafe { b.record_continuation(cmd.raw(), &mut out) }).unwrap();
+        continuations += 1;
+        let st = out.status(ctx).unwrap();
+        if !st.levels_short || continuations > 8 {
+            break st;
+        }
+    };
+    assert!(!st.overflow && !st.levels_short, "{st:?} after {continuations} continuations");
+    let t = out.times(ctx).unwrap();
+    assert!(t.total_ms > 0.0 && t.continue_ms == t.total_ms, "{t:?}");
+    let got = kdtree_vk::kernels::build::read_tree_buffers(
+        ctx,
+        out.tree(),
+        out.leaf_refs(),
+        st.nodes,
+        st.leaf_refs,
+        st.valid_triangles,
+    )
+    .unwrap();
+    assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the continued tree differs");
+    // a finished build does not continue
+    // SAFETY: as above
+    let again = ctx.submit("embed continuation", |cmd| unsafe { b.record_continuation(cmd.raw(), &mut out) });
+    assert!(again.is_err(), "a finished build continued");
     out.all_levels();
     assert_eq!(out.recorded_levels(), full);
     let (st, got) = build(&big, &mut out);

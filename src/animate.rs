@@ -5,7 +5,7 @@ use crate::embed::{BuildInputs, BuildOutputs, KdBuilder, VertexInput};
 use crate::kernels::trace::SceneRefs;
 use crate::render::{default_light, RenderOutput, Renderer};
 use crate::scene::{Camera, Mesh};
-use crate::vk::{Buffer, BufferUsage, Kernel, Timestamps};
+use crate::vk::{Buffer, BufferUsage, Cmd, Kernel, Timestamps};
 use crate::{Gpu, Result};
 use glam::Vec3;
 
@@ -93,6 +93,22 @@ impl Animator {
         0.8 * (i as f32 * 0.15).sin()
     }
 
+    /// The frame's cast through the tree in `out`, and the frame's last timestamp.
+    fn record_cast(&mut self, g: &Gpu, cmd: Cmd, cam: &Camera) -> Result<()> {
+        let s = SceneRefs {
+            tree: self.out.tree(),
+            refs: self.out.leaf_refs(),
+            verts: self.out.vertices(),
+            indices: self.out.indices(),
+            // (the engine build records no leaf triangles: the frame traces through the refs)
+            leaf_tris: None,
+            wide: None,
+        };
+        self.renderer.record(&g.ctx, &g.kernels, cmd, s, cam, self.light)?;
+        self.ts.write(cmd, 3);
+        Ok(())
+    }
+
     /// After a frame whose build paused (`levels_short`): the rest of the build and the cast, in
     /// one submission (another where the tree goes deeper than a continuation's levels). Returns
     /// the continuations' build ms and the last cast's ms; None where one overflowed or stalled
@@ -109,17 +125,7 @@ impl Animator {
                 // paused build's submission was waited for, and `out` is ours alone
                 unsafe { self.builder.record_continuation(cmd.0, &mut self.out)? };
                 self.ts.write(cmd, 2);
-                let s = SceneRefs {
-                    tree: self.out.tree(),
-                    refs: self.out.leaf_refs(),
-                    verts: self.out.vertices(),
-                    indices: self.out.indices(),
-                    leaf_tris: None,
-                    wide: None,
-                };
-                self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
-                self.ts.write(cmd, 3);
-                Ok(())
+                self.record_cast(g, cmd, cam)
             })?;
             let t = self.ts.read_ms(4)?;
             build_ms += t[2] - t[1];
@@ -154,18 +160,7 @@ impl Animator {
             // submission is waited for before it is read or recorded again.
             unsafe { self.builder.record_build(cmd.0, &inputs, &mut self.out)? };
             self.ts.write(cmd, 2);
-            let s = SceneRefs {
-                tree: self.out.tree(),
-                refs: self.out.leaf_refs(),
-                verts: self.out.vertices(),
-                indices: self.out.indices(),
-                // (the engine build records no leaf triangles: the frame traces through the refs)
-                leaf_tris: None,
-                wide: None,
-            };
-            self.renderer.record(ctx, &g.kernels, cmd, s, cam, self.light)?;
-            self.ts.write(cmd, 3);
-            Ok(())
+            self.record_cast(g, cmd, cam)
         })?;
         let st = self.out.status(ctx)?;
         if st.scan_stalled {

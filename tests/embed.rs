@@ -258,6 +258,11 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     let (small, big) = (scene("CornellBox-Original.obj.gz"), scene("teapot.obj.gz"));
     let (nt, nv) = (big.triangle_count() as u32, big.positions.len() as u32);
     let mut out = b.create_outputs(nt, nv, &Default::default()).unwrap();
+    let read = |out: &BuildOutputs, st: &BuildStatus| {
+        let (tree, refs) = (out.tree(), out.leaf_refs());
+        kdtree_vk::kernels::build::read_tree_buffers(ctx, tree, refs, st.nodes, st.leaf_refs, st.valid_triangles)
+            .unwrap()
+    };
     let build = |m: &kdtree_vk::scene::Mesh, out: &mut BuildOutputs| -> (BuildStatus, kdtree_vk::kdtree::KdTree) {
         let verts = Buffer::from_slice(ctx, "verts", m.flat_positions()).unwrap();
         let idx = Buffer::from_slice(ctx, "indices", m.flat_indices()).unwrap();
@@ -271,18 +276,7 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
         ctx.submit("embed build", |cmd| unsafe { b.record_build(cmd.raw(), &inputs, out) }).unwrap();
         let st = out.status(ctx).unwrap();
         // (a flagged build's tree is incomplete: not read)
-        let read = |st: &BuildStatus| {
-            kdtree_vk::kernels::build::read_tree_buffers(
-                ctx,
-                out.tree(),
-                out.leaf_refs(),
-                st.nodes,
-                st.leaf_refs,
-                st.valid_triangles,
-            )
-            .unwrap()
-        };
-        let tree = if st.levels_short || st.overflow { Default::default() } else { read(&st) };
+        let tree = if st.levels_short || st.overflow { Default::default() } else { read(out, &st) };
         (st, tree)
     };
     let full = out.recorded_levels();
@@ -315,15 +309,7 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     assert!(!st.overflow && !st.levels_short, "{st:?} after {continuations} continuations");
     let t = out.times(ctx).unwrap();
     assert!(t.total_ms > 0.0 && t.continue_ms == t.total_ms, "{t:?}");
-    let got = kdtree_vk::kernels::build::read_tree_buffers(
-        ctx,
-        out.tree(),
-        out.leaf_refs(),
-        st.nodes,
-        st.leaf_refs,
-        st.valid_triangles,
-    )
-    .unwrap();
+    let got = read(&out, &st);
     assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the continued tree differs");
     // a finished build does not continue
     // SAFETY: as above

@@ -204,7 +204,7 @@ impl BuildOutputs {
 
     /// Fits later builds to the last one's tree (after its submission completed, with no flag in
     /// its `status`): they record only the levels that tree used and the bin passes up to its
-    /// last level with large nodes, each plus `LEVEL_MARGIN`, as `bench` does with
+    /// last level with large nodes, each plus `Tuning::level_margin`, as `bench` does with
     /// `Capacities::levels`. For an engine that rebuilds the same (deforming) geometry every
     /// frame: empty levels cost their dispatches and barriers. A tree that needs more sets
     /// `BuildStatus::levels_short`.
@@ -214,7 +214,7 @@ impl BuildOutputs {
     pub fn fit_levels(&mut self, ctx: &Context) -> Result<()> {
         let bytes = ctx.read_mapped(&self.status)?;
         let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
-        let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles));
+        let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles), self.plan.tuning.level_margin);
         (self.levels, self.cap.bin_levels) = (fit.levels, fit.bin_levels);
         Ok(())
     }

@@ -707,6 +707,14 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             let b = |cap| build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, cap).unwrap();
             let (got, again) = b(first.capacities);
             assert_eq!((again.retries, again.times.recorded_levels), (0, first.capacities.levels), "{what}");
+            // with no margin (`Tuning::level_margin`, knob `margin=0`) exactly the levels used
+            let p0 = plan(&g.ctx, |t| (t.subtrees, t.level_margin) = (subtrees, 0));
+            let (_, first0) = build_mesh(&g.ctx, g.kernels.build(), &m, &p0).unwrap();
+            let (got0, again0) =
+                build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p0, first0.capacities).unwrap();
+            let ran = (again0.retries, again0.continuations, again0.times.recorded_levels);
+            assert_eq!(ran, (0, 0, used), "{what}: margin 0");
+            assert_eq!((&got0.nodes, &got0.refs), (&want.nodes, &want.refs), "{what}: margin 0's tree differs");
             let ran = (first.continuations, again.continuations);
             assert_eq!(ran, (0, 0), "{what}: a build with the levels it needs continued");
             assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the rebuild's tree differs");

@@ -9,9 +9,9 @@
 # so a level takes 4 barriers where it took 6 and no pass over the frontier of its own); `.b2` =
 # main + `exp/st-keep2.patch` (ST_KEEP 4 -> 2: the once-swept levels keep 2 runs a thread, 4
 # registers fewer; the counting kernel's 63 registers hold it at 8 workgroups an SM, and 56 would
-# give 9); `.b3` = main + `exp/margin0.patch` (no empty levels recorded on rebuilds; since
-# 3380e1c a deeper tree continues in a second submission instead of re-running, so a candidate
-# to ship for the driver's rebuilds);
+# give 9); `margin0` = main's `balanced,margin=0` against `balanced`, alternating in one
+# process (`Tuning::level_margin`: no empty levels recorded on rebuilds; since 3380e1c a deeper
+# tree continues in a second submission instead of re-running, so a candidate to ship);
 # `.b6` = main + `exp/subtree-clock.patch` (`stats` with KDTREE_ST_CLOCK=1). The same trees on
 # lavapipe (`stats` digests of suzanne and the teapot for each; st-fuse also the bunny and
 # tests/build_kernels.rs, tests/gpu_build.rs).
@@ -24,7 +24,7 @@
 # H200, BENCHMARKS.md twenty-ninth session; the children's counts cost a little in the
 # decisions), the dragon's build -0.15 to -0.3 ms, the other scenes -2 to -5%; `.b2` the
 # counting pass -3 to -10% if the registers drop below 57 (`kernel-stats`), else within 1%;
-# `.b3` suzanne and the teapot -3 to -8%, the large scenes within 1%. The first series: if the
+# `margin=0` suzanne and the teapot -3 to -8%, the large scenes within 1%. The first series: if the
 # SM clock (sampled every 100 ms during the first process) sits below its later value while the
 # dragon's first series runs, the disturbance is the clocks; if the process that allocated and
 # freed 4 GiB first (`pw4096`) has a first series as fast as its second and the one that did not
@@ -52,7 +52,9 @@ for s in dragon_vrip sponza_dabrovic stanford-bunny; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.b6 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
 for v in b0 b1 b2; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
 save
-b b3 4
+run 90 ./kdtree-vk.b0 bench $sc --no-cpu --no-anchors --repeat 10 --verify-size 16 --config balanced \
+  --config balanced,margin=0 --config balanced --config balanced,margin=0 --json $R/margin.json > $R/margin.log 2>&1
+echo "margin rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save
 b b0 5
 b b1 6
 b b2 7
@@ -62,6 +64,6 @@ cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 grep -E "^build_subtree" $R/kstats*.txt | cut -c1-170
 grep -H -E "clock" $R/clock.*.txt | cut -c1-200
 python3 phases.py $R
-python3 rows.py pw4096=$R/pw4096.json pw0=$R/pw0.json
+python3 rows.py pw4096=$R/pw4096.json pw0=$R/pw0.json margin=$R/margin.json
 # the SM clock during the first process (its first series is the dragon's)
 awk -F', ' 'NR > 1 && NR % 10 == 0 { print $1, $2, $4 }' $R/smi.csv | head -60

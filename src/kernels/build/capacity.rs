@@ -34,9 +34,10 @@ pub struct Capacities {
     pub bin_levels: u32,
 }
 
-/// Levels kept beyond those the last build used (`Capacities::levels`): room for a deforming
-/// mesh's tree to grow by this much before a rebuild pauses (the driver then continues it in a
-/// second submission, an embedded build reports `levels_short`).
+/// Levels kept beyond those the last build used (`Capacities::levels`), the default of
+/// `Tuning::level_margin`: room for a deforming mesh's tree to grow by this much before a rebuild
+/// pauses (the driver then continues it in a second submission, an embedded build reports
+/// `levels_short`).
 pub const LEVEL_MARGIN: u32 = 2;
 
 impl Capacities {
@@ -85,15 +86,12 @@ impl Capacities {
         }
     }
     /// These capacities fitted to the tree a build left in `st` (`levels` and `bin_levels`: what
-    /// it used plus `LEVEL_MARGIN`), for builds of at most `full` levels (the depth cap + 1).
-    pub(crate) fn fitted(self, st: &BuildState, full: u32) -> Capacities {
+    /// it used plus `margin`, `Tuning::level_margin`), for builds of at most `full` levels (the
+    /// depth cap + 1).
+    pub(crate) fn fitted(self, st: &BuildState, full: u32, margin: u32) -> Capacities {
         // levels up to the last one with large (binned) nodes
         let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
-        Capacities {
-            levels: (st.depth + 1 + LEVEL_MARGIN).min(full),
-            bin_levels: (binned + LEVEL_MARGIN).min(full),
-            ..self
-        }
+        Capacities { levels: (st.depth + 1 + margin).min(full), bin_levels: (binned + margin).min(full), ..self }
     }
     pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2

@@ -97,6 +97,11 @@ pub struct Tuning {
     /// counted over the node's references), so the levels stop there; off (`small-subtree`): at
     /// `BUILD_SUBTREE_MAX`. The same decisions, so the same tree (numbered otherwise).
     pub subtree_big: bool,
+    /// Levels (and bin passes) a rebuild records beyond those the last tree used
+    /// (`Capacities::levels`; knob `margin=N`): room for a deforming mesh's tree to deepen
+    /// without its build pausing (the driver continues a paused build in a second submission, an
+    /// engine with `record_continuation`), against each empty level's dispatches and barriers.
+    pub level_margin: u32,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -147,6 +152,8 @@ const H100: Tuning = Tuning {
     // (twenty-third session, H100: builds +10% (res2) to +70% (sponza): the counting costs more
     // than the levels it saves)
     subtree_big: false,
+    // (the thirtieth session: a deeper tree used to re-run the whole build; it now continues)
+    level_margin: super::capacity::LEVEL_MARGIN,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -249,6 +256,8 @@ impl Tuning {
             self.light_barriers = true;
         } else if k == "indirect-barriers" {
             self.light_barriers = false;
+        } else if let Some(v) = k.strip_prefix("margin=") {
+            self.level_margin = upto(v, 4, "margin")?;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -265,5 +274,5 @@ impl Tuning {
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
-         light-barriers, indirect-barriers, big-subtree, small-subtree";
+         light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4";
 }

@@ -360,10 +360,9 @@ pub const WARMUP_SECONDS: f64 = 0.5;
 
 /// The bench ablation `KDTREE_PREWARM_MB=N` (called before the first scene): N MiB of device
 /// memory allocated, written and freed, so that the first scene's builds allocate from memory the
-/// process has held before. The first series of a process (the dragon's, in every device run since
-/// the twenty-third session) runs slower than the same process's later series; the driver may be
-/// clearing or mapping fresh allocations, of which every build makes its own (BENCHMARKS.md,
-/// thirtieth session: a question for the device).
+/// process has held before. A process's first series of builds has run slower than its later
+/// ones; if the driver's handling of fresh allocations is why (every build makes its own), a
+/// prewarmed process shows no such series (BENCHMARKS.md, thirtieth session).
 pub fn prewarm(ctx: &crate::vk::Context, mib: u64) -> Result<()> {
     let piece = ctx.max_storage_buffer_range().min(256 << 20);
     let pieces = (mib << 20).div_ceil(piece);

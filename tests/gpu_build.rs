@@ -707,6 +707,18 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             let b = |cap| build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, cap).unwrap();
             let (got, again) = b(first.capacities);
             assert_eq!((again.retries, again.times.recorded_levels), (0, first.capacities.levels), "{what}");
+            // a first build that records the levels its tree is expected to use (knob
+            // `first-guess`, with the subtree pass; without it every level): the same tree, and a
+            // continuation for every CONTINUE_LEVELS levels the tree uses beyond the guess (none
+            // on these scenes)
+            let pg = plan(&g.ctx, |t| (t.subtrees, t.guess_first_levels) = (subtrees, true));
+            let (got_g, first_g) = build_mesh(&g.ctx, g.kernels.build(), &m, &pg).unwrap();
+            assert_eq!((&got_g.nodes, &got_g.refs), (&want.nodes, &want.refs), "{what}: first-guess's tree differs");
+            let guess = Capacities::first_levels(m.triangle_count() as u32).min(full);
+            let guessed = if subtrees == SubtreePass::Always { guess } else { full };
+            let ran = (first_g.retries, first_g.times.recorded_levels, first_g.continuations);
+            let continuations = used.saturating_sub(guessed).div_ceil(CONTINUE_LEVELS);
+            assert_eq!(ran, (0, guessed, continuations), "{what}: first-guess");
             // with no margin (`Tuning::level_margin`, knob `margin=0`) exactly the levels used
             let p0 = plan(&g.ctx, |t| (t.subtrees, t.level_margin) = (subtrees, 0));
             let (_, first0) = build_mesh(&g.ctx, g.kernels.build(), &m, &p0).unwrap();

@@ -24,7 +24,10 @@
 # H200, BENCHMARKS.md twenty-ninth session; the children's counts cost a little in the
 # decisions), the dragon's build -0.15 to -0.3 ms, the other scenes -2 to -5%; `.b2` the
 # counting pass -3 to -10% if the registers drop below 57 (`kernel-stats`), else within 1%;
-# `margin=0` suzanne and the teapot -3 to -8%, the large scenes within 1%. The first series: if the
+# `margin=0` suzanne and the teapot -3 to -8%, the large scenes within 1%; `first-guess`
+# (combined with it in one config: it changes only the fresh build, margin only the rebuilds)
+# the fresh builds -5 to -20% on the small scenes (5-7 empty levels recorded where there were
+# 11-14), -2 to -5% on the dragon. The first series: if the
 # SM clock (sampled every 100 ms during the first process) sits below its later value while the
 # dragon's first series runs, the disturbance is the clocks; if the process that allocated and
 # freed 4 GiB first (`pw4096`) has a first series as fast as its second and the one that did not
@@ -53,7 +56,8 @@ for s in dragon_vrip sponza_dabrovic stanford-bunny; do
 for v in b0 b1 b2; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
 save
 run 90 ./kdtree-vk.b0 bench $sc --no-cpu --no-anchors --repeat 10 --verify-size 16 --config balanced \
-  --config balanced,margin=0 --config balanced --config balanced,margin=0 --json $R/margin.json > $R/margin.log 2>&1
+  --config balanced,margin=0,first-guess --config balanced --config balanced,margin=0,first-guess \
+  --json $R/margin.json > $R/margin.log 2>&1
 echo "margin rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save
 b b0 5
 b b1 6
@@ -65,5 +69,8 @@ grep -E "^build_subtree" $R/kstats*.txt | cut -c1-170
 grep -H -E "clock" $R/clock.*.txt | cut -c1-200
 python3 phases.py $R
 python3 rows.py pw4096=$R/pw4096.json pw0=$R/pw0.json margin=$R/margin.json
+# the fresh builds (first-guess records the levels a tree is expected to use; `balanced` all)
+python3 -c "import json; [print('%-16s %-30s fresh %7.3f rebuilds %7.3f' % (r['scene'][:16], r['config'], \
+  r['build_ms_fresh'], r['build_ms_median'])) for r in json.load(open('$R/margin.json'))]" 
 # the SM clock during the first process (its first series is the dragon's)
 awk -F', ' 'NR > 1 && NR % 10 == 0 { print $1, $2, $4 }' $R/smi.csv | head -60

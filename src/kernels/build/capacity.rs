@@ -51,7 +51,9 @@ impl Capacities {
     /// Initial capacities for a build of `n` triangles with `p` (the subtree list only when the
     /// subtree pass is on).
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
-        let c = Capacities { levels: p.levels(n), bin_levels: p.levels(n), ..Self::for_triangles(n) };
+        let first = if p.tuning.guess_first_levels && p.subtree_pass() { Self::first_levels(n) } else { u32::MAX };
+        let levels = first.min(p.levels(n));
+        let c = Capacities { levels, bin_levels: p.levels(n), ..Self::for_triangles(n) };
         if p.subtree_pass() {
             // with the subtree pass the levels keep only the nodes too large for it: the widest
             // level of the dragon held 10.9k nodes, of terrain:1000000 12.0k (refs / 560 and / 585 of
@@ -61,6 +63,15 @@ impl Capacities {
         } else {
             Capacities { subtrees: 0, ..c }
         }
+    }
+    /// The levels a first build of `n` triangles with the subtree pass is expected to use
+    /// (`Tuning::guess_first_levels`): ceil(log2 n) + 5. The subtree pass takes every node of at
+    /// most `BUILD_SUBTREE_MAX` references, so the levels end about log2(n / 64) levels down,
+    /// plus those that straddling references and uneven splits add (lavapipe `stats` of the
+    /// shared scenes: the teapot 13 levels against a guess of 18, the bunny 16 against 22, sponza
+    /// 21 against 22, the dragon 24 against 25); a deeper tree continues (`CONTINUE_LEVELS`).
+    pub fn first_levels(n: u32) -> u32 {
+        n.max(2).next_power_of_two().trailing_zeros() + 5
     }
     /// Initial capacities for `n` triangles (measured on the shared scenes).
     pub fn for_triangles(n: u32) -> Capacities {

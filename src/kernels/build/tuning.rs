@@ -102,6 +102,11 @@ pub struct Tuning {
     /// without its build pausing (the driver continues a paused build in a second submission, an
     /// engine with `record_continuation`), against each empty level's dispatches and barriers.
     pub level_margin: u32,
+    /// A first build (`Capacities::for_build`) with the subtree pass records the levels its tree
+    /// is expected to use (`Capacities::first_levels`) instead of every level to the depth cap,
+    /// and continues where its tree goes deeper (knobs `first-guess` / `first-all`): the empty
+    /// levels' dispatches and barriers against the chance of a continuation's host wait.
+    pub guess_first_levels: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -154,6 +159,8 @@ const H100: Tuning = Tuning {
     subtree_big: false,
     // (the thirtieth session: a deeper tree used to re-run the whole build; it now continues)
     level_margin: super::capacity::LEVEL_MARGIN,
+    // (the thirtieth session: not measured yet)
+    guess_first_levels: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -258,6 +265,10 @@ impl Tuning {
             self.light_barriers = false;
         } else if let Some(v) = k.strip_prefix("margin=") {
             self.level_margin = upto(v, 4, "margin")?;
+        } else if k == "first-guess" {
+            self.guess_first_levels = true;
+        } else if k == "first-all" {
+            self.guess_first_levels = false;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -274,5 +285,5 @@ impl Tuning {
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
-         light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4";
+         light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, first-guess, first-all";
 }

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Ready for the next session (not yet run; about 8 minutes, the second round cut where time runs
+# Ready for the next session (not yet run; about 9 minutes (BUDGET=540), the second round cut where time runs
 # out): issue 19, the subtree counting pass and the dragon's disturbed first series.
 # `.b0` = main (the thirtieth session's: 68a7ba9's kernels, and 3380e1c's paused builds, which
 # change nothing for a rebuild that fits its levels); `.b1` = main +
@@ -32,7 +32,7 @@
 # dragon's first series runs, the disturbance is the clocks; if the process that allocated and
 # freed 4 GiB first (`pw4096`) has a first series as fast as its second and the one that did not
 # (`pw0`) not, it is the driver's fresh allocations (every build allocates its own buffers).
-BUDGET=${BUDGET:-480}; source .carry/common.sh
+BUDGET=${BUDGET:-540}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
 nvidia-smi --query-gpu=timestamp,clocks.sm,clocks.mem,utilization.gpu,power.draw --format=csv -lms 100 > $R/smi.csv 2>&1 &
@@ -50,15 +50,15 @@ pw() { run 40 env KDTREE_PREWARM_MB=$1 ./kdtree-vk.b0 bench $S/dragon_vrip.obj.g
 pw 4096
 pw 0
 b b1 2
+run 90 ./kdtree-vk.b0 bench $sc --no-cpu --no-anchors --repeat 10 --verify-size 16 --config balanced \
+  --config balanced,margin=0,first-guess --config balanced --config balanced,margin=0,first-guess \
+  --json $R/margin.json > $R/margin.log 2>&1
+echo "margin rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save
 b b2 3
 for s in dragon_vrip sponza_dabrovic stanford-bunny; do
   run 40 env KDTREE_ST_CLOCK=1 ./kdtree-vk.b6 stats $S/$s.obj.gz > $R/clock.$s.txt 2>&1; done; save
 for v in b0 b1 b2; do ./kdtree-vk.$v kernel-stats > $R/kstats$v.txt 2>&1; done
 save
-run 90 ./kdtree-vk.b0 bench $sc --no-cpu --no-anchors --repeat 10 --verify-size 16 --config balanced \
-  --config balanced,margin=0,first-guess --config balanced --config balanced,margin=0,first-guess \
-  --json $R/margin.json > $R/margin.log 2>&1
-echo "margin rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save
 b b0 5
 b b1 6
 b b2 7

@@ -250,6 +250,11 @@ void list_node(BuildNode nd, uint idx) {
     else group_list[atomicAdd(st.group_next, 1u)] = idx;
 }
 
+// An exact sweep's candidate c < 6m of a node of m references, numbered a * 2m + 2q + side (axis
+// a, the node's q-th reference, its min (side 0) or max (side 1)): its axis by two compares, not
+// a division (build_split.glsl's mid kernel, build_subtree.glsl)
+uint cand_axis(uint c, uint m) { return c >= 4u * m ? 2u : (c >= 2u * m ? 1u : 0u); }
+
 // The cost with the side below the plane at xb and the side above it at xa (`precise`: the same
 // bits as sah's where xb == xa): every operation is monotone, so over candidates xb <= x <= xa with
 // at least nb and na references it is a lower bound of theirs (and, from xa below and xb above with

@@ -136,6 +136,21 @@ uint sb_bin(uint key, float lo, float scale) {
 }
 #endif
 
+#ifdef SPLIT_BUCKET
+// The counts of a candidate plane at `key` in bin b of axis a: references below it (nb) and above
+// it (na), from the node's sorted keys where it is heavy (p = 2^lp of them), else the keys of the
+// bins below (above) and its own bin's below (above) it, in the counting sort's order
+uvec2 sb_counts(uint a, uint b, uint key, uint m, uint p, bool heavy) {
+    if (heavy) return uvec2(count_below(2u * a, p, key), m - count_at_most(2u * a + 1u, p, key));
+    uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
+    uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
+    uint nb = l0, na = m - r1;
+    for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
+    for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
+    return uvec2(nb, na);
+}
+#endif
+
 // The six arrays of the sort's keys of the node's m references (sweep_keys), padded to p with
 // 0xFFFFFFFF
 void fill_sort_keys(BuildNode nd, uint m, uint p) {
@@ -246,6 +261,10 @@ void main() {
     }
 #endif
     uint m = min(n, SPLIT_SMALL);
+    // the sort's length p = 2^lp >= m (its keys padded with 0xFFFFFFFF), where a sort runs
+    uint lp = 1u;
+    while ((1u << lp) < m) ++lp;
+    uint p = 1u << lp;
 #ifdef SPLIT_COUNT
     if (try_split) {
         for (uint k = t; k < m; k += SPLIT_WG) {
@@ -262,9 +281,6 @@ void main() {
     // (the bounds need every term of the cost monotone: an intersection cost of at least 0 and an
     // empty bonus of 0 to 1)
     bool prune = pc.cost_intersect >= 0.0 && pc.empty_bonus >= 0.0 && pc.empty_bonus <= 1.0;
-    uint lp = 1u;   // (the sort's length p = 2^lp >= m, for a heavy node)
-    while ((1u << lp) < m) ++lp;
-    uint p = 1u << lp;
     bool heavy = false;
     float ub = 0.0;
     if (!large && try_split) {
@@ -364,9 +380,6 @@ void main() {
         }
     }
 #else
-    uint lp = 1u;   // sorted length p = 2^lp >= m, padded with 0xFFFFFFFF
-    while ((1u << lp) < m) ++lp;
-    uint p = 1u << lp;
     if (!large && try_split) {
         fill_sort_keys(nd, m, p);
         barrier();
@@ -472,7 +485,7 @@ void main() {
             // candidate c = a * 2m + 2r + side, a thread each in turn (the same candidates and
             // counts as a thread a reference, so the same costs and the same winner)
             for (uint c = t; c < 6u * m; c += SPLIT_WG) {
-                uint a = c >= 4u * m ? 2u : (c >= 2u * m ? 1u : 0u), rs = c - a * 2u * m;
+                uint a = cand_axis(c, m), rs = c - a * 2u * m;
                 uint r = rs >> 1u, side_ = rs & 1u;
                 float lo = nd.bmin[a], hi = nd.bmax[a];
                 float x = side_ == 0u ? s_rlo[a][r] : s_rhi[a][r];
@@ -480,19 +493,8 @@ void main() {
                 uint key = okey(x);
                 uint b = sb_bin(key, lo, sb_scale[a]);
                 if (o2f(SB(a, 3u, b)) > ub) continue;
-                uint nb, na;
-                if (heavy) {
-                    nb = count_below(2u * a, p, key);
-                    na = m - count_at_most(2u * a + 1u, p, key);
-                } else {
-                    uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
-                    uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
-                    nb = l0;
-                    na = m - r1;
-                    for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
-                    for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
-                }
-                float cost = sah(ext, a, lo, hi, x, nb, na, inv_area);
+                uvec2 cnt = sb_counts(a, b, key, m, p, heavy);
+                float cost = sah(ext, a, lo, hi, x, cnt.x, cnt.y, inv_area);
                 // (a thread's candidates come in increasing order: ties keep the first)
                 if (cost < best) { best = cost; best_c = c; best_x = x; }
             }
@@ -510,18 +512,8 @@ void main() {
                         // the keys of the bins below (above) and its own bin's below (above) it
                         uint b = sb_bin(key, lo, sb_scale[a]);
                         if (o2f(SB(a, 3u, b)) > ub) continue;
-                        uint nb, na;
-                        if (heavy) {
-                            nb = count_below(2u * a, p, key);
-                            na = m - count_at_most(2u * a + 1u, p, key);
-                        } else {
-                            uint l0 = b > 0u ? SB(a, 0u, b - 1u) : 0u, l1 = SB(a, 0u, b);
-                            uint r0 = b > 0u ? SB(a, 1u, b - 1u) : 0u, r1 = SB(a, 1u, b);
-                            nb = l0;
-                            na = m - r1;
-                            for (uint q = l0; q < l1; ++q) nb += s_mem[(2u * a) * SPLIT_SMALL + q] < key ? 1u : 0u;
-                            for (uint q = r0; q < r1; ++q) na += s_mem[(2u * a + 1u) * SPLIT_SMALL + q] > key ? 1u : 0u;
-                        }
+                        uvec2 cnt = sb_counts(a, b, key, m, p, heavy);
+                        uint nb = cnt.x, na = cnt.y;
 #else
                         uint nb = count_below(2u * a, p, key);
                         uint na = m - count_at_most(2u * a + 1u, p, key);

@@ -126,9 +126,7 @@ uint take_lowest(inout uvec2 w) {
 // q-th reference is root reference r: its plane at that reference's min (side 0) or max (side 1)
 // on axis a, in x; 3.4e38 (never chosen) where the plane is not strictly inside the cell. One
 // function for both orders, so that they compute every cost alike.
-// (c < 6m: its axis by two compares, not a division)
-uint cand_axis(uint c, uint m) { return c >= 4u * m ? 2u : (c >= 2u * m ? 1u : 0u); }
-// its reference's position q among the node's references
+// (its axis: cand_axis, build_common.glsl) its reference's position q among the node's references
 uint cand_q(uint c, uint m) { return (c - cand_axis(c, m) * 2u * m) >> 1u; }
 float candidate_cost(uint c, uint m, uint r, uvec2 mask, vec3 bmin, vec3 bmax, vec3 ext, float inv_area,
                      out float x) {

@@ -111,11 +111,12 @@ impl Animator {
 
     /// After a frame whose build paused (`levels_short`): the rest of the build and the cast, in
     /// one submission (another where the tree goes deeper than a continuation's levels). Returns
-    /// the continuations' build ms and the last cast's ms; None where one overflowed or stalled
-    /// (never seen: the caller builds the frame again).
+    /// the continuations' build ms and the last cast's ms; None where one overflowed, stalled or
+    /// made no progress (never seen: the caller builds the frame again).
     fn continue_frame(&mut self, g: &Gpu, cam: &Camera) -> Result<Option<(f64, f64)>> {
         let ctx = &g.ctx;
         let mut build_ms = 0.0;
+        let mut depth = self.out.status(ctx)?.depth;
         loop {
             ctx.submit("animation frame (continued)", |cmd| {
                 self.ts.reset(cmd);
@@ -130,12 +131,14 @@ impl Animator {
             let t = self.ts.read_ms(4)?;
             build_ms += t[2] - t[1];
             let st = self.out.status(ctx)?;
-            if st.overflow || st.scan_stalled {
+            // (paused again where it was: never seen, but a loop here must end)
+            if st.overflow || st.scan_stalled || (st.levels_short && st.depth <= depth) {
                 return Ok(None);
             }
             if !st.levels_short {
                 return Ok(Some((build_ms, t[3] - t[2])));
             }
+            depth = st.depth;
         }
     }
 

@@ -35,8 +35,8 @@
 use crate::gpu_types::*;
 use crate::kernels::build::expert::{Plan, Tuning};
 use crate::kernels::build::{
-    check_limits, phase_times, record, timestamp_count, Buffers, BuildInput, BuildKernels, BuildParams, Capacities,
-    PhaseTimes, CONTINUE_LEVELS,
+    check_limits, paused_rest, phase_times, record, timestamp_count, Buffers, BuildInput, BuildKernels, BuildParams,
+    Capacities, PhaseTimes,
 };
 use crate::vk::{Buffer, BufferUsage, Cmd, Context, Timestamps};
 use crate::{Error, Result};
@@ -188,8 +188,7 @@ impl BuildOutputs {
     /// # Errors
     /// `Error::Gpu` if the status buffer is not host-visible (never for outputs from `create_outputs`).
     pub fn status(&self, ctx: &Context) -> Result<BuildStatus> {
-        let bytes = ctx.read_mapped(&self.status)?;
-        let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
+        let st = self.state(ctx)?;
         Ok(BuildStatus {
             nodes: st.total_nodes,
             leaf_refs: st.leaf_refs,
@@ -202,6 +201,12 @@ impl BuildOutputs {
         })
     }
 
+    /// The build state the last build (or continuation) copied into the status buffer.
+    fn state(&self, ctx: &Context) -> Result<BuildState> {
+        let bytes = ctx.read_mapped(&self.status)?;
+        Ok(bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]))
+    }
+
     /// Fits later builds to the last one's tree (after its submission completed, with no flag in
     /// its `status`): they record only the levels that tree used and the bin passes up to its
     /// last level with large nodes, each plus `Tuning::level_margin`, as `bench` does with
@@ -212,8 +217,7 @@ impl BuildOutputs {
     /// # Errors
     /// As `status`.
     pub fn fit_levels(&mut self, ctx: &Context) -> Result<()> {
-        let bytes = ctx.read_mapped(&self.status)?;
-        let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
+        let st = self.state(ctx)?;
         let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles), self.plan.tuning.level_margin);
         (self.levels, self.cap.bin_levels) = (fit.levels, fit.bin_levels);
         Ok(())
@@ -475,27 +479,21 @@ impl KdBuilder {
         let Some((vertex_count, tri_count)) = out.last else {
             return Err(Error::Invalid("no build was recorded into these outputs to continue".into()));
         };
-        let bytes = ctx.read_mapped(&out.status)?;
-        let st: BuildState = bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<BuildState>()]);
-        let full = out.plan.levels(tri_count);
-        if st.overflow != BUILD_OVF_LEVELS || st.level_nodes == 0 || st.depth >= full {
+        let st = out.state(ctx)?;
+        let Some(rest) = paused_rest(&st, &out.plan, &out.cap, out.levels, out.plan.levels(tri_count)) else {
             return Err(Error::Invalid(format!(
                 "the last build did not pause (overflow flags {:#x}, {} nodes for level {})",
                 st.overflow, st.level_nodes, st.depth
             )));
-        }
-        let end = (st.depth + CONTINUE_LEVELS).max(out.levels).min(full);
-        let mut plan = out.plan;
-        plan.tuning.phase_timestamps = false;
-        let cap = Capacities { levels: end, bin_levels: end, ..out.cap };
+        };
         // SAFETY: a valid command buffer of this device in the recording state, by the contract
         let c = unsafe { Cmd::from_raw(cmd) };
         ctx.compute_and_transfer_to_compute_and_transfer(c);
         let input = BuildInput { verts: &out.verts, indices: &out.indices, vertex_count, tri_count };
         let k = if out.addressed { self.k.addressed(ctx)? } else { &self.k };
-        record(ctx, k, c, &input, &out.b, &cap, &plan, end, st.depth, &out.ts)?;
+        record(ctx, k, c, &input, &out.b, &rest.cap, &rest.plan, rest.levels, rest.from, &out.ts)?;
         Self::copy_status(ctx, c, out);
-        out.continued = Some(end);
+        out.continued = Some(rest.levels);
         Ok(())
     }
 

@@ -239,18 +239,29 @@ mod with_hooks {
         lookback: bool,
     ) {
         for bucket in [false, true] {
-            let input = passes::LevelInput {
-                mesh,
-                nodes,
-                refs,
-                total_nodes: nodes.len() as u32 + 5,
-                max_depth: 4,
-                max_groups_x,
-                tiny_refs,
-                lookback,
-                bucket,
-            };
-            check_level_sweep(g, &input)
+            check_level_sweep(g, &level_input(mesh, nodes, refs, (max_groups_x, tiny_refs, lookback, bucket)))
+        }
+    }
+
+    /// The level of `nodes` over `refs` the checks run (room for 5 more nodes, depth cap 4), with
+    /// `opts` (max_groups_x, tiny_refs, lookback, bucket)
+    fn level_input<'a>(
+        mesh: &'a Mesh,
+        nodes: &'a [BuildNode],
+        refs: &'a [(u32, u32)],
+        opts: (Option<u32>, u32, bool, bool),
+    ) -> passes::LevelInput<'a> {
+        let (max_groups_x, tiny_refs, lookback, bucket) = opts;
+        passes::LevelInput {
+            mesh,
+            nodes,
+            refs,
+            total_nodes: nodes.len() as u32 + 5,
+            max_depth: 4,
+            max_groups_x,
+            tiny_refs,
+            lookback,
+            bucket,
         }
     }
 
@@ -497,17 +508,7 @@ mod with_hooks {
         let bounds = twin::tri_bounds(mesh);
         // (both of the group and mid kernels' sweeps: sorted and bucketed)
         for bucket in [false, true] {
-            let input = passes::LevelInput {
-                mesh,
-                nodes,
-                refs,
-                total_nodes: nodes.len() as u32 + 5,
-                max_depth: 4,
-                max_groups_x: None,
-                tiny_refs: BUILD_TINY_MAX,
-                lookback: false,
-                bucket,
-            };
+            let input = level_input(mesh, nodes, refs, (None, BUILD_TINY_MAX, false, bucket));
             let out = input.run(&g.ctx, g.kernels.build()).unwrap();
             for (j, nd) in nodes.iter().enumerate() {
                 let tris: Vec<u32> =

@@ -531,3 +531,12 @@ fn gpu_builds_write_the_leaf_triangles_the_host_tree_gives() {
         assert!(gt.times.phases.leaf_tris_ms > 0.0);
     }
 }
+
+#[test]
+fn the_bench_prewarm_allocates_in_pieces_the_device_allows() {
+    // `KDTREE_PREWARM_MB` (bench::prewarm): more than two maxStorageBufferRange of memory (128 MiB
+    // on lavapipe), allocated, written and freed in pieces within it
+    let Some(g) = gpu() else { return };
+    let mib = (g.ctx.max_storage_buffer_range() >> 20) * 2 + 1;
+    kdtree_vk::bench::prewarm(&g.ctx, mib).unwrap();
+}

@@ -21,7 +21,7 @@ pub struct Capacities {
     pub subtrees: u32,
     /// Levels recorded: at first the depth cap + 1 (`Plan::levels`, the most a tree can use). The
     /// capacities a build returns (`GpuTree::capacities`) hold the levels its tree used plus
-    /// `LEVEL_MARGIN`, so that a caller rebuilding the same scene records no empty levels (each
+    /// `Tuning::level_margin`, so that a caller rebuilding the same scene records no empty levels (each
     /// costs its dispatches and barriers); a tree that needs more pauses on the GPU before the
     /// first level not recorded, and the build driver continues it in another submission
     /// (`GpuTree::continuations`; an embedded build reports `BuildStatus::levels_short`). Never
@@ -29,7 +29,7 @@ pub struct Capacities {
     pub levels: u32,
     /// Levels recorded with a bin pass (the first ones; at least 1): at first all of them; in the
     /// capacities a build returns, those up to the last level its tree had large (binned) nodes
-    /// on, plus `LEVEL_MARGIN`. A large node on a later level pauses the build before that level,
+    /// on, plus `Tuning::level_margin`. A large node on a later level pauses the build before that level,
     /// as for `levels`.
     pub bin_levels: u32,
 }
@@ -67,11 +67,11 @@ impl Capacities {
     /// The levels a first build of `n` triangles with the subtree pass is expected to use
     /// (`Tuning::guess_first_levels`): ceil(log2 n) + 5. The subtree pass takes every node of at
     /// most `BUILD_SUBTREE_MAX` references, so the levels end about log2(n / 64) levels down,
-    /// plus those that straddling references and uneven splits add (lavapipe `stats` of the
-    /// shared scenes: the teapot 13 levels against a guess of 18, the bunny 16 against 22, sponza
-    /// 21 against 22, the dragon 24 against 25); a deeper tree continues (`CONTINUE_LEVELS`).
+    /// plus those that straddling references and uneven splits add (every shared scene's tree
+    /// within it: BENCHMARKS.md, thirtieth session); a deeper tree continues (`CONTINUE_LEVELS`).
     pub fn first_levels(n: u32) -> u32 {
-        n.max(2).next_power_of_two().trailing_zeros() + 5
+        // (ceil(log2 n) without next_power_of_two, which overflows above 2^31)
+        32 - (n.max(2) - 1).leading_zeros() + 5
     }
     /// Initial capacities for `n` triangles (measured on the shared scenes).
     pub fn for_triangles(n: u32) -> Capacities {

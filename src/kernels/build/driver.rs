@@ -5,7 +5,7 @@
 use super::capacity::{check_limits, Buffers, Capacities};
 use super::params::Plan;
 use super::pipelines::BuildKernels;
-use super::record::{record, BuildInput};
+use super::record::{paused_rest, record, BuildInput};
 use super::timing::{phase_times, timestamp_count, PhaseTimes};
 use crate::gpu_types::*;
 use crate::kdtree::KdTree;
@@ -77,11 +77,6 @@ impl GpuTree {
     }
 }
 
-/// Levels each submission that continues a paused build records (`GpuTree::continuations`): a
-/// deforming mesh's tree deepens by a level or two between rebuilds; each submission more costs a
-/// wait on the host, each level more its dispatches and barriers.
-pub const CONTINUE_LEVELS: u32 = 4;
-
 /// Builds a kd-tree on the GPU from geometry already there. Re-runs with larger buffers on overflow.
 pub fn build_on_gpu(ctx: &Context, k: &BuildKernels, input: &BuildInput, plan: &Plan) -> Result<GpuTree> {
     build_with_capacities(ctx, k, input, plan, Capacities::for_build(input.tri_count, plan))
@@ -122,26 +117,24 @@ pub fn build_with_capacities(
         let mut st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         let mut continue_ms = 0.0;
         let mut continuations = 0;
-        while st.overflow == BUILD_OVF_LEVELS && st.level_nodes > 0 && st.depth < full {
+        let mut ts_rest = None;
+        while let Some(rest) = paused_rest(&st, &plan, &cap, levels, full) {
             // the tree goes deeper than the levels recorded (a deforming mesh's rebuild with the
             // last tree's levels), or has large nodes on a level recorded without its bin pass:
-            // the build paused before level st.depth with every buffer intact, and another
-            // submission goes on from there to the levels first recorded or CONTINUE_LEVELS more,
-            // each with its bin pass (its timestamps the total only), where a re-run would build
-            // the levels before it again
-            let mut rest = plan;
-            rest.tuning.phase_timestamps = false;
-            let end = (st.depth + CONTINUE_LEVELS).max(levels).min(full);
-            let cap_rest = Capacities { levels: end, bin_levels: end, ..cap };
-            let ts_rest = Timestamps::new(ctx, timestamp_count(end, false))?;
+            // the build paused with every buffer intact, and another submission goes on from
+            // there, where a re-run would build the levels before it again
+            let tr = match ts_rest.take() {
+                Some(t) => t,
+                None => Timestamps::new(ctx, timestamp_count(rest.levels, false))?,
+            };
             ctx.submit("GPU build (continued)", |cmd| {
-                record(ctx, kk, cmd, input, &b, &cap_rest, &rest, end, st.depth, &ts_rest)
+                record(ctx, kk, cmd, input, &b, &rest.cap, &rest.plan, rest.levels, rest.from, &tr)
             })?;
-            let from = st.depth;
             st = ctx.read::<BuildState>(&b.state, 1)?[0];
-            continue_ms += ts_rest.read_ms(timestamp_count(end, false))?[1];
+            continue_ms += tr.read_ms(timestamp_count(rest.levels, false))?[1];
+            ts_rest = Some(tr);
             continuations += 1;
-            if st.overflow == BUILD_OVF_LEVELS && st.depth <= from {
+            if st.overflow == BUILD_OVF_LEVELS && st.depth <= rest.from {
                 // (paused again where it was: never seen, but a loop here must end) the re-run
                 // below records every level from the start
                 break;

@@ -40,17 +40,17 @@ mod tuning;
 pub use capacity::{Capacities, LEVEL_MARGIN};
 pub use driver::{
     build_mesh, build_mesh_on_gpu, build_mesh_with_capacities, build_on_gpu, build_with_capacities, read_tree,
-    read_tree_buffers, GpuTree, CONTINUE_LEVELS,
+    read_tree_buffers, GpuTree,
 };
 #[cfg(feature = "test-hooks")]
 pub use harness::{passes, LevelOutputs};
 pub use params::{BuildParams, Quality};
 pub use pipelines::{BuildKernels, TABLE, TEST_TABLE};
-pub use record::BuildInput;
+pub use record::{BuildInput, CONTINUE_LEVELS};
 pub use timing::{PhaseMs, PhaseTimes};
 
 pub(crate) use capacity::{check_limits, Buffers};
-pub(crate) use record::record;
+pub(crate) use record::{paused_rest, record};
 pub(crate) use timing::{phase_times, timestamp_count};
 
 /// For measurement: the hardware tuning (chosen per device: `Tuning::for_device`), the ablation

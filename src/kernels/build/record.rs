@@ -95,6 +95,37 @@ pub(crate) fn push_constants(
     }
 }
 
+/// Levels each submission that continues a paused build records at least
+/// (`GpuTree::continuations`): a deforming mesh's tree deepens by a level or two between
+/// rebuilds; each submission more costs a wait on the host, each level more its dispatches and
+/// barriers.
+pub const CONTINUE_LEVELS: u32 = 4;
+
+/// How the rest of a paused build is recorded (`record` from level `from`).
+pub(crate) struct Rest {
+    pub(crate) from: u32,
+    /// the levels it records up to (its `levels`), each with its bin pass
+    pub(crate) levels: u32,
+    pub(crate) cap: Capacities,
+    /// the build's plan, its timestamps the start and end alone (those of the levels before
+    /// `from` are not written)
+    pub(crate) plan: Plan,
+}
+
+/// The rest of a build of `recorded` levels (of at most `full`, the depth cap + 1) with `cap` and
+/// `plan`, whose state is `st`: None where it did not pause (build_level_end.glsl: its only flag
+/// BUILD_OVF_LEVELS, nodes left for a level before the depth cap). It goes on to the levels first
+/// recorded or CONTINUE_LEVELS more.
+pub(crate) fn paused_rest(st: &BuildState, plan: &Plan, cap: &Capacities, recorded: u32, full: u32) -> Option<Rest> {
+    if st.overflow != BUILD_OVF_LEVELS || st.level_nodes == 0 || st.depth >= full {
+        return None;
+    }
+    let levels = (st.depth + CONTINUE_LEVELS).max(recorded).min(full);
+    let mut plan = *plan;
+    plan.tuning.phase_timestamps = false;
+    Some(Rest { from: st.depth, levels, cap: Capacities { levels, bin_levels: levels, ..*cap }, plan })
+}
+
 /// The passes of one level, in order (see the OVERVIEW).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Pass {

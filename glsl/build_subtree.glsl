@@ -63,6 +63,7 @@ shared uint s_fcand0[ST_F + 1u];  // exclusive prefix of the frontier's candidat
 shared uint s_fbest[ST_F];        // per frontier node: its lowest cost (f2o)
 shared uint s_fc[ST_F];           // its lowest candidate at that cost
 shared uint s_deepest;
+shared uint s_cand2[ST_WG];       // wg_exclusive2's second value's scratch
 shared uint s_two;                // 2 (the loop-limit probe's bound)
 // the deep order's stack: one pending node per depth below the root (frontier buffer 1)
 #define s_mask(i) s_fmask[ST_F + (i)]
@@ -156,25 +157,23 @@ void clear_kept_refs() {
 #endif
 #include "build_subtree_io.glsl"
 
-// Exclusive prefix over the workgroup of one value a thread, and the total (every thread calls it;
-// s_cand is its scratch, half `slot` of it: a level's two prefixes use the two halves, and a
-// barrier comes between a half's reads and its next writes, so none is needed after the reads
-// where the halves hold every subgroup, i.e. a subgroup of at least 2 invocations; with
-// subgroups of one, both use the whole scratch, with the barrier).
-uint wg_exclusive(uint v, uint slot, out uint total) {
-    uint sg = subgroupAdd(v);
-    uint pre = subgroupExclusiveAdd(v);
-    bool halves = 2u * gl_NumSubgroups <= ST_WG;
-    uint base = halves ? slot * gl_NumSubgroups : 0u;
-    if (subgroupElect()) s_cand[base + gl_SubgroupID] = sg;
+// Exclusive prefixes over the workgroup of two values a thread, and their totals (every thread
+// calls it, once a level; s_cand and s_cand2 its scratch: written before its barrier, read after
+// it, and written again only after the level's last barrier).
+uvec2 wg_exclusive2(uvec2 v, out uvec2 total) {
+    uvec2 sg = subgroupAdd(v);
+    uvec2 pre = subgroupExclusiveAdd(v);
+    if (subgroupElect()) {
+        s_cand[gl_SubgroupID] = sg.x;
+        s_cand2[gl_SubgroupID] = sg.y;
+    }
     barrier();
-    uint off = 0u, tot = 0u;
+    uvec2 off = uvec2(0u), tot = uvec2(0u);
     for (uint i = 0u; i < gl_NumSubgroups; ++i) {
-        uint x = s_cand[base + i];
-        off += i < gl_SubgroupID ? x : 0u;
+        uvec2 x = uvec2(s_cand[i], s_cand2[i]);
+        off += i < gl_SubgroupID ? x : uvec2(0u);
         tot += x;
     }
-    if (!halves) barrier();
     total = tot;
     return off + pre;
 }
@@ -259,7 +258,7 @@ void offer_kept() {
 // level's frontier would exceed `cap` nodes; the deep order then builds the subtree again from
 // the start (overwriting what this one wrote: its numbering and counts are the deep order's).
 // Each thread owns a chunk of the frontier (at most ST_F / ST_WG nodes) for the decisions and
-// both scans, so those need no barrier of their own.
+// their scan, so those need no barrier of their own.
 bool build_wide(uint cap, out uint deepest) {
     if (t == 0u) {
         s_fmask[FI(0, 0)] = first_bits(n);
@@ -268,6 +267,16 @@ bool build_wide(uint cap, out uint deepest) {
         s_finfo[FI(0, 0)] = uvec2(root.depth | (root.bad_refines << 16) | ST_ROOT_BIT, root.global_index);
         s_deepest = root.depth;
     }
+    // 1: each frontier node's candidates (6m where it is worth splitting) as a prefix over the
+    // frontier, s_fcand0; the root's here, its descendants' where their parents split (step 4,
+    // the prefix from step 3's scan: no pass over the frontier of its own)
+    uint total = worth_splitting_cell(n, root.depth, root.bmin.xyz, root.bmax.xyz) ? 6u * n : 0u;
+    if (t == 0u) {
+        s_fcand0[0] = 0u;
+        s_fcand0[1] = total;
+        s_fbest[0] = 0xFFFFFFFFu;
+        s_fc[0] = 0xFFFFFFFFu;
+    }
 #ifndef SUBTREE_WRITE
     clear_kept_refs();
 #endif
@@ -275,27 +284,6 @@ bool build_wide(uint cap, out uint deepest) {
     uint b = 0u, nf = 1u, nodes = 0u, refs = 0u;
     while (nf > 0u) {
         uint k = (nf + ST_WG - 1u) / ST_WG, f0 = min(t * k, nf), f1 = min(f0 + k, nf);
-        // 1: each node's candidate count (6m where it is worth splitting) and their prefix
-        uint sum = 0u;
-        for (uint f = f0; f < f1; ++f) {
-            uvec2 mask = s_fmask[FI(b, f)];
-            uint m = popcount2(mask), depth = s_finfo[FI(b, f)].x & 0xFFFFu;
-            uint cnt = worth_splitting_cell(m, depth, s_fmin[FI(b, f)], s_fmax[FI(b, f)]) ? 6u * m : 0u;
-            s_fcand0[f] = cnt;
-            s_fbest[f] = 0xFFFFFFFFu;
-            s_fc[f] = 0xFFFFFFFFu;
-            sum += cnt;
-            atomicMax(s_deepest, depth);
-        }
-        uint total;
-        uint run = wg_exclusive(sum, 0u, total);
-        for (uint f = f0; f < f1; ++f) {
-            uint v = s_fcand0[f];
-            s_fcand0[f] = run;
-            run += v;
-        }
-        if (t == 0u) s_fcand0[nf] = total;
-        barrier();
         // 2: the lowest cost a node, then the lowest candidate at that cost (the deep order's rule)
         bool once = total <= ST_KEEP * ST_WG;
         sweep(b, total, 0u, once);
@@ -303,11 +291,13 @@ bool build_wide(uint cap, out uint deepest) {
         if (once) offer_kept();
         else sweep(b, total, 1u, false);
         barrier();
-        // 3: the decisions of this thread's chunk: leaf references and children, then their prefix
-        uint outs = 0u;
+        // 3: the decisions of this thread's chunk: leaf references and children, the children's
+        // candidates, then their prefixes
+        uint outs = 0u, couts = 0u;
         uint code[ST_F / 32u];   // per chunk node: e | bad refines << 16 | axis << 24
         float xs[ST_F / 32u];    // its split position
         uint outv[ST_F / 32u];   // its leaf references | children << 16
+        uint cv[ST_F / 32u];     // its children's candidates, below | above << 16
         for (uint f = f0; f < f1; ++f) {
             uvec2 mask = s_fmask[FI(b, f)];
             uvec2 info = s_finfo[FI(b, f)];
@@ -316,22 +306,35 @@ bool build_wide(uint cap, out uint deepest) {
             uint key = s_fbest[f], wc = s_fc[f];
             float wbest = key == 0xFFFFFFFFu ? 3.4e38 : o2f(key);
             uint axis = decide_axis(m, bad, try_split, false, wbest, wc);
-            uint e = 0u;
+            uint e = 0u, cc = 0u;
             float x = 0.0;
             if (axis != BUILD_AXIS_LEAF) {
                 uint q = (wc - axis * 2u * m) >> 1u, side_ = wc & 1u, r = nth_ref(mask, q);
                 x = side_ == 0u ? s_lo[axis][r] : s_hi[axis][r];
                 e = (2u * axis + side_) * ST_N + r;
+                // (step 1's rule on each child: its references, depth and cell)
+                uint depth = info.x & 0xFFFFu;
+                uint m0 = popcount2(mask & s_below[e]), m1 = popcount2(mask & s_above[e]);
+                vec3 bmin = s_fmin[FI(b, f)], bmax = s_fmax[FI(b, f)];
+                vec3 lo_hi = bmax, hi_lo = bmin;
+                lo_hi[axis] = x;
+                hi_lo[axis] = x;
+                uint c0 = worth_splitting_cell(m0, depth + 1u, bmin, lo_hi) ? 6u * m0 : 0u;
+                uint c1 = worth_splitting_cell(m1, depth + 1u, hi_lo, bmax) ? 6u * m1 : 0u;
+                cc = c0 | (c1 << 16);
+                couts += c0 + c1;
             }
             code[f - f0] = e | (bad << 16) | (axis << 24);
             xs[f - f0] = x;
+            cv[f - f0] = cc;
             uint v = axis == BUILD_AXIS_LEAF ? m : (2u << 16);
             outv[f - f0] = v;
             outs += v;
         }
-        uint out_total;
-        uint at = wg_exclusive(outs, 1u, out_total);
-        uint n_children = out_total >> 16, n_refs = out_total & 0xFFFFu;
+        uvec2 out_total;
+        uvec2 at2 = wg_exclusive2(uvec2(outs, couts), out_total);
+        uint at = at2.x, cat = at2.y;
+        uint n_children = out_total.x >> 16, n_refs = out_total.x & 0xFFFFu;
         uint limit = cap;
 #ifdef KD_TEST_HOOKS
         if ((pc.flags & BUILD_FLAG_TEST_NARROW) != 0u && (g & 1u) == 1u) limit = 2u;
@@ -392,7 +395,18 @@ bool build_wide(uint cap, out uint deepest) {
             s_fmin[FI(nb_, p + 1u)] = hi_lo;
             s_fmax[FI(nb_, p + 1u)] = bmax;
             s_finfo[FI(nb_, p + 1u)] = uvec2(child_info, cg + 1u);
+            uint cc = cv[f - f0];
+            s_fcand0[p] = cat;
+            s_fcand0[p + 1u] = cat + (cc & 0xFFFFu);
+            cat += (cc & 0xFFFFu) + (cc >> 16);
+            s_fbest[p] = 0xFFFFFFFFu;
+            s_fbest[p + 1u] = 0xFFFFFFFFu;
+            s_fc[p] = 0xFFFFFFFFu;
+            s_fc[p + 1u] = 0xFFFFFFFFu;
+            atomicMax(s_deepest, depth + 1u);
         }
+        if (t == 0u) s_fcand0[n_children] = out_total.y;
+        total = out_total.y;
         barrier();
         nodes += n_children;
         refs += n_refs;

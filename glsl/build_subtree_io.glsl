@@ -10,7 +10,7 @@
 // local to the subtree), next_node leaf references, cur_node each root's record
 // (build_subtree_kept.glsl).
 #include "build_subtree_kept.glsl"
-// per subgroup: its best candidate (sg_best_publish, wg_best; build_subtree's wg_exclusive uses
+// per subgroup: its best candidate (sg_best_publish, wg_best; build_subtree's wg_exclusive2 uses
 // s_cand as its scratch)
 shared float s_cost[ST_WG];
 shared uint s_cand[ST_WG];

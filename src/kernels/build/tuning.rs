@@ -159,8 +159,9 @@ const H100: Tuning = Tuning {
     subtree_big: false,
     // (the thirtieth session: a deeper tree used to re-run the whole build; it now continues)
     level_margin: super::capacity::LEVEL_MARGIN,
-    // (the thirtieth session: not measured yet)
-    guess_first_levels: false,
+    // (thirty-first session, H200: first builds of the teapot -17%, suzanne -18 to -21%, res2 and
+    // sponza -1 to -4%, the dragon within 1%; the same trees, no continuation on a shared scene)
+    guess_first_levels: true,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with

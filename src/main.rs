@@ -104,6 +104,10 @@ enum Cmd {
         /// Skip the driver's acceleration-structure anchors
         #[arg(long)]
         no_anchors: bool,
+        /// No clock warm-up before each timed series (the GPU kept busy until its clocks are
+        /// steady; GPUs only), and no `clock_ratio` in the rows
+        #[arg(long)]
+        no_clock_warmup: bool,
         /// Write all rows as CSV
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -733,6 +737,7 @@ fn run() -> Result<i32> {
             no_cpu,
             configs,
             no_anchors,
+            no_clock_warmup,
             csv,
             json: json_out,
             plot,
@@ -764,6 +769,7 @@ fn run() -> Result<i32> {
                 cpu: !no_cpu,
                 configs,
                 anchors: !no_anchors,
+                clock_warmup: !no_clock_warmup,
             };
             let mut rows = Vec::new();
             // a progress bar on a terminal; plain lines in a log

@@ -339,10 +339,18 @@ fn bench_smoke_rows_are_complete() {
         "subtree_ms",
         "subtree_count_ms",
         "subtree_place_ms",
+        "clock_ratio",
     ];
     for r in &rows {
         for k in keys {
             assert!(r.get(k).is_some(), "row {} lacks {k}", r["config"]);
+        }
+        // no clock warm-up on a CPU device (its clocks are the host's), so no probe; on a GPU
+        // every row but the CPU reference's has one, at or above the fastest it ran
+        let cpu_device = r["device"].as_str().unwrap().contains("llvmpipe");
+        match r["clock_ratio"].as_f64() {
+            None => assert!(cpu_device || r["config"] == "cpu_reference", "{}: no clock_ratio", r["config"]),
+            Some(x) => assert!(!cpu_device && x >= 1.0 && x.is_finite(), "{}: clock_ratio {x}", r["config"]),
         }
         // the subtree pass's counting pass and placement are parts of it (lavapipe's row
         // timestamps every pass)

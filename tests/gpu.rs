@@ -540,3 +540,29 @@ fn the_bench_prewarm_allocates_in_pieces_the_device_allows() {
     let mib = (g.ctx.max_storage_buffer_range() >> 20) * 2 + 1;
     kdtree_vk::bench::prewarm(&g.ctx, mib).unwrap();
 }
+
+#[test]
+fn the_clock_probe_runs_its_whole_chain_and_reports_ratios_to_its_fastest() {
+    // bench's clock warm-up and probe (bench::clock): every thread's value is the chain's end as the
+    // CPU computes it (so the work is done, not folded away), and the probe's ratio is finite, at
+    // least 1 (it is over the fastest dispatch seen, itself included)
+    let Some(g) = gpu() else { return };
+    let ctx = &g.ctx;
+    let mut c = kdtree_vk::bench::clock::Clock::new(ctx, 4).unwrap();
+    c.warm(ctx).unwrap();
+    let r = c.probe(ctx).unwrap();
+    assert!(r.is_finite() && r >= 1.0, "ratio {r}");
+    let got = c.outputs(ctx).unwrap();
+    assert_eq!(got.len(), 4 * 256);
+    let n = c.iterations();
+    assert!(n >= 16, "{n} iterations");
+    for (i, &v) in got.iter().enumerate() {
+        let (mut x, mut y) = ((i & 1023) as f32 * 1e-3, 1.0f32);
+        for _ in 0..n {
+            x = x * (1.0 - 1.0 / 1024.0) + y;
+            y = y * 0.5 + 0.375;
+        }
+        let want = x + y;
+        assert!((v - want).abs() <= 1e-3 * want.abs(), "thread {i}: {v} where the chain of {n} ends at {want}");
+    }
+}

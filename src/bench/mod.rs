@@ -4,6 +4,7 @@
 //! every tree and for the driver's BVH; GPU timestamps, median), measures tree quality (SAH against
 //! the CPU reference) and error (mismatches against the f64 brute force on a sample of each ray
 //! buffer, and the image error). Rows are JSON-serialisable with stable keys.
+pub mod clock;
 pub mod instanced;
 pub mod plot;
 pub mod workload;
@@ -38,6 +39,9 @@ pub struct BenchOptions {
     pub configs: Vec<String>,
     /// the driver's BVH anchors, where the device has ray tracing
     pub anchors: bool,
+    /// Before each configuration's timed series, the GPU kept busy until its clocks are steady,
+    /// and each row's `clock_ratio` probed after its series (`clock`); never on CPU devices.
+    pub clock_warmup: bool,
 }
 
 impl Default for BenchOptions {
@@ -51,6 +55,7 @@ impl Default for BenchOptions {
             cpu: true,
             configs: vec!["balanced".into()],
             anchors: true,
+            clock_warmup: true,
         }
     }
 }
@@ -336,6 +341,11 @@ pub struct BenchRow {
     pub time_to_image_ms: f64,
     /// anchors: primary rays where the driver's BVH and our kd-tree disagree (verify rules)
     pub agreement_mismatches: Option<u64>,
+    /// The clock probe's time right after the timed builds over the fastest it ran in this
+    /// scene's bench (`clock::Clock::probe`): 1 where the series ended at the best clock seen,
+    /// more where the GPU ran slower; null without the clock warm-up (CPU devices,
+    /// `--no-clock-warmup`) and for the CPU reference.
+    pub clock_ratio: Option<f64>,
     /// Image width in pixels.
     pub width: u32,
     /// Image height in pixels.
@@ -353,6 +363,22 @@ fn warm_up(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<()> {
         i += 1;
     }
     Ok(())
+}
+
+/// A scene's clock probe, where the bench warms the clocks (`BenchOptions::clock_warmup`; on GPUs
+/// only: a CPU device's clocks are the host's, which no dispatch of ours warms).
+fn scene_clock(g: &Gpu, o: &BenchOptions) -> Result<Option<clock::Clock>> {
+    (o.clock_warmup && !g.ctx.is_cpu()).then(|| clock::Clock::new(&g.ctx, clock::PROBE_GROUPS)).transpose()
+}
+
+/// The clock warm-up before a timed series, where the bench has one.
+fn warm_clock(ctx: &crate::vk::Context, clock: &mut Option<&mut clock::Clock>) -> Result<()> {
+    clock.as_deref_mut().map(|c| c.warm(ctx)).transpose().map(|_| ())
+}
+
+/// The row's `clock_ratio`: the probe right after its timed series, where the bench has one.
+fn probe_clock(ctx: &crate::vk::Context, clock: Option<&mut clock::Clock>) -> Result<Option<f64>> {
+    clock.map(|c| c.probe(ctx)).transpose()
 }
 
 /// Least wall time of warm-up per timed series.
@@ -543,6 +569,7 @@ pub fn bench_scene(
     let truth = (o.verify_size > 0).then(|| Truth::new(mesh, cam, o.verify_size));
     let truth = truth.as_ref();
     let anchors = o.anchors && g.ctx.ray_tracing_supported();
+    let mut clock = scene_clock(g, o)?;
     // made from the first tree's primary hits, then traced by every tree and the driver
     let mut wl = None;
     if o.cpu {
@@ -572,12 +599,25 @@ pub fn bench_scene(
     }
     for config in &o.configs {
         let c = parse_config(config).map_err(crate::Error::Invalid)?;
-        rows.push(bench_gpu(g, &base, config, &c, mesh, cam, cpu_sah, o, &mut wl, truth, &mut progress)?);
+        rows.push(bench_gpu(
+            g,
+            &base,
+            config,
+            &c,
+            mesh,
+            cam,
+            cpu_sah,
+            o,
+            &mut wl,
+            truth,
+            clock.as_mut(),
+            &mut progress,
+        )?);
     }
     if let (true, Some(w)) = (anchors, wl.as_ref()) {
         for fast_trace in [false, true] {
             progress(if fast_trace { "driver BVH (fast trace)" } else { "driver BVH (fast build)" });
-            rows.push(bench_anchor(g, name, mesh, o, fast_trace, w)?);
+            rows.push(bench_anchor(g, name, mesh, o, fast_trace, w, clock.as_mut())?);
         }
     }
     Ok(rows)
@@ -614,6 +654,7 @@ fn bench_gpu(
     o: &BenchOptions,
     wl: &mut Option<Workload>,
     truth: Option<&Truth>,
+    mut clock: Option<&mut clock::Clock>,
     progress: &mut impl FnMut(&str),
 ) -> Result<BenchRow> {
     progress(&format!("gpu build ({config})"));
@@ -628,6 +669,7 @@ fn bench_gpu(
         tri_count: mesh.triangle_count() as u32,
     };
     warm_up(o.warmup, || build_on_gpu(ctx, g.kernels.build(), &input, plan).map(|_| ()))?;
+    warm_clock(ctx, &mut clock)?;
     // one build from fresh capacities (what a one-off build pays), then rebuilds that keep the
     // last one's capacities as a renderer rebuilding every frame does (Capacities::levels: no
     // empty levels recorded)
@@ -636,6 +678,7 @@ fn bench_gpu(
     // (and the rebuilds' own warm-up: their buffers, sized by the capacities, are not the fresh
     // build's; on the H100 the first series of a process was seen at up to 3x its later times)
     warm_up(o.warmup, || build_with_capacities(ctx, g.kernels.build(), &input, plan, cap).map(|_| ()))?;
+    warm_clock(ctx, &mut clock)?;
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
         let r = build_with_capacities(ctx, g.kernels.build(), &input, plan, cap)?;
@@ -643,6 +686,7 @@ fn bench_gpu(
         runs.push(r);
     }
     let mut row = BenchRow { config: config.into(), ..base.clone() };
+    row.clock_ratio = probe_clock(ctx, clock)?;
     row.build_ms_fresh = fresh.times.total_ms;
     row.build_ms_median = median(&mut runs.iter().map(|r| r.times.total_ms).collect::<Vec<_>>());
     row.phases = if plan.tuning.phase_timestamps {
@@ -795,6 +839,7 @@ fn bench_anchor(
     o: &BenchOptions,
     fast_trace: bool,
     w: &Workload,
+    mut clock: Option<&mut clock::Clock>,
 ) -> Result<BenchRow> {
     use crate::gpu_types::KD_SKIPPED;
     use crate::vk::rt::{RtMesh, RtPipeline, RtScene};
@@ -814,6 +859,7 @@ fn bench_anchor(
     }
     let pipe = RtPipeline::new(ctx, spv!("rt_trace_rgen"), spv!("rt_trace_rmiss"), spv!("rt_trace_rchit"))?;
     warm_up(o.warmup, || RtScene::build(ctx, m, fast_trace).map(|_| ()))?;
+    warm_clock(ctx, &mut clock)?;
     let mut times = Vec::new();
     let mut scene = None;
     for _ in 0..o.repeat.max(1) {
@@ -822,6 +868,7 @@ fn bench_anchor(
         scene = Some(s);
     }
     let scene = scene.unwrap();
+    let clock_ratio = probe_clock(ctx, clock)?;
     let mut row = BenchRow {
         scene: name.into(),
         config: if fast_trace { "vk_as_fast_trace" } else { "vk_as_fast_build" }.into(),
@@ -831,6 +878,7 @@ fn bench_anchor(
         // no kd-tree: no SAH cost (null in JSON)
         sah_cost: f64::NAN,
         sah_ratio: f64::NAN,
+        clock_ratio,
         ..Default::default()
     };
     set_build_times(&mut row, &mut times);

@@ -45,6 +45,8 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("composite", 8, SP, 64),
     spec!("layout_probe", 1, 0, 1),
     spec!("deform", 2, DP, 256),
+    // the benchmark's clock warm-up and probe (bench::clock)
+    spec!("clock_probe", 1, 4, 256),
     // the trace kernel over leaf-ordered triangles (binding 6), what ships where the tree has them
     spec!("trace_leaf", 7, TP, 64),
     // the benchmark's ray-cast ablations and profile (`trace::TraceVariant`, counts at the last

@@ -1,0 +1,50 @@
+#!/bin/bash
+# The thirty-first session's second run (about 6 minutes, BUDGET=420): the shipped changes and the
+# clock warm-up. `.c0` = this session's main (st-fuse: the subtree counting pass's level prefix
+# fused into the previous level's decisions; `first-guess` on; bench's clock warm-up before each
+# series and `clock_ratio` in each row); `.b0` = 48b3ab6 (the thirtieth session's main, no clock
+# warm-up). Build both as h100_s40.sh says (`.b0` from a worktree at 48b3ab6).
+# Predictions: `.c0`'s dragon first series at its later series' time (4.6-4.7 ms on the H200,
+# `clock_ratio` <= 1.02 in every row) where `.b0`'s is 5.3-6.6; `.c0 --no-clock-warmup` (the
+# dragon alone) disturbed again (its first series 5.3-6.6, the SM clock ~1600 MHz during it);
+# rebuilds: `.c0` the dragon -2 to -3% against `.b0` (st-fuse), the others within 2%; fresh
+# builds (`build_ms_fresh`) the teapot and suzanne -15 to -20%. The knob sweep on the teapot and
+# suzanne (no prediction beyond the earlier sessions': each within 5% of `balanced`, big-subtree
+# slower).
+BUDGET=${BUDGET:-420}; source .carry/common.sh
+SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
+sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
+nvidia-smi --query-gpu=timestamp,clocks.sm,clocks.mem,utilization.gpu,power.draw --format=csv -lms 100 > $R/smi.csv 2>&1 &
+SMI=$!
+b() { run 100 ./kdtree-vk.$1 bench $sc --no-cpu ${ANCH---no-anchors} --repeat 10 --verify-size 16 \
+  --config balanced --config balanced,phase-ts --config balanced \
+  --json $R/st$1.$2.json > $R/st$1.$2.log 2>&1; echo "$1 rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save; }
+ANCH="" b c0 1
+b b0 2
+# the first series without and with the warm-up: the dragon alone, each its own process
+d() { run 40 ./kdtree-vk.c0 bench $S/dragon_vrip.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 16 $2 \
+  --config balanced --config balanced --json $R/d$1.json > $R/d$1.log 2>&1
+  echo "d$1 rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save; }
+d cold --no-clock-warmup
+d warm
+# knobs on the small scenes
+run 60 ./kdtree-vk.c0 bench $S/teapot.obj.gz $S/suzanne.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 16 \
+  --config balanced --config balanced,margin=0 --config balanced,tiny=32 --config balanced,mid=128 \
+  --config balanced,swg=64 --config balanced,twg=256 --config balanced,wg=256 --config balanced,big-subtree \
+  --config balanced,two-pass-refs --config balanced,mwg=128 --config balanced \
+  --json $R/knobs.json > $R/knobs.log 2>&1; echo "knobs rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save
+b c0 3
+b b0 4
+kill $SMI 2>/dev/null
+save
+cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
+python3 rows.py c0.1=$R/stc0.1.json b0.2=$R/stb0.2.json c0.3=$R/stc0.3.json b0.4=$R/stb0.4.json dcold=$R/dcold.json dwarm=$R/dwarm.json knobs=$R/knobs.json | grep -v phase-ts | cut -c1-120
+python3 -c "
+import json
+for t in ['stc0.1', 'stb0.2', 'stc0.3', 'stb0.4']:
+  try: rows = json.load(open('$R/' + t + '.json'))
+  except Exception: continue
+  for r in rows:
+    if r['config'] == 'balanced': print('%-7s %-16s fresh %7.3f rebuilds %7.3f' % (t, r['scene'][:16], r['build_ms_fresh'], r['build_ms_median']))
+"
+awk -F', ' 'NR > 1 && NR % 5 == 0 { print $1, $2, $4 }' $R/smi.csv | cut -c12- | head -80 | paste - - - - | head -20

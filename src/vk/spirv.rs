@@ -151,10 +151,10 @@ mod tests {
         let s512 = shared_bytes(&split, &[(0, 512)]).unwrap();
         assert!((24 * 1024..=32 * 1024).contains(&s512), "{s512}");
         assert_eq!(shared_bytes(&split, &[(0, 128)]), Some(s512));
-        // the subtree pass: three arrays of one word per thread (s_cost, s_cand, s_pos) grow with it
+        // the subtree pass: four arrays of one word per thread (s_cost, s_cand, s_cand2, s_pos) grow with it
         let st = words(include_bytes!(concat!(env!("OUT_DIR"), "/build_subtree_count.spv")));
         let (a, b) = (shared_bytes(&st, &[(0, 32)]).unwrap(), shared_bytes(&st, &[(0, 128)]).unwrap());
-        assert_eq!(b - a, 3 * 4 * (128 - 32), "{a} {b}");
+        assert_eq!(b - a, 4 * 4 * (128 - 32), "{a} {b}");
         // the 3-pass scan: 256 uvec4 of shared memory
         let scan = words(include_bytes!(concat!(env!("OUT_DIR"), "/scan4_p2.spv")));
         assert_eq!(shared_bytes(&scan, &[]), Some(256 * 16));

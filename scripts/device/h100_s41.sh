@@ -1,7 +1,7 @@
 #!/bin/bash
-# The thirty-first session's second run (about 6 minutes, BUDGET=420): the shipped changes and the
-# clock warm-up. `.c0` = this session's main (st-fuse: the subtree counting pass's level prefix
-# fused into the previous level's decisions; `first-guess` on; bench's clock warm-up before each
+# The thirty-first session's second run (about 4 minutes, BUDGET=250: the second round only where
+# time is left): the shipped changes and the clock warm-up. `.c0` = this session's main (st-fuse:
+# the subtree counting pass's level prefix fused into the previous level's decisions; `first-guess` on; bench's clock warm-up before each
 # series and `clock_ratio` in each row); `.b0` = 48b3ab6 (the thirtieth session's main, no clock
 # warm-up). Build both as h100_s40.sh says (`.b0` from a worktree at 48b3ab6).
 # Predictions: `.c0`'s dragon first series at its later series' time (4.6-4.7 ms on the H200,
@@ -11,7 +11,7 @@
 # builds (`build_ms_fresh`) the teapot and suzanne -15 to -20%. The knob sweep on the teapot and
 # suzanne (no prediction beyond the earlier sessions': each within 5% of `balanced`, big-subtree
 # slower).
-BUDGET=${BUDGET:-420}; source .carry/common.sh
+BUDGET=${BUDGET:-250}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
 nvidia-smi --query-gpu=timestamp,clocks.sm,clocks.mem,utilization.gpu,power.draw --format=csv -lms 100 > $R/smi.csv 2>&1 &

@@ -159,7 +159,7 @@ const H100: Tuning = Tuning {
     subtree_big: false,
     // (the thirtieth session: a deeper tree used to re-run the whole build; it now continues)
     level_margin: super::capacity::LEVEL_MARGIN,
-    // (thirty-first session, H200: first builds of the teapot -17%, suzanne -18 to -21%, res2 and
+    // (thirty-first session, H200: first builds of the teapot -17%, suzanne -17 to -21%, res2 and
     // sponza -1 to -4%, the dragon within 1%; the same trees, no continuation on a shared scene)
     guess_first_levels: true,
 };

@@ -2,6 +2,7 @@
 //! kd-tree is rebuilt from the moved vertices with `KdBuilder::record_build`, and the frame is cast -
 //! all in one submission per frame, reusing every buffer (nothing is allocated after `new`).
 use crate::embed::{BuildInputs, BuildOutputs, KdBuilder, VertexInput};
+use crate::kernels::build::expert::{Plan, Tuning};
 use crate::kernels::trace::SceneRefs;
 use crate::render::{default_light, RenderOutput, Renderer};
 use crate::scene::{Camera, Mesh};
@@ -58,11 +59,17 @@ pub struct Animator {
 impl Animator {
     /// Allocates everything for `mesh` at `width` x `height`; nothing is allocated per frame.
     pub fn new(g: &Gpu, mesh: &Mesh, width: u32, height: u32) -> Result<Animator> {
+        let plan = crate::kernels::build::expert::Plan::new(&Default::default(), &Tuning::for_device(&g.ctx), &[]);
+        Self::with_plan(g, mesh, width, height, &plan)
+    }
+
+    /// The same with the builds of `plan` (a bench configuration's, `animate --config`).
+    pub fn with_plan(g: &Gpu, mesh: &Mesh, width: u32, height: u32, plan: &Plan) -> Result<Animator> {
         mesh.validate()?;
         let ctx = &g.ctx;
         let builder = KdBuilder::new(ctx)?;
         let (nv, nt) = (mesh.positions.len() as u32, mesh.triangle_count() as u32);
-        let out = builder.create_outputs(nt, nv, &Default::default())?;
+        let out = builder.create_outputs_planned(nt, nv, plan)?;
         let b = mesh.bounds();
         Ok(Animator {
             out,

@@ -314,6 +314,15 @@ impl KdBuilder {
         self.create_with(triangles, vertices, &self.plan_for(params), None)
     }
 
+    /// The same for a build with `plan` (a bench configuration's: `bench::BenchConfig::plan`, for
+    /// measurement, as `animate --config` does) in place of the device's tuning.
+    ///
+    /// # Errors
+    /// As `create_outputs`.
+    pub fn create_outputs_planned(&self, triangles: u32, vertices: u32, plan: &Plan) -> Result<BuildOutputs> {
+        self.create_with(triangles, vertices, plan, None)
+    }
+
     /// The same outputs with doubled capacities (after `status().overflow`).
     ///
     /// # Errors

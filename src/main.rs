@@ -133,6 +133,11 @@ enum Cmd {
         /// Print the summary as JSON
         #[arg(long)]
         json: bool,
+        /// The builds' configuration, as `bench --config` (builder parameters, tuning knobs and
+        /// ablations; not the ray cast's: the frames trace with the shipped kernel), e.g.
+        /// `balanced,margin=0`
+        #[arg(long, default_value = "balanced")]
+        config: String,
     },
     /// Plot the rows of a `bench --json` file again (no device needed)
     Plot {
@@ -855,13 +860,23 @@ fn run() -> Result<i32> {
             let bad: u64 = ours.iter().map(count).sum();
             Ok(if bad == 0 { 0 } else { 1 })
         }
-        Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json }) if is_two_level_name(&scene) => {
+        Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json, config })
+            if is_two_level_name(&scene) =>
+        {
+            if config != "balanced" {
+                bail!("--config {config}: a two-level scene animates with the meshes' default preset (balanced) only");
+            }
             animate_instanced_cmd(cli.device, &scene, frames, (width, height), out_dir.as_deref(), as_json)
         }
-        Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json }) => {
+        Some(Cmd::Animate { scene, frames, width, height, out_dir, json: as_json, config }) => {
             if frames == 0 {
                 bail!("--frames must be at least 1");
             }
+            let c = kdtree_vk::bench::parse_config(&config).map_err(anyhow::Error::msg)?;
+            if c.render != Default::default() {
+                bail!("--config {config}: animate takes the builder's knobs only (no trace=)");
+            }
+            c.build.validate()?;
             if let Some(d) = &out_dir {
                 std::fs::create_dir_all(d).with_context(|| format!("--out-dir {}", d.display()))?;
             }
@@ -875,7 +890,7 @@ fn run() -> Result<i32> {
                 max: b.center() + glam::Vec3::new(r, b.extent().y * 0.5, r),
             };
             let cam = preset.unwrap_or_else(|| Camera::frame(&framed, 45.0, width as f32 / height as f32));
-            let mut anim = kdtree_vk::animate::Animator::new(&g, &mesh, width, height)?;
+            let mut anim = kdtree_vk::animate::Animator::with_plan(&g, &mesh, width, height, &c.plan(&g.ctx))?;
             let bytes0 = anim.gpu_bytes();
             let mut times = Vec::new();
             // memory after frame 100 (or the last, if fewer) and after the last: a soak run checks
@@ -908,8 +923,10 @@ fn run() -> Result<i32> {
             let (bm, bw) = stat(&|t| t.build_ms);
             let (tm, tw) = stat(&|t| t.trace_ms);
             let (am, aw) = stat(&|t| t.total_ms);
+            let continued = times.iter().filter(|t| t.continued).count();
             let v = json!({"scene": scene, "device": g.device_name(), "triangles": mesh.triangle_count(),
-                           "frames": frames, "width": width, "height": height,
+                           "config": config, "frames": frames, "width": width, "height": height,
+                           "continued_frames": continued,
                            "build_ms_median": bm, "build_ms_worst": bw, "trace_ms_median": tm, "trace_ms_worst": tw,
                            "total_ms_median": am, "total_ms_worst": aw,
                            "gpu_bytes": anim.gpu_bytes(), "reallocated": anim.gpu_bytes() != bytes0,
@@ -929,6 +946,7 @@ fn run() -> Result<i32> {
                 println!("build  median {bm:.3} ms  worst {bw:.3} ms");
                 println!("trace  median {tm:.3} ms  worst {tw:.3} ms (primary + shadow rays)");
                 println!("total  median {am:.3} ms  worst {aw:.3} ms (deform + build + trace)");
+                println!("continued {continued} of {frames} frames (a tree deeper than the levels recorded: {config})");
                 println!(
                     "memory after frame {} and {frames}: RSS {rss100} -> {rss_last} bytes, \
                      GPU buffers {} -> {} bytes, allocator blocks {} -> {} bytes",

@@ -123,6 +123,43 @@ fn animate_moves_instances_and_reports_the_top_level_apart() {
 }
 
 #[test]
+fn animate_takes_a_build_configuration() {
+    // `animate --config`: the engine path's builds with a bench configuration's knobs. With no
+    // spare levels (`margin=0`) the teapot's tree, which the twist deepens by a level within its
+    // first 12 frames, pauses and continues on such a frame; with the default margin it does
+    // not (the same trees: only the levels recorded differ)
+    if !has_gpu() {
+        return;
+    }
+    let p = scenes_dir().join("teapot.obj.gz");
+    let anim = |c: &str| {
+        let (code, out, err) = run(&[
+            "animate",
+            p.to_str().unwrap(),
+            "--frames",
+            "12",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--json",
+            "--config",
+            c,
+        ]);
+        assert_eq!(code, 0, "{c}: {err}");
+        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(v["config"], c);
+        v["continued_frames"].as_u64().unwrap()
+    };
+    assert_eq!(anim("balanced"), 0);
+    assert!(anim("balanced,margin=0") > 0, "margin=0: no frame continued");
+    for (c, want) in [("balanced,trace=ff", "builder's knobs only"), ("balanced,bogus", "unknown knob 'bogus'")] {
+        let (code, _, err) = run(&["animate", p.to_str().unwrap(), "--frames", "1", "--config", c]);
+        assert!(code != 0 && err.contains(want), "{c}: {code} {err}");
+    }
+}
+
+#[test]
 fn render_of_the_cornell_box_shows_its_mtl_colours() {
     if !has_gpu() {
         return;

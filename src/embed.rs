@@ -218,8 +218,9 @@ impl BuildOutputs {
     /// As `status`.
     pub fn fit_levels(&mut self, ctx: &Context) -> Result<()> {
         let st = self.state(ctx)?;
-        let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles), self.plan.tuning.level_margin);
-        (self.levels, self.cap.bin_levels) = (fit.levels, fit.bin_levels);
+        let t = &self.plan.tuning;
+        let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles), t.level_margin, t.settle_margin);
+        (self.levels, self.cap.bin_levels, self.cap.used) = (fit.levels, fit.bin_levels, fit.used);
         Ok(())
     }
 
@@ -339,6 +340,7 @@ impl KdBuilder {
             levels: c.levels,
             // (every bin pass again, as after `all_levels`)
             bin_levels: old.plan.levels(old.max_triangles),
+            used: c.used,
         };
         self.create_with(old.max_triangles, old.max_vertices, &old.plan, Some(cap))
     }

@@ -538,6 +538,7 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
             subtrees: if big { 8 } else { 64 },
             levels: 64,
             bin_levels: 64,
+            used: [0, 0],
         };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
         assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);
@@ -727,6 +728,22 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             let ran = (again0.retries, again0.continuations, again0.times.recorded_levels);
             assert_eq!(ran, (0, 0, used), "{what}: margin 0");
             assert_eq!((&got0.nodes, &got0.refs), (&want.nodes, &want.refs), "{what}: margin 0's tree differs");
+            // with `settle` (Tuning::settle_margin) no margin once two trees in a row used the same
+            // levels, and the margin back at the first change
+            let ps = plan(&g.ctx, |t| (t.subtrees, t.settle_margin) = (subtrees, true));
+            let bs = |cap| build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &ps, cap).unwrap();
+            let (_, f1) = build_mesh(&g.ctx, g.kernels.build(), &m, &ps).unwrap();
+            let fit = |c: Capacities| (c.levels, c.bin_levels);
+            let margin = ((used + LEVEL_MARGIN).min(full), (binned + LEVEL_MARGIN).min(full));
+            assert_eq!(fit(f1.capacities), margin, "{what}: settle, the first fit");
+            let (_, r1) = bs(f1.capacities);
+            assert_eq!(fit(r1.capacities), (used, binned), "{what}: settle, the same levels again");
+            let (got_s, r2) = bs(r1.capacities);
+            let ran = (r2.retries, r2.continuations, r2.times.recorded_levels);
+            assert_eq!(ran, (0, 0, used), "{what}: settled");
+            assert_eq!((&got_s.nodes, &got_s.refs), (&want.nodes, &want.refs), "{what}: the settled tree differs");
+            let (_, r3) = bs(Capacities { used: [used + 1, binned], ..r2.capacities });
+            assert_eq!(fit(r3.capacities), margin, "{what}: settle, a change");
             let ran = (first.continuations, again.continuations);
             assert_eq!(ran, (0, 0), "{what}: a build with the levels it needs continued");
             assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the rebuild's tree differs");

@@ -14,7 +14,9 @@
 # slower). `animate --config balanced,margin=0` against `balanced` (d19343e or later as `.c0`):
 # the dragon's and the teapot's frames that pause (margin 0: a few of the 100; margin 2: none)
 # and their builds' median (margin 0 within 1% on the dragon, -3 to -9% on the teapot, its
-# worst frame up by a continuation's host wait, 0.05-0.2 ms).
+# worst frame up by a continuation's host wait, 0.05-0.2 ms); `balanced,settle` (no margin once
+# two trees in a row used the same levels): in the bench as `margin=0` (the teapot -3 to -9%), in
+# `animate` between the two.
 BUDGET=${BUDGET:-480}; source .carry/common.sh
 SC="dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne"
 sc=""; for s in $SC; do sc="$sc $S/$s.obj.gz"; done
@@ -35,11 +37,11 @@ d warm
 run 60 ./kdtree-vk.c0 bench $S/teapot.obj.gz $S/suzanne.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 16 \
   --config balanced --config balanced,margin=0 --config balanced,tiny=32 --config balanced,mid=128 \
   --config balanced,swg=64 --config balanced,twg=256 --config balanced,wg=256 --config balanced,big-subtree \
-  --config balanced,two-pass-refs --config balanced,mwg=128 --config balanced \
+  --config balanced,two-pass-refs --config balanced,mwg=128 --config balanced,settle --config balanced \
   --json $R/knobs.json > $R/knobs.log 2>&1; echo "knobs rc=$? $(date +%T.%N)" >> $R/bench_rc.txt; save
 # margin=0 on a deforming mesh (`animate --config`): the frames that pause and continue, and
 # what the build costs with and without the spare levels
-for c in balanced balanced,margin=0 balanced balanced,margin=0; do
+for c in balanced balanced,margin=0 balanced,settle balanced balanced,margin=0 balanced,settle; do
   for m in dragon_vrip teapot; do
     run 40 ./kdtree-vk.c0 animate $S/$m.obj.gz --frames 100 --json --config $c >> $R/anim.jsonl 2>> $R/anim.err
   done

@@ -32,6 +32,10 @@ pub struct Capacities {
     /// on, plus `Tuning::level_margin`. A large node on a later level pauses the build before that level,
     /// as for `levels`.
     pub bin_levels: u32,
+    /// The levels and the levels with bin passes the last tree used, where these capacities were
+    /// fitted to one (`GpuTree::capacities`; 0 before any): with `Tuning::settle_margin` a tree
+    /// that uses the same again gets no margin.
+    pub used: [u32; 2],
 }
 
 /// Levels kept beyond those the last build used (`Capacities::levels`), the default of
@@ -94,15 +98,19 @@ impl Capacities {
             subtrees: refs / 16 + 1024,
             levels: crate::kdtree::default_max_depth(n as usize).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1,
             bin_levels: crate::kdtree::MAX_DEPTH_LIMIT + 1,
+            used: [0, 0],
         }
     }
     /// These capacities fitted to the tree a build left in `st` (`levels` and `bin_levels`: what
-    /// it used plus `margin`, `Tuning::level_margin`), for builds of at most `full` levels (the
-    /// depth cap + 1).
-    pub(crate) fn fitted(self, st: &BuildState, full: u32, margin: u32) -> Capacities {
+    /// it used plus `margin`, `Tuning::level_margin`; with `settle`, `Tuning::settle_margin`, no
+    /// margin where the tree used what the last one fitted to did), for builds of at most `full`
+    /// levels (the depth cap + 1).
+    pub(crate) fn fitted(self, st: &BuildState, full: u32, margin: u32, settle: bool) -> Capacities {
         // levels up to the last one with large (binned) nodes
         let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
-        Capacities { levels: (st.depth + 1 + margin).min(full), bin_levels: (binned + margin).min(full), ..self }
+        let used = [st.depth + 1, binned];
+        let m = if settle && self.used == used { 0 } else { margin };
+        Capacities { levels: (used[0] + m).min(full), bin_levels: (used[1] + m).min(full), used, ..self }
     }
     pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2

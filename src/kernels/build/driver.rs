@@ -236,7 +236,7 @@ pub fn build_with_capacities(
             retries,
             continuations,
             // the levels this tree used and a margin, for the next build of this scene
-            capacities: cap.fitted(&st, full, plan.tuning.level_margin),
+            capacities: cap.fitted(&st, full, plan.tuning.level_margin, plan.tuning.settle_margin),
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
             subtree_rebuilds: st.subtree_rebuilds,

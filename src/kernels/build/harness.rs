@@ -276,6 +276,7 @@ impl passes::LevelInput<'_> {
             // (one level runs, and the next may have large nodes: no bin pass counts as missing)
             levels: 1,
             bin_levels: u32::MAX,
+            used: [0, 0],
         };
         // the level's own split kernels decide every node (the subtree pass is checked by whole
         // builds, tests/gpu_build.rs); the CPU twin's 32 bins

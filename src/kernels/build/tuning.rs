@@ -102,6 +102,10 @@ pub struct Tuning {
     /// without its build pausing (the driver continues a paused build in a second submission, an
     /// engine with `record_continuation`), against each empty level's dispatches and barriers.
     pub level_margin: u32,
+    /// No margin on a rebuild whose last two trees used the same levels (and levels with bin
+    /// passes), the margin back at the first change (knobs `settle` / `no-settle`): a static or
+    /// steady mesh records no empty levels, a deforming one keeps its room.
+    pub settle_margin: bool,
     /// A first build (`Capacities::for_build`) with the subtree pass records the levels its tree
     /// is expected to use (`Capacities::first_levels`) instead of every level to the depth cap,
     /// and continues where its tree goes deeper (knobs `first-guess` / `first-all`): the empty
@@ -159,6 +163,8 @@ const H100: Tuning = Tuning {
     subtree_big: false,
     // (the thirtieth session: a deeper tree used to re-run the whole build; it now continues)
     level_margin: super::capacity::LEVEL_MARGIN,
+    // (the thirty-first session: not measured yet)
+    settle_margin: false,
     // (thirty-first session, H200: first builds of the teapot -17%, suzanne -17 to -21%, res2 and
     // sponza -1 to -4%, the dragon within 1%; the same trees, no continuation on a shared scene)
     guess_first_levels: true,
@@ -266,6 +272,10 @@ impl Tuning {
             self.light_barriers = false;
         } else if let Some(v) = k.strip_prefix("margin=") {
             self.level_margin = upto(v, 4, "margin")?;
+        } else if k == "settle" {
+            self.settle_margin = true;
+        } else if k == "no-settle" {
+            self.settle_margin = false;
         } else if k == "first-guess" {
             self.guess_first_levels = true;
         } else if k == "first-all" {
@@ -286,5 +296,6 @@ impl Tuning {
          no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
-         light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, first-guess, first-all";
+         light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
+         first-guess, first-all";
 }

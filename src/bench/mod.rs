@@ -786,10 +786,10 @@ const MIB: f64 = (1u64 << 20) as f64;
 /// Markdown table of rows.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| scene | config | tris | build ms (med / min / max) | CPU/GPU | ms per 1k tris | SAH | SAH ratio | \
+        "| scene | config | tris | build ms (med / min / max) | clock | CPU/GPU | ms per 1k tris | SAH | SAH ratio | \
          refs/tri | primary ms | Mrays/s | shadow ms | diffuse ms | mismatches (primary / shadow / diffuse) \
          | image RMSE | time to image ms | tree / build peak MiB |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let cpu = rows.iter().find(|c| c.scene == r.scene && c.config == "cpu_reference").map(|c| c.build_ms_median);
@@ -798,7 +798,7 @@ pub fn table(rows: &[BenchRow]) -> String {
             (Some(c), _) => format!("{:.1}x", c / r.build_ms_median),
         };
         s += &format!(
-            "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} \
+            "| {} | {} | {} | {:.3} / {:.3} / {:.3} | {} | {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.3} | {:.1} | {:.3} \
              | {:.3} | {} / {} / {} of {} | {} | {:.2} | {} / {:.1} |\n",
             r.scene,
             r.config,
@@ -806,6 +806,8 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.build_ms_median,
             r.build_ms_min,
             r.build_ms_max,
+            // (the clock probe after the series over its fastest: `clock_ratio`)
+            r.clock_ratio.map_or("-".into(), |x| format!("{x:.2}")),
             speedup,
             r.build_ms_median / (r.triangles as f64 / 1e3),
             r.sah_cost,

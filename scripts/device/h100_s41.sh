@@ -4,7 +4,7 @@
 # the subtree counting pass's level prefix fused into the previous level's decisions;
 # `first-guess` on; bench's clock warm-up before each series and `clock_ratio` in each row;
 # `animate --config`); `.b0` = 48b3ab6 (the thirtieth session's main, no clock
-# warm-up). Build both as h100_s40.sh says (`.b0` from a worktree at 48b3ab6).
+# warm-up). Build both with `scripts/device/prepare.sh h100_s41.sh c0=HEAD b0=48b3ab6`.
 # Predictions: `.c0`'s dragon first series at its later series' time (4.6-4.7 ms on the H200,
 # `clock_ratio` <= 1.02 in every row) where `.b0`'s is 5.3-6.6; `.c0 --no-clock-warmup` (the
 # dragon alone) disturbed again (its first series 5.3-6.6, the SM clock ~1600 MHz during it);

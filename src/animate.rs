@@ -2,7 +2,7 @@
 //! kd-tree is rebuilt from the moved vertices with `KdBuilder::record_build`, and the frame is cast -
 //! all in one submission per frame, reusing every buffer (nothing is allocated after `new`).
 use crate::embed::{BuildInputs, BuildOutputs, KdBuilder, VertexInput};
-use crate::kernels::build::expert::{Plan, Tuning};
+use crate::kernels::build::expert::Plan;
 use crate::kernels::trace::SceneRefs;
 use crate::render::{default_light, RenderOutput, Renderer};
 use crate::scene::{Camera, Mesh};
@@ -59,8 +59,7 @@ pub struct Animator {
 impl Animator {
     /// Allocates everything for `mesh` at `width` x `height`; nothing is allocated per frame.
     pub fn new(g: &Gpu, mesh: &Mesh, width: u32, height: u32) -> Result<Animator> {
-        let plan = crate::kernels::build::expert::Plan::new(&Default::default(), &Tuning::for_device(&g.ctx), &[]);
-        Self::with_plan(g, mesh, width, height, &plan)
+        Self::with_plan(g, mesh, width, height, &Plan::for_device(&Default::default(), &g.ctx))
     }
 
     /// The same with the builds of `plan` (a bench configuration's, `animate --config`).

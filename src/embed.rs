@@ -33,7 +33,7 @@
 //! Bindings for traversal from an engine shader (see glsl/kdtree_trace.glsl): KD_BINDING + 0 tree,
 //! + 1 leaf refs, + 2 vertices (packed xyz f32), + 3 indices (u32 x 3).
 use crate::gpu_types::*;
-use crate::kernels::build::expert::{Plan, Tuning};
+use crate::kernels::build::expert::Plan;
 use crate::kernels::build::{
     check_limits, paused_rest, phase_times, record, timestamp_count, Buffers, BuildInput, BuildKernels, BuildParams,
     Capacities, PhaseTimes,
@@ -281,7 +281,7 @@ impl KdBuilder {
 
     /// The plan of a build with `params` on this device (its tuning row).
     fn plan_for(&self, params: &BuildParams) -> Plan {
-        Plan::new(params, &Tuning::for_device(&self.ctx), &[])
+        Plan::for_device(params, &self.ctx)
     }
 
     fn plan(triangles: u32, plan: &Plan) -> (Capacities, u32) {
@@ -321,6 +321,7 @@ impl KdBuilder {
     /// # Errors
     /// As `create_outputs`.
     pub fn create_outputs_planned(&self, triangles: u32, vertices: u32, plan: &Plan) -> Result<BuildOutputs> {
+        plan.params.validate()?;
         self.create_with(triangles, vertices, plan, None)
     }
 

@@ -876,7 +876,6 @@ fn run() -> Result<i32> {
             if c.render != Default::default() {
                 bail!("--config {config}: animate takes the builder's knobs only (no trace=)");
             }
-            c.build.validate()?;
             if let Some(d) = &out_dir {
                 std::fs::create_dir_all(d).with_context(|| format!("--out-dir {}", d.display()))?;
             }

@@ -697,7 +697,9 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
         let m = scene(name);
         for subtrees in [SubtreePass::Never, SubtreePass::Always] {
             let what = format!("{name}, {subtrees:?}");
-            let p = plan(&g.ctx, |t| t.subtrees = subtrees);
+            // (the first build with every level to the depth cap, `first-all`: `full` is the cap + 1;
+            // the shipped `first-guess` is checked against it below)
+            let p = plan(&g.ctx, |t| (t.subtrees, t.guess_first_levels) = (subtrees, false));
             let (want, first) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
             let full = first.times.recorded_levels;
             let used = first.level_stats.len() as u32;

@@ -69,7 +69,7 @@ pub fn bench_instanced(
     let mut row = BenchRow { config: "balanced".into(), mesh_build_ms: s.mesh_build_ms, ..base.clone() };
     let mut clock = scene_clock(g, o)?;
     warm_up(o.warmup, || s.rebuild(g).map(|_| ()))?;
-    warm_clock(ctx, &mut clock.as_mut())?;
+    warm_clock(ctx, clock.as_mut())?;
     let mut times = Vec::new();
     for _ in 0..o.repeat.max(1) {
         s.rebuild(g)?;
@@ -216,7 +216,7 @@ fn bench_driver(
         ..base.clone()
     };
     warm_up(o.warmup, || a.rebuild_top(ctx).map(|_| ()))?;
-    warm_clock(ctx, &mut clock)?;
+    warm_clock(ctx, clock.as_deref_mut())?;
     let mut times = Vec::new();
     for _ in 0..o.repeat.max(1) {
         times.push(a.rebuild_top(ctx)?);

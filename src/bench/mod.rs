@@ -372,8 +372,8 @@ fn scene_clock(g: &Gpu, o: &BenchOptions) -> Result<Option<clock::Clock>> {
 }
 
 /// The clock warm-up before a timed series, where the bench has one.
-fn warm_clock(ctx: &crate::vk::Context, clock: &mut Option<&mut clock::Clock>) -> Result<()> {
-    clock.as_deref_mut().map(|c| c.warm(ctx)).transpose().map(|_| ())
+fn warm_clock(ctx: &crate::vk::Context, clock: Option<&mut clock::Clock>) -> Result<()> {
+    clock.map(|c| c.warm(ctx)).transpose().map(|_| ())
 }
 
 /// The row's `clock_ratio`: the probe right after its timed series, where the bench has one.
@@ -669,7 +669,7 @@ fn bench_gpu(
         tri_count: mesh.triangle_count() as u32,
     };
     warm_up(o.warmup, || build_on_gpu(ctx, g.kernels.build(), &input, plan).map(|_| ()))?;
-    warm_clock(ctx, &mut clock)?;
+    warm_clock(ctx, clock.as_deref_mut())?;
     // one build from fresh capacities (what a one-off build pays), then rebuilds that keep the
     // last one's capacities as a renderer rebuilding every frame does (Capacities::levels: no
     // empty levels recorded)
@@ -678,7 +678,7 @@ fn bench_gpu(
     // (and the rebuilds' own warm-up: their buffers, sized by the capacities, are not the fresh
     // build's; on the H100 the first series of a process was seen at up to 3x its later times)
     warm_up(o.warmup, || build_with_capacities(ctx, g.kernels.build(), &input, plan, cap).map(|_| ()))?;
-    warm_clock(ctx, &mut clock)?;
+    warm_clock(ctx, clock.as_deref_mut())?;
     let mut runs = Vec::new();
     for _ in 0..o.repeat.max(1) {
         let r = build_with_capacities(ctx, g.kernels.build(), &input, plan, cap)?;
@@ -861,7 +861,7 @@ fn bench_anchor(
     }
     let pipe = RtPipeline::new(ctx, spv!("rt_trace_rgen"), spv!("rt_trace_rmiss"), spv!("rt_trace_rchit"))?;
     warm_up(o.warmup, || RtScene::build(ctx, m, fast_trace).map(|_| ()))?;
-    warm_clock(ctx, &mut clock)?;
+    warm_clock(ctx, clock.as_deref_mut())?;
     let mut times = Vec::new();
     let mut scene = None;
     for _ in 0..o.repeat.max(1) {

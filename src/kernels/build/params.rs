@@ -216,6 +216,12 @@ impl Plan {
         }
     }
 
+    /// `params` with the device's tuning row (`Tuning::for_device`) and no ablations: what the
+    /// builder runs unless a caller asks for measurement's knobs.
+    pub fn for_device(params: &BuildParams, ctx: &crate::vk::Context) -> Plan {
+        Plan::new(params, &Tuning::for_device(ctx), &[])
+    }
+
     /// A plan with the CPU twin's 32 bins (tests of single passes against the twin).
     #[cfg(feature = "test-hooks")]
     pub fn with_twin_bins(mut self) -> Plan {

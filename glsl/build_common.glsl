@@ -185,6 +185,42 @@ uint bin_index(uint slot, uint axis, uint kind, uint b) {
 uint bin_bounds_index(uint slot, uint axis, uint which) {
     return slot * BUILD_BIN_STRIDE + BUILD_BOUNDS_BASE + axis * 2u + which;
 }
+// A reference's events in the bins of large node nd on axis a, as indices within one node's bins
+// (the bin pass and the split kernels' inline bins count the same, so give the same bins): false
+// where the cell is flat on a. Counts at cnt.x (the bin of its clipped min), cnt.y (of its max)
+// and, where cnt.w is 1 (flat on a bin plane), cnt.z; maxima of v.x (~f2o of its clipped min) at
+// mx.x (the node's exact bound) and mx.z (its bin's lowest start), of v.y (f2o of its max) at mx.y
+// and mx.w.
+bool bin_events(BuildNode nd, vec3 lo, vec3 hi, uint a, out uvec4 cnt, out uvec4 mx, out uvec2 v) {
+    float clo = nd.bmin[a], chi = nd.bmax[a];
+    cnt = uvec4(0u);
+    mx = uvec4(0u);
+    v = uvec2(0u);
+    if (!(chi > clo)) return false;
+    float x0 = max(lo[a], clo), x1 = min(hi[a], chi);
+    uint b0 = bin_of_min(clo, chi, x0);
+    uint b1 = bin_of_max(clo, chi, x1);
+    bool on_plane = x0 == x1 && b0 > 0u && x0 == bin_plane(clo, chi, b0);
+    cnt = uvec4((a * 3u) * BUILD_BINS + b0, (a * 3u + 1u) * BUILD_BINS + b1, (a * 3u + 2u) * BUILD_BINS + b0,
+                on_plane ? 1u : 0u);
+    uint j0 = BUILD_BOUNDS_BASE + a * 2u;
+    mx = uvec4(j0, j0 + 1u, BUILD_SNAP_BASE + (a * 2u) * BUILD_BINS + b0,
+               BUILD_SNAP_BASE + (a * 2u + 1u) * BUILD_BINS + b1);
+    v = uvec2(~f2o(x0), f2o(x1));
+    return true;
+}
+// The atomics of one bin_events result into array ARR from index BASE (a node's bins in shared
+// memory, or its slot of `bins`)
+#define BIN_COUNT(ARR, BASE, cnt, mx, v)                              \
+    {                                                                 \
+        atomicAdd(ARR[(BASE) + cnt.x], 1u);                           \
+        atomicAdd(ARR[(BASE) + cnt.y], 1u);                           \
+        if (cnt.w != 0u) atomicAdd(ARR[(BASE) + cnt.z], 1u);          \
+        atomicMax(ARR[(BASE) + mx.x], v.x);                           \
+        atomicMax(ARR[(BASE) + mx.y], v.y);                           \
+        atomicMax(ARR[(BASE) + mx.z], v.x);                           \
+        atomicMax(ARR[(BASE) + mx.w], v.y);                           \
+    }
 
 // The SAH's arithmetic is `precise` (no fused multiply-adds, no reassociation: NVIDIA fuses where
 // it may), so that every kernel computes a cost bit for bit alike, as the CPU builder does: the
@@ -196,7 +232,13 @@ float cell_area(vec3 e) {
 }
 
 // --- split selection, shared by build_split (a workgroup per node) and build_split_tiny (a thread) --
-bool is_large(BuildNode nd) { return nd.bin_slot != BUILD_NONE && nd.bin_slot < pc.cap_large; }
+// Large nodes: binned, by the bin pass (a bin slot) or by their split workgroup (BUILD_BIN_INLINE).
+bool is_large(BuildNode nd) { return nd.bin_slot < pc.cap_large || nd.bin_slot == BUILD_BIN_INLINE; }
+// Whether a new large node (more than BUILD_SMALL references) of `count` references is binned by
+// its split workgroup (bin slot BUILD_BIN_INLINE: no slot, no bin pass for it, so a level whose
+// large nodes are all such needs none) instead of taking a bin slot (emit, level_init): with
+// BUILD_FLAG_BIN_INLINE, up to BUILD_BIN_INLINE_MAX references.
+bool bins_inline(uint count) { return (pc.flags & BUILD_FLAG_BIN_INLINE) != 0u && count <= BUILD_BIN_INLINE_MAX; }
 // (the one rule for a node of n refs at this depth over this cell; build_subtree applies it to its
 // mask nodes)
 bool worth_splitting_cell(uint n, uint depth, vec3 bmin, vec3 bmax) {

@@ -41,8 +41,12 @@ void child(uint idx, BuildNode parent, vec3 lo, vec3 hi, uint first, uint count,
     c.bad_refines = parent.bad_refines;
     c.bin_slot = BUILD_NONE;
     if (count > BUILD_SMALL && count > pc.max_leaf_refs && c.depth < pc.max_depth) {
-        uint s = atomicAdd(st.large_counter, 1u);
-        if (s < pc.cap_large) c.bin_slot = s;
+        if (bins_inline(count)) {
+            c.bin_slot = BUILD_BIN_INLINE;
+        } else {
+            uint s = atomicAdd(st.large_counter, 1u);
+            if (s < pc.cap_large) c.bin_slot = s;
+        }
     }
     c.axis = BUILD_AXIS_LEAF;
     c.split = 0.0;

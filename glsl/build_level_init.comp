@@ -37,8 +37,8 @@ void main() {
         r.global_index = 0u;
         r.depth = 0u;
         r.bad_refines = 0u;
-        r.bin_slot = valid > BUILD_SMALL ? 0u : BUILD_NONE;
-        st.level_large = r.bin_slot != BUILD_NONE ? 1u : 0u;
+        r.bin_slot = valid > BUILD_SMALL ? (bins_inline(valid) ? BUILD_BIN_INLINE : 0u) : BUILD_NONE;
+        st.level_large = r.bin_slot == 0u ? 1u : 0u;
         r.axis = BUILD_AXIS_LEAF;
         r.split = 0.0;
         level[0] = r;

@@ -255,7 +255,21 @@ void main() {
     uint best_c = 0xFFFFFFFFu;
     float best_x = 0.0;
 #ifndef SPLIT_MID
-    if (large) {
+    if (large && nd.bin_slot == BUILD_BIN_INLINE) {
+        // (at most BUILD_BIN_INLINE_MAX references: this workgroup counts them into its bins, the
+        // bin pass's counts, so its decision; their level needs no bin pass)
+        for (uint k = t; k < BUILD_BIN_STRIDE; k += SPLIT_WG) s_mem[k] = 0u;
+        barrier();
+        for (uint r = t; r < n; r += SPLIT_WG) {
+            uint tri = cur_tri[nd.first_ref + r];
+            vec3 rlo = tri_min(tri), rhi = tri_max(tri);
+            for (uint a = 0u; a < 3u; ++a) {
+                uvec4 cnt, mx;
+                uvec2 v;
+                if (bin_events(nd, rlo, rhi, a, cnt, mx, v)) BIN_COUNT(s_mem, 0u, cnt, mx, v)
+            }
+        }
+    } else if (large) {
         uint base = nd.bin_slot * BUILD_BIN_STRIDE;
         for (uint k = t; k < BUILD_BIN_STRIDE; k += SPLIT_WG) { s_mem[k] = bins[base + k]; bins[base + k] = 0u; }
     }

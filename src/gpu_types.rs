@@ -454,7 +454,7 @@ pub struct BuildState {
     pub mid_next: u32,
     /// Indirect arguments: one workgroup per node of the mid list.
     pub disp_split_mid: [u32; 4],
-    /// Large nodes of the current level.
+    /// Large nodes of the current level with bin slots (those the bin pass bins).
     pub level_large: u32,
     /// Subtree roots listed so far.
     pub subtrees: u32,

@@ -145,8 +145,9 @@ pub struct GpuBuildInfo {
     pub phases: kernels::build::PhaseTimes,
     /// Levels built.
     pub levels: usize,
-    /// Per level: nodes, references, leaves (and subtree roots), large (binned) nodes, other nodes
-    /// of the group kernel, nodes of the mid kernel, subtree roots.
+    /// Per level: nodes, references, leaves (and subtree roots), large nodes the bin pass bins (not
+    /// those binned inline, `Tuning::bins_inline`), other nodes of the group kernel, nodes of the
+    /// mid kernel, subtree roots.
     pub level_stats: Vec<[u32; 7]>,
     /// GPU memory the build allocated.
     pub peak_bytes: u64,

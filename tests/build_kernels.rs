@@ -158,7 +158,10 @@ mod with_hooks {
         }
     }
 
-    use kdtree_vk::gpu_types::{BuildNode, KdNode, BUILD_BIN_STRIDE, BUILD_NONE, BUILD_SMALL, BUILD_TINY_MAX};
+    use kdtree_vk::gpu_types::{
+        BuildNode, KdNode, BUILD_BIN_INLINE, BUILD_BIN_INLINE_MAX, BUILD_BIN_STRIDE, BUILD_NONE, BUILD_SMALL,
+        BUILD_TINY_MAX,
+    };
     use kdtree_vk::kernels::build_twin as twin;
     use kdtree_vk::scene::Aabb;
 
@@ -241,6 +244,16 @@ mod with_hooks {
         for bucket in [false, true] {
             check_level_sweep(g, &level_input(mesh, nodes, refs, (max_groups_x, tiny_refs, lookback, bucket)))
         }
+        // the large nodes of up to BUILD_BIN_INLINE_MAX references binned by their split workgroups
+        // instead (`Tuning::bins_inline`): no slot, nothing for the bin pass, the same bins
+        let inline = |nd: &BuildNode| nd.bin_slot != BUILD_NONE && nd.ref_count <= BUILD_BIN_INLINE_MAX;
+        if nodes.iter().any(inline) {
+            let nodes: Vec<BuildNode> = nodes
+                .iter()
+                .map(|nd| if inline(nd) { BuildNode { bin_slot: BUILD_BIN_INLINE, ..*nd } } else { *nd })
+                .collect();
+            check_level_sweep(g, &level_input(mesh, &nodes, refs, (max_groups_x, tiny_refs, lookback, true)))
+        }
     }
 
     /// The level of `nodes` over `refs` the checks run (room for 5 more nodes, depth cap 4), with
@@ -309,7 +322,11 @@ mod with_hooks {
             let tris: Vec<u32> =
                 refs[nd.first_ref as usize..(nd.first_ref + nd.ref_count) as usize].iter().map(|r| r.0).collect();
             // bins
-            let bins = if nd.bin_slot != BUILD_NONE {
+            let bins = if nd.bin_slot == BUILD_BIN_INLINE {
+                // (no slot: the split kernel's own bins, which its decision below checks)
+                large_seen += 1;
+                Some(twin::bins(nd, &tris, &bounds))
+            } else if nd.bin_slot != BUILD_NONE {
                 large_seen += 1;
                 let s = nd.bin_slot as usize * BUILD_BIN_STRIDE as usize;
                 let got = &out.bins[s..s + BUILD_BIN_STRIDE as usize];

@@ -57,7 +57,9 @@ impl Capacities {
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
         let first = if p.tuning.guess_first_levels && p.subtree_pass() { Self::first_levels(n) } else { u32::MAX };
         let levels = first.min(p.levels(n));
-        let c = Capacities { levels, bin_levels: p.levels(n), ..Self::for_triangles(n) };
+        // (every level a bin pass, but none where no node can need one: `Plan::bin_pass_above`)
+        let bin_levels = if n > p.bin_pass_above() { p.levels(n) } else { 0 };
+        let c = Capacities { levels, bin_levels, ..Self::for_triangles(n) };
         if p.subtree_pass() {
             // with the subtree pass the levels keep only the nodes too large for it: the widest
             // level of the dragon held 10.9k nodes, of terrain:1000000 12.0k (refs / 560 and / 585 of

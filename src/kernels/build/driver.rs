@@ -32,8 +32,9 @@ pub struct GpuTree {
     pub valid_tris: u32,
     /// Per-phase GPU times.
     pub times: PhaseTimes,
-    /// per level with work: nodes, refs, leaves (and subtree roots), large (binned) nodes, other
-    /// nodes split by the group kernel, nodes split by the mid kernel, subtree roots
+    /// per level with work: nodes, refs, leaves (and subtree roots), large nodes the bin pass bins
+    /// (not those binned inline, `Tuning::bins_inline`), other nodes split by the group kernel,
+    /// nodes split by the mid kernel, subtree roots
     pub level_stats: Vec<[u32; 7]>,
     /// bytes of all buffers the build allocated (its peak GPU memory)
     pub peak_bytes: u64,

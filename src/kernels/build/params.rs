@@ -281,6 +281,17 @@ impl Plan {
         self.tuning.one_pass_refs && self.tuning.two_pass_scans && self.tuning.lookback_nodes
     }
 
+    /// Nodes of more than this many references are binned by the bin pass (`Tuning::bins_inline`:
+    /// those of up to `BUILD_BIN_INLINE_MAX` by their split workgroup). A node never holds more
+    /// references than its scene has triangles, so a scene of at most this many needs no bin pass.
+    pub(crate) fn bin_pass_above(&self) -> u32 {
+        if self.tuning.bins_inline {
+            BUILD_BIN_INLINE_MAX
+        } else {
+            BUILD_SMALL
+        }
+    }
+
     pub(crate) fn flags(&self) -> u32 {
         let mut f = 0;
         f |= if self.one_pass_refs() { BUILD_FLAG_REFS_ONE_PASS } else { 0 };
@@ -290,6 +301,7 @@ impl Plan {
         f |= if self.subtree_pass() { 0 } else { BUILD_FLAG_NO_SUBTREE };
         f |= if self.tuning.subtree_wide { 0 } else { BUILD_FLAG_SUBTREE_DEEP };
         f |= if self.subtree_big() { BUILD_FLAG_SUBTREE_BIG } else { 0 };
+        f |= if self.tuning.bins_inline { BUILD_FLAG_BIN_INLINE } else { 0 };
         #[cfg(feature = "test-hooks")]
         {
             f |= if self.test.scan_stall { BUILD_FLAG_TEST_STALL } else { 0 };

@@ -89,8 +89,13 @@ pub(crate) fn push_constants(
         tiny_refs: plan.tiny_refs(),
         cap_subtrees: cap.subtrees,
         mid_refs: plan.mid_refs(),
-        // (level 0 always: the end of each level checks the levels after it)
-        bin_levels: if plan.no_zero_skip { levels } else { cap.bin_levels.clamp(1, levels) },
+        // (level 0's wherever the root may need it: the end of each level checks the levels
+        // after it, nothing checks the root's)
+        bin_levels: if plan.no_zero_skip {
+            levels
+        } else {
+            cap.bin_levels.clamp(u32::from(n > plan.bin_pass_above()), levels)
+        },
         levels_end,
     }
 }

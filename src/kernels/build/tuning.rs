@@ -111,6 +111,11 @@ pub struct Tuning {
     /// and continues where its tree goes deeper (knobs `first-guess` / `first-all`): the empty
     /// levels' dispatches and barriers against the chance of a continuation's host wait.
     pub guess_first_levels: bool,
+    /// Large nodes of at most `BUILD_BIN_INLINE_MAX` references are binned by their own split
+    /// workgroup (the bin pass's counts, so the same tree), so a level whose large nodes are all
+    /// that small runs no bin pass (knobs `bin-inline` / `bin-pass`): a small scene's top levels
+    /// lose a dispatch and a barrier each, for a longer split of their large nodes.
+    pub bins_inline: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -168,6 +173,8 @@ const H100: Tuning = Tuning {
     // (thirty-first session, H200: first builds of the teapot -17%, suzanne -17 to -21%, res2 and
     // sponza -1 to -4%, the dragon within 1%; the same trees, no continuation on a shared scene)
     guess_first_levels: true,
+    // (the thirty-second session: not measured yet)
+    bins_inline: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -280,6 +287,10 @@ impl Tuning {
             self.guess_first_levels = true;
         } else if k == "first-all" {
             self.guess_first_levels = false;
+        } else if k == "bin-inline" {
+            self.bins_inline = true;
+        } else if k == "bin-pass" {
+            self.bins_inline = false;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -297,5 +308,5 @@ impl Tuning {
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
-         first-guess, first-all";
+         first-guess, first-all, bin-inline, bin-pass";
 }

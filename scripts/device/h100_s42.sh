@@ -39,6 +39,10 @@ for cf in balanced balanced,margin=0 balanced,settle balanced,bin-inline balance
     run 40 ./kdtree-vk.c0 animate $S/$m.obj.gz --frames 100 --json --config $cf >> $R/anim.jsonl 2>> $R/anim.err
   done
 done; save
+# per-level phase times of the small scenes (stats: the build after 5 warm-ups)
+for m in teapot suzanne; do for cf in balanced,phase-ts balanced,bin-inline,phase-ts; do
+  run 20 ./kdtree-vk.c0 stats $S/$m.obj.gz --warmup 5 --config $cf > $R/stats_$m.$cf.txt 2>&1
+done; done; save
 c 2
 kill $SMI 2>/dev/null
 save
@@ -60,3 +64,4 @@ for l in open('$R/anim.jsonl'):
     v['config'], v['build_ms_median'], v['build_ms_worst'], v['total_ms_median'], v['continued_frames'], v['frames']))
 " 2>&1 | head -10
 grep -h "driver\|FAST_TRACE" $R/stc0.1.log | head -8
+grep -h "build  \|level " $R/stats_teapot.*.txt | cut -c1-150

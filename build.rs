@@ -41,8 +41,8 @@ const SHARED: &[(&str, u32, &str)] = &[
     ("BUILD_SMALL", 1024, "nodes of at most this many references take the exact in-workgroup sweep"),
     (
         "BUILD_BIN_INLINE_MAX",
-        8192,
-        "with BUILD_FLAG_BIN_INLINE: large nodes of at most this many references are binned by their split workgroup",
+        65_536,
+        "largest bin_inline_max: large nodes of at most bin_inline_max references are binned by their split workgroup",
     ),
     (
         "BUILD_MID_MAX",
@@ -91,11 +91,6 @@ const SHARED: &[(&str, u32, &str)] = &[
         1024,
         "the subtree pass takes nodes of up to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)",
     ),
-    (
-        "BUILD_FLAG_BIN_INLINE",
-        8192,
-        "large nodes of at most BUILD_BIN_INLINE_MAX references binned by their split workgroup, not the bin pass",
-    ),
     ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
     ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),
     ("BUILD_OVF_NODES", 4, "BuildState::overflow: the tree-node capacity"),
@@ -115,7 +110,7 @@ const SHARED: &[(&str, u32, &str)] = &[
         "BuildState::overflow: a subtree kernel's loops were cut short (lavapipe's loop limit; re-run without it)",
     ),
     ("BUILD_NONE", 0xFFFF_FFFF, "no index (bin slot of a small node, ...)"),
-    ("BUILD_BIN_INLINE", 0xFFFF_FFFE, "bin slot of a large node its split workgroup bins (BUILD_FLAG_BIN_INLINE)"),
+    ("BUILD_BIN_INLINE", 0xFFFF_FFFE, "bin slot of a large node its split workgroup bins (BuildPush::bin_inline_max)"),
     ("BUILD_AXIS_LEAF", 3, "BuildNode::axis of a leaf"),
     ("BUILD_AXIS_SUBTREE", 4, "BuildNode::axis of a subtree root: a leaf for the levels, split by build_subtree"),
 ];

@@ -209,17 +209,30 @@ bool bin_events(BuildNode nd, vec3 lo, vec3 hi, uint a, out uvec4 cnt, out uvec4
     v = uvec2(~f2o(x0), f2o(x1));
     return true;
 }
-// The atomics of one bin_events result into array ARR from index BASE (a node's bins in shared
-// memory, or its slot of `bins`)
+// The counts and the bins' extreme events of one bin_events result, atomics into array ARR from
+// index BASE (a node's bins in shared memory, or its slot of `bins`); the node's bounds (mx.xy)
+// are the caller's, by lane (the bin pass's global path) or by BIN_BOUNDS
 #define BIN_COUNT(ARR, BASE, cnt, mx, v)                              \
     {                                                                 \
         atomicAdd(ARR[(BASE) + cnt.x], 1u);                           \
         atomicAdd(ARR[(BASE) + cnt.y], 1u);                           \
         if (cnt.w != 0u) atomicAdd(ARR[(BASE) + cnt.z], 1u);          \
-        atomicMax(ARR[(BASE) + mx.x], v.x);                           \
-        atomicMax(ARR[(BASE) + mx.y], v.y);                           \
         atomicMax(ARR[(BASE) + mx.z], v.x);                           \
         atomicMax(ARR[(BASE) + mx.w], v.y);                           \
+    }
+// One node's exact bounds from its lanes' lo (bin_events' v.x a lane saw, per axis) and hi (v.y),
+// 0 where a lane saw none (max's identity here: no event is 0), by one atomic a subgroup and
+// bound, where every lane on the same six words would queue up: in uniform control flow, every
+// lane of the workgroup counting for the same node (or none)
+#define BIN_BOUNDS(ARR, BASE, lo, hi)                                                             \
+    {                                                                                             \
+        uvec3 l_ = subgroupMax(lo), h_ = subgroupMax(hi);                                          \
+        if (subgroupElect()) {                                                                    \
+            for (uint a_ = 0u; a_ < 3u; ++a_) {                                                   \
+                if (l_[a_] != 0u) atomicMax(ARR[(BASE) + BUILD_BOUNDS_BASE + 2u * a_], l_[a_]);   \
+                if (h_[a_] != 0u) atomicMax(ARR[(BASE) + BUILD_BOUNDS_BASE + 2u * a_ + 1u], h_[a_]); \
+            }                                                                                     \
+        }                                                                                         \
     }
 
 // The SAH's arithmetic is `precise` (no fused multiply-adds, no reassociation: NVIDIA fuses where
@@ -236,9 +249,9 @@ float cell_area(vec3 e) {
 bool is_large(BuildNode nd) { return nd.bin_slot < pc.cap_large || nd.bin_slot == BUILD_BIN_INLINE; }
 // Whether a new large node (more than BUILD_SMALL references) of `count` references is binned by
 // its split workgroup (bin slot BUILD_BIN_INLINE: no slot, no bin pass for it, so a level whose
-// large nodes are all such needs none) instead of taking a bin slot (emit, level_init): with
-// BUILD_FLAG_BIN_INLINE, up to BUILD_BIN_INLINE_MAX references.
-bool bins_inline(uint count) { return (pc.flags & BUILD_FLAG_BIN_INLINE) != 0u && count <= BUILD_BIN_INLINE_MAX; }
+// large nodes are all such needs none) instead of taking a bin slot (emit, level_init): up to
+// pc.bin_inline_max references (`Tuning::bin_inline_max`).
+bool bins_inline(uint count) { return count <= pc.bin_inline_max; }
 // (the one rule for a node of n refs at this depth over this cell; build_subtree applies it to its
 // mask nodes)
 bool worth_splitting_cell(uint n, uint depth, vec3 bmin, vec3 bmax) {

@@ -256,19 +256,25 @@ void main() {
     float best_x = 0.0;
 #ifndef SPLIT_MID
     if (large && nd.bin_slot == BUILD_BIN_INLINE) {
-        // (at most BUILD_BIN_INLINE_MAX references: this workgroup counts them into its bins, the
+        // (at most pc.bin_inline_max references: this workgroup counts them into its bins, the
         // bin pass's counts, so its decision; their level needs no bin pass)
         for (uint k = t; k < BUILD_BIN_STRIDE; k += SPLIT_WG) s_mem[k] = 0u;
         barrier();
+        // (the node's bounds, which every reference updates, kept by lane, then by subgroup)
+        uvec3 blo = uvec3(0u), bhi = uvec3(0u);
         for (uint r = t; r < n; r += SPLIT_WG) {
             uint tri = cur_tri[nd.first_ref + r];
             vec3 rlo = tri_min(tri), rhi = tri_max(tri);
             for (uint a = 0u; a < 3u; ++a) {
                 uvec4 cnt, mx;
                 uvec2 v;
-                if (bin_events(nd, rlo, rhi, a, cnt, mx, v)) BIN_COUNT(s_mem, 0u, cnt, mx, v)
+                if (!bin_events(nd, rlo, rhi, a, cnt, mx, v)) continue;
+                BIN_COUNT(s_mem, 0u, cnt, mx, v)
+                blo[a] = max(blo[a], v.x);
+                bhi[a] = max(bhi[a], v.y);
             }
         }
+        BIN_BOUNDS(s_mem, 0u, blo, bhi)
     } else if (large) {
         uint base = nd.bin_slot * BUILD_BIN_STRIDE;
         for (uint k = t; k < BUILD_BIN_STRIDE; k += SPLIT_WG) { s_mem[k] = bins[base + k]; bins[base + k] = 0u; }

@@ -262,6 +262,10 @@ struct BuildPush {
     uint mid_refs;        // nodes of at most this many refs (<= BUILD_MID_MAX) take build_split_mid
     uint bin_levels;      // levels recorded with a bin pass: a large node past them pauses the build
     uint levels_end;      // the first level not recorded in this submission: nodes for it pause the build
+    uint bin_inline_max;  // large nodes of at most this many refs are binned by their split workgroup (0: none)
+    uint push_pad0;
+    uint push_pad1;
+    uint push_pad2;
 };
 
 #define KD_MAX_STEPS (1u << 22)

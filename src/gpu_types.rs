@@ -580,8 +580,13 @@ pub struct BuildPush {
     /// The first level this submission does not record (`record`'s `levels`): nodes for it pause
     /// the build (BUILD_OVF_LEVELS), which the host continues from there.
     pub levels_end: u32,
+    /// Large nodes of at most this many references (at most `BUILD_BIN_INLINE_MAX`; 0: none) are
+    /// binned by their split workgroup instead of the bin pass (`Tuning::bin_inline_max`).
+    pub bin_inline_max: u32,
+    /// Padding (a BuildPush is a whole number of 16-byte words, as in a std430 array).
+    pub pad: [u32; 3],
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);
-const _: () = assert!(std::mem::size_of::<BuildPush>() == 80);
+const _: () = assert!(std::mem::size_of::<BuildPush>() == 96);
 const _: () = assert!(BuildState::DISP_REFS.is_multiple_of(16) && std::mem::size_of::<BuildState>().is_multiple_of(16));

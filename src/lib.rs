@@ -146,7 +146,7 @@ pub struct GpuBuildInfo {
     /// Levels built.
     pub levels: usize,
     /// Per level: nodes, references, leaves (and subtree roots), large nodes the bin pass bins (not
-    /// those binned inline, `Tuning::bins_inline`), other nodes of the group kernel, nodes of the
+    /// those binned inline, `Tuning::bin_inline_max`), other nodes of the group kernel, nodes of the
     /// mid kernel, subtree roots.
     pub level_stats: Vec<[u32; 7]>,
     /// GPU memory the build allocated.

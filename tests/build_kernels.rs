@@ -245,7 +245,7 @@ mod with_hooks {
             check_level_sweep(g, &level_input(mesh, nodes, refs, (max_groups_x, tiny_refs, lookback, bucket)))
         }
         // the large nodes of up to BUILD_BIN_INLINE_MAX references binned by their split workgroups
-        // instead (`Tuning::bins_inline`): no slot, nothing for the bin pass, the same bins
+        // instead (`Tuning::bin_inline_max`): no slot, nothing for the bin pass, the same bins
         let inline = |nd: &BuildNode| nd.bin_slot != BUILD_NONE && nd.ref_count <= BUILD_BIN_INLINE_MAX;
         if nodes.iter().any(inline) {
             let nodes: Vec<BuildNode> = nodes

@@ -93,6 +93,8 @@ fn layout_probe() {
             mid_refs: 102,
             bin_levels: 103,
             levels_end: 104,
+            bin_inline_max: 105,
+            pad: [0; 3],
         },
         bstate: {
             let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();

@@ -498,41 +498,42 @@ fn the_one_pass_reference_scan_builds_the_tree_the_two_pass_scan_builds() {
 
 #[test]
 fn large_nodes_binned_by_their_split_workgroups_build_the_tree_the_bin_pass_builds() {
-    // Tuning::bins_inline: large nodes of up to BUILD_BIN_INLINE_MAX references counted into their
-    // bins by their own split workgroup instead of the bin pass: the same counts, so the same tree
-    // node for node, first builds and rebuilds (the teapot and the soup have no node the bin pass
-    // needs, the bunny and the embedded scene their top levels' nodes), with fewer bin passes
+    // Tuning::bin_inline_max: large nodes of up to N references counted into their bins by their
+    // own split workgroup instead of the bin pass: the same counts, so the same tree node for
+    // node, first builds and rebuilds, with fewer bin passes (at N = 8192 the teapot and the soup
+    // have no node the bin pass needs, the bunny and the embedded scene their top levels' nodes;
+    // at 2048 the teapot's top levels keep theirs)
     let Some(g) = gpu() else { return };
-    use kdtree_vk::gpu_types::BUILD_BIN_INLINE_MAX;
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities};
     let mut meshes: Vec<Mesh> = ["teapot.obj.gz", "stanford-bunny.obj.gz"].iter().map(|s| scene(s)).collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(15);
     meshes.extend([scene::default_scene::mesh(), shapes::random_soup(&mut rng, 8000)]);
     for m in meshes {
-        let (want, winfo) =
-            build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.bins_inline = false)).unwrap();
-        let inline = plan(&g.ctx, |t| t.bins_inline = true);
-        let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &inline).unwrap();
-        let what = format!("{}: large nodes binned inline", m.name);
-        assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
-        assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
-        // (level_stats' fourth column: the nodes with bin slots, those the bin pass bins)
-        let slotted = |s: &[[u32; 7]]| s.iter().map(|l| l[3]).sum::<u32>();
-        assert!(slotted(&winfo.level_stats) > 0, "{what}: no large node without the knob");
-        assert!(slotted(&info.level_stats) < slotted(&winfo.level_stats), "{what}: no node left the bin pass");
-        if m.triangle_count() as u32 <= BUILD_BIN_INLINE_MAX {
-            assert_eq!(slotted(&info.level_stats), 0, "{what}: a bin slot in a scene the bin pass need not see");
-        } else {
-            // (its root, at least: more references than the split workgroups bin)
-            assert!(slotted(&info.level_stats) > 0, "{what}: no node left for the bin pass");
+        let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.bin_inline_max = 0)).unwrap();
+        for max in [2048, 8192] {
+            let inline = plan(&g.ctx, |t| t.bin_inline_max = max);
+            let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &inline).unwrap();
+            let what = format!("{}: large nodes of up to {max} references binned inline", m.name);
+            assert_eq!(got.nodes, want.nodes, "{what}: nodes differ");
+            assert_eq!(got.refs, want.refs, "{what}: leaf references differ");
+            // (level_stats' fourth column: the nodes with bin slots, those the bin pass bins)
+            let slotted = |s: &[[u32; 7]]| s.iter().map(|l| l[3]).sum::<u32>();
+            assert!(slotted(&winfo.level_stats) > 0, "{what}: no large node without the knob");
+            assert!(slotted(&info.level_stats) < slotted(&winfo.level_stats), "{what}: no node left the bin pass");
+            if m.triangle_count() as u32 <= max {
+                assert_eq!(slotted(&info.level_stats), 0, "{what}: a bin slot in a scene the bin pass need not see");
+            } else {
+                // (its root, at least: more references than the split workgroups bin)
+                assert!(slotted(&info.level_stats) > 0, "{what}: no node left for the bin pass");
+            }
+            // a rebuild fitted to the tree records bin passes only to the last level with slots:
+            // the same tree, without a re-run or a continuation
+            let cap = info.capacities;
+            assert!(cap.bin_levels <= winfo.capacities.bin_levels, "{what}: {cap:?}");
+            let (again, ainfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &inline, cap).unwrap();
+            assert!(again.nodes == want.nodes && again.refs == want.refs, "{what}: the rebuild's tree differs");
+            assert_eq!((ainfo.retries, ainfo.continuations), (0, 0), "{what}: the rebuild re-ran or continued");
         }
-        // a rebuild fitted to the tree records bin passes only to the last level with slots: the
-        // same tree, without a re-run or a continuation
-        let cap = info.capacities;
-        assert!(cap.bin_levels < winfo.capacities.bin_levels, "{what}: {cap:?}");
-        let (again, ainfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &inline, cap).unwrap();
-        assert_eq!((again.nodes, again.refs), (want.nodes, want.refs), "{what}: the rebuild's tree differs");
-        assert_eq!((ainfo.retries, ainfo.continuations), (0, 0), "{what}: the rebuild re-ran or continued");
     }
 }
 

@@ -33,7 +33,7 @@ pub struct GpuTree {
     /// Per-phase GPU times.
     pub times: PhaseTimes,
     /// per level with work: nodes, refs, leaves (and subtree roots), large nodes the bin pass bins
-    /// (not those binned inline, `Tuning::bins_inline`), other nodes split by the group kernel,
+    /// (not those binned inline, `Tuning::bin_inline_max`), other nodes split by the group kernel,
     /// nodes split by the mid kernel, subtree roots
     pub level_stats: Vec<[u32; 7]>,
     /// bytes of all buffers the build allocated (its peak GPU memory)

@@ -281,15 +281,15 @@ impl Plan {
         self.tuning.one_pass_refs && self.tuning.two_pass_scans && self.tuning.lookback_nodes
     }
 
-    /// Nodes of more than this many references are binned by the bin pass (`Tuning::bins_inline`:
-    /// those of up to `BUILD_BIN_INLINE_MAX` by their split workgroup). A node never holds more
-    /// references than its scene has triangles, so a scene of at most this many needs no bin pass.
+    /// Nodes of more than this many references are binned by the bin pass (those of up to
+    /// `Tuning::bin_inline_max` by their split workgroup). A node never holds more references
+    /// than its scene has triangles, so a scene of at most this many needs no bin pass.
     pub(crate) fn bin_pass_above(&self) -> u32 {
-        if self.tuning.bins_inline {
-            BUILD_BIN_INLINE_MAX
-        } else {
-            BUILD_SMALL
-        }
+        self.bin_inline_max().max(BUILD_SMALL)
+    }
+    /// `Tuning::bin_inline_max`, at most `BUILD_BIN_INLINE_MAX`.
+    pub(crate) fn bin_inline_max(&self) -> u32 {
+        self.tuning.bin_inline_max.min(BUILD_BIN_INLINE_MAX)
     }
 
     pub(crate) fn flags(&self) -> u32 {
@@ -301,7 +301,6 @@ impl Plan {
         f |= if self.subtree_pass() { 0 } else { BUILD_FLAG_NO_SUBTREE };
         f |= if self.tuning.subtree_wide { 0 } else { BUILD_FLAG_SUBTREE_DEEP };
         f |= if self.subtree_big() { BUILD_FLAG_SUBTREE_BIG } else { 0 };
-        f |= if self.tuning.bins_inline { BUILD_FLAG_BIN_INLINE } else { 0 };
         #[cfg(feature = "test-hooks")]
         {
             f |= if self.test.scan_stall { BUILD_FLAG_TEST_STALL } else { 0 };

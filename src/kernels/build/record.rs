@@ -97,6 +97,8 @@ pub(crate) fn push_constants(
             cap.bin_levels.clamp(u32::from(n > plan.bin_pass_above()), levels)
         },
         levels_end,
+        bin_inline_max: plan.bin_inline_max(),
+        pad: [0; 3],
     }
 }
 

@@ -111,11 +111,12 @@ pub struct Tuning {
     /// and continues where its tree goes deeper (knobs `first-guess` / `first-all`): the empty
     /// levels' dispatches and barriers against the chance of a continuation's host wait.
     pub guess_first_levels: bool,
-    /// Large nodes of at most `BUILD_BIN_INLINE_MAX` references are binned by their own split
-    /// workgroup (the bin pass's counts, so the same tree), so a level whose large nodes are all
-    /// that small runs no bin pass (knobs `bin-inline` / `bin-pass`): a small scene's top levels
-    /// lose a dispatch and a barrier each, for a longer split of their large nodes.
-    pub bins_inline: bool,
+    /// Large nodes of at most this many references (0: none; at most `BUILD_BIN_INLINE_MAX`) are
+    /// binned by their own split workgroup (the bin pass's counts, so the same tree), so a level
+    /// whose large nodes are all that small runs no bin pass (knobs `bin-inline=N`, `bin-inline`
+    /// for 8192, `bin-pass` for 0): the lower levels lose a dispatch and a barrier each, for a
+    /// longer split of their large nodes (one workgroup's loop over the node's references).
+    pub bin_inline_max: u32,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -174,7 +175,7 @@ const H100: Tuning = Tuning {
     // sponza -1 to -4%, the dragon within 1%; the same trees, no continuation on a shared scene)
     guess_first_levels: true,
     // (the thirty-second session: not measured yet)
-    bins_inline: false,
+    bin_inline_max: 0,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -287,10 +288,12 @@ impl Tuning {
             self.guess_first_levels = true;
         } else if k == "first-all" {
             self.guess_first_levels = false;
+        } else if let Some(v) = k.strip_prefix("bin-inline=") {
+            self.bin_inline_max = upto(v, BUILD_BIN_INLINE_MAX, "bin-inline")?;
         } else if k == "bin-inline" {
-            self.bins_inline = true;
+            self.bin_inline_max = 8192;
         } else if k == "bin-pass" {
-            self.bins_inline = false;
+            self.bin_inline_max = 0;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -308,5 +311,5 @@ impl Tuning {
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
-         first-guess, first-all, bin-inline, bin-pass";
+         first-guess, first-all, bin-inline, bin-inline=0..65536, bin-pass";
 }

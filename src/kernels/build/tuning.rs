@@ -113,9 +113,9 @@ pub struct Tuning {
     pub guess_first_levels: bool,
     /// Large nodes of at most this many references (0: none; at most `BUILD_BIN_INLINE_MAX`) are
     /// binned by their own split workgroup (the bin pass's counts, so the same tree), so a level
-    /// whose large nodes are all that small runs no bin pass (knobs `bin-inline=N`, `bin-inline`
-    /// for 8192, `bin-pass` for 0): the lower levels lose a dispatch and a barrier each, for a
-    /// longer split of their large nodes (one workgroup's loop over the node's references).
+    /// whose large nodes are all that small runs no bin pass (knobs `bin-inline=N`, `bin-pass`
+    /// for 0): the lower levels lose a dispatch and a barrier each, for a longer split of their
+    /// large nodes (one workgroup's loop over the node's references).
     pub bin_inline_max: u32,
 }
 
@@ -169,13 +169,17 @@ const H100: Tuning = Tuning {
     subtree_big: false,
     // (the thirtieth session: a deeper tree used to re-run the whole build; it now continues)
     level_margin: super::capacity::LEVEL_MARGIN,
-    // (the thirty-first session: not measured yet)
+    // (thirty-second session, H200: a static scene's rebuilds -0.2 to -4%; but a deforming mesh's
+    // frame whose tree deepens after a steady stretch pauses, 8-13 of 100 frames in `animate` on
+    // the H100, and an engine's command buffer then holds a paused build: off)
     settle_margin: false,
     // (thirty-first session, H200: first builds of the teapot -17%, suzanne -17 to -21%, res2 and
     // sponza -1 to -4%, the dragon within 1%; the same trees, no continuation on a shared scene)
     guess_first_levels: true,
-    // (the thirty-second session: not measured yet)
-    bin_inline_max: 0,
+    // (thirty-second session, H200, one process: at 4096 the dragon -1.7%, res2 -1.9%, sponza
+    // -1.1%, the teapot +1.3% (its top levels' nodes of 3000+ references are slower binned by one
+    // workgroup than by the bin pass); 2048 and 8192 less, 16384 slower everywhere)
+    bin_inline_max: 4096,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -290,8 +294,6 @@ impl Tuning {
             self.guess_first_levels = false;
         } else if let Some(v) = k.strip_prefix("bin-inline=") {
             self.bin_inline_max = upto(v, BUILD_BIN_INLINE_MAX, "bin-inline")?;
-        } else if k == "bin-inline" {
-            self.bin_inline_max = 8192;
         } else if k == "bin-pass" {
             self.bin_inline_max = 0;
         } else if k == "big-subtree" {
@@ -311,5 +313,5 @@ impl Tuning {
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
-         first-guess, first-all, bin-inline, bin-inline=0..65536, bin-pass";
+         first-guess, first-all, bin-inline=0..65536, bin-pass";
 }

@@ -498,11 +498,10 @@ fn the_one_pass_reference_scan_builds_the_tree_the_two_pass_scan_builds() {
 
 #[test]
 fn large_nodes_binned_by_their_split_workgroups_build_the_tree_the_bin_pass_builds() {
-    // Tuning::bin_inline_max: large nodes of up to N references counted into their bins by their
-    // own split workgroup instead of the bin pass: the same counts, so the same tree node for
-    // node, first builds and rebuilds, with fewer bin passes (at N = 8192 the teapot and the soup
-    // have no node the bin pass needs, the bunny and the embedded scene their top levels' nodes;
-    // at 2048 the teapot's top levels keep theirs)
+    // Tuning::bin_inline_max: large nodes of up to N references (and at most a third of the
+    // scene's triangles) counted into their bins by their own split workgroup instead of the bin
+    // pass: the same counts, so the same tree node for node, first builds and rebuilds, with
+    // fewer bin passes (the root and the top levels' largest nodes keep theirs)
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities};
     let mut meshes: Vec<Mesh> = ["teapot.obj.gz", "stanford-bunny.obj.gz"].iter().map(|s| scene(s)).collect();
@@ -520,12 +519,9 @@ fn large_nodes_binned_by_their_split_workgroups_build_the_tree_the_bin_pass_buil
             let slotted = |s: &[[u32; 7]]| s.iter().map(|l| l[3]).sum::<u32>();
             assert!(slotted(&winfo.level_stats) > 0, "{what}: no large node without the knob");
             assert!(slotted(&info.level_stats) < slotted(&winfo.level_stats), "{what}: no node left the bin pass");
-            if m.triangle_count() as u32 <= max {
-                assert_eq!(slotted(&info.level_stats), 0, "{what}: a bin slot in a scene the bin pass need not see");
-            } else {
-                // (its root, at least: more references than the split workgroups bin)
-                assert!(slotted(&info.level_stats) > 0, "{what}: no node left for the bin pass");
-            }
+            // (its root, at least: more than a third of the scene's triangles)
+            assert!(slotted(&info.level_stats) > 0, "{what}: no node left for the bin pass");
+            assert_eq!(info.level_stats[0][3], 1, "{what}: the root binned inline");
             // a rebuild fitted to the tree records bin passes only to the last level with slots:
             // the same tree, without a re-run or a continuation
             let cap = info.capacities;

@@ -281,15 +281,19 @@ impl Plan {
         self.tuning.one_pass_refs && self.tuning.two_pass_scans && self.tuning.lookback_nodes
     }
 
-    /// Nodes of more than this many references are binned by the bin pass (those of up to
-    /// `Tuning::bin_inline_max` by their split workgroup). A node never holds more references
-    /// than its scene has triangles, so a scene of at most this many needs no bin pass.
-    pub(crate) fn bin_pass_above(&self) -> u32 {
-        self.bin_inline_max().max(BUILD_SMALL)
+    /// In a build of `n` triangles, nodes of more than this many references are binned by the
+    /// bin pass (those of up to `bin_inline_max` by their split workgroup). A node never holds
+    /// more references than its scene has triangles, so a scene of at most this many needs none.
+    pub(crate) fn bin_pass_above(&self, n: u32) -> u32 {
+        self.bin_inline_max(n).max(BUILD_SMALL)
     }
-    /// `Tuning::bin_inline_max`, at most `BUILD_BIN_INLINE_MAX`.
-    pub(crate) fn bin_inline_max(&self) -> u32 {
-        self.tuning.bin_inline_max.min(BUILD_BIN_INLINE_MAX)
+    /// The largest node a build of `n` triangles bins inline: `Tuning::bin_inline_max` (at most
+    /// `BUILD_BIN_INLINE_MAX`), and no node of more than a third of the scene's triangles: those
+    /// are the top levels', a few nodes a level, where one workgroup's loop over each is the
+    /// level's critical path and the bin pass spreads them over many (the teapot's nodes of
+    /// 3,000+ references: BENCHMARKS.md, thirty-second session).
+    pub(crate) fn bin_inline_max(&self, n: u32) -> u32 {
+        self.tuning.bin_inline_max.min(BUILD_BIN_INLINE_MAX).min(n / 3)
     }
 
     pub(crate) fn flags(&self) -> u32 {

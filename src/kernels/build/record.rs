@@ -94,10 +94,10 @@ pub(crate) fn push_constants(
         bin_levels: if plan.no_zero_skip {
             levels
         } else {
-            cap.bin_levels.clamp(u32::from(n > plan.bin_pass_above()), levels)
+            cap.bin_levels.clamp(u32::from(n > plan.bin_pass_above(n)), levels)
         },
         levels_end,
-        bin_inline_max: plan.bin_inline_max(),
+        bin_inline_max: plan.bin_inline_max(n),
         pad: [0; 3],
     }
 }

@@ -111,8 +111,9 @@ pub struct Tuning {
     /// and continues where its tree goes deeper (knobs `first-guess` / `first-all`): the empty
     /// levels' dispatches and barriers against the chance of a continuation's host wait.
     pub guess_first_levels: bool,
-    /// Large nodes of at most this many references (0: none; at most `BUILD_BIN_INLINE_MAX`) are
-    /// binned by their own split workgroup (the bin pass's counts, so the same tree), so a level
+    /// Large nodes of at most this many references (0: none; at most `BUILD_BIN_INLINE_MAX`, and
+    /// at most a third of the scene's triangles, `Plan::bin_inline_max`) are binned by their own
+    /// split workgroup (the bin pass's counts, so the same tree), so a level
     /// whose large nodes are all that small runs no bin pass (knobs `bin-inline=N`, `bin-pass`
     /// for 0): the lower levels lose a dispatch and a barrier each, for a longer split of their
     /// large nodes (one workgroup's loop over the node's references).

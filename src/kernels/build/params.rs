@@ -315,3 +315,30 @@ impl Plan {
         f
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(max: u32) -> Plan {
+        Plan::new(&BuildParams::default(), &Tuning { bin_inline_max: max, ..Tuning::default() }, &[])
+    }
+
+    #[test]
+    fn inline_bins_take_no_node_of_more_than_a_third_of_the_scene() {
+        assert_eq!(plan(4096).bin_inline_max(871_414), 4096);
+        assert_eq!(plan(4096).bin_inline_max(6320), 2106);
+        assert_eq!(plan(0).bin_inline_max(6320), 0);
+        assert_eq!(plan(u32::MAX).bin_inline_max(10_000_000), BUILD_BIN_INLINE_MAX);
+        // a root of more than the threshold always has a slot (the recorded level 0 bin pass);
+        // only a scene no node of which can be large needs none
+        assert_eq!(plan(4096).bin_pass_above(968), BUILD_SMALL);
+        assert!(6320 > plan(4096).bin_pass_above(6320));
+        let mut t = Tuning::default();
+        assert_eq!(t.apply_knob("bin-inline=2048"), Ok(true));
+        assert_eq!(t.bin_inline_max, 2048);
+        assert!(t.apply_knob("bin-inline=70000").is_err());
+        assert_eq!(t.apply_knob("bin-pass"), Ok(true));
+        assert_eq!(t.bin_inline_max, 0);
+    }
+}

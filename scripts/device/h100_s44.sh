@@ -1,5 +1,5 @@
 #!/bin/bash
-# The thirty-second session's last run (about 60 s, BUDGET=90): the shipped defaults (inline bins
+# Ready, not yet run (the thirty-second session's device budget ran out; about 60 s, BUDGET=90): the shipped defaults (inline bins
 # at 4096) on the H100 against the defaults before them (`bin-pass`), with the driver's rows, the
 # dragon and the small scenes. `.c0` = this session's main. Build with
 # `scripts/device/prepare.sh h100_s44.sh c0=HEAD`.

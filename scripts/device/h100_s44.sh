@@ -1,7 +1,7 @@
 #!/bin/bash
-# Ready, not yet run (the thirty-second session's device budget ran out; about 60 s, BUDGET=90): the shipped defaults (inline bins
-# at 4096) on the H100 against the defaults before them (`bin-pass`), with the driver's rows, the
-# dragon and the small scenes. `.c0` = this session's main. Build with
+# Ready, not yet run (the thirty-second session's device budget ran out; about 60 s, BUDGET=90):
+# the shipped defaults (inline bins at 4096) on the H100 against the defaults before them
+# (`bin-pass`), with the driver's rows, the dragon and the small scenes. `.c0` = this session's main. Build with
 # `scripts/device/prepare.sh h100_s44.sh c0=HEAD`.
 # Predictions (H200 run 2: -1.7% on the dragon, +1.3% the teapot, suzanne 0): on the H100 the
 # dragon 4.90-4.96 ms (5.006-5.054 before, run 1), the teapot 0.63-0.66, suzanne 0.46-0.50.

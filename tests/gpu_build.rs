@@ -525,7 +525,7 @@ fn large_nodes_binned_by_their_split_workgroups_build_the_tree_the_bin_pass_buil
             // a rebuild fitted to the tree records bin passes only to the last level with slots:
             // the same tree, without a re-run or a continuation
             let cap = info.capacities;
-            assert!(cap.bin_levels <= winfo.capacities.bin_levels, "{what}: {cap:?}");
+            assert!(cap.bin_levels < winfo.capacities.bin_levels, "{what}: {cap:?}");
             let (again, ainfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &inline, cap).unwrap();
             assert!(again.nodes == want.nodes && again.refs == want.refs, "{what}: the rebuild's tree differs");
             assert_eq!((ainfo.retries, ainfo.continuations), (0, 0), "{what}: the rebuild re-ran or continued");

@@ -57,8 +57,8 @@ impl Capacities {
     pub fn for_build(n: u32, p: &Plan) -> Capacities {
         let first = if p.tuning.guess_first_levels && p.subtree_pass() { Self::first_levels(n) } else { u32::MAX };
         let levels = first.min(p.levels(n));
-        // (every level a bin pass, but none where no node can need one: `Plan::bin_pass_above`)
-        let bin_levels = if n > p.bin_pass_above(n) { p.levels(n) } else { 0 };
+        // (every level a bin pass, but none where no node can be large: `Plan::bin_inline_max`)
+        let bin_levels = if n > BUILD_SMALL { p.levels(n) } else { 0 };
         let c = Capacities { levels, bin_levels, ..Self::for_triangles(n) };
         if p.subtree_pass() {
             // with the subtree pass the levels keep only the nodes too large for it: the widest

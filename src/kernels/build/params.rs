@@ -281,17 +281,13 @@ impl Plan {
         self.tuning.one_pass_refs && self.tuning.two_pass_scans && self.tuning.lookback_nodes
     }
 
-    /// In a build of `n` triangles, nodes of more than this many references are binned by the
-    /// bin pass (those of up to `bin_inline_max` by their split workgroup). A node never holds
-    /// more references than its scene has triangles, so a scene of at most this many needs none.
-    pub(crate) fn bin_pass_above(&self, n: u32) -> u32 {
-        self.bin_inline_max(n).max(BUILD_SMALL)
-    }
     /// The largest node a build of `n` triangles bins inline: `Tuning::bin_inline_max` (at most
     /// `BUILD_BIN_INLINE_MAX`), and no node of more than a third of the scene's triangles: those
     /// are the top levels', a few nodes a level, where one workgroup's loop over each is the
     /// level's critical path and the bin pass spreads them over many (the teapot's nodes of
-    /// 3,000+ references: BENCHMARKS.md, thirty-second session).
+    /// 3,000+ references: BENCHMARKS.md, thirty-second session). So a root of more than
+    /// `BUILD_SMALL` references always takes the bin pass, and a scene of at most that many
+    /// (no node holds more references than its scene has triangles) needs none.
     pub(crate) fn bin_inline_max(&self, n: u32) -> u32 {
         self.tuning.bin_inline_max.min(BUILD_BIN_INLINE_MAX).min(n / 3)
     }
@@ -330,10 +326,13 @@ mod tests {
         assert_eq!(plan(4096).bin_inline_max(6320), 2106);
         assert_eq!(plan(0).bin_inline_max(6320), 0);
         assert_eq!(plan(u32::MAX).bin_inline_max(10_000_000), BUILD_BIN_INLINE_MAX);
-        // a root of more than the threshold always has a slot (the recorded level 0 bin pass);
-        // only a scene no node of which can be large needs none
-        assert_eq!(plan(4096).bin_pass_above(968), BUILD_SMALL);
-        assert!(6320 > plan(4096).bin_pass_above(6320));
+        // a root of more than BUILD_SMALL references always has a slot (the recorded level 0 bin
+        // pass); only a scene no node of which can be large records none
+        use super::super::capacity::Capacities;
+        assert!(plan(u32::MAX).bin_inline_max(1025) < 1025);
+        assert_eq!(Capacities::for_build(968, &plan(4096)).bin_levels, 0);
+        assert!(Capacities::for_build(1025, &plan(4096)).bin_levels > 0);
+        assert!(Capacities::for_build(6320, &plan(4096)).bin_levels > 0);
         let mut t = Tuning::default();
         assert_eq!(t.apply_knob("bin-inline=2048"), Ok(true));
         assert_eq!(t.bin_inline_max, 2048);

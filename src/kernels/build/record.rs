@@ -91,11 +91,7 @@ pub(crate) fn push_constants(
         mid_refs: plan.mid_refs(),
         // (level 0's wherever the root may need it: the end of each level checks the levels
         // after it, nothing checks the root's)
-        bin_levels: if plan.no_zero_skip {
-            levels
-        } else {
-            cap.bin_levels.clamp(u32::from(n > plan.bin_pass_above(n)), levels)
-        },
+        bin_levels: if plan.no_zero_skip { levels } else { cap.bin_levels.clamp(u32::from(n > BUILD_SMALL), levels) },
         levels_end,
         bin_inline_max: plan.bin_inline_max(n),
         pad: [0; 3],

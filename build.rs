@@ -49,6 +49,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         256,
         "largest mid_refs: nodes of more than tiny_refs and at most mid_refs references take build_split_mid",
     ),
+    (
+        "BUILD_DIRECT_LEVELS_MAX",
+        16_777_216,
+        "largest direct_levels_max: builds of at most this many references a level may dispatch their levels directly",
+    ),
     ("BUILD_TINY_MAX", 32, "largest tiny_refs: nodes of at most tiny_refs references take the sweep in one thread"),
     ("BUILD_SUBTREE_MAX", 64, "nodes of at most this many references get their whole subtree built by one workgroup"),
     (

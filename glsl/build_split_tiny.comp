@@ -24,7 +24,10 @@ void main() {
     uint t = gl_LocalInvocationID.x;
     uint lane = t % TINY_LANES;
     uint j = group_id() * 64u + t / TINY_LANES;
-    // every invocation reaches the reduction's barriers: no early return
+    // a workgroup past the level's nodes leaves at once (uniform: the same for all its
+    // invocations; directly dispatched levels, `Tuning::direct_levels_max`, have many such);
+    // every other invocation reaches the reduction's barriers: no early return
+    if (group_id() * 64u >= st.level_nodes) return;
     bool sweep = false, try_split = false;
     BuildNode nd;
     if (j < st.level_nodes) {

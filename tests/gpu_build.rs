@@ -533,6 +533,44 @@ fn large_nodes_binned_by_their_split_workgroups_build_the_tree_the_bin_pass_buil
     }
 }
 
+#[test]
+fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
+    // Tuning::direct_levels_max: the level passes dispatched with the workgroups the capacities
+    // allow (each kernel finds its own count in the state and lets the rest go), so no level but
+    // the last needs a compute -> indirect barrier: the same tree node for node, first builds,
+    // rebuilds fitted to the tree, and builds that overflow and re-run larger
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(33);
+    let meshes = [scene("suzanne.obj.gz"), scene("teapot.obj.gz"), shapes::random_soup(&mut rng, 3000)];
+    let indirect = plan(&g.ctx, |t| t.direct_levels_max = 0);
+    let direct = plan(&g.ctx, |t| t.direct_levels_max = kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX);
+    for m in meshes {
+        let what = format!("{}, levels dispatched directly", m.name);
+        let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &indirect).unwrap();
+        let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &direct).unwrap();
+        assert!(winfo.level_stats.len() > 4, "{what}: too few levels to tell");
+        assert!(got.nodes == want.nodes && got.refs == want.refs, "{what}: the tree differs");
+        let (again, ainfo) =
+            build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, info.capacities).unwrap();
+        assert!(again.nodes == want.nodes && again.refs == want.refs, "{what}: the rebuild's tree differs");
+        assert_eq!((ainfo.retries, ainfo.continuations), (0, 0), "{what}: the rebuild re-ran or continued");
+        // (a sixteenth of the fitted references, nodes and subtree list, which hold 2-4 times
+        // what the tree used: a few doublings)
+        let c = info.capacities;
+        let small = Capacities {
+            refs: c.refs / 16,
+            nodes: c.nodes / 16,
+            leaf_refs: c.leaf_refs / 16,
+            subtrees: c.subtrees / 16,
+            ..c
+        };
+        let (over, oinfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, small).unwrap();
+        assert!(oinfo.retries >= 1, "{what}: no re-run from capacities {small:?}");
+        assert!(over.nodes == want.nodes && over.refs == want.refs, "{what}: the re-run's tree differs");
+    }
+}
+
 #[cfg(feature = "test-hooks")]
 #[test]
 fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {

@@ -327,6 +327,11 @@ impl Kernel {
         unsafe { self.dev.raw.cmd_dispatch(cmd.0, gx as u32, gy as u32, 1) };
     }
 
+    /// Dispatches `groups` workgroups (after `bind`), a 2-D grid beyond maxComputeWorkGroupCount.x.
+    pub fn dispatch_groups(&self, cmd: Cmd, groups: u64) {
+        self.dispatch_1d(cmd, groups * self.local_size as u64);
+    }
+
     /// Dispatches with group counts read from `args` at `offset` (a VkDispatchIndirectCommand).
     pub fn dispatch_indirect(&self, cmd: Cmd, args: &Buffer, offset: u64) {
         unsafe { self.dev.raw.cmd_dispatch_indirect(cmd.0, args.raw, offset) };

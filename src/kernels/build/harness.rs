@@ -356,7 +356,17 @@ impl passes::LevelInput<'_> {
             Ok(())
         })?;
         let chosen = k.choose(ctx, &plan)?;
-        let level = Level { ctx, k, chosen: &chosen, plan: &plan, state: &b.state, push, light: Default::default() };
+        let level = Level {
+            ctx,
+            k,
+            chosen: &chosen,
+            plan: &plan,
+            state: &b.state,
+            push,
+            light: Default::default(),
+            direct: false,
+            last: Default::default(),
+        };
         let mut out = LevelOutputs::default();
         // the build's passes, one submission each, reading back what each wrote
         for pass in Pass::LEVEL {

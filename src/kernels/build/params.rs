@@ -268,6 +268,15 @@ impl Plan {
         }
     }
 
+    /// Whether a build of `n` triangles with capacities `cap` dispatches its level passes
+    /// directly (`Tuning::direct_levels_max`, record.rs's `Level::direct_groups`): not a scene
+    /// the subtree pass takes whole (one level with nodes: the idle workgroups of its empty
+    /// margin levels cost more than the barriers they save, the Cornell box +11% on the H100).
+    pub(crate) fn direct_levels(&self, cap: &super::Capacities, n: u32) -> bool {
+        let whole = self.subtree_pass() && n <= self.subtree_max();
+        !whole && cap.refs <= self.tuning.direct_levels_max.min(BUILD_DIRECT_LEVELS_MAX)
+    }
+
     /// Whether the mid split kernel can have nodes: not when the subtree pass takes every node it
     /// would (its nodes are subtree roots then).
     pub(crate) fn mid_kernel_runs(&self) -> bool {

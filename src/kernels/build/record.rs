@@ -170,9 +170,16 @@ pub(crate) struct Level<'a> {
     pub(crate) plan: &'a Plan,
     pub(crate) state: &'a Buffer,
     pub(crate) push: BuildPush,
-    /// Set while `record` records a level pass whose barriers may be compute -> compute
-    /// (`Tuning::light_barriers`): its next pass reads no indirect arguments it wrote.
+    /// Set while `record` records passes whose barriers may be compute -> compute
+    /// (`Tuning::light_barriers`): the pass after each reads no indirect arguments they wrote.
     pub(crate) light: std::cell::Cell<bool>,
+    /// The level passes dispatched directly, with the workgroups their capacities allow
+    /// (`Plan::direct_levels`), instead of from the arguments the previous level's end wrote:
+    /// then no level but the last needs a compute -> indirect barrier.
+    pub(crate) direct: bool,
+    /// Set by `record` while it records the last level (whose end writes the subtree pass's
+    /// arguments: its emit pass's barrier stays compute -> indirect).
+    pub(crate) last: std::cell::Cell<bool>,
 }
 
 impl Level<'_> {
@@ -182,6 +189,29 @@ impl Level<'_> {
         } else {
             self.ctx.compute_to_indirect(cmd);
         }
+    }
+    /// With `direct`, the workgroups a level pass dispatched from the arguments at `offset` can
+    /// need at most, from the capacities (each kernel finds its own count in the state and lets
+    /// the workgroups past it go); None for the passes that stay indirect (the subtree pass's).
+    fn direct_groups(&self, offset: u64) -> Option<u64> {
+        if !self.direct {
+            return None;
+        }
+        let (refs, nodes) = (self.push.cap_refs as u64, self.push.cap_level_nodes as u64);
+        // a list's nodes have more than `above` references each, in disjoint ranges of the level's
+        let list = |above: u32| nodes.min(refs / (above as u64 + 1) + 1);
+        Some(match offset {
+            BuildState::DISP_BIN | BuildState::DISP_REFS => refs.div_ceil(256),
+            BuildState::DISP_NODES => nodes.div_ceil(64),
+            BuildState::DISP_SPLIT_WG => list(self.push.mid_refs.max(self.push.tiny_refs)),
+            BuildState::DISP_SPLIT_MID => {
+                list(if self.plan.subtree_pass() { self.plan.subtree_max() } else { self.push.tiny_refs })
+            }
+            BuildState::DISP_REFS_SCAN => refs.div_ceil(BUILD_SCAN_BLOCK as u64),
+            BuildState::DISP_NODES_SCAN => nodes.div_ceil(BUILD_SCAN_BLOCK as u64),
+            BuildState::DISP_END => nodes.div_ceil(256) + refs.div_ceil(256),
+            _ => return None,
+        })
     }
     fn indirect(
         &self,
@@ -193,7 +223,10 @@ impl Level<'_> {
         barrier: bool,
     ) {
         kern.bind(cmd, set, p);
-        kern.dispatch_indirect(cmd, self.state, offset);
+        match self.direct_groups(offset) {
+            Some(groups) => kern.dispatch_groups(cmd, groups),
+            None => kern.dispatch_indirect(cmd, self.state, offset),
+        }
         if barrier {
             self.sync(cmd);
         }
@@ -260,8 +293,9 @@ impl Level<'_> {
         let (k, push) = (self.k, &self.push);
         let p_refs = self.scan_push(BuildPush { n_source: 0, ..*push }, push.cap_refs);
         let p_nodes = self.scan_push(BuildPush { n_source: 1, ..*push }, push.cap_level_nodes);
-        // (the emit pass's last workgroup writes the next level's indirect arguments)
-        self.light.set(self.plan.tuning.light_barriers && pass != Pass::Emit);
+        // (the emit pass's last workgroup writes the next level's indirect arguments; dispatched
+        // directly, the levels read none of them: `record` makes the last level's barrier full)
+        self.light.set(self.plan.tuning.light_barriers && (pass != Pass::Emit || (self.direct && !self.last.get())));
         match pass {
             Pass::Bin => self.indirect(cmd, self.chosen.bin, set, push, BuildState::DISP_BIN, true),
             Pass::Split => {
@@ -347,7 +381,9 @@ pub(crate) fn record(
     let chosen = k.choose(ctx, plan)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
     let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n), levels);
-    let level = Level { ctx, k, chosen: &chosen, plan, state: &b.state, push, light: Default::default() };
+    let direct = plan.direct_levels(cap, n);
+    let (cells, state) = (Default::default, &b.state);
+    let level = Level { ctx, k, chosen: &chosen, plan, state, push, light: cells(), direct, last: cells() };
     let s0 = b.set(input.verts, input.indices, 0);
     if from == 0 {
         ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
@@ -360,14 +396,22 @@ pub(crate) fn record(
     }
     ts.reset(cmd);
     ts.write(cmd, 0);
+    // Outside the level passes too, a barrier is compute -> indirect only where an indirect
+    // dispatch after it reads arguments written since the last such barrier: after level_init
+    // (level 0's), each level's emit pass (the next level's and the subtree pass's: record's
+    // `Pass::Emit`), subtree_end (the kept copy's and the write pass's) and treelet_init; the
+    // others compute -> compute (`Tuning::light_barriers`).
+    let light = plan.tuning.light_barriers;
     if from == 0 {
         // before the levels: bounds and the zero-area test, a scan of the valid triangles, compaction
         let t = n as u64;
         let p_tri = level.scan_push(BuildPush { n_source: 2, ..push }, n);
+        level.light.set(light);
         level.direct(cmd, &k.prep, &s0, &push, t, true);
         let tri_scan_threads = t.div_ceil(BUILD_SCAN_BLOCK as u64) * 256;
         level.direct(cmd, &k.scan2[0], &s0, &p_tri, tri_scan_threads, true);
         level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(tri_scan_threads));
+        level.light.set(false);
         // compact and level_init both read the scan and write disjoint buffers (level_init reads no
         // reference): one barrier after both
         level.direct(cmd, &k.compact, &s0, &push, t, false);
@@ -386,6 +430,7 @@ pub(crate) fn record(
     mark(1);
     for l in from..levels {
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
+        level.last.set(l + 1 == levels);
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
             // past the last level the previous tree had large nodes on, no bin pass (its dispatch
             // would be empty, its barrier not): the level's end flags a large node there
@@ -401,7 +446,9 @@ pub(crate) fn record(
         let p_roots = level.scan_push(BuildPush { n_source: 3, ..push }, cap.subtrees);
         // (with `Tuning::subtree_big` the roots of more than BUILD_SUBTREE_MAX references are the
         // big kernels': disjoint roots, so each pair runs side by side, one barrier after both)
+        // (its dispatches' arguments are the last level's end's, behind that level's barrier)
         let big = chosen.subtree_big;
+        level.light.set(light);
         level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, big.is_none());
         if let Some((big_count, _)) = big {
             level.indirect(cmd, big_count, &s0, &push, BuildState::DISP_SUBTREE, true);
@@ -410,15 +457,18 @@ pub(crate) fn record(
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
         let roots = (&k.scan2, &k.scan2_short);
         level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
+        level.light.set(false);
         level.direct(cmd, &k.subtree_end, &s0, &push, 1, true);
         mark(placed);
         // the kept subtrees' copy, and beside it (disjoint roots) the build again of those not kept
         // (no workgroups where the counting pass kept every one)
+        level.light.set(light);
         level.indirect(cmd, &k.subtree_kept, &s0, &push, BuildState::DISP_SUBTREE_KEPT, false);
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_SUBTREE_REBUILD, big.is_none());
         if let Some((_, big_copy)) = big {
             level.indirect(cmd, big_copy, &s0, &push, BuildState::DISP_SUBTREE_REBUILD, true);
         }
+        level.light.set(false);
     } else {
         // (no subtree pass: both marks at the levels' end, its times zero)
         mark(counted);
@@ -431,13 +481,18 @@ pub(crate) fn record(
         let p_pairs = level.scan_push(BuildPush { n_source: 4, ..push }, pair_cap);
         let [init, scan, write, copy] = &k.treelet;
         level.direct(cmd, init, &s0, &push, 1, true);
+        level.light.set(light);
         level.indirect(cmd, scan, &s0, &p_pairs, BuildState::DISP_REFS_SCAN, true);
         let pairs = Groups::Indirect(BuildState::DISP_REFS_SCAN);
         level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_pairs, pair_cap, pairs);
         level.indirect(cmd, write, &s0, &push, BuildState::DISP_REFS, true);
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_REFS, true);
+        level.light.set(false);
     }
+    // (the tree is read by compute shaders, and the state by the host after the submission)
+    level.light.set(light);
     level.direct(cmd, &k.finish, &s0, &push, 1, true);
+    level.light.set(false);
     ts.write(cmd, timestamp_count(levels, phases) - 1);
     Ok((chosen.sizes(), [chosen.split.name, chosen.split_mid.name]))
 }

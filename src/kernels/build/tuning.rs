@@ -87,10 +87,13 @@ pub struct Tuning {
     /// most 14 nodes, 112 bytes), so that a ray's next nodes tend to lie in the line it loaded;
     /// off (`level-order`): a level's nodes in a row. The same tree up to numbering.
     pub treelets: bool,
-    /// The barriers between a level's passes compute -> compute only: every pass of a level
-    /// dispatches from arguments the previous level's end wrote, behind the barrier after its
-    /// emit pass, which stays compute -> indirect (as every barrier is with this off,
-    /// `indirect-barriers`). The same passes in the same order, so the same tree.
+    /// Compute -> compute barriers wherever the next dispatch reads no indirect arguments written
+    /// since the last compute -> indirect one: every pass of a level dispatches from arguments
+    /// the previous level's end wrote, behind the barrier after its emit pass, which stays
+    /// compute -> indirect, as do those after level_init, subtree_end and treelet_init; the
+    /// passes before the levels, the subtree pass's count and scan and the header's are light
+    /// too (thirty-third session). Off (`indirect-barriers`): every barrier compute -> indirect.
+    /// The same passes in the same order, so the same tree.
     pub light_barriers: bool,
     /// The subtree pass takes nodes of up to `BUILD_SUBTREE_BIG_MAX` references, those of more
     /// than `BUILD_SUBTREE_MAX` in build_subtree_big.glsl (a node at a time, each candidate
@@ -118,6 +121,12 @@ pub struct Tuning {
     /// for 0): the lower levels lose a dispatch and a barrier each, for a longer split of their
     /// large nodes (one workgroup's loop over the node's references).
     pub bin_inline_max: u32,
+    /// A build whose level capacity holds at most this many references (0: none) dispatches its
+    /// level passes directly, each with the workgroups its capacities allow, instead of from the
+    /// arguments the previous level's end wrote (knobs `direct=N`, `indirect-levels` for 0): the
+    /// levels then need no compute -> indirect barrier (about 3 us each on the H100) but the last,
+    /// for workgroups that find no work and leave. The same passes, so the same tree.
+    pub direct_levels_max: u32,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -181,6 +190,9 @@ const H100: Tuning = Tuning {
     // -1.1%, the teapot +1.3% (its top levels' nodes of 3000+ references are slower binned by one
     // workgroup than by the bin pass); 2048 and 8192 less, 16384 slower everywhere)
     bin_inline_max: 4096,
+    // (thirty-third session, H100: a compute -> indirect barrier 4.6 us against 1.5 for a
+    // compute -> compute one, with a zero-workgroup dispatch each)
+    direct_levels_max: 65536,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -192,6 +204,9 @@ const H100: Tuning = Tuning {
 /// pass, as before the nineteenth and twenty-first sessions (none measured there).
 const CPU: Tuning = Tuning {
     register_sort: true,
+    // (thirty-third session: the directly dispatched levels' idle workgroups made suzanne's
+    // rebuild 6x slower on lavapipe, where each workgroup is a CPU thread's loop)
+    direct_levels_max: 0,
     tiny_wg: 64,
     one_pass_refs: false,
     subtree_wg: 64,
@@ -297,6 +312,10 @@ impl Tuning {
             self.bin_inline_max = upto(v, BUILD_BIN_INLINE_MAX, "bin-inline")?;
         } else if k == "bin-pass" {
             self.bin_inline_max = 0;
+        } else if let Some(v) = k.strip_prefix("direct=") {
+            self.direct_levels_max = upto(v, BUILD_DIRECT_LEVELS_MAX, "direct")?;
+        } else if k == "indirect-levels" {
+            self.direct_levels_max = 0;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -314,5 +333,5 @@ impl Tuning {
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
-         first-guess, first-all, bin-inline=0..65536, bin-pass";
+         first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels";
 }

@@ -96,6 +96,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         1024,
         "the subtree pass takes nodes of up to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)",
     ),
+    (
+        "BUILD_FLAG_DIRECT_LEVELS",
+        16384,
+        "the level passes are dispatched directly (Tuning::direct_levels_max): kernels leave idle workgroups at once",
+    ),
     ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
     ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),
     ("BUILD_OVF_NODES", 4, "BuildState::overflow: the tree-node capacity"),

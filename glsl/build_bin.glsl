@@ -38,7 +38,8 @@ void main() {
     if (g0 >= n) return;
     // (dispatched directly, `Tuning::direct_levels_max`, on a level without slotted large nodes,
     // whose indirect arguments give no workgroups)
-    if (st.level_large == 0u && (pc.flags & BUILD_FLAG_NO_ZERO_SKIP) == 0u) return;
+    uint direct_only = BUILD_FLAG_DIRECT_LEVELS | BUILD_FLAG_NO_ZERO_SKIP;
+    if ((pc.flags & direct_only) == BUILD_FLAG_DIRECT_LEVELS && st.level_large == 0u) return;
     uint i = g0 + gl_LocalInvocationID.x;
     if (gl_LocalInvocationID.x == 0u) {
         uint a = cur_node[g0], b = cur_node[min(g0 + 255u, n - 1u)];

@@ -382,6 +382,7 @@ pub(crate) fn record(
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
     let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n), levels);
     let direct = plan.direct_levels(cap, n);
+    let push = BuildPush { flags: push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 }, ..push };
     let (cells, state) = (Default::default, &b.state);
     let level = Level { ctx, k, chosen: &chosen, plan, state, push, light: cells(), direct, last: cells() };
     let s0 = b.set(input.verts, input.indices, 0);
@@ -397,9 +398,11 @@ pub(crate) fn record(
     ts.reset(cmd);
     ts.write(cmd, 0);
     // Outside the level passes too, a barrier is compute -> indirect only where an indirect
-    // dispatch after it reads arguments written since the last such barrier: after level_init
-    // (level 0's), each level's emit pass (the next level's and the subtree pass's: record's
-    // `Pass::Emit`), subtree_end (the kept copy's and the write pass's) and treelet_init; the
+    // dispatch after it reads the state buffer, which a pass wrote since the last such barrier
+    // (the validation layers' synchronization checks see the whole buffer as written): after
+    // level_init (level 0's arguments), each level's emit pass (the next level's and the
+    // subtree pass's: `Level::record`), the subtree counting pass (which counts into the state),
+    // subtree_end (the kept copy's and the write pass's arguments) and the treelet pass's; the
     // others compute -> compute (`Tuning::light_barriers`).
     let light = plan.tuning.light_barriers;
     if from == 0 {
@@ -448,12 +451,14 @@ pub(crate) fn record(
         // big kernels': disjoint roots, so each pair runs side by side, one barrier after both)
         // (its dispatches' arguments are the last level's end's, behind that level's barrier)
         let big = chosen.subtree_big;
-        level.light.set(light);
+        // (the counting pass writes the state, which the scan's indirect dispatch reads: a
+        // barrier that covers indirect arguments; the scan's passes write none of it)
         level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, big.is_none());
         if let Some((big_count, _)) = big {
             level.indirect(cmd, big_count, &s0, &push, BuildState::DISP_SUBTREE, true);
         }
         mark(counted);
+        level.light.set(light);
         level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
         let roots = (&k.scan2, &k.scan2_short);
         level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
@@ -481,13 +486,11 @@ pub(crate) fn record(
         let p_pairs = level.scan_push(BuildPush { n_source: 4, ..push }, pair_cap);
         let [init, scan, write, copy] = &k.treelet;
         level.direct(cmd, init, &s0, &push, 1, true);
-        level.light.set(light);
         level.indirect(cmd, scan, &s0, &p_pairs, BuildState::DISP_REFS_SCAN, true);
         let pairs = Groups::Indirect(BuildState::DISP_REFS_SCAN);
         level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_pairs, pair_cap, pairs);
         level.indirect(cmd, write, &s0, &push, BuildState::DISP_REFS, true);
         level.indirect(cmd, copy, &s0, &push, BuildState::DISP_REFS, true);
-        level.light.set(false);
     }
     // (the tree is read by compute shaders, and the state by the host after the submission)
     level.light.set(light);

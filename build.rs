@@ -101,6 +101,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         16384,
         "the level passes are dispatched directly (Tuning::direct_levels_max): kernels leave idle workgroups at once",
     ),
+    (
+        "BUILD_SUBTREE_FOLD_MAX",
+        4096,
+        "subtree lists of at most this many roots: the counting pass scans their counts (Tuning::subtree_fold)",
+    ),
     ("BUILD_OVF_REFS", 1, "BuildState::overflow: the reference capacity"),
     ("BUILD_OVF_LEVEL_NODES", 2, "BuildState::overflow: the level-node capacity"),
     ("BUILD_OVF_NODES", 4, "BuildState::overflow: the tree-node capacity"),
@@ -135,6 +140,7 @@ const NODES: (&str, &str) = ("SCAN_DATA", "scan_nodes");
 const PRODUCE: (&str, &str) = ("SCAN_PRODUCE", "");
 const SHORT: (&str, &str) = ("SCAN_SHORT", "");
 const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
+const FOLD: (&str, &str) = ("SUBTREE_FOLD", "");
 const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
 const LEAF: (&str, &str) = ("KD_LEAF_TRIS", "");
 const SORT_SHARED: (&str, &str) = ("SPLIT_SORT_SHARED", "");
@@ -165,6 +171,8 @@ const VARIANTS: &[Variant] = &[
     // the subtree pass: count (and keep), then copy (or build again what was not kept)
     Variant("build_subtree_count", &["build_subtree.glsl"], &[]),
     Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),
+    // the counting pass that also scans the roots' counts and places the subtrees (Tuning::subtree_fold)
+    Variant("build_subtree_count_fold", &["build_subtree.glsl"], &[FOLD]),
     // its roots of BUILD_SUBTREE_MAX + 1 to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)
     Variant("build_subtree_big_count", &["build_subtree_big.glsl"], &[]),
     Variant("build_subtree_big_copy", &["build_subtree_big.glsl"], &[WRITE]),
@@ -239,6 +247,7 @@ const TEST_VARIANTS: &[Variant] = &[
     Variant("build_split_b32_bucket", &["build_split.glsl"], &[("BUILD_BINS", "32"), BUCKET]),
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("build_subtree_copy_test", &["build_subtree.glsl"], &[WRITE, TEST]),
+    Variant("build_subtree_count_fold_test", &["build_subtree.glsl"], &[FOLD, TEST]),
     Variant("build_subtree_big_count_test", &["build_subtree_big.glsl"], &[TEST]),
     Variant("build_subtree_big_copy_test", &["build_subtree_big.glsl"], &[WRITE, TEST]),
     Variant("scan4_lb_counts_test", &["scan_lb.glsl", "produce_counts.glsl"], &[SCAN4, NODES, TEST]),

@@ -539,9 +539,8 @@ uint build_deep() {
     return deepest;
 }
 
-void main() {
-    g = group_id();
-    t = gl_LocalInvocationID.x;
+// The subtree of root g (g and t set): counted and kept (the counting pass) or written.
+void build_root() {
     if (g >= st.subtrees) return;
 #ifdef SUBTREE_WRITE
     // (the counting pass kept this subtree: build_subtree_kept.comp copies it; this dispatch,
@@ -595,5 +594,44 @@ void main() {
     if (t == 0u) atomicMax(st.subtree_depth, deepest);
 #else
     count_and_keep(deepest);
+#endif
+}
+
+#ifdef SUBTREE_FOLD
+#ifdef SUBTREE_WRITE
+#error "SUBTREE_FOLD is a variant of the counting pass"
+#endif
+#include "last_workgroup.glsl"
+// build_subtree_count_fold (`Tuning::subtree_fold`: at most BUILD_SUBTREE_FOLD_MAX roots, no big
+// roots' kernel beside it): the counting pass's last workgroup does what the roots' scan and
+// build_subtree_end would, two dispatches and two barriers later: the exclusive scan of the
+// roots' counts in place, their totals at scan_refs[st.subtrees], and `subtree_place`. The
+// counts are read by atomics, as count_and_keep writes them in this variant: scan_refs is not
+// coherent.
+void fold_place() {
+    uint roots = st.subtrees;
+    uvec2 carry = uvec2(0u);
+    for (uint c = 0u; c < roots; c += ST_WG) {
+        uint i = c + t;
+        uvec2 v = i < roots ? uvec2(atomicAdd(scan_refs[i].x, 0u), atomicAdd(scan_refs[i].y, 0u)) : uvec2(0u);
+        uvec2 total;
+        uvec2 pre = wg_exclusive2(v, total);
+        if (i < roots) scan_refs[i] = carry + pre;
+        carry += total;
+        barrier();
+    }
+    if (t == 0u) {
+        scan_refs[roots] = carry;
+        subtree_place(carry);
+    }
+}
+#endif
+
+void main() {
+    g = group_id();
+    t = gl_LocalInvocationID.x;
+    build_root();
+#ifdef SUBTREE_FOLD
+    if (last_workgroup()) fold_place();
 #endif
 }

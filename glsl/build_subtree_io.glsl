@@ -68,7 +68,16 @@ void flag_loop_cut(bool cut) {
 // The counting pass's end: the subtree's counts for the scan, and the subtree kept in the scratch
 // area for the write pass where it fits (every thread calls it).
 void count_and_keep(uint deepest) {
+#ifdef SUBTREE_FOLD
+    // (by atomics: this variant's last workgroup reads them, build_subtree.glsl's fold_place, and
+    // scan_refs is not coherent)
+    if (t == 0u) {
+        atomicExchange(scan_refs[g].x, s_nodes);
+        atomicExchange(scan_refs[g].y, s_refs);
+    }
+#else
     if (t == 0u) scan_refs[g] = uvec2(s_nodes, s_refs);
+#endif
     if (t == 0u) {
         uint keep = 0u;
         uvec2 at = uvec2(0u);

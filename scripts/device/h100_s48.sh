@@ -1,6 +1,6 @@
 #!/bin/bash
-# The thirty-third session's fourth run (about 200 s, BUDGET=260): 9024298 as shipped (`.n2`:
-# light barriers around the levels, direct levels up to 65536 references a level, the tiny
+# The thirty-third session's fourth run (about 200 s, BUDGET=260): 2f8461e as shipped (`.n2`:
+# light barriers around the levels (the counting pass's full again), direct levels up to 65536 references a level, the tiny
 # split's idle workgroups leaving at once, no direct levels for a scene the subtree pass takes
 # whole) against 3dbc096 (`.c0`), alternating processes on the small scenes; then `.n2` on every
 # shared scene with the driver's rows (the final table), `direct=0` beside it on the small ones.

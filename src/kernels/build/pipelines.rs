@@ -99,6 +99,7 @@ pub const TABLE: &[KernelSpec] = &[
     fixed!("scan4_lb_counts", 256),
     fixed!("build_emit_scatter", 256),
     sized!("build_subtree_count", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_count_fold", BUILD_SUBTREE_WGS),
     fixed!("build_subtree_end", 1),
     fixed!("build_subtree_kept", 256),
     sized!("build_subtree_copy", BUILD_SUBTREE_WGS),
@@ -128,6 +129,7 @@ pub const TEST_TABLE: &[KernelSpec] = &[
     sized!("build_split_b32_bucket", BUILD_SPLIT_WGS),
     sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_copy_test", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_count_fold_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_big_count_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_big_copy_test", BUILD_SUBTREE_WGS),
     fixed!("scan4_lb_counts_test", 256),
@@ -222,6 +224,9 @@ pub struct BuildKernels {
     /// the subtree pass: count (and keep), then copy (or build again), at each of
     /// `BUILD_SUBTREE_WGS` threads
     subtree_count: SizedKernel,
+    /// the counting pass that scans the roots' counts and places the subtrees too
+    /// (`Tuning::subtree_fold`)
+    subtree_count_fold: SizedKernel,
     pub(crate) subtree_end: Kernel,
     /// the copy of the subtrees the counting pass kept (the write pass builds only the others)
     pub(crate) subtree_kept: Kernel,
@@ -243,6 +248,8 @@ pub struct BuildKernels {
     /// test-hooks: the variants whose test branches are compiled in
     #[cfg(feature = "test-hooks")]
     test_subtree_count: SizedKernel,
+    #[cfg(feature = "test-hooks")]
+    test_subtree_count_fold: SizedKernel,
     #[cfg(feature = "test-hooks")]
     test_subtree_copy: SizedKernel,
     #[cfg(feature = "test-hooks")]
@@ -320,6 +327,7 @@ impl BuildKernels {
             node_counts_lb: k("scan4_lb_counts")?,
             emit_scatter: k("build_emit_scatter")?,
             subtree_count: sized("build_subtree_count")?,
+            subtree_count_fold: sized("build_subtree_count_fold")?,
             subtree_end: k("build_subtree_end")?,
             subtree_kept: k("build_subtree_kept")?,
             subtree_copy: sized("build_subtree_copy")?,
@@ -339,6 +347,8 @@ impl BuildKernels {
             scan4_short: k("scan4_p3_short")?,
             #[cfg(feature = "test-hooks")]
             test_subtree_count: sized("build_subtree_count_test")?,
+            #[cfg(feature = "test-hooks")]
+            test_subtree_count_fold: sized("build_subtree_count_fold_test")?,
             #[cfg(feature = "test-hooks")]
             test_subtree_copy: sized("build_subtree_copy_test")?,
             #[cfg(feature = "test-hooks")]
@@ -372,6 +382,9 @@ pub(crate) struct Chosen<'a> {
     pub(crate) subtree: Option<(&'a Kernel, &'a Kernel)>,
     /// those of its roots of more than `BUILD_SUBTREE_MAX` references (`Tuning::subtree_big`)
     pub(crate) subtree_big: Option<(&'a Kernel, &'a Kernel)>,
+    /// the counting pass that also places the subtrees (`Tuning::subtree_fold`, where
+    /// `Plan::subtree_fold` allows it; None without the subtree pass or with `subtree_big`)
+    pub(crate) subtree_fold: Option<&'a Kernel>,
 }
 
 impl Chosen<'_> {
@@ -407,6 +420,8 @@ impl BuildKernels {
         #[allow(unused_mut)]
         let (mut count, mut copy, mut node_counts_lb) = (&self.subtree_count, &self.subtree_copy, &self.node_counts_lb);
         #[allow(unused_mut)]
+        let mut fold = &self.subtree_count_fold;
+        #[allow(unused_mut)]
         let (mut big_count, mut big_copy) = (&self.subtree_big_count, &self.subtree_big_copy);
         // (the sweep: bucketed, else sorted through registers or shared memory; the mid kernel
         // counts instead where `mid_count` says)
@@ -425,6 +440,7 @@ impl BuildKernels {
         {
             if plan.test.subtree_rebuild || plan.test.subtree_narrow || plan.test.subtree_cut {
                 (count, copy) = (&self.test_subtree_count, &self.test_subtree_copy);
+                fold = &self.test_subtree_count_fold;
                 (big_count, big_copy) = (&self.test_subtree_big_count, &self.test_subtree_big_copy);
             }
             if plan.test.scan_stall {
@@ -441,6 +457,11 @@ impl BuildKernels {
         } else {
             None
         };
+        let subtree_fold = if plan.subtree_pass() && !plan.subtree_big() && t.subtree_fold {
+            Some(fold.get(ctx, t.subtree_wg, "subtree_wg")?)
+        } else {
+            None
+        };
         Ok(Chosen {
             bin: &b.bin,
             split_tiny: self.split_tiny.get(ctx, t.tiny_wg, "tiny_wg")?,
@@ -449,6 +470,7 @@ impl BuildKernels {
             node_counts_lb,
             subtree,
             subtree_big,
+            subtree_fold,
         })
     }
 }

@@ -451,20 +451,29 @@ pub(crate) fn record(
         // big kernels': disjoint roots, so each pair runs side by side, one barrier after both)
         // (its dispatches' arguments are the last level's end's, behind that level's barrier)
         let big = chosen.subtree_big;
-        // (the counting pass writes the state, which the scan's indirect dispatch reads: a
-        // barrier that covers indirect arguments; the scan's passes write none of it)
-        level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, big.is_none());
-        if let Some((big_count, _)) = big {
-            level.indirect(cmd, big_count, &s0, &push, BuildState::DISP_SUBTREE, true);
+        let fold = chosen.subtree_fold.filter(|_| cap.subtrees <= BUILD_SUBTREE_FOLD_MAX);
+        if let Some(fold) = fold {
+            // the counting pass's last workgroup scans the roots' counts and places the subtrees
+            // (build_subtree.glsl's fold_place): its barrier is subtree_end's
+            level.indirect(cmd, fold, &s0, &push, BuildState::DISP_SUBTREE, true);
+            mark(counted);
+            mark(placed);
+        } else {
+            // (the counting pass writes the state, which the scan's indirect dispatch reads: a
+            // barrier that covers indirect arguments; the scan's passes write none of it)
+            level.indirect(cmd, count, &s0, &push, BuildState::DISP_SUBTREE, big.is_none());
+            if let Some((big_count, _)) = big {
+                level.indirect(cmd, big_count, &s0, &push, BuildState::DISP_SUBTREE, true);
+            }
+            mark(counted);
+            level.light.set(light);
+            level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
+            let roots = (&k.scan2, &k.scan2_short);
+            level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
+            level.light.set(false);
+            level.direct(cmd, &k.subtree_end, &s0, &push, 1, true);
+            mark(placed);
         }
-        mark(counted);
-        level.light.set(light);
-        level.indirect(cmd, &k.scan2[0], &s0, &p_roots, BuildState::DISP_SUBTREE_SCAN, true);
-        let roots = (&k.scan2, &k.scan2_short);
-        level.scan_rest(cmd, roots, &s0, &p_roots, cap.subtrees, Groups::Indirect(BuildState::DISP_SUBTREE_SCAN));
-        level.light.set(false);
-        level.direct(cmd, &k.subtree_end, &s0, &push, 1, true);
-        mark(placed);
         // the kept subtrees' copy, and beside it (disjoint roots) the build again of those not kept
         // (no workgroups where the counting pass kept every one)
         level.light.set(light);

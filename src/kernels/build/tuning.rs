@@ -127,6 +127,12 @@ pub struct Tuning {
     /// levels then need no compute -> indirect barrier (about 3 us each on the H100) but the last,
     /// for workgroups that find no work and leave. The same passes, so the same tree.
     pub direct_levels_max: u32,
+    /// Where the subtree list holds at most `BUILD_SUBTREE_FOLD_MAX` roots (and no big roots'
+    /// kernel runs beside the counting pass), the counting pass's last workgroup scans the
+    /// roots' counts and places the subtrees (knobs `fold` / `no-fold`): the roots' scan and
+    /// subtree_end, two to three dispatches and their barriers, go. The same sums, so the same
+    /// tree.
+    pub subtree_fold: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -193,6 +199,7 @@ const H100: Tuning = Tuning {
     // (thirty-third session, H100: a compute -> indirect barrier 4.6 us against 1.5 for a
     // compute -> compute one, with a zero-workgroup dispatch each)
     direct_levels_max: 65536,
+    subtree_fold: true,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -316,6 +323,10 @@ impl Tuning {
             self.direct_levels_max = upto(v, BUILD_DIRECT_LEVELS_MAX, "direct")?;
         } else if k == "indirect-levels" {
             self.direct_levels_max = 0;
+        } else if k == "fold" {
+            self.subtree_fold = true;
+        } else if k == "no-fold" {
+            self.subtree_fold = false;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -333,5 +344,5 @@ impl Tuning {
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
-         first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels";
+         first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, fold, no-fold";
 }

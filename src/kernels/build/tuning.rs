@@ -197,8 +197,11 @@ const H100: Tuning = Tuning {
     // workgroup than by the bin pass); 2048 and 8192 less, 16384 slower everywhere)
     bin_inline_max: 4096,
     // (thirty-third session, H100: a compute -> indirect barrier 4.6 us against 1.5 for a
-    // compute -> compute one, with a zero-workgroup dispatch each)
+    // compute -> compute one, with a zero-workgroup dispatch each; the teapot, suzanne and the
+    // Cornell sphere 9-10% faster direct, the bunny 11%, sponza 8%, res2 42% slower at 16M:
+    // their capacity-sized dispatches' idle workgroups)
     direct_levels_max: 65536,
+    // (thirty-third session, H100: the small scenes 2-8% faster)
     subtree_fold: true,
 };
 

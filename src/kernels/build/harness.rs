@@ -364,7 +364,7 @@ impl passes::LevelInput<'_> {
             state: &b.state,
             push,
             light: Default::default(),
-            direct: false,
+            direct: Default::default(),
             last: Default::default(),
         };
         let mut out = LevelOutputs::default();

@@ -382,8 +382,9 @@ pub(crate) struct Chosen<'a> {
     pub(crate) subtree: Option<(&'a Kernel, &'a Kernel)>,
     /// those of its roots of more than `BUILD_SUBTREE_MAX` references (`Tuning::subtree_big`)
     pub(crate) subtree_big: Option<(&'a Kernel, &'a Kernel)>,
-    /// the counting pass that also places the subtrees (`Tuning::subtree_fold`, where
-    /// `Plan::subtree_fold` allows it; None without the subtree pass or with `subtree_big`)
+    /// the counting pass that also places the subtrees (`Tuning::subtree_fold`; `record` takes it
+    /// where the subtree list holds at most `BUILD_SUBTREE_FOLD_MAX` roots; None without the
+    /// subtree pass or with `subtree_big`)
     pub(crate) subtree_fold: Option<&'a Kernel>,
 }
 

@@ -173,10 +173,12 @@ pub(crate) struct Level<'a> {
     /// Set while `record` records passes whose barriers may be compute -> compute
     /// (`Tuning::light_barriers`): the pass after each reads no indirect arguments they wrote.
     pub(crate) light: std::cell::Cell<bool>,
-    /// The level passes dispatched directly, with the workgroups their capacities allow
-    /// (`Plan::direct_levels`), instead of from the arguments the previous level's end wrote:
-    /// then no level but the last needs a compute -> indirect barrier.
-    pub(crate) direct: bool,
+    /// Set by `record` while it records the level passes of a build that dispatches them directly,
+    /// with the workgroups their capacities allow (`Plan::direct_levels`), instead of from the
+    /// arguments the previous level's end wrote: then no level but the last needs a compute ->
+    /// indirect barrier. (Only the level passes: the subtree and treelet passes, which share some
+    /// of the levels' argument slots, stay indirect.)
+    pub(crate) direct: std::cell::Cell<bool>,
     /// Set by `record` while it records the last level (whose end writes the subtree pass's
     /// arguments: its emit pass's barrier stays compute -> indirect).
     pub(crate) last: std::cell::Cell<bool>,
@@ -194,14 +196,14 @@ impl Level<'_> {
     /// need at most, from the capacities (each kernel finds its own count in the state and lets
     /// the workgroups past it go); None for the passes that stay indirect (the subtree pass's).
     fn direct_groups(&self, offset: u64) -> Option<u64> {
-        if !self.direct {
+        if !self.direct.get() {
             return None;
         }
         let (refs, nodes) = (self.push.cap_refs as u64, self.push.cap_level_nodes as u64);
         // a list's nodes have more than `above` references each, in disjoint ranges of the level's
         let list = |above: u32| nodes.min(refs / (above as u64 + 1) + 1);
         Some(match offset {
-            BuildState::DISP_BIN | BuildState::DISP_REFS => refs.div_ceil(256),
+            BuildState::DISP_BIN => refs.div_ceil(256),
             BuildState::DISP_NODES => nodes.div_ceil(64),
             BuildState::DISP_SPLIT_WG => list(self.push.mid_refs.max(self.push.tiny_refs)),
             BuildState::DISP_SPLIT_MID => {
@@ -295,7 +297,8 @@ impl Level<'_> {
         let p_nodes = self.scan_push(BuildPush { n_source: 1, ..*push }, push.cap_level_nodes);
         // (the emit pass's last workgroup writes the next level's indirect arguments; dispatched
         // directly, the levels read none of them: `record` makes the last level's barrier full)
-        self.light.set(self.plan.tuning.light_barriers && (pass != Pass::Emit || (self.direct && !self.last.get())));
+        self.light
+            .set(self.plan.tuning.light_barriers && (pass != Pass::Emit || (self.direct.get() && !self.last.get())));
         match pass {
             Pass::Bin => self.indirect(cmd, self.chosen.bin, set, push, BuildState::DISP_BIN, true),
             Pass::Split => {
@@ -384,7 +387,7 @@ pub(crate) fn record(
     let direct = plan.direct_levels(cap, n);
     let push = BuildPush { flags: push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 }, ..push };
     let (cells, state) = (Default::default, &b.state);
-    let level = Level { ctx, k, chosen: &chosen, plan, state, push, light: cells(), direct, last: cells() };
+    let level = Level { ctx, k, chosen: &chosen, plan, state, push, light: cells(), direct: cells(), last: cells() };
     let s0 = b.set(input.verts, input.indices, 0);
     if from == 0 {
         ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
@@ -431,6 +434,7 @@ pub(crate) fn record(
         }
     };
     mark(1);
+    level.direct.set(direct);
     for l in from..levels {
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
         level.last.set(l + 1 == levels);
@@ -443,6 +447,7 @@ pub(crate) fn record(
             mark(2 + TS_PER_LEVEL * l + i as u32);
         }
     }
+    level.direct.set(false);
     let [counted, placed] = subtree_marks(levels);
     if let Some((count, copy)) = chosen.subtree {
         // the subtree pass: count (and keep), place (a scan over the roots), copy

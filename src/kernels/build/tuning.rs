@@ -90,9 +90,10 @@ pub struct Tuning {
     /// Compute -> compute barriers wherever the next dispatch reads no indirect arguments written
     /// since the last compute -> indirect one: every pass of a level dispatches from arguments
     /// the previous level's end wrote, behind the barrier after its emit pass, which stays
-    /// compute -> indirect, as do those after level_init, subtree_end and treelet_init; the
-    /// passes before the levels, the subtree pass's count and scan and the header's are light
-    /// too (thirty-third session). Off (`indirect-barriers`): every barrier compute -> indirect.
+    /// compute -> indirect, as do those after level_init, the subtree counting pass (which counts
+    /// into the state the roots' scan dispatches from), subtree_end and the treelet pass's; the
+    /// passes before the levels, the roots' scan, the kept copy and the header's are light too
+    /// (thirty-third session). Off (`indirect-barriers`): every barrier compute -> indirect.
     /// The same passes in the same order, so the same tree.
     pub light_barriers: bool,
     /// The subtree pass takes nodes of up to `BUILD_SUBTREE_BIG_MAX` references, those of more

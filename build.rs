@@ -124,6 +124,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         512,
         "BuildState::overflow: a subtree kernel's loops were cut short (lavapipe's loop limit; re-run without it)",
     ),
+    (
+        "BUILD_OVF_BOUNDS",
+        1024,
+        "BuildState::overflow: a directly dispatched level outgrew the bounds fitted to the last tree (re-run without)",
+    ),
     ("BUILD_NONE", 0xFFFF_FFFF, "no index (bin slot of a small node, ...)"),
     ("BUILD_BIN_INLINE", 0xFFFF_FFFE, "bin slot of a large node its split workgroup bins (BuildPush::bin_inline_max)"),
     ("BUILD_AXIS_LEAF", 3, "BuildNode::axis of a leaf"),

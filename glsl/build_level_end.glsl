@@ -42,6 +42,15 @@ void level_end() {
     uint room = pc.cap_leaf_refs - leaf_refs - root_refs;
     if (tot.y > room || tot.z > room - tot.y) ov |= BUILD_OVF_LEAF_REFS;
     if (subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
+    // directly dispatched levels: the next level's dispatches cover this much and no more
+    // (BuildPush::dir_refs; u32 max where there are no bounds)
+    if ((pc.flags & BUILD_FLAG_DIRECT_LEVELS) != 0u) {
+        bool lists = pc.dir_lists != 0xFFFFFFFFu;
+        bool wide = next_level_refs > pc.dir_refs || tot.x > pc.dir_nodes;
+        if (wide || (lists && (group_next > (pc.dir_lists & 0xFFFFu) || mid_next > (pc.dir_lists >> 16u)))) {
+            ov |= BUILD_OVF_BOUNDS;
+        }
+    }
     overflow |= ov;
     bool ok = overflow == 0u;
     // the next level (depth + 1, where it has nodes) not recorded, or recorded without its bin pass

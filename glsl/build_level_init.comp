@@ -23,8 +23,11 @@ void main() {
     st.group_next = 0u;
     st.mid_nodes = 0u;
     st.mid_next = 0u;
-    if (valid == 0u || valid > pc.cap_refs) {
+    // (directly dispatched levels: level 0's dispatches cover BuildPush::dir_refs references)
+    bool wide = (pc.flags & BUILD_FLAG_DIRECT_LEVELS) != 0u && valid > pc.dir_refs;
+    if (valid == 0u || valid > pc.cap_refs || wide) {
         if (valid > pc.cap_refs) st.overflow |= BUILD_OVF_REFS;
+        if (wide) st.overflow |= BUILD_OVF_BOUNDS;
         tree_nodes[0] = KdNode(0u, KD_LEAF);
         st.level_nodes = 0u;
         st.level_refs = 0u;

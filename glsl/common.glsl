@@ -263,9 +263,9 @@ struct BuildPush {
     uint bin_levels;      // levels recorded with a bin pass: a large node past them pauses the build
     uint levels_end;      // the first level not recorded in this submission: nodes for it pause the build
     uint bin_inline_max;  // large nodes of at most this many refs are binned by their split workgroup (0: none)
-    uint push_pad0;
-    uint push_pad1;
-    uint push_pad2;
+    uint dir_refs;        // directly dispatched levels: the refs, nodes and group | mid << 16 list nodes
+    uint dir_nodes;       // a level's dispatches cover (a wider next level flags BUILD_OVF_BOUNDS)
+    uint dir_lists;
 };
 
 #define KD_MAX_STEPS (1u << 22)

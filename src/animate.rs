@@ -37,6 +37,10 @@ pub struct FrameTimes {
     /// Whether the frame's build paused (its tree deeper than the levels recorded) and was
     /// continued (`KdBuilder::record_continuation`), its cast done again.
     pub continued: bool,
+    /// Whether the frame's build outgrew the dispatch bounds fitted to the last tree
+    /// (`BuildStatus::bounds_short`) and the frame ran again without them; its times include
+    /// both runs.
+    pub redone: bool,
 }
 
 /// Deforms, rebuilds and casts a mesh every frame, reusing all its buffers.
@@ -182,6 +186,17 @@ impl Animator {
             self.out = self.builder.grown(&self.out)?;
             return self.frame(g, i, cam, read_image);
         }
+        if st.bounds_short {
+            // a level wider than the last tree's by more than its dispatches' room: the frame again
+            // with the capacities' dispatches (the next frame fits to this one), both runs' times
+            let t = self.ts.read_ms(4)?;
+            self.out.all_levels();
+            let (mut times, img) = self.frame(g, i, cam, read_image)?;
+            times.build_ms += t[2] - t[1];
+            times.total_ms += t[3];
+            times.redone = true;
+            return Ok((times, img));
+        }
         let mut t = self.ts.read_ms(4)?;
         let continued = st.levels_short;
         if st.levels_short {
@@ -199,8 +214,14 @@ impl Animator {
         // the next frame records the levels and bin passes this frame's tree used (and a margin)
         self.out.fit_levels(ctx)?;
         let img = self.renderer.finish(ctx, read_image)?;
-        let times =
-            FrameTimes { deform_ms: t[1], build_ms: t[2] - t[1], trace_ms: t[3] - t[2], total_ms: t[3], continued };
+        let times = FrameTimes {
+            deform_ms: t[1],
+            build_ms: t[2] - t[1],
+            trace_ms: t[3] - t[2],
+            total_ms: t[3],
+            continued,
+            redone: false,
+        };
         Ok((times, img))
     }
 

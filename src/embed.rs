@@ -122,6 +122,10 @@ pub struct BuildStatus {
     /// record_continuation` builds the rest, or `BuildOutputs::all_levels` and a rebuild (no
     /// allocation either way)
     pub levels_short: bool,
+    /// after `BuildOutputs::fit_levels`: a level was wider than the bounds its dispatches were
+    /// fitted to (`Capacities::bounds`), and the build stopped there; the tree is incomplete:
+    /// `BuildOutputs::all_levels` and a rebuild (no allocation)
+    pub bounds_short: bool,
 }
 
 #[repr(C)]
@@ -198,6 +202,7 @@ impl BuildOutputs {
             bad_input: st.overflow & (BUILD_OVF_BAD_INDEX | BUILD_OVF_BAD_VERTEX) != 0,
             scan_stalled: st.overflow & BUILD_OVF_SCAN_STALL != 0,
             levels_short: st.overflow & BUILD_OVF_LEVELS != 0,
+            bounds_short: st.overflow & BUILD_OVF_BOUNDS != 0,
         })
     }
 
@@ -211,23 +216,27 @@ impl BuildOutputs {
     /// its `status`): they record only the levels that tree used and the bin passes up to its
     /// last level with large nodes, each plus `Tuning::level_margin`, as `bench` does with
     /// `Capacities::levels`. For an engine that rebuilds the same (deforming) geometry every
-    /// frame: empty levels cost their dispatches and barriers. A tree that needs more sets
-    /// `BuildStatus::levels_short`.
+    /// frame: empty levels cost their dispatches and barriers. Where the levels are dispatched
+    /// directly, also the bounds of their dispatches (`Capacities::bounds`). A tree that needs
+    /// more sets `BuildStatus::levels_short` (or `bounds_short`).
     ///
     /// # Errors
     /// As `status`.
     pub fn fit_levels(&mut self, ctx: &Context) -> Result<()> {
         let st = self.state(ctx)?;
         let t = &self.plan.tuning;
-        let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles), t.level_margin, t.settle_margin);
-        (self.levels, self.cap.bin_levels, self.cap.used) = (fit.levels, fit.bin_levels, fit.used);
+        let fit = self.cap.fitted(&st, self.plan.levels(self.max_triangles), t);
+        let c = &mut self.cap;
+        (self.levels, c.bin_levels, c.used, c.bounds) = (fit.levels, fit.bin_levels, fit.used, fit.bounds);
         Ok(())
     }
 
-    /// Undoes `fit_levels`: every level and bin pass up to the depth cap (after `levels_short`).
+    /// Undoes `fit_levels`: every level and bin pass up to the depth cap, and no bounds (after
+    /// `levels_short` or `bounds_short`).
     pub fn all_levels(&mut self) {
         self.levels = self.plan.levels(self.max_triangles);
         self.cap.bin_levels = self.levels;
+        self.cap.bounds = [0; 4];
     }
 
     /// Test hook: the next builds record `levels` levels and as many bin passes (at least 1,
@@ -342,6 +351,8 @@ impl KdBuilder {
             // (every bin pass again, as after `all_levels`)
             bin_levels: old.plan.levels(old.max_triangles),
             used: c.used,
+            // (and no bounds, as after `all_levels`)
+            bounds: [0; 4],
         };
         self.create_with(old.max_triangles, old.max_vertices, &old.plan, Some(cap))
     }

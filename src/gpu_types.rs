@@ -583,8 +583,14 @@ pub struct BuildPush {
     /// Large nodes of at most this many references (at most `BUILD_BIN_INLINE_MAX`; 0: none) are
     /// binned by their split workgroup instead of the bin pass (`Tuning::bin_inline_max`).
     pub bin_inline_max: u32,
-    /// Padding (a BuildPush is a whole number of 16-byte words, as in a std430 array).
-    pub pad: [u32; 3],
+    /// Directly dispatched levels (BUILD_FLAG_DIRECT_LEVELS): the references and nodes a level's
+    /// dispatches cover (`Capacities::bounds`, else the capacities); a level's end that finds the
+    /// next level wider flags BUILD_OVF_BOUNDS.
+    pub dir_refs: u32,
+    /// See `dir_refs`: the level nodes.
+    pub dir_nodes: u32,
+    /// See `dir_refs`: the group list's nodes (the low 16 bits) and the mid list's (the high 16).
+    pub dir_lists: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);

@@ -923,9 +923,10 @@ fn run() -> Result<i32> {
             let (tm, tw) = stat(&|t| t.trace_ms);
             let (am, aw) = stat(&|t| t.total_ms);
             let continued = times.iter().filter(|t| t.continued).count();
+            let redone = times.iter().filter(|t| t.redone).count();
             let v = json!({"scene": scene, "device": g.device_name(), "triangles": mesh.triangle_count(),
                            "config": config, "frames": frames, "width": width, "height": height,
-                           "continued_frames": continued,
+                           "continued_frames": continued, "redone_frames": redone,
                            "build_ms_median": bm, "build_ms_worst": bw, "trace_ms_median": tm, "trace_ms_worst": tw,
                            "total_ms_median": am, "total_ms_worst": aw,
                            "gpu_bytes": anim.gpu_bytes(), "reallocated": anim.gpu_bytes() != bytes0,
@@ -946,6 +947,7 @@ fn run() -> Result<i32> {
                 println!("trace  median {tm:.3} ms  worst {tw:.3} ms (primary + shadow rays)");
                 println!("total  median {am:.3} ms  worst {aw:.3} ms (deform + build + trace)");
                 println!("continued {continued} of {frames} frames (a tree deeper than the levels recorded: {config})");
+                println!("redone {redone} of {frames} frames (a level wider than the dispatch bounds: {config})");
                 println!(
                     "memory after frame {} and {frames}: RSS {rss100} -> {rss_last} bytes, \
                      GPU buffers {} -> {} bytes, allocator blocks {} -> {} bytes",

@@ -321,3 +321,61 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     assert!(!st.overflow && !st.levels_short, "{st:?}");
     assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the full rebuild's tree differs");
 }
+
+#[test]
+fn fitted_bounds_rebuild_the_same_tree_or_say_they_fall_short() {
+    // with the levels dispatched directly (as on the H100), BuildOutputs::fit_levels also bounds
+    // their dispatches by the last tree's widest level (`Capacities::bounds`): the same geometry
+    // gives the same tree; a wider scene on outputs fitted to a narrow one is flagged
+    // (`bounds_short`, and nothing else), and after `all_levels` it gives its own tree
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::embed::{BuildInputs, BuildOutputs, BuildStatus, IndexInput, KdBuilder, VertexInput};
+    use kdtree_vk::kernels::build::expert::{Plan, Tuning};
+    use kdtree_vk::vk::Buffer;
+    let ctx = &g.ctx;
+    let b = KdBuilder::new(ctx).unwrap();
+    let t = Tuning { direct_levels_max: kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX, ..Tuning::for_device(ctx) };
+    let plan = Plan::new(&Default::default(), &Tuning { direct_bounds: true, ..t }, &[]);
+    let (narrow, wide) = (scene("suzanne.obj.gz"), scene("teapot.obj.gz"));
+    let (nt, nv) = (wide.triangle_count() as u32, wide.positions.len() as u32);
+    let mut out = b.create_outputs_planned(nt, nv, &plan).unwrap();
+    let build = |m: &kdtree_vk::scene::Mesh, out: &mut BuildOutputs| -> (BuildStatus, kdtree_vk::kdtree::KdTree) {
+        let verts = Buffer::from_slice(ctx, "verts", m.flat_positions()).unwrap();
+        let idx = Buffer::from_slice(ctx, "indices", m.flat_indices()).unwrap();
+        let inputs = BuildInputs {
+            vertices: VertexInput { buffer: verts.raw(), offset: 0, stride: 12, count: m.positions.len() as u32 },
+            indices: Some(IndexInput { buffer: idx.raw(), offset: 0 }),
+            triangles: m.triangle_count() as u32,
+        };
+        // SAFETY: this submission's command buffer on the builder's device; the buffers live
+        // until the submission is waited for
+        ctx.submit("embed build", |cmd| unsafe { b.record_build(cmd.raw(), &inputs, out) }).unwrap();
+        let st = out.status(ctx).unwrap();
+        let flagged = st.levels_short || st.overflow || st.bounds_short;
+        let tree = if flagged {
+            Default::default()
+        } else {
+            let (tree, refs) = (out.tree(), out.leaf_refs());
+            kdtree_vk::kernels::build::read_tree_buffers(ctx, tree, refs, st.nodes, st.leaf_refs, st.valid_triangles)
+                .unwrap()
+        };
+        (st, tree)
+    };
+    let (st, want) = build(&wide, &mut out);
+    assert!(!st.overflow && !st.levels_short && !st.bounds_short, "{st:?}");
+    out.fit_levels(ctx).unwrap();
+    let (st, got) = build(&wide, &mut out);
+    assert!(!st.overflow && !st.levels_short && !st.bounds_short, "{st:?}");
+    assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the bounded rebuild's tree differs");
+    // fitted to suzanne (968 triangles, levels of at most ~1,100 references), then the teapot
+    // (6,320 triangles): its first level is already wider than the bounds
+    let (st, _) = build(&narrow, &mut out);
+    assert!(!st.overflow && !st.bounds_short, "{st:?}");
+    out.fit_levels(ctx).unwrap();
+    let (st, _) = build(&wide, &mut out);
+    assert!(st.bounds_short && !st.overflow && !st.levels_short, "{st:?}");
+    out.all_levels();
+    let (st, got) = build(&wide, &mut out);
+    assert!(!st.overflow && !st.levels_short && !st.bounds_short, "{st:?}");
+    assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the tree after all_levels differs");
+}

@@ -94,7 +94,9 @@ fn layout_probe() {
             bin_levels: 103,
             levels_end: 104,
             bin_inline_max: 105,
-            pad: [0; 3],
+            dir_refs: 1005,
+            dir_nodes: 1006,
+            dir_lists: 1007,
         },
         bstate: {
             let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();

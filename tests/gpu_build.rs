@@ -568,6 +568,27 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
         let (over, oinfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, small).unwrap();
         assert!(oinfo.retries >= 1, "{what}: no re-run from capacities {small:?}");
         assert!(over.nodes == want.nodes && over.refs == want.refs, "{what}: the re-run's tree differs");
+        // Capacities::bounds: dispatches for exactly the widest level's references, nodes, group
+        // list (its large nodes too) and mid list build the tree without a re-run; one fewer of
+        // any re-runs once (BUILD_OVF_BOUNDS, then the capacities' dispatches), to the same tree
+        assert!(c.bounds[0] > 0, "{what}: the rebuild's capacities have no bounds: {c:?}");
+        let s = &info.level_stats;
+        let widest = |f: &dyn Fn(&[u32; 7]) -> u32| s.iter().map(f).max().unwrap();
+        let exact = [widest(&|l| l[1]), widest(&|l| l[0]), widest(&|l| l[4] + l[3]), widest(&|l| l[5])];
+        for short in [None, Some(0), Some(1), Some(2), Some(3)] {
+            let mut bounds = exact;
+            if let Some(i) = short {
+                if bounds[i] == 0 {
+                    continue;
+                }
+                bounds[i] -= 1;
+            }
+            let cap = Capacities { bounds, ..c };
+            let (b, binfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, cap).unwrap();
+            let w = format!("{what}, bounds {bounds:?} (widest {exact:?})");
+            assert_eq!(binfo.retries, u32::from(short.is_some()), "{w}: re-runs");
+            assert!(b.nodes == want.nodes && b.refs == want.refs, "{w}: the tree differs");
+        }
     }
 }
 
@@ -614,6 +635,7 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
             levels: 64,
             bin_levels: 64,
             used: [0, 0],
+            bounds: [0; 4],
         };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
         assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);

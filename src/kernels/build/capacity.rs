@@ -36,6 +36,12 @@ pub struct Capacities {
     /// fitted to one (`GpuTree::capacities`; 0 before any): with `Tuning::settle_margin` a tree
     /// that uses the same again gets no margin.
     pub used: [u32; 2],
+    /// Where the levels are dispatched directly (`Plan::direct_levels`): the references, nodes,
+    /// group-list and mid-list nodes the widest level may hold, which its dispatches cover
+    /// instead of what the capacities allow (`Tuning::direct_bounds`); a level that needs more
+    /// stops the build (BUILD_OVF_BOUNDS), which re-runs without them. `[0; 4]`: none (a first
+    /// build). Fitted to the last tree (`fitted`) with room to grow.
+    pub bounds: [u32; 4],
 }
 
 /// Levels kept beyond those the last build used (`Capacities::levels`), the default of
@@ -101,18 +107,44 @@ impl Capacities {
             levels: crate::kdtree::default_max_depth(n as usize).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1,
             bin_levels: crate::kdtree::MAX_DEPTH_LIMIT + 1,
             used: [0, 0],
+            bounds: [0; 4],
         }
     }
     /// These capacities fitted to the tree a build left in `st` (`levels` and `bin_levels`: what
-    /// it used plus `margin`, `Tuning::level_margin`; with `settle`, `Tuning::settle_margin`, no
-    /// margin where the tree used what the last one fitted to did), for builds of at most `full`
-    /// levels (the depth cap + 1).
-    pub(crate) fn fitted(self, st: &BuildState, full: u32, margin: u32, settle: bool) -> Capacities {
+    /// it used plus `Tuning::level_margin`; with `Tuning::settle_margin`, no margin where the tree
+    /// used what the last one fitted to did; `bounds` with `Tuning::direct_bounds`), for builds of
+    /// at most `full` levels (the depth cap + 1).
+    pub(crate) fn fitted(self, st: &BuildState, full: u32, t: &super::tuning::Tuning) -> Capacities {
         // levels up to the last one with large (binned) nodes
         let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
         let used = [st.depth + 1, binned];
-        let m = if settle && self.used == used { 0 } else { margin };
-        Capacities { levels: (used[0] + m).min(full), bin_levels: (used[1] + m).min(full), used, ..self }
+        let m = if t.settle_margin && self.used == used { 0 } else { t.level_margin };
+        let bounds = if t.direct_bounds { Self::bounds_of(st) } else { [0; 4] };
+        Capacities { levels: (used[0] + m).min(full), bin_levels: (used[1] + m).min(full), used, bounds, ..self }
+    }
+    /// The direct levels' bounds for rebuilds of the tree in `st`: its widest level's references
+    /// and half again, twice its nodes, group-list and mid-list nodes (each from the widest level
+    /// of its own), each with a little more for a small tree: a deforming mesh's levels widen by a
+    /// few percent between frames (`animate`), and a level that outgrows them costs a re-run.
+    /// None where the level statistics do not cover every level (deeper than 64 levels) or a list
+    /// bound exceeds 16 bits (`BuildPush::dir_lists`).
+    fn bounds_of(st: &BuildState) -> [u32; 4] {
+        let levels = st.depth as usize + 1;
+        if levels > st.level_stats.len() {
+            return [0; 4];
+        }
+        let (s, l) = (&st.level_stats[..levels], &st.level_lists[..levels]);
+        // (the group list's statistic leaves its large nodes out; its dispatch counts them)
+        let widest = |f: &dyn Fn(usize) -> u32| (0..levels).map(f).max().unwrap_or(0);
+        let refs = widest(&|d| s[d][1]);
+        let nodes = widest(&|d| s[d][0]);
+        let group = widest(&|d| l[d][0] + s[d][3]);
+        let mid = widest(&|d| l[d][1]);
+        let b = [refs.saturating_add(refs / 2).saturating_add(1024), 2 * nodes + 64, 2 * group + 16, 2 * mid + 16];
+        if b[2].max(b[3]) > 0xFFFF {
+            return [0; 4];
+        }
+        b
     }
     pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2

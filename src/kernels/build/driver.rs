@@ -202,6 +202,11 @@ pub fn build_with_capacities(
                 cap.levels = full;
                 cap.bin_levels = full;
             }
+            if st.overflow & BUILD_OVF_BOUNDS != 0 {
+                // a level wider than the last tree's by more than the bounds' room: the
+                // capacities' dispatches (the bounds fitted again to this tree below)
+                cap.bounds = [0; 4];
+            }
             retries += 1;
             if retries > 8 {
                 return Err(Error::TooLarge(format!(
@@ -237,7 +242,7 @@ pub fn build_with_capacities(
             retries,
             continuations,
             // the levels this tree used and a margin, for the next build of this scene
-            capacities: cap.fitted(&st, full, plan.tuning.level_margin, plan.tuning.settle_margin),
+            capacities: cap.fitted(&st, full, &plan.tuning),
             lookback_tiles: st.scan_ticket,
             subtree_scratch_nodes: st.scratch_nodes,
             subtree_rebuilds: st.subtree_rebuilds,

@@ -272,9 +272,11 @@ impl Plan {
     /// directly (`Tuning::direct_levels_max`, record.rs's `Level::direct_groups`): not a scene
     /// the subtree pass takes whole (one level with nodes: the idle workgroups of its empty
     /// margin levels cost more than the barriers they save, the Cornell box +11% on the H100).
+    /// The references are the bounds' where `cap` has some (`Capacities::bounds`).
     pub(crate) fn direct_levels(&self, cap: &super::Capacities, n: u32) -> bool {
         let whole = self.subtree_pass() && n <= self.subtree_max();
-        !whole && cap.refs <= self.tuning.direct_levels_max.min(BUILD_DIRECT_LEVELS_MAX)
+        let refs = if cap.bounds[0] > 0 { cap.bounds[0].min(cap.refs) } else { cap.refs };
+        !whole && refs <= self.tuning.direct_levels_max.min(BUILD_DIRECT_LEVELS_MAX)
     }
 
     /// Whether the mid split kernel can have nodes: not when the subtree pass takes every node it

@@ -94,7 +94,10 @@ pub(crate) fn push_constants(
         bin_levels: if plan.no_zero_skip { levels } else { cap.bin_levels.clamp(u32::from(n > BUILD_SMALL), levels) },
         levels_end,
         bin_inline_max: plan.bin_inline_max(n),
-        pad: [0; 3],
+        // (no bounds: nothing past the capacities, which the level's end checks anyway)
+        dir_refs: if cap.bounds[0] > 0 { cap.bounds[0] } else { u32::MAX },
+        dir_nodes: if cap.bounds[0] > 0 { cap.bounds[1] } else { u32::MAX },
+        dir_lists: if cap.bounds[0] > 0 { cap.bounds[2] | cap.bounds[3] << 16 } else { u32::MAX },
     }
 }
 
@@ -199,15 +202,20 @@ impl Level<'_> {
         if !self.direct.get() {
             return None;
         }
-        let (refs, nodes) = (self.push.cap_refs as u64, self.push.cap_level_nodes as u64);
+        let p = &self.push;
+        let refs = p.cap_refs.min(p.dir_refs) as u64;
+        let nodes = p.cap_level_nodes.min(p.dir_nodes) as u64;
         // a list's nodes have more than `above` references each, in disjoint ranges of the level's
-        let list = |above: u32| nodes.min(refs / (above as u64 + 1) + 1);
+        // (and no more than the bounds fitted to the last tree, where there are some)
+        let bounded = p.dir_lists != u32::MAX;
+        let lists = [p.dir_lists & 0xFFFF, p.dir_lists >> 16].map(|b| if bounded { b as u64 } else { u64::MAX });
+        let list = |above: u32, i: usize| nodes.min(refs / (above as u64 + 1) + 1).min(lists[i]);
         Some(match offset {
             BuildState::DISP_BIN => refs.div_ceil(256),
             BuildState::DISP_NODES => nodes.div_ceil(64),
-            BuildState::DISP_SPLIT_WG => list(self.push.mid_refs.max(self.push.tiny_refs)),
+            BuildState::DISP_SPLIT_WG => list(p.mid_refs.max(p.tiny_refs), 0),
             BuildState::DISP_SPLIT_MID => {
-                list(if self.plan.subtree_pass() { self.plan.subtree_max() } else { self.push.tiny_refs })
+                list(if self.plan.subtree_pass() { self.plan.subtree_max() } else { p.tiny_refs }, 1)
             }
             BuildState::DISP_REFS_SCAN => refs.div_ceil(BUILD_SCAN_BLOCK as u64),
             BuildState::DISP_NODES_SCAN => nodes.div_ceil(BUILD_SCAN_BLOCK as u64),

@@ -128,6 +128,11 @@ pub struct Tuning {
     /// levels then need no compute -> indirect barrier (about 3 us each on the H100) but the last,
     /// for workgroups that find no work and leave. The same passes, so the same tree.
     pub direct_levels_max: u32,
+    /// A rebuild whose levels are dispatched directly dispatches each level pass for the widest
+    /// level the last tree had, with room to grow (`Capacities::bounds`), instead of for what the
+    /// capacities allow (knobs `bounds` / `no-bounds`): fewer workgroups that find no work; a
+    /// level that outgrows them re-runs the build without. The same passes, so the same tree.
+    pub direct_bounds: bool,
     /// Where the subtree list holds at most `BUILD_SUBTREE_FOLD_MAX` roots (and no big roots'
     /// kernel runs beside the counting pass), the counting pass's last workgroup scans the
     /// roots' counts and places the subtrees (knobs `fold` / `no-fold`): the roots' scan and
@@ -202,6 +207,7 @@ const H100: Tuning = Tuning {
     // Cornell sphere 9-10% faster direct, the bunny 11%, sponza 8%, res2 42% slower at 16M:
     // their capacity-sized dispatches' idle workgroups)
     direct_levels_max: 65536,
+    direct_bounds: true,
     // (thirty-third session, H100: the small scenes 2-8% faster)
     subtree_fold: true,
 };
@@ -327,6 +333,10 @@ impl Tuning {
             self.direct_levels_max = upto(v, BUILD_DIRECT_LEVELS_MAX, "direct")?;
         } else if k == "indirect-levels" {
             self.direct_levels_max = 0;
+        } else if k == "bounds" {
+            self.direct_bounds = true;
+        } else if k == "no-bounds" {
+            self.direct_bounds = false;
         } else if k == "fold" {
             self.subtree_fold = true;
         } else if k == "no-fold" {
@@ -348,5 +358,6 @@ impl Tuning {
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
-         first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, fold, no-fold";
+         first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, bounds, \
+         no-bounds, fold, no-fold";
 }

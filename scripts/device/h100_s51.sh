@@ -1,0 +1,45 @@
+#!/bin/bash
+# The thirty-fourth session's first run (about 280 s, BUDGET=360): `.n1` = the direct levels'
+# dispatches bounded by the last tree's widest level (`Capacities::bounds`, `Tuning::direct_bounds`)
+# against `.c0` = 4011b96 (the thirty-third session's main: capacity-sized direct dispatches).
+# The dragon first with the driver's rows (the rule, and Must 1 on the new code), then `.c0` /
+# `.n1` alternating on the four small scenes, the knobs beside `balanced` in one `.n1` process,
+# the direct levels for the bunny, sponza and res2 with bounds (`direct=1000000`), and `animate`
+# of the teapot and suzanne (frames redone where a level outgrew its bounds).
+# Build: `scripts/device/prepare.sh h100_s51.sh c0=4011b96 n1=HEAD` (SCENES: all eight).
+# Predictions (run 6 of the thirty-third session: an empty direct level 15-19 us against 10-12
+# indirect, so about 5-7 us of a level's cost is its ~1,250 idle workgroups; bounds leave ~280):
+# the teapot 0.587 -> 0.51-0.54 ms, suzanne 0.428 -> 0.37-0.40, the Cornell sphere 0.488 ->
+# 0.43-0.46, the Cornell box unchanged (not direct: 0.122); `no-bounds` = `.c0`; `margin=0` now
+# saves 15-25 us (not 31-38); the dragon, res2, sponza, the bunny unchanged (not direct: their
+# bounds hold more than 65536 references); `direct=1000000` on those within -3% to +5%;
+# animate: a few of 100 frames redone at most, the median build as `bench`'s rebuild.
+BUDGET=${BUDGET:-360}; source .carry/common.sh
+SM="$S/teapot.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/CornellBox-Original.obj.gz"
+run 50 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced \
+  --config balanced --json $R/dragon.json > $R/dragon.log 2>&1; echo "dragon rc=$?" >> $R/bench_rc.txt; save
+i=0
+for b in c0 n1 c0 n1; do
+  i=$((i + 1))
+  run 25 ./kdtree-vk.$b bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced \
+    --config balanced --json $R/alt$i.json > $R/alt$i.log 2>&1; echo "alt $b rc=$?" >> $R/bench_rc.txt; save
+done
+run 40 ./kdtree-vk.n1 bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced \
+  --config balanced,no-bounds --config balanced,margin=0 --config balanced,margin=1 --config balanced \
+  --json $R/knobs.json > $R/knobs.log 2>&1; echo "knobs rc=$?" >> $R/bench_rc.txt; save
+run 70 ./kdtree-vk.n1 bench $S/stanford-bunny.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz --no-cpu \
+  --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,direct=1000000 --config balanced \
+  --json $R/large.json > $R/large.log 2>&1; echo "large rc=$?" >> $R/bench_rc.txt; save
+for sc in teapot suzanne; do
+  for c in balanced balanced,no-bounds; do
+    run 30 ./kdtree-vk.n1 animate $S/$sc.obj.gz --frames 100 --json --config $c > $R/anim_${sc}_$c.json 2> $R/anim_${sc}_$c.err
+    echo "animate $sc $c rc=$?" >> $R/bench_rc.txt
+  done
+done; save
+cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
+python3 rows.py dragon=$R/dragon.json | cut -c1-150
+python3 rows.py a1c0=$R/alt1.json a2n1=$R/alt2.json a3c0=$R/alt3.json a4n1=$R/alt4.json knobs=$R/knobs.json \
+  large=$R/large.json | cut -c1-76
+for f in $R/anim_*.json; do python3 -c "
+import json,sys; v=json.load(open('$f')); print('$f'.split('/')[-1], v['build_ms_median'], v['build_ms_worst'],
+  v['continued_frames'], v['redone_frames'], v['reallocated'])"; done

@@ -544,7 +544,8 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(33);
     let meshes = [scene("suzanne.obj.gz"), scene("teapot.obj.gz"), shapes::random_soup(&mut rng, 3000)];
     let indirect = plan(&g.ctx, |t| t.direct_levels_max = 0);
-    let direct = plan(&g.ctx, |t| t.direct_levels_max = kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX);
+    use kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX;
+    let direct = plan(&g.ctx, |t| t.direct_levels_max = BUILD_DIRECT_LEVELS_MAX);
     for m in meshes {
         let what = format!("{}, levels dispatched directly", m.name);
         let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &indirect).unwrap();
@@ -589,6 +590,15 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
             assert_eq!(binfo.retries, u32::from(short.is_some()), "{w}: re-runs");
             assert!(b.nodes == want.nodes && b.refs == want.refs, "{w}: the tree differs");
         }
+        // the treelet order after direct levels (its passes share the levels' argument slots but
+        // stay indirect, with sizes of their own): the tree the indirect levels order
+        let treelets = |d: u32| plan(&g.ctx, |t| (t.direct_levels_max, t.treelets) = (d, true));
+        let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &treelets(0)).unwrap();
+        let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &treelets(BUILD_DIRECT_LEVELS_MAX)).unwrap();
+        assert!(got.nodes == want.nodes && got.refs == want.refs, "{what}, treelets: the tree differs");
+        let direct = treelets(BUILD_DIRECT_LEVELS_MAX);
+        let (again, _) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, info.capacities).unwrap();
+        assert!(again.nodes == want.nodes && again.refs == want.refs, "{what}, treelets: the rebuild's tree differs");
     }
 }
 

@@ -5,7 +5,8 @@
 # The dragon first with the driver's rows (the rule, and Must 1 on the new code), then `.c0` /
 # `.n1` alternating on the four small scenes, the knobs beside `balanced` in one `.n1` process,
 # the direct levels for the bunny, sponza and res2 with bounds (`direct=1000000`), and `animate`
-# of the teapot and suzanne (frames redone where a level outgrew its bounds).
+# of the teapot and suzanne (frames redone where a level outgrew its bounds), and `stats` of the
+# teapot with phase timestamps (the per-level profile the last session's cold run lacked).
 # Build: `scripts/device/prepare.sh h100_s51.sh c0=4011b96 n1=HEAD` (SCENES: all eight).
 # Predictions (run 6 of the thirty-third session: an empty direct level 15-19 us against 10-12
 # indirect, so about 5-7 us of a level's cost is its ~1,250 idle workgroups; bounds leave ~280):
@@ -36,6 +37,8 @@ for sc in teapot suzanne; do
     echo "animate $sc $c rc=$?" >> $R/bench_rc.txt
   done
 done; save
+run 20 ./kdtree-vk.n1 stats $S/teapot.obj.gz --warmup 5 --config balanced,phase-ts > $R/stats_teapot.txt 2>&1
+echo "stats rc=$?" >> $R/bench_rc.txt; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 python3 rows.py dragon=$R/dragon.json | cut -c1-150
 python3 rows.py a1c0=$R/alt1.json a2n1=$R/alt2.json a3c0=$R/alt3.json a4n1=$R/alt4.json knobs=$R/knobs.json \
@@ -43,3 +46,4 @@ python3 rows.py a1c0=$R/alt1.json a2n1=$R/alt2.json a3c0=$R/alt3.json a4n1=$R/al
 for f in $R/anim_*.json; do python3 -c "
 import json,sys; v=json.load(open('$f')); print('$f'.split('/')[-1], v['build_ms_median'], v['build_ms_worst'],
   v['continued_frames'], v['redone_frames'], v['reallocated'])"; done
+grep -E "build  |phases|level |empty" $R/stats_teapot.txt | cut -c1-150

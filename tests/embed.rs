@@ -5,8 +5,9 @@ mod common;
 use common::*;
 use kdtree_vk::animate::Animator;
 use kdtree_vk::kdtree::check::check;
+use kdtree_vk::kdtree::KdTree;
 use kdtree_vk::render::{self, reference, GpuScene};
-use kdtree_vk::scene::{self, Camera};
+use kdtree_vk::scene::{self, Camera, Mesh};
 use kdtree_vk::vk::{Context, DeviceSelect};
 use kdtree_vk::Gpu;
 use std::path::PathBuf;
@@ -244,6 +245,41 @@ fn from_raw_names_every_requirement_the_engines_device_misses() {
     }
 }
 
+/// The tree in `out` after the build `st` tells of.
+fn read_outputs(ctx: &Context, out: &kdtree_vk::embed::BuildOutputs, st: &kdtree_vk::embed::BuildStatus) -> KdTree {
+    let (tree, refs) = (out.tree(), out.leaf_refs());
+    kdtree_vk::kernels::build::read_tree_buffers(ctx, tree, refs, st.nodes, st.leaf_refs, st.valid_triangles).unwrap()
+}
+
+/// `m` built by `b` into `out` (`record_build` in a submission of its own): its status, and its
+/// tree where no flag says it is incomplete.
+fn embed_build(
+    ctx: &Context,
+    b: &kdtree_vk::embed::KdBuilder,
+    m: &Mesh,
+    out: &mut kdtree_vk::embed::BuildOutputs,
+) -> (kdtree_vk::embed::BuildStatus, KdTree) {
+    use kdtree_vk::embed::{BuildInputs, IndexInput, VertexInput};
+    let verts = kdtree_vk::vk::Buffer::from_slice(ctx, "verts", m.flat_positions()).unwrap();
+    let idx = kdtree_vk::vk::Buffer::from_slice(ctx, "indices", m.flat_indices()).unwrap();
+    let inputs = BuildInputs {
+        vertices: VertexInput { buffer: verts.raw(), offset: 0, stride: 12, count: m.positions.len() as u32 },
+        indices: Some(IndexInput { buffer: idx.raw(), offset: 0 }),
+        triangles: m.triangle_count() as u32,
+    };
+    // SAFETY: this submission's command buffer on the builder's device; the buffers live until
+    // the submission is waited for
+    ctx.submit("embed build", |cmd| unsafe { b.record_build(cmd.raw(), &inputs, out) }).unwrap();
+    let st = out.status(ctx).unwrap();
+    // (a flagged build's tree is incomplete: not read)
+    let tree = if st.levels_short || st.overflow || st.bounds_short {
+        Default::default()
+    } else {
+        read_outputs(ctx, out, &st)
+    };
+    (st, tree)
+}
+
 #[test]
 fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     // BuildOutputs::fit_levels: later builds record the levels and bin passes the last tree used
@@ -251,34 +287,14 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     // a shallow one is flagged (`levels_short`); continued, and after `all_levels`, it gives its
     // full tree
     let Some(g) = gpu() else { return };
-    use kdtree_vk::embed::{BuildInputs, BuildOutputs, BuildStatus, IndexInput, KdBuilder, VertexInput};
-    use kdtree_vk::vk::Buffer;
+    use kdtree_vk::embed::{BuildOutputs, BuildStatus, KdBuilder};
     let ctx = &g.ctx;
     let b = KdBuilder::new(ctx).unwrap();
     let (small, big) = (scene("CornellBox-Original.obj.gz"), scene("teapot.obj.gz"));
     let (nt, nv) = (big.triangle_count() as u32, big.positions.len() as u32);
     let mut out = b.create_outputs(nt, nv, &Default::default()).unwrap();
-    let read = |out: &BuildOutputs, st: &BuildStatus| {
-        let (tree, refs) = (out.tree(), out.leaf_refs());
-        kdtree_vk::kernels::build::read_tree_buffers(ctx, tree, refs, st.nodes, st.leaf_refs, st.valid_triangles)
-            .unwrap()
-    };
-    let build = |m: &kdtree_vk::scene::Mesh, out: &mut BuildOutputs| -> (BuildStatus, kdtree_vk::kdtree::KdTree) {
-        let verts = Buffer::from_slice(ctx, "verts", m.flat_positions()).unwrap();
-        let idx = Buffer::from_slice(ctx, "indices", m.flat_indices()).unwrap();
-        let inputs = BuildInputs {
-            vertices: VertexInput { buffer: verts.raw(), offset: 0, stride: 12, count: m.positions.len() as u32 },
-            indices: Some(IndexInput { buffer: idx.raw(), offset: 0 }),
-            triangles: m.triangle_count() as u32,
-        };
-        // SAFETY: this submission's command buffer on the builder's device; the buffers live
-        // until the submission is waited for
-        ctx.submit("embed build", |cmd| unsafe { b.record_build(cmd.raw(), &inputs, out) }).unwrap();
-        let st = out.status(ctx).unwrap();
-        // (a flagged build's tree is incomplete: not read)
-        let tree = if st.levels_short || st.overflow { Default::default() } else { read(out, &st) };
-        (st, tree)
-    };
+    let read = |out: &BuildOutputs, st: &BuildStatus| read_outputs(ctx, out, st);
+    let build = |m: &Mesh, out: &mut BuildOutputs| embed_build(ctx, &b, m, out);
     let full = out.recorded_levels();
     let (st, want) = build(&big, &mut out);
     assert!(!st.overflow && !st.levels_short);
@@ -329,9 +345,8 @@ fn fitted_bounds_rebuild_the_same_tree_or_say_they_fall_short() {
     // gives the same tree; a wider scene on outputs fitted to a narrow one is flagged
     // (`bounds_short`, and nothing else), and after `all_levels` it gives its own tree
     let Some(g) = gpu() else { return };
-    use kdtree_vk::embed::{BuildInputs, BuildOutputs, BuildStatus, IndexInput, KdBuilder, VertexInput};
+    use kdtree_vk::embed::{BuildOutputs, KdBuilder};
     use kdtree_vk::kernels::build::expert::{Plan, Tuning};
-    use kdtree_vk::vk::Buffer;
     let ctx = &g.ctx;
     let b = KdBuilder::new(ctx).unwrap();
     let t = Tuning { direct_levels_max: kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX, ..Tuning::for_device(ctx) };
@@ -339,28 +354,7 @@ fn fitted_bounds_rebuild_the_same_tree_or_say_they_fall_short() {
     let (narrow, wide) = (scene("suzanne.obj.gz"), scene("teapot.obj.gz"));
     let (nt, nv) = (wide.triangle_count() as u32, wide.positions.len() as u32);
     let mut out = b.create_outputs_planned(nt, nv, &plan).unwrap();
-    let build = |m: &kdtree_vk::scene::Mesh, out: &mut BuildOutputs| -> (BuildStatus, kdtree_vk::kdtree::KdTree) {
-        let verts = Buffer::from_slice(ctx, "verts", m.flat_positions()).unwrap();
-        let idx = Buffer::from_slice(ctx, "indices", m.flat_indices()).unwrap();
-        let inputs = BuildInputs {
-            vertices: VertexInput { buffer: verts.raw(), offset: 0, stride: 12, count: m.positions.len() as u32 },
-            indices: Some(IndexInput { buffer: idx.raw(), offset: 0 }),
-            triangles: m.triangle_count() as u32,
-        };
-        // SAFETY: this submission's command buffer on the builder's device; the buffers live
-        // until the submission is waited for
-        ctx.submit("embed build", |cmd| unsafe { b.record_build(cmd.raw(), &inputs, out) }).unwrap();
-        let st = out.status(ctx).unwrap();
-        let flagged = st.levels_short || st.overflow || st.bounds_short;
-        let tree = if flagged {
-            Default::default()
-        } else {
-            let (tree, refs) = (out.tree(), out.leaf_refs());
-            kdtree_vk::kernels::build::read_tree_buffers(ctx, tree, refs, st.nodes, st.leaf_refs, st.valid_triangles)
-                .unwrap()
-        };
-        (st, tree)
-    };
+    let build = |m: &Mesh, out: &mut BuildOutputs| embed_build(ctx, &b, m, out);
     let (st, want) = build(&wide, &mut out);
     assert!(!st.overflow && !st.levels_short && !st.bounds_short, "{st:?}");
     out.fit_levels(ctx).unwrap();

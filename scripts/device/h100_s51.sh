@@ -6,7 +6,8 @@
 # `.n1` alternating on the four small scenes, the knobs beside `balanced` in one `.n1` process,
 # the direct levels for the bunny, sponza and res2 with bounds (`direct=1000000`), and `animate`
 # of the teapot and suzanne (frames redone where a level outgrew its bounds), and `stats` of the
-# teapot with phase timestamps (the per-level profile the last session's cold run lacked).
+# teapot with phase timestamps (the per-level profile the last session's cold run lacked);
+# `animate` with `margin=1` too (how many frames continue with one spare level, against two).
 # Build: `scripts/device/prepare.sh h100_s51.sh c0=4011b96 n1=HEAD` (SCENES: all eight).
 # Predictions (run 6 of the thirty-third session: an empty direct level 15-19 us against 10-12
 # indirect, so about 5-7 us of a level's cost is its ~1,250 idle workgroups; bounds leave ~280):
@@ -32,7 +33,7 @@ run 70 ./kdtree-vk.n1 bench $S/stanford-bunny.obj.gz $S/sponza_dabrovic.obj.gz $
   --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,direct=1000000 --config balanced \
   --json $R/large.json > $R/large.log 2>&1; echo "large rc=$?" >> $R/bench_rc.txt; save
 for sc in teapot suzanne; do
-  for c in balanced balanced,no-bounds; do
+  for c in balanced balanced,no-bounds balanced,margin=1; do
     run 30 ./kdtree-vk.n1 animate $S/$sc.obj.gz --frames 100 --json --config $c > $R/anim_${sc}_$c.json 2> $R/anim_${sc}_$c.err
     echo "animate $sc $c rc=$?" >> $R/bench_rc.txt
   done

@@ -29,17 +29,17 @@ done
 run 40 ./kdtree-vk.n1 bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced \
   --config balanced,no-bounds --config balanced,margin=0 --config balanced,margin=1 --config balanced \
   --json $R/knobs.json > $R/knobs.log 2>&1; echo "knobs rc=$?" >> $R/bench_rc.txt; save
-run 70 ./kdtree-vk.n1 bench $S/stanford-bunny.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz --no-cpu \
-  --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,direct=1000000 --config balanced \
-  --json $R/large.json > $R/large.log 2>&1; echo "large rc=$?" >> $R/bench_rc.txt; save
+run 20 ./kdtree-vk.n1 stats $S/teapot.obj.gz --warmup 5 --config balanced,phase-ts > $R/stats_teapot.txt 2>&1
+echo "stats rc=$?" >> $R/bench_rc.txt; save
 for sc in teapot suzanne; do
   for c in balanced balanced,no-bounds balanced,margin=1; do
     run 30 ./kdtree-vk.n1 animate $S/$sc.obj.gz --frames 100 --json --config $c > $R/anim_${sc}_$c.json 2> $R/anim_${sc}_$c.err
     echo "animate $sc $c rc=$?" >> $R/bench_rc.txt
   done
 done; save
-run 20 ./kdtree-vk.n1 stats $S/teapot.obj.gz --warmup 5 --config balanced,phase-ts > $R/stats_teapot.txt 2>&1
-echo "stats rc=$?" >> $R/bench_rc.txt; save
+run 70 ./kdtree-vk.n1 bench $S/stanford-bunny.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz --no-cpu \
+  --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,direct=1000000 --config balanced \
+  --json $R/large.json > $R/large.log 2>&1; echo "large rc=$?" >> $R/bench_rc.txt; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 python3 rows.py dragon=$R/dragon.json | cut -c1-150
 python3 rows.py a1c0=$R/alt1.json a2n1=$R/alt2.json a3c0=$R/alt3.json a4n1=$R/alt4.json knobs=$R/knobs.json \

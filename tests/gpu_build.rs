@@ -545,7 +545,7 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
     let meshes = [scene("suzanne.obj.gz"), scene("teapot.obj.gz"), shapes::random_soup(&mut rng, 3000)];
     let indirect = plan(&g.ctx, |t| t.direct_levels_max = 0);
     use kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX;
-    let direct = plan(&g.ctx, |t| t.direct_levels_max = BUILD_DIRECT_LEVELS_MAX);
+    let direct = plan(&g.ctx, |t| (t.direct_levels_max, t.direct_bounds) = (BUILD_DIRECT_LEVELS_MAX, true));
     for m in meshes {
         let what = format!("{}, levels dispatched directly", m.name);
         let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &indirect).unwrap();
@@ -592,7 +592,7 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
         }
         // the treelet order after direct levels (its passes share the levels' argument slots but
         // stay indirect, with sizes of their own): the tree the indirect levels order
-        let treelets = |d: u32| plan(&g.ctx, |t| (t.direct_levels_max, t.treelets) = (d, true));
+        let treelets = |d: u32| plan(&g.ctx, |t| (t.direct_levels_max, t.direct_bounds, t.treelets) = (d, true, true));
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &treelets(0)).unwrap();
         let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &treelets(BUILD_DIRECT_LEVELS_MAX)).unwrap();
         assert!(got.nodes == want.nodes && got.refs == want.refs, "{what}, treelets: the tree differs");

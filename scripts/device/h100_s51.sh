@@ -1,18 +1,21 @@
 #!/bin/bash
-# The thirty-fourth session's first run (about 280 s, BUDGET=360): `.n1` = the direct levels'
-# dispatches bounded by the last tree's widest level (`Capacities::bounds`, `Tuning::direct_bounds`)
-# against `.c0` = 4011b96 (the thirty-third session's main: capacity-sized direct dispatches).
+# For the next device run (written in the thirty-fourth session, never run: every start was
+# refused; about 300 s, BUDGET=360): `.n1` = main with the knob `bounds` (the direct levels'
+# dispatches bounded by the last tree's widest level: `Capacities::bounds`, `Tuning::direct_bounds`,
+# off in the shipped rows until measured) against `.c0` = 4011b96 (the thirty-third session's
+# main: capacity-sized direct dispatches) and against `.n1`'s `balanced` (the same as `.c0`).
 # The dragon first with the driver's rows (the rule, and Must 1 on the new code), then `.c0` /
 # `.n1` alternating on the four small scenes, the knobs beside `balanced` in one `.n1` process,
 # the direct levels for the bunny, sponza and res2 with bounds (`direct=1000000`), and `animate`
 # of the teapot and suzanne (frames redone where a level outgrew its bounds), and `stats` of the
 # teapot with phase timestamps (the per-level profile the last session's cold run lacked);
 # `animate` with `margin=1` too (how many frames continue with one spare level, against two).
-# Build: `scripts/device/prepare.sh h100_s51.sh c0=4011b96 n1=HEAD` (SCENES: all eight).
+# Build: `scripts/device/prepare.sh h100_s51.sh c0=4011b96 n1=HEAD` (SCENES: all eight). If the
+# `bounds` rows win, ship `direct_bounds: true` in the H100 row (tuning.rs).
 # Predictions (run 6 of the thirty-third session: an empty direct level 15-19 us against 10-12
 # indirect, so about 5-7 us of a level's cost is its ~1,250 idle workgroups; bounds leave ~280):
 # the teapot 0.587 -> 0.51-0.54 ms, suzanne 0.428 -> 0.37-0.40, the Cornell sphere 0.488 ->
-# 0.43-0.46, the Cornell box unchanged (not direct: 0.122); `no-bounds` = `.c0`; `margin=0` now
+# 0.43-0.46, the Cornell box unchanged (not direct: 0.122); `balanced` = `.c0`; `margin=0` now
 # saves 15-25 us (not 31-38); the dragon, res2, sponza, the bunny unchanged (not direct: their
 # bounds hold more than 65536 references); `direct=1000000` on those within -3% to +5%;
 # animate: a few of 100 frames redone at most, the median build as `bench`'s rebuild.
@@ -22,23 +25,24 @@ run 50 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz --no-cpu --repeat 10 --verify-
   --config balanced --json $R/dragon.json > $R/dragon.log 2>&1; echo "dragon rc=$?" >> $R/bench_rc.txt; save
 i=0
 for b in c0 n1 c0 n1; do
-  i=$((i + 1))
-  run 25 ./kdtree-vk.$b bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced \
-    --config balanced --json $R/alt$i.json > $R/alt$i.log 2>&1; echo "alt $b rc=$?" >> $R/bench_rc.txt; save
+  i=$((i + 1)); c=balanced; [ $b = n1 ] && c=balanced,bounds
+  run 25 ./kdtree-vk.$b bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 8 --config $c \
+    --config $c --json $R/alt$i.json > $R/alt$i.log 2>&1; echo "alt $b $c rc=$?" >> $R/bench_rc.txt; save
 done
-run 40 ./kdtree-vk.n1 bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced \
-  --config balanced,no-bounds --config balanced,margin=0 --config balanced,margin=1 --config balanced \
+run 40 ./kdtree-vk.n1 bench $SM --no-cpu --no-anchors --repeat 10 --verify-size 8 --config balanced,bounds \
+  --config balanced --config balanced,bounds,margin=0 --config balanced,bounds,margin=1 --config balanced,bounds \
   --json $R/knobs.json > $R/knobs.log 2>&1; echo "knobs rc=$?" >> $R/bench_rc.txt; save
-run 20 ./kdtree-vk.n1 stats $S/teapot.obj.gz --warmup 5 --config balanced,phase-ts > $R/stats_teapot.txt 2>&1
+run 20 ./kdtree-vk.n1 stats $S/teapot.obj.gz --warmup 5 --config balanced,bounds,phase-ts > $R/stats_teapot.txt 2>&1
 echo "stats rc=$?" >> $R/bench_rc.txt; save
 for sc in teapot suzanne; do
-  for c in balanced balanced,no-bounds balanced,margin=1; do
-    run 30 ./kdtree-vk.n1 animate $S/$sc.obj.gz --frames 100 --json --config $c > $R/anim_${sc}_$c.json 2> $R/anim_${sc}_$c.err
+  for c in balanced,bounds balanced balanced,bounds,margin=1; do
+    run 30 ./kdtree-vk.n1 animate $S/$sc.obj.gz --frames 100 --json --config $c > $R/anim_${sc}_$c.json \
+      2> $R/anim_${sc}_$c.err
     echo "animate $sc $c rc=$?" >> $R/bench_rc.txt
   done
 done; save
 run 70 ./kdtree-vk.n1 bench $S/stanford-bunny.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz --no-cpu \
-  --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,direct=1000000 --config balanced \
+  --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,bounds,direct=1000000 --config balanced \
   --json $R/large.json > $R/large.log 2>&1; echo "large rc=$?" >> $R/bench_rc.txt; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 python3 rows.py dragon=$R/dragon.json | cut -c1-150

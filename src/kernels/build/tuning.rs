@@ -132,6 +132,7 @@ pub struct Tuning {
     /// level the last tree had, with room to grow (`Capacities::bounds`), instead of for what the
     /// capacities allow (knobs `bounds` / `no-bounds`): fewer workgroups that find no work; a
     /// level that outgrows them re-runs the build without. The same passes, so the same tree.
+    /// Off in every row until measured on the H100.
     pub direct_bounds: bool,
     /// Where the subtree list holds at most `BUILD_SUBTREE_FOLD_MAX` roots (and no big roots'
     /// kernel runs beside the counting pass), the counting pass's last workgroup scans the
@@ -207,7 +208,9 @@ const H100: Tuning = Tuning {
     // Cornell sphere 9-10% faster direct, the bunny 11%, sponza 8%, res2 42% slower at 16M:
     // their capacity-sized dispatches' idle workgroups)
     direct_levels_max: 65536,
-    direct_bounds: true,
+    // (thirty-fourth session: built and tested on lavapipe, not measured on the H100, where every
+    // start was refused: off until a `bench` run shows it, scripts/device/h100_s51.sh)
+    direct_bounds: false,
     // (thirty-third session, H100: the small scenes 2-8% faster)
     subtree_fold: true,
 };

@@ -97,7 +97,13 @@ pub(crate) fn push_constants(
         // (no bounds: nothing past the capacities, which the level's end checks anyway)
         dir_refs: if cap.bounds[0] > 0 { cap.bounds[0] } else { u32::MAX },
         dir_nodes: if cap.bounds[0] > 0 { cap.bounds[1] } else { u32::MAX },
-        dir_lists: if cap.bounds[0] > 0 { cap.bounds[2] | cap.bounds[3] << 16 } else { u32::MAX },
+        // (16 bits each: `bounds_of` gives none where a list needs more; a caller's larger value
+        // is cut, and the level's end checks the same cut value)
+        dir_lists: if cap.bounds[0] > 0 {
+            cap.bounds[2].min(0xFFFF) | cap.bounds[3].min(0xFFFF) << 16
+        } else {
+            u32::MAX
+        },
     }
 }
 

@@ -232,6 +232,13 @@ impl Animator {
         self.out.shorten_levels(levels);
     }
 
+    /// Test hook: the next frame's build dispatches its levels for `bounds` (where they are
+    /// direct; `Capacities::bounds`) instead of those fitted to the last tree.
+    #[cfg(feature = "test-hooks")]
+    pub fn set_bounds(&mut self, bounds: [u32; 4]) {
+        self.out.set_bounds(bounds);
+    }
+
     /// The current (moved) vertices, for checking a frame against the brute force.
     pub fn moved_mesh(&self, g: &Gpu, rest: &Mesh) -> Result<Mesh> {
         let v: Vec<[f32; 3]> = g.ctx.read(&self.moved, self.vertex_count as usize)?;

@@ -247,6 +247,13 @@ impl BuildOutputs {
         self.cap.bin_levels = self.levels;
     }
 
+    /// Test hook: the next builds' direct levels are dispatched for `bounds`
+    /// (`Capacities::bounds`; `fit_levels` and `all_levels` replace them).
+    #[cfg(feature = "test-hooks")]
+    pub fn set_bounds(&mut self, bounds: [u32; 4]) {
+        self.cap.bounds = bounds;
+    }
+
     /// Levels the next build records.
     pub fn recorded_levels(&self) -> u32 {
         self.levels

@@ -175,6 +175,44 @@ fn hundred_animated_frames_rebuild_in_place() {
     assert!(msgs.is_empty(), "{msgs:#?}");
 }
 
+#[cfg(feature = "test-hooks")]
+#[test]
+fn animated_frames_with_bounded_direct_levels_redo_a_frame_that_outgrows_them() {
+    // the levels dispatched directly with bounds fitted to the last frame's tree (as `bounds`
+    // does on a GPU): a deforming suzanne's frames fit in them; a frame whose bounds are cut to
+    // one node a level outgrows them, is redone without (`FrameTimes::redone`) and traces like
+    // the brute force; nothing is reallocated
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::expert::{Plan, Tuning};
+    let t = Tuning { direct_levels_max: kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX, ..Tuning::for_device(&g.ctx) };
+    let plan = Plan::new(&Default::default(), &Tuning { direct_bounds: true, ..t }, &[]);
+    let rest = scene("suzanne.obj.gz");
+    let cam = Camera::frame(&rest.bounds(), 60.0, 4.0 / 3.0);
+    let mut anim = Animator::with_plan(&g, &rest, 64, 48, &plan).unwrap();
+    anim.frame(&g, 0, &cam, false).unwrap();
+    let bytes = anim.gpu_bytes();
+    for i in 1..24 {
+        let cut = i % 8 == 0;
+        if cut {
+            anim.set_bounds([2048, 1, 16, 16]);
+        }
+        let (t, _) = anim.frame(&g, i, &cam, false).unwrap();
+        assert_eq!(t.redone, cut, "frame {i}");
+        assert_eq!(anim.gpu_bytes(), bytes, "frame {i} reallocated");
+        if cut {
+            let m = anim.moved_mesh(&g, &rest).unwrap();
+            let tree = anim.tree(&g).unwrap();
+            check(&tree, &m).unwrap_or_else(|e| panic!("frame {i}: {e}"));
+            let s = GpuScene::upload(&g.ctx, &m, &tree).unwrap();
+            let (rays, _) = render::camera_rays(&cam, 64, 48);
+            let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &rays, false).unwrap();
+            let rep = render::compare(&hits, &reference::closest_hits(&m, &rays, 64));
+            assert!(rep.hits > 300, "frame {i}: {} hits", rep.hits);
+            assert_eq!(rep.mismatches, 0, "frame {i}: {:?}", rep.examples);
+        }
+    }
+}
+
 #[test]
 fn shipped_glsl_is_exposed() {
     assert!(kdtree_vk::embed::KDTREE_TRACE_GLSL.contains("uint kd_trace("));

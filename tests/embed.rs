@@ -130,6 +130,21 @@ fn example_embed_matches_render() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Animation frame `i`'s tree (64x48 camera rays from `cam`) checked and traced against the f64
+/// brute force on its moved mesh, which it returns.
+fn check_frame(g: &Gpu, anim: &Animator, rest: &Mesh, cam: &Camera, i: u32) -> Mesh {
+    let m = anim.moved_mesh(g, rest).unwrap();
+    let tree = anim.tree(g).unwrap();
+    check(&tree, &m).unwrap_or_else(|e| panic!("frame {i}: {e}"));
+    let s = GpuScene::upload(&g.ctx, &m, &tree).unwrap();
+    let (rays, _) = render::camera_rays(cam, 64, 48);
+    let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &rays, false).unwrap();
+    let rep = render::compare(&hits, &reference::closest_hits(&m, &rays, 64));
+    assert!(rep.hits > 300, "frame {i}: {} hits", rep.hits);
+    assert_eq!(rep.mismatches, 0, "frame {i}: {:?}", rep.examples);
+    m
+}
+
 #[test]
 fn hundred_animated_frames_rebuild_in_place() {
     if gpu().is_none() {
@@ -158,15 +173,7 @@ fn hundred_animated_frames_rebuild_in_place() {
         assert_eq!(t.continued, i % 33 == 0, "frame {i}");
         assert_eq!(anim.gpu_bytes(), bytes, "frame {i} reallocated");
         if i % 33 == 0 {
-            let m = anim.moved_mesh(&g, &rest).unwrap();
-            let tree = anim.tree(&g).unwrap();
-            check(&tree, &m).unwrap_or_else(|e| panic!("frame {i}: {e}"));
-            let s = GpuScene::upload(&g.ctx, &m, &tree).unwrap();
-            let (rays, _) = render::camera_rays(&cam, 64, 48);
-            let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &rays, false).unwrap();
-            let rep = render::compare(&hits, &reference::closest_hits(&m, &rays, 64));
-            assert!(rep.hits > 300, "frame {i}: {} hits", rep.hits);
-            assert_eq!(rep.mismatches, 0, "frame {i}: {:?}", rep.examples);
+            let m = check_frame(&g, &anim, &rest, &cam, i);
             // it really moved
             assert_ne!(m.positions, rest.positions, "frame {i} did not deform");
         }
@@ -200,15 +207,7 @@ fn animated_frames_with_bounded_direct_levels_redo_a_frame_that_outgrows_them() 
         assert_eq!(t.redone, cut, "frame {i}");
         assert_eq!(anim.gpu_bytes(), bytes, "frame {i} reallocated");
         if cut {
-            let m = anim.moved_mesh(&g, &rest).unwrap();
-            let tree = anim.tree(&g).unwrap();
-            check(&tree, &m).unwrap_or_else(|e| panic!("frame {i}: {e}"));
-            let s = GpuScene::upload(&g.ctx, &m, &tree).unwrap();
-            let (rays, _) = render::camera_rays(&cam, 64, 48);
-            let (hits, _) = render::trace_rays(&g.ctx, &g.kernels, s.refs(), &rays, false).unwrap();
-            let rep = render::compare(&hits, &reference::closest_hits(&m, &rays, 64));
-            assert!(rep.hits > 300, "frame {i}: {} hits", rep.hits);
-            assert_eq!(rep.mismatches, 0, "frame {i}: {:?}", rep.examples);
+            check_frame(&g, &anim, &rest, &cam, i);
         }
     }
 }

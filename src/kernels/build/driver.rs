@@ -104,12 +104,23 @@ pub fn build_with_capacities(
     let mut plan = *plan; // (a stalled look-back scan turns the look-back scan off for the re-run)
     let mut retries = 0;
     let mut rerun_ms = 0.0;
+    // the last attempt's buffers and the capacities they were made for
+    let mut held: Option<(Capacities, Buffers)> = None;
     loop {
         let levels = cap.levels.clamp(1, full);
         // arrays beyond maxStorageBufferRange: the kernels' `_bda` variants, through addresses
         let addressed = check_limits(ctx, n, &cap, plan.bins)?;
-        ctx.check_memory(&format!("the GPU build of {n} triangles"), Buffers::total_bytes(n, &cap, plan.bins))?;
-        let b = Buffers::new(ctx, n, &cap, plan.bins, addressed)?;
+        // a re-run whose buffers keep their sizes (after a bounds overflow, a stalled scan, a cut
+        // subtree loop or a pause) builds in the last attempt's: `record` resets what a build
+        // reads before writing it, as in fresh ones (the same sizes: the same `addressed`)
+        let b = match held.take() {
+            Some((c, b)) if Buffers::sizes(n, &c, plan.bins) == Buffers::sizes(n, &cap, plan.bins) => b,
+            old => {
+                drop(old);
+                ctx.check_memory(&format!("the GPU build of {n} triangles"), Buffers::total_bytes(n, &cap, plan.bins))?;
+                Buffers::new(ctx, n, &cap, plan.bins, addressed)?
+            }
+        };
         let kk = if addressed { k.addressed(ctx)? } else { k };
         let nts = timestamp_count(levels, plan.tuning.phase_timestamps);
         let ts = Timestamps::new(ctx, nts)?;
@@ -183,6 +194,7 @@ pub fn build_with_capacities(
             // what a caller waits for: the GPU time of the attempts that overflowed counts in the
             // build's (`PhaseTimes::rerun_ms`)
             rerun_ms += ts.read_ms(nts)?[nts as usize - 1] + continue_ms;
+            let made_for = cap;
             // grow what overflowed and run again
             let grow = |x: u32| x.saturating_mul(2);
             if st.overflow & (BUILD_OVF_REFS | BUILD_OVF_LEAF_REFS) != 0 {
@@ -213,6 +225,7 @@ pub fn build_with_capacities(
                     "GPU build still overflows after {retries} re-runs (capacities {cap:?})"
                 )));
             }
+            held = Some((made_for, b));
             continue;
         }
         let mut times = phase_times(&ts.read_ms(nts)?, levels, st.depth, plan.tuning.phase_timestamps);

@@ -70,6 +70,13 @@ pub(crate) fn push_constants(
     levels_end: u32,
 ) -> BuildPush {
     let c = &plan.params.costs;
+    // the direct levels' bounds; none (u32 max): nothing past the capacities, which the level's
+    // end checks anyway. The lists 16 bits each: `Capacities::bounds_of` gives none where one
+    // needs more; a caller's larger value is cut, and the level's end checks the same cut value
+    let [dir_refs, dir_nodes, dir_lists] = match cap.bounds {
+        [0, ..] => [u32::MAX; 3],
+        [r, nodes, group, mid] => [r, nodes, group.min(0xFFFF) | mid.min(0xFFFF) << 16],
+    };
     BuildPush {
         tri_count: n,
         max_depth: levels - 1,
@@ -94,16 +101,9 @@ pub(crate) fn push_constants(
         bin_levels: if plan.no_zero_skip { levels } else { cap.bin_levels.clamp(u32::from(n > BUILD_SMALL), levels) },
         levels_end,
         bin_inline_max: plan.bin_inline_max(n),
-        // (no bounds: nothing past the capacities, which the level's end checks anyway)
-        dir_refs: if cap.bounds[0] > 0 { cap.bounds[0] } else { u32::MAX },
-        dir_nodes: if cap.bounds[0] > 0 { cap.bounds[1] } else { u32::MAX },
-        // (16 bits each: `bounds_of` gives none where a list needs more; a caller's larger value
-        // is cut, and the level's end checks the same cut value)
-        dir_lists: if cap.bounds[0] > 0 {
-            cap.bounds[2].min(0xFFFF) | cap.bounds[3].min(0xFFFF) << 16
-        } else {
-            u32::MAX
-        },
+        dir_refs,
+        dir_nodes,
+        dir_lists,
     }
 }
 

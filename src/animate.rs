@@ -235,7 +235,7 @@ impl Animator {
     /// Test hook: the next frame's build dispatches its levels for `bounds` (where they are
     /// direct; `Capacities::bounds`) instead of those fitted to the last tree.
     #[cfg(feature = "test-hooks")]
-    pub fn set_bounds(&mut self, bounds: [u32; 4]) {
+    pub fn set_bounds(&mut self, bounds: Option<crate::kernels::build::LevelBounds>) {
         self.out.set_bounds(bounds);
     }
 

@@ -236,7 +236,7 @@ impl BuildOutputs {
     pub fn all_levels(&mut self) {
         self.levels = self.plan.levels(self.max_triangles);
         self.cap.bin_levels = self.levels;
-        self.cap.bounds = [0; 4];
+        self.cap.bounds = None;
     }
 
     /// Test hook: the next builds record `levels` levels and as many bin passes (at least 1,
@@ -250,7 +250,7 @@ impl BuildOutputs {
     /// Test hook: the next builds' direct levels are dispatched for `bounds`
     /// (`Capacities::bounds`; `fit_levels` and `all_levels` replace them).
     #[cfg(feature = "test-hooks")]
-    pub fn set_bounds(&mut self, bounds: [u32; 4]) {
+    pub fn set_bounds(&mut self, bounds: Option<crate::kernels::build::LevelBounds>) {
         self.cap.bounds = bounds;
     }
 
@@ -359,7 +359,7 @@ impl KdBuilder {
             bin_levels: old.plan.levels(old.max_triangles),
             used: c.used,
             // (and no bounds, as after `all_levels`)
-            bounds: [0; 4],
+            bounds: None,
         };
         self.create_with(old.max_triangles, old.max_vertices, &old.plan, Some(cap))
     }

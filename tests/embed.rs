@@ -201,7 +201,12 @@ fn animated_frames_with_bounded_direct_levels_redo_a_frame_that_outgrows_them() 
     for i in 1..24 {
         let cut = i % 8 == 0;
         if cut {
-            anim.set_bounds([2048, 1, 16, 16]);
+            anim.set_bounds(Some(kdtree_vk::kernels::build::LevelBounds {
+                refs: 2048,
+                nodes: 1,
+                groups: 16,
+                mids: 16,
+            }));
         }
         let (t, _) = anim.frame(&g, i, &cam, false).unwrap();
         assert_eq!(t.redone, cut, "frame {i}");

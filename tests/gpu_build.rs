@@ -540,7 +540,7 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
     // the last needs a compute -> indirect barrier: the same tree node for node, first builds,
     // rebuilds fitted to the tree, and builds that overflow and re-run larger
     let Some(g) = gpu() else { return };
-    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
+    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities, LevelBounds};
     let mut rng = rand::rngs::StdRng::seed_from_u64(33);
     let meshes = [scene("suzanne.obj.gz"), scene("teapot.obj.gz"), shapes::random_soup(&mut rng, 3000)];
     let indirect = plan(&g.ctx, |t| t.direct_levels_max = 0);
@@ -572,19 +572,26 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
         // Capacities::bounds: dispatches for exactly the widest level's references, nodes, group
         // list (its large nodes too) and mid list build the tree without a re-run; one fewer of
         // any re-runs once (BUILD_OVF_BOUNDS, then the capacities' dispatches), to the same tree
-        assert!(c.bounds[0] > 0, "{what}: the rebuild's capacities have no bounds: {c:?}");
+        assert!(c.bounds.is_some(), "{what}: the rebuild's capacities have no bounds: {c:?}");
         let s = &info.level_stats;
         let widest = |f: &dyn Fn(&[u32; 7]) -> u32| s.iter().map(f).max().unwrap();
-        let exact = [widest(&|l| l[1]), widest(&|l| l[0]), widest(&|l| l[4] + l[3]), widest(&|l| l[5])];
+        let exact = LevelBounds {
+            refs: widest(&|l| l[1]),
+            nodes: widest(&|l| l[0]),
+            groups: widest(&|l| l[4] + l[3]),
+            mids: widest(&|l| l[5]),
+        };
         for short in [None, Some(0), Some(1), Some(2), Some(3)] {
             let mut bounds = exact;
             if let Some(i) = short {
-                if bounds[i] == 0 {
+                let b = &mut bounds;
+                let n = [&mut b.refs, &mut b.nodes, &mut b.groups, &mut b.mids].into_iter().nth(i).unwrap();
+                if *n == 0 {
                     continue;
                 }
-                bounds[i] -= 1;
+                *n -= 1;
             }
-            let cap = Capacities { bounds, ..c };
+            let cap = Capacities { bounds: Some(bounds), ..c };
             let (b, binfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, cap).unwrap();
             let w = format!("{what}, bounds {bounds:?} (widest {exact:?})");
             assert_eq!(binfo.retries, u32::from(short.is_some()), "{w}: re-runs");
@@ -645,7 +652,7 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
             levels: 64,
             bin_levels: 64,
             used: [0, 0],
-            bounds: [0; 4],
+            bounds: None,
         };
         let (got, info) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p, small).unwrap();
         assert!(info.retries >= 3, "subtrees {subtrees}: only {} re-runs from capacities {small:?}", info.retries);

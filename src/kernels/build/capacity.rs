@@ -9,7 +9,7 @@ use crate::{Error, Result};
 /// Capacities of one build's buffers, in elements.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Capacities {
-    /// Leaf references.
+    /// References a level holds (the level's reference records).
     pub refs: u32,
     /// Active nodes of the current level.
     pub level_nodes: u32,
@@ -39,9 +39,23 @@ pub struct Capacities {
     /// Where the levels are dispatched directly (`Plan::direct_levels`): the references, nodes,
     /// group-list and mid-list nodes the widest level may hold, which its dispatches cover
     /// instead of what the capacities allow (`Tuning::direct_bounds`); a level that needs more
-    /// stops the build (BUILD_OVF_BOUNDS), which re-runs without them. `[0; 4]`: none (a first
-    /// build). Fitted to the last tree (`fitted`) with room to grow.
-    pub bounds: [u32; 4],
+    /// stops the build (BUILD_OVF_BOUNDS), which re-runs without them. None for a first build.
+    /// Fitted to the last tree (`fitted`) with room to grow.
+    pub bounds: Option<LevelBounds>,
+}
+
+/// What the widest level of a directly dispatched build may hold (`Capacities::bounds`), each
+/// count from the level where it peaks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LevelBounds {
+    /// References.
+    pub refs: u32,
+    /// Nodes.
+    pub nodes: u32,
+    /// Group-list nodes, its large nodes included (at most 0xFFFF: `BuildPush::dir_lists`).
+    pub groups: u32,
+    /// Mid-list nodes (at most 0xFFFF).
+    pub mids: u32,
 }
 
 /// Levels kept beyond those the last build used (`Capacities::levels`), the default of
@@ -107,7 +121,7 @@ impl Capacities {
             levels: crate::kdtree::default_max_depth(n as usize).min(crate::kdtree::MAX_DEPTH_LIMIT) + 1,
             bin_levels: crate::kdtree::MAX_DEPTH_LIMIT + 1,
             used: [0, 0],
-            bounds: [0; 4],
+            bounds: None,
         }
     }
     /// These capacities fitted to the tree a build left in `st` (`levels` and `bin_levels`: what
@@ -119,7 +133,7 @@ impl Capacities {
         let binned = st.level_stats.iter().rposition(|l| l[0] > 0 && l[3] > 0).map_or(0, |l| l as u32 + 1);
         let used = [st.depth + 1, binned];
         let m = if t.settle_margin && self.used == used { 0 } else { t.level_margin };
-        let bounds = if t.direct_bounds { Self::bounds_of(st) } else { [0; 4] };
+        let bounds = if t.direct_bounds { Self::bounds_of(st) } else { None };
         Capacities { levels: (used[0] + m).min(full), bin_levels: (used[1] + m).min(full), used, bounds, ..self }
     }
     /// The direct levels' bounds for rebuilds of the tree in `st`: its widest level's references
@@ -128,10 +142,10 @@ impl Capacities {
     /// few percent between frames (`animate`), and a level that outgrows them costs a re-run.
     /// None where the level statistics do not cover every level (deeper than 64 levels) or a list
     /// bound exceeds 16 bits (`BuildPush::dir_lists`).
-    fn bounds_of(st: &BuildState) -> [u32; 4] {
+    fn bounds_of(st: &BuildState) -> Option<LevelBounds> {
         let levels = st.depth as usize + 1;
         if levels > st.level_stats.len() {
-            return [0; 4];
+            return None;
         }
         let (s, l) = (&st.level_stats[..levels], &st.level_lists[..levels]);
         // (the group list's statistic leaves its large nodes out; its dispatch counts them)
@@ -140,11 +154,13 @@ impl Capacities {
         let nodes = widest(&|d| s[d][0]);
         let group = widest(&|d| l[d][0] + s[d][3]);
         let mid = widest(&|d| l[d][1]);
-        let b = [refs.saturating_add(refs / 2).saturating_add(1024), 2 * nodes + 64, 2 * group + 16, 2 * mid + 16];
-        if b[2].max(b[3]) > 0xFFFF {
-            return [0; 4];
-        }
-        b
+        let b = LevelBounds {
+            refs: refs.saturating_add(refs / 2).saturating_add(1024),
+            nodes: 2 * nodes + 64,
+            groups: 2 * group + 16,
+            mids: 2 * mid + 16,
+        };
+        (b.groups.max(b.mids) <= 0xFFFF).then_some(b)
     }
     pub(crate) fn large(&self) -> u32 {
         self.refs / (BUILD_SMALL + 1) + 2

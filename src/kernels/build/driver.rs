@@ -217,7 +217,7 @@ pub fn build_with_capacities(
             if st.overflow & BUILD_OVF_BOUNDS != 0 {
                 // a level wider than the last tree's by more than the bounds' room: the
                 // capacities' dispatches (the bounds fitted again to this tree below)
-                cap.bounds = [0; 4];
+                cap.bounds = None;
             }
             retries += 1;
             if retries > 8 {

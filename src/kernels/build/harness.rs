@@ -277,7 +277,7 @@ impl passes::LevelInput<'_> {
             levels: 1,
             bin_levels: u32::MAX,
             used: [0, 0],
-            bounds: [0; 4],
+            bounds: None,
         };
         // the level's own split kernels decide every node (the subtree pass is checked by whole
         // builds, tests/gpu_build.rs); the CPU twin's 32 bins

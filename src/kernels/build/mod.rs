@@ -37,7 +37,7 @@ mod record;
 mod timing;
 mod tuning;
 
-pub use capacity::{Capacities, LEVEL_MARGIN};
+pub use capacity::{Capacities, LevelBounds, LEVEL_MARGIN};
 pub use driver::{
     build_mesh, build_mesh_on_gpu, build_mesh_with_capacities, build_on_gpu, build_with_capacities, read_tree,
     read_tree_buffers, GpuTree,

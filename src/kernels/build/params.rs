@@ -275,7 +275,7 @@ impl Plan {
     /// The references are the bounds' where `cap` has some (`Capacities::bounds`).
     pub(crate) fn direct_levels(&self, cap: &super::Capacities, n: u32) -> bool {
         let whole = self.subtree_pass() && n <= self.subtree_max();
-        let refs = if cap.bounds[0] > 0 { cap.bounds[0].min(cap.refs) } else { cap.refs };
+        let refs = cap.bounds.map_or(cap.refs, |b| b.refs.min(cap.refs));
         !whole && refs <= self.tuning.direct_levels_max.min(BUILD_DIRECT_LEVELS_MAX)
     }
 

@@ -74,8 +74,8 @@ pub(crate) fn push_constants(
     // end checks anyway. The lists 16 bits each: `Capacities::bounds_of` gives none where one
     // needs more; a caller's larger value is cut, and the level's end checks the same cut value
     let [dir_refs, dir_nodes, dir_lists] = match cap.bounds {
-        [0, ..] => [u32::MAX; 3],
-        [r, nodes, group, mid] => [r, nodes, group.min(0xFFFF) | mid.min(0xFFFF) << 16],
+        None => [u32::MAX; 3],
+        Some(b) => [b.refs, b.nodes, b.groups.min(0xFFFF) | b.mids.min(0xFFFF) << 16],
     };
     BuildPush {
         tri_count: n,

@@ -62,6 +62,27 @@ layout(std430, set = KD_SET, binding = KD_LEAF_TRIS_BINDING) readonly buffer KdL
 layout(std430, set = KD_SET, binding = KD_WIDE_BINDING) readonly buffer KdWideBuf { uvec4 kd_wide[]; };
 #endif
 
+#ifdef KD_SMEM_STACK
+// (the benchmark's ablation `trace=smem`, trace.glsl only) the stack's first KD_SMEM_STACK
+// entries in shared memory, a column a lane: entry i of lane l at i * KD_SMEM_WG + l, so a
+// warp's lanes at different depths still touch 32 different banks (private arrays interleave
+// lanes by index, so lanes at different depths touch different lines); the deeper entries in
+// the private arrays. One kd_trace_view at a time an invocation (the stack is the caller's).
+#ifndef KD_SMEM_WG
+#error "KD_SMEM_STACK needs the workgroup's size in KD_SMEM_WG"
+#endif
+#ifdef KD_STACK_RECORD
+#error "KD_SMEM_STACK keeps indices, KD_STACK_RECORD records: one at a time"
+#endif
+shared uint kd_s_node[KD_SMEM_STACK * KD_SMEM_WG];
+shared float kd_s_t0[KD_SMEM_STACK * KD_SMEM_WG];
+shared float kd_s_t1[KD_SMEM_STACK * KD_SMEM_WG];
+#define KD_SLOT(i) (uint(i) * uint(KD_SMEM_WG) + gl_LocalInvocationIndex)
+#define KD_PRIVATE_STACK (KD_STACK_SIZE - KD_SMEM_STACK)
+#else
+#define KD_PRIVATE_STACK KD_STACK_SIZE
+#endif
+
 // relative slack added to plane distances (about 8 ulp)
 #define KD_T_SLACK (1.0 / 1048576.0)
 
@@ -440,13 +461,14 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     if (!(t0 <= t1)) return KD_MISS;
 
     KdRayPre pre = kd_ray_pre(d);
-    // a pending far child: its index (KD_STACK_RECORD: its record) and interval
-    uint stack_node[KD_STACK_SIZE];
+    // a pending far child: its index (KD_STACK_RECORD: its record) and interval (KD_SMEM_STACK:
+    // these arrays hold the entries past the shared ones)
+    uint stack_node[KD_PRIVATE_STACK];
 #ifdef KD_STACK_RECORD
-    uint stack_b[KD_STACK_SIZE];
+    uint stack_b[KD_PRIVATE_STACK];
 #endif
-    float stack_t0[KD_STACK_SIZE];
-    float stack_t1[KD_STACK_SIZE];
+    float stack_t0[KD_PRIVATE_STACK];
+    float stack_t1[KD_PRIVATE_STACK];
     int sp = 0;
     float tn = t0, tf = t1;
     float closest = tmax;
@@ -498,10 +520,21 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                 KdNode far_nd = KD_FETCH(far_c);
                 stack_node[sp] = far_nd.a;
                 stack_b[sp] = far_nd.b;
+#elif defined(KD_SMEM_STACK)
+                if (sp < KD_SMEM_STACK) {
+                    uint slot = KD_SLOT(sp);
+                    kd_s_node[slot] = far_c; kd_s_t0[slot] = far_t0; kd_s_t1[slot] = tf;
+                } else {
+                    stack_node[sp - KD_SMEM_STACK] = far_c;
+                    stack_t0[sp - KD_SMEM_STACK] = far_t0; stack_t1[sp - KD_SMEM_STACK] = tf;
+                }
+                ++sp;
 #else
                 stack_node[sp] = far_c;
 #endif
+#ifndef KD_SMEM_STACK
                 stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
+#endif
                 KD_COUNT_STACK(uint(sp));
                 nd = KD_FETCH(near_c); tf = near_t1;
                 KD_NEXT;
@@ -577,6 +610,18 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
         bool found = false;
         while (sp > 0) {
             --sp;
+#ifdef KD_SMEM_STACK
+            bool shared_entry = sp < KD_SMEM_STACK;
+            // (both indices clamped in range: neither array is read out of bounds, speculated or not)
+            uint slot = KD_SLOT(min(sp, KD_SMEM_STACK - 1)), deep = uint(max(sp - KD_SMEM_STACK, 0));
+            float e_t0 = shared_entry ? kd_s_t0[slot] : stack_t0[deep];
+            if (e_t0 <= closest) {
+                nd = KD_FETCH(shared_entry ? kd_s_node[slot] : stack_node[deep]);
+                tn = e_t0; tf = shared_entry ? kd_s_t1[slot] : stack_t1[deep];
+                found = true;
+                break;
+            }
+#else
             if (stack_t0[sp] <= closest) {
 #ifdef KD_STACK_RECORD
                 nd = KdNode(stack_node[sp], stack_b[sp]);
@@ -587,6 +632,7 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                 found = true;
                 break;
             }
+#endif
         }
         if (!found) {
 #ifdef KD_REFINE_T

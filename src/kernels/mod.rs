@@ -66,6 +66,9 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_f64_wide", 8, TP, 64),
     spec!("trace_wide_count", 9, TP, 64),
     spec!("wide_nodes", 5, 0, 256),
+    spec!("trace_smem", 7, TP, 64),
+    spec!("trace_f64_smem", 7, TP, 64),
+    spec!("trace_f64_smem20", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
     // two-level scenes: the trace, and the top level's build passes (`tlas`)
@@ -110,7 +113,7 @@ pub struct Kernels {
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
 /// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
-const LAZY_TRACE: [&str; 16] = [
+const LAZY_TRACE: [&str; 19] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -127,6 +130,9 @@ const LAZY_TRACE: [&str; 16] = [
     "trace_f64_wide",
     "trace_wide_count",
     "wide_nodes",
+    "trace_smem",
+    "trace_f64_smem",
+    "trace_f64_smem20",
 ];
 
 impl Kernels {

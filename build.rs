@@ -228,8 +228,9 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_wide", &["trace.glsl"], &[LEAF, ("KD_WIDE", "")]),
     Variant("trace_f64_wide", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_WIDE", "")]),
     Variant("trace_wide_count", &["trace.glsl"], &[LEAF, ("KD_WIDE", ""), ("KD_COUNT", "")]),
-    // the stack's first 12 (20) entries in shared memory, f64-free and f64
+    // the stack's first 12 (8, 20) entries in shared memory, f64-free and f64
     Variant("trace_smem", &["trace.glsl"], &[LEAF, ("KD_SMEM_STACK", "12")]),
+    Variant("trace_f64_smem8", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "8")]),
     Variant("trace_f64_smem", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "12")]),
     Variant("trace_f64_smem20", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "20")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),

@@ -13,7 +13,7 @@
 //   KD_LEAF_PREFETCH with KD_LEAF_TRIS, the next triangle of a leaf loaded before this one is
 //                  tested (kdtree_trace.glsl; trace_prefetch, trace_f64_prefetch)
 //   KD_SMEM_STACK  the stack's first N entries in shared memory (kdtree_trace.glsl; trace_smem,
-//                  trace_f64_smem, trace_f64_smem20)
+//                  trace_f64_smem, trace_f64_smem8, trace_f64_smem20)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
 //                  has them; trace.comp reads refs -> indices -> vertices)
 //   KD_WIDE        with KD_LEAF_TRIS, each node's record with its children's at binding 7

@@ -432,7 +432,7 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 let (_, dw) = a.trace(&g, ws, k, TraceVariant::F64Wide, false, true).unwrap();
                 assert_eq!(bits(&dw), bits(&dh), "{k:?} F64Wide");
                 // with the stack's first entries in shared memory: the same nodes, the same hits
-                for v in [TraceVariant::F64Smem, TraceVariant::F64Smem20] {
+                for v in [TraceVariant::F64Smem, TraceVariant::F64Smem8, TraceVariant::F64Smem20] {
                     let (_, ds) = a.trace(&g, s, k, v, false, true).unwrap();
                     assert_eq!(bits(&ds), bits(&dh), "{k:?} {v:?}");
                 }

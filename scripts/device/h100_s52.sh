@@ -1,13 +1,15 @@
 #!/bin/bash
-# h100_s52.sh: h100_s51.sh (below) with a trace block after the dragon: the stack's first 12 or 20
-# entries in shared memory (`trace=f64smem`, `f64smem20`; the f64 kernel ships on GH100) against
-# the shipped kernel, on the dragon, res2 and sponza in one process (about 80 s more; BUDGET=460).
+# h100_s52.sh: h100_s51.sh (below) with a trace block after the dragon: the stack's first 12, 8
+# or 20 entries in shared memory (`trace=f64smem`, `f64smem8`, `f64smem20`; the f64 kernel ships
+# on GH100) against the shipped kernel, on the dragon, res2 and sponza in one process (about 80 s
+# more; BUDGET=460).
 # Prediction: the private stack's entries interleave lanes by index, so a warp's lanes at
 # different depths touch different lines; shared memory's column a lane takes 32 banks at any
 # depths: shadow and diffuse rays (15-40 pushes a ray) -3 to -12%, primary -0 to -5%; or slower
-# where the shared arrays take the L1's room (9 or 15 KiB a workgroup of 64).
-# (h100_s51.sh's header:) For the next device run (written in the thirty-fourth session, never run: every start was
-# refused; about 300 s, BUDGET=360): `.n1` = main with the knob `bounds` (the direct levels'
+# where the shared arrays take the L1's room (6, 9 or 15 KiB a workgroup of 64: at 42 warps an SM,
+# 126, 189 or 315 KiB, the last capping the SM at 30 warps).
+# (h100_s51.sh's header:) For the next device run (written in the thirty-fourth session, never
+# run: every start was refused; about 300 s, BUDGET=360): `.n1` = main with the knob `bounds` (the direct levels'
 # dispatches bounded by the last tree's widest level: `Capacities::bounds`, `Tuning::direct_bounds`,
 # off in the shipped rows until measured) against `.c0` = 4011b96 (the thirty-third session's
 # main: capacity-sized direct dispatches) and against `.n1`'s `balanced` (the same as `.c0`).
@@ -32,7 +34,7 @@ run 50 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz --no-cpu --repeat 10 --verify-
   --config balanced --json $R/dragon.json > $R/dragon.log 2>&1; echo "dragon rc=$?" >> $R/bench_rc.txt; save
 run 100 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz --no-cpu \
   --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64smem \
-  --config balanced,trace=f64smem20 --config balanced \
+  --config balanced,trace=f64smem8 --config balanced,trace=f64smem20 --config balanced \
   --json $R/smem.json > $R/smem.log 2>&1; echo "smem rc=$?" >> $R/bench_rc.txt; save
 run 20 ./kdtree-vk.n1 kernel-stats 2>&1 | grep -E "^trace_(leaf|ff|f64|smem|f64_smem)" | cut -c1-90 \
   > $R/regs.txt

@@ -102,7 +102,7 @@ impl BenchConfig {
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap), `isect=X` (the SAH's
 /// intersection cost) and `bonus=X` (its empty-side bonus: what changes the tree),
 /// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|
-/// smem|f64smem|f64smem20|f64` (the trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`,
+/// smem|f64smem|f64smem8|f64smem20|f64` (the trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`,
 /// and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
     let mut parts = name.split(',').map(str::trim).peekable();
@@ -139,11 +139,12 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "f64wide" => V::F64Wide,
                 "smem" => V::Smem,
                 "f64smem" => V::F64Smem,
+                "f64smem8" => V::F64Smem8,
                 "f64smem20" => V::F64Smem20,
                 _ => {
                     return Err(format!(
                         "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
-                         wg256, prefetch, f64prefetch, wide, f64wide, smem, f64smem, f64smem20 or f64"
+                         wg256, prefetch, f64prefetch, wide, f64wide, smem, f64smem, f64smem8, f64smem20 or f64"
                     ))
                 }
             };
@@ -202,7 +203,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
                      bonus=X; trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|\
-                     wide|f64wide|smem|f64smem|f64smem20|f64; tuning {}; {}",
+                     wide|f64wide|smem|f64smem|f64smem8|f64smem20|f64; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))

@@ -68,6 +68,7 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("wide_nodes", 5, 0, 256),
     spec!("trace_smem", 7, TP, 64),
     spec!("trace_f64_smem", 7, TP, 64),
+    spec!("trace_f64_smem8", 7, TP, 64),
     spec!("trace_f64_smem20", 7, TP, 64),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
@@ -113,7 +114,7 @@ pub struct Kernels {
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
 /// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
-const LAZY_TRACE: [&str; 19] = [
+const LAZY_TRACE: [&str; 20] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -132,6 +133,7 @@ const LAZY_TRACE: [&str; 19] = [
     "wide_nodes",
     "trace_smem",
     "trace_f64_smem",
+    "trace_f64_smem8",
     "trace_f64_smem20",
 ];
 

@@ -101,6 +101,8 @@ pub enum TraceVariant {
     Smem,
     /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
     F64Smem,
+    /// The f64 one with 8 entries in shared memory.
+    F64Smem8,
     /// The f64 one with 20 entries in shared memory.
     F64Smem20,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
@@ -158,6 +160,7 @@ pub fn trace_kernel<'k>(
         (TraceVariant::Wide, true, false) => "trace_wide",
         (TraceVariant::Smem, true, false) => "trace_smem",
         (TraceVariant::F64Smem, true, false) => "trace_f64_smem",
+        (TraceVariant::F64Smem8, true, false) => "trace_f64_smem8",
         (TraceVariant::F64Smem20, true, false) => "trace_f64_smem20",
         (TraceVariant::F64Wide, true, false) => "trace_f64_wide",
         (_, true, false) => "trace_leaf",

@@ -233,6 +233,10 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_f64_smem8", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "8")]),
     Variant("trace_f64_smem", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "12")]),
     Variant("trace_f64_smem20", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "20")]),
+    // each leaf's box of its triangles (leaf_boxes.comp), f64-free and f64, and its profile
+    Variant("trace_boxes", &["trace.glsl"], &[LEAF, ("KD_LEAF_BOXES", "")]),
+    Variant("trace_f64_boxes", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_LEAF_BOXES", "")]),
+    Variant("trace_boxes_count", &["trace.glsl"], &[LEAF, ("KD_LEAF_BOXES", ""), ("KD_COUNT", "")]),
     Variant("trace_count", &["trace.glsl"], &[("KD_COUNT", "")]),
     Variant("trace_leaf_count", &["trace.glsl"], &[LEAF, ("KD_COUNT", "")]),
     // the shadow-ray setup and the pixel colours of a two-level scene

@@ -62,6 +62,19 @@ layout(std430, set = KD_SET, binding = KD_LEAF_TRIS_BINDING) readonly buffer KdL
 layout(std430, set = KD_SET, binding = KD_WIDE_BINDING) readonly buffer KdWideBuf { uvec4 kd_wide[]; };
 #endif
 
+#ifdef KD_LEAF_BOXES
+// (the benchmark's ablation `trace=boxes`, one-mesh trees only) each leaf's box, the bounds of its
+// triangles, 32 bytes a node (leaf_boxes.comp): a ray whose stretch through the leaf's cell (and
+// before its closest hit) misses the box skips the leaf's tests
+#ifndef KD_BOXES_BINDING
+#define KD_BOXES_BINDING (KD_BINDING + 5)
+#endif
+#ifdef KD_WIDE
+#error "KD_LEAF_BOXES and KD_WIDE bind the same slot: one at a time"
+#endif
+layout(std430, set = KD_SET, binding = KD_BOXES_BINDING) readonly buffer KdBoxBuf { uvec4 kd_boxes[]; };
+#endif
+
 #ifdef KD_SMEM_STACK
 // (the benchmark's ablation `trace=smem`, trace.glsl only) the stack's first KD_SMEM_STACK
 // entries in shared memory, a column a lane: entry i of lane l at i * KD_SMEM_WG + l, so a
@@ -397,6 +410,14 @@ KdNode kd_fetch_wide(KdView view, uint idx, inout uint wc_below, inout uvec4 wc)
     return nd;
 }
 #define KD_FETCH(idx) kd_fetch_wide(view, (idx), wc_below, wc)
+#elif defined(KD_LEAF_BOXES)
+// (the index of the node loaded last kept: its box is the leaf's)
+KdNode kd_fetch_at(KdView view, uint idx, out uint at) {
+    KD_COUNT_LOAD;
+    at = idx;
+    return kd_nodes[view.node_base + idx];
+}
+#define KD_FETCH(idx) kd_fetch_at(view, (idx), cur_node)
 #else
 KdNode kd_fetch(KdView view, uint idx) {
     KD_COUNT_LOAD;
@@ -482,6 +503,9 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     uint wc_below = 0xFFFFFFFEu;
     uvec4 wc = uvec4(0u);
 #endif
+#ifdef KD_LEAF_BOXES
+    uint cur_node = 0u;
+#endif
     KdNode nd = KD_FETCH(0u);  // the root (node_count > 0)
     for (uint step = 0u; step < KD_MAX_STEPS; ++step) {
         uint kind = nd.b & 3u;
@@ -554,6 +578,29 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
             uint count = nd.b >> 2;
             if (first > ref_count || count > ref_count - first) return KD_FAULT;
             KD_COUNT_ADD(y, 1u);
+#ifdef KD_LEAF_BOXES
+            if (count > 0u) {
+                // the ray's stretch through this cell, up to the closest hit so far, against the
+                // box of the leaf's triangles (slack as for the planes: only ever more tests)
+                uint bc = 2u * (view.node_base + cur_node);
+                vec3 bl = uintBitsToFloat(kd_boxes[bc].xyz), bh = uintBitsToFloat(kd_boxes[bc + 1u].xyz);
+                // (selects, not branches: an axis the ray is parallel to, inv_d 0, is decided by
+                // comparing the origin with the box instead)
+                float b0 = tn, b1 = min(tf, closest);
+                bool outside = false;
+                for (uint k = 0u; k < 3u; ++k) {
+                    bool par = d[k] == 0.0;
+                    float ta = (bl[k] - o[k]) * inv_d[k];
+                    float tb = (bh[k] - o[k]) * inv_d[k];
+                    float lo = min(ta, tb), hi = max(ta, tb);
+                    b0 = par ? b0 : max(b0, lo - abs(lo) * KD_T_SLACK);
+                    b1 = par ? b1 : min(b1, hi + abs(hi) * KD_T_SLACK);
+                    outside = outside || (par && (o[k] < bl[k] || o[k] > bh[k]));
+                }
+                // (a NaN, from an infinite reciprocal, compares false: the tests run)
+                if (outside || b0 > b1) count = 0u;
+            }
+#endif
             KD_COUNT_ADD(z, count);
 #if defined(KD_LEAF_TRIS) && defined(KD_LEAF_PREFETCH)
             // the next triangle's three cells are loaded before this one is tested, so a leaf's

@@ -19,6 +19,9 @@
 //   KD_WIDE        with KD_LEAF_TRIS, each node's record with its children's at binding 7
 //                  (wide_nodes.comp; kdtree_trace.glsl: a record loaded every second level;
 //                  trace_wide, trace_f64_wide, trace_wide_count)
+//   KD_LEAF_BOXES  with KD_LEAF_TRIS, each leaf's box of its triangles at binding 7
+//                  (leaf_boxes.comp; kdtree_trace.glsl: a ray missing it skips the leaf's tests;
+//                  trace_boxes, trace_f64_boxes, trace_boxes_count)
 //   KD_COUNT       per-ray traversal counters into the binding after the last of those (6, 7 or
 //                  8: interior steps, leaves, triangle tests, deepest stack | records loaded << 8),
 //                  for the benchmark's profile
@@ -27,8 +30,9 @@
 #endif
 #define KD_LEAF_TRIS_BINDING 6
 #define KD_WIDE_BINDING 7
-#if defined(KD_WIDE) && !defined(KD_LEAF_TRIS)
-#error "KD_WIDE binds after the leaf triangles"
+#define KD_BOXES_BINDING 7
+#if (defined(KD_WIDE) || defined(KD_LEAF_BOXES)) && !defined(KD_LEAF_TRIS)
+#error "KD_WIDE and KD_LEAF_BOXES bind after the leaf triangles"
 #endif
 #ifndef KD_TRACE_WG
 #define KD_TRACE_WG 64
@@ -41,7 +45,7 @@ layout(std430, binding = 4) readonly buffer RayBuf { Ray rays[]; };
 layout(std430, binding = 5) writeonly buffer HitBuf { Hit hits[]; };
 layout(push_constant) uniform Push { TracePush pc; };
 #ifdef KD_COUNT
-#if defined(KD_WIDE)
+#if defined(KD_WIDE) || defined(KD_LEAF_BOXES)
 layout(std430, binding = 8) writeonly buffer CountBuf { uvec4 counts[]; };
 #elif defined(KD_LEAF_TRIS)
 layout(std430, binding = 7) writeonly buffer CountBuf { uvec4 counts[]; };

@@ -113,6 +113,7 @@ impl Animator {
             // (the engine build records no leaf triangles: the frame traces through the refs)
             leaf_tris: None,
             wide: None,
+            boxes: None,
         };
         self.renderer.record(&g.ctx, &g.kernels, cmd, s, cam, self.light)?;
         self.ts.write(cmd, 3);

@@ -481,6 +481,22 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             );
             assert!(pw.loads < p.loads && 3.0 * pw.loads >= p.steps + p.leaves, "{k:?} {pw:?} {p:?}");
             assert!(pw.longest_loads <= p.longest_loads, "{k:?} {pw:?} {p:?}");
+            // with each leaf's box of its triangles (`trace=boxes`): the brute force's hits, fewer
+            // tests (a leaf whose box the ray misses in its cell skips them), the same leaves
+            // reached within a few (a closest hit found in its own cell instead of an earlier one
+            // may let a ray go on a little further)
+            let bb = kdtree_vk::kernels::trace::leaf_boxes(&g.ctx, &g.kernels, s, nodes as u32).unwrap();
+            let bs = kdtree_vk::kernels::trace::SceneRefs { boxes: Some(&bb), ..s };
+            let (_, bh) = a.trace(&g, bs, k, TraceVariant::Boxes, false, true).unwrap();
+            assert_eq!(a.check(k, &bh).mismatches, 0, "{k:?} Boxes");
+            if g.ctx.float64_enabled() {
+                let (_, dbh) = a.trace(&g, bs, k, TraceVariant::F64Boxes, false, true).unwrap();
+                assert_eq!(a.check(k, &dbh).mismatches, 0, "{k:?} F64Boxes");
+            }
+            assert!(a.trace(&g, s, k, TraceVariant::Boxes, false, true).is_err(), "Boxes without its boxes");
+            let pb = a.profile(&g, bs, k, TraceVariant::Boxes).unwrap();
+            assert_eq!(a.check(k, &a.read_hits(&g).unwrap()).mismatches, 0, "{k:?} boxes count");
+            assert!(pb.tests < p.tests && (pb.leaves - p.leaves).abs() <= 0.05 * p.leaves, "{k:?} {pb:?} {p:?}");
             // (a ray reaches each leaf it visits from an interior step, or the root is the leaf)
             assert!(p.steps > 1.0 && p.leaves > 0.0 && p.leaves <= p.steps + 1.0 && p.tests > 0.0, "{k:?} {p:?}");
             assert!(p.deepest_stack >= 1 && p.deepest_stack <= KD_STACK_SIZE, "{p:?}");

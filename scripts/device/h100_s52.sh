@@ -8,6 +8,12 @@
 # depths: shadow and diffuse rays (15-40 pushes a ray) -3 to -12%, primary -0 to -5%; or slower
 # where the shared arrays take the L1's room (6, 9 or 15 KiB a workgroup of 64: at 42 warps an SM,
 # 126, 189 or 315 KiB, the last capping the SM at 30 warps).
+# And `trace=f64boxes`: each leaf's box of its triangles (leaf_boxes.comp, untimed), tested
+# before the leaf's triangles: lavapipe's counts (480x270) cut the tests 38-55% (res2 shadow
+# 27.1 -> 16.6, diffuse 25.6 -> 15.8, sponza shadow 16.5 -> 7.4) for one box test a leaf, but
+# lavapipe traced 5-16% slower with it (a box test there costs about what a triangle's does).
+# Prediction (H100): -5 to -15% on shadow and diffuse rays if the triangle's loads and precise
+# arithmetic cost more than the box's; within +-5% otherwise.
 # (h100_s51.sh's header:) For the next device run (written in the thirty-fourth session, never
 # run: every start was refused; about 300 s, BUDGET=360): `.n1` = main with the knob `bounds` (the direct levels'
 # dispatches bounded by the last tree's widest level: `Capacities::bounds`, `Tuning::direct_bounds`,
@@ -28,13 +34,14 @@
 # saves 15-25 us (not 31-38); the dragon, res2, sponza, the bunny unchanged (not direct: their
 # bounds hold more than 65536 references); `direct=1000000` on those within -3% to +5%;
 # animate: a few of 100 frames redone at most, the median build as `bench`'s rebuild.
-BUDGET=${BUDGET:-460}; source .carry/common.sh
+BUDGET=${BUDGET:-480}; source .carry/common.sh
 SM="$S/teapot.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/CornellBox-Original.obj.gz"
 run 50 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced \
   --config balanced --json $R/dragon.json > $R/dragon.log 2>&1; echo "dragon rc=$?" >> $R/bench_rc.txt; save
-run 100 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz --no-cpu \
+run 120 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz --no-cpu \
   --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64smem \
-  --config balanced,trace=f64smem8 --config balanced,trace=f64smem20 --config balanced \
+  --config balanced,trace=f64smem8 --config balanced,trace=f64smem20 --config balanced,trace=f64boxes \
+  --config balanced \
   --json $R/smem.json > $R/smem.log 2>&1; echo "smem rc=$?" >> $R/bench_rc.txt; save
 run 20 ./kdtree-vk.n1 kernel-stats 2>&1 | grep -E "^trace_(leaf|ff|f64|smem|f64_smem)" | cut -c1-90 \
   > $R/regs.txt

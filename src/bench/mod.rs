@@ -102,8 +102,8 @@ impl BenchConfig {
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap), `isect=X` (the SAH's
 /// intersection cost) and `bonus=X` (its empty-side bonus: what changes the tree),
 /// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|
-/// smem|f64smem|f64smem8|f64smem20|f64` (the trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`,
-/// and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
+/// smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|f64` (the trace kernel's ablations), the tuning
+/// knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
     let mut parts = name.split(',').map(str::trim).peekable();
     let quality = match parts.peek().and_then(|f| f.parse::<Quality>().ok()) {
@@ -141,10 +141,13 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "f64smem" => V::F64Smem,
                 "f64smem8" => V::F64Smem8,
                 "f64smem20" => V::F64Smem20,
+                "boxes" => V::Boxes,
+                "f64boxes" => V::F64Boxes,
                 _ => {
                     return Err(format!(
                         "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
-                         wg256, prefetch, f64prefetch, wide, f64wide, smem, f64smem, f64smem8, f64smem20 or f64"
+                         wg256, prefetch, f64prefetch, wide, f64wide, smem, f64smem, f64smem8, f64smem20, boxes, \
+                         f64boxes or f64"
                     ))
                 }
             };
@@ -203,7 +206,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
                      bonus=X; trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|\
-                     wide|f64wide|smem|f64smem|f64smem8|f64smem20|f64; tuning {}; {}",
+                     wide|f64wide|smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|f64; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))
@@ -718,14 +721,23 @@ fn bench_gpu(
         }
         _ => None,
     };
-    let scene = crate::kernels::trace::SceneRefs {
+    let mut scene = crate::kernels::trace::SceneRefs {
         tree: &last.tree,
         refs: &last.leaf_refs,
         verts: &verts,
         indices: &indices,
         leaf_tris: last.leaf_tris.as_ref(),
         wide: wide.as_ref(),
+        boxes: None,
     };
+    // the leaf boxes for the `trace=boxes` ablations (likewise untimed)
+    let boxes = match config_.render.trace {
+        TraceVariant::Boxes | TraceVariant::F64Boxes => {
+            Some(crate::kernels::trace::leaf_boxes(ctx, &g.kernels, scene, tree.nodes.len() as u32)?)
+        }
+        _ => None,
+    };
+    scene.boxes = boxes.as_ref();
     let w = workload(wl, g, mesh, scene, cam, o, progress)?;
     trace(g, mesh, w, scene, o, config_.render, &mut row)?;
     image_error(g, mesh, scene, cam, config_.render, truth, &mut row)?;

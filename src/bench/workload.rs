@@ -180,13 +180,15 @@ impl Workload {
     }
 
     /// The traversal profile of one kind through `scene`'s tree (the counting kernel of the shipped
-    /// path, or of the wide one for the `Wide` variants: every other variant visits the same
-    /// nodes): per traced ray, the mean interior steps, leaves visited, triangle tests and node
-    /// records loaded, and the deepest stack.
+    /// path, or of the wide one for the `Wide` variants, of the boxes one for the `Boxes` variants:
+    /// every other variant visits the same nodes and tests the same triangles): per traced ray,
+    /// the mean interior steps, leaves visited, triangle tests and node records loaded, and the
+    /// deepest stack.
     pub fn profile(&self, g: &Gpu, scene: SceneRefs, kind: RayKind, variant: TraceVariant) -> Result<TraceProfile> {
         let ctx = &g.ctx;
         let counted = match variant {
             TraceVariant::Wide | TraceVariant::F64Wide => TraceVariant::Wide,
+            TraceVariant::Boxes | TraceVariant::F64Boxes => TraceVariant::Boxes,
             _ => TraceVariant::Shipped,
         };
         let (k, binds) = trace_kernel(&g.kernels, ctx, counted, &scene, true)?;

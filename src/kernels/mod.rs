@@ -70,6 +70,10 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_f64_smem", 7, TP, 64),
     spec!("trace_f64_smem8", 7, TP, 64),
     spec!("trace_f64_smem20", 7, TP, 64),
+    spec!("trace_boxes", 8, TP, 64),
+    spec!("trace_f64_boxes", 8, TP, 64),
+    spec!("trace_boxes_count", 9, TP, 64),
+    spec!("leaf_boxes", 5, 0, 256),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
     // two-level scenes: the trace, and the top level's build passes (`tlas`)
@@ -114,7 +118,7 @@ pub struct Kernels {
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
 /// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
-const LAZY_TRACE: [&str; 20] = [
+const LAZY_TRACE: [&str; 24] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -134,6 +138,10 @@ const LAZY_TRACE: [&str; 20] = [
     "trace_smem",
     "trace_f64_smem",
     "trace_f64_smem8",
+    "trace_boxes",
+    "trace_f64_boxes",
+    "trace_boxes_count",
+    "leaf_boxes",
     "trace_f64_smem20",
 ];
 

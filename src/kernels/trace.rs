@@ -1,7 +1,8 @@
 //! Ray-cast passes: trace (closest or any hit), shade (spawn shadow rays), composite (pixels).
 //! Bindings 0-3 are the scene (tree, refs, vertices, indices: see glsl/kdtree_trace.glsl); the trace
 //! also binds the scene's leaf-ordered triangles where it has them (`SceneRefs::leaf_tris`), and the
-//! `trace=wide` ablation the wide node records after them (`wide_nodes`).
+//! `trace=wide` ablation the wide node records after them (`wide_nodes`), the `trace=boxes` one the
+//! leaf boxes there (`leaf_boxes`).
 //! Entry: the scene buffers and the pass inputs are visible to compute reads. Exit: the pass output
 //! is written; the caller puts `compute_to_compute` (or `compute_to_transfer`) before reading it.
 use super::Kernels;
@@ -38,6 +39,8 @@ pub struct SceneRefs<'a> {
     pub leaf_tris: Option<&'a Buffer>,
     /// Each node's record with its children's (`wide_nodes`), for the `Wide` trace variants alone.
     pub wide: Option<&'a Buffer>,
+    /// Each leaf's box of its triangles (`leaf_boxes`), for the `Boxes` trace variants alone.
+    pub boxes: Option<&'a Buffer>,
 }
 
 impl SceneBuffers {
@@ -50,6 +53,7 @@ impl SceneBuffers {
             indices: &self.indices,
             leaf_tris: self.leaf_tris.as_ref(),
             wide: None,
+            boxes: None,
         }
     }
 }
@@ -105,6 +109,12 @@ pub enum TraceVariant {
     F64Smem8,
     /// The f64 one with 20 entries in shared memory.
     F64Smem20,
+    /// The f64-free kernel skipping a leaf's tests where the ray's stretch through its cell misses
+    /// the box of its triangles (needs leaf triangles and `SceneRefs::boxes`, from `leaf_boxes`;
+    /// against `FloatFloat`).
+    Boxes,
+    /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
+    F64Boxes,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
@@ -122,6 +132,8 @@ pub struct TraceBinds {
     pub leaf_tris: bool,
     /// The wide node records (`SceneRefs::wide`), after the leaf triangles.
     pub wide: bool,
+    /// The leaf boxes (`SceneRefs::boxes`), after the leaf triangles (never with `wide`).
+    pub boxes: bool,
 }
 
 /// The kernel that traces `s` as variant `v` (`counted`: the counting kernel of the same path),
@@ -138,8 +150,13 @@ pub fn trace_kernel<'k>(
     if wide && s.wide.is_none() {
         return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the wide node records (wide_nodes)")));
     }
+    let boxes = matches!(v, TraceVariant::Boxes | TraceVariant::F64Boxes);
+    if boxes && s.boxes.is_none() {
+        return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the leaf boxes (leaf_boxes)")));
+    }
     let name = match (v, leaf, counted) {
         (TraceVariant::Wide | TraceVariant::F64Wide, true, true) => "trace_wide_count",
+        (TraceVariant::Boxes | TraceVariant::F64Boxes, true, true) => "trace_boxes_count",
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
         // (every ablation but `Refs` is a variant of the leaf-triangle kernel)
@@ -161,18 +178,20 @@ pub fn trace_kernel<'k>(
         (TraceVariant::Smem, true, false) => "trace_smem",
         (TraceVariant::F64Smem, true, false) => "trace_f64_smem",
         (TraceVariant::F64Smem8, true, false) => "trace_f64_smem8",
+        (TraceVariant::Boxes, true, false) => "trace_boxes",
+        (TraceVariant::F64Boxes, true, false) => "trace_f64_boxes",
         (TraceVariant::F64Smem20, true, false) => "trace_f64_smem20",
         (TraceVariant::F64Wide, true, false) => "trace_f64_wide",
         (_, true, false) => "trace_leaf",
     };
-    Ok((k.trace_named(ctx, name)?, TraceBinds { leaf_tris: leaf, wide: wide && leaf }))
+    Ok((k.trace_named(ctx, name)?, TraceBinds { leaf_tris: leaf, wide: wide && leaf, boxes: boxes && leaf }))
 }
 
 /// Records the trace pass with the shipped kernel for `s`.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
     let leaf_tris = s.leaf_tris.is_some();
     let kernel = if leaf_tris { &k.trace_leaf } else { &k.trace };
-    record_trace_with(kernel, TraceBinds { leaf_tris, wide: false }, cmd, s, rays, hits, None, push);
+    record_trace_with(kernel, TraceBinds { leaf_tris, wide: false, boxes: false }, cmd, s, rays, hits, None, push);
 }
 
 /// Records the trace pass with the kernel `k` and the bindings `binds` from `trace_kernel`
@@ -193,6 +212,7 @@ pub fn record_trace_with(
     b.extend(s.leaf_tris.filter(|_| binds.leaf_tris));
     // (trace_kernel made sure the records are there for a wide kernel)
     b.extend(s.wide.filter(|_| binds.wide));
+    b.extend(s.boxes.filter(|_| binds.boxes));
     b.extend(counts);
     k.bind(cmd, &b, push);
     k.dispatch_1d(cmd, trace_threads(push));
@@ -241,21 +261,38 @@ pub fn record_composite(
 /// `Wide` trace variants: made from the finished tree `tree` of `node_count` nodes (one tree, not a
 /// mesh set's) in one submission.
 pub fn wide_nodes(ctx: &crate::vk::Context, k: &Kernels, tree: &Buffer, node_count: u32) -> crate::Result<Buffer> {
+    node_pass(ctx, k, "wide_nodes", "wide node records", &[tree, tree, tree, tree], node_count)
+}
+
+/// Each leaf's box of its triangles, 32 bytes a node (glsl/leaf_boxes.comp), for the `Boxes` trace
+/// variants: made from the finished tree `s` of `node_count` nodes (one tree) in one submission.
+pub fn leaf_boxes(ctx: &crate::vk::Context, k: &Kernels, s: SceneRefs, node_count: u32) -> crate::Result<Buffer> {
+    node_pass(ctx, k, "leaf_boxes", "leaf boxes", &[s.tree, s.refs, s.verts, s.indices], node_count)
+}
+
+/// A pass writing 32 bytes a node of the tree in `scene[0]` (bound with the rest of `scene` at
+/// 0-3, its output at 4) into a new buffer, filled with the sentinel first: a cell the pass left
+/// out would read as a leaf of 2^30 - 1 references or as NaN bounds.
+fn node_pass(
+    ctx: &crate::vk::Context,
+    k: &Kernels,
+    kernel: &str,
+    what: &str,
+    scene: &[&Buffer; 4],
+    node_count: u32,
+) -> crate::Result<Buffer> {
     let bytes = (node_count.max(1) as u64) * 32;
     if bytes > ctx.max_storage_buffer_range() {
         return Err(crate::Error::Invalid(format!(
-            "the wide node records ({bytes} bytes) exceed the device's storage buffer range"
+            "the {what} ({bytes} bytes) exceed the device's storage buffer range"
         )));
     }
-    let kernel = k.trace_named(ctx, "wide_nodes")?;
-    let out = Buffer::new(ctx, "wide node records", bytes, crate::vk::BufferUsage::Storage)?;
-    // (bindings 1-3 unused by the pass: the tree buffer stands in for them)
-    ctx.submit("wide node records", |cmd| {
-        // (every node's 32 bytes are written: a record left out would read as a leaf of 2^30 - 1
-        // references, which the trace reports as a fault)
+    let kernel = k.trace_named(ctx, kernel)?;
+    let out = Buffer::new(ctx, what, bytes, crate::vk::BufferUsage::Storage)?;
+    ctx.submit(what, |cmd| {
         ctx.cmd_fill(cmd, &out, crate::gpu_types::SENTINEL);
         ctx.transfer_to_compute(cmd);
-        kernel.bind(cmd, &[tree, tree, tree, tree, &out], &());
+        kernel.bind(cmd, &[scene[0], scene[1], scene[2], scene[3], &out], &());
         kernel.dispatch_1d(cmd, node_count as u64);
         ctx.compute_to_compute(cmd);
         Ok(())

@@ -1,9 +1,9 @@
 #!/bin/bash
-# h100_s51.sh cut to what fitted the device time left after many refused starts (never run: the
+# h100_s51.sh (now h100_s52.sh's body) cut to what fitted the device time left after many refused starts (never run: the
 # last try found too little device time to start a machine; about 150 s, BUDGET=180): the dragon
 # first with the driver's rows, one `.c0` and one `.n1` process on the four small scenes, the
 # knobs beside `balanced,bounds` in one `.n1` process, `stats` of the teapot with phase
-# timestamps, `animate` of the teapot. Build and predictions as h100_s51.sh's.
+# timestamps, `animate` of the teapot. Build and predictions as h100_s52.sh's.
 BUDGET=${BUDGET:-180}; source .carry/common.sh
 SM="$S/teapot.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/CornellBox-Original.obj.gz"
 run 45 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced \

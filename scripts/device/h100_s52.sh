@@ -1,6 +1,6 @@
 #!/bin/bash
-# h100_s52.sh: h100_s51.sh (below) with a trace block after the dragon: the stack's first 12, 8
-# or 20 entries in shared memory (`trace=f64smem`, `f64smem8`, `f64smem20`; the f64 kernel ships
+# h100_s52.sh: the thirty-fourth session's h100_s51.sh (its header below; the script removed, this
+# one has all of it) with a trace block after the dragon: the stack's first 12, 8 or 20 entries in shared memory (`trace=f64smem`, `f64smem8`, `f64smem20`; the f64 kernel ships
 # on GH100) against the shipped kernel, on the dragon, res2 and sponza in one process (about 80 s
 # more; BUDGET=460).
 # Prediction: the private stack's entries interleave lanes by index, so a warp's lanes at
@@ -25,7 +25,7 @@
 # of the teapot and suzanne (frames redone where a level outgrew its bounds), and `stats` of the
 # teapot with phase timestamps (the per-level profile the last session's cold run lacked);
 # `animate` with `margin=1` too (how many frames continue with one spare level, against two).
-# Build: `scripts/device/prepare.sh h100_s51.sh c0=4011b96 n1=HEAD` (SCENES: all eight). If the
+# Build: `scripts/device/prepare.sh h100_s52.sh c0=4011b96 n1=HEAD` (SCENES: all eight). If the
 # `bounds` rows win, ship `direct_bounds: true` in the H100 row (tuning.rs).
 # Predictions (run 6 of the thirty-third session: an empty direct level 15-19 us against 10-12
 # indirect, so about 5-7 us of a level's cost is its ~1,250 idle workgroups; bounds leave ~280):

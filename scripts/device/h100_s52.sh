@@ -1,8 +1,9 @@
 #!/bin/bash
 # h100_s52.sh: the thirty-fourth session's h100_s51.sh (its header below; the script removed, this
-# one has all of it) with a trace block after the dragon: the stack's first 12, 8 or 20 entries in shared memory (`trace=f64smem`, `f64smem8`, `f64smem20`; the f64 kernel ships
-# on GH100) against the shipped kernel, on the dragon, res2 and sponza in one process (about 80 s
-# more; BUDGET=460).
+# one has all of it) with a trace block after the dragon: the stack's first 12, 8 or 20 entries
+# in shared memory (`trace=f64smem`, `f64smem8`, `f64smem20`; the f64 kernel ships on GH100) and
+# the leaf boxes (`trace=f64boxes`) against the shipped kernel, on the dragon, res2 and sponza in
+# one process (about 100 s more; BUDGET=480).
 # Prediction: the private stack's entries interleave lanes by index, so a warp's lanes at
 # different depths touch different lines; shared memory's column a lane takes 32 banks at any
 # depths: shadow and diffuse rays (15-40 pushes a ray) -3 to -12%, primary -0 to -5%; or slower

@@ -187,14 +187,16 @@ mod tests {
         const OPTIONAL: [(u32, &str); 5] =
             [(9, "Float16"), (10, "Float64"), (11, "Int64"), (22, "Int16"), (39, "Int8")];
         assert!(all::MODULES.len() >= 30, "{} modules", all::MODULES.len());
-        // the f64 trace kernels (trace=f64 and trace=f64prefetch, made only on a device created
-        // with shaderFloat64) are the modules allowed it, and must declare it: the scan sees it
-        const F64_MODULES: [&str; 3] = ["trace_f64.spv", "trace_f64_prefetch.spv", "trace_f64_wide.spv"];
+        // the f64 trace kernels (trace_f64*: `trace=f64`, `f64prefetch`, ..., made only on a
+        // device created with shaderFloat64, `Kernels::trace_named`) are the modules allowed it,
+        // and must declare it: the scan sees it
         let mut found = Vec::new();
+        let mut f64_modules = 0;
         for (name, spv) in all::MODULES {
             let caps = capabilities(&words(spv));
             assert!(!caps.is_empty(), "{name}: no capability read");
-            if F64_MODULES.contains(name) {
+            if name.starts_with("trace_f64") {
+                f64_modules += 1;
                 assert!(caps.contains(&10), "{name} does not declare Float64: {caps:?}");
                 continue;
             }
@@ -205,6 +207,7 @@ mod tests {
             }
         }
         assert!(found.is_empty(), "modules declaring optional capabilities: {found:?}");
+        assert!(f64_modules >= 3, "{f64_modules} f64 trace modules");
     }
 
     #[test]

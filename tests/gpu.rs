@@ -497,6 +497,15 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             let pb = a.profile(&g, bs, k, TraceVariant::Boxes).unwrap();
             assert_eq!(a.check(k, &a.read_hits(&g).unwrap()).mismatches, 0, "{k:?} boxes count");
             assert!(pb.tests < p.tests && (pb.leaves - p.leaves).abs() <= 0.05 * p.leaves, "{k:?} {pb:?} {p:?}");
+            // without the leaf triangles that cannot touch their cells (`trace=culled`, copies of
+            // the tree and its leaf triangles): the brute force's hits, fewer tests, no more leaves
+            let (ct, clt) =
+                kdtree_vk::kernels::trace::culled_leaves(&g.ctx, &g.kernels, s, nodes as u32).unwrap().unwrap();
+            let cs = kdtree_vk::kernels::trace::SceneRefs { tree: &ct, leaf_tris: Some(&clt), ..s };
+            let (_, ch) = a.trace(&g, cs, k, TraceVariant::Culled, false, true).unwrap();
+            assert_eq!(a.check(k, &ch).mismatches, 0, "{k:?} Culled");
+            let pc = a.profile(&g, cs, k, TraceVariant::Culled).unwrap();
+            assert!(pc.tests < p.tests && pc.leaves <= p.leaves * 1.05, "{k:?} {pc:?} {p:?}");
             // (a ray reaches each leaf it visits from an interior step, or the root is the leaf)
             assert!(p.steps > 1.0 && p.leaves > 0.0 && p.leaves <= p.steps + 1.0 && p.tests > 0.0, "{k:?} {p:?}");
             assert!(p.deepest_stack >= 1 && p.deepest_stack <= KD_STACK_SIZE, "{p:?}");

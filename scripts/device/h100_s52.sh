@@ -14,7 +14,11 @@
 # 27.1 -> 16.6, diffuse 25.6 -> 15.8, sponza shadow 16.5 -> 7.4) for one box test a leaf, but
 # lavapipe traced 5-16% slower with it (a box test there costs about what a triangle's does).
 # Prediction (H100): -5 to -15% on shadow and diffuse rays if the triangle's loads and precise
-# arithmetic cost more than the box's; within +-5% otherwise.
+# arithmetic cost more than the box's; within +-5% otherwise. And `trace=culled`: the shipped kernel
+# over copies of the tree and its leaf triangles without the triangles that cannot touch their
+# leaf's cell (leaf_parents.comp, leaf_cull.comp; untimed): lavapipe's tests -10 to -14% on res2,
+# -18% on sponza's shadow rays, no box test; prediction -2 to -6% where the tests are a third of
+# a ray's iterations (res2, the dragon), sponza's shadow rays -5 to -8%.
 # (h100_s51.sh's header:) For the next device run (written in the thirty-fourth session, never
 # run: every start was refused; about 300 s, BUDGET=360): `.n1` = main with the knob `bounds` (the direct levels'
 # dispatches bounded by the last tree's widest level: `Capacities::bounds`, `Tuning::direct_bounds`,
@@ -39,10 +43,10 @@ BUDGET=${BUDGET:-480}; source .carry/common.sh
 SM="$S/teapot.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz $S/CornellBox-Original.obj.gz"
 run 50 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced \
   --config balanced --json $R/dragon.json > $R/dragon.log 2>&1; echo "dragon rc=$?" >> $R/bench_rc.txt; save
-run 120 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz --no-cpu \
+run 140 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S/sponza_dabrovic.obj.gz --no-cpu \
   --no-anchors --repeat 10 --verify-size 8 --config balanced --config balanced,trace=f64smem \
   --config balanced,trace=f64smem8 --config balanced,trace=f64smem20 --config balanced,trace=f64boxes \
-  --config balanced \
+  --config balanced,trace=culled --config balanced \
   --json $R/smem.json > $R/smem.log 2>&1; echo "smem rc=$?" >> $R/bench_rc.txt; save
 run 20 ./kdtree-vk.n1 kernel-stats 2>&1 | grep -E "^trace_(leaf|ff|f64|smem|f64_smem)" | cut -c1-90 \
   > $R/regs.txt

@@ -102,7 +102,7 @@ impl BenchConfig {
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap), `isect=X` (the SAH's
 /// intersection cost) and `bonus=X` (its empty-side bonus: what changes the tree),
 /// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|
-/// smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|f64` (the trace kernel's ablations), the tuning
+/// smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|culled|f64` (the trace kernel's ablations), the tuning
 /// knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
     let mut parts = name.split(',').map(str::trim).peekable();
@@ -143,11 +143,12 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "f64smem20" => V::F64Smem20,
                 "boxes" => V::Boxes,
                 "f64boxes" => V::F64Boxes,
+                "culled" => V::Culled,
                 _ => {
                     return Err(format!(
                         "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
                          wg256, prefetch, f64prefetch, wide, f64wide, smem, f64smem, f64smem8, f64smem20, boxes, \
-                         f64boxes or f64"
+                         f64boxes, culled or f64"
                     ))
                 }
             };
@@ -206,7 +207,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
                      bonus=X; trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|\
-                     wide|f64wide|smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|f64; tuning {}; {}",
+                     wide|f64wide|smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|culled|f64; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))
@@ -739,6 +740,15 @@ fn bench_gpu(
     };
     scene.boxes = boxes.as_ref();
     let w = workload(wl, g, mesh, scene, cam, o, progress)?;
+    // `trace=culled`: the shipped kernel over copies of the tree and its leaf triangles without the
+    // triangles that cannot touch their leaf's cell (likewise untimed); the rays are the tree's own
+    let culled = match config_.render.trace {
+        TraceVariant::Culled => crate::kernels::trace::culled_leaves(ctx, &g.kernels, scene, tree.nodes.len() as u32)?,
+        _ => None,
+    };
+    if let Some((t, lt)) = &culled {
+        (scene.tree, scene.leaf_tris) = (t, Some(lt));
+    }
     trace(g, mesh, w, scene, o, config_.render, &mut row)?;
     image_error(g, mesh, scene, cam, config_.render, truth, &mut row)?;
     row.time_to_image_ms = row.build_ms_median + row.trace_primary_ms + row.trace_shadow_ms;

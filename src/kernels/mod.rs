@@ -74,6 +74,10 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_f64_boxes", 8, TP, 64),
     spec!("trace_boxes_count", 9, TP, 64),
     spec!("leaf_boxes", 5, 0, 256),
+    // the leaf references that cannot touch their cells dropped from copies of the tree and its
+    // leaf triangles (`trace=culled`)
+    spec!("leaf_parents", 5, 0, 256),
+    spec!("leaf_cull", 3, 0, 256),
     spec!("trace_count", 7, TP, 64),
     spec!("trace_leaf_count", 8, TP, 64),
     // two-level scenes: the trace, and the top level's build passes (`tlas`)
@@ -118,7 +122,7 @@ pub struct Kernels {
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
 /// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
-const LAZY_TRACE: [&str; 24] = [
+const LAZY_TRACE: [&str; 26] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -142,6 +146,8 @@ const LAZY_TRACE: [&str; 24] = [
     "trace_f64_boxes",
     "trace_boxes_count",
     "leaf_boxes",
+    "leaf_parents",
+    "leaf_cull",
     "trace_f64_smem20",
 ];
 

@@ -115,6 +115,10 @@ pub enum TraceVariant {
     Boxes,
     /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
     F64Boxes,
+    /// The shipped kernel over copies of the tree and its leaf triangles without the triangles
+    /// that cannot touch their leaf's cell (`culled_leaves`; the caller passes the copies in
+    /// `SceneRefs`; against `Shipped`).
+    Culled,
     /// The "if-if" loop: one node an iteration (needs leaf triangles; the shipped loop descends to a
     /// leaf before testing it).
     IfIf,
@@ -268,6 +272,39 @@ pub fn wide_nodes(ctx: &crate::vk::Context, k: &Kernels, tree: &Buffer, node_cou
 /// variants: made from the finished tree `s` of `node_count` nodes (one tree) in one submission.
 pub fn leaf_boxes(ctx: &crate::vk::Context, k: &Kernels, s: SceneRefs, node_count: u32) -> crate::Result<Buffer> {
     node_pass(ctx, k, "leaf_boxes", "leaf boxes", &[s.tree, s.refs, s.verts, s.indices], node_count)
+}
+
+/// Copies of the finished tree `s.tree` (`node_count` nodes) and of its leaf triangles with the
+/// triangles that cannot touch their leaf's cell dropped (glsl/leaf_parents.comp, then
+/// glsl/leaf_cull.comp), for the `Culled` trace variant (the shipped kernel over them): the same
+/// hits, fewer tests. In one submission; None where the tree has no leaf triangles.
+pub fn culled_leaves(
+    ctx: &crate::vk::Context,
+    k: &Kernels,
+    s: SceneRefs,
+    node_count: u32,
+) -> crate::Result<Option<(Buffer, Buffer)>> {
+    let Some(lt) = s.leaf_tris else { return Ok(None) };
+    let parents_bytes = (node_count.max(1) as u64) * 4;
+    let (parents_k, cull_k) = (k.trace_named(ctx, "leaf_parents")?, k.trace_named(ctx, "leaf_cull")?);
+    let tree = Buffer::new(ctx, "culled tree", s.tree.size, crate::vk::BufferUsage::Storage)?;
+    let tris = Buffer::new(ctx, "culled leaf triangles", lt.size, crate::vk::BufferUsage::Storage)?;
+    let parents = Buffer::new(ctx, "node parents", parents_bytes, crate::vk::BufferUsage::Storage)?;
+    ctx.submit("culled leaves", |cmd| {
+        ctx.compute_to_transfer(cmd);
+        ctx.cmd_copy(cmd, s.tree, &tree, s.tree.size);
+        ctx.cmd_copy(cmd, lt, &tris, lt.size);
+        ctx.cmd_fill(cmd, &parents, u32::MAX);
+        ctx.transfer_to_compute(cmd);
+        parents_k.bind(cmd, &[s.tree, s.tree, s.tree, s.tree, &parents], &());
+        parents_k.dispatch_1d(cmd, node_count as u64);
+        ctx.compute_to_compute(cmd);
+        cull_k.bind(cmd, &[&tree, &tris, &parents], &());
+        cull_k.dispatch_1d(cmd, node_count as u64);
+        ctx.compute_to_compute(cmd);
+        Ok(())
+    })?;
+    Ok(Some((tree, tris)))
 }
 
 /// A pass writing 32 bytes a node of the tree in `scene[0]` (bound with the rest of `scene` at

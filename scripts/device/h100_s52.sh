@@ -48,7 +48,7 @@ run 140 ./kdtree-vk.n1 bench $S/dragon_vrip.obj.gz $S/dragon_vrip_res2.obj.gz $S
   --config balanced,trace=f64smem8 --config balanced,trace=f64smem20 --config balanced,trace=f64boxes \
   --config balanced,trace=culled --config balanced \
   --json $R/smem.json > $R/smem.log 2>&1; echo "smem rc=$?" >> $R/bench_rc.txt; save
-run 20 ./kdtree-vk.n1 kernel-stats 2>&1 | grep -E "^trace_(leaf|ff|f64|smem|f64_smem)" | cut -c1-90 \
+run 20 ./kdtree-vk.n1 kernel-stats 2>&1 | grep -E "^trace_(leaf|ff|f64|smem|boxes)" | cut -c1-90 \
   > $R/regs.txt
 i=0
 for b in c0 n1 c0 n1; do

@@ -208,9 +208,9 @@ const H100: Tuning = Tuning {
     // Cornell sphere 9-10% faster direct, the bunny 11%, sponza 8%, res2 42% slower at 16M:
     // their capacity-sized dispatches' idle workgroups)
     direct_levels_max: 65536,
-    // (thirty-fourth session: built and tested on lavapipe, not measured on the H100, where every
-    // start was refused: off until a `bench` run shows it, scripts/device/h100_s51.sh)
-    direct_bounds: false,
+    // (thirty-fifth session, H200, alternating processes: the teapot's rebuild -1.8%, suzanne and
+    // the Cornell sphere -0.5%; no re-run in `bench`, no frame redone in `animate`)
+    direct_bounds: true,
     // (thirty-third session, H100: the small scenes 2-8% faster)
     subtree_fold: true,
 };

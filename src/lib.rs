@@ -268,7 +268,7 @@ impl Gpu {
                         indices,
                         leaf_tris: g.leaf_tris.as_ref(),
                         wide: None,
-                        boxes: None,
+                        boxes: g.leaf_boxes.as_ref(),
                     }));
                 }
             }

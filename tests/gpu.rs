@@ -489,6 +489,13 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
             let bs = kdtree_vk::kernels::trace::SceneRefs { boxes: Some(&bb), ..s };
             let (_, bh) = a.trace(&g, bs, k, TraceVariant::Boxes, false, true).unwrap();
             assert_eq!(a.check(k, &bh).mismatches, 0, "{k:?} Boxes");
+            // what ships over a tree with leaf boxes (`Tuning::leaf_boxes`) tests them: the same
+            // hits as the Boxes variant where that is the shipped arithmetic
+            let (_, sh) = a.trace(&g, bs, k, TraceVariant::Shipped, false, true).unwrap();
+            assert_eq!(a.check(k, &sh).mismatches, 0, "{k:?} shipped over leaf boxes");
+            if !g.ctx.f64_trace() {
+                assert_eq!(bits(&sh), bits(&bh), "{k:?} shipped over leaf boxes");
+            }
             if g.ctx.float64_enabled() {
                 let (_, dbh) = a.trace(&g, bs, k, TraceVariant::F64Boxes, false, true).unwrap();
                 assert_eq!(a.check(k, &dbh).mismatches, 0, "{k:?} F64Boxes");

@@ -1021,3 +1021,45 @@ fn a_scene_of_one_big_subtree_builds_the_levels_tree_at_every_workgroup_size() {
         }
     }
 }
+
+#[test]
+fn leaf_boxes_hold_the_bounds_of_each_leafs_triangles() {
+    // `Tuning::leaf_boxes` (off on lavapipe, on in the GPU row): beside the leaf triangles, 32
+    // bytes a node, each leaf's (min, 0), (max, 0) over its triangles' vertices, an empty leaf's
+    // (f32::MAX, -f32::MAX), an interior node's zeros: against the host tree read back, node for
+    // node (values: which of a 0 and a -0 the GPU's min keeps is its own); the same tree as
+    // without them
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    for m in [scene("teapot.obj.gz"), scene("CornellBox-Sphere.obj.gz"), scene("suzanne.obj.gz")] {
+        let (want, plain) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.leaf_boxes = false)).unwrap();
+        assert!(plain.leaf_boxes.is_none(), "{}: boxes without the knob", m.name);
+        let (tree, gt) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.leaf_boxes = true)).unwrap();
+        assert!(tree.nodes == want.nodes && tree.refs == want.refs, "{}: the tree differs", m.name);
+        let bb = gt.leaf_boxes.as_ref().expect("leaf boxes within the storage-buffer range");
+        assert_eq!(bb.size, 32 * tree.nodes.len() as u64);
+        assert_eq!(gt.bytes(), plain.bytes() + bb.size);
+        let got: Vec<[f32; 8]> = g.ctx.read(bb, tree.nodes.len()).unwrap();
+        let (mut leaves, mut empty) = (0, 0);
+        for (i, (n, b)) in tree.nodes.iter().zip(&got).enumerate() {
+            let want = if !n.is_leaf() {
+                [0.0; 8]
+            } else if n.ref_count() == 0 {
+                empty += 1;
+                let x = f32::MAX;
+                [x, x, x, 0.0, -x, -x, -x, 0.0]
+            } else {
+                leaves += 1;
+                let (f, c) = (n.first_ref() as usize, n.ref_count() as usize);
+                let (mut lo, mut hi) = (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(-f32::MAX));
+                for &t in &tree.refs[f..f + c] {
+                    let tb = m.tri_bounds(t as usize);
+                    (lo, hi) = (lo.min(tb.min), hi.max(tb.max));
+                }
+                [lo.x, lo.y, lo.z, 0.0, hi.x, hi.y, hi.z, 0.0]
+            };
+            assert!(b.iter().zip(&want).all(|(x, y)| x == y), "{} node {i}: {b:?} != {want:?}", m.name);
+        }
+        assert!(leaves > 10 && empty > 0, "{}: {leaves} leaves, {empty} empty", m.name);
+    }
+}

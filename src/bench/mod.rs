@@ -729,16 +729,18 @@ fn bench_gpu(
         indices: &indices,
         leaf_tris: last.leaf_tris.as_ref(),
         wide: wide.as_ref(),
-        boxes: None,
+        boxes: last.leaf_boxes.as_ref(),
     };
-    // the leaf boxes for the `trace=boxes` ablations (likewise untimed)
+    // the leaf boxes for the `trace=boxes` ablations where the build made none (likewise untimed)
     let boxes = match config_.render.trace {
-        TraceVariant::Boxes | TraceVariant::F64Boxes => {
+        TraceVariant::Boxes | TraceVariant::F64Boxes if scene.boxes.is_none() => {
             Some(crate::kernels::trace::leaf_boxes(ctx, &g.kernels, scene, tree.nodes.len() as u32)?)
         }
         _ => None,
     };
-    scene.boxes = boxes.as_ref();
+    if boxes.is_some() {
+        scene.boxes = boxes.as_ref();
+    }
     let w = workload(wl, g, mesh, scene, cam, o, progress)?;
     // `trace=culled`: the shipped kernel over copies of the tree and its leaf triangles without the
     // triangles that cannot touch their leaf's cell (likewise untimed); the rays are the tree's own

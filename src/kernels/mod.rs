@@ -107,6 +107,10 @@ pub struct Kernels {
     /// The same over the leaf-ordered triangles: the f64-free kernel, or on a device where the f64
     /// one measurably pays (`Context::f64_trace`) the f64 one (`trace_f64`).
     pub trace_leaf: Kernel,
+    /// The same testing each leaf's box before its triangles (`trace_boxes`, or `trace_f64_boxes`
+    /// where `trace_leaf` is the f64 one): what ships where the tree has leaf boxes
+    /// (`Tuning::leaf_boxes`).
+    pub trace_leaf_boxes: Kernel,
     /// Spawns shadow rays from primary hits.
     pub shade: Kernel,
     /// Pixel colours from primary and shadow hits.
@@ -196,6 +200,7 @@ impl Kernels {
         let slot = match name {
             "trace" => return Ok(&self.trace),
             "trace_leaf" => return Ok(&self.trace_leaf),
+            "trace_leaf_boxes" => return Ok(&self.trace_leaf_boxes),
             _ => LAZY_TRACE
                 .iter()
                 .position(|&n| n == name)
@@ -217,6 +222,7 @@ impl Kernels {
         Ok(Kernels {
             trace: make(ctx, "trace")?,
             trace_leaf: make(ctx, if ctx.f64_trace() { "trace_f64" } else { "trace_leaf" })?,
+            trace_leaf_boxes: make(ctx, if ctx.f64_trace() { "trace_f64_boxes" } else { "trace_boxes" })?,
             shade: make(ctx, "shade")?,
             composite: make(ctx, "composite")?,
             layout_probe: make(ctx, "layout_probe")?,

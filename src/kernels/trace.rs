@@ -158,9 +158,14 @@ pub fn trace_kernel<'k>(
     if boxes && s.boxes.is_none() {
         return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the leaf boxes (leaf_boxes)")));
     }
+    // (what ships over a scene with leaf boxes tests them: `record_trace`)
+    let shipped_boxes = matches!(v, TraceVariant::Shipped | TraceVariant::Culled) && s.boxes.is_some() && leaf;
+    let boxes = boxes || shipped_boxes;
     let name = match (v, leaf, counted) {
         (TraceVariant::Wide | TraceVariant::F64Wide, true, true) => "trace_wide_count",
         (TraceVariant::Boxes | TraceVariant::F64Boxes, true, true) => "trace_boxes_count",
+        (TraceVariant::Shipped | TraceVariant::Culled, true, true) if shipped_boxes => "trace_boxes_count",
+        (TraceVariant::Shipped | TraceVariant::Culled, true, false) if shipped_boxes => "trace_leaf_boxes",
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
         // (every ablation but `Refs` is a variant of the leaf-triangle kernel)
@@ -191,11 +196,17 @@ pub fn trace_kernel<'k>(
     Ok((k.trace_named(ctx, name)?, TraceBinds { leaf_tris: leaf, wide: wide && leaf, boxes: boxes && leaf }))
 }
 
-/// Records the trace pass with the shipped kernel for `s`.
+/// Records the trace pass with the shipped kernel for `s`: over its leaf triangles where it has
+/// them, testing its leaf boxes too where it has those.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
     let leaf_tris = s.leaf_tris.is_some();
-    let kernel = if leaf_tris { &k.trace_leaf } else { &k.trace };
-    record_trace_with(kernel, TraceBinds { leaf_tris, wide: false, boxes: false }, cmd, s, rays, hits, None, push);
+    let boxes = leaf_tris && s.boxes.is_some();
+    let kernel = match (leaf_tris, boxes) {
+        (_, true) => &k.trace_leaf_boxes,
+        (true, false) => &k.trace_leaf,
+        (false, _) => &k.trace,
+    };
+    record_trace_with(kernel, TraceBinds { leaf_tris, wide: false, boxes }, cmd, s, rays, hits, None, push);
 }
 
 /// Records the trace pass with the kernel `k` and the bindings `binds` from `trace_kernel`

@@ -22,6 +22,10 @@ pub struct GpuTree {
     /// The leaf-ordered triangles the trace reads (leaf_tris.comp; None where they would exceed
     /// maxStorageBufferRange, or the tree has no references).
     pub leaf_tris: Option<Buffer>,
+    /// Each leaf's box of its triangles, 32 bytes a node (leaf_boxes.comp, `Tuning::leaf_boxes`;
+    /// None without leaf triangles or where they would exceed maxStorageBufferRange): the trace
+    /// binds them after the leaf triangles.
+    pub leaf_boxes: Option<Buffer>,
     /// Nodes in the tree.
     pub node_count: u32,
     /// Number of references.
@@ -74,7 +78,8 @@ impl GpuTree {
     /// Bytes of what a trace reads of the finished tree: header and nodes, leaf references and
     /// (where written) the leaf-ordered triangles; the buffers themselves are sized for the build.
     pub fn bytes(&self) -> u64 {
-        self.node_bytes() + self.ref_count as u64 * 4 + self.leaf_tris.as_ref().map_or(0, |t| t.size)
+        let extra = |b: &Option<Buffer>| b.as_ref().map_or(0, |t| t.size);
+        self.node_bytes() + self.ref_count as u64 * 4 + extra(&self.leaf_tris) + extra(&self.leaf_boxes)
     }
 }
 
@@ -232,8 +237,11 @@ pub fn build_with_capacities(
         times.rerun_ms = rerun_ms;
         times.continue_ms = continue_ms;
         times.total_ms += rerun_ms + continue_ms;
-        let leaf_tris = leaf_triangles(ctx, k, input, &b.tree, &b.leaf_refs, st.leaf_refs, &mut times)?;
-        let peak_bytes = b.bytes + leaf_tris.as_ref().map_or(0, |t| t.size);
+        let boxes = plan.tuning.leaf_boxes.then_some(st.total_nodes);
+        let (leaf_tris, leaf_boxes) =
+            leaf_triangles(ctx, k, input, (&b.tree, &b.leaf_refs), st.leaf_refs, boxes, &mut times)?;
+        let extra = |b: &Option<Buffer>| b.as_ref().map_or(0, |t| t.size);
+        let peak_bytes = b.bytes + extra(&leaf_tris) + extra(&leaf_boxes);
         let level_stats = st
             .level_stats
             .iter()
@@ -245,6 +253,7 @@ pub fn build_with_capacities(
             tree: b.tree,
             leaf_refs: b.leaf_refs,
             leaf_tris,
+            leaf_boxes,
             node_count: st.total_nodes,
             ref_count: st.leaf_refs,
             depth: st.depth.max(st.subtree_depth),
@@ -267,26 +276,41 @@ pub fn build_with_capacities(
     }
 }
 
-/// The leaf-ordered triangles of a finished build (leaf_tris.comp over its `refs` references), in
-/// one timed submission whose GPU time joins the build's (`leaf_tris_ms`); None where they would
-/// exceed maxStorageBufferRange (the trace then reads through the refs).
+/// The leaf-ordered triangles of a finished build (leaf_tris.comp over its `refs` references) and,
+/// where `boxes` gives its node count, each leaf's box of its triangles (leaf_boxes.comp; none
+/// where they would exceed maxStorageBufferRange), in one timed submission whose GPU time joins
+/// the build's (`leaf_tris_ms`); no triangles (and no boxes) where they would exceed
+/// maxStorageBufferRange (the trace then reads through the refs).
 fn leaf_triangles(
     ctx: &Context,
     k: &BuildKernels,
     input: &BuildInput,
-    tree: &Buffer,
-    leaf_refs: &Buffer,
+    (tree, leaf_refs): (&Buffer, &Buffer),
     refs: u32,
+    boxes: Option<u32>,
     times: &mut PhaseTimes,
-) -> Result<Option<Buffer>> {
-    let Some(bytes) = crate::kernels::trace::leaf_tris_bytes(ctx, refs as u64) else { return Ok(None) };
+) -> Result<(Option<Buffer>, Option<Buffer>)> {
+    let Some(bytes) = crate::kernels::trace::leaf_tris_bytes(ctx, refs as u64) else { return Ok((None, None)) };
     let out = Buffer::new(ctx, "kd leaf triangles (gpu)", bytes, crate::vk::BufferUsage::Storage)?;
+    let boxes = boxes.filter(|&n| n as u64 * 32 <= ctx.max_storage_buffer_range());
+    let box_buf = match boxes {
+        Some(n) => {
+            Some(Buffer::new(ctx, "kd leaf boxes (gpu)", n.max(1) as u64 * 32, crate::vk::BufferUsage::Storage)?)
+        }
+        None => None,
+    };
     let ts = Timestamps::new(ctx, 2)?;
     ctx.submit("leaf triangles", |cmd| {
         ts.reset(cmd);
         ts.write(cmd, 0);
         k.leaf_tris.bind(cmd, &[tree, leaf_refs, input.verts, input.indices, &out], &refs);
         k.leaf_tris.dispatch_1d(cmd, refs as u64);
+        // (the boxes read what leaf_tris reads, not what it writes: no barrier between them; every
+        // node's 32 bytes are written, an interior node's as zeros)
+        if let (Some(n), Some(bb)) = (boxes, &box_buf) {
+            k.leaf_boxes.bind(cmd, &[tree, leaf_refs, input.verts, input.indices, bb], &());
+            k.leaf_boxes.dispatch_1d(cmd, n as u64);
+        }
         ts.write(cmd, 1);
         ctx.compute_to_compute(cmd);
         Ok(())
@@ -294,7 +318,7 @@ fn leaf_triangles(
     let t = ts.read_ms(2)?;
     times.phases.leaf_tris_ms = t[1] - t[0];
     times.total_ms += t[1] - t[0];
-    Ok(Some(out))
+    Ok((Some(out), box_buf))
 }
 
 /// Uploads a host mesh and builds over it; the tree and the mesh stay on the GPU (`GpuTree::mesh`).

@@ -73,6 +73,16 @@ pub const TABLE: &[KernelSpec] = &[
         sizes: &[256],
         sized: false,
     },
+    // and each leaf's box of its triangles (`Tuning::leaf_boxes`)
+    KernelSpec {
+        name: "leaf_boxes",
+        spv: spv!("leaf_boxes"),
+        bda: None,
+        bindings: 5,
+        push: 0,
+        sizes: &[256],
+        sized: false,
+    },
     fixed!("build_prep", 256),
     fixed!("build_compact", 256),
     fixed!("build_level_init", 1),
@@ -240,6 +250,8 @@ pub struct BuildKernels {
     pub(crate) treelet: [Kernel; 4],
     /// the leaf-ordered triangles, after the build
     pub(crate) leaf_tris: Kernel,
+    /// each leaf's box of its triangles, beside them (`Tuning::leaf_boxes`)
+    pub(crate) leaf_boxes: Kernel,
     pub(crate) scan2: [Kernel; 3],
     pub(crate) scan4: [Kernel; 3],
     /// pass 3 of each, without pass 2 (scans of at most BUILD_SCAN_SHORT_MAX elements)
@@ -341,6 +353,7 @@ impl BuildKernels {
                 k("build_treelet_copy")?,
             ],
             leaf_tris: k("leaf_tris")?,
+            leaf_boxes: k("leaf_boxes")?,
             scan2: [k("scan2_p1")?, k("scan2_p2")?, k("scan2_p3")?],
             scan4: [k("scan4_p1")?, k("scan4_p2")?, k("scan4_p3")?],
             scan2_short: k("scan2_p3_short")?,

@@ -134,6 +134,10 @@ pub struct Tuning {
     /// level that outgrows them re-runs the build without. The same passes, so the same tree.
     /// Off in every row until measured on the H100.
     pub direct_bounds: bool,
+    /// After a build, each leaf's box of its triangles beside the leaf-ordered triangles
+    /// (leaf_boxes.comp, `GpuTree::leaf_boxes`; knobs `leaf-boxes` / `no-leaf-boxes`): the trace
+    /// skips the tests of a leaf whose box the ray's stretch through its cell misses.
+    pub leaf_boxes: bool,
     /// Where the subtree list holds at most `BUILD_SUBTREE_FOLD_MAX` roots (and no big roots'
     /// kernel runs beside the counting pass), the counting pass's last workgroup scans the
     /// roots' counts and places the subtrees (knobs `fold` / `no-fold`): the roots' scan and
@@ -211,6 +215,9 @@ const H100: Tuning = Tuning {
     // (thirty-fifth session, H200, alternating processes: the teapot's rebuild -1.8%, suzanne and
     // the Cornell sphere -0.5%; no re-run in `bench`, no frame redone in `animate`)
     direct_bounds: true,
+    // (thirty-fifth session, H200, as `trace=f64boxes` in two processes: the dragon's shadow and
+    // diffuse rays -4.5% / -6.5%, res2's -3%, sponza's -9 to -10%, primary rays -0.5 to -9%)
+    leaf_boxes: true,
     // (thirty-third session, H100: the small scenes 2-8% faster)
     subtree_fold: true,
 };
@@ -232,6 +239,9 @@ const CPU: Tuning = Tuning {
     subtree_wg: 64,
     mid_wg: 128,
     phase_timestamps: true,
+    // (thirty-fifth session, lavapipe: traces 5-16% slower with them; a box test there costs
+    // about what a triangle test does)
+    leaf_boxes: false,
     ..H100
 };
 
@@ -340,6 +350,10 @@ impl Tuning {
             self.direct_bounds = true;
         } else if k == "no-bounds" {
             self.direct_bounds = false;
+        } else if k == "leaf-boxes" {
+            self.leaf_boxes = true;
+        } else if k == "no-leaf-boxes" {
+            self.leaf_boxes = false;
         } else if k == "fold" {
             self.subtree_fold = true;
         } else if k == "no-fold" {
@@ -362,5 +376,5 @@ impl Tuning {
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
          first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, bounds, \
-         no-bounds, fold, no-fold";
+         no-bounds, leaf-boxes, no-leaf-boxes, fold, no-fold";
 }

@@ -228,11 +228,6 @@ const VARIANTS: &[Variant] = &[
     Variant("trace_wide", &["trace.glsl"], &[LEAF, ("KD_WIDE", "")]),
     Variant("trace_f64_wide", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_WIDE", "")]),
     Variant("trace_wide_count", &["trace.glsl"], &[LEAF, ("KD_WIDE", ""), ("KD_COUNT", "")]),
-    // the stack's first 12 (8, 20) entries in shared memory, f64-free and f64
-    Variant("trace_smem", &["trace.glsl"], &[LEAF, ("KD_SMEM_STACK", "12")]),
-    Variant("trace_f64_smem8", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "8")]),
-    Variant("trace_f64_smem", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "12")]),
-    Variant("trace_f64_smem20", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_SMEM_STACK", "20")]),
     // each leaf's box of its triangles (leaf_boxes.comp), f64-free and f64, and its profile
     Variant("trace_boxes", &["trace.glsl"], &[LEAF, ("KD_LEAF_BOXES", "")]),
     Variant("trace_f64_boxes", &["trace.glsl"], &[LEAF, ("KD_F64", ""), ("KD_LEAF_BOXES", "")]),

@@ -9,6 +9,9 @@
 //   with KD_LEAF_TRIS, KD_LEAF_TRIS_BINDING (default KD_BINDING + 4): leaf triangles { uvec4 [] }
 //                   three cells per leaf reference (leaf_tris.comp), read by the leaves instead of
 //                   refs -> indices -> vertices (13 scattered loads a test, against 3 contiguous)
+//   with KD_LEAF_BOXES (and KD_LEAF_TRIS), KD_BOXES_BINDING (default KD_BINDING + 5): leaf boxes
+//                   { uvec4 [] }, two cells a node (leaf_boxes.comp), each leaf's box of its
+//                   triangles, tested before them
 //
 // Robustness (why the code looks the way it does):
 // * intersection is Woop, Benthin and Wald (2013), with `precise` so fused multiply-adds cannot make the
@@ -63,9 +66,9 @@ layout(std430, set = KD_SET, binding = KD_WIDE_BINDING) readonly buffer KdWideBu
 #endif
 
 #ifdef KD_LEAF_BOXES
-// (the benchmark's ablation `trace=boxes`, one-mesh trees only) each leaf's box, the bounds of its
-// triangles, 32 bytes a node (leaf_boxes.comp): a ray whose stretch through the leaf's cell (and
-// before its closest hit) misses the box skips the leaf's tests
+// (what the built-in trace ships on GPUs, `Tuning::leaf_boxes`; one-mesh trees) each leaf's box,
+// the bounds of its triangles, 32 bytes a node (leaf_boxes.comp): a ray whose stretch through the
+// leaf's cell (and before its closest hit) misses the box skips the leaf's tests
 #ifndef KD_BOXES_BINDING
 #define KD_BOXES_BINDING (KD_BINDING + 5)
 #endif
@@ -75,26 +78,6 @@ layout(std430, set = KD_SET, binding = KD_WIDE_BINDING) readonly buffer KdWideBu
 layout(std430, set = KD_SET, binding = KD_BOXES_BINDING) readonly buffer KdBoxBuf { uvec4 kd_boxes[]; };
 #endif
 
-#ifdef KD_SMEM_STACK
-// (the benchmark's ablation `trace=smem`, trace.glsl only) the stack's first KD_SMEM_STACK
-// entries in shared memory, a column a lane: entry i of lane l at i * KD_SMEM_WG + l, so a
-// warp's lanes at different depths still touch 32 different banks (private arrays interleave
-// lanes by index, so lanes at different depths touch different lines); the deeper entries in
-// the private arrays. One kd_trace_view at a time an invocation (the stack is the caller's).
-#ifndef KD_SMEM_WG
-#error "KD_SMEM_STACK needs the workgroup's size in KD_SMEM_WG"
-#endif
-#ifdef KD_STACK_RECORD
-#error "KD_SMEM_STACK keeps indices, KD_STACK_RECORD records: one at a time"
-#endif
-shared uint kd_s_node[KD_SMEM_STACK * KD_SMEM_WG];
-shared float kd_s_t0[KD_SMEM_STACK * KD_SMEM_WG];
-shared float kd_s_t1[KD_SMEM_STACK * KD_SMEM_WG];
-#define KD_SLOT(i) (uint(i) * uint(KD_SMEM_WG) + gl_LocalInvocationIndex)
-#define KD_PRIVATE_STACK (KD_STACK_SIZE - KD_SMEM_STACK)
-#else
-#define KD_PRIVATE_STACK KD_STACK_SIZE
-#endif
 
 // relative slack added to plane distances (about 8 ulp)
 #define KD_T_SLACK (1.0 / 1048576.0)
@@ -482,14 +465,13 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     if (!(t0 <= t1)) return KD_MISS;
 
     KdRayPre pre = kd_ray_pre(d);
-    // a pending far child: its index (KD_STACK_RECORD: its record) and interval (KD_SMEM_STACK:
-    // these arrays hold the entries past the shared ones)
-    uint stack_node[KD_PRIVATE_STACK];
+    // a pending far child: its index (KD_STACK_RECORD: its record) and interval
+    uint stack_node[KD_STACK_SIZE];
 #ifdef KD_STACK_RECORD
-    uint stack_b[KD_PRIVATE_STACK];
+    uint stack_b[KD_STACK_SIZE];
 #endif
-    float stack_t0[KD_PRIVATE_STACK];
-    float stack_t1[KD_PRIVATE_STACK];
+    float stack_t0[KD_STACK_SIZE];
+    float stack_t1[KD_STACK_SIZE];
     int sp = 0;
     float tn = t0, tf = t1;
     float closest = tmax;
@@ -544,21 +526,10 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                 KdNode far_nd = KD_FETCH(far_c);
                 stack_node[sp] = far_nd.a;
                 stack_b[sp] = far_nd.b;
-#elif defined(KD_SMEM_STACK)
-                if (sp < KD_SMEM_STACK) {
-                    uint slot = KD_SLOT(sp);
-                    kd_s_node[slot] = far_c; kd_s_t0[slot] = far_t0; kd_s_t1[slot] = tf;
-                } else {
-                    stack_node[sp - KD_SMEM_STACK] = far_c;
-                    stack_t0[sp - KD_SMEM_STACK] = far_t0; stack_t1[sp - KD_SMEM_STACK] = tf;
-                }
-                ++sp;
 #else
                 stack_node[sp] = far_c;
 #endif
-#ifndef KD_SMEM_STACK
                 stack_t0[sp] = far_t0; stack_t1[sp] = tf; ++sp;
-#endif
                 KD_COUNT_STACK(uint(sp));
                 nd = KD_FETCH(near_c); tf = near_t1;
                 KD_NEXT;
@@ -657,18 +628,6 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
         bool found = false;
         while (sp > 0) {
             --sp;
-#ifdef KD_SMEM_STACK
-            bool shared_entry = sp < KD_SMEM_STACK;
-            // (both indices clamped in range: neither array is read out of bounds, speculated or not)
-            uint slot = KD_SLOT(min(sp, KD_SMEM_STACK - 1)), deep = uint(max(sp - KD_SMEM_STACK, 0));
-            float e_t0 = shared_entry ? kd_s_t0[slot] : stack_t0[deep];
-            if (e_t0 <= closest) {
-                nd = KD_FETCH(shared_entry ? kd_s_node[slot] : stack_node[deep]);
-                tn = e_t0; tf = shared_entry ? kd_s_t1[slot] : stack_t1[deep];
-                found = true;
-                break;
-            }
-#else
             if (stack_t0[sp] <= closest) {
 #ifdef KD_STACK_RECORD
                 nd = KdNode(stack_node[sp], stack_b[sp]);
@@ -679,7 +638,6 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                 found = true;
                 break;
             }
-#endif
         }
         if (!found) {
 #ifdef KD_REFINE_T

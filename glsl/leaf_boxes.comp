@@ -1,6 +1,7 @@
 #version 460
-// leaf_boxes.comp: after a build, each leaf's box: the bounds of its triangles (KD_LEAF_BOXES in
-// kdtree_trace.glsl: the trace's `trace=boxes` ablation). Node i's 32 bytes at cells 2i and 2i + 1:
+// leaf_boxes.comp: after a build, beside the leaf triangles, each leaf's box: the bounds of its
+// triangles (KD_LEAF_BOXES in kdtree_trace.glsl; `Tuning::leaf_boxes`, the `trace=boxes`
+// ablations). Node i's 32 bytes at cells 2i and 2i + 1:
 // (min xyz, 0), (max xyz, 0) as float bits. A ray whose stretch through a leaf's cell misses the
 // box cannot hit one of its triangles there (a triangle's hit point lies in its bounds, and in the
 // cell of the leaf the ray finds it in), so the trace skips the leaf's tests. An interior node's

@@ -12,8 +12,6 @@
 //   KD_TRACE_WG    threads a workgroup (64 by default; trace_wg128, trace_wg256)
 //   KD_LEAF_PREFETCH with KD_LEAF_TRIS, the next triangle of a leaf loaded before this one is
 //                  tested (kdtree_trace.glsl; trace_prefetch, trace_f64_prefetch)
-//   KD_SMEM_STACK  the stack's first N entries in shared memory (kdtree_trace.glsl; trace_smem,
-//                  trace_f64_smem, trace_f64_smem8, trace_f64_smem20)
 //   KD_LEAF_TRIS   the leaf-ordered triangles at binding 6 (trace_leaf: what ships where the tree
 //                  has them; trace.comp reads refs -> indices -> vertices)
 //   KD_WIDE        with KD_LEAF_TRIS, each node's record with its children's at binding 7
@@ -37,7 +35,6 @@
 #ifndef KD_TRACE_WG
 #define KD_TRACE_WG 64
 #endif
-#define KD_SMEM_WG KD_TRACE_WG
 #include "kdtree_trace.glsl"
 
 layout(local_size_x = KD_TRACE_WG) in;

@@ -431,17 +431,12 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 // with the children's records from the registers: the same nodes, the same hits
                 let (_, dw) = a.trace(&g, ws, k, TraceVariant::F64Wide, false, true).unwrap();
                 assert_eq!(bits(&dw), bits(&dh), "{k:?} F64Wide");
-                // with the stack's first entries in shared memory: the same nodes, the same hits
-                for v in [TraceVariant::F64Smem, TraceVariant::F64Smem8, TraceVariant::F64Smem20] {
-                    let (_, ds) = a.trace(&g, s, k, v, false, true).unwrap();
-                    assert_eq!(bits(&ds), bits(&dh), "{k:?} {v:?}");
-                }
                 assert!(std::env::var("KDTREE_NO_F64").is_err());
             }
             // through refs -> indices -> vertices: the very same hits as over the leaf triangles,
             // with the if-if loop, with the pop that loads nothing, at 128 and 256 threads a
-            // workgroup, with a leaf's next triangle loaded ahead and with the stack's first
-            // entries in shared memory (the same nodes in the same order, the same arithmetic)
+            // workgroup and with a leaf's next triangle loaded ahead (the same nodes in the same
+            // order, the same arithmetic)
             for v in [
                 TraceVariant::Refs,
                 TraceVariant::IfIf,
@@ -449,7 +444,6 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
                 TraceVariant::Wg128,
                 TraceVariant::Wg256,
                 TraceVariant::Prefetch,
-                TraceVariant::Smem,
             ] {
                 let (_, rh) = a.trace(&g, s, k, v, false, true).unwrap();
                 assert_eq!(bits(&rh), bits(&ff), "{k:?} {v:?}");

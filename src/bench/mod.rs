@@ -102,7 +102,7 @@ impl BenchConfig {
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap), `isect=X` (the SAH's
 /// intersection cost) and `bonus=X` (its empty-side bonus: what changes the tree),
 /// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|
-/// smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|culled|f64` (the trace kernel's ablations), the tuning
+/// boxes|f64boxes|culled|f64` (the trace kernel's ablations), the tuning
 /// knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
     let mut parts = name.split(',').map(str::trim).peekable();
@@ -137,18 +137,14 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 "f64prefetch" => V::F64Prefetch,
                 "wide" => V::Wide,
                 "f64wide" => V::F64Wide,
-                "smem" => V::Smem,
-                "f64smem" => V::F64Smem,
-                "f64smem8" => V::F64Smem8,
-                "f64smem20" => V::F64Smem20,
                 "boxes" => V::Boxes,
                 "f64boxes" => V::F64Boxes,
                 "culled" => V::Culled,
                 _ => {
                     return Err(format!(
                         "config '{name}': trace must be shipped, refs, norefine, hwdiv, ifif, stacked, ff, wg128, \
-                         wg256, prefetch, f64prefetch, wide, f64wide, smem, f64smem, f64smem8, f64smem20, boxes, \
-                         f64boxes, culled or f64"
+                         wg256, prefetch, f64prefetch, wide, f64wide, boxes, f64boxes, \
+                         culled or f64"
                     ))
                 }
             };
@@ -207,7 +203,7 @@ pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
                 return Err(format!(
                     "config '{name}': unknown knob '{k}': presets fast, balanced, high; leaf=N; depth=N; isect=X; \
                      bonus=X; trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|\
-                     wide|f64wide|smem|f64smem|f64smem8|f64smem20|boxes|f64boxes|culled|f64; tuning {}; {}",
+                     wide|f64wide|boxes|f64boxes|culled|f64; tuning {}; {}",
                     Tuning::KNOBS,
                     e.split_once('(').map_or("", |x| x.1).trim_end_matches(')').replace("one of", "ablations")
                 ))

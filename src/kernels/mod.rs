@@ -66,10 +66,6 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_f64_wide", 8, TP, 64),
     spec!("trace_wide_count", 9, TP, 64),
     spec!("wide_nodes", 5, 0, 256),
-    spec!("trace_smem", 7, TP, 64),
-    spec!("trace_f64_smem", 7, TP, 64),
-    spec!("trace_f64_smem8", 7, TP, 64),
-    spec!("trace_f64_smem20", 7, TP, 64),
     spec!("trace_boxes", 8, TP, 64),
     spec!("trace_f64_boxes", 8, TP, 64),
     spec!("trace_boxes_count", 9, TP, 64),
@@ -126,7 +122,7 @@ pub struct Kernels {
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
 /// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
 /// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
-const LAZY_TRACE: [&str; 26] = [
+const LAZY_TRACE: [&str; 22] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -143,16 +139,12 @@ const LAZY_TRACE: [&str; 26] = [
     "trace_f64_wide",
     "trace_wide_count",
     "wide_nodes",
-    "trace_smem",
-    "trace_f64_smem",
-    "trace_f64_smem8",
     "trace_boxes",
     "trace_f64_boxes",
     "trace_boxes_count",
     "leaf_boxes",
     "leaf_parents",
     "leaf_cull",
-    "trace_f64_smem20",
 ];
 
 impl Kernels {

@@ -100,15 +100,6 @@ pub enum TraceVariant {
     Wide,
     /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
     F64Wide,
-    /// The f64-free kernel with the stack's first 12 entries in shared memory, a column a lane
-    /// (needs leaf triangles; against `FloatFloat`).
-    Smem,
-    /// The same with the f64 arithmetic (needs shaderFloat64, as `F64`; against `F64`).
-    F64Smem,
-    /// The f64 one with 8 entries in shared memory.
-    F64Smem8,
-    /// The f64 one with 20 entries in shared memory.
-    F64Smem20,
     /// The f64-free kernel skipping a leaf's tests where the ray's stretch through its cell misses
     /// the box of its triangles (needs leaf triangles and `SceneRefs::boxes`, from `leaf_boxes`;
     /// against `FloatFloat`).
@@ -184,12 +175,8 @@ pub fn trace_kernel<'k>(
         (TraceVariant::Prefetch, true, false) => "trace_prefetch",
         (TraceVariant::F64Prefetch, true, false) => "trace_f64_prefetch",
         (TraceVariant::Wide, true, false) => "trace_wide",
-        (TraceVariant::Smem, true, false) => "trace_smem",
-        (TraceVariant::F64Smem, true, false) => "trace_f64_smem",
-        (TraceVariant::F64Smem8, true, false) => "trace_f64_smem8",
         (TraceVariant::Boxes, true, false) => "trace_boxes",
         (TraceVariant::F64Boxes, true, false) => "trace_f64_boxes",
-        (TraceVariant::F64Smem20, true, false) => "trace_f64_smem20",
         (TraceVariant::F64Wide, true, false) => "trace_f64_wide",
         (_, true, false) => "trace_leaf",
     };

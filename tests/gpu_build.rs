@@ -1061,5 +1061,9 @@ fn leaf_boxes_hold_the_bounds_of_each_leafs_triangles() {
             assert!(b.iter().zip(&want).all(|(x, y)| x == y), "{} node {i}: {b:?} != {want:?}", m.name);
         }
         assert!(leaves > 10 && empty > 0, "{}: {leaves} leaves, {empty} empty", m.name);
+        // and what an uploaded tree gets on a device whose row has them (render::GpuScene::upload)
+        let host = tree.leaf_boxes(&m).unwrap();
+        assert_eq!(host.len(), 2 * got.len());
+        assert!(got.iter().flatten().zip(host.iter().flatten()).all(|(x, y)| x == y), "{}: KdTree::leaf_boxes", m.name);
     }
 }

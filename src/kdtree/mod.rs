@@ -115,6 +115,35 @@ impl KdTree {
         Some(out)
     }
 
+    /// Each node's leaf box as glsl/leaf_boxes.comp writes it (two 16-byte cells a node: a leaf's
+    /// min and max over its triangles' vertices, an empty leaf's (f32::MAX, -f32::MAX), an
+    /// interior node's zeros), for the trace's `KD_LEAF_BOXES`; None without references or where
+    /// a reference or an index is out of range.
+    pub fn leaf_boxes(&self, mesh: &crate::scene::Mesh) -> Option<Vec<[f32; 4]>> {
+        if self.refs.is_empty() {
+            return None;
+        }
+        let mut out = Vec::with_capacity(self.nodes.len() * 2);
+        for n in &self.nodes {
+            if !n.is_leaf() {
+                out.extend([[0.0; 4]; 2]);
+                continue;
+            }
+            let (f, c) = (n.first_ref() as usize, n.ref_count() as usize);
+            let (mut lo, mut hi) = ([f32::MAX; 3], [-f32::MAX; 3]);
+            for &r in self.refs.get(f..f + c)? {
+                for &v in mesh.indices.get(r as usize)? {
+                    let p = mesh.positions.get(v as usize)?;
+                    for k in 0..3 {
+                        (lo[k], hi[k]) = (lo[k].min(p[k]), hi[k].max(p[k]));
+                    }
+                }
+            }
+            out.extend([[lo[0], lo[1], lo[2], 0.0], [hi[0], hi[1], hi[2], 0.0]]);
+        }
+        Some(out)
+    }
+
     /// Header followed by nodes: the bytes of the GPU tree buffer.
     pub fn gpu_bytes(&self) -> Vec<u8> {
         let mut v = bytemuck::bytes_of(&self.header()).to_vec();

@@ -21,6 +21,9 @@ pub struct SceneBuffers {
     pub indices: Buffer,
     /// The leaf-ordered triangles (`KdTree::leaf_triangles`), where they fit one storage buffer.
     pub leaf_tris: Option<Buffer>,
+    /// The leaf boxes (`KdTree::leaf_boxes`), where the device's tuning has them
+    /// (`Tuning::leaf_boxes`) and the tree has leaf triangles.
+    pub leaf_boxes: Option<Buffer>,
 }
 
 /// The same, borrowed (e.g. from an engine build's outputs).
@@ -53,7 +56,7 @@ impl SceneBuffers {
             indices: &self.indices,
             leaf_tris: self.leaf_tris.as_ref(),
             wide: None,
-            boxes: None,
+            boxes: self.leaf_boxes.as_ref(),
         }
     }
 }

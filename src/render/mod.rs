@@ -36,18 +36,28 @@ impl GpuScene {
     /// Uploads a mesh and its tree.
     pub fn upload(ctx: &Context, mesh: &Mesh, tree: &KdTree) -> Result<GpuScene> {
         let refs: &[u32] = if tree.refs.is_empty() { &[0] } else { &tree.refs };
+        let leaf_tris = match crate::kernels::trace::leaf_tris_bytes(ctx, tree.refs.len() as u64)
+            .and_then(|_| tree.leaf_triangles(mesh))
+        {
+            Some(t) => Some(Buffer::from_slice(ctx, "kd leaf triangles", &t)?),
+            None => None,
+        };
+        // (the boxes as a GPU build on this device makes them: the same shipped trace for both trees)
+        let boxes = crate::kernels::build::expert::Tuning::for_device(ctx).leaf_boxes && leaf_tris.is_some();
+        let leaf_boxes = match boxes.then(|| tree.leaf_boxes(mesh)).flatten() {
+            Some(b) if (b.len() as u64) * 16 <= ctx.max_storage_buffer_range() => {
+                Some(Buffer::from_slice(ctx, "kd leaf boxes", &b)?)
+            }
+            _ => None,
+        };
         Ok(GpuScene {
             buffers: SceneBuffers {
                 tree: Buffer::from_slice(ctx, "kd tree", &tree.gpu_bytes())?,
                 refs: Buffer::from_slice(ctx, "kd leaf refs", refs)?,
                 verts: Buffer::from_slice(ctx, "vertices", mesh.flat_positions())?,
                 indices: Buffer::from_slice(ctx, "indices", mesh.flat_indices())?,
-                leaf_tris: match crate::kernels::trace::leaf_tris_bytes(ctx, tree.refs.len() as u64)
-                    .and_then(|_| tree.leaf_triangles(mesh))
-                {
-                    Some(t) => Some(Buffer::from_slice(ctx, "kd leaf triangles", &t)?),
-                    None => None,
-                },
+                leaf_tris,
+                leaf_boxes,
             },
             tri_count: mesh.triangle_count() as u32,
         })

@@ -1,8 +1,8 @@
 //! Ray-cast passes: trace (closest or any hit), shade (spawn shadow rays), composite (pixels).
 //! Bindings 0-3 are the scene (tree, refs, vertices, indices: see glsl/kdtree_trace.glsl); the trace
 //! also binds the scene's leaf-ordered triangles where it has them (`SceneRefs::leaf_tris`), and the
-//! `trace=wide` ablation the wide node records after them (`wide_nodes`), the `trace=boxes` one the
-//! leaf boxes there (`leaf_boxes`).
+//! `trace=wide` ablation the wide node records after them (`wide_nodes`), or the leaf boxes there
+//! where the scene has them (`SceneRefs::boxes`: what ships on GPUs, `Tuning::leaf_boxes`).
 //! Entry: the scene buffers and the pass inputs are visible to compute reads. Exit: the pass output
 //! is written; the caller puts `compute_to_compute` (or `compute_to_transfer`) before reading it.
 use super::Kernels;
@@ -42,7 +42,9 @@ pub struct SceneRefs<'a> {
     pub leaf_tris: Option<&'a Buffer>,
     /// Each node's record with its children's (`wide_nodes`), for the `Wide` trace variants alone.
     pub wide: Option<&'a Buffer>,
-    /// Each leaf's box of its triangles (`leaf_boxes`), for the `Boxes` trace variants alone.
+    /// Each leaf's box of its triangles (`GpuTree::leaf_boxes`, `KdTree::leaf_boxes`, or the
+    /// `leaf_boxes` pass): the shipped trace tests them where they are set (with leaf triangles),
+    /// as do the `Boxes` variants.
     pub boxes: Option<&'a Buffer>,
 }
 

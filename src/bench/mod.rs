@@ -102,8 +102,8 @@ impl BenchConfig {
 /// by comma-separated knobs: `leaf=1..64`, `depth=N` (the depth cap), `isect=X` (the SAH's
 /// intersection cost) and `bonus=X` (its empty-side bonus: what changes the tree),
 /// `trace=shipped|refs|norefine|hwdiv|ifif|stacked|ff|wg128|wg256|prefetch|f64prefetch|wide|f64wide|
-/// boxes|f64boxes|culled|f64` (the trace kernel's ablations), the tuning
-/// knobs of `Tuning::KNOBS`, and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
+/// boxes|f64boxes|culled|f64` (the trace kernel's ablations), the tuning knobs of `Tuning::KNOBS`,
+/// and ablations (`Ablation`'s names). E.g. `balanced,no-empty-cut` or `fast,leaf=2,wg=256`.
 pub fn parse_config(name: &str) -> std::result::Result<BenchConfig, String> {
     let mut parts = name.split(',').map(str::trim).peekable();
     let quality = match parts.peek().and_then(|f| f.parse::<Quality>().ok()) {

@@ -69,7 +69,6 @@ pub const TABLE: &[KernelSpec] = &[
     spec!("trace_boxes", 8, TP, 64),
     spec!("trace_f64_boxes", 8, TP, 64),
     spec!("trace_boxes_count", 9, TP, 64),
-    spec!("leaf_boxes", 5, 0, 256),
     // the leaf references that cannot touch their cells dropped from copies of the tree and its
     // leaf triangles (`trace=culled`)
     spec!("leaf_parents", 5, 0, 256),
@@ -120,9 +119,10 @@ pub struct Kernels {
 }
 
 /// The trace kernels made on first use (`Kernels::trace_named`): the benchmark's ablations and the
-/// counting kernels, a slot each in `Kernels::variants`, and the pass the `trace=wide` ablation
-/// needs after a build (`trace::wide_nodes`). (The trace_f64 kernels need shaderFloat64.)
-const LAZY_TRACE: [&str; 22] = [
+/// counting kernels, a slot each in `Kernels::variants`, and the passes the `trace=wide` and
+/// `trace=culled` ablations need after a build (`trace::wide_nodes`, `trace::culled_leaves`; the
+/// leaf boxes' pass is the build's). (The trace_f64 kernels need shaderFloat64.)
+const LAZY_TRACE: [&str; 21] = [
     "trace_norefine",
     "trace_hwdiv",
     "trace_ifif",
@@ -142,7 +142,6 @@ const LAZY_TRACE: [&str; 22] = [
     "trace_boxes",
     "trace_f64_boxes",
     "trace_boxes_count",
-    "leaf_boxes",
     "leaf_parents",
     "leaf_cull",
 ];

@@ -71,6 +71,14 @@ pub fn leaf_tris_bytes(ctx: &crate::vk::Context, refs: u64) -> Option<u64> {
     (refs > 0 && bytes <= ctx.max_storage_buffer_range()).then_some(bytes)
 }
 
+/// Bytes of the leaf boxes of a tree of `nodes` nodes (two 16-byte cells a node, leaf_boxes.comp),
+/// if they fit one storage buffer of `ctx`'s device; None where they do not (the trace then tests
+/// no boxes).
+pub fn leaf_boxes_bytes(ctx: &crate::vk::Context, nodes: u64) -> Option<u64> {
+    let bytes = nodes.max(1) * 32;
+    (bytes <= ctx.max_storage_buffer_range()).then_some(bytes)
+}
+
 /// The trace kernel as shipped, or one of the benchmark's ablations (glsl/trace.glsl).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum TraceVariant {
@@ -268,13 +276,27 @@ pub fn record_composite(
 /// `Wide` trace variants: made from the finished tree `tree` of `node_count` nodes (one tree, not a
 /// mesh set's) in one submission.
 pub fn wide_nodes(ctx: &crate::vk::Context, k: &Kernels, tree: &Buffer, node_count: u32) -> crate::Result<Buffer> {
-    node_pass(ctx, k, "wide_nodes", "wide node records", &[tree, tree, tree, tree], node_count)
+    let bytes = (node_count.max(1) as u64) * 32;
+    if bytes > ctx.max_storage_buffer_range() {
+        return Err(crate::Error::Invalid(format!(
+            "the wide node records ({bytes} bytes) exceed the device's storage buffer range"
+        )));
+    }
+    let kernel = k.trace_named(ctx, "wide_nodes")?;
+    node_pass(ctx, kernel, "wide node records", bytes, &[tree, tree, tree, tree], node_count)
 }
 
-/// Each leaf's box of its triangles, 32 bytes a node (glsl/leaf_boxes.comp), for the `Boxes` trace
-/// variants: made from the finished tree `s` of `node_count` nodes (one tree) in one submission.
+/// Each leaf's box of its triangles, 32 bytes a node (glsl/leaf_boxes.comp, the build's own pass
+/// where `Tuning::leaf_boxes` has it make them), for a tree the build made none for (the `Boxes`
+/// trace variants on lavapipe, the tests): made from the finished tree `s` of `node_count` nodes
+/// (one tree) in one submission.
 pub fn leaf_boxes(ctx: &crate::vk::Context, k: &Kernels, s: SceneRefs, node_count: u32) -> crate::Result<Buffer> {
-    node_pass(ctx, k, "leaf_boxes", "leaf boxes", &[s.tree, s.refs, s.verts, s.indices], node_count)
+    let Some(bytes) = leaf_boxes_bytes(ctx, node_count as u64) else {
+        return Err(crate::Error::Invalid(format!(
+            "the leaf boxes of {node_count} nodes exceed the device's storage buffer range"
+        )));
+    };
+    node_pass(ctx, &k.build().leaf_boxes, "leaf boxes", bytes, &[s.tree, s.refs, s.verts, s.indices], node_count)
 }
 
 /// Copies of the finished tree `s.tree` (`node_count` nodes) and of its leaf triangles with the
@@ -310,24 +332,17 @@ pub fn culled_leaves(
     Ok(Some((tree, tris)))
 }
 
-/// A pass writing 32 bytes a node of the tree in `scene[0]` (bound with the rest of `scene` at
-/// 0-3, its output at 4) into a new buffer, filled with the sentinel first: a cell the pass left
-/// out would read as a leaf of 2^30 - 1 references or as NaN bounds.
+/// A pass `kernel` writing 32 bytes a node of the tree in `scene[0]` (bound with the rest of
+/// `scene` at 0-3, its output at 4) into a new buffer of `bytes`, filled with the sentinel first:
+/// a cell the pass left out would read as a leaf of 2^30 - 1 references or as NaN bounds.
 fn node_pass(
     ctx: &crate::vk::Context,
-    k: &Kernels,
-    kernel: &str,
+    kernel: &Kernel,
     what: &str,
+    bytes: u64,
     scene: &[&Buffer; 4],
     node_count: u32,
 ) -> crate::Result<Buffer> {
-    let bytes = (node_count.max(1) as u64) * 32;
-    if bytes > ctx.max_storage_buffer_range() {
-        return Err(crate::Error::Invalid(format!(
-            "the {what} ({bytes} bytes) exceed the device's storage buffer range"
-        )));
-    }
-    let kernel = k.trace_named(ctx, kernel)?;
     let out = Buffer::new(ctx, what, bytes, crate::vk::BufferUsage::Storage)?;
     ctx.submit(what, |cmd| {
         ctx.cmd_fill(cmd, &out, crate::gpu_types::SENTINEL);

@@ -44,11 +44,10 @@ impl GpuScene {
         };
         // (the boxes as a GPU build on this device makes them: the same shipped trace for both trees)
         let boxes = crate::kernels::build::expert::Tuning::for_device(ctx).leaf_boxes && leaf_tris.is_some();
-        let leaf_boxes = match boxes.then(|| tree.leaf_boxes(mesh)).flatten() {
-            Some(b) if (b.len() as u64) * 16 <= ctx.max_storage_buffer_range() => {
-                Some(Buffer::from_slice(ctx, "kd leaf boxes", &b)?)
-            }
-            _ => None,
+        let fits = crate::kernels::trace::leaf_boxes_bytes(ctx, tree.nodes.len() as u64).is_some();
+        let leaf_boxes = match (boxes && fits).then(|| tree.leaf_boxes(mesh)).flatten() {
+            Some(b) => Some(Buffer::from_slice(ctx, "kd leaf boxes", &b)?),
+            None => None,
         };
         Ok(GpuScene {
             buffers: SceneBuffers {

@@ -292,11 +292,9 @@ fn leaf_triangles(
 ) -> Result<(Option<Buffer>, Option<Buffer>)> {
     let Some(bytes) = crate::kernels::trace::leaf_tris_bytes(ctx, refs as u64) else { return Ok((None, None)) };
     let out = Buffer::new(ctx, "kd leaf triangles (gpu)", bytes, crate::vk::BufferUsage::Storage)?;
-    let boxes = boxes.filter(|&n| n as u64 * 32 <= ctx.max_storage_buffer_range());
-    let box_buf = match boxes {
-        Some(n) => {
-            Some(Buffer::new(ctx, "kd leaf boxes (gpu)", n.max(1) as u64 * 32, crate::vk::BufferUsage::Storage)?)
-        }
+    let box_bytes = boxes.and_then(|n| crate::kernels::trace::leaf_boxes_bytes(ctx, n as u64));
+    let box_buf = match box_bytes {
+        Some(b) => Some(Buffer::new(ctx, "kd leaf boxes (gpu)", b, crate::vk::BufferUsage::Storage)?),
         None => None,
     };
     let ts = Timestamps::new(ctx, 2)?;

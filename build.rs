@@ -102,6 +102,16 @@ const SHARED: &[(&str, u32, &str)] = &[
         "the level passes are dispatched directly (Tuning::direct_levels_max): kernels leave idle workgroups at once",
     ),
     (
+        "BUILD_FLAG_SPLIT_RANKS",
+        32768,
+        "levels from bin_levels on: the split kernels rank their nodes' references, emit/scatter scans the nodes",
+    ),
+    (
+        "BUILD_RANKED_NODES_MAX",
+        512,
+        "most nodes a level with BUILD_FLAG_SPLIT_RANKS may have: each emit/scatter workgroup scans them all",
+    ),
+    (
         "BUILD_SUBTREE_FOLD_MAX",
         4096,
         "subtree lists of at most this many roots: the counting pass scans their counts (Tuning::subtree_fold)",
@@ -150,6 +160,7 @@ const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
 const LEAF: (&str, &str) = ("KD_LEAF_TRIS", "");
 const SORT_SHARED: (&str, &str) = ("SPLIT_SORT_SHARED", "");
 const BUCKET: (&str, &str) = ("SPLIT_BUCKET", "");
+const RANKS: (&str, &str) = ("SPLIT_RANKS", "");
 
 const VARIANTS: &[Variant] = &[
     // bins per axis of large nodes: the Fast, Balanced and High presets
@@ -173,6 +184,18 @@ const VARIANTS: &[Variant] = &[
     Variant("build_split_b64_bucket", &["build_split.glsl"], &[("BUILD_BINS", "64"), BUCKET]),
     Variant("build_split_b128_bucket", &["build_split.glsl"], &[("BUILD_BINS", "128"), BUCKET]),
     Variant("build_split_mid_bucket", &["build_split.glsl"], &[("SPLIT_MID", ""), BUCKET]),
+    // the split kernels of ranked levels (BUILD_FLAG_SPLIT_RANKS): the bucketed sweep's, and the
+    // tiny kernel, also ranking their nodes' references
+    Variant("build_split_b16_bucket_ranked", &["build_split.glsl"], &[("BUILD_BINS", "16"), BUCKET, RANKS]),
+    Variant("build_split_b64_bucket_ranked", &["build_split.glsl"], &[("BUILD_BINS", "64"), BUCKET, RANKS]),
+    Variant("build_split_b128_bucket_ranked", &["build_split.glsl"], &[("BUILD_BINS", "128"), BUCKET, RANKS]),
+    Variant("build_split_mid_bucket_ranked", &["build_split.glsl"], &[("SPLIT_MID", ""), BUCKET, RANKS]),
+    Variant("build_split_tiny", &["build_split_tiny.glsl"], &[]),
+    Variant("build_split_tiny_ranked", &["build_split_tiny.glsl"], &[RANKS]),
+    // a level's end: emit and scatter; for ranked levels (BUILD_FLAG_SPLIT_RANKS) with its own
+    // scan of the level's nodes
+    Variant("build_emit_scatter", &["build_emit_scatter.glsl"], &[]),
+    Variant("build_emit_scatter_ranked", &["build_emit_scatter.glsl"], &[("EMIT_RANKED", "")]),
     // the subtree pass: count (and keep), then copy (or build again what was not kept)
     Variant("build_subtree_count", &["build_subtree.glsl"], &[]),
     Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),
@@ -254,6 +277,7 @@ const TEST_VARIANTS: &[Variant] = &[
     Variant("build_split_b32", &["build_split.glsl"], &[("BUILD_BINS", "32")]),
     Variant("build_split_b32_shared", &["build_split.glsl"], &[("BUILD_BINS", "32"), SORT_SHARED]),
     Variant("build_split_b32_bucket", &["build_split.glsl"], &[("BUILD_BINS", "32"), BUCKET]),
+    Variant("build_split_b32_bucket_ranked", &["build_split.glsl"], &[("BUILD_BINS", "32"), BUCKET, RANKS]),
     Variant("build_subtree_count_test", &["build_subtree.glsl"], &[TEST]),
     Variant("build_subtree_copy_test", &["build_subtree.glsl"], &[WRITE, TEST]),
     Variant("build_subtree_count_fold_test", &["build_subtree.glsl"], &[FOLD, TEST]),

@@ -261,7 +261,7 @@ bool worth_splitting_cell(uint n, uint depth, vec3 bmin, vec3 bmax) {
 bool worth_splitting(BuildNode nd) { return worth_splitting_cell(nd.ref_count, nd.depth, nd.bmin.xyz, nd.bmax.xyz); }
 // Nodes whose whole subtree build_subtree builds after the levels: the levels treat them as leaves
 // (their references go to the end of tree_refs, where build_subtree reads them, not among the
-// leaves': build_emit_scatter.comp).
+// leaves': build_emit_scatter.glsl).
 // (BUILD_FLAG_SUBTREE_BIG: build_subtree_big.glsl takes those of more than BUILD_SUBTREE_MAX)
 uint subtree_max() { return (pc.flags & BUILD_FLAG_SUBTREE_BIG) != 0u ? BUILD_SUBTREE_BIG_MAX : BUILD_SUBTREE_MAX; }
 bool is_subtree(BuildNode nd) {
@@ -346,12 +346,24 @@ uint decide_axis(uint n, inout uint bad, bool try_split, bool large, float best,
     }
     return axis;
 }
-void decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, uint best_c, float best_x) {
+uint decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, uint best_c, float best_x) {
     uint bad = nd.bad_refines;
     uint axis = decide_axis(nd.ref_count, bad, try_split, large, best, best_c);
     level[j].axis = axis;
     level[j].split = best_x;
     level[j].bad_refines = bad;
+    return axis;
 }
+
+// Ranked levels (BUILD_FLAG_SPLIT_RANKS, `Tuning::split_ranks`): from the first level without a
+// bin pass on (pc.bin_levels: none of its nodes is binned by the bin pass, so each is decided by
+// one workgroup or lanes that hold all of its references), the split kernels also rank their
+// nodes' references: scan_refs[i] = reference i's rank among its node's references going left and
+// right (its exclusive prefix within the node, where the reference scan's is over the level), and
+// scan_nodes[j].xy = the node's totals, for a node they split. The level then runs no reference
+// scan and no node scan of its own: build_emit_scatter's workgroups scan the level's nodes
+// (at most BUILD_RANKED_NODES_MAX: the host's rule) themselves. The same counts by the same
+// `classify`, in the same order, so the same tree.
+bool ranked_level(uint depth) { return (pc.flags & BUILD_FLAG_SPLIT_RANKS) != 0u && depth >= pc.bin_levels; }
 
 #endif

@@ -8,7 +8,9 @@
 // level_end, which would change nothing there (its counts stay 0, and so do its dispatches).
 // (Included after build_common.glsl.)
 
-void level_end() {
+// `ranked`: a ranked level (build_common.glsl's ranked_level), whose node scan's totals are
+// `rtot` and next level's references `rrefs` (build_emit_scatter's own scan; not read otherwise).
+void level_end(bool ranked, uvec4 rtot, uint rrefs) {
     // (every field of `st` read once, up front, into registers: `st` is coherent, so each access
     // is a round trip to the L2; read together they overlap, where reads between the writes
     // below would wait one after another. No other workgroup writes these fields meanwhile: the
@@ -19,10 +21,10 @@ void level_end() {
     uint root_refs = st.root_refs;
     uint group_next = st.group_next, mid_next = st.mid_next, overflow = st.overflow;
     // (a level without nodes has no node scan: the look-back scan writes no total for n = 0)
-    uvec4 tot = L > 0u ? scan_nodes[L] : uvec4(0u);
+    uvec4 tot = L > 0u ? (ranked ? rtot : scan_nodes[L]) : uvec4(0u);
     // the next level's references: the reference scan's total (a level without references has
     // no reference scan)
-    uint next_level_refs = level_refs > 0u ? child_refs_start(level_refs) : 0u;
+    uint next_level_refs = ranked ? (L > 0u ? rrefs : 0u) : (level_refs > 0u ? child_refs_start(level_refs) : 0u);
     // the next level's look-back tiles take tickets from here on (the ticket and the stall flag
     // live beside the tiles, build_common.glsl)
     uint ticket = LB_TICKET;
@@ -34,6 +36,9 @@ void level_end() {
         st.level_lists[depth] = uvec4(group_nodes - min(level_large, group_nodes), mid_nodes, tot.w, 0u);
     }
     uint ov = 0u;
+    // (a ranked level of more nodes than its scan holds, which the host's rule rules out: emit
+    // and scatter did nothing; a re-run with larger capacities ranks no level)
+    if (ranked && L > BUILD_RANKED_NODES_MAX) ov |= BUILD_OVF_LEVEL_NODES;
     if (next_level_refs > pc.cap_refs) ov |= BUILD_OVF_REFS;
     if (tot.x > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;
     if (total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;

@@ -226,6 +226,55 @@ void sort_keys(uint lp) {
     }
 }
 
+#ifdef SPLIT_RANKS
+// Ranked levels (build_common.glsl's ranked_level; the `_ranked` variants, which the host records
+// for those levels alone: the rank pass took the group kernel from 47 registers to 68, one
+// workgroup of 512 an SM instead of two, the dragon's split phase 30% slower on the H100):
+// thread 0's decision, for the rank pass
+shared uvec2 s_dec;
+
+// On a ranked level, the ranks of node j's references among those going left and right
+// (classify, in reference order) into scan_refs, its totals into scan_nodes[j]: a workgroup scan
+// a chunk of SPLIT_WG references, each subgroup's sums through s_mem (free once thread 0 has
+// decided). In uniform control flow, after thread 0 wrote s_dec.
+// (The node's record as the sweep had it: reading its range again cost a load's latency a
+// ranked level, the teapot's rebuild +3-4% on the H100.)
+void rank_refs(uint j, BuildNode nd) {
+    uint first = nd.first_ref, n = nd.ref_count;
+    barrier();
+    uint axis = s_dec.x;
+    float split = uintBitsToFloat(s_dec.y);
+    if (axis >= 3u) return;   // (a leaf: uniform)
+    uint t = gl_LocalInvocationID.x;
+    uvec2 run = uvec2(0u);
+    for (uint b = 0u; b < n; b += SPLIT_WG) {
+        uint k = b + t;
+        uvec2 f = uvec2(0u);
+        if (k < n) {
+            uint tri = cur_tri[first + k];
+            bvec2 side = classify(tri_min(tri)[axis], tri_max(tri)[axis], split);
+            f = uvec2(side.x ? 1u : 0u, side.y ? 1u : 0u);
+        }
+        uvec2 ex = subgroupExclusiveAdd(f), sum = subgroupAdd(f);
+        if (subgroupElect()) {
+            s_mem[2u * gl_SubgroupID] = sum.x;
+            s_mem[2u * gl_SubgroupID + 1u] = sum.y;
+        }
+        barrier();
+        uvec2 off = uvec2(0u), tot = uvec2(0u);
+        for (uint sg = 0u; sg < gl_NumSubgroups; ++sg) {
+            uvec2 w = uvec2(s_mem[2u * sg], s_mem[2u * sg + 1u]);
+            off += sg < gl_SubgroupID ? w : uvec2(0u);
+            tot += w;
+        }
+        barrier();
+        if (k < n) scan_refs[first + k] = run + off + ex;
+        run += tot;
+    }
+    if (t == 0u) scan_nodes[j] = uvec4(run, 0u, 0u);
+}
+#endif
+
 void main() {
     uint g = group_id();
     uint t = gl_LocalInvocationID.x;
@@ -570,6 +619,12 @@ void main() {
                 split = uintBitsToFloat(S_POS(sg));
             }
         }
-        decide_split(j, nd, try_split, large, wbest, wc, split);
+        uint axis = decide_split(j, nd, try_split, large, wbest, wc, split);
+#ifdef SPLIT_RANKS
+        s_dec = uvec2(axis, floatBitsToUint(split));
+#endif
     }
+#ifdef SPLIT_RANKS
+    if (ranked_level(nd.depth)) rank_refs(j, nd);
+#endif
 }

@@ -352,7 +352,7 @@ bool build_wide(uint cap, out uint deepest) {
             bool is_root = (info.x & ST_ROOT_BIT) != 0u;
             if (axis == BUILD_AXIS_LEAF) {
                 // (a root that stays a leaf too: the levels wrote its references where the tree's
-                // leaves do not go, build_emit_scatter.comp)
+                // leaves do not go, build_emit_scatter.glsl)
                 uint refs_before = refs + (off & 0xFFFFu);
 #ifdef SUBTREE_WRITE
                 uint first = ref_base + refs_before;

@@ -182,7 +182,7 @@ uint build_deep() {
             uint refs_before = s_refs;
 #ifdef SUBTREE_WRITE
             // (a root that stays a leaf too: the levels wrote its references where the tree's
-            // leaves do not go, build_emit_scatter.comp)
+            // leaves do not go, build_emit_scatter.glsl)
             if (axis == BUILD_AXIS_LEAF) {
                 uint first = ref_base + refs_before;
                 for (uint q = t; q < v.m; q += ST_WG) tree_refs[first + q] = s_tri[s_list[q]];

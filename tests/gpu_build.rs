@@ -609,6 +609,76 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
     }
 }
 
+#[test]
+fn ranked_levels_build_the_tree_the_reference_scan_builds() {
+    // Tuning::split_ranks: where no level can hold more than BUILD_RANKED_NODES_MAX nodes (the
+    // level capacity, or the bounds of directly dispatched levels), the levels without a bin pass
+    // run no classify pass: the split kernels rank each node's references and every emit/scatter
+    // workgroup scans the level's nodes. The same tree node for node as the reference scan's:
+    // rebuilds with the bounds fitted to the tree (and those bounds one node short: a re-run),
+    // and indirect levels with a level capacity of that many nodes
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::gpu_types::{BUILD_DIRECT_LEVELS_MAX, BUILD_RANKED_NODES_MAX};
+    use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(34);
+    let meshes = [
+        scene("suzanne.obj.gz"),
+        scene("teapot.obj.gz"),
+        scene("CornellBox-Sphere.obj.gz"),
+        shapes::random_soup(&mut rng, 3000),
+    ];
+    let tuned = |direct: u32, ranks: bool| {
+        plan(&g.ctx, |t| (t.direct_levels_max, t.direct_bounds, t.split_ranks) = (direct, true, ranks))
+    };
+    for m in meshes {
+        let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &tuned(0, false)).unwrap();
+        let widest = winfo.level_stats.iter().map(|l| l[0]).max().unwrap();
+        assert!(winfo.level_stats.len() > 4 && widest > 8, "{}: too few levels to tell", m.name);
+        assert_eq!(winfo.ranked_levels, 0, "{}: ranked levels with the knob off", m.name);
+        let same = |t: &kdtree_vk::kdtree::KdTree| t.nodes == want.nodes && t.refs == want.refs;
+        // rebuilds with the direct levels' bounds
+        let direct = tuned(BUILD_DIRECT_LEVELS_MAX, true);
+        let (_, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &direct).unwrap();
+        let c = info.capacities;
+        let bounds = c.bounds.expect("a fitted rebuild has bounds");
+        assert!(bounds.nodes <= BUILD_RANKED_NODES_MAX, "{}: bounds {bounds:?} too wide to rank", m.name);
+        let (got, ginfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, c).unwrap();
+        let what = format!("{}, ranked rebuild", m.name);
+        assert!(ginfo.ranked_levels > 0, "{what}: no ranked level");
+        assert_eq!(ginfo.retries, 0, "{what}: re-ran");
+        assert!(same(&got), "{what}: the tree differs");
+        // the bounds a node short of the widest level: one re-run (without bounds, not ranked)
+        let short =
+            Capacities { bounds: Some(kdtree_vk::kernels::build::LevelBounds { nodes: widest - 1, ..bounds }), ..c };
+        let (got, sinfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, short).unwrap();
+        assert_eq!(sinfo.retries, 1, "{what}, bounds short: re-runs");
+        assert!(same(&got), "{what}, bounds short: the tree differs");
+        // indirect levels whose capacity is what a ranked level may hold
+        let cap = Capacities { level_nodes: BUILD_RANKED_NODES_MAX, bounds: None, ..c };
+        let (got, iinfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &tuned(0, true), cap).unwrap();
+        let what = format!("{}, ranked indirect levels", m.name);
+        assert!(
+            iinfo.ranked_levels > 0 && iinfo.retries == 0,
+            "{what}: {} ranked, {} re-runs",
+            iinfo.ranked_levels,
+            iinfo.retries
+        );
+        assert!(same(&got), "{what}: the tree differs");
+        // without the subtree pass the tiny kernel splits nodes too (with it, every node it would
+        // is a subtree root)
+        let levels_only = |ranks: bool| {
+            plan(&g.ctx, |t| (t.direct_levels_max, t.split_ranks, t.subtrees) = (0, ranks, SubtreePass::Never))
+        };
+        let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &levels_only(false)).unwrap();
+        let (got, linfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &levels_only(true), cap).unwrap();
+        let what = format!("{}, ranked indirect levels without the subtree pass", m.name);
+        if linfo.retries == 0 {
+            assert!(linfo.ranked_levels > 0, "{what}: no ranked level");
+        }
+        assert!(got.nodes == want.nodes && got.refs == want.refs, "{what}: the tree differs");
+    }
+}
+
 #[cfg(feature = "test-hooks")]
 #[test]
 fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {

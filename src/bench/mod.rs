@@ -337,6 +337,9 @@ pub struct BenchRow {
     /// Times the last timed build overflowed a capacity and ran again larger (its GPU time is in
     /// the build ms).
     pub build_retries: u32,
+    /// Levels the last timed build recorded as ranked levels (`Tuning::split_ranks`: no classify
+    /// pass); 0 for the CPU and the driver.
+    pub ranked_levels: u32,
     /// GPU ms of one build from fresh capacities, re-runs included (the build ms are rebuilds
     /// with the last build's capacities, `Capacities::levels` among them); 0 for the CPU and the
     /// driver, whose builds keep nothing.
@@ -708,6 +711,7 @@ fn bench_gpu(
     row.gpu_memory_bytes = last.peak_bytes;
     row.tree_bytes = Some(last.bytes());
     row.build_retries = last.retries;
+    row.ranked_levels = last.ranked_levels;
     let tree = read_tree(ctx, &last)?;
     quality(mesh, &tree, cpu_sah, &mut row);
     progress("gpu trace");

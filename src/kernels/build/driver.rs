@@ -68,6 +68,8 @@ pub struct GpuTree {
     /// whether the build reached its arrays through buffer device addresses (they exceeded
     /// maxStorageBufferRange)
     pub addressed: bool,
+    /// levels the (last) run recorded as ranked levels (`Tuning::split_ranks`: no classify pass)
+    pub ranked_levels: u32,
 }
 
 impl GpuTree {
@@ -129,7 +131,7 @@ pub fn build_with_capacities(
         let kk = if addressed { k.addressed(ctx)? } else { k };
         let nts = timestamp_count(levels, plan.tuning.phase_timestamps);
         let ts = Timestamps::new(ctx, nts)?;
-        let (workgroup_sizes, split_kernels) =
+        let (workgroup_sizes, split_kernels, ranked_levels) =
             ctx.submit("GPU build", |cmd| record(ctx, kk, cmd, input, &b, &cap, &plan, levels, 0, &ts))?;
         let mut st: BuildState = ctx.read::<BuildState>(&b.state, 1)?[0];
         let mut continue_ms = 0.0;
@@ -271,6 +273,7 @@ pub fn build_with_capacities(
             workgroup_sizes,
             split_kernels,
             addressed,
+            ranked_levels,
             mesh: None,
         });
     }

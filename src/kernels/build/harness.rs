@@ -367,6 +367,7 @@ impl passes::LevelInput<'_> {
             light: Default::default(),
             direct: Default::default(),
             last: Default::default(),
+            ranked: Default::default(),
         };
         let mut out = LevelOutputs::default();
         // the build's passes, one submission each, reading back what each wrote

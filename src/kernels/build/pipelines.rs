@@ -103,11 +103,17 @@ pub const TABLE: &[KernelSpec] = &[
     sized!("build_split_b64_bucket", BUILD_SPLIT_WGS),
     sized!("build_split_b128_bucket", BUILD_SPLIT_WGS),
     sized!("build_split_mid_bucket", BUILD_MID_WGS),
+    sized!("build_split_b16_bucket_ranked", BUILD_SPLIT_WGS),
+    sized!("build_split_b64_bucket_ranked", BUILD_SPLIT_WGS),
+    sized!("build_split_b128_bucket_ranked", BUILD_SPLIT_WGS),
+    sized!("build_split_mid_bucket_ranked", BUILD_MID_WGS),
+    sized!("build_split_tiny_ranked", BUILD_TINY_WGS),
     fixed!("scan2_p1_classify", 256),
     fixed!("scan2_p1_classify_in_block", 256),
     fixed!("scan4_p1_counts", 256),
     fixed!("scan4_lb_counts", 256),
     fixed!("build_emit_scatter", 256),
+    fixed!("build_emit_scatter_ranked", 256),
     sized!("build_subtree_count", BUILD_SUBTREE_WGS),
     sized!("build_subtree_count_fold", BUILD_SUBTREE_WGS),
     fixed!("build_subtree_end", 1),
@@ -137,6 +143,7 @@ pub const TEST_TABLE: &[KernelSpec] = &[
     sized!("build_split_b32", BUILD_SPLIT_WGS),
     sized!("build_split_b32_shared", BUILD_SPLIT_WGS),
     sized!("build_split_b32_bucket", BUILD_SPLIT_WGS),
+    sized!("build_split_b32_bucket_ranked", BUILD_SPLIT_WGS),
     sized!("build_subtree_count_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_copy_test", BUILD_SUBTREE_WGS),
     sized!("build_subtree_count_fold_test", BUILD_SUBTREE_WGS),
@@ -200,6 +207,8 @@ struct Binned {
     split_shared: SizedKernel,
     /// the split's bucketed sweep, no sort (`Tuning::bucket_sweep`)
     split_bucket: SizedKernel,
+    /// the same ranking its nodes' references (ranked levels, `Tuning::split_ranks`)
+    split_bucket_ranked: SizedKernel,
 }
 
 /// The builder's pipelines.
@@ -212,6 +221,9 @@ pub struct BuildKernels {
     binned: Vec<Binned>,
     /// at each of `BUILD_TINY_WGS` threads
     split_tiny: SizedKernel,
+    /// the tiny and the bucketed mid kernels of ranked levels (`Tuning::split_ranks`)
+    split_tiny_ranked: SizedKernel,
+    split_mid_bucket_ranked: SizedKernel,
     /// at each of `BUILD_MID_WGS` threads
     split_mid: SizedKernel,
     /// the same with the sort all through shared memory (`Tuning::register_sort` off)
@@ -231,6 +243,8 @@ pub struct BuildKernels {
     pub(crate) node_counts_lb: Kernel,
     /// emit and scatter in one dispatch, its last workgroup ending the level
     pub(crate) emit_scatter: Kernel,
+    /// emit/scatter of a ranked level (`Tuning::split_ranks`), with its own node scan
+    pub(crate) emit_scatter_ranked: Kernel,
     /// the subtree pass: count (and keep), then copy (or build again), at each of
     /// `BUILD_SUBTREE_WGS` threads
     subtree_count: SizedKernel,
@@ -316,6 +330,7 @@ impl BuildKernels {
                 split: sized(&format!("build_split_b{bins}"))?,
                 split_shared: sized(&format!("build_split_b{bins}_shared"))?,
                 split_bucket: sized(&format!("build_split_b{bins}_bucket"))?,
+                split_bucket_ranked: sized(&format!("build_split_b{bins}_bucket_ranked"))?,
             })
         };
         #[allow(unused_mut)]
@@ -329,6 +344,8 @@ impl BuildKernels {
             level_init: k("build_level_init")?,
             binned: all_binned,
             split_tiny: sized("build_split_tiny")?,
+            split_tiny_ranked: sized("build_split_tiny_ranked")?,
+            split_mid_bucket_ranked: sized("build_split_mid_bucket_ranked")?,
             split_mid: sized("build_split_mid")?,
             split_mid_shared: sized("build_split_mid_shared")?,
             split_mid_count: sized("build_split_mid_count")?,
@@ -338,6 +355,7 @@ impl BuildKernels {
             node_counts: k("scan4_p1_counts")?,
             node_counts_lb: k("scan4_lb_counts")?,
             emit_scatter: k("build_emit_scatter")?,
+            emit_scatter_ranked: k("build_emit_scatter_ranked")?,
             subtree_count: sized("build_subtree_count")?,
             subtree_count_fold: sized("build_subtree_count_fold")?,
             subtree_end: k("build_subtree_end")?,
@@ -399,6 +417,10 @@ pub(crate) struct Chosen<'a> {
     /// where the subtree list holds at most `BUILD_SUBTREE_FOLD_MAX` roots; None without the
     /// subtree pass or with `subtree_big`)
     pub(crate) subtree_fold: Option<&'a Kernel>,
+    /// the tiny, group and mid split kernels of ranked levels (`Tuning::split_ranks`): None where
+    /// the sweep has no ranked variant (only the bucketed sweep, `Tuning::bucket_sweep` without
+    /// `mid_count`, has), and then no level is ranked
+    pub(crate) ranked: Option<[&'a Kernel; 3]>,
 }
 
 impl Chosen<'_> {
@@ -423,6 +445,8 @@ impl BuildKernels {
         let classify = if plan.one_pass_refs() { &self.classify_in_block } else { &self.classify };
         let nodes = if plan.tuning.lookback_nodes { c.node_counts_lb } else { &self.node_counts };
         let mut all = vec![c.bin, c.split_tiny, c.split, c.split_mid, classify, nodes, &self.emit_scatter];
+        all.extend(c.ranked.into_iter().flatten());
+        all.push(&self.emit_scatter_ranked);
         all.extend(c.subtree.into_iter().flat_map(|(a, b)| [a, b]));
         Ok(all.into_iter().map(|k| (format!("{}@{}", k.name, k.local_size), k.stats.clone())).collect())
     }
@@ -476,7 +500,17 @@ impl BuildKernels {
         } else {
             None
         };
+        let ranked = if t.split_ranks && t.bucket_sweep && !t.mid_count {
+            Some([
+                self.split_tiny_ranked.get(ctx, t.tiny_wg, "tiny_wg")?,
+                b.split_bucket_ranked.get(ctx, t.split_wg, "split_wg")?,
+                self.split_mid_bucket_ranked.get(ctx, t.mid_wg, "mid_wg")?,
+            ])
+        } else {
+            None
+        };
         Ok(Chosen {
+            ranked,
             bin: &b.bin,
             split_tiny: self.split_tiny.get(ctx, t.tiny_wg, "tiny_wg")?,
             split: split.get(ctx, t.split_wg, "split_wg")?,

@@ -191,6 +191,9 @@ pub(crate) struct Level<'a> {
     /// Set by `record` while it records the last level (whose end writes the subtree pass's
     /// arguments: its emit pass's barrier stays compute -> indirect).
     pub(crate) last: std::cell::Cell<bool>,
+    /// Set by `record` while it records a ranked level (`Tuning::split_ranks`): no classify or
+    /// scan pass.
+    pub(crate) ranked: std::cell::Cell<bool>,
 }
 
 impl Level<'_> {
@@ -306,6 +309,10 @@ impl Level<'_> {
 
     /// Records pass `pass` of a level whose bindings are `set`, with its barrier(s).
     pub(crate) fn record(&self, cmd: Cmd, pass: Pass, set: &[&Buffer; BINDINGS as usize]) {
+        if self.ranked.get() && matches!(pass, Pass::Classify | Pass::Scan) {
+            // (the split kernels ranked the references, emit/scatter scans the nodes)
+            return;
+        }
         let (k, push) = (self.k, &self.push);
         let p_refs = self.scan_push(BuildPush { n_source: 0, ..*push }, push.cap_refs);
         let p_nodes = self.scan_push(BuildPush { n_source: 1, ..*push }, push.cap_level_nodes);
@@ -321,10 +328,16 @@ impl Level<'_> {
                 // the others load only with a node they skip (the choice of kernel reads none of
                 // them), so they run concurrently: one barrier after the last. With the subtree
                 // pass taking every node the mid kernel would, its list is empty: not recorded.
-                self.indirect(cmd, self.chosen.split_tiny, set, push, BuildState::DISP_NODES, false);
-                self.indirect(cmd, self.chosen.split, set, push, BuildState::DISP_SPLIT_WG, false);
+                // (a ranked level: their variants that also rank the nodes' references)
+                let c = self.chosen;
+                let [tiny, split, mid] = match c.ranked.filter(|_| self.ranked.get()) {
+                    Some(r) => r,
+                    None => [c.split_tiny, c.split, c.split_mid],
+                };
+                self.indirect(cmd, tiny, set, push, BuildState::DISP_NODES, false);
+                self.indirect(cmd, split, set, push, BuildState::DISP_SPLIT_WG, false);
                 if self.plan.mid_kernel_runs() {
-                    self.indirect(cmd, self.chosen.split_mid, set, push, BuildState::DISP_SPLIT_MID, false);
+                    self.indirect(cmd, mid, set, push, BuildState::DISP_SPLIT_MID, false);
                 }
                 self.sync(cmd);
             }
@@ -367,7 +380,8 @@ impl Level<'_> {
             }
             Pass::Emit => {
                 // (its last workgroup ends the level)
-                self.indirect(cmd, &k.emit_scatter, set, push, BuildState::DISP_END, true)
+                let kern = if self.ranked.get() { &k.emit_scatter_ranked } else { &k.emit_scatter };
+                self.indirect(cmd, kern, set, push, BuildState::DISP_END, true)
             }
         }
         self.light.set(false);
@@ -379,8 +393,8 @@ impl Level<'_> {
 /// `from` (BUILD_OVF_LEVELS with nodes left: build_level_end.glsl) from the state and buffers it
 /// left. `ts` gets `timestamp_count(levels, ..)` timestamps (a continuation's phase timestamps
 /// of the levels before `from` are not written: record it without them). Returns the workgroup
-/// sizes it recorded with (group split, mid split, subtree pass (0: none), tiny split) and the
-/// names of the group and mid split kernels.
+/// sizes it recorded with (group split, mid split, subtree pass (0: none), tiny split), the
+/// names of the group and mid split kernels and how many ranked levels it recorded.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn record(
     ctx: &Context,
@@ -393,15 +407,34 @@ pub(crate) fn record(
     levels: u32,
     from: u32,
     ts: &Timestamps,
-) -> Result<([u32; 4], [&'static str; 2])> {
+) -> Result<([u32; 4], [&'static str; 2], u32)> {
     let n = input.tri_count;
     let chosen = k.choose(ctx, plan)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
     let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n), levels);
     let direct = plan.direct_levels(cap, n);
-    let push = BuildPush { flags: push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 }, ..push };
+    // ranked levels: where no level can have more nodes than emit/scatter's own node scan holds
+    // (the level's end stops a build at a level past the capacity, or past the bounds of directly
+    // dispatched levels), the levels without a bin pass
+    let most_nodes = if direct { cap.level_nodes.min(push.dir_nodes) } else { cap.level_nodes };
+    let ranks = chosen.ranked.is_some() && most_nodes <= BUILD_RANKED_NODES_MAX;
+    let flags =
+        push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 } | if ranks { BUILD_FLAG_SPLIT_RANKS } else { 0 };
+    let push = BuildPush { flags, ..push };
     let (cells, state) = (Default::default, &b.state);
-    let level = Level { ctx, k, chosen: &chosen, plan, state, push, light: cells(), direct: cells(), last: cells() };
+    let level = Level {
+        ctx,
+        k,
+        chosen: &chosen,
+        plan,
+        state,
+        push,
+        light: cells(),
+        direct: cells(),
+        last: cells(),
+        ranked: cells(),
+    };
+    let mut ranked_levels = 0;
     let s0 = b.set(input.verts, input.indices, 0);
     if from == 0 {
         ctx.cmd_update(cmd, &b.state, bytemuck::bytes_of(&initial_state()));
@@ -448,10 +481,22 @@ pub(crate) fn record(
         }
     };
     mark(1);
-    level.direct.set(direct);
+    // (with `Tuning::indirect_margin` the levels past those the last tree used, `Capacities::used`,
+    // indirect: an empty one launches no workgroup; the last direct level's end then writes
+    // arguments that the next level reads, so its barrier is compute -> indirect, as the last
+    // level's is)
+    let direct_until = match (direct, plan.tuning.indirect_margin && cap.used[0] > 0) {
+        (false, _) => 0,
+        (true, true) => cap.used[0],
+        (true, false) => levels,
+    };
     for l in from..levels {
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
-        level.last.set(l + 1 == levels);
+        level.direct.set(l < direct_until);
+        level.last.set(l + 1 == levels || l + 1 == direct_until);
+        // (build_common.glsl's ranked_level: the same rule)
+        level.ranked.set(ranks && l >= push.bin_levels);
+        ranked_levels += u32::from(level.ranked.get());
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
             // past the last level the previous tree had large nodes on, no bin pass (its dispatch
             // would be empty, its barrier not): the level's end flags a large node there
@@ -462,6 +507,7 @@ pub(crate) fn record(
         }
     }
     level.direct.set(false);
+    level.ranked.set(false);
     let [counted, placed] = subtree_marks(levels);
     if let Some((count, copy)) = chosen.subtree {
         // the subtree pass: count (and keep), place (a scan over the roots), copy
@@ -525,5 +571,5 @@ pub(crate) fn record(
     level.direct(cmd, &k.finish, &s0, &push, 1, true);
     level.light.set(false);
     ts.write(cmd, timestamp_count(levels, phases) - 1);
-    Ok((chosen.sizes(), [chosen.split.name, chosen.split_mid.name]))
+    Ok((chosen.sizes(), [chosen.split.name, chosen.split_mid.name], ranked_levels))
 }

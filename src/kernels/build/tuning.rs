@@ -144,6 +144,22 @@ pub struct Tuning {
     /// subtree_end, two to three dispatches and their barriers, go. The same sums, so the same
     /// tree.
     pub subtree_fold: bool,
+    /// Ranked levels (knobs `split-ranks` / `no-split-ranks`): where every level has at most
+    /// `BUILD_RANKED_NODES_MAX` nodes (the capacity, or the direct levels' bounds), the levels
+    /// without a bin pass run no classify pass: the split kernels rank each node's references
+    /// left and right as they decide it (build_common.glsl's `ranked_level`), and each
+    /// emit/scatter workgroup scans the level's nodes itself, so such a level is split, a
+    /// barrier, emit/scatter, in variants of their own (the ranks cost the group kernel 21
+    /// registers: the other levels keep the plain ones). With the bucketed sweep only
+    /// (`bucket_sweep`, no `mid_count`): the other sweeps have no ranked variants. The same sums,
+    /// so the same tree.
+    pub split_ranks: bool,
+    /// In a build whose levels are dispatched directly, the levels past those the last tree used
+    /// (`Capacities::used`: the margin, `level_margin`) from the arguments the level before wrote,
+    /// so that an empty one launches no workgroup (knobs `margin-indirect` / `margin-direct`):
+    /// one compute -> indirect barrier more (after the last used level) and each margin level's
+    /// own, against its dispatches' idle workgroups. The same passes, so the same tree.
+    pub indirect_margin: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -220,6 +236,11 @@ const H100: Tuning = Tuning {
     leaf_boxes: true,
     // (thirty-third session, H100: the small scenes 2-8% faster)
     subtree_fold: true,
+    // (thirty-sixth session, H100, one process: the teapot's rebuild 0.575-0.585 -> 0.502-0.514
+    // ms, suzanne -14%, the Cornell sphere -9%; the same trees)
+    split_ranks: true,
+    // (thirty-sixth session, H100: no change beyond the noise on the small scenes)
+    indirect_margin: true,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -358,6 +379,14 @@ impl Tuning {
             self.subtree_fold = true;
         } else if k == "no-fold" {
             self.subtree_fold = false;
+        } else if k == "split-ranks" {
+            self.split_ranks = true;
+        } else if k == "no-split-ranks" {
+            self.split_ranks = false;
+        } else if k == "margin-indirect" {
+            self.indirect_margin = true;
+        } else if k == "margin-direct" {
+            self.indirect_margin = false;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -376,5 +405,6 @@ impl Tuning {
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
          first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, bounds, \
-         no-bounds, leaf-boxes, no-leaf-boxes, fold, no-fold";
+         no-bounds, leaf-boxes, no-leaf-boxes, fold, no-fold, split-ranks, no-split-ranks, margin-indirect, \
+         margin-direct";
 }

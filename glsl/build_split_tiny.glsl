@@ -1,8 +1,8 @@
-#version 460
 #extension GL_EXT_control_flow_attributes : require
-// build_split_tiny.comp: decides every node not on the group list (see needs_group): subtree roots
-// (left to build_subtree), leaves, and nodes of at most pc.tiny_refs references, by the same exact
-// sweep as the workgroup kernel's small path (same candidates, same costs, ties to the first).
+// build_split_tiny.glsl (build_split_tiny, and with SPLIT_RANKS build_split_tiny_ranked): decides
+// every node not on the group list (see needs_group): subtree roots (left to build_subtree),
+// leaves, and nodes of at most pc.tiny_refs references, by the same exact sweep as the workgroup
+// kernel's small path (same candidates, same costs, ties to the first).
 // A workgroup takes 64 consecutive nodes, TINY_LANES = workgroup size / 64 lanes each (the size is
 // specialization constant 0, Tuning::tiny_wg: 64, 256 or 512): lane l sweeps the candidates of
 // references l, l + TINY_LANES, ... in candidate order, counting each over all the node's
@@ -102,5 +102,23 @@ void main() {
         best_c = s_cand[t];
         best_x = s_pos[t];
     }
-    if (sweep && lane == 0u) decide_split(j, nd, try_split, false, best, best_c, best_x);
+    if (sweep && lane == 0u) {
+        uint axis = decide_split(j, nd, try_split, false, best, best_c, best_x);
+#ifdef SPLIT_RANKS
+        if (axis < 3u && ranked_level(nd.depth)) {
+            // (a ranked level, build_common.glsl: the node's references' ranks left and right, and
+            // its totals, by its first lane; at most tiny_refs of them)
+            uint n = nd.ref_count;
+            uvec2 run = uvec2(0u);
+            [[unroll]] for (uint q = 0u; q < BUILD_TINY_MAX; ++q) {
+                if (q >= n) break;
+                uint tri = cur_tri[nd.first_ref + q];
+                bvec2 side = classify(tri_bounds[2u * tri][axis], tri_bounds[2u * tri + 1u][axis], best_x);
+                scan_refs[nd.first_ref + q] = run;
+                run += uvec2(side.x ? 1u : 0u, side.y ? 1u : 0u);
+            }
+            scan_nodes[j] = uvec4(run, 0u, 0u);
+        }
+#endif
+    }
 }

@@ -355,15 +355,16 @@ uint decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, 
     return axis;
 }
 
-// Ranked levels (BUILD_FLAG_SPLIT_RANKS, `Tuning::split_ranks`): from the first level without a
-// bin pass on (pc.bin_levels: none of its nodes is binned by the bin pass, so each is decided by
-// one workgroup or lanes that hold all of its references), the split kernels also rank their
+// Ranked levels (BUILD_FLAG_SPLIT_RANKS, `Tuning::split_ranks`): from level pc.rank_from on (the
+// first level the last tree had no node binned by the bin pass on, or the first without a bin
+// pass: a node is decided by one workgroup or lanes, which rank all of its references, a node the
+// bin pass binned too), the split kernels also rank their
 // nodes' references: scan_refs[i] = reference i's rank among its node's references going left and
 // right (its exclusive prefix within the node, where the reference scan's is over the level), and
 // scan_nodes[j].xy = the node's totals, for a node they split. The level then runs no reference
 // scan and no node scan of its own: build_emit_scatter's workgroups scan the level's nodes
 // (at most BUILD_RANKED_NODES_MAX: the host's rule) themselves. The same counts by the same
 // `classify`, in the same order, so the same tree.
-bool ranked_level(uint depth) { return (pc.flags & BUILD_FLAG_SPLIT_RANKS) != 0u && depth >= pc.bin_levels; }
+bool ranked_level(uint depth) { return (pc.flags & BUILD_FLAG_SPLIT_RANKS) != 0u && depth >= pc.rank_from; }
 
 #endif

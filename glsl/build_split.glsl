@@ -28,6 +28,7 @@
 // the workgroup size is specialization constant 0 (GpuBuildParams::split_wg: 128, 256 or 512;
 // mid_wg: 64, 128 or 256)
 #extension GL_KHR_shader_subgroup_shuffle : require
+#extension GL_EXT_control_flow_attributes : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #define SPLIT_WG gl_WorkGroupSize.x
 #if defined(SPLIT_COUNT) && !defined(SPLIT_MID)
@@ -227,6 +228,7 @@ void sort_keys(uint lp) {
 }
 
 #ifdef SPLIT_RANKS
+#define RANK_PRE 8u
 // Ranked levels (build_common.glsl's ranked_level; the `_ranked` variants, which the host records
 // for those levels alone: the rank pass took the group kernel from 47 registers to 68, one
 // workgroup of 512 an SM instead of two, the dragon's split phase 30% slower on the H100):
@@ -246,11 +248,24 @@ void rank_refs(uint j, BuildNode nd) {
     float split = uintBitsToFloat(s_dec.y);
     if (axis >= 3u) return;   // (a leaf: uniform)
     uint t = gl_LocalInvocationID.x;
+    // the first RANK_PRE chunks' sides, 2 bits a chunk, from loads issued together (unrolled,
+    // unconditional: a clamped index), so that the chunks' scans wait on one chain of loads
+    // instead of one each; later chunks (a large node's) load as they go
+    uint bits = 0u;
+    [[unroll]] for (uint c = 0u; c < RANK_PRE; ++c) {
+        uint k = c * SPLIT_WG + t;
+        uint tri = cur_tri[first + min(k, n - 1u)];
+        bvec2 side = classify(tri_min(tri)[axis], tri_max(tri)[axis], split);
+        uint two = (side.x ? 1u : 0u) | (side.y ? 2u : 0u);
+        bits |= k < n ? two << (2u * c) : 0u;
+    }
     uvec2 run = uvec2(0u);
-    for (uint b = 0u; b < n; b += SPLIT_WG) {
+    for (uint b = 0u, c = 0u; b < n; b += SPLIT_WG, ++c) {
         uint k = b + t;
         uvec2 f = uvec2(0u);
-        if (k < n) {
+        if (c < RANK_PRE) {
+            f = uvec2((bits >> (2u * c)) & 1u, (bits >> (2u * c + 1u)) & 1u);
+        } else if (k < n) {
             uint tri = cur_tri[first + k];
             bvec2 side = classify(tri_min(tri)[axis], tri_max(tri)[axis], split);
             f = uvec2(side.x ? 1u : 0u, side.y ? 1u : 0u);

@@ -647,6 +647,13 @@ fn ranked_levels_build_the_tree_the_reference_scan_builds() {
         assert!(ginfo.ranked_levels > 0, "{what}: no ranked level");
         assert_eq!(ginfo.retries, 0, "{what}: re-ran");
         assert!(same(&got), "{what}: the tree differs");
+        // ranked from the root on (as for a tree fitted to one without large nodes): the ranked
+        // split kernels also rank the nodes the bin pass binned (the teapot's top levels)
+        let from_root = Capacities { used: [c.used[0], 0], ..c };
+        let (got, rinfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, from_root).unwrap();
+        assert_eq!(rinfo.ranked_levels, c.levels, "{what}: not ranked from the root");
+        assert_eq!(rinfo.retries, 0, "{what}, from the root: re-ran");
+        assert!(same(&got), "{what}, from the root: the tree differs");
         // the bounds a node short of the widest level: one re-run (without bounds, not ranked)
         let short =
             Capacities { bounds: Some(kdtree_vk::kernels::build::LevelBounds { nodes: widest - 1, ..bounds }), ..c };

@@ -104,6 +104,9 @@ pub(crate) fn push_constants(
         dir_refs,
         dir_nodes,
         dir_lists,
+        // (`record` sets it where it ranks levels)
+        rank_from: u32::MAX,
+        pad: [0; 3],
     }
 }
 
@@ -420,7 +423,11 @@ pub(crate) fn record(
     let ranks = chosen.ranked.is_some() && most_nodes <= BUILD_RANKED_NODES_MAX;
     let flags =
         push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 } | if ranks { BUILD_FLAG_SPLIT_RANKS } else { 0 };
-    let push = BuildPush { flags, ..push };
+    // from the first level the last tree had no node on that the bin pass binned (its margin of
+    // bin passes ranked too: the ranked split kernels rank such a node's references as well, one
+    // workgroup's loop), or for capacities fitted to no tree the first without a bin pass
+    let rank_from = if cap.used[0] > 0 { cap.used[1].min(push.bin_levels) } else { push.bin_levels };
+    let push = BuildPush { flags, rank_from, ..push };
     let (cells, state) = (Default::default, &b.state);
     let level = Level {
         ctx,
@@ -495,7 +502,7 @@ pub(crate) fn record(
         level.direct.set(l < direct_until);
         level.last.set(l + 1 == levels || l + 1 == direct_until);
         // (build_common.glsl's ranked_level: the same rule)
-        level.ranked.set(ranks && l >= push.bin_levels);
+        level.ranked.set(ranks && l >= rank_from);
         ranked_levels += u32::from(level.ranked.get());
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {
             // past the last level the previous tree had large nodes on, no bin pass (its dispatch

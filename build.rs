@@ -107,6 +107,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         "levels from bin_levels on: the split kernels rank their nodes' references, emit/scatter scans the nodes",
     ),
     (
+        "BUILD_FLAG_PREP_SCAN",
+        65536,
+        "the valid triangles' scan with the preparation fused in (scan2_p1_prep): prefixes within blocks",
+    ),
+    (
         "BUILD_RANKED_NODES_MAX",
         512,
         "most nodes a level with BUILD_FLAG_SPLIT_RANKS may have: each emit/scatter workgroup scans them all",
@@ -215,6 +220,21 @@ const VARIANTS: &[Variant] = &[
     Variant("scan2_p3_short", &["scan.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "3"), SHORT]),
     Variant("scan4_p3_short", &["scan.glsl"], &[SCAN4, NODES, ("SCAN_PASS", "3"), SHORT]),
     Variant("scan2_p1_classify", &["scan.glsl", "produce_classify.glsl"], &[SCAN2, REFS, ("SCAN_PASS", "1"), PRODUCE]),
+    // the valid triangles' scan with the preparation fused in, prefixes within blocks
+    // (`Tuning::prep_scan`: one dispatch for build_prep and the scan's passes)
+    Variant(
+        "scan2_p1_prep",
+        &["scan.glsl", "produce_prep.glsl"],
+        &[
+            SCAN2,
+            REFS,
+            ("SCAN_PASS", "1"),
+            PRODUCE,
+            ("SCAN_PRODUCE_INIT", ""),
+            ("SCAN_PRODUCE_FINISH", ""),
+            ("SCAN_IN_BLOCK", ""),
+        ],
+    ),
     // the same storing prefixes within blocks (`Tuning::one_pass_refs`: no pass 3)
     Variant(
         "scan2_p1_classify_in_block",

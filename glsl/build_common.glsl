@@ -115,6 +115,14 @@ uvec2 ref_prefix(uint i) {
     return p;
 }
 
+// Element i's exclusive prefix in the valid triangles' scan (i up to pc.tri_count): with
+// BUILD_FLAG_PREP_SCAN the fused scan stored prefixes within blocks (produce_prep.glsl)
+uint valid_prefix(uint i) {
+    uint p = scan_refs[i].x;
+    if ((pc.flags & BUILD_FLAG_PREP_SCAN) != 0u) p += block_sums[i / SCAN_BLOCK].x;
+    return p;
+}
+
 // Where the next level's references of the children of the node whose references start at `first`
 // begin: the left + right prefix there (see produce_counts.glsl). `first` = the level's reference
 // count gives the next level's.

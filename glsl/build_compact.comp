@@ -6,8 +6,8 @@ layout(local_size_x = 256) in;
 void main() {
     uint i = thread_id();
     if (i >= pc.tri_count) return;
-    uint p = scan_refs[i].x;
-    if (scan_refs[i + 1u].x != p && p < pc.cap_refs) {
+    uint p = valid_prefix(i);
+    if (valid_prefix(i + 1u) != p && p < pc.cap_refs) {
         cur_tri[p] = i;
         cur_node[p] = 0u;
     }

@@ -11,7 +11,7 @@ void main() {
         level_dispatches();
         return;
     }
-    uint valid = scan_refs[pc.tri_count].x;
+    uint valid = valid_prefix(pc.tri_count);
     st.valid_tris = valid;
     st.depth = 0u;
     st.total_nodes = 1u;

@@ -2,55 +2,16 @@
 // build_prep.comp: per triangle - bounds, the zero-area test (the vertices exactly collinear, the
 // same rule as Mesh::is_degenerate: exact_collinear.glsl), index and finiteness checks, a valid flag
 // for compaction, and the root cell as a reduction over valid triangles (shared-memory atomics, then
-// one global atomic each).
+// one global atomic each): prep_triangle, build_prep.glsl. (With `Tuning::prep_scan` the valid
+// triangles' scan computes it instead: produce_prep.glsl.)
 layout(local_size_x = 256) in;
 #include "build_common.glsl"
-#include "exact_collinear.glsl"
-
-shared uint s_min[3];
-shared uint s_max[3];
+#include "build_prep.glsl"
 
 void main() {
+    prep_init();
     uint i = thread_id();
-    if (gl_LocalInvocationID.x < 3u) {
-        s_min[gl_LocalInvocationID.x] = 0xFFFFFFFFu;
-        s_max[gl_LocalInvocationID.x] = 0u;
-    }
+    if (i < pc.tri_count) scan_refs[i] = uvec2(prep_triangle(i) ? 1u : 0u, 0u);
     barrier();
-    if (i < pc.tri_count) {
-        uvec3 t = uvec3(indices[3u * i], indices[3u * i + 1u], indices[3u * i + 2u]);
-        bool valid = true;
-        if (any(greaterThanEqual(t, uvec3(pc.vertex_count)))) {
-            valid = false;
-            atomicOr(st.overflow, BUILD_OVF_BAD_INDEX);
-            t = uvec3(0u);
-        }
-        vec3 a = vec3(verts[3u * t.x], verts[3u * t.x + 1u], verts[3u * t.x + 2u]);
-        vec3 b = vec3(verts[3u * t.y], verts[3u * t.y + 1u], verts[3u * t.y + 2u]);
-        vec3 c = vec3(verts[3u * t.z], verts[3u * t.z + 1u], verts[3u * t.z + 2u]);
-        vec3 lo = min(a, min(b, c)), hi = max(a, max(b, c));
-        // finite iff |x| <= FLT_MAX (false for inf and NaN without relying on isnan)
-        bool finite = all(lessThanEqual(abs(lo), vec3(3.4028235e38)))
-            && all(lessThanEqual(abs(hi), vec3(3.4028235e38)));
-        if (!finite) {
-            valid = false;
-            atomicOr(st.overflow, BUILD_OVF_BAD_VERTEX);
-        }
-        if (valid) valid = !kd_collinear(a, b, c);
-        tri_bounds[2u * i] = vec4(lo, 0.0);
-        tri_bounds[2u * i + 1u] = vec4(hi, 0.0);
-        scan_refs[i] = uvec2(valid ? 1u : 0u, 0u);
-        if (valid) {
-            for (uint k = 0u; k < 3u; ++k) {
-                atomicMin(s_min[k], f2o(lo[k]));
-                atomicMax(s_max[k], f2o(hi[k]));
-            }
-        }
-    }
-    barrier();
-    if (gl_LocalInvocationID.x < 3u) {
-        uint k = gl_LocalInvocationID.x;
-        if (s_min[k] != 0xFFFFFFFFu) atomicMin(st.root_min[k], s_min[k]);
-        if (s_max[k] != 0u) atomicMax(st.root_max[k], s_max[k]);
-    }
+    prep_finish();
 }

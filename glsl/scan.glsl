@@ -80,6 +80,10 @@ void main() {
         s_in[k * 256u + t] = i < n ? produce(i).xy : uvec2(0u);
     }
     barrier();
+#ifdef SCAN_PRODUCE_FINISH
+    // (what produce() left in shared memory, after the barrier)
+    produce_finish();
+#endif
     uvec2 v[SCAN_PER_THREAD];
     uvec2 sum = uvec2(0u);
     for (uint k = 0u; k < SCAN_PER_THREAD; ++k) { v[k] = s_in[t * SCAN_PER_THREAD + k]; sum += v[k]; }

@@ -23,6 +23,9 @@ uvec4 produce(uint i);
 #ifdef SCAN_PRODUCE_INIT
 void produce_init();
 #endif
+#ifdef SCAN_PRODUCE_FINISH
+void produce_finish();
+#endif
 
 uvec4 load4(uint i, uint n) {
     if (i >= n) return uvec4(0u);

@@ -138,6 +138,33 @@ fn degenerate_triangles_are_dropped_and_never_hit() {
     assert_eq!(rep.mismatches, 0);
 }
 
+#[test]
+fn the_fused_preparation_builds_the_tree_the_prep_passes_build() {
+    // Tuning::prep_scan: the preparation fused into the valid triangles' scan (prefixes within
+    // blocks of 1024, the block sums scanned by its last workgroup) against build_prep and the
+    // scan's passes: the same valid triangles in the same order, so the same tree node for node,
+    // with degenerate triangles spread over several blocks (dropped) and at a block's end
+    let Some(g) = gpu() else { return };
+    use kdtree_vk::kernels::build::build_mesh;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(36);
+    for mut m in [scene("teapot.obj.gz"), shapes::random_soup(&mut rng, 3071)] {
+        let b = m.positions.len() as u32;
+        m.positions.extend([[-4.0, 1.5, 0.0], [0.0, 1.5, 0.0], [4.0, 1.5, 0.0]]);
+        for k in 0..5 {
+            m.indices.insert(k * 700, [0, 0, 1]);
+        }
+        m.indices.push([b, b + 1, b + 2]);
+        let valid = (0..m.triangle_count()).filter(|&i| !m.is_degenerate(i)).count() as u32;
+        assert!(valid + 6 <= m.triangle_count() as u32, "{}: the degenerate triangles", m.name);
+        let (want, winfo) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.prep_scan = false)).unwrap();
+        let (got, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &plan(&g.ctx, |t| t.prep_scan = true)).unwrap();
+        assert_eq!(winfo.valid_tris, valid, "{}: the prep passes' valid triangles", m.name);
+        assert_eq!(info.valid_tris, winfo.valid_tris, "{}: the fused preparation's valid triangles", m.name);
+        assert!(got.nodes == want.nodes && got.refs == want.refs, "{}: the tree differs", m.name);
+        assert_eq!(got.bounds, want.bounds, "{}: the root cell differs", m.name);
+    }
+}
+
 /// The tree as a depth-first list: interior nodes as (axis, split bits), leaves as their references
 /// in order; two trees that differ only in how their nodes are numbered give the same list.
 fn canonical(t: &kdtree_vk::kdtree::KdTree) -> Vec<(u32, u32, Vec<u32>)> {

@@ -306,6 +306,7 @@ impl Plan {
     pub(crate) fn flags(&self) -> u32 {
         let mut f = 0;
         f |= if self.one_pass_refs() { BUILD_FLAG_REFS_ONE_PASS } else { 0 };
+        f |= if self.tuning.prep_scan { BUILD_FLAG_PREP_SCAN } else { 0 };
         f |= if self.no_empty_cut { BUILD_FLAG_NO_EMPTY_CUT } else { 0 };
         f |= if self.no_termination { BUILD_FLAG_NO_TERMINATION } else { 0 };
         f |= if self.no_zero_skip { BUILD_FLAG_NO_ZERO_SKIP } else { 0 };

@@ -84,6 +84,7 @@ pub const TABLE: &[KernelSpec] = &[
         sized: false,
     },
     fixed!("build_prep", 256),
+    fixed!("scan2_p1_prep", 256),
     fixed!("build_compact", 256),
     fixed!("build_level_init", 1),
     fixed!("build_bin_b16", 256),
@@ -215,6 +216,8 @@ struct Binned {
 pub struct BuildKernels {
     pub(crate) gather: Kernel,
     pub(crate) prep: Kernel,
+    /// the preparation fused into the valid triangles' scan (`Tuning::prep_scan`)
+    pub(crate) prep_scan: Kernel,
     pub(crate) compact: Kernel,
     pub(crate) level_init: Kernel,
     /// per bin count (the presets'; with `test-hooks` also the CPU twin's 32)
@@ -340,6 +343,7 @@ impl BuildKernels {
         Ok(BuildKernels {
             gather: k("build_gather")?,
             prep: k("build_prep")?,
+            prep_scan: k("scan2_p1_prep")?,
             compact: k("build_compact")?,
             level_init: k("build_level_init")?,
             binned: all_binned,

@@ -467,10 +467,17 @@ pub(crate) fn record(
         let t = n as u64;
         let p_tri = level.scan_push(BuildPush { n_source: 2, ..push }, n);
         level.light.set(light);
-        level.direct(cmd, &k.prep, &s0, &push, t, true);
         let tri_scan_threads = t.div_ceil(BUILD_SCAN_BLOCK as u64) * 256;
-        level.direct(cmd, &k.scan2[0], &s0, &p_tri, tri_scan_threads, true);
-        level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(tri_scan_threads));
+        if plan.tuning.prep_scan {
+            // (prefixes within blocks, the block sums scanned by the last workgroup: compact and
+            // level_init add a block's offset, BUILD_FLAG_PREP_SCAN)
+            let p = BuildPush { flags: p_tri.flags | BUILD_FLAG_SCAN_FUSED, ..p_tri };
+            level.direct(cmd, &k.prep_scan, &s0, &p, tri_scan_threads, true);
+        } else {
+            level.direct(cmd, &k.prep, &s0, &push, t, true);
+            level.direct(cmd, &k.scan2[0], &s0, &p_tri, tri_scan_threads, true);
+            level.scan_rest(cmd, (&k.scan2, &k.scan2_short), &s0, &p_tri, n, Groups::Threads(tri_scan_threads));
+        }
         level.light.set(false);
         // compact and level_init both read the scan and write disjoint buffers (level_init reads no
         // reference): one barrier after both

@@ -160,6 +160,11 @@ pub struct Tuning {
     /// one compute -> indirect barrier more (after the last used level) and each margin level's
     /// own, against its dispatches' idle workgroups. The same passes, so the same tree.
     pub indirect_margin: bool,
+    /// The preparation (bounds, the zero-area test, the root cell) fused into the valid
+    /// triangles' scan, which stores prefixes within blocks and scans the block sums in its last
+    /// workgroup (knobs `prep-scan` / `prep-passes`): one dispatch before compaction where
+    /// build_prep, the scan's pass 1 and its pass 3 took three. The same sums, so the same tree.
+    pub prep_scan: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -241,6 +246,9 @@ const H100: Tuning = Tuning {
     split_ranks: true,
     // (thirty-sixth session, H100: no change beyond the noise on the small scenes)
     indirect_margin: true,
+    // (thirty-sixth session, H100, one process: the teapot -0.6 to -1.4%, suzanne -1%, the
+    // dragon unchanged; the same trees)
+    prep_scan: true,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -387,6 +395,10 @@ impl Tuning {
             self.indirect_margin = true;
         } else if k == "margin-direct" {
             self.indirect_margin = false;
+        } else if k == "prep-scan" {
+            self.prep_scan = true;
+        } else if k == "prep-passes" {
+            self.prep_scan = false;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -406,5 +418,5 @@ impl Tuning {
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
          first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, bounds, \
          no-bounds, leaf-boxes, no-leaf-boxes, fold, no-fold, split-ranks, no-split-ranks, margin-indirect, \
-         margin-direct";
+         margin-direct, prep-scan, prep-passes";
 }

@@ -18,16 +18,21 @@
 //!    the level (build_level_end.glsl: counters, capacity checks, the next level's indirect
 //!    arguments), so that takes no dispatch and barrier of its own. Barrier.
 //!
-//! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles, compact and
-//! level_init (one barrier after both); in a submission that continues a paused build (a level's
-//! end found its children on a level not recorded, or large nodes on one recorded without its bin
-//! pass), level_init's resume instead (the paused level's dispatches). After them, with the
-//! subtree pass: subtree count (beside it, with `Tuning::subtree_big`, the big roots' count), a
-//! scan of the roots, subtree_end, the kept subtrees' copy (build_subtree_kept) beside the write
-//! pass of those not kept (and the big roots' write pass; no workgroups where every subtree was
-//! kept); with `Tuning::treelets` the treelet order (build_treelet.glsl: init, a scan of the
-//! clusters, write, copy); then finish (the header). With `Tuning::phase_timestamps` a timestamp
-//! follows each level pass.
+//! A ranked level (`Tuning::split_ranks`: where no level can hold more than
+//! `BUILD_RANKED_NODES_MAX` nodes, from `BuildPush::rank_from` on) records no `Classify` or
+//! `Scan`: its split kernels' `_ranked` variants rank each node's references as they decide it,
+//! and `build_emit_scatter_ranked` scans the level's nodes in every workgroup.
+//!
+//! Before the levels: prep (bounds, zero-area test), a scan of the valid triangles (with
+//! `Tuning::prep_scan` one dispatch for both), compact and level_init (one barrier after both); in
+//! a submission that continues a paused build (a level's end found its children on a level not
+//! recorded, or large nodes on one recorded without its bin pass), level_init's resume instead (the
+//! paused level's dispatches). After them, with the subtree pass: subtree count (beside it, with
+//! `Tuning::subtree_big`, the big roots' count), a scan of the roots, subtree_end, the kept
+//! subtrees' copy (build_subtree_kept) beside the write pass of those not kept (and the big roots'
+//! write pass; no workgroups where every subtree was kept); with `Tuning::treelets` the treelet
+//! order (build_treelet.glsl: init, a scan of the clusters, write, copy); then finish (the header).
+//! With `Tuning::phase_timestamps` a timestamp follows each level pass.
 //!
 //! The level test harness (test-hooks, `harness.rs`) records the same passes through `Level`, one
 //! submission per pass, reading back what each wrote.
@@ -418,7 +423,7 @@ pub(crate) fn record(
     let direct = plan.direct_levels(cap, n);
     // ranked levels: where no level can have more nodes than emit/scatter's own node scan holds
     // (the level's end stops a build at a level past the capacity, or past the bounds of directly
-    // dispatched levels), the levels without a bin pass
+    // dispatched levels), those from `rank_from` (below) on
     let most_nodes = if direct { cap.level_nodes.min(push.dir_nodes) } else { cap.level_nodes };
     let ranks = chosen.ranked.is_some() && most_nodes <= BUILD_RANKED_NODES_MAX;
     let flags =

@@ -230,17 +230,16 @@ void sort_keys(uint lp) {
 #ifdef SPLIT_RANKS
 #define RANK_PRE 8u
 // Ranked levels (build_common.glsl's ranked_level; the `_ranked` variants, which the host records
-// for those levels alone: the rank pass took the group kernel from 47 registers to 68, one
-// workgroup of 512 an SM instead of two, the dragon's split phase 30% slower on the H100):
-// thread 0's decision, for the rank pass
+// for those levels alone: the rank pass's registers would cost every other level's split kernels
+// their occupancy, BENCHMARKS.md, thirty-sixth session): thread 0's decision, for the rank pass
 shared uvec2 s_dec;
 
 // On a ranked level, the ranks of node j's references among those going left and right
 // (classify, in reference order) into scan_refs, its totals into scan_nodes[j]: a workgroup scan
 // a chunk of SPLIT_WG references, each subgroup's sums through s_mem (free once thread 0 has
 // decided). In uniform control flow, after thread 0 wrote s_dec.
-// (The node's record as the sweep had it: reading its range again cost a load's latency a
-// ranked level, the teapot's rebuild +3-4% on the H100.)
+// (The node's record as the sweep had it: reading its range again costs a load's latency on
+// every ranked level's critical path.)
 void rank_refs(uint j, BuildNode nd) {
     uint first = nd.first_ref, n = nd.ref_count;
     barrier();

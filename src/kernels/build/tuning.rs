@@ -149,8 +149,8 @@ pub struct Tuning {
     /// without a bin pass run no classify pass: the split kernels rank each node's references
     /// left and right as they decide it (build_common.glsl's `ranked_level`), and each
     /// emit/scatter workgroup scans the level's nodes itself, so such a level is split, a
-    /// barrier, emit/scatter, in variants of their own (the ranks cost the group kernel 21
-    /// registers: the other levels keep the plain ones). With the bucketed sweep only
+    /// barrier, emit/scatter, in variants of their own (the rank pass's registers would cost the
+    /// other levels' split kernels their occupancy: they keep the plain ones). With the bucketed sweep only
     /// (`bucket_sweep`, no `mid_count`): the other sweeps have no ranked variants. The same sums,
     /// so the same tree.
     pub split_ranks: bool,

@@ -102,11 +102,6 @@ const SHARED: &[(&str, u32, &str)] = &[
         "the level passes are dispatched directly (Tuning::direct_levels_max): kernels leave idle workgroups at once",
     ),
     (
-        "BUILD_FLAG_SPLIT_RANKS",
-        32768,
-        "levels from bin_levels on: the split kernels rank their nodes' references, emit/scatter scans the nodes",
-    ),
-    (
         "BUILD_FLAG_PREP_SCAN",
         65536,
         "the valid triangles' scan with the preparation fused in (scan2_p1_prep): prefixes within blocks",
@@ -114,7 +109,7 @@ const SHARED: &[(&str, u32, &str)] = &[
     (
         "BUILD_RANKED_NODES_MAX",
         512,
-        "most nodes a level with BUILD_FLAG_SPLIT_RANKS may have: each emit/scatter workgroup scans them all",
+        "most nodes a ranked level (Tuning::split_ranks) may have: each emit/scatter workgroup scans them all",
     ),
     (
         "BUILD_SUBTREE_FOLD_MAX",
@@ -189,7 +184,7 @@ const VARIANTS: &[Variant] = &[
     Variant("build_split_b64_bucket", &["build_split.glsl"], &[("BUILD_BINS", "64"), BUCKET]),
     Variant("build_split_b128_bucket", &["build_split.glsl"], &[("BUILD_BINS", "128"), BUCKET]),
     Variant("build_split_mid_bucket", &["build_split.glsl"], &[("SPLIT_MID", ""), BUCKET]),
-    // the split kernels of ranked levels (BUILD_FLAG_SPLIT_RANKS): the bucketed sweep's, and the
+    // the split kernels of ranked levels (Tuning::split_ranks): the bucketed sweep's, and the
     // tiny kernel, also ranking their nodes' references
     Variant("build_split_b16_bucket_ranked", &["build_split.glsl"], &[("BUILD_BINS", "16"), BUCKET, RANKS]),
     Variant("build_split_b64_bucket_ranked", &["build_split.glsl"], &[("BUILD_BINS", "64"), BUCKET, RANKS]),
@@ -197,7 +192,7 @@ const VARIANTS: &[Variant] = &[
     Variant("build_split_mid_bucket_ranked", &["build_split.glsl"], &[("SPLIT_MID", ""), BUCKET, RANKS]),
     Variant("build_split_tiny", &["build_split_tiny.glsl"], &[]),
     Variant("build_split_tiny_ranked", &["build_split_tiny.glsl"], &[RANKS]),
-    // a level's end: emit and scatter; for ranked levels (BUILD_FLAG_SPLIT_RANKS) with its own
+    // a level's end: emit and scatter; for ranked levels (Tuning::split_ranks) with its own
     // scan of the level's nodes
     Variant("build_emit_scatter", &["build_emit_scatter.glsl"], &[]),
     Variant("build_emit_scatter_ranked", &["build_emit_scatter.glsl"], &[("EMIT_RANKED", "")]),

@@ -363,16 +363,15 @@ uint decide_split(uint j, BuildNode nd, bool try_split, bool large, float best, 
     return axis;
 }
 
-// Ranked levels (BUILD_FLAG_SPLIT_RANKS, `Tuning::split_ranks`): from level pc.rank_from on (the
-// first level the last tree had no node binned by the bin pass on, or the first without a bin
-// pass: a node is decided by one workgroup or lanes, which rank all of its references, a node the
-// bin pass binned too), the split kernels also rank their
-// nodes' references: scan_refs[i] = reference i's rank among its node's references going left and
-// right (its exclusive prefix within the node, where the reference scan's is over the level), and
-// scan_nodes[j].xy = the node's totals, for a node they split. The level then runs no reference
-// scan and no node scan of its own: build_emit_scatter's workgroups scan the level's nodes
-// (at most BUILD_RANKED_NODES_MAX: the host's rule) themselves. The same counts by the same
-// `classify`, in the same order, so the same tree.
-bool ranked_level(uint depth) { return (pc.flags & BUILD_FLAG_SPLIT_RANKS) != 0u && depth >= pc.rank_from; }
+// Ranked levels (`Tuning::split_ranks`; the host records them: record.rs): where no level can hold
+// more than BUILD_RANKED_NODES_MAX nodes, from the first level the last tree had no node binned
+// by the bin pass on (a node is decided by one workgroup or lanes, which rank all of its
+// references, a node the bin pass binned too), the `_ranked` split kernels also rank their
+// nodes' references: scan_refs[i] = reference i's rank among its node's references going left
+// and right (its exclusive prefix within the node, where the reference scan's is over the
+// level), and scan_nodes[j].xy = the node's totals, for a node they split. The level then runs
+// no reference scan and no node scan of its own: build_emit_scatter_ranked's workgroups scan the
+// level's nodes themselves. The same counts by the same `classify`, in the same order, so the
+// same tree.
 
 #endif

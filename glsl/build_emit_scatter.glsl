@@ -17,7 +17,7 @@
 // Scatter, per reference: copies it to the next level (left, right or both children, at its rank
 // among its node's references going that way) or into the output leaf references, at the
 // destinations the node and reference scans give (the same sums emit places the children by).
-// A ranked level (build_common.glsl's ranked_level; the EMIT_RANKED variant, which the host
+// A ranked level (build_common.glsl; the EMIT_RANKED variant, which the host
 // records for those alone) ran neither scan: each workgroup scans the level's nodes itself
 // (scan_level_nodes: the node scan's four sums and the children's references, from the decisions
 // and the split kernels' totals), and a reference's rank within its node is the split kernels'

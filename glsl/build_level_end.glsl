@@ -8,7 +8,7 @@
 // level_end, which would change nothing there (its counts stay 0, and so do its dispatches).
 // (Included after build_common.glsl.)
 
-// `ranked`: a ranked level (build_common.glsl's ranked_level), whose node scan's totals are
+// `ranked`: a ranked level (build_common.glsl), whose node scan's totals are
 // `rtot` and next level's references `rrefs` (build_emit_scatter's own scan; not read otherwise).
 void level_end(bool ranked, uvec4 rtot, uint rrefs) {
     // (every field of `st` read once, up front, into registers: `st` is coherent, so each access

@@ -229,7 +229,7 @@ void sort_keys(uint lp) {
 
 #ifdef SPLIT_RANKS
 #define RANK_PRE 8u
-// Ranked levels (build_common.glsl's ranked_level; the `_ranked` variants, which the host records
+// Ranked levels (build_common.glsl; the `_ranked` variants, which the host records
 // for those levels alone: the rank pass's registers would cost every other level's split kernels
 // their occupancy, BENCHMARKS.md, thirty-sixth session): thread 0's decision, for the rank pass
 shared uvec2 s_dec;
@@ -639,6 +639,6 @@ void main() {
 #endif
     }
 #ifdef SPLIT_RANKS
-    if (ranked_level(nd.depth)) rank_refs(j, nd);
+    rank_refs(j, nd);
 #endif
 }

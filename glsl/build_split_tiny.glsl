@@ -105,7 +105,7 @@ void main() {
     if (sweep && lane == 0u) {
         uint axis = decide_split(j, nd, try_split, false, best, best_c, best_x);
 #ifdef SPLIT_RANKS
-        if (axis < 3u && ranked_level(nd.depth)) {
+        if (axis < 3u) {
             // (a ranked level, build_common.glsl: the node's references' ranks left and right, and
             // its totals, by its first lane; at most tiny_refs of them)
             uint n = nd.ref_count;

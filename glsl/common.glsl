@@ -266,10 +266,6 @@ struct BuildPush {
     uint dir_refs;        // directly dispatched levels: the refs, nodes and group | mid << 16 list nodes
     uint dir_nodes;       // a level's dispatches cover (a wider next level flags BUILD_OVF_BOUNDS)
     uint dir_lists;
-    uint rank_from;       // BUILD_FLAG_SPLIT_RANKS: the first ranked level (build_common.glsl's ranked_level)
-    uint pad0;            // (a multiple of 16 bytes, as the structs after it in the layout probe expect)
-    uint pad1;
-    uint pad2;
 };
 
 #define KD_MAX_STEPS (1u << 22)

@@ -41,8 +41,7 @@ void main() {
                       1001u, 1002u, 1003u, 1004u);
     bnode = BuildNode(vec4(65, 66, 67, 68), vec4(69, 70, 71, 72), 73u, 74u, 75u, 76u, 77u, 78u, 79u, 80.0);
     bpush = BuildPush(85u, 86u, 87u, 88u, 89u, 90u, 91u, 92u, 93u, 94u, 95.0, 96.0, 97.0,
-                      98u, 99u, 100u, 101u, 102u, 103u, 104u, 105u, 1005u, 1006u, 1007u, 1008u, 1009u,
-                      1010u, 1011u);
+                      98u, 99u, 100u, 101u, 102u, 103u, 104u, 105u, 1005u, 1006u, 1007u);
     // BuildState: each 32-bit word gets the next number, in declaration order
     bstate.level_nodes = w(); bstate.level_refs = w(); bstate.total_nodes = w(); bstate.leaf_refs = w();
     bstate.large_counter = w(); bstate.overflow = w(); bstate.depth = w(); bstate.valid_tris = w();

@@ -591,12 +591,8 @@ pub struct BuildPush {
     pub dir_nodes: u32,
     /// See `dir_refs`: the group list's nodes (the low 16 bits) and the mid list's (the high 16).
     pub dir_lists: u32,
-    /// With BUILD_FLAG_SPLIT_RANKS: the first ranked level (`Tuning::split_ranks`).
-    pub rank_from: u32,
-    /// (to a multiple of 16 bytes)
-    pub pad: [u32; 3],
 }
 
 const _: () = assert!(std::mem::size_of::<BuildNode>() == 64);
-const _: () = assert!(std::mem::size_of::<BuildPush>() == 112);
+const _: () = assert!(std::mem::size_of::<BuildPush>() == 96);
 const _: () = assert!(BuildState::DISP_REFS.is_multiple_of(16) && std::mem::size_of::<BuildState>().is_multiple_of(16));

@@ -97,8 +97,6 @@ fn layout_probe() {
             dir_refs: 1005,
             dir_nodes: 1006,
             dir_lists: 1007,
-            rank_from: 1008,
-            pad: [1009, 1010, 1011],
         },
         bstate: {
             let words: Vec<u32> = (105..).take(std::mem::size_of::<BuildState>() / 4).collect();

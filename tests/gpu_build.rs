@@ -654,6 +654,8 @@ fn ranked_levels_build_the_tree_the_reference_scan_builds() {
         scene("CornellBox-Sphere.obj.gz"),
         shapes::random_soup(&mut rng, 3000),
     ];
+    // ranked levels without the subtree pass (the only builds whose tiny kernel splits, and ranks)
+    let mut tiny_ranked = 0;
     let tuned = |direct: u32, ranks: bool| {
         plan(&g.ctx, |t| (t.direct_levels_max, t.direct_bounds, t.split_ranks) = (direct, true, ranks))
     };
@@ -709,8 +711,11 @@ fn ranked_levels_build_the_tree_the_reference_scan_builds() {
         if linfo.retries == 0 {
             assert!(linfo.ranked_levels > 0, "{what}: no ranked level");
         }
+        tiny_ranked += linfo.ranked_levels;
         assert!(got.nodes == want.nodes && got.refs == want.refs, "{what}: the tree differs");
     }
+    // (a mesh whose levels outgrow the capacity re-runs unranked: at least one must not)
+    assert!(tiny_ranked > 0, "no mesh ranked a level without the subtree pass: the tiny kernel's ranks untested");
 }
 
 #[cfg(feature = "test-hooks")]

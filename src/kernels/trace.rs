@@ -75,6 +75,12 @@ pub fn leaf_tris_bytes(ctx: &crate::vk::Context, refs: u64) -> Option<u64> {
 /// if they fit one storage buffer of `ctx`'s device; None where they do not (the trace then tests
 /// no boxes).
 pub fn leaf_boxes_bytes(ctx: &crate::vk::Context, nodes: u64) -> Option<u64> {
+    node_cells_bytes(ctx, nodes)
+}
+
+/// Bytes of 32 bytes a node of a tree of `nodes` nodes (leaf boxes, wide node records), if they
+/// fit one storage buffer of `ctx`'s device.
+fn node_cells_bytes(ctx: &crate::vk::Context, nodes: u64) -> Option<u64> {
     let bytes = nodes.max(1) * 32;
     (bytes <= ctx.max_storage_buffer_range()).then_some(bytes)
 }
@@ -162,14 +168,17 @@ pub fn trace_kernel<'k>(
     if boxes && s.boxes.is_none() {
         return Err(crate::Error::Invalid(format!("trace variant {v:?} needs the leaf boxes (leaf_boxes)")));
     }
-    // (what ships over a scene with leaf boxes tests them: `record_trace`)
-    let shipped_boxes = matches!(v, TraceVariant::Shipped | TraceVariant::Culled) && s.boxes.is_some() && leaf;
+    let shipped_path = matches!(v, TraceVariant::Shipped | TraceVariant::Culled);
+    if shipped_path && !counted {
+        return Ok(shipped(k, s));
+    }
+    // (the counting kernel of what ships: `shipped`'s rule)
+    let shipped_boxes = shipped_path && shipped(k, s).1.boxes;
     let boxes = boxes || shipped_boxes;
     let name = match (v, leaf, counted) {
         (TraceVariant::Wide | TraceVariant::F64Wide, true, true) => "trace_wide_count",
         (TraceVariant::Boxes | TraceVariant::F64Boxes, true, true) => "trace_boxes_count",
         (TraceVariant::Shipped | TraceVariant::Culled, true, true) if shipped_boxes => "trace_boxes_count",
-        (TraceVariant::Shipped | TraceVariant::Culled, true, false) if shipped_boxes => "trace_leaf_boxes",
         (_, true, true) => "trace_leaf_count",
         (_, false, true) => "trace_count",
         // (every ablation but `Refs` is a variant of the leaf-triangle kernel)
@@ -199,6 +208,13 @@ pub fn trace_kernel<'k>(
 /// Records the trace pass with the shipped kernel for `s`: over its leaf triangles where it has
 /// them, testing its leaf boxes too where it has those.
 pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &Buffer, push: &TracePush) {
+    let (kernel, binds) = shipped(k, &s);
+    record_trace_with(kernel, binds, cmd, s, rays, hits, None, push);
+}
+
+/// The shipped kernel for `s` and what it binds: the one rule for `record_trace` and
+/// `trace_kernel`'s `Shipped` (and `Culled`, the same kernel over culled copies).
+fn shipped<'k>(k: &'k Kernels, s: &SceneRefs) -> (&'k Kernel, TraceBinds) {
     let leaf_tris = s.leaf_tris.is_some();
     let boxes = leaf_tris && s.boxes.is_some();
     let kernel = match (leaf_tris, boxes) {
@@ -206,7 +222,7 @@ pub fn record_trace(k: &Kernels, cmd: Cmd, s: SceneRefs, rays: &Buffer, hits: &B
         (true, false) => &k.trace_leaf,
         (false, _) => &k.trace,
     };
-    record_trace_with(kernel, TraceBinds { leaf_tris, wide: false, boxes }, cmd, s, rays, hits, None, push);
+    (kernel, TraceBinds { leaf_tris, wide: false, boxes })
 }
 
 /// Records the trace pass with the kernel `k` and the bindings `binds` from `trace_kernel`
@@ -276,12 +292,11 @@ pub fn record_composite(
 /// `Wide` trace variants: made from the finished tree `tree` of `node_count` nodes (one tree, not a
 /// mesh set's) in one submission.
 pub fn wide_nodes(ctx: &crate::vk::Context, k: &Kernels, tree: &Buffer, node_count: u32) -> crate::Result<Buffer> {
-    let bytes = (node_count.max(1) as u64) * 32;
-    if bytes > ctx.max_storage_buffer_range() {
+    let Some(bytes) = node_cells_bytes(ctx, node_count as u64) else {
         return Err(crate::Error::Invalid(format!(
-            "the wide node records ({bytes} bytes) exceed the device's storage buffer range"
+            "the wide node records of {node_count} nodes exceed the device's storage buffer range"
         )));
-    }
+    };
     let kernel = k.trace_named(ctx, "wide_nodes")?;
     node_pass(ctx, kernel, "wide node records", bytes, &[tree, tree, tree, tree], node_count)
 }

@@ -80,8 +80,11 @@ impl GpuTree {
     /// Bytes of what a trace reads of the finished tree: header and nodes, leaf references and
     /// (where written) the leaf-ordered triangles; the buffers themselves are sized for the build.
     pub fn bytes(&self) -> u64 {
-        let extra = |b: &Option<Buffer>| b.as_ref().map_or(0, |t| t.size);
-        self.node_bytes() + self.ref_count as u64 * 4 + extra(&self.leaf_tris) + extra(&self.leaf_boxes)
+        self.node_bytes() + self.ref_count as u64 * 4 + self.after_build_bytes()
+    }
+    /// Bytes of what the build's last submission adds: the leaf triangles and boxes.
+    fn after_build_bytes(&self) -> u64 {
+        [&self.leaf_tris, &self.leaf_boxes].iter().map(|b| b.as_ref().map_or(0, |t| t.size)).sum()
     }
 }
 
@@ -242,8 +245,6 @@ pub fn build_with_capacities(
         let boxes = plan.tuning.leaf_boxes.then_some(st.total_nodes);
         let (leaf_tris, leaf_boxes) =
             leaf_triangles(ctx, k, input, (&b.tree, &b.leaf_refs), st.leaf_refs, boxes, &mut times)?;
-        let extra = |b: &Option<Buffer>| b.as_ref().map_or(0, |t| t.size);
-        let peak_bytes = b.bytes + extra(&leaf_tris) + extra(&leaf_boxes);
         let level_stats = st
             .level_stats
             .iter()
@@ -251,7 +252,7 @@ pub fn build_with_capacities(
             .take_while(|(s, _)| s[0] > 0)
             .map(|(s, l)| [s[0], s[1], s[2], s[3], l[0], l[1], l[2]])
             .collect();
-        return Ok(GpuTree {
+        let mut tree = GpuTree {
             tree: b.tree,
             leaf_refs: b.leaf_refs,
             leaf_tris,
@@ -262,7 +263,8 @@ pub fn build_with_capacities(
             valid_tris: st.valid_tris,
             times,
             level_stats,
-            peak_bytes,
+            // (the build's buffers, and what its last submission added)
+            peak_bytes: b.bytes,
             retries,
             continuations,
             // the levels this tree used and a margin, for the next build of this scene
@@ -275,7 +277,9 @@ pub fn build_with_capacities(
             addressed,
             ranked_levels,
             mesh: None,
-        });
+        };
+        tree.peak_bytes += tree.after_build_bytes();
+        return Ok(tree);
     }
 }
 

@@ -19,7 +19,8 @@
 //!    arguments), so that takes no dispatch and barrier of its own. Barrier.
 //!
 //! A ranked level (`Tuning::split_ranks`: where no level can hold more than
-//! `BUILD_RANKED_NODES_MAX` nodes, from `BuildPush::rank_from` on) records no `Classify` or
+//! `BUILD_RANKED_NODES_MAX` nodes, from the first level the last tree had no bin-pass node on)
+//! records no `Classify` or
 //! `Scan`: its split kernels' `_ranked` variants rank each node's references as they decide it,
 //! and `build_emit_scatter_ranked` scans the level's nodes in every workgroup.
 //!
@@ -109,9 +110,6 @@ pub(crate) fn push_constants(
         dir_refs,
         dir_nodes,
         dir_lists,
-        // (`record` sets it where it ranks levels)
-        rank_from: u32::MAX,
-        pad: [0; 3],
     }
 }
 
@@ -426,13 +424,12 @@ pub(crate) fn record(
     // dispatched levels), those from `rank_from` (below) on
     let most_nodes = if direct { cap.level_nodes.min(push.dir_nodes) } else { cap.level_nodes };
     let ranks = chosen.ranked.is_some() && most_nodes <= BUILD_RANKED_NODES_MAX;
-    let flags =
-        push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 } | if ranks { BUILD_FLAG_SPLIT_RANKS } else { 0 };
+    let flags = push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 };
     // from the first level the last tree had no node on that the bin pass binned (its margin of
     // bin passes ranked too: the ranked split kernels rank such a node's references as well, one
     // workgroup's loop), or for capacities fitted to no tree the first without a bin pass
     let rank_from = if cap.used[0] > 0 { cap.used[1].min(push.bin_levels) } else { push.bin_levels };
-    let push = BuildPush { flags, rank_from, ..push };
+    let push = BuildPush { flags, ..push };
     let (cells, state) = (Default::default, &b.state);
     let level = Level {
         ctx,
@@ -513,7 +510,7 @@ pub(crate) fn record(
         let set = b.set(input.verts, input.indices, (l % 2) as usize);
         level.direct.set(l < direct_until);
         level.last.set(l + 1 == levels || l + 1 == direct_until);
-        // (build_common.glsl's ranked_level: the same rule)
+        // (a ranked level's kernels are its `_ranked` variants: the GPU follows this choice)
         level.ranked.set(ranks && l >= rank_from);
         ranked_levels += u32::from(level.ranked.get());
         for (i, pass) in Pass::LEVEL.into_iter().enumerate() {

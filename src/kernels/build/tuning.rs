@@ -147,7 +147,7 @@ pub struct Tuning {
     /// Ranked levels (knobs `split-ranks` / `no-split-ranks`): where every level has at most
     /// `BUILD_RANKED_NODES_MAX` nodes (the capacity, or the direct levels' bounds), the levels
     /// without a bin pass run no classify pass: the split kernels rank each node's references
-    /// left and right as they decide it (build_common.glsl's `ranked_level`), and each
+    /// left and right as they decide it (build_common.glsl, "Ranked levels"), and each
     /// emit/scatter workgroup scans the level's nodes itself, so such a level is split, a
     /// barrier, emit/scatter, in variants of their own (the rank pass's registers would cost the
     /// other levels' split kernels their occupancy: they keep the plain ones). With the bucketed sweep only

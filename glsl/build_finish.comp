@@ -18,5 +18,5 @@ void main() {
     tree_header = h;
     // nodes left for a level that was not recorded (the build paused: build_level_end.glsl): the
     // tree is unfinished, the host continues it (at the depth cap every node is a leaf)
-    if (st.level_nodes > 0u) st.overflow |= BUILD_OVF_LEVELS;
+    if (st.level_nodes > 0u || st.paused_nodes > 0u) st.overflow |= BUILD_OVF_LEVELS;
 }

@@ -60,8 +60,8 @@ void level_end(bool ranked, uvec4 rtot, uint rrefs) {
     bool ok = overflow == 0u;
     // the next level (depth + 1, where it has nodes) not recorded, or recorded without its bin pass
     // where it has large nodes (bin slots emit handed out; Capacities::bin_levels): the build
-    // pauses. This level's results stand and the state holds the next level's counts, but no
-    // later pass of this submission gets work (its levels, the subtree pass; subtree_end and
+    // pauses. This level's results stand and the state keeps the next level's counts aside (below),
+    // no later pass of this submission gets work (its levels, the subtree pass; subtree_end and
     // finish see the flag), and the host continues from the next level (record.rs, BUILD_FLAG_RESUME)
     bool unbinned = large_counter > 0u && depth + 1u >= pc.bin_levels;
     bool pause = ok && tot.x > 0u && (depth + 1u >= pc.levels_end || unbinned);
@@ -79,23 +79,33 @@ void level_end(bool ranked, uvec4 rtot, uint rrefs) {
         st.subtrees = subtrees;
         st.depth = depth;
     }
+    // the next level's counts and lists (bin slots emit handed out: its large nodes); a pause keeps
+    // them aside for the continuation (build_level_init.comp) and leaves the live ones 0, as an
+    // overflow does, so that the levels recorded after it find no work: those dispatched directly
+    // run whatever the state holds
+    bool go = ok && !pause;
     uint next_nodes = ok ? tot.x : 0u, next_refs = ok ? next_level_refs : 0u;
+    uint next_large = ok ? min(large_counter, pc.cap_large) : 0u;
+    uint next_group = ok ? group_next : 0u, next_mid = ok ? mid_next : 0u;
+    if (pause) {
+        st.paused_nodes = next_nodes;
+        st.paused_refs = next_refs;
+        st.paused_large = next_large;
+        st.paused_group = next_group;
+        st.paused_mid = next_mid;
+        next_nodes = 0u; next_refs = 0u; next_large = 0u; next_group = 0u; next_mid = 0u;
+    }
     st.level_nodes = next_nodes;
     st.level_refs = next_refs;
     // the subtree pass after the last level: one workgroup per root, and the scan over them
-    bool go = ok && !pause;
     uint roots = go ? subtrees : 0u;
     st.disp_subtree = dispatch_args(roots);
     st.disp_subtree_scan = dispatch_args((roots + SCAN_BLOCK - 1u) / SCAN_BLOCK);
-    // bin slots emit handed out: the next level's large nodes
-    uint next_large = ok ? min(large_counter, pc.cap_large) : 0u;
-    uint next_group = ok ? group_next : 0u, next_mid = ok ? mid_next : 0u;
     st.level_large = next_large;
     st.large_counter = 0u;
     st.group_nodes = next_group;
     st.group_next = 0u;
     st.mid_nodes = next_mid;
     st.mid_next = 0u;
-    if (go) level_dispatches_of(next_nodes, next_refs, next_large, next_group, next_mid);
-    else level_dispatches_of(0u, 0u, 0u, 0u, 0u);
+    level_dispatches_of(next_nodes, next_refs, next_large, next_group, next_mid);
 }

@@ -5,12 +5,19 @@ layout(local_size_x = 1) in;
 #include "build_common.glsl"
 void main() {
     if ((pc.flags & BUILD_FLAG_RESUME) != 0u) {
-        // a paused build's continuation (build_level_end.glsl): the state holds the next level's
-        // counts and lists; its dispatches, which the pause left empty
+        // a paused build's continuation (build_level_end.glsl): the next level's counts and lists,
+        // which the pause kept aside, and their dispatches
         st.overflow &= ~BUILD_OVF_LEVELS;
+        st.level_nodes = st.paused_nodes;
+        st.level_refs = st.paused_refs;
+        st.level_large = st.paused_large;
+        st.group_nodes = st.paused_group;
+        st.mid_nodes = st.paused_mid;
+        st.paused_nodes = 0u;
         level_dispatches();
         return;
     }
+    st.paused_nodes = 0u;
     uint valid = valid_prefix(pc.tri_count);
     st.valid_tris = valid;
     st.depth = 0u;

@@ -236,8 +236,14 @@ struct BuildState {
     uvec4 disp_subtree_rebuild; // the write pass of the subtrees not kept (none: no workgroups)
     uint subtree_rebuilds;  // subtrees the counting pass could not keep
     uint root_refs;         // the subtree roots' references, at the end of tree_refs (the last root_refs)
-    uint state_pad1;
-    uint state_pad2;
+    // a paused build (build_level_end.glsl): the next level's nodes, references, large nodes and
+    // group and mid lists, which its continuation's level_init moves back (paused_nodes 0: none)
+    uint paused_nodes;
+    uint paused_refs;
+    uint paused_large;
+    uint paused_group;
+    uint paused_mid;
+    uint state_pad;
 };
 
 struct BuildPush {

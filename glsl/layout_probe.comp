@@ -58,7 +58,9 @@ void main() {
     bstate.scratch_nodes = w(); bstate.scratch_refs = w(); bstate.treelet_level_nodes = w(); bstate.treelet_pairs = w();
     bstate.disp_end = w4();
     bstate.disp_subtree_kept = w4(); bstate.disp_subtree_rebuild = w4();
-    bstate.subtree_rebuilds = w(); bstate.root_refs = w(); bstate.state_pad1 = w(); bstate.state_pad2 = w();
+    bstate.subtree_rebuilds = w(); bstate.root_refs = w(); bstate.paused_nodes = w();
+    bstate.paused_refs = w(); bstate.paused_large = w(); bstate.paused_group = w(); bstate.paused_mid = w();
+    bstate.state_pad = w();
     // the two-level scene's structs, numbered on (floats hold the same small integers)
     mesh = KdMeshInfo(vec4(w4()), vec4(w4()), w(), w(), w(), w(), w(), w(), w(), w());
     instance = KdInstance(vec4(w4()), vec4(w4()), vec4(w4()), w(), w(), w(), w());

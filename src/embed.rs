@@ -513,7 +513,7 @@ impl KdBuilder {
         let Some(rest) = paused_rest(&st, &out.plan, &out.cap, out.levels, out.plan.levels(tri_count)) else {
             return Err(Error::Invalid(format!(
                 "the last build did not pause (overflow flags {:#x}, {} nodes for level {})",
-                st.overflow, st.level_nodes, st.depth
+                st.overflow, st.paused_nodes, st.depth
             )));
         };
         // SAFETY: a valid command buffer of this device in the recording state, by the contract

@@ -501,8 +501,20 @@ pub struct BuildState {
     /// leaf reference buffer (the last `root_refs` entries), where the subtree pass reads them, so
     /// that the tree's leaf references `[0, leaf_refs)` hold none of a root the pass splits.
     pub root_refs: u32,
+    /// A paused build (BUILD_OVF_LEVELS): the next level's nodes, which its continuation moves
+    /// back to `level_nodes` (the live counts are 0 meanwhile, so that the levels recorded after
+    /// the pause find no work, directly dispatched ones too); 0 where it did not pause.
+    pub paused_nodes: u32,
+    /// (see `paused_nodes`) the next level's references
+    pub paused_refs: u32,
+    /// (see `paused_nodes`) the next level's large nodes
+    pub paused_large: u32,
+    /// (see `paused_nodes`) the next level's group list
+    pub paused_group: u32,
+    /// (see `paused_nodes`) the next level's mid list
+    pub paused_mid: u32,
     /// (the GLSL struct's size, a multiple of 16 bytes)
-    pub pad: [u32; 2],
+    pub pad: [u32; 1],
 }
 
 impl BuildState {

@@ -742,13 +742,14 @@ fn a_stalled_lookback_scan_reruns_with_the_three_pass_scans() {
 fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
     // capacities far too small for every buffer the GPU checks: the build must flag each overflow,
     // re-run larger, and end with the tree the default capacities give (with and without the
-    // subtree pass, whose list and output have their own checks)
+    // subtree pass, whose list and output have their own checks; with the leaf boxes the H100's
+    // row writes and without, lavapipe's)
     let Some(g) = gpu() else { return };
     use kdtree_vk::kernels::build::{build_mesh, build_mesh_with_capacities, Capacities};
     let m = scene("teapot.obj.gz");
-    for (subtrees, big) in [(false, false), (true, false), (true, true)] {
+    for (subtrees, big, boxes) in [(false, false, true), (true, false, false), (true, true, true)] {
         let pass = if subtrees { SubtreePass::Always } else { SubtreePass::Never };
-        let p = plan_leaves_of_one(&g.ctx, |t| (t.subtrees, t.subtree_big) = (pass, big));
+        let p = plan_leaves_of_one(&g.ctx, |t| (t.subtrees, t.subtree_big, t.leaf_boxes) = (pass, big, boxes));
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
         // (each a quarter to a half of what the tree needs, so the doublings fit the re-run budget)
         let small = Capacities {
@@ -777,10 +778,14 @@ fn builds_that_overflow_rerun_larger_and_give_the_same_tree() {
         let t = &info.times;
         let last: f64 = t.total_ms - t.rerun_ms;
         assert!(t.rerun_ms > 0.0 && last > 0.0, "subtrees {subtrees}: re-runs {} ms of {} ms", t.rerun_ms, t.total_ms);
-        // the used part of the tree, which the trace binds, is what `bytes` counts
-        let leaf_tris = info.leaf_tris.as_ref().map_or(0, |b| b.size);
-        assert_eq!(info.bytes(), 48 + 8 * got.nodes.len() as u64 + 4 * got.refs.len() as u64 + leaf_tris);
-        assert!(leaf_tris == 48 * got.refs.len() as u64 && info.peak_bytes > info.bytes(), "{leaf_tris}");
+        // the used part of the tree, which the trace binds, is what `bytes` counts: header, nodes,
+        // leaf references, the leaf-ordered triangles and (where written) a box a node
+        let size = |b: &Option<kdtree_vk::vk::Buffer>| b.as_ref().map_or(0, |b| b.size);
+        let (leaf_tris, leaf_boxes) = (size(&info.leaf_tris), size(&info.leaf_boxes));
+        let (nodes, refs) = (got.nodes.len() as u64, got.refs.len() as u64);
+        assert_eq!(info.bytes(), 48 + 8 * nodes + 4 * refs + leaf_tris + leaf_boxes);
+        assert_eq!((leaf_tris, leaf_boxes), (48 * refs, if boxes { 32 * nodes } else { 0 }), "boxes {boxes}");
+        assert!(info.peak_bytes > info.bytes(), "{} of {}", info.bytes(), info.peak_bytes);
     }
 }
 
@@ -911,18 +916,28 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
     // tree used plus LEVEL_MARGIN, and gives the same tree without a re-run; with too few levels
     // (or bin passes) recorded the build pauses on the GPU before the first level it lacks, and a
     // second submission continues it from there with the depth cap: again the same tree, without
-    // a re-run
+    // a re-run. With the levels dispatched from the arguments the level's end writes (lavapipe's
+    // row) and directly (the H100's), whose levels after a pause run whatever the state holds
     let Some(g) = gpu() else { return };
+    use kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX;
     use kdtree_vk::kernels::build::{
         build_mesh, build_mesh_with_capacities, Capacities, CONTINUE_LEVELS, LEVEL_MARGIN,
     };
     for name in ["CornellBox-Original.obj.gz", "suzanne.obj.gz", "teapot.obj.gz"] {
         let m = scene(name);
-        for subtrees in [SubtreePass::Never, SubtreePass::Always] {
-            let what = format!("{name}, {subtrees:?}");
+        let modes = [SubtreePass::Never, SubtreePass::Always].map(|s| [(s, false), (s, true)]).concat();
+        for (subtrees, direct) in modes {
+            let what = format!("{name}, {subtrees:?}, direct {direct}");
+            let direct_levels_max = if direct { BUILD_DIRECT_LEVELS_MAX } else { 0 };
+            let plan = |ctx: &kdtree_vk::vk::Context, edit: &dyn Fn(&mut Tuning)| {
+                plan(ctx, |t| {
+                    t.direct_levels_max = direct_levels_max;
+                    edit(t)
+                })
+            };
             // (the first build with every level to the depth cap, `first-all`: `full` is the cap + 1;
             // the shipped `first-guess` is checked against it below)
-            let p = plan(&g.ctx, |t| (t.subtrees, t.guess_first_levels) = (subtrees, false));
+            let p = plan(&g.ctx, &|t| (t.subtrees, t.guess_first_levels) = (subtrees, false));
             let (want, first) = build_mesh(&g.ctx, g.kernels.build(), &m, &p).unwrap();
             let full = first.times.recorded_levels;
             let used = first.level_stats.len() as u32;
@@ -937,7 +952,7 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             // `first-guess`, with the subtree pass; without it every level): the same tree, and a
             // continuation for every CONTINUE_LEVELS levels the tree uses beyond the guess (none
             // on these scenes)
-            let pg = plan(&g.ctx, |t| (t.subtrees, t.guess_first_levels) = (subtrees, true));
+            let pg = plan(&g.ctx, &|t| (t.subtrees, t.guess_first_levels) = (subtrees, true));
             let (got_g, first_g) = build_mesh(&g.ctx, g.kernels.build(), &m, &pg).unwrap();
             assert_eq!((&got_g.nodes, &got_g.refs), (&want.nodes, &want.refs), "{what}: first-guess's tree differs");
             let guess = Capacities::first_levels(m.triangle_count() as u32).min(full);
@@ -946,7 +961,7 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             let continuations = used.saturating_sub(guessed).div_ceil(CONTINUE_LEVELS);
             assert_eq!(ran, (0, guessed, continuations), "{what}: first-guess");
             // with no margin (`Tuning::level_margin`, knob `margin=0`) exactly the levels used
-            let p0 = plan(&g.ctx, |t| (t.subtrees, t.level_margin) = (subtrees, 0));
+            let p0 = plan(&g.ctx, &|t| (t.subtrees, t.level_margin) = (subtrees, 0));
             let (_, first0) = build_mesh(&g.ctx, g.kernels.build(), &m, &p0).unwrap();
             let (got0, again0) =
                 build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &p0, first0.capacities).unwrap();
@@ -955,7 +970,7 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             assert_eq!((&got0.nodes, &got0.refs), (&want.nodes, &want.refs), "{what}: margin 0's tree differs");
             // with `settle` (Tuning::settle_margin) no margin once two trees in a row used the same
             // levels, and the margin back at the first change
-            let ps = plan(&g.ctx, |t| (t.subtrees, t.settle_margin) = (subtrees, true));
+            let ps = plan(&g.ctx, &|t| (t.subtrees, t.settle_margin) = (subtrees, true));
             let bs = |cap| build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &ps, cap).unwrap();
             let (_, f1) = build_mesh(&g.ctx, g.kernels.build(), &m, &ps).unwrap();
             let fit = |c: Capacities| (c.levels, c.bin_levels);

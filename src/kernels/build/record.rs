@@ -135,7 +135,7 @@ pub(crate) struct Rest {
 /// BUILD_OVF_LEVELS, nodes left for a level before the depth cap). It goes on to the levels first
 /// recorded or CONTINUE_LEVELS more.
 pub(crate) fn paused_rest(st: &BuildState, plan: &Plan, cap: &Capacities, recorded: u32, full: u32) -> Option<Rest> {
-    if st.overflow != BUILD_OVF_LEVELS || st.level_nodes == 0 || st.depth >= full {
+    if st.overflow != BUILD_OVF_LEVELS || st.paused_nodes == 0 || st.depth >= full {
         return None;
     }
     let levels = (st.depth + CONTINUE_LEVELS).max(recorded).min(full);

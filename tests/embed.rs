@@ -327,16 +327,35 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     // BuildOutputs::fit_levels: later builds record the levels and bin passes the last tree used
     // (+ LEVEL_MARGIN); the same geometry gives the same tree; a deeper scene on outputs fitted to
     // a shallow one is flagged (`levels_short`); continued, and after `all_levels`, it gives its
-    // full tree
+    // full tree. With the levels dispatched from the arguments each level's end writes (lavapipe's
+    // row) and directly (the H100's, whose levels recorded after a pause run whatever the state
+    // holds), without bounds on the direct dispatches (their own test's)
     let Some(g) = gpu() else { return };
-    use kdtree_vk::embed::{BuildOutputs, BuildStatus, KdBuilder};
+    use kdtree_vk::embed::KdBuilder;
+    use kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX;
+    use kdtree_vk::kernels::build::expert::{Plan, Tuning};
     let ctx = &g.ctx;
     let b = KdBuilder::new(ctx).unwrap();
+    for direct in [false, true] {
+        let direct_levels_max = if direct { BUILD_DIRECT_LEVELS_MAX } else { 0 };
+        let t = Tuning { direct_levels_max, direct_bounds: false, ..Tuning::for_device(ctx) };
+        fitted_levels_continue(ctx, &b, &Plan::new(&Default::default(), &t, &[]), direct);
+    }
+}
+
+/// The fitted-levels test on outputs with `plan` (`direct`: its levels dispatched directly).
+fn fitted_levels_continue(
+    ctx: &Context,
+    b: &kdtree_vk::embed::KdBuilder,
+    plan: &kdtree_vk::kernels::build::expert::Plan,
+    direct: bool,
+) {
+    use kdtree_vk::embed::{BuildOutputs, BuildStatus};
     let (small, big) = (scene("CornellBox-Original.obj.gz"), scene("teapot.obj.gz"));
     let (nt, nv) = (big.triangle_count() as u32, big.positions.len() as u32);
-    let mut out = b.create_outputs(nt, nv, &Default::default()).unwrap();
+    let mut out = b.create_outputs_planned(nt, nv, plan).unwrap();
     let read = |out: &BuildOutputs, st: &BuildStatus| read_outputs(ctx, out, st);
-    let build = |m: &Mesh, out: &mut BuildOutputs| embed_build(ctx, &b, m, out);
+    let build = |m: &Mesh, out: &mut BuildOutputs| embed_build(ctx, b, m, out);
     let full = out.recorded_levels();
     let (st, want) = build(&big, &mut out);
     assert!(!st.overflow && !st.levels_short);
@@ -350,7 +369,7 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     out.fit_levels(ctx).unwrap();
     assert!(out.recorded_levels() < 20, "{} levels after the Cornell box", out.recorded_levels());
     let (st, _) = build(&big, &mut out);
-    assert!(st.levels_short && !st.overflow, "{st:?}");
+    assert!(st.levels_short && !st.overflow && !st.bounds_short, "direct {direct}: {st:?}");
     // the paused build continued (KdBuilder::record_continuation): the rest of its levels, as many
     // continuations as it takes, then the full build's tree
     let mut continuations = 0;
@@ -364,11 +383,11 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
             break st;
         }
     };
-    assert!(!st.overflow && !st.levels_short, "{st:?} after {continuations} continuations");
+    assert!(!st.overflow && !st.levels_short, "direct {direct}: {st:?} after {continuations} continuations");
     let t = out.times(ctx).unwrap();
     assert!(t.total_ms > 0.0 && t.continue_ms == t.total_ms, "{t:?}");
     let got = read(&out, &st);
-    assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "the continued tree differs");
+    assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "direct {direct}: the continued tree differs");
     // a finished build does not continue
     // SAFETY: as above
     let again = ctx.submit("embed continuation", |cmd| unsafe { b.record_continuation(cmd.raw(), &mut out) });

@@ -793,6 +793,9 @@ fn run() -> Result<i32> {
             if let Some(mib) = std::env::var("KDTREE_PREWARM_MB").ok().and_then(|v| v.parse().ok()) {
                 kdtree_vk::bench::prewarm(&g.ctx, mib)?;
             }
+            // (one clock probe for every scene: bench::bench_clock)
+            let mut clock = kdtree_vk::bench::bench_clock(&g, &o)?;
+            let t0 = std::time::Instant::now();
             for s in &scenes {
                 let short = short_name(s);
                 let mut first = true;
@@ -802,7 +805,8 @@ fn run() -> Result<i32> {
                     }
                     bar.set_message(format!("{short}: {what}"));
                     if !tty {
-                        eprintln!("[bench] {short}: {what}");
+                        // (the seconds since the first scene: to line a log up with the GPU's clocks)
+                        eprintln!("[bench +{:.1} s] {short}: {what}", t0.elapsed().as_secs_f64());
                     }
                 };
                 let r = if is_two_level_name(s) {
@@ -811,11 +815,20 @@ fn run() -> Result<i32> {
                     let frame = bounds_mesh(&sc);
                     let cam = camera(&no_view, &frame, None, width, height);
                     let light = kdtree_vk::render::default_light(&frame);
-                    kdtree_vk::bench::instanced::bench_instanced(&g, &short, &sc, &cam, light, &o, progress)
+                    kdtree_vk::bench::instanced::bench_instanced(
+                        &g,
+                        &short,
+                        &sc,
+                        &cam,
+                        light,
+                        &o,
+                        clock.as_mut(),
+                        progress,
+                    )
                 } else {
                     let (mesh, preset) = load_scene(s)?;
                     let cam = camera(&no_view, &mesh, preset, width, height);
-                    kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, progress)
+                    kdtree_vk::bench::bench_scene(&g, &short, &mesh, &cam, &o, clock.as_mut(), progress)
                 };
                 bar.inc(1);
                 let r = match r {

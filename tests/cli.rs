@@ -257,8 +257,9 @@ fn errors_are_clear_and_nonzero() {
 #[test]
 fn bench_trace_f64_needs_the_feature_and_then_matches_the_brute_force() {
     // the f64 ablation (issue 16's old arithmetic) runs only on a device created with shaderFloat64,
-    // which only KDTREE_F64=1 asks for: without it, a clear error; with it (lavapipe offers the
-    // feature), the sampled rays of every kind match the f64 brute force
+    // which KDTREE_F64=1 asks for (an H100 or H200 has it without: its shipped trace is the f64
+    // one): with KDTREE_NO_F64=1, on every device, a clear error; with KDTREE_F64=1 (lavapipe
+    // offers the feature), the sampled rays of every kind match the f64 brute force
     if !has_gpu() {
         return;
     }
@@ -275,11 +276,11 @@ fn bench_trace_f64_needs_the_feature_and_then_matches_the_brute_force() {
     let dir = std::env::temp_dir().join(format!("kdtree-f64-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let j = dir.join("f.json");
-    let o = bin().args(args(j.to_str().unwrap())).env_remove("KDTREE_F64").output().unwrap();
+    let o = bin().args(args(j.to_str().unwrap())).env_remove("KDTREE_F64").env("KDTREE_NO_F64", "1").output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_ne!(o.status.code(), Some(0));
     assert!(err.contains("shaderFloat64") && err.contains("KDTREE_F64=1"), "{err}");
-    let o = bin().args(args(j.to_str().unwrap())).env("KDTREE_F64", "1").output().unwrap();
+    let o = bin().args(args(j.to_str().unwrap())).env("KDTREE_F64", "1").env_remove("KDTREE_NO_F64").output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     if o.status.code() != Some(0) && err.contains("needs a device created with shaderFloat64") {
         eprintln!("skipped: the device does not offer shaderFloat64");
@@ -388,6 +389,17 @@ fn bench_smoke_rows_are_complete() {
         match r["clock_ratio"].as_f64() {
             None => assert!(cpu_device || r["config"] == "cpu_reference", "{}: no clock_ratio", r["config"]),
             Some(x) => assert!(!cpu_device && x >= 1.0 && x.is_finite(), "{}: clock_ratio {x}", r["config"]),
+        }
+        // the driver's BVH (a device with ray tracing pipelines; none on lavapipe): its build, its
+        // size and its traces of the same rays (its own hit rule: its mismatches are reported,
+        // not ours to bound; no phases, no image)
+        if r["config"].as_str().unwrap().starts_with("vk_as_") {
+            assert!(!cpu_device, "{r}");
+            for k in ["build_ms_median", "trace_primary_ms", "trace_shadow_ms", "trace_diffuse_ms"] {
+                assert!(r[k].as_f64().unwrap() > 0.0, "{k}: {r}");
+            }
+            assert!(r["tree_bytes"].as_u64().unwrap() > 0 && r["rays_checked"] == 32 * 32, "{r}");
+            continue;
         }
         // the subtree pass's counting pass and placement are parts of it (lavapipe's row
         // timestamps every pass)

@@ -400,6 +400,9 @@ fn the_bench_workload_gives_every_tree_the_same_rays_and_each_kind_matches_the_b
         }
         // both trees, every kind: no mismatch on the sample (whole tiles: 25 of 64 rays)
         for (s, nodes) in [(cpu.refs(), cpu_tree.nodes.len()), (gs.refs(), gpu_tree.nodes.len())] {
+            // (without the leaf boxes an upload makes where the device ships them, the H100's row:
+            // the plain kernels first, the boxes below)
+            let s = kdtree_vk::kernels::trace::SceneRefs { boxes: None, ..s };
             // (the `trace=wide` ablation's records: wide_nodes fills its buffer with the sentinel,
             // then writes all 32 bytes of every node; a record it missed would read as a faulting
             // leaf)

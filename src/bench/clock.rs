@@ -26,7 +26,11 @@ const WARM_DISPATCHES: u32 = 25;
 /// submission's and of the fastest seen...
 const STEADY: f64 = 0.01;
 /// ...or after this many seconds.
-const WARM_MAX_SECONDS: f64 = 3.0;
+const WARM_MAX_SECONDS: f64 = 5.0;
+/// The process's first warm-up (no best clock known yet) runs at least this long: from idle the
+/// H100's clocks climb in steps and hold some for a second or more (nvidia-smi: 390 -> 1005 MHz in
+/// 1.4 s, held 1.8 s, then 1980), so two steady submissions there are not yet the best clock.
+const FIRST_WARM_SECONDS: f64 = 2.0;
 
 /// The probe kernel and what it has measured in this process.
 pub struct Clock {
@@ -37,6 +41,8 @@ pub struct Clock {
     iterations: u32,
     /// The fastest dispatch seen, ms (the best clock seen).
     best_ms: f64,
+    /// Whether `warm` has run.
+    warmed: bool,
 }
 
 impl Clock {
@@ -51,7 +57,7 @@ impl Clock {
             ctx.transfer_to_compute(cmd);
             Ok(())
         })?;
-        let mut c = Clock { kernel, out, ts, groups, iterations: 256, best_ms: f64::MAX };
+        let mut c = Clock { kernel, out, ts, groups, iterations: 256, best_ms: f64::MAX, warmed: false };
         // (twice: the first dispatch may find the GPU at its idle clocks, a quarter or less of its best)
         for _ in 0..2 {
             let t = c.dispatch_ms(ctx, 1)?.max(1e-3);
@@ -84,15 +90,21 @@ impl Clock {
     }
 
     /// Keeps the GPU busy with the probe until two submissions in a row take within `STEADY` of
-    /// each other and of the fastest seen (at most `WARM_MAX_SECONDS`). Returns the seconds spent.
+    /// each other and of the fastest seen in this process (the first time, after at least
+    /// `FIRST_WARM_SECONDS`; at most `WARM_MAX_SECONDS`). Returns the seconds spent.
     pub fn warm(&mut self, ctx: &Context) -> Result<f64> {
         let t0 = Instant::now();
+        let first = !self.warmed;
+        self.warmed = true;
         let mut last = f64::MAX;
         loop {
             let ms = self.dispatch_ms(ctx, WARM_DISPATCHES)?;
-            let steady =
-                ms <= last * (1.0 + STEADY) && ms >= last * (1.0 - STEADY) && ms <= self.best_ms * (1.0 + STEADY);
-            if steady || t0.elapsed().as_secs_f64() >= WARM_MAX_SECONDS {
+            let s = t0.elapsed().as_secs_f64();
+            let steady = ms <= last * (1.0 + STEADY)
+                && ms >= last * (1.0 - STEADY)
+                && ms <= self.best_ms * (1.0 + STEADY)
+                && (!first || s >= FIRST_WARM_SECONDS);
+            if steady || s >= WARM_MAX_SECONDS {
                 return Ok(t0.elapsed().as_secs_f64());
             }
             last = ms;

@@ -4,7 +4,7 @@
 //! one shadow ray per primary hit of ours (any hit). A sample of each buffer is checked against the
 //! f64 brute force over every instance (`closest_hits_instanced`), for ours and the driver's alike.
 use super::workload::sample_tiles;
-use super::{probe_clock, scene_clock, set_build_times, set_times, warm_clock, warm_up, BenchOptions, BenchRow};
+use super::{probe_clock, set_build_times, set_times, warm_clock, warm_up, BenchOptions, BenchRow};
 use crate::gpu_types::{GpuRay, InstanceHit, TracePush, KD_SKIPPED, SENTINEL, TRACE_FLAG_ANY_HIT};
 use crate::render::instanced::{compare_instanced, GpuInstancedScene};
 use crate::render::reference::{closest_hits_instanced, RefInstHit};
@@ -35,6 +35,7 @@ impl Rays {
 /// the meshes' preset) and, where the device has ray tracing and `o.anchors`, a row per driver
 /// preference. `build_ms_*` are the top level's per-frame rebuild; `mesh_build_ms` the meshes'
 /// structures, built once.
+#[allow(clippy::too_many_arguments)]
 pub fn bench_instanced(
     g: &Gpu,
     name: &str,
@@ -42,6 +43,7 @@ pub fn bench_instanced(
     cam: &Camera,
     light: glam::Vec3,
     o: &BenchOptions,
+    mut clock: Option<&mut super::clock::Clock>,
     mut progress: impl FnMut(&str),
 ) -> Result<Vec<BenchRow>> {
     sc.validate()?;
@@ -67,15 +69,14 @@ pub fn bench_instanced(
     progress("mesh trees and the top level");
     let mut s = GpuInstancedScene::new(g, sc, BuilderKind::Gpu)?;
     let mut row = BenchRow { config: "balanced".into(), mesh_build_ms: s.mesh_build_ms, ..base.clone() };
-    let mut clock = scene_clock(g, o)?;
     warm_up(o.warmup, || s.rebuild(g).map(|_| ()))?;
-    warm_clock(ctx, clock.as_mut())?;
+    warm_clock(ctx, clock.as_deref_mut())?;
     let mut times = Vec::new();
     for _ in 0..o.repeat.max(1) {
         s.rebuild(g)?;
         times.push(s.top_build_ms);
     }
-    row.clock_ratio = probe_clock(ctx, clock.as_mut())?;
+    row.clock_ratio = probe_clock(ctx, clock.as_deref_mut())?;
     set_build_times(&mut row, &mut times);
     row.tree_bytes = Some(s.bytes());
     // (the meshes' build scratch is freed once they are built: what stays is the set and the top level)
@@ -110,7 +111,7 @@ pub fn bench_instanced(
     if o.anchors && ctx.ray_tracing_supported() {
         for fast_trace in [false, true] {
             progress(if fast_trace { "driver TLAS + BLAS (fast trace)" } else { "driver TLAS + BLAS (fast build)" });
-            rows.push(bench_driver(g, &base, sc, o, fast_trace, &rays, &hits, &primary_hits, clock.as_mut())?);
+            rows.push(bench_driver(g, &base, sc, o, fast_trace, &rays, &hits, &primary_hits, clock.as_deref_mut())?);
         }
     }
     Ok(rows)

@@ -372,9 +372,14 @@ fn warm_up(runs: usize, mut f: impl FnMut() -> Result<()>) -> Result<()> {
     Ok(())
 }
 
-/// A scene's clock probe, where the bench warms the clocks (`BenchOptions::clock_warmup`; on GPUs
-/// only: a CPU device's clocks are the host's, which no dispatch of ours warms).
-fn scene_clock(g: &Gpu, o: &BenchOptions) -> Result<Option<clock::Clock>> {
+/// The bench's clock probe, where it warms the clocks (`BenchOptions::clock_warmup`; on GPUs
+/// only: a CPU device's clocks are the host's, which no dispatch of ours warms). One for all the
+/// scenes of a process (`bench_scene`, `instanced::bench_instanced`): its fastest dispatch is the
+/// best clock the process has seen, which a later scene's warm-up must reach and its
+/// `clock_ratio` is measured against (a probe of each scene's own let the 10M terrain's warm-up
+/// settle on a step of the H100's clock ramp, about half its best clock, and report 1.0 for it:
+/// BENCHMARKS.md, thirty-seventh session).
+pub fn bench_clock(g: &Gpu, o: &BenchOptions) -> Result<Option<clock::Clock>> {
     (o.clock_warmup && !g.ctx.is_cpu()).then(|| clock::Clock::new(&g.ctx, clock::PROBE_GROUPS)).transpose()
 }
 
@@ -563,6 +568,7 @@ pub fn bench_scene(
     mesh: &Mesh,
     cam: &Camera,
     o: &BenchOptions,
+    mut clock: Option<&mut clock::Clock>,
     mut progress: impl FnMut(&str),
 ) -> Result<Vec<BenchRow>> {
     mesh.validate()?;
@@ -576,7 +582,6 @@ pub fn bench_scene(
     let truth = (o.verify_size > 0).then(|| Truth::new(mesh, cam, o.verify_size));
     let truth = truth.as_ref();
     let anchors = o.anchors && g.ctx.ray_tracing_supported();
-    let mut clock = scene_clock(g, o)?;
     // made from the first tree's primary hits, then traced by every tree and the driver
     let mut wl = None;
     if o.cpu {
@@ -617,14 +622,14 @@ pub fn bench_scene(
             o,
             &mut wl,
             truth,
-            clock.as_mut(),
+            clock.as_deref_mut(),
             &mut progress,
         )?);
     }
     if let (true, Some(w)) = (anchors, wl.as_ref()) {
         for fast_trace in [false, true] {
             progress(if fast_trace { "driver BVH (fast trace)" } else { "driver BVH (fast build)" });
-            rows.push(bench_anchor(g, name, mesh, o, fast_trace, w, clock.as_mut())?);
+            rows.push(bench_anchor(g, name, mesh, o, fast_trace, w, clock.as_deref_mut())?);
         }
     }
     Ok(rows)

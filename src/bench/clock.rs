@@ -28,8 +28,8 @@ const STEADY: f64 = 0.01;
 /// ...or after this many seconds.
 const WARM_MAX_SECONDS: f64 = 5.0;
 /// The process's first warm-up (no best clock known yet) runs at least this long: from idle the
-/// H100's clocks climb in steps and hold some for a second or more (nvidia-smi: 390 -> 1005 MHz in
-/// 1.4 s, held 1.8 s, then 1980), so two steady submissions there are not yet the best clock.
+/// H100's clocks climb in steps and hold some for a second or more (BENCHMARKS.md, thirty-seventh
+/// session), so two steady submissions there are not yet the best clock.
 const FIRST_WARM_SECONDS: f64 = 2.0;
 
 /// The probe kernel and what it has measured in this process.

@@ -328,8 +328,9 @@ fn fitted_levels_rebuild_the_same_tree_or_say_they_fall_short() {
     // (+ LEVEL_MARGIN); the same geometry gives the same tree; a deeper scene on outputs fitted to
     // a shallow one is flagged (`levels_short`); continued, and after `all_levels`, it gives its
     // full tree. With the levels dispatched from the arguments each level's end writes (lavapipe's
-    // row) and directly (the H100's, whose levels recorded after a pause run whatever the state
-    // holds), without bounds on the direct dispatches (their own test's)
+    // row) and directly (the H100's), without bounds on the direct dispatches (their own test's).
+    // (This pause is at the last recorded level, so no level runs after it: a pause with levels
+    // recorded after it, a bin pass short, is tests/gpu_build's rebuild test)
     let Some(g) = gpu() else { return };
     use kdtree_vk::embed::KdBuilder;
     use kdtree_vk::gpu_types::BUILD_DIRECT_LEVELS_MAX;

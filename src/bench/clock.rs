@@ -39,10 +39,8 @@ pub struct Clock {
     ts: Timestamps,
     groups: u32,
     iterations: u32,
-    /// The fastest dispatch seen, ms (the best clock seen).
+    /// The fastest dispatch seen, ms (the best clock seen; f64::MAX until the first warm-up).
     best_ms: f64,
-    /// Whether `warm` has run.
-    warmed: bool,
 }
 
 impl Clock {
@@ -57,7 +55,7 @@ impl Clock {
             ctx.transfer_to_compute(cmd);
             Ok(())
         })?;
-        let mut c = Clock { kernel, out, ts, groups, iterations: 256, best_ms: f64::MAX, warmed: false };
+        let mut c = Clock { kernel, out, ts, groups, iterations: 256, best_ms: f64::MAX };
         // (twice: the first dispatch may find the GPU at its idle clocks, a quarter or less of its best)
         for _ in 0..2 {
             let t = c.dispatch_ms(ctx, 1)?.max(1e-3);
@@ -94,8 +92,8 @@ impl Clock {
     /// `FIRST_WARM_SECONDS`; at most `WARM_MAX_SECONDS`). Returns the seconds spent.
     pub fn warm(&mut self, ctx: &Context) -> Result<f64> {
         let t0 = Instant::now();
-        let first = !self.warmed;
-        self.warmed = true;
+        // (no best clock known yet: the calibration in `new` forgot its dispatches)
+        let first = self.best_ms == f64::MAX;
         let mut last = f64::MAX;
         loop {
             let ms = self.dispatch_ms(ctx, WARM_DISPATCHES)?;

@@ -97,6 +97,11 @@ const SHARED: &[(&str, u32, &str)] = &[
         "the subtree pass takes nodes of up to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)",
     ),
     (
+        "BUILD_FLAG_EARLY_ROOTS",
+        8192,
+        "a ranked level's emit puts its children that are subtree roots on the subtree list (Tuning::early_roots)",
+    ),
+    (
         "BUILD_FLAG_DIRECT_LEVELS",
         16384,
         "the level passes are dispatched directly (Tuning::direct_levels_max): kernels leave idle workgroups at once",

@@ -8,9 +8,10 @@
 // level_end, which would change nothing there (its counts stay 0, and so do its dispatches).
 // (Included after build_common.glsl.)
 
-// `ranked`: a ranked level (build_common.glsl), whose node scan's totals are
-// `rtot` and next level's references `rrefs` (build_emit_scatter's own scan; not read otherwise).
-void level_end(bool ranked, uvec4 rtot, uint rrefs) {
+// `ranked`: a ranked level (build_common.glsl), whose node scan's totals are `rtot` and its
+// children's `rnext` (build_emit_scatter's own scan, ranked_input: the next level's references,
+// the early roots' references and count, the next level's nodes); not read otherwise.
+void level_end(bool ranked, uvec4 rtot, uvec4 rnext) {
     // (every field of `st` read once, up front, into registers: `st` is coherent, so each access
     // is a round trip to the L2; read together they overlap, where reads between the writes
     // below would wait one after another. No other workgroup writes these fields meanwhile: the
@@ -24,7 +25,12 @@ void level_end(bool ranked, uvec4 rtot, uint rrefs) {
     uvec4 tot = L > 0u ? (ranked ? rtot : scan_nodes[L]) : uvec4(0u);
     // the next level's references: the reference scan's total (a level without references has
     // no reference scan)
-    uint next_level_refs = ranked ? (L > 0u ? rrefs : 0u) : (level_refs > 0u ? child_refs_start(level_refs) : 0u);
+    uint next_level_refs = ranked ? (L > 0u ? rnext.x : 0u) : (level_refs > 0u ? child_refs_start(level_refs) : 0u);
+    // the next level's nodes (tot.x, this level's children, the slots of the tree nodes it
+    // numbers, less the early roots: build_emit_scatter.glsl's early_roots), the roots this level
+    // put on the subtree list (its own and the early ones) and their references
+    uvec3 early = ranked && L > 0u ? rnext.wzy : uvec3(tot.x, 0u, 0u);
+    uint next_level_nodes = early.x, level_roots = tot.w + early.y, level_root_refs = tot.z + early.z;
     // the next level's look-back tiles take tickets from here on (the ticket and the stall flag
     // live beside the tiles, build_common.glsl)
     uint ticket = LB_TICKET;
@@ -33,25 +39,25 @@ void level_end(bool ranked, uvec4 rtot, uint rrefs) {
     overflow |= LB_STALL;
     if (depth < 64u && L > 0u) {   // (levels after the last one leave its stats alone)
         st.level_stats[depth] = uvec4(L, level_refs, L - tot.x / 2u, level_large);
-        st.level_lists[depth] = uvec4(group_nodes - min(level_large, group_nodes), mid_nodes, tot.w, 0u);
+        st.level_lists[depth] = uvec4(group_nodes - min(level_large, group_nodes), mid_nodes, level_roots, 0u);
     }
     uint ov = 0u;
     // (a ranked level of more nodes than its scan holds, which the host's rule rules out: emit
     // and scatter did nothing; a re-run with larger capacities ranks no level)
     if (ranked && L > BUILD_RANKED_NODES_MAX) ov |= BUILD_OVF_LEVEL_NODES;
     if (next_level_refs > pc.cap_refs) ov |= BUILD_OVF_REFS;
-    if (tot.x > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;
+    if (next_level_nodes > pc.cap_level_nodes) ov |= BUILD_OVF_LEVEL_NODES;
     if (total_nodes + tot.x > pc.cap_nodes) ov |= BUILD_OVF_NODES;
     // (the leaves' references from the start of tree_refs, the subtree roots' from its end; the
     // earlier levels' fit, so `room` does not wrap, and neither do the comparisons)
     uint room = pc.cap_leaf_refs - leaf_refs - root_refs;
-    if (tot.y > room || tot.z > room - tot.y) ov |= BUILD_OVF_LEAF_REFS;
-    if (subtrees + tot.w > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
+    if (tot.y > room || level_root_refs > room - tot.y) ov |= BUILD_OVF_LEAF_REFS;
+    if (subtrees + level_roots > pc.cap_subtrees) ov |= BUILD_OVF_SUBTREES;
     // directly dispatched levels: the next level's dispatches cover this much and no more
     // (BuildPush::dir_refs; u32 max where there are no bounds)
     if ((pc.flags & BUILD_FLAG_DIRECT_LEVELS) != 0u) {
         bool lists = pc.dir_lists != 0xFFFFFFFFu;
-        bool wide = next_level_refs > pc.dir_refs || tot.x > pc.dir_nodes;
+        bool wide = next_level_refs > pc.dir_refs || next_level_nodes > pc.dir_nodes;
         if (wide || (lists && (group_next > (pc.dir_lists & 0xFFFFu) || mid_next > (pc.dir_lists >> 16u)))) {
             ov |= BUILD_OVF_BOUNDS;
         }
@@ -64,15 +70,15 @@ void level_end(bool ranked, uvec4 rtot, uint rrefs) {
     // no later pass of this submission gets work (its levels, the subtree pass; subtree_end and
     // finish see the flag), and the host continues from the next level (record.rs, BUILD_FLAG_RESUME)
     bool unbinned = large_counter > 0u && depth + 1u >= pc.bin_levels;
-    bool pause = ok && tot.x > 0u && (depth + 1u >= pc.levels_end || unbinned);
+    bool pause = ok && next_level_nodes > 0u && (depth + 1u >= pc.levels_end || unbinned);
     if (pause) overflow |= BUILD_OVF_LEVELS;
     st.overflow = overflow;
     if (ok) {
         total_nodes += tot.x;
         leaf_refs += tot.y;
-        root_refs += tot.z;
-        subtrees += tot.w;
-        if (tot.x > 0u) depth += 1u;
+        root_refs += level_root_refs;
+        subtrees += level_roots;
+        if (next_level_nodes > 0u) depth += 1u;
         st.total_nodes = total_nodes;
         st.leaf_refs = leaf_refs;
         st.root_refs = root_refs;
@@ -84,7 +90,7 @@ void level_end(bool ranked, uvec4 rtot, uint rrefs) {
     // overflow does, so that the levels recorded after it find no work: those dispatched directly
     // run whatever the state holds
     bool go = ok && !pause;
-    uint next_nodes = ok ? tot.x : 0u, next_refs = ok ? next_level_refs : 0u;
+    uint next_nodes = ok ? next_level_nodes : 0u, next_refs = ok ? next_level_refs : 0u;
     uint next_large = ok ? min(large_counter, pc.cap_large) : 0u;
     uint next_group = ok ? group_next : 0u, next_mid = ok ? mid_next : 0u;
     if (pause) {

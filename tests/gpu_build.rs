@@ -600,7 +600,9 @@ fn directly_dispatched_levels_build_the_tree_the_indirect_levels_build() {
         // list (its large nodes too) and mid list build the tree without a re-run; one fewer of
         // any re-runs once (BUILD_OVF_BOUNDS, then the capacities' dispatches), to the same tree
         assert!(c.bounds.is_some(), "{what}: the rebuild's capacities have no bounds: {c:?}");
-        let s = &info.level_stats;
+        // (the widest levels of the rebuild with these capacities: where its levels are ranked,
+        // the early roots leave the first build's subtree roots out of them)
+        let s = &ainfo.level_stats;
         let widest = |f: &dyn Fn(&[u32; 7]) -> u32| s.iter().map(f).max().unwrap();
         let exact = LevelBounds {
             refs: widest(&|l| l[1]),
@@ -676,6 +678,19 @@ fn ranked_levels_build_the_tree_the_reference_scan_builds() {
         assert!(ginfo.ranked_levels > 0, "{what}: no ranked level");
         assert_eq!(ginfo.retries, 0, "{what}: re-ran");
         assert!(same(&got), "{what}: the tree differs");
+        // early roots (Tuning::early_roots): the last level of each of these trees holds subtree
+        // roots alone, which the ranked level before it put on the subtree list: a level fewer.
+        // Without them (`late-roots`) the levels the reference scan's tree has
+        let levels = |i: &kdtree_vk::kernels::build::GpuTree| i.level_stats.len();
+        assert_eq!(levels(&ginfo) + 1, levels(&winfo), "{what}: levels with early roots");
+        let late = plan(&g.ctx, |t| {
+            (t.direct_levels_max, t.direct_bounds, t.split_ranks, t.early_roots) =
+                (BUILD_DIRECT_LEVELS_MAX, true, true, false)
+        });
+        let (got, linfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &late, c).unwrap();
+        assert!(linfo.ranked_levels > 0 && linfo.retries == 0, "{what}, late roots: not ranked, or re-ran");
+        assert_eq!(levels(&linfo), levels(&winfo), "{what}: levels with late roots");
+        assert!(same(&got), "{what}, late roots: the tree differs");
         // ranked from the root on (as for a tree fitted to one without large nodes): the ranked
         // split kernels also rank the nodes the bin pass binned (the teapot's top levels)
         let from_root = Capacities { used: [c.used[0], 0], ..c };
@@ -683,9 +698,13 @@ fn ranked_levels_build_the_tree_the_reference_scan_builds() {
         assert_eq!(rinfo.ranked_levels, c.levels, "{what}: not ranked from the root");
         assert_eq!(rinfo.retries, 0, "{what}, from the root: re-ran");
         assert!(same(&got), "{what}, from the root: the tree differs");
-        // the bounds a node short of the widest level: one re-run (without bounds, not ranked)
-        let short =
-            Capacities { bounds: Some(kdtree_vk::kernels::build::LevelBounds { nodes: widest - 1, ..bounds }), ..c };
+        // the bounds a node short of the widest level: one re-run (without bounds, not ranked).
+        // (the ranked rebuild's widest: with early roots its levels hold no subtree root that a
+        // ranked level's emit put on the subtree list)
+        let ranked_widest = ginfo.level_stats.iter().map(|l| l[0]).max().unwrap();
+        assert!(ranked_widest <= widest, "{what}: a ranked level wider than the reference scan's");
+        let nodes = ranked_widest - 1;
+        let short = Capacities { bounds: Some(kdtree_vk::kernels::build::LevelBounds { nodes, ..bounds }), ..c };
         let (got, sinfo) = build_mesh_with_capacities(&g.ctx, g.kernels.build(), &m, &direct, short).unwrap();
         assert_eq!(sinfo.retries, 1, "{what}, bounds short: re-runs");
         assert!(same(&got), "{what}, bounds short: the tree differs");
@@ -976,14 +995,22 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             let fit = |c: Capacities| (c.levels, c.bin_levels);
             let margin = ((used + LEVEL_MARGIN).min(full), (binned + LEVEL_MARGIN).min(full));
             assert_eq!(fit(f1.capacities), margin, "{what}: settle, the first fit");
-            let (_, r1) = bs(f1.capacities);
-            assert_eq!(fit(r1.capacities), (used, binned), "{what}: settle, the same levels again");
+            // (a rebuild whose levels are ranked uses a level fewer than the first build: the
+            // early roots, Tuning::early_roots; then the margin stays until the next rebuild)
+            let (_, mut r1) = bs(f1.capacities);
+            let used_r = r1.level_stats.len() as u32;
+            assert!(used_r == used || (used_r + 1 == used && r1.ranked_levels > 0), "{what}: {used_r} levels");
+            if used_r != used {
+                assert_eq!(fit(r1.capacities), ((used_r + LEVEL_MARGIN).min(full), margin.1), "{what}: settle");
+                r1 = bs(r1.capacities).1;
+            }
+            assert_eq!(fit(r1.capacities), (used_r, binned), "{what}: settle, the same levels again");
             let (got_s, r2) = bs(r1.capacities);
             let ran = (r2.retries, r2.continuations, r2.times.recorded_levels);
-            assert_eq!(ran, (0, 0, used), "{what}: settled");
+            assert_eq!(ran, (0, 0, used_r), "{what}: settled");
             assert_eq!((&got_s.nodes, &got_s.refs), (&want.nodes, &want.refs), "{what}: the settled tree differs");
-            let (_, r3) = bs(Capacities { used: [used + 1, binned], ..r2.capacities });
-            assert_eq!(fit(r3.capacities), margin, "{what}: settle, a change");
+            let (_, r3) = bs(Capacities { used: [used_r + 1, binned], ..r2.capacities });
+            assert_eq!(fit(r3.capacities), ((used_r + LEVEL_MARGIN).min(full), margin.1), "{what}: settle, a change");
             let ran = (first.continuations, again.continuations);
             assert_eq!(ran, (0, 0), "{what}: a build with the levels it needs continued");
             assert_eq!((&got.nodes, &got.refs), (&want.nodes, &want.refs), "{what}: the rebuild's tree differs");
@@ -1003,8 +1030,10 @@ fn rebuilds_record_only_the_levels_the_last_tree_used() {
             // every number of levels short of the tree's: paused there, the rest continued
             for levels in [1, used / 2, used - 1].into_iter().filter(|&l| l >= 1) {
                 let (got, short) = b(Capacities { levels, ..first.capacities });
-                // (one level is enough where the subtree pass takes the root)
-                let continuations = (used - levels).div_ceil(CONTINUE_LEVELS);
+                // (one level is enough where the subtree pass takes the root; the levels of the
+                // rebuild's tree: a level fewer where its levels are ranked, the early roots)
+                let used_again = again.level_stats.len() as u32;
+                let continuations = used_again.saturating_sub(levels).div_ceil(CONTINUE_LEVELS);
                 let ran = (short.retries, short.continuations, short.times.recorded_levels);
                 assert_eq!(ran, (0, continuations, levels), "{what}: {levels} of {used} levels recorded");
                 assert_eq!(short.depth, again.depth, "{what}: {levels} levels recorded");

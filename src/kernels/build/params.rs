@@ -307,6 +307,10 @@ impl Plan {
         let mut f = 0;
         f |= if self.one_pass_refs() { BUILD_FLAG_REFS_ONE_PASS } else { 0 };
         f |= if self.tuning.prep_scan { BUILD_FLAG_PREP_SCAN } else { 0 };
+        // (not with the treelet order, which finds each level's nodes from the level statistics'
+        // counts: a level's early roots are numbered among the next level's nodes but not counted
+        // in them)
+        f |= if self.tuning.early_roots && !self.tuning.treelets { BUILD_FLAG_EARLY_ROOTS } else { 0 };
         f |= if self.no_empty_cut { BUILD_FLAG_NO_EMPTY_CUT } else { 0 };
         f |= if self.no_termination { BUILD_FLAG_NO_TERMINATION } else { 0 };
         f |= if self.no_zero_skip { BUILD_FLAG_NO_ZERO_SKIP } else { 0 };

@@ -427,8 +427,13 @@ pub(crate) fn record(
     let flags = push.flags | if direct { BUILD_FLAG_DIRECT_LEVELS } else { 0 };
     // from the first level the last tree had no node on that the bin pass binned (its margin of
     // bin passes ranked too: the ranked split kernels rank such a node's references as well, one
-    // workgroup's loop), or for capacities fitted to no tree the first without a bin pass
-    let rank_from = if cap.used[0] > 0 { cap.used[1].min(push.bin_levels) } else { push.bin_levels };
+    // workgroup's loop; with `Tuning::rank_binned` from the root), or for capacities fitted to no
+    // tree the first without a bin pass
+    let rank_from = match (cap.used[0] > 0, plan.tuning.rank_binned) {
+        (true, true) => 0,
+        (true, false) => cap.used[1].min(push.bin_levels),
+        (false, _) => push.bin_levels,
+    };
     let push = BuildPush { flags, ..push };
     let (cells, state) = (Default::default, &b.state);
     let level = Level {

@@ -165,6 +165,17 @@ pub struct Tuning {
     /// workgroup (knobs `prep-scan` / `prep-passes`): one dispatch before compaction where
     /// build_prep, the scan's pass 1 and its pass 3 took three. The same sums, so the same tree.
     pub prep_scan: bool,
+    /// In a ranked level (`split_ranks`), emit puts the children that are subtree roots on the
+    /// subtree list and scatter their references where the subtree pass reads them, instead of
+    /// into the next level (knobs `early-roots` / `late-roots`): a level of roots alone, every
+    /// scene's last, is not run (its split and emit/scatter dispatches and barriers). The roots in
+    /// the same order with the same references, so the same tree. (Not with `treelets`.)
+    pub early_roots: bool,
+    /// Ranked levels (`split_ranks`) from the root of a rebuild on, the levels whose nodes the bin
+    /// pass bins too (knobs `rank-binned` / `rank-unbinned`): their classify pass goes, and the
+    /// ranked split kernel ranks such a node's references itself (one workgroup's loop over
+    /// thousands of them). The same sums, so the same tree.
+    pub rank_binned: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -249,6 +260,10 @@ const H100: Tuning = Tuning {
     // (thirty-sixth session, H100, one process: the teapot -0.6 to -1.4%, suzanne -1%, the
     // dragon unchanged; the same trees)
     prep_scan: true,
+    // (not yet measured on the H100)
+    early_roots: true,
+    // (not yet measured on the H100)
+    rank_binned: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -399,6 +414,14 @@ impl Tuning {
             self.prep_scan = true;
         } else if k == "prep-passes" {
             self.prep_scan = false;
+        } else if k == "early-roots" {
+            self.early_roots = true;
+        } else if k == "late-roots" {
+            self.early_roots = false;
+        } else if k == "rank-binned" {
+            self.rank_binned = true;
+        } else if k == "rank-unbinned" {
+            self.rank_binned = false;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -418,5 +441,6 @@ impl Tuning {
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \
          first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, bounds, \
          no-bounds, leaf-boxes, no-leaf-boxes, fold, no-fold, split-ranks, no-split-ranks, margin-indirect, \
-         margin-direct, prep-scan, prep-passes";
+         margin-direct, prep-scan, prep-passes, early-roots, late-roots, \
+         rank-binned, rank-unbinned";
 }

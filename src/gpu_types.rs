@@ -369,7 +369,7 @@ pub const BUILD_MID_WGS: [u32; 3] = [64, 128, 256];
 /// workgroup, size / 64 lanes a node).
 pub const BUILD_TINY_WGS: [u32; 3] = [64, 256, 512];
 /// Workgroup sizes the subtree pass is built for (`GpuBuildParams::subtree_wg`).
-pub const BUILD_SUBTREE_WGS: [u32; 3] = [32, 64, 128];
+pub const BUILD_SUBTREE_WGS: [u32; 3] = [64, 128, 256];
 /// uints per large node in the bins buffer for `bins` bins per axis (glsl BUILD_BIN_STRIDE).
 pub const fn bin_stride(bins: u32) -> u32 {
     15 * bins + 8

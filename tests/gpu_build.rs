@@ -421,16 +421,17 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
                     subtrees: subtree_pass,
                     split_wg: 128,
                     mid_wg: 64,
-                    subtree_wg: 32,
+                    subtree_wg: 64,
+                    subtree_wg_small: 0,
                     tiny_wg: 64,
                     ..*t
                 }
             });
             let (want, info) = build_mesh(&g.ctx, g.kernels.build(), &m, &base).unwrap();
-            assert_eq!(info.workgroup_sizes, [128, 64, if subtrees { 32 } else { 0 }, 64], "{}", m.name);
+            assert_eq!(info.workgroup_sizes, [128, 64, if subtrees { 64 } else { 0 }, 64], "{}", m.name);
             let group: u32 = info.level_stats.iter().map(|l| l[4]).sum();
             assert!(group > 0, "{}: no node reached the group kernel", m.name);
-            for (split_wg, mid_wg, subtree_wg, tiny_wg) in [(256, 128, 64, 256), (512, 256, 128, 512)] {
+            for (split_wg, mid_wg, subtree_wg, tiny_wg) in [(256, 128, 128, 256), (512, 256, 256, 512)] {
                 let mut p = base;
                 (p.tuning.split_wg, p.tuning.mid_wg, p.tuning.subtree_wg, p.tuning.tiny_wg) =
                     (split_wg, mid_wg, subtree_wg, tiny_wg);
@@ -1139,11 +1140,12 @@ fn a_scene_of_one_big_subtree_builds_the_levels_tree_at_every_workgroup_size() {
         let bp = BuildParams { max_leaf_refs: leaf, ..Default::default() };
         let levels = Plan::new(&bp, &Tuning { subtrees: SubtreePass::Never, ..Tuning::for_device(&g.ctx) }, &[]);
         let (want, _) = build_mesh(&g.ctx, g.kernels.build(), &m, &levels).unwrap();
-        for wg in [32, 64, 128] {
+        for wg in [64, 128, 256] {
             let t = Tuning {
                 subtrees: SubtreePass::Always,
                 subtree_big: true,
                 subtree_wg: wg,
+                subtree_wg_small: 0,
                 ..Tuning::for_device(&g.ctx)
             };
             let p = Plan::new(&bp, &t, &[]);

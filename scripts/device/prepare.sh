@@ -20,6 +20,8 @@ for spec in "$@"; do
     strip -o "$bins/kdtree-vk.$tag" target/release/kdtree-vk
   else
     [ -d /work/wt ] || git worktree add --detach /work/wt HEAD > /dev/null
+    # (resolved here: in the worktree, HEAD is the worktree's own)
+    rev=$(git rev-parse --verify "$rev^{commit}")
     (cd /work/wt && git checkout -q --detach "$rev" && git reset -q --hard && git clean -qfd \
       && { [ -z "$patch" ] || git apply "$root/scripts/device/exp/$patch.patch"; } \
       && mkdir -p target && ln -sfn "$root/target/shaderc-system" target/shaderc-system \

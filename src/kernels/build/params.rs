@@ -292,6 +292,17 @@ impl Plan {
         self.tuning.one_pass_refs && self.tuning.two_pass_scans && self.tuning.lookback_nodes
     }
 
+    /// This plan for a build of `n` triangles: the subtree pass's workgroup size for the scene's
+    /// size (`Tuning::subtree_wg_small`).
+    pub(crate) fn for_triangles(&self, n: u32) -> Plan {
+        let mut p = *self;
+        let small = p.tuning.subtree_wg_small;
+        if small != 0 && n <= super::tuning::SUBTREE_SMALL_SCENE {
+            p.tuning.subtree_wg = small;
+        }
+        p
+    }
+
     /// The largest node a build of `n` triangles bins inline: `Tuning::bin_inline_max` (at most
     /// `BUILD_BIN_INLINE_MAX`), and no node of more than a third of the scene's triangles: those
     /// are the top levels', a few nodes a level, where one workgroup's loop over each is the
@@ -334,6 +345,21 @@ mod tests {
 
     fn plan(max: u32) -> Plan {
         Plan::new(&BuildParams::default(), &Tuning { bin_inline_max: max, ..Tuning::default() }, &[])
+    }
+
+    #[test]
+    fn small_scenes_take_the_small_scenes_subtree_workgroups() {
+        use super::super::tuning::SUBTREE_SMALL_SCENE;
+        let t = Tuning { subtree_wg: 128, subtree_wg_small: 256, ..Tuning::default() };
+        let p = Plan::new(&BuildParams::default(), &t, &[]);
+        assert_eq!(p.for_triangles(SUBTREE_SMALL_SCENE).tuning.subtree_wg, 256);
+        assert_eq!(p.for_triangles(SUBTREE_SMALL_SCENE + 1).tuning.subtree_wg, 128);
+        let none = Plan::new(&BuildParams::default(), &Tuning { subtree_wg_small: 0, ..t }, &[]);
+        assert_eq!(none.for_triangles(34).tuning.subtree_wg, 128);
+        // the knob `swg=N` takes every scene to N
+        let mut k = t;
+        assert_eq!(k.apply_knob("swg=64"), Ok(true));
+        assert_eq!(Plan::new(&BuildParams::default(), &k, &[]).for_triangles(34).tuning.subtree_wg, 64);
     }
 
     #[test]

@@ -31,6 +31,11 @@ pub struct Tuning {
     pub mid_wg: u32,
     /// Threads per workgroup of the subtree pass: one of `BUILD_SUBTREE_WGS`.
     pub subtree_wg: u32,
+    /// Threads per workgroup of the subtree pass in a scene of at most `SUBTREE_SMALL_SCENE`
+    /// triangles (0: `subtree_wg`; knob `swg-small=N`): where few subtrees share the GPU, the
+    /// pass waits on one workgroup's latency (the slowest subtree's), which more threads a
+    /// subtree shorten; where many do, on throughput. The same tree.
+    pub subtree_wg_small: u32,
     /// Nodes of at most this many references are split by the tiny kernel (<= `BUILD_TINY_MAX`).
     pub tiny_refs: u32,
     /// Threads per workgroup of the tiny split kernel: one of `BUILD_TINY_WGS`, 64 nodes a
@@ -197,6 +202,10 @@ const H100: Tuning = Tuning {
     mid_wg: 256,
     // (nineteenth session, H200: the subtree pass 4.05 -> 3.14 ms on the dragon, 2.07 -> 1.77 on res2)
     subtree_wg: 128,
+    // (thirty-eighth session, H100, one process: 256 threads take the teapot's counting pass 77
+    // -> 68 us (its build -1.5%), suzanne -4%, the Cornell boxes -2 to -3.5%, the bunny -1%; the
+    // dragon +1.7%)
+    subtree_wg_small: 256,
     tiny_refs: 16,
     // (nineteenth session, H200: suzanne 1.94 -> 1.36 ms, the teapot 2.28 -> 1.70)
     tiny_wg: 512,
@@ -260,9 +269,13 @@ const H100: Tuning = Tuning {
     // (thirty-sixth session, H100, one process: the teapot -0.6 to -1.4%, suzanne -1%, the
     // dragon unchanged; the same trees)
     prep_scan: true,
-    // (not yet measured on the H100)
+    // (thirty-eighth session, H100, one process: the teapot's rebuild 0.501-0.510 against
+    // late-roots' 0.509-0.513 ms, the Cornell sphere -1.5%, suzanne within the noise; the same
+    // trees)
     early_roots: true,
-    // (not yet measured on the H100)
+    // (thirty-eighth session, H100: the teapot's rebuild +2.6% (its two top levels' nodes of 3,000
+    // to 6,320 references ranked by one workgroup each), the Cornell sphere -3%, the rest within
+    // the noise)
     rank_binned: false,
 };
 
@@ -281,6 +294,7 @@ const CPU: Tuning = Tuning {
     tiny_wg: 64,
     one_pass_refs: false,
     subtree_wg: 64,
+    subtree_wg_small: 0,
     mid_wg: 128,
     phase_timestamps: true,
     // (thirty-fifth session, lavapipe: traces 5-16% slower with them; a box test there costs
@@ -288,6 +302,11 @@ const CPU: Tuning = Tuning {
     leaf_boxes: false,
     ..H100
 };
+
+/// Scenes of at most this many triangles take `Tuning::subtree_wg_small` threads a subtree (the
+/// thirty-eighth session measured 256 faster up to the bunny's 69k triangles, slower on the
+/// dragon's 871k).
+pub const SUBTREE_SMALL_SCENE: u32 = 1 << 17;
 
 impl Default for Tuning {
     fn default() -> Self {
@@ -321,7 +340,11 @@ impl Tuning {
         } else if let Some(v) = k.strip_prefix("twg=") {
             self.tiny_wg = pick(v, BUILD_TINY_WGS, "twg")?;
         } else if let Some(v) = k.strip_prefix("swg=") {
+            // (every scene: the small scenes' size too)
             self.subtree_wg = pick(v, BUILD_SUBTREE_WGS, "swg")?;
+            self.subtree_wg_small = 0;
+        } else if let Some(v) = k.strip_prefix("swg-small=") {
+            self.subtree_wg_small = pick(v, BUILD_SUBTREE_WGS, "swg-small")?;
         } else if let Some(v) = k.strip_prefix("tiny=") {
             self.tiny_refs = upto(v, BUILD_TINY_MAX, "tiny")?;
         } else if let Some(v) = k.strip_prefix("mid=") {
@@ -434,8 +457,8 @@ impl Tuning {
 
     /// The knobs `apply_knob` takes, for messages.
     pub const KNOBS: &'static str =
-        "wg=128|256|512, mwg=64|128|256, swg=32|64|128, twg=64|256|512, tiny=0..32, mid=0..256, subtree, \
-         no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
+        "wg=128|256|512, mwg=64|128|256, swg=64|128|256, swg-small=64|128|256, twg=64|256|512, tiny=0..32, \
+         mid=0..256, subtree, no-subtree, lookback, no-lookback, three-pass-scans, node-scan-beside, node-scan-after, \
          one-pass-refs, two-pass-refs, reg-sort, \
          shared-sort, mid-count, mid-sort, bucket, sort, st-wide, st-deep, coarse-ts, phase-ts, treelets, level-order, \
          light-barriers, indirect-barriers, big-subtree, small-subtree, margin=0..4, settle, no-settle, \

@@ -458,6 +458,10 @@ fn the_split_kernels_workgroup_sizes_do_not_change_the_tree() {
         (plan(&g.ctx, |t| t.mid_wg = 32), "mid_wg 32"),
         (plan(&g.ctx, |t| t.tiny_wg = 128), "tiny_wg 128"),
         (plan(&g.ctx, |t| (t.subtrees, t.subtree_wg) = (SubtreePass::Always, 16)), "subtree_wg 16"),
+        // (the small scenes' size, which the default scene takes where the row has one, and a bad
+        // one where the scene takes the other)
+        (plan(&g.ctx, |t| (t.subtrees, t.subtree_wg_small) = (SubtreePass::Always, 32)), "subtree_wg_small 32"),
+        (plan(&g.ctx, |t| (t.subtree_wg, t.subtree_wg_small) = (16, 128)), "subtree_wg 16"),
     ];
     for (bad, what) in bad_sizes {
         let err = build_mesh(&g.ctx, g.kernels.build(), &scene::default_scene::mesh(), &bad)

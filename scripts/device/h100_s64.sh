@@ -26,8 +26,10 @@ BIN=./kdtree-vk.n LIMX=7 SCENES="teapot suzanne CornellBox-Sphere CornellBox-Ori
 run 30 ./kdtree-vk.n animate $S/teapot.obj.gz --frames 100 --json --config balanced >> $R/anim.jsonl 2>> $R/anim.err
 echo "anim rc=$?" >> $R/bench_rc.txt; save
 (cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *); unxz -f examples/embed.xz; chmod +x examples/embed
-mkdir -p /work/main/target/release/examples && cp tests/kdtree-vk /work/main/target/release/kdtree-vk
-cp examples/embed /work/main/target/release/examples/embed
+# (the test binaries' kdtree-vk path is their build's target directory: here /work/tgt-hooks)
+for d in /work/main/target /work/tgt-hooks; do
+  mkdir -p $d/release/examples && cp tests/kdtree-vk $d/release/kdtree-vk && cp examples/embed $d/release/examples/embed
+done
 for t in gpu_build stress build_kernels; do
   run 90 ./tests/$t > $R/$t.log 2>&1; echo "$t rc=$?" >> $R/bench_rc.txt; save
 done

@@ -293,14 +293,20 @@ impl Plan {
     }
 
     /// This plan for a build of `n` triangles: the subtree pass's workgroup size for the scene's
-    /// size (`Tuning::subtree_wg_small`).
-    pub(crate) fn for_triangles(&self, n: u32) -> Plan {
+    /// size (`Tuning::subtree_wg_small`). Both sizes are checked whichever the scene takes, so a
+    /// bad one is refused on every scene.
+    pub(crate) fn for_triangles(&self, n: u32) -> Result<Plan> {
         let mut p = *self;
-        let small = p.tuning.subtree_wg_small;
+        let (wg, small) = (p.tuning.subtree_wg, p.tuning.subtree_wg_small);
+        for (v, what, zero_ok) in [(wg, "subtree_wg", false), (small, "subtree_wg_small", true)] {
+            if !(BUILD_SUBTREE_WGS.contains(&v) || zero_ok && v == 0) {
+                return Err(Error::Invalid(format!("{what} {v} is not one of {BUILD_SUBTREE_WGS:?}")));
+            }
+        }
         if small != 0 && n <= super::tuning::SUBTREE_SMALL_SCENE {
             p.tuning.subtree_wg = small;
         }
-        p
+        Ok(p)
     }
 
     /// The largest node a build of `n` triangles bins inline: `Tuning::bin_inline_max` (at most
@@ -352,14 +358,14 @@ mod tests {
         use super::super::tuning::SUBTREE_SMALL_SCENE;
         let t = Tuning { subtree_wg: 128, subtree_wg_small: 256, ..Tuning::default() };
         let p = Plan::new(&BuildParams::default(), &t, &[]);
-        assert_eq!(p.for_triangles(SUBTREE_SMALL_SCENE).tuning.subtree_wg, 256);
-        assert_eq!(p.for_triangles(SUBTREE_SMALL_SCENE + 1).tuning.subtree_wg, 128);
+        assert_eq!(p.for_triangles(SUBTREE_SMALL_SCENE).unwrap().tuning.subtree_wg, 256);
+        assert_eq!(p.for_triangles(SUBTREE_SMALL_SCENE + 1).unwrap().tuning.subtree_wg, 128);
         let none = Plan::new(&BuildParams::default(), &Tuning { subtree_wg_small: 0, ..t }, &[]);
-        assert_eq!(none.for_triangles(34).tuning.subtree_wg, 128);
+        assert_eq!(none.for_triangles(34).unwrap().tuning.subtree_wg, 128);
         // the knob `swg=N` takes every scene to N
         let mut k = t;
         assert_eq!(k.apply_knob("swg=64"), Ok(true));
-        assert_eq!(Plan::new(&BuildParams::default(), &k, &[]).for_triangles(34).tuning.subtree_wg, 64);
+        assert_eq!(Plan::new(&BuildParams::default(), &k, &[]).for_triangles(34).unwrap().tuning.subtree_wg, 64);
     }
 
     #[test]

@@ -415,7 +415,7 @@ pub(crate) fn record(
     ts: &Timestamps,
 ) -> Result<([u32; 4], [&'static str; 2], u32)> {
     let n = input.tri_count;
-    let plan = &plan.for_triangles(n);
+    let plan = &plan.for_triangles(n)?;
     let chosen = k.choose(ctx, plan)?;
     // the depth cap is the plan's, however many levels are recorded (Capacities::levels)
     let push = push_constants(ctx, plan, cap, n, input.vertex_count, plan.levels(n), levels);

@@ -203,8 +203,8 @@ const H100: Tuning = Tuning {
     // (nineteenth session, H200: the subtree pass 4.05 -> 3.14 ms on the dragon, 2.07 -> 1.77 on res2)
     subtree_wg: 128,
     // (thirty-eighth session, H100, one process: 256 threads take the teapot's counting pass 77
-    // -> 68 us (its build -1.5%), suzanne -4%, the Cornell boxes -2 to -3.5%, the bunny -1%; the
-    // dragon +1.7%)
+    // -> 68 us (its build -1.5 to -2.5%), suzanne -4%, the Cornell boxes -2 to -3.5%; the bunny
+    // -0.7%, sponza +1.5%, res2 +2%, the dragon +1.7%: SUBTREE_SMALL_SCENE)
     subtree_wg_small: 256,
     tiny_refs: 16,
     // (nineteenth session, H200: suzanne 1.94 -> 1.36 ms, the teapot 2.28 -> 1.70)
@@ -304,9 +304,10 @@ const CPU: Tuning = Tuning {
 };
 
 /// Scenes of at most this many triangles take `Tuning::subtree_wg_small` threads a subtree (the
-/// thirty-eighth session measured 256 faster up to the bunny's 69k triangles, slower on the
-/// dragon's 871k).
-pub const SUBTREE_SMALL_SCENE: u32 = 1 << 17;
+/// thirty-eighth session, H100: 256 faster on every scene of up to 6,320 triangles, -2 to -4%;
+/// at 66-69k mixed, sponza +1.5% and the bunny -0.7%; slower from 203k on. What decides is how
+/// many subtrees share the GPU, which a scene's size only stands for).
+pub const SUBTREE_SMALL_SCENE: u32 = 1 << 15;
 
 impl Default for Tuning {
     fn default() -> Self {

@@ -161,6 +161,7 @@ const PRODUCE: (&str, &str) = ("SCAN_PRODUCE", "");
 const SHORT: (&str, &str) = ("SCAN_SHORT", "");
 const WRITE: (&str, &str) = ("SUBTREE_WRITE", "");
 const FOLD: (&str, &str) = ("SUBTREE_FOLD", "");
+const CLOCK: (&str, &str) = ("SUBTREE_CLOCK", "");
 const TEST: (&str, &str) = ("KD_TEST_HOOKS", "");
 const LEAF: (&str, &str) = ("KD_LEAF_TRIS", "");
 const SORT_SHARED: (&str, &str) = ("SPLIT_SORT_SHARED", "");
@@ -206,6 +207,8 @@ const VARIANTS: &[Variant] = &[
     Variant("build_subtree_copy", &["build_subtree.glsl"], &[WRITE]),
     // the counting pass that also scans the roots' counts and places the subtrees (Tuning::subtree_fold)
     Variant("build_subtree_count_fold", &["build_subtree.glsl"], &[FOLD]),
+    // the same stamping its stages with the SM's cycle counter (Tuning::subtree_clock, a measurement)
+    Variant("build_subtree_count_fold_clock", &["build_subtree.glsl"], &[FOLD, CLOCK]),
     // its roots of BUILD_SUBTREE_MAX + 1 to BUILD_SUBTREE_BIG_MAX references (Tuning::subtree_big)
     Variant("build_subtree_big_count", &["build_subtree_big.glsl"], &[]),
     Variant("build_subtree_big_copy", &["build_subtree_big.glsl"], &[WRITE]),

@@ -28,7 +28,10 @@
 // The scratch's layout, the root's load, keeping and copying: build_subtree_io.glsl (shared with
 // build_subtree_big.glsl).
 #extension GL_KHR_shader_subgroup_arithmetic : require
-// the workgroup size is specialization constant 0 (GpuBuildParams::subtree_wg: 32, 64 or 128)
+#ifdef SUBTREE_CLOCK
+#extension GL_ARB_shader_clock : require
+#endif
+// the workgroup size is specialization constant 0 (GpuBuildParams::subtree_wg: 64, 128 or 256)
 #define ST_WG gl_WorkGroupSize.x
 layout(local_size_x_id = 0, local_size_x = 32) in;
 #include "build_common.glsl"
@@ -143,6 +146,16 @@ float candidate_cost(uint c, uint m, uint r, uvec2 mask, vec3 bmin, vec3 bmax, v
 // what every thread of the workgroup shares about the subtree being built
 uint g, t, n;
 BuildNode root;
+// SUBTREE_CLOCK (Tuning::subtree_clock, a measurement; the fold variant): thread 0's SM cycles
+// from the workgroup's start at each stage (BuildState::subtree_clock), and its frontier levels
+#ifdef SUBTREE_CLOCK
+uint clk0, clk_levels = 0u;
+uint clk[4] = uint[4](0u, 0u, 0u, 0u);
+void stamp(uint i) { if (t == 0u) clk[i] = clock2x32ARB().x - clk0; }
+#define STAMP(i) stamp(i)
+#else
+#define STAMP(i)
+#endif
 #ifdef SUBTREE_WRITE
 uint node_base, ref_base;
 #endif
@@ -283,6 +296,9 @@ bool build_wide(uint cap, out uint deepest) {
     barrier();
     uint b = 0u, nf = 1u, nodes = 0u, refs = 0u;
     while (nf > 0u) {
+#ifdef SUBTREE_CLOCK
+        ++clk_levels;
+#endif
         uint k = (nf + ST_WG - 1u) / ST_WG, f0 = min(t * k, nf), f1 = min(f0 + k, nf);
         // 2: the lowest cost a node, then the lowest candidate at that cost (the deep order's rule)
         bool once = total <= ST_KEEP * ST_WG;
@@ -562,6 +578,7 @@ void build_root() {
     }
 #endif
     barrier();
+    STAMP(0);
     // every candidate plane's below / above masks (the `classify` rule, as the level kernels count)
     // (over the 6n planes the root has, not 6 ST_N: every thread takes one of them in turn)
     for (uint i = t; i < 6u * n; i += ST_WG) {
@@ -583,6 +600,7 @@ void build_root() {
         s_above[e] = above;
     }
     barrier();
+    STAMP(1);
     uint deepest;
     bool wide = (pc.flags & BUILD_FLAG_SUBTREE_DEEP) == 0u && build_wide(ST_F, deepest);
     if (!wide) {
@@ -590,11 +608,13 @@ void build_root() {
         deepest = build_deep();
     }
     flag_loop_cut(false);
+    STAMP(2);
 #ifdef SUBTREE_WRITE
     if (t == 0u) atomicMax(st.subtree_depth, deepest);
 #else
     count_and_keep(deepest);
 #endif
+    STAMP(3);
 }
 
 #ifdef SUBTREE_FOLD
@@ -630,8 +650,27 @@ void fold_place() {
 void main() {
     g = group_id();
     t = gl_LocalInvocationID.x;
+#ifdef SUBTREE_CLOCK
+    clk0 = clock2x32ARB().x;
+#endif
     build_root();
+#ifdef SUBTREE_CLOCK
+    // (the workgroups with a root: a dispatch may have more)
+    if (t == 0u && g < st.subtrees) {
+        for (uint i = 0u; i < 4u; ++i) atomicMax(st.subtree_clock[i], clk[i]);
+        atomicMax(st.subtree_clock[5], clk_levels);
+        atomicAdd(st.subtree_clock[6], 1u);
+    }
+#endif
 #ifdef SUBTREE_FOLD
-    if (last_workgroup()) fold_place();
+    if (last_workgroup()) {
+        fold_place();
+#ifdef SUBTREE_CLOCK
+        if (t == 0u) {
+            st.subtree_clock[4] = clock2x32ARB().x - clk0;
+            st.subtree_clock[7] = clk[2];
+        }
+#endif
+    }
 #endif
 }

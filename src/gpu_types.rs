@@ -513,6 +513,12 @@ pub struct BuildState {
     pub paused_group: u32,
     /// (see `paused_nodes`) the next level's mid list
     pub paused_mid: u32,
+    /// With `Tuning::subtree_clock` (knob `st-clock`, a measurement): the subtree counting pass's
+    /// stages in SM clock cycles from each workgroup's start, the most over its workgroups: the
+    /// root loaded, its planes' masks, the subtree built, counted and kept; the fold (the last
+    /// workgroup's, from its own start); the most frontier levels of a subtree; the workgroups;
+    /// the last workgroup's build (its third stage). 0 without the knob.
+    pub subtree_clock: [u32; 8],
     /// (the GLSL struct's size, a multiple of 16 bytes)
     pub pad: [u32; 1],
 }

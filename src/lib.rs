@@ -159,6 +159,11 @@ pub struct GpuBuildInfo {
     /// Whether the build's arrays were reached through buffer device addresses (some exceeded
     /// maxStorageBufferRange).
     pub addressed: bool,
+    /// The subtree counting pass's stage clock with the knob `st-clock` (zeros without it): SM
+    /// cycles from a workgroup's start, the most over its workgroups, to the root loaded, its
+    /// planes' masks, the subtree built, counted and kept; the last workgroup's fold; the most
+    /// frontier levels of a subtree; the workgroups; the last workgroup's build.
+    pub subtree_clock: [u32; 8],
 }
 
 /// A device with the crate's pipelines.
@@ -226,6 +231,7 @@ impl Gpu {
                     retries: g.retries,
                     continuations: g.continuations,
                     addressed: g.addressed,
+                    subtree_clock: g.subtree_clock,
                     phases: g.times.clone(),
                 };
                 Ok(Built {

@@ -649,6 +649,7 @@ fn run() -> Result<i32> {
                     v["retries"] = json!(info.retries);
                     v["continuations"] = json!(info.continuations);
                     v["addressed"] = json!(info.addressed);
+                    v["subtree_clock"] = json!(info.subtree_clock);
                 }
                 println!("{v}");
             } else {
@@ -709,6 +710,15 @@ fn run() -> Result<i32> {
                             String::new()
                         }
                     );
+                    let c = &info.subtree_clock;
+                    if c[6] > 0 {
+                        println!(
+                            "  st-clock  cycles from a counting workgroup's start (the most of {}): root loaded {}, \
+                             masks {}, built {} ({} frontier levels), kept {}; the last workgroup's fold {} (its \
+                             build {})",
+                            c[6], c[0], c[1], c[2], c[5], c[3], c[4], c[7]
+                        );
+                    }
                     // levels recorded past the last one with nodes still run their (empty) dispatches
                     let listed: f64 = p.levels.iter().map(|t| t.iter().sum::<f64>()).sum();
                     let all = p.phases.bin_ms

@@ -216,6 +216,43 @@ fn stats_json_has_stable_keys() {
 }
 
 #[test]
+fn the_subtree_stage_clock_builds_the_same_tree_and_counts_every_stage() {
+    // `st-clock` (a measurement): the counting pass stamps its stages with the SM's cycle counter;
+    // the same tree (digest), the stages in order, one count a subtree root; without
+    // KDTREE_SHADER_CLOCK a clear error
+    if !has_gpu() {
+        return;
+    }
+    let p = scenes_dir().join("teapot.obj.gz");
+    let p = p.to_str().unwrap();
+    let (code, _, err) = run(&["stats", p, "--config", "balanced,st-clock"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("st-clock needs VK_KHR_shader_clock"), "{err}");
+    let o = bin()
+        .args(["stats", p, "--json", "--config", "balanced,st-clock"])
+        .env("KDTREE_SHADER_CLOCK", "1")
+        .output()
+        .unwrap();
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    if err.contains("needs VK_KHR_shader_clock") {
+        eprintln!("skipping: the device offers no VK_KHR_shader_clock");
+        return;
+    }
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let (code, plain, err) = run(&["stats", p, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let w: serde_json::Value = serde_json::from_str(plain.trim()).unwrap();
+    assert_eq!(v["digest"], w["digest"], "st-clock changed the tree");
+    let c: Vec<u64> = v["subtree_clock"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
+    let roots: u64 = v["level_stats"].as_array().unwrap().iter().map(|l| l[6].as_u64().unwrap()).sum();
+    assert_eq!(c[6], roots, "one count a subtree root: {c:?}");
+    assert!(c[0] > 0 && c[0] <= c[1] && c[1] <= c[2] && c[2] <= c[3], "stages out of order: {c:?}");
+    assert!(c[4] >= c[7] && c[7] > 0 && c[5] > 0, "{c:?}");
+    assert!(w["subtree_clock"].as_array().unwrap().iter().all(|x| x == 0), "{plain}");
+}
+
+#[test]
 fn render_writes_a_png() {
     if !has_gpu() {
         return;

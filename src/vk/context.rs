@@ -303,6 +303,12 @@ impl Context {
         self.dev.f64
     }
 
+    /// Whether shaders may read the SM's cycle counter (VK_KHR_shader_clock, enabled with
+    /// KDTREE_SHADER_CLOCK where offered): the subtree pass's stage clock (`st-clock`).
+    pub fn shader_clock(&self) -> bool {
+        self.dev.shader_clock
+    }
+
     /// Whether the shipped trace kernel is the f64 one: the device was created with shaderFloat64
     /// and is one where that measurably pays (GH100: H100, H200). Everywhere else, and with
     /// KDTREE_NO_F64=1, the f64-free kernel ships.

@@ -29,6 +29,8 @@ pub struct Device {
     pub(crate) bda: bool,
     /// shaderFloat64 enabled (only for the benchmark's f64 ablation: `f64_wanted`)
     pub(crate) f64: bool,
+    /// VK_KHR_shader_clock enabled (`shader_clock_wanted`, devices the crate opened)
+    pub(crate) shader_clock: bool,
     /// ours, or the engine's (shared)
     pub(crate) allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     /// false for a context made from an engine's handles: then nothing but our own objects is destroyed
@@ -182,6 +184,14 @@ pub(crate) fn pipeline_stats_wanted(caps: &Caps) -> bool {
     std::env::var_os("KDTREE_PIPELINE_STATS").is_some() && caps.has(ash::khr::pipeline_executable_properties::NAME)
 }
 
+/// Whether to enable VK_KHR_shader_clock (shaderSubgroupClock: SM cycle counters in shaders, for
+/// the subtree pass's stage clock, `Tuning::subtree_clock`): asked for with KDTREE_SHADER_CLOCK,
+/// where offered (the extension makes shaderSubgroupClock required). Off by default: a
+/// measurement, on devices the crate opens.
+pub(crate) fn shader_clock_wanted(caps: &Caps) -> bool {
+    std::env::var_os("KDTREE_SHADER_CLOCK").is_some() && caps.has(ash::khr::shader_clock::NAME)
+}
+
 /// Whether a device the crate opens gets shaderFloat64, where it offers it: a device whose
 /// shipped trace kernel is the f64 one (`f64_trace_pays`), or any with KDTREE_F64=1 (the
 /// benchmark's f64 ablation, `trace=f64`); never with KDTREE_NO_F64=1, so that the validation
@@ -225,6 +235,10 @@ impl Device {
         if stats {
             chosen.push(ash::khr::pipeline_executable_properties::NAME);
         }
+        let clock = shader_clock_wanted(caps);
+        if clock {
+            chosen.push(ash::khr::shader_clock::NAME);
+        }
         let exts: Vec<*const std::ffi::c_char> = chosen.iter().map(|n| n.as_ptr()).collect();
         let budget = chosen.contains(&ash::ext::memory_budget::NAME);
         // buffer device addresses wherever the device has them: the ray-tracing anchors, and the
@@ -247,6 +261,10 @@ impl Device {
             vk::PhysicalDevicePipelineExecutablePropertiesFeaturesKHR::default().pipeline_executable_info(true);
         if stats {
             dci = dci.push_next(&mut stats_on);
+        }
+        let mut clock_on = vk::PhysicalDeviceShaderClockFeaturesKHR::default().shader_subgroup_clock(true);
+        if clock {
+            dci = dci.push_next(&mut clock_on);
         }
         let raw = unsafe { instance.create_device(physical, &dci, None) }.map_err(vk_err("vkCreateDevice"))?;
         Ok((raw, queue_family, rt, budget, f64))
@@ -281,6 +299,7 @@ impl Device {
             memory_budget_ext: a.memory_budget,
             bda: a.bda,
             f64: a.f64,
+            shader_clock: a.owned && shader_clock_wanted(caps),
             allocated: AtomicU64::new(0),
             pipelines_made: AtomicU64::new(0),
             memory_limit: AtomicU64::new(u64::MAX),

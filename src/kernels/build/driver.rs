@@ -70,6 +70,8 @@ pub struct GpuTree {
     pub addressed: bool,
     /// levels the (last) run recorded as ranked levels (`Tuning::split_ranks`: no classify pass)
     pub ranked_levels: u32,
+    /// `Tuning::subtree_clock`'s stage clock (`BuildState::subtree_clock`; zeros without it)
+    pub subtree_clock: [u32; 8],
 }
 
 impl GpuTree {
@@ -276,6 +278,7 @@ pub fn build_with_capacities(
             split_kernels,
             addressed,
             ranked_levels,
+            subtree_clock: st.subtree_clock,
             mesh: None,
         };
         tree.peak_bytes += tree.after_build_bytes();

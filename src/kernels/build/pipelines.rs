@@ -117,6 +117,7 @@ pub const TABLE: &[KernelSpec] = &[
     fixed!("build_emit_scatter_ranked", 256),
     sized!("build_subtree_count", BUILD_SUBTREE_WGS),
     sized!("build_subtree_count_fold", BUILD_SUBTREE_WGS),
+    sized!("build_subtree_count_fold_clock", BUILD_SUBTREE_WGS),
     fixed!("build_subtree_end", 1),
     fixed!("build_subtree_kept", 256),
     sized!("build_subtree_copy", BUILD_SUBTREE_WGS),
@@ -254,6 +255,7 @@ pub struct BuildKernels {
     /// the counting pass that scans the roots' counts and places the subtrees too
     /// (`Tuning::subtree_fold`)
     subtree_count_fold: SizedKernel,
+    subtree_count_fold_clock: SizedKernel,
     pub(crate) subtree_end: Kernel,
     /// the copy of the subtrees the counting pass kept (the write pass builds only the others)
     pub(crate) subtree_kept: Kernel,
@@ -362,6 +364,7 @@ impl BuildKernels {
             emit_scatter_ranked: k("build_emit_scatter_ranked")?,
             subtree_count: sized("build_subtree_count")?,
             subtree_count_fold: sized("build_subtree_count_fold")?,
+            subtree_count_fold_clock: sized("build_subtree_count_fold_clock")?,
             subtree_end: k("build_subtree_end")?,
             subtree_kept: k("build_subtree_kept")?,
             subtree_copy: sized("build_subtree_copy")?,
@@ -463,6 +466,14 @@ impl BuildKernels {
         let (mut count, mut copy, mut node_counts_lb) = (&self.subtree_count, &self.subtree_copy, &self.node_counts_lb);
         #[allow(unused_mut)]
         let mut fold = &self.subtree_count_fold;
+        if t.subtree_clock {
+            if !ctx.shader_clock() {
+                return Err(Error::Invalid(
+                    "st-clock needs VK_KHR_shader_clock: set KDTREE_SHADER_CLOCK=1 on a device that offers it".into(),
+                ));
+            }
+            fold = &self.subtree_count_fold_clock;
+        }
         #[allow(unused_mut)]
         let (mut big_count, mut big_copy) = (&self.subtree_big_count, &self.subtree_big_copy);
         // (the sweep: bucketed, else sorted through registers or shared memory; the mid kernel

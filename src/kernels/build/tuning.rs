@@ -181,6 +181,11 @@ pub struct Tuning {
     /// ranked split kernel ranks such a node's references itself (one workgroup's loop over
     /// thousands of them). The same sums, so the same tree.
     pub rank_binned: bool,
+    /// A measurement, off in every row (knob `st-clock`): the subtree counting pass (its fold
+    /// variant: at most `BUILD_SUBTREE_FOLD_MAX` roots) stamps its stages with the SM's cycle
+    /// counter into `BuildState::subtree_clock` (`GpuBuildInfo::subtree_clock`, `kdtree-vk
+    /// stats`). Needs a context with `shader_clock()` (KDTREE_SHADER_CLOCK=1). The same tree.
+    pub subtree_clock: bool,
 }
 
 /// The table: measured on the H100 (BENCHMARKS.md, fourth and fifth sessions): group split 512
@@ -277,6 +282,7 @@ const H100: Tuning = Tuning {
     // to 6,320 references ranked by one workgroup each), the Cornell sphere -3%, the rest within
     // the noise)
     rank_binned: false,
+    subtree_clock: false,
 };
 
 /// CPU drivers (lavapipe): the H100's row but the register sort (the split phase was faster with
@@ -446,6 +452,8 @@ impl Tuning {
             self.rank_binned = true;
         } else if k == "rank-unbinned" {
             self.rank_binned = false;
+        } else if k == "st-clock" {
+            self.subtree_clock = true;
         } else if k == "big-subtree" {
             self.subtree_big = true;
         } else if k == "small-subtree" {
@@ -466,5 +474,5 @@ impl Tuning {
          first-guess, first-all, bin-inline=0..65536, bin-pass, direct=0..16777216, indirect-levels, bounds, \
          no-bounds, leaf-boxes, no-leaf-boxes, fold, no-fold, split-ranks, no-split-ranks, margin-indirect, \
          margin-direct, prep-scan, prep-passes, early-roots, late-roots, \
-         rank-binned, rank-unbinned";
+         rank-binned, rank-unbinned, st-clock";
 }

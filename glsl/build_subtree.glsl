@@ -149,12 +149,23 @@ BuildNode root;
 // SUBTREE_CLOCK (Tuning::subtree_clock, a measurement; the fold variant): thread 0's SM cycles
 // from the workgroup's start at each stage (BuildState::subtree_clock), and its frontier levels
 #ifdef SUBTREE_CLOCK
-uint clk0, clk_levels = 0u;
+uint clk0, clk_levels = 0u, clk_step;
 uint clk[4] = uint[4](0u, 0u, 0u, 0u);
+uint clk_steps[4] = uint[4](0u, 0u, 0u, 0u);   // a frontier level's four steps, summed
 void stamp(uint i) { if (t == 0u) clk[i] = clock2x32ARB().x - clk0; }
+// (thread 0, after a barrier: the step since the last one)
+void step_stamp(uint i) {
+    if (t == 0u) {
+        uint now = clock2x32ARB().x;
+        clk_steps[i] += now - clk_step;
+        clk_step = now;
+    }
+}
 #define STAMP(i) stamp(i)
+#define STEP(i) step_stamp(i)
 #else
 #define STAMP(i)
+#define STEP(i)
 #endif
 #ifdef SUBTREE_WRITE
 uint node_base, ref_base;
@@ -298,15 +309,18 @@ bool build_wide(uint cap, out uint deepest) {
     while (nf > 0u) {
 #ifdef SUBTREE_CLOCK
         ++clk_levels;
+        if (t == 0u) clk_step = clock2x32ARB().x;
 #endif
         uint k = (nf + ST_WG - 1u) / ST_WG, f0 = min(t * k, nf), f1 = min(f0 + k, nf);
         // 2: the lowest cost a node, then the lowest candidate at that cost (the deep order's rule)
         bool once = total <= ST_KEEP * ST_WG;
         sweep(b, total, 0u, once);
         barrier();
+        STEP(0);
         if (once) offer_kept();
         else sweep(b, total, 1u, false);
         barrier();
+        STEP(1);
         // 3: the decisions of this thread's chunk: leaf references and children, the children's
         // candidates, then their prefixes
         uint outs = 0u, couts = 0u;
@@ -349,6 +363,7 @@ bool build_wide(uint cap, out uint deepest) {
         }
         uvec2 out_total;
         uvec2 at2 = wg_exclusive2(uvec2(outs, couts), out_total);
+        STEP(2);
         uint at = at2.x, cat = at2.y;
         uint n_children = out_total.x >> 16, n_refs = out_total.x & 0xFFFFu;
         uint limit = cap;
@@ -424,6 +439,7 @@ bool build_wide(uint cap, out uint deepest) {
         if (t == 0u) s_fcand0[n_children] = out_total.y;
         total = out_total.y;
         barrier();
+        STEP(3);
         nodes += n_children;
         refs += n_refs;
         nf = n_children;
@@ -659,6 +675,7 @@ void main() {
     if (t == 0u && g < st.subtrees) {
         for (uint i = 0u; i < 4u; ++i) atomicMax(st.subtree_clock[i], clk[i]);
         atomicMax(st.subtree_clock[5], clk_levels);
+        for (uint i = 0u; i < 4u; ++i) atomicMax(st.subtree_clock[8u + i], clk_steps[i]);
         atomicAdd(st.subtree_clock[6], 1u);
     }
 #endif

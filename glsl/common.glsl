@@ -243,7 +243,7 @@ struct BuildState {
     uint paused_large;
     uint paused_group;
     uint paused_mid;
-    uint subtree_clock[8]; // st-clock (build_subtree.glsl SUBTREE_CLOCK): the counting pass's stages
+    uint subtree_clock[12]; // st-clock (build_subtree.glsl SUBTREE_CLOCK): the counting pass's stages
     uint state_pad;
 };
 

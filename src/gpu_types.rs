@@ -517,8 +517,10 @@ pub struct BuildState {
     /// stages in SM clock cycles from each workgroup's start, the most over its workgroups: the
     /// root loaded, its planes' masks, the subtree built, counted and kept; the fold (the last
     /// workgroup's, from its own start); the most frontier levels of a subtree; the workgroups;
-    /// the last workgroup's build (its third stage). 0 without the knob.
-    pub subtree_clock: [u32; 8],
+    /// the last workgroup's build (its third stage); then the build's four steps a frontier level
+    /// (the sweep, the offer or second sweep, the decisions and their scan, the children's
+    /// writes; each to its barrier), summed over the levels. 0 without the knob.
+    pub subtree_clock: [u32; 12],
     /// (the GLSL struct's size, a multiple of 16 bytes)
     pub pad: [u32; 1],
 }

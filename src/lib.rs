@@ -162,8 +162,10 @@ pub struct GpuBuildInfo {
     /// The subtree counting pass's stage clock with the knob `st-clock` (zeros without it): SM
     /// cycles from a workgroup's start, the most over its workgroups, to the root loaded, its
     /// planes' masks, the subtree built, counted and kept; the last workgroup's fold; the most
-    /// frontier levels of a subtree; the workgroups; the last workgroup's build.
-    pub subtree_clock: [u32; 8],
+    /// frontier levels of a subtree; the workgroups; the last workgroup's build; the sweep, the
+    /// offer, the decisions and the writes of a frontier level, summed over the levels (each the
+    /// most over the workgroups).
+    pub subtree_clock: [u32; 12],
 }
 
 /// A device with the crate's pipelines.

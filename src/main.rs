@@ -715,8 +715,8 @@ fn run() -> Result<i32> {
                         println!(
                             "  st-clock  cycles from a counting workgroup's start (the most of {}): root loaded {}, \
                              masks {}, built {} ({} frontier levels), kept {}; the last workgroup's fold {} (its \
-                             build {})",
-                            c[6], c[0], c[1], c[2], c[5], c[3], c[4], c[7]
+                             build {}); a frontier level's steps summed: sweep {}, offer {}, decisions {}, writes {}",
+                            c[6], c[0], c[1], c[2], c[5], c[3], c[4], c[7], c[8], c[9], c[10], c[11]
                         );
                     }
                     // levels recorded past the last one with nodes still run their (empty) dispatches

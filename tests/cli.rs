@@ -249,6 +249,8 @@ fn the_subtree_stage_clock_builds_the_same_tree_and_counts_every_stage() {
     assert_eq!(c[6], roots, "one count a subtree root: {c:?}");
     assert!(c[0] > 0 && c[0] <= c[1] && c[1] <= c[2] && c[2] <= c[3], "stages out of order: {c:?}");
     assert!(c[4] >= c[7] && c[7] > 0 && c[5] > 0, "{c:?}");
+    // (a frontier level's four steps, each summed over the levels of some workgroup)
+    assert!(c[8..12].iter().all(|&x| x > 0) && c[8..12].iter().sum::<u64>() <= c[2] * 4, "{c:?}");
     assert!(w["subtree_clock"].as_array().unwrap().iter().all(|x| x == 0), "{plain}");
 }
 

@@ -71,7 +71,7 @@ pub struct GpuTree {
     /// levels the (last) run recorded as ranked levels (`Tuning::split_ranks`: no classify pass)
     pub ranked_levels: u32,
     /// `Tuning::subtree_clock`'s stage clock (`BuildState::subtree_clock`; zeros without it)
-    pub subtree_clock: [u32; 8],
+    pub subtree_clock: [u32; 12],
 }
 
 impl GpuTree {

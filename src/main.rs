@@ -616,6 +616,10 @@ fn run() -> Result<i32> {
         Some(Cmd::Stats { scene, builder, json, warmup, config }) => {
             let c = kdtree_vk::bench::parse_config(&config).map_err(kdtree_vk::Error::Invalid)?;
             let (mesh, _) = load_scene(&scene)?;
+            if c.tuning_knobs.iter().any(|k| k == "st-clock") {
+                // (read when the device is opened: the subtree pass's stage clock needs VK_KHR_shader_clock)
+                std::env::set_var("KDTREE_SHADER_CLOCK", "1");
+            }
             let g = gpu(cli.device)?;
             let mut expert = c.expert(&g.ctx);
             // (the per-phase and per-level times are what `stats` is for: a timestamp after each

@@ -218,21 +218,21 @@ fn stats_json_has_stable_keys() {
 #[test]
 fn the_subtree_stage_clock_builds_the_same_tree_and_counts_every_stage() {
     // `st-clock` (a measurement): the counting pass stamps its stages with the SM's cycle counter;
-    // the same tree (digest), the stages in order, one count a subtree root; without
-    // KDTREE_SHADER_CLOCK a clear error
+    // the same tree (digest), the stages in order, one count a subtree root; `stats` opens the
+    // device with VK_KHR_shader_clock for it, `bench` (whose device is opened without) refuses it
+    // clearly
     if !has_gpu() {
         return;
     }
+    let b = scenes_dir().join("CornellBox-Original.obj.gz");
+    let b = b.to_str().unwrap();
+    let (code, _, err) =
+        run(&["bench", b, "--no-cpu", "--no-anchors", "--repeat", "1", "--config", "balanced,st-clock"]);
     let p = scenes_dir().join("teapot.obj.gz");
     let p = p.to_str().unwrap();
-    let (code, _, err) = run(&["stats", p, "--config", "balanced,st-clock"]);
     assert_ne!(code, 0);
     assert!(err.contains("st-clock needs VK_KHR_shader_clock"), "{err}");
-    let o = bin()
-        .args(["stats", p, "--json", "--config", "balanced,st-clock"])
-        .env("KDTREE_SHADER_CLOCK", "1")
-        .output()
-        .unwrap();
+    let o = bin().args(["stats", p, "--json", "--config", "balanced,st-clock"]).output().unwrap();
     let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     if err.contains("needs VK_KHR_shader_clock") {
         eprintln!("skipping: the device offers no VK_KHR_shader_clock");

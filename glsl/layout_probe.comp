@@ -60,6 +60,7 @@ void main() {
     bstate.disp_subtree_kept = w4(); bstate.disp_subtree_rebuild = w4();
     bstate.subtree_rebuilds = w(); bstate.root_refs = w(); bstate.paused_nodes = w();
     bstate.paused_refs = w(); bstate.paused_large = w(); bstate.paused_group = w(); bstate.paused_mid = w();
+    for (uint i = 0u; i < 12u; ++i) bstate.subtree_clock[i] = w();
     bstate.state_pad = w();
     // the two-level scene's structs, numbered on (floats hold the same small integers)
     mesh = KdMeshInfo(vec4(w4()), vec4(w4()), w(), w(), w(), w(), w(), w(), w(), w());

@@ -208,6 +208,31 @@ impl Gpu {
         params: &BuildParams,
         expert: &Expert,
     ) -> Result<Built> {
+        self.build_from(mesh, builder, params, expert, None)
+    }
+
+    /// `build_expert` as a rebuild of `previous`'s scene: a GPU build starts from the capacities
+    /// `previous` was fitted to (the levels its tree used and the margin, its ranked levels), as
+    /// `bench`'s timed builds and an engine's rebuilds do; `previous` from the CPU builder (or
+    /// none) gives a fresh build's.
+    pub fn rebuild_expert(
+        &self,
+        mesh: &Mesh,
+        params: &BuildParams,
+        expert: &Expert,
+        previous: &Built,
+    ) -> Result<Built> {
+        self.build_from(mesh, BuilderKind::Gpu, params, expert, Some(previous))
+    }
+
+    fn build_from(
+        &self,
+        mesh: &Mesh,
+        builder: BuilderKind,
+        params: &BuildParams,
+        expert: &Expert,
+        previous: Option<&Built>,
+    ) -> Result<Built> {
         mesh.validate()?;
         match builder {
             BuilderKind::Cpu => {
@@ -224,7 +249,10 @@ impl Gpu {
                 {
                     plan.test = expert.test;
                 }
-                let cap = kernels::build::Capacities::for_build(mesh.triangle_count() as u32, &plan);
+                let cap = match previous.and_then(|b| b.device.as_ref()) {
+                    Some((g, _)) => g.capacities,
+                    None => kernels::build::Capacities::for_build(mesh.triangle_count() as u32, &plan),
+                };
                 let g = kernels::build::build_mesh_on_gpu(&self.ctx, self.kernels.build(), mesh, &plan, cap)?;
                 let info = GpuBuildInfo {
                     levels: g.level_stats.len(),

@@ -75,6 +75,11 @@ enum Cmd {
         /// GPU builder configuration, as `bench --config` (e.g. `balanced,subtree`)
         #[arg(long, default_value = "balanced")]
         config: String,
+        /// Every build after the first a rebuild from the previous tree's capacities (its levels
+        /// and margin, ranked levels where they apply), as `bench`'s timed builds and an engine's
+        /// rebuilds are; the reported build is one of them (at least one warm-up is built first)
+        #[arg(long)]
+        rebuild: bool,
     },
     /// Benchmark build time, trace time, tree quality and error; CPU reference alongside
     Bench {
@@ -613,7 +618,7 @@ fn run() -> Result<i32> {
             }
             Ok(if rep.mismatches == 0 { 0 } else { 1 })
         }
-        Some(Cmd::Stats { scene, builder, json, warmup, config }) => {
+        Some(Cmd::Stats { scene, builder, json, warmup, config, rebuild }) => {
             let c = kdtree_vk::bench::parse_config(&config).map_err(kdtree_vk::Error::Invalid)?;
             let (mesh, _) = load_scene(&scene)?;
             if c.tuning_knobs.iter().any(|k| k == "st-clock") {
@@ -625,10 +630,18 @@ fn run() -> Result<i32> {
             // (the per-phase and per-level times are what `stats` is for: a timestamp after each
             // pass unless the configuration says `coarse-ts`)
             expert.tuning.phase_timestamps |= !c.tuning_knobs.iter().any(|k| k == "coarse-ts");
-            for _ in 0..warmup {
-                g.build_expert(&mesh, builder.into(), &c.build, &expert)?;
+            let rebuild = rebuild && matches!(builder, Builder::Gpu);
+            let mut last = None;
+            for _ in 0..if rebuild { warmup.max(1) } else { warmup } {
+                last = Some(match (&last, rebuild) {
+                    (Some(p), true) => g.rebuild_expert(&mesh, &c.build, &expert, p)?,
+                    _ => g.build_expert(&mesh, builder.into(), &c.build, &expert)?,
+                });
             }
-            let built = g.build_expert(&mesh, builder.into(), &c.build, &expert)?;
+            let built = match (&last, rebuild) {
+                (Some(p), true) => g.rebuild_expert(&mesh, &c.build, &expert, p)?,
+                _ => g.build_expert(&mesh, builder.into(), &c.build, &expert)?,
+            };
             let s = built.tree()?.stats();
             let costs = Default::default();
             let sah = kdtree::sah::tree_cost(built.tree()?, &costs);

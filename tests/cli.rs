@@ -216,6 +216,33 @@ fn stats_json_has_stable_keys() {
 }
 
 #[test]
+fn stats_rebuild_times_a_rebuild_of_the_same_tree() {
+    // `--rebuild`: the reported build starts from the capacities the previous tree was fitted to
+    // (its levels and the margin), as bench's timed builds do, where a plain `stats` build records
+    // the levels a fresh build guesses
+    if !has_gpu() {
+        return;
+    }
+    let p = scenes_dir().join("suzanne.obj.gz");
+    let p = p.to_str().unwrap();
+    let stats = |extra: &[&str]| {
+        let (code, out, err) = run(&[&["stats", p, "--json"], extra].concat());
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<serde_json::Value>(out.trim()).unwrap()
+    };
+    let (fresh, re) = (stats(&[]), stats(&["--rebuild"]));
+    assert_eq!(fresh["digest"], re["digest"], "the rebuild built another tree");
+    let recorded = |v: &serde_json::Value| v["phases_ms"]["recorded_levels"].as_u64().unwrap();
+    let used = re["level_stats"].as_array().unwrap().iter().filter(|l| l[0].as_u64().unwrap() > 0).count() as u64;
+    assert!(recorded(&re) < recorded(&fresh), "rebuild {} levels, fresh {}", recorded(&re), recorded(&fresh));
+    // (the levels the tree used, and the rebuilds' margin of Tuning::level_margin, 2)
+    assert_eq!(recorded(&re), used + 2, "{re}");
+    // (the CPU builder has nothing to rebuild from: a plain build)
+    let (code, _, err) = run(&["stats", p, "--builder", "cpu", "--rebuild"]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
 fn the_subtree_stage_clock_builds_the_same_tree_and_counts_every_stage() {
     // `st-clock` (a measurement): the counting pass stamps its stages with the SM's cycle counter;
     // the same tree (digest), the stages in order, one count a subtree root; `stats` opens the

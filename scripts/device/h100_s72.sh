@@ -5,8 +5,8 @@
 # `.p` a ranked level's emit/scatter issuing its node's or reference's loads (the record, the
 # triangle's bounds, the ranks) and the state's counters before its node scan instead of after
 # it (exp/preload.patch). The same trees (the digests, SAH). (1) `bench` of the small scenes,
-# n b c p twice, each its own process; (2) the dragon, sponza, res2 and the bunny, n b c p; (3)
-# `stats --rebuild` of the teapot with each: the levels' split and scatter times.
+# n b c p twice, each its own process; (2) `stats --rebuild` of the teapot with each: the
+# levels' split and scatter times; (3) the dragon and sponza, n b c p.
 # Prepare: `SCENES="teapot suzanne CornellBox-Sphere dragon_vrip sponza_dabrovic dragon_vrip_res2
 # stanford-bunny" scripts/device/prepare.sh h100_s72.sh n=HEAD b=HEAD+sb128 c=HEAD+mid64
 # p=HEAD+preload`.
@@ -15,19 +15,19 @@
 # -15%, the teapot -1 to -2%; `.p` each ranked level's scatter -1 to -1.5 us (one or two round
 # trips to memory hidden behind the node scan's), the teapot -2 to -3%, the large scenes
 # unchanged (no ranked level).
-BUDGET=${BUDGET:-360}; source .carry/common.sh
-run 30 ./kdtree-vk.n bench $S/CornellBox-Sphere.obj.gz --no-cpu --no-anchors --repeat 10 --verify-size 8 \
+BUDGET=${BUDGET:-300}; source .carry/common.sh
+run 30 ./kdtree-vk.n bench $S/CornellBox-Sphere.obj.gz --no-cpu --no-anchors --repeat 3 --verify-size 8 \
   --json $R/warm.json > /dev/null 2>&1; echo "warm rc=$?" >> $R/bench_rc.txt
 for x in n b c p n b c p; do
   run 25 ./kdtree-vk.$x bench $S/teapot.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphere.obj.gz \
     --no-cpu --no-anchors --repeat 10 --verify-size 16 --config balanced --json $R/small_$x.json.$SECONDS > /dev/null 2>> $R/bench.err
 done; save
 for x in n b c p; do
-  run 45 ./kdtree-vk.$x bench $S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz $S/dragon_vrip_res2.obj.gz $S/stanford-bunny.obj.gz \
-    --no-cpu --no-anchors --repeat 10 --verify-size 16 --config balanced --json $R/large_$x.json.$SECONDS > /dev/null 2>> $R/bench.err
+  run 20 ./kdtree-vk.$x stats $S/teapot.obj.gz --warmup 10 --rebuild > $R/rebuild_$x.txt 2>&1; echo "rebuild $x rc=$?" >> $R/bench_rc.txt
 done; save
 for x in n b c p; do
-  run 20 ./kdtree-vk.$x stats $S/teapot.obj.gz --warmup 10 --rebuild > $R/rebuild_$x.txt 2>&1; echo "rebuild $x rc=$?" >> $R/bench_rc.txt
+  run 35 ./kdtree-vk.$x bench $S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz \
+    --no-cpu --no-anchors --repeat 10 --verify-size 16 --config balanced --json $R/large_$x.json.$SECONDS > /dev/null 2>> $R/bench.err
 done; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null; tail -n 2 $R/bench.err
 for x in n b c p; do echo "$x: $(grep -h digest $R/rebuild_$x.txt | cut -c1-30) $(grep -h '^build' $R/rebuild_$x.txt)"

@@ -104,10 +104,15 @@ uvec2 sweep_keys(float lo, float hi) {
 // (sah_span from its lowest and highest candidate, the counts of the bins below and above) is
 // checked against the lowest upper bound of any bin's: a bin whose bound is above it holds no
 // candidate as cheap as the best (ties included), so its candidates are not counted.
+// (128 bins in the group kernel, 64 in the mid kernel: fewer keys a bin to count a candidate
+// against, measured no slower than 64 and 32 on any scene, BENCHMARKS.md, thirty-ninth session;
+// 64 in the 128-bin group kernel, whose bins take the shared memory lavapipe's 32 KiB leaves)
 #ifdef SPLIT_MID
-#define SB_BINS 32u
-#else
 #define SB_BINS 64u
+#elif BUILD_BINS > 64
+#define SB_BINS 64u
+#else
+#define SB_BINS 128u
 #endif
 // axis a, bin b: kind 0 / 1: the left / right keys' count, then its bin's start (exclusive
 // prefix), then its end (the counting sort's cursor); kind 2: the lowest candidate key (order

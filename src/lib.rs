@@ -214,7 +214,8 @@ impl Gpu {
     /// `build_expert` as a rebuild of `previous`'s scene: a GPU build starts from the capacities
     /// `previous` was fitted to (the levels its tree used and the margin, its ranked levels), as
     /// `bench`'s timed builds and an engine's rebuilds do; `previous` from the CPU builder (or
-    /// none) gives a fresh build's.
+    /// none) gives a fresh build's. `previous` is meant to be a build of the same mesh: another
+    /// mesh's capacities are only a first guess (a build that outgrows them re-runs larger).
     pub fn rebuild_expert(
         &self,
         mesh: &Mesh,

@@ -1,6 +1,6 @@
 #!/bin/bash
-# h100_s72.sh (thirty-ninth session, about 330 s, BUDGET=360): h100_s71.sh (never ran: no device
-# came) with a fourth binary. Against `.n` (HEAD): `.b` the group kernel's bucketed sweep at 128
+# h100_s72.sh (thirty-ninth session, about 300 s, BUDGET=300): four binaries. Against `.n`
+# (HEAD): `.b` the group kernel's bucketed sweep at 128
 # bins an axis (exp/sb128.patch, 64 on main), `.c` the mid kernel's at 64 (exp/mid64.patch, 32),
 # `.p` a ranked level's emit/scatter issuing its node's or reference's loads (the record, the
 # triangle's bounds, the ranks) and the state's counters before its node scan instead of after

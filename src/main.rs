@@ -631,17 +631,16 @@ fn run() -> Result<i32> {
             // pass unless the configuration says `coarse-ts`)
             expert.tuning.phase_timestamps |= !c.tuning_knobs.iter().any(|k| k == "coarse-ts");
             let rebuild = rebuild && matches!(builder, Builder::Gpu);
+            // (with --rebuild, each build after the first from the one before it)
+            let build = |last: &Option<kdtree_vk::Built>| match (last, rebuild) {
+                (Some(p), true) => g.rebuild_expert(&mesh, &c.build, &expert, p),
+                _ => g.build_expert(&mesh, builder.into(), &c.build, &expert),
+            };
             let mut last = None;
             for _ in 0..if rebuild { warmup.max(1) } else { warmup } {
-                last = Some(match (&last, rebuild) {
-                    (Some(p), true) => g.rebuild_expert(&mesh, &c.build, &expert, p)?,
-                    _ => g.build_expert(&mesh, builder.into(), &c.build, &expert)?,
-                });
+                last = Some(build(&last)?);
             }
-            let built = match (&last, rebuild) {
-                (Some(p), true) => g.rebuild_expert(&mesh, &c.build, &expert, p)?,
-                _ => g.build_expert(&mesh, builder.into(), &c.build, &expert)?,
-            };
+            let built = build(&last)?;
             let s = built.tree()?.stats();
             let costs = Default::default();
             let sah = kdtree::sah::tree_cost(built.tree()?, &costs);

@@ -235,11 +235,15 @@ fn stats_rebuild_times_a_rebuild_of_the_same_tree() {
     let recorded = |v: &serde_json::Value| v["phases_ms"]["recorded_levels"].as_u64().unwrap();
     let used = re["level_stats"].as_array().unwrap().iter().filter(|l| l[0].as_u64().unwrap() > 0).count() as u64;
     assert!(recorded(&re) < recorded(&fresh), "rebuild {} levels, fresh {}", recorded(&re), recorded(&fresh));
-    // (the levels the tree used, and the rebuilds' margin of Tuning::level_margin, 2)
-    assert_eq!(recorded(&re), used + 2, "{re}");
+    // (the levels the tree used, and the rebuilds' margin)
+    let margin = kdtree_vk::kernels::build::LEVEL_MARGIN as u64;
+    assert_eq!(recorded(&re), used + margin, "{re}");
+    // (timed: the build's GPU timestamps, and the times of each level the tree used)
+    assert!(re["build_ms"].as_f64().unwrap() > 0.0, "{re}");
+    assert_eq!(re["phases_ms"]["levels"].as_array().unwrap().len() as u64, used, "{re}");
     // (the CPU builder has nothing to rebuild from: a plain build)
-    let (code, _, err) = run(&["stats", p, "--builder", "cpu", "--rebuild"]);
-    assert_eq!(code, 0, "{err}");
+    let cpu = stats(&["--builder", "cpu", "--rebuild"]);
+    assert_eq!(cpu["builder"], "cpu", "{cpu}");
 }
 
 #[test]
@@ -255,10 +259,10 @@ fn the_subtree_stage_clock_builds_the_same_tree_and_counts_every_stage() {
     let b = b.to_str().unwrap();
     let (code, _, err) =
         run(&["bench", b, "--no-cpu", "--no-anchors", "--repeat", "1", "--config", "balanced,st-clock"]);
-    let p = scenes_dir().join("teapot.obj.gz");
-    let p = p.to_str().unwrap();
     assert_ne!(code, 0);
     assert!(err.contains("st-clock needs VK_KHR_shader_clock"), "{err}");
+    let p = scenes_dir().join("teapot.obj.gz");
+    let p = p.to_str().unwrap();
     let o = bin().args(["stats", p, "--json", "--config", "balanced,st-clock"]).output().unwrap();
     let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     if err.contains("needs VK_KHR_shader_clock") {

@@ -1,19 +1,25 @@
 #!/bin/bash
-# h100_s78.sh (fortieth session, about 100 s, BUDGET=150): issue 18, the node array loaded up
-# front (`trace=f64pf`: the first invocations of the shipped f64 leaf-box kernel each load one
-# 32-byte sector of the node records, so the long rays' chains find them in the L2), branch
-# exp/trace-spec (`.s`). One process a scene, shipped / f64pf alternating twice, with the
-# driver's rows: sponza, res2, the dragon, the teapot.
+# h100_s78.sh (fortieth session, about 150 s, BUDGET=200): issue 18, two variants of the shipped
+# f64 leaf-box kernel, branch exp/trace-spec (`.s`): `trace=f64pf`, the node array loaded up
+# front (the first invocations each load one 32-byte sector of the node records, so the long
+# rays' chains find them in the L2), and `trace=f64lean`, fewer registers live through the loop
+# (the axes packed in one word, the hit's barycentrics recomputed once at the end: 56 registers
+# on the H200's compiler, 36 warps an SM; 48 would give 42). One process a scene, shipped /
+# f64pf / f64lean twice, with the driver's rows: sponza, res2, the dragon, the teapot;
+# kernel-stats (the registers).
 # Prepare: `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic teapot" scripts/device/prepare.sh
 # h100_s78.sh s=exp/trace-spec`.
 # Predictions: sponza's shadow and diffuse rays (a few long rays of 106-174 dependent loads, the
 # tree cold after the previous kind's 100 MB) -10 to -30% if their loads wait on DRAM; the
 # dragon and res2 (most of their rays traced, the records hot within microseconds) within 2%;
-# the same hits (0 mismatches). Then sponza with KDTREE_TRACE_DENSE=dead (every secondary ray
+# the same hits (0 mismatches). f64lean: if its registers drop to 48 or fewer, every kind -3 to
+# -10% (the trace is latency-bound: 11-18 more registers cost 7-15% in the thirty-fifth
+# session); at 56, within 1%. Then sponza with KDTREE_TRACE_DENSE=dead (every secondary ray
 # skipped: the sweep alone) and =1: if ours' dead sweep is near the driver's (0.05-0.07 ms), the
 # ratio is the few long rays' critical path.
-BUDGET=${BUDGET:-150}; source .carry/common.sh
-C="--config balanced --config balanced,trace=f64pf --config balanced --config balanced,trace=f64pf"
+BUDGET=${BUDGET:-200}; source .carry/common.sh
+C="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced \
+  --config balanced,trace=f64pf --config balanced,trace=f64lean"
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
   lim=30; [ $sc = dragon_vrip ] && lim=45
   run $lim ./kdtree-vk.s bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
@@ -26,6 +32,8 @@ for m in dead 1; do
     --config balanced --json $R/dense_$m.json > $R/dense_$m.md 2> $R/dense_$m.err
   echo "dense $m rc=$?" >> $R/bench_rc.txt; save
 done
+run 30 ./kdtree-vk.s kernel-stats > $R/kstats.txt 2>&1; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do python3 rows.py $sc=$R/pf_$sc.json | cut -c1-150; done
+grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-80
 python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-150

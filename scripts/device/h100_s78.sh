@@ -1,25 +1,29 @@
 #!/bin/bash
-# h100_s78.sh (fortieth session, about 150 s, BUDGET=200): issue 18, two variants of the shipped
-# f64 leaf-box kernel, branch exp/trace-spec (`.s`): `trace=f64pf`, the node array loaded up
-# front (the first invocations each load one 32-byte sector of the node records, so the long
-# rays' chains find them in the L2), and `trace=f64lean`, fewer registers live through the loop
-# (the axes packed in one word, the hit's barycentrics recomputed once at the end: 56 registers
-# on the H200's compiler, 36 warps an SM; 48 would give 42). One process a scene, shipped /
-# f64pf / f64lean twice, with the driver's rows: sponza, res2, the dragon, the teapot;
-# kernel-stats (the registers).
+# h100_s78.sh (fortieth session, about 190 s, BUDGET=240): issue 18, three variants of the shipped
+# f64 leaf-box kernel, branch exp/trace-spec (`.s`):
+#   `trace=f64pf`: the node array loaded up front (the first invocations each load one 32-byte
+#     sector of the node records), so the long rays' chains find them in the L2;
+#   `trace=f64lean`: fewer registers live through the loop (the shear axes packed in one word,
+#     the hit's barycentrics recomputed once at the end; the shipped kernel has 56 registers on
+#     the H200's compiler, 36 warps an SM; 48 would give 42);
+#   `trace=f64any`: the shadow rays by a kernel for any-hit rays alone (the closest hit's
+#     bookkeeping and refinement not compiled in: fewer registers if the refinement sets the
+#     kernel's peak), the other kinds by the shipped kernel.
+# One process a scene, shipped / f64pf / f64lean / f64any twice, with the driver's rows: sponza,
+# res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead (every secondary ray
+# skipped: the sweep alone) and =1; kernel-stats (the registers).
 # Prepare: `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic teapot" scripts/device/prepare.sh
 # h100_s78.sh s=exp/trace-spec`.
-# Predictions: sponza's shadow and diffuse rays (a few long rays of 106-174 dependent loads, the
-# tree cold after the previous kind's 100 MB) -10 to -30% if their loads wait on DRAM; the
-# dragon and res2 (most of their rays traced, the records hot within microseconds) within 2%;
-# the same hits (0 mismatches). f64lean: if its registers drop to 48 or fewer, every kind -3 to
-# -10% (the trace is latency-bound: 11-18 more registers cost 7-15% in the thirty-fifth
-# session); at 56, within 1%. Then sponza with KDTREE_TRACE_DENSE=dead (every secondary ray
-# skipped: the sweep alone) and =1: if ours' dead sweep is near the driver's (0.05-0.07 ms), the
-# ratio is the few long rays' critical path.
-BUDGET=${BUDGET:-200}; source .carry/common.sh
-C="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced \
-  --config balanced,trace=f64pf --config balanced,trace=f64lean"
+# Predictions (the same hits, 0 mismatches, in every row): f64pf sponza's shadow and diffuse rays
+# (a few long rays of 106-174 dependent loads, the tree cold after the previous kind's 100 MB)
+# -10 to -30% if their loads wait on DRAM, the dragon and res2 within 2%; f64lean every kind -3 to
+# -10% if its registers drop to 48 or fewer (the thirty-fifth session's shared stack: 11-18 more
+# registers cost 7-15%), within 1% at 56; f64any the shadow rays -3 to -15% if its registers drop
+# below 56, the other kinds unchanged; the dead sweep near the driver's (0.05-0.07 ms) if sponza's
+# ratio is its few long rays' critical path.
+BUDGET=${BUDGET:-240}; source .carry/common.sh
+C="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any \
+  --config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
   lim=30; [ $sc = dragon_vrip ] && lim=45
   run $lim ./kdtree-vk.s bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \

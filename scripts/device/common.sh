@@ -12,6 +12,11 @@
 #                          --verify-size ${VS:-16}), into $R/TAG_large.json and $R/TAG_small.json
 #   alternate OLD NEW LIMIT TAG ARGS...   `bench ARGS` with ./kdtree-vk.OLD, .NEW, .OLD, .NEW, each its
 #                          own process (IDLE=N: after N s of an idle GPU), into $R/TAG<binary>.<1-4>.json
+#   test_bins              unpacks .carry/tests (the stripped test binaries, xz) and puts the
+#                          test-hooks kdtree-vk where they look for it (their build's target
+#                          directory, /work/tgt-hooks, and /work/main/target)
+#   run_tests LIMIT NAME...   each test binary NAME (at most LIMIT s) into $R/NAME.log, its rc
+#                          into $R/bench_rc.txt
 # (rows.py, beside it: one line a row of bench JSON files, TAG=FILE each, for the summaries)
 # It leaves the shell in .carry with S=scenes, R=$OUT/r and the device's name in $R/device.txt.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
@@ -89,5 +94,16 @@ alt_bench() {
     run "$lim" ./kdtree-vk.$b bench $sc ${EXTRA:---no-cpu --no-anchors} --repeat 10 --verify-size 16 \
       --config balanced --config balanced,phase-ts ${!x:+--config ${!x}} --json $R/st$b.$i.json > /dev/null 2>&1
     echo "$b rc=$?" >> $R/bench_rc.txt; save
+  done
+}
+test_bins() {
+  (cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *)
+  local d
+  for d in /work/main/target /work/tgt-hooks; do mkdir -p $d/release && cp tests/kdtree-vk $d/release/kdtree-vk; done
+}
+run_tests() {
+  local lim=$1 t; shift
+  for t in "$@"; do
+    run $lim ./tests/$t > $R/$t.log 2>&1; echo "$t rc=$?" >> $R/bench_rc.txt; save
   done
 }

@@ -23,9 +23,8 @@ run 70 ./kdtree-vk.n bench $S/teapot.obj.gz $S/suzanne.obj.gz $S/CornellBox-Sphe
   --config balanced,margin=1 --json $R/k.json > $R/k.md 2> $R/k.err
 echo "k rc=$?" >> $R/bench_rc.txt; save
 BIN=./kdtree-vk.n LIMX=7 SCENES="sponza_dabrovic stanford-bunny teapot" all_scenes balanced
-(cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *)
-for d in /work/main/target /work/tgt-hooks; do mkdir -p $d/release && cp tests/kdtree-vk $d/release/kdtree-vk; done
-run 90 ./tests/gpu_build > $R/gpu_build.log 2>&1; echo "gpu_build rc=$?" >> $R/bench_rc.txt; save
+test_bins
+run_tests 90 gpu_build
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for f in $R/*.log; do echo "$(basename $f): $(grep -hE 'test result' $f | head -1)"; grep -hE "^test .*FAILED|panicked" $f | head -4; done
 python3 rows.py k=$R/k.json all=$R/all.json | cut -c1-150

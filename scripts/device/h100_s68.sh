@@ -8,10 +8,7 @@
 # into .carry/tests, the test-hooks kdtree-vk as .carry/tests/kdtree-vk.
 # Predictions: gpu_build 24 passed; cli 14 passed.
 BUDGET=${BUDGET:-150}; source .carry/common.sh
-(cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *)
-for d in /work/main/target /work/tgt-hooks; do mkdir -p $d/release && cp tests/kdtree-vk $d/release/kdtree-vk; done
-for t in gpu_build cli; do
-  run 70 ./tests/$t > $R/$t.log 2>&1; echo "$t rc=$?" >> $R/bench_rc.txt; save
-done
+test_bins
+run_tests 70 gpu_build cli
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for f in $R/*.log; do echo "$(basename $f): $(grep -hE 'test result' $f | head -1)"; grep -hE "^test .*FAILED|panicked" -A2 $f | head -12; done

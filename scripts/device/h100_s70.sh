@@ -33,8 +33,7 @@ for x in o n; do
   run 40 ./kdtree-vk.$x bench $S/dragon_vrip.obj.gz $S/sponza_dabrovic.obj.gz --no-cpu --no-anchors --repeat 10 \
     --verify-size 16 --config balanced --json $R/large_$x.json.$SECONDS > /dev/null 2>> $R/bench.err
 done; save
-(cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *)
-for d in /work/main/target /work/tgt-hooks; do mkdir -p $d/release && cp tests/kdtree-vk $d/release/kdtree-vk; done
+test_bins
 run 60 ./tests/gpu_build subtree workgroup_sizes ranked > $R/gpu_build.log 2>&1; echo "gpu_build rc=$?" >> $R/bench_rc.txt
 run 30 ./tests/cli stage_clock > $R/cli.log 2>&1; echo "cli rc=$?" >> $R/bench_rc.txt; save
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null; tail -2 $R/clk.err $R/bench.err

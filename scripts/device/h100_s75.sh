@@ -14,11 +14,8 @@
 BUDGET=${BUDGET:-480}; source .carry/common.sh
 BIN=./kdtree-vk.m LIMX=7 SCENES="teapot suzanne CornellBox-Sphere CornellBox-Original stanford-bunny sponza_dabrovic \
   dragon_vrip_res2 dragon_vrip" all_scenes balanced
-(cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *)
-for d in /work/main/target /work/tgt-hooks; do mkdir -p $d/release && cp tests/kdtree-vk $d/release/kdtree-vk; done
-for t in gpu_build stress; do
-  run 90 ./tests/$t > $R/$t.log 2>&1; echo "$t rc=$?" >> $R/bench_rc.txt; save
-done
+test_bins
+run_tests 90 gpu_build stress
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for f in $R/*.log; do echo "$(basename $f): $(grep -hE 'test result' $f | head -1)"; grep -hE "^test .*FAILED|panicked" $f | head -4; done
 python3 rows.py all=$R/all.json | cut -c1-150

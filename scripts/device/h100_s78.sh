@@ -1,5 +1,6 @@
 #!/bin/bash
-# h100_s78.sh (fortieth session, about 190 s, BUDGET=240): issue 18, three variants of the shipped
+# h100_s78.sh (fortieth session; the timeline added in the forty-first; about 230 s, BUDGET=300):
+# issue 18, three variants of the shipped
 # f64 leaf-box kernel, branch exp/trace-spec (`.s`):
 #   `trace=f64pf`: the node array loaded up front (the first invocations each load one 32-byte
 #     sector of the node records), so the long rays' chains find them in the L2;
@@ -11,7 +12,10 @@
 #     kernel's peak), the other kinds by the shipped kernel.
 # One process a scene, shipped / f64pf / f64lean / f64any twice, with the driver's rows: sponza,
 # res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead (every secondary ray
-# skipped: the sweep alone) and =1; kernel-stats (the registers).
+# skipped: the sweep alone) and =1; kernel-stats (the registers); then the shipped kernel's
+# timeline on sponza and the dragon (KDTREE_SHADER_CLOCK=1 KDTREE_PROFILE_DUMP: each invocation's
+# device clock at its start and end and its SM cycles, trace_clock.py's summary: how many warps
+# run at once, when they end, SM cycles a loop iteration for the median and the longest warps).
 # Prepare: `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic teapot" scripts/device/prepare.sh
 # h100_s78.sh s=exp/trace-spec`.
 # Predictions (the same hits, 0 mismatches, in every row): f64pf sponza's shadow and diffuse rays
@@ -20,8 +24,12 @@
 # -10% if its registers drop to 48 or fewer (the thirty-fifth session's shared stack: 11-18 more
 # registers cost 7-15%), within 1% at 56; f64any the shadow rays -3 to -15% if its registers drop
 # below 56, the other kinds unchanged; the dead sweep near the driver's (0.05-0.07 ms) if sponza's
-# ratio is its few long rays' critical path.
-BUDGET=${BUDGET:-240}; source .carry/common.sh
+# ratio is its few long rays' critical path; the timeline: sponza's shadow and diffuse warps with
+# work all start in the first few us and its span is the longest warps' (hundreds of cycles an
+# iteration, a dependent load's latency); the dragon's shadow rays several waves of warps (more
+# warps with work than the SMs hold), cycles an iteration well above one load's latency if its
+# loads queue.
+BUDGET=${BUDGET:-300}; source .carry/common.sh
 C="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any \
   --config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
@@ -37,7 +45,15 @@ for m in dead 1; do
   echo "dense $m rc=$?" >> $R/bench_rc.txt; save
 done
 run 30 ./kdtree-vk.s kernel-stats > $R/kstats.txt 2>&1; save
+for sc in sponza_dabrovic dragon_vrip; do
+  mkdir -p /tmp/dump_$sc
+  KDTREE_SHADER_CLOCK=1 KDTREE_PROFILE_DUMP=/tmp/dump_$sc run 40 ./kdtree-vk.s bench $S/$sc.obj.gz --no-cpu --no-anchors \
+    --repeat 1 --verify-size 16 --config balanced --json $R/clock_$sc.json > $R/clock_$sc.md 2> $R/clock_$sc.err
+  echo "clock $sc rc=$?" >> $R/bench_rc.txt
+  run 30 python3 trace_clock.py /tmp/dump_$sc > $R/clock_$sc.txt 2>&1; rm -rf /tmp/dump_$sc; save
+done
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do python3 rows.py $sc=$R/pf_$sc.json | cut -c1-150; done
 grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-80
 python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-150
+cat $R/clock_*.txt 2>/dev/null | cut -c1-160

@@ -4,7 +4,7 @@
 # For each TAG: `cargo build --release` of REV (`HEAD` builds the working tree in place; any other
 # revision in the worktree /work/wt, detached, with scripts/device/exp/PATCH.patch applied where
 # named, into CARGO_TARGET_DIR /work/tgt-dev), stripped to kdtree-vk.TAG; all of them packed into
-# .carry/bin.tar.xz; SCRIPT, common.sh, rows.py and phases.py copied beside them; the scenes
+# .carry/bin.tar.xz; SCRIPT, common.sh, rows.py, phases.py and exp/*.py copied beside them; the scenes
 # SCENES names (default: the six the scripts use) copied from $KDTREE_SCENES (../shared/scenes)
 # into .carry/scenes; the Vulkan loader debs into .gl/ (the brief's recipe) where it is empty.
 # Example: scripts/device/prepare.sh h100_s41.sh c0=HEAD b0=48b3ab6
@@ -34,6 +34,7 @@ mkdir -p .carry/scenes
 (cd "$bins" && tar cJf "$root/.carry/bin.tar.xz" kdtree-vk.*)
 rm -rf "$bins"
 cp "scripts/device/$script" scripts/device/common.sh scripts/device/rows.py scripts/device/phases.py .carry/
+cp scripts/device/exp/*.py .carry/ 2>/dev/null || true
 src=${KDTREE_SCENES:-../shared/scenes}
 for s in ${SCENES:-dragon_vrip dragon_vrip_res2 sponza_dabrovic stanford-bunny teapot suzanne}; do
   cp "$src/$s.obj.gz" .carry/scenes/

@@ -1,7 +1,7 @@
 #!/bin/bash
-# h100_s78.sh (fortieth session; the timeline added in the forty-first; about 230 s, BUDGET=300):
-# issue 18, three variants of the shipped
-# f64 leaf-box kernel, branch exp/trace-spec (`.s`):
+# h100_s78.sh (fortieth session; f64leanany and the timeline added in the forty-first; about
+# 280 s, BUDGET=330): issue 18, four variants of the shipped f64 leaf-box kernel, branch
+# exp/trace-spec (`.s`):
 #   `trace=f64pf`: the node array loaded up front (the first invocations each load one 32-byte
 #     sector of the node records), so the long rays' chains find them in the L2;
 #   `trace=f64lean`: fewer registers live through the loop (the shear axes packed in one word,
@@ -10,9 +10,11 @@
 #   `trace=f64any`: the shadow rays by a kernel for any-hit rays alone (the closest hit's
 #     bookkeeping and refinement not compiled in: fewer registers if the refinement sets the
 #     kernel's peak), the other kinds by the shipped kernel.
-# One process a scene, shipped / f64pf / f64lean / f64any twice, with the driver's rows: sponza,
-# res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead (every secondary ray
-# skipped: the sweep alone) and =1; kernel-stats (the registers); then the shipped kernel's
+#   `trace=f64leanany` (forty-first session): the last two together (the shadow rays by a lean
+#     any-hit kernel, the other kinds by f64lean's): what would ship if both win.
+# One process a scene, shipped / f64pf / f64lean / f64any / f64leanany twice, with the driver's
+# rows: sponza, res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead (every
+# secondary ray skipped: the sweep alone) and =1; kernel-stats (the registers); then the shipped kernel's
 # timeline on sponza and the dragon (KDTREE_SHADER_CLOCK=1 KDTREE_PROFILE_DUMP: each invocation's
 # device clock at its start and end and its SM cycles, trace_clock.py's summary: how many warps
 # run at once, when they end, SM cycles a loop iteration for the median and the longest warps).
@@ -23,17 +25,18 @@
 # -10 to -30% if their loads wait on DRAM, the dragon and res2 within 2%; f64lean every kind -3 to
 # -10% if its registers drop to 48 or fewer (the thirty-fifth session's shared stack: 11-18 more
 # registers cost 7-15%), within 1% at 56; f64any the shadow rays -3 to -15% if its registers drop
-# below 56, the other kinds unchanged; the dead sweep near the driver's (0.05-0.07 ms) if sponza's
-# ratio is its few long rays' critical path; the timeline: sponza's shadow and diffuse warps with
+# below 56, the other kinds unchanged; f64leanany the shadow rays at least as fast as the better
+# of the two; the dead sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long
+# rays' critical path; the timeline: sponza's shadow and diffuse warps with
 # work all start in the first few us and its span is the longest warps' (hundreds of cycles an
 # iteration, a dependent load's latency); the dragon's shadow rays several waves of warps (more
 # warps with work than the SMs hold), cycles an iteration well above one load's latency if its
 # loads queue.
-BUDGET=${BUDGET:-300}; source .carry/common.sh
-C="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any \
-  --config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
+BUDGET=${BUDGET:-330}; source .carry/common.sh
+C1="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
+C="$C1 --config balanced,trace=f64leanany $C1 --config balanced,trace=f64leanany"
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
-  lim=30; [ $sc = dragon_vrip ] && lim=45
+  lim=36; [ $sc = dragon_vrip ] && lim=56
   run $lim ./kdtree-vk.s bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
     --json $R/pf_$sc.json > $R/pf_$sc.md 2> $R/pf_$sc.err
   echo "$sc rc=$?" >> $R/bench_rc.txt; save

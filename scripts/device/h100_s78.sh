@@ -1,7 +1,7 @@
 #!/bin/bash
-# h100_s78.sh (fortieth session; f64leanany and the timeline added in the forty-first; about
-# 280 s, BUDGET=330): issue 18, four variants of the shipped f64 leaf-box kernel, branch
-# exp/trace-spec (`.s`):
+# h100_s78.sh (fortieth session; f64leanany, f64sel and the timeline added in the forty-first;
+# about 300 s, BUDGET=350): issue 18, five variants of the shipped f64 leaf-box kernel, branch
+# exp/trace-spec (`.s`), each giving the same hits bit for bit on lavapipe (tests/gpu):
 #   `trace=f64pf`: the node array loaded up front (the first invocations each load one 32-byte
 #     sector of the node records), so the long rays' chains find them in the L2;
 #   `trace=f64lean`: fewer registers live through the loop (the shear axes packed in one word,
@@ -9,15 +9,21 @@
 #     the H200's compiler, 36 warps an SM; 48 would give 42);
 #   `trace=f64any`: the shadow rays by a kernel for any-hit rays alone (the closest hit's
 #     bookkeeping and refinement not compiled in: fewer registers if the refinement sets the
-#     kernel's peak), the other kinds by the shipped kernel.
-#   `trace=f64leanany` (forty-first session): the last two together (the shadow rays by a lean
-#     any-hit kernel, the other kinds by f64lean's): what would ship if both win.
-# One process a scene, shipped / f64pf / f64lean / f64any / f64leanany twice, with the driver's
-# rows: sponza, res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead (every
-# secondary ray skipped: the sweep alone) and =1; kernel-stats (the registers); then the shipped kernel's
-# timeline on sponza and the dragon (KDTREE_SHADER_CLOCK=1 KDTREE_PROFILE_DUMP: each invocation's
-# device clock at its start and end and its SM cycles, trace_clock.py's summary: how many warps
-# run at once, when they end, SM cycles a loop iteration for the median and the longest warps).
+#     kernel's peak), the other kinds by the shipped kernel;
+#   `trace=f64leanany`: the last two together (the shadow rays by a lean any-hit kernel, the
+#     other kinds by f64lean's): what would ship if both win;
+#   `trace=f64sel`: every axis known only at run time (a node's split axis, the ray's shear
+#     axes) picked by selects and the three-axis loops unrolled, so the ray's o, d, 1/d and a
+#     triangle's vertices need no addressable variable (the shipped kernel's SPIR-V indexes 14
+#     function variables at run time, which a driver may put in local memory: a load an access,
+#     inside each interior step's chain; this one's SPIR-V only the stack's three).
+# One process a scene, shipped / f64pf / f64lean / f64any / f64leanany / f64sel twice, with the
+# driver's rows: sponza, res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead
+# (every secondary ray skipped: the sweep alone) and =1; kernel-stats (the registers); then the
+# shipped kernel's timeline on sponza and the dragon (KDTREE_SHADER_CLOCK=1 KDTREE_PROFILE_DUMP:
+# each invocation's device clock at its start and end and its SM cycles; trace_clock.py's
+# summary: how many warps run at once, when they end, SM cycles a loop iteration for the median
+# and the longest warps).
 # Prepare: `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic teapot" scripts/device/prepare.sh
 # h100_s78.sh s=exp/trace-spec`.
 # Predictions (the same hits, 0 mismatches, in every row): f64pf sponza's shadow and diffuse rays
@@ -26,17 +32,19 @@
 # -10% if its registers drop to 48 or fewer (the thirty-fifth session's shared stack: 11-18 more
 # registers cost 7-15%), within 1% at 56; f64any the shadow rays -3 to -15% if its registers drop
 # below 56, the other kinds unchanged; f64leanany the shadow rays at least as fast as the better
-# of the two; the dead sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long
-# rays' critical path; the timeline: sponza's shadow and diffuse warps with
-# work all start in the first few us and its span is the longest warps' (hundreds of cycles an
-# iteration, a dependent load's latency); the dragon's shadow rays several waves of warps (more
-# warps with work than the SMs hold), cycles an iteration well above one load's latency if its
-# loads queue.
-BUDGET=${BUDGET:-330}; source .carry/common.sh
+# of the two; f64sel every kind -5 to -25% if the driver keeps those vectors in local memory
+# (three local loads an interior step), within 1% if its compiler promotes them already; the dead
+# sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long rays' critical path;
+# the timeline: sponza's shadow and diffuse warps with work all start in the first few us and its
+# span is the longest warps' (hundreds of cycles an iteration, a dependent load's latency); the
+# dragon's shadow rays several waves of warps (more warps with work than the SMs hold), cycles an
+# iteration well above one load's latency if its loads queue.
+BUDGET=${BUDGET:-350}; source .carry/common.sh
 C1="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
-C="$C1 --config balanced,trace=f64leanany $C1 --config balanced,trace=f64leanany"
+C2="--config balanced,trace=f64leanany --config balanced,trace=f64sel"
+C="$C1 $C2 $C1 $C2"
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
-  lim=36; [ $sc = dragon_vrip ] && lim=56
+  lim=40; [ $sc = dragon_vrip ] && lim=60
   run $lim ./kdtree-vk.s bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
     --json $R/pf_$sc.json > $R/pf_$sc.md 2> $R/pf_$sc.err
   echo "$sc rc=$?" >> $R/bench_rc.txt; save

@@ -65,6 +65,6 @@ for sc in sponza_dabrovic dragon_vrip; do
 done
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do python3 rows.py $sc=$R/pf_$sc.json | cut -c1-150; done
-grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-80
+grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-200
 python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-150
 cat $R/clock_*.txt 2>/dev/null | cut -c1-160

@@ -1,6 +1,6 @@
 #!/bin/bash
 # h100_s78.sh (fortieth session; f64leanany, f64sel and the timeline added in the forty-first;
-# about 300 s, BUDGET=350): issue 18, five variants of the shipped f64 leaf-box kernel, branch
+# about 420 s, BUDGET=480): issue 18, five variants of the shipped f64 leaf-box kernel, branch
 # exp/trace-spec (`.s`), each giving the same hits bit for bit on lavapipe (tests/gpu):
 #   `trace=f64pf`: the node array loaded up front (the first invocations each load one 32-byte
 #     sector of the node records), so the long rays' chains find them in the L2;
@@ -24,8 +24,10 @@
 # each invocation's device clock at its start and end and its SM cycles; trace_clock.py's
 # summary: how many warps run at once, when they end, SM cycles a loop iteration for the median
 # and the longest warps).
+# Then the shippable form of f64sel, branch exp/sel-main (`.m`), against main (`.o`), four
+# alternating processes a scene with the driver's rows: sponza, res2, the dragon.
 # Prepare: `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic teapot" scripts/device/prepare.sh
-# h100_s78.sh s=exp/trace-spec`.
+# h100_s78.sh s=exp/trace-spec o=main m=exp/sel-main`.
 # Predictions (the same hits, 0 mismatches, in every row): f64pf sponza's shadow and diffuse rays
 # (a few long rays of 106-174 dependent loads, the tree cold after the previous kind's 100 MB)
 # -10 to -30% if their loads wait on DRAM, the dragon and res2 within 2%; f64lean every kind -3 to
@@ -38,8 +40,9 @@
 # the timeline: sponza's shadow and diffuse warps with work all start in the first few us and its
 # span is the longest warps' (hundreds of cycles an iteration, a dependent load's latency); the
 # dragon's shadow rays several waves of warps (more warps with work than the SMs hold), cycles an
-# iteration well above one load's latency if its loads queue.
-BUDGET=${BUDGET:-350}; source .carry/common.sh
+# iteration well above one load's latency if its loads queue; `.m` against `.o` as f64sel against
+# the shipped kernel (the same kernel), the same build times (the build is unchanged).
+BUDGET=${BUDGET:-480}; source .carry/common.sh
 C1="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
 C2="--config balanced,trace=f64leanany --config balanced,trace=f64sel"
 C="$C1 $C2 $C1 $C2"
@@ -48,6 +51,12 @@ for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
   run $lim ./kdtree-vk.s bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
     --json $R/pf_$sc.json > $R/pf_$sc.md 2> $R/pf_$sc.err
   echo "$sc rc=$?" >> $R/bench_rc.txt; save
+done
+# the shippable form of f64sel (branch exp/sel-main, `.m`: every trace kernel of main without
+# run-time vector indexing) against main (`.o`), alternating processes, with the driver's rows
+for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip; do
+  lim=25; [ $sc = dragon_vrip ] && lim=40
+  alternate o m $lim sel_${sc}_ $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced
 done
 # the sweep's floor (every secondary ray skipped) and the dense order, ours and the driver's
 for m in dead 1; do
@@ -66,5 +75,8 @@ done
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do python3 rows.py $sc=$R/pf_$sc.json | cut -c1-150; done
 grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-200
+for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip; do
+  python3 rows.py $(for f in $R/sel_${sc}_*.json; do t=${f##*/sel_${sc}_}; echo ${t%.json}=$f; done) | cut -c1-150
+done
 python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-150
 cat $R/clock_*.txt 2>/dev/null | cut -c1-160

@@ -35,7 +35,8 @@
 # registers cost 7-15%), within 1% at 56; f64any the shadow rays -3 to -15% if its registers drop
 # below 56, the other kinds unchanged; f64leanany the shadow rays at least as fast as the better
 # of the two; f64sel every kind -5 to -25% if the driver keeps those vectors in local memory
-# (three local loads an interior step), within 1% if its compiler promotes them already; the dead
+# (three local loads an interior step), within 1% if its compiler promotes them already, slower
+# if the nine floats now held in registers take it past 56 (64: 32 warps an SM); the dead
 # sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long rays' critical path;
 # the timeline: sponza's shadow and diffuse warps with work all start in the first few us and its
 # span is the longest warps' (hundreds of cycles an iteration, a dependent load's latency); the

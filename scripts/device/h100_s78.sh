@@ -1,6 +1,6 @@
 #!/bin/bash
 # h100_s78.sh (fortieth session; f64leanany, f64sel and the timeline added in the forty-first;
-# about 420 s, BUDGET=480): issue 18, five variants of the shipped f64 leaf-box kernel, branch
+# about 420 s, BUDGET=480): issue 18, seven variants of the shipped f64 leaf-box kernel, branch
 # exp/trace-spec (`.s`), each giving the same hits bit for bit on lavapipe (tests/gpu):
 #   `trace=f64pf`: the node array loaded up front (the first invocations each load one 32-byte
 #     sector of the node records), so the long rays' chains find them in the L2;
@@ -16,8 +16,11 @@
 #     axes) picked by selects and the three-axis loops unrolled, so the ray's o, d, 1/d and a
 #     triangle's vertices need no addressable variable (the shipped kernel's SPIR-V indexes 14
 #     function variables at run time, which a driver may put in local memory: a load an access,
-#     inside each interior step's chain; this one's SPIR-V only the stack's three).
-# One process a scene, shipped / f64pf / f64lean / f64any / f64leanany / f64sel twice, with the
+#     inside each interior step's chain; this one's SPIR-V only the stack's three);
+#   `trace=f64sellean`, `trace=f64selleanany`: f64sel with f64lean (its registers against the
+#     nine floats f64sel holds in them), and with f64any for the shadow rays: what would ship if
+#     all win.
+# One process a scene, shipped and the seven variants twice (interleaved), with the
 # driver's rows: sponza, res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead
 # (every secondary ray skipped: the sweep alone) and =1; kernel-stats (the registers); then the
 # shipped kernel's timeline on sponza and the dragon (KDTREE_SHADER_CLOCK=1 KDTREE_PROFILE_DUMP:
@@ -36,19 +39,20 @@
 # below 56, the other kinds unchanged; f64leanany the shadow rays at least as fast as the better
 # of the two; f64sel every kind -5 to -25% if the driver keeps those vectors in local memory
 # (three local loads an interior step), within 1% if its compiler promotes them already, slower
-# if the nine floats now held in registers take it past 56 (64: 32 warps an SM); the dead
-# sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long rays' critical path;
+# if the nine floats now held in registers take it past 56 (64: 32 warps an SM); f64sellean and
+# f64selleanany the better of their parts if the registers add up; the dead sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long rays' critical path;
 # the timeline: sponza's shadow and diffuse warps with work all start in the first few us and its
 # span is the longest warps' (hundreds of cycles an iteration, a dependent load's latency); the
 # dragon's shadow rays several waves of warps (more warps with work than the SMs hold), cycles an
 # iteration well above one load's latency if its loads queue; `.m` against `.o` as f64sel against
-# the shipped kernel (the same kernel), the same build times (the build is unchanged).
+# the shipped kernel (the same rewrite, without the unroll attributes), the same build times.
 BUDGET=${BUDGET:-480}; source .carry/common.sh
 C1="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
-C2="--config balanced,trace=f64leanany --config balanced,trace=f64sel"
+C2="--config balanced,trace=f64leanany --config balanced,trace=f64sel --config balanced,trace=f64sellean"
+C2="$C2 --config balanced,trace=f64selleanany"
 C="$C1 $C2 $C1 $C2"
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
-  lim=40; [ $sc = dragon_vrip ] && lim=60
+  lim=50; [ $sc = dragon_vrip ] && lim=70
   run $lim ./kdtree-vk.s bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
     --json $R/pf_$sc.json > $R/pf_$sc.md 2> $R/pf_$sc.err
   echo "$sc rc=$?" >> $R/bench_rc.txt; save

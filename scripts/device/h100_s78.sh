@@ -78,10 +78,10 @@ for sc in sponza_dabrovic dragon_vrip; do
   run 30 python3 trace_clock.py /tmp/dump_$sc > $R/clock_$sc.txt 2>&1; rm -rf /tmp/dump_$sc; save
 done
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
-for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do python3 rows.py $sc=$R/pf_$sc.json | cut -c1-150; done
+for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do python3 rows.py $sc=$R/pf_$sc.json | cut -c1-210; done
 grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-200
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip; do
-  python3 rows.py $(for f in $R/sel_${sc}_*.json; do t=${f##*/sel_${sc}_}; echo ${t%.json}=$f; done) | cut -c1-150
+  python3 rows.py $(for f in $R/sel_${sc}_[om].*.json; do t=${f##*/sel_${sc}_}; echo ${t%.json}=$f; done) | cut -c1-210
 done
-python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-150
+python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-210
 cat $R/clock_*.txt 2>/dev/null | cut -c1-160

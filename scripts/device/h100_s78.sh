@@ -58,10 +58,12 @@ for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
   echo "$sc rc=$?" >> $R/bench_rc.txt; save
 done
 # the shippable form of f64sel (branch exp/sel-main, `.m`: every trace kernel of main without
-# run-time vector indexing) against main (`.o`), alternating processes, with the driver's rows
+# run-time vector indexing) against main (`.o`), alternating processes, with the driver's rows;
+# `trace=boxes` is the f64-free kernel every other device ships (25 such variables, 9 in `.m`)
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip; do
   lim=25; [ $sc = dragon_vrip ] && lim=40
-  alternate o m $lim sel_${sc}_ $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced
+  alternate o m $lim sel_${sc}_ $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced \
+    --config balanced,trace=boxes
 done
 # the sweep's floor (every secondary ray skipped) and the dense order, ours and the driver's
 for m in dead 1; do

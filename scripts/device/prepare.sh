@@ -19,7 +19,7 @@ for spec in "$@"; do
     cargo build --release 2>&1 | tail -1
     strip -o "$bins/kdtree-vk.$tag" target/release/kdtree-vk
   else
-    [ -d /work/wt ] || git worktree add --detach /work/wt HEAD > /dev/null
+    [ -d /work/wt ] || { git worktree prune; git worktree add --detach /work/wt HEAD > /dev/null; }
     # (resolved here: in the worktree, HEAD is the worktree's own)
     rev=$(git rev-parse --verify "$rev^{commit}")
     (cd /work/wt && git checkout -q --detach "$rev" && git reset -q --hard && git clean -qfd \

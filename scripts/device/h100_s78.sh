@@ -19,7 +19,10 @@
 #     inside each interior step's chain; this one's SPIR-V only the stack's three);
 #   `trace=f64sellean`, `trace=f64selleanany`: f64sel with f64lean (its registers against the
 #     nine floats f64sel holds in them), and with f64any for the shadow rays: what would ship if
-#     all win.
+#     all win;
+#   `leaf=12` (a knob, no code): leaves of up to 12 references instead of 8, re-measured now that
+#     leaves have boxes (the twenty-first session's leaf=16 traced slower without them); lavapipe
+#     counts on res2: 45% fewer nodes, shadow rays 7% fewer interior steps, 37% more tests.
 # One process a scene, shipped and the seven variants twice (interleaved), with the
 # driver's rows: sponza, res2, the dragon, the teapot; then sponza with KDTREE_TRACE_DENSE=dead
 # (every secondary ray skipped: the sweep alone) and =1; kernel-stats (the registers); then the
@@ -40,7 +43,9 @@
 # of the two; f64sel every kind -5 to -25% if the driver keeps those vectors in local memory
 # (three local loads an interior step), within 1% if its compiler promotes them already, slower
 # if the nine floats now held in registers take it past 56 (64: 32 warps an SM); f64sellean and
-# f64selleanany the better of their parts if the registers add up; the dead sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long rays' critical path;
+# f64selleanany the better of their parts if the registers add up; leaf=12 builds -5 to -15%,
+# shadow and diffuse rays -0 to -5% (a step costs more than a test: the boxes halved the tests
+# for -1 to -7%), primary rays within 3%; the dead sweep near the driver's (0.05-0.07 ms) if sponza's ratio is its few long rays' critical path;
 # the timeline: sponza's shadow and diffuse warps with work all start in the first few us and its
 # span is the longest warps' (hundreds of cycles an iteration, a dependent load's latency); the
 # dragon's shadow rays several waves of warps (more warps with work than the SMs hold), cycles an
@@ -49,7 +54,7 @@
 BUDGET=${BUDGET:-480}; source .carry/common.sh
 C1="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
 C2="--config balanced,trace=f64leanany --config balanced,trace=f64sel --config balanced,trace=f64sellean"
-C2="$C2 --config balanced,trace=f64selleanany"
+C2="$C2 --config balanced,trace=f64selleanany --config balanced,leaf=12"
 C="$C1 $C2 $C1 $C2"
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do
   lim=50; [ $sc = dragon_vrip ] && lim=70

@@ -1,6 +1,6 @@
 #!/bin/bash
 # h100_s78.sh (fortieth session; f64leanany, f64sel and the timeline added in the forty-first;
-# about 420 s, BUDGET=480): issue 18, seven variants of the shipped f64 leaf-box kernel, branch
+# about 480 s, BUDGET=540): issue 18, seven variants of the shipped f64 leaf-box kernel, branch
 # exp/trace-spec (`.s`), each giving the same hits bit for bit on lavapipe (tests/gpu):
 #   `trace=f64pf`: the node array loaded up front (the first invocations each load one 32-byte
 #     sector of the node records), so the long rays' chains find them in the L2;
@@ -31,9 +31,11 @@
 # summary: how many warps run at once, when they end, SM cycles a loop iteration for the median
 # and the longest warps).
 # Then the shippable form of f64sel, branch exp/sel-main (`.m`), against main (`.o`), four
-# alternating processes a scene with the driver's rows: sponza, res2, the dragon.
-# Prepare: `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic teapot" scripts/device/prepare.sh
-# h100_s78.sh s=exp/trace-spec o=main m=exp/sel-main`.
+# alternating processes a scene with the driver's rows: sponza, res2, the dragon; and the
+# two-level trace of 1,000 instances (issue 20's meshes) the same way.
+# Prepare: `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic teapot suzanne
+# CornellBox-Sphere stanford-bunny" scripts/device/prepare.sh h100_s78.sh s=exp/trace-spec o=main
+# m=exp/sel-main`.
 # Predictions (the same hits, 0 mismatches, in every row): f64pf sponza's shadow and diffuse rays
 # (a few long rays of 106-174 dependent loads, the tree cold after the previous kind's 100 MB)
 # -10 to -30% if their loads wait on DRAM, the dragon and res2 within 2%; f64lean every kind -3 to
@@ -50,8 +52,9 @@
 # span is the longest warps' (hundreds of cycles an iteration, a dependent load's latency); the
 # dragon's shadow rays several waves of warps (more warps with work than the SMs hold), cycles an
 # iteration well above one load's latency if its loads queue; `.m` against `.o` as f64sel against
-# the shipped kernel (the same rewrite, without the unroll attributes), the same build times.
-BUDGET=${BUDGET:-480}; source .carry/common.sh
+# the shipped kernel (the same rewrite, without the unroll attributes), the same build times; the
+# two-level rows likewise (its SPIR-V had 10 vec3 function variables, now none).
+BUDGET=${BUDGET:-540}; source .carry/common.sh
 C1="--config balanced --config balanced,trace=f64pf --config balanced,trace=f64lean --config balanced,trace=f64any"
 C2="--config balanced,trace=f64leanany --config balanced,trace=f64sel --config balanced,trace=f64sellean"
 C2="$C2 --config balanced,trace=f64selleanany --config balanced,leaf=12"
@@ -70,6 +73,10 @@ for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip; do
   alternate o m $lim sel_${sc}_ $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 --config balanced \
     --config balanced,trace=boxes
 done
+# the same for the two-level trace (kd_box_enter by selects too): 1,000 instances of issue 20's
+# meshes (12.8M instanced triangles), the driver's TLAS + BLAS rows beside them
+L=$S/suzanne.obj.gz,$S/teapot.obj.gz,$S/CornellBox-Sphere.obj.gz; L=$L,$L,$S/stanford-bunny.obj.gz
+alternate o m 40 inst_ instances:1000:$L --no-cpu --repeat 10 --verify-size 8 --config balanced
 # the sweep's floor (every secondary ray skipped) and the dense order, ours and the driver's
 for m in dead 1; do
   KDTREE_TRACE_DENSE=$m run 30 ./kdtree-vk.s bench $S/sponza_dabrovic.obj.gz --no-cpu --repeat 10 --verify-size 16 \
@@ -90,5 +97,6 @@ grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-200
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip; do
   python3 rows.py $(for f in $R/sel_${sc}_[om].*.json; do t=${f##*/sel_${sc}_}; echo ${t%.json}=$f; done) | cut -c1-210
 done
+python3 rows.py $(for f in $R/inst_[om].*.json; do t=${f##*/inst_}; echo ${t%.json}=$f; done) | cut -c1-210
 python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-210
 cat $R/clock_*.txt 2>/dev/null | cut -c1-160

@@ -12,6 +12,8 @@
 #                          --verify-size ${VS:-16}), into $R/TAG_large.json and $R/TAG_small.json
 #   alternate OLD NEW LIMIT TAG ARGS...   `bench ARGS` with ./kdtree-vk.OLD, .NEW, .OLD, .NEW, each its
 #                          own process (IDLE=N: after N s of an idle GPU), into $R/TAG<binary>.<1-4>.json
+#   alt_rows TAG OLD NEW   rows.py's lines of `alternate OLD NEW LIMIT TAG ...`'s four files, each
+#                          tagged BINARY.RUN
 #   test_bins              unpacks .carry/tests (the stripped test binaries, xz) and puts the
 #                          test-hooks kdtree-vk where they look for it (their build's target
 #                          directory, /work/tgt-hooks, and /work/main/target)
@@ -95,6 +97,11 @@ alt_bench() {
       --config balanced --config balanced,phase-ts ${!x:+--config ${!x}} --json $R/st$b.$i.json > /dev/null 2>&1
     echo "$b rc=$?" >> $R/bench_rc.txt; save
   done
+}
+alt_rows() {
+  local tag=$1 old=$2 new=$3 b i=0 args=()
+  for b in $old $new $old $new; do i=$((i + 1)); args+=("$b.$i=$R/$tag$b.$i.json"); done
+  python3 rows.py "${args[@]}" | cut -c1-210
 }
 test_bins() {
   (cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *)

@@ -95,8 +95,8 @@ cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip teapot; do python3 rows.py $sc=$R/pf_$sc.json | cut -c1-210; done
 grep -E "^trace_f64_boxes|^trace_boxes" $R/kstats.txt | cut -c1-200
 for sc in sponza_dabrovic dragon_vrip_res2 dragon_vrip; do
-  python3 rows.py $(for f in $R/sel_${sc}_[om].*.json; do t=${f##*/sel_${sc}_}; echo ${t%.json}=$f; done) | cut -c1-210
+  alt_rows sel_${sc}_ o m
 done
-python3 rows.py $(for f in $R/inst_[om].*.json; do t=${f##*/inst_}; echo ${t%.json}=$f; done) | cut -c1-210
+alt_rows inst_ o m
 python3 rows.py dead=$R/dense_dead.json dense=$R/dense_1.json | cut -c1-210
 cat $R/clock_*.txt 2>/dev/null | cut -c1-160

@@ -60,10 +60,9 @@ for kind in ['Primary', 'Shadow', 'Diffuse']:
         print(f'  warps with work: median {cpi(bd):.0f} SM cycles an iteration, the longest 1% {cpi(top):.0f};'
               f' the longest warp {(lw[1] - lw[0]) / 1000:.1f} us, {lw[3]} iterations, {lw[2]} cycles'
               f' ({lw[2] / lw[3]:.0f} a iteration), from {lw[0] / 1000:.1f} to {lw[1] / 1000:.1f} us')
-    # warps in flight at tenths of the span, and when 50 / 90 / 99% of the warps had ended
+    # warps in flight at tenths of the span
     line = []
     for k in range(1, 10):
         t = span * k / 10
         line.append(sum(1 for s, e, _, _ in warps if s <= t < e))
     print('  in flight at 0.1..0.9 of the span', line)
-    print('  ended by us (50/90/99%)', [round(x / 1000, 1) for x in pct([x[1] for x in warps], [50, 90, 99])])

@@ -42,9 +42,9 @@ for kind in ['Primary', 'Shadow', 'Diffuse']:
     st, en, cy = unwrap(c[0::4]), unwrap(c[1::4]), c[2::4]
     work = [a + b for a, b in zip(n[0::4], n[2::4])]
     t0 = min(st)
-    warps = [(min(st[w:w + W]) - t0, max(en[w:w + W]) - t0, max(cy[w:w + W]), max(work[w:w + W]))
-             for w in range(0, rays - W + 1, W)]
-    span = max(e for _, e, _, _ in warps)
+    warps = [(min(st[w:w + W]) - t0, max(en[w:w + W]) - t0, max(cy[w:w + W]), max(work[w:w + W]),
+              sum(work[w:w + W])) for w in range(0, rays - W + 1, W)]
+    span = max(x[1] for x in warps)
     busy = [x for x in warps if x[3] > 0]
     print(f'{kind}: {rays} invocations, {len(warps)} warps of {W}, {len(busy)} with work; span {span / 1000:.1f} us')
     q = [10, 50, 90, 99, 100]
@@ -64,5 +64,17 @@ for kind in ['Primary', 'Shadow', 'Diffuse']:
     line = []
     for k in range(1, 10):
         t = span * k / 10
-        line.append(sum(1 for s, e, _, _ in warps if s <= t < e))
+        line.append(sum(1 for x in warps if x[0] <= t < x[1]))
     print('  in flight at 0.1..0.9 of the span', line)
+    # which model a warp's cycles follow: lanes in lockstep (cycles ~ its longest ray's iterations)
+    # or lanes one after another (cycles ~ the sum of its rays' iterations): warps by the ratio
+    # s = sum / longest (1: one ray with work, 32: all alike), cycles per longest-ray iteration
+    # and per summed iteration
+    if busy:
+        print('  sum/longest bucket: warps, median cycles per longest-ray iteration, per summed iteration')
+        for lo, hi in [(1, 1.5), (1.5, 3), (3, 6), (6, 12), (12, 33)]:
+            b = [x for x in busy if lo <= x[4] / x[3] < hi]
+            if b:
+                a = sorted(x[2] / x[3] for x in b)[len(b) // 2]
+                c = sorted(x[2] / x[4] for x in b)[len(b) // 2]
+                print(f'    [{lo}, {hi}): {len(b)} warps, {a:.0f}, {c:.0f}')

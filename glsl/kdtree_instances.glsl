@@ -62,12 +62,14 @@ uint kd_instance_tri_index(uint instance, uint prim) {
 bool kd_box_enter(vec3 bmin, vec3 bmax, vec3 o, vec3 d, vec3 inv_d, float t0, float t1, out float t_enter) {
     t_enter = t0;
     if (!(bmin.x <= bmax.x && bmin.y <= bmax.y && bmin.z <= bmax.z)) return false;
+    // (components by kd_pick: the loop's index is a run-time one unless the compiler unrolls it)
     for (uint k = 0u; k < 3u; ++k) {
-        if (d[k] == 0.0) {
-            if (o[k] < bmin[k] || o[k] > bmax[k]) return false;
+        float dk = KD_PICK(d, k), ok = KD_PICK(o, k), lo = KD_PICK(bmin, k), hi = KD_PICK(bmax, k);
+        if (dk == 0.0) {
+            if (ok < lo || ok > hi) return false;
         } else {
-            float ta = ((d[k] > 0.0 ? bmin[k] : bmax[k]) - o[k]) * inv_d[k];
-            float tb = ((d[k] > 0.0 ? bmax[k] : bmin[k]) - o[k]) * inv_d[k];
+            float ta = ((dk > 0.0 ? lo : hi) - ok) * KD_PICK(inv_d, k);
+            float tb = ((dk > 0.0 ? hi : lo) - ok) * KD_PICK(inv_d, k);
             t0 = max(t0, ta - abs(ta) * KD_T_SLACK);
             t1 = min(t1, tb + abs(tb) * KD_T_SLACK);
         }

@@ -191,6 +191,19 @@ float kd_div_rn(float x, float y) {
     return uintBitsToFloat(sign | kept);
 }
 
+// A vector's component by an axis known only at run time (a node's split axis, a ray's shear
+// axes), picked by selects: `v[k]` with a run-time k needs the vector in an addressable variable,
+// which drivers may place in local memory (a load an access, on each interior step's chain); the
+// selects keep every vector in registers and move no bits (BENCHMARKS.md, forty-first session).
+float kd_pick(vec3 v, uint k) { return k == 0u ? v.x : (k == 1u ? v.y : v.z); }
+// (the f64 kernel indexes, `v[k]`: there the selects measured slower, BENCHMARKS.md forty-second
+// session, and its SPIR-V stays the one measured before)
+#ifdef KD_F64
+#define KD_PICK(v, k) (v)[k]
+#else
+#define KD_PICK(v, k) kd_pick(v, k)
+#endif
+
 // Per-ray constants of the watertight test.
 struct KdRayPre {
     uint kx, ky, kz;
@@ -203,25 +216,25 @@ KdRayPre kd_ray_pre(vec3 d) {
     p.kz = (ad.x >= ad.y) ? ((ad.x >= ad.z) ? 0u : 2u) : ((ad.y >= ad.z) ? 1u : 2u);
     p.kx = (p.kz + 1u) % 3u;
     p.ky = (p.kx + 1u) % 3u;
-    if (d[p.kz] < 0.0) { uint t = p.kx; p.kx = p.ky; p.ky = t; }
+    if (KD_PICK(d, p.kz) < 0.0) { uint t = p.kx; p.kx = p.ky; p.ky = t; }
     // correctly rounded on every driver, so a ray through an edge is sheared identically everywhere
     // (the CPU twin and the reference use IEEE division)
 #if defined(KD_HW_DIV)
     // (benchmark ablation: what the exact division costs)
-    p.sx = d[p.kx] / d[p.kz];
-    p.sy = d[p.ky] / d[p.kz];
-    p.sz = 1.0 / d[p.kz];
+    p.sx = KD_PICK(d, p.kx) / KD_PICK(d, p.kz);
+    p.sy = KD_PICK(d, p.ky) / KD_PICK(d, p.kz);
+    p.sz = 1.0 / KD_PICK(d, p.kz);
 #elif defined(KD_F64)
     // (benchmark ablation, needs shaderFloat64: an f64 quotient rounded once to f32 is the correctly
     // rounded f32 quotient, the same bits as kd_div_rn)
-    double dz = double(d[p.kz]);
-    p.sx = float(double(d[p.kx]) / dz);
-    p.sy = float(double(d[p.ky]) / dz);
+    double dz = double(KD_PICK(d, p.kz));
+    p.sx = float(double(KD_PICK(d, p.kx)) / dz);
+    p.sy = float(double(KD_PICK(d, p.ky)) / dz);
     p.sz = float(1.0lf / dz);
 #else
-    p.sx = kd_div_rn(d[p.kx], d[p.kz]);
-    p.sy = kd_div_rn(d[p.ky], d[p.kz]);
-    p.sz = kd_div_rn(1.0, d[p.kz]);
+    p.sx = kd_div_rn(KD_PICK(d, p.kx), KD_PICK(d, p.kz));
+    p.sy = kd_div_rn(KD_PICK(d, p.ky), KD_PICK(d, p.kz));
+    p.sz = kd_div_rn(1.0, KD_PICK(d, p.kz));
 #endif
     return p;
 }
@@ -234,21 +247,21 @@ bool kd_intersect_cull(vec3 o, KdRayPre p, vec3 v0, vec3 v1, vec3 v2, float tmin
     precise vec3 A = v0 - o;
     precise vec3 B = v1 - o;
     precise vec3 C = v2 - o;
-    precise float ax = A[p.kx] - p.sx * A[p.kz];
-    precise float ay = A[p.ky] - p.sy * A[p.kz];
-    precise float bx = B[p.kx] - p.sx * B[p.kz];
-    precise float by = B[p.ky] - p.sy * B[p.kz];
-    precise float cx = C[p.kx] - p.sx * C[p.kz];
-    precise float cy = C[p.ky] - p.sy * C[p.kz];
+    precise float ax = KD_PICK(A, p.kx) - p.sx * KD_PICK(A, p.kz);
+    precise float ay = KD_PICK(A, p.ky) - p.sy * KD_PICK(A, p.kz);
+    precise float bx = KD_PICK(B, p.kx) - p.sx * KD_PICK(B, p.kz);
+    precise float by = KD_PICK(B, p.ky) - p.sy * KD_PICK(B, p.kz);
+    precise float cx = KD_PICK(C, p.kx) - p.sx * KD_PICK(C, p.kz);
+    precise float cy = KD_PICK(C, p.ky) - p.sy * KD_PICK(C, p.kz);
     precise float U = cx * by - cy * bx;
     precise float V = ax * cy - ay * cx;
     precise float W = bx * ay - by * ax;
     if ((U < 0.0 || V < 0.0 || W < 0.0) && (U > 0.0 || V > 0.0 || W > 0.0)) return false;
     precise float det = U + V + W;
     if (det == 0.0 || (cull_back && det < 0.0)) return false;
-    precise float az = p.sz * A[p.kz];
-    precise float bz = p.sz * B[p.kz];
-    precise float cz = p.sz * C[p.kz];
+    precise float az = p.sz * KD_PICK(A, p.kz);
+    precise float bz = p.sz * KD_PICK(B, p.kz);
+    precise float cz = p.sz * KD_PICK(C, p.kz);
     precise float T = U * az + V * bz + W * cz;
     t = T / det;
     if (!(t > tmin && t < tmax)) return false;
@@ -307,7 +320,7 @@ float kd_refine_core(vec2 e1[3], vec2 e2[3], vec2 w[3], vec3 d, float t) {
         uint i = (k + 1u) % 3u, j = (k + 2u) % 3u;
         vec2 n = kd_ff_add(kd_ff_mul(e1[i], e2[j]), kd_ff_neg(kd_ff_mul(e1[j], e2[i])));
         num = kd_ff_add(num, kd_ff_mul(n, w[k]));
-        den = kd_ff_add(den, kd_ff_mul(n, vec2(d[k], 0.0)));
+        den = kd_ff_add(den, kd_ff_mul(n, vec2(KD_PICK(d, k), 0.0)));
     }
     if (den.x == 0.0) return t;
     float q1 = kd_div_rn(num.x, den.x);
@@ -337,9 +350,9 @@ float kd_refine_t(KdView view, vec3 o, vec3 d, uint prim, float t) {
     if (!(max(m.x, max(m.y, m.z)) < 1099511627776.0)) return t;
     vec2 e1[3], e2[3], w[3];
     for (uint k = 0u; k < 3u; ++k) {
-        e1[k] = kd_ff_two_sum(b[k], -a[k]);
-        e2[k] = kd_ff_two_sum(c[k], -a[k]);
-        w[k] = kd_ff_two_sum(a[k], -o[k]);
+        e1[k] = kd_ff_two_sum(KD_PICK(b, k), -KD_PICK(a, k));
+        e2[k] = kd_ff_two_sum(KD_PICK(c, k), -KD_PICK(a, k));
+        w[k] = kd_ff_two_sum(KD_PICK(a, k), -KD_PICK(o, k));
     }
     return kd_refine_core(e1, e2, w, d, t);
 #endif
@@ -356,7 +369,7 @@ float kd_refine_t_ff(vec3 o, vec3 d, vec2 a[3], vec2 b[3], vec2 c[3], float t) {
     for (uint k = 0u; k < 3u; ++k) {
         e1[k] = kd_ff_add(b[k], kd_ff_neg(a[k]));
         e2[k] = kd_ff_add(c[k], kd_ff_neg(a[k]));
-        w[k] = kd_ff_add(a[k], vec2(-o[k], 0.0));
+        w[k] = kd_ff_add(a[k], vec2(-KD_PICK(o, k), 0.0));
     }
     return kd_refine_core(e1, e2, w, d, t);
 }
@@ -434,6 +447,22 @@ KdNode kd_fetch(KdView view, uint idx) {
 #define KD_NO_CHILD
 #endif
 
+// One axis of the clip to the root cell: false where the ray misses the slab; a zero direction
+// component is decided by comparison (its reciprocal 0), never by 0 * inf.
+bool kd_clip_axis(float o, float d, float lo, float hi, inout float t0, inout float t1, out float inv) {
+    if (d == 0.0) {
+        inv = 0.0;
+        return !(o < lo || o > hi);
+    }
+    inv = 1.0 / d;
+    float ta = (lo - o) * inv;
+    float tb = (hi - o) * inv;
+    if (ta > tb) { float s = ta; ta = tb; tb = s; }
+    t0 = max(t0, ta - abs(ta) * KD_T_SLACK);
+    t1 = min(t1, tb + abs(tb) * KD_T_SLACK);
+    return true;
+}
+
 // Closest (or any) hit of the ray (o, d) in (tmin, tmax) in the tree `view`. `flags`: TRACE_FLAG_ANY_HIT
 // (stop at the first hit found), TRACE_FLAG_CULL_BACK (skip back faces). Returns the primitive id (the
 // view's own), KD_MISS or KD_FAULT; on a hit, t and uv describe it.
@@ -447,7 +476,9 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     if (!(view.bmin.x <= view.bmax.x) || view.node_count == 0u) return KD_MISS;
     // clip to the root cell, axis by axis; a zero direction component is decided by comparison
     float t0 = tmin, t1 = tmax;
+    // (an axis a call, the reciprocal written to its component: no run-time index)
     vec3 inv_d;
+#ifdef KD_F64
     for (uint k = 0u; k < 3u; ++k) {
         float lo = view.bmin[k], hi = view.bmax[k];
         if (d[k] == 0.0) {
@@ -462,6 +493,11 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
             t1 = min(t1, tb + abs(tb) * KD_T_SLACK);
         }
     }
+#else
+    if (!kd_clip_axis(o.x, d.x, view.bmin.x, view.bmax.x, t0, t1, inv_d.x)) return KD_MISS;
+    if (!kd_clip_axis(o.y, d.y, view.bmin.y, view.bmax.y, t0, t1, inv_d.y)) return KD_MISS;
+    if (!kd_clip_axis(o.z, d.z, view.bmin.z, view.bmax.z, t0, t1, inv_d.z)) return KD_MISS;
+#endif
     if (!(t0 <= t1)) return KD_MISS;
 
     KdRayPre pre = kd_ray_pre(d);
@@ -496,7 +532,7 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
             uint axis = kind;
             uint below = nd.b >> 2;
             float split = uintBitsToFloat(nd.a);
-            float oa = o[axis], da = d[axis];
+            float oa = KD_PICK(o, axis), da = KD_PICK(d, axis);
             bool below_first = (oa < split) || (oa == split && da <= 0.0);
             uint near_c = below_first ? below : below + 1u;
             uint far_c = below_first ? below + 1u : below;
@@ -507,7 +543,7 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                 go_near = true;
                 go_far = (oa == split);
             } else {
-                float tp = (split - oa) * inv_d[axis];
+                float tp = (split - oa) * KD_PICK(inv_d, axis);
                 float slack = abs(tp) * KD_T_SLACK;
                 if (tp <= 0.0) {
                     go_near = true;
@@ -560,6 +596,8 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                 float b0 = tn, b1 = min(tf, closest);
                 bool outside = false;
                 for (uint k = 0u; k < 3u; ++k) {
+#ifdef KD_F64
+                    // (indexed, as before the selects: this kernel's SPIR-V stays the one measured)
                     bool par = d[k] == 0.0;
                     float ta = (bl[k] - o[k]) * inv_d[k];
                     float tb = (bh[k] - o[k]) * inv_d[k];
@@ -567,6 +605,16 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                     b0 = par ? b0 : max(b0, lo - abs(lo) * KD_T_SLACK);
                     b1 = par ? b1 : min(b1, hi + abs(hi) * KD_T_SLACK);
                     outside = outside || (par && (o[k] < bl[k] || o[k] > bh[k]));
+#else
+                    float ok = kd_pick(o, k), ik = kd_pick(inv_d, k), lk = kd_pick(bl, k), hk = kd_pick(bh, k);
+                    bool par = kd_pick(d, k) == 0.0;
+                    float ta = (lk - ok) * ik;
+                    float tb = (hk - ok) * ik;
+                    float lo = min(ta, tb), hi = max(ta, tb);
+                    b0 = par ? b0 : max(b0, lo - abs(lo) * KD_T_SLACK);
+                    b1 = par ? b1 : min(b1, hi + abs(hi) * KD_T_SLACK);
+                    outside = outside || (par && (ok < lk || ok > hk));
+#endif
                 }
                 // (a NaN, from an infinite reciprocal, compares false: the tests run)
                 if (outside || b0 > b1) count = 0u;

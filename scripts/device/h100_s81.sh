@@ -5,11 +5,13 @@
 # own. At 128-256 only the extreme rays should queue (lavapipe, the dragon: p99.9 of a primary ray
 # 138 iterations, longest 468), so pass 2 is a few thousand rays, one short wave, and pass 1 ends
 # with the bulk plus at most budget iterations of its last warps. stderr now times pass 1 alone
-# (`pass 1 X of Y ms`), which also shows what pass 2 costs when (nearly) empty.
+# (`pass 1 X of Y ms`), which also shows what pass 2 costs when (nearly) empty. `f64split128l4` /
+# `l16`: budget 128 with 4 / 16 lanes a queued ray (fewer descents against shorter stretches).
+# KDTREE_SPLIT_CHECK=1: every ray's hit against the one-pass kernel's (stderr `split check`).
 # Since h100_s80, pass 2 is an indirect dispatch of the groups pass 1 asked for (h100_s80 ran a
 # fixed grid of 4096 workgroups, 262,144 invocations, whatever the queue: on lavapipe that grid
 # alone cost more than sponza's whole trace, so part of h100_s80's sponza rows may be it).
-# Binary `.x` = branch exp/split 18679b8 (3 timestamps, the indirect dispatch). Prepare:
+# Binary `.x` = branch exp/split 2e0c221 (3 timestamps, the indirect dispatch). Prepare:
 # `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic" scripts/device/prepare.sh h100_s81.sh
 # x=exp/split`.
 # Predictions: the dragon's primary rays at budget 128 about 0.35-0.40 ms (shipped 0.507),
@@ -17,18 +19,19 @@
 # -10 to -30% (h100_s80's +25% at budget 64, 36 rays queued, then the fixed grid's); an empty
 # pass 2 (budget 256 on sponza) under 5 us.
 BUDGET=${BUDGET:-150}; source .carry/common.sh
-C="--config balanced --config balanced,trace=f64split128 --config balanced,trace=f64split192 \
+C="--config balanced --config balanced,trace=f64split128 --config balanced,trace=f64split128l4 \
+  --config balanced,trace=f64split128l16 --config balanced,trace=f64split192 \
   --config balanced,trace=f64split256 --config balanced,trace=f64split --config balanced"
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do
   lim=45; [ $sc = dragon_vrip ] && lim=60
-  run $lim ./kdtree-vk.x bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
+  KDTREE_SPLIT_CHECK=1 run $lim ./kdtree-vk.x bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
     --json $R/sb_$sc.json > $R/sb_$sc.md 2> $R/sb_$sc.err
   echo "$sc rc=$?" >> $R/bench_rc.txt; save
 done
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do python3 rows.py $sc=$R/sb_$sc.json | cut -c1-200; done
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do
-  echo "== $sc"; grep -h "rays queued" $R/sb_$sc.err | sort -u
+  echo "== $sc"; grep -h "rays queued\|split check" $R/sb_$sc.err | sort -u
   # the median of pass 1 and of both passes, per variant and kind
   grep -h "pass 1" $R/sb_$sc.err | awk '{k=$2" "$3; a[k]=a[k]" "$6; b[k]=b[k]" "$8} END {for (k in a) print k, a[k], "|", b[k]}' \
     | python3 -c "

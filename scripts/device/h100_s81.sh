@@ -9,24 +9,28 @@
 # / `l32` / `l64`: budget 128 with 16 / 32 / 64 lanes a queued ray. examples/split_sim.rs (exp/split,
 # CPU counts over the same kinds of rays, BENCHMARKS.md forty-third session) chose them: equal
 # stretches in t divide a long ray's work badly (the dragon's longest primary ray, 560 iterations,
-# leaves a longest stretch of 272 at budget 128 and 8 lanes, 126 at 32 lanes, 100 at 64).
+# leaves a longest stretch of 272 at budget 128 and 8 lanes, 126 at 32 lanes, 100 at 64), and
+# stretches shorter near the resume point (`l16p2`, `l32p2`: ends at (k / lanes)^2) do better
+# (144 at 16 lanes, 119 at 32; shadow 124, 96).
 # KDTREE_SPLIT_CHECK=1: every ray's hit against the one-pass kernel's (stderr `split check`).
 # Since h100_s80, pass 2 is an indirect dispatch of the groups pass 1 asked for (h100_s80 ran a
 # fixed grid of 4096 workgroups, 262,144 invocations, whatever the queue: on lavapipe that grid
 # alone cost more than sponza's whole trace, so part of h100_s80's sponza rows may be it).
-# Binary `.x` = branch exp/split bf40eb4 (3 timestamps, the indirect dispatch). Prepare:
+# Binary `.x` = branch exp/split ea2e74c (3 timestamps, the indirect dispatch). Prepare:
 # `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic" scripts/device/prepare.sh h100_s81.sh
 # x=exp/split`.
 # Predictions (the model that fits h100_s80: a trace's tail scales with its longest chain, pass 1's
 # longest ray plus pass 2's longest stretch at 1.7 times a lone ray's cost an iteration, as pass
 # 2's lanes run in full warps): the dragon's primary rays at budget 128 and 32 lanes about 0.39 ms
 # (shipped 0.507: 136 + 1.7 x 126 = 350 against 560), shadow -5 to -15%, diffuse -15 to -30%;
-# 8 lanes within 5% of shipped; 64 lanes about 32's; sponza no faster at any budget (its chain
-# is never shorter: 154 one pass, 162-216 split); an empty pass 2 (budget 256) under 5 us.
+# 8 lanes within 5% of shipped; 64 lanes about 32's; l32p2 the best of them (primary about 0.38,
+# shadow -10 to -20%); sponza no faster at any budget (its chain is never shorter: 154 one pass,
+# 162-216 split); an empty pass 2 (budget 192 on sponza: 0 queued) under 5 us.
 BUDGET=${BUDGET:-150}; source .carry/common.sh
 C="--config balanced --config balanced,trace=f64split128 --config balanced,trace=f64split128l16 \
   --config balanced,trace=f64split128l32 --config balanced,trace=f64split128l64 \
-  --config balanced,trace=f64split192 --config balanced,trace=f64split256 --config balanced"
+  --config balanced,trace=f64split128l16p2 --config balanced,trace=f64split128l32p2 \
+  --config balanced,trace=f64split192 --config balanced"
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do
   lim=45; [ $sc = dragon_vrip ] && lim=60
   KDTREE_SPLIT_CHECK=1 run $lim ./kdtree-vk.x bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \

@@ -476,7 +476,6 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
     if (!(view.bmin.x <= view.bmax.x) || view.node_count == 0u) return KD_MISS;
     // clip to the root cell, axis by axis; a zero direction component is decided by comparison
     float t0 = tmin, t1 = tmax;
-    // (an axis a call, the reciprocal written to its component: no run-time index)
     vec3 inv_d;
 #ifdef KD_F64
     for (uint k = 0u; k < 3u; ++k) {
@@ -494,6 +493,7 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
         }
     }
 #else
+    // (an axis a call, the reciprocal written to its component: no run-time index)
     if (!kd_clip_axis(o.x, d.x, view.bmin.x, view.bmax.x, t0, t1, inv_d.x)) return KD_MISS;
     if (!kd_clip_axis(o.y, d.y, view.bmin.y, view.bmax.y, t0, t1, inv_d.y)) return KD_MISS;
     if (!kd_clip_axis(o.z, d.z, view.bmin.z, view.bmax.z, t0, t1, inv_d.z)) return KD_MISS;
@@ -597,7 +597,9 @@ uint kd_trace_view(KdView view, vec3 o, vec3 d, float tmin, float tmax, uint fla
                 bool outside = false;
                 for (uint k = 0u; k < 3u; ++k) {
 #ifdef KD_F64
-                    // (indexed, as before the selects: this kernel's SPIR-V stays the one measured)
+                    // (indexed, as before the selects: this kernel's SPIR-V stays the one measured.
+                    // One text of KD_PICKs serves both only at a cost: without locals the f64-free
+                    // kernel's SPIR-V gains short-circuit branches, with them the f64 one changes)
                     bool par = d[k] == 0.0;
                     float ta = (bl[k] - o[k]) * inv_d[k];
                     float tb = (bh[k] - o[k]) * inv_d[k];

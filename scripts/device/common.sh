@@ -14,6 +14,10 @@
 #                          own process (IDLE=N: after N s of an idle GPU), into $R/TAG<binary>.<1-4>.json
 #   alt_rows TAG OLD NEW   rows.py's lines of `alternate OLD NEW LIMIT TAG ...`'s four files, each
 #                          tagged BINARY.RUN
+#   per_scene TAG BIN CONFIG...   `./kdtree-vk.BIN bench` of each scene in PS (default: the dragon,
+#                          res2, sponza), one process each, with the driver's rows (--no-cpu
+#                          --repeat 10 --verify-size 16), into $R/TAG_SCENE.json / .md / .err
+#                          (at most 45 s a scene, the dragon 60)
 #   test_bins              unpacks .carry/tests (the stripped test binaries, xz) and puts the
 #                          test-hooks kdtree-vk where they look for it (their build's target
 #                          directory, /work/tgt-hooks, and /work/main/target)
@@ -102,6 +106,16 @@ alt_rows() {
   local tag=$1 old=$2 new=$3 b i=0 args=()
   for b in $old $new $old $new; do i=$((i + 1)); args+=("$b.$i=$R/$tag$b.$i.json"); done
   python3 rows.py "${args[@]}" | cut -c1-210
+}
+per_scene() {
+  local tag=$1 bin=$2 c cf="" sc lim; shift 2
+  for c in "$@"; do cf="$cf --config $c"; done
+  for sc in ${PS:-dragon_vrip sponza_dabrovic dragon_vrip_res2}; do
+    lim=45; [ $sc = dragon_vrip ] && lim=60
+    run $lim ./kdtree-vk.$bin bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $cf \
+      --json $R/${tag}_$sc.json > $R/${tag}_$sc.md 2> $R/${tag}_$sc.err
+    echo "$sc rc=$?" >> $R/bench_rc.txt; save
+  done
 }
 test_bins() {
   (cd tests && for f in *.xz; do unxz -f $f; done && chmod +x *)

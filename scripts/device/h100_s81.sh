@@ -27,16 +27,9 @@
 # shadow -10 to -20%); sponza no faster at any budget (its chain is never shorter: 154 one pass,
 # 162-216 split); an empty pass 2 (budget 192 on sponza: 0 queued) under 5 us.
 BUDGET=${BUDGET:-150}; source .carry/common.sh
-C="--config balanced --config balanced,trace=f64split128 --config balanced,trace=f64split128l16 \
-  --config balanced,trace=f64split128l32 --config balanced,trace=f64split128l64 \
-  --config balanced,trace=f64split128l16p2 --config balanced,trace=f64split128l32p2 \
-  --config balanced,trace=f64split192 --config balanced"
-for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do
-  lim=45; [ $sc = dragon_vrip ] && lim=60
-  KDTREE_SPLIT_CHECK=1 run $lim ./kdtree-vk.x bench $S/$sc.obj.gz --no-cpu --repeat 10 --verify-size 16 $C \
-    --json $R/sb_$sc.json > $R/sb_$sc.md 2> $R/sb_$sc.err
-  echo "$sc rc=$?" >> $R/bench_rc.txt; save
-done
+KDTREE_SPLIT_CHECK=1 per_scene sb x balanced balanced,trace=f64split128 balanced,trace=f64split128l16 \
+  balanced,trace=f64split128l32 balanced,trace=f64split128l64 balanced,trace=f64split128l16p2 \
+  balanced,trace=f64split128l32p2 balanced,trace=f64split192 balanced
 cat $R/device.txt $R/skipped.txt $R/bench_rc.txt 2>/dev/null
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do python3 rows.py $sc=$R/sb_$sc.json | cut -c1-200; done
 for sc in dragon_vrip sponza_dabrovic dragon_vrip_res2; do

@@ -16,7 +16,7 @@
 # Since h100_s80, pass 2 is an indirect dispatch of the groups pass 1 asked for (h100_s80 ran a
 # fixed grid of 4096 workgroups, 262,144 invocations, whatever the queue: on lavapipe that grid
 # alone cost more than sponza's whole trace, so part of h100_s80's sponza rows may be it).
-# Binary `.x` = branch exp/split ea2e74c (3 timestamps, the indirect dispatch). Prepare:
+# Binary `.x` = branch exp/split df7b31e (3 timestamps, the indirect dispatch). Prepare:
 # `SCENES="dragon_vrip dragon_vrip_res2 sponza_dabrovic" scripts/device/prepare.sh h100_s81.sh
 # x=exp/split`.
 # Predictions (the model that fits h100_s80: a trace's tail scales with its longest chain, pass 1's
